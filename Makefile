@@ -1,0 +1,51 @@
+# ctrlnb: every target creates .venv from environment.txt on first use and reuses it afterwards.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/sanitize.cfg -p no:randomly
+
+.PHONY: lab test lint unit doctest nbval notebooks bench handouts clean
+
+$(STAMP): environment.txt pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -r environment.txt
+	$(BIN)/python -m pip install --quiet --no-deps -e .
+	touch $(STAMP)
+
+## make lab: open JupyterLab on notebooks/
+lab: $(STAMP)
+	$(BIN)/jupyter lab --notebook-dir=notebooks
+
+## make test: lint, unit + property tests, doctests, browser tests, nbval on every notebook
+test: lint unit doctest nbval
+
+lint: $(STAMP)
+	$(BIN)/ruff check ctrlnb tests benchmarks
+
+unit: $(STAMP)
+	$(BIN)/python -m pytest tests
+
+doctest: $(STAMP)
+	$(BIN)/python -m pytest --doctest-modules ctrlnb
+
+nbval: $(STAMP)
+	@if ls notebooks/*.ipynb >/dev/null 2>&1; then \
+		$(BIN)/python -m pytest $(NBVAL) notebooks; \
+	else echo "nbval: no notebooks yet"; fi
+
+## make notebooks: re-execute every notebook cleanly, in place
+notebooks: $(STAMP)
+	$(BIN)/python -m ctrlnb.tools.execute notebooks/*.ipynb
+
+## make bench: run benchmarks/ and write benchmarks/results.md
+bench: $(STAMP)
+	$(BIN)/python -m benchmarks
+
+## make handouts: build/handouts/index.html and one offline page per notebook
+handouts: $(STAMP)
+	$(BIN)/python -m ctrlnb.handouts build/handouts
+
+clean:
+	rm -rf build .pytest_cache .ruff_cache .hypothesis

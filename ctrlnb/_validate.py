@@ -1,0 +1,95 @@
+"""Private normalisers called first in every public function: validate, then compute."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ControlInputError
+
+
+def _shape_text(shape) -> str:
+    return "(" + ", ".join(str(s) for s in shape) + ")"
+
+
+def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
+              cols: int | None = None, column: bool = False) -> np.ndarray:
+    """Return ``data`` as a finite 2-D float (or complex) array, or raise ControlInputError.
+
+    ``column=True`` turns a 1-D array into a column (how a single-input ``B`` is usually
+    typed); otherwise a 1-D array becomes a row (an output matrix ``C`` or a gain ``K``).
+    """
+    try:
+        arr = np.array(data, dtype=float)
+    except (TypeError, ValueError):
+        try:
+            arr = np.array(data, dtype=complex)
+        except (TypeError, ValueError):
+            raise ControlInputError(
+                f"{name} must be a matrix of numbers (a nested list or a NumPy array); "
+                f"got {type(data).__name__} {data!r:.60}. Try e.g. {name} = [[0, 1], [0, 0]]."
+            ) from None
+    if arr.ndim == 0:
+        arr = arr.reshape(1, 1)
+    elif arr.ndim == 1:
+        arr = arr.reshape(-1, 1) if column else arr.reshape(1, -1)
+    elif arr.ndim > 2:
+        raise ControlInputError(
+            f"{name} must be 2-D (a matrix); got an array of shape {_shape_text(arr.shape)}."
+        )
+    if arr.size == 0:
+        raise ControlInputError(f"{name} is empty (shape {_shape_text(arr.shape)}); "
+                                "it needs at least one row and one column.")
+    if not np.all(np.isfinite(arr)):
+        raise ControlInputError(
+            f"{name} contains NaN or infinite entries; every entry must be a finite number. "
+            "Check for a division by zero where the matrix was built."
+        )
+    if square and arr.shape[0] != arr.shape[1]:
+        raise ControlInputError(
+            f"{name} must be square (n x n); got shape {_shape_text(arr.shape)}."
+        )
+    if rows is not None and arr.shape[0] != rows:
+        raise ControlInputError(
+            f"{name} has the wrong number of rows: expected {rows} (to match A), "
+            f"got {arr.shape[0]} (shape {_shape_text(arr.shape)})."
+        )
+    if cols is not None and arr.shape[1] != cols:
+        raise ControlInputError(
+            f"{name} has the wrong number of columns: expected {cols}, "
+            f"got {arr.shape[1]} (shape {_shape_text(arr.shape)})."
+        )
+    return arr
+
+
+def as_vector(data, name: str, *, size: int | None = None) -> np.ndarray:
+    """Return ``data`` as a finite 1-D float array (a state or set point), or raise."""
+    arr = as_matrix(data, name, column=True)
+    if arr.shape[1] != 1:
+        raise ControlInputError(
+            f"{name} must be a vector (one column); got shape {_shape_text(arr.shape)}."
+        )
+    vec = arr[:, 0]
+    if size is not None and vec.size != size:
+        raise ControlInputError(
+            f"{name} must have {size} entries (one per state); got {vec.size}."
+        )
+    return vec
+
+
+def state_pair(A, B, *, a_name: str = "A", b_name: str = "B") -> tuple[np.ndarray, np.ndarray]:
+    """Validate a state matrix and an input matrix of matching sizes."""
+    A = as_matrix(A, a_name, square=True)
+    B = as_matrix(B, b_name, rows=A.shape[0], column=True)
+    return A, B
+
+
+def positive_scalar(value, name: str, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a finite positive float, or raise ControlInputError."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
+    if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        bound = "zero or positive" if allow_zero else "positive"
+        raise ControlInputError(f"{name} must be a finite, {bound} number; got {v!r}.")
+    return v
