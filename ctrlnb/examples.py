@@ -1,0 +1,125 @@
+"""The lectures' example systems, defined once so every notebook uses the same matrices.
+
+Each function returns fresh NumPy arrays ``(A, B)`` exactly as the MEC 560 notes write them.
+
+Examples
+--------
+>>> A, B = double_integrator()
+>>> A.tolist(), B.ravel().tolist()
+([[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0])
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ControlInputError
+
+__all__ = [
+    "double_integrator",
+    "spring_mass_damper",
+    "smd_with_integrator",
+    "smd_with_integrator_and_actuator",
+    "LECTURE_POLES",
+]
+
+#: The closed-loop poles each lecture example places (name -> poles).
+LECTURE_POLES = {
+    "regulator": (-2.0, -3.0),
+    "set_point": (-2.0, -3.0),
+    "integrator": (-2.0, -3.0, -4.0),
+    "sinusoid": (-2.0, -3.0),
+    "sinusoid_integrator": (-2.0, -3.0, -4.0),
+    "saturation": (-3.0, -4.0, -2.0),
+    "actuator": (-2.0, -3.0, -4.0, -10.0),
+}
+
+
+def double_integrator() -> tuple[np.ndarray, np.ndarray]:
+    """The regulator example, x'' = u, with state [x, x'].
+
+    Returns
+    -------
+    A : ndarray, shape (2, 2)
+    B : ndarray, shape (2, 1)
+
+    Examples
+    --------
+    >>> A, B = double_integrator()
+    >>> A.shape, B.shape
+    ((2, 2), (2, 1))
+    """
+    return np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])
+
+
+def spring_mass_damper(k: float = 3.0, c: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """The spring-mass-damper x'' + c x' + k x = u of the notes (c = 2, k = 3), state [x, x'].
+
+    Parameters
+    ----------
+    k : float, optional
+        Stiffness over mass (the notes: 3).
+    c : float, optional
+        Damping over mass (the notes: 2).
+
+    Returns
+    -------
+    A : ndarray, shape (2, 2)
+    B : ndarray, shape (2, 1)
+
+    Examples
+    --------
+    >>> A, B = spring_mass_damper()
+    >>> A.tolist()
+    [[0.0, 1.0], [-3.0, -2.0]]
+    """
+    for name, value in (("k", k), ("c", c)):
+        if not np.isfinite(value):
+            raise ControlInputError(f"{name} must be a finite number; got {value!r}.")
+    return np.array([[0.0, 1.0], [-float(k), -float(c)]]), np.array([[0.0], [1.0]])
+
+
+def smd_with_integrator() -> tuple[np.ndarray, np.ndarray]:
+    """The spring-mass-damper with the error integrator, state [e_I, x1, x2] (notes' In [16]).
+
+    Examples
+    --------
+    >>> A, B = smd_with_integrator()
+    >>> A.tolist()
+    [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -3.0, -2.0]]
+    """
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -3.0, -2.0]])
+    return A, np.array([[0.0], [0.0], [1.0]])
+
+
+def smd_with_integrator_and_actuator(k_u: float = 5.0, lecture_typo: bool = False
+                                     ) -> tuple[np.ndarray, np.ndarray]:
+    """The actuator-dynamics example, state [e_I, x1, x2, u] (notes' In [33]).
+
+    Parameters
+    ----------
+    k_u : float, optional
+        Actuator bandwidth in u' = -k_u (u - u_c) (the notes: 5).
+    lecture_typo : bool, optional
+        If True, reproduce the lecture's code exactly: its third row has ``-5`` where the plant
+        has stiffness ``-3`` (an erratum). Default False: the consistent plant.
+
+    Examples
+    --------
+    >>> A, B = smd_with_integrator_and_actuator()
+    >>> A[2].tolist(), B.ravel().tolist()
+    ([0.0, -3.0, -2.0, 1.0], [0.0, 0.0, 0.0, 5.0])
+    >>> smd_with_integrator_and_actuator(lecture_typo=True)[0][2].tolist()
+    [0.0, -5.0, -2.0, 1.0]
+    """
+    if not (np.isfinite(k_u) and k_u > 0):
+        raise ControlInputError(
+            f"k_u (the actuator bandwidth) must be a positive number; got {k_u!r}. "
+            "Try k_u = 5 as in the notes."
+        )
+    stiffness = 5.0 if lecture_typo else 3.0
+    A = np.array([[0.0, 1.0, 0.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0],
+                  [0.0, -stiffness, -2.0, 1.0],
+                  [0.0, 0.0, 0.0, -float(k_u)]])
+    return A, np.array([[0.0], [0.0], [0.0], [float(k_u)]])

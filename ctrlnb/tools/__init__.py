@@ -1,0 +1,1 @@
+"""Maintenance tools for the course repository (not needed by students)."""
