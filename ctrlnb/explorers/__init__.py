@@ -1,6 +1,7 @@
 """One slider explorer per notebook, built by a factory so tests and benchmarks can use it too.
 
-Each module ``ctrlnb.explorers.<topic>`` defines ``explorer(**overrides) -> ctrlnb.widgets.Explorer``.
+Each module ``ctrlnb.explorers.<topic>`` defines ``explorer(**overrides)``, returning a
+:class:`ctrlnb.widgets.Explorer`.
 :data:`REGISTRY` maps a notebook's file stem to the dotted name of its factory; :func:`get`
 imports it on demand (so importing ctrlnb stays fast).
 """
