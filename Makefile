@@ -1,5 +1,8 @@
 # ctrlnb: every target creates .venv from environment.txt on first use and reuses it afterwards.
 PYTHON ?= python3
+# Small matrices: one BLAS thread is faster and far steadier on a shared machine.
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed

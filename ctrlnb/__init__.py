@@ -21,5 +21,42 @@ __version__ = "0.1.0"
 __all__ = ["ControlInputError", "IllConditionedWarning", "NotControllableError"]
 
 # -- controllability and placement (ctrlnb.controllability, ctrlnb.placement) --
+from .controllability import (  # noqa: E402
+    controllable_canonical_form,
+    ctrb,
+    is_controllable,
+    is_output_controllable,
+    obsv,
+    output_ctrb,
+    similarity_transform,
+    uncontrollable_modes,
+)
+from .placement import acker, closed_loop_poles, place  # noqa: E402
+
+__all__ += [
+    "ctrb", "obsv", "uncontrollable_modes", "is_controllable", "output_ctrb",
+    "is_output_controllable", "similarity_transform", "controllable_canonical_form",
+    "acker", "place", "closed_loop_poles",
+]
 
 # -- tracking, references, simulation, discrete time --
+from .discrete import c2d, is_stable, is_stable_discrete, simulate_discrete  # noqa: E402
+from .references import Reference, Sinusoid, Step, saturate, stack  # noqa: E402
+from .simulate import SimResult, simulate_feedback, simulate_lti, simulate_nonlinear  # noqa: E402
+from .tracking import augment_actuator, augment_integrator, steady_state_error  # noqa: E402
+
+__all__ += [
+    "steady_state_error", "augment_integrator", "augment_actuator",
+    "Reference", "Step", "Sinusoid", "stack", "saturate",
+    "SimResult", "simulate_lti", "simulate_feedback", "simulate_nonlinear",
+    "c2d", "is_stable", "is_stable_discrete", "simulate_discrete",
+]
+
+# -- widgets and plotting (ctrlnb.widgets, ctrlnb.plotting) --
+from .plotting import eigenvalue_title, plot_poles, plot_response  # noqa: E402
+from .widgets import Choice, Explorer, Slider, Toggle, sweep  # noqa: E402
+
+__all__ += [
+    "Explorer", "Slider", "Toggle", "Choice", "sweep",
+    "eigenvalue_title", "plot_poles", "plot_response",
+]

@@ -1,0 +1,172 @@
+"""Discrete time: zero-order-hold discretisation, stability tests, discrete full-state feedback.
+
+The notes' recap states the discrete stability test as "the absolute value of the real part of
+the eigenvalues less than 1". That is an erratum: x[k] = A^k x[0] decays exactly when every
+eigenvalue has *modulus* |lambda| < 1 (:func:`is_stable_discrete`). For example the eigenvalues
+0.5 +- 0.95j have real part 0.5 but modulus 1.07, and the state grows.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from scipy.linalg import expm
+
+from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from .errors import ControlInputError
+from .simulate import SimResult
+
+__all__ = ["c2d", "is_stable", "is_stable_discrete", "simulate_discrete"]
+
+
+def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
+    """Discretise x' = A x + B u with a zero-order hold: x[k+1] = Ad x[k] + Bd u[k].
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    dt : float
+        Sampling period, > 0.
+
+    Returns
+    -------
+    Ad : ndarray, shape (n, n)
+        ``expm(A dt)``.
+    Bd : ndarray, shape (n, m)
+        ``integral_0^dt expm(A s) ds B``.
+
+    Notes
+    -----
+    Both come from one exponential of the block matrix: ``expm([[A, B], [0, 0]] dt) =
+    [[Ad, Bd], [0, I]]`` (no inverse of A, so a singular A such as the double integrator is fine).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Ad, Bd = c2d([[0, 1], [0, 0]], [0, 1], 0.1)
+    >>> print(np.round(Ad, 4))
+    [[1.  0.1]
+     [0.  1. ]]
+    >>> print(np.round(Bd.ravel(), 4))
+    [0.005 0.1  ]
+    """
+    A, B = state_pair(A, B)
+    dt = positive_scalar(dt, "dt")
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A
+    M[:n, n:] = B
+    E = expm(M * dt)
+    return E[:n, :n], E[:n, n:]
+
+
+def is_stable(A) -> bool:
+    """Continuous-time (asymptotic) stability: every eigenvalue of A has a negative real part.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+
+    Returns
+    -------
+    bool
+        True if max Re(lambda) < 0 (an eigenvalue on the imaginary axis is not stable).
+
+    Examples
+    --------
+    >>> is_stable([[0, 1], [-6, -5]]), is_stable([[0, 1], [0, 0]])
+    (True, False)
+    """
+    A = as_matrix(A, "A", square=True)
+    return bool(np.max(np.linalg.eigvals(A).real) < 0)
+
+
+def is_stable_discrete(A) -> bool:
+    """Discrete-time stability of x[k+1] = A x[k]: every eigenvalue has modulus |lambda| < 1.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+
+    Returns
+    -------
+    bool
+        True if the spectral radius max |lambda| < 1.
+
+    Notes
+    -----
+    The notes test ``|Re(lambda)| < 1``, which is wrong for complex eigenvalues: 0.5 +- 0.95j pass
+    that test but have modulus ~1.07, so A^k grows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A = [[0.5, 0.95], [-0.95, 0.5]]          # eigenvalues 0.5 +- 0.95j
+    >>> bool(np.all(np.abs(np.linalg.eigvals(A).real) < 1))   # the notes' test
+    True
+    >>> is_stable_discrete(A)
+    False
+    """
+    A = as_matrix(A, "A", square=True)
+    return bool(np.max(np.abs(np.linalg.eigvals(A))) < 1)
+
+
+def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
+                      blowup: float = 1e12) -> SimResult:
+    """Discrete full-state feedback u[k] = -K x[k], x[k+1] = (A - BK) x[k].
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Discrete state matrix (e.g. ``Ad`` from :func:`c2d`).
+    B : array_like, shape (n, m)
+    K : array_like, shape (m, n)
+        Gain (a 1-D K is a row); pass zeros for the open loop.
+    x0 : array_like, shape (n,)
+    steps : int
+        Number of steps k = 1..steps (the result has steps + 1 samples).
+    dt : float, optional
+        Sampling period, only used for the time axis ``t = dt * k`` (default 1: t is k).
+    blowup : float, optional
+        Stop early (``diverged=True``) once any |x_i| exceeds this (default 1e12).
+
+    Returns
+    -------
+    SimResult
+        ``t`` (steps + 1,), ``x`` (steps + 1, n) with row k = x[k] = (A - BK)^k x0, and
+        ``u`` (steps + 1, m) with row k = -K x[k].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> res = simulate_discrete([[1.0]], [1.0], [0.5], [1.0], 3)
+    >>> print(res.x[:, 0])
+    [1.    0.5   0.25  0.125]
+    >>> print(res.u[:, 0])
+    [-0.5    -0.25   -0.125  -0.0625]
+    """
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    K = as_matrix(K, "K", rows=m, cols=n)
+    x0 = as_vector(x0, "x0", size=n)
+    if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
+        raise ControlInputError(f"steps must be a non-negative integer; got {steps!r}.")
+    dt = positive_scalar(dt, "dt")
+    blowup = positive_scalar(blowup, "blowup")
+    A_cl = A - B @ K
+    X = np.empty((steps + 1, n))
+    X[0] = x0
+    kept, diverged, message = steps + 1, False, ""
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(1, steps + 1):
+            X[k] = A_cl @ X[k - 1]
+            if not np.all(np.isfinite(X[k])) or np.max(np.abs(X[k])) > blowup:
+                kept, diverged = k, True
+                message = (f"The state exceeded {blowup:g} in size at step k = {k}, so the "
+                           f"simulation stopped early ({k} of {steps + 1} samples returned). "
+                           "Check that every eigenvalue of A - BK has modulus below 1.")
+                break
+    X = X[:kept]
+    return SimResult(dt * np.arange(kept), X, -X @ K.T, diverged, message)

@@ -1,0 +1,328 @@
+"""Pole placement: Ackermann's formula as the lecture writes it, ``place``, closed-loop poles.
+
+With full-state feedback ``u = -K x`` the closed loop is ``x' = (A - BK) x``; choosing ``K`` so
+that the eigenvalues of ``A - BK`` are the desired poles is pole placement. Both design functions
+share one validation step (:func:`_check_poles`) and refuse an uncontrollable pair with
+:class:`~ctrlnb.errors.NotControllableError`, instead of silently returning a gain that does not
+place the poles.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import scipy.optimize
+
+from . import _validate
+from .controllability import (
+    COND_WARN,
+    _default_tol,
+    _last_row_of_inverse,
+    _pbh,
+    _real_pair,
+    _require_controllable,
+    ctrb,
+)
+from .errors import ControlInputError, IllConditionedWarning
+
+__all__ = ["acker", "place", "closed_loop_poles"]
+
+#: Relative tolerance within which a complex pole's partner must equal its conjugate.
+CONJ_RTOL = 1e-10
+
+
+def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
+    """Validate desired poles: count n, finite, conjugate pairs, repetition (for ``place``).
+
+    Returns a real array, or a complex one whose pairs are exact conjugates (so that
+    ``np.poly`` of it is real). ``max_repeat`` is rank(B) for :func:`place`, whose algorithm
+    (scipy's ``place_poles``) cannot place one pole more than rank(B) times.
+    """
+    try:
+        p = np.atleast_1d(np.squeeze(np.asarray(poles, dtype=complex)))
+    except (TypeError, ValueError):
+        raise ControlInputError(
+            f"poles must be a list of numbers, e.g. [-2, -3] or [-1+2j, -1-2j]; got {poles!r:.60}."
+        ) from None
+    if p.ndim != 1:
+        raise ControlInputError(f"poles must be a flat list (1-D); got shape {p.shape}.")
+    if p.size != n:
+        raise ControlInputError(
+            f"poles: expected {n} poles, one per state (A is {n} x {n}); got {p.size}. "
+            f"Give exactly {n} desired closed-loop eigenvalues."
+        )
+    if not np.all(np.isfinite(p)):
+        raise ControlInputError(
+            f"poles must all be finite numbers; got {np.array2string(p, separator=', ')} "
+            "(NaN or infinity). Check how the poles were computed."
+        )
+    scale = np.maximum(1.0, np.abs(p))
+    p[np.abs(p.imag) <= CONJ_RTOL * scale] = p[np.abs(p.imag) <= CONJ_RTOL * scale].real
+    unmatched = [i for i in range(n) if p[i].imag < 0]
+    for i in range(n):
+        if p[i].imag <= 0:
+            continue
+        partner = [j for j in unmatched if abs(p[j] - np.conj(p[i])) <= CONJ_RTOL * scale[i]]
+        if not partner:
+            raise ControlInputError(
+                f"Complex poles must come with their conjugates: {p[i]} has no partner "
+                f"{np.conj(p[i])}. A real system's closed-loop poles are real or come in "
+                "conjugate pairs; add the conjugate (and drop a pole to keep the count)."
+            )
+        unmatched.remove(partner[0])
+        p[partner[0]] = np.conj(p[i])
+    if unmatched:
+        raise ControlInputError(
+            f"Complex poles must come with their conjugates: {p[unmatched[0]]} has no partner "
+            f"{np.conj(p[unmatched[0]])}."
+        )
+    if max_repeat is not None:
+        for value in p:
+            count = int(np.sum(p == value))
+            if count > max_repeat:
+                shown = value.real if value.imag == 0 else value
+                raise ControlInputError(
+                    f"The pole {shown:g} is repeated {count} times, but place (scipy's "
+                    f"place_poles) can place a pole at most rank(B) = {max_repeat} times. For a "
+                    "single input with repeated poles use ctrlnb.acker; otherwise spread the "
+                    "poles slightly, e.g. [-2, -2.01] instead of [-2, -2]."
+                )
+    return p.real.copy() if np.all(p.imag == 0) else p
+
+
+def _polyvalm(coeffs: np.ndarray, A: np.ndarray) -> np.ndarray:
+    """``Phi(A) = c0 A^n + c1 A^{n-1} + ... + cn I`` by Horner's rule (n matrix products)."""
+    eye = np.eye(A.shape[0])
+    Phi = coeffs[0] * eye
+    for c in coeffs[1:]:
+        Phi = Phi @ A + c * eye
+    return Phi
+
+
+def acker(A, B, poles):
+    """State-feedback gain by Ackermann's formula, ``K = [0 ... 0 1] M_A^-1 Phi(A)``.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+    B : array_like, shape (n, 1) or (n,)
+        Input matrix of a single input.
+    poles : array_like, shape (n,)
+        Desired closed-loop poles (eigenvalues of ``A - BK``); complex ones in conjugate
+        pairs; repeats allowed.
+
+    Returns
+    -------
+    K : numpy.ndarray, shape (1, n)
+        Gain for ``u = -K x``.
+
+    Raises
+    ------
+    ControlInputError
+        Wrong number of poles, a NaN or infinite pole, a complex pole without its conjugate,
+        mismatched shapes, or a multi-input ``B`` (use :func:`place`).
+    NotControllableError
+        If ``(A, B)`` is not controllable; ``.modes`` holds the unreachable eigenvalues.
+
+    Warns
+    -----
+    IllConditionedWarning
+        If ``cond(M_A) > 1e10``: the solve may have lost about ``log10(cond)`` digits, and
+        :func:`place` is the better tool.
+
+    Notes
+    -----
+    ``Phi(s) = prod (s - p_i)`` is the desired characteristic polynomial (coefficients by
+    :func:`numpy.poly`, real because the poles are conjugate-closed), evaluated at ``A`` by
+    Horner's rule. The row ``w^T = [0 ... 0 1] M_A^-1`` is found by solving
+    ``M_A^T w = e_n`` -- no explicit inverse -- and ``K = w^T Phi(A)``.
+
+    Examples
+    --------
+    The lecture's double integrator with poles -2 and -3:
+
+    >>> import numpy as np
+    >>> from ctrlnb import acker
+    >>> print(acker([[0, 1], [0, 0]], [0, 1], [-2, -3]))
+    [[6. 5.]]
+    """
+    A, B = _real_pair(A, B)
+    n, m = B.shape
+    if m != 1:
+        raise ControlInputError(
+            f"acker (Ackermann's formula) needs a single input, B with one column; B has {m} "
+            "columns. For several inputs use ctrlnb.place(A, B, poles)."
+        )
+    p = _check_poles(poles, n)
+    _require_controllable(A, B, "acker")
+    w = _last_row_of_inverse(
+        ctrb(A, B), "Use ctrlnb.place(A, B, poles), which does not go through M_A."
+    )
+    coeffs = np.real(np.poly(p))
+    return (w @ _polyvalm(coeffs, A)).reshape(1, n)
+
+
+def place(A, B, poles):
+    """State-feedback gain placing the poles of ``A - BK`` (robust method, any number of inputs).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+    B : array_like, shape (n, m) or (n,)
+        Input matrix; a 1-D ``B`` is a column.
+    poles : array_like, shape (n,)
+        Desired closed-loop poles; complex ones in conjugate pairs; no pole repeated more than
+        ``rank(B)`` times.
+
+    Returns
+    -------
+    K : numpy.ndarray, shape (m, n)
+        Gain for ``u = -K x``.
+
+    Raises
+    ------
+    ControlInputError
+        Wrong number of poles, a NaN pole, a complex pole without its conjugate, a pole
+        repeated more than ``rank(B)`` times, or mismatched shapes.
+    NotControllableError
+        If ``(A, B)`` is not controllable; ``.modes`` holds the unreachable eigenvalues.
+
+    Warns
+    -----
+    IllConditionedWarning
+        If no gain found places the poles to the expected accuracy but the best one is close.
+
+    Notes
+    -----
+    :func:`control.place` (scipy's ``place_poles``, Tits-Yang) after the same validation as
+    :func:`acker`. A ``B`` with dependent columns (``rank(B) < m``, which scipy refuses) is
+    handled by placing with an orthonormal basis of its column directions and mapping the gain
+    back. The result is checked (``eig(A - BK)`` against ``poles``); should scipy's iteration
+    end with a gain that does not place them, one input direction ``g`` with a controllable,
+    well-conditioned ``(A, B g)`` is used instead, ``K = g acker(A, B g, poles)``, and if none
+    works ControlInputError is raised rather than a wrong gain returned (or, when the best gain
+    is only moderately off, it is returned with an IllConditionedWarning). With several inputs the
+    gain is not unique: the method picks the one
+    with the best-conditioned closed-loop eigenvectors, so compare closed-loop poles, not
+    gains.
+
+    Examples
+    --------
+    The integrator design of the notes, poles -2, -3 and -4:
+
+    >>> import numpy as np
+    >>> from ctrlnb import place
+    >>> A = [[0, 1, 0], [0, 0, 1], [0, -3, -2]]
+    >>> print(np.round(place(A, [0, 0, 1], [-2, -3, -4]), 4))
+    [[24. 23.  7.]]
+    """
+    A, B = _real_pair(A, B)
+    n, m = B.shape
+    rank_b = int(np.linalg.matrix_rank(B))
+    p = _check_poles(poles, n, max_repeat=rank_b)
+    _require_controllable(A, B, "place")
+    if rank_b < m:
+        # scipy's place_poles needs independent input columns. B = B V V^T for the right
+        # singular vectors V of its nonzero singular values, so placing with B V (full column
+        # rank) and mapping back, K = V K_r, gives the same A - BK.
+        V = np.linalg.svd(B)[2][:rank_b].T
+        return V @ place(A, B @ V, p)
+    try:
+        K = np.asarray(control.place(A, B, p), dtype=float).reshape(m, n)
+    except ValueError:
+        K = None
+    best = (np.inf, K)
+    if K is not None:
+        best = (_placement_score(A, B, K, p), K)
+        if best[0] <= 1.0:
+            return K
+    # scipy's iteration occasionally ends with a gain that does not place the poles (e.g. the
+    # regression case in tests/test_placement.py). Fall back on one input direction g: if
+    # (A, B g) is controllable, Ackermann's gain k for it gives K = g k.
+    rng = np.random.default_rng(0)
+    directions = [np.eye(m)[:, i] for i in range(m)]
+    if m > 1:
+        directions += [rng.standard_normal(m) for _ in range(8)]
+    for g in directions:
+        b = B @ g[:, None]
+        if _pbh(A, b, _default_tol(A, b))[0].size or np.linalg.cond(ctrb(A, b)) > COND_WARN:
+            continue
+        K = g[:, None] @ acker(A, b, p)
+        score = _placement_score(A, B, K, p)
+        if score <= 1.0:
+            return K
+        best = min(best, (score, K), key=lambda item: item[0])
+    if best[0] <= 1e3:
+        warnings.warn(
+            f"place: the closed-loop poles of the best gain found differ from {p} by more than "
+            "the expected rounding error (the problem is badly conditioned). Check "
+            "closed_loop_poles(A, B, K), or try more spread-out poles.",
+            IllConditionedWarning,
+            stacklevel=2,
+        )
+        return best[1]
+    raise ControlInputError(
+        f"place could not place the poles {p}: scipy's place_poles did not converge to a gain "
+        "that places them, and no single input direction gives a usable Ackermann gain. Try "
+        "slightly different (e.g. more spread-out) poles."
+    )
+
+
+def _placement_score(A, B, K, poles, rtol: float = 1e-4) -> float:
+    """How far eig(A - BK) is from ``poles`` (matched as a multiset); <= 1 means placed.
+
+    A pole of multiplicity k may move by about ``rtol**(1/k)`` relative (a k-fold root is that
+    sensitive), so a score above 1 flags a failure, not rounding.
+    """
+    if not np.all(np.isfinite(K)):
+        return np.inf
+    eigs = np.linalg.eigvals(A - B @ K)
+    rows, cols = scipy.optimize.linear_sum_assignment(np.abs(eigs[:, None] - poles[None, :]))
+    mult = np.array([np.sum(np.abs(poles - q) <= 1e-9 * max(1.0, abs(q))) for q in poles])
+    err = np.abs(eigs[rows] - poles[cols]) / np.maximum(1.0, np.abs(poles[cols]))
+    return float(np.max(err / rtol ** (1.0 / mult[cols])))
+
+
+def closed_loop_poles(A, B, K):
+    """Eigenvalues of ``A - BK``, sorted by real part, then imaginary part.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+    B : array_like, shape (n, m) or (n,)
+        Input matrix; a 1-D ``B`` is a column.
+    K : array_like, shape (m, n) or (n,)
+        Feedback gain (``u = -K x``); a 1-D ``K`` is a row.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        The closed-loop poles (real dtype when all are real).
+
+    Raises
+    ------
+    ControlInputError
+        If ``K`` is not ``(m, n)`` or the other shapes do not match.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb import closed_loop_poles
+    >>> print(np.round(closed_loop_poles([[0, 1], [0, 0]], [0, 1], [6, 5]), 4))
+    [-3. -2.]
+    """
+    A, B = _validate.state_pair(A, B)
+    n, m = B.shape
+    K = _validate.as_matrix(K, "K")
+    if K.shape != (m, n):
+        raise ControlInputError(
+            f"K must have shape (inputs, states) = ({m}, {n}), one row per column of B; "
+            f"got {K.shape}."
+        )
+    poles = np.linalg.eigvals(A - B @ K)
+    return poles[np.lexsort((poles.imag, poles.real))]

@@ -1,0 +1,552 @@
+"""Simulation: exact LTI responses by matrix exponential, and a guarded ``solve_ivp`` wrapper.
+
+- :func:`simulate_lti` -- x' = A x + B u, exact for u = 0, for a piecewise-linear u on the grid
+  (first-order hold) and for Step/Sinusoid inputs (exosystem augmentation).
+- :func:`simulate_feedback` -- the notes' closed loops ``u = u_ff - K (x - x_ref)`` with optional
+  saturation and a disturbance/reference input ``E w``: exact when linear with Step/Sinusoid
+  signals, otherwise on :func:`simulate_nonlinear`.
+- :func:`simulate_nonlinear` -- any x' = f(t, x) on scipy's Runge-Kutta/implicit solvers, which
+  stops early (and says why) when the state blows up, the solver fails or a wall-time budget
+  runs out, so an unstable gain chosen on a slider never hangs or crashes a notebook.
+
+Every simulator returns a :class:`SimResult` with arrays ``t`` (T,), ``x`` (T, n), ``u`` (T, m).
+When a run stops early, ``T`` is shorter than ``len(t)``, ``diverged`` is True and ``message``
+explains what happened.
+"""
+
+from __future__ import annotations
+
+import numbers
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.integrate
+from scipy.linalg import expm
+
+from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from .errors import ControlInputError
+from .references import Reference, VectorReference, _block_diag, saturate
+
+__all__ = ["SimResult", "simulate_lti", "simulate_feedback", "simulate_nonlinear"]
+
+_SOLVERS = {"RK45": scipy.integrate.RK45, "RK23": scipy.integrate.RK23,
+            "DOP853": scipy.integrate.DOP853, "Radau": scipy.integrate.Radau,
+            "BDF": scipy.integrate.BDF, "LSODA": scipy.integrate.LSODA}
+
+
+@dataclass
+class SimResult:
+    """The result of a simulation.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Sample times (the requested grid, truncated if the run stopped early).
+    x : ndarray, shape (T, n)
+        States; row k is x(t[k]).
+    u : ndarray, shape (T, m)
+        The input actually applied to the plant (after saturation, if any). Shape (T, 0) for
+        :func:`simulate_nonlinear`, which knows no input.
+    diverged : bool
+        True if the run stopped before the end of the grid (the state exceeded ``blowup``, the
+        solver failed, or the wall-time budget ran out).
+    message : str
+        Empty on success; otherwise what happened, when, and what to try.
+    u_cmd : ndarray, shape (T, m)
+        The commanded input before saturation (the same array as ``u`` when there is no limit).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> res = SimResult(t=np.zeros(1), x=np.zeros((1, 2)), u=np.zeros((1, 1)))
+    >>> res.diverged, res.u_cmd.shape
+    (False, (1, 1))
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    diverged: bool = False
+    message: str = ""
+    u_cmd: np.ndarray | None = field(default=None)
+
+    def __post_init__(self):
+        if self.u_cmd is None:
+            self.u_cmd = self.u
+
+
+# --------------------------------------------------------------------------- validation helpers
+def _time_grid(t) -> np.ndarray:
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise ControlInputError(
+            f"t must be a 1-D array of sample times; got {type(t).__name__}. "
+            "Try t = np.linspace(0, 5, 501)."
+        ) from None
+    if t.ndim != 1 or t.size == 0:
+        raise ControlInputError(
+            f"t must be a non-empty 1-D array of sample times; got shape {t.shape}. "
+            "Try t = np.linspace(0, 5, 501)."
+        )
+    if not np.all(np.isfinite(t)):
+        raise ControlInputError("t contains NaN or infinite times; every time must be finite.")
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        raise ControlInputError(
+            "t must be strictly increasing (each time larger than the one before). "
+            "Try t = np.linspace(0, 5, 501)."
+        )
+    return t
+
+
+def _check_blowup(x0: np.ndarray, blowup) -> float:
+    blowup = positive_scalar(blowup, "blowup")
+    if np.max(np.abs(x0)) >= blowup:
+        raise ControlInputError(
+            f"x0 is already at least blowup = {blowup:g} in size (max |x0| = "
+            f"{np.max(np.abs(x0)):.3g}); raise blowup or start closer to 0."
+        )
+    return blowup
+
+
+def _uniform_step(t: np.ndarray) -> float | None:
+    """The common step h if t is a uniform grid (to 1e-12 relative), else None."""
+    if t.size < 2:
+        return None
+    h = (t[-1] - t[0]) / (t.size - 1)
+    ideal = t[0] + h * np.arange(t.size)
+    scale = max(1.0, float(np.max(np.abs(t))))
+    return h if np.max(np.abs(t - ideal)) <= 1e-12 * scale else None
+
+
+def _diverged_message(t_hit: float, blowup: float, kept: int, total: int, what: str) -> str:
+    return (f"The state exceeded {blowup:g} in size near t = {t_hit:.4g} s, so the simulation "
+            f"stopped early ({kept} of {total} samples returned). {what}")
+
+
+_UNSTABLE_HINT = ("The system is probably unstable: check that every closed-loop pole (eigenvalue "
+                  "of A - BK) has a negative real part.")
+
+
+def _propagate(M: np.ndarray, z0: np.ndarray, t: np.ndarray, n: int, blowup: float,
+               inputs=None):
+    """z_{k+1} = expm(M dt_k) z_k (+ input terms); stop when |z[:n]| > blowup.
+
+    ``inputs`` is None or ``U`` for a first-order hold of U (T, m) in an augmented M.
+    Returns (Z of shape (K, len(z0)) for the kept samples, diverged flag).
+    """
+    T = t.size
+    Z = np.empty((T, z0.size))
+    Z[0] = z0
+    h = _uniform_step(t)
+    Phi = expm(M * h) if h is not None else None
+    diverged = False
+    k = 1
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(1, T):
+            step = Phi if Phi is not None else expm(M * (t[k] - t[k - 1]))
+            if inputs is None:
+                z = step @ Z[k - 1]
+            else:
+                U, hk = inputs, t[k] - t[k - 1]
+                aug = np.concatenate([Z[k - 1], U[k - 1], (U[k] - U[k - 1]) / hk])
+                z = (step @ aug)[:z0.size]
+            if not np.all(np.isfinite(z[:n])) or np.max(np.abs(z[:n])) > blowup:
+                diverged = True
+                break
+            Z[k] = z
+        else:
+            k = T
+    return Z[:k], diverged
+
+
+# --------------------------------------------------------------------------- signals
+class _Signal:
+    """A signal of dimension ``dim``: closed-form values, and an exosystem when it has one."""
+
+    def __init__(self, dim: int, value1, exo=None, description: str = ""):
+        self.dim = dim
+        self.value1 = value1          # t (float) -> (dim,)
+        self.exo = exo                # (S, w0, L) with L (dim, q), or None
+        self.description = description
+
+    def values(self, t: np.ndarray) -> np.ndarray:
+        return np.array([self.value1(tk) for tk in t]).reshape(t.size, self.dim)
+
+    def exo_at(self, t0: float):
+        S, w0, L = self.exo
+        return S, (expm(S * t0) @ w0 if S.size else w0), L
+
+
+def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
+    """Normalise None / number / array / Reference / VectorReference / callable to a _Signal."""
+    if obj is None:
+        zero = np.zeros(dim)
+        return _Signal(dim, lambda _t: zero, (np.zeros((0, 0)), np.zeros(0), np.zeros((dim, 0))))
+    if isinstance(obj, Reference):
+        S, w0, L = obj.exosystem()
+        if state:
+            rows = [L]
+            for _ in range(dim - 1):
+                rows.append(rows[-1] @ S)
+            return _Signal(dim, lambda tt: obj.state(tt, dim), (S, w0, np.vstack(rows)))
+        if dim != 1:
+            raise ControlInputError(
+                f"{name} is a scalar reference but it must have {dim} channels; use "
+                f"ctrlnb.references.stack(...) to give one signal per channel."
+            )
+        return _Signal(1, lambda tt: np.array([obj(tt)]), (S, w0, L))
+    if isinstance(obj, VectorReference):
+        if obj.dim != dim:
+            raise ControlInputError(
+                f"{name} has {obj.dim} components but must have {dim} (one per "
+                f"{'state' if state else 'channel'})."
+            )
+        return _Signal(dim, obj, obj.exosystem())
+    if callable(obj):
+        try:
+            first = np.asarray(obj(t0), dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ControlInputError(
+                f"{name} was called as {name}(t) and did not return numbers: {exc}"
+            ) from exc
+        if first.size != dim:
+            raise ControlInputError(
+                f"{name}(t) must return {dim} number(s) (shape ({dim},)); at t = {t0:g} it "
+                f"returned shape {first.shape}."
+            )
+        return _Signal(dim, lambda tt: np.asarray(obj(tt), dtype=float).reshape(dim))
+    # a constant
+    if isinstance(obj, numbers.Real) and state:
+        from .references import Step
+        return _signal(Step(obj), dim, name, state=True, t0=t0)
+    const = as_vector(obj, name, size=dim)
+    return _Signal(dim, lambda _t: const, (np.zeros((1, 1)), np.ones(1), const[:, None]))
+
+
+# --------------------------------------------------------------------------- simulators
+def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
+    """Exact response of x' = A x + B u on the grid t (matrix exponential, no ODE solver).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    x0 : array_like, shape (n,)
+        State at ``t[0]``.
+    t : array_like, shape (T,)
+        Strictly increasing sample times.
+    u : None, array_like, Reference, VectorReference or callable, optional
+        - None: free response.
+        - array of shape (T,) (m = 1) or (T, m): samples on the grid, joined by straight lines
+          (**first-order hold**). The response is exact for a piecewise-linear input with
+          corners at the samples; a zero-order (staircase) input is *not* what this computes.
+        - a number, :class:`~ctrlnb.references.Step`, :class:`~ctrlnb.references.Sinusoid` or a
+          sum of them (m = 1), or a ``stack(...)`` of m of them: exact, through the exosystem.
+        - a callable ``u(t) -> (m,)``: sampled on the grid, then first-order hold.
+    blowup : float, optional
+        Stop (``diverged=True``) once any |x_i| exceeds this (default 1e6).
+
+    Returns
+    -------
+    SimResult
+        ``x`` (T, n) and ``u`` (T, m), the input on the grid.
+
+    Notes
+    -----
+    On a uniform grid one ``expm`` is computed and reused. The first-order hold uses the
+    augmented exponential ``expm([[A, B, 0], [0, 0, I], [0, 0, 0]] h)``; a Step/Sinusoid input
+    the autonomous system ``[[A, B L], [0, S]]`` of plant and exosystem.
+
+    Examples
+    --------
+    The double integrator under a unit step input: x1 = t^2 / 2.
+
+    >>> import numpy as np
+    >>> from ctrlnb.references import Step
+    >>> res = simulate_lti([[0, 1], [0, 0]], [0, 1], [0, 0], [0.0, 1.0, 2.0], u=Step(1.0))
+    >>> print(np.round(res.x[:, 0], 6))
+    [0.  0.5 2. ]
+    >>> res.u.shape
+    (3, 1)
+    """
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    x0 = as_vector(x0, "x0", size=n)
+    t = _time_grid(t)
+    blowup = _check_blowup(x0, blowup)
+    T = t.size
+
+    grid_input = None
+    if u is not None and not isinstance(u, (Reference, VectorReference)) and not callable(u):
+        arr = np.asarray(u, dtype=float) if not isinstance(u, numbers.Real) else None
+        if arr is not None and arr.ndim >= 1 and arr.shape[0] == T and (arr.ndim == 2 or m == 1):
+            grid_input = as_matrix(arr, "u", rows=T, cols=m, column=True)
+    if callable(u) and not isinstance(u, (Reference, VectorReference)):
+        sig = _signal(u, m, "u", state=False, t0=t[0])
+        grid_input = sig.values(t)
+
+    if grid_input is not None:
+        if not np.all(np.isfinite(grid_input)):
+            raise ControlInputError(
+                "u contains NaN or infinite values; every sample must be finite."
+            )
+        M = np.zeros((n + 2 * m, n + 2 * m))
+        M[:n, :n] = A
+        M[:n, n:n + m] = B
+        M[n:n + m, n + m:] = np.eye(m)
+        Z, diverged = _propagate(M, x0, t, n, blowup, inputs=grid_input)
+        X, U = Z[:, :n], grid_input[:Z.shape[0]]
+    else:
+        sig = _signal(u, m, "u", state=False, t0=t[0])
+        S, w0, L = sig.exo_at(t[0])
+        q = S.shape[0]
+        M = np.zeros((n + q, n + q))
+        M[:n, :n] = A
+        M[:n, n:] = B @ L
+        M[n:, n:] = S
+        Z, diverged = _propagate(M, np.concatenate([x0, w0]), t, n, blowup)
+        X, U = Z[:, :n], Z[:, n:] @ L.T
+    k = X.shape[0]
+    message = _diverged_message(t[k], blowup, k, T, _UNSTABLE_HINT) if diverged else ""
+    return SimResult(t[:k], X, U, diverged, message)
+
+
+def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str = "RK45",
+                       rtol: float = 1e-8, atol: float = 1e-10, *,
+                       max_wall_time: float = 20.0) -> SimResult:
+    """Integrate x' = f(t, x) on the grid t with scipy's solvers, stopping early when it blows up.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(t, x) -> (n,)``, the right-hand side.
+    x0 : array_like, shape (n,)
+        State at ``t[0]``.
+    t : array_like, shape (T,)
+        Strictly increasing output times (the solution is reported exactly there).
+    max_step : float, optional
+        Largest solver step. Default: the smallest spacing of ``t``, so that a short pulse in an
+        input is not stepped over.
+    blowup : float, optional
+        Stop once any |x_i| exceeds this (default 1e6): an unstable closed loop ends in a fraction
+        of a second instead of overflowing.
+    method : str, optional
+        "RK45" (default), "RK23", "DOP853", "Radau", "BDF" or "LSODA" (use "Radau" or "BDF" for
+        stiff systems, e.g. very large gains).
+    rtol, atol : float, optional
+        Solver tolerances (default 1e-8 and 1e-10, much tighter than solve_ivp's defaults).
+    max_wall_time : float, optional
+        Give up after this many seconds of computing (default 20); ``diverged`` is then True.
+
+    Returns
+    -------
+    SimResult
+        ``x`` (T', n) with T' <= T; ``u`` has shape (T', 0). If the run stopped early,
+        ``diverged`` is True and ``message`` says at what time and why.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 1, 3)
+    >>> res = simulate_nonlinear(lambda t, x: -x, [1.0], t)
+    >>> print(np.round(res.x[:, 0], 6))
+    [1.       0.606531 0.367879]
+    >>> bad = simulate_nonlinear(lambda t, x: x ** 2, [1.0], np.linspace(0, 2, 21))
+    >>> bad.diverged, bool(bad.t[-1] < 1.0)
+    (True, True)
+    """
+    if not callable(f):
+        raise ControlInputError(
+            f"f must be a function f(t, x) returning x'; got {type(f).__name__}."
+        )
+    x0 = as_vector(x0, "x0")
+    t = _time_grid(t)
+    blowup = _check_blowup(x0, blowup)
+    max_wall_time = positive_scalar(max_wall_time, "max_wall_time")
+    if method not in _SOLVERS:
+        raise ControlInputError(f"method must be one of {sorted(_SOLVERS)}; got {method!r}.")
+    n, T = x0.size, t.size
+    first = np.asarray(f(t[0], x0), dtype=float)
+    if first.shape not in ((n,), (n, 1)):
+        raise ControlInputError(
+            f"f(t, x) must return {n} derivative(s) (shape ({n},)) for a state of {n} entries; it "
+            f"returned shape {first.shape}."
+        )
+    if T == 1:
+        return SimResult(t, x0[None, :].copy(), np.zeros((1, 0)))
+    if max_step is None:
+        max_step = float(np.min(np.diff(t)))
+    else:
+        max_step = positive_scalar(max_step, "max_step")
+
+    def fun(tt, x):
+        return np.asarray(f(tt, x), dtype=float).reshape(n)
+
+    out = np.empty((T, n))
+    out[0] = x0
+    filled, diverged, message = 1, False, ""
+    start = time.perf_counter()
+    with np.errstate(over="ignore", invalid="ignore"):
+        solver = _SOLVERS[method](fun, t[0], x0, t[-1], max_step=max_step, rtol=rtol, atol=atol)
+        while solver.status == "running":
+            status_msg = solver.step()
+            if solver.status == "failed":
+                diverged = True
+                message = (f"The {method} solver failed near t = {solver.t:.4g} s ({status_msg}); "
+                           f"{filled} of {T} samples returned. The state may be blowing up, or "
+                           "the system is stiff: try method='Radau'.")
+                break
+            j = int(np.searchsorted(t, solver.t, side="right"))
+            vals = solver.dense_output()(t[filled:j]).T if j > filled else np.empty((0, n))
+            ok = np.all(np.isfinite(vals), axis=1) & (np.max(np.abs(vals), axis=1,
+                                                             initial=0.0) <= blowup)
+            y_bad = not np.all(np.isfinite(solver.y)) or np.max(np.abs(solver.y)) > blowup
+            if not np.all(ok) or y_bad:
+                good = int(np.argmin(ok)) if not np.all(ok) else ok.size
+                out[filled:filled + good] = vals[:good]
+                filled += good
+                t_hit = t[filled] if filled < T and not np.all(ok) else solver.t
+                diverged = True
+                message = _diverged_message(t_hit, blowup, filled, T, _UNSTABLE_HINT)
+                break
+            out[filled:j] = vals
+            filled = j
+            if solver.status == "running" and time.perf_counter() - start > max_wall_time:
+                diverged = True
+                message = (f"The simulation took longer than max_wall_time = {max_wall_time:g} s "
+                           f"and stopped at t = {solver.t:.4g} s ({filled} of {T} samples "
+                           "returned). Very large gains make the system stiff: try "
+                           "method='Radau', or smaller gains.")
+                break
+    return SimResult(t[:filled], out[:filled], np.zeros((filled, 0)), diverged, message)
+
+
+def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, limit=None,
+                      E=None, *, method: str = "auto", rtol: float = 1e-8, atol: float = 1e-10,
+                      max_step=None, blowup: float = 1e6) -> SimResult:
+    """Simulate the closed loop u = u_ff(t) - K (x - x_ref(t)), x' = A x + B sat(u) + E w(t).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    K : array_like, shape (m, n)
+        State-feedback gain (a 1-D K is a row).
+    x0 : array_like, shape (n,)
+        State at ``t[0]``.
+    t : array_like, shape (T,)
+        Strictly increasing sample times.
+    x_ref : optional
+        Desired state x_ref(t), shape (n,) at each t. One of: None (regulator, x_ref = 0);
+        an array of n numbers (a constant set point, e.g. ``[4, 0]``); a scalar reference
+        (:class:`~ctrlnb.references.Step`, :class:`~ctrlnb.references.Sinusoid`, or a sum),
+        meaning ``ref.state(t, n) = [r, r', ..., r^(n-1)]`` (a chain of integrators); a
+        ``stack(...)`` of n numbers/references (e.g. ``stack(0, r, r.diff())`` for the
+        integrator-augmented state); or a callable ``x_ref(t) -> (n,)``.
+    u_ff : optional
+        Feed-forward input, m channels: None, numbers, a reference (m = 1), ``stack(...)`` or a
+        callable ``u_ff(t) -> (m,)``.
+    disturbance : optional
+        The signal w(t) entering as ``E w``: same kinds as ``u_ff`` with E's number of columns.
+        For the integrator of :func:`~ctrlnb.tracking.augment_integrator` pass the reference r
+        here with ``E=B_ref``.
+    limit : float, optional
+        Actuator limit: the plant receives ``saturate(u, limit)``.
+    E : array_like, shape (n, p), optional
+        Disturbance input matrix (default: B, an input disturbance).
+    method : str, optional
+        "auto" (default): the exact matrix-exponential path when there is no ``limit`` and every
+        signal is None, a constant, a Step/Sinusoid (or sum) or a ``stack`` of them; otherwise
+        :func:`simulate_nonlinear` with "RK45". "exact" insists on the exact path; a solver name
+        ("RK45", "Radau", ...) forces :func:`simulate_nonlinear` with that solver.
+    rtol, atol, max_step, blowup :
+        Passed to :func:`simulate_nonlinear` (``blowup`` also stops the exact path).
+
+    Returns
+    -------
+    SimResult
+        ``x`` (T, n); ``u`` (T, m), the input applied (saturated); ``u_cmd`` (T, m), the input
+        commanded (equal to ``u`` without a limit). ``diverged``/``message`` as in
+        :func:`simulate_nonlinear`.
+
+    Notes
+    -----
+    The exact path stacks the plant and every signal's exosystem (``w' = S w``) into one
+    autonomous linear system ``z' = M z`` and propagates ``z_{k+1} = expm(M h) z_k`` (one ``expm``
+    on a uniform grid, one per step otherwise). It is exact up to rounding.
+
+    Examples
+    --------
+    The notes' set-point example: the spring-mass-damper with K = [3, 3] and x_des = [4, 0]
+    settles at x1 = 2, half the set point.
+
+    >>> import numpy as np
+    >>> t = np.linspace(0, 10, 101)
+    >>> res = simulate_feedback([[0, 1], [-3, -2]], [0, 1], [3, 3], [0, 0], t, x_ref=[4, 0])
+    >>> print(np.round(res.x[-1], 4))
+    [2. 0.]
+    >>> res.x.shape, res.u.shape, res.diverged
+    ((101, 2), (101, 1), False)
+    """
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    K = as_matrix(K, "K", rows=m, cols=n)
+    x0 = as_vector(x0, "x0", size=n)
+    t = _time_grid(t)
+    blowup = _check_blowup(x0, blowup)
+    E = B if E is None else as_matrix(E, "E", rows=n, column=True)
+    if limit is not None:
+        limit = positive_scalar(limit, "limit")
+    if method not in ("auto", "exact", *_SOLVERS):
+        raise ControlInputError(
+            f"method must be 'auto', 'exact' or one of {sorted(_SOLVERS)}; got {method!r}."
+        )
+    r = _signal(x_ref, n, "x_ref", state=True, t0=t[0])
+    ff = _signal(u_ff, m, "u_ff", state=False, t0=t[0])
+    d = _signal(disturbance, E.shape[1], "disturbance", state=False, t0=t[0])
+    exact_ok = limit is None and all(s.exo is not None for s in (r, ff, d))
+    if method == "exact" and not exact_ok:
+        raise ControlInputError(
+            "method='exact' needs no limit and only constant/Step/Sinusoid signals (or sums and "
+            "stacks of them); use method='auto' for saturation or callable signals."
+        )
+    T = t.size
+
+    if exact_ok and method in ("auto", "exact"):
+        blocks = [s.exo_at(t[0]) for s in (r, ff, d)]
+        S_big = _block_diag([b[0] for b in blocks])
+        q = S_big.shape[0]
+        Lr, Lf, Ld = (b[2] for b in blocks)
+        # u = Lf w_f - K x + K Lr w_r ;  x' = A x + B u + E Ld w_d
+        U_w = np.hstack([K @ Lr, Lf, np.zeros((m, Ld.shape[1]))])
+        M = np.zeros((n + q, n + q))
+        M[:n, :n] = A - B @ K
+        M[:n, n:] = np.hstack([B @ K @ Lr, B @ Lf, E @ Ld])
+        M[n:, n:] = S_big
+        z0 = np.concatenate([x0, *(b[1] for b in blocks)])
+        Z, diverged = _propagate(M, z0, t, n, blowup)
+        X = Z[:, :n]
+        U = Z[:, n:] @ U_w.T - X @ K.T
+        k = X.shape[0]
+        message = _diverged_message(t[k], blowup, k, T, _UNSTABLE_HINT) if diverged else ""
+        return SimResult(t[:k], X, U, diverged, message, U)
+
+    def command(tt, x):
+        return ff.value1(tt) - K @ (x - r.value1(tt))
+
+    def rhs(tt, x):
+        u = command(tt, x)
+        if limit is not None:
+            u = np.clip(u, -limit, limit)
+        return A @ x + B @ u + E @ d.value1(tt)
+
+    solver = "RK45" if method == "auto" else method
+    res = simulate_nonlinear(rhs, x0, t, max_step=max_step, blowup=blowup, method=solver,
+                             rtol=rtol, atol=atol)
+    tk = res.t
+    U_cmd = ff.values(tk) - (res.x - r.values(tk)) @ K.T
+    U = saturate(U_cmd, limit) if limit is not None else U_cmd
+    return SimResult(tk, res.x, np.asarray(U).reshape(tk.size, m), res.diverged, res.message,
+                     U_cmd)

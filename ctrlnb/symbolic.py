@@ -1,0 +1,240 @@
+"""The notes' formulas on sympy matrices and symbols (``import ctrlnb.symbolic``).
+
+Use it to derive a gain by hand, e.g. for the general plant x'' + a1 x' + a0 x = u with symbolic
+poles p1, p2, Ackermann's formula gives K = [p1 p2 - a0, -(p1 + p2) - a1].
+
+Expressions are kept small without ``simplify``: linear systems are solved by LU
+decomposition, then each entry is put over a common denominator (``cancel``), its numerator
+expanded and its denominator factored. Substituting numbers gives the same result as the
+numeric functions of :mod:`ctrlnb.tracking` and :mod:`ctrlnb.placement` (the tests check it).
+
+Examples
+--------
+>>> import sympy as sp
+>>> a0, a1, p1, p2 = sp.symbols("a0 a1 p1 p2")
+>>> A, B = companion_plant(a0, a1)
+>>> acker(A, B, [p1, p2])
+Matrix([[-a0 + p1*p2, -a1 - p1 - p2]])
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from .errors import ControlInputError, NotControllableError
+
+__all__ = ["characteristic_polynomial", "companion_plant", "ctrb", "acker", "steady_state_error"]
+
+
+def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> sp.Matrix:
+    try:
+        M = sp.Matrix(data)
+    except (TypeError, ValueError, sp.SympifyError) as exc:
+        raise ControlInputError(
+            f"{name} must be a sympy Matrix or a nested list of numbers/symbols; got "
+            f"{type(data).__name__} ({exc})."
+        ) from None
+    if M.rows == 0 or M.cols == 0:
+        raise ControlInputError(f"{name} is empty; it needs at least one row and one column.")
+    if not column and M.cols == 1 and name.startswith("K"):
+        M = M.T  # a flat list K = [k1, k2] is a row
+    if square and M.rows != M.cols:
+        raise ControlInputError(f"{name} must be square (n x n); got shape {M.shape}.")
+    return M
+
+
+def _pair(A, B) -> tuple[sp.Matrix, sp.Matrix]:
+    A = _matrix(A, "A", square=True)
+    B = _matrix(B, "B", column=True)
+    if B.rows != A.rows:
+        raise ControlInputError(
+            f"B has the wrong number of rows: expected {A.rows} (to match A), got {B.rows}."
+        )
+    return A, B
+
+
+def _tidy(expr):
+    """Common denominator, expanded numerator, factored denominator (no simplify)."""
+    expr = sp.cancel(sp.together(expr))
+    num, den = sp.fraction(expr)
+    num = sp.expand(num)
+    return num if den == 1 else num / sp.factor(den)
+
+
+def characteristic_polynomial(A, s="s"):
+    """det(s I - A) as an expanded sympy expression in ``s``.
+
+    Parameters
+    ----------
+    A : sympy.Matrix or nested list, shape (n, n)
+    s : sympy.Symbol or str, optional
+        The variable (default ``s``).
+
+    Returns
+    -------
+    sympy.Expr
+        The monic characteristic polynomial, expanded.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> s = sp.Symbol("s")
+    >>> characteristic_polynomial([[0, 1], [-3, -2]], s)
+    s**2 + 2*s + 3
+    """
+    A = _matrix(A, "A", square=True)
+    s = sp.Symbol(s) if isinstance(s, str) else s
+    return sp.expand(A.charpoly(s).as_expr())
+
+
+def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
+    """The plant x'' + a1 x' + a0 x = u in state-space form, state [x, x'].
+
+    Parameters
+    ----------
+    a0, a1 : number or sympy expression
+        Stiffness and damping coefficients (the notes' spring-mass-damper: a0 = 3, a1 = 2).
+
+    Returns
+    -------
+    A : sympy.Matrix, shape (2, 2)
+        ``[[0, 1], [-a0, -a1]]``.
+    B : sympy.Matrix, shape (2, 1)
+        ``[0, 1]^T``.
+
+    Examples
+    --------
+    >>> A, B = companion_plant(3, 2)
+    >>> A, B.T
+    (Matrix([
+    [ 0,  1],
+    [-3, -2]]), Matrix([[0, 1]]))
+    """
+    a0, a1 = sp.sympify(a0), sp.sympify(a1)
+    return sp.Matrix([[0, 1], [-a0, -a1]]), sp.Matrix([0, 1])
+
+
+def ctrb(A, B) -> sp.Matrix:
+    """The controllability matrix M_A = [B, AB, ..., A^(n-1) B] (entries expanded).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a0, a1 = sp.symbols("a0 a1")
+    >>> ctrb(*companion_plant(a0, a1))
+    Matrix([
+    [0,   1],
+    [1, -a1]])
+    """
+    A, B = _pair(A, B)
+    cols = [B]
+    for _ in range(A.rows - 1):
+        cols.append((A * cols[-1]).applyfunc(sp.expand))
+    return sp.Matrix.hstack(*cols)
+
+
+def acker(A, B, poles) -> sp.Matrix:
+    """Ackermann's formula K = [0 ... 0 1] M_A^-1 Phi(A) on sympy matrices and symbols.
+
+    Parameters
+    ----------
+    A : sympy.Matrix or nested list, shape (n, n)
+    B : sympy.Matrix or nested list, shape (n, 1)
+        A single input.
+    poles : sequence of n numbers or symbols
+        The desired closed-loop poles.
+
+    Returns
+    -------
+    sympy.Matrix, shape (1, n)
+
+    Raises
+    ------
+    ControlInputError
+        If B has more than one column or the number of poles is not n.
+    NotControllableError
+        If det(M_A) is identically zero.
+
+    Notes
+    -----
+    Phi(A) is evaluated by Horner's rule from the expanded desired polynomial; the row
+    ``[0 ... 0 1] M_A^-1`` is the solution y of ``M_A^T y = e_n`` (no inverse is formed).
+
+    Examples
+    --------
+    The notes' double integrator with poles -2, -3:
+
+    >>> acker([[0, 1], [0, 0]], [0, 1], [-2, -3])
+    Matrix([[6, 5]])
+    """
+    A, B = _pair(A, B)
+    n = A.rows
+    if B.cols != 1:
+        raise ControlInputError(
+            f"acker needs a single input (B with one column); got {B.cols} columns."
+        )
+    poles = list(poles)
+    if len(poles) != n:
+        raise ControlInputError(
+            f"poles must have n = {n} entries (one per state); got {len(poles)}."
+        )
+    M = ctrb(A, B)
+    if _tidy(M.det()) == 0:
+        raise NotControllableError(
+            "(A, B) is not controllable: det(M_A) is identically zero, so Ackermann's formula "
+            "has no solution. Check the model for repeated or decoupled states."
+        )
+    lam = sp.Dummy("lambda")
+    coeffs = sp.Poly(sp.expand(sp.prod([lam - sp.sympify(p) for p in poles])), lam).all_coeffs()
+    Phi = sp.zeros(n, n)
+    for c in coeffs:                                   # Horner: Phi = Phi A + c I
+        Phi = (Phi * A + c * sp.eye(n)).applyfunc(sp.expand)
+    e_n = sp.zeros(n, 1)
+    e_n[n - 1] = 1
+    y = M.T.LUsolve(e_n)
+    return (y.T * Phi).applyfunc(_tidy)
+
+
+def steady_state_error(A, B, K, x_des) -> sp.Matrix:
+    """Steady-state error e_ss = -(A - BK)^-1 A x_des, symbolically.
+
+    Parameters
+    ----------
+    A : sympy.Matrix or nested list, shape (n, n)
+    B : sympy.Matrix or nested list, shape (n, m)
+    K : sympy.Matrix or nested list, shape (m, n) (a flat list is a row)
+    x_des : sympy.Matrix or list, shape (n,)
+
+    Returns
+    -------
+    sympy.Matrix, shape (n, 1)
+
+    Raises
+    ------
+    ControlInputError
+        If shapes disagree or det(A - BK) is identically zero (a closed-loop pole at 0).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a0, a1, k1, k2, r = sp.symbols("a0 a1 k1 k2 r")
+    >>> A, B = companion_plant(a0, a1)
+    >>> steady_state_error(A, B, [k1, k2], [r, 0]).T
+    Matrix([[-a0*r/(a0 + k1), 0]])
+    >>> steady_state_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0]).T
+    Matrix([[-2, 0]])
+    """
+    A, B = _pair(A, B)
+    K = _matrix(K, "K")
+    x_des = _matrix(x_des, "x_des", column=True)
+    if K.shape != (B.cols, A.rows):
+        raise ControlInputError(f"K must have shape ({B.cols}, {A.rows}); got {K.shape}.")
+    if x_des.shape != (A.rows, 1):
+        raise ControlInputError(f"x_des must have {A.rows} entries; got shape {x_des.shape}.")
+    A_cl = (A - B * K).applyfunc(sp.expand)
+    if _tidy(A_cl.det()) == 0:
+        raise ControlInputError(
+            "A - BK is singular (a closed-loop pole at 0), so there is no steady state. "
+            "Try moving the poles away from 0."
+        )
+    return (-A_cl.LUsolve(A * x_des)).applyfunc(_tidy)

@@ -1,0 +1,212 @@
+"""Set-point tracking: the steady-state error of u = -K (x - x_des), integral action, actuators.
+
+The notes' three steps beyond the regulator:
+
+1. with ``u = -K (x - x_des)`` the error ``e = x - x_des`` obeys ``e' = (A - BK) e + A x_des``, so
+   it settles at ``e_ss = -(A - BK)^-1 A x_des`` -- not zero unless ``A x_des = 0``
+   (:func:`steady_state_error`);
+2. an error integrator ``e_I' = C x - r`` as an extra state removes that error
+   (:func:`augment_integrator`);
+3. a first-order actuator ``u' = -k_u (u - u_c)`` appended as a state (:func:`augment_actuator`).
+"""
+
+from __future__ import annotations
+
+import numbers
+import warnings
+
+import numpy as np
+
+from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from .errors import ControlInputError, IllConditionedWarning
+
+__all__ = ["steady_state_error", "augment_integrator", "augment_actuator"]
+
+#: cond(A - BK) above which steady_state_error warns that the answer is fragile.
+ILL_CONDITIONED = 1e10
+
+
+def _gain(K, n: int, m: int) -> np.ndarray:
+    return as_matrix(K, "K", rows=m, cols=n)
+
+
+def steady_state_error(A, B, K, x_des) -> np.ndarray:
+    """Steady-state error e_ss = x_ss - x_des of the set-point controller u = -K (x - x_des).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+    B : array_like, shape (n, m)
+        Input matrix (a 1-D B is a column).
+    K : array_like, shape (m, n)
+        State-feedback gain (a 1-D K is a row).
+    x_des : array_like, shape (n,)
+        Desired (constant) state.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``e_ss = -(A - BK)^-1 A x_des``; the state settles at ``x_des + e_ss``.
+
+    Raises
+    ------
+    ControlInputError
+        If shapes do not match, or A - BK is singular (a closed-loop pole at 0: there is no
+        steady state to settle at).
+
+    Warns
+    -----
+    IllConditionedWarning
+        If cond(A - BK) > 1e10 (a closed-loop pole very close to 0).
+
+    Notes
+    -----
+    From ``e' + x_des' = A (e + x_des) - B K e`` with ``e' = x_des' = 0`` at steady state:
+    ``0 = (A - BK) e_ss + A x_des``. Solved with ``numpy.linalg.solve`` (no explicit inverse).
+    Larger gains shrink ``e_ss`` but do not remove it; the integrator of
+    :func:`augment_integrator` does.
+
+    Examples
+    --------
+    The notes' spring-mass-damper with poles -2, -3 (K = [3, 3]) and x_des = [4, 0]: x1 settles
+    at 2, half the set point.
+
+    >>> import numpy as np
+    >>> A = [[0, 1], [-3, -2]]; B = [0, 1]
+    >>> print(np.round(steady_state_error(A, B, [3, 3], [4, 0]), 4))
+    [-2.  0.]
+    """
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    K = _gain(K, n, m)
+    x_des = as_vector(x_des, "x_des", size=n)
+    A_cl = A - B @ K
+    poles = np.linalg.eigvals(A_cl)
+    nearest = poles[np.argmin(np.abs(poles))]
+    advice = ("There is no steady state to settle at. Try moving the closed-loop poles away from 0 "
+              "(for example to -1, -2).")
+    try:
+        cond = np.linalg.cond(A_cl)
+    except np.linalg.LinAlgError:  # pragma: no cover - cond of a finite matrix does not fail
+        cond = np.inf
+    if not np.isfinite(cond) or cond > 1.0 / (n * np.finfo(float).eps):
+        raise ControlInputError(
+            f"A - BK is singular: it has a closed-loop pole at 0 (nearest pole {nearest:.3g}). "
+            + advice
+        )
+    if cond > ILL_CONDITIONED:
+        warnings.warn(
+            f"A - BK is nearly singular (cond = {cond:.2e}; a closed-loop pole at {nearest:.3g} is "
+            "close to 0), so e_ss is very sensitive to rounding. Try moving the poles away from 0.",
+            IllConditionedWarning, stacklevel=2,
+        )
+    return -np.linalg.solve(A_cl, A @ x_des)
+
+
+def _output_row(C, n: int) -> np.ndarray:
+    if C is None:
+        C = 0
+    if isinstance(C, numbers.Integral) and not isinstance(C, bool):
+        if not -n <= C < n:
+            raise ControlInputError(
+                f"C as an index selects the tracked state; it must be in 0..{n - 1} for n = {n} "
+                f"states; got {C}."
+            )
+        row = np.zeros((1, n))
+        row[0, C] = 1.0
+        return row
+    return as_matrix(C, "C", cols=n)
+
+
+def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Append the error integrator e_I' = C x - r to x' = A x + B u (the notes' I-term).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    C : None, int or array_like of shape (p, n), optional
+        Which output is tracked: None (default, as in the notes) tracks the first state x1; an
+        int ``i`` tracks state ``x[i]``; a row vector (or p rows) tracks y = C x.
+
+    Returns
+    -------
+    A_aug : ndarray, shape (p + n, p + n)
+        ``[[0, C], [0, A]]`` for the state ``[e_I; x]``.
+    B_aug : ndarray, shape (p + n, m)
+        ``[0; B]``.
+    B_ref : ndarray, shape (p + n, p)
+        ``[-I; 0]``: the reference enters as ``+ B_ref r``.
+
+    Notes
+    -----
+    The augmented dynamics are ``d/dt [e_I; x] = A_aug [e_I; x] + B_aug u + B_ref r``. The notes
+    write ``[[0, 1], [0, A]]``: the ``1`` stands for the row ``C = [1, 0, ..., 0]`` that picks x1.
+    Simulate with ``simulate_feedback(A_aug, B_aug, K, x0, t, x_ref=..., disturbance=r,
+    E=B_ref)``; at steady state ``e_I' = 0`` forces ``C x = r``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A_aug, B_aug, B_ref = augment_integrator([[0, 1], [-3, -2]], [0, 1])
+    >>> print(A_aug)
+    [[ 0.  1.  0.]
+     [ 0.  0.  1.]
+     [ 0. -3. -2.]]
+    >>> B_aug.ravel().tolist(), B_ref.ravel().tolist()
+    ([0.0, 0.0, 1.0], [-1.0, 0.0, 0.0])
+    """
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    C = _output_row(C, n)
+    p = C.shape[0]
+    A_aug = np.zeros((p + n, p + n))
+    A_aug[:p, p:] = C
+    A_aug[p:, p:] = A
+    B_aug = np.vstack([np.zeros((p, m)), B])
+    B_ref = np.vstack([-np.eye(p), np.zeros((n, p))])
+    return A_aug, B_aug, B_ref
+
+
+def augment_actuator(A, B, k_u) -> tuple[np.ndarray, np.ndarray]:
+    """Append first-order actuator dynamics u' = -k_u (u - u_c) to x' = A x + B u.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    k_u : float
+        Actuator bandwidth (rad/s), > 0; every input gets the same k_u.
+
+    Returns
+    -------
+    A_act : ndarray, shape (n + m, n + m)
+        ``[[A, B], [0, -k_u I]]`` for the state ``[x; u]``.
+    B_act : ndarray, shape (n + m, m)
+        ``[0; k_u I]``: the new input is the commanded u_c.
+
+    Notes
+    -----
+    The notes print the input vector as ``[0; 0; 0; 1]``; from ``u' = -k_u u + k_u u_c`` it is
+    ``[0; 0; 0; k_u]`` (their own code uses ``B = [0; 0; 0; 5]``).
+
+    Examples
+    --------
+    >>> A_act, B_act = augment_actuator([[0, 1], [-3, -2]], [0, 1], 5.0)
+    >>> print(A_act)
+    [[ 0.  1.  0.]
+     [-3. -2.  1.]
+     [ 0.  0. -5.]]
+    >>> B_act.ravel().tolist()
+    [0.0, 0.0, 5.0]
+    """
+    A, B = state_pair(A, B)
+    k_u = positive_scalar(k_u, "k_u (the actuator bandwidth)")
+    n, m = B.shape
+    A_act = np.zeros((n + m, n + m))
+    A_act[:n, :n] = A
+    A_act[:n, n:] = B
+    A_act[n:, n:] = -k_u * np.eye(m)
+    B_act = np.vstack([np.zeros((n, m)), k_u * np.eye(m)])
+    return A_act, B_act

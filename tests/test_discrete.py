@@ -1,0 +1,122 @@
+"""Discretisation, stability tests and discrete full-state feedback (ctrlnb.discrete)."""
+
+import control
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ctrlnb import (
+    ControlInputError,
+    c2d,
+    is_stable,
+    is_stable_discrete,
+    simulate_discrete,
+    simulate_lti,
+)
+
+HYP = settings(max_examples=40, derandomize=True, deadline=None)
+ERRATUM_A = np.array([[0.5, 0.95], [-0.95, 0.5]])      # eigenvalues 0.5 +- 0.95j
+
+
+def test_c2d_double_integrator_closed_form():
+    dt = 0.25
+    Ad, Bd = c2d([[0, 1], [0, 0]], [0, 1], dt)
+    np.testing.assert_allclose(Ad, [[1, dt], [0, 1]], atol=1e-15)
+    np.testing.assert_allclose(Bd, [[dt ** 2 / 2], [dt]], atol=1e-15)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_c2d_matches_python_control(seed):
+    rng = np.random.default_rng(seed)
+    n, m = 3, 2
+    A, B = rng.normal(size=(n, n)), rng.normal(size=(n, m))
+    dt = float(rng.uniform(0.01, 0.5))
+    sysd = control.c2d(control.ss(A, B, np.eye(n), np.zeros((n, m)), name="plant"), dt, "zoh")
+    Ad, Bd = c2d(A, B, dt)
+    np.testing.assert_allclose(Ad, sysd.A, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(Bd, sysd.B, rtol=1e-10, atol=1e-12)
+
+
+def test_c2d_agrees_with_the_exact_simulator_under_a_held_input():
+    A, B = np.array([[0.0, 1.0], [-3.0, -2.0]]), np.array([[0.0], [1.0]])
+    dt = 0.1
+    Ad, Bd = c2d(A, B, dt)
+    x0 = np.array([1.0, -0.5])
+    # a constant input over one step is a first-order hold of two equal samples
+    res = simulate_lti(A, B, x0, [0.0, dt], u=[2.0, 2.0])
+    np.testing.assert_allclose(res.x[1], Ad @ x0 + Bd[:, 0] * 2.0, atol=1e-14)
+
+
+@HYP
+@given(re=st.floats(-3, 3), im=st.floats(0, 3), dt=st.floats(0.01, 1))
+def test_eigenvalues_map_through_exp(re, im, dt):
+    A = np.array([[re, im], [-im, re]])
+    Ad, _ = c2d(A, [0, 1], dt)
+    # a continuous eigenvalue lambda becomes exp(lambda dt): stable maps to stable
+    if abs(re) > 1e-6:
+        assert is_stable(A) == is_stable_discrete(Ad)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(Ad)),
+                               np.sort_complex(np.exp(np.linalg.eigvals(A) * dt)), atol=1e-9)
+
+
+def test_stability_tests():
+    assert is_stable([[-1.0]]) and not is_stable([[0.0]]) and not is_stable([[0, 1], [-1, 0]])
+    assert is_stable_discrete([[0.5, 0], [0, -0.9]])
+    assert not is_stable_discrete([[1.0]]) and not is_stable_discrete([[-1.01]])
+
+
+def test_notes_discrete_stability_test_is_an_erratum():
+    lam = np.linalg.eigvals(ERRATUM_A)
+    notes_test = bool(np.all(np.abs(lam.real) < 1))     # "absolute value of the real part < 1"
+    assert notes_test                                    # the notes call it stable
+    assert np.all(np.abs(lam) > 1)                       # but the modulus is ~1.07
+    assert not is_stable_discrete(ERRATUM_A)
+    res = simulate_discrete(ERRATUM_A, [[0.0], [0.0]], [[0.0, 0.0]], [1.0, 0.0], 60)
+    norms = np.linalg.norm(res.x, axis=1)
+    assert norms[-1] > 50 * norms[0]                    # it diverges
+
+
+def test_simulate_discrete_is_the_matrix_power():
+    rng = np.random.default_rng(3)
+    A, B = rng.normal(size=(3, 3)) * 0.5, rng.normal(size=(3, 1))
+    K = rng.normal(size=(1, 3)) * 0.2
+    x0 = rng.normal(size=3)
+    res = simulate_discrete(A, B, K, x0, 12)
+    assert res.x.shape == (13, 3) and res.u.shape == (13, 1) and res.t.shape == (13,)
+    A_cl = A - B @ K
+    for k in range(13):
+        np.testing.assert_allclose(res.x[k], np.linalg.matrix_power(A_cl, k) @ x0, atol=1e-10)
+
+
+def test_notes_discrete_solution_formula():
+    # x[k] = A^k x[0] + sum_{i=0}^{k-1} A^{k-i-1} B u[i] with u[i] = -K x[i]
+    Ad, Bd = c2d([[0, 1], [0, 0]], [0, 1], 0.1)
+    K = np.array([[6.0, 5.0]]) * 0.1
+    x0 = np.array([1.0, 0.0])
+    res = simulate_discrete(Ad, Bd, K, x0, 25)
+    mp = np.linalg.matrix_power
+    for k in range(26):
+        xk = mp(Ad, k) @ x0 + sum((mp(Ad, k - i - 1) @ Bd @ res.u[i] for i in range(k)),
+                                  np.zeros(2))
+        np.testing.assert_allclose(res.x[k], xk, atol=1e-12)
+
+
+def test_simulate_discrete_time_axis_and_divergence():
+    res = simulate_discrete([[2.0]], [[1.0]], [[0.0]], [1.0], 100, dt=0.5, blowup=1e3)
+    assert res.diverged and "step k = 10" in res.message
+    np.testing.assert_allclose(res.t, 0.5 * np.arange(10))
+    assert np.max(np.abs(res.x)) <= 1e3
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: c2d([[0, 1], [0, 0]], [0, 1], 0), "dt"),
+    (lambda: c2d([[0, 1], [0, 0]], [0, 1, 2], 0.1), "B has the wrong number of rows"),
+    (lambda: is_stable([[1, 2, 3]]), "square"),
+    (lambda: simulate_discrete([[1.0]], [1.0], [0.5], [1.0], -1), "steps"),
+    (lambda: simulate_discrete([[1.0]], [1.0], [0.5], [1.0], 2.5), "steps"),
+    (lambda: simulate_discrete([[1.0]], [1.0], [0.5, 1], [1.0], 2), "K has the wrong"),
+])
+def test_bad_inputs(call, match):
+    with pytest.raises(ControlInputError, match=match):
+        call()

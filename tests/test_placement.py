@@ -1,0 +1,277 @@
+"""Tests for ctrlnb.placement: Ackermann's formula, place, closed-loop poles."""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linear_sum_assignment
+
+from ctrlnb import (
+    ControlInputError,
+    IllConditionedWarning,
+    NotControllableError,
+    acker,
+    closed_loop_poles,
+    ctrb,
+    is_controllable,
+    place,
+    similarity_transform,
+)
+
+SETTINGS = settings(max_examples=40, derandomize=True, deadline=None)
+DOUBLE_INTEGRATOR = ([[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0])
+SPRING_MASS_DAMPER = ([[0.0, 1.0], [-3.0, -2.0]], [0.0, 1.0])
+INTEGRATOR_DESIGN = ([[0.0, 1, 0], [0, 0, 1], [0, -3, -2]], [0.0, 0, 1])
+BOTH = pytest.mark.parametrize("design", [acker, place], ids=["acker", "place"])
+
+
+def assert_poles_placed(A, B, K, poles, rtol=1e-3):
+    """eig(A - BK) equals ``poles`` as a multiset (optimal matching, multiplicity counted).
+
+    A pole repeated k times is a k-fold root, as sensitive as rtol**(1/k); a wrong gain moves
+    poles by O(1), far outside these tolerances.
+    """
+    eigs = np.linalg.eigvals(np.asarray(A) - np.asarray(B, float).reshape(len(A), -1) @ K)
+    poles = np.asarray(poles, complex)
+    assert eigs.shape == poles.shape
+    rows, cols = linear_sum_assignment(np.abs(eigs[:, None] - poles[None, :]))
+    mult = np.array([np.sum(poles == q) for q in poles[cols]])
+    err = np.abs(eigs[rows] - poles[cols]) / np.maximum(1.0, np.abs(poles[cols]))
+    assert np.all(err <= rtol ** (1.0 / mult)), (eigs, poles)
+    # the characteristic polynomial is well conditioned even for repeated poles
+    want = np.real(np.poly(poles))
+    np.testing.assert_allclose(np.real(np.poly(eigs)), want, atol=1e-6 * np.abs(want).max())
+
+
+def random_poles(rng, n, *, repeats):
+    """Integer poles in [-5, -1] (with repetition if ``repeats``), maybe one complex pair."""
+    if repeats:
+        poles = rng.integers(-5, 0, n).astype(complex)
+    else:
+        poles = rng.choice(np.arange(-2 * n, 0), n, replace=False).astype(complex)
+    if n >= 3 and rng.random() < 0.5:
+        re, im = -rng.integers(1, 4) - 0.5, rng.integers(1, 4)
+        poles[:2] = [re + 1j * im, re - 1j * im]
+    return poles
+
+
+@st.composite
+def controllable_systems(draw, max_inputs=1):
+    """Seeded random controllable (A, B), integer entries in [-3, 3], n in 2..6.
+
+    Single-input pairs are kept to cond(M_A) <= 1e6, so the expected accuracy of Ackermann's
+    formula is known; the poles are drawn from the same generator.
+    """
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n, m = draw(st.integers(2, 6)), draw(st.integers(1, max_inputs))
+    while True:
+        A = rng.integers(-3, 4, (n, n)).astype(float)
+        B = rng.integers(-3, 4, (n, m)).astype(float)
+        M = ctrb(A, B)
+        if np.linalg.matrix_rank(M) == n and (m > 1 or np.linalg.cond(M) <= 1e6):
+            return A, B, rng
+
+
+# ----------------------------------------------------------------------------- the notes' numbers
+@BOTH
+def test_double_integrator_poles_minus_2_minus_3(design):
+    np.testing.assert_allclose(design(*DOUBLE_INTEGRATOR, [-2, -3]), [[6, 5]], atol=1e-12)
+
+
+@BOTH
+def test_spring_mass_damper_poles_minus_2_minus_3(design):
+    np.testing.assert_allclose(design(*SPRING_MASS_DAMPER, [-2, -3]), [[3, 3]], atol=1e-12)
+
+
+@BOTH
+def test_integrator_design_poles_minus_2_3_4(design):
+    np.testing.assert_allclose(design(*INTEGRATOR_DESIGN, [-2, -3, -4]), [[24, 23, 7]],
+                               atol=1e-10)
+
+
+def test_acker_returns_a_row_and_place_returns_m_by_n():
+    assert acker(*INTEGRATOR_DESIGN, [-2, -3, -4]).shape == (1, 3)
+    assert place(np.diag([1.0, 2.0, 3.0]), np.ones((3, 2)) + np.eye(3)[:, :2],
+                 [-1, -2, -3]).shape == (2, 3)
+
+
+def test_acker_places_a_complex_pair():
+    K = acker(*DOUBLE_INTEGRATOR, [-1 + 2j, -1 - 2j])  # s^2 + 2 s + 5
+    assert K.dtype == float
+    np.testing.assert_allclose(K, [[5, 2]], atol=1e-12)
+
+
+def test_a_conjugate_within_rounding_is_accepted():
+    K = acker(*DOUBLE_INTEGRATOR, [-1 + 2j, -1 - 2j + 1e-13])
+    np.testing.assert_allclose(K, [[5, 2]], atol=1e-9)
+
+
+def test_acker_places_repeated_poles():
+    np.testing.assert_allclose(acker(*DOUBLE_INTEGRATOR, [-2, -2]), [[4, 4]], atol=1e-12)
+
+
+def test_place_places_a_pole_repeated_up_to_rank_b():
+    A, B = np.diag([1.0, 2.0, 3.0]), [[1, 0], [0, 1], [1, 1]]
+    assert_poles_placed(A, B, place(A, B, [-1, -1, -2]), [-1, -1, -2])
+
+
+def test_place_handles_dependent_input_columns():
+    A, B = np.array(INTEGRATOR_DESIGN[0]), np.array([[0, 0], [0, 0], [1, 2.0]])  # rank(B) = 1
+    K = place(A, B, [-2, -3, -4])
+    assert K.shape == (2, 3)
+    assert_poles_placed(A, B, K, [-2, -3, -4])
+
+
+def test_place_recovers_when_scipy_returns_a_gain_that_misses_the_poles():
+    # scipy's place_poles (YT) returns a gain ~1e14 here whose poles are near +-2e6 j
+    A = np.array([[2.0, 3, 1], [-1, -3, 2], [-3, -2, 1]])
+    B = np.array([[2.0, -1], [-2, 2], [-2, 2]])
+    poles = [-2.5 + 2j, -2.5 - 2j, -5]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # scipy's "Convergence was not reached"
+        K = place(A, B, poles)
+    assert_poles_placed(A, B, K, poles, rtol=1e-6)
+
+
+# ----------------------------------------------------------------------------- bad input
+@BOTH
+def test_wrong_number_of_poles(design):
+    with pytest.raises(ControlInputError, match="expected 2 poles, one per state"):
+        design(*DOUBLE_INTEGRATOR, [-1, -2, -3])
+    with pytest.raises(ControlInputError, match="expected 2 poles.*got 1"):
+        design(*DOUBLE_INTEGRATOR, [-1])
+
+
+@BOTH
+def test_nan_pole(design):
+    with pytest.raises(ControlInputError, match="finite"):
+        design(*DOUBLE_INTEGRATOR, [-1, np.nan])
+
+
+@BOTH
+def test_complex_pole_without_its_conjugate(design):
+    with pytest.raises(ControlInputError, match="conjugates: .*has no partner"):
+        design(*DOUBLE_INTEGRATOR, [-1 + 2j, -3])
+    with pytest.raises(ControlInputError, match="conjugates"):
+        design(*DOUBLE_INTEGRATOR, [-1 + 2j, -1 - 3j])
+
+
+@BOTH
+def test_poles_that_are_not_numbers(design):
+    with pytest.raises(ControlInputError, match="list of numbers"):
+        design(*DOUBLE_INTEGRATOR, ["a", "b"])
+
+
+def test_acker_rejects_multi_input_and_points_to_place():
+    with pytest.raises(ControlInputError, match=r"single input.*ctrlnb\.place"):
+        acker(np.eye(2), np.eye(2), [-1, -2])
+
+
+@BOTH
+def test_uncontrollable_pair_raises_with_the_modes(design):
+    with pytest.raises(NotControllableError, match="not controllable") as info:
+        design([[-1, 0], [0, -2]], [1, 0], [-3, -4])
+    np.testing.assert_allclose(info.value.modes, [-2.0])
+    assert isinstance(info.value, ControlInputError)
+
+
+def test_repeated_diagonal_eigenvalue_cannot_be_placed_with_one_input():
+    with pytest.raises(NotControllableError) as info:
+        acker([[-1, 0], [0, -1]], [1, 1], [-2, -3])
+    np.testing.assert_allclose(info.value.modes, [-1.0])
+
+
+def test_place_rejects_a_pole_repeated_more_than_rank_b():
+    with pytest.raises(ControlInputError, match=r"repeated 2 times.*rank\(B\) = 1.*acker"):
+        place(*DOUBLE_INTEGRATOR, [-2, -2])
+
+
+@BOTH
+def test_shape_mismatch(design):
+    with pytest.raises(ControlInputError, match="B has the wrong number of rows"):
+        design([[0, 1], [0, 0]], [0, 0, 1], [-1, -2])
+    with pytest.raises(ControlInputError, match="A must be square"):
+        design([[0, 1, 0], [0, 0, 1]], [0, 1], [-1, -2])
+
+
+def test_acker_warns_when_m_a_is_ill_conditioned():
+    A, B = np.diag(np.arange(1.0, 10.0)), np.ones(9)  # cond(M_A) ~ 4e10
+    with pytest.warns(IllConditionedWarning, match=r"cond = .*e\+10.*ctrlnb\.place"):
+        K = acker(A, B, -np.arange(1.0, 10.0))
+    assert K.shape == (1, 9)
+
+
+def test_acker_does_not_warn_when_well_conditioned():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        acker(*INTEGRATOR_DESIGN, [-2, -3, -4])
+
+
+# ----------------------------------------------------------------------------- closed-loop poles
+def test_closed_loop_poles_sorted_by_real_then_imaginary():
+    poles = closed_loop_poles(*DOUBLE_INTEGRATOR, [[5, 2]])
+    np.testing.assert_allclose(poles, [-1 - 2j, -1 + 2j], atol=1e-12)
+    np.testing.assert_allclose(closed_loop_poles(*INTEGRATOR_DESIGN, [24, 23, 7]), [-4, -3, -2],
+                               atol=1e-10)
+
+
+def test_closed_loop_poles_rejects_a_gain_of_the_wrong_shape():
+    with pytest.raises(ControlInputError, match=r"K must have shape \(inputs, states\) = \(1, 2\)"):
+        closed_loop_poles(*DOUBLE_INTEGRATOR, [1, 2, 3])
+    with pytest.raises(ControlInputError, match=r"= \(1, 2\)"):
+        closed_loop_poles(*DOUBLE_INTEGRATOR, [[1, 2], [3, 4]])
+
+
+# ----------------------------------------------------------------------------- properties
+@SETTINGS
+@given(controllable_systems())
+def test_acker_places_poles_with_multiplicity(system):
+    A, B, rng = system
+    poles = random_poles(rng, A.shape[0], repeats=True)
+    K = acker(A, B, poles)
+    assert K.shape == (1, A.shape[0]) and K.dtype == float
+    assert_poles_placed(A, B, K, poles)
+
+
+@SETTINGS
+@given(controllable_systems(max_inputs=3))
+def test_place_places_poles(system):
+    A, B, rng = system
+    poles = random_poles(rng, A.shape[0], repeats=False)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Convergence was not reached", UserWarning)
+        K = place(A, B, poles)
+    assert K.shape == (B.shape[1], A.shape[0])
+    assert_poles_placed(A, B, K, poles)
+    assert_poles_placed(A, B, K, closed_loop_poles(A, B, K), rtol=1e-12)
+
+
+@SETTINGS
+@given(controllable_systems())
+def test_acker_and_place_agree_for_one_input(system):
+    A, B, rng = system
+    poles = random_poles(rng, A.shape[0], repeats=False)
+    K_a, K_p = acker(A, B, poles), place(A, B, poles)
+    np.testing.assert_allclose(K_a, K_p, rtol=1e-6, atol=1e-6 * np.abs(K_p).max())
+
+
+@SETTINGS
+@given(controllable_systems())
+def test_acker_gain_transforms_with_the_state(system):
+    # x_hat = P x turns u = -K x into u = -(K P^-1) x_hat: the single-input gain is unique
+    A, B, rng = system
+    n = A.shape[0]
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    P = Q @ np.diag(rng.uniform(0.5, 2.0, n))
+    A_hat, B_hat, _, _ = similarity_transform(A, B, P)
+    assert is_controllable(A_hat, B_hat)
+    poles = random_poles(rng, n, repeats=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IllConditionedWarning)
+        K_hat = acker(A_hat, B_hat, poles)
+    K = acker(A, B, poles)
+    expected = np.linalg.solve(P.T, K.T).T
+    np.testing.assert_allclose(K_hat, expected, rtol=1e-6, atol=1e-6 * np.abs(expected).max())
+    assert_poles_placed(A_hat, B_hat, K_hat, poles)

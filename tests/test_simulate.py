@@ -1,0 +1,301 @@
+"""Exact LTI simulation, closed loops and the guarded nonlinear simulator (ctrlnb.simulate)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.linalg import expm, solve_sylvester
+
+from ctrlnb import (
+    ControlInputError,
+    SimResult,
+    Sinusoid,
+    Step,
+    augment_actuator,
+    augment_integrator,
+    simulate_feedback,
+    simulate_lti,
+    simulate_nonlinear,
+    stack,
+)
+
+DI_A = np.array([[0.0, 1.0], [0.0, 0.0]])
+SMD_A = np.array([[0.0, 1.0], [-3.0, -2.0]])
+B2 = np.array([[0.0], [1.0]])
+HYP = settings(max_examples=25, derandomize=True, deadline=None)
+
+
+def closed_form_sinusoid(A_cl, F, omega, x0, t):
+    """x' = A_cl x + F [sin wt, cos wt]: x = expm(A_cl t)(x0 - P w0) + P w(t), A_cl P - P S = -F."""
+    S = np.array([[0.0, omega], [-omega, 0.0]])
+    P = solve_sylvester(A_cl, -S, -F)
+    W = np.column_stack([np.sin(omega * t), np.cos(omega * t)])
+    return np.array([expm(A_cl * tk) @ (x0 - P @ W[0]) for tk in t]) + W @ P.T
+
+
+# --------------------------------------------------------------------------- closed forms
+def test_regulator_closed_form():
+    t = np.arange(0, 8.05, 0.1)
+    res = simulate_feedback(DI_A, B2, [6, 5], [1, 0], t)
+    assert isinstance(res, SimResult) and not res.diverged and res.message == ""
+    np.testing.assert_allclose(res.x[:, 0], 3 * np.exp(-2 * t) - 2 * np.exp(-3 * t), atol=1e-13)
+    np.testing.assert_allclose(res.x[:, 1], -6 * np.exp(-2 * t) + 6 * np.exp(-3 * t), atol=1e-13)
+    np.testing.assert_allclose(res.u[:, 0], -(6 * res.x[:, 0] + 5 * res.x[:, 1]), atol=1e-13)
+    assert res.x.shape == (t.size, 2) and res.u.shape == (t.size, 1)
+
+
+def test_set_point_closed_form_settles_at_half():
+    t = np.linspace(0, 10, 201)
+    res = simulate_feedback(SMD_A, B2, [3, 3], [0, 0], t, x_ref=[4, 0])
+    np.testing.assert_allclose(res.x[:, 0], 2 - 6 * np.exp(-2 * t) + 4 * np.exp(-3 * t),
+                               atol=1e-12)
+    assert res.x[-1, 0] == pytest.approx(2.0, abs=1e-7)
+    # a scalar reference means [r, r', ...]: the same loop
+    res2 = simulate_feedback(SMD_A, B2, [3, 3], [0, 0], t, x_ref=Step(4.0))
+    np.testing.assert_allclose(res2.x, res.x, atol=1e-13)
+
+
+def test_sinusoid_steady_state_amplitude_from_frequency_response():
+    w = 2.0
+    K = np.array([[3.0, 3.0]])
+    A_cl = SMD_A - B2 @ K
+    t = np.linspace(0, 25, 2501)
+    res = simulate_feedback(SMD_A, B2, K, [0, 0], t, x_ref=Sinusoid(omega=w))
+    # G(s) = e1^T (sI - A_cl)^-1 B K [1, s]^T from r to x1
+    G = np.linalg.solve(1j * w * np.eye(2) - A_cl, B2 @ K @ np.array([1.0, 1j * w]))[0]
+    late = t > 15
+    np.testing.assert_allclose(res.x[late, 0], abs(G) * np.sin(w * t[late] + np.angle(G)),
+                               atol=1e-10)
+    assert abs(G) < 1  # the notes' tracking lags and shrinks the sinusoid
+
+
+def test_integrator_sinusoid_tracking_closed_form():
+    w = 2.0
+    A_aug, B_aug, B_ref = augment_integrator(SMD_A, B2)
+    K = np.array([[24.0, 23.0, 7.0]])
+    r = Sinusoid(omega=w)
+    t = np.arange(0, 25.05, 0.1)
+    res = simulate_feedback(A_aug, B_aug, K, [0, 0, 0], t, x_ref=stack(0, r, r.diff()),
+                            disturbance=r, E=B_ref)
+    # forcing B K [0, sin, w cos] - B_ref... written on w = [sin, cos]
+    F = B_aug @ K @ np.array([[0, 0], [1, 0], [0, w]]) + B_ref @ np.array([[1.0, 0.0]])
+    expected = closed_form_sinusoid(A_aug - B_aug @ K, F, w, np.zeros(3), t)
+    np.testing.assert_allclose(res.x, expected, atol=1e-11)
+
+
+def test_exact_path_agrees_with_solve_ivp_on_the_actuator_example():
+    w = 2.0
+    A_aug, B_aug, B_ref = augment_integrator(SMD_A, B2)
+    A4, B4 = augment_actuator(A_aug, B_aug, 5.0)
+    E4 = np.vstack([B_ref, [[0.0]]])
+    from ctrlnb import place
+
+    K = place(A4, B4, [-2, -3, -4, -10])
+    r = Sinusoid(omega=w)
+    x_ref = stack(0, r, r.diff(), r.diff(2) + 2 * r.diff() + 3 * r)
+    t = np.arange(0, 20.05, 0.1)
+    exact = simulate_feedback(A4, B4, K, np.zeros(4), t, x_ref=x_ref, disturbance=r, E=E4)
+    ode = simulate_feedback(A4, B4, K, np.zeros(4), t, x_ref=x_ref, disturbance=r, E=E4,
+                            method="RK45", rtol=1e-11, atol=1e-13)
+    np.testing.assert_allclose(exact.x, ode.x, atol=1e-7)
+    np.testing.assert_allclose(exact.u, ode.u, atol=1e-6)
+    # the notes: "the performance with u_ss is slightly better than without"
+    without = simulate_feedback(A4, B4, K, np.zeros(4), t, x_ref=stack(0, r, r.diff(), 0),
+                                disturbance=r, E=E4)
+    late = t > 10
+    err_with = np.max(np.abs(exact.x[late, 1] - np.sin(w * t[late])))
+    err_without = np.max(np.abs(without.x[late, 1] - np.sin(w * t[late])))
+    assert err_with < err_without
+
+
+def test_callable_reference_takes_the_ode_path_and_agrees():
+    r = Sinusoid(omega=2.0)
+    t = np.linspace(0, 10, 201)
+    exact = simulate_feedback(SMD_A, B2, [3, 3], [0.5, 0], t, x_ref=r)
+    ode = simulate_feedback(SMD_A, B2, [3, 3], [0.5, 0], t, x_ref=lambda tt: r.state(tt, 2))
+    np.testing.assert_allclose(exact.x, ode.x, atol=1e-7)
+
+
+def test_input_disturbance_defaults_to_B():
+    t = np.linspace(0, 12, 121)
+    K = np.array([[3.0, 3.0]])
+    res = simulate_feedback(SMD_A, B2, K, [0, 0], t, disturbance=Step(1.0))
+    x_ss = -np.linalg.solve(SMD_A - B2 @ K, B2[:, 0])
+    np.testing.assert_allclose(res.x[-1], x_ss, atol=1e-7)
+    # feed-forward of -1 cancels the disturbance exactly
+    res2 = simulate_feedback(SMD_A, B2, K, [0, 0], t, disturbance=Step(1.0), u_ff=-1.0)
+    np.testing.assert_allclose(res2.x, 0, atol=1e-14)
+
+
+def test_nonuniform_grid_matches_uniform():
+    t = np.linspace(0, 5, 51)
+    rng = np.random.default_rng(0)
+    t2 = np.unique(np.concatenate([t, rng.uniform(0, 5, 30)]))
+    a = simulate_feedback(SMD_A, B2, [3, 3], [1, 0], t, x_ref=Sinusoid(omega=1.5))
+    b = simulate_feedback(SMD_A, B2, [3, 3], [1, 0], t2, x_ref=Sinusoid(omega=1.5))
+    idx = np.searchsorted(t2, t)
+    np.testing.assert_allclose(b.x[idx], a.x, atol=1e-12)
+
+
+def test_grid_not_starting_at_zero_uses_absolute_time():
+    r = Sinusoid(omega=1.0)
+    full = simulate_feedback(SMD_A, B2, [3, 3], [0, 0], np.linspace(0, 6, 61), x_ref=r)
+    late = simulate_feedback(SMD_A, B2, [3, 3], full.x[30], np.linspace(3, 6, 31), x_ref=r)
+    np.testing.assert_allclose(late.x, full.x[30:], atol=1e-12)
+
+
+# --------------------------------------------------------------------------- saturation
+@pytest.mark.parametrize("x_des, settles_at", [(4.0, 10.0 / 3.0), (2.0, 2.0)])
+def test_saturation_limits_the_applied_input(x_des, settles_at):
+    # the notes' actuator-constraint example: holding x1 = 4 needs u = 3 * 4 = 12 > 10, so x1
+    # can only reach 10 / 3; the set point 2 (u = 6) is reachable
+    A_aug, B_aug, B_ref = augment_integrator(SMD_A, B2)
+    K = np.array([[24.0, 23.0, 7.0]])
+    t = np.arange(0, 15.05, 0.1)
+    res = simulate_feedback(A_aug, B_aug, K, [0, 0, 0], t, x_ref=stack(0, x_des, 0),
+                            disturbance=Step(x_des), E=B_ref, limit=10.0)
+    assert not res.diverged
+    assert np.max(np.abs(res.u)) <= 10.0 + 1e-12
+    np.testing.assert_allclose(res.u, np.clip(res.u_cmd, -10, 10))
+    assert res.u_cmd is not res.u
+    assert res.x[-1, 1] == pytest.approx(settles_at, abs=1e-2)
+
+
+# --------------------------------------------------------------------------- simulate_lti
+def test_free_response_is_the_matrix_exponential():
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(3, 3))
+    x0 = rng.normal(size=3)
+    t = np.linspace(0, 2, 21)
+    res = simulate_lti(A, np.zeros((3, 1)), x0, t)
+    expected = np.array([expm(A * tk) @ x0 for tk in t])
+    np.testing.assert_allclose(res.x, expected, rtol=1e-11, atol=1e-12)
+
+
+def test_first_order_hold_is_exact_for_a_ramp():
+    t = np.linspace(0, 2, 11)
+    res = simulate_lti(DI_A, B2, [0, 0], t, u=t)          # x'' = t
+    np.testing.assert_allclose(res.x[:, 0], t ** 3 / 6, atol=1e-13)
+    np.testing.assert_allclose(res.x[:, 1], t ** 2 / 2, atol=1e-13)
+    np.testing.assert_array_equal(res.u[:, 0], t)
+
+
+@HYP
+@given(a=st.floats(0.1, 3), w=st.floats(0.1, 4), p=st.floats(-3, 3))
+def test_sinusoid_input_is_exact(a, w, p):
+    t = np.linspace(0, 4, 41)
+    res = simulate_lti(DI_A, B2, [0, 0], t, u=Sinusoid(a, w, p))
+    # x'' = a sin(w t + p), x(0) = x'(0) = 0
+    x1 = (a / w ** 2) * (np.sin(p) - np.sin(w * t + p) + w * t * np.cos(p))
+    np.testing.assert_allclose(res.x[:, 0], x1, atol=1e-10)
+
+
+def test_callable_and_grid_inputs():
+    t = np.linspace(0, 3, 31)
+    a = simulate_lti(SMD_A, B2, [1, 0], t, u=lambda tt: [np.sin(tt)])
+    b = simulate_lti(SMD_A, B2, [1, 0], t, u=np.sin(t))
+    np.testing.assert_array_equal(a.x, b.x)
+    c = simulate_lti(SMD_A, B2, [1, 0], t, u=Sinusoid())
+    np.testing.assert_allclose(b.x, c.x, atol=2e-3)      # hold error of a sampled sine, dt = 0.1
+    fine = np.linspace(0, 3, 3001)
+    d = simulate_lti(SMD_A, B2, [1, 0], fine, u=np.sin(fine))
+    np.testing.assert_allclose(d.x[::100], c.x, atol=1e-6)   # FOH error shrinks as dt^2
+
+
+def test_simulate_lti_equals_open_loop_feedback():
+    t = np.linspace(0, 3, 31)
+    a = simulate_lti(SMD_A, B2, [1, 0], t, u=Step(2.0))
+    b = simulate_feedback(SMD_A, B2, [0, 0], [1, 0], t, u_ff=Step(2.0))
+    np.testing.assert_allclose(a.x, b.x, atol=1e-13)
+    np.testing.assert_allclose(a.u, b.u, atol=1e-13)
+
+
+# --------------------------------------------------------------------------- divergence
+@pytest.mark.parametrize("kwargs", [{}, {"method": "RK45"}, {"limit": 50.0, "blowup": 1e4}])
+def test_unstable_closed_loop_stops_early(kwargs):
+    t = np.linspace(0, 60, 601)
+    # K = [-6, 5] puts a pole at +1: x grows like e^t and passes 1e6 near t = 14
+    res = simulate_feedback(DI_A, B2, [-6, 5], [1, 0], t, **kwargs)
+    assert res.diverged
+    assert "stopped early" in res.message and "unstable" in res.message
+    assert 1 < res.t[-1] < 40          # stopped well before the end of the grid (60 s)
+    assert res.x.shape == (res.t.size, 2) and res.u.shape == (res.t.size, 1)
+    assert np.max(np.abs(res.x)) <= kwargs.get("blowup", 1e6)
+
+
+def test_finite_time_blowup_in_nonlinear_system():
+    res = simulate_nonlinear(lambda t, x: x ** 2, [1.0], np.linspace(0, 2, 201))
+    assert res.diverged and res.t[-1] < 1.0 and "near t =" in res.message
+    np.testing.assert_allclose(res.x[:, 0], 1 / (1 - res.t), rtol=1e-6)
+
+
+def test_stiff_system_stops_on_the_wall_time_budget():
+    res = simulate_nonlinear(lambda t, x: -1e8 * x, [1.0], np.linspace(0, 100, 11),
+                             max_wall_time=0.2)
+    assert res.diverged and "max_wall_time" in res.message and "Radau" in res.message
+    ok = simulate_nonlinear(lambda t, x: -1e8 * x, [1.0], np.linspace(0, 100, 11),
+                            method="Radau")
+    assert not ok.diverged and abs(ok.x[-1, 0]) < 1e-6
+
+
+def test_max_step_defaults_to_the_grid_spacing():
+    # a narrow pulse at t = 5 between samples would be stepped over by an unconstrained solver
+    def f(t, x):
+        return [1.0 if 5.0 <= t <= 5.02 else 0.0]
+
+    t = np.linspace(0, 10, 501)                     # spacing 0.02
+    res = simulate_nonlinear(f, [0.0], t)
+    assert res.x[-1, 0] == pytest.approx(0.02, rel=0.05)
+
+
+def test_nonlinear_pendulum_energy_is_conserved():
+    def f(t, x):
+        return [x[1], -np.sin(x[0])]
+
+    res = simulate_nonlinear(f, [1.0, 0.0], np.linspace(0, 20, 401))
+    energy = 0.5 * res.x[:, 1] ** 2 - np.cos(res.x[:, 0])
+    np.testing.assert_allclose(energy, energy[0], atol=1e-7)
+    assert res.u.shape == (401, 0)
+
+
+# --------------------------------------------------------------------------- bad inputs
+@pytest.mark.parametrize("kwargs, match", [
+    ({"t": [0, 2, 1]}, "strictly increasing"),
+    ({"t": [[0, 1]]}, "1-D"),
+    ({"x0": [1, 0, 0]}, "x0 must have 2 entries"),
+    ({"K": [1, 2, 3]}, "K has the wrong number of columns"),
+    ({"x_ref": [1, 2, 3]}, "x_ref must have 2 entries"),
+    ({"x_ref": stack(1, 2, 3)}, "x_ref has 3 components"),
+    ({"x_ref": lambda t: [1, 2, 3]}, r"x_ref\(t\) must return 2"),
+    ({"u_ff": "big"}, "u_ff"),
+    ({"limit": -1}, "limit"),
+    ({"method": "euler"}, "method must be"),
+    ({"method": "exact", "limit": 1.0}, "method='exact'"),
+    ({"E": [[1, 0, 0]]}, "E has the wrong number of rows"),
+    ({"x0": [2e6, 0]}, "blowup"),
+])
+def test_feedback_bad_inputs(kwargs, match):
+    args = {"A": SMD_A, "B": B2, "K": [3, 3], "x0": [0, 0], "t": np.linspace(0, 1, 11)}
+    args.update(kwargs)
+    with pytest.raises(ControlInputError, match=match):
+        simulate_feedback(**args)
+
+
+def test_scalar_reference_for_two_inputs_is_rejected():
+    with pytest.raises(ControlInputError, match="stack"):
+        simulate_feedback(np.zeros((2, 2)), np.eye(2), np.eye(2), [0, 0], [0, 1], u_ff=Step(1.0))
+
+
+def test_nonlinear_bad_inputs():
+    with pytest.raises(ControlInputError, match="f must be a function"):
+        simulate_nonlinear("f", [0.0], [0, 1])
+    with pytest.raises(ControlInputError, match="must return 2"):
+        simulate_nonlinear(lambda t, x: [0.0], [0.0, 1.0], [0, 1])
+    with pytest.raises(ControlInputError, match="method"):
+        simulate_nonlinear(lambda t, x: -x, [1.0], [0, 1], method="euler")
+
+
+def test_single_sample_grid():
+    res = simulate_feedback(SMD_A, B2, [3, 3], [1, 0], [0.0])
+    assert res.x.shape == (1, 2) and not res.diverged
+    assert simulate_nonlinear(lambda t, x: -x, [1.0], [0.0]).x.shape == (1, 1)

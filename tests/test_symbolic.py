@@ -1,0 +1,123 @@
+"""Symbolic Ackermann, steady-state error and characteristic polynomial (ctrlnb.symbolic)."""
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ctrlnb
+from ctrlnb import ControlInputError, NotControllableError
+from ctrlnb import symbolic as sym
+
+HYP = settings(max_examples=30, derandomize=True, deadline=None)
+a0, a1, a2, p1, p2, p3, s = sp.symbols("a0 a1 a2 p1 p2 p3 s")
+rationals = st.fractions(min_value=-6, max_value=6, max_denominator=4)
+neg_rationals = st.fractions(min_value=-8, max_value=-1, max_denominator=3)
+
+
+def test_symbolic_package_is_not_imported_by_ctrlnb():
+    assert "symbolic" not in ctrlnb.__all__
+
+
+def test_general_second_order_gain():
+    A, B = sym.companion_plant(a0, a1)
+    K = sym.acker(A, B, [p1, p2])
+    assert K.shape == (1, 2)
+    assert sp.expand(K[0] - (p1 * p2 - a0)) == 0
+    assert sp.expand(K[1] - (-(p1 + p2) - a1)) == 0
+
+
+def test_double_integrator_gain_6_5():
+    assert sym.acker([[0, 1], [0, 0]], [0, 1], [-2, -3]) == sp.Matrix([[6, 5]])
+    assert sym.acker(*sym.companion_plant(0, 0), [-2, -3]) == sp.Matrix([[6, 5]])
+
+
+def test_spring_mass_damper_numbers():
+    A, B = sym.companion_plant(3, 2)
+    K = sym.acker(A, B, [-2, -3])
+    assert K == sp.Matrix([[3, 3]])
+    assert sym.steady_state_error(A, B, K, [4, 0]) == sp.Matrix([-2, 0])
+
+
+def test_characteristic_polynomial():
+    A, _ = sym.companion_plant(a0, a1)
+    assert sp.expand(sym.characteristic_polynomial(A, s) - (s ** 2 + a1 * s + a0)) == 0
+    M = [[1, 2, 0], [0, 3, 1], [4, 0, -1]]
+    coeffs = sp.Poly(sym.characteristic_polynomial(M, "s"), sp.Symbol("s")).all_coeffs()
+    np.testing.assert_allclose([float(c) for c in coeffs], np.poly(np.array(M, float)),
+                               atol=1e-10)
+
+
+@HYP
+@given(c0=rationals, c1=rationals, q1=neg_rationals, q2=neg_rationals)
+def test_substituted_gain_equals_numeric(c0, c1, q1, q2):
+    A, B = sym.companion_plant(a0, a1)
+    K = sym.acker(A, B, [p1, p2])
+    values = {a0: sp.Rational(c0), a1: sp.Rational(c1), p1: sp.Rational(q1), p2: sp.Rational(q2)}
+    K_num = np.array(K.subs(values), dtype=float)
+    A_num = np.array(A.subs(values), dtype=float)
+    B_num = np.array(B, dtype=float)
+    np.testing.assert_allclose(K_num, ctrlnb.acker(A_num, B_num, [float(q1), float(q2)]),
+                               rtol=1e-9, atol=1e-9)
+    poles = np.sort(np.linalg.eigvals(A_num - B_num @ K_num).real)
+    np.testing.assert_allclose(poles, np.sort([float(q1), float(q2)]), atol=1e-6)
+
+
+@HYP
+@given(c0=st.fractions(1, 6, max_denominator=4), c1=rationals,
+       k1=st.fractions(0, 10, max_denominator=3), k2=st.fractions(0, 10, max_denominator=3),
+       r=st.integers(-5, 5))
+def test_substituted_steady_state_error_equals_numeric(c0, c1, k1, k2, r):
+    k1s, k2s, rs = sp.symbols("k1 k2 r")
+    A, B = sym.companion_plant(a0, a1)
+    e = sym.steady_state_error(A, B, [k1s, k2s], [rs, 0])
+    values = {a0: sp.Rational(c0), a1: sp.Rational(c1), k1s: sp.Rational(k1),
+              k2s: sp.Rational(k2), rs: r}
+    e_num = np.array(e.subs(values), dtype=float).ravel()
+    expected = ctrlnb.steady_state_error(np.array(A.subs(values), dtype=float), [0, 1],
+                                         [float(k1), float(k2)], [r, 0])
+    np.testing.assert_allclose(e_num, expected, rtol=1e-9, atol=1e-12)
+
+
+def test_general_third_order_companion_gain_is_small_and_right():
+    A = sp.Matrix([[0, 1, 0], [0, 0, 1], [-a0, -a1, -a2]])
+    B = sp.Matrix([0, 0, 1])
+    K = sym.acker(A, B, [p1, p2, p3])
+    desired = sp.Poly(sp.expand((s - p1) * (s - p2) * (s - p3)), s).all_coeffs()[::-1]
+    expected = [desired[0] - a0, desired[1] - a1, desired[2] - a2]
+    for k, e in zip(K, expected, strict=True):
+        assert sp.expand(k - e) == 0
+    assert sum(sp.count_ops(k) for k in K) < 40          # no expression swell
+
+
+def test_integrator_augmented_gain_is_24_23_7():
+    A_aug = sp.Matrix([[0, 1, 0], [0, 0, 1], [0, -3, -2]])
+    assert sym.acker(A_aug, [0, 0, 1], [-2, -3, -4]) == sp.Matrix([[24, 23, 7]])
+
+
+def test_non_companion_plant_with_symbols():
+    # x1' = x2, x2' = -a0 x1 + b u (input gain b): K scales with 1/b
+    b = sp.Symbol("b", nonzero=True)
+    A = sp.Matrix([[0, 1], [-a0, 0]])
+    K = sym.acker(A, sp.Matrix([0, b]), [p1, p2])
+    assert sp.simplify(K[0] - (p1 * p2 - a0) / b) == 0
+    assert sp.simplify(K[1] + (p1 + p2) / b) == 0
+
+
+def test_symbolic_errors():
+    A, B = sym.companion_plant(a0, a1)
+    with pytest.raises(ControlInputError, match="poles must have n = 2"):
+        sym.acker(A, B, [p1])
+    with pytest.raises(ControlInputError, match="single input"):
+        sym.acker(A, sp.eye(2), [p1, p2])
+    with pytest.raises(NotControllableError, match="not controllable"):
+        sym.acker(sp.diag(a0, a0), [1, 1], [p1, p2])
+    with pytest.raises(ControlInputError, match="singular"):
+        sym.steady_state_error(A, B, [-a0, 0], [1, 0])
+    with pytest.raises(ControlInputError, match="square"):
+        sym.characteristic_polynomial([[1, 2, 3]])
+    with pytest.raises(ControlInputError, match="B has the wrong number of rows"):
+        sym.acker(A, [0, 0, 1], [p1, p2])
+    with pytest.raises(ControlInputError, match="K must have shape"):
+        sym.steady_state_error(A, B, [1, 2, 3], [1, 0])

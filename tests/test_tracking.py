@@ -1,0 +1,171 @@
+"""Set-point error, integrator and actuator augmentation (ctrlnb.tracking)."""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ctrlnb import (
+    ControlInputError,
+    IllConditionedWarning,
+    Step,
+    augment_actuator,
+    augment_integrator,
+    simulate_feedback,
+    stack,
+    steady_state_error,
+)
+from ctrlnb.examples import smd_with_integrator, smd_with_integrator_and_actuator
+
+SMD_A = np.array([[0.0, 1.0], [-3.0, -2.0]])
+SMD_B = np.array([[0.0], [1.0]])
+HYP = settings(max_examples=60, derandomize=True, deadline=None)
+
+
+def companion_gain(a_coeffs, poles):
+    """Gain for a companion-form plant: desired minus open-loop coefficients (hand formula)."""
+    desired = np.real(np.poly(poles))[1:][::-1]      # [c0, c1, ..., c_{n-1}]
+    return (desired - np.asarray(a_coeffs, float))[None, :]
+
+
+def test_notes_steady_state_error_is_half_the_set_point():
+    e_ss = steady_state_error(SMD_A, SMD_B, [3, 3], [4, 0])
+    np.testing.assert_allclose(e_ss, [-2.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(np.array([4.0, 0.0]) + e_ss, [2.0, 0.0], atol=1e-12)
+
+
+def test_hand_gain_matches_notes():
+    np.testing.assert_allclose(companion_gain([3, 2], [-2, -3]), [[3, 3]])
+
+
+def test_no_error_when_set_point_is_an_equilibrium():
+    # double integrator: A x_des = 0 for x_des = [1, 0], so the error vanishes
+    e = steady_state_error([[0, 1], [0, 0]], [0, 1], [6, 5], [1, 0])
+    np.testing.assert_allclose(e, [0, 0], atol=1e-14)
+
+
+@HYP
+@given(a0=st.integers(1, 20), a1=st.integers(-5, 10), r=st.integers(1, 10),
+       scales=st.lists(st.floats(1.0, 50.0), min_size=2, max_size=5, unique=True))
+def test_larger_gains_shrink_the_error_but_never_remove_it(a0, a1, r, scales):
+    A = np.array([[0.0, 1.0], [-a0, -a1]])
+    errors = []
+    for c in sorted(scales):
+        K = companion_gain([a0, a1], [-2 * c, -3 * c])
+        e = steady_state_error(A, SMD_B, K, [r, 0])
+        # closed form: e1 = -a0 r / (a0 + k1)
+        assert e[0] == pytest.approx(-a0 * r / (a0 + K[0, 0]), rel=1e-9)
+        errors.append(abs(e[0]))
+    assert all(err > 0 for err in errors)
+    assert all(b < a for a, b in zip(errors, errors[1:], strict=False))
+
+
+def test_singular_closed_loop_raises_with_advice():
+    with pytest.raises(ControlInputError, match="closed-loop pole at 0.*away from 0"):
+        steady_state_error(SMD_A, SMD_B, [-3, 0], [4, 0])
+
+
+def test_nearly_singular_closed_loop_warns():
+    with pytest.warns(IllConditionedWarning, match="nearly singular"):
+        steady_state_error(SMD_A, SMD_B, [-3 + 1e-12, 0], [4, 0])
+
+
+def test_well_conditioned_does_not_warn():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        steady_state_error(SMD_A, SMD_B, [3, 3], [4, 0])
+
+
+@pytest.mark.parametrize("K, x_des, match", [
+    ([3, 3, 3], [4, 0], "K has the wrong number of columns"),
+    ([[3, 3], [1, 1]], [4, 0], "K has the wrong number of rows"),
+    ([3, 3], [4, 0, 0], "x_des must have 2 entries"),
+    ([3, np.nan], [4, 0], "NaN"),
+])
+def test_steady_state_error_bad_inputs(K, x_des, match):
+    with pytest.raises(ControlInputError, match=match):
+        steady_state_error(SMD_A, SMD_B, K, x_des)
+
+
+def test_augment_integrator_matches_the_notes():
+    A_aug, B_aug, B_ref = augment_integrator(SMD_A, SMD_B)
+    A_notes, B_notes = smd_with_integrator()
+    np.testing.assert_array_equal(A_aug, A_notes)
+    np.testing.assert_array_equal(B_aug, B_notes)
+    np.testing.assert_array_equal(B_ref, [[-1.0], [0.0], [0.0]])
+
+
+def test_integrator_gain_24_23_7():
+    A_aug, B_aug, _ = augment_integrator(SMD_A, SMD_B)
+    # A_aug is in companion form with characteristic polynomial s^3 + 2 s^2 + 3 s + 0
+    np.testing.assert_allclose(np.poly(A_aug), [1, 2, 3, 0], atol=1e-12)
+    K = companion_gain([0, 3, 2], [-2, -3, -4])
+    np.testing.assert_allclose(K, [[24, 23, 7]])
+    poles = np.sort(np.linalg.eigvals(A_aug - B_aug @ K).real)
+    np.testing.assert_allclose(poles, [-4, -3, -2], atol=1e-9)
+
+
+def test_integrator_gain_agrees_with_place():
+    from ctrlnb import place
+
+    A_aug, B_aug, _ = augment_integrator(SMD_A, SMD_B)
+    np.testing.assert_allclose(place(A_aug, B_aug, [-2, -3, -4]), [[24, 23, 7]], atol=1e-9)
+
+
+@pytest.mark.parametrize("C", [1, [0, 1], [[0.0, 1.0]]])
+def test_integrator_tracks_a_chosen_output(C):
+    A_aug, B_aug, B_ref = augment_integrator(SMD_A, SMD_B, C=C)
+    np.testing.assert_array_equal(A_aug[0], [0, 0, 1])
+    assert B_ref.shape == (3, 1)
+
+
+def test_integrator_with_two_outputs():
+    A = np.diag([-1.0, -2.0, -3.0])
+    B = np.eye(3)[:, :2]
+    A_aug, B_aug, B_ref = augment_integrator(A, B, C=[[1, 0, 0], [0, 1, 0]])
+    assert A_aug.shape == (5, 5) and B_aug.shape == (5, 2) and B_ref.shape == (5, 2)
+    np.testing.assert_array_equal(B_ref[:2], -np.eye(2))
+    np.testing.assert_array_equal(A_aug[2:, 2:], A)
+
+
+@pytest.mark.parametrize("C, match", [(5, "must be in 0..1"), ([1, 0, 0], "columns")])
+def test_integrator_bad_output(C, match):
+    with pytest.raises(ControlInputError, match=match):
+        augment_integrator(SMD_A, SMD_B, C=C)
+
+
+def test_integrator_removes_the_steady_state_error():
+    A_aug, B_aug, B_ref = augment_integrator(SMD_A, SMD_B)
+    K = companion_gain([0, 3, 2], [-2, -3, -4])
+    t = np.linspace(0, 15, 301)
+    res = simulate_feedback(A_aug, B_aug, K, [0, 0, 0], t, x_ref=stack(0, Step(4.0), 0),
+                            disturbance=Step(4.0), E=B_ref)
+    assert not res.diverged
+    assert res.x[-1, 1] == pytest.approx(4.0, abs=1e-6)
+    # without the integrator the same plant settles at half the set point
+    plain = simulate_feedback(SMD_A, SMD_B, [3, 3], [0, 0], t, x_ref=[4, 0])
+    assert plain.x[-1, 0] == pytest.approx(2.0, abs=1e-6)
+
+
+def test_augment_actuator_matches_the_notes_code():
+    A_aug, B_aug, _ = augment_integrator(SMD_A, SMD_B)
+    A_act, B_act = augment_actuator(A_aug, B_aug, 5.0)
+    A_ex, B_ex = smd_with_integrator_and_actuator(5.0)
+    np.testing.assert_array_equal(A_act, A_ex)
+    np.testing.assert_array_equal(B_act, B_ex)
+    # erratum: the input vector is [0; 0; 0; k_u], not [0; 0; 0; 1]
+    assert B_act[-1, 0] == 5.0
+
+
+def test_augment_actuator_multi_input():
+    A_act, B_act = augment_actuator(np.zeros((2, 2)), np.eye(2), 2.0)
+    np.testing.assert_array_equal(A_act[2:, 2:], -2 * np.eye(2))
+    np.testing.assert_array_equal(B_act[2:], 2 * np.eye(2))
+
+
+@pytest.mark.parametrize("k_u", [0, -1, np.inf, "fast"])
+def test_augment_actuator_rejects_bad_bandwidth(k_u):
+    with pytest.raises(ControlInputError, match="k_u"):
+        augment_actuator(SMD_A, SMD_B, k_u)
