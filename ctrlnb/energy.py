@@ -1,0 +1,296 @@
+"""Minimum control energy: how hard it is to steer a state, from the controllability Gramian.
+
+A pair (A, B) is controllable when the controllability matrix M_A has full row rank, but rank is a
+yes/no answer. The *finite-horizon controllability Gramian*
+
+    W(T) = integral_0^T e^{A tau} B B^T e^{A^T tau} d tau
+
+measures how far: the least input energy that steers x(0) = x0 to x(T) = xf is
+
+    E_min = d^T W(T)^{-1} d,    d = xf - e^{A T} x0,
+
+reached by u(t) = B^T e^{A^T (T - t)} W(T)^{-1} d. W(T) is invertible exactly when M_A has full row
+rank, and as a system approaches uncontrollability the smallest eigenvalue of W(T) (and the smallest
+singular value of M_A) goes to zero, so E_min grows without bound.
+
+The discrete counterpart, :func:`steer_discrete`, solves the notes' equation
+x[N] - A^N x[0] = M_A [u[N-1]; ...; u[0]] for the smallest input sequence.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+from ._validate import as_vector, positive_scalar, state_pair
+from .errors import ControlInputError, NotControllableError
+
+__all__ = [
+    "gramian",
+    "minimum_energy",
+    "MinimumEnergyResult",
+    "minimum_energy_control",
+    "steer_discrete",
+]
+
+
+def _van_loan(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Return (W(T), e^{A T}) from one matrix exponential (Van Loan, 1978)."""
+    n = A.shape[0]
+    M = np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * T
+    F = expm(M)
+    eAT_T = F[n:, n:]                      # e^{A^T T}
+    W = eAT_T.T @ F[:n, n:]                # = int_0^T e^{A s} B B^T e^{A^T s} ds
+    return 0.5 * (W + W.T), eAT_T.T
+
+
+def gramian(A, B, T) -> np.ndarray:
+    """Finite-horizon controllability Gramian W(T) = int_0^T e^{A t} B B^T e^{A^T t} dt.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix.
+    B : array_like, shape (n, m)
+        Input matrix.
+    T : float
+        Horizon (> 0). Unlike ``control.gram``, A need not be stable.
+
+    Returns
+    -------
+    W : ndarray, shape (n, n)
+        Symmetric positive semi-definite; positive definite exactly when (A, B) is controllable.
+
+    Notes
+    -----
+    Computed with Van Loan's block exponential
+    ``expm([[-A, B B^T], [0, A^T]] T) = [[F11, F12], [0, F22]]``, ``W = F22^T F12``.
+
+    Examples
+    --------
+    The double integrator x'' = u over T = 1: W = [[1/3, 1/2], [1/2, 1]].
+
+    >>> import numpy as np
+    >>> W = gramian([[0, 1], [0, 0]], [[0], [1]], 1.0)
+    >>> np.allclose(W, [[1/3, 1/2], [1/2, 1]])
+    True
+    """
+    A, B = state_pair(A, B)
+    T = positive_scalar(T, "T (the horizon)")
+    return _van_loan(A, B @ B.T, T)[0]
+
+
+def _energy_from(W: np.ndarray, d: np.ndarray) -> float:
+    """d^T W^+ d, or inf when d has a component where W is (numerically) singular."""
+    w, V = np.linalg.eigh(W)
+    c = V.T @ d
+    scale = max(float(w.max()), np.finfo(float).tiny)
+    tol = W.shape[0] * np.finfo(float).eps * scale
+    small = w <= tol
+    dnorm = max(float(np.linalg.norm(d)), 1.0)
+    if np.any(np.abs(c[small]) > 1e-9 * dnorm):
+        return float("inf")
+    return float(np.sum(c[~small] ** 2 / w[~small]))
+
+
+def minimum_energy(A, B, x0, xf, T) -> float:
+    """Least input energy int_0^T |u(t)|^2 dt that steers x(0) = x0 to x(T) = xf.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    x0, xf : array_like, shape (n,)
+        Initial and target state.
+    T : float
+        Time allowed (> 0).
+
+    Returns
+    -------
+    float
+        ``d^T W(T)^{-1} d`` with ``d = xf - e^{A T} x0``; ``inf`` when the target is unreachable
+        (d has a component outside the range of the Gramian: an uncontrollable direction).
+
+    Examples
+    --------
+    Moving the double integrator from rest at 0 to rest at 1 in one second costs 12:
+
+    >>> round(minimum_energy([[0, 1], [0, 0]], [[0], [1]], [0, 0], [1, 0], 1.0), 6)
+    12.0
+
+    An input that reaches only the first state cannot move the second one:
+
+    >>> minimum_energy([[-1, 0], [0, -2]], [[1], [0]], [0, 0], [0, 1], 1.0)
+    inf
+    """
+    A, B = state_pair(A, B)
+    n = A.shape[0]
+    x0 = as_vector(x0, "x0", size=n)
+    xf = as_vector(xf, "xf", size=n)
+    T = positive_scalar(T, "T (the horizon)")
+    W, eAT = _van_loan(A, B @ B.T, T)
+    return _energy_from(W, xf - eAT @ x0)
+
+
+@dataclass(frozen=True)
+class MinimumEnergyResult:
+    """The minimum-energy steering of :func:`minimum_energy_control`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+    x : ndarray, shape (N, n)
+        State along the way (exact: no numerical integration).
+    u : ndarray, shape (N, m)
+        The minimum-energy input u(t) = B^T e^{A^T (T - t)} W(T)^{-1} d.
+    energy : float
+        int_0^T |u|^2 dt = d^T W(T)^{-1} d.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    energy: float
+
+
+def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
+    """The input of least energy from x0 to xf in time T, and the state it produces.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    x0, xf : array_like, shape (n,)
+    T : float
+        Time allowed (> 0).
+    t : array_like, optional
+        Sample times in [0, T] (default: 101 points from 0 to T).
+
+    Returns
+    -------
+    MinimumEnergyResult
+
+    Raises
+    ------
+    NotControllableError
+        If xf cannot be reached from x0 (an uncontrollable direction is involved).
+
+    Notes
+    -----
+    With ``lam = W(T)^{-1} d``, ``u(t) = B^T e^{A^T (T - t)} lam`` and, exactly,
+    ``x(t) = e^{A t} x0 + W(t) e^{A^T (T - t)} lam``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = minimum_energy_control([[0, 1], [0, 0]], [[0], [1]], [0, 0], [1, 0], 1.0)
+    >>> np.allclose(r.x[-1], [1, 0]), round(r.energy, 6)
+    (True, 12.0)
+    >>> print(np.round(r.u[[0, -1], 0], 6))   # u(t) = 6 - 12 t
+    [ 6. -6.]
+    """
+    A, B = state_pair(A, B)
+    n = A.shape[0]
+    x0 = as_vector(x0, "x0", size=n)
+    xf = as_vector(xf, "xf", size=n)
+    T = positive_scalar(T, "T (the horizon)")
+    t = np.linspace(0.0, T, 101) if t is None else np.asarray(t, dtype=float).ravel()
+    if t.size == 0 or t.min() < 0 or t.max() > T * (1 + 1e-12):
+        raise ControlInputError(
+            f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "
+            f"{t.min() if t.size else 'nothing'} to {t.max() if t.size else 'nothing'}."
+        )
+    BBt = B @ B.T
+    W_T, eAT = _van_loan(A, BBt, T)
+    d = xf - eAT @ x0
+    energy = _energy_from(W_T, d)
+    if not np.isfinite(energy):
+        raise NotControllableError(
+            "xf cannot be reached from x0: the difference xf - e^{AT} x0 lies partly in a "
+            "direction no input reaches (the Gramian is singular there). Check "
+            "ctrlnb.uncontrollable_modes(A, B), or choose a reachable target.",
+        )
+    lam = np.linalg.lstsq(W_T, d, rcond=None)[0]
+    # F(t) = expm([[-A, BB^T], [0, A^T]] t) = [[e^{-At}, F12], [0, e^{A^T t}]] gives everything at
+    # one sample: e^{At} = F22^T, W(t) = F22^T F12, e^{A^T (T - t)} = e^{A^T T} F11^T.
+    # On a uniform grid F(t_k) = F(t_0) F(h)^k: one exponential for the whole grid.
+    G = np.block([[-A, BBt], [np.zeros((n, n)), A.T]])
+    steps = np.diff(t)
+    uniform = t.size > 2 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0)
+    step = expm(G * steps[0]) if uniform else None
+    F = expm(G * t[0])
+    x = np.empty((t.size, n))
+    u = np.empty((t.size, B.shape[1]))
+    for k in range(t.size):
+        if k:
+            F = F @ step if uniform else expm(G * t[k])
+        eAt = F[n:, n:].T
+        back = eAT.T @ (F[:n, :n].T @ lam)                 # e^{A^T (T - t_k)} lam
+        u[k] = B.T @ back
+        x[k] = eAt @ x0 + (eAt @ F[:n, n:]) @ back
+    return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
+
+
+def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
+    """The smallest input sequence u[0], ..., u[N-1] taking x[k+1] = A x[k] + B u[k] to xf.
+
+    Solves the notes' controllability equation
+    ``xf - A^N x0 = [B, AB, ..., A^{N-1} B] [u[N-1]; ...; u[0]]`` in the least-norm sense.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Discrete-time state matrix.
+    B : array_like, shape (n, m)
+    x0, xf : array_like, shape (n,)
+    steps : int, optional
+        N, the number of steps (default n, the dimension: the fewest that always suffice for a
+        single-input controllable pair).
+
+    Returns
+    -------
+    u : ndarray, shape (N, m)
+        Row k is u[k] (time order, first input first).
+
+    Raises
+    ------
+    NotControllableError
+        If no input sequence of that length reaches xf.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A, B = np.array([[1.0, 1.0], [0.0, 1.0]]), np.array([[0.5], [1.0]])
+    >>> u = steer_discrete(A, B, [0, 0], [1, 0])
+    >>> print(np.round(u.ravel(), 6))
+    [ 1. -1.]
+    >>> x = np.zeros(2)
+    >>> for uk in u:
+    ...     x = A @ x + B @ uk
+    >>> print(np.round(x, 6))
+    [1. 0.]
+    """
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    x0 = as_vector(x0, "x0", size=n)
+    xf = as_vector(xf, "xf", size=n)
+    if steps is None:
+        steps = n
+    if int(steps) != steps or steps < 1:
+        raise ControlInputError(f"steps must be a positive integer; got {steps!r}.")
+    steps = int(steps)
+    blocks = [B]
+    for _ in range(steps - 1):
+        blocks.append(A @ blocks[-1])
+    M = np.hstack(blocks)                                   # [B, AB, ..., A^{N-1} B]
+    d = xf - np.linalg.matrix_power(A, steps) @ x0
+    stacked = np.linalg.lstsq(M, d, rcond=None)[0]          # [u[N-1]; ...; u[0]]
+    if np.linalg.norm(M @ stacked - d) > 1e-9 * max(1.0, float(np.linalg.norm(d))):
+        raise NotControllableError(
+            f"no input sequence of {steps} steps reaches xf from x0: xf - A^N x0 is not in the "
+            "range of [B, AB, ..., A^{N-1} B]. Try more steps, or check "
+            "ctrlnb.uncontrollable_modes(A, B).",
+        )
+    return stacked.reshape(steps, m)[::-1].copy()

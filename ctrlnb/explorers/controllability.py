@@ -1,0 +1,262 @@
+"""Explorer for notebook 01 (controllability): a coupling that fades drives a system uncontrollable.
+
+Two carts on a track, joined by a spring of stiffness ``k``; the force ``u`` pushes only cart 1,
+state ``[q1, q1', q2, q2']``. Cart 2 feels the input only through the spring, so at ``k = 0`` the
+pair (A, B) is uncontrollable (cart 2's position and velocity, the double eigenvalue 0, cannot be
+moved). As ``k -> 0`` the smallest singular value of M_A shrinks like ``k`` and the least energy
+``int u^2 dt`` that moves both carts by 1 m (from rest to rest) in ``T`` seconds grows like
+``1 / k^2``: controllable on paper, but at a price that grows without bound.
+
+Examples
+--------
+>>> A, B = two_carts(0.5)
+>>> print(A)
+[[ 0.   1.   0.   0. ]
+ [-0.5  0.   0.5  0. ]
+ [ 0.   0.   0.   1. ]
+ [ 0.5  0.  -0.5  0. ]]
+>>> round(smallest_singular_value(0.1) / smallest_singular_value(0.01), 2)   # ~ proportional to k
+9.95
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..controllability import ctrb, uncontrollable_modes
+from ..energy import minimum_energy, minimum_energy_control
+from ..errors import NotControllableError
+from ..plotting import format_eigenvalue
+from ..widgets import Explorer, Slider
+
+__all__ = ["TARGET", "two_carts", "smallest_singular_value", "energy_curve", "compute",
+           "explorer"]
+
+#: The target state: both carts moved by 1 m and at rest, starting from rest at 0.
+TARGET = np.array([1.0, 0.0, 1.0, 0.0])
+_X0 = np.zeros(4)
+_K_GRID = np.geomspace(1e-3, 2.0, 40)           # the curves' abscissa (log scale)
+_SAMPLES = 81
+
+
+def two_carts(k: float) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit masses joined by a spring of stiffness ``k``; the force acts on cart 1 only.
+
+    Parameters
+    ----------
+    k : float
+        Spring stiffness (>= 0); ``k = 0`` uncouples the carts.
+
+    Returns
+    -------
+    A : ndarray, shape (4, 4)
+        For the state ``[q1, q1', q2, q2']``.
+    B : ndarray, shape (4, 1)
+        ``[0, 1, 0, 0]^T``.
+
+    Examples
+    --------
+    >>> A, B = two_carts(0.0)
+    >>> print(uncontrollable_modes(A, B))
+    [0. 0.]
+    """
+    k = float(k)
+    A = np.array([[0.0, 1.0, 0.0, 0.0],
+                  [-k, 0.0, k, 0.0],
+                  [0.0, 0.0, 0.0, 1.0],
+                  [k, 0.0, -k, 0.0]])
+    return A, np.array([[0.0], [1.0], [0.0], [0.0]])
+
+
+def smallest_singular_value(k: float) -> float:
+    """sigma_min(M_A) for :func:`two_carts` with stiffness ``k`` (0 when uncontrollable).
+
+    Examples
+    --------
+    >>> smallest_singular_value(0.0)
+    0.0
+    >>> round(smallest_singular_value(1.0), 4)
+    0.618
+    """
+    s = np.linalg.svd(ctrb(*two_carts(k)), compute_uv=False)
+    return float(s[-1])
+
+
+@lru_cache(maxsize=64)
+def _energy_curve(T: float) -> np.ndarray:
+    return np.array([minimum_energy(*two_carts(k), _X0, TARGET, T) for k in _K_GRID])
+
+
+def energy_curve(T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Minimum energy to reach :data:`TARGET` in time ``T`` for a grid of stiffnesses.
+
+    Returns
+    -------
+    k : ndarray, shape (40,)
+        From 1e-3 to 2 (geometric spacing).
+    energy : ndarray, shape (40,)
+        ``min int_0^T u^2 dt`` for each ``k`` (from the controllability Gramian).
+
+    Examples
+    --------
+    >>> k, E = energy_curve(3.0)
+    >>> bool(np.all(np.diff(E) < 0))     # weaker spring, more energy
+    True
+    """
+    return _K_GRID.copy(), _energy_curve(float(T)).copy()
+
+
+_SIGMA_CURVE = np.array([smallest_singular_value(k) for k in _K_GRID])
+
+
+def compute(k: float, T: float) -> dict:
+    """Numbers for one position of the sliders (no plotting).
+
+    Parameters
+    ----------
+    k : float
+        Spring stiffness (>= 0).
+    T : float
+        Time allowed to reach :data:`TARGET` (> 0).
+
+    Returns
+    -------
+    dict
+        ``"sigma_min"`` (of M_A), ``"energy"`` (minimum energy, ``inf`` when unreachable),
+        ``"modes"`` (uncontrollable eigenvalues), the curves ``"k_grid"``, ``"sigma_curve"``,
+        ``"energy_curve"``, the minimum-energy steering ``"t"``, ``"q"`` (N, 2: the two cart
+        positions), ``"u"`` (N,), ``"peak_u"``, the texts ``"summary"`` and ``"warning"``
+        (when uncontrollable).
+
+    Examples
+    --------
+    >>> d = compute(0.5, 3.0)
+    >>> round(d["sigma_min"], 4), round(d["energy"], 1), bool(np.allclose(d["q"][-1], [1, 1]))
+    (0.437, 150.7, True)
+    >>> compute(0.0, 3.0)["warning"].startswith("k = 0")
+    True
+    """
+    k, T = float(k), float(T)
+    A, B = two_carts(k)
+    sigma = smallest_singular_value(k)
+    modes = uncontrollable_modes(A, B)
+    t = np.linspace(0.0, T, _SAMPLES)
+    data = {"sigma_min": sigma, "modes": modes, "k_grid": _K_GRID,
+            "sigma_curve": _SIGMA_CURVE, "energy_curve": _energy_curve(T), "t": t, "k": k,
+            "T": T}
+    try:
+        steer = minimum_energy_control(A, B, _X0, TARGET, T, t)
+    except NotControllableError:
+        nan = np.full(t.size, np.nan)
+        data.update(energy=float("inf"), q=np.column_stack([nan, nan]), u=nan,
+                    peak_u=float("inf"))
+        names = ", ".join(format_eigenvalue(z) for z in modes)
+        data["warning"] = (f"k = 0: the carts are not coupled, so no force on cart 1 moves "
+                           f"cart 2 (uncontrollable modes {names}); E_min is infinite")
+        data["summary"] = (f"k = {k:.2f}:  sigma_min(M_A) = 0,  E_min = inf\n"
+                           "uncontrollable: no input reaches the target")
+        return data
+    data.update(energy=steer.energy, q=steer.x[:, [0, 2]], u=steer.u[:, 0],
+                peak_u=float(np.max(np.abs(steer.u))))
+    data["summary"] = (f"k = {k:.2f}:  sigma_min(M_A) = {sigma:.3g},  "
+                       f"E_min = {steer.energy:.3g}\npeak |u| = {data['peak_u']:.3g}")
+    return data
+
+
+def _limits(values: np.ndarray, floor: float) -> tuple[float, float]:
+    finite = values[np.isfinite(values)]
+    if finite.size == 0:
+        return -floor, floor
+    lo, hi = min(float(finite.min()), -0.1 * floor), max(float(finite.max()), floor)
+    pad = 0.08 * (hi - lo)
+    return lo - pad, hi + pad
+
+
+def _setup(fig) -> dict:
+    grid = fig.add_gridspec(2, 2, width_ratios=(1.0, 1.25))
+    ax_sigma = fig.add_subplot(grid[0, 0])
+    ax_energy = fig.add_subplot(grid[1, 0], sharex=ax_sigma)
+    ax_q = fig.add_subplot(grid[0, 1])
+    ax_u = fig.add_subplot(grid[1, 1], sharex=ax_q)
+    (sigma_line,) = ax_sigma.loglog(_K_GRID, _SIGMA_CURVE, color="C0")
+    (sigma_dot,) = ax_sigma.loglog([], [], "o", color="C3")
+    ax_sigma.set_ylabel(r"$\sigma_{min}(M_A)$")
+    ax_sigma.set_title("distance from uncontrollability")
+    ax_sigma.tick_params(labelbottom=False)
+    (energy_line,) = ax_energy.loglog(_K_GRID, np.ones_like(_K_GRID), color="C1")
+    (energy_dot,) = ax_energy.loglog([], [], "o", color="C3")
+    ax_energy.set_xlabel("spring stiffness $k$")
+    ax_energy.set_ylabel(r"$E_{min} = \int_0^T u^2\,dt$")
+    (q1,) = ax_q.plot([], [], label="cart 1, $q_1$")
+    (q2,) = ax_q.plot([], [], label="cart 2, $q_2$")
+    target = ax_q.axhline(TARGET[0], color="0.4", linestyle="--", linewidth=0.9, label="target")
+    ax_q.legend(loc="upper left", fontsize="small")
+    ax_q.set_ylabel("position")
+    ax_q.set_title("minimum-energy steering to the target")
+    ax_q.tick_params(labelbottom=False)
+    (u_line,) = ax_u.plot([], [], color="C2")
+    ax_u.set_xlabel("time")
+    ax_u.set_ylabel("force $u$ on cart 1")
+    summary = ax_u.text(0.98, 0.95, "", transform=ax_u.transAxes, ha="right", va="top",
+                        fontsize="small", bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    for ax in (ax_sigma, ax_energy, ax_q, ax_u):
+        ax.grid(True, alpha=0.3)
+    return {"sigma_dot": sigma_dot, "sigma_line": sigma_line, "energy_line": energy_line,
+            "energy_dot": energy_dot, "q1": q1, "q2": q2, "target": target, "u": u_line,
+            "summary": summary, "ax_energy": ax_energy, "ax_q": ax_q, "ax_u": ax_u}
+
+
+def _update(artists: dict, data: dict) -> None:
+    k, E = data["k"], data["energy"]
+    on_scale = k >= _K_GRID[0] and np.isfinite(E)
+    artists["sigma_dot"].set_data([k] if on_scale else [], [data["sigma_min"]] if on_scale else [])
+    artists["energy_dot"].set_data([k] if on_scale else [], [E] if on_scale else [])
+    curve = data["energy_curve"]
+    artists["energy_line"].set_data(data["k_grid"], curve)
+    artists["ax_energy"].set_ylim(0.5 * float(curve.min()), 2.0 * float(curve.max()))
+    t, q, u = data["t"], data["q"], data["u"]
+    artists["q1"].set_data(t, q[:, 0])
+    artists["q2"].set_data(t, q[:, 1])
+    artists["u"].set_data(t, u)
+    artists["ax_q"].set_xlim(0.0, data["T"])
+    artists["ax_q"].set_ylim(*_limits(q, 1.2))
+    artists["ax_u"].set_ylim(*_limits(u, 1.0))
+    artists["summary"].set_text(data["summary"])
+
+
+def explorer(**overrides) -> Explorer:
+    """Sliders for the spring stiffness ``k`` (the coupling) and the time allowed ``T``.
+
+    Parameters
+    ----------
+    **overrides
+        Start values of the controls: ``k`` (in [0, 2], default 0.5) and ``T`` (in [1, 6],
+        default 3).
+
+    Returns
+    -------
+    ctrlnb.widgets.Explorer
+
+    Examples
+    --------
+    >>> ex = explorer()
+    >>> ex.set(k=0.05)
+    >>> round(ex.data["sigma_min"], 4), ex.data["energy"] > 1e4, ex.last_error
+    (0.05, True, None)
+    >>> ex.set(k=0.0); ex.banner.startswith("Warning: k = 0")
+    True
+    """
+    defaults = {"k": 0.5, "T": 3.0}
+    unknown = set(overrides) - set(defaults)
+    if unknown:
+        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
+                        f"the controls are {sorted(defaults)}.")
+    v = {**defaults, **overrides}
+    controls = [
+        Slider("k", 0.0, 2.0, float(v["k"]), step=0.01, description="coupling (spring) $k$"),
+        Slider("T", 1.0, 6.0, float(v["T"]), step=0.25, description="time allowed $T$"),
+    ]
+    return Explorer(compute, _setup, _update, controls, figsize=(9.5, 5.5),
+                    title="Two carts, force on cart 1 only: move both by 1 m in T seconds")

@@ -1,0 +1,114 @@
+"""Tests for ctrlnb.energy: the finite-horizon Gramian, minimum energy and steering."""
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad_vec
+from scipy.linalg import expm
+
+from ctrlnb import ControlInputError, NotControllableError, ctrb
+from ctrlnb.energy import gramian, minimum_energy, minimum_energy_control, steer_discrete
+from ctrlnb.simulate import simulate_lti
+
+DI_A = np.array([[0.0, 1.0], [0.0, 0.0]])
+DI_B = np.array([[0.0], [1.0]])
+
+
+def test_gramian_double_integrator_closed_form():
+    for T in (0.5, 1.0, 3.0):
+        W = gramian(DI_A, DI_B, T)
+        assert np.allclose(W, [[T**3 / 3, T**2 / 2], [T**2 / 2, T]])
+
+
+def test_gramian_matches_quadrature_for_unstable_A():
+    A = np.array([[0.3, 1.0], [-2.0, 0.5]])
+    B = np.array([[1.0], [0.5]])
+    T = 1.7
+    ref, _ = quad_vec(lambda s: expm(A * s) @ B @ B.T @ expm(A.T * s), 0.0, T, epsabs=1e-12)
+    assert np.allclose(gramian(A, B, T), ref, atol=1e-10)
+
+
+def test_minimum_energy_double_integrator_rest_to_rest():
+    # u = 6 - 12 t moves x'' = u from 0 to 1 in one second, energy int u^2 = 12.
+    assert minimum_energy(DI_A, DI_B, [0, 0], [1, 0], 1.0) == pytest.approx(12.0)
+    # energy scales like 1 / T^3 for this target
+    assert minimum_energy(DI_A, DI_B, [0, 0], [1, 0], 2.0) == pytest.approx(12.0 / 8)
+
+
+def test_minimum_energy_unreachable_is_inf_and_reachable_part_is_finite():
+    A, B = np.diag([-1.0, -2.0]), np.array([[1.0], [0.0]])
+    assert minimum_energy(A, B, [0, 0], [0, 1], 1.0) == np.inf
+    assert np.isfinite(minimum_energy(A, B, [0, 0], [1, 0], 1.0))
+    with pytest.raises(NotControllableError, match="cannot be reached"):
+        minimum_energy_control(A, B, [0, 0], [0, 1], 1.0)
+
+
+def test_steering_reaches_target_and_its_energy_matches_the_input():
+    A = np.array([[0.0, 1.0], [-3.0, -2.0]])
+    B = np.array([[0.0], [1.0]])
+    t = np.linspace(0.0, 2.0, 2001)
+    res = minimum_energy_control(A, B, [1.0, -1.0], [0.5, 0.2], 2.0, t)
+    assert np.allclose(res.x[0], [1.0, -1.0]) and np.allclose(res.x[-1], [0.5, 0.2])
+    assert np.trapezoid(res.u[:, 0] ** 2, t) == pytest.approx(res.energy, rel=1e-5)
+    sim = simulate_lti(A, B, [1.0, -1.0], t, u=res.u)          # an independent simulation
+    assert np.allclose(sim.x, res.x, atol=1e-6)
+
+
+def test_nonuniform_grid_gives_the_same_trajectory():
+    A = np.array([[0.0, 1.0], [-3.0, -2.0]])
+    B = np.array([[0.0], [1.0]])
+    t_uni = np.linspace(0.0, 2.0, 5)
+    t_non = np.array([0.0, 0.5, 0.7, 1.0, 2.0])
+    a = minimum_energy_control(A, B, [1, 0], [0, 0], 2.0, t_uni)
+    b = minimum_energy_control(A, B, [1, 0], [0, 0], 2.0, t_non)
+    assert np.allclose(a.x[[0, 1, 2, 4]], b.x[[0, 1, 3, 4]])
+    assert np.allclose(a.u[[0, 1, 2, 4]], b.u[[0, 1, 3, 4]])
+
+
+def test_energy_grows_without_bound_as_coupling_vanishes():
+    energies = []
+    for c in (1.0, 0.1, 0.01):
+        A = np.array([[-1.0, 0.0], [c, -2.0]])
+        energies.append(minimum_energy(A, [[1.0], [0.0]], [0, 0], [0, 1], 2.0))
+    assert energies[0] < energies[1] < energies[2]
+    assert energies[2] / energies[1] == pytest.approx(100, rel=0.05)   # ~ 1 / c^2
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(st.lists(st.floats(-2, 2), min_size=4, max_size=4),
+       st.lists(st.floats(-2, 2), min_size=2, max_size=2))
+def test_steer_discrete_reaches_any_target_in_n_steps(a, xf):
+    A = np.array(a).reshape(2, 2)
+    B = np.array([[0.0], [1.0]])
+    assume(np.linalg.svd(ctrb(A, B), compute_uv=False)[-1] > 1e-2)
+    u = steer_discrete(A, B, [1.0, -1.0], xf)
+    x = np.array([1.0, -1.0])
+    for uk in u:
+        x = A @ x + B @ uk
+    assert u.shape == (2, 1)
+    assert np.allclose(x, xf, atol=1e-8)
+
+
+def test_steer_discrete_two_inputs_least_norm():
+    A, B = -np.eye(2), np.eye(2)                  # M_A is 2 x 4: many solutions
+    u = steer_discrete(A, B, [0, 0], [1, 2])
+    assert u.shape == (2, 2)
+    x = np.zeros(2)
+    for uk in u:
+        x = A @ x + B @ uk
+    assert np.allclose(x, [1, 2])
+    M = ctrb(A, B)
+    stacked = u[::-1].ravel()
+    assert np.allclose(stacked, np.linalg.pinv(M) @ np.array([1.0, 2.0]))
+
+
+def test_steer_discrete_uncontrollable_and_bad_arguments():
+    with pytest.raises(NotControllableError, match="no input sequence"):
+        steer_discrete(-np.eye(2), [[1.0], [1.0]], [0, 0], [1, 0])
+    with pytest.raises(ControlInputError, match="steps"):
+        steer_discrete(DI_A, DI_B, [0, 0], [1, 0], steps=0)
+    with pytest.raises(ControlInputError, match="T"):
+        minimum_energy(DI_A, DI_B, [0, 0], [1, 0], -1.0)
+    with pytest.raises(ControlInputError, match="inside"):
+        minimum_energy_control(DI_A, DI_B, [0, 0], [1, 0], 1.0, t=[0.0, 2.0])
