@@ -9,6 +9,9 @@ The package follows the lectures' outline, one module per concept:
 - :mod:`ctrlnb.references` -- reference signals and saturation;
 - :mod:`ctrlnb.simulate` -- exact LTI and nonlinear simulation;
 - :mod:`ctrlnb.discrete` -- discrete-time systems;
+- :mod:`ctrlnb.frequency` -- steady-state error of a sinusoidal reference, from the
+  frequency response;
+- :mod:`ctrlnb.antiwindup` -- integrator windup under saturation and anti-windup;
 - :mod:`ctrlnb.symbolic` -- the same formulas on sympy symbols;
 - :mod:`ctrlnb.widgets` -- live slider explorers;
 - :mod:`ctrlnb.arm` -- the two-link manipulator and its tracking controllers.
@@ -59,4 +62,22 @@ from .widgets import Choice, Explorer, Slider, Toggle, sweep  # noqa: E402
 __all__ += [
     "Explorer", "Slider", "Toggle", "Choice", "sweep",
     "eigenvalue_title", "plot_poles", "plot_response",
+]
+
+# -- the two-link arm (ctrlnb.arm, issue 4) --
+# Not imported here (it loads sympy): use `from ctrlnb.arm import TwoLinkArm, simulate, ...`
+# or `from ctrlnb import arm`.
+
+# -- sinusoidal tracking error, anti-windup (ctrlnb.frequency, ctrlnb.antiwindup) --
+from .antiwindup import response_metrics, simulate_antiwindup  # noqa: E402
+from .frequency import (  # noqa: E402
+    error_transfer_function,
+    fit_sinusoid,
+    sinusoid_error,
+    sinusoid_response,
+)
+
+__all__ += [
+    "simulate_antiwindup", "response_metrics",
+    "sinusoid_error", "error_transfer_function", "sinusoid_response", "fit_sinusoid",
 ]

@@ -1,0 +1,568 @@
+"""Plotting helpers every state-space notebook needs: responses, poles, lecture-style titles.
+
+Two kinds of helper:
+
+- for :class:`ctrlnb.widgets.Explorer` figures, artists created once and updated in place:
+  :func:`response_layout` (states, control and poles axes) with :func:`update_response`,
+  :class:`PolesArtist` (``set_poles``), and :func:`rescale` for lines whose data changed;
+- for static figures, the lectures' MATLAB plots: :func:`plot_response`
+  (``subplot(2,1,1)`` states, ``subplot(2,1,2)`` control, eigenvalues in the title, as
+  :func:`eigenvalue_title` formats them) and :func:`plot_poles`.
+
+Every helper takes the axes (or figure) to draw on and returns it or the artists it made.
+Nothing here sets rcParams or calls ``plt.show()``; pyplot is imported only by the static
+helpers when they have to create a figure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .errors import ControlInputError
+
+__all__ = [
+    "format_eigenvalue",
+    "eigenvalue_title",
+    "PolesArtist",
+    "plot_poles",
+    "rescale",
+    "response_layout",
+    "update_response",
+    "plot_response",
+]
+
+UNSTABLE_COLOR = "#c62828"
+_GUIDE = {"color": "0.55", "linewidth": 0.8, "zorder": 0}
+
+
+# --------------------------------------------------------------------------- titles
+
+
+def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
+    """Format a number the way MATLAB's ``num2str`` shows an eigenvalue.
+
+    Parameters
+    ----------
+    z : complex or float
+    digits : int, default 4
+        Decimals kept (trailing zeros dropped).
+    imag_unit : str, default "i"
+        Written after the imaginary part (MATLAB writes ``i``).
+
+    Examples
+    --------
+    >>> [format_eigenvalue(z) for z in (-2.0000000001, -1 + 2j, -0.5 - 1.25j)]
+    ['-2', '-1+2i', '-0.5-1.25i']
+    >>> format_eigenvalue(np.sqrt(2))
+    '1.4142'
+    """
+    z = complex(z)
+    re, im = _tidy(z.real, digits), _tidy(z.imag, digits)
+    if im == 0:
+        return _num(re)
+    sign = "-" if im < 0 else "+"
+    mag = _num(abs(im))
+    mag = "" if mag == "1" else mag
+    if re == 0:
+        return f"{'-' if im < 0 else ''}{mag}{imag_unit}"
+    return f"{_num(re)}{sign}{mag}{imag_unit}"
+
+
+def _tidy(x: float, digits: int) -> float:
+    v = round(float(x), digits)
+    return 0.0 if v == 0 else v
+
+
+def _num(x: float) -> str:
+    if not np.isfinite(x):
+        return str(x)
+    return f"{x:.12g}"
+
+
+def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> str:
+    """The lecture's title, ``lambda_A are -2 and -3``, for a set of closed-loop eigenvalues.
+
+    The MATLAB code of the notes writes ``title(['\\lambda_As are ' num2str(d(1,1)) ' and '
+    num2str(d(2,2))])``; this is the same sentence for any number of eigenvalues
+    ("-2, -3 and -4"), in the given order.
+
+    Parameters
+    ----------
+    poles : array_like
+        The eigenvalues (e.g. ``np.linalg.eigvals(A - B @ K)``).
+    symbol : str, default ``"$\\lambda_A$"``
+        The name written first (matplotlib renders the ``$...$`` as a Greek lambda); use
+        ``"lambda_A"`` for plain text.
+    digits : int, default 4
+        Decimals kept in each eigenvalue.
+
+    Examples
+    --------
+    >>> eigenvalue_title([-2, -3], symbol="lambda_A")
+    'lambda_A are -2 and -3'
+    >>> eigenvalue_title([-2, -3, -4])
+    '$\\\\lambda_A$ are -2, -3 and -4'
+    >>> eigenvalue_title([-1 + 1j, -1 - 1j], symbol="poles")
+    'poles are -1+i and -1-i'
+    """
+    values = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
+    if values.size == 0:
+        raise ControlInputError("eigenvalue_title: poles is empty; give at least one "
+                                "eigenvalue, e.g. np.linalg.eigvals(A - B @ K).")
+    words = [format_eigenvalue(z, digits) for z in values]
+    if len(words) == 1:
+        return f"{symbol} is {words[0]}"
+    return f"{symbol} are {', '.join(words[:-1])} and {words[-1]}"
+
+
+# --------------------------------------------------------------------------- poles
+
+
+class PolesArtist:
+    """Poles in the complex plane, drawn once and moved in place with :meth:`set_poles`.
+
+    Draws the stability boundary (the imaginary axis, or the unit circle when
+    ``discrete=True``) and a scatter of the poles; poles outside the stable region are
+    drawn in red.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    poles : array_like, optional
+        The initial poles.
+    discrete : bool, default False
+        Discrete time: stable means ``|z| < 1`` and the unit circle is drawn.
+    marker : str, default "x"
+    color : color, default "C0"
+        Colour of the stable poles.
+    size : float, default 64
+        Marker area (points^2).
+    label : str, optional
+        Legend label of the scatter.
+    autoscale : bool, default True
+        Fit the limits to the poles on every :meth:`set_poles` (keeping the boundary and
+        the origin in view).
+    title : str, optional
+        Axes title; default "closed-loop poles".
+
+    Attributes
+    ----------
+    ax : matplotlib.axes.Axes
+    scatter : matplotlib.collections.PathCollection
+    poles : numpy.ndarray
+        The poles last set (complex).
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> art = PolesArtist(ax, [-2, -3])
+    >>> art.set_poles([-1 + 2j, -1 - 2j, 0.5])
+    >>> print(np.asarray(art.scatter.get_offsets()))
+    [[-1.   2. ]
+     [-1.  -2. ]
+     [ 0.5  0. ]]
+    >>> art.unstable().tolist()
+    [False, False, True]
+    """
+
+    def __init__(self, ax, poles=(), *, discrete: bool = False, marker: str = "x",
+                 color="C0", size: float = 64, label: str | None = None,
+                 autoscale: bool = True, title: str | None = "closed-loop poles"):
+        self.ax = ax
+        self.discrete = bool(discrete)
+        self.autoscale = bool(autoscale)
+        self.color = color
+        ax.axhline(0.0, **_GUIDE)
+        if self.discrete:
+            theta = np.linspace(0.0, 2.0 * np.pi, 181)
+            ax.plot(np.cos(theta), np.sin(theta), linestyle="--", **_GUIDE)
+            ax.set_aspect("equal", adjustable="datalim")
+        else:
+            ax.axvline(0.0, linestyle="--", **_GUIDE)
+        self.scatter = ax.scatter([], [], marker=marker, s=size, color=color, label=label,
+                                  zorder=3, linewidths=2.0)
+        ax.set_xlabel("Re")
+        ax.set_ylabel("Im")
+        if title:
+            ax.set_title(title)
+        self.poles = np.zeros(0, dtype=complex)
+        self.set_poles(poles)
+
+    def unstable(self) -> np.ndarray:
+        """Boolean mask of the poles outside the stable region (``Re >= 0`` or ``|z| >= 1``)."""
+        if self.discrete:
+            return np.abs(self.poles) >= 1.0
+        return self.poles.real >= 0.0
+
+    def set_poles(self, poles) -> None:
+        """Move the markers to ``poles`` (any number of them; non-finite ones are skipped)."""
+        z = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
+        z = z[np.isfinite(z)]
+        self.poles = z
+        self.scatter.set_offsets(np.column_stack([z.real, z.imag]) if z.size
+                                 else np.zeros((0, 2)))
+        if z.size:
+            colors = np.where(self.unstable(), UNSTABLE_COLOR, None)
+            self.scatter.set_color([c if c is not None else self.color for c in colors])
+        if self.autoscale:
+            self._fit()
+
+    def _fit(self) -> None:
+        z = self.poles
+        re = np.concatenate([z.real, [0.0], [-1.1, 1.1] if self.discrete else []])
+        im = np.concatenate([np.abs(z.imag), [1.1] if self.discrete else []])
+        lo, hi = float(re.min()), float(re.max())
+        span = max(hi - lo, float(im.max()) * 2 if im.size else 0.0, 1.0)
+        pad = 0.15 * span
+        half = max(float(im.max()) if im.size else 0.0, 0.25 * span) + pad
+        self.ax.set_xlim(lo - pad, hi + pad)
+        self.ax.set_ylim(-half, half)
+
+
+def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):
+    """Plot poles in the complex plane with the stability boundary; return the axes.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, optional
+        Default: the current pyplot axes.
+    poles : array_like
+    discrete : bool, default False
+        Draw the unit circle (discrete time) instead of the imaginary axis.
+    **kwargs
+        Passed to :class:`PolesArtist` (``marker``, ``color``, ``size``, ``label``, ``title``).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = plot_poles(Figure().add_subplot(), [0.5, 0.9 + 0.2j, 0.9 - 0.2j], discrete=True)
+    >>> len(ax.collections), ax.get_xlabel()
+    (1, 'Re')
+    """
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ax = plt.gca()
+    PolesArtist(ax, poles, discrete=discrete, **kwargs)
+    return ax
+
+
+# --------------------------------------------------------------------------- lines
+
+
+def rescale(ax, mode: str = "fit", *, x: bool = True, y: bool = True):
+    """Refit the limits of ``ax`` after its lines' data changed in place; return ``ax``.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    mode : {"fit", "grow", "fixed"}, default "fit"
+        ``"fit"``: the limits follow the data (``relim`` + ``autoscale_view``); ``"grow"``:
+        they only widen, so responses stay comparable while a slider moves; ``"fixed"``:
+        untouched (limits set once in ``setup``).
+    x, y : bool, default True
+        Which directions to rescale.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> (line,) = ax.plot([0, 1], [0, 1])
+    >>> line.set_data([0, 1], [0, 10])
+    >>> bool(rescale(ax, "fit").get_ylim()[1] > 10)
+    True
+    >>> line.set_data([0, 1], [0, 2])
+    >>> bool(rescale(ax, "grow").get_ylim()[1] > 10)
+    True
+    """
+    if mode == "fixed":
+        return ax
+    if mode not in ("fit", "grow"):
+        raise ControlInputError(f"rescale: mode must be 'fit', 'grow' or 'fixed'; got {mode!r}.")
+    old = ax.get_xlim(), ax.get_ylim()
+    ax.relim()
+    ax.autoscale_view(scalex=x, scaley=y)
+    if mode == "grow" and getattr(ax, "_ctrlnb_scaled", False):
+        (x0, x1), (y0, y1) = old
+        if x:
+            nx0, nx1 = ax.get_xlim()
+            ax.set_xlim(min(x0, nx0), max(x1, nx1), auto=True)
+        if y:
+            ny0, ny1 = ax.get_ylim()
+            ax.set_ylim(min(y0, ny0), max(y1, ny1), auto=True)
+    ax._ctrlnb_scaled = True
+    return ax
+
+
+def _columns(values, t_len: int, name: str, count: int) -> np.ndarray:
+    """``values`` as a float array (t_len, count): 1-D, 2-D, scalars broadcast; inf -> nan."""
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full((t_len, count), float(arr))
+    elif arr.ndim == 1:
+        if arr.size == count and t_len != count:  # one constant per line (a set point)
+            arr = np.broadcast_to(arr, (t_len, count))
+        else:
+            arr = arr.reshape(-1, 1)
+    if arr.ndim != 2 or arr.shape[0] != t_len:
+        raise ControlInputError(f"{name} must have one row per time sample ({t_len}); got "
+                                f"shape {arr.shape}.")
+    if arr.shape[1] < count:
+        raise ControlInputError(f"{name} has {arr.shape[1]} column(s) but the layout has "
+                                f"{count} line(s) for it; give one column per line.")
+    arr = arr[:, :count]
+    return np.where(np.isfinite(arr), arr, np.nan)
+
+
+def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
+                    controls: Sequence[str] = ("$u$",), *, references: Sequence[str] = (),
+                    with_poles: bool = True, discrete: bool = False, time_label: str = "time",
+                    state_label: str = "states", control_label: str = "control",
+                    autoscale: str = "fit") -> dict:
+    """Create the standard explorer layout: states over control, poles on the right.
+
+    Meant for an :class:`~ctrlnb.widgets.Explorer`'s ``setup``; fill it with
+    :func:`update_response`. Lines start empty.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    states : sequence of str
+        One label (and line) per plotted state.
+    controls : sequence of str, default ("$u$",)
+        One label (and line) per control signal (e.g. ``("commanded", "actual")``).
+    references : sequence of str, optional
+        Dashed reference lines in the states axes (e.g. ``("$x_{des}$",)``).
+    with_poles : bool, default True
+        Add a poles axes (a :class:`PolesArtist`) on the right.
+    discrete : bool, default False
+        Discrete-time poles (unit circle); the responses are drawn as steps.
+    time_label, state_label, control_label : str
+        Axis labels.
+    autoscale : {"fit", "grow", "fixed"}, default "fit"
+        How :func:`update_response` rescales the value axes (see :func:`rescale`).
+
+    Returns
+    -------
+    dict
+        ``"fig"``, ``"ax_states"``, ``"ax_control"``, ``"ax_poles"`` (None without poles),
+        ``"states"``, ``"controls"``, ``"references"`` (lists of Line2D), ``"poles"``
+        (PolesArtist or None), ``"title"`` (the states axes' title Text), ``"autoscale"``.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> art = response_layout(Figure(), states=("$x_1$", "$x_2$"), references=("$x_d$",))
+    >>> len(art["states"]), len(art["controls"]), len(art["references"]), len(art["fig"].axes)
+    (2, 1, 1, 3)
+    """
+    states, controls, references = tuple(states), tuple(controls), tuple(references)
+    if not states:
+        raise ControlInputError("response_layout: states is empty; give one label per state, "
+                                "e.g. states=('$x_1$', '$x_2$').")
+    if autoscale not in ("fit", "grow", "fixed"):
+        raise ControlInputError(f"response_layout: autoscale must be 'fit', 'grow' or "
+                                f"'fixed'; got {autoscale!r}.")
+    if with_poles:
+        grid = fig.add_gridspec(2, 2, width_ratios=(2.3, 1.0))
+        ax_states = fig.add_subplot(grid[0, 0])
+        ax_control = fig.add_subplot(grid[1, 0], sharex=ax_states)
+        ax_poles = fig.add_subplot(grid[:, 1])
+    else:
+        ax_states, ax_control = fig.subplots(2, 1, sharex=True)
+        ax_poles = None
+    style = {"drawstyle": "steps-post"} if discrete else {}
+    state_lines = [ax_states.plot([], [], label=s, **style)[0] for s in states]
+    ref_lines = [ax_states.plot([], [], linestyle="--", color="0.3", label=r, **style)[0]
+                 for r in references]
+    control_lines = [ax_control.plot([], [], label=c, **style)[0] for c in controls]
+    ax_states.set_ylabel(state_label)
+    ax_control.set_ylabel(control_label)
+    ax_control.set_xlabel(time_label)
+    ax_states.tick_params(labelbottom=False)
+    for ax in (ax_states, ax_control):
+        ax.grid(True, alpha=0.3)
+    ax_states.legend(loc="upper right", fontsize="small")
+    if len(controls) > 1:
+        ax_control.legend(loc="upper right", fontsize="small")
+    poles = PolesArtist(ax_poles, discrete=discrete) if with_poles else None
+    return {"fig": fig, "ax_states": ax_states, "ax_control": ax_control, "ax_poles": ax_poles,
+            "states": state_lines, "controls": control_lines, "references": ref_lines,
+            "poles": poles, "title": ax_states.title, "autoscale": autoscale}
+
+
+def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
+                    title: str | None = None) -> dict:
+    """Move the lines of a :func:`response_layout` to a new response; return ``artists``.
+
+    Parameters
+    ----------
+    artists : dict
+        What :func:`response_layout` returned.
+    t : array_like, shape (N,)
+    x : array_like, shape (N, n) or (N,)
+        States; the first ``len(artists["states"])`` columns are drawn. Non-finite values
+        (a diverged simulation) are left out of the lines and the limits.
+    u : array_like, shape (N, m) or (N,), optional
+        Control signals, one column per control line.
+    poles : array_like, optional
+        Moves the poles markers.
+    refs : array_like, optional
+        References, shape (N, k), or one constant per reference line (a set point).
+    title : str, optional
+        New title of the states axes (e.g. :func:`eigenvalue_title`).
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> art = response_layout(Figure(), states=("$x_1$",), references=("$x_d$",))
+    >>> t = np.linspace(0, 5, 6)
+    >>> _ = update_response(art, t, 4 * (1 - np.exp(-t)), -t, poles=[-1], refs=[4.0],
+    ...                     title=eigenvalue_title([-1]))
+    >>> art["title"].get_text(), float(art["references"][0].get_ydata()[-1])
+    ('$\\\\lambda_A$ is -1', 4.0)
+    >>> [float(v) for v in art["ax_states"].get_xlim()]
+    [0.0, 5.0]
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    n = t.size
+    xs = _columns(x, n, "x", len(artists["states"]))
+    for k, line in enumerate(artists["states"]):
+        line.set_data(t, xs[:, k])
+    if u is not None and artists["controls"]:
+        us = _columns(u, n, "u", len(artists["controls"]))
+        for k, line in enumerate(artists["controls"]):
+            line.set_data(t, us[:, k])
+    if refs is not None and artists["references"]:
+        rs = _columns(refs, n, "refs", len(artists["references"]))
+        for k, line in enumerate(artists["references"]):
+            line.set_data(t, rs[:, k])
+    if poles is not None and artists.get("poles") is not None:
+        artists["poles"].set_poles(poles)
+    if title is not None:
+        artists["title"].set_text(title)
+    mode = artists.get("autoscale", "fit")
+    ax_s, ax_c = artists["ax_states"], artists["ax_control"]
+    for ax in (ax_s, ax_c):
+        rescale(ax, mode, x=False)
+    if n >= 2 and np.isfinite(t[0]) and np.isfinite(t[-1]) and t[-1] > t[0]:
+        ax_s.set_xlim(t[0], t[-1])
+    return artists
+
+
+# --------------------------------------------------------------------------- static
+
+
+def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | None = None, *,
+                  control_labels: Sequence[str] | None = None, refs=None,
+                  ref_labels: Sequence[str] | None = None, poles=None, fig=None,
+                  figsize: tuple[float, float] = (7, 5), xlabel: str = "time"):
+    """The lectures' MATLAB figure: states on top, control below, eigenvalues in the title.
+
+    Mirrors ``subplot(2,1,1); plot(t,x); legend(...); ylabel('states'); title(...)`` and
+    ``subplot(2,1,2); plot(t,u); ylabel('Control')``.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+    x : array_like, shape (N, n) or (N,)
+        The states to plot (pass ``x[:, [1]]`` to plot one of them).
+    u : array_like, shape (N, m) or (N,)
+        The control (several columns: e.g. commanded and actual).
+    title : str, optional
+        Title of the states plot; default :func:`eigenvalue_title` of ``poles`` if given.
+    labels : sequence of str, optional
+        Legend of the states; default ``$x_1$, $x_2$, ...``.
+    control_labels : sequence of str, optional
+        Legend of the control lines (shown when given).
+    refs : array_like, optional
+        Reference signals drawn dashed in the states plot, shape (N, k) or constants.
+    ref_labels : sequence of str, optional
+        Their legend entries; default ``$x_{des}$``.
+    poles : array_like, optional
+        Closed-loop eigenvalues for the default title.
+    fig : matplotlib.figure.Figure, optional
+        Draw into this figure; default a new pyplot figure (shown by ``%matplotlib inline``).
+    figsize : (float, float), default (7, 5)
+        Size of a new figure.
+    xlabel : str, default "time"
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : tuple of two Axes
+        ``(ax_states, ax_control)``.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> t = np.linspace(0, 8, 81)
+    >>> x = np.column_stack([np.exp(-2 * t), -2 * np.exp(-2 * t)])
+    >>> fig, (ax1, ax2) = plot_response(t, x, 4 * np.exp(-2 * t), poles=[-2, -3], fig=Figure())
+    >>> ax1.get_title(), ax2.get_ylabel(), len(ax1.lines)
+    ('$\\\\lambda_A$ are -2 and -3', 'Control', 2)
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    xs = np.asarray(x, dtype=float)
+    xs = xs.reshape(-1, 1) if xs.ndim == 1 else xs
+    if xs.ndim != 2 or xs.shape[0] != t.size:
+        raise ControlInputError(f"plot_response: x must have one row per time sample "
+                                f"({t.size}); got shape {np.shape(x)}. If x is (n, N), pass x.T.")
+    us = np.asarray(u, dtype=float)
+    us = us.reshape(-1, 1) if us.ndim == 1 else us
+    if us.ndim != 2 or us.shape[0] != t.size:
+        raise ControlInputError(f"plot_response: u must have one row per time sample "
+                                f"({t.size}); got shape {np.shape(u)}. If u is (m, N), pass u.T.")
+    labels = list(labels) if labels is not None else [f"$x_{k + 1}$" for k in range(xs.shape[1])]
+    if len(labels) != xs.shape[1]:
+        raise ControlInputError(f"plot_response: {len(labels)} label(s) for {xs.shape[1]} "
+                                "state column(s); give one label per column of x.")
+    if fig is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=figsize)
+    ax1, ax2 = fig.subplots(2, 1)
+    for k in range(xs.shape[1]):
+        ax1.plot(t, xs[:, k], label=labels[k])
+    if refs is not None:
+        r = np.asarray(refs, dtype=float)
+        if r.ndim == 2:
+            count = r.shape[1]
+        elif r.ndim == 1 and r.size != t.size:
+            count = r.size  # one constant per reference
+        else:
+            count = 1
+        rs = _columns(r, t.size, "refs", count)
+        rlabels = list(ref_labels) if ref_labels is not None else ["$x_{des}$"] * count
+        if len(rlabels) != count:
+            raise ControlInputError(f"plot_response: {len(rlabels)} ref_labels for {count} "
+                                    "reference(s); give one label per reference.")
+        for k in range(count):
+            ax1.plot(t, rs[:, k], linestyle="--", label=rlabels[k])
+    ax1.legend()
+    ax1.set_ylabel("states")
+    ax1.set_xlabel(xlabel)
+    if title is None and poles is not None:
+        title = eigenvalue_title(poles)
+    if title:
+        ax1.set_title(title)
+    for k in range(us.shape[1]):
+        label = control_labels[k] if control_labels is not None else None
+        ax2.plot(t, us[:, k], label=label)
+    if control_labels is not None:
+        ax2.legend()
+    ax2.set_ylabel("Control")
+    ax2.set_xlabel(xlabel)
+    fig.tight_layout()
+    return fig, (ax1, ax2)

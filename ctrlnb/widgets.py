@@ -1,0 +1,1300 @@
+"""Live slider explorers: ipywidgets controls driving one persistent matplotlib figure.
+
+An :class:`Explorer` separates the three things a slider cell does:
+
+``compute(**values) -> dict``
+    Pure numbers, no plotting (simulate, place poles, ...). It may put a string under
+    ``"warning"`` ("unstable: closed-loop pole at +0.5"); the explorer shows it on the figure.
+``setup(fig) -> dict``
+    Called **once**: create the axes and the artists (lines, texts, a
+    :class:`ctrlnb.plotting.PolesArtist`) and return them in a dict.
+``update(artists, data)``
+    Called on every move: only ``set_data`` / ``set_text`` / ``set_poles`` on the artists.
+
+The figure is a :class:`matplotlib.figure.Figure` built without pyplot, so nothing is shown
+twice and no ``<Figure size ...>`` text appears. Each move renders it to PNG bytes that replace
+the value of one :class:`ipywidgets.Image`: the picture is swapped in place, without flicker.
+An exception in ``compute`` or ``update`` never reaches the notebook; it is shown on the
+figure in a red banner ("Cannot compute: ...") and kept in :attr:`Explorer.last_error`.
+
+When the environment variable ``CTRLNB_HANDOUT=1`` is set (the handout builder sets it),
+displaying an explorer emits a self-contained HTML/JavaScript control instead: pre-rendered
+frames, one ``<input type=range>`` per slider, no kernel and no network (see
+:meth:`Explorer.to_html`).
+
+Usage in a notebook (the widget cell carries the tag ``nbval-ignore-output``)::
+
+    import numpy as np
+    import ctrlnb
+    from ctrlnb.plotting import eigenvalue_title, response_layout, update_response
+    from ctrlnb.widgets import Explorer, Slider, Toggle, sweep
+
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    t = np.linspace(0, 8, 201)
+
+    def compute(p1, p2, far):
+        K = ctrlnb.place(A, B, [p1, p2])                 # any ctrlnb computation
+        res = ctrlnb.simulate_feedback(A, B, K, [3, 0] if far else [1, 0], t)
+        poles = np.linalg.eigvals(A - B @ K)
+        data = {"t": res.t, "x": res.x, "u": res.u, "poles": poles,
+                "title": eigenvalue_title(poles)}
+        if res.diverged:
+            data["warning"] = res.message
+        return data
+
+    def setup(fig):
+        return response_layout(fig, states=("$x_1$", "$x_2$"), with_poles=True)
+
+    def update(artists, data):
+        update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"],
+                        title=data["title"])
+
+    ex = Explorer(compute, setup, update,
+                  [Slider("p1", -6.0, -0.5, -2.0, step=0.1, description="pole 1"),
+                   Slider("p2", -6.0, -0.5, -3.0, step=0.1, description="pole 2"),
+                   Toggle("far", False, description="start at x0 = [3, 0]")],
+                  title="Regulator: move the closed-loop poles")
+    ex                                   # shows the sliders and the figure
+
+In a test, move the controls without displaying anything::
+
+    ex.set(p1=-1.0)                      # recomputes and redraws once
+    assert ex.last_error is None and ex.data["poles"].size == 2
+    assert all(err is None for _name, _value, err in sweep(ex))   # both ends of each slider
+
+Benchmarks call :func:`time_redraw`.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import ctypes
+import hashlib
+import html
+import io
+import itertools
+import json
+import math
+import numbers
+import os
+import statistics
+import time
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .errors import ControlInputError
+
+__all__ = [
+    "Slider",
+    "Toggle",
+    "Choice",
+    "Explorer",
+    "SweepResult",
+    "sweep",
+    "slider_moves",
+    "time_redraw",
+    "handout_mode",
+    "HANDOUT_ENV",
+]
+
+HANDOUT_ENV = "CTRLNB_HANDOUT"
+"""Name of the environment variable that switches displays to the offline HTML control."""
+
+_ERROR_STYLE = {"fc": "#c62828", "color": "white"}
+_WARNING_STYLE = {"fc": "#f9a825", "color": "black"}
+_BANNER_CHARS_PER_INCH = 12.5  # 10 pt DejaVu Sans: the banner stays on one line
+_BANNER_INCHES = 0.3  # height of the strip kept free for the banner
+_LIVE_SECONDS = 0.25  # continuous_update="auto": redraw while dragging when faster than this
+_explorer_counter = itertools.count(1)
+
+
+def handout_mode() -> bool:
+    """Return True when displays should emit the offline HTML control (``CTRLNB_HANDOUT=1``).
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ.pop("CTRLNB_HANDOUT", None) is None or True
+    True
+    >>> handout_mode()
+    False
+    """
+    return os.environ.get(HANDOUT_ENV, "").strip().lower() in {"1", "true", "yes", "on"}
+
+
+# --------------------------------------------------------------------------- BLAS threads
+
+
+class _BlasThreads:
+    """Set the thread count of the OpenBLAS copies numpy and scipy loaded (Linux; else no-op).
+
+    A state-space compute multiplies 2x2 to 5x5 matrices: a multithreaded BLAS is slower on
+    them, and its worker threads keep spinning after each call, stealing the CPU from the
+    drawing that follows (measured here: compute 33 ms with 2 threads, 6 ms with 1, and the
+    next render about 40 % slower). No dependency: the libraries' own
+    ``*openblas_set_num_threads*`` symbols are called through ctypes.
+    """
+
+    _SYMBOLS = (("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
+                ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
+                ("openblas_get_num_threads64_", "openblas_set_num_threads64_"),
+                ("openblas_get_num_threads", "openblas_set_num_threads"))
+
+    def __init__(self):
+        self._paths: frozenset = frozenset()
+        self._funcs: list = []
+
+    def scan(self) -> None:
+        """Find the OpenBLAS libraries loaded so far (cheap; call again after new imports)."""
+        try:
+            with open("/proc/self/maps") as maps:
+                paths = frozenset(line.split()[-1] for line in maps
+                                  if "openblas" in line.lower() and ".so" in line)
+        except OSError:
+            return
+        if paths == self._paths:
+            return
+        funcs = []
+        for path in sorted(paths):
+            try:
+                lib = ctypes.CDLL(path)
+            except OSError:
+                continue
+            for get_name, set_name in self._SYMBOLS:
+                get, put = getattr(lib, get_name, None), getattr(lib, set_name, None)
+                if get is not None and put is not None:
+                    get.restype, put.argtypes = ctypes.c_int, [ctypes.c_int]
+                    funcs.append((get, put))
+                    break
+        self._paths, self._funcs = paths, funcs
+
+    @contextlib.contextmanager
+    def limit(self, threads: int | None):
+        """Run the block with at most ``threads`` BLAS threads (None: leave them alone)."""
+        if threads is None or not self._funcs:
+            yield
+            return
+        saved = [(get(), put) for get, put in self._funcs]
+        for _, put in saved:
+            put(int(threads))
+        try:
+            yield
+        finally:
+            for n, put in saved:
+                put(n)
+
+
+_BLAS = _BlasThreads()
+
+
+# --------------------------------------------------------------------------- controls
+
+
+def _check_name(name, kind: str) -> str:
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ControlInputError(
+            f"{kind} name must be a Python identifier (it is passed to compute as a keyword "
+            f"argument); got {name!r}. Try e.g. {kind}('p1', ...)."
+        )
+    return name
+
+
+def _real(value, what: str) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ControlInputError(f"{what} must be a real number; got {value!r}.")
+    if not math.isfinite(value):
+        raise ControlInputError(f"{what} must be finite; got {value!r}.")
+    return value.item() if isinstance(value, np.generic) else value
+
+
+@dataclass(frozen=True)
+class Slider:
+    """A numeric slider: an ``ipywidgets.FloatSlider`` (``IntSlider`` when all are ints).
+
+    Parameters
+    ----------
+    name : str
+        Keyword passed to ``compute`` (a Python identifier).
+    min, max : float
+        The ends of the range; ``min < max``.
+    value : float
+        The default, inside ``[min, max]``.
+    step : float, optional
+        The slider increment; default ``(max - min) / 100`` (1 for an integer slider).
+    description : str, optional
+        The label shown beside the slider (may contain ``$...$`` LaTeX); default ``name``.
+    readout_format : str, optional
+        Format of the number shown, e.g. ``".2f"``; default from the number of decimals of
+        ``step``.
+    continuous_update : bool, optional
+        Redraw while dragging (True) or on release (False); default: the explorer's choice.
+
+    Raises
+    ------
+    ControlInputError
+        If ``min >= max``, ``value`` is outside the range, or ``step`` is not positive.
+
+    Examples
+    --------
+    >>> s = Slider("p1", -6, -0.5, -2, step=0.5)
+    >>> s.step, s.readout_format
+    (0.5, '.1f')
+    >>> Slider("k", 0, 10, 20)
+    Traceback (most recent call last):
+        ...
+    ctrlnb.errors.ControlInputError: Slider 'k': value must lie inside [min, max] = [0, 10]; ...
+    """
+
+    name: str
+    min: float
+    max: float
+    value: float
+    step: float | None = None
+    description: str | None = None
+    readout_format: str | None = None
+    continuous_update: bool | None = None
+
+    def __post_init__(self):
+        _check_name(self.name, "Slider")
+        label = f"Slider {self.name!r}"
+        lo = _real(self.min, f"{label}: min")
+        hi = _real(self.max, f"{label}: max")
+        val = _real(self.value, f"{label}: value")
+        if not lo < hi:
+            raise ControlInputError(
+                f"{label}: min must be smaller than max; got min = {lo!r}, max = {hi!r}. "
+                "Swap them, or widen the range."
+            )
+        if not lo <= val <= hi:
+            raise ControlInputError(
+                f"{label}: value must lie inside [min, max] = [{lo!r}, {hi!r}]; got {val!r}. "
+                "Move the default value inside the range, or widen the range."
+            )
+        integer = all(isinstance(v, numbers.Integral) for v in (lo, hi, val)) and (
+            self.step is None or isinstance(self.step, numbers.Integral))
+        if self.step is None:
+            step = 1 if integer else (hi - lo) / 100
+        else:
+            step = _real(self.step, f"{label}: step")
+            if step <= 0 or step > hi - lo:
+                raise ControlInputError(
+                    f"{label}: step must be positive and at most max - min = {hi - lo!r}; "
+                    f"got {step!r}."
+                )
+        fmt = self.readout_format
+        if fmt is None:
+            fmt = "d" if integer else f".{_decimals(step)}f"
+        elif not isinstance(fmt, str):
+            raise ControlInputError(f"{label}: readout_format must be a format string such as "
+                                    f"'.2f'; got {fmt!r}.")
+        for field, v in (("min", lo), ("max", hi), ("value", val), ("step", step),
+                         ("readout_format", fmt)):
+            object.__setattr__(self, field, v)
+        if self.description is None:
+            object.__setattr__(self, "description", self.name)
+
+    @property
+    def integer(self) -> bool:
+        """True when min, max, value and step are all integers (an ``IntSlider``)."""
+        return all(isinstance(v, numbers.Integral) for v in (self.min, self.max, self.value,
+                                                              self.step))
+
+    def check(self, value):
+        """Return ``value`` if it is a number inside the range, else raise ControlInputError."""
+        value = _real(value, f"Slider {self.name!r}: value")
+        if not self.min <= value <= self.max:
+            raise ControlInputError(
+                f"Slider {self.name!r}: value must lie inside [min, max] = "
+                f"[{self.min!r}, {self.max!r}]; got {value!r}."
+            )
+        return int(value) if self.integer else float(value)
+
+    def label(self, value) -> str:
+        """The readout of ``value`` as the slider shows it."""
+        return format(value, self.readout_format)
+
+    def _widget(self, continuous_update: bool):
+        import ipywidgets as widgets
+
+        cls = widgets.IntSlider if self.integer else widgets.FloatSlider
+        cu = self.continuous_update if self.continuous_update is not None else continuous_update
+        return cls(value=self.value, min=self.min, max=self.max, step=self.step,
+                   description=self.description, readout_format=self.readout_format,
+                   continuous_update=cu, style={"description_width": "initial"},
+                   layout=widgets.Layout(width="98%"))
+
+
+def _decimals(step: float) -> int:
+    """Decimals needed to show multiples of ``step`` (0.25 -> 2, 0.1 -> 1, 5 -> 0)."""
+    for d in range(5):
+        if abs(step * 10**d - round(step * 10**d)) < 1e-9 * max(1.0, step * 10**d):
+            return d
+    return 4
+
+
+@dataclass(frozen=True)
+class Toggle:
+    """An on/off switch (an ``ipywidgets.Checkbox``); ``compute`` receives a bool.
+
+    Parameters
+    ----------
+    name : str
+        Keyword passed to ``compute``.
+    value : bool, default False
+        The default state.
+    description : str, optional
+        The label; default ``name``.
+
+    Examples
+    --------
+    >>> Toggle("anti_windup", True).options
+    (False, True)
+    """
+
+    name: str
+    value: bool = False
+    description: str | None = None
+
+    def __post_init__(self):
+        _check_name(self.name, "Toggle")
+        if not isinstance(self.value, bool | np.bool_):
+            raise ControlInputError(f"Toggle {self.name!r}: value must be True or False; "
+                                    f"got {self.value!r}.")
+        object.__setattr__(self, "value", bool(self.value))
+        if self.description is None:
+            object.__setattr__(self, "description", self.name)
+
+    @property
+    def options(self) -> tuple:
+        """The two states, ``(False, True)``."""
+        return (False, True)
+
+    def check(self, value) -> bool:
+        """Return ``value`` as a bool, or raise ControlInputError."""
+        if not isinstance(value, bool | np.bool_):
+            raise ControlInputError(f"Toggle {self.name!r}: value must be True or False; "
+                                    f"got {value!r}.")
+        return bool(value)
+
+    def label(self, value) -> str:
+        """``"on"`` or ``"off"``."""
+        return "on" if value else "off"
+
+    def _widget(self, continuous_update: bool):
+        import ipywidgets as widgets
+
+        return widgets.Checkbox(value=self.value, description=self.description, indent=False)
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A drop-down list (an ``ipywidgets.Dropdown``); ``compute`` receives the chosen value.
+
+    Parameters
+    ----------
+    name : str
+        Keyword passed to ``compute``.
+    options : sequence or mapping
+        The values to choose from, or a mapping ``{label: value}``.
+    value : optional
+        The default; must be one of the values. Default: the first.
+    description : str, optional
+        The label; default ``name``.
+
+    Examples
+    --------
+    >>> c = Choice("method", {"Ackermann": "acker", "place": "place"})
+    >>> c.options, c.value, c.label("place")
+    (('acker', 'place'), 'acker', 'place')
+    """
+
+    name: str
+    options: Sequence | Mapping
+    value: Any = None
+    description: str | None = None
+
+    def __post_init__(self):
+        _check_name(self.name, "Choice")
+        opts = self.options
+        if isinstance(opts, Mapping):
+            labels, values = tuple(str(k) for k in opts), tuple(opts.values())
+        elif isinstance(opts, Sequence) and not isinstance(opts, str):
+            values = tuple(opts)
+            labels = tuple(str(v) for v in values)
+        else:
+            raise ControlInputError(f"Choice {self.name!r}: options must be a list of values or "
+                                    f"a dict {{label: value}}; got {opts!r}.")
+        if not values:
+            raise ControlInputError(f"Choice {self.name!r}: options is empty; give at least one.")
+        value = values[0] if self.value is None else self.value
+        if not any(value == v for v in values):
+            raise ControlInputError(f"Choice {self.name!r}: value must be one of {list(values)}; "
+                                    f"got {value!r}.")
+        object.__setattr__(self, "options", values)
+        object.__setattr__(self, "value", value)
+        object.__setattr__(self, "_labels", labels)
+        if self.description is None:
+            object.__setattr__(self, "description", self.name)
+
+    def check(self, value):
+        """Return ``value`` if it is one of the options, else raise ControlInputError."""
+        if not any(value == v for v in self.options):
+            raise ControlInputError(f"Choice {self.name!r}: value must be one of "
+                                    f"{list(self.options)}; got {value!r}.")
+        return value
+
+    def label(self, value) -> str:
+        """The label shown for ``value``."""
+        return self._labels[self._index(value)]
+
+    def _index(self, value) -> int:
+        return next(i for i, v in enumerate(self.options) if v == value)
+
+    def _widget(self, continuous_update: bool):
+        import ipywidgets as widgets
+
+        return widgets.Dropdown(options=list(zip(self._labels, self.options, strict=True)),
+                                value=self.value, description=self.description,
+                                style={"description_width": "initial"})
+
+
+Control = Slider | Toggle | Choice
+
+
+# --------------------------------------------------------------------------- explorer
+
+
+class Explorer:
+    """Controls and one persistent figure, redrawn in place when a control moves.
+
+    Parameters
+    ----------
+    compute : callable
+        ``compute(**values) -> dict``: pure numbers for the current control values. A string
+        (or list of strings) under ``"warning"`` is shown on the figure in an amber banner.
+    setup : callable
+        ``setup(fig) -> dict``: called once with the :class:`~matplotlib.figure.Figure`;
+        creates the axes and artists and returns them (e.g.
+        :func:`ctrlnb.plotting.response_layout`).
+    update : callable
+        ``update(artists, data)``: moves the artists to the new data (``set_data``,
+        ``set_text``, :meth:`ctrlnb.plotting.PolesArtist.set_poles`); no new artists.
+    controls : sequence of Slider, Toggle or Choice
+        One control per keyword argument of ``compute``; names must be unique.
+    figsize : (float, float), default (8, 5)
+        Figure size in inches.
+    dpi : float, default 90
+        Resolution of the live PNG (pixels = figsize x dpi).
+    title : str, optional
+        A figure title (``fig.suptitle``).
+    continuous_update : bool or "auto", default "auto"
+        Redraw while a slider is dragged. ``"auto"``: True when the first redraw took less
+        than 0.25 s, otherwise redraw on release (a slow compute would lag behind the mouse).
+    layout : {"tight", None}, default "tight"
+        ``"tight"``: one ``fig.tight_layout()`` after the first draw. A layout engine set by
+        ``setup`` (``fig.set_layout_engine("constrained")``) is likewise run once, then
+        frozen, so no redraw pays for layout. None: ``setup`` places the axes itself.
+    controls_position : {"left", "top"}, default "left"
+        Where the controls go relative to the figure.
+    handout_frames : int, default 9
+        Frames per slider in the offline HTML control (see :meth:`to_html`).
+    handout_dpi : float, default 80
+        Resolution of the offline frames (128-colour PNGs: about 10 kB each at 8 x 5 in).
+    blas_threads : int or None, default 1
+        BLAS threads while ``compute`` runs. One is fastest for the small matrices of this
+        course, and it keeps idle BLAS threads from spinning during the redraw that follows;
+        None leaves the BLAS configuration alone.
+
+    Raises
+    ------
+    ControlInputError
+        For invalid arguments (duplicate control names, a setup that returns no dict, ...).
+        An exception inside ``setup`` propagates (the figure cannot be built); exceptions in
+        ``compute`` and ``update`` never do.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        The one figure, created once.
+    artists : dict
+        What ``setup`` returned.
+    data : dict or None
+        The last result of ``compute``; None if it raised for the current values.
+    last_error : str or None
+        The message of the red banner, or None when the last redraw succeeded.
+    message : str
+        The full text of the banner (error or warning), "" when there is none; a banner too
+        long for one line is shortened with "..." on the figure and shown in full under it.
+    banner : str
+        The banner text currently on the figure ("" when none).
+    png : bytes
+        The last rendered PNG.
+    widget : ipywidgets.Box
+        The controls and the image (what a notebook displays).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 5, 51)
+    >>> def compute(a, damped):
+    ...     if a == 0:
+    ...         raise ValueError("a must not be zero")
+    ...     y = np.exp(-t if damped else 0 * t) * np.sin(a * t)
+    ...     data = {"t": t, "y": y, "peak": float(np.max(np.abs(y)))}
+    ...     if a > 3:
+    ...         data["warning"] = "fast oscillation"
+    ...     return data
+    >>> def setup(fig):
+    ...     ax = fig.add_subplot()
+    ...     (line,) = ax.plot([], [])
+    ...     ax.set_xlim(0, 5); ax.set_ylim(-1.1, 1.1)
+    ...     return {"line": line}
+    >>> def update(artists, data):
+    ...     artists["line"].set_data(data["t"], data["y"])
+    >>> ex = Explorer(compute, setup, update,
+    ...               [Slider("a", 0.0, 4.0, 1.0, step=0.5), Toggle("damped", True)])
+    >>> fig = ex.figure
+    >>> ex.set(a=2.0)
+    >>> ex.values, round(ex.data["peak"], 3), ex.last_error
+    ({'a': 2.0, 'damped': True}, 0.512, None)
+    >>> ex.set(a=0.0)              # compute raises: shown on the figure, not raised
+    >>> ex.data is None, ex.last_error
+    (True, 'Cannot compute: a must not be zero')
+    >>> ex.set(a=4.0); ex.banner
+    'Warning: fast oscillation'
+    >>> ex.figure is fig and ex.png.startswith(b"\\x89PNG")
+    True
+    """
+
+    def __init__(self, compute: Callable[..., Mapping], setup: Callable[[Figure], Mapping],
+                 update: Callable[[Mapping, Mapping], None], controls: Sequence[Control], *,
+                 figsize: tuple[float, float] = (8, 5), dpi: float = 90,
+                 title: str | None = None, continuous_update: bool | str = "auto",
+                 layout: str | None = "tight", controls_position: str = "left",
+                 handout_frames: int = 9, handout_dpi: float = 80,
+                 blas_threads: int | None = 1):
+        for fname, f in (("compute", compute), ("setup", setup), ("update", update)):
+            if not callable(f):
+                raise ControlInputError(f"Explorer: {fname} must be a function; got {f!r}.")
+        if isinstance(controls, Slider | Toggle | Choice):
+            controls = [controls]
+        controls = tuple(controls)
+        if not controls:
+            raise ControlInputError("Explorer: controls is empty; give at least one Slider, "
+                                    "Toggle or Choice.")
+        for c in controls:
+            if not isinstance(c, Slider | Toggle | Choice):
+                raise ControlInputError(f"Explorer: every control must be a Slider, Toggle or "
+                                        f"Choice; got {c!r}.")
+        names = [c.name for c in controls]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise ControlInputError(f"Explorer: control names must be unique; {dupes} repeat.")
+        if layout not in ("tight", None):
+            raise ControlInputError(f"Explorer: layout must be 'tight' or None; got {layout!r}.")
+        if controls_position not in ("left", "top"):
+            raise ControlInputError("Explorer: controls_position must be 'left' or 'top'; "
+                                    f"got {controls_position!r}.")
+        if continuous_update not in (True, False, "auto"):
+            raise ControlInputError("Explorer: continuous_update must be True, False or 'auto'; "
+                                    f"got {continuous_update!r}.")
+        try:
+            w, h = (float(v) for v in figsize)
+        except (TypeError, ValueError):
+            raise ControlInputError(f"Explorer: figsize must be (width, height) in inches; "
+                                    f"got {figsize!r}.") from None
+        if not (w > 0 and h > 0 and float(dpi) > 0):
+            raise ControlInputError(f"Explorer: figsize and dpi must be positive; got "
+                                    f"figsize={figsize!r}, dpi={dpi!r}.")
+        if int(handout_frames) < 2:
+            raise ControlInputError(f"Explorer: handout_frames must be at least 2 (the two "
+                                    f"ends); got {handout_frames!r}.")
+
+        self._compute, self._setup, self._update = compute, setup, update
+        self.controls: tuple[Control, ...] = controls
+        self._by_name = {c.name: c for c in controls}
+        self._values = {c.name: c.value for c in controls}
+        self.title = title
+        self._position = controls_position
+        self.handout_frames = int(handout_frames)
+        self.handout_dpi = float(handout_dpi)
+        self.blas_threads = None if blas_threads is None else int(blas_threads)
+        _BLAS.scan()
+        self._id = next(_explorer_counter)
+
+        self.figure = Figure(figsize=(w, h), dpi=float(dpi))
+        self._canvas = FigureCanvasAgg(self.figure)
+        if title:
+            self.figure.suptitle(title)
+        artists = setup(self.figure)
+        if not isinstance(artists, Mapping):
+            raise ControlInputError(f"Explorer: setup(fig) must return a dict of artists; got "
+                                    f"{type(artists).__name__}. End setup with e.g. "
+                                    "`return {'line': line}`.")
+        self.artists = artists
+        self._banner = self.figure.text(
+            0.5, 0.995, "", ha="center", va="top", fontsize=10, zorder=100,
+            visible=False, bbox={"boxstyle": "round,pad=0.4", "ec": "none", "fc": "white"})
+        self._buffer = io.BytesIO()
+        self.data: dict | None = None
+        self.last_error: str | None = None
+        self.message: str = ""
+        self.png: bytes = b""
+        self._image = None
+        self._widget = None
+        self._suspend = False
+
+        start = time.perf_counter()
+        self._apply(self._values, layout=layout)
+        elapsed = time.perf_counter() - start
+        _BLAS.scan()  # libraries the first compute imported
+        if continuous_update == "auto" and elapsed >= _LIVE_SECONDS:
+            start = time.perf_counter()  # the first draw loads fonts: time a second one
+            self._apply(self._values)
+            elapsed = time.perf_counter() - start
+        self.continuous_update = (elapsed < _LIVE_SECONDS) if continuous_update == "auto" \
+            else bool(continuous_update)
+
+    # -- public API -------------------------------------------------------------------
+
+    @property
+    def values(self) -> dict:
+        """The current control values, ``{name: value}`` (a copy)."""
+        return dict(self._values)
+
+    @property
+    def defaults(self) -> dict:
+        """The controls' default values, ``{name: value}``."""
+        return {c.name: c.value for c in self.controls}
+
+    @property
+    def banner(self) -> str:
+        """The banner text on the figure ("" when nothing is wrong)."""
+        return self._banner.get_text() if self._banner.get_visible() else ""
+
+    def set(self, **values) -> None:
+        """Move controls programmatically, then recompute and redraw once.
+
+        Parameters
+        ----------
+        **values
+            ``name=value`` for any of the controls; the others keep their values.
+
+        Raises
+        ------
+        ControlInputError
+            For an unknown name or a value outside a control's range (a programming error,
+            unlike exceptions in ``compute``, which are shown on the figure).
+        """
+        checked = {}
+        for name, value in values.items():
+            if name not in self._by_name:
+                raise ControlInputError(f"Explorer.set: no control named {name!r}; the controls "
+                                        f"are {list(self._by_name)}.")
+            checked[name] = self._by_name[name].check(value)
+        if not checked:
+            return
+        new = {**self._values, **checked}
+        if self._widget is not None:
+            self._suspend = True
+            try:
+                for name, value in checked.items():
+                    self._control_widgets[name].value = value
+            finally:
+                self._suspend = False
+        self._apply(new)
+
+    def redraw(self) -> None:
+        """Recompute and redraw for the current values (e.g. after changing a global)."""
+        self._apply(self._values)
+
+    @property
+    def widget(self):
+        """The ``ipywidgets`` box holding the controls and the image (built on first use)."""
+        if self._widget is None:
+            self._build_widget()
+        return self._widget
+
+    @property
+    def image(self):
+        """The ``ipywidgets.Image`` whose value is swapped on every redraw."""
+        self.widget  # noqa: B018 -- builds the widgets
+        return self._image
+
+    @property
+    def control_widgets(self) -> dict:
+        """``{name: ipywidget}`` for each control."""
+        self.widget  # noqa: B018 -- builds the widgets
+        return dict(self._control_widgets)
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        if handout_mode():
+            return {"text/html": self.to_html(), "text/plain": repr(self)}
+        bundle = self.widget._repr_mimebundle_(include=include, exclude=exclude)
+        if isinstance(bundle, dict) and "text/plain" in bundle:
+            bundle["text/plain"] = repr(self)  # short and stable, not the widget tree
+        return bundle
+
+    def __repr__(self) -> str:
+        w, h = self.figure.get_size_inches()
+        return (f"<Explorer with controls {', '.join(self._by_name)}; "
+                f"one {w:g}x{h:g} in figure>")
+
+    # -- the redraw path ----------------------------------------------------------------
+
+    def _run_compute(self, values: Mapping) -> tuple[dict | None, str | None, str | None]:
+        """``compute(**values)`` caught: (data or None, error text, text of caught warnings)."""
+        try:
+            with warnings.catch_warnings(record=True) as caught, \
+                    _BLAS.limit(self.blas_threads):
+                warnings.simplefilter("always")
+                data = self._compute(**values)
+            if not isinstance(data, Mapping):
+                raise TypeError(f"compute must return a dict; it returned "
+                                f"{type(data).__name__}")
+        except Exception as exc:  # shown on the figure, never raised into the notebook
+            return None, "Cannot compute: " + _describe(exc), None
+        caught_text = "; ".join(dict.fromkeys(str(w.message) for w in caught)) or None
+        return data, None, caught_text
+
+    def _apply(self, values: Mapping, outcome: tuple | None = None, *,
+               layout: str | None = None) -> None:
+        """Compute, update, banner, render, assign: one pass, one render.
+
+        ``outcome`` (a result of :meth:`_run_compute`) replaces the compute step: that is the
+        benchmark floor, the same path with the compute results cached.
+        """
+        self._values = dict(values)
+        data, error, warning = self._run_compute(self._values) if outcome is None else outcome
+        self.data = data
+        if data is not None:
+            try:
+                self._update(self.artists, data)
+            except Exception as exc:  # shown on the figure, never raised into the notebook
+                error = "Cannot draw: " + _describe(exc)
+            warning = _warning_text(data.get("warning")) or warning
+        self.last_error = error
+        self._set_banner(error, warning)
+        if layout is not None:
+            self._do_layout(layout)
+        self._render()
+
+    def _set_banner(self, error: str | None, warning: str | None) -> None:
+        text = error or (f"Warning: {warning}" if warning else "")
+        self.message = text
+        banner = self._banner
+        if not text:
+            if banner.get_visible():
+                banner.set_visible(False)
+            return
+        limit = max(40, int(self.figure.get_figwidth() * _BANNER_CHARS_PER_INCH))
+        if len(text) > limit:  # the full text is in .message and under the image
+            text = text[:limit - 3].rstrip() + "..."
+        style = _ERROR_STYLE if error else _WARNING_STYLE
+        banner.set_text(text)
+        banner.set_color(style["color"])
+        banner.get_bbox_patch().set_facecolor(style["fc"])
+        banner.set_visible(True)
+
+    def _do_layout(self, layout: str) -> None:
+        """Lay the figure out once. ``"tight"`` keeps a strip free for the banner, under the
+        title, so the axes do not move when a banner appears."""
+        fig = self.figure
+        engine = fig.get_layout_engine()
+        banner = self._banner
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # tight_layout on odd axes
+            if engine is not None:
+                fig.draw_without_rendering()
+                fig.set_layout_engine("none")
+            elif layout == "tight":
+                top = 0.995
+                title = fig._suptitle
+                if title is not None and title.get_text():
+                    box = title.get_window_extent(self._canvas.get_renderer())
+                    top = (box.y0 - 0.06 * fig.dpi) / fig.bbox.height
+                    title.set_in_layout(False)
+                banner.set_y(top)
+                strip = _BANNER_INCHES / fig.get_figheight()
+                visible = banner.get_visible()
+                banner.set_visible(False)
+                fig.tight_layout(rect=(0.0, 0.0, 1.0, max(top - strip, 0.5)))
+                banner.set_visible(visible)
+
+    def _render(self) -> None:
+        buf = self._buffer
+        buf.seek(0)
+        buf.truncate()
+        try:
+            self._canvas.print_png(buf, metadata={"Software": None},
+                                   pil_kwargs={"compress_level": 1})
+        except Exception as exc:  # e.g. a path too large for Agg: keep the previous image
+            self.last_error = self.message = "Cannot render the figure: " + _describe(exc)
+        else:
+            self.png = buf.getvalue()
+            if self._widget is not None:
+                self._image.value = self.png
+        if self._widget is not None:
+            shown = self.banner
+            status = self.message if self.message and self.message != shown else ""
+            status = (f'<span style="color:#b71c1c">{html.escape(status)}</span>'
+                      if status else "")
+            if self._status.value != status:
+                self._status.value = status
+
+    # -- widgets --------------------------------------------------------------------------
+
+    def _build_widget(self) -> None:
+        import ipywidgets as widgets
+
+        self._control_widgets = {c.name: c._widget(self.continuous_update)
+                                 for c in self.controls}
+        for name, w in self._control_widgets.items():
+            w.value = self._values[name]
+            w.observe(self._on_change, names="value")
+        width, height = (int(round(v)) for v in self.figure.bbox.size)
+        self._image = widgets.Image(value=self.png, format="png",
+                                    layout=widgets.Layout(width=f"{width}px",
+                                                          height=f"{height}px",
+                                                          object_fit="contain"))
+        self._status = widgets.HTML(value="")
+        box = widgets.VBox(list(self._control_widgets.values()),
+                           layout=widgets.Layout(min_width="260px", max_width="340px"))
+        picture = widgets.VBox([self._image, self._status])
+        if self._position == "left":
+            self._widget = widgets.HBox([box, picture], layout=widgets.Layout(
+                align_items="flex-start", flex_flow="row wrap"))
+        else:
+            box.layout.max_width = f"{width}px"
+            self._widget = widgets.VBox([box, picture])
+        self._widget.add_class("ctrlnb-explorer")
+
+    def _on_change(self, change) -> None:
+        if self._suspend:
+            return
+        name = next(n for n, w in self._control_widgets.items() if w is change["owner"])
+        self._apply({**self._values, name: change["new"]})
+
+    # -- offline handout ------------------------------------------------------------------
+
+    def handout_values(self, frames: int | None = None) -> dict:
+        """The control values pre-rendered for the offline control, ``{name: [values]}``.
+
+        A slider gets ``frames`` values spread evenly over its range (snapped to its step),
+        plus its default if that is not among them; a toggle gets ``[False, True]``; a choice
+        gets every option. Each frame has the other controls at their defaults.
+
+        Examples
+        --------
+        >>> ex = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
+        ...               [Slider("k", 0.0, 1.0, 0.3, step=0.05)])
+        >>> ex.handout_values(frames=5)
+        {'k': [0.0, 0.25, 0.3, 0.5, 0.75, 1.0]}
+        """
+        n = self.handout_frames if frames is None else int(frames)
+        if n < 2:
+            raise ControlInputError(f"frames must be at least 2 (the two ends); got {frames!r}.")
+        out = {}
+        for c in self.controls:
+            if isinstance(c, Slider):
+                out[c.name] = sorted({*_ends(c, n), c.value})
+            else:
+                out[c.name] = list(c.options)
+        return out
+
+    def handout_size(self, frames: int | None = None, dpi: float | None = None) -> dict:
+        """Estimate the offline control's size before building it.
+
+        Renders the default frame once at the handout resolution and multiplies.
+
+        Returns
+        -------
+        dict
+            ``{"frames": number of distinct frames, "frame_bytes": bytes of one base64 frame,
+            "bytes": estimated HTML size}``.
+        """
+        values = self.handout_values(frames)
+        n = 1 + sum(len(v) - 1 for v in values.values())
+        frame = len(self._frame_b64(self.defaults, dpi))
+        self._apply(self._values)
+        return {"frames": n, "frame_bytes": frame, "bytes": n * (frame + 8) + 6000}
+
+    def to_html(self, frames: int | None = None, dpi: float | None = None,
+                max_bytes: int = 2_500_000) -> str:
+        """A self-contained HTML/JavaScript control: pre-rendered frames, no kernel, no network.
+
+        One ``<input type=range>`` per slider (a checkbox per toggle, a ``<select>`` per
+        choice) swaps the ``src`` of one ``<img>`` among base64 PNG frames. Each frame shows
+        one control moved with the others at their defaults; moving a control puts the others
+        back to their defaults. Nothing is loaded: no http(s) URL, no require.js, no widget
+        manager.
+
+        Parameters
+        ----------
+        frames : int, optional
+            Frames per slider (default :attr:`handout_frames`); see :meth:`handout_values`.
+        dpi : float, optional
+            Resolution of the frames (default :attr:`handout_dpi`).
+        max_bytes : int, default 2_500_000
+            Size budget for this control (a handout page must stay under 5 MB): when the
+            estimate exceeds it, fewer frames per slider are used (down to 3).
+
+        Returns
+        -------
+        str
+            An HTML fragment: ``<div class="ctrlnb-offline-explorer" ...>``. Each control has
+            class ``ctrlnb-offline-control`` and ``data-ctrlnb-control="<name>"``; the image has
+            class ``ctrlnb-offline-image``; the div's ``data-ctrlnb-frames`` is the number of
+            frames.
+        """
+        saved = dict(self._values)
+        n = self.handout_frames if frames is None else int(frames)
+        dpi = self.handout_dpi if dpi is None else float(dpi)
+        try:
+            frame_bytes = len(self._frame_b64(self.defaults, dpi))
+            while n > 3 and self._frame_count(n) * frame_bytes > max_bytes:
+                n -= 1
+            return self._build_html(self.handout_values(n), dpi)
+        finally:
+            self._apply(saved)
+
+    def _frame_count(self, n: int) -> int:
+        return 1 + sum(len(v) - 1 for v in self.handout_values(n).values())
+
+    def _frame_b64(self, values: Mapping, dpi: float | None) -> str:
+        """One offline frame: the figure for ``values`` as a 128-colour PNG, base64.
+
+        The palette makes a frame about 3x smaller than full colour, with no visible change
+        on line plots, so the handout can afford a readable resolution.
+        """
+        from PIL import Image
+
+        self._apply(values)
+        buf = io.BytesIO()
+        self.figure.savefig(buf, format="png", dpi=self.handout_dpi if dpi is None else dpi,
+                            pil_kwargs={"compress_level": 1})
+        buf.seek(0)
+        with Image.open(buf) as img:
+            frame = img.convert("RGB").quantize(colors=128, method=Image.Quantize.FASTOCTREE)
+        out = io.BytesIO()
+        frame.save(out, format="png", optimize=True)
+        return base64.b64encode(out.getvalue()).decode("ascii")
+
+    def _build_html(self, values: dict, dpi: float) -> str:
+        defaults = self.defaults
+        frames: list[str] = []
+        index: dict[tuple, int] = {}
+
+        def frame_for(vals: dict) -> int:
+            key = tuple(repr(vals[c.name]) for c in self.controls)
+            if key not in index:
+                index[key] = len(frames)
+                frames.append(self._frame_b64(vals, dpi))
+            return index[key]
+
+        specs = []
+        default_frame = frame_for(defaults)
+        for c in self.controls:
+            vals = values[c.name]
+            ids = [default_frame if v == c.value else frame_for({**defaults, c.name: v})
+                   for v in vals]
+            specs.append({"name": c.name, "labels": [c.label(v) for v in vals], "frames": ids,
+                          "default": next(i for i, v in enumerate(vals) if v == c.value)})
+        digest = hashlib.sha1("".join(frames).encode()).hexdigest()[:12]
+        root_id = f"ctrlnb-explorer-{digest}-{self._id}"
+        rows = []
+        for c, spec in zip(self.controls, specs, strict=True):
+            name = html.escape(c.name)
+            desc = html.escape(c.description or c.name)
+            common = (f'class="ctrlnb-offline-control" data-ctrlnb-control="{name}" '
+                      f'aria-label="{desc}"')
+            if isinstance(c, Slider):
+                field = (f'<input type="range" {common} min="0" max="{len(spec["frames"]) - 1}" '
+                         f'step="1" value="{spec["default"]}">'
+                         f'<output>{html.escape(spec["labels"][spec["default"]])}</output>')
+            elif isinstance(c, Toggle):
+                checked = " checked" if c.value else ""
+                field = f'<input type="checkbox" {common}{checked}>'
+            else:
+                opts = "".join(
+                    f'<option value="{i}"{" selected" if i == spec["default"] else ""}>'
+                    f'{html.escape(label)}</option>' for i, label in enumerate(spec["labels"]))
+                field = f"<select {common}>{opts}</select>"
+            rows.append(f'<label style="display:block;margin:4px 0">'
+                        f'<span style="display:inline-block;min-width:9em">{desc}</span> '
+                        f"{field}</label>")
+        payload = json.dumps({"frames": frames, "controls": specs}, separators=(",", ":"))
+        payload = payload.replace("</", "<\\/")
+        return (
+            f'<div id="{root_id}" class="ctrlnb-offline-explorer" '
+            f'data-ctrlnb-frames="{len(frames)}" style="display:flex;flex-wrap:wrap;'
+            f'gap:12px;align-items:flex-start">'
+            f'<div class="ctrlnb-offline-controls" style="min-width:260px">'
+            f'{"".join(rows)}<div style="font-size:smaller;color:#555;margin-top:6px">'
+            "Offline handout: one control at a time, the others at their defaults.</div></div>"
+            f'<img class="ctrlnb-offline-image" alt="explorer figure" '
+            f'src="data:image/png;base64,{frames[default_frame]}">'
+            f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
+            f"<script>{_OFFLINE_JS.replace('ROOT_ID', root_id)}</script></div>"
+        )
+
+
+_OFFLINE_JS = """(function () {
+  var root = document.getElementById("ROOT_ID");
+  if (!root || root.dataset.ctrlnbReady) { return; }
+  root.dataset.ctrlnbReady = "1";
+  var spec = JSON.parse(root.querySelector("script.ctrlnb-offline-frames").textContent);
+  var img = root.querySelector("img.ctrlnb-offline-image");
+  var inputs = root.querySelectorAll(".ctrlnb-offline-control");
+  function position(el) {
+    if (el.type === "checkbox") { return el.checked ? 1 : 0; }
+    return parseInt(el.value, 10);
+  }
+  function place(el, c, pos) {
+    if (el.type === "checkbox") { el.checked = pos === 1; }
+    else { el.value = String(pos); }
+    var out = el.parentNode.querySelector("output");
+    if (out) { out.textContent = c.labels[pos]; }
+  }
+  function show(k) {
+    var c = spec.controls[k];
+    var pos = position(inputs[k]);
+    for (var j = 0; j < inputs.length; j++) {
+      if (j !== k) { place(inputs[j], spec.controls[j], spec.controls[j]["default"]); }
+    }
+    place(inputs[k], c, pos);
+    img.src = "data:image/png;base64," + spec.frames[c.frames[pos]];
+  }
+  Array.prototype.forEach.call(inputs, function (el, k) {
+    el.addEventListener("input", function () { show(k); });
+    el.addEventListener("change", function () { show(k); });
+  });
+})();"""
+
+
+def _snap(value: float, slider: Slider):
+    """Round ``value`` to the slider's step grid (anchored at min), inside the range."""
+    k = round((value - slider.min) / slider.step)
+    v = slider.min + k * slider.step
+    v = min(max(v, slider.min), slider.max)
+    return int(round(v)) if slider.integer else float(round(v, 12))
+
+
+def _describe(exc: BaseException) -> str:
+    """A one-line message for a banner: ctrlnb's own errors speak for themselves."""
+    text = " ".join(str(exc).split()) or "(no message)"
+    if isinstance(exc, ControlInputError | ValueError) and type(exc).__module__.startswith(
+            ("ctrlnb", "builtins")):
+        return text
+    return f"{type(exc).__name__}: {text}"
+
+
+def _warning_text(warning) -> str | None:
+    if warning is None or warning is False or (isinstance(warning, str) and not warning):
+        return None
+    if isinstance(warning, str):
+        return warning
+    if isinstance(warning, Sequence):
+        return "; ".join(str(w) for w in warning if w) or None
+    return str(warning)
+
+
+# --------------------------------------------------------------------------- test helpers
+
+
+class SweepResult(NamedTuple):
+    """One position of :func:`sweep`: the control, its value, and the error (None if fine)."""
+
+    name: str
+    value: Any
+    error: str | None
+
+
+def _ends(control: Control, points: int) -> list:
+    """``points`` values of a slider from min to max (exact ends, interior on the step grid);
+    every option of a toggle or choice."""
+    if isinstance(control, Slider):
+        n = max(int(points), 2)
+        inner = [_snap(v, control) for v in np.linspace(control.min, control.max, n)[1:-1]]
+        vals = [control.check(control.min), *inner, control.check(control.max)]
+        return list(dict.fromkeys(vals))
+    return list(control.options)
+
+
+def sweep(explorer: Explorer, points: int = 2) -> list[SweepResult]:
+    """Move every control of ``explorer`` through its range, one at a time; report errors.
+
+    Each slider visits ``points`` values from ``min`` to ``max`` (2: both ends), each toggle
+    both states and each choice every option, with the other controls at their defaults.
+    Nothing is raised: an exception in ``compute`` or ``update`` is recorded. The controls
+    are back at their defaults afterwards.
+
+    Parameters
+    ----------
+    explorer : Explorer
+    points : int, default 2
+        Values per slider, evenly spaced including both ends.
+
+    Returns
+    -------
+    list of SweepResult
+        ``(name, value, error)`` for every position; ``error`` is the banner message
+        (:attr:`Explorer.last_error`) or None.
+
+    Examples
+    --------
+    >>> ex = Explorer(lambda k: {"y": 1 / k}, lambda fig: {}, lambda a, d: None,
+    ...               [Slider("k", 0.0, 2.0, 1.0)])
+    >>> for name, value, error in sweep(ex):
+    ...     print(name, value, error)
+    k 0.0 Cannot compute: ZeroDivisionError: float division by zero
+    k 2.0 None
+    >>> ex.values
+    {'k': 1.0}
+    """
+    if not isinstance(explorer, Explorer):
+        raise ControlInputError(f"sweep needs an Explorer; got {type(explorer).__name__}.")
+    results = []
+    defaults = explorer.defaults
+    try:
+        for control in explorer.controls:
+            for value in _ends(control, points):
+                explorer.set(**{**defaults, control.name: value})
+                results.append(SweepResult(control.name, value, explorer.last_error))
+    finally:
+        explorer.set(**defaults)
+    return results
+
+
+def slider_moves(explorer: Explorer, points: int = 6) -> list[dict]:
+    """A list of control changes covering every control, for :func:`time_redraw`.
+
+    Each slider visits ``points`` evenly spaced values (ends included), each toggle and choice
+    every option; one change per entry, ``{name: value}``, the first ones moving away from the
+    defaults so that every entry really changes the figure.
+
+    Examples
+    --------
+    >>> ex = Explorer(lambda k, on: {}, lambda fig: {}, lambda a, d: None,
+    ...               [Slider("k", 0.0, 1.0, 0.5), Toggle("on")])
+    >>> slider_moves(ex, points=3)
+    [{'k': 0.0}, {'k': 0.5}, {'k': 1.0}, {'k': 0.5}, {'on': True}, {'on': False}]
+    """
+    moves = []
+    for c in explorer.controls:
+        vals = [v for v in _ends(c, points)]
+        if not isinstance(c, Slider):
+            vals = [v for v in vals if v != c.value] + [c.value]
+        else:
+            vals = vals + [c.value]
+        moves += [{c.name: v} for v in vals]
+    return moves
+
+
+def time_redraw(explorer: Explorer, moves: Sequence[Mapping] | None = None,
+                repeats: int = 5) -> dict:
+    """Median time from a control change to the finished redraw, and its floor.
+
+    *Redraw*: ``explorer.set(**move)`` -- compute + update + banner + PNG render + the image
+    assignment, exactly the path a slider takes. *Floor*: the same path with the compute
+    results cached beforehand for the same values (update + banner + render + assignment).
+    The two are timed alternately, move by move (the change and the floor redraw of the same
+    values, in alternating order), so that a busy machine slows both alike; one warm-up pass
+    comes first.
+
+    Parameters
+    ----------
+    explorer : Explorer
+    moves : sequence of dict, optional
+        Control changes ``{name: value}`` applied in order (each on top of the previous);
+        default ``slider_moves(explorer, points=4)`` (the ends, two interior values and the
+        default of each slider, every option of each toggle and choice).
+    repeats : int, default 5
+        Passes over ``moves`` for each of the two measurements.
+
+    Returns
+    -------
+    dict
+        ``{"redraw": median seconds, "floor": median seconds, "ratio": redraw / floor,
+        "compute": median seconds of compute alone, "samples": number of timings each}``.
+
+    Notes
+    -----
+    Time on an idle machine if you can; the alternation keeps the *ratio* meaningful on a
+    busy one. ``compute`` runs with the explorer's ``blas_threads`` (1 by default), as it
+    does live.
+
+    Examples
+    --------
+    >>> ex = Explorer(lambda k: {"k": k}, lambda fig: {"ax": fig.add_subplot()},
+    ...               lambda a, d: a["ax"].set_title(str(d["k"])), [Slider("k", 0.0, 1.0, 0.5)],
+    ...               figsize=(2, 1.5), dpi=40)
+    >>> timing = time_redraw(ex, [{"k": 0.0}, {"k": 1.0}], repeats=2)
+    >>> sorted(timing), timing["samples"], timing["ratio"] > 0
+    (['compute', 'floor', 'ratio', 'redraw', 'samples'], 4, True)
+    """
+    if not isinstance(explorer, Explorer):
+        raise ControlInputError(f"time_redraw needs an Explorer; got {type(explorer).__name__}.")
+    if moves is None:
+        moves = slider_moves(explorer, points=4)
+    moves = [dict(m) for m in moves]
+    if not moves:
+        raise ControlInputError("time_redraw: moves is empty; give at least one {name: value}.")
+    explorer.widget  # noqa: B018 -- build it: the image assignment is part of a redraw
+    start_values = explorer.values
+    sequence = []
+    values = dict(start_values)
+    for move in moves:
+        for name, value in move.items():
+            if name not in explorer._by_name:
+                raise ControlInputError(f"time_redraw: no control named {name!r}; the controls "
+                                        f"are {list(explorer._by_name)}.")
+            values[name] = explorer._by_name[name].check(value)
+        sequence.append(dict(values))
+    # the cache for the floor, and the compute-only time
+    cache, compute_times = [], []
+    for vals in sequence:
+        t0 = time.perf_counter()
+        cache.append(explorer._run_compute(vals))
+        compute_times.append(time.perf_counter() - t0)
+
+    def timed(step) -> float:
+        t0 = time.perf_counter()
+        step()
+        return time.perf_counter() - t0
+
+    def one_pass(live, floor):
+        explorer.set(**start_values)
+        for k, (move, vals, outcome) in enumerate(zip(moves, sequence, cache, strict=True)):
+            def change(move=move):
+                explorer.set(**move)                   # the slider path
+
+            def cached(vals=vals, outcome=outcome):
+                explorer._apply(vals, outcome)         # the same redraw, compute cached
+
+            if k % 2 == 0:                             # alternate the order: no order bias
+                dt_live, dt_floor = timed(change), timed(cached)
+            else:
+                dt_floor, dt_live = timed(cached), timed(change)
+            if live is not None:
+                live.append(dt_live)
+                floor.append(dt_floor)
+
+    one_pass(None, None)  # warm-up (font cache, first draws)
+    live, floor = [], []
+    try:
+        for _ in range(max(int(repeats), 1)):
+            one_pass(live, floor)
+    finally:
+        explorer.set(**start_values)
+    redraw_med, floor_med = statistics.median(live), statistics.median(floor)
+    return {"redraw": redraw_med, "floor": floor_med, "ratio": redraw_med / floor_med,
+            "compute": statistics.median(compute_times), "samples": len(live)}

@@ -1,0 +1,229 @@
+"""Tests for ctrlnb.plotting: lecture titles, poles artists updated in place, response layouts."""
+
+from __future__ import annotations
+
+import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from ctrlnb.errors import ControlInputError
+from ctrlnb.plotting import (
+    UNSTABLE_COLOR,
+    PolesArtist,
+    eigenvalue_title,
+    format_eigenvalue,
+    plot_poles,
+    plot_response,
+    rescale,
+    response_layout,
+    update_response,
+)
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(autouse=True)
+def _close_pyplot_figures():
+    yield
+    plt.close("all")
+
+
+# --------------------------------------------------------------------------- titles
+
+
+@pytest.mark.parametrize(("z", "text"), [
+    (-2.0, "-2"), (-3.0000000001, "-3"), (-0.5, "-0.5"), (np.sqrt(2), "1.4142"), (0.0, "0"),
+    (-0.0, "0"), (-1 + 2j, "-1+2i"), (-1 - 2j, "-1-2i"), (1j, "i"), (-2.5j, "-2.5i"),
+    (-1 + 1j, "-1+i"), (3 + 0j, "3"),
+])
+def test_format_eigenvalue_like_num2str(z, text):
+    assert format_eigenvalue(z) == text
+
+
+def test_eigenvalue_title_reads_like_the_lecture():
+    assert eigenvalue_title([-2, -3], symbol="lambda_A") == "lambda_A are -2 and -3"
+    assert eigenvalue_title(np.array([-2.0, -3.0, -4.0])) == r"$\lambda_A$ are -2, -3 and -4"
+    assert eigenvalue_title([-10]) == r"$\lambda_A$ is -10"
+    assert eigenvalue_title([-1.23456], digits=2, symbol="p") == "p is -1.23"
+    with pytest.raises(ControlInputError, match="poles is empty"):
+        eigenvalue_title([])
+
+
+# --------------------------------------------------------------------------- poles
+
+
+def test_poles_artist_moves_in_place_and_flags_unstable_poles():
+    ax = Figure().add_subplot()
+    art = PolesArtist(ax, [-2, -3])
+    scatter = art.scatter
+    art.set_poles([-1 + 2j, -1 - 2j, 0.5])
+    assert art.scatter is scatter and len(ax.collections) == 1
+    np.testing.assert_allclose(scatter.get_offsets(), [[-1, 2], [-1, -2], [0.5, 0]])
+    assert art.unstable().tolist() == [False, False, True]
+    colors = scatter.get_facecolors()
+    red = matplotlib.colors.to_rgba(UNSTABLE_COLOR)
+    assert np.allclose(colors[2], red) and not np.allclose(colors[0], red)
+
+
+def test_poles_limits_keep_every_pole_and_the_boundary_in_view():
+    ax = Figure().add_subplot()
+    art = PolesArtist(ax)
+    for poles in ([-20, -0.1], [3 + 5j, 3 - 5j], [-0.01]):
+        art.set_poles(poles)
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        z = np.asarray(poles, dtype=complex)
+        assert x0 < min(z.real.min(), 0) and x1 > max(z.real.max(), 0)
+        assert y0 < z.imag.min() and y1 > z.imag.max()
+        assert y0 == pytest.approx(-y1)
+
+
+def test_discrete_poles_use_the_unit_circle():
+    ax = Figure().add_subplot()
+    art = PolesArtist(ax, [0.5, 1.2, -0.9j], discrete=True)
+    assert art.unstable().tolist() == [False, True, False]
+    circle = [line for line in ax.lines if len(line.get_xdata()) > 100]
+    assert len(circle) == 1
+    r = np.hypot(circle[0].get_xdata(), circle[0].get_ydata())
+    np.testing.assert_allclose(r, 1.0)
+    assert ax.get_xlim()[0] < -1 and ax.get_xlim()[1] > 1.2
+
+
+def test_non_finite_poles_are_skipped():
+    art = PolesArtist(Figure().add_subplot(), [-1, np.nan, np.inf])
+    assert art.poles.tolist() == [-1]
+    art.set_poles([])
+    assert art.scatter.get_offsets().shape == (0, 2)
+
+
+def test_plot_poles_returns_the_axes():
+    ax = Figure().add_subplot()
+    assert plot_poles(ax, [-1, -2], title="poles") is ax
+    assert ax.get_title() == "poles" and ax.get_xlabel() == "Re"
+
+
+# --------------------------------------------------------------------------- rescale
+
+
+def test_rescale_modes():
+    ax = Figure().add_subplot()
+    (line,) = ax.plot([0, 1], [0, 1])
+    line.set_data([0, 1], [0, 10])
+    assert rescale(ax) is ax and ax.get_ylim()[1] >= 10
+    line.set_data([0, 1], [0, 2])
+    rescale(ax, "fit")
+    assert ax.get_ylim()[1] < 3
+    line.set_data([0, 1], [0, 10])
+    rescale(ax, "grow")
+    line.set_data([0, 1], [0, 2])
+    rescale(ax, "grow")
+    assert ax.get_ylim()[1] >= 10
+    before = ax.get_ylim()
+    line.set_data([0, 1], [0, 100])
+    rescale(ax, "fixed")
+    assert ax.get_ylim() == before
+    with pytest.raises(ControlInputError, match="'fit', 'grow' or 'fixed'"):
+        rescale(ax, "auto")
+
+
+# --------------------------------------------------------------------------- layouts
+
+
+def test_response_layout_builds_the_three_axes():
+    fig = Figure()
+    art = response_layout(fig, states=("a", "b", "c"), controls=("commanded", "actual"),
+                          references=("r",))
+    assert len(fig.axes) == 3 and art["ax_poles"] is fig.axes[2]
+    assert [line.get_label() for line in art["states"]] == ["a", "b", "c"]
+    assert len(art["controls"]) == 2 and len(art["references"]) == 1
+    assert isinstance(art["poles"], PolesArtist)
+    no_poles = response_layout(Figure(), with_poles=False)
+    assert no_poles["ax_poles"] is None and no_poles["poles"] is None
+    assert len(no_poles["fig"].axes) == 2
+
+
+def test_response_layout_validation():
+    with pytest.raises(ControlInputError, match="states is empty"):
+        response_layout(Figure(), states=())
+    with pytest.raises(ControlInputError, match="autoscale"):
+        response_layout(Figure(), autoscale="auto")
+
+
+def test_update_response_sets_the_data_in_place():
+    art = response_layout(Figure(), states=("x1", "x2"), references=("x_des",))
+    t = np.linspace(0, 5, 11)
+    x = np.column_stack([np.sin(t), np.cos(t), t])          # extra columns are not drawn
+    lines = list(art["states"])
+    update_response(art, t, x, -t, poles=[-2, -3], refs=4.0, title="hello")
+    assert art["states"] == lines
+    np.testing.assert_allclose(art["states"][1].get_ydata(), np.cos(t))
+    np.testing.assert_allclose(art["controls"][0].get_ydata(), -t)
+    np.testing.assert_allclose(art["references"][0].get_ydata(), 4.0)
+    assert art["title"].get_text() == "hello"
+    assert art["poles"].poles.tolist() == [-2, -3]
+    assert art["ax_states"].get_xlim() == (0.0, 5.0)
+    lo, hi = art["ax_control"].get_ylim()
+    assert lo <= -5 and hi >= 0
+
+
+def test_update_response_drops_non_finite_values_from_lines_and_limits():
+    art = response_layout(Figure(), states=("x1",), with_poles=False)
+    t = np.linspace(0, 1, 5)
+    update_response(art, t, [0.0, 1.0, np.inf, np.nan, 2.0], np.zeros(5))
+    y = art["states"][0].get_ydata()
+    assert np.isnan(y[2]) and np.isnan(y[3])
+    assert np.all(np.isfinite(art["ax_states"].get_ylim()))
+    assert art["ax_states"].get_ylim()[1] < 3
+
+
+def test_update_response_shape_errors_name_the_argument():
+    art = response_layout(Figure(), states=("x1", "x2"))
+    t = np.linspace(0, 1, 5)
+    with pytest.raises(ControlInputError, match=r"x must have one row per time sample \(5\)"):
+        update_response(art, t, np.zeros((4, 2)))
+    with pytest.raises(ControlInputError, match="x has 1 column"):
+        update_response(art, t, np.zeros(5))
+
+
+# --------------------------------------------------------------------------- static figure
+
+
+def test_plot_response_mimics_the_lecture_figure():
+    t = np.linspace(0, 8, 81)
+    x = np.column_stack([np.exp(-2 * t), -2 * np.exp(-2 * t)])
+    fig, (ax1, ax2) = plot_response(t, x, 4 * np.exp(-2 * t), poles=[-2, -3], fig=Figure())
+    assert ax1.get_title() == r"$\lambda_A$ are -2 and -3"
+    assert ax1.get_ylabel() == "states" and ax2.get_ylabel() == "Control"
+    assert ax1.get_xlabel() == ax2.get_xlabel() == "time"
+    assert [line.get_label() for line in ax1.lines] == ["$x_1$", "$x_2$"]
+    assert len(ax2.lines) == 1
+    assert fig.axes == [ax1, ax2]
+
+
+def test_plot_response_with_references_and_two_controls():
+    t = np.linspace(0, 5, 51)
+    fig, (ax1, ax2) = plot_response(t, t[:, None], np.column_stack([t, 0.5 * t]), "title",
+                                    ["$x_1$"], control_labels=["commanded", "actual"],
+                                    refs=np.sin(t), ref_labels=["sin(t)"], fig=Figure())
+    assert [line.get_label() for line in ax1.lines] == ["$x_1$", "sin(t)"]
+    assert [line.get_label() for line in ax2.lines] == ["commanded", "actual"]
+    assert ax1.get_title() == "title"
+    _, (ax1, _) = plot_response(t, t, t, refs=4.0, fig=Figure())
+    np.testing.assert_allclose(ax1.lines[1].get_ydata(), 4.0)
+
+
+def test_plot_response_without_fig_uses_pyplot():
+    t = np.linspace(0, 1, 5)
+    fig, _ = plot_response(t, t, t)
+    assert fig.number in plt.get_fignums()
+
+
+def test_plot_response_shape_errors_say_what_to_try():
+    t = np.linspace(0, 1, 5)
+    with pytest.raises(ControlInputError, match=r"pass x\.T"):
+        plot_response(t, np.zeros((2, 5)), t, fig=Figure())
+    with pytest.raises(ControlInputError, match=r"pass u\.T"):
+        plot_response(t, t, np.zeros((1, 5)), fig=Figure())
+    with pytest.raises(ControlInputError, match="one label per column"):
+        plot_response(t, t, t, labels=["a", "b"], fig=Figure())

@@ -1,0 +1,473 @@
+"""Tests for ctrlnb.widgets: one persistent figure, banners instead of exceptions, the offline
+HTML control, and the sweep / timing helpers."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import re
+import warnings
+
+import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from PIL import Image
+
+from ctrlnb.errors import ControlInputError
+from ctrlnb.plotting import eigenvalue_title, response_layout, update_response
+from ctrlnb.widgets import (
+    Choice,
+    Explorer,
+    Slider,
+    SweepResult,
+    Toggle,
+    handout_mode,
+    slider_moves,
+    sweep,
+    time_redraw,
+)
+
+matplotlib.use("Agg")
+
+T = np.linspace(0.0, 4.0, 41)
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+class Counter:
+    def __init__(self):
+        self.calls = 0
+
+
+def make_explorer(counter: Counter | None = None, **kwargs) -> Explorer:
+    """A small regulator-like explorer: a pole slider (raises at 0, warns when unstable), a
+    gain slider, a toggle and a choice."""
+
+    def compute(pole, gain, damped, shape):
+        if counter is not None:
+            counter.calls += 1
+        if pole == 0:
+            raise ZeroDivisionError("pole at the origin")
+        rate = pole if not damped else pole - 0.5
+        y = gain * np.exp(rate * T) * (np.cos(T) if shape == "cos" else 1.0)
+        data = {"t": T, "x": np.column_stack([y, rate * y]), "u": -y, "poles": [rate],
+                "title": eigenvalue_title([rate], digits=2)}
+        if rate > 0:
+            data["warning"] = f"unstable: closed-loop pole at {rate:+.2g}"
+        return data
+
+    def setup(fig):
+        return response_layout(fig, states=("$x_1$", "$x_2$"), with_poles=True)
+
+    def update(artists, data):
+        update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"],
+                        title=data["title"])
+
+    controls = [Slider("pole", -3.0, 1.0, -1.0, step=0.5),
+                Slider("gain", 1, 5, 2),
+                Toggle("damped", False),
+                Choice("shape", ["exp", "cos"])]
+    kwargs.setdefault("figsize", (4, 2.5))
+    kwargs.setdefault("dpi", 40)
+    kwargs.setdefault("handout_dpi", 30)
+    kwargs.setdefault("handout_frames", 4)
+    return Explorer(compute, setup, update, controls, **kwargs)
+
+
+@pytest.fixture
+def ex():
+    return make_explorer()
+
+
+@pytest.fixture(autouse=True)
+def _no_handout_env(monkeypatch):
+    monkeypatch.delenv("CTRLNB_HANDOUT", raising=False)
+
+
+def _png_ok(data: bytes) -> bool:
+    if not data.startswith(PNG):
+        return False
+    Image.open(io.BytesIO(data)).verify()
+    return True
+
+
+# --------------------------------------------------------------------------- one figure
+
+
+def test_the_figure_and_artists_are_created_once(ex):
+    fig, artists, axes = ex.figure, dict(ex.artists), list(ex.figure.axes)
+    lines = [id(line) for line in artists["states"]]
+    pngs = {ex.png}
+    for value in (-3.0, -2.0, 0.5, 1.0):
+        ex.set(pole=value)
+        pngs.add(ex.png)
+    assert ex.figure is fig
+    assert list(ex.figure.axes) == axes
+    assert [id(line) for line in ex.artists["states"]] == lines
+    assert all(len(ax.lines) == len(a.lines) for ax, a in zip(fig.axes, axes, strict=True))
+    assert len(pngs) == 5          # every move changed the picture
+    assert all(_png_ok(p) for p in pngs)
+
+
+def test_png_changes_when_a_slider_moves_and_returns_when_moved_back(ex):
+    before = ex.png
+    ex.set(gain=5)
+    assert ex.png != before
+    ex.set(gain=2)
+    assert ex.png == before
+
+
+def test_the_layout_is_done_once_not_on_every_redraw(ex):
+    positions = [ax.get_position().bounds for ax in ex.figure.axes]
+    for move in ({"pole": 1.0}, {"pole": 0.0}, {"gain": 5}, {"pole": -3.0}):
+        ex.set(**move)
+        assert [ax.get_position().bounds for ax in ex.figure.axes] == positions
+
+
+def test_no_pyplot_figure_is_ever_registered():
+    before = plt.get_fignums()
+    e = make_explorer()
+    e.set(pole=1.0)
+    sweep(e)
+    e.widget  # noqa: B018
+    e.to_html(frames=2)
+    assert plt.get_fignums() == before
+
+
+def test_one_compute_per_change():
+    counter = Counter()
+    e = make_explorer(counter)
+    assert counter.calls == 1           # the first draw
+    e.widget  # noqa: B018 -- with widgets built, syncing them must not redraw again
+    e.set(pole=-2.0, gain=3)
+    assert counter.calls == 2
+    e.redraw()
+    assert counter.calls == 3
+
+
+# --------------------------------------------------------------------------- banners
+
+
+def test_compute_error_is_shown_not_raised(ex):
+    ex.set(pole=0.0)
+    assert ex.data is None
+    assert ex.last_error == "Cannot compute: ZeroDivisionError: pole at the origin"
+    assert ex.banner.startswith("Cannot compute")
+    ex.set(pole=-1.0)
+    assert ex.last_error is None and ex.banner == ""
+
+
+def test_warning_is_shown_then_cleared(ex):
+    ex.set(pole=1.0)
+    assert ex.last_error is None
+    assert ex.banner == "Warning: unstable: closed-loop pole at +1"
+    assert ex.data["warning"].startswith("unstable")
+    ex.set(damped=True, pole=-1.0)
+    assert ex.banner == ""
+    assert not ex._banner.get_visible()
+
+
+def test_update_error_is_shown_as_cannot_draw():
+    def update(artists, data):
+        raise KeyError("x_des")
+
+    e = Explorer(lambda k: {"k": k}, lambda fig: {}, update, [Slider("k", 0.0, 1.0, 0.5)])
+    assert e.last_error == "Cannot draw: KeyError: 'x_des'"
+    assert e.data == {"k": 0.5}
+
+
+def test_compute_must_return_a_dict():
+    e = Explorer(lambda k: [k], lambda fig: {}, lambda a, d: None, [Slider("k", 0.0, 1.0, 0.5)])
+    assert e.last_error == "Cannot compute: TypeError: compute must return a dict; it returned list"
+
+
+def test_python_warnings_inside_compute_become_a_banner():
+    def compute(k):
+        warnings.warn("M_A is badly conditioned", UserWarning, stacklevel=1)
+        return {"k": k}
+
+    e = Explorer(compute, lambda fig: {}, lambda a, d: None, [Slider("k", 0.0, 1.0, 0.5)])
+    assert e.banner == "Warning: M_A is badly conditioned"
+    assert e.last_error is None
+
+
+def test_a_long_message_is_shortened_on_the_figure_and_kept_whole():
+    message = "the system is not controllable " * 20
+
+    def compute(k):
+        raise ControlInputError(message)
+
+    e = Explorer(compute, lambda fig: {}, lambda a, d: None, [Slider("k", 0.0, 1.0, 0.5)],
+                 figsize=(4, 3))
+    assert e.banner.endswith("...") and len(e.banner) < len(e.last_error)
+    assert e.message == e.last_error == "Cannot compute: " + " ".join(message.split())
+    e.widget  # noqa: B018
+    e.redraw()
+    assert "not controllable" in e._status.value
+
+
+def test_setup_must_return_a_dict():
+    with pytest.raises(ControlInputError, match="setup.*must return a dict"):
+        Explorer(lambda k: {}, lambda fig: None, lambda a, d: None, [Slider("k", 0, 1, 0)])
+
+
+# --------------------------------------------------------------------------- validation
+
+
+@pytest.mark.parametrize(("args", "match"), [
+    (("k", 1.0, 0.0, 0.5), "min must be smaller than max"),
+    (("k", 0.0, 0.0, 0.0), "min must be smaller than max"),
+    (("k", 0.0, 1.0, 2.0), r"value must lie inside \[min, max\] = \[0.0, 1.0\]; got 2.0"),
+    (("k", 0.0, 1.0, -0.1), "value must lie inside"),
+    (("k", 0.0, np.inf, 0.0), "max must be finite"),
+    (("k", 0.0, 1.0, True), "value must be a real number"),
+    (("2k", 0.0, 1.0, 0.5), "Python identifier"),
+])
+def test_slider_validation(args, match):
+    with pytest.raises(ControlInputError, match=match):
+        Slider(*args)
+
+
+@pytest.mark.parametrize("step", [0.0, -0.1, 2.0])
+def test_slider_step_must_be_positive_and_fit_the_range(step):
+    with pytest.raises(ControlInputError, match="step must be positive"):
+        Slider("k", 0.0, 1.0, 0.5, step=step)
+
+
+def test_slider_defaults():
+    s = Slider("k", 0.0, 2.0, 1.0)
+    assert s.step == pytest.approx(0.02) and s.readout_format == ".2f" and s.description == "k"
+    i = Slider("n", 1, 10, 3)
+    assert i.integer and i.step == 1 and i.readout_format == "d"
+    assert type(i._widget(True)).__name__ == "IntSlider"
+    assert type(s._widget(False)).__name__ == "FloatSlider"
+    assert s._widget(False).continuous_update is False
+    assert Slider("k", 0.0, 1.0, 0.5, continuous_update=True)._widget(False).continuous_update
+
+
+def test_toggle_and_choice_validation():
+    with pytest.raises(ControlInputError, match="True or False"):
+        Toggle("on", 1)
+    with pytest.raises(ControlInputError, match="options is empty"):
+        Choice("c", [])
+    with pytest.raises(ControlInputError, match="must be one of"):
+        Choice("c", ["a", "b"], "z")
+    with pytest.raises(ControlInputError, match="list of values"):
+        Choice("c", "ab")
+    c = Choice("c", {"first": 1, "second": 2}, 2)
+    assert c.options == (1, 2) and c.value == 2 and c.label(1) == "first"
+
+
+def test_explorer_validation():
+    f = lambda **k: {}  # noqa: E731
+    with pytest.raises(ControlInputError, match=r"unique; \['k'\] repeat"):
+        Explorer(f, lambda fig: {}, lambda a, d: None,
+                 [Slider("k", 0, 1, 0), Toggle("k")])
+    with pytest.raises(ControlInputError, match="controls is empty"):
+        Explorer(f, lambda fig: {}, lambda a, d: None, [])
+    with pytest.raises(ControlInputError, match="compute must be a function"):
+        Explorer(None, lambda fig: {}, lambda a, d: None, [Toggle("k")])
+    with pytest.raises(ControlInputError, match="Slider, Toggle or Choice"):
+        Explorer(f, lambda fig: {}, lambda a, d: None, [("k", 0, 1)])
+
+
+def test_set_rejects_unknown_names_and_values_out_of_range(ex):
+    with pytest.raises(ControlInputError, match=r"no control named 'poles'.*\['pole', 'gain'"):
+        ex.set(poles=1.0)
+    with pytest.raises(ControlInputError, match=r"Slider 'pole': value must lie inside"):
+        ex.set(pole=5.0)
+    with pytest.raises(ControlInputError, match="must be one of"):
+        ex.set(shape="sin")
+    assert ex.values == ex.defaults
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(lo=st.floats(-1e3, 1e3), span=st.floats(1e-3, 1e3), frac=st.floats(0.0, 1.0),
+       outside=st.floats(1e-6, 1e3))
+def test_slider_accepts_inside_rejects_outside(lo, span, frac, outside):
+    hi = lo + span
+    value = min(max(lo + frac * span, lo), hi)
+    s = Slider("k", lo, hi, value)
+    assert s.check(value) == value
+    with pytest.raises(ControlInputError):
+        s.check(hi + outside * span)
+    with pytest.raises(ControlInputError):
+        s.check(lo - outside * span)
+
+
+# --------------------------------------------------------------------------- widgets
+
+
+def test_moving_a_widget_redraws_and_set_moves_the_widget(ex):
+    w = ex.control_widgets
+    assert set(w) == {"pole", "gain", "damped", "shape"}
+    before = ex.image.value
+    w["gain"].value = 4
+    assert ex.values["gain"] == 4 and ex.data["x"][0, 0] == pytest.approx(4.0)
+    assert ex.image.value == ex.png != before
+    ex.set(pole=-2.5, shape="cos")
+    assert w["pole"].value == -2.5 and w["shape"].value == "cos"
+    assert ex.image.value == ex.png
+
+
+def test_display_gives_the_widget_box(ex):
+    bundle = ex._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in bundle
+    assert bundle["application/vnd.jupyter.widget-view+json"]["model_id"] == ex.widget.model_id
+    assert "<Figure size" not in repr(ex)
+
+
+def test_continuous_update_choice():
+    assert make_explorer().continuous_update is True              # "auto": a fast compute
+    e = make_explorer(continuous_update=False)
+    assert e.control_widgets["pole"].continuous_update is False
+
+
+def test_controls_above_the_figure():
+    e = make_explorer(controls_position="top")
+    assert type(e.widget).__name__ == "VBox"
+    with pytest.raises(ControlInputError, match="controls_position"):
+        make_explorer(controls_position="right")
+
+
+# --------------------------------------------------------------------------- sweep
+
+
+def test_sweep_visits_both_ends_of_every_control_and_reports_errors(ex):
+    results = sweep(ex)
+    assert all(isinstance(r, SweepResult) for r in results)
+    visited = [(r.name, r.value) for r in results]
+    assert visited == [("pole", -3.0), ("pole", 1.0), ("gain", 1), ("gain", 5),
+                       ("damped", False), ("damped", True), ("shape", "exp"), ("shape", "cos")]
+    assert all(r.error is None for r in results)
+    assert ex.values == ex.defaults
+
+
+def test_sweep_records_a_compute_error_at_an_end():
+    e = Explorer(lambda k: {"y": 1 / k}, lambda fig: {}, lambda a, d: None,
+                 [Slider("k", 0.0, 2.0, 1.0)])
+    (low, high) = sweep(e)
+    assert low == ("k", 0.0, "Cannot compute: ZeroDivisionError: float division by zero")
+    assert high == ("k", 2.0, None)
+    assert e.last_error is None          # back at the default
+
+
+def test_sweep_with_interior_points(ex):
+    results = [r for r in sweep(ex, points=5) if r.name == "pole"]
+    assert [r.value for r in results] == [-3.0, -2.0, -1.0, 0.0, 1.0]
+    errors = {r.value: r.error for r in results}
+    assert errors[0.0].startswith("Cannot compute") and errors[1.0] is None
+
+
+def test_slider_moves_cover_every_control(ex):
+    moves = slider_moves(ex, points=3)
+    assert {name for m in moves for name in m} == {"pole", "gain", "damped", "shape"}
+    assert {"pole": -3.0} in moves and {"pole": 1.0} in moves and {"shape": "cos"} in moves
+
+
+# --------------------------------------------------------------------------- timing helper
+
+
+def test_time_redraw_uses_cached_results_for_the_floor():
+    counter = Counter()
+    e = make_explorer(counter)
+    moves = [{"pole": -2.0}, {"gain": 4}, {"pole": 0.0}]
+    start = counter.calls
+    timing = time_redraw(e, moves, repeats=2)
+    # compute: once per move for the cache, then once per move per live pass (+1 warm-up)
+    # and one per reset to the start values; never in the floor
+    resets = 2 + 1 + 1
+    assert counter.calls - start == len(moves) * (1 + 2 + 1) + resets
+    assert timing["samples"] == len(moves) * 2
+    assert set(timing) == {"redraw", "floor", "ratio", "compute", "samples"}
+    assert timing["redraw"] > 0 and timing["floor"] > 0
+    assert timing["ratio"] == pytest.approx(timing["redraw"] / timing["floor"])
+    assert e.values == e.defaults
+
+
+def test_time_redraw_validates_moves(ex):
+    with pytest.raises(ControlInputError, match="no control named 'k'"):
+        time_redraw(ex, [{"k": 1.0}])
+    with pytest.raises(ControlInputError, match="moves is empty"):
+        time_redraw(ex, [])
+
+
+# --------------------------------------------------------------------------- offline handout
+
+
+def _payload(page: str) -> dict:
+    m = re.search(r'<script type="application/json" class="ctrlnb-offline-frames">(.*?)</script>',
+                  page, re.S)
+    assert m is not None
+    return json.loads(m.group(1))
+
+
+def test_handout_mode_reads_the_environment(monkeypatch):
+    assert handout_mode() is False
+    monkeypatch.setenv("CTRLNB_HANDOUT", "1")
+    assert handout_mode() is True
+    monkeypatch.setenv("CTRLNB_HANDOUT", "0")
+    assert handout_mode() is False
+
+
+def test_handout_display_is_self_contained_html(ex, monkeypatch):
+    monkeypatch.setenv("CTRLNB_HANDOUT", "1")
+    values_before = ex.values
+    dpi_before = ex.figure.dpi
+    bundle = ex._repr_mimebundle_()
+    assert set(bundle) == {"text/html", "text/plain"}
+    page = bundle["text/html"]
+    frames_per_control = ex.handout_values()
+    expected = 1 + sum(len(v) - 1 for v in frames_per_control.values())
+    data = _payload(page)
+    assert len(data["frames"]) == expected
+    assert f'data-ctrlnb-frames="{expected}"' in page
+    assert page.startswith('<div id="ctrlnb-explorer-')
+    assert 'class="ctrlnb-offline-explorer"' in page
+    for frame in data["frames"]:
+        assert _png_ok(base64.b64decode(frame))
+    # one control element per control, the right kind, indexing the frames
+    for control, spec in zip(ex.controls, data["controls"], strict=True):
+        assert spec["name"] == control.name
+        assert f'data-ctrlnb-control="{control.name}"' in page
+        assert len(spec["frames"]) == len(frames_per_control[control.name])
+        assert all(0 <= i < expected for i in spec["frames"])
+    assert page.count('type="range"') == 2
+    assert page.count('type="checkbox"') == 1 and page.count("<select") == 1
+    assert "addEventListener" in page and "<script>" in page
+    assert not re.search(r"https?:", page)
+    assert "require" not in page
+    assert 'class="ctrlnb-offline-image"' in page
+    # the live explorer is left as it was
+    assert ex.values == values_before and ex.figure.dpi == dpi_before
+
+
+def test_handout_frames_differ_and_the_default_frame_is_shared(ex):
+    data = _payload(ex.to_html(frames=3))
+    assert len(set(data["frames"])) == len(data["frames"])
+    defaults = {spec["frames"][spec["default"]] for spec in data["controls"]}
+    assert len(defaults) == 1
+
+
+def test_handout_values_include_ends_and_default():
+    s = Slider("k", 0.0, 1.0, 0.3, step=0.3)
+    e = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None, [s])
+    values = e.handout_values(frames=4)["k"]
+    assert values[0] == 0.0 and values[-1] == 1.0 and 0.3 in values
+    assert all(0.0 <= v <= 1.0 for v in values)
+    with pytest.raises(ControlInputError, match="at least 2"):
+        e.handout_values(frames=1)
+
+
+def test_handout_size_estimate_and_budget(ex):
+    four = ex.handout_size(frames=4)
+    three = ex.handout_size(frames=3)
+    assert four["frames"] > three["frames"]
+    # a budget too small for 4 frames per slider falls back to 3
+    page = ex.to_html(frames=4, max_bytes=four["frame_bytes"] * (three["frames"] + 1))
+    assert len(_payload(page)["frames"]) == three["frames"]
+    assert 0.5 < three["bytes"] / len(page) < 2.0
+    assert len(page) < 5_000_000
