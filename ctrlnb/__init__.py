@@ -14,7 +14,8 @@ The package follows the lectures' outline, one module per concept:
 - :mod:`ctrlnb.antiwindup` -- integrator windup under saturation and anti-windup;
 - :mod:`ctrlnb.symbolic` -- the same formulas on sympy symbols;
 - :mod:`ctrlnb.widgets` -- live slider explorers;
-- :mod:`ctrlnb.arm` -- the two-link manipulator and its tracking controllers.
+- :mod:`ctrlnb.arm` -- the two-link manipulator and its tracking controllers;
+- :mod:`ctrlnb.handouts` -- offline HTML handouts of the notebooks (``make handouts``).
 """
 
 from .errors import ControlInputError, IllConditionedWarning, NotControllableError
@@ -67,6 +68,10 @@ __all__ += [
 # -- the two-link arm (ctrlnb.arm, issue 4) --
 # Not imported here (it loads sympy): use `from ctrlnb.arm import TwoLinkArm, simulate, ...`
 # or `from ctrlnb import arm`.
+
+# -- handouts (ctrlnb.handouts, issue 5) --
+# Not imported here (it loads nbconvert): `python -m ctrlnb.handouts build/handouts` or
+# `from ctrlnb.handouts import build_handouts`.
 
 # -- sinusoidal tracking error, anti-windup (ctrlnb.frequency, ctrlnb.antiwindup) --
 from .antiwindup import response_metrics, simulate_antiwindup  # noqa: E402

@@ -1,0 +1,295 @@
+"""Integrator windup under actuator saturation, and two anti-windup fixes.
+
+The loop is the notes' error-integrator design with a saturating actuator::
+
+    z' = A z + B sat(u) + E w(t),    u = -K (z - z_ref(t)),    sat(u) = clip(u, -limit, limit),
+
+where some states of ``z`` (the ``integrators``, default the first, ``e_I``) integrate the
+tracking error. While the actuator is saturated the plant no longer responds to ``u``, but the
+integrator keeps integrating the error: ``e_I`` *winds up*, the commanded ``u`` runs far past the
+limit, and when the output finally reaches the set point the stored integral makes it overshoot.
+
+Two standard fixes modify only the integrator states' derivative:
+
+``"conditional"`` (conditional integration, or clamping)
+    stop integrating while the actuator is saturated *and* integrating would push the command
+    further into saturation: ``e_I' = 0`` if ``(u - sat(u)) * (-K_I e_I'_raw) > 0``. (The
+    integration fades out over a thin band ``band * limit`` past the limit instead of switching
+    off at once: the command can *slide* along the limit, and a hard switch there makes the ODE
+    solver chatter; the plant input, ``sat(u)``, is the same either way.)
+``"back-calculation"``
+    feed the excess ``u - sat(u)`` back into the integrator,
+    ``e_I' = e_I'_raw + pinv(K_I) k_aw (u - sat(u))``, so that (through ``u = -K_I e_I - ...``)
+    the command relaxes toward the limit at the rate ``k_aw`` (1 / the tracking time constant).
+
+``"none"`` is the notes' loop. Every method runs on :func:`ctrlnb.simulate.simulate_nonlinear`.
+
+Examples
+--------
+>>> from ctrlnb.examples import smd_with_integrator
+>>> A, B = smd_with_integrator()
+>>> K = [[24.0, 23.0, 7.0]]      # poles -2, -3, -4 (the notes' In [23])
+>>> t = np.arange(0, 15.01, 0.1)
+>>> runs = {m: simulate_antiwindup(A, B, K, [0, 0, 0], t, limit=10, x_ref=[0, 2, 0],
+...                                disturbance=2.0, E=[[-1], [0], [0]], method=m)
+...         for m in METHODS}
+>>> [round(response_metrics(t, r.x[:, 1], 2.0).overshoot, 1) > 5 for r in runs.values()]
+[True, False, False]
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from .errors import ControlInputError
+from .simulate import SimResult, simulate_nonlinear
+
+__all__ = ["METHODS", "ResponseMetrics", "antiwindup_dynamics",
+           "simulate_antiwindup", "response_metrics"]
+
+#: The anti-windup methods :func:`simulate_antiwindup` knows.
+METHODS = ("none", "conditional", "back-calculation")
+
+
+@dataclass(frozen=True)
+class ResponseMetrics:
+    """Step-response figures of one output.
+
+    Attributes
+    ----------
+    overshoot : float
+        Percent above the target (0 if the output never passes it).
+    peak : float
+        The largest value of the output.
+    settling_time : float
+        The first time after which ``|y - target| <= tol |target|`` holds to the end of the
+        simulation; ``nan`` if it never settles within the time span.
+    final_error : float
+        ``y[-1] - target``.
+    """
+
+    overshoot: float
+    peak: float
+    settling_time: float
+    final_error: float
+
+
+def _signal(value, name: str, size: int):
+    """A constant vector or a callable of t -> (callable giving shape (size,), constant or None)."""
+    if callable(value):
+        def fn(t, _f=value):
+            return np.asarray(_f(t), dtype=float).reshape(size)
+        try:
+            fn(0.0)
+        except ValueError:
+            raise ControlInputError(
+                f"{name}(t) must return {size} numbers; got {np.shape(value(0.0))} at t = 0."
+            ) from None
+        return fn, None
+    vec = as_vector(np.broadcast_to(np.asarray(value, dtype=float), (size,)), name, size=size)
+    return (lambda t, _v=vec: _v), vec
+
+
+def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw):
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    K = as_matrix(K, "K", rows=m, cols=n)
+    limit = positive_scalar(limit, "limit")
+    if method not in METHODS:
+        raise ControlInputError(f"method must be one of {METHODS}; got {method!r}.")
+    idx = np.atleast_1d(np.asarray(integrators, dtype=int))
+    if idx.size == 0 or np.any(idx < 0) or np.any(idx >= n):
+        raise ControlInputError(
+            f"integrators lists the integrator states' indices, each in 0..{n - 1}; got "
+            f"{list(np.atleast_1d(integrators))}. The notes' e_I is state 0: integrators=(0,)."
+        )
+    if np.any(B[idx] != 0):
+        raise ControlInputError(
+            "the integrator states must not be driven by u directly (rows of B at "
+            f"integrators={idx.tolist()} must be zero); got {B[idx].tolist()}."
+        )
+    ref = _signal(0.0 if x_ref is None else x_ref, "x_ref", n)
+    if disturbance is None:
+        dist = None
+    else:
+        E = as_matrix(E if E is not None else np.eye(n), "E", rows=n)
+        w, w_const = _signal(disturbance, "disturbance", E.shape[1])
+
+        def dist(t, _E=E, _w=w):
+            return _E @ _w(t)
+        dist = (dist, None if w_const is None else E @ w_const)
+    K_I = K[:, idx]
+    if k_aw is None:
+        k_aw = float(np.max(np.abs(np.linalg.eigvals(A - B @ K))))
+    k_aw = positive_scalar(k_aw, "k_aw (the back-calculation rate)")
+    return A, B, K, limit, ref, dist, idx, K_I, np.linalg.pinv(K_I) * k_aw
+
+
+def antiwindup_dynamics(A, B, K, *, limit, x_ref=None, disturbance=None, E=None,
+                        integrators=(0,), method="none", k_aw=None, band=1e-3):
+    """Build the right-hand side ``f(t, z)`` of the saturated loop with anti-windup.
+
+    Parameters are those of :func:`simulate_antiwindup` (without ``x0``, ``t`` and the solver
+    options).
+
+    Returns
+    -------
+    f : callable
+        ``f(t, z) -> dz/dt``, shape (n,).
+    command : callable
+        ``command(t, z) -> u``, the commanded input ``-K (z - z_ref(t))``, shape (m,).
+
+    Examples
+    --------
+    >>> f, command = antiwindup_dynamics([[0, 1, 0], [0, 0, 1], [0, -3, -2]], [[0], [0], [1]],
+    ...                                  [[24, 23, 7]], limit=10, x_ref=[0, 4, 0],
+    ...                                  disturbance=4.0, E=[[-1], [0], [0]],
+    ...                                  method="conditional")
+    >>> print(command(0.0, np.zeros(3)), f(0.0, np.zeros(3)))  # u = 92 clipped to 10; e_I frozen
+    [92.] [ 0.  0. 10.]
+    """
+    A, B, K, limit, ref, dist, idx, K_I, back = _normalise(
+        A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
+    band = positive_scalar(band, "band") * limit
+
+    ref_fn, ref_const = ref
+    dist_fn, dist_const = dist if dist is not None else (None, np.zeros(A.shape[0]))
+    Kr = None if ref_const is None else K @ ref_const
+
+    # (written for speed: a slider redraw calls f a few thousand times)
+    def command(t, z):
+        return (Kr if Kr is not None else K @ ref_fn(t)) - K @ z
+
+    def f(t, z):
+        u = command(t, z)
+        applied = np.minimum(np.maximum(u, -limit), limit)
+        dz = A @ z + B @ applied + (dist_const if dist_const is not None else dist_fn(t))
+        excess = u - applied
+        if method == "none" or not excess.any():
+            return dz
+        if method == "conditional":
+            pushing = excess * (-K_I @ dz[idx]) > 0
+            if pushing.any():
+                # fade the integration out over a thin band past the limit (see Notes)
+                fade = 1.0 - min(1.0, float(np.abs(excess[pushing]).max()) / band)
+                dz[idx] = dz[idx] * fade + 0.0  # (+ 0.0: no negative zeros)
+        else:  # back-calculation
+            dz[idx] += back @ excess
+        return dz
+
+    return f, command
+
+
+def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, E=None,
+                        integrators=(0,), method="none", k_aw=None, band=1e-3,
+                        max_step=None, rtol=1e-8, atol=1e-10) -> SimResult:
+    """Simulate ``z' = A z + B sat(u) + E w(t)``, ``u = -K (z - z_ref)``, with anti-windup.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        The integrator-augmented state matrix (e.g. from :func:`ctrlnb.augment_integrator`).
+    B : array_like, shape (n, m)
+    K : array_like, shape (m, n)
+    x0 : array_like, shape (n,)
+    t : array_like, shape (T,)
+        Output times (increasing).
+    limit : float
+        The actuator limit, ``|u| <= limit``.
+    x_ref : array_like of shape (n,) or callable, optional
+        The reference state ``z_ref`` (constant, or ``t -> (n,)``); default zero.
+    disturbance : float, array_like or callable, optional
+        ``w(t)`` entering as ``E w``; the notes' integrator gets ``-x_des`` through
+        ``E = [[-1], [0], [0]]`` and ``disturbance = x_des``.
+    E : array_like, shape (n, q), optional
+        Default identity.
+    integrators : sequence of int, optional
+        Indices of the integrator states (default ``(0,)``, the notes' ``e_I``).
+    method : {"none", "conditional", "back-calculation"}
+    k_aw : float, optional
+        Back-calculation rate (1/s). Default: the largest ``|eigenvalue|`` of ``A - BK``.
+    band : float, optional
+        Conditional integration fades out over ``band * limit`` past the limit (default 1e-3).
+    max_step, rtol, atol : float, optional
+        Passed to :func:`ctrlnb.simulate.simulate_nonlinear` (a slider can use ``rtol=1e-4``).
+
+    Returns
+    -------
+    SimResult
+        ``x`` (T, n); ``u`` (T, m) the applied input ``sat(u)``; ``u_cmd`` (T, m) the commanded
+        input ``-K (z - z_ref)``, both evaluated on the returned samples.
+
+    Examples
+    --------
+    The notes' infeasible set point x_des = 4 (it needs u = 12 > 10): without anti-windup the
+    commanded input grows without bound; conditional integration keeps it bounded.
+
+    >>> from ctrlnb.examples import smd_with_integrator
+    >>> A, B = smd_with_integrator()
+    >>> t = np.arange(0, 15.01, 0.1)
+    >>> kw = dict(limit=10, x_ref=[0, 4, 0], disturbance=4.0, E=[[-1], [0], [0]])
+    >>> plain = simulate_antiwindup(A, B, [[24, 23, 7]], [0, 0, 0], t, **kw)
+    >>> fixed = simulate_antiwindup(A, B, [[24, 23, 7]], [0, 0, 0], t, method="conditional", **kw)
+    >>> bool(plain.u_cmd[-1, 0] > 200), bool(fixed.u_cmd[-1, 0] < 100)
+    (True, True)
+    >>> print(np.round(fixed.x[-1, 1], 2))     # x1 settles at limit / 3
+    3.33
+    """
+    f, command = antiwindup_dynamics(A, B, K, limit=limit, x_ref=x_ref, disturbance=disturbance,
+                                     E=E, integrators=integrators, method=method, k_aw=k_aw,
+                                     band=band)
+    n = np.shape(as_matrix(A, "A", square=True))[0]
+    x0 = as_vector(x0, "x0", size=n)
+    res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)
+    m = np.shape(as_matrix(B, "B", rows=n, column=True))[1]
+    u = np.array([command(tk, xk) for tk, xk in zip(res.t, res.x, strict=True)]).reshape(-1, m)
+    return SimResult(res.t, res.x, np.clip(u, -float(limit), float(limit)), res.diverged,
+                     res.message, u)
+
+
+def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
+    """Overshoot, peak, settling time and final error of a response toward a set point.
+
+    Parameters
+    ----------
+    t, y : array_like, shape (T,)
+    target : float
+        The set point (non-zero).
+    tol : float, optional
+        The settling band as a fraction of ``|target|`` (default 2 %).
+
+    Returns
+    -------
+    ResponseMetrics
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 10, 1001)
+    >>> m = response_metrics(t, 1 - np.exp(-t) * np.cos(3 * t), 1.0)
+    >>> round(m.overshoot, 1), round(m.settling_time, 2)
+    (37.1, 3.45)
+    >>> math.isnan(response_metrics(t, 0.5 * t / 10, 1.0).settling_time)
+    True
+    """
+    t = as_vector(t, "t")
+    y = as_vector(y, "y", size=t.size)
+    target = float(target)
+    if target == 0 or not math.isfinite(target):
+        raise ControlInputError(f"target must be a finite, non-zero set point; got {target!r}.")
+    tol = positive_scalar(tol, "tol")
+    sign = math.copysign(1.0, target)
+    peak = float(y[np.argmax(sign * y)])
+    overshoot = max(0.0, 100.0 * (peak - target) / target)
+    outside = np.nonzero(np.abs(y - target) > tol * abs(target))[0]
+    if outside.size == 0:
+        settling = float(t[0])
+    elif outside[-1] == t.size - 1:
+        settling = math.nan
+    else:
+        settling = float(t[outside[-1] + 1])
+    return ResponseMetrics(overshoot=overshoot, peak=peak, settling_time=settling,
+                           final_error=float(y[-1] - target))

@@ -1,0 +1,207 @@
+"""Explorer for notebook 07 (actuator dynamics): the actuator bandwidth K_u and the gain design.
+
+The lecture's loop: the spring-mass-damper with the error integrator and a first-order actuator
+u' = -K_u (u - u_c), state [e_I, x1, x2, u], tracking x_des = sin(2t) with
+u_c = u_ff - K (z - z_ref), poles -2, -3, -4, -10. The slider moves K_u; the gain is either the
+one designed for the lecture's K_u = 5, re-placed for the current K_u, or the 3-state integrator
+gain K = [24, 23, 7] that ignores the actuator. The reference for the u state is 0 or the
+steady-state input u_ss = x_d'' + 2 x_d' + 3 x_d (the lecture), or the lecture's u_ss plus the
+commanded feedforward u_c,ff = u_ss + u_ss'/K_u that removes the error. The figure shows x1
+against the reference, the commanded and the actual input, the closed-loop poles, and the
+steady-state error amplitude (predicted and simulated); lightly damped or unstable loops are
+flagged.
+
+Examples
+--------
+>>> d = compute(5.0, "lecture", "u_ss")
+>>> print(np.round(d["K"], 4), round(d["predicted"], 4))
+[[48.  46.6 15.8  2.4]] 0.0955
+>>> compute(5.0, "lecture", "exact")["predicted"] < 1e-9
+True
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..examples import LECTURE_POLES, smd_with_integrator_and_actuator
+from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
+from ..placement import closed_loop_poles, place
+from ..plotting import eigenvalue_title, response_layout, update_response
+from ..widgets import Choice, Explorer, Slider
+
+__all__ = ["DESIGNS", "FEEDFORWARDS", "reference_matrices", "gain", "compute", "explorer"]
+
+#: label -> value of the "design" choice
+DESIGNS = {"designed for K_u = 5 (lecture)": "lecture",
+           "re-placed for this K_u": "replace",
+           "ignoring the actuator: K = [24, 23, 7, 0]": "ignore"}
+#: label -> value of the "feedforward" choice
+FEEDFORWARDS = {"none: u reference 0": "none",
+                "u reference u_ss (lecture)": "u_ss",
+                "u_ss and u_c,ff = u_ss + u_ss'/K_u": "exact"}
+
+_OMEGA = 2.0
+_T = np.linspace(0.0, 20.0, 401)                    # the lecture's 0:0.1:20, twice as fine
+_POLES = LECTURE_POLES["actuator"]
+_E = np.array([[-1.0], [0.0], [0.0], [0.0]])
+_DAMPING_FLAG = 0.2
+
+
+def reference_matrices(k_u: float, feedforward: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """The reference state and feedforward as coefficients of ``[r, r', r'', r''']``.
+
+    Parameters
+    ----------
+    k_u : float
+        Actuator bandwidth.
+    feedforward : {"none", "u_ss", "exact"}
+
+    Returns
+    -------
+    M : ndarray, shape (4, 4)
+        ``z_ref = M [r, r', r'', r''']``: ``[0, r, r', u_ref]`` with ``u_ref`` 0 or
+        ``u_ss = 3 r + 2 r' + r''``.
+    F : ndarray, shape (1, 4) or None
+        ``u_c,ff = u_ss + u_ss' / k_u`` for ``"exact"``, else None.
+
+    Examples
+    --------
+    >>> M, F = reference_matrices(5.0, "exact")
+    >>> M[3].tolist(), np.round(F, 4).tolist()
+    ([3.0, 2.0, 1.0, 0.0], [[3.0, 2.6, 1.4, 0.2]])
+    """
+    M = np.zeros((4, 4))
+    M[1, 0] = M[2, 1] = 1.0
+    if feedforward in ("u_ss", "exact"):
+        M[3, :3] = (3.0, 2.0, 1.0)
+    elif feedforward != "none":
+        raise ValueError(f"feedforward must be one of {list(FEEDFORWARDS.values())}; "
+                         f"got {feedforward!r}.")
+    F = None
+    if feedforward == "exact":
+        u_ss = np.array([3.0, 2.0, 1.0, 0.0])
+        F = (u_ss + np.roll(u_ss, 1) / float(k_u))[None, :]
+    return M, F
+
+
+def gain(k_u: float, design: str) -> np.ndarray:
+    """The state-feedback gain for the chosen design (see :data:`DESIGNS`).
+
+    Examples
+    --------
+    >>> print(np.round(gain(0.5, "replace"), 4))
+    [[480. 466. 158.  33.]]
+    >>> gain(0.5, "ignore").tolist()
+    [[24.0, 23.0, 7.0, 0.0]]
+    """
+    if design == "lecture":
+        return place(*smd_with_integrator_and_actuator(5.0), _POLES)
+    if design == "replace":
+        return place(*smd_with_integrator_and_actuator(k_u), _POLES)
+    if design == "ignore":
+        return np.array([[24.0, 23.0, 7.0, 0.0]])
+    raise ValueError(f"design must be one of {list(DESIGNS.values())}; got {design!r}.")
+
+
+def compute(k_u: float, design: str, feedforward: str) -> dict:
+    """Poles, exact response and error amplitude for one actuator bandwidth (no plotting).
+
+    Returns
+    -------
+    dict
+        ``"K"``, ``"poles"``, ``"damping"`` (smallest damping ratio of the poles), ``"t"``,
+        ``"x1"`` (N, 1), ``"ref"`` (N, 1), ``"u"`` (N, 2: commanded u_c, actual u),
+        ``"predicted"`` and ``"simulated"`` steady-state error amplitudes, ``"title"``,
+        ``"text"`` and ``"warning"`` (unstable, or damping below 0.2).
+
+    Examples
+    --------
+    >>> d = compute(0.5, "ignore", "u_ss")
+    >>> d["warning"][:8]
+    'unstable'
+    """
+    A, B = smd_with_integrator_and_actuator(k_u)
+    K = gain(k_u, design)
+    M, F = reference_matrices(k_u, feedforward)
+    poles = closed_loop_poles(A, B, K)
+    res = sinusoid_response(A, B, K, M, _OMEGA, np.zeros(4), _T, u_ff=F, E=_E)
+    err = sinusoid_error(A, B, K, M, _OMEGA, u_ff=F, E=_E)
+    t = res.t
+    ref = np.sin(_OMEGA * t)
+    t_from = _T[-1] - 3 * np.pi          # the last 3 periods of sin(2t)
+    simulated = (fit_sinusoid(t, res.x[:, 1] - ref, _OMEGA, t_from=t_from)[0]
+                 if err.stable and not res.diverged else float("nan"))
+    damping = float(np.min(-poles.real / np.abs(poles)))
+    data = {"K": K, "poles": poles, "damping": damping, "t": t, "x1": res.x[:, [1]],
+            "ref": ref[:, None], "u": np.column_stack([res.u[:, 0], res.x[:, 3]]),
+            "predicted": err.amplitude, "simulated": simulated,
+            "title": eigenvalue_title(poles, digits=2),
+            "text": (f"|e| predicted {err.amplitude:.4f}, simulated {simulated:.4f}   "
+                     f"min damping {damping:.2f}")}
+    re_max = float(np.max(poles.real))
+    if re_max >= 0:
+        data["warning"] = (f"unstable: a closed-loop pole at Re = {re_max:+.3g} >= 0 "
+                           f"(K_u = {k_u:g} with this gain)")
+    elif damping < _DAMPING_FLAG:
+        data["warning"] = (f"lightly damped: damping ratio {damping:.2f} < {_DAMPING_FLAG} "
+                           f"(slowest decay Re = {re_max:.3g})")
+    if res.diverged:
+        data["warning"] = res.message
+    return data
+
+
+def _setup(fig) -> dict:
+    art = response_layout(fig, states=("$x_1$",), references=(r"$\sin 2t$",),
+                          controls=("commanded $u_c$", "actual $u$"), with_poles=True)
+    art["text"] = art["ax_control"].text(0.02, 0.92, "", transform=art["ax_control"].transAxes,
+                                         ha="left", va="top", fontsize="small",
+                                         bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    return art
+
+
+def _update(artists: dict, data: dict) -> None:
+    update_response(artists, data["t"], data["x1"], data["u"], poles=data["poles"],
+                    refs=data["ref"], title=data["title"])
+    artists["text"].set_text(data["text"])
+
+
+def explorer(**overrides) -> Explorer:
+    """A slider for the actuator bandwidth K_u; choices of gain design and feedforward.
+
+    Parameters
+    ----------
+    **overrides
+        Start values: ``k_u`` (in [0.2, 50], default the lecture's 5), ``design`` (one of
+        the values of :data:`DESIGNS`, default "lecture") and ``feedforward`` (one of the
+        values of :data:`FEEDFORWARDS`, default "u_ss").
+
+    Returns
+    -------
+    ctrlnb.widgets.Explorer
+
+    Examples
+    --------
+    >>> ex = explorer()
+    >>> round(ex.data["predicted"], 4)
+    0.0955
+    >>> ex.set(k_u=0.5)
+    >>> round(ex.data["damping"], 2), ex.banner[:23]
+    (0.14, 'Warning: lightly damped')
+    >>> ex.set(design="replace")
+    >>> print(np.round(ex.data["poles"].real, 4), ex.last_error)
+    [-10.  -4.  -3.  -2.] None
+    """
+    defaults = {"k_u": 5.0, "design": "lecture", "feedforward": "u_ss"}
+    unknown = set(overrides) - set(defaults)
+    if unknown:
+        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
+                        f"the controls are {sorted(defaults)}.")
+    v = {**defaults, **overrides}
+    controls = [
+        Slider("k_u", 0.2, 50.0, float(v["k_u"]), step=0.1, description="actuator $K_u$"),
+        Choice("design", DESIGNS, v["design"], description="gain"),
+        Choice("feedforward", FEEDFORWARDS, v["feedforward"], description="feedforward"),
+    ]
+    return Explorer(compute, _setup, _update, controls, figsize=(9, 5),
+                    title="Actuator dynamics u' = -K_u (u - u_c), tracking sin 2t")

@@ -1,0 +1,365 @@
+"""Steady-state error for a sinusoidal reference, from the closed loop's frequency response.
+
+The lectures track ``r(t) = sin(w t)`` with full-state feedback. The reference enters the loop as a
+combination of ``r`` and its derivatives ``rho = [r, r', ..., r^(q-1)]``:
+
+* the reference state ``x_ref = M rho`` (``M`` is n x q; e.g. ``[[1, 0], [0, 1]]`` for
+  ``x_ref = [r; r']``),
+* an optional feedforward ``u_ff = F rho`` (``F`` is m x q; e.g. ``[[3, 2, 1]]`` for
+  ``u_ff = r'' + 2 r' + 3 r``),
+* an optional direct term ``E rho`` in the dynamics (the integrator's ``-[r; 0; 0]``).
+
+With ``u = u_ff - K (x - x_ref)`` the closed loop is
+``x' = (A - BK) x + (B K M + B F + E) rho`` and the tracking error is ``e = C x - r``. Since
+``rho(s) = [1, s, ..., s^(q-1)]^T r(s)``, the transfer function from ``r`` to ``e`` is
+
+    G_e(s) = C (sI - A + BK)^-1 (B K M + B F + E) [1; s; ...; s^(q-1)] - 1,
+
+and, once the transient has died out (A - BK Hurwitz), ``r = a sin(w t + phi)`` leaves the error
+``e = a |G_e(jw)| sin(w t + phi + arg G_e(jw))``.
+
+Examples
+--------
+>>> from ctrlnb.examples import spring_mass_damper
+>>> A, B = spring_mass_damper()
+>>> err = sinusoid_error(A, B, [[3.0, 3.0]], [[1, 0], [0, 1]], omega=2.0)
+>>> round(err.amplitude, 4), err.stable
+(0.4043, True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from scipy.linalg import expm
+from scipy.signal import ss2tf
+
+from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from .errors import ControlInputError
+from .simulate import SimResult
+
+__all__ = [
+    "SinusoidalError",
+    "sinusoid_response",
+    "error_gain",
+    "error_transfer_function",
+    "fit_sinusoid",
+    "sinusoid_error",
+]
+
+
+@dataclass(frozen=True)
+class SinusoidalError:
+    """The steady-state error left by a sinusoidal reference.
+
+    Attributes
+    ----------
+    omega : float
+        The reference frequency (rad/s).
+    gain : complex
+        ``G_e(j omega)``, the reference-to-error frequency response.
+    amplitude : float
+        The error amplitude, ``|G_e(j omega)|`` times the reference amplitude.
+    phase : float
+        ``arg G_e(j omega)`` in radians: the error leads the reference by this angle.
+    stable : bool
+        Whether ``A - BK`` is Hurwitz. If not, there is no steady state and ``amplitude`` is only
+        the forced component of a response that grows without bound.
+    """
+
+    omega: float
+    gain: complex
+    amplitude: float
+    phase: float
+    stable: bool
+
+
+def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
+    """Validate the loop description; return Acl, the q input columns and C as arrays."""
+    A, B = state_pair(A, B)
+    n, m = B.shape
+    K = as_matrix(K, "K", rows=m, cols=n)
+    M = as_matrix(x_ref, "x_ref", rows=n)
+    parts = [M]
+    if u_ff is not None:
+        parts.append(as_matrix(u_ff, "u_ff", rows=m))
+    if E is not None:
+        parts.append(as_matrix(E, "E", rows=n))
+    q = max(p.shape[1] for p in parts)
+
+    def pad(P):
+        return np.hstack([P, np.zeros((P.shape[0], q - P.shape[1]))])
+
+    Bref = B @ K @ pad(M)
+    if u_ff is not None:
+        Bref = Bref + B @ pad(parts[1])
+    if E is not None:
+        Bref = Bref + pad(parts[-1])
+    if full:
+        F = pad(parts[1]) if u_ff is not None else np.zeros((m, q))
+        return A, B, K, pad(M), F, Bref
+    if not need_c:
+        return A - B @ K, Bref, None
+    if C is None:
+        target = np.zeros(q)
+        target[0] = 1.0
+        rows = [i for i in range(n) if np.allclose(pad(M)[i], target)]
+        if not rows:
+            raise ControlInputError(
+                "C (the tracked output) was not given and no state has x_ref row [1, 0, ...] "
+                f"(a state whose reference is r itself); x_ref is {M.tolist()}. "
+                "Pass C, e.g. C=[0, 1, 0] to track the second state."
+            )
+        C = np.zeros((1, n))
+        C[0, rows[0]] = 1.0
+    else:
+        C = as_matrix(C, "C", rows=1, cols=n)
+    return A - B @ K, Bref, C
+
+
+def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
+    """The reference-to-error frequency response ``G_e(j omega)`` of a tracking loop.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, m)
+    K : array_like, shape (m, n)
+        The feedback gain in ``u = u_ff - K (x - x_ref)``.
+    x_ref : array_like, shape (n, q)
+        ``x_ref = x_ref @ [r, r', ..., r^(q-1)]``: which derivative of r each state should follow.
+    omega : float
+        Frequency in rad/s (zero is allowed: the set-point error).
+    C : array_like, shape (1, n), optional
+        The tracked output, error ``e = C x - r``. Default: the first state whose row of
+        ``x_ref`` is ``[1, 0, ...]``.
+    u_ff : array_like, shape (m, q'), optional
+        Feedforward ``u_ff = u_ff @ [r, r', ...]``.
+    E : array_like, shape (n, q''), optional
+        A direct reference term ``E @ [r, r', ...]`` in ``x'`` (e.g. ``-[[1], [0], [0]]`` for the
+        integrator state ``e_I' = x1 - r``).
+
+    Returns
+    -------
+    complex
+
+    Notes
+    -----
+    ``G_e(jw) = C (jw I - A + BK)^-1 (B K M + B F + E) [1, jw, (jw)^2, ...]^T - 1``, evaluated by
+    one linear solve (no transfer-function polynomials, so it is cheap enough for a slider).
+
+    Examples
+    --------
+    >>> g = error_gain([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], [[1, 0], [0, 1]], 2.0)
+    >>> print(np.round(g, 4))
+    (-0.3654-0.1731j)
+    """
+    w = positive_scalar(omega, "omega", allow_zero=True)
+    Acl, Bref, C = _loop(A, B, K, x_ref, C, u_ff, E)
+    n, q = Bref.shape
+    s = 1j * w
+    v = Bref @ (s ** np.arange(q))
+    return complex((C @ np.linalg.solve(s * np.eye(n) - Acl, v))[0] - 1.0)
+
+
+def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
+                            name: str = "reference_to_error") -> ct.TransferFunction:
+    """The reference-to-error transfer function ``G_e(s)`` as a named python-control system.
+
+    Parameters are those of :func:`error_gain` (without ``omega``); ``name`` names the system.
+
+    Returns
+    -------
+    control.TransferFunction
+        SISO, input ``r``, output ``e``, over the closed-loop characteristic polynomial
+        ``det(sI - A + BK)`` (common factors are *not* cancelled; numerator coefficients below
+        1e-12 of the largest are set to zero).
+
+    Examples
+    --------
+    >>> G = error_transfer_function([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], [[1, 0], [0, 1]])
+    >>> print(np.round(G.num[0][0], 4), np.round(G.den[0][0], 4))
+    [-1. -2. -3.] [1. 5. 6.]
+    >>> print(np.round(G(2j), 4))
+    (-0.3654-0.1731j)
+    """
+    Acl, Bref, C = _loop(A, B, K, x_ref, C, u_ff, E)
+    n, q = Bref.shape
+    # one common denominator det(sI - Acl); numerator sum_k s^k N_k(s) - det(sI - Acl)
+    den = np.real(np.poly(Acl))
+    num = -den
+    for k in range(q):
+        if np.any(Bref[:, k]):
+            N_k = np.atleast_2d(ss2tf(Acl, Bref[:, [k]], C, np.zeros((1, 1)))[0])[0]
+            num = np.polyadd(num, np.polymul(N_k, np.eye(1, k + 1)[0]))
+    num = np.where(np.abs(num) > 1e-12 * max(1.0, float(np.max(np.abs(num)))), num, 0.0)
+    nz = np.flatnonzero(num)
+    num = num[nz[0]:] if nz.size else np.zeros(1)
+    return ct.tf(num, den, name=name, inputs="r", outputs="e")
+
+
+def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
+                   E=None) -> SinusoidalError:
+    """Predict the steady-state error left by ``r = amplitude * sin(omega t)``.
+
+    Parameters are those of :func:`error_gain`; ``amplitude`` scales the reference.
+
+    Returns
+    -------
+    SinusoidalError
+
+    Examples
+    --------
+    The lecture's spring-mass-damper, poles -2 and -3 (K = [3, 3]), tracking sin(2t):
+
+    >>> err = sinusoid_error([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], [[1, 0], [0, 1]], 2.0)
+    >>> round(err.amplitude, 4), round(err.phase, 4)
+    (0.4043, -2.6992)
+
+    The feedforward ``u_ff = r'' + 2 r' + 3 r`` removes it:
+
+    >>> err = sinusoid_error([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], [[1, 0], [0, 1]], 2.0,
+    ...                      u_ff=[[3, 2, 1]])
+    >>> err.amplitude < 1e-12
+    True
+    """
+    a = positive_scalar(amplitude, "amplitude", allow_zero=True)
+    g = error_gain(A, B, K, x_ref, omega, C=C, u_ff=u_ff, E=E)
+    Acl, _, _ = _loop(A, B, K, x_ref, C, u_ff, E)
+    stable = bool(np.all(np.linalg.eigvals(Acl).real < 0))
+    return SinusoidalError(omega=float(omega), gain=g, amplitude=a * abs(g),
+                           phase=float(np.angle(g)), stable=stable)
+
+
+def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
+    """Least-squares fit ``y ~ a sin(omega t + phi) + c`` to a simulated signal.
+
+    Used to measure the steady-state amplitude and phase of a simulated error over its last
+    periods, to compare with :func:`sinusoid_error` (a fit is exact for a pure sinusoid, unlike
+    the peak of a sampled signal).
+
+    Parameters
+    ----------
+    t, y : array_like, shape (N,)
+        Sample times and values.
+    omega : float
+        The known frequency (rad/s).
+    t_from : float, optional
+        Fit only samples with ``t >= t_from`` (default: all of them).
+
+    Returns
+    -------
+    amplitude : float
+    phase : float
+        ``phi`` in radians, in (-pi, pi].
+    offset : float
+        ``c``.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 10, 0.1)
+    >>> a, phi, c = fit_sinusoid(t, 0.5 * np.sin(2 * t - 1.0) + 0.2, 2.0)
+    >>> print(np.round([a, phi, c], 4))
+    [ 0.5 -1.   0.2]
+    """
+    t = as_vector(t, "t")
+    y = as_vector(y, "y", size=t.size)
+    w = positive_scalar(omega, "omega")
+    keep = t >= (t[0] if t_from is None else float(t_from))
+    if keep.sum() < 3:
+        raise ControlInputError(
+            f"fit_sinusoid needs at least 3 samples at t >= t_from; got {int(keep.sum())}. "
+            "Use an earlier t_from or a longer simulation."
+        )
+    tk = t[keep]
+    X = np.column_stack([np.sin(w * tk), np.cos(w * tk), np.ones_like(tk)])
+    (p, q, c), *_ = np.linalg.lstsq(X, y[keep], rcond=None)
+    return float(np.hypot(p, q)), float(np.arctan2(q, p)), float(c)
+
+
+def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0, u_ff=None,
+                      E=None, blowup=1e6) -> SimResult:
+    """Exact closed-loop response to ``r = amplitude sin(omega t + phase)``: forced plus free.
+
+    The forced (steady-state) response is ``x_p(t) = Im(X a e^{j(omega t + phase)})`` with
+    ``X = (j omega I - A + BK)^-1 (B K M + B F + E) [1, j omega, ...]^T``, the frequency response;
+    the rest is the free response ``expm((A - BK)(t - t0)) (x0 - x_p(t0))``. This is the
+    frequency-response view of a simulation, and a fast exact simulator for a slider.
+
+    Parameters
+    ----------
+    A, B, K, x_ref, omega, u_ff, E :
+        As in :func:`error_gain` (``omega > 0``).
+    x0 : array_like, shape (n,)
+        State at ``t[0]``.
+    t : array_like, shape (T,)
+        Increasing sample times (one matrix exponential when uniform).
+    amplitude, phase : float, optional
+        Of the reference (default ``sin(omega t)``).
+    blowup : float, optional
+        Stop (``diverged=True``) at the first sample where some ``|x_i| > blowup``.
+
+    Returns
+    -------
+    ctrlnb.simulate.SimResult
+        ``x`` (T, n) and ``u`` (T, m), ``u = u_ff - K (x - x_ref)``.
+
+    Raises
+    ------
+    ControlInputError
+        If ``j omega`` is a closed-loop eigenvalue (resonance: no sinusoidal forced response).
+
+    Examples
+    --------
+    Agrees with :func:`ctrlnb.simulate_feedback` on the lecture's loop:
+
+    >>> from ctrlnb import Sinusoid, simulate_feedback
+    >>> A, B, K = [[0, 1], [-3, -2]], [[0], [1]], [[3, 3]]
+    >>> t = np.linspace(0, 25, 251)
+    >>> fr = sinusoid_response(A, B, K, np.eye(2), 2.0, [0, 0], t)
+    >>> sim = simulate_feedback(A, B, K, [0, 0], t, x_ref=Sinusoid(omega=2.0))
+    >>> bool(np.allclose(fr.x, sim.x, atol=1e-9)), bool(np.allclose(fr.u, sim.u, atol=1e-9))
+    (True, True)
+    """
+    A, B, K, M, F, Bref = _loop(A, B, K, x_ref, None, u_ff, E, full=True)
+    n, q = Bref.shape
+    w = positive_scalar(omega, "omega")
+    a = float(amplitude)
+    x0 = as_vector(x0, "x0", size=n)
+    t = as_vector(t, "t")
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        raise ControlInputError("t must be strictly increasing; try t = np.linspace(0, 25, 501).")
+    Acl = A - B @ K
+    jw = (1j * w) ** np.arange(q)
+    shifted = 1j * w * np.eye(n) - Acl
+    if np.linalg.cond(shifted) > 1e12:
+        raise ControlInputError(
+            f"j*omega = {w:g}j is (nearly) a closed-loop eigenvalue: the loop resonates and has "
+            "no sinusoidal steady state. Move the poles off the imaginary axis or change omega."
+        )
+    X = np.linalg.solve(shifted, Bref @ jw)
+    phasor = a * np.exp(1j * (w * t + float(phase)))            # (T,)
+    xp = np.imag(np.outer(phasor, X))                          # (T, n)
+    free = np.empty((t.size, n))
+    free[0] = x0 - xp[0]
+    h = np.diff(t)
+    uniform = t.size > 2 and np.allclose(h, h[0], rtol=1e-12, atol=0.0)
+    Phi = expm(Acl * h[0]) if uniform else None
+    for k in range(1, t.size):
+        step = Phi if uniform else expm(Acl * h[k - 1])
+        free[k] = step @ free[k - 1]
+    x = xp + free
+    ref = np.imag(np.outer(phasor, M @ jw))
+    ff = np.imag(np.outer(phasor, F @ jw))
+    u = ff - (x - ref) @ K.T
+    with np.errstate(invalid="ignore"):
+        bad = ~np.all(np.isfinite(x) & (np.abs(x) <= blowup), axis=1)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        msg = (f"The state exceeded {blowup:g} in size near t = {t[k]:.4g} s, so the response "
+               f"stops early ({k} of {t.size} samples returned). The closed loop is unstable: "
+               "check that every eigenvalue of A - BK has a negative real part.")
+        return SimResult(t[:k], x[:k], u[:k], True, msg)
+    return SimResult(t, x, u)

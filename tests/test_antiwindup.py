@@ -1,0 +1,134 @@
+"""ctrlnb.antiwindup: the saturated integrator loop, windup, and the two anti-windup fixes."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ctrlnb import simulate_feedback
+from ctrlnb.antiwindup import METHODS, antiwindup_dynamics, response_metrics, simulate_antiwindup
+from ctrlnb.errors import ControlInputError
+from ctrlnb.examples import smd_with_integrator
+
+A, B = smd_with_integrator()
+K = np.array([[24.0, 23.0, 7.0]])
+E = np.array([[-1.0], [0.0], [0.0]])
+T = np.linspace(0, 15, 151)
+
+
+def run(x_des, method, limit=10.0, t=T, **kw):
+    return simulate_antiwindup(A, B, K, np.zeros(3), t, limit=limit, x_ref=[0, x_des, 0],
+                               disturbance=x_des, E=E, method=method, **kw)
+
+
+def test_none_matches_simulate_feedback_with_limit():
+    ours = run(2.0, "none")
+    ref = simulate_feedback(A, B, K, np.zeros(3), T, x_ref=[0, 2, 0], disturbance=2.0, E=E,
+                            limit=10)
+    assert np.allclose(ours.x, ref.x, atol=1e-6)
+    assert np.allclose(ours.u_cmd, ref.u_cmd, atol=1e-5) and np.allclose(ours.u, ref.u, atol=1e-5)
+
+
+def test_every_method_is_the_linear_loop_when_never_saturated():
+    lin = simulate_feedback(A, B, K, np.zeros(3), T, x_ref=[0, 2, 0], disturbance=2.0, E=E)
+    for m in METHODS:
+        assert np.allclose(run(2.0, m, limit=100.0).x, lin.x, atol=1e-6)
+
+
+def test_windup_rate_for_an_unreachable_set_point():
+    # x_des = 4 needs u = 12 > 10: x1 -> 10/3, e_I' = 10/3 - 4, u_cmd' = 24 * (4 - 10/3) = 16
+    res = run(4.0, "none")
+    late = res.t >= 10
+    assert np.polyfit(res.t[late], res.x[late, 0], 1)[0] == pytest.approx(-2 / 3, abs=1e-4)
+    assert np.polyfit(res.t[late], res.u_cmd[late, 0], 1)[0] == pytest.approx(16.0, abs=1e-3)
+    assert np.all(np.abs(res.u) <= 10 + 1e-12)
+    assert res.x[-1, 1] == pytest.approx(10 / 3, abs=1e-4)
+
+
+@pytest.mark.parametrize("method", ["conditional", "back-calculation"])
+def test_anti_windup_keeps_the_integrator_bounded(method):
+    res = run(4.0, method)
+    late = res.t >= 10
+    assert abs(np.polyfit(res.t[late], res.x[late, 0], 1)[0]) < 1e-3     # no ramp
+    assert res.x[-1, 1] == pytest.approx(10 / 3, abs=1e-3)
+    assert res.u_cmd[-1, 0] < 30
+
+
+def test_anti_windup_reduces_overshoot_and_settles_faster():
+    m = {meth: response_metrics(T, run(2.0, meth).x[:, 1], 2.0) for meth in METHODS}
+    assert m["none"].overshoot > 30
+    assert m["conditional"].overshoot < 5 and m["back-calculation"].overshoot < 2
+    assert m["conditional"].settling_time < m["none"].settling_time
+    assert m["back-calculation"].settling_time < m["none"].settling_time
+    for meth in METHODS:
+        assert abs(m[meth].final_error) < 1e-4
+
+
+def test_conditional_freezes_only_when_pushing_further():
+    f, command = antiwindup_dynamics(A, B, K, limit=10, x_ref=[0, 4, 0], disturbance=4.0, E=E,
+                                     method="conditional")
+    z = np.zeros(3)                                     # u = 92, e_I' = -4 would push u up
+    assert command(0.0, z)[0] == pytest.approx(92.0) and f(0.0, z)[0] == 0.0
+    z = np.array([0.0, 5.0, 0.0])                       # u = -23 < -10, e_I' = +1 pushes down
+    assert f(0.0, z)[0] == 0.0
+    z = np.array([-2.0, 4.5, 0.0])                      # u = 36.5 > 10, but e_I' = +0.5 pulls
+    assert command(0.0, z)[0] == pytest.approx(36.5)    # u back toward the limit: integrate
+    assert f(0.0, z)[0] == pytest.approx(0.5)
+    z = np.array([0.0, 4.2, 0.0])                       # |u| = 4.6 < 10: integrate normally
+    assert f(0.0, z)[0] == pytest.approx(0.2)
+
+
+def test_back_calculation_relaxes_the_command():
+    f, command = antiwindup_dynamics(A, B, K, limit=10, x_ref=[0, 4, 0], disturbance=4.0, E=E,
+                                     method="back-calculation", k_aw=2.0)
+    z = np.zeros(3)
+    u = command(0.0, z)[0]
+    # e_I' = (x1 - 4) + (k_aw / k_1)(u - 10), so d(u)/dt from e_I is -24 e_I'
+    assert f(0.0, z)[0] == pytest.approx(-4.0 + 2.0 / 24.0 * (u - 10.0))
+
+
+@settings(max_examples=15, deadline=None, derandomize=True)
+@given(limit=st.floats(4.0, 30.0), x_des=st.floats(0.5, 3.0))
+def test_applied_input_respects_the_limit(limit, x_des):
+    for m in METHODS:
+        res = run(x_des, m, limit=limit, t=np.linspace(0, 6, 61), rtol=1e-6, atol=1e-8)
+        assert not res.diverged
+        assert np.all(np.abs(res.u) <= limit + 1e-12)
+        assert np.allclose(res.u, np.clip(res.u_cmd, -limit, limit))
+
+
+def test_callable_reference_and_disturbance():
+    t = np.linspace(0, 20, 201)
+    step = lambda tt: 4.0 if tt < 10 else 2.0  # noqa: E731
+    res = {m: simulate_antiwindup(A, B, K, np.zeros(3), t, limit=10,
+                                  x_ref=lambda tt: [0, step(tt), 0], disturbance=step, E=E,
+                                  method=m) for m in METHODS}
+    after = t >= 10
+    settle = {m: response_metrics(t[after], r.x[after, 1], 2.0).settling_time
+              for m, r in res.items()}
+    assert settle["conditional"] < settle["none"] - 3
+    assert settle["back-calculation"] < settle["none"] - 3
+
+
+def test_response_metrics_by_hand():
+    t = np.arange(6.0)
+    m = response_metrics(t, [0.0, 1.5, 1.2, 1.01, 1.0, 1.0], 1.0)
+    assert m.overshoot == pytest.approx(50.0) and m.peak == 1.5 and m.settling_time == 3.0
+    neg = response_metrics(t, [0.0, -1.5, -1.0, -1.0, -1.0, -1.0], -1.0)
+    assert neg.overshoot == pytest.approx(50.0) and neg.settling_time == 2.0
+    assert math.isnan(response_metrics(t, np.zeros(6), 1.0).settling_time)
+    with pytest.raises(ControlInputError, match="non-zero"):
+        response_metrics(t, np.zeros(6), 0.0)
+
+
+def test_input_errors():
+    with pytest.raises(ControlInputError, match="method"):
+        run(2.0, "clamp")
+    with pytest.raises(ControlInputError, match="integrators"):
+        simulate_antiwindup(A, B, K, np.zeros(3), T, limit=10, integrators=[5])
+    with pytest.raises(ControlInputError, match="must not be driven"):
+        simulate_antiwindup(A, B, K, np.zeros(3), T, limit=10, integrators=[2])
+    with pytest.raises(ControlInputError, match="limit"):
+        run(2.0, "none", limit=-1.0)

@@ -1,0 +1,79 @@
+"""The actuator-dynamics explorer: the lecture's K_u = 5 design, slow actuators, feedforward."""
+
+import numpy as np
+import pytest
+
+from ctrlnb import simulate_feedback
+from ctrlnb.examples import smd_with_integrator_and_actuator
+from ctrlnb.explorers import actuator as ex_mod
+from ctrlnb.explorers.actuator import compute, gain, reference_matrices
+from ctrlnb.references import Sinusoid, stack
+from ctrlnb.widgets import sweep
+
+
+def test_lecture_design():
+    d = compute(5.0, "lecture", "u_ss")
+    assert np.allclose(d["K"], [[48.0, 46.6, 15.8, 2.4]])
+    assert np.allclose(np.sort(d["poles"].real), [-10, -4, -3, -2])
+    assert d["predicted"] == pytest.approx(0.0955, abs=1e-4)
+    assert d["simulated"] == pytest.approx(d["predicted"], rel=1e-3)
+    assert compute(5.0, "lecture", "none")["predicted"] == pytest.approx(0.3035, abs=1e-4)
+    assert "warning" not in d
+
+
+def test_response_equals_simulate_feedback():
+    k_u = 2.5
+    A, B = smd_with_integrator_and_actuator(k_u)
+    d = compute(k_u, "replace", "exact")
+    r = Sinusoid(omega=2.0)
+    u_ss = r.diff(2) + 2 * r.diff() + 3 * r
+    res = simulate_feedback(A, B, d["K"], np.zeros(4), d["t"], x_ref=stack(0.0, r, r.diff(), u_ss),
+                            u_ff=u_ss + u_ss.diff() * (1 / k_u), disturbance=r,
+                            E=[[-1.0], [0.0], [0.0], [0.0]])
+    assert np.allclose(d["x1"][:, 0], res.x[:, 1], atol=1e-8)
+    assert np.allclose(d["u"][:, 0], res.u[:, 0], atol=1e-7)          # commanded
+    assert np.allclose(d["u"][:, 1], res.x[:, 3], atol=1e-8)          # actual (the state)
+
+
+@pytest.mark.parametrize("k_u", [0.3, 5.0, 40.0])
+@pytest.mark.parametrize("design", ["lecture", "replace"])
+def test_exact_feedforward_removes_the_error(k_u, design):
+    assert compute(k_u, design, "exact")["predicted"] < 1e-9
+
+
+def test_replaced_gain_puts_the_poles_back():
+    for k_u in (0.5, 20.0):
+        d = compute(k_u, "replace", "u_ss")
+        assert np.allclose(np.sort(d["poles"].real), [-10, -4, -3, -2])
+        assert np.allclose(d["poles"].imag, 0)
+    assert np.allclose(gain(0.5, "replace"), [[480.0, 466.0, 158.0, 33.0]])
+
+
+def test_slow_actuator_flags():
+    d = compute(0.5, "lecture", "u_ss")
+    assert d["damping"] == pytest.approx(0.143, abs=1e-3) and "lightly damped" in d["warning"]
+    bad = compute(0.5, "ignore", "u_ss")
+    assert np.max(bad["poles"].real) > 0 and bad["warning"].startswith("unstable")
+
+
+def test_reference_matrices_and_errors():
+    M, F = reference_matrices(4.0, "exact")
+    assert M[3].tolist() == [3.0, 2.0, 1.0, 0.0]
+    assert np.allclose(F, [[3.0, 2.75, 1.5, 0.25]])
+    assert reference_matrices(4.0, "none")[0][3].tolist() == [0.0] * 4
+    with pytest.raises(ValueError, match="feedforward"):
+        reference_matrices(4.0, "ideal")
+    with pytest.raises(ValueError, match="design"):
+        gain(4.0, "optimal")
+
+
+def test_explorer_set_and_sweep():
+    ex = ex_mod.explorer()
+    assert ex.last_error is None
+    ex.set(k_u=0.5)
+    assert ex.banner.startswith("Warning: lightly damped")
+    ex.set(design="replace")
+    assert ex.banner == "" and ex.last_error is None
+    assert all(err is None for _name, _value, err in sweep(ex_mod.explorer()))
+    with pytest.raises(TypeError, match="unknown overrides"):
+        ex_mod.explorer(omega=3.0)

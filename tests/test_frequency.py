@@ -1,0 +1,121 @@
+"""ctrlnb.frequency: the reference-to-error frequency response of a tracking loop."""
+
+import control as ct
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ctrlnb import Sinusoid, simulate_feedback, stack
+from ctrlnb.errors import ControlInputError
+from ctrlnb.examples import smd_with_integrator, spring_mass_damper
+from ctrlnb.frequency import (
+    error_gain,
+    error_transfer_function,
+    fit_sinusoid,
+    sinusoid_error,
+    sinusoid_response,
+)
+
+A, B = spring_mass_damper()
+K = np.array([[3.0, 3.0]])
+AI, BI = smd_with_integrator()
+KI = np.array([[24.0, 23.0, 7.0]])
+MI = np.array([[0, 0], [1, 0], [0, 1]])
+EI = np.array([[-1.0], [0.0], [0.0]])
+
+
+def test_lecture_gain_by_hand():
+    # G_e(s) = -(s^2 + 2s + 3) / (s^2 + 5s + 6): at s = 2j, (1 - 4j) / (2 + 10j)
+    g = error_gain(A, B, K, np.eye(2), 2.0)
+    assert g == pytest.approx((1 - 4j) / (2 + 10j))
+    assert abs(g) == pytest.approx(np.sqrt(17 / 104))
+
+
+def test_integrator_gain_by_hand():
+    s = 2j
+    expected = -s * (s**2 + 2 * s + 3) / ((s + 2) * (s + 3) * (s + 4))
+    assert error_gain(AI, BI, KI, MI, 2.0, E=EI) == pytest.approx(expected)
+    assert error_gain(AI, BI, KI, MI, 0.0, E=EI) == pytest.approx(0.0)   # integrator: G_e(0) = 0
+
+
+def test_zero_frequency_is_the_set_point_error():
+    # notebook 03: x1 settles at half the set point, e = -1/2 per unit of r
+    assert error_gain(A, B, K, np.eye(2), 0.0) == pytest.approx(-0.5)
+
+
+def test_feedforward_removes_the_error():
+    for w in (0.5, 2.0, 7.0):
+        assert abs(error_gain(A, B, K, np.eye(2), w, u_ff=[[3, 2, 1]])) < 1e-12
+
+
+def test_transfer_function_matches_gain_and_is_named():
+    G = error_transfer_function(AI, BI, KI, MI, E=EI, name="r_to_e")
+    assert G.name == "r_to_e" and G.input_labels == ["r"] and G.output_labels == ["e"]
+    for w in (0.3, 2.0, 11.0):
+        assert ct.evalfr(G, 1j * w) == pytest.approx(error_gain(AI, BI, KI, MI, w, E=EI))
+    assert np.allclose(G.den[0][0], [1, 9, 26, 24])
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(p1=st.floats(-8, -0.5), p2=st.floats(-8, -0.5), w=st.floats(0.1, 10))
+def test_gain_matches_closed_form_for_any_poles(p1, p2, w):
+    Kp = np.array([[p1 * p2 - 3, -p1 - p2 - 2]])
+    s = 1j * w
+    expected = -(s**2 + 2 * s + 3) / ((s - p1) * (s - p2))
+    assert error_gain(A, B, Kp, np.eye(2), w) == pytest.approx(expected, rel=1e-9)
+
+
+def test_prediction_matches_simulation():
+    t = np.linspace(0, 25, 501)
+    r = Sinusoid(omega=2.0)
+    res = simulate_feedback(AI, BI, KI, np.zeros(3), t, x_ref=stack(0.0, r, r.diff()),
+                            disturbance=r, E=EI)
+    amp, phase, _ = fit_sinusoid(t, res.x[:, 1] - r(t), 2.0, t_from=15)
+    err = sinusoid_error(AI, BI, KI, MI, 2.0, E=EI)
+    assert err.stable
+    assert amp == pytest.approx(err.amplitude, rel=1e-6)
+    assert phase == pytest.approx(err.phase, abs=1e-6)
+
+
+def test_sinusoid_response_equals_simulate_feedback():
+    t = np.linspace(0, 20, 401)
+    r = Sinusoid(amplitude=0.7, omega=3.0, phase=0.4)
+    u_ff = r.diff(2) + 2 * r.diff() + 3 * r
+    fr = sinusoid_response(AI, BI, KI, MI, 3.0, [0.1, -0.2, 0.3], t, amplitude=0.7, phase=0.4,
+                           u_ff=[[3, 2, 1]], E=EI)
+    sim = simulate_feedback(AI, BI, KI, [0.1, -0.2, 0.3], t, x_ref=stack(0.0, r, r.diff()),
+                            u_ff=u_ff, disturbance=r, E=EI)
+    assert np.allclose(fr.x, sim.x, atol=1e-9) and np.allclose(fr.u, sim.u, atol=1e-9)
+
+
+def test_unstable_loop_is_flagged_and_stops():
+    Kbad = -K                                      # poles 0 and +1
+    assert not sinusoid_error(A, B, Kbad, np.eye(2), 2.0).stable
+    res = sinusoid_response(A, B, Kbad, np.eye(2), 2.0, [0, 0], np.linspace(0, 25, 251))
+    assert res.diverged and res.t[-1] < 25 and "unstable" in res.message
+
+
+def test_resonance_raises():
+    Kosc = np.array([[1.0, -2.0]])                   # exactly s^2 + 4
+    with pytest.raises(ControlInputError, match="resonates"):
+        sinusoid_response(A, B, Kosc, np.eye(2), 2.0, [0, 0], np.linspace(0, 1, 11))
+
+
+def test_fit_sinusoid_is_exact_and_checks_inputs():
+    t = np.linspace(0, 10, 201)
+    a, ph, c = fit_sinusoid(t, 1.5 * np.sin(3 * t + 2.0) - 0.25, 3.0, t_from=2)
+    assert (a, ph, c) == pytest.approx((1.5, 2.0, -0.25))
+    with pytest.raises(ControlInputError, match="at least 3 samples"):
+        fit_sinusoid(t, np.sin(t), 1.0, t_from=20)
+
+
+def test_input_errors_name_the_argument():
+    with pytest.raises(ControlInputError, match="x_ref"):
+        error_gain(A, B, K, np.eye(3), 1.0)
+    with pytest.raises(ControlInputError, match="C .the tracked output. was not given"):
+        error_gain(AI, BI, KI, np.zeros((3, 2)), 1.0)
+    with pytest.raises(ControlInputError, match="omega"):
+        error_gain(A, B, K, np.eye(2), -1.0)
+    with pytest.raises(ControlInputError, match="K"):
+        error_gain(A, B, [[1, 2, 3]], np.eye(2), 1.0)
