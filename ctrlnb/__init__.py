@@ -4,6 +4,7 @@ The package follows the lectures' outline, one module per concept:
 
 - :mod:`ctrlnb.controllability` -- controllability matrix, PBH test, output controllability,
   similarity transforms;
+- :mod:`ctrlnb.energy` -- the controllability Gramian and the minimum control energy;
 - :mod:`ctrlnb.placement` -- pole placement (Ackermann's formula, ``place``);
 - :mod:`ctrlnb.tracking` -- set-point error, integral action, actuator dynamics;
 - :mod:`ctrlnb.references` -- reference signals and saturation;
@@ -13,7 +14,9 @@ The package follows the lectures' outline, one module per concept:
   frequency response;
 - :mod:`ctrlnb.antiwindup` -- integrator windup under saturation and anti-windup;
 - :mod:`ctrlnb.symbolic` -- the same formulas on sympy symbols;
-- :mod:`ctrlnb.widgets` -- live slider explorers;
+- :mod:`ctrlnb.widgets` -- live slider explorers; :mod:`ctrlnb.plotting` -- their figures;
+- :mod:`ctrlnb.explorers` -- one slider explorer per notebook;
+- :mod:`ctrlnb.examples` -- the lectures' example systems;
 - :mod:`ctrlnb.arm` -- the two-link manipulator and its tracking controllers;
 - :mod:`ctrlnb.handouts` -- offline HTML handouts of the notebooks (``make handouts``).
 """
