@@ -1,0 +1,490 @@
+"""Trajectory-tracking controllers for M(q) q'' + C(q, q') q' + N(q) = tau (RBE502; Spong ch. 8).
+
+Each control law is written once, in one readable line, as a function of M, C, N and the
+signals (the ``*_law`` functions below). The same function is applied to sympy matrices to
+generate fast scalar code for the simulator (``lambdify(..., cse=True)``) and to print the law
+in the notebook, so what is simulated is exactly what is written.
+
+Sign conventions follow the lecture: the computed-torque law is written with q_d - q, the
+Lyapunov and passivity laws with e = q - q_d.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections import namedtuple
+from dataclasses import dataclass, field
+from functools import cache, lru_cache
+
+import numpy as np
+import sympy as sp
+
+from .._validate import as_matrix
+from ..errors import ControlInputError
+from .model import PARAMETER_NAMES, TwoLinkArm, derive
+
+__all__ = [
+    "Controller",
+    "computed_torque",
+    "slotine_li",
+    "passivity_based",
+    "computed_torque_law",
+    "slotine_li_law",
+    "passivity_based_law",
+    "pid_error_dynamics",
+    "routh_column",
+    "UnstableGainsWarning",
+]
+
+
+class UnstableGainsWarning(UserWarning):
+    """The chosen gains make the (ideal) closed-loop error dynamics unstable.
+
+    Issued, not raised, so a student can simulate the unstable case and watch it diverge.
+    """
+
+
+# -- the laws (one readable line each) --------------------------------------------------------
+
+def computed_torque_law(M, C, N, q, dq, qd, dqd, ddqd, z, Kp, Kd, Ki):
+    """Computed torque with optional integral action (``z`` = integral of q_d - q).
+
+    tau = M(q) a_q + C(q, q') q' + N(q),
+    a_q = q_d'' + K_D (q_d' - q') + K_P (q_d - q) + K_I z.
+    """
+    a_q = ddqd + Kd @ (dqd - dq) + Kp @ (qd - q) + Ki @ z
+    return M @ a_q + C @ dq + N
+
+
+def slotine_li_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kd):
+    """Slotine-Li (Lyapunov-based): u = M xi'' + C(q, q') xi' + N - K_D sigma.
+
+    With e = q - q_d: xi' = q_d' - Lambda e, sigma = q' - xi' = e' + Lambda e.
+    """
+    e, de = q - qd, dq - dqd
+    dxi, ddxi, sigma = dqd - Lam @ e, ddqd - Lam @ de, de + Lam @ e
+    return M @ ddxi + C @ dxi + N - Kd @ sigma
+
+
+def passivity_based_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kv):
+    """Passivity-based: tau = M a + C(q, q') v + N - K_v r.
+
+    With e = q - q_d: v = q_d' - Lambda e, a = v', r = e' + Lambda e.
+    """
+    e, de = q - qd, dq - dqd
+    v, a, r = dqd - Lam @ e, ddqd - Lam @ de, de + Lam @ e
+    return M @ a + C @ v + N - Kv @ r
+
+
+_LAWS = {"computed_torque": (computed_torque_law, ("Kp", "Kd", "Ki")),
+         "slotine_li": (slotine_li_law, ("Lambda", "Kd")),
+         "passivity_based": (passivity_based_law, ("Lambda", "Kv"))}
+
+
+def _gain_symbols(name):
+    return sp.Matrix(2, 2, sp.symbols(f"{name}_11 {name}_12 {name}_21 {name}_22", real=True))
+
+
+@cache
+def _symbolic_law(kind):
+    """The law of ``kind`` on sympy symbols: (tau, argument symbols in code order)."""
+    law, gain_names = _LAWS[kind]
+    sym = derive()
+    q, dq = sp.Matrix(sym.q), sp.Matrix(sym.dq)
+    z = sp.Matrix(sp.symbols("z1 z2", real=True))
+    qd = sp.Matrix(sp.symbols("qd1 qd2", real=True))
+    dqd = sp.Matrix(sp.symbols("dqd1 dqd2", real=True))
+    ddqd = sp.Matrix(sp.symbols("ddqd1 ddqd2", real=True))
+    gains = [_gain_symbols(g) for g in gain_names]
+    extra = (z,) if kind == "computed_torque" else ()
+    tau = law(sym.M, sym.C, sym.N, q, dq, qd, dqd, ddqd, *extra, *gains)
+    args = (list(q) + list(dq) + list(z) + list(qd) + list(dqd) + list(ddqd)
+            + [s for g in gains for s in g] + [sym.params[p] for p in PARAMETER_NAMES])
+    return sp.ImmutableMatrix(tau), args
+
+
+@cache
+def _compiled(kind, module):
+    tau, args = _symbolic_law(kind)
+    return sp.lambdify(args, list(tau), modules=module, cse=True)
+
+
+def _gain(value, name, *, allow_zero=False):
+    """A scalar, a (2,) diagonal or a 2 x 2 gain as a symmetric positive-definite 2 x 2 array."""
+    if np.ndim(value) == 0:
+        K = as_matrix(value, name)[0, 0] * np.eye(2)
+    elif np.ndim(value) == 1:
+        K = np.diag(as_matrix(value, name, cols=2)[0])
+    else:
+        K = as_matrix(value, name, rows=2, cols=2)
+    if not np.allclose(K, K.T, rtol=1e-10, atol=1e-12):
+        raise ControlInputError(
+            f"{name} must be symmetric (a positive scalar, two positive diagonal entries, or a "
+            f"symmetric 2x2 matrix); got {K.tolist()}. Try {name}=[[a, b], [b, c]].")
+    eig = np.linalg.eigvalsh(K)
+    if np.any(eig < 0) or (not allow_zero and np.any(eig <= 0)):
+        need = "positive semi-definite" if allow_zero else "positive definite"
+        raise ControlInputError(
+            f"{name} must be {need}; its eigenvalues are {np.round(eig, 6).tolist()}. "
+            f"Use positive gains, e.g. {name}=10 or {name}=[10, 5].")
+    return K
+
+
+def _limit(limit):
+    if limit is None:
+        return None
+    arr = np.broadcast_to(np.asarray(limit, dtype=float), (2,)) if np.ndim(limit) == 0 else \
+        as_matrix(limit, "limit", cols=2)[0]
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ControlInputError(
+            f"limit (the torque saturation) must be positive [N m], one number or one per joint; "
+            f"got {limit!r}. Use limit=None for no saturation.")
+    return tuple(float(v) for v in arr)
+
+
+@dataclass(frozen=True, eq=False)
+class Controller:
+    """A tracking controller: its law, the model it uses, its gains and an optional torque limit.
+
+    Build one with :func:`computed_torque`, :func:`slotine_li` or :func:`passivity_based`.
+
+    Attributes
+    ----------
+    kind : str
+        ``"computed_torque"``, ``"slotine_li"`` or ``"passivity_based"``.
+    model : TwoLinkArm
+        The model the controller computes M, C, N from (may differ from the simulated arm).
+    gains : dict
+        Gain name -> symmetric positive-definite 2 x 2 array.
+    limit : tuple of float or None
+        Per-joint torque saturation |tau_i| <= limit_i [N m], or None.
+    n_states : int
+        Controller states appended to the arm state (2 for the PID integral, else 0).
+    """
+
+    kind: str
+    model: TwoLinkArm
+    gains: dict
+    limit: tuple | None = None
+    n_states: int = 0
+    _args: tuple = field(default=(), repr=False)
+
+    @property
+    def name(self) -> str:
+        """A short label, e.g. ``"computed torque PID"``."""
+        if self.kind == "computed_torque":
+            return "computed torque PID" if self.n_states else "computed torque PD"
+        return {"slotine_li": "Slotine-Li", "passivity_based": "passivity-based"}[self.kind]
+
+    @property
+    def has_lyapunov(self) -> bool:
+        """Whether the simulation returns V(t) and V'(t) for this controller."""
+        return self.kind != "computed_torque"
+
+    def torque(self, q, dq, qd, dqd, ddqd, z=None) -> np.ndarray:
+        """The commanded torque (before saturation) for states and references, vectorised.
+
+        Each argument is a (2,) vector or a (k, 2) stack; ``z`` is the PID integral state.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from ctrlnb.arm import TwoLinkArm, computed_torque
+        >>> arm = TwoLinkArm()
+        >>> ctl = computed_torque(arm, Kp=100, Kd=20)
+        >>> q = np.array([0.1, 0.2])
+        >>> np.allclose(ctl.torque(q, [0, 0], q, [0, 0], [0, 0]), arm.N(q))
+        True
+        """
+        cols = [np.asarray(v, dtype=float) for v in (q, dq)]
+        z = np.zeros_like(cols[0]) if z is None else np.asarray(z, dtype=float)
+        cols += [z] + [np.asarray(v, dtype=float) for v in (qd, dqd, ddqd)]
+        cols = np.broadcast_arrays(*cols)
+        flat = [c[..., i] for c in cols for i in (0, 1)]
+        out = _compiled(self.kind, "numpy")(*flat, *self._args)
+        return np.stack(np.broadcast_arrays(*out), -1).astype(float)
+
+    def saturate(self, tau) -> np.ndarray:
+        """Clip torques to the limit (no-op without one).
+
+        Examples
+        --------
+        >>> from ctrlnb.arm import TwoLinkArm, computed_torque
+        >>> computed_torque(TwoLinkArm(), 100, 20, limit=[10, 5]).saturate([12.0, -7.0]).tolist()
+        [10.0, -5.0]
+        """
+        tau = np.asarray(tau, dtype=float)
+        return tau if self.limit is None else np.clip(tau, -np.array(self.limit),
+                                                      np.array(self.limit))
+
+    def lyapunov(self, arm: TwoLinkArm, q, dq, qd, dqd, ddqd, ddq):
+        """V and V' along a trajectory of ``arm`` (stacks of shape (k, 2)); None, None if undefined.
+
+        Slotine-Li: V = 1/2 sigma^T M sigma + e^T Lambda^T K_D e (the lecture's P = Lambda^T K_D);
+        passivity-based: the storage function V = 1/2 r^T M r of the lecture's theorem (Phi = 0).
+        M is the simulated arm's inertia; V' = sigma^T M sigma' + 1/2 sigma^T M' sigma (+ e^T
+        (P + P^T) e') uses the arm's actual acceleration ``ddq``, so under model mismatch V may
+        increase.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from ctrlnb.arm import TwoLinkArm, slotine_li
+        >>> arm = TwoLinkArm()
+        >>> ctl = slotine_li(arm, Lambda=2, Kd=10)
+        >>> q, dq, z = np.array([[0.1, 0.0]]), np.array([[0.0, 0.0]]), np.zeros((1, 2))
+        >>> V, Vdot = ctl.lyapunov(arm, q, dq, z, z, z, z)   # e = (0.1, 0), e' = 0, q'' = 0
+        >>> round(float(V[0]), 4)                           # 1/2 (0.2)^2 M11 + 0.1^2 * 20
+        0.2533
+        """
+        if not self.has_lyapunov:
+            return None, None
+        q, dq, qd, dqd, ddqd, ddq = (np.atleast_2d(np.asarray(v, dtype=float))
+                                     for v in (q, dq, qd, dqd, ddqd, ddq))
+        Lam = self.gains["Lambda"]
+        e, de, dde = q - qd, dq - dqd, ddq - ddqd
+        s = de + e @ Lam.T
+        ds = dde + de @ Lam.T
+        M, Mdot = arm.M(q), arm.Mdot(q, dq)
+        V = 0.5 * np.einsum("ki,kij,kj->k", s, M, s)
+        Vdot = np.einsum("ki,kij,kj->k", s, M, ds) + 0.5 * np.einsum("ki,kij,kj->k", s, Mdot, s)
+        if self.kind == "slotine_li":
+            P = Lam.T @ self.gains["Kd"]
+            V = V + np.einsum("ki,ij,kj->k", e, P, e)
+            Vdot = Vdot + np.einsum("ki,ij,kj->k", e, P + P.T, de)
+        return V, Vdot
+
+
+def _build(kind, model, gains, limit, n_states=0):
+    if not isinstance(model, TwoLinkArm):
+        raise ControlInputError(
+            f"model must be a TwoLinkArm (the model the controller believes in); got "
+            f"{type(model).__name__}. Try model=TwoLinkArm() or arm.with_payload(0.2).")
+    flat = tuple(float(v) for K in gains.values() for v in K.ravel())
+    return Controller(kind=kind, model=model, gains=gains, limit=_limit(limit),
+                      n_states=n_states, _args=flat + model.params)
+
+
+def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
+    """Inverse-dynamics (computed-torque) control, PD or PID.
+
+    tau = M(q) a_q + C(q, q') q' + N(q) with
+    a_q = q_d'' + K_D (q_d' - q') + K_P (q_d - q) [+ K_I int_0^t (q_d - q) dt].
+
+    Parameters
+    ----------
+    model : TwoLinkArm
+        The model used to compute M, C, N (use a different arm to study model mismatch).
+    Kp, Kd : float, (2,) or (2, 2) array_like
+        Proportional and derivative gains, symmetric positive definite.
+    Ki : float, (2,) or (2, 2) array_like, optional
+        Integral gain (symmetric positive semi-definite). None or 0 gives the PD law.
+    limit : float or (2,) array_like, optional
+        Torque saturation [N m].
+
+    Returns
+    -------
+    Controller
+
+    Raises
+    ------
+    ControlInputError
+        For a gain that is not symmetric positive (semi-)definite.
+
+    Warns
+    -----
+    UnstableGainsWarning
+        When the PID error dynamics e''' + K_D e'' + K_P e' + K_I e = 0 are not Hurwitz (for
+        scalar or diagonal gains, the Routh condition K_D K_P > K_I fails). A warning, not an
+        error, so the unstable case can be simulated and seen to diverge.
+
+    Notes
+    -----
+    With an exact model the loop reduces to q'' = a_q: per joint, e'' + K_D e' + K_P e = 0 (PD)
+    or, with the integral, s^3 + K_D s^2 + K_P s + K_I (see :func:`pid_error_dynamics`).
+
+    Examples
+    --------
+    >>> from ctrlnb.arm import TwoLinkArm
+    >>> ctl = computed_torque(TwoLinkArm(), Kp=100, Kd=20, Ki=50)
+    >>> ctl.name, ctl.n_states
+    ('computed torque PID', 2)
+    >>> computed_torque(TwoLinkArm(), Kp=-1, Kd=20)
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: Kp must be positive definite; its eigenvalues are \
+[-1.0, -1.0]. Use positive gains, e.g. Kp=10 or Kp=[10, 5].
+    """
+    Kp, Kd = _gain(Kp, "Kp"), _gain(Kd, "Kd")
+    Ki = np.zeros((2, 2)) if Ki is None else _gain(Ki, "Ki", allow_zero=True)
+    n_states = 2 if np.any(Ki != 0) else 0
+    if n_states:
+        A = np.block([[np.zeros((2, 2)), np.eye(2), np.zeros((2, 2))],
+                      [np.zeros((2, 4)), np.eye(2)],
+                      [-Ki, -Kp, -Kd]])
+        if np.max(np.linalg.eigvals(A).real) >= 0:
+            warnings.warn(
+                "computed_torque: the PID error dynamics s^3 + Kd s^2 + Kp s + Ki are unstable "
+                "with these gains (Routh: need Kd Kp > Ki, all positive, per joint; got "
+                f"Kd Kp = {np.round(np.diag(Kd) * np.diag(Kp), 4).tolist()}, "
+                f"Ki = {np.round(np.diag(Ki), 4).tolist()}). Lower Ki or raise Kp or Kd.",
+                UnstableGainsWarning, stacklevel=2)
+    return _build("computed_torque", model, {"Kp": Kp, "Kd": Kd, "Ki": Ki}, limit, n_states)
+
+
+def _lambda_kd(Lam, K, kname):
+    Lam, K = _gain(Lam, "Lambda"), _gain(K, kname)
+    P = Lam.T @ K
+    if not np.allclose(P, P.T, rtol=1e-10, atol=1e-12):
+        raise ControlInputError(
+            f"Lambda^T {kname} must be symmetric for V = 1/2 s^T M s + e^T Lambda^T {kname} e "
+            f"to be a Lyapunov function; got {np.round(P, 6).tolist()}. Use diagonal (or "
+            f"commuting) Lambda and {kname}, e.g. Lambda=[5, 5], {kname}=[20, 10].")
+    return Lam, K
+
+
+def slotine_li(model, Lambda, Kd, limit=None) -> Controller:
+    """Slotine-Li (Lyapunov-based) tracking control.
+
+    With e = q - q_d: xi' = q_d' - Lambda e, sigma = e' + Lambda e,
+    u = M(q) xi'' + C(q, q') xi' + N(q) - K_D sigma.
+
+    Parameters
+    ----------
+    model : TwoLinkArm
+        The model used to compute M, C, N.
+    Lambda, Kd : float, (2,) or (2, 2) array_like
+        Symmetric positive-definite gains with Lambda^T K_D symmetric (e.g. both diagonal).
+    limit : float or (2,) array_like, optional
+        Torque saturation [N m].
+
+    Returns
+    -------
+    Controller
+        The simulation returns V = 1/2 sigma^T M sigma + e^T Lambda^T K_D e and V'.
+
+    Notes
+    -----
+    With an exact model the loop is M sigma' + C sigma + K_D sigma = 0 and, because M' - 2C is
+    skew-symmetric, V' = -e'^T K_D e' - e^T Lambda^T K_D Lambda e <= 0.
+
+    Examples
+    --------
+    >>> from ctrlnb.arm import TwoLinkArm
+    >>> slotine_li(TwoLinkArm(), Lambda=5, Kd=20).name
+    'Slotine-Li'
+    """
+    Lam, Kd = _lambda_kd(Lambda, Kd, "Kd")
+    return _build("slotine_li", model, {"Lambda": Lam, "Kd": Kd}, limit)
+
+
+def passivity_based(model, Lambda, Kv, limit=None) -> Controller:
+    """Passivity-based tracking control (Spong ch. 8.4; the lecture's special case Phi = 0).
+
+    v = q_d' - Lambda e, a = v', r = e' + Lambda e, tau = M(q) a + C(q, q') v + N(q) - K_v r,
+    which makes the closed loop M r' + C r + K_v r = 0.
+
+    Parameters
+    ----------
+    model : TwoLinkArm
+        The model used to compute M, C, N.
+    Lambda, Kv : float, (2,) or (2, 2) array_like
+        Symmetric positive-definite gains (Lambda^T K_v symmetric).
+    limit : float or (2,) array_like, optional
+        Torque saturation [N m].
+
+    Returns
+    -------
+    Controller
+        The simulation returns the storage function V = 1/2 r^T M r and V' (= -r^T K_v r for an
+        exact model).
+
+    Notes
+    -----
+    v, a, r are the Slotine-Li xi', xi'', sigma under other names, so with the same Lambda and
+    K_v = K_D this law gives exactly the Slotine-Li torque (tested symbolically). What differs is
+    the argument: the passivity proof uses the storage function 1/2 r^T M r, whose derivative
+    -r^T K_v r is only negative semi-definite in (e, e'), and concludes e -> 0 from the stable
+    filter e' = -Lambda e + r; Slotine-Li adds e^T Lambda^T K_D e to get a V' negative definite in
+    (e, e').
+
+    Examples
+    --------
+    >>> from ctrlnb.arm import TwoLinkArm
+    >>> passivity_based(TwoLinkArm(), Lambda=5, Kv=20).gains["Kv"].tolist()
+    [[20.0, 0.0], [0.0, 20.0]]
+    """
+    Lam, Kv = _lambda_kd(Lambda, Kv, "Kv")
+    return _build("passivity_based", model, {"Lambda": Lam, "Kv": Kv}, limit)
+
+
+# -- the PID error dynamics and Routh's criterion ---------------------------------------------
+
+PIDErrorDynamics = namedtuple("PIDErrorDynamics",
+                              "equation polynomial routh condition s Kp Kd Ki")
+
+
+def routh_column(polynomial, s):
+    """First column of the Routh array of a polynomial in ``s`` (sympy).
+
+    All entries positive (given a positive leading coefficient) <=> all roots in Re s < 0
+    (for the regular case, no zero in the first column).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> s, a, b, c = sp.symbols("s a b c", positive=True)
+    >>> routh_column(s**3 + a*s**2 + b*s + c, s)
+    [1, a, (a*b - c)/a, c]
+    """
+    coeffs = sp.Poly(polynomial, s).all_coeffs()
+    rows = [coeffs[0::2], coeffs[1::2]]
+    width = len(rows[0])
+    rows = [r + [0] * (width - len(r)) for r in rows]
+    while len(rows) < len(coeffs):
+        above, prev = rows[-2], rows[-1]
+        new = [sp.cancel((prev[0] * above[j + 1] - above[0] * prev[j + 1]) / prev[0])
+               for j in range(width - 1)] + [0]
+        rows.append(new)
+    return [r[0] for r in rows]
+
+
+@lru_cache(maxsize=1)
+def pid_error_dynamics() -> PIDErrorDynamics:
+    """Derive the per-joint error dynamics of computed-torque PID and its Routh condition.
+
+    With an exact model, q'' = a_q. Writing e = q_d - q for one joint and substituting the law
+    gives e'' + K_D e' + K_P e + K_I int e = 0; differentiating once and taking Laplace
+    transforms gives the characteristic polynomial.
+
+    Returns
+    -------
+    PIDErrorDynamics
+        ``equation`` (the third-order ODE in e(t), == 0), ``polynomial`` s^3 + K_D s^2 + K_P s
+        + K_I, ``routh`` (first column of the Routh array), ``condition`` (K_D > 0,
+        K_D K_P > K_I, K_I > 0), and the symbols ``s, Kp, Kd, Ki``.
+
+    Examples
+    --------
+    >>> pid = pid_error_dynamics()
+    >>> pid.polynomial
+    Kd*s**2 + Ki + Kp*s + s**3
+    >>> pid.condition
+    (Kd > 0) & (Ki > 0) & (Kd*Kp - Ki > 0)
+    >>> bool(pid.condition.subs({pid.Kp: 100, pid.Kd: 20, pid.Ki: 50}))
+    True
+    """
+    t, tau, s = sp.symbols("t tau s")
+    Kp, Kd, Ki = sp.symbols("Kp Kd Ki", real=True)
+    e, qd = sp.Function("e"), sp.Function("q_d")
+    q = qd(t) - e(t)
+    a_q = (sp.diff(qd(t), t, 2) + Kd * sp.diff(qd(t) - q, t) + Kp * (qd(t) - q)
+           + Ki * sp.Integral(e(tau), (tau, 0, t)))
+    closed_loop = sp.expand(sp.diff(q, t, 2) - a_q)       # q'' = a_q  <=>  closed_loop = 0
+    equation = sp.expand(-sp.diff(closed_loop, t))        # differentiate away the integral
+    laplace = {sp.diff(e(t), t, k): s**k for k in (3, 2, 1)}
+    polynomial = sp.expand(equation.subs(laplace).subs(e(t), 1))
+    column = routh_column(polynomial, s)
+    numerators = [sp.fraction(sp.factor(c))[0] for c in column[1:]]
+    condition = sp.And(*(sp.expand(n) > 0 for n in numerators))
+    return PIDErrorDynamics(equation, polynomial, column, condition, s, Kp, Kd, Ki)

@@ -1,0 +1,506 @@
+"""The planar two-link (elbow) manipulator of Spong, Hutchinson and Vidyasagar, ch. 7-8.
+
+One definition: :func:`derive` builds the Lagrangian with sympy, with every physical parameter a
+symbol, and obtains
+
+.. math:: M(q)\\ddot q + C(q, \\dot q)\\dot q + N(q) = \\tau
+
+(M the Hessian of the kinetic energy in q', C from the Christoffel symbols of M, N the gradient
+of the potential energy). Every numeric function of :class:`TwoLinkArm` is generated from those
+expressions with ``sympy.lambdify(..., cse=True)``, so the numbers and the symbols cannot drift
+apart. The derivation runs once per process (``functools.lru_cache``) and takes a fraction of a
+second: the only simplification is the Pythagorean identity sin^2 + cos^2 = 1, applied by a
+polynomial reduction rather than a general ``simplify``.
+
+Convention (Spong's planar elbow arm): q1 is measured from the horizontal x axis, q2 is the angle
+of link 2 relative to link 1, gravity acts along -y, the centre of mass of link i lies on the
+link at distance lc_i from its joint, and I_i is the link's moment of inertia about that centre.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, fields, replace
+from functools import lru_cache
+from types import SimpleNamespace
+
+import numpy as np
+import sympy as sp
+
+from .._validate import as_vector
+from ..errors import ControlInputError
+
+__all__ = ["TwoLinkArm", "SymbolicModel", "derive", "derivation_time"]
+
+PARAMETER_NAMES = ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2", "g")
+
+
+@dataclass(frozen=True)
+class SymbolicModel:
+    """The sympy derivation of the two-link arm (the one definition every number comes from).
+
+    Attributes
+    ----------
+    M, C, N : sympy.ImmutableMatrix
+        Inertia matrix (2 x 2), Coriolis/centrifugal matrix in Christoffel form (2 x 2) and
+        gravity vector (2 x 1), functions of ``q``, ``dq`` and ``params``.
+    Mdot : sympy.ImmutableMatrix
+        dM/dt = sum_i (dM/dq_i) dq_i.
+    T, P : sympy.Expr
+        Kinetic and potential energy.
+    q, dq : tuple of sympy.Symbol
+        Joint angles (q1, q2) and velocities (dq1, dq2).
+    params : dict
+        Parameter name (``"m1"``, ..., ``"g"``) -> sympy symbol.
+    seconds : float
+        Wall time the derivation took.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> sym = derive()
+    >>> sp.expand(sym.T - (sym.dq[0] * (sym.M * sp.Matrix(sym.dq))[0]
+    ...                    + sym.dq[1] * (sym.M * sp.Matrix(sym.dq))[1]) / 2)
+    0
+    """
+
+    M: sp.ImmutableMatrix
+    C: sp.ImmutableMatrix
+    N: sp.ImmutableMatrix
+    Mdot: sp.ImmutableMatrix
+    T: sp.Expr
+    P: sp.Expr
+    q: tuple
+    dq: tuple
+    params: dict = field(repr=False)
+    seconds: float = 0.0
+
+    def subs(self, arm: TwoLinkArm) -> SymbolicModel:
+        """Return the same model with the parameters of ``arm`` substituted (numbers for symbols).
+
+        Examples
+        --------
+        >>> sym = derive().subs(TwoLinkArm())
+        >>> sym.M[1, 1]
+        0.333333333333333
+        """
+        values = {self.params[name]: sp.Float(getattr(arm, name)) for name in PARAMETER_NAMES}
+        return replace(self, M=self.M.subs(values), C=self.C.subs(values),
+                       N=self.N.subs(values), Mdot=self.Mdot.subs(values),
+                       T=self.T.subs(values), P=self.P.subs(values))
+
+
+def _reduce_pythagoras(expr, angles):
+    """Expand and reduce ``expr`` modulo sin(a)^2 + cos(a)^2 = 1 for each angle in ``angles``.
+
+    Replacing sin^2 by 1 - cos^2 in the expanded polynomial gives a canonical form (at most
+    linear in each sine), so identities cancel exactly without a general-purpose ``simplify``.
+    """
+    sines = {a: sp.Dummy("s") for a in angles}
+    cosines = {a: sp.Dummy("c") for a in angles}
+    to_poly = {}
+    for a in angles:
+        to_poly[sp.sin(a)] = sines[a]
+        to_poly[sp.cos(a)] = cosines[a]
+    e = sp.expand(sp.expand(sp.expand_trig(expr)).subs(to_poly))
+    e = sp.expand(e.subs({sines[a] ** 2: 1 - cosines[a] ** 2 for a in angles}))
+    back = {sines[a]: sp.sin(a) for a in angles} | {cosines[a]: sp.cos(a) for a in angles}
+    return e.subs(back)
+
+
+@lru_cache(maxsize=1)
+def derive() -> SymbolicModel:
+    """Derive M, C, N of the two-link arm from its Lagrangian (cached: once per process).
+
+    Returns
+    -------
+    SymbolicModel
+        The symbolic matrices, the energies, the symbols and the derivation time.
+
+    Notes
+    -----
+    With p_ci the centre of mass of link i and omega_1 = q1', omega_2 = q1' + q2',
+
+    .. math::
+        T = \\sum_i \\tfrac12 m_i |\\dot p_{ci}|^2 + \\tfrac12 I_i \\omega_i^2, \\quad
+        P = g (m_1 y_{c1} + m_2 y_{c2}),
+
+    M = d^2 T / d q'^2, N = dP/dq and c_kj = sum_i 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) q_i'.
+
+    Examples
+    --------
+    >>> sym = derive()
+    >>> sym.M[1, 1]
+    I2 + lc2**2*m2
+    >>> sym.N[1]
+    g*lc2*m2*cos(q1 + q2)
+    """
+    start = time.perf_counter()
+    q1, q2, dq1, dq2 = sp.symbols("q1 q2 dq1 dq2", real=True)
+    p = {name: sp.Symbol(name, positive=True) for name in PARAMETER_NAMES}
+    m1, m2, l1, lc1, lc2, I1, I2, g = (p[k] for k in ("m1", "m2", "l1", "lc1", "lc2", "I1",
+                                                       "I2", "g"))
+    q, dq = (q1, q2), (dq1, dq2)
+    centre1 = sp.Matrix([lc1 * sp.cos(q1), lc1 * sp.sin(q1)])
+    centre2 = sp.Matrix([l1 * sp.cos(q1) + lc2 * sp.cos(q1 + q2),
+                         l1 * sp.sin(q1) + lc2 * sp.sin(q1 + q2)])
+    v1, v2 = centre1.jacobian(q) * sp.Matrix(dq), centre2.jacobian(q) * sp.Matrix(dq)
+    half = sp.Rational(1, 2)
+    T = (half * m1 * v1.dot(v1) + half * m2 * v2.dot(v2)
+         + half * I1 * dq1**2 + half * I2 * (dq1 + dq2) ** 2)
+    P = g * (m1 * centre1[1] + m2 * centre2[1])
+    M = sp.hessian(T, dq).applyfunc(lambda e: _reduce_pythagoras(e, q))
+    T = _reduce_pythagoras(T, q)
+    N = sp.Matrix([sp.diff(P, qi) for qi in q])
+    C = sp.zeros(2, 2)
+    for k in range(2):
+        for j in range(2):
+            C[k, j] = sp.expand(sum(
+                half * (sp.diff(M[k, j], q[i]) + sp.diff(M[k, i], q[j]) - sp.diff(M[i, j], q[k]))
+                * dq[i] for i in range(2)))
+    Mdot = M.applyfunc(lambda e: sum(sp.diff(e, qi) * dqi for qi, dqi in zip(q, dq, strict=True)))
+    return SymbolicModel(M=sp.ImmutableMatrix(M), C=sp.ImmutableMatrix(C),
+                         N=sp.ImmutableMatrix(N), Mdot=sp.ImmutableMatrix(Mdot), T=T, P=P,
+                         q=q, dq=dq, params=p, seconds=time.perf_counter() - start)
+
+
+def derivation_time() -> dict:
+    """Time the derivation and the code generation from scratch (clears the caches).
+
+    Returns
+    -------
+    dict
+        ``{"derive": seconds, "lambdify": seconds}``.
+
+    Examples
+    --------
+    >>> sorted(derivation_time())
+    ['derive', 'lambdify']
+    """
+    derive.cache_clear()
+    _numeric.cache_clear()
+    start = time.perf_counter()
+    derive()
+    middle = time.perf_counter()
+    _numeric()
+    return {"derive": middle - start, "lambdify": time.perf_counter() - middle}
+
+
+def _symbols():
+    sym = derive()
+    return sym, list(sym.q) + list(sym.dq), [sym.params[k] for k in PARAMETER_NAMES]
+
+
+def _lambdify(args, exprs, modules):
+    return sp.lambdify(args, exprs, modules=modules, cse=True)
+
+
+@lru_cache(maxsize=1)
+def _numeric() -> SimpleNamespace:
+    """Generate the numeric functions from :func:`derive` with ``lambdify(..., cse=True)``.
+
+    Argument order of every function: q1, q2, dq1, dq2, [extra], m1, m2, l1, l2, lc1, lc2, I1,
+    I2, g. ``numpy`` holds versions that broadcast over arrays (the methods of
+    :class:`TwoLinkArm`, results on a time grid); ``math`` holds the scalar M, C, N entries
+    (``mcn``, Python floats in and out). The simulator's closed loop is generated separately
+    (:mod:`ctrlnb.arm.simulation`) from the same expressions.
+    """
+    sym, state, params = _symbols()
+    tau = sp.symbols("tau1 tau2", real=True)
+    M, C, N = sym.M, sym.C, sym.N
+    entries = [M[0, 0], M[0, 1], M[1, 1], C[0, 0], C[0, 1], C[1, 0], C[1, 1], N[0], N[1]]
+    # Forward dynamics by Cramer's rule on the 2 x 2 inertia matrix (no simplification needed).
+    rhs = sp.Matrix(tau) - C * sp.Matrix(sym.dq) - N
+    det = M[0, 0] * M[1, 1] - M[0, 1] ** 2
+    ddq = [(M[1, 1] * rhs[0] - M[0, 1] * rhs[1]) / det, (M[0, 0] * rhs[1] - M[0, 1] * rhs[0]) / det]
+    mdot = [sym.Mdot[0, 0], sym.Mdot[0, 1], sym.Mdot[1, 1]]
+    energy = [sym.T, sym.P]
+    out = SimpleNamespace(math=SimpleNamespace(mcn=_lambdify(state + params, entries, "math")))
+    out.numpy = SimpleNamespace(
+        mcn=_lambdify(state + params, entries, "numpy"),
+        forward=_lambdify(state + list(tau) + params, ddq, "numpy"),
+        mdot=_lambdify(state + params, mdot, "numpy"),
+        energy=_lambdify(state + params, energy, "numpy"),
+    )
+    return out
+
+
+def _positive(name, value, *, allow_zero=False, unit=""):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ControlInputError(
+            f"TwoLinkArm: {name} must be a number{unit}; got {value!r}.") from None
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        need = "zero or positive" if allow_zero else "positive"
+        raise ControlInputError(
+            f"TwoLinkArm: {name} must be a finite, {need} number{unit}; got {v!r}. "
+            "A physical arm has positive masses and lengths and non-negative inertias.")
+    return v
+
+
+@dataclass(frozen=True, kw_only=True)
+class TwoLinkArm:
+    """A planar two-link (elbow) arm with revolute joints (Spong's convention).
+
+    Parameters
+    ----------
+    m1, m2 : float, default 1.0
+        Link masses [kg], positive.
+    l1, l2 : float, default 1.0
+        Link lengths [m], positive.
+    lc1, lc2 : float, default 0.5
+        Distance from joint i to the centre of mass of link i [m], 0 <= lc_i <= l_i.
+    I1, I2 : float, default 1/12
+        Moment of inertia of link i about its centre of mass [kg m^2], >= 0 (the default is a
+        uniform 1 kg, 1 m rod: m l^2 / 12).
+    g : float, default 9.81
+        Gravitational acceleration along -y [m/s^2], >= 0 (0 for an arm lying on a table).
+
+    Raises
+    ------
+    ControlInputError
+        For a non-positive mass or length, lc_i outside [0, l_i], a negative inertia or g, or a
+        link with no inertia about its joint (m_i lc_i^2 + I_i = 0 makes M(q) singular).
+
+    Notes
+    -----
+    q1 is measured from the horizontal x axis, q2 relative to link 1; joint angles in rad,
+    velocities in rad/s, torques in N m. Every numeric method is generated from the symbolic
+    derivation :func:`derive`; a joint vector may be a single (2,) vector or a stack (k, 2).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> arm = TwoLinkArm()
+    >>> print(np.round(arm.M([0.0, 0.0]), 4))
+    [[2.6667 0.8333]
+     [0.8333 0.3333]]
+    >>> print(np.round(arm.N([0.0, 0.0]), 4))
+    [19.62   4.905]
+    >>> TwoLinkArm(lc2=1.5)
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: TwoLinkArm: lc2 = 1.5 m puts the centre of mass outside \
+link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
+    """
+
+    m1: float = 1.0
+    m2: float = 1.0
+    l1: float = 1.0
+    l2: float = 1.0
+    lc1: float = 0.5
+    lc2: float = 0.5
+    I1: float = 1.0 / 12.0
+    I2: float = 1.0 / 12.0
+    g: float = 9.81
+
+    def __post_init__(self):
+        units = {"m": " [kg]", "l": " [m]", "I": " [kg m^2]", "g": " [m/s^2]"}
+        for f in fields(self):
+            unit = units.get(f.name[0], "")
+            allow_zero = f.name in ("lc1", "lc2", "I1", "I2", "g")
+            v = _positive(f.name, getattr(self, f.name), allow_zero=allow_zero, unit=unit)
+            object.__setattr__(self, f.name, v)
+        for i in (1, 2):
+            lc, l = getattr(self, f"lc{i}"), getattr(self, f"l{i}")
+            if lc > l:
+                raise ControlInputError(
+                    f"TwoLinkArm: lc{i} = {lc} m puts the centre of mass outside link {i} "
+                    f"(length l{i} = {l} m); it must satisfy 0 <= lc{i} <= l{i}.")
+            m, inertia = getattr(self, f"m{i}"), getattr(self, f"I{i}")
+            if m * lc**2 + inertia <= 0:
+                raise ControlInputError(
+                    f"TwoLinkArm: link {i} has no inertia about its joint "
+                    f"(m{i} lc{i}^2 + I{i} = 0), which makes M(q) singular. "
+                    f"Give it lc{i} > 0 or I{i} > 0.")
+
+    # -- parameters ----------------------------------------------------------------------------
+    @property
+    def params(self) -> tuple:
+        """The parameters in generated-code order: (m1, m2, l1, l2, lc1, lc2, I1, I2, g)."""
+        return tuple(getattr(self, name) for name in PARAMETER_NAMES)
+
+    def with_payload(self, mass: float) -> TwoLinkArm:
+        """Return the arm carrying a point mass at the tip of link 2 (for model mismatch).
+
+        Parameters
+        ----------
+        mass : float
+            Payload [kg], >= 0.
+
+        Returns
+        -------
+        TwoLinkArm
+            Link 2 replaced by the composite body: m2' = m2 + mass, its centre of mass
+            lc2' = (m2 lc2 + mass l2) / m2' and its inertia about that centre by the parallel-axis
+            theorem, I2' = I2 + m2 (lc2 - lc2')^2 + mass (l2 - lc2')^2.
+
+        Examples
+        --------
+        >>> heavy = TwoLinkArm().with_payload(0.5)
+        >>> round(heavy.m2, 4), round(heavy.lc2, 4), round(heavy.I2, 4)
+        (1.5, 0.6667, 0.1667)
+        """
+        mp = _positive("payload mass", mass, allow_zero=True, unit=" [kg]")
+        m2 = self.m2 + mp
+        lc2 = (self.m2 * self.lc2 + mp * self.l2) / m2
+        I2 = self.I2 + self.m2 * (self.lc2 - lc2) ** 2 + mp * (self.l2 - lc2) ** 2
+        return replace(self, m2=m2, lc2=lc2, I2=I2)
+
+    # -- dynamics ------------------------------------------------------------------------------
+    def _joint(self, x, name):
+        arr = np.asarray(x, dtype=float)
+        if arr.ndim == 1 or arr.ndim == 0:
+            return as_vector(x, name, size=2), False
+        if arr.ndim != 2 or arr.shape[1] != 2 or not np.all(np.isfinite(arr)):
+            raise ControlInputError(
+                f"{name} must be a joint vector of 2 numbers or a stack of shape (k, 2); "
+                f"got an array of shape {arr.shape}.")
+        return arr, True
+
+    def _eval(self, q, dq=None):
+        q, stack_q = self._joint(q, "q")
+        dq, stack_dq = (np.zeros_like(q), stack_q) if dq is None else self._joint(dq, "dq")
+        q, dq = np.broadcast_arrays(q, dq)
+        return q, dq, stack_q or stack_dq
+
+    def _entries(self, q, dq):
+        out = _numeric().numpy.mcn(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1], *self.params)
+        return [np.broadcast_to(e, q.shape[:-1]).astype(float) for e in out]
+
+    def M(self, q) -> np.ndarray:
+        """Inertia matrix M(q), shape (2, 2) (or (k, 2, 2) for a stack of joint vectors).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> print(np.round(TwoLinkArm().M([0.0, np.pi / 2]), 4))
+        [[1.6667 0.3333]
+         [0.3333 0.3333]]
+        """
+        q, dq, _ = self._eval(q)
+        m11, m12, m22 = self._entries(q, dq)[:3]
+        return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+
+    def C(self, q, dq) -> np.ndarray:
+        """Coriolis and centrifugal matrix C(q, q') in Christoffel-symbol form, shape (2, 2).
+
+        With this C, dM/dt - 2C is skew-symmetric.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> print(np.round(TwoLinkArm().C([0.0, np.pi / 2], [1.0, 0.0]), 4))
+        [[-0.  -0.5]
+         [ 0.5  0. ]]
+        """
+        q, dq, _ = self._eval(q, dq)
+        c11, c12, c21, c22 = self._entries(q, dq)[3:7]
+        return np.stack([np.stack([c11, c12], -1), np.stack([c21, c22], -1)], -2)
+
+    def N(self, q) -> np.ndarray:
+        """Gravity vector N(q) = dP/dq, shape (2,) (or (k, 2)).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> print(np.round(TwoLinkArm().N([np.pi / 2, 0.0]), 4))
+        [0. 0.]
+        """
+        q, dq, _ = self._eval(q)
+        return np.stack(self._entries(q, dq)[7:9], -1)
+
+    def Mdot(self, q, dq) -> np.ndarray:
+        """Time derivative of the inertia matrix along the motion, sum_i dM/dq_i q_i'.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> print(np.round(TwoLinkArm().Mdot([0.0, np.pi / 2], [0.0, 1.0]), 4))
+        [[-1.  -0.5]
+         [-0.5  0. ]]
+        """
+        q, dq, _ = self._eval(q, dq)
+        out = _numeric().numpy.mdot(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1], *self.params)
+        a, b, c = (np.broadcast_to(e, q.shape[:-1]).astype(float) for e in out)
+        return np.stack([np.stack([a, b], -1), np.stack([b, c], -1)], -2)
+
+    def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
+        """Joint torques tau = M(q) q'' + C(q, q') q' + N(q) that produce the acceleration ``ddq``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> print(np.round(TwoLinkArm().inverse_dynamics([0, 0], [0, 0], [1, 0]), 4))
+        [22.2867  5.7383]
+        """
+        q, dq, _ = self._eval(q, dq)
+        ddq, _ = self._joint(ddq, "ddq")
+        return (np.einsum("...ij,...j->...i", self.M(q), ddq)
+                + np.einsum("...ij,...j->...i", self.C(q, dq), dq) + self.N(q))
+
+    def forward_dynamics(self, q, dq, tau) -> np.ndarray:
+        """Joint accelerations q'' = M(q)^-1 (tau - C(q, q') q' - N(q)).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> arm = TwoLinkArm()
+        >>> print(np.round(arm.forward_dynamics([0, 0], [0, 0], arm.N([0, 0])), 4))
+        [0. 0.]
+        """
+        q, dq, _ = self._eval(q, dq)
+        tau, _ = self._joint(tau, "tau")
+        q, dq, tau = np.broadcast_arrays(q, dq, tau)
+        a, b = _numeric().numpy.forward(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1],
+                                        tau[..., 0], tau[..., 1], *self.params)
+        return np.stack([np.broadcast_to(a, q.shape[:-1]), np.broadcast_to(b, q.shape[:-1])], -1)
+
+    def energy(self, q, dq) -> tuple:
+        """Kinetic and potential energy (T, P) [J].
+
+        Examples
+        --------
+        >>> T, P = TwoLinkArm().energy([0.0, 0.0], [1.0, 0.0])
+        >>> round(float(T), 4), round(float(P), 4)
+        (1.3333, 0.0)
+        """
+        q, dq, _ = self._eval(q, dq)
+        T, P = _numeric().numpy.energy(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1], *self.params)
+        return np.broadcast_to(T, q.shape[:-1]) * 1.0, np.broadcast_to(P, q.shape[:-1]) * 1.0
+
+    def positions(self, q) -> tuple:
+        """Forward kinematics: the elbow and tip positions (x, y) [m] for joint angles ``q``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> elbow, tip = TwoLinkArm().positions([np.pi / 2, -np.pi / 2])
+        >>> print(np.round(elbow, 4), np.round(tip, 4))
+        [0. 1.] [1. 1.]
+        """
+        q, _ = self._joint(q, "q")
+        a1, a12 = q[..., 0], q[..., 0] + q[..., 1]
+        elbow = np.stack([self.l1 * np.cos(a1), self.l1 * np.sin(a1)], -1)
+        tip = elbow + np.stack([self.l2 * np.cos(a12), self.l2 * np.sin(a12)], -1)
+        return elbow, tip
+
+    def symbolic(self, numeric: bool = False) -> SymbolicModel:
+        """The sympy M, C, N (and symbols) this arm's numbers come from.
+
+        Parameters
+        ----------
+        numeric : bool, default False
+            False: the general expressions with parameter symbols (``sym.params``); True: this
+            arm's parameter values substituted.
+
+        Examples
+        --------
+        >>> sym = TwoLinkArm().symbolic()
+        >>> sym.C[0, 0]
+        -dq2*l1*lc2*m2*sin(q2)
+        """
+        sym = derive()
+        return sym.subs(self) if numeric else sym

@@ -1,0 +1,245 @@
+"""Figures for the two-link arm: tracking plots, V(t), the arm drawn and animated.
+
+Every helper takes the axes (or figure) to draw on, or makes its own with pyplot when given
+none, and returns what it drew. Nothing here sets rcParams or calls ``plt.show()``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ControlInputError
+
+__all__ = ["tracking_layout", "update_tracking", "plot_tracking", "plot_lyapunov",
+           "draw_arm", "animate"]
+
+_JOINT_COLORS = ("C0", "C1")
+
+
+def _figure(fig, figsize):
+    if fig is None:
+        import matplotlib.pyplot as plt
+        fig = plt.figure(figsize=figsize)
+    return fig
+
+
+def tracking_layout(fig, *, angles: bool = True) -> dict:
+    """Create the axes and lines of a tracking figure once (for an Explorer or a static plot).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    angles : bool, default True
+        Include a first panel with q and q_d; otherwise only error and torque.
+
+    Returns
+    -------
+    dict
+        ``"axes"`` (list), ``"q"``, ``"qd"``, ``"e"``, ``"tau"`` (pairs of lines, one per
+        joint), ``"text"`` (a text artist in the error panel).
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> art = tracking_layout(Figure(), angles=False)
+    >>> len(art["axes"]), len(art["tau"])
+    (2, 2)
+    """
+    n = 3 if angles else 2
+    axes = list(np.atleast_1d(fig.subplots(n, 1, sharex=True)))
+    art = {"axes": axes}
+    if angles:
+        ax = axes[0]
+        art["q"] = [ax.plot([], [], color=c, label=f"$q_{i + 1}$")[0]
+                    for i, c in enumerate(_JOINT_COLORS)]
+        art["qd"] = [ax.plot([], [], color=c, ls="--", lw=1, label=f"$q_{{d,{i + 1}}}$")[0]
+                     for i, c in enumerate(_JOINT_COLORS)]
+        ax.set_ylabel("angle (rad)")
+        ax.legend(loc="upper right", ncol=4, fontsize="small")
+    ax_e, ax_tau = axes[-2], axes[-1]
+    art["e"] = [ax_e.plot([], [], color=c, label=f"$e_{i + 1} = q_{i + 1} - q_{{d,{i + 1}}}$")[0]
+                for i, c in enumerate(_JOINT_COLORS)]
+    ax_e.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+    ax_e.set_ylabel("error (rad)")
+    ax_e.legend(loc="upper right", ncol=2, fontsize="small")
+    art["tau"] = [ax_tau.plot([], [], color=c, label=fr"$\tau_{i + 1}$")[0]
+                  for i, c in enumerate(_JOINT_COLORS)]
+    ax_tau.set_ylabel("torque (N m)")
+    ax_tau.set_xlabel("t (s)")
+    ax_tau.legend(loc="upper right", ncol=2, fontsize="small")
+    art["text"] = ax_e.text(0.01, 0.95, "", transform=ax_e.transAxes, va="top", ha="left",
+                            fontsize="small", bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    return art
+
+
+def _fit(ax, t, arrays, pad=0.08):
+    lo = min(float(np.nanmin(a)) for a in arrays)
+    hi = max(float(np.nanmax(a)) for a in arrays)
+    if not np.isfinite(lo) or not np.isfinite(hi):
+        lo, hi = -1.0, 1.0
+    span = max(hi - lo, 1e-9)
+    ax.set_ylim(lo - pad * span, hi + pad * span)
+    ax.set_xlim(t[0], t[-1] if t[-1] > t[0] else t[0] + 1.0)
+
+
+def update_tracking(art: dict, result, text: str = "") -> None:
+    """Move the lines of :func:`tracking_layout` to ``result`` (an ArmSimResult) and refit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from matplotlib.figure import Figure
+    >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque, simulate
+    >>> arm = TwoLinkArm()
+    >>> res = simulate(arm, computed_torque(arm, 100, 20), JointSinusoid(),
+    ...                np.linspace(0, 1, 51), [0.1, 0], [0, 0])
+    >>> art = tracking_layout(Figure())
+    >>> update_tracking(art, res, "PD")
+    >>> art["text"].get_text(), len(art["e"][0].get_xdata())
+    ('PD', 51)
+    """
+    t = result.t
+    if "q" in art:
+        for j in range(2):
+            art["q"][j].set_data(t, result.q[:, j])
+            art["qd"][j].set_data(t, result.qd[:, j])
+        _fit(art["axes"][0], t, [result.q, result.qd])
+    for j in range(2):
+        art["e"][j].set_data(t, result.e[:, j])
+        art["tau"][j].set_data(t, result.tau[:, j])
+    _fit(art["axes"][-2], t, [result.e])
+    _fit(art["axes"][-1], t, [result.tau])
+    art["text"].set_text(text)
+
+
+def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6)):
+    """Static tracking figure: q and q_d, the error, the torque. Returns the figure.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, slotine_li, simulate
+    >>> arm = TwoLinkArm()
+    >>> res = simulate(arm, slotine_li(arm, 5, 20), JointSinusoid(), np.linspace(0, 1, 51),
+    ...                [0.1, 0], [0, 0])
+    >>> len(plot_tracking(res, title="Slotine-Li").axes)
+    3
+    """
+    fig = _figure(fig, figsize)
+    art = tracking_layout(fig)
+    text = f"RMS error {result.rms_error():.2e} rad, peak torque {result.peak_torque():.1f} N m"
+    update_tracking(art, result, text)
+    if title:
+        art["axes"][0].set_title(title)
+    return fig
+
+
+def plot_lyapunov(result, ax=None, label: str | None = None, *, log: bool = True):
+    """Plot V(t) of a result that has one; returns the axes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, slotine_li, simulate
+    >>> arm = TwoLinkArm()
+    >>> res = simulate(arm, slotine_li(arm, 5, 20), JointSinusoid(), np.linspace(0, 1, 51),
+    ...                [0.1, 0], [0, 0])
+    >>> plot_lyapunov(res).get_yscale()
+    'log'
+    """
+    if result.V is None:
+        raise ControlInputError(
+            "this result has no V(t): only slotine_li and passivity_based define one.")
+    if ax is None:
+        import matplotlib.pyplot as plt
+        ax = plt.figure(figsize=(7, 3)).add_subplot()
+    ax.plot(result.t, result.V, label=label)
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("V(t)")
+    if label:
+        ax.legend()
+    return ax
+
+
+def draw_arm(ax, arm, q, **style):
+    """Draw the arm at joint angles ``q`` as a line base-elbow-tip; return the Line2D.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from ctrlnb.arm import TwoLinkArm
+    >>> line = draw_arm(Figure().add_subplot(), TwoLinkArm(), [0.0, 0.0])
+    >>> line.get_xdata().tolist()
+    [0.0, 1.0, 2.0]
+    """
+    elbow, tip = arm.positions(q)
+    kw = {"marker": "o", "lw": 3, "color": "C0"} | style
+    (line,) = ax.plot([0.0, elbow[0], tip[0]], [0.0, elbow[1], tip[1]], **kw)
+    return line
+
+
+def animate(arm, result, frames: int = 60, dpi: float = 60, figsize=(4, 4), interval=None):
+    """Animate the arm following its reference (a FuncAnimation; call ``.to_jshtml()``).
+
+    The reference arm is drawn dashed, the tip's reference path dotted.
+
+    Parameters
+    ----------
+    arm : TwoLinkArm
+        The arm to draw (its link lengths).
+    result : ArmSimResult
+    frames : int, default 60
+        Frames, evenly spaced over the result (keep it modest: the HTML embeds each frame).
+    dpi, figsize :
+        Size of the frames.
+    interval : float, optional
+        Milliseconds between frames; default real time.
+
+    Returns
+    -------
+    matplotlib.animation.FuncAnimation
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque, simulate
+    >>> arm = TwoLinkArm()
+    >>> res = simulate(arm, computed_torque(arm, 100, 20), JointSinusoid(),
+    ...                np.linspace(0, 1, 21), [0.1, 0], [0, 0])
+    >>> anim = animate(arm, res, frames=5)
+    >>> "<script" in anim.to_jshtml()
+    True
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    idx = np.unique(np.linspace(0, len(result.t) - 1, int(frames)).round().astype(int))
+    fig = plt.figure(figsize=figsize, dpi=dpi)
+    ax = fig.add_subplot()
+    reach = arm.l1 + arm.l2
+    ax.set_xlim(-1.1 * reach, 1.1 * reach)
+    ax.set_ylim(-1.1 * reach, 1.1 * reach)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    _, tip_ref = arm.positions(result.qd)
+    ax.plot(tip_ref[:, 0], tip_ref[:, 1], ":", color="0.6", lw=1)
+    ref_line = draw_arm(ax, arm, result.qd[0], color="0.6", ls="--", lw=2)
+    line = draw_arm(ax, arm, result.q[0])
+    label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize="small")
+
+    def frame(k):
+        for artist, q in ((line, result.q[k]), (ref_line, result.qd[k])):
+            elbow, tip = arm.positions(q)
+            artist.set_data([0.0, elbow[0], tip[0]], [0.0, elbow[1], tip[1]])
+        label.set_text(f"t = {result.t[k]:.2f} s")
+        return line, ref_line, label
+
+    if interval is None:
+        span = result.t[idx[-1]] - result.t[idx[0]]
+        interval = 1000.0 * span / max(len(idx) - 1, 1)
+    anim = FuncAnimation(fig, frame, frames=list(idx), interval=interval, blit=False)
+    plt.close(fig)
+    return anim

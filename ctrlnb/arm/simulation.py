@@ -1,0 +1,391 @@
+"""Closed-loop simulation of the two-link arm under a tracking controller, fast enough for sliders.
+
+The inner loop is one generated scalar Python function for the whole closed loop: the reference
+(inlined when it is a :class:`JointSinusoid` or :class:`Quintic`, called otherwise), the
+controller's law on its model, the saturation, and the arm's forward dynamics, all from the one
+symbolic derivation, with common subexpressions eliminated and ``math``-module calls only (no
+small NumPy arrays). ``scipy.integrate.odeint`` (LSODA, little per-call overhead) integrates
+it. Torques, errors and V(t) are computed afterwards, vectorised on the output grid, with code
+lambdified from the same expressions.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import ODEintWarning, odeint
+from sympy.printing.pycode import pycode
+
+from .._validate import as_vector
+from ..errors import ControlInputError
+from .controllers import Controller, _symbolic_law
+from .model import PARAMETER_NAMES, TwoLinkArm, derive
+
+__all__ = ["ArmSimResult", "simulate", "compare_under_payload", "table_markdown"]
+
+
+@dataclass(frozen=True)
+class ArmSimResult:
+    """The outcome of :func:`simulate` (rows are the output times).
+
+    Attributes
+    ----------
+    t : ndarray, shape (k,)
+        Output times [s] (shorter than requested if the simulation diverged).
+    q, dq : ndarray, shape (k, 2)
+        Joint angles [rad] and velocities [rad/s].
+    qd, dqd, ddqd : ndarray, shape (k, 2)
+        The reference and its derivatives.
+    e, de : ndarray, shape (k, 2)
+        Tracking error e = q - q_d and its derivative.
+    tau : ndarray, shape (k, 2)
+        Applied torque [N m] (after saturation).
+    tau_command : ndarray, shape (k, 2)
+        Torque the law asked for (before saturation).
+    V, Vdot : ndarray, shape (k,), or None
+        Lyapunov (or storage) function and its derivative along the closed loop, where the
+        controller defines one.
+    z : ndarray, shape (k, 2), or None
+        The PID integral state int (q_d - q) dt.
+    diverged : bool
+        True if the state left the bound ``blowup`` (or the integrator failed) before the end.
+    message : str
+        What happened, in words.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    qd: np.ndarray
+    dqd: np.ndarray
+    ddqd: np.ndarray
+    e: np.ndarray
+    de: np.ndarray
+    tau: np.ndarray
+    tau_command: np.ndarray
+    V: np.ndarray | None
+    Vdot: np.ndarray | None
+    z: np.ndarray | None
+    diverged: bool
+    message: str
+
+    def rms_error(self) -> float:
+        """Root-mean-square tracking error over time and joints [rad] (on the output grid).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from ctrlnb.arm import TwoLinkArm, Hold, computed_torque, simulate
+        >>> arm = TwoLinkArm()
+        >>> res = simulate(arm, computed_torque(arm, 100, 20), Hold([0.1, 0.1]),
+        ...                np.linspace(0, 1, 11), [0.1, 0.1], [0, 0])
+        >>> res.rms_error() < 1e-8, round(res.peak_torque(), 3)
+        (True, 19.449)
+        """
+        return float(np.sqrt(np.mean(self.e**2)))
+
+    def peak_error(self) -> float:
+        """Largest absolute joint tracking error [rad]."""
+        return float(np.max(np.abs(self.e)))
+
+    def peak_torque(self) -> float:
+        """Largest absolute applied joint torque [N m]."""
+        return float(np.max(np.abs(self.tau)))
+
+
+def _scalar_reference(reference):
+    """Wrap a plain callable reference to return six Python floats."""
+    def slow(t):
+        qd, dqd, ddqd = reference(t)
+        return tuple(np.concatenate([np.ravel(qd), np.ravel(dqd), np.ravel(ddqd)]).tolist())
+    return slow
+
+
+def _grid_reference(reference, t):
+    try:
+        out = reference(t)
+        arrays = [np.asarray(a, dtype=float) for a in out]
+        if len(arrays) == 3 and all(a.shape == (len(t), 2) for a in arrays):
+            return arrays
+    except (TypeError, ValueError):
+        pass
+    rows = [[np.asarray(a, dtype=float).ravel() for a in reference(ti)] for ti in t]
+    return [np.array([r[k] for r in rows]) for k in range(3)]
+
+
+def _check_reference(reference, t0):
+    if not callable(reference):
+        raise ControlInputError(
+            f"reference must be a callable ref(t) -> (qd, dqd, ddqd); got "
+            f"{type(reference).__name__}. Try ctrlnb.arm.JointSinusoid() or Quintic(...).")
+    out = reference(t0)
+    if len(out) != 3 or any(np.shape(a) != (2,) for a in out):
+        raise ControlInputError(
+            "reference(t) must return three joint vectors (qd, dqd, ddqd), each of 2 numbers; "
+            f"got shapes {[np.shape(a) for a in out]}.")
+
+
+@cache
+def _closed_loop_code(kind, limited, integral, reference_form=None):
+    """Generate the closed-loop right-hand side x' = f(x, t) as scalar Python source.
+
+    The law's sympy expression (on the model's parameters), saturated, feeds the arm's forward
+    dynamics q'' = M^-1 (tau - C q' - N) (on a second set of parameter symbols, so model and arm
+    can differ), all from the one derivation. Common subexpressions are eliminated as
+    ``lambdify(..., cse=True)`` does, and printed with sympy's Python code printer into
+    ``math``-module code, with two differences for speed: the subexpressions that depend only
+    on constants (gains, parameters, limits) are evaluated once per simulation in ``make``, not
+    on every call; and the saturation is a line of code ``tau = min(max(tau, -limit), limit)``
+    between the law and the dynamics rather than a sympy ``Min``/``Max`` around the law.
+
+    Returns ``make(ref, bound, *gains, *model_params, *arm_params[, limit1, limit2]
+    [, *reference_params]) -> rhs`` with ``rhs(x, t)`` for ``odeint``: x = (q1, q2, dq1, dq2[,
+    z1, z2]), ``ref(t)`` the six reference values, and the state frozen (zero derivative) once
+    q1^2 + q2^2 + dq1^2 + dq2^2 is not below ``bound`` (or is NaN). With ``reference_form`` (a
+    reference class with ``_symbolic_form``) the reference's expressions are inlined into the
+    code (its parameters become constants) and ``ref`` is not called.
+    """
+    tau, args = _symbolic_law(kind)
+    sym = derive()
+    state, z, reference = args[:4], args[4:6], args[6:12]
+    if not integral:
+        tau = tau.subs({zi: 0 for zi in z})
+    params = [sym.params[p] for p in PARAMETER_NAMES]
+    plant = [sp.Symbol(f"{p}_arm", positive=True) for p in PARAMETER_NAMES]
+    M, C, N = (X.subs(dict(zip(params, plant, strict=True))) for X in (sym.M, sym.C, sym.N))
+    limits = list(sp.symbols("limit1 limit2", positive=True)) if limited else []
+    applied = sp.symbols("_tau1 _tau2", real=True)        # the torque after saturation
+    rhs = sp.Matrix(applied) - C * sp.Matrix(sym.dq) - N
+    det = M[0, 0] * M[1, 1] - M[0, 1] ** 2
+    ddq = [(M[1, 1] * rhs[0] - M[0, 1] * rhs[1]) / det,
+           (M[0, 0] * rhs[1] - M[0, 1] * rhs[0]) / det]
+    outputs = list(tau) + ddq + ([reference[0] - state[0], reference[1] - state[1]]
+                                 if integral else [])
+    consts = list(args[12:]) + plant + limits
+    if reference_form is not None:
+        exprs, ref_params = reference_form._symbolic_form(sp.Symbol("_t", real=True))
+        outputs = [sp.sympify(o).subs(dict(zip(reference, exprs, strict=True)))
+                   for o in outputs]
+        consts += ref_params
+    replacements, reduced = sp.cse(outputs, symbols=sp.numbered_symbols("_x"))
+    known, after_tau = set(consts), set(applied)
+    outer, inner, late = [], [], []
+    for s_, expr in replacements:
+        if expr.free_symbols <= known:
+            outer.append((s_, expr))
+            known.add(s_)
+        elif expr.free_symbols & after_tau:         # needs the saturated torque: after it
+            late.append((s_, expr))
+            after_tau.add(s_)
+        else:
+            inner.append((s_, expr))
+
+    def code(expr):
+        return pycode(expr, fully_qualified_modules=False)
+
+    x = [str(v) for v in list(state) + (list(z) if integral else [])]
+    lines = [f"def make(_ref, _bound, {', '.join(map(str, consts))}):",
+             f"    _frozen = [0.0] * {len(x)}"]
+    lines += [f"    {s_} = {code(e)}" for s_, e in outer]
+    lines += ["    def rhs(_state, _t):",
+              f"        {', '.join(x)}, = _state.tolist()",
+              "        if not q1 * q1 + q2 * q2 + dq1 * dq1 + dq2 * dq2 < _bound:",
+              "            return _frozen"]
+    if reference_form is None:
+        lines.append(f"        {', '.join(map(str, reference))} = _ref(_t)")
+    lines += [f"        {s_} = {code(e)}" for s_, e in inner]
+    for i in range(2):
+        value = code(reduced[i])
+        if limited:
+            value = f"min(max({value}, -limit{i + 1}), limit{i + 1})"
+        lines.append(f"        _tau{i + 1} = {value}")
+    lines += [f"        {s_} = {code(e)}" for s_, e in late]
+    lines += [f"        return [dq1, dq2, {', '.join(code(e) for e in reduced[2:])}]",
+              "    return rhs"]
+    namespace = {"cos": math.cos, "sin": math.sin, "min": min, "max": max}
+    exec(compile("\n".join(lines), f"<ctrlnb.arm closed loop {kind}>", "exec"), namespace)
+    return namespace["make"]
+
+
+def _closed_loop(arm, controller, reference, blowup):
+    """The closed-loop right-hand side x' = f(x, t) for odeint (generated scalar code)."""
+    limited = controller.limit is not None
+    form = type(reference) if hasattr(type(reference), "_symbolic_form") else None
+    make = _closed_loop_code(controller.kind, limited, controller.n_states == 2, form)
+    consts = controller._args + arm.params + (controller.limit if limited else ())
+    if form is not None:
+        return make(None, float(blowup) ** 2, *consts, *reference._values)
+    return make(_scalar_reference(reference), float(blowup) ** 2, *consts)
+
+
+def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
+             blowup=1e4) -> ArmSimResult:
+    """Simulate ``arm`` under ``controller`` tracking ``reference`` on the time grid ``t``.
+
+    Parameters
+    ----------
+    arm : TwoLinkArm
+        The simulated ("true") arm; it may differ from ``controller.model``.
+    controller : Controller
+        From :func:`computed_torque`, :func:`slotine_li` or :func:`passivity_based`.
+    reference : callable
+        ``ref(t) -> (qd, dqd, ddqd)``, e.g. :class:`JointSinusoid` or :class:`Quintic`.
+    t : array_like, shape (k,)
+        Increasing output times [s], k >= 2.
+    q0, dq0 : array_like, shape (2,)
+        Initial joint angles [rad] and velocities [rad/s].
+    rtol, atol : float
+        Integrator tolerances (LSODA through ``scipy.integrate.odeint``).
+    blowup : float, default 1e4
+        The simulation counts as diverged once |(q, q')| (the Euclidean norm) exceeds this.
+
+    Returns
+    -------
+    ArmSimResult
+        Trajectories, torques, tracking error, V(t) and V'(t) where defined. If the state
+        diverges, the arrays stop at the last time before it did and ``diverged`` is True.
+
+    Notes
+    -----
+    The PID integral z = int (q_d - q) dt is appended to the state (six states) and starts at 0.
+    Torques and V are evaluated on the output grid after the integration, from the state there.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque
+    >>> arm = TwoLinkArm()
+    >>> ctl = computed_torque(arm, Kp=100, Kd=20)
+    >>> res = simulate(arm, ctl, JointSinusoid(), np.linspace(0, 5, 501), [0.2, 0], [0, 0])
+    >>> res.q.shape, res.diverged
+    ((501, 2), False)
+    >>> bool(np.max(np.abs(res.e[-100:])) < 1e-6)
+    True
+    """
+    if not isinstance(arm, TwoLinkArm):
+        raise ControlInputError(f"arm must be a TwoLinkArm; got {type(arm).__name__}.")
+    if not isinstance(controller, Controller):
+        raise ControlInputError(
+            f"controller must come from computed_torque, slotine_li or passivity_based; got "
+            f"{type(controller).__name__}.")
+    t = as_vector(t, "t")
+    if t.size < 2 or np.any(np.diff(t) <= 0):
+        raise ControlInputError(
+            f"t must be at least two strictly increasing times; got {t.size} values"
+            f"{'' if t.size < 2 else ' that are not increasing'}. "
+            "Try t = np.linspace(0, 10, 1001).")
+    q0, dq0 = as_vector(q0, "q0", size=2), as_vector(dq0, "dq0", size=2)
+    rtol, atol, blowup = float(rtol), float(atol), float(blowup)
+    if not (rtol > 0 and atol > 0 and blowup > 0):
+        raise ControlInputError(f"rtol, atol and blowup must be positive; got rtol={rtol}, "
+                                f"atol={atol}, blowup={blowup}.")
+    _check_reference(reference, t[0])
+    x0 = np.concatenate([q0, dq0, np.zeros(controller.n_states)])
+    rhs = _closed_loop(arm, controller, reference, blowup)
+    with warnings.catch_warnings():         # a failure is reported in .message instead
+        warnings.simplefilter("ignore", ODEintWarning)
+        x, info = odeint(rhs, x0, t, rtol=rtol, atol=atol, full_output=True, mxstep=50000)
+    size = np.sqrt(np.sum(x[:, :4] ** 2, axis=1))
+    good = np.isfinite(size) & (size < blowup)
+    failed = info["message"] != "Integration successful."
+    if failed:      # odeint leaves the rows after a failure unset; tcur[i] >= t[i+1] marks success
+        reached = np.append(info["tcur"] >= t[1:], False)
+        good[1 + int(np.argmin(reached)):] = False
+    n = t.size if good.all() else max(int(np.argmin(good)), 1)
+    diverged = n < t.size
+    message = f"simulated {t[0]:g} to {t[-1]:g} s"
+    if diverged:
+        blew_up = not (np.isfinite(size[n]) and size[n] < blowup)
+        reason = (f"|(q, q')| exceeded {blowup:g}" if blew_up
+                  else f"the integrator failed ({info['message'].strip()})")
+        message = (f"diverged: {reason} near t = {t[n]:g} s; results stop at t = {t[n - 1]:g} s. "
+                   "Try smaller gains, a smaller reference or a larger torque limit.")
+    t, x = t[:n], x[:n]
+    q, dq = x[:, :2], x[:, 2:4]
+    z = x[:, 4:6] if controller.n_states else None
+    qd, dqd, ddqd = _grid_reference(reference, t)
+    tau_cmd = controller.torque(q, dq, qd, dqd, ddqd, z)
+    tau = controller.saturate(tau_cmd)
+    V = Vdot = None
+    if controller.has_lyapunov:
+        ddq = arm.forward_dynamics(q, dq, tau)
+        V, Vdot = controller.lyapunov(arm, q, dq, qd, dqd, ddqd, ddq)
+    return ArmSimResult(t=t, q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd, e=q - qd, de=dq - dqd,
+                        tau=tau, tau_command=tau_cmd, V=V, Vdot=Vdot, z=z,
+                        diverged=diverged, message=message)
+
+
+def compare_under_payload(arm, controllers, reference, t, q0, dq0,
+                          fractions=(0.0, 0.1, 0.25, 0.5), **options) -> list:
+    """Simulate each controller on ``arm`` carrying an unmodelled payload (model mismatch).
+
+    Parameters
+    ----------
+    arm : TwoLinkArm
+        The nominal arm (the controllers' model is whatever each controller was built with).
+    controllers : dict
+        Label -> Controller.
+    reference, t, q0, dq0 :
+        As for :func:`simulate`.
+    fractions : sequence of float
+        Payload masses as fractions of ``arm.m2`` (a point mass at the tip of link 2).
+    **options :
+        Passed to :func:`simulate` (rtol, atol).
+
+    Returns
+    -------
+    list of dict
+        One row per (controller, fraction): ``controller``, ``payload`` (fraction of m2),
+        ``rms_error``, ``peak_error`` [rad], ``peak_torque`` [N m], ``diverged``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque
+    >>> arm = TwoLinkArm()
+    >>> rows = compare_under_payload(arm, {"CT": computed_torque(arm, 100, 20)}, JointSinusoid(),
+    ...                              np.linspace(0, 2, 201), [0, 0], [0.5, 0.5], fractions=(0, 0.5))
+    >>> [r["payload"] for r in rows], rows[0]["rms_error"] < rows[1]["rms_error"]
+    ([0.0, 0.5], True)
+    """
+    rows = []
+    for label, ctl in controllers.items():
+        for frac in fractions:
+            true_arm = arm.with_payload(float(frac) * arm.m2)
+            res = simulate(true_arm, ctl, reference, t, q0, dq0, **options)
+            rows.append({"controller": label, "payload": float(frac),
+                         "rms_error": res.rms_error(), "peak_error": res.peak_error(),
+                         "peak_torque": res.peak_torque(), "diverged": res.diverged})
+    return rows
+
+
+def table_markdown(rows, digits=4) -> str:
+    """Format rows of dicts (e.g. from :func:`compare_under_payload`) as a Markdown table.
+
+    Examples
+    --------
+    >>> print(table_markdown([{"a": 1.0, "b": "x"}, {"a": 0.123456, "b": "y"}]))
+    | a | b |
+    | ---: | :--- |
+    | 1 | x |
+    | 0.1235 | y |
+    """
+    if not rows:
+        return ""
+    keys = list(rows[0])
+
+    def fmt(v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return str(v)
+        return f"{v:.{digits}g}" if math.isfinite(v) else str(v)
+
+    align = ["---:" if isinstance(rows[0][k], (int, float)) and not isinstance(rows[0][k], bool)
+             else ":---" for k in keys]
+    lines = ["| " + " | ".join(keys) + " |", "| " + " | ".join(align) + " |"]
+    lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
+    return "\n".join(lines)

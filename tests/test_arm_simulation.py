@@ -1,0 +1,241 @@
+"""ctrlnb.arm.simulate against closed forms, an independent integration, and Lyapunov's V."""
+
+import warnings
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
+
+from ctrlnb.arm import (
+    Hold,
+    JointSinusoid,
+    Quintic,
+    TwoLinkArm,
+    compare_under_payload,
+    computed_torque,
+    passivity_based,
+    simulate,
+    slotine_li,
+    table_markdown,
+)
+from ctrlnb.arm.simulation import _closed_loop
+from ctrlnb.errors import ControlInputError
+
+ARM = TwoLinkArm()
+T = np.linspace(0.0, 3.0, 301)
+REF = JointSinusoid(amplitude=[0.6, 0.4], omega=[1.0, 2.0], offset=[0.2, -0.3])
+
+
+def test_computed_torque_pd_error_is_the_closed_form():
+    # exact model: e'' + Kd e' + Kp e = 0 per joint; Kp = 100, Kd = 20 is critically damped
+    qd0, dqd0, _ = REF(0.0)
+    q0, dq0 = qd0 + [0.1, -0.2], dqd0 + [0.3, 0.0]
+    res = simulate(ARM, computed_torque(ARM, Kp=100, Kd=20), REF, T, q0, dq0)
+    e0, de0 = q0 - qd0, dq0 - dqd0
+    closed = (e0 + (de0 + 10 * e0) * T[:, None]) * np.exp(-10 * T[:, None])
+    np.testing.assert_allclose(res.e, closed, atol=1e-7)
+    assert not res.diverged and res.message.startswith("simulated")
+
+
+def test_computed_torque_pid_error_is_the_linear_third_order_system():
+    Kp, Kd, Ki = 40.0, 12.0, 30.0
+    qd0, dqd0, _ = REF(0.0)
+    q0, dq0 = qd0 + [0.2, 0.1], dqd0
+    res = simulate(ARM, computed_torque(ARM, Kp=Kp, Kd=Kd, Ki=Ki), REF, T, q0, dq0)
+    # state (z, e, e') with e = q_d - q, z' = e:  e'' = -Kd e' - Kp e - Ki z
+    A = np.array([[0, 1, 0], [0, 0, 1], [-Ki, -Kp, -Kd]])
+    for j in range(2):
+        x0 = np.array([0.0, -(q0 - qd0)[j], 0.0])
+        closed = np.array([expm(A * t) @ x0 for t in T])
+        np.testing.assert_allclose(-res.e[:, j], closed[:, 1], atol=1e-7)
+        np.testing.assert_allclose(res.z[:, j], closed[:, 0], atol=1e-7)
+
+
+def independent_rhs(arm, model, Kp, Kd, ref):
+    """The computed-torque closed loop written with NumPy matrices and np.linalg.solve."""
+    def f(t, x):
+        q, dq = x[:2], x[2:]
+        qd, dqd, ddqd = ref(t)
+        tau = model.M(q) @ (ddqd + Kd * (dqd - dq) + Kp * (qd - q)) + model.C(q, dq) @ dq \
+            + model.N(q)
+        return np.concatenate([dq, np.linalg.solve(arm.M(q), tau - arm.C(q, dq) @ dq - arm.N(q))])
+    return f
+
+
+def test_matches_a_tight_independent_integration_under_mismatch():
+    heavy = ARM.with_payload(0.4)
+    res = simulate(heavy, computed_torque(ARM, Kp=100, Kd=20), REF, T, [0.0, 0.0], [0.0, 0.0])
+    sol = solve_ivp(independent_rhs(heavy, ARM, 100, 20, REF), (0, 3), [0, 0, 0, 0],
+                    method="DOP853", rtol=1e-12, atol=1e-12, t_eval=T)
+    np.testing.assert_allclose(res.q, sol.y[:2].T, atol=1e-6)
+    np.testing.assert_allclose(res.dq, sol.y[2:].T, atol=1e-6)
+    assert res.peak_error() > 1e-3                 # the mismatch is visible
+
+
+@pytest.mark.parametrize("make", [
+    lambda m: slotine_li(m, Lambda=[5.0, 3.0], Kd=[20.0, 15.0]),
+    lambda m: passivity_based(m, Lambda=[5.0, 3.0], Kv=[20.0, 15.0]),
+])
+def test_lyapunov_function_non_increasing_for_exact_model(make):
+    ctl = make(ARM)
+    res = simulate(ARM, ctl, REF, T, [0.5, -0.5], [1.0, 0.0])
+    assert res.V[0] > 1.0
+    assert np.max(np.diff(res.V)) <= 1e-9
+    assert np.max(res.Vdot) <= 1e-9
+    # V' is the derivative of V: compare with finite differences of V on the grid
+    np.testing.assert_allclose(np.gradient(res.V, T)[5:-5], res.Vdot[5:-5],
+                               atol=2e-3 * np.max(np.abs(res.Vdot)))
+
+
+def test_slotine_li_vdot_is_the_textbook_negative_definite_form():
+    Lam, Kd = np.diag([5.0, 3.0]), np.diag([20.0, 15.0])
+    res = simulate(ARM, slotine_li(ARM, Lambda=Lam, Kd=Kd), REF, T, [0.5, -0.5], [1.0, 0.0])
+    e, de = res.e, res.de
+    expected = -np.einsum("ki,ij,kj->k", de, Kd, de) \
+        - np.einsum("ki,ij,kj->k", e, Lam.T @ Kd @ Lam, e)
+    np.testing.assert_allclose(res.Vdot, expected, atol=1e-6)
+
+
+def test_passivity_vdot_is_minus_r_kv_r():
+    Lam, Kv = np.diag([5.0, 3.0]), np.diag([20.0, 15.0])
+    res = simulate(ARM, passivity_based(ARM, Lambda=Lam, Kv=Kv), REF, T, [0.5, -0.5], [1., 0.])
+    r = res.de + res.e @ Lam.T
+    np.testing.assert_allclose(res.Vdot, -np.einsum("ki,ij,kj->k", r, Kv, r), atol=1e-6)
+
+
+def test_lyapunov_can_increase_under_mismatch():
+    res = simulate(ARM.with_payload(1.0), slotine_li(ARM, Lambda=5, Kd=20), REF,
+                   np.linspace(0, 6, 601), [0.2, -0.3], [0.6, 0.8])
+    assert np.max(np.diff(res.V)) > 1e-6
+    assert computed_torque(ARM, 1, 1).has_lyapunov is False
+    res_ct = simulate(ARM, computed_torque(ARM, 100, 20), REF, T, [0, 0], [0, 0])
+    assert res_ct.V is None and res_ct.Vdot is None and res_ct.z is None
+
+
+def test_unstable_pid_diverges_and_says_so():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ctl = computed_torque(ARM, Kp=1.0, Kd=1.0, Ki=5.0)
+    t = np.linspace(0, 40, 801)
+    res = simulate(ARM, ctl, REF, t, [0.2, 0.0], [0.0, 0.0])
+    assert res.diverged and "diverged" in res.message
+    n = len(res.t)
+    assert 10 < n < len(t)
+    assert res.q.shape == res.tau.shape == res.e.shape == (n, 2)
+    assert np.all(np.hypot(np.linalg.norm(res.q, axis=1), np.linalg.norm(res.dq, axis=1)) < 1e4)
+
+
+def test_torque_limit_is_respected():
+    ctl = computed_torque(ARM, Kp=400, Kd=40, limit=[25.0, 8.0])
+    res = simulate(ARM, ctl, REF, T, [1.0, -1.0], [0.0, 0.0])
+    assert np.all(np.abs(res.tau) <= np.array([25.0, 8.0]) + 1e-12)
+    assert np.max(np.abs(res.tau_command[:, 0])) > 25.0
+    free = simulate(ARM, computed_torque(ARM, Kp=400, Kd=40), REF, T, [1.0, -1.0], [0.0, 0.0])
+    assert res.rms_error() > free.rms_error()
+
+
+def test_plain_callable_reference_gives_the_same_result():
+    def ref(t):
+        return REF(t)
+
+    a = simulate(ARM, slotine_li(ARM, 5, 20), REF, T, [0.1, 0.1], [0.0, 0.0])
+    b = simulate(ARM, slotine_li(ARM, 5, 20), ref, T, [0.1, 0.1], [0.0, 0.0])
+    np.testing.assert_allclose(a.q, b.q, atol=1e-7)       # integrator-level differences only
+    np.testing.assert_allclose(a.V, b.V, atol=1e-7)
+
+
+@pytest.mark.parametrize("reference", [REF, Quintic([0.1, -0.2], [1.0, 0.5], 2.0, t_start=0.3)])
+@pytest.mark.parametrize("make", [
+    lambda: computed_torque(ARM, Kp=[90, 60], Kd=[18, 14], Ki=[30, 20], limit=[30, 10]),
+    lambda: slotine_li(ARM, Lambda=[4, 6], Kd=[20, 10]),
+])
+def test_inlined_reference_code_equals_the_callable_path(reference, make):
+    # the generated right-hand side with the reference's expressions inlined, against the
+    # same code calling reference(t), at random states and times (model != arm)
+    ctl, heavy = make(), ARM.with_payload(0.3)
+    inlined = _closed_loop(heavy, ctl, reference, 1e4)
+    called = _closed_loop(heavy, ctl, lambda t: reference(t), 1e4)
+    rng = np.random.default_rng(3)
+    for x, tk in zip(rng.normal(size=(20, 4 + ctl.n_states)), rng.uniform(0, 3, 20),
+                     strict=True):
+        np.testing.assert_allclose(inlined(x, tk), called(x, tk), rtol=1e-12, atol=1e-12)
+
+
+def test_compare_under_payload_rows():
+    ctls = {"CT": computed_torque(ARM, 100, 20), "SL": slotine_li(ARM, 5, 20)}
+    rows = compare_under_payload(ARM, ctls, REF, T, [0.2, -0.3], [0.6, 0.8],
+                                 fractions=(0.0, 0.5))
+    assert [(r["controller"], r["payload"]) for r in rows] == [
+        ("CT", 0.0), ("CT", 0.5), ("SL", 0.0), ("SL", 0.5)]
+    assert rows[1]["rms_error"] > rows[0]["rms_error"]
+    assert all(r["peak_error"] >= r["rms_error"] and not r["diverged"] for r in rows)
+    text = table_markdown(rows)
+    assert text.count("\n") == 5 and text.startswith("| controller | payload |")
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"t": [0.0, 1.0, 0.5]}, "strictly increasing"),
+    ({"t": [0.0]}, "at least two"),
+    ({"q0": [0.0]}, "q0 must have 2 entries"),
+    ({"rtol": 0.0}, "rtol, atol and blowup must be positive"),
+    ({"reference": 3.0}, "reference must be a callable"),
+    ({"reference": lambda t: (0.0, 0.0, 0.0)}, "three joint vectors"),
+    ({"controller": "pd"}, "controller must come from"),
+])
+def test_bad_inputs(kwargs, match):
+    args = {"arm": ARM, "controller": computed_torque(ARM, 1, 1), "reference": REF, "t": T,
+            "q0": [0.0, 0.0], "dq0": [0.0, 0.0]} | kwargs
+    with pytest.raises(ControlInputError, match=match):
+        simulate(**args)
+
+
+# -- references -------------------------------------------------------------------------------
+
+def finite_difference_check(ref, t):
+    q, dq, ddq = ref(t)
+    h = 1e-5
+    np.testing.assert_allclose(dq, (ref(t + h)[0] - ref(t - h)[0]) / (2 * h), atol=1e-6)
+    np.testing.assert_allclose(ddq, (ref(t + h)[1] - ref(t - h)[1]) / (2 * h), atol=1e-5)
+    tsym = sp.Symbol("t")
+    exprs, params = type(ref)._symbolic_form(tsym)       # what the simulator inlines
+    inlined = sp.lambdify([tsym, *params], exprs, modules="math")(float(t), *ref._values)
+    np.testing.assert_allclose(inlined, np.concatenate([q, dq, ddq]), atol=1e-13)
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(st.floats(0.01, 5.0), st.floats(-2, 2), st.floats(0.1, 3.0), st.floats(0, 6))
+def test_reference_derivatives(t, amp, omega, phase):
+    finite_difference_check(JointSinusoid(amplitude=[amp, 0.3], omega=[omega, 1.0],
+                                          phase=[phase, 0.0], offset=0.1), t)
+    finite_difference_check(Quintic([amp, 0.0], [0.0, 1.0], duration=omega + 5.0, t_start=0.0), t)
+
+
+def test_quintic_boundary_conditions_and_vectorisation():
+    ref = Quintic([0.5, -0.5], [1.5, 0.5], duration=2.0, t_start=1.0)
+    for t, q in [(0.0, [0.5, -0.5]), (1.0, [0.5, -0.5]), (3.0, [1.5, 0.5]), (9.0, [1.5, 0.5])]:
+        qd, dqd, ddqd = ref(t)
+        np.testing.assert_allclose(qd, q, atol=1e-15)
+        np.testing.assert_allclose(dqd, 0.0, atol=1e-15)
+        np.testing.assert_allclose(ddqd, 0.0, atol=1e-15)
+    np.testing.assert_allclose(ref(2.0)[0], [1.0, 0.0])
+    t = np.linspace(0, 4, 9)
+    qd, dqd, ddqd = ref(t)
+    assert qd.shape == dqd.shape == ddqd.shape == (9, 2)
+    np.testing.assert_allclose(qd[4], ref(t[4])[0])
+    assert np.all(np.diff(qd[:, 0]) >= 0)          # a monotone move
+
+
+def test_hold_and_reference_validation():
+    qd, dqd, ddqd = Hold([0.3, 0.4])(np.array([0.0, 1.0]))
+    np.testing.assert_allclose(qd, [[0.3, 0.4], [0.3, 0.4]])
+    assert not dqd.any() and not ddqd.any()
+    with pytest.raises(ControlInputError, match="duration must be a finite, positive"):
+        Quintic([0, 0], [1, 1], duration=0.0)
+    with pytest.raises(ControlInputError, match="amplitude must have 2 entries"):
+        JointSinusoid(amplitude=[1.0, 2.0, 3.0])
+    with pytest.raises(ControlInputError, match="omega must be a finite"):
+        JointSinusoid(omega=-1.0)
