@@ -1,0 +1,185 @@
+"""The handouts in headless Chromium with the network off.
+
+Every page: no request leaves the file system, MathJax typesets every formula (no raw TeX left),
+every image decodes, every offline slider swaps its figure, the links between pages resolve, and
+the console stays free of errors. Run on the sample course (always) and on the course's own
+notebooks (whichever exist).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import pytest
+
+from ctrlnb.handouts import find_notebooks
+from ctrlnb.handouts.sample import SAMPLE_ERRATA
+
+COURSE = [p.name for p in find_notebooks(Path(__file__).resolve().parents[2] / "notebooks")]
+
+SAMPLE_PAGES = ["01-sample-math.html", "02-sample-explorer.html", "index.html"]
+COURSE_PAGES = [Path(name).stem + ".html" for name in COURSE] + (["index.html"] if COURSE else [])
+_NO_COURSE = [pytest.param("none", marks=pytest.mark.skip(reason="no notebooks in notebooks/"))]
+
+_RAW_TEX = re.compile(r"\$\$|\\begin\{|\\end\{|\\frac\{|(?<![\w$])\$[^$\s][^$\n]{0,80}\$(?![\w$])")
+
+
+def check_offline_page(opened) -> None:
+    """All the checks a handout page must pass (see the module docstring)."""
+    page = opened.page
+    # mathematics: every TeX source MathJax found was typeset, none failed, none left raw
+    state = page.evaluate("""() => ({
+        sources: document.querySelectorAll('script[type^="math/tex"]').length,
+        rendered: document.querySelectorAll('.MathJax, .MathJax_Display').length,
+        errors: document.querySelectorAll('.MathJax .merror, .MathJax_Error').length,
+        prose: Array.from(document.querySelectorAll('.jp-RenderedMarkdown, .jp-MarkdownOutput,'
+                                                    + ' body > p, table, li'))
+                    .map(e => e.innerText).join('\\n'),
+        text: document.body.innerText,
+    })""")
+    assert state["errors"] == 0, "MathJax reported a TeX error"
+    assert state["rendered"] >= state["sources"]
+    raw = _RAW_TEX.findall(state["prose"]) + re.findall(r"\$\$|\\begin\{", state["text"])
+    assert raw == [], f"raw TeX visible: {raw[:5]}"
+    # images: every <img> decoded
+    broken = page.evaluate("""() => Array.from(document.images)
+        .filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src.slice(0, 80))""")
+    assert broken == [], f"images that do not decode: {broken}"
+    # offline sliders: each range input swaps its explorer's figure
+    explorers = page.locator(".ctrlnb-offline-explorer")
+    for k in range(explorers.count()):
+        explorer = explorers.nth(k)
+        ranges = explorer.locator('input[type="range"]')
+        assert ranges.count() >= 1 or explorer.locator("input, select").count() >= 1
+        for j in range(ranges.count()):
+            # every position of the slider, in turn: at least one must swap the figure (an end
+            # of a range may legitimately draw the same picture as the default)
+            seen = ranges.nth(j).evaluate("""(el) => {
+                const img = el.closest('.ctrlnb-offline-explorer')
+                              .querySelector('img.ctrlnb-offline-image');
+                const start = el.value, seen = [img.src];
+                for (let v = Number(el.min); v <= Number(el.max); v++) {
+                    el.value = String(v);
+                    el.dispatchEvent(new Event('input', {bubbles: true}));
+                    seen.push(img.src);
+                }
+                el.value = start;
+                el.dispatchEvent(new Event('input', {bubbles: true}));
+                return seen; }""")
+            name = ranges.nth(j).get_attribute("data-ctrlnb-control")
+            assert len(set(seen)) > 1, (
+                f"explorer {k}: no position of slider {name!r} changes the figure (with the "
+                f"other controls at their defaults)")
+            assert all(src.startswith("data:image/png;base64,") for src in seen)
+    # nothing left the file system, nothing failed to load, nothing complained
+    assert opened.blocked == [], f"requests that left the file: {opened.blocked}"
+    assert opened.failed == [], f"resources that failed to load: {opened.failed}"
+    assert opened.errors == [], f"console errors: {opened.errors}"
+
+
+def check_local_links(opened, folder: Path) -> None:
+    """Every local link points at a file of the handouts and, with a #fragment, an element."""
+    links = opened.page.evaluate("""() => Array.from(document.querySelectorAll('a[href]'))
+        .map(a => a.href).filter(h => h.startsWith('file:'))""")
+    for href in links:
+        url = urlparse(href)
+        target = Path(unquote(url.path))
+        assert target.is_file(), f"link to a missing file: {href}"
+        assert target.suffix in (".html", ".png", ".svg"), f"link to a non-page: {href}"
+        assert folder.resolve() in target.resolve().parents
+        if url.fragment and target.name != Path(unquote(urlparse(opened.page.url).path)).name:
+            assert f'id="{url.fragment}"' in target.read_text(encoding="utf-8"), href
+
+
+def check_animation_plays(opened) -> None:
+    """A matplotlib to_jshtml animation has its controls, and "next frame" changes the image."""
+    page = opened.page
+    animation = page.locator(".animation").first
+    assert animation.count() == 1, "no matplotlib animation on the page"
+    for label in ("Play", "Pause", "Next frame", "Previous frame", "First frame"):
+        assert animation.get_by_role("button", name=label, exact=True).count() == 1, label
+    image = animation.locator("img").first
+    before = image.get_attribute("src")
+    animation.get_by_role("button", name="Next frame", exact=True).click()
+    page.wait_for_function("([el, src]) => el.src !== src", arg=[image.element_handle(), before],
+                           timeout=5_000)
+    animation.get_by_role("button", name="Play", exact=True).click()
+    page.wait_for_timeout(300)
+    animation.get_by_role("button", name="Pause", exact=True).click()
+    icon = page.evaluate("""() => getComputedStyle(
+        document.querySelector('.animation .fa-play'), '::before').content""")
+    assert icon not in ("", "none", "normal"), "animation buttons have no icons offline"
+    assert opened.errors == [] and opened.blocked == []
+
+
+# -- the sample course ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", SAMPLE_PAGES)
+def test_sample_page_works_offline(sample_handouts, open_offline, name):
+    opened = open_offline(sample_handouts.target / name)
+    check_offline_page(opened)
+    check_local_links(opened, sample_handouts.target)
+
+
+def test_sample_has_typeset_math_slider_and_animation(sample_handouts, open_offline):
+    math = open_offline(sample_handouts.target / "01-sample-math.html")
+    assert math.page.locator(".MathJax_Display").count() >= 2
+    check_animation_plays(math)
+    explorer = open_offline(sample_handouts.target / "02-sample-explorer.html")
+    assert explorer.page.locator(".ctrlnb-offline-explorer input[type=range]").count() == 1
+    output = explorer.page.locator(".ctrlnb-offline-explorer output").first
+    assert output.inner_text() == "1.0"
+
+
+def test_sample_index_links_to_every_page_and_erratum(sample_handouts, open_offline):
+    opened = open_offline(sample_handouts.target / "index.html")
+    hrefs = opened.page.evaluate(
+        "() => Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href'))")
+    assert {"01-sample-math.html", "02-sample-explorer.html"} <= set(hrefs)
+    for page, anchor in SAMPLE_ERRATA:
+        assert f"{page}#{anchor}" in hrefs
+    rows = opened.page.locator("table.ctrlnb-errata tbody tr")
+    assert rows.count() == len(SAMPLE_ERRATA)
+    # following an erratum link lands on the erratum
+    opened.page.locator(f'a[href="{SAMPLE_ERRATA[0][0]}#{SAMPLE_ERRATA[0][1]}"]').first.click()
+    opened.page.wait_for_selector("body[data-mathjax='done']", state="attached")
+    assert opened.page.url.endswith(f"{SAMPLE_ERRATA[0][0]}#{SAMPLE_ERRATA[0][1]}")
+    assert opened.page.locator(f"#{SAMPLE_ERRATA[0][1]}").count() == 1
+
+
+def test_sample_navigation_header_links_between_pages(sample_handouts, open_offline):
+    opened = open_offline(sample_handouts.target / "01-sample-math.html")
+    opened.page.get_by_role("link", name="next: the explorer →").click()
+    opened.page.wait_for_selector("body[data-mathjax='done']", state="attached")
+    assert opened.page.url.endswith("/02-sample-explorer.html")
+    opened.page.get_by_role("link", name="index", exact=True).last.click()
+    assert opened.page.url.endswith("/index.html")
+
+
+# -- the course's notebooks -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", COURSE_PAGES or _NO_COURSE)
+def test_course_page_works_offline(course_handouts, open_offline, name):
+    opened = open_offline(course_handouts.target / name)
+    if name.startswith("08-"):  # the arm's animation plays offline
+        check_animation_plays(opened)
+    check_offline_page(opened)
+    check_local_links(opened, course_handouts.target)
+
+
+def test_course_index_lists_every_notebook(course_handouts):
+    index = (course_handouts.target / "index.html").read_text(encoding="utf-8")
+    for page in course_handouts.pages:
+        assert f'href="{page.page}"' in index
+    for page, erratum in course_handouts.errata:
+        assert f'href="{page.page}#{erratum.anchor}"' in index
+        assert f'id="{erratum.anchor}"' in (course_handouts.target / page.page).read_text()
+
+
+def test_course_pages_under_limit(course_handouts):
+    sizes = {p.page: p.nbytes for p in course_handouts.pages}
+    assert all(n < 5_000_000 for n in sizes.values()), sizes
