@@ -184,3 +184,16 @@ def test_names_and_lyapunov_flags():
     assert not computed_torque(ARM, 1, 1).has_lyapunov
     assert slotine_li(ARM, 1, 1).has_lyapunov and passivity_based(ARM, 1, 1).has_lyapunov
     assert math.isclose(passivity_based(ARM, 2, 3).gains["Kv"][1, 1], 3.0)
+
+
+def test_integral_on_one_joint_only_is_judged_by_the_joints_error_dynamics():
+    # Ki = diag(50, 0): joint 1 is PID (s^3 + 20 s^2 + 100 s + 50, Hurwitz), joint 2 is PD; the
+    # unused integral of joint 2 (an eigenvalue at 0 of the full state matrix) is not instability
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ctl = computed_torque(ARM, Kp=100.0, Kd=20.0, Ki=[50.0, 0.0])
+    assert ctl.n_states == 2
+    with pytest.warns(UnstableGainsWarning):
+        computed_torque(ARM, Kp=[1.0, 100.0], Kd=[1.0, 20.0], Ki=[5.0, 0.0])   # joint 1 fails
+    with pytest.warns(UnstableGainsWarning):
+        computed_torque(ARM, Kp=[100.0, 1.0], Kd=[20.0, 1.0], Ki=[0.0, 5.0])   # joint 2 fails

@@ -265,6 +265,23 @@ def _build(kind, model, gains, limit, n_states=0):
                       n_states=n_states, _args=flat + model.params)
 
 
+def _pid_error_matrix(Kp, Kd, Ki):
+    """State matrix of the exact-model PID error dynamics, state (z_r, e~, e~'), e~ = q_d - q.
+
+    e~'' = -K_D e~' - K_P e~ - K_I z with z' = e~. Only the part of z in the range of K_I acts on
+    the error (z_r = U_r^T z, U_r spanning range(K_I)); the rest of z is an integral nobody uses,
+    whose eigenvalues at 0 say nothing about stability, so it is left out. For diagonal gains this
+    is s^3 + K_D s^2 + K_P s + K_I per joint with K_I > 0 and s^2 + K_D s + K_P per joint with
+    K_I = 0.
+    """
+    w, U = np.linalg.eigh(Ki)
+    Ur = U[:, w > 1e-12 * max(1.0, float(np.max(np.abs(w))))]
+    r = Ur.shape[1]
+    return np.block([[np.zeros((r, r)), Ur.T, np.zeros((r, 2))],
+                     [np.zeros((2, r + 2)), np.eye(2)],
+                     [-Ki @ Ur, -Kp, -Kd]])
+
+
 def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     """Inverse-dynamics (computed-torque) control, PD or PID.
 
@@ -318,17 +335,13 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     Kp, Kd = _gain(Kp, "Kp"), _gain(Kd, "Kd")
     Ki = np.zeros((2, 2)) if Ki is None else _gain(Ki, "Ki", allow_zero=True)
     n_states = 2 if np.any(Ki != 0) else 0
-    if n_states:
-        A = np.block([[np.zeros((2, 2)), np.eye(2), np.zeros((2, 2))],
-                      [np.zeros((2, 4)), np.eye(2)],
-                      [-Ki, -Kp, -Kd]])
-        if np.max(np.linalg.eigvals(A).real) >= 0:
-            warnings.warn(
-                "computed_torque: the PID error dynamics s^3 + Kd s^2 + Kp s + Ki are unstable "
-                "with these gains (Routh: need Kd Kp > Ki, all positive, per joint; got "
-                f"Kd Kp = {np.round(np.diag(Kd) * np.diag(Kp), 4).tolist()}, "
-                f"Ki = {np.round(np.diag(Ki), 4).tolist()}). Lower Ki or raise Kp or Kd.",
-                UnstableGainsWarning, stacklevel=2)
+    if n_states and np.max(np.linalg.eigvals(_pid_error_matrix(Kp, Kd, Ki)).real) >= 0:
+        warnings.warn(
+            "computed_torque: the PID error dynamics s^3 + Kd s^2 + Kp s + Ki are unstable "
+            "with these gains (Routh: need Kd Kp > Ki, all positive, per joint; got "
+            f"Kd Kp = {np.round(np.diag(Kd) * np.diag(Kp), 4).tolist()}, "
+            f"Ki = {np.round(np.diag(Ki), 4).tolist()}). Lower Ki or raise Kp or Kd.",
+            UnstableGainsWarning, stacklevel=2)
     return _build("computed_torque", model, {"Kp": Kp, "Kd": Kd, "Ki": Ki}, limit, n_states)
 
 

@@ -55,7 +55,7 @@ def tracking_layout(fig, *, angles: bool = True) -> dict:
         art["qd"] = [ax.plot([], [], color=c, ls="--", lw=1, label=f"$q_{{d,{i + 1}}}$")[0]
                      for i, c in enumerate(_JOINT_COLORS)]
         ax.set_ylabel("angle (rad)")
-        ax.legend(loc="upper right", ncol=4, fontsize="small")
+        ax.legend(loc="best", ncol=2, fontsize="small")     # placed at draw time, off the data
     ax_e, ax_tau = axes[-2], axes[-1]
     art["e"] = [ax_e.plot([], [], color=c, label=f"$e_{i + 1} = q_{i + 1} - q_{{d,{i + 1}}}$")[0]
                 for i, c in enumerate(_JOINT_COLORS)]
