@@ -890,7 +890,9 @@ class Explorer:
 
         A slider gets ``frames`` values spread evenly over its range (snapped to its step),
         plus its default if that is not among them; a toggle gets ``[False, True]``; a choice
-        gets every option. Each frame has the other controls at their defaults.
+        gets every option. Each frame has the other controls at their defaults, except for a
+        slider that changes nothing there: its frames are drawn in the setting of the toggles
+        and choices where it acts (see :meth:`handout_contexts`).
 
         Examples
         --------
@@ -910,22 +912,70 @@ class Explorer:
                 out[c.name] = list(c.options)
         return out
 
+    def handout_contexts(self, frames: int | None = None, dpi: float | None = None) -> dict:
+        """For each slider, the toggle/choice values its offline frames are drawn with.
+
+        A slider whose frames are all the same picture with the other controls at their
+        defaults (``zeta`` when the poles are given as two real numbers, a gain of a
+        controller that is not selected) would do nothing in the offline handout. For such a
+        slider the combinations of the discrete controls (toggles and choices) are tried,
+        those closest to the defaults first, and the first one in which moving the slider
+        changes the picture is used: the offline page then shows those toggles and choices in
+        that state while the slider moves.
+
+        Parameters
+        ----------
+        frames, dpi
+            As for :meth:`to_html`.
+
+        Returns
+        -------
+        dict
+            ``{slider name: {control name: value}}``; ``{}`` for a slider that acts with
+            the defaults (or nowhere).
+
+        Examples
+        --------
+        >>> ex = Explorer(lambda k, on: {"y": k if on else 0.0},
+        ...               lambda fig: {"ax": fig.add_subplot()},
+        ...               lambda a, d: a["ax"].set_title(f"{d['y']:.1f}"),
+        ...               [Slider("k", 0.0, 1.0, 0.5), Toggle("on", False)],
+        ...               figsize=(2, 1.5), handout_dpi=30)
+        >>> ex.handout_contexts(frames=3)
+        {'k': {'on': True}}
+        """
+        saved = dict(self._values)
+        dpi = self.handout_dpi if dpi is None else float(dpi)
+        try:
+            return self._handout_contexts(self.handout_values(frames), dpi, {})
+        finally:
+            self._apply(saved)
+
     def handout_size(self, frames: int | None = None, dpi: float | None = None) -> dict:
         """Estimate the offline control's size before building it.
 
-        Renders the default frame once at the handout resolution and multiplies.
+        Finds the setting each slider is drawn in (:meth:`handout_contexts`, which renders
+        the sliders' frames), counts the distinct frames and multiplies by the size of the
+        default frame.
 
         Returns
         -------
         dict
             ``{"frames": number of distinct frames, "frame_bytes": bytes of one base64 frame,
-            "bytes": estimated HTML size}``.
+            "bytes": estimated HTML size, "contexts": the result of handout_contexts}``.
         """
-        values = self.handout_values(frames)
-        n = 1 + sum(len(v) - 1 for v in values.values())
-        frame = len(self._frame_b64(self.defaults, dpi))
-        self._apply(self._values)
-        return {"frames": n, "frame_bytes": frame, "bytes": n * (frame + 8) + 6000}
+        saved = dict(self._values)
+        dpi = self.handout_dpi if dpi is None else float(dpi)
+        try:
+            values = self.handout_values(frames)
+            cache: dict = {}
+            contexts = self._handout_contexts(values, dpi, cache)
+            frame = len(self._cached_frame(self.defaults, dpi, cache))
+        finally:
+            self._apply(saved)
+        n = len(self._frame_plan(values, contexts))
+        return {"frames": n, "frame_bytes": frame, "bytes": n * (frame + 8) + 6000,
+                "contexts": contexts}
 
     def to_html(self, frames: int | None = None, dpi: float | None = None,
                 max_bytes: int = 2_500_000) -> str:
@@ -934,8 +984,10 @@ class Explorer:
         One ``<input type=range>`` per slider (a checkbox per toggle, a ``<select>`` per
         choice) swaps the ``src`` of one ``<img>`` among base64 PNG frames. Each frame shows
         one control moved with the others at their defaults; moving a control puts the others
-        back to their defaults. Nothing is loaded: no http(s) URL, no require.js, no widget
-        manager.
+        back to their defaults. A slider that changes nothing with the defaults is drawn in
+        the first setting of the toggles and choices where it acts (:meth:`handout_contexts`);
+        moving it shows those toggles and choices in that setting. Nothing is loaded: no
+        http(s) URL, no require.js, no widget manager.
 
         Parameters
         ----------
@@ -953,21 +1005,27 @@ class Explorer:
             An HTML fragment: ``<div class="ctrlnb-offline-explorer" ...>``. Each control has
             class ``ctrlnb-offline-control`` and ``data-ctrlnb-control="<name>"``; the image has
             class ``ctrlnb-offline-image``; the div's ``data-ctrlnb-frames`` is the number of
-            frames.
+            frames. The JSON payload's ``controls[k]["context"]`` is ``{name: position}`` of
+            the toggles and choices shown with slider ``k`` (``{}``: the defaults).
         """
         saved = dict(self._values)
         n = self.handout_frames if frames is None else int(frames)
         dpi = self.handout_dpi if dpi is None else float(dpi)
+        cache: dict = {}
         try:
-            frame_bytes = len(self._frame_b64(self.defaults, dpi))
-            while n > 3 and self._frame_count(n) * frame_bytes > max_bytes:
+            values = self.handout_values(n)
+            contexts = self._handout_contexts(values, dpi, cache)
+            frame_bytes = len(self._cached_frame(self.defaults, dpi, cache))
+            reduced = False
+            while n > 3 and len(self._frame_plan(values, contexts)) * frame_bytes > max_bytes:
                 n -= 1
-            return self._build_html(self.handout_values(n), dpi)
+                values = self.handout_values(n)
+                reduced = True
+            if reduced:  # the contexts of the values actually shown
+                contexts = self._handout_contexts(values, dpi, cache)
+            return self._build_html(values, dpi, contexts, cache)
         finally:
             self._apply(saved)
-
-    def _frame_count(self, n: int) -> int:
-        return 1 + sum(len(v) - 1 for v in self.handout_values(n).values())
 
     def _frame_b64(self, values: Mapping, dpi: float | None) -> str:
         """One offline frame: the figure for ``values`` as a 128-colour PNG, base64.
@@ -988,26 +1046,95 @@ class Explorer:
         frame.save(out, format="png", optimize=True)
         return base64.b64encode(out.getvalue()).decode("ascii")
 
-    def _build_html(self, values: dict, dpi: float) -> str:
+    @staticmethod
+    def _frame_key(controls, vals: Mapping) -> tuple:
+        return tuple(repr(vals[c.name]) for c in controls)
+
+    def _cached_frame(self, vals: Mapping, dpi: float, cache: dict) -> str:
+        """:meth:`_frame_b64` of ``vals``, rendered once per ``cache``."""
+        key = self._frame_key(self.controls, vals)
+        if key not in cache:
+            cache[key] = self._frame_b64(vals, dpi)
+        return cache[key]
+
+    def _discrete_settings(self) -> list[dict]:
+        """Every combination of the toggles' and choices' values other than the defaults,
+        fewest changes first (then in the order of the controls and their options)."""
+        discrete = [c for c in self.controls if not isinstance(c, Slider)]
+        ordered = [[c.value, *(v for v in c.options if not v == c.value)] for c in discrete]
+        combos = []
+        for combo in itertools.product(*ordered):
+            changed = {c.name: v for c, v in zip(discrete, combo, strict=True)
+                       if not v == c.value}
+            if changed:
+                combos.append(changed)
+        return sorted(combos, key=len)  # stable: product order within each count
+
+    def _handout_contexts(self, values: Mapping, dpi: float, cache: dict) -> dict:
+        """The work of :meth:`handout_contexts`; frames rendered go into ``cache``."""
         defaults = self.defaults
+        contexts: dict = {}
+        settings = None
+        for c in self.controls:
+            if not isinstance(c, Slider):
+                continue
+            contexts[c.name] = {}
+            vals = values[c.name]
+            if len(vals) < 2:
+                continue
+            pictures = {self._cached_frame({**defaults, c.name: v}, dpi, cache) for v in vals}
+            if len(pictures) > 1:
+                continue
+            if settings is None:
+                settings = self._discrete_settings()
+            for setting in settings:
+                base = {**defaults, **setting}
+                first = self._cached_frame({**base, c.name: vals[0]}, dpi, cache)
+                if any(self._cached_frame({**base, c.name: v}, dpi, cache) != first
+                       for v in vals[1:]):
+                    contexts[c.name] = dict(setting)
+                    break
+        return contexts
+
+    def _frame_plan(self, values: Mapping, contexts: Mapping) -> dict:
+        """``{frame key: control values}`` of every distinct frame, the default first."""
+        defaults = self.defaults
+        plan = {self._frame_key(self.controls, defaults): defaults}
+        for c in self.controls:
+            base = {**defaults, **contexts.get(c.name, {})}
+            for v in values[c.name]:
+                vals = {**base, c.name: v}
+                plan.setdefault(self._frame_key(self.controls, vals), vals)
+        return plan
+
+    def _build_html(self, values: dict, dpi: float, contexts: Mapping | None = None,
+                    cache: dict | None = None) -> str:
+        defaults = self.defaults
+        contexts = {} if contexts is None else contexts
+        cache = {} if cache is None else cache
         frames: list[str] = []
         index: dict[tuple, int] = {}
 
         def frame_for(vals: dict) -> int:
-            key = tuple(repr(vals[c.name]) for c in self.controls)
+            key = self._frame_key(self.controls, vals)
             if key not in index:
                 index[key] = len(frames)
-                frames.append(self._frame_b64(vals, dpi))
+                frames.append(self._cached_frame(vals, dpi, cache))
             return index[key]
 
         specs = []
         default_frame = frame_for(defaults)
         for c in self.controls:
             vals = values[c.name]
-            ids = [default_frame if v == c.value else frame_for({**defaults, c.name: v})
-                   for v in vals]
+            setting = dict(contexts.get(c.name, {}))
+            base = {**defaults, **setting}
+            ids = [frame_for({**base, c.name: v}) for v in vals]
+            context = {name: self._by_name[name]._index(value)
+                       if isinstance(self._by_name[name], Choice) else int(bool(value))
+                       for name, value in setting.items()}
             specs.append({"name": c.name, "labels": [c.label(v) for v in vals], "frames": ids,
-                          "default": next(i for i, v in enumerate(vals) if v == c.value)})
+                          "default": next(i for i, v in enumerate(vals) if v == c.value),
+                          "context": context})
         digest = hashlib.sha1("".join(frames).encode()).hexdigest()[:12]
         root_id = f"ctrlnb-explorer-{digest}-{self._id}"
         rows = []
@@ -1031,6 +1158,10 @@ class Explorer:
             rows.append(f'<label style="display:block;margin:4px 0">'
                         f'<span style="display:inline-block;min-width:9em">{desc}</span> '
                         f"{field}</label>")
+        note = "Offline handout: one control at a time, the others at their defaults"
+        if any(spec["context"] for spec in specs):
+            note += (" (a slider that acts only in another setting of the switches and lists "
+                     "shows them in that setting)")
         payload = json.dumps({"frames": frames, "controls": specs}, separators=(",", ":"))
         payload = payload.replace("</", "<\\/")
         return (
@@ -1039,7 +1170,7 @@ class Explorer:
             f'gap:12px;align-items:flex-start">'
             f'<div class="ctrlnb-offline-controls" style="min-width:260px">'
             f'{"".join(rows)}<div style="font-size:smaller;color:#555;margin-top:6px">'
-            "Offline handout: one control at a time, the others at their defaults.</div></div>"
+            f"{html.escape(note)}.</div></div>"
             f'<img class="ctrlnb-offline-image" alt="explorer figure" '
             f'src="data:image/png;base64,{frames[default_frame]}">'
             f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
@@ -1067,8 +1198,13 @@ _OFFLINE_JS = """(function () {
   function show(k) {
     var c = spec.controls[k];
     var pos = position(inputs[k]);
+    var context = c.context || {};
     for (var j = 0; j < inputs.length; j++) {
-      if (j !== k) { place(inputs[j], spec.controls[j], spec.controls[j]["default"]); }
+      if (j === k) { continue; }
+      var other = spec.controls[j];
+      var at = Object.prototype.hasOwnProperty.call(context, other.name)
+        ? context[other.name] : other["default"];
+      place(inputs[j], other, at);
     }
     place(inputs[k], c, pos);
     img.src = "data:image/png;base64," + spec.frames[c.frames[pos]];

@@ -471,3 +471,96 @@ def test_handout_size_estimate_and_budget(ex):
     assert len(_payload(page)["frames"]) == three["frames"]
     assert 0.5 < three["bytes"] / len(page) < 2.0
     assert len(page) < 5_000_000
+
+
+def make_gated_explorer(**kwargs) -> Explorer:
+    """A slider ``k`` that only acts when the toggle ``on`` is on (and a choice ``shape`` that
+    does not gate it), plus a slider ``a`` that always acts."""
+
+    def compute(a, k, on, shape):
+        y = a * np.sin(T) + (k * T if on else 0.0)
+        return {"t": T, "y": y * (1.0 if shape == "sin" else 0.5)}
+
+    def setup(fig):
+        ax = fig.add_subplot()
+        (line,) = ax.plot([], [])
+        ax.set_xlim(0, 4)
+        ax.set_ylim(-3, 12)
+        return {"line": line}
+
+    def update(artists, data):
+        artists["line"].set_data(data["t"], data["y"])
+
+    controls = [Slider("a", 0.0, 2.0, 1.0, step=0.5), Slider("k", 0.0, 2.0, 1.0, step=0.5),
+                Toggle("on", False), Choice("shape", ["sin", "half"])]
+    kwargs.setdefault("figsize", (3, 2))
+    kwargs.setdefault("dpi", 40)
+    kwargs.setdefault("handout_dpi", 30)
+    kwargs.setdefault("handout_frames", 3)
+    return Explorer(compute, setup, update, controls, **kwargs)
+
+
+def test_a_slider_gated_by_a_toggle_is_drawn_with_the_toggle_on():
+    e = make_gated_explorer()
+    e.set(a=0.5)
+    data = _payload(e.to_html())
+    specs = {spec["name"]: spec for spec in data["controls"]}
+    k, a = specs["k"], specs["a"]
+    # k's frames differ from each other: they were drawn with "on" switched on ...
+    assert len({data["frames"][i] for i in k["frames"]}) == len(k["frames"]) == 3
+    assert k["context"] == {"on": 1}            # ... and its spec says so (position of True)
+    # the slider that acts with the defaults keeps them; so do the toggle and the choice
+    assert a["context"] == {} and specs["on"]["context"] == {} == specs["shape"]["context"]
+    assert len({data["frames"][i] for i in a["frames"]}) == 3
+    # k at its default, in its setting, is the toggle's "on" frame (shared, not re-rendered)
+    assert k["frames"][k["default"]] == specs["on"]["frames"][1]
+    assert e.values["a"] == 0.5                 # the live explorer is left as it was
+    assert e.handout_contexts() == {"a": {}, "k": {"on": True}}
+
+
+def test_the_page_script_shows_the_setting_of_a_gated_slider():
+    page = make_gated_explorer().to_html()
+    assert "c.context" in page and "Offline handout" in page
+    assert "shows them in that setting" in page        # the note tells the reader
+
+
+def test_a_slider_gated_by_a_choice_finds_the_option():
+    def compute(k, mode, flag):
+        return {"y": k if mode == "gain" else 0.0}
+
+    def update(artists, data):
+        artists["ax"].set_title(f"{data['y']:.1f}")
+
+    e = Explorer(compute, lambda fig: {"ax": fig.add_subplot()}, update,
+                 [Slider("k", 0.0, 1.0, 0.5), Choice("mode", ["off", "other", "gain"]),
+                  Toggle("flag", False)], figsize=(2, 1.5), dpi=30, handout_dpi=30)
+    # fewest changes first: the choice alone, not the choice and the toggle
+    assert e.handout_contexts(frames=3) == {"k": {"mode": "gain"}}
+    spec = _payload(e.to_html(frames=3))["controls"][0]
+    assert spec["context"] == {"mode": 2}
+
+
+def test_a_slider_that_acts_nowhere_keeps_the_defaults():
+    e = Explorer(lambda k, on: {}, lambda fig: {"ax": fig.add_subplot()}, lambda a, d: None,
+                 [Slider("k", 0.0, 1.0, 0.5), Toggle("on")], figsize=(2, 1.5), dpi=30,
+                 handout_dpi=30)
+    assert e.handout_contexts(frames=3) == {"k": {}}
+    page = e.to_html(frames=3)
+    data = _payload(page)
+    assert data["controls"][0]["context"] == {}
+    assert "shows them in that setting" not in page
+    assert len({data["frames"][i] for i in data["controls"][0]["frames"]}) == 1
+
+
+def test_handout_size_and_budget_count_the_frames_of_a_gated_slider():
+    e = make_gated_explorer()
+    size = e.handout_size(frames=4)
+    assert size["contexts"]["k"] == {"on": True}
+    page = e.to_html(frames=4)
+    assert len(_payload(page)["frames"]) == size["frames"]
+    assert 0.5 < size["bytes"] / len(page) < 2.0
+    three = e.handout_size(frames=3)
+    small = e.to_html(frames=4, max_bytes=size["frame_bytes"] * (three["frames"] + 1))
+    data = _payload(small)
+    assert len(data["frames"]) == three["frames"] < size["frames"]
+    assert data["controls"][1]["context"] == {"on": 1}
