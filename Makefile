@@ -6,6 +6,8 @@ export OMP_NUM_THREADS ?= 1
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# JupyterLab refuses to run as root (a container, a CI box) unless told it may.
+ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/sanitize.cfg -p no:randomly
 
 .PHONY: lab test lint unit doctest nbval notebooks bench handouts clean
@@ -19,7 +21,7 @@ $(STAMP): environment.txt pyproject.toml
 
 ## make lab: open JupyterLab on notebooks/
 lab: $(STAMP)
-	$(BIN)/jupyter lab --notebook-dir=notebooks
+	$(BIN)/jupyter lab --notebook-dir=notebooks $(ALLOW_ROOT)
 
 ## make test: lint, unit + property tests, doctests, browser tests, nbval on every notebook
 test: lint unit doctest nbval
