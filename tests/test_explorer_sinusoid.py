@@ -48,6 +48,13 @@ def test_integrator_helps_at_every_frequency_and_fully_at_zero():
     assert compute(0.2, -2.0, -3.0, -4.0, True, False)["predicted"] < 0.03
 
 
+def test_low_frequency_error_is_still_measured():
+    # at omega = 0.2 three periods (94 s) do not fit in 25 s: the fit uses the second half
+    for integrator in (False, True):
+        d = compute(0.2, -2.0, -3.0, -4.0, integrator, False)
+        assert d["simulated"] == pytest.approx(d["predicted"], rel=1e-6)
+
+
 def test_unstable_poles_are_flagged():
     d = compute(2.0, 0.5, -3.0, -4.0, False, False)
     assert "warning" in d and np.isnan(d["simulated"])

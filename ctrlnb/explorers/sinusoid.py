@@ -93,7 +93,8 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
     dict
         ``"K"``, ``"poles"``, ``"t"``, ``"x1"`` (N, 1), ``"ref"`` (N, 1), ``"u"`` (N, 1),
         ``"predicted"`` (steady-state error amplitude from the frequency response),
-        ``"simulated"`` (fitted over the last 3 periods; NaN if the loop is unstable),
+        ``"simulated"`` (fitted over the last 3 periods, but not before half the run; NaN if
+        the loop is unstable),
         ``"title"``, ``"text"`` and ``"warning"`` when unstable.
 
     Examples
@@ -114,9 +115,12 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
     t = res.t
     ref = np.sin(omega * t)
     err = sinusoid_error(L["A"], L["B"], K, L["M"], omega, u_ff=L["F"], E=L["E_freq"])
-    t_from = _T[-1] - _PERIODS * 2 * np.pi / omega
+    # the last 3 periods, but never starting before half the run (t = 12.5 s; 3 periods do not
+    # fit after it for omega < 1.5): a sin + cos + offset fit at the known frequency is exact on
+    # any window once the transient has died out
+    t_from = max(_T[-1] - _PERIODS * 2 * np.pi / omega, _T[-1] / 2)
     simulated = (fit_sinusoid(t, res.x[:, i1] - ref, omega, t_from=t_from)[0]
-                 if err.stable and not res.diverged and t_from > 0 else float("nan"))
+                 if err.stable and not res.diverged else float("nan"))
     data = {"K": K, "poles": cl, "t": t, "x1": res.x[:, [i1]], "ref": ref[:, None],
             "u": res.u, "predicted": err.amplitude, "simulated": simulated,
             "title": eigenvalue_title(cl, digits=2),
