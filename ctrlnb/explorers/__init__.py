@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["REGISTRY", "get"]
+__all__ = ["REGISTRY", "get", "start_values"]
 
 #: notebook stem -> "module:function" of its explorer factory
 REGISTRY: dict[str, str] = {
@@ -43,3 +43,25 @@ def get(stem: str):
         ) from None
     module, func = target.split(":")
     return getattr(importlib.import_module(module), func)
+
+
+def start_values(defaults: dict, overrides: dict) -> dict:
+    """The controls' start values: ``defaults`` updated by the ``overrides`` a caller gave.
+
+    Shared by every ``explorer(**overrides)`` factory. An unknown name is a :class:`TypeError`,
+    as for any unexpected keyword argument, with the list of valid names.
+
+    Examples
+    --------
+    >>> start_values({"p1": -2.0, "p2": -3.0}, {"p2": -5.0})
+    {'p1': -2.0, 'p2': -5.0}
+    >>> start_values({"p1": -2.0}, {"pole": -1.0})
+    Traceback (most recent call last):
+    ...
+    TypeError: explorer() got unknown overrides ['pole']; the controls are ['p1'].
+    """
+    unknown = set(overrides) - set(defaults)
+    if unknown:
+        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
+                        f"the controls are {sorted(defaults)}.")
+    return {**defaults, **overrides}

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ctrlnb.explorers import start_values
+
 from ..examples import LECTURE_POLES, smd_with_integrator_and_actuator
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
 from ..placement import closed_loop_poles, place
@@ -193,11 +195,7 @@ def explorer(**overrides) -> Explorer:
     [-10.  -4.  -3.  -2.] None
     """
     defaults = {"k_u": 5.0, "design": "lecture", "feedforward": "u_ss"}
-    unknown = set(overrides) - set(defaults)
-    if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    v = {**defaults, **overrides}
+    v = start_values(defaults, overrides)
     controls = [
         Slider("k_u", 0.2, 50.0, float(v["k_u"]), step=0.1, description="actuator $K_u$"),
         Choice("design", DESIGNS, v["design"], description="gain"),

@@ -18,6 +18,8 @@ import warnings
 
 import numpy as np
 
+from ctrlnb.explorers import start_values
+
 from ..arm import (
     JointSinusoid,
     TwoLinkArm,
@@ -146,11 +148,7 @@ def explorer(**overrides) -> Explorer:
     """
     defaults = {"controller": "computed torque PD", "Kp": 100.0, "Kd": 20.0, "Ki": 50.0,
                 "Lambda": 5.0, "payload": 0.0, "saturate": False}
-    unknown = set(overrides) - set(defaults)
-    if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    v = {**defaults, **overrides}
+    v = start_values(defaults, overrides)
     controls = [
         Choice("controller", CONTROLLERS, v["controller"], description="controller"),
         Slider("Kp", 10.0, 400.0, float(v["Kp"]), step=10.0, description="$K_P$ (computed torque)"),

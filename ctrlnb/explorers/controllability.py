@@ -25,6 +25,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ctrlnb.explorers import start_values
+
 from ..controllability import ctrb, uncontrollable_modes
 from ..energy import minimum_energy, minimum_energy_control
 from ..errors import NotControllableError
@@ -249,11 +251,7 @@ def explorer(**overrides) -> Explorer:
     True
     """
     defaults = {"k": 0.5, "T": 3.0}
-    unknown = set(overrides) - set(defaults)
-    if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    v = {**defaults, **overrides}
+    v = start_values(defaults, overrides)
     controls = [
         Slider("k", 0.0, 2.0, float(v["k"]), step=0.01, description="coupling (spring) $k$"),
         Slider("T", 1.0, 6.0, float(v["T"]), step=0.25, description="time allowed $T$"),

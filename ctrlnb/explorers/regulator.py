@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ctrlnb.explorers import start_values
+
 from ..errors import ControlInputError
 from ..examples import LECTURE_POLES, double_integrator
 from ..placement import acker, closed_loop_poles
@@ -159,11 +161,7 @@ def explorer(**overrides) -> Explorer:
     """
     p1, p2 = LECTURE_POLES["regulator"]
     defaults = {"parametrisation": "real", "p1": p1, "p2": p2, "zeta": 0.7, "wn": 3.0}
-    unknown = set(overrides) - set(defaults)
-    if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    v = {**defaults, **overrides}
+    v = start_values(defaults, overrides)
     controls = [
         Choice("parametrisation", PARAMETRISATIONS, v["parametrisation"],
                description="poles given as"),

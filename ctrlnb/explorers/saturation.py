@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ctrlnb.explorers import start_values
+
 from ..antiwindup import METHODS, response_metrics, simulate_antiwindup
 from ..examples import LECTURE_POLES, smd_with_integrator
 from ..placement import closed_loop_poles, place
@@ -148,11 +150,7 @@ def explorer(**overrides) -> Explorer:
     'Warning: x_des = 4 nee'
     """
     defaults = {"limit": 10.0, "x_des": 2.0, "method": "none"}
-    unknown = set(overrides) - set(defaults)
-    if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    v = {**defaults, **overrides}
+    v = start_values(defaults, overrides)
     controls = [
         Slider("limit", 2.0, 50.0, float(v["limit"]), step=0.5, description="limit |u| ≤"),
         Slider("x_des", 0.5, 6.0, float(v["x_des"]), step=0.1, description="set point $x_{des}$"),

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ctrlnb.explorers import start_values
+
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker, closed_loop_poles
 from ..plotting import eigenvalue_title, response_layout, update_response
@@ -135,11 +137,7 @@ def explorer(**overrides) -> Explorer:
     """
     p1, p2 = LECTURE_POLES["set_point"]
     defaults = {"p1": p1, "p2": p2, "x_des": 4.0}
-    unknown = set(overrides) - set(defaults)
-    if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    v = {**defaults, **overrides}
+    v = start_values(defaults, overrides)
     controls = [
         Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$"),
         Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$"),

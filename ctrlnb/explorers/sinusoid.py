@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ctrlnb.explorers import start_values
+
 from ..examples import LECTURE_POLES, smd_with_integrator, spring_mass_damper
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
 from ..placement import acker, closed_loop_poles
@@ -179,11 +181,7 @@ def explorer(**overrides) -> Explorer:
     p1, p2, p3 = LECTURE_POLES["sinusoid_integrator"]
     defaults = {"omega": 2.0, "p1": p1, "p2": p2, "p3": p3, "integrator": False,
                 "feedforward": False}
-    unknown = set(overrides) - set(defaults)
-    if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    v = {**defaults, **overrides}
+    v = start_values(defaults, overrides)
     controls = [
         Slider("omega", 0.2, 6.0, float(v["omega"]), step=0.1, description=r"$\omega$ (rad/s)"),
         Slider("p1", -10.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$"),
