@@ -652,14 +652,14 @@ class Explorer:
         self._widget = None
         self._suspend = False
 
-        start = time.perf_counter()
         self._apply(self._values, layout=layout)
-        elapsed = time.perf_counter() - start
+        # The one-off layout pass (which also loads the fonts) is not part of a redraw: judge
+        # "auto" on the compute and the render that followed it, without a second redraw.
+        elapsed = self._redraw_seconds
         _BLAS.scan()  # libraries the first compute imported
         if continuous_update == "auto" and elapsed >= _LIVE_SECONDS:
-            start = time.perf_counter()  # the first draw loads fonts: time a second one
-            self._apply(self._values)
-            elapsed = time.perf_counter() - start
+            self._apply(self._values)  # a cold first compute (imports, code generation)
+            elapsed = self._redraw_seconds
         self.continuous_update = (elapsed < _LIVE_SECONDS) if continuous_update == "auto" \
             else bool(continuous_update)
 
@@ -773,6 +773,7 @@ class Explorer:
         benchmark floor, the same path with the compute results cached.
         """
         self._values = dict(values)
+        start = time.perf_counter()
         data, error, warning = self._run_compute(self._values) if outcome is None else outcome
         self.data = data
         if data is not None:
@@ -784,8 +785,11 @@ class Explorer:
         self.last_error = error
         self._set_banner(error, warning)
         if layout is not None:
+            laid = time.perf_counter()
             self._do_layout(layout)
+            start += time.perf_counter() - laid  # the one-off layout is not redraw time
         self._render()
+        self._redraw_seconds = time.perf_counter() - start
 
     def _set_banner(self, error: str | None, warning: str | None) -> None:
         text = error or (f"Warning: {warning}" if warning else "")

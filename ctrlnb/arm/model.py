@@ -103,10 +103,10 @@ def _reduce_pythagoras(expr, angles):
     for a in angles:
         to_poly[sp.sin(a)] = sines[a]
         to_poly[sp.cos(a)] = cosines[a]
-    e = sp.expand(sp.expand(sp.expand_trig(expr)).subs(to_poly))
+    e = sp.expand(sp.expand(sp.expand_trig(expr)).xreplace(to_poly))
     e = sp.expand(e.subs({sines[a] ** 2: 1 - cosines[a] ** 2 for a in angles}))
     back = {sines[a]: sp.sin(a) for a in angles} | {cosines[a]: sp.cos(a) for a in angles}
-    return e.subs(back)
+    return e.xreplace(back)
 
 
 @lru_cache(maxsize=1)

@@ -154,10 +154,10 @@ def _closed_loop_code(kind, limited, integral, reference_form=None):
     sym = derive()
     state, z, reference = args[:4], args[4:6], args[6:12]
     if not integral:
-        tau = tau.subs({zi: 0 for zi in z})
+        tau = tau.xreplace({zi: sp.S.Zero for zi in z})
     params = [sym.params[p] for p in PARAMETER_NAMES]
     plant = [sp.Symbol(f"{p}_arm", positive=True) for p in PARAMETER_NAMES]
-    M, C, N = (X.subs(dict(zip(params, plant, strict=True))) for X in (sym.M, sym.C, sym.N))
+    M, C, N = (X.xreplace(dict(zip(params, plant, strict=True))) for X in (sym.M, sym.C, sym.N))
     limits = list(sp.symbols("limit1 limit2", positive=True)) if limited else []
     applied = sp.symbols("_tau1 _tau2", real=True)        # the torque after saturation
     rhs = sp.Matrix(applied) - C * sp.Matrix(sym.dq) - N
@@ -169,7 +169,7 @@ def _closed_loop_code(kind, limited, integral, reference_form=None):
     consts = list(args[12:]) + plant + limits
     if reference_form is not None:
         exprs, ref_params = reference_form._symbolic_form(sp.Symbol("_t", real=True))
-        outputs = [sp.sympify(o).subs(dict(zip(reference, exprs, strict=True)))
+        outputs = [sp.sympify(o).xreplace(dict(zip(reference, exprs, strict=True)))
                    for o in outputs]
         consts += ref_params
     replacements, reduced = sp.cse(outputs, symbols=sp.numbered_symbols("_x"))
