@@ -21,6 +21,7 @@ The package follows the lectures' outline, one module per concept:
 - :mod:`ctrlnb.handouts` -- offline HTML handouts of the notebooks (``make handouts``).
 """
 
+from . import examples  # noqa: F401  (the lectures' systems: ctrlnb.examples.double_integrator())
 from .errors import ControlInputError, IllConditionedWarning, NotControllableError
 
 __version__ = "0.1.0"
