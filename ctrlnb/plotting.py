@@ -26,6 +26,7 @@ __all__ = [
     "format_eigenvalue",
     "eigenvalue_title",
     "PolesArtist",
+    "info_box",
     "plot_poles",
     "rescale",
     "response_layout",
@@ -220,6 +221,35 @@ class PolesArtist:
         half = max(float(im.max()) if im.size else 0.0, 0.25 * span) + pad
         self.ax.set_xlim(lo - pad, hi + pad)
         self.ax.set_ylim(-half, half)
+
+
+def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right"):
+    """An empty text box in axes coordinates, for numbers an explorer updates with ``set_text``.
+
+    Every explorer uses the same look (small text on a translucent white box, hanging from
+    ``y``), so the figures of the course read alike.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    x, y : float, optional
+        Position of the box's anchor in axes coordinates (0..1).
+    ha : {"right", "left", "center"}, optional
+        Which side of the box sits at ``x``.
+
+    Returns
+    -------
+    matplotlib.text.Text
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> box = info_box(Figure().add_subplot(), 0.02, ha="left")
+    >>> box.set_text("peak |u| = 3.6"); box.get_text(), box.get_ha()
+    ('peak |u| = 3.6', 'left')
+    """
+    return ax.text(x, y, "", transform=ax.transAxes, ha=ha, va="top", fontsize="small",
+                   bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
 
 
 def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ControlInputError
+from ..plotting import info_box
 
 __all__ = ["tracking_layout", "update_tracking", "plot_tracking", "plot_lyapunov",
            "draw_arm", "animate"]
@@ -67,8 +68,7 @@ def tracking_layout(fig, *, angles: bool = True) -> dict:
     ax_tau.set_ylabel("torque (N m)")
     ax_tau.set_xlabel("t (s)")
     ax_tau.legend(loc="upper right", ncol=2, fontsize="small")
-    art["text"] = ax_e.text(0.01, 0.95, "", transform=ax_e.transAxes, va="top", ha="left",
-                            fontsize="small", bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    art["text"] = info_box(ax_e, 0.01, 0.95, ha="left")
     return art
 
 

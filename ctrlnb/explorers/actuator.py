@@ -29,7 +29,7 @@ from ctrlnb.explorers import start_values
 from ..examples import LECTURE_POLES, smd_with_integrator_and_actuator
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
 from ..placement import closed_loop_poles, place
-from ..plotting import eigenvalue_title, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response
 from ..widgets import Choice, Explorer, Slider
 
 __all__ = ["DESIGNS", "FEEDFORWARDS", "reference_matrices", "gain", "compute", "explorer"]
@@ -156,9 +156,7 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$",), references=(r"$\sin 2t$",),
                           controls=("commanded $u_c$", "actual $u$"), with_poles=True)
-    art["text"] = art["ax_control"].text(0.02, 0.92, "", transform=art["ax_control"].transAxes,
-                                         ha="left", va="top", fontsize="small",
-                                         bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    art["text"] = info_box(art["ax_control"], 0.02, 0.92, ha="left")
     return art
 
 

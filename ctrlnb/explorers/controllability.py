@@ -30,7 +30,7 @@ from ctrlnb.explorers import start_values
 from ..controllability import ctrb, uncontrollable_modes
 from ..energy import minimum_energy, minimum_energy_control
 from ..errors import NotControllableError
-from ..plotting import format_eigenvalue
+from ..plotting import format_eigenvalue, info_box
 from ..widgets import Explorer, Slider
 
 __all__ = ["TARGET", "two_carts", "smallest_singular_value", "energy_curve", "compute",
@@ -201,8 +201,7 @@ def _setup(fig) -> dict:
     (u_line,) = ax_u.plot([], [], color="C2")
     ax_u.set_xlabel("time")
     ax_u.set_ylabel("force $u$ on cart 1")
-    summary = ax_u.text(0.98, 0.95, "", transform=ax_u.transAxes, ha="right", va="top",
-                        fontsize="small", bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    summary = info_box(ax_u, 0.98, 0.95, ha="right")
     for ax in (ax_sigma, ax_energy, ax_q, ax_u):
         ax.grid(True, alpha=0.3)
     return {"sigma_dot": sigma_dot, "sigma_line": sigma_line, "energy_line": energy_line,

@@ -25,7 +25,7 @@ from ctrlnb.explorers import start_values
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker, closed_loop_poles
-from ..plotting import eigenvalue_title, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response
 from ..simulate import simulate_feedback
 from ..tracking import augment_integrator
 from ..widgets import Explorer, Slider, Toggle
@@ -195,9 +195,7 @@ def _setup(fig) -> dict:
     art["ax_states"].legend(loc="lower right", fontsize="small")
     if art["ax_control"].get_legend() is not None:  # grey = other loop, as in the states legend
         art["ax_control"].get_legend().remove()
-    art["text"] = art["ax_control"].text(0.98, 0.92, "", transform=art["ax_control"].transAxes,
-                                         ha="right", va="top", fontsize="small",
-                                         bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    art["text"] = info_box(art["ax_control"], 0.98, 0.92, ha="right")
     return art
 
 

@@ -22,7 +22,7 @@ from ctrlnb.explorers import start_values
 from ..errors import ControlInputError
 from ..examples import LECTURE_POLES, double_integrator
 from ..placement import acker, closed_loop_poles
-from ..plotting import eigenvalue_title, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response
 from ..simulate import simulate_feedback
 from ..widgets import Choice, Explorer, Slider
 
@@ -121,9 +121,7 @@ def compute(parametrisation: str, p1: float, p2: float, zeta: float, wn: float) 
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$", "$x_2$"), controls=("$u = -Kx$",),
                           with_poles=True)
-    art["effort"] = art["ax_control"].text(0.98, 0.92, "", transform=art["ax_control"].transAxes,
-                                           ha="right", va="top", fontsize="small",
-                                           bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    art["effort"] = info_box(art["ax_control"], 0.98, 0.92, ha="right")
     return art
 
 

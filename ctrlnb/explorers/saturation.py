@@ -25,7 +25,7 @@ from ctrlnb.explorers import start_values
 from ..antiwindup import METHODS, response_metrics, simulate_antiwindup
 from ..examples import LECTURE_POLES, smd_with_integrator
 from ..placement import closed_loop_poles, place
-from ..plotting import eigenvalue_title, rescale
+from ..plotting import eigenvalue_title, info_box, rescale
 from ..widgets import Choice, Explorer, Slider
 
 __all__ = ["compute", "explorer"]
@@ -106,8 +106,7 @@ def _setup(fig) -> dict:
         ax.grid(True, alpha=0.3)
     ax_x.legend(loc="lower right", fontsize="small")
     ax_u.legend(loc="upper right", fontsize="small")
-    text = ax_u.text(0.02, 0.92, "", transform=ax_u.transAxes, ha="left", va="top",
-                     fontsize="small", bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    text = info_box(ax_u, 0.02, 0.92, ha="left")
     return {"ax_x": ax_x, "ax_u": ax_u, "ax_i": ax_i, "x1": x1, "ref": ref, "cmd": cmd,
             "act": act, "e_I": e_i, "text": text, "title": ax_x.title}
 

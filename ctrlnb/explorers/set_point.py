@@ -24,7 +24,7 @@ from ctrlnb.explorers import start_values
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker, closed_loop_poles
-from ..plotting import eigenvalue_title, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response
 from ..simulate import simulate_feedback
 from ..tracking import steady_state_error
 from ..widgets import Explorer, Slider
@@ -98,9 +98,7 @@ def _setup(fig) -> dict:
     art["references"][0].set_color("k")
     art["references"][1].set_color("C3")
     art["ax_states"].legend(loc="lower right", fontsize="small")
-    art["text"] = art["ax_control"].text(0.98, 0.92, "", transform=art["ax_control"].transAxes,
-                                         ha="right", va="top", fontsize="small",
-                                         bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    art["text"] = info_box(art["ax_control"], 0.98, 0.92, ha="right")
     return art
 
 

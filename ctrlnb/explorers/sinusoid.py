@@ -25,7 +25,7 @@ from ctrlnb.explorers import start_values
 from ..examples import LECTURE_POLES, smd_with_integrator, spring_mass_damper
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
 from ..placement import acker, closed_loop_poles
-from ..plotting import eigenvalue_title, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response
 from ..references import Sinusoid, stack
 from ..widgets import Explorer, Slider, Toggle
 
@@ -139,9 +139,7 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$",), references=(r"$\sin\omega t$",),
                           controls=("$u$",), with_poles=True)
-    art["text"] = art["ax_control"].text(0.02, 0.92, "", transform=art["ax_control"].transAxes,
-                                         ha="left", va="top", fontsize="small",
-                                         bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
+    art["text"] = info_box(art["ax_control"], 0.02, 0.92, ha="left")
     return art
 
 
