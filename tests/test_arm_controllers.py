@@ -179,6 +179,19 @@ def test_unstable_pid_gains_warn_but_build():
         computed_torque(ARM, Kp=100.0, Kd=20.0, Ki=50.0)
 
 
+def test_marginal_pid_gains_warn_as_routh_is_strict():
+    # Kd Kp = Ki: s^3 + 2 s^2 + 10 s + 20 = (s + 2)(s^2 + 10), poles on the imaginary axis whose
+    # computed real parts are round-off; just inside the condition there is no warning
+    with pytest.warns(UnstableGainsWarning, match="oscillate without decaying"):
+        computed_torque(ARM, Kp=10.0, Kd=2.0, Ki=20.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        computed_torque(ARM, Kp=10.0, Kd=2.0, Ki=19.9)
+    from ctrlnb.explorers.arm import compute
+    data = compute("computed torque PID", 10.0, 2.0, 20.0, 5.0, 0.0, False)
+    assert "marginal" in data["warning"]
+
+
 def test_names_and_lyapunov_flags():
     assert computed_torque(ARM, 1, 1).name == "computed torque PD"
     assert not computed_torque(ARM, 1, 1).has_lyapunov

@@ -140,7 +140,8 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
             "predicted": err.amplitude, "simulated": simulated,
             "title": eigenvalue_title(poles, digits=2),
             "text": (f"|e| predicted {err.amplitude:.4f}, simulated {simulated:.4f}   "
-                     f"min damping {damping:.2f}")}
+                     f"min damping {damping:.2f}\n"
+                     f"K = [{', '.join(f'{k:.3g}' for k in np.ravel(K))}]")}
     re_max = float(np.max(poles.real))
     if re_max >= 0:
         data["warning"] = (f"unstable: a closed-loop pole at Re = {re_max:+.3g} >= 0 "

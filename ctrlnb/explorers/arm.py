@@ -104,7 +104,8 @@ def compute(controller: str, Kp: float, Kd: float, Ki: float, Lambda: float, pay
                      f"{res.rms_error():.2e} rad, peak |e| {res.peak_error():.2e} rad, "
                      f"peak |tau| {res.peak_torque():.1f} N m")}
     notes = [f"Routh fails: Kd Kp = {Kd * Kp:g} <= Ki = {Ki:g}, the PID error dynamics are "
-             "unstable." for w in caught if issubclass(w.category, UnstableGainsWarning)]
+             + ("marginal (an undamped oscillation)." if np.isclose(Kd * Kp, Ki) else "unstable.")
+             for w in caught if issubclass(w.category, UnstableGainsWarning)]
     if res.diverged:
         notes.append(res.message)
     if notes:

@@ -1,0 +1,59 @@
+"""The errata lists (README, 00-index) against the Erratum boxes in the notebooks.
+
+Every mistake of the notes that a notebook corrects is a box (``> **Erratum N.M — ...**``) with a
+cell after it; the README's table and the index notebook's table must list exactly those boxes,
+in order, and the index's links must reach the notebook's errata section.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from ctrlnb.handouts.build import parse_errata
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-9]-*.ipynb"))
+ROW = re.compile(r"^\| \[?(\d+\.\d+)\]?(?:\(([^)#]+)#([^)]+)\))? \| (\d\d) \| .+ \|$", re.M)
+
+
+def _boxes() -> list[tuple[str, str]]:
+    """(number, notebook prefix) of every erratum box, notebook by notebook, in cell order."""
+    return [(e.number, path.name[:2]) for path in NOTEBOOKS
+            for e in parse_errata(nbformat.read(path, as_version=4))]
+
+
+def _index_markdown() -> str:
+    nb = nbformat.read(ROOT / "notebooks" / "00-index.ipynb", as_version=4)
+    return "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+
+
+def test_boxes_are_numbered_by_notebook_in_order():
+    boxes = _boxes()
+    assert boxes, "no erratum boxes found"
+    for number, prefix in boxes:
+        assert int(number.split(".")[0]) == int(prefix), (number, prefix)
+    numbers = [tuple(int(p) for p in n.split(".")) for n, _ in boxes]
+    assert numbers == sorted(numbers) and len(set(numbers)) == len(numbers)
+
+
+@pytest.mark.parametrize("source", ["README.md", "00-index"])
+def test_errata_tables_list_exactly_the_boxes(source):
+    text = (ROOT / "README.md").read_text() if source == "README.md" else _index_markdown()
+    rows = [(m[0], m[3]) for m in ROW.findall(text)]
+    assert rows == _boxes()
+
+
+def test_index_links_reach_each_notebooks_errata_section():
+    rows = ROW.findall(_index_markdown())
+    assert rows
+    for number, target, anchor, prefix in rows:
+        path = ROOT / "notebooks" / target
+        assert path.name[:2] == prefix and path.exists(), (number, target)
+        markdown = "\n".join(c.source for c in nbformat.read(path, as_version=4).cells
+                             if c.cell_type == "markdown")
+        assert f'<a id="{anchor}"></a>' in markdown or re.search(
+            rf"^#+ {re.escape(anchor)}\s*$", markdown, re.M), (number, target, anchor)
