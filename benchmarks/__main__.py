@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"({name}: {time.perf_counter() - start:.1f} s)\n", flush=True)
         sections.append(section.strip() + "\n")
 
-    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     header = (f"# ctrlnb benchmark results\n\nWritten by `make bench` on {stamp}"
               f"{' (quick run)' if args.quick else ''}. {_environment()}.\n"
               "Times are medians of repeats; ratios compare runs made side by side in this "

@@ -69,11 +69,11 @@ __all__ += [
     "eigenvalue_title", "plot_poles", "plot_response",
 ]
 
-# -- the two-link arm (ctrlnb.arm, issue 4) --
+# -- the two-link arm (ctrlnb.arm) --
 # Not imported here (it loads sympy): use `from ctrlnb.arm import TwoLinkArm, simulate, ...`
 # or `from ctrlnb import arm`.
 
-# -- handouts (ctrlnb.handouts, issue 5) --
+# -- handouts (ctrlnb.handouts) --
 # Not imported here (it loads nbconvert): `python -m ctrlnb.handouts build/handouts` or
 # `from ctrlnb.handouts import build_handouts`.
 

@@ -21,7 +21,8 @@ AVAILABLE = [stem for stem, target in REGISTRY.items()
 def test_every_notebook_has_an_explorer():
     from pathlib import Path
 
-    notebooks = sorted(p.stem for p in (Path(__file__).parents[1] / "notebooks").glob("0*.ipynb"))
+    folder = Path(__file__).parents[1] / "notebooks"
+    notebooks = sorted(p.stem for p in folder.glob("[0-9][0-9]-*.ipynb"))
     missing = [stem for stem in notebooks if stem != "00-index" and stem not in AVAILABLE]
     assert not missing, f"notebooks without a registered explorer module: {missing}"
 

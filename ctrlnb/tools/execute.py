@@ -5,14 +5,20 @@ Usage::
     python -m ctrlnb.tools.execute notebooks/*.ipynb
 
 Each notebook has its outputs and execution counts cleared, is run top to bottom in a fresh
-kernel with the working directory set to its own folder, and is written back. Widget state is
-not stored (it is volatile and would make diffs noisy). A failing cell stops with the notebook's
-name and the cell number.
+kernel with the working directory set to its own folder, and is written back. A failing cell
+stops with the notebook's name and the cell number.
+
+Re-executing an unchanged notebook writes the same file (see :func:`normalize`): widget state is
+not stored, so a widget's output keeps only its text (a view of a model that is not saved would
+show an error when the notebook is opened); consecutive chunks of one stream are joined; and
+an animation's random element ids become ids derived from the cell's position.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import re
 import sys
 import time
 from pathlib import Path
@@ -21,7 +27,7 @@ import nbformat
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
-__all__ = ["clean", "execute_notebook", "main"]
+__all__ = ["clean", "execute_notebook", "main", "normalize"]
 
 
 def clean(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -52,11 +58,66 @@ def execute_notebook(path: Path, timeout: int = 600, kernel_name: str = "python3
     start = time.perf_counter()
     client.execute()
     elapsed = time.perf_counter() - start
-    nb.metadata.pop("widgets", None)
-    for cell in nb.cells:
-        cell.metadata.pop("execution", None)
-    nbformat.write(nb, path)
+    nbformat.write(normalize(nb, path.name), path)
     return elapsed
+
+
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+# matplotlib's to_jshtml names its elements "anim" + uuid4().hex (and "_anim_img" + ..., etc.)
+_ANIMATION_ID = re.compile(r"(?<=anim)[0-9a-f]{32}")
+
+
+def normalize(nb: nbformat.NotebookNode, name: str = "") -> nbformat.NotebookNode:
+    """Make an executed notebook's outputs reproducible, in place; return it.
+
+    Drops widget state and widget views (keeping each widget output's text), joins consecutive
+    chunks of the same stream, and replaces the random ids of matplotlib animations with ids
+    derived from ``name``, the cell's index and the animation's order in it (unique on a page).
+
+    Examples
+    --------
+    >>> cell = nbformat.v4.new_code_cell("print('a'); print('b')")
+    >>> cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text="a\\n"),
+    ...                 nbformat.v4.new_output("stream", name="stdout", text="b\\n"),
+    ...                 nbformat.v4.new_output("display_data", {
+    ...                     WIDGET_VIEW: {"model_id": "f00"}, "text/plain": "<Explorer>"})]
+    >>> out = normalize(nbformat.v4.new_notebook(cells=[cell])).cells[0].outputs
+    >>> [o.get("text") or dict(o.data) for o in out]
+    ['a\\nb\\n', {'text/plain': '<Explorer>'}]
+    """
+    nb.metadata.pop("widgets", None)
+    for index, cell in enumerate(nb.cells):
+        cell.metadata.pop("execution", None)
+        if cell.cell_type != "code":
+            continue
+        outputs = []
+        for out in cell.outputs:
+            data = out.get("data", {})
+            if WIDGET_VIEW in data:
+                data.pop(WIDGET_VIEW)
+                if not data:
+                    continue
+            previous = outputs[-1] if outputs else None
+            if (out.output_type == "stream" and previous is not None
+                    and previous.output_type == "stream" and previous.name == out.name):
+                previous.text += out.text
+                continue
+            outputs.append(out)
+        cell.outputs = outputs
+        _renumber_animations(cell, f"{name}:{index}")
+    return nb
+
+
+def _renumber_animations(cell: nbformat.NotebookNode, key: str) -> None:
+    for out in cell.outputs:
+        html = out.get("data", {}).get("text/html")
+        if not isinstance(html, str):
+            continue
+        ids = list(dict.fromkeys(_ANIMATION_ID.findall(html)))
+        for k, old in enumerate(ids):
+            new = hashlib.sha1(f"{key}:{k}".encode()).hexdigest()[:32]
+            html = html.replace(old, new)
+        out.data["text/html"] = html
 
 
 def main(argv: list[str] | None = None) -> int:
