@@ -109,6 +109,45 @@ def attribution(paths: list[Path], repeats: int) -> tuple[list[tuple[str, float,
     return rows, costs
 
 
+def figure_floor(repeats: int) -> float:
+    """Median seconds to build, draw and PNG-encode one two-panel lecture figure (states and
+    control, a legend and an eigenvalue title, 801 samples, 7 x 5 in at 100 dpi) with no layout
+    pass at all: no ``tight_layout``, no ``bbox_inches="tight"``, no pyplot. A lower bound on
+    what each inline figure of the notebooks costs."""
+    import io
+
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    t = np.linspace(0.0, 8.0, 801)
+    x1, x2 = 3 * np.exp(-2 * t) - 2 * np.exp(-3 * t), -6 * np.exp(-2 * t) + 6 * np.exp(-3 * t)
+
+    def once() -> float:
+        start = time.perf_counter()
+        fig = Figure(figsize=(7, 5), dpi=100)
+        FigureCanvasAgg(fig)
+        ax1, ax2 = fig.subplots(2, 1, gridspec_kw={"hspace": 0.45})
+        ax1.plot(t, x1, label="$x_1$")
+        ax1.plot(t, x2, label="$x_2$")
+        ax1.legend()
+        ax1.set(xlabel="time", ylabel="states", title=r"$\lambda_A$ are -2 and -3")
+        ax2.plot(t, -6 * x1 - 5 * x2)
+        ax2.set(xlabel="time", ylabel="Control")
+        fig.canvas.print_figure(io.BytesIO(), format="png", dpi=fig.dpi)
+        return time.perf_counter() - start
+
+    once()  # fonts, mathtext parser
+    return statistics.median(once() for _ in range(repeats))
+
+
+def count_figures(paths: list[Path]) -> int:
+    """The PNG outputs committed in the notebooks (the inline figures)."""
+    return sum("image/png" in out.get("data", {})
+               for path in paths for cell in nbformat.read(path, as_version=4).cells
+               if cell.cell_type == "code" for out in cell.outputs)
+
+
 def _floor_notebook() -> nbformat.NotebookNode:
     return nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
         "import numpy as np\nimport ctrlnb\n%matplotlib inline")])
@@ -118,29 +157,25 @@ def _paths() -> list[Path]:
     return sorted(NOTEBOOKS.glob("[0-9][0-9]-*.ipynb"))
 
 
-def suite_time(repeats: int) -> tuple[list[tuple[str, float]], float]:
-    """Execute each notebook once and the floor notebook ``repeats`` times; return both.
+def suite_time(repeats: int) -> tuple[list[tuple[str, float, list[float]]], float]:
+    """Execute the floor notebook and every notebook in ``repeats`` rounds; return the medians.
 
-    One untimed floor run comes first: this process's first kernel launch also pays for
-    one-off start-up (the kernel manager's imports and caches), which would otherwise be
-    charged to the first notebook alone. The timed floor runs are spread over the suite (the
-    first before the notebooks, the last after them), so that a change in the machine's load
-    during the run reaches the floor and the notebooks alike.
+    Each round runs the floor notebook, then each notebook once, in a fresh kernel; a notebook's
+    time is its median over the rounds (with its runs, for the table), the floor's the median of
+    its runs. Interleaving the rounds lets a change in the machine's load reach the floor and the
+    notebooks alike. One untimed floor run comes first, so that one-off costs of the first kernel
+    launch (this process's kernel-manager set-up, cold disk caches; a few seconds on some runs,
+    nothing on others) are not charged to the first notebook.
     """
     paths = _paths()
     _execute(_floor_notebook(), NOTEBOOKS)
-    before = {round(k * len(paths) / max(repeats - 1, 1)) for k in range(repeats)}
-    if len(before) < repeats:  # more floor runs than gaps between notebooks
-        before = set(range(repeats))
-    rows, floors = [], []
-    for i in range(len(paths) + 1):
-        if i in before:
-            floors.append(_execute(_floor_notebook(), NOTEBOOKS))
-        if i < len(paths):
-            print(f"  executing {paths[i].name}", flush=True)
-            rows.append((paths[i].stem, _execute(nbformat.read(paths[i], as_version=4),
-                                                 NOTEBOOKS)))
-    floors += [_execute(_floor_notebook(), NOTEBOOKS) for _ in range(repeats - len(floors))]
+    floors, runs = [], {path.stem: [] for path in paths}
+    for k in range(repeats):
+        floors.append(_execute(_floor_notebook(), NOTEBOOKS))
+        for path in paths:
+            print(f"  round {k + 1}/{repeats}: executing {path.name}", flush=True)
+            runs[path.stem].append(_execute(nbformat.read(path, as_version=4), NOTEBOOKS))
+    rows = [(stem, statistics.median(times), times) for stem, times in runs.items()]
     return rows, statistics.median(floors)
 
 
@@ -176,17 +211,19 @@ def run(quick: bool = False) -> str:
         verdict = "PASS" if ratio <= goal else "FAIL"
         out.append(f"| {stem} | {redraw * 1e3:.1f} | {floor * 1e3:.1f} | {ratio:.2f} "
                    f"| <= {goal} | {verdict} |")
-    rows, floor = suite_time(repeats=1 if quick else 3)
-    total = sum(t for _, t in rows)
+    repeats = 1 if quick else 3
+    rows, floor = suite_time(repeats=repeats)
+    total = sum(t for _, t, _ in rows)
     budget = 1.5 * floor * len(rows)
-    out += ["", "Suite: each notebook executed once in a fresh kernel (nbclient), against a floor "
-            f"notebook that only imports ctrlnb (median of {1 if quick else 3} runs spread over "
-            "the suite, after one untimed warm-up run).", "",
-            "| notebook | execution (s) |", "|---|---:|"]
-    out += [f"| {stem} | {t:.2f} |" for stem, t in rows]
+    out += ["", f"Suite: {repeats} round(s), each executing the floor notebook (it only imports "
+            "ctrlnb) and then every notebook, each in a fresh kernel (nbclient), after one untimed "
+            "warm-up run; medians over the rounds.", "",
+            "| notebook | median execution (s) | runs (s) |", "|---|---:|---|"]
+    out += [f"| {stem} | {t:.2f} | {', '.join(f'{x:.2f}' for x in times)} |"
+            for stem, t, times in rows]
     if rows:
         verdict = "PASS" if total <= budget else "FAIL"
-        out += [f"| **suite** | **{total:.2f}** |", "",
+        out += [f"| **suite** | **{total:.2f}** | |", "",
                 f"Floor notebook: {floor:.2f} s; goal: suite <= 1.5 x floor x {len(rows)} = "
                 f"{budget:.2f} s; measured {total:.2f} s = {total / (floor * len(rows)):.2f} x "
                 f"(floor x {len(rows)}): **{verdict}**."]
@@ -224,9 +261,19 @@ def _attribution_section(floor: float, repeats: int) -> list[str]:
     headroom = 0.5 * floor * len(rows)
     imports = sum(sums[f"import {m}"] for m in IMPORTS)
     figures = sum(sums[k] for k in CATEGORIES)
+    static = count_figures(_paths())
+    explorers = sum(seconds["explorer"] > 0 for _, _, seconds in rows)
+    left = headroom - imports - sums["other"]
+    least = figure_floor(7)
     out += ["", f"The goal leaves {headroom:.2f} s (0.5 x floor x {len(rows)}) for everything a "
             f"notebook does beyond the floor. The two imports the derivations and sliders need "
             f"take {imports:.2f} s of it ({imports / headroom:.0%}); figures, layout, explorers "
             f"and the animation {figures:.2f} s ({figures / headroom:.0%}); the rest "
-            f"{sums['other']:.2f} s ({sums['other'] / headroom:.0%})."]
+            f"{sums['other']:.2f} s ({sums['other'] / headroom:.0%}).", "",
+            f"With the imports and the rest as measured, the {static} inline figures and the "
+            f"{explorers} explorers' first frames would have to fit in {left:.2f} s, "
+            f"{max(left, 0.0) / max(static + explorers, 1) * 1e3:.0f} ms each. One two-panel "
+            "lecture figure with no layout pass at all (no `tight_layout`, no "
+            "`bbox_inches=\"tight\"`, no pyplot) takes "
+            f"{least * 1e3:.0f} ms to build, draw and encode (median of 7, in this process)."]
     return out
