@@ -165,7 +165,10 @@ def suite_time(repeats: int) -> tuple[list[tuple[str, float, list[float]]], floa
     its runs. Interleaving the rounds lets a change in the machine's load reach the floor and the
     notebooks alike. One untimed floor run comes first, so that one-off costs of the first kernel
     launch (this process's kernel-manager set-up, cold disk caches; a few seconds on some runs,
-    nothing on others) are not charged to the first notebook.
+    nothing on others) are not charged to the first notebook. The medians also absorb an
+    occasional stall of the kernel's graceful shutdown: jupyter_client waits half of its
+    ``shutdown_wait_time`` (2.5 s) before terminating a kernel that has not exited, which happened
+    in 7 of 90 runs of three one-cell notebooks, the floor notebook among them (3 of 30).
     """
     paths = _paths()
     _execute(_floor_notebook(), NOTEBOOKS)
@@ -217,7 +220,8 @@ def run(quick: bool = False) -> str:
     budget = 1.5 * floor * len(rows)
     out += ["", f"Suite: {repeats} round(s), each executing the floor notebook (it only imports "
             "ctrlnb) and then every notebook, each in a fresh kernel (nbclient), after one untimed "
-            "warm-up run; medians over the rounds.", "",
+            "warm-up run; medians over the rounds (they absorb the occasional 2.5 s wait of a "
+            "kernel's graceful shutdown, which the floor notebook shows too).", "",
             "| notebook | median execution (s) | runs (s) |", "|---|---:|---|"]
     out += [f"| {stem} | {t:.2f} | {', '.join(f'{x:.2f}' for x in times)} |"
             for stem, t, times in rows]
