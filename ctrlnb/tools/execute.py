@@ -109,14 +109,15 @@ def normalize(nb: nbformat.NotebookNode, name: str = "") -> nbformat.NotebookNod
 
 
 def _renumber_animations(cell: nbformat.NotebookNode, key: str) -> None:
+    count = 0  # animations so far in this cell, over all its outputs
     for out in cell.outputs:
         html = out.get("data", {}).get("text/html")
         if not isinstance(html, str):
             continue
-        ids = list(dict.fromkeys(_ANIMATION_ID.findall(html)))
-        for k, old in enumerate(ids):
-            new = hashlib.sha1(f"{key}:{k}".encode()).hexdigest()[:32]
+        for old in dict.fromkeys(_ANIMATION_ID.findall(html)):
+            new = hashlib.sha1(f"{key}:{count}".encode()).hexdigest()[:32]
             html = html.replace(old, new)
+            count += 1
         out.data["text/html"] = html
 
 

@@ -1,0 +1,51 @@
+"""ctrlnb.tools.execute.normalize: re-executing an unchanged notebook must write the same file."""
+
+from __future__ import annotations
+
+import re
+import uuid
+
+import nbformat
+
+from ctrlnb.tools.execute import WIDGET_VIEW, normalize
+
+
+def _animation_html(anim_id: str) -> str:
+    # the shape of matplotlib's to_jshtml: the id after "anim" and after other element names
+    return (f'<img id="_anim_img{anim_id}"><input id="_anim_slider{anim_id}">'
+            f'<button onclick="anim{anim_id}.play()"></button>'
+            f"<script>var anim{anim_id} = new Animation('_anim_img{anim_id}');</script>")
+
+
+def _notebook(*ids: str) -> nbformat.NotebookNode:
+    cells = [nbformat.v4.new_code_cell("anim")]
+    cells[0].outputs = [nbformat.v4.new_output("display_data", {"text/html": _animation_html(i)})
+                        for i in ids]
+    return nbformat.v4.new_notebook(cells=cells)
+
+
+def test_animation_ids_are_deterministic_and_distinct():
+    first = normalize(_notebook(uuid.uuid4().hex, uuid.uuid4().hex), "08-x.ipynb")
+    second = normalize(_notebook(uuid.uuid4().hex, uuid.uuid4().hex), "08-x.ipynb")
+    html = [o.data["text/html"] for o in first.cells[0].outputs]
+    assert html == [o.data["text/html"] for o in second.cells[0].outputs]
+    ids = [set(re.findall(r"(?<=anim)[0-9a-f]{32}", h)) for h in html]
+    assert all(len(i) == 1 for i in ids) and ids[0] != ids[1]
+    # every occurrence of an id was replaced, not only the ones after "anim"
+    assert all(len(re.findall(next(iter(i)), h)) == 5 for i, h in zip(ids, html, strict=True))
+
+
+def test_widget_views_dropped_streams_joined_state_removed():
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x")])
+    nb.metadata["widgets"] = {"state": {}}
+    nb.cells[0].metadata["execution"] = {"iopub.status.busy": "2026-01-01T00:00:00Z"}
+    nb.cells[0].outputs = [
+        nbformat.v4.new_output("stream", name="stdout", text="x = "),
+        nbformat.v4.new_output("stream", name="stdout", text="1\n"),
+        nbformat.v4.new_output("stream", name="stderr", text="warning\n"),
+        nbformat.v4.new_output("display_data", {WIDGET_VIEW: {"model_id": "abc"}}),
+    ]
+    out = normalize(nb)
+    assert "widgets" not in out.metadata and "execution" not in out.cells[0].metadata
+    assert [(o.name, o.text) for o in out.cells[0].outputs] == [
+        ("stdout", "x = 1\n"), ("stderr", "warning\n")]
