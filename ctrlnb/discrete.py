@@ -19,6 +19,12 @@ from .simulate import SimResult
 
 __all__ = ["c2d", "is_stable", "is_stable_discrete", "simulate_discrete"]
 
+#: Eigenvalues within this fraction of their size of the stability boundary count as on it.
+#: Poles on the boundary (K_D K_P = K_I for PID, a rotation) come out of ``eigvals`` with
+#: round-off of about 1e-16 of their size, of either sign; a strict test alone would call half
+#: of those cases stable.
+BOUNDARY_RTOL = 1e-9
+
 
 def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     """Discretise x' = A x + B u with a zero-order hold: x[k+1] = Ad x[k] + Bd u[k].
@@ -72,15 +78,19 @@ def is_stable(A) -> bool:
     Returns
     -------
     bool
-        True if max Re(lambda) < 0 (an eigenvalue on the imaginary axis is not stable).
+        True if max Re(lambda) < 0 (an eigenvalue on the imaginary axis is not stable, also
+        when round-off puts it a hair to the left: real parts within :data:`BOUNDARY_RTOL` of
+        the largest eigenvalue modulus count as zero).
 
     Examples
     --------
     >>> is_stable([[0, 1], [-6, -5]]), is_stable([[0, 1], [0, 0]])
     (True, False)
+    >>> is_stable([[0, 1, 0], [0, 0, 1], [-20, -10, -2]])  # poles -2, +-j sqrt(10)
+    False
     """
-    A = as_matrix(A, "A", square=True)
-    return bool(np.max(np.linalg.eigvals(A).real) < 0)
+    lam = np.linalg.eigvals(as_matrix(A, "A", square=True))
+    return bool(np.max(lam.real) < -BOUNDARY_RTOL * max(1.0, float(np.max(np.abs(lam)))))
 
 
 def is_stable_discrete(A) -> bool:
@@ -93,7 +103,8 @@ def is_stable_discrete(A) -> bool:
     Returns
     -------
     bool
-        True if the spectral radius max |lambda| < 1.
+        True if the spectral radius max |lambda| < 1 (moduli within :data:`BOUNDARY_RTOL` of
+        1 count as 1).
 
     Notes
     -----
@@ -110,7 +121,7 @@ def is_stable_discrete(A) -> bool:
     False
     """
     A = as_matrix(A, "A", square=True)
-    return bool(np.max(np.abs(np.linalg.eigvals(A))) < 1)
+    return bool(np.max(np.abs(np.linalg.eigvals(A))) < 1.0 - BOUNDARY_RTOL)
 
 
 def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,

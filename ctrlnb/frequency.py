@@ -37,6 +37,7 @@ from scipy.linalg import expm
 from scipy.signal import ss2tf
 
 from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from .discrete import is_stable
 from .errors import ControlInputError
 from .simulate import SimResult
 
@@ -228,7 +229,7 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
     a = positive_scalar(amplitude, "amplitude", allow_zero=True)
     g = error_gain(A, B, K, x_ref, omega, C=C, u_ff=u_ff, E=E)
     Acl, _, _ = _loop(A, B, K, x_ref, C, u_ff, E)
-    stable = bool(np.all(np.linalg.eigvals(Acl).real < 0))
+    stable = is_stable(Acl)
     return SinusoidalError(omega=float(omega), gain=g, amplitude=a * abs(g),
                            phase=float(np.angle(g)), stable=stable)
 

@@ -66,6 +66,17 @@ def test_stability_tests():
     assert not is_stable_discrete([[1.0]]) and not is_stable_discrete([[-1.01]])
 
 
+def test_poles_on_the_boundary_are_not_stable_despite_round_off():
+    # s^3 + 2 s^2 + 10 s + 20 = (s + 2)(s^2 + 10): eigvals gives Re = -4e-16 for +-j sqrt(10)
+    companion = [[0, 1, 0], [0, 0, 1], [-20, -10, -2]]
+    assert np.max(np.linalg.eigvals(companion).real) < 0 and not is_stable(companion)
+    assert is_stable([[0, 1, 0], [0, 0, 1], [-19.9, -10, -2]])          # just inside
+    for angle in np.linspace(0.1, 3.0, 30):                               # rotations: |lambda| = 1
+        c, s = np.cos(angle), np.sin(angle)
+        assert not is_stable_discrete([[c, -s], [s, c]])
+    assert is_stable_discrete([[0.999999, 0], [0, 0.5]])
+
+
 def test_notes_discrete_stability_test_is_an_erratum():
     lam = np.linalg.eigvals(ERRATUM_A)
     notes_test = bool(np.all(np.abs(lam.real) < 1))     # "absolute value of the real part < 1"

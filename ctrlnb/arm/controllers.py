@@ -20,6 +20,7 @@ import numpy as np
 import sympy as sp
 
 from .._validate import as_matrix
+from ..discrete import is_stable
 from ..errors import ControlInputError
 from .model import PARAMETER_NAMES, TwoLinkArm, derive
 
@@ -265,18 +266,6 @@ def _build(kind, model, gains, limit, n_states=0):
                       n_states=n_states, _args=flat + model.params)
 
 
-def _hurwitz(eigenvalues) -> bool:
-    """Every eigenvalue strictly in the left half-plane, beyond round-off.
-
-    Routh's condition is strict: at K_D K_P = K_I two poles sit on the imaginary axis, and their
-    computed real parts are round-off (about 1e-16 of their size) of either sign. Real parts
-    within 1e-9 of the largest magnitude count as on the axis, so the marginal case is flagged.
-    """
-    eigenvalues = np.asarray(eigenvalues)
-    scale = max(1.0, float(np.max(np.abs(eigenvalues))))
-    return bool(np.max(eigenvalues.real) < -1e-9 * scale)
-
-
 def _pid_error_matrix(Kp, Kd, Ki):
     """State matrix of the exact-model PID error dynamics, state (z_r, e~, e~'), e~ = q_d - q.
 
@@ -347,7 +336,7 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     Kp, Kd = _gain(Kp, "Kp"), _gain(Kd, "Kd")
     Ki = np.zeros((2, 2)) if Ki is None else _gain(Ki, "Ki", allow_zero=True)
     n_states = 2 if np.any(Ki != 0) else 0
-    if n_states and not _hurwitz(np.linalg.eigvals(_pid_error_matrix(Kp, Kd, Ki))):
+    if n_states and not is_stable(_pid_error_matrix(Kp, Kd, Ki)):
         warnings.warn(
             "computed_torque: the PID error dynamics s^3 + Kd s^2 + Kp s + Ki are not stable "
             "with these gains: they diverge, or oscillate without decaying when Kd Kp = Ki "
