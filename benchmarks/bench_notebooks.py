@@ -8,8 +8,9 @@
 (c) Where the suite's time over the floor goes: a second, instrumented execution of each notebook
     whose first cell wraps the figure layout, the inline PNG rendering, the explorers'
     construction and the animation's frames with timers (each second counted once, in the
-    innermost of them), plus the cost of the two imports a notebook needs beyond ctrlnb
-    (sympy for the derivations, ipywidgets for the sliders), measured in fresh interpreters.
+    innermost of them) and the cyclic garbage collector's passes, plus the cost of the two
+    imports a notebook needs beyond ctrlnb (sympy for the derivations, ipywidgets for the
+    sliders), measured in fresh interpreters, and the kernel's exit beyond the floor's.
 """
 
 from __future__ import annotations
@@ -31,20 +32,49 @@ DEFAULT_GOAL = 1.25
 
 
 def _execute(nb: nbformat.NotebookNode, cwd: Path) -> float:
+    return _execute_split(nb, cwd)[0]
+
+
+def _execute_split(nb: nbformat.NotebookNode, cwd: Path) -> tuple[float, float]:
+    """Execute ``nb`` in a fresh kernel; return (total seconds, seconds after the last cell).
+
+    The second figure is the kernel's graceful shutdown: the shutdown request, the kernel
+    process's exit (the interpreter's teardown) and jupyter_client's clean-up."""
+    last = []
     client = NotebookClient(nb, timeout=900, kernel_name="python3",
-                            resources={"metadata": {"path": str(cwd)}})
+                            resources={"metadata": {"path": str(cwd)}},
+                            on_cell_executed=lambda **_: last.append(time.perf_counter()))
     start = time.perf_counter()
     client.execute()
-    return time.perf_counter() - start
+    end = time.perf_counter()
+    return end - start, end - (last[-1] if last else start)
 
 
 # The instrumented run's first cell. Each wrapped call's time goes to its own category minus the
 # time of wrapped calls inside it (so tight_layout inside Explorer() counts as layout, once);
 # inside an "absorbing" category (the animation, which saves one figure per frame) nothing else
-# is counted.
+# is counted. The cyclic garbage collector's passes (``gc.callbacks``) are a category of their
+# own, subtracted in the same way from the call they interrupted; they are counted from the end
+# of the notebook's first code cell (its imports: those of the floor, and sympy's, which the
+# import columns time whole) on, when _GC_ON sets the flag.
 _PROBE = r"""
-import json as _pj, sys as _ps, time as _pt
-_P_TOTALS, _P_STACK = {}, []
+import gc as _pg, json as _pj, sys as _ps, time as _pt
+_P_TOTALS, _P_STACK, _P_GC = {}, [], [0.0, False]
+
+
+def _p_gc(phase, info):
+    if phase == "start":
+        _P_GC[0] = _pt.perf_counter()
+        return
+    elapsed = _pt.perf_counter() - _P_GC[0]
+    if not _P_GC[1] or (_P_STACK and _P_STACK[-1][2]):
+        return
+    _P_TOTALS["garbage collection"] = _P_TOTALS.get("garbage collection", 0.0) + elapsed
+    if _P_STACK:
+        _P_STACK[-1][1] += elapsed
+
+
+_pg.callbacks.append(_p_gc)
 
 
 def _p_wrap(owner, attr, key, absorb=False):
@@ -76,7 +106,9 @@ _p_wrap(matplotlib.animation.Animation, "to_jshtml", "animation", absorb=True)
 """
 _PROBE_REPORT = ("print('@@ctrlnb-probe', _pj.dumps({'totals': _P_TOTALS, 'modules': "
                  "[m for m in ('sympy', 'ipywidgets') if m in _ps.modules]}))")
+_GC_ON = "_P_GC[1] = True"
 CATEGORIES = ("inline figures", "layout", "explorer", "animation")
+RUNTIME = ("garbage collection", "kernel exit")
 IMPORTS = ("sympy", "ipywidgets")
 
 
@@ -91,19 +123,25 @@ def _import_cost(module: str, repeats: int) -> float:
 
 def attribution(paths: list[Path], repeats: int) -> tuple[list[tuple[str, float, dict]], dict]:
     """Execute each notebook with the probe; return ``(stem, total, seconds by category)`` rows
-    and the import costs ``{module: seconds}``. A notebook's imports count when it imported the
-    module."""
-    costs = {m: _import_cost(m, repeats) for m in IMPORTS}
+    and ``{"import sympy": s, "import ipywidgets": s, "floor exit": s}``. A notebook's imports
+    count when it imported the module; its "kernel exit" is its shutdown time beyond the floor
+    notebook's (median of ``repeats`` floor runs)."""
+    costs = {f"import {m}": _import_cost(m, repeats) for m in IMPORTS}
+    costs["floor exit"] = statistics.median(
+        _execute_split(_floor_notebook(), NOTEBOOKS)[1] for _ in range(repeats))
     rows = []
     for path in paths:
         nb = nbformat.read(path, as_version=4)
+        first = next(i for i, cell in enumerate(nb.cells) if cell.cell_type == "code")
+        nb.cells.insert(first + 1, nbformat.v4.new_code_cell(_GC_ON))
         nb.cells.insert(0, nbformat.v4.new_code_cell(_PROBE))
         nb.cells.append(nbformat.v4.new_code_cell(_PROBE_REPORT))
-        total = _execute(nb, NOTEBOOKS)
+        total, shutdown = _execute_split(nb, NOTEBOOKS)
         text = "".join(o.get("text", "") for o in nb.cells[-1].outputs)
         report = json.loads(text.split("@@ctrlnb-probe", 1)[1])
-        seconds = {k: report["totals"].get(k, 0.0) for k in CATEGORIES}
-        seconds.update({f"import {m}": costs[m] if m in report["modules"] else 0.0
+        seconds = {k: report["totals"].get(k, 0.0) for k in CATEGORIES + RUNTIME[:1]}
+        seconds["kernel exit"] = shutdown - costs["floor exit"]
+        seconds.update({f"import {m}": costs[f"import {m}"] if m in report["modules"] else 0.0
                         for m in IMPORTS})
         rows.append((path.stem, total, seconds))
     return rows, costs
@@ -214,7 +252,7 @@ def run(quick: bool = False) -> str:
         verdict = "PASS" if ratio <= goal else "FAIL"
         out.append(f"| {stem} | {redraw * 1e3:.1f} | {floor * 1e3:.1f} | {ratio:.2f} "
                    f"| <= {goal} | {verdict} |")
-    repeats = 1 if quick else 3
+    repeats = 1 if quick else 5
     rows, floor = suite_time(repeats=repeats)
     total = sum(t for _, t, _ in rows)
     budget = 1.5 * floor * len(rows)
@@ -239,18 +277,24 @@ def _attribution_section(floor: float, repeats: int) -> list[str]:
     """Markdown for (c): where each notebook's time over the floor goes."""
     print("  instrumented run: where the time over the floor goes", flush=True)
     rows, costs = attribution(_paths(), repeats)
-    keys = [f"import {m}" for m in IMPORTS] + list(CATEGORIES)
+    keys = [f"import {m}" for m in IMPORTS] + list(CATEGORIES) + list(RUNTIME)
     out = ["", "Where the time over the floor goes: a second, instrumented execution of each "
            "notebook (timers around `Figure.tight_layout`, the inline backend's "
-           "`print_figure`, `Explorer()` and the animation's `to_jshtml`; each second counted "
-           "once, in the innermost), and the import of sympy "
-           f"({costs['sympy'] * 1e3:.0f} ms) and of ipywidgets ({costs['ipywidgets'] * 1e3:.0f} "
-           "ms) after ctrlnb in a fresh interpreter (median of "
-           f"{repeats}), counted for each notebook that imports them. \"other\" is the rest: "
-           "the derivations, simulations, printing and building the figures.", "",
+           "`print_figure`, `Explorer()`, the animation's `to_jshtml` and the cyclic garbage "
+           "collector's passes after the notebook's first cell, its imports; each second "
+           "counted once, in the innermost), and the import of "
+           f"sympy ({costs['import sympy'] * 1e3:.0f} ms) and of ipywidgets "
+           f"({costs['import ipywidgets'] * 1e3:.0f} ms) after ctrlnb in a fresh interpreter "
+           f"(median of {repeats}), counted for each notebook that imports them. \"kernel "
+           "exit\" is the time from the last cell to the end of the kernel's graceful shutdown, "
+           "beyond the floor notebook's "
+           f"({costs['floor exit']:.2f} s, median of {repeats}): the interpreter's teardown "
+           "of what the notebook loaded and built. \"other\" is the rest: the derivations, "
+           "simulations, printing and building the figures.", "",
            "| notebook | execution (s) | over the floor | " + " | ".join(keys) + " | other |",
            "|---|" + "---:|" * (len(keys) + 3)]
     sums = dict.fromkeys(keys + ["over", "other"], 0.0)
+    stalled = []
     for stem, total, seconds in rows:
         over = total - floor
         other = over - sum(seconds.values())
@@ -258,26 +302,44 @@ def _attribution_section(floor: float, repeats: int) -> list[str]:
             sums[k] += seconds[k]
         sums["over"] += over
         sums["other"] += other
-        out.append(f"| {stem} | {total:.2f} | {over:.2f} | "
-                   + " | ".join(f"{seconds[k]:.2f}" for k in keys) + f" | {other:.2f} |")
+        cells = [f"{seconds[k]:.2f}" for k in keys]
+        if seconds["kernel exit"] > 2.0:  # the graceful shutdown's 2.5 s wait (suite_time)
+            stalled.append(stem)
+            cells[keys.index("kernel exit")] += " (stalled)"
+        out.append(f"| {stem} | {total:.2f} | {over:.2f} | " + " | ".join(cells)
+                   + f" | {other:.2f} |")
     out.append(f"| **all** | | **{sums['over']:.2f}** | "
                + " | ".join(f"**{sums[k]:.2f}**" for k in keys) + f" | **{sums['other']:.2f}** |")
     headroom = 0.5 * floor * len(rows)
     imports = sum(sums[f"import {m}"] for m in IMPORTS)
     figures = sum(sums[k] for k in CATEGORIES)
+    runtime = sum(sums[k] for k in RUNTIME)
     static = count_figures(_paths())
     explorers = sum(seconds["explorer"] > 0 for _, _, seconds in rows)
-    left = headroom - imports - sums["other"]
+    fixed = imports + runtime + sums["other"]
     least = figure_floor(7)
-    out += ["", f"The goal leaves {headroom:.2f} s (0.5 x floor x {len(rows)}) for everything a "
-            f"notebook does beyond the floor. The two imports the derivations and sliders need "
-            f"take {imports:.2f} s of it ({imports / headroom:.0%}); figures, layout, explorers "
-            f"and the animation {figures:.2f} s ({figures / headroom:.0%}); the rest "
-            f"{sums['other']:.2f} s ({sums['other'] / headroom:.0%}).", "",
-            f"With the imports and the rest as measured, the {static} inline figures and the "
-            f"{explorers} explorers' first frames would have to fit in {left:.2f} s, "
-            f"{max(left, 0.0) / max(static + explorers, 1) * 1e3:.0f} ms each. One two-panel "
-            "lecture figure with no layout pass at all (no `tight_layout`, no "
-            "`bbox_inches=\"tight\"`, no pyplot) takes "
+    out += ["", f"Beyond the floor the notebooks take {sums['over']:.2f} s, "
+            f"{sums['over'] / headroom:.2f} times the {headroom:.2f} s the goal leaves "
+            f"(0.5 x floor x {len(rows)}). Of that, the two imports the derivations and sliders "
+            f"need take {imports:.2f} s; the garbage collector and the longer kernel exit, which "
+            "grow with the objects sympy, matplotlib and the widgets leave in the kernel, "
+            f"{runtime:.2f} s; drawing (inline figures, layout, explorers' first frames, the "
+            f"animation) {figures:.2f} s; the rest {sums['other']:.2f} s."]
+    if stalled:
+        out += ["", f"In this instrumented run the shutdown of {', '.join(stalled)} stalled "
+                "(the 2.5 s wait described above); its \"kernel exit\" and \"over the floor\" "
+                "include that wait, and the sums above include it too."]
+    if fixed >= headroom:
+        verdict = (f"Even if drawing cost nothing, the notebooks would take {fixed:.2f} s beyond "
+                   "the floor (the imports, the collector, the exit and the rest, which includes "
+                   f"building the figures' artists), more than the {headroom:.2f} s the goal "
+                   "leaves: faster drawing alone cannot meet it.")
+    else:
+        verdict = (f"With the imports, the collector, the exit and the rest as measured, the "
+                   f"{static} inline figures and the {explorers} explorers' first frames would "
+                   f"have to fit in {headroom - fixed:.2f} s, "
+                   f"{(headroom - fixed) / max(static + explorers, 1) * 1e3:.0f} ms each.")
+    out += ["", verdict + " One two-panel lecture figure with no layout pass at all (no "
+            "`tight_layout`, no `bbox_inches=\"tight\"`, no pyplot) takes "
             f"{least * 1e3:.0f} ms to build, draw and encode (median of 7, in this process)."]
     return out

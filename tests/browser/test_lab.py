@@ -5,6 +5,11 @@ displaying widget" because the pinned ipywidgets and jupyterlab_widgets disagree
 JupyterLab on 127.0.0.1 with a token and throwaway Jupyter folders, opens notebooks in headless
 Chromium, runs all cells from the Run menu, checks that no widget reports an error, moves an
 explorer's slider from the keyboard and checks that the figure (an ipywidgets Image) changes.
+
+A fast drag must not queue one redraw per step: ipywidgets' front end keeps at most one state
+message per widget in flight and merges the changes made meanwhile into the next one, so the
+kernel skips the intermediate values. :func:`test_lab_fast_drag_is_coalesced` measures that
+with an explorer whose compute is slow and logs every value it is called with.
 """
 
 from __future__ import annotations
@@ -57,6 +62,40 @@ Explorer(compute, setup, update, [Slider("a", 0.5, 4.0, 1.0, step=0.5)], figsize
 """
 
 
+FAST_DRAG = "lab-fast-drag.ipynb"
+FAST_DRAG_LOG = "fast-drag.log"
+FAST_DRAG_PRESSES = 40
+_FAST_DRAG_SOURCE = f"""\
+import time
+from pathlib import Path
+
+import numpy as np
+from ctrlnb.widgets import Explorer, Slider
+
+LOG = Path({FAST_DRAG_LOG!r})
+LOG.unlink(missing_ok=True)
+t = np.linspace(0, 1, 51)
+
+def compute(k):
+    time.sleep(0.2)                  # slower than any lecture explorer's redraw
+    with LOG.open("a") as log:       # every value the kernel computes, for the test
+        log.write(f"{{k}}\\n")
+    return {{"y": k * t}}
+
+def setup(fig):
+    ax = fig.add_subplot()
+    (line,) = ax.plot(t, 0 * t)
+    ax.set_ylim(0, 100)
+    return {{"line": line}}
+
+def update(artists, data):
+    artists["line"].set_ydata(data["y"])
+
+Explorer(compute, setup, update, [Slider("k", 0, 100, 10, step=1)], figsize=(4, 2.5),
+         continuous_update=True)
+"""
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -78,6 +117,9 @@ def lab(tmp_path_factory, browser):
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3 (ipykernel)",
                                  "language": "python"}
     nbformat.write(nb, root / SAMPLE)
+    fast = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(_FAST_DRAG_SOURCE)],
+                                    metadata={"kernelspec": nb.metadata["kernelspec"]})
+    nbformat.write(fast, root / FAST_DRAG)
     settings = base / "lab-settings" / "@jupyterlab" / "apputils-extension"
     settings.mkdir(parents=True)
     # no news or update checks (they would reach the network and pop up a notification)
@@ -245,6 +287,48 @@ def test_lab_arm_notebook(browser, lab):
     try:
         check_no_widget_error(page)
         move_slider_and_check_figure(page)
+        assert not [e for e in errors if "widget" in e.lower()], errors
+    finally:
+        context.close()
+
+
+def _logged(path: Path) -> list[str]:
+    return path.read_text().split() if path.exists() else []
+
+
+def test_lab_fast_drag_is_coalesced(browser, lab):
+    """40 quick steps of a slider whose compute takes 0.2 s: the kernel computes far fewer than
+    40 times, and ends at the value the slider shows."""
+    context, page, errors = run_notebook(browser, lab, FAST_DRAG)
+    log = Path(lab[2]) / FAST_DRAG_LOG
+    try:
+        check_no_widget_error(page)
+        assert _logged(log) == ["10"], _logged(log)  # the explorer's first frame
+        output = page.locator(f"{NB} .jp-OutputArea-output").filter(
+            has=page.locator(".widget-slider")).first
+        image = output.locator("img").first
+        before = image.get_attribute("src")
+        handle = output.locator(".widget-slider .noUi-handle").first
+        handle.focus()
+        start = time.monotonic()
+        for _ in range(FAST_DRAG_PRESSES):
+            handle.press("ArrowRight")
+        pressing = time.monotonic() - start
+        final = output.locator(".widget-readout").first.inner_text().strip()
+        assert final == str(10 + FAST_DRAG_PRESSES), final
+        deadline = time.monotonic() + 30
+        while (_logged(log) or [""])[-1] != final and time.monotonic() < deadline:
+            time.sleep(0.1)
+        computed = _logged(log)[1:]
+        assert computed and computed[-1] == final, (
+            f"the kernel's last compute was for {computed[-1:]}, the slider shows {final}")
+        # One compute per message: without the front end's throttle there would be 40. Under a
+        # slow CI the key presses take longer, but each compute takes longer too.
+        assert len(computed) <= FAST_DRAG_PRESSES // 2, (
+            f"{len(computed)} computes for {FAST_DRAG_PRESSES} steps pressed in {pressing:.2f} s: "
+            f"{computed}")
+        page.wait_for_function("([el, src]) => el.src !== src && el.naturalWidth > 0",
+                               arg=[image.element_handle(), before], timeout=30_000)
         assert not [e for e in errors if "widget" in e.lower()], errors
     finally:
         context.close()
