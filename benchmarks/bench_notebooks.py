@@ -122,29 +122,37 @@ def _import_cost(module: str, repeats: int) -> float:
 
 
 def attribution(paths: list[Path], repeats: int) -> tuple[list[tuple[str, float, dict]], dict]:
-    """Execute each notebook with the probe; return ``(stem, total, seconds by category)`` rows
-    and ``{"import sympy": s, "import ipywidgets": s, "floor exit": s}``. A notebook's imports
-    count when it imported the module; its "kernel exit" is its shutdown time beyond the floor
-    notebook's (median of ``repeats`` floor runs)."""
+    """Execute each notebook ``repeats`` times with the probe; return ``(stem, total, seconds by
+    category)`` rows, each from the run of median total, and ``{"import sympy": s,
+    "import ipywidgets": s, "floor exit": s}``. A notebook's imports count when it imported the
+    module; its "kernel exit" is its shutdown time beyond the floor notebook's (median of
+    ``repeats`` floor runs)."""
     costs = {f"import {m}": _import_cost(m, repeats) for m in IMPORTS}
     costs["floor exit"] = statistics.median(
         _execute_split(_floor_notebook(), NOTEBOOKS)[1] for _ in range(repeats))
     rows = []
     for path in paths:
-        nb = nbformat.read(path, as_version=4)
-        first = next(i for i, cell in enumerate(nb.cells) if cell.cell_type == "code")
-        nb.cells.insert(first + 1, nbformat.v4.new_code_cell(_GC_ON))
-        nb.cells.insert(0, nbformat.v4.new_code_cell(_PROBE))
-        nb.cells.append(nbformat.v4.new_code_cell(_PROBE_REPORT))
-        total, shutdown = _execute_split(nb, NOTEBOOKS)
-        text = "".join(o.get("text", "") for o in nb.cells[-1].outputs)
-        report = json.loads(text.split("@@ctrlnb-probe", 1)[1])
-        seconds = {k: report["totals"].get(k, 0.0) for k in CATEGORIES + RUNTIME[:1]}
-        seconds["kernel exit"] = shutdown - costs["floor exit"]
-        seconds.update({f"import {m}": costs[f"import {m}"] if m in report["modules"] else 0.0
-                        for m in IMPORTS})
+        runs = sorted((_instrumented(path, costs) for _ in range(repeats)), key=lambda r: r[0])
+        total, seconds = runs[len(runs) // 2]  # the run of median total, its categories whole
         rows.append((path.stem, total, seconds))
     return rows, costs
+
+
+def _instrumented(path: Path, costs: dict) -> tuple[float, dict]:
+    """One execution of ``path`` with the probe: (total seconds, seconds by category)."""
+    nb = nbformat.read(path, as_version=4)
+    first = next(i for i, cell in enumerate(nb.cells) if cell.cell_type == "code")
+    nb.cells.insert(first + 1, nbformat.v4.new_code_cell(_GC_ON))
+    nb.cells.insert(0, nbformat.v4.new_code_cell(_PROBE))
+    nb.cells.append(nbformat.v4.new_code_cell(_PROBE_REPORT))
+    total, shutdown = _execute_split(nb, NOTEBOOKS)
+    text = "".join(o.get("text", "") for o in nb.cells[-1].outputs)
+    report = json.loads(text.split("@@ctrlnb-probe", 1)[1])
+    seconds = {k: report["totals"].get(k, 0.0) for k in CATEGORIES + RUNTIME[:1]}
+    seconds["kernel exit"] = shutdown - costs["floor exit"]
+    seconds.update({f"import {m}": costs[f"import {m}"] if m in report["modules"] else 0.0
+                    for m in IMPORTS})
+    return total, seconds
 
 
 def figure_floor(repeats: int) -> float:
@@ -278,16 +286,18 @@ def _attribution_section(floor: float, repeats: int) -> list[str]:
     print("  instrumented run: where the time over the floor goes", flush=True)
     rows, costs = attribution(_paths(), repeats)
     keys = [f"import {m}" for m in IMPORTS] + list(CATEGORIES) + list(RUNTIME)
-    out = ["", "Where the time over the floor goes: a second, instrumented execution of each "
-           "notebook (timers around `Figure.tight_layout`, the inline backend's "
-           "`print_figure`, `Explorer()`, the animation's `to_jshtml` and the cyclic garbage "
-           "collector's passes after the notebook's first cell, its imports; each second "
-           "counted once, in the innermost), and the import of "
+    out = ["", f"Where the time over the floor goes: {repeats} instrumented executions of each "
+           "notebook, of which each row shows the one of median total (timers around "
+           "`Figure.tight_layout`, the inline backend's `print_figure`, `Explorer()`, the "
+           "animation's `to_jshtml` and the cyclic garbage collector's passes after the "
+           "notebook's first cell, its imports; each second counted once, in the innermost), "
+           "and the import of "
            f"sympy ({costs['import sympy'] * 1e3:.0f} ms) and of ipywidgets "
            f"({costs['import ipywidgets'] * 1e3:.0f} ms) after ctrlnb in a fresh interpreter "
            f"(median of {repeats}), counted for each notebook that imports them. \"kernel "
-           "exit\" is the time from the last cell to the end of the kernel's graceful shutdown, "
-           "beyond the floor notebook's "
+           "exit\" is the time from the last cell to the end of the kernel's graceful shutdown "
+           "(to the 0.1 s step at which jupyter_client polls for the kernel's exit), beyond the "
+           "floor notebook's "
            f"({costs['floor exit']:.2f} s, median of {repeats}): the interpreter's teardown "
            "of what the notebook loaded and built. \"other\" is the rest: the derivations, "
            "simulations, printing and building the figures.", "",
