@@ -5,12 +5,13 @@
     precomputed data. Goal: at most 1.25x the floor (1.5x for the arm, notebook 08).
 (b) The time to execute every notebook in a fresh kernel, against a floor notebook that only
     imports ctrlnb, times the number of notebooks. Goal: the suite at most 1.5x that.
-(c) Where the suite's time over the floor goes: a second, instrumented execution of each notebook
-    whose first cell wraps the figure layout, the inline PNG rendering, the explorers'
-    construction and the animation's frames with timers (each second counted once, in the
-    innermost of them) and the cyclic garbage collector's passes, plus the cost of the two
-    imports a notebook needs beyond ctrlnb (sympy for the derivations, ipywidgets for the
-    sliders), measured in fresh interpreters, and the kernel's exit beyond the floor's.
+(c) Where the suite's time over the floor goes: instrumented executions of each notebook (three;
+    the one of median total is reported) whose first cell wraps the figure layout, the inline
+    PNG rendering, the explorers' construction and the animation's frames with timers (each
+    second counted once, in the innermost of them) and times the cyclic garbage collector's
+    passes; plus the cost of the two imports a notebook needs beyond ctrlnb (sympy for the
+    derivations, ipywidgets for the sliders), measured in fresh interpreters, and the kernel's
+    exit beyond the floor notebook's.
 """
 
 from __future__ import annotations
