@@ -123,37 +123,43 @@ def _import_cost(module: str, repeats: int) -> float:
 
 
 def attribution(paths: list[Path], repeats: int) -> tuple[list[tuple[str, float, dict]], dict]:
-    """Execute each notebook ``repeats`` times with the probe; return ``(stem, total, seconds by
-    category)`` rows, each from the run of median total, and ``{"import sympy": s,
-    "import ipywidgets": s, "floor exit": s}``. A notebook's imports count when it imported the
-    module; its "kernel exit" is its shutdown time beyond the floor notebook's (median of
-    ``repeats`` floor runs)."""
+    """Execute the floor notebook and each notebook ``repeats`` times with the probe, in rounds.
+
+    Returns ``(stem, total, seconds by category)`` rows, each from the notebook's run of median
+    total, and ``{"import sympy": s, "import ipywidgets": s, "floor": s, "floor exit": s}``: the
+    import costs and the probed floor notebook's median total and shutdown. A notebook's imports
+    count when it imported the module; its "kernel exit" is its shutdown beyond the floor's.
+    The floor carries the same probe cells, so the probe's own cost is not charged to the
+    notebooks.
+    """
     costs = {f"import {m}": _import_cost(m, repeats) for m in IMPORTS}
-    costs["floor exit"] = statistics.median(
-        _execute_split(_floor_notebook(), NOTEBOOKS)[1] for _ in range(repeats))
+    floors, runs = [], {path.stem: [] for path in paths}
+    for _ in range(repeats):
+        floors.append(_instrumented(_floor_notebook()))
+        for path in paths:
+            runs[path.stem].append(_instrumented(nbformat.read(path, as_version=4)))
+    costs["floor"] = statistics.median(total for total, _, _ in floors)
+    costs["floor exit"] = statistics.median(shutdown for _, shutdown, _ in floors)
     rows = []
-    for path in paths:
-        runs = sorted((_instrumented(path, costs) for _ in range(repeats)), key=lambda r: r[0])
-        total, seconds = runs[len(runs) // 2]  # the run of median total, its categories whole
-        rows.append((path.stem, total, seconds))
+    for stem, done in runs.items():
+        total, shutdown, report = sorted(done, key=lambda r: r[0])[len(done) // 2]
+        seconds = {k: report["totals"].get(k, 0.0) for k in CATEGORIES + RUNTIME[:1]}
+        seconds["kernel exit"] = shutdown - costs["floor exit"]
+        seconds.update({f"import {m}": costs[f"import {m}"] if m in report["modules"] else 0.0
+                        for m in IMPORTS})
+        rows.append((stem, total, seconds))
     return rows, costs
 
 
-def _instrumented(path: Path, costs: dict) -> tuple[float, dict]:
-    """One execution of ``path`` with the probe: (total seconds, seconds by category)."""
-    nb = nbformat.read(path, as_version=4)
+def _instrumented(nb: nbformat.NotebookNode) -> tuple[float, float, dict]:
+    """One execution of ``nb`` with the probe: (total s, shutdown s, the probe's report)."""
     first = next(i for i, cell in enumerate(nb.cells) if cell.cell_type == "code")
     nb.cells.insert(first + 1, nbformat.v4.new_code_cell(_GC_ON))
     nb.cells.insert(0, nbformat.v4.new_code_cell(_PROBE))
     nb.cells.append(nbformat.v4.new_code_cell(_PROBE_REPORT))
     total, shutdown = _execute_split(nb, NOTEBOOKS)
     text = "".join(o.get("text", "") for o in nb.cells[-1].outputs)
-    report = json.loads(text.split("@@ctrlnb-probe", 1)[1])
-    seconds = {k: report["totals"].get(k, 0.0) for k in CATEGORIES + RUNTIME[:1]}
-    seconds["kernel exit"] = shutdown - costs["floor exit"]
-    seconds.update({f"import {m}": costs[f"import {m}"] if m in report["modules"] else 0.0
-                    for m in IMPORTS})
-    return total, seconds
+    return total, shutdown, json.loads(text.split("@@ctrlnb-probe", 1)[1])
 
 
 def figure_floor(repeats: int) -> float:
@@ -284,30 +290,34 @@ def run(quick: bool = False) -> str:
 
 def _attribution_section(floor: float, repeats: int) -> list[str]:
     """Markdown for (c): where each notebook's time over the floor goes."""
-    print("  instrumented run: where the time over the floor goes", flush=True)
+    print("  instrumented runs: where the time over the floor goes", flush=True)
     rows, costs = attribution(_paths(), repeats)
     keys = [f"import {m}" for m in IMPORTS] + list(CATEGORIES) + list(RUNTIME)
-    out = ["", f"Where the time over the floor goes: {repeats} instrumented executions of each "
-           "notebook, of which each row shows the one of median total (timers around "
+    out = ["", f"Where the time over the floor goes: {repeats} rounds of instrumented executions, "
+           "each of the floor notebook and then of every notebook, all with the same probe "
+           "cells; each row shows the notebook's run of median total, and \"over the floor\" "
+           f"subtracts the probed floor notebook's median ({costs['floor']:.2f} s), so the "
+           "probe's own cost is not charged to the notebooks. The probe times "
            "`Figure.tight_layout`, the inline backend's `print_figure`, `Explorer()`, the "
-           "animation's `to_jshtml` and the cyclic garbage collector's passes after the "
-           "notebook's first cell, its imports; each second counted once, in the innermost), "
-           "and the import of "
-           f"sympy ({costs['import sympy'] * 1e3:.0f} ms) and of ipywidgets "
-           f"({costs['import ipywidgets'] * 1e3:.0f} ms) after ctrlnb in a fresh interpreter "
-           f"(median of {repeats}), counted for each notebook that imports them. \"kernel "
-           "exit\" is the time from the last cell to the end of the kernel's graceful shutdown "
-           "(to the 0.1 s step at which jupyter_client polls for the kernel's exit), beyond the "
-           "floor notebook's "
-           f"({costs['floor exit']:.2f} s, median of {repeats}): the interpreter's teardown "
-           "of what the notebook loaded and built. \"other\" is the rest: the derivations, "
-           "simulations, printing and building the figures.", "",
+           "animation's `to_jshtml`, and the passes of Python's cyclic garbage collector (which "
+           "walks every object the kernel holds) from the end of the notebook's first cell, its "
+           "imports, on; each second is counted once, in the innermost of them (the collector's "
+           "passes while ipywidgets is first imported, a few ms, also fall in that import's "
+           f"cost). The imports of sympy ({costs['import sympy'] * 1e3:.0f} ms) and of "
+           f"ipywidgets ({costs['import ipywidgets'] * 1e3:.0f} ms) are timed after ctrlnb in a "
+           f"fresh interpreter (median of {repeats}) and counted for each notebook that imports "
+           "them. \"kernel exit\" is the time from the last cell to the end of the kernel's "
+           "graceful shutdown (a shutdown request, then waiting for the process to end; "
+           "jupyter_client checks every 0.1 s, so each value is a multiple of about 0.1 s), "
+           f"beyond the floor notebook's ({costs['floor exit']:.2f} s, median of {repeats}). "
+           "\"other\" is the rest: the derivations, simulations, printing and building the "
+           "figures' artists.", "",
            "| notebook | execution (s) | over the floor | " + " | ".join(keys) + " | other |",
            "|---|" + "---:|" * (len(keys) + 3)]
     sums = dict.fromkeys(keys + ["over", "other"], 0.0)
     stalled = []
     for stem, total, seconds in rows:
-        over = total - floor
+        over = total - costs["floor"]
         other = over - sum(seconds.values())
         for k in keys:
             sums[k] += seconds[k]
@@ -329,26 +339,29 @@ def _attribution_section(floor: float, repeats: int) -> list[str]:
     explorers = sum(seconds["explorer"] > 0 for _, _, seconds in rows)
     fixed = imports + runtime + sums["other"]
     least = figure_floor(7)
-    out += ["", f"Beyond the floor the notebooks take {sums['over']:.2f} s, "
-            f"{sums['over'] / headroom:.2f} times the {headroom:.2f} s the goal leaves "
-            f"(0.5 x floor x {len(rows)}). Of that, the two imports the derivations and sliders "
-            f"need take {imports:.2f} s; the garbage collector and the longer kernel exit, which "
-            "grow with the objects sympy, matplotlib and the widgets leave in the kernel, "
-            f"{runtime:.2f} s; drawing (inline figures, layout, explorers' first frames, the "
-            f"animation) {figures:.2f} s; the rest {sums['other']:.2f} s."]
+    out += ["", f"The goal leaves {headroom:.2f} s (0.5 x floor x {len(rows)}) for everything the "
+            "notebooks do beyond the floor (starting a kernel, importing ctrlnb, shutting "
+            f"down). In these runs they take {sums['over']:.2f} s beyond it: the two imports "
+            f"the derivations and sliders need {imports:.2f} s; the garbage collector and the "
+            f"longer kernel exit {runtime:.2f} s; drawing (inline figures, layout, explorers' "
+            f"first frames, the animation) {figures:.2f} s; the rest {sums['other']:.2f} s."]
     if stalled:
-        out += ["", f"In this instrumented run the shutdown of {', '.join(stalled)} stalled "
-                "(the 2.5 s wait described above); its \"kernel exit\" and \"over the floor\" "
-                "include that wait, and the sums above include it too."]
+        out += ["", f"In these runs the shutdown of {', '.join(stalled)} stalled (the 2.5 s "
+                "wait described above); its \"kernel exit\" and \"over the floor\" include "
+                "that wait, and so do the sums."]
+    if costs["floor exit"] > 1.0:
+        out += ["", f"The floor notebook's shutdown took {costs['floor exit']:.2f} s (median): "
+                "it stalled in most of these runs, so every \"kernel exit\" above is too low "
+                "by about 2.5 s. Run `make bench` again."]
     if fixed >= headroom:
         verdict = (f"Even if drawing cost nothing, the notebooks would take {fixed:.2f} s beyond "
                    "the floor (the imports, the collector, the exit and the rest, which includes "
                    f"building the figures' artists), more than the {headroom:.2f} s the goal "
                    "leaves: faster drawing alone cannot meet it.")
     else:
-        verdict = (f"With the imports, the collector, the exit and the rest as measured, the "
-                   f"{static} inline figures and the {explorers} explorers' first frames would "
-                   f"have to fit in {headroom - fixed:.2f} s, "
+        verdict = (f"With the imports, the collector, the exit and the rest as measured "
+                   f"({fixed:.2f} s), the {static} inline figures and the {explorers} explorers' "
+                   f"first frames would have to be drawn in {headroom - fixed:.2f} s, "
                    f"{(headroom - fixed) / max(static + explorers, 1) * 1e3:.0f} ms each.")
     out += ["", verdict + " One two-panel lecture figure with no layout pass at all (no "
             "`tight_layout`, no `bbox_inches=\"tight\"`, no pyplot) takes "

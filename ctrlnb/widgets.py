@@ -500,7 +500,8 @@ class Explorer:
         than 0.25 s, otherwise redraw on release (a slow compute would lag behind the mouse).
         A fast drag does not queue one redraw per step: ipywidgets' front end keeps one state
         update per widget in flight and merges the moves made meanwhile into the next, so the
-        kernel computes the latest value only (``tests/browser/test_lab.py`` checks it).
+        kernel computes the first value, then, whenever it is free, the slider's value by then
+        (``tests/browser/test_lab.py`` counts 4 computes for 40 quick steps).
     layout : {"tight", None}, default "tight"
         ``"tight"``: one ``fig.tight_layout()`` after the first draw. A layout engine set by
         ``setup`` (``fig.set_layout_engine("constrained")``) is likewise run once, then

@@ -7,9 +7,10 @@ Chromium, runs all cells from the Run menu, checks that no widget reports an err
 explorer's slider from the keyboard and checks that the figure (an ipywidgets Image) changes.
 
 A fast drag must not queue one redraw per step: ipywidgets' front end keeps at most one state
-message per widget in flight and merges the changes made meanwhile into the next one, so the
-kernel skips the intermediate values. :func:`test_lab_fast_drag_is_coalesced` measures that
-with an explorer whose compute is slow and logs every value it is called with.
+message per widget in flight and merges the changes made meanwhile into the next one. So the
+kernel computes the first value, then, each time it is free again, the value the slider has by
+then. :func:`test_lab_fast_drag_is_coalesced` measures that with an explorer whose compute is
+slow and logs every value it is called with.
 """
 
 from __future__ import annotations
@@ -298,7 +299,8 @@ def _logged(path: Path) -> list[str]:
 
 def test_lab_fast_drag_is_coalesced(browser, lab):
     """40 quick steps of a slider whose compute takes 0.2 s: the kernel computes far fewer than
-    40 times, and ends at the value the slider shows."""
+    40 times (about once per 0.2 s of key presses, plus the first and the last), and ends at
+    the value the slider shows."""
     context, page, errors = run_notebook(browser, lab, FAST_DRAG)
     log = Path(lab[2]) / FAST_DRAG_LOG
     try:
@@ -322,11 +324,17 @@ def test_lab_fast_drag_is_coalesced(browser, lab):
         computed = _logged(log)[1:]
         assert computed and computed[-1] == final, (
             f"the kernel's last compute was for {computed[-1:]}, the slider shows {final}")
-        # One compute per message: without the front end's throttle there would be 40. Under a
-        # slow CI the key presses take longer, but each compute takes longer too.
-        assert len(computed) <= FAST_DRAG_PRESSES // 2, (
-            f"{len(computed)} computes for {FAST_DRAG_PRESSES} steps pressed in {pressing:.2f} s: "
-            f"{computed}")
+        # One compute per message: without the front end's throttle there would be one per
+        # step, 40. With it, a compute (0.2 s at least) starts only when the previous one is
+        # done, so there are at most pressing / 0.2 of them, plus the first and the last. Key
+        # presses slower than a compute cannot show the difference: skip rather than pass.
+        if pressing > 0.2 * (FAST_DRAG_PRESSES - 5):
+            pytest.skip(f"{FAST_DRAG_PRESSES} key presses took {pressing:.1f} s, too slow to "
+                        "outpace a 0.2 s compute on this machine")
+        bound = int(pressing / 0.2) + 3  # the first, the last, one for message latency
+        assert len(computed) <= bound < FAST_DRAG_PRESSES, (
+            f"{len(computed)} computes for {FAST_DRAG_PRESSES} steps pressed in {pressing:.2f} s "
+            f"(at most {bound} expected): {computed}")
         page.wait_for_function("([el, src]) => el.src !== src && el.naturalWidth > 0",
                                arg=[image.element_handle(), before], timeout=30_000)
         assert not [e for e in errors if "widget" in e.lower()], errors
