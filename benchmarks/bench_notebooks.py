@@ -221,7 +221,8 @@ def suite_time(repeats: int) -> tuple[list[tuple[str, float, list[float]]], floa
     nothing on others) are not charged to the first notebook. The medians also absorb an
     occasional stall of the kernel's graceful shutdown: jupyter_client waits half of its
     ``shutdown_wait_time`` (2.5 s) before terminating a kernel that has not exited, which happened
-    in 7 of 90 runs of three one-cell notebooks, the floor notebook among them (3 of 30).
+    in 7 of 90 runs of three one-cell notebooks, the floor notebook among them (3 of 30), and in
+    3 of 30 runs of a notebook with nothing but ``print(1)``, without ctrlnb.
     """
     paths = _paths()
     _execute(_floor_notebook(), NOTEBOOKS)
