@@ -151,10 +151,24 @@ def attribution(paths: list[Path], repeats: int) -> tuple[list[tuple[str, float,
     return rows, costs
 
 
+def inject_cells(nb: nbformat.NotebookNode, before: str = "",
+                 after: str = "") -> nbformat.NotebookNode:
+    """Insert code cells around ``nb``'s first code cell (its imports), in place; return ``nb``.
+
+    ``before`` goes in front of that cell, ``after`` right behind it; an empty string adds no
+    cell. Used by the instrumented runs here and by :mod:`benchmarks.suite_variants`.
+    """
+    first = next(i for i, cell in enumerate(nb.cells) if cell.cell_type == "code")
+    if after:
+        nb.cells.insert(first + 1, nbformat.v4.new_code_cell(after))
+    if before:
+        nb.cells.insert(first, nbformat.v4.new_code_cell(before))
+    return nb
+
+
 def _instrumented(nb: nbformat.NotebookNode) -> tuple[float, float, dict]:
     """One execution of ``nb`` with the probe: (total s, shutdown s, the probe's report)."""
-    first = next(i for i, cell in enumerate(nb.cells) if cell.cell_type == "code")
-    nb.cells.insert(first + 1, nbformat.v4.new_code_cell(_GC_ON))
+    inject_cells(nb, after=_GC_ON)
     nb.cells.insert(0, nbformat.v4.new_code_cell(_PROBE))
     nb.cells.append(nbformat.v4.new_code_cell(_PROBE_REPORT))
     total, shutdown = _execute_split(nb, NOTEBOOKS)

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import nbformat
 
-from benchmarks.bench_notebooks import NOTEBOOKS, _execute, _floor_notebook, _paths
+from benchmarks.bench_notebooks import NOTEBOOKS, _execute, _floor_notebook, _paths, inject_cells
 
 #: name -> (cell before the first code cell, cell after it); "" for none.
 VARIANTS = {
@@ -35,13 +35,7 @@ VARIANTS = {
 
 
 def _variant(path: Path, before: str, after: str) -> nbformat.NotebookNode:
-    nb = nbformat.read(path, as_version=4)
-    first = next(i for i, cell in enumerate(nb.cells) if cell.cell_type == "code")
-    if after:
-        nb.cells.insert(first + 1, nbformat.v4.new_code_cell(after))
-    if before:
-        nb.cells.insert(first, nbformat.v4.new_code_cell(before))
-    return nb
+    return inject_cells(nbformat.read(path, as_version=4), before, after)
 
 
 def compare(names: list[str], rounds: int) -> str:
