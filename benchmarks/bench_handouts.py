@@ -34,13 +34,17 @@ def build_once() -> float:
     return elapsed
 
 
-def page_rows() -> list[tuple[str, int, int]]:
-    """(page, bytes, offline explorer frames) for every page written."""
+def page_rows() -> list[tuple[str, int, int, str, str]]:
+    """(page, bytes, offline explorer frames, frames per slider, settings kept) for every page
+    written; the last two are "" on a page without an explorer, joined by "; " for several."""
     rows = []
     for page in sorted(TARGET.glob("*.html")):
         text = page.read_text(encoding="utf-8")
         frames = sum(int(n) for n in re.findall(r'data-ctrlnb-frames="(\d+)"', text))
-        rows.append((page.name, page.stat().st_size, frames))
+        per_slider = "; ".join(re.findall(r'data-ctrlnb-per-slider="(\d+)"', text))
+        settings = "; ".join(s.replace("/", " of ")
+                             for s in re.findall(r'data-ctrlnb-settings="(\d+/\d+)"', text))
+        rows.append((page.name, page.stat().st_size, frames, per_slider, settings))
     return rows
 
 
@@ -105,7 +109,7 @@ def run(quick: bool = False) -> str:
     note = take_screenshot()
     print(f"  {note}", flush=True)
     median = statistics.median(times)
-    ok = all(size < LIMIT for page, size, _ in rows if page != "index.html")
+    ok = all(size < LIMIT for page, size, *_ in rows if page != "index.html")
     lines = [
         "## Handouts (`make handouts`)",
         "",
@@ -113,16 +117,21 @@ def run(quick: bool = False) -> str:
         f"notebook with `CTRLNB_HANDOUT=1`, convert, bundle MathJax) run {repeats} time(s) as a "
         f"subprocess; the median wall time is {median:.1f} s "
         f"(runs: {', '.join(f'{t:.1f}' for t in times)} s). Each page's size is compared with "
-        f"the 5 MB goal; frames are the offline explorers' pre-rendered figures. The README "
+        f"the 5 MB goal; frames are the offline explorers' distinct pre-rendered figures, drawn "
+        f"with the frames per slider shown, in the settings of the switches and lists shown "
+        f"(a slider moved there keeps them; a slider that changes nothing in a setting is "
+        f"not drawn there). The README "
         f"figure `docs/handout-screenshot.png` is taken by the same headless Chromium ({note}).",
         "",
-        "| page | size (MB) | ratio to 5 MB | explorer frames | goal |",
-        "|---|---:|---:|---:|---|",
+        "| page | size (MB) | ratio to 5 MB | explorer frames | frames per slider "
+        "| switch settings kept | goal |",
+        "|---|---:|---:|---:|---:|---:|---|",
     ]
-    for page, size, frames in rows:
+    for page, size, frames, per_slider, settings in rows:
         verdict = "PASS" if size < LIMIT else "FAIL"
-        lines.append(f"| {page} | {size / 1e6:.2f} | {size / LIMIT:.2f} | {frames} | {verdict} |")
-    total = sum(size for _, size, _ in rows)
+        lines.append(f"| {page} | {size / 1e6:.2f} | {size / LIMIT:.2f} | {frames} "
+                     f"| {per_slider} | {settings} | {verdict} |")
+    total = sum(size for _, size, *_ in rows)
     mathjax = sum(f.stat().st_size for f in (TARGET / "mathjax").rglob("*") if f.is_file())
     lines += [
         "",

@@ -102,6 +102,7 @@ __all__ = [
     "slider_moves",
     "time_redraw",
     "handout_mode",
+    "HANDOUT_BYTES",
     "HANDOUT_ENV",
 ]
 
@@ -113,6 +114,10 @@ _WARNING_STYLE = {"fc": "#f9a825", "color": "black"}
 _BANNER_CHARS_PER_INCH = 12.5  # 10 pt DejaVu Sans: the banner stays on one line
 _BANNER_INCHES = 0.3  # height of the strip kept free for the banner
 _LIVE_SECONDS = 0.25  # continuous_update="auto": redraw while dragging when faster than this
+_FULL_FRAMES = 5  # fewest frames per slider drawn so the toggles and choices keep their setting
+
+HANDOUT_BYTES = 2_500_000
+"""Default size budget of one offline explorer (:meth:`Explorer.to_html`); pages stay < 5 MB."""
 _explorer_counter = itertools.count(1)
 
 
@@ -770,11 +775,12 @@ class Explorer:
         return data, None, caught_text
 
     def _apply(self, values: Mapping, outcome: tuple | None = None, *,
-               layout: str | None = None) -> None:
+               layout: str | None = None, render: bool = True) -> None:
         """Compute, update, banner, render, assign: one pass, one render.
 
         ``outcome`` (a result of :meth:`_run_compute`) replaces the compute step: that is the
-        benchmark floor, the same path with the compute results cached.
+        benchmark floor, the same path with the compute results cached. ``render=False``
+        leaves the live image alone (an offline frame is saved at its own resolution).
         """
         self._values = dict(values)
         start = time.perf_counter()
@@ -792,7 +798,8 @@ class Explorer:
             laid = time.perf_counter()
             self._do_layout(layout)
             start += time.perf_counter() - laid  # the one-off layout is not redraw time
-        self._render()
+        if render:
+            self._render()
         self._redraw_seconds = time.perf_counter() - start
 
     def _set_banner(self, error: str | None, warning: str | None) -> None:
@@ -898,9 +905,7 @@ class Explorer:
 
         A slider gets ``frames`` values spread evenly over its range (snapped to its step),
         plus its default if that is not among them; a toggle gets ``[False, True]``; a choice
-        gets every option. Each frame has the other controls at their defaults, except for a
-        slider that changes nothing there: its frames are drawn in the setting of the toggles
-        and choices where it acts (see :meth:`handout_contexts`).
+        gets every option. Which combinations of them are drawn is :meth:`to_html`'s plan.
 
         Examples
         --------
@@ -928,8 +933,8 @@ class Explorer:
         controller that is not selected) would do nothing in the offline handout. For such a
         slider the combinations of the discrete controls (toggles and choices) are tried,
         those closest to the defaults first, and the first one in which moving the slider
-        changes the picture is used: the offline page then shows those toggles and choices in
-        that state while the slider moves.
+        changes the picture is used: moving it where it changes nothing shows the toggles and
+        choices in that state.
 
         Parameters
         ----------
@@ -959,43 +964,69 @@ class Explorer:
         finally:
             self._apply(saved)
 
-    def handout_size(self, frames: int | None = None, dpi: float | None = None) -> dict:
-        """Estimate the offline control's size before building it.
+    def handout_size(self, frames: int | None = None, dpi: float | None = None,
+                     max_bytes: int = HANDOUT_BYTES) -> dict:
+        """The offline control :meth:`to_html` would build, and its size, without the HTML.
 
-        Finds the setting each slider is drawn in (:meth:`handout_contexts`, which renders
-        the sliders' frames), counts the distinct frames and multiplies by the size of the
-        default frame.
+        Renders every frame of the plan, so a picture drawn by several combinations of the
+        controls is counted once, as it is stored once.
+
+        Parameters
+        ----------
+        frames, dpi, max_bytes
+            As for :meth:`to_html`.
 
         Returns
         -------
         dict
-            ``{"frames": number of distinct frames, "frame_bytes": bytes of one base64 frame,
-            "bytes": estimated HTML size, "contexts": the result of handout_contexts}``.
+            ``{"frames": number of distinct frames, "frame_bytes": bytes of the default
+            frame (base64), "bytes": estimated HTML size, "frames_per_slider": the frames per
+            slider used, "settings": settings of the toggles and choices whose slider frames
+            are pre-rendered (the defaults included), "of": the number of such settings,
+            "contexts": the result of handout_contexts}``.
+
+        Examples
+        --------
+        >>> ex = Explorer(lambda k, on: {"y": k + on}, lambda fig: {"ax": fig.add_subplot()},
+        ...               lambda a, d: a["ax"].set_title(f"{d['y']:.1f}"),
+        ...               [Slider("k", 0.0, 1.0, 0.5), Toggle("on", False)],
+        ...               figsize=(2, 1.5), handout_dpi=30, handout_frames=3)
+        >>> size = ex.handout_size()
+        >>> size["settings"], size["of"]   # k's frames with "on" off and with "on" on
+        (2, 2)
+        >>> size["frames"]  # 6 combinations; k = 1 off and k = 0 on both draw "1.0": stored once
+        5
         """
         saved = dict(self._values)
-        dpi = self.handout_dpi if dpi is None else float(dpi)
         try:
-            values = self.handout_values(frames)
-            cache: dict = {}
-            contexts = self._handout_contexts(values, dpi, cache)
-            frame = len(self._cached_frame(self.defaults, dpi, cache))
+            plan = self._handout_plan(frames, dpi, max_bytes, {})
+            frame = len(plan.frame(self.defaults))
+            pictures = {plan.frame(vals) for vals in plan.states.values()}
         finally:
             self._apply(saved)
-        n = len(self._frame_plan(values, contexts))
-        return {"frames": n, "frame_bytes": frame, "bytes": n * (frame + 8) + 6000,
-                "contexts": contexts}
+        return {"frames": len(pictures), "frame_bytes": frame,
+                "bytes": sum(len(p) + 8 for p in pictures) + 7000,
+                "frames_per_slider": plan.frames_per_slider, "settings": plan.settings,
+                "of": plan.of, "contexts": plan.contexts}
 
     def to_html(self, frames: int | None = None, dpi: float | None = None,
-                max_bytes: int = 2_500_000) -> str:
+                max_bytes: int = HANDOUT_BYTES) -> str:
         """A self-contained HTML/JavaScript control: pre-rendered frames, no kernel, no network.
 
         One ``<input type=range>`` per slider (a checkbox per toggle, a ``<select>`` per
-        choice) swaps the ``src`` of one ``<img>`` among base64 PNG frames. Each frame shows
-        one control moved with the others at their defaults; moving a control puts the others
-        back to their defaults. A slider that changes nothing with the defaults is drawn in
-        the first setting of the toggles and choices where it acts (:meth:`handout_contexts`);
-        moving it shows those toggles and choices in that setting. Nothing is loaded: no
-        http(s) URL, no require.js, no widget manager.
+        choice) swaps the ``src`` of one ``<img>`` among base64 PNG frames.
+
+        The frames are drawn for one slider at a time: moving a slider puts the other sliders
+        back to their defaults. The toggles and choices keep their setting: each slider's
+        frames are drawn in every combination of the toggles' and choices' values, so that,
+        say, a gain can be moved with the controller the reader picked. When those frames do
+        not fit ``max_bytes``, fewer frames per slider are drawn (down to 5); when they still
+        do not fit, the combinations closest to the defaults are kept while they fit, and in
+        the others moving a slider puts the toggles and choices back to their defaults. A
+        slider that changes nothing in the current setting (``zeta`` while the poles are given
+        as two real numbers) shows the setting where it acts (:meth:`handout_contexts`).
+        Identical pictures are stored once. Nothing is loaded: no http(s) URL, no require.js,
+        no widget manager.
 
         Parameters
         ----------
@@ -1004,8 +1035,9 @@ class Explorer:
         dpi : float, optional
             Resolution of the frames (default :attr:`handout_dpi`).
         max_bytes : int, default 2_500_000
-            Size budget for this control (a handout page must stay under 5 MB): when the
-            estimate exceeds it, fewer frames per slider are used (down to 3).
+            Size budget for this control (a handout page must stay under 5 MB). If even one
+            control at a time with the others at their defaults exceeds it, fewer frames per
+            slider are used (down to 3) and the toggles and choices do not keep their setting.
 
         Returns
         -------
@@ -1013,25 +1045,19 @@ class Explorer:
             An HTML fragment: ``<div class="ctrlnb-offline-explorer" ...>``. Each control has
             class ``ctrlnb-offline-control`` and ``data-ctrlnb-control="<name>"``; the image has
             class ``ctrlnb-offline-image``; the div's ``data-ctrlnb-frames`` is the number of
-            frames. The JSON payload's ``controls[k]["context"]`` is ``{name: position}`` of
-            the toggles and choices shown with slider ``k`` (``{}``: the defaults).
+            distinct frames, ``data-ctrlnb-per-slider`` the frames per slider used and
+            ``data-ctrlnb-settings`` ``"kept/all"``, the settings of the toggles and choices
+            (the defaults' included) in which the sliders' frames were drawn. The JSON payload
+            has ``frames`` (base64 PNGs), ``states`` (``"p0,p1,..."``, the controls'
+            positions, to the index of its frame) and
+            ``controls``: per control its ``kind``, ``labels``, ``default`` position,
+            ``frames`` (its frames with the other controls at their defaults) and ``context``
+            (``{name: position}`` of the toggles and choices it is shown with where it changes
+            nothing; ``{}``: the defaults).
         """
         saved = dict(self._values)
-        n = self.handout_frames if frames is None else int(frames)
-        dpi = self.handout_dpi if dpi is None else float(dpi)
-        cache: dict = {}
         try:
-            values = self.handout_values(n)
-            contexts = self._handout_contexts(values, dpi, cache)
-            frame_bytes = len(self._cached_frame(self.defaults, dpi, cache))
-            reduced = False
-            while n > 3 and len(self._frame_plan(values, contexts)) * frame_bytes > max_bytes:
-                n -= 1
-                values = self.handout_values(n)
-                reduced = True
-            if reduced:  # the contexts of the values actually shown
-                contexts = self._handout_contexts(values, dpi, cache)
-            return self._build_html(values, dpi, contexts, cache)
+            return self._build_html(self._handout_plan(frames, dpi, max_bytes, {}))
         finally:
             self._apply(saved)
 
@@ -1039,11 +1065,12 @@ class Explorer:
         """One offline frame: the figure for ``values`` as a 128-colour PNG, base64.
 
         The palette makes a frame about 3x smaller than full colour, with no visible change
-        on line plots, so the handout can afford a readable resolution.
+        on line plots, so the handout can afford a readable resolution. The live image is not
+        rendered (the caller puts the explorer back afterwards).
         """
         from PIL import Image
 
-        self._apply(values)
+        self._apply(values, render=False)
         buf = io.BytesIO()
         self.figure.savefig(buf, format="png", dpi=self.handout_dpi if dpi is None else dpi,
                             pil_kwargs={"compress_level": 1})
@@ -1067,16 +1094,15 @@ class Explorer:
 
     def _discrete_settings(self) -> list[dict]:
         """Every combination of the toggles' and choices' values other than the defaults,
-        fewest changes first (then in the order of the controls and their options)."""
+        fewest changes first, then in the order of the controls and of their options."""
         discrete = [c for c in self.controls if not isinstance(c, Slider)]
-        ordered = [[c.value, *(v for v in c.options if not v == c.value)] for c in discrete]
         combos = []
-        for combo in itertools.product(*ordered):
-            changed = {c.name: v for c, v in zip(discrete, combo, strict=True)
-                       if not v == c.value}
-            if changed:
-                combos.append(changed)
-        return sorted(combos, key=len)  # stable: product order within each count
+        for count in range(1, len(discrete) + 1):
+            for changed in itertools.combinations(discrete, count):
+                others = [[v for v in c.options if not v == c.value] for c in changed]
+                for combo in itertools.product(*others):
+                    combos.append({c.name: v for c, v in zip(changed, combo, strict=True)})
+        return combos
 
     def _handout_contexts(self, values: Mapping, dpi: float, cache: dict) -> dict:
         """The work of :meth:`handout_contexts`; frames rendered go into ``cache``."""
@@ -1105,7 +1131,8 @@ class Explorer:
         return contexts
 
     def _frame_plan(self, values: Mapping, contexts: Mapping) -> dict:
-        """``{frame key: control values}`` of every distinct frame, the default first."""
+        """``{frame key: control values}``: each control moved alone from the defaults (a
+        slider in its context), the defaults first."""
         defaults = self.defaults
         plan = {self._frame_key(self.controls, defaults): defaults}
         for c in self.controls:
@@ -1115,33 +1142,128 @@ class Explorer:
                 plan.setdefault(self._frame_key(self.controls, vals), vals)
         return plan
 
-    def _build_html(self, values: dict, dpi: float, contexts: Mapping | None = None,
-                    cache: dict | None = None) -> str:
+    def _setting_states(self, values: Mapping, setting: Mapping) -> dict:
+        """``{frame key: control values}``: one setting of the toggles and choices, and each
+        slider's values in it (the other sliders at their defaults)."""
+        base = {**self.defaults, **setting}
+        states = {self._frame_key(self.controls, base): base}
+        for c in self.controls:
+            if isinstance(c, Slider):
+                for v in values[c.name]:
+                    vals = {**base, c.name: v}
+                    states.setdefault(self._frame_key(self.controls, vals), vals)
+        return states
+
+    def _live_states(self, values: Mapping, setting: Mapping, dpi: float,
+                     cache: dict) -> dict:
+        """:meth:`_setting_states` without the sliders that change nothing in ``setting``
+        (the page shows those where they act); renders the frames into ``cache``."""
+        base = {**self.defaults, **setting}
+        states = {self._frame_key(self.controls, base): base}
+        for c in self.controls:
+            if not isinstance(c, Slider):
+                continue
+            moved = [{**base, c.name: v} for v in values[c.name]]
+            if len({self._cached_frame(vals, dpi, cache) for vals in moved}) > 1:
+                for vals in moved:
+                    states.setdefault(self._frame_key(self.controls, vals), vals)
+        return states
+
+    def _handout_plan(self, frames: int | None, dpi: float | None, max_bytes: int,
+                      cache: dict) -> _HandoutPlan:
+        """Which combinations of the controls the offline control draws (see :meth:`to_html`)."""
+        n = self.handout_frames if frames is None else int(frames)
+        dpi = self.handout_dpi if dpi is None else float(dpi)
+        values = self.handout_values(n)
+        contexts = self._handout_contexts(values, dpi, cache)
+        frame_bytes = len(self._cached_frame(self.defaults, dpi, cache))
+        # 1. one control at a time within the budget: fewer frames per slider (down to 3)
+        reduced = False
+        while n > 3 and len(self._frame_plan(values, contexts)) * frame_bytes > max_bytes:
+            n -= 1
+            values = self.handout_values(n)
+            reduced = True
+        if reduced:  # the contexts of the values actually shown
+            contexts = self._handout_contexts(values, dpi, cache)
+        settings = self._discrete_settings()
+        plan = _HandoutPlan(values, contexts, self._frame_plan(values, contexts), n,
+                            lambda vals: self._cached_frame(vals, dpi, cache),
+                            settings=1, of=1 + len(settings))
+        if not settings or reduced:
+            return plan
+        # 2. every setting of the toggles and choices, with fewer frames per slider if need
+        #    be (down to _FULL_FRAMES); the bound counts every state as a distinct picture
+        for m in range(n, min(n, _FULL_FRAMES) - 1, -1):
+            vals = values if m == n else self.handout_values(m)
+            bound = {}
+            for setting in [{}, *settings]:
+                bound.update(self._setting_states(vals, setting))
+            if len(bound) * frame_bytes <= max_bytes:
+                ctx = contexts if m == n else self._handout_contexts(vals, dpi, cache)
+                states = self._frame_plan(vals, ctx)
+                for setting in [{}, *settings]:
+                    for key, v in self._live_states(vals, setting, dpi, cache).items():
+                        states.setdefault(key, v)
+                return _HandoutPlan(vals, ctx, states, m, plan.frame, settings=plan.of,
+                                    of=plan.of)
+        # 3. the settings closest to the defaults, while their distinct pictures fit
+        states = dict(plan.states)
+        for key, v in self._live_states(values, {}, dpi, cache).items():
+            states.setdefault(key, v)
+        pictures = {plan.frame(v) for v in states.values()}
+        total = sum(len(p) for p in pictures)
+        kept = 1
+        for setting in settings:
+            new = {key: v for key, v in self._live_states(values, setting, dpi, cache).items()
+                   if key not in states}
+            extra = {plan.frame(v) for v in new.values()} - pictures
+            if total + sum(len(p) for p in extra) > max_bytes:
+                break
+            states.update(new)
+            pictures |= extra
+            total += sum(len(p) for p in extra)
+            kept += 1
+        return _HandoutPlan(values, contexts, states, n, plan.frame, settings=kept, of=plan.of)
+
+    def _offline_position(self, control: Control, values: Mapping, value) -> int:
+        """The position of ``value`` in the offline control of ``control``."""
+        if isinstance(control, Slider):
+            return values[control.name].index(value)
+        if isinstance(control, Toggle):
+            return int(bool(value))
+        return control._index(value)
+
+    def _build_html(self, plan: _HandoutPlan) -> str:
+        values, contexts = plan.values, plan.contexts
         defaults = self.defaults
-        contexts = {} if contexts is None else contexts
-        cache = {} if cache is None else cache
         frames: list[str] = []
-        index: dict[tuple, int] = {}
+        index: dict[str, int] = {}  # picture -> its position in frames
 
-        def frame_for(vals: dict) -> int:
-            key = self._frame_key(self.controls, vals)
-            if key not in index:
-                index[key] = len(frames)
-                frames.append(self._cached_frame(vals, dpi, cache))
-            return index[key]
+        def frame_for(vals: Mapping) -> int:
+            picture = plan.frame(vals)
+            if picture not in index:
+                index[picture] = len(frames)
+                frames.append(picture)
+            return index[picture]
 
-        specs = []
+        def key(vals: Mapping) -> str:
+            return ",".join(str(self._offline_position(c, values, vals[c.name]))
+                            for c in self.controls)
+
         default_frame = frame_for(defaults)
+        states = {key(vals): frame_for(vals) for vals in plan.states.values()}
+        specs = []
         for c in self.controls:
             vals = values[c.name]
             setting = dict(contexts.get(c.name, {}))
             base = {**defaults, **setting}
-            ids = [frame_for({**base, c.name: v}) for v in vals]
-            context = {name: self._by_name[name]._index(value)
-                       if isinstance(self._by_name[name], Choice) else int(bool(value))
+            context = {name: self._offline_position(self._by_name[name], values, value)
                        for name, value in setting.items()}
-            specs.append({"name": c.name, "labels": [c.label(v) for v in vals], "frames": ids,
-                          "default": next(i for i, v in enumerate(vals) if v == c.value),
+            kind = ("slider" if isinstance(c, Slider) else
+                    "toggle" if isinstance(c, Toggle) else "choice")
+            specs.append({"name": c.name, "kind": kind, "labels": [c.label(v) for v in vals],
+                          "frames": [frame_for({**base, c.name: v}) for v in vals],
+                          "default": self._offline_position(c, values, c.value),
                           "context": context})
         digest = hashlib.sha1("".join(frames).encode()).hexdigest()[:12]
         root_id = f"ctrlnb-explorer-{digest}-{self._id}"
@@ -1166,24 +1288,58 @@ class Explorer:
             rows.append(f'<label style="display:block;margin:4px 0">'
                         f'<span style="display:inline-block;min-width:9em">{desc}</span> '
                         f"{field}</label>")
-        note = "Offline handout: one control at a time, the others at their defaults"
-        if any(spec["context"] for spec in specs):
-            note += (" (a slider that acts only in another setting of the switches and lists "
-                     "shows them in that setting)")
-        payload = json.dumps({"frames": frames, "controls": specs}, separators=(",", ":"))
+        note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls),
+                             gated=any(spec["context"] for spec in specs))
+        payload = json.dumps({"frames": frames, "states": states, "controls": specs},
+                             separators=(",", ":"))
         payload = payload.replace("</", "<\\/")
         return (
             f'<div id="{root_id}" class="ctrlnb-offline-explorer" '
-            f'data-ctrlnb-frames="{len(frames)}" style="display:flex;flex-wrap:wrap;'
+            f'data-ctrlnb-frames="{len(frames)}" data-ctrlnb-per-slider="{plan.frames_per_slider}" '
+            f'data-ctrlnb-settings="{plan.settings}/{plan.of}" style="display:flex;flex-wrap:wrap;'
             f'gap:12px;align-items:flex-start">'
             f'<div class="ctrlnb-offline-controls" style="min-width:260px">'
             f'{"".join(rows)}<div style="font-size:smaller;color:#555;margin-top:6px">'
-            f"{html.escape(note)}.</div></div>"
+            f"{html.escape(note)}</div></div>"
             f'<img class="ctrlnb-offline-image" alt="explorer figure" '
             f'src="data:image/png;base64,{frames[default_frame]}">'
             f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
             f"<script>{_OFFLINE_JS.replace('ROOT_ID', root_id)}</script></div>"
         )
+
+
+@dataclass
+class _HandoutPlan:
+    """What the offline control draws: the values per control, the sliders' contexts, and
+    ``states`` (``{frame key: control values}``, every combination drawn)."""
+
+    values: dict
+    contexts: dict
+    states: dict
+    frames_per_slider: int
+    frame: Callable[[Mapping], str]  # control values -> base64 frame (rendered once)
+    settings: int  # settings of the toggles and choices that keep their setting (defaults too)
+    of: int        # all their settings
+
+
+def _offline_note(plan: _HandoutPlan, sliders: int, gated: bool) -> str:
+    """The sentence under the offline controls: what moves together and what does not."""
+    note = "Offline handout: pre-rendered frames."
+    if sliders > 1:
+        note += " Moving a slider puts the other sliders back to their defaults."
+    if plan.of > 1:
+        if plan.settings == plan.of:
+            note += " The switches and lists keep their setting."
+        elif plan.settings == 1:
+            note += " Moving a slider puts the switches and lists back to their defaults."
+        else:
+            note += (f" The switches and lists keep their setting in {plan.settings} of their "
+                     f"{plan.of} combinations (the rest did not fit the page); in the others, "
+                     "moving a slider puts them back to their defaults.")
+    if gated:
+        note += (" A slider that changes nothing in the current setting shows the setting "
+                 "where it acts.")
+    return note
 
 
 _OFFLINE_JS = """(function () {
@@ -1193,6 +1349,9 @@ _OFFLINE_JS = """(function () {
   var spec = JSON.parse(root.querySelector("script.ctrlnb-offline-frames").textContent);
   var img = root.querySelector("img.ctrlnb-offline-image");
   var inputs = root.querySelectorAll(".ctrlnb-offline-control");
+  var controls = spec.controls;
+  var defaults = controls.map(function (c) { return c["default"]; });
+  var shown = defaults.slice();
   function position(el) {
     if (el.type === "checkbox") { return el.checked ? 1 : 0; }
     return parseInt(el.value, 10);
@@ -1203,19 +1362,35 @@ _OFFLINE_JS = """(function () {
     var out = el.parentNode.querySelector("output");
     if (out) { out.textContent = c.labels[pos]; }
   }
-  function show(k) {
-    var c = spec.controls[k];
-    var pos = position(inputs[k]);
-    var context = c.context || {};
-    for (var j = 0; j < inputs.length; j++) {
-      if (j === k) { continue; }
-      var other = spec.controls[j];
-      var at = Object.prototype.hasOwnProperty.call(context, other.name)
-        ? context[other.name] : other["default"];
-      place(inputs[j], other, at);
+  function inContext(k, pos) {
+    var state = defaults.slice(), context = controls[k].context || {};
+    for (var j = 0; j < controls.length; j++) {
+      if (Object.prototype.hasOwnProperty.call(context, controls[j].name)) {
+        state[j] = context[controls[j].name];
+      }
     }
-    place(inputs[k], c, pos);
-    img.src = "data:image/png;base64," + spec.frames[c.frames[pos]];
+    state[k] = pos;
+    return state;
+  }
+  function show(k) {
+    var pos = position(inputs[k]);
+    var kept = shown.slice();
+    kept[k] = pos;
+    var reset = kept.slice();
+    for (var j = 0; j < controls.length; j++) {
+      if (j !== k && controls[j].kind === "slider") { reset[j] = defaults[j]; }
+    }
+    var alone = defaults.slice();
+    alone[k] = pos;
+    var candidates = [kept, reset, inContext(k, pos), alone];
+    for (var i = 0; i < candidates.length; i++) {
+      var frame = spec.states[candidates[i].join(",")];
+      if (frame === undefined) { continue; }
+      shown = candidates[i];
+      for (var m = 0; m < inputs.length; m++) { place(inputs[m], controls[m], shown[m]); }
+      img.src = "data:image/png;base64," + spec.frames[frame];
+      return;
+    }
   }
   Array.prototype.forEach.call(inputs, function (el, k) {
     el.addEventListener("input", function () { show(k); });

@@ -413,36 +413,75 @@ def test_handout_mode_reads_the_environment(monkeypatch):
     assert handout_mode() is False
 
 
+def _state_key(ex, values, vals) -> str:
+    """The payload's key of a combination of control values (each control's position)."""
+    parts = []
+    for c in ex.controls:
+        v = vals[c.name]
+        parts.append(values[c.name].index(v) if isinstance(c, Slider)
+                     else int(v) if isinstance(c, Toggle) else c._index(v))
+    return ",".join(map(str, parts))
+
+
 def test_handout_display_is_self_contained_html(ex, monkeypatch):
     monkeypatch.setenv("CTRLNB_HANDOUT", "1")
     values_before = ex.values
     dpi_before = ex.figure.dpi
+    png_before = ex.png
     bundle = ex._repr_mimebundle_()
     assert set(bundle) == {"text/html", "text/plain"}
     page = bundle["text/html"]
-    frames_per_control = ex.handout_values()
-    expected = 1 + sum(len(v) - 1 for v in frames_per_control.values())
     data = _payload(page)
-    assert len(data["frames"]) == expected
-    assert f'data-ctrlnb-frames="{expected}"' in page
+    frames_per_control = ex.handout_values()
+    size = ex.handout_size()
+    assert len(data["frames"]) == size["frames"] == len(set(data["frames"]))  # stored once
+    assert f'data-ctrlnb-frames="{size["frames"]}"' in page
     assert page.startswith('<div id="ctrlnb-explorer-')
     assert 'class="ctrlnb-offline-explorer"' in page
     for frame in data["frames"]:
         assert _png_ok(base64.b64decode(frame))
     # one control element per control, the right kind, indexing the frames
+    kinds = {Slider: "slider", Toggle: "toggle", Choice: "choice"}
     for control, spec in zip(ex.controls, data["controls"], strict=True):
-        assert spec["name"] == control.name
+        assert spec["name"] == control.name and spec["kind"] == kinds[type(control)]
         assert f'data-ctrlnb-control="{control.name}"' in page
         assert len(spec["frames"]) == len(frames_per_control[control.name])
-        assert all(0 <= i < expected for i in spec["frames"])
+        assert all(0 <= i < len(data["frames"]) for i in spec["frames"])
+    assert all(0 <= i < len(data["frames"]) for i in data["states"].values())
     assert page.count('type="range"') == 2
     assert page.count('type="checkbox"') == 1 and page.count("<select") == 1
     assert "addEventListener" in page and "<script>" in page
     assert not re.search(r"https?:", page)
     assert "require" not in page
     assert 'class="ctrlnb-offline-image"' in page
-    # the live explorer is left as it was
-    assert ex.values == values_before and ex.figure.dpi == dpi_before
+    # the live explorer is left as it was, its image included
+    assert ex.values == values_before and ex.figure.dpi == dpi_before and ex.png == png_before
+
+
+def test_handout_sliders_keep_the_setting_of_the_toggles_and_choices(ex):
+    """Both sliders act in every setting of ``damped`` and ``shape``: each of the four settings
+    has every position of each slider, and each state's frame is the picture of its values."""
+    page = ex.to_html()
+    data = _payload(page)
+    values = ex.handout_values()
+    size = ex.handout_size()
+    assert (size["settings"], size["of"], size["frames_per_slider"]) == (4, 4, 4)
+    defaults = ex.defaults
+    expected = set()
+    for damped in (False, True):
+        for shape in ("exp", "cos"):
+            base = {**defaults, "damped": damped, "shape": shape}
+            expected.add(_state_key(ex, values, base))
+            for name in ("pole", "gain"):
+                for v in values[name]:
+                    expected.add(_state_key(ex, values, {**base, name: v}))
+    assert set(data["states"]) == expected
+    # the frame a state points at is the figure drawn for those values
+    probe = {**defaults, "damped": True, "shape": "cos", "gain": values["gain"][-1]}
+    frame = data["frames"][data["states"][_state_key(ex, values, probe)]]
+    assert frame == ex._frame_b64(probe, ex.handout_dpi)
+    assert "The switches and lists keep their setting." in page
+    assert "Moving a slider puts the other sliders back to their defaults." in page
 
 
 def test_handout_frames_differ_and_the_default_frame_is_shared(ex):
@@ -462,15 +501,62 @@ def test_handout_values_include_ends_and_default():
         e.handout_values(frames=1)
 
 
-def test_handout_size_estimate_and_budget(ex):
-    four = ex.handout_size(frames=4)
-    three = ex.handout_size(frames=3)
-    assert four["frames"] > three["frames"]
-    # a budget too small for 4 frames per slider falls back to 3
-    page = ex.to_html(frames=4, max_bytes=four["frame_bytes"] * (three["frames"] + 1))
-    assert len(_payload(page)["frames"]) == three["frames"]
-    assert 0.5 < three["bytes"] / len(page) < 2.0
-    assert len(page) < 5_000_000
+def _states_in_every_setting(ex, frames: int) -> int:
+    """How many combinations the plan draws to keep every setting at ``frames`` per slider."""
+    values = ex.handout_values(frames)
+    per_setting = 1 + sum(len(values[c.name]) - 1 for c in ex.controls if isinstance(c, Slider))
+    settings = 1
+    for c in ex.controls:
+        if not isinstance(c, Slider):
+            settings *= len(c.options)
+    return per_setting * settings
+
+
+def _one_control_at_a_time(ex, frames: int) -> int:
+    return 1 + sum(len(v) - 1 for v in ex.handout_values(frames).values())
+
+
+def test_handout_budget_trades_frames_per_slider_then_settings(ex):
+    full = ex.handout_size(frames=6)
+    assert (full["frames_per_slider"], full["settings"], full["of"]) == (6, 4, 4)
+    fb = full["frame_bytes"]
+    # too small for every setting at 6 frames per slider, enough at 5: 5 frames, every setting
+    assert _states_in_every_setting(ex, 6) > _states_in_every_setting(ex, 5)
+    five = ex.handout_size(frames=6, max_bytes=fb * _states_in_every_setting(ex, 5))
+    assert (five["frames_per_slider"], five["settings"]) == (5, 4)
+    assert five["frames"] < full["frames"]
+    # below that, the frames per slider stay and only the defaults' setting keeps its sliders
+    budget = fb * (_one_control_at_a_time(ex, 6) + 1)
+    base = ex.handout_size(frames=6, max_bytes=budget)
+    assert (base["frames_per_slider"], base["settings"]) == (6, 1)
+    page = ex.to_html(frames=6, max_bytes=budget)
+    assert len(_payload(page)["frames"]) == base["frames"] <= _one_control_at_a_time(ex, 6)
+    assert "back to their defaults" in page and "keep their setting" not in page
+    # too small even for one control at a time: fewer frames per slider, down to 3
+    three = _one_control_at_a_time(ex, 3)
+    small = ex.handout_size(frames=6, max_bytes=fb * three)
+    assert (small["frames_per_slider"], small["settings"], small["frames"]) == (3, 1, three)
+    assert 0.5 < full["bytes"] / len(ex.to_html(frames=6)) < 2.0
+    assert len(ex.to_html(frames=6)) < 5_000_000
+
+
+def test_handout_budget_keeps_the_settings_closest_to_the_defaults():
+    e = make_explorer(handout_frames=3)
+    full = e.handout_size()
+    fb = full["frame_bytes"]
+    # room for the defaults' setting and about one more (each setting adds ~4 new pictures)
+    budget = fb * (_one_control_at_a_time(e, 3) + 6)
+    part = e.handout_size(max_bytes=budget)
+    assert part["frames_per_slider"] == 3 and 1 < part["settings"] < part["of"] == 4
+    page = e.to_html(max_bytes=budget)
+    data = _payload(page)
+    values = e.handout_values(3)
+    # the setting with one change is kept first: "damped" on (the first discrete control)
+    on = {**e.defaults, "damped": True, "pole": values["pole"][0]}
+    assert _state_key(e, values, on) in data["states"]
+    both = {**e.defaults, "damped": True, "shape": "cos", "pole": values["pole"][0]}
+    assert _state_key(e, values, both) not in data["states"]
+    assert f"in {part['settings']} of their 4 combinations" in page
 
 
 def make_gated_explorer(**kwargs) -> Explorer:
@@ -520,8 +606,22 @@ def test_a_slider_gated_by_a_toggle_is_drawn_with_the_toggle_on():
 
 def test_the_page_script_shows_the_setting_of_a_gated_slider():
     page = make_gated_explorer().to_html()
-    assert "c.context" in page and "Offline handout" in page
-    assert "shows them in that setting" in page        # the note tells the reader
+    assert "inContext" in page and "Offline handout" in page
+    assert "shows the setting where it acts" in page        # the note tells the reader
+
+
+def test_a_gated_slider_has_no_frames_where_it_changes_nothing():
+    e = make_gated_explorer()
+    data = _payload(e.to_html())
+    values = e.handout_values()
+    for shape in ("sin", "half"):
+        for v in values["k"]:
+            moved_off = {**e.defaults, "on": False, "shape": shape, "k": v}
+            moved_on = {**e.defaults, "on": True, "shape": shape, "k": v}
+            # with "on" off, k draws one picture: only its default position is stored (the
+            # page then shows k with "on" switched on); with "on" on, every position is
+            assert (_state_key(e, values, moved_off) in data["states"]) == (v == 1.0)
+            assert _state_key(e, values, moved_on) in data["states"]
 
 
 def test_a_slider_gated_by_a_choice_finds_the_option():
@@ -559,8 +659,9 @@ def test_handout_size_and_budget_count_the_frames_of_a_gated_slider():
     page = e.to_html(frames=4)
     assert len(_payload(page)["frames"]) == size["frames"]
     assert 0.5 < size["bytes"] / len(page) < 2.0
-    three = e.handout_size(frames=3)
-    small = e.to_html(frames=4, max_bytes=size["frame_bytes"] * (three["frames"] + 1))
-    data = _payload(small)
-    assert len(data["frames"]) == three["frames"] < size["frames"]
+    budget = size["frame_bytes"] * _one_control_at_a_time(e, 3)
+    data = _payload(e.to_html(frames=4, max_bytes=budget))
+    small = e.handout_size(frames=4, max_bytes=budget)
+    assert len(data["frames"]) == small["frames"] < size["frames"]
+    assert small["frames_per_slider"] == 3
     assert data["controls"][1]["context"] == {"on": 1}

@@ -134,6 +134,40 @@ def test_sample_has_typeset_math_slider_and_animation(sample_handouts, open_offl
     assert output.inner_text() == "1.0"
 
 
+def test_sample_slider_keeps_the_toggle_setting(sample_handouts, open_offline):
+    """Switch the toggle off, then move the slider: the toggle stays off, and each picture is
+    the frame pre-rendered for exactly that combination (slider position, toggle)."""
+    opened = open_offline(sample_handouts.target / "02-sample-explorer.html")
+    page = opened.page
+    root = page.locator(".ctrlnb-offline-explorer").first
+    spec = root.locator("script.ctrlnb-offline-frames").evaluate("el => JSON.parse(el.textContent)")
+    toggle = root.locator('input[type="checkbox"]')
+    slider = root.locator('input[type="range"]')
+    image = root.locator("img.ctrlnb-offline-image")
+
+    def frame(key: str) -> str:
+        return "data:image/png;base64," + spec["frames"][spec["states"][key]]
+
+    assert toggle.is_checked()                       # "damped" is on by default
+    toggle.click()
+    assert not toggle.is_checked()
+    top = int(slider.get_attribute("max"))
+    shown = []
+    for position in range(top + 1):
+        slider.evaluate("(el, v) => { el.value = String(v);"
+                        " el.dispatchEvent(new Event('input', {bubbles: true})); }", position)
+        assert not toggle.is_checked(), f"moving the slider to {position} switched the toggle on"
+        assert image.get_attribute("src") == frame(f"{position},0")
+        shown.append(image.get_attribute("src"))
+    assert len(set(shown)) == top + 1                # every position is its own picture
+    toggle.click()                                   # back on: the slider stays where it is
+    assert slider.input_value() == str(top)
+    assert image.get_attribute("src") == frame(f"{top},1") != shown[-1]
+    note = root.locator(".ctrlnb-offline-controls").inner_text()
+    assert "The switches and lists keep their setting." in note
+    assert opened.errors == []
+
+
 def test_sample_index_links_to_every_page_and_erratum(sample_handouts, open_offline):
     opened = open_offline(sample_handouts.target / "index.html")
     hrefs = opened.page.evaluate(
