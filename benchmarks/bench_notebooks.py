@@ -270,6 +270,59 @@ def redraw_rows(quick: bool) -> list[tuple[str, float, float, float, float]]:
     return rows
 
 
+def sharpness_rows(quick: bool) -> list[tuple[str, float, float, int, int]]:
+    """Every registered explorer at ``pixel_ratio`` 1 and 2, timed alternately:
+    (stem, redraw median at 1, at 2, PNG bytes at 1, at 2)."""
+    import os
+
+    from ctrlnb.explorers import REGISTRY, get
+    from ctrlnb.widgets import PIXEL_RATIO_ENV, time_redraw
+
+    def build(stem: str, ratio: int):
+        """The notebook's explorer, with the ratio a student would set in the environment."""
+        before = os.environ.get(PIXEL_RATIO_ENV)
+        os.environ[PIXEL_RATIO_ENV] = str(ratio)
+        try:
+            return get(stem)()
+        finally:
+            if before is None:
+                del os.environ[PIXEL_RATIO_ENV]
+            else:
+                os.environ[PIXEL_RATIO_ENV] = before
+
+    rows = []
+    for stem in REGISTRY:
+        if not (NOTEBOOKS / f"{stem}.ipynb").exists():
+            continue
+        print(f"  timing the {stem} explorer at pixel_ratio 1 and 2", flush=True)
+        explorers = {ratio: build(stem, ratio) for ratio in (1, 2)}
+        assert all(ex.pixel_ratio == ratio for ratio, ex in explorers.items())
+        times: dict = {1: [], 2: []}
+        for _ in range(2 if quick else 3):      # alternate, so that load hits both alike
+            for ratio, ex in explorers.items():
+                times[ratio].append(time_redraw(ex, repeats=1)["redraw"])
+        rows.append((stem, statistics.median(times[1]), statistics.median(times[2]),
+                     len(explorers[1].png), len(explorers[2].png)))
+    return rows
+
+
+def _sharpness_section(quick: bool) -> list[str]:
+    rows = sharpness_rows(quick)
+    if not rows:
+        return []
+    out = ["", "Sharper live images: each explorer built with `pixel_ratio=1` (the default) and "
+           "`pixel_ratio=2` (twice the pixels each way, for a high-DPI screen, on the same "
+           "space of the page); the median redraw of a sweep of every control (`time_redraw`, "
+           "the two explorers timed alternately) and the size of the default PNG, which is "
+           "what each move sends to the browser. No goal: this is the cost of the option.", "",
+           "| notebook | redraw at 1x (ms) | redraw at 2x (ms) | ratio | PNG at 1x (kB) "
+           "| PNG at 2x (kB) | ratio |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for stem, one, two, b1, b2 in rows:
+        out.append(f"| {stem} | {one * 1e3:.1f} | {two * 1e3:.1f} | {two / one:.2f} "
+                   f"| {b1 / 1e3:.0f} | {b2 / 1e3:.0f} | {b2 / b1:.2f} |")
+    return out
+
+
 def run(quick: bool = False) -> str:
     """Run both notebook benchmarks and return a Markdown section."""
     out = ["## Notebooks: slider redraw and suite execution", ""]
@@ -282,6 +335,7 @@ def run(quick: bool = False) -> str:
         verdict = "PASS" if ratio <= goal else "FAIL"
         out.append(f"| {stem} | {redraw * 1e3:.1f} | {floor * 1e3:.1f} | {ratio:.2f} "
                    f"| <= {goal} | {verdict} |")
+    out += _sharpness_section(quick)
     repeats = 1 if quick else 5
     rows, floor = suite_time(repeats=repeats)
     total = sum(t for _, t, _ in rows)

@@ -104,10 +104,14 @@ __all__ = [
     "handout_mode",
     "HANDOUT_BYTES",
     "HANDOUT_ENV",
+    "PIXEL_RATIO_ENV",
 ]
 
 HANDOUT_ENV = "CTRLNB_HANDOUT"
 """Name of the environment variable that switches displays to the offline HTML control."""
+
+PIXEL_RATIO_ENV = "CTRLNB_PIXEL_RATIO"
+"""Name of the environment variable giving explorers' default ``pixel_ratio`` (e.g. ``2``)."""
 
 _ERROR_STYLE = {"fc": "#c62828", "color": "white"}
 _WARNING_STYLE = {"fc": "#f9a825", "color": "black"}
@@ -201,6 +205,28 @@ _BLAS = _BlasThreads()
 
 
 # --------------------------------------------------------------------------- controls
+
+
+def _pixel_ratio(value) -> float:
+    """``Explorer(pixel_ratio=...)`` checked; None reads :data:`PIXEL_RATIO_ENV` (default 1).
+
+    >>> _pixel_ratio(2), _pixel_ratio(None) if PIXEL_RATIO_ENV not in os.environ else 1.0
+    (2.0, 1.0)
+    """
+    source = "pixel_ratio"
+    if value is None:
+        value = os.environ.get(PIXEL_RATIO_ENV, "").strip() or 1.0
+        source = f"the environment variable {PIXEL_RATIO_ENV}"
+    try:
+        ratio = float(value)
+    except (TypeError, ValueError):
+        ratio = math.nan
+    if not 1.0 <= ratio <= 4.0:
+        hint = (f" Unset it or set it to e.g. 2 (export {PIXEL_RATIO_ENV}=2)."
+                if source != "pixel_ratio" else " Use 2 for a high-DPI screen.")
+        raise ControlInputError(f"Explorer: {source} must be a number from 1 to 4 (image "
+                                f"pixels per screen pixel); got {value!r}.{hint}")
+    return ratio
 
 
 def _check_name(name, kind: str) -> str:
@@ -497,7 +523,12 @@ class Explorer:
     figsize : (float, float), default (8, 5)
         Figure size in inches.
     dpi : float, default 90
-        Resolution of the live PNG (pixels = figsize x dpi).
+        Size of the live image on the page: figsize x dpi CSS pixels.
+    pixel_ratio : float, optional
+        Image pixels per CSS pixel, from 1 to 4. On a high-DPI ("retina") screen, 2 draws the
+        live image as sharp as the screen can show it, at the cost of a slower redraw and a
+        larger PNG per move (``make bench`` measures both, "Sharper live images"). Default:
+        the environment variable ``CTRLNB_PIXEL_RATIO`` if it is set, else 1.
     title : str, optional
         A figure title (``fig.suptitle``).
     continuous_update : bool or "auto", default "auto"
@@ -532,7 +563,9 @@ class Explorer:
     Attributes
     ----------
     figure : matplotlib.figure.Figure
-        The one figure, created once.
+        The one figure, created once (its ``dpi`` is ``dpi x pixel_ratio``).
+    dpi, pixel_ratio : float
+        As given (``pixel_ratio`` resolved from the environment).
     artists : dict
         What ``setup`` returned.
     data : dict or None
@@ -586,6 +619,7 @@ class Explorer:
     def __init__(self, compute: Callable[..., Mapping], setup: Callable[[Figure], Mapping],
                  update: Callable[[Mapping, Mapping], None], controls: Sequence[Control], *,
                  figsize: tuple[float, float] = (8, 5), dpi: float = 90,
+                 pixel_ratio: float | None = None,
                  title: str | None = None, continuous_update: bool | str = "auto",
                  layout: str | None = "tight", controls_position: str = "left",
                  handout_frames: int = 9, handout_dpi: float = 80,
@@ -626,6 +660,7 @@ class Explorer:
         if int(handout_frames) < 2:
             raise ControlInputError(f"Explorer: handout_frames must be at least 2 (the two "
                                     f"ends); got {handout_frames!r}.")
+        ratio = _pixel_ratio(pixel_ratio)
 
         self._compute, self._setup, self._update = compute, setup, update
         self.controls: tuple[Control, ...] = controls
@@ -639,7 +674,9 @@ class Explorer:
         _BLAS.scan()
         self._id = next(_explorer_counter)
 
-        self.figure = Figure(figsize=(w, h), dpi=float(dpi))
+        self.dpi = float(dpi)
+        self.pixel_ratio = ratio
+        self.figure = Figure(figsize=(w, h), dpi=self.dpi * ratio)
         self._canvas = FigureCanvasAgg(self.figure)
         if title:
             self.figure.suptitle(title)
@@ -875,7 +912,7 @@ class Explorer:
         for name, w in self._control_widgets.items():
             w.value = self._values[name]
             w.observe(self._on_change, names="value")
-        width, height = (int(round(v)) for v in self.figure.bbox.size)
+        width, height = (int(round(v / self.pixel_ratio)) for v in self.figure.bbox.size)
         self._image = widgets.Image(value=self.png, format="png",
                                     layout=widgets.Layout(width=f"{width}px",
                                                           height=f"{height}px",

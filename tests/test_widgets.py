@@ -20,6 +20,7 @@ from PIL import Image
 from ctrlnb.errors import ControlInputError
 from ctrlnb.plotting import eigenvalue_title, response_layout, update_response
 from ctrlnb.widgets import (
+    PIXEL_RATIO_ENV,
     Choice,
     Explorer,
     Slider,
@@ -85,6 +86,7 @@ def ex():
 @pytest.fixture(autouse=True)
 def _no_handout_env(monkeypatch):
     monkeypatch.delenv("CTRLNB_HANDOUT", raising=False)
+    monkeypatch.delenv(PIXEL_RATIO_ENV, raising=False)
 
 
 def _png_ok(data: bytes) -> bool:
@@ -299,6 +301,48 @@ def test_slider_accepts_inside_rejects_outside(lo, span, frac, outside):
 
 
 # --------------------------------------------------------------------------- widgets
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    with Image.open(io.BytesIO(data)) as img:
+        return img.size
+
+
+def test_pixel_ratio_sharpens_the_image_at_the_same_size_on_the_page(monkeypatch):
+    monkeypatch.delenv(PIXEL_RATIO_ENV, raising=False)
+    one, two = make_explorer(), make_explorer(pixel_ratio=2)
+    assert one.pixel_ratio == 1.0 and two.pixel_ratio == 2.0 and two.dpi == one.dpi == 40
+    w, h = _png_size(one.png)
+    assert (w, h) == (160, 100)                              # 4 x 2.5 in at 40 dpi
+    assert _png_size(two.png) == (2 * w, 2 * h)
+    two.set(pole=0.5)                                        # a redraw keeps the resolution
+    assert _png_size(two.png) == (2 * w, 2 * h)
+    # on the page both take figsize x dpi CSS pixels
+    for e in (one, two):
+        assert (e.image.layout.width, e.image.layout.height) == (f"{w}px", f"{h}px")
+    # the axes sit at the same place: the layout does not depend on the resolution
+    for a, b in zip(one.figure.axes, two.figure.axes, strict=True):
+        assert np.allclose(a.get_position().bounds, b.get_position().bounds, atol=0.02)
+    # the offline frames keep their own resolution
+    assert _png_size(base64.b64decode(_payload(two.to_html(frames=2))["frames"][0])) == \
+        _png_size(base64.b64decode(_payload(one.to_html(frames=2))["frames"][0]))
+
+
+def test_pixel_ratio_from_the_environment(monkeypatch):
+    monkeypatch.setenv(PIXEL_RATIO_ENV, "2")
+    assert make_explorer().pixel_ratio == 2.0
+    assert make_explorer(pixel_ratio=1).pixel_ratio == 1.0     # an argument wins
+    monkeypatch.setenv(PIXEL_RATIO_ENV, "sharp")
+    with pytest.raises(ControlInputError, match=r"CTRLNB_PIXEL_RATIO must be a number from 1 "
+                                                r"to 4.*got 'sharp'.*export CTRLNB_PIXEL_RATIO=2"):
+        make_explorer()
+
+
+@pytest.mark.parametrize("bad", [0.5, 0, 5, -2, "x", float("nan")])
+def test_pixel_ratio_out_of_range_is_refused(bad, monkeypatch):
+    monkeypatch.delenv(PIXEL_RATIO_ENV, raising=False)
+    with pytest.raises(ControlInputError, match=r"pixel_ratio must be a number from 1 to 4"):
+        make_explorer(pixel_ratio=bad)
 
 
 def test_moving_a_widget_redraws_and_set_moves_the_widget(ex):
