@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ControlInputError
-from ..plotting import info_box
 
 __all__ = ["tracking_layout", "update_tracking", "plot_tracking", "plot_lyapunov",
            "draw_arm", "animate"]
@@ -37,7 +36,7 @@ def tracking_layout(fig, *, angles: bool = True) -> dict:
     -------
     dict
         ``"axes"`` (list), ``"q"``, ``"qd"``, ``"e"``, ``"tau"`` (pairs of lines, one per
-        joint), ``"text"`` (a text artist in the error panel).
+        joint), ``"text"`` (a text artist: the error panel's left-aligned title).
 
     Examples
     --------
@@ -68,7 +67,8 @@ def tracking_layout(fig, *, angles: bool = True) -> dict:
     ax_tau.set_ylabel("torque (N m)")
     ax_tau.set_xlabel("t (s)")
     ax_tau.legend(loc="upper right", ncol=2, fontsize="small")
-    art["text"] = info_box(ax_e, 0.01, 0.95, ha="left")
+    # the run's numbers go above the error panel, clear of the curves and the legend
+    art["text"] = ax_e.set_title("", loc="left", fontsize="small")
     return art
 
 
