@@ -1322,9 +1322,8 @@ class Explorer:
                     f'<option value="{i}"{" selected" if i == spec["default"] else ""}>'
                     f'{html.escape(label)}</option>' for i, label in enumerate(spec["labels"]))
                 field = f"<select {common}>{opts}</select>"
-            rows.append(f'<label style="display:block;margin:4px 0">'
-                        f'<span style="display:inline-block;min-width:9em">{desc}</span> '
-                        f"{field}</label>")
+            rows.append(f'<label style="display:contents"><span>{desc}</span>'
+                        f"<span>{field}</span></label>")
         note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls),
                              gated=any(spec["context"] for spec in specs))
         payload = json.dumps({"frames": frames, "states": states, "controls": specs},
@@ -1335,8 +1334,10 @@ class Explorer:
             f'data-ctrlnb-frames="{len(frames)}" data-ctrlnb-per-slider="{plan.frames_per_slider}" '
             f'data-ctrlnb-settings="{plan.settings}/{plan.of}" style="display:flex;flex-wrap:wrap;'
             f'gap:12px;align-items:flex-start">'
-            f'<div class="ctrlnb-offline-controls" style="min-width:260px">'
-            f'{"".join(rows)}<div style="font-size:smaller;color:#555;margin-top:6px">'
+            f'<div class="ctrlnb-offline-controls" style="min-width:260px;max-width:36em">'
+            f'<div style="display:grid;grid-template-columns:max-content auto;gap:6px 10px;'
+            f'align-items:center">{"".join(rows)}</div>'
+            f'<div style="font-size:smaller;color:#555;margin-top:8px">'
             f"{html.escape(note)}</div></div>"
             f'<img class="ctrlnb-offline-image" alt="explorer figure" '
             f'src="data:image/png;base64,{frames[default_frame]}">'
