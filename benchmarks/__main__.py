@@ -54,6 +54,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     parser.add_argument("--output", type=Path, default=HERE / "results.md")
     args = parser.parse_args(argv)
+    # Measure the defaults: a CTRLNB_PIXEL_RATIO exported for JupyterLab would otherwise reach
+    # every explorer and kernel started here (the sharpness table sets its own).
+    os.environ.pop("CTRLNB_PIXEL_RATIO", None)
 
     sections, failed = [], []
     for name in _modules(args.only):

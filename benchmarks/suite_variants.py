@@ -16,6 +16,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 from pathlib import Path
@@ -71,6 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("variants", nargs="*", help=f"any of {list(VARIANTS)}; default: all")
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args(argv)
+    os.environ.pop("CTRLNB_PIXEL_RATIO", None)  # the defaults, as in `make bench`
     unknown = sorted(set(args.variants) - set(VARIANTS))
     if unknown:
         parser.error(f"unknown variant(s) {unknown}; choose from {list(VARIANTS)}")

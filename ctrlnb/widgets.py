@@ -121,7 +121,7 @@ _LIVE_SECONDS = 0.25  # continuous_update="auto": redraw while dragging when fas
 _FULL_FRAMES = 5  # fewest frames per slider drawn so the toggles and choices keep their setting
 
 HANDOUT_BYTES = 2_500_000
-"""Default size budget of one offline explorer (:meth:`Explorer.to_html`); pages stay < 5 MB."""
+"""Default size budget of one offline explorer (:meth:`Explorer.to_html`): two fit a 5 MB page."""
 _explorer_counter = itertools.count(1)
 
 
@@ -214,6 +214,8 @@ def _pixel_ratio(value) -> float:
     (2.0, 1.0)
     """
     source = "pixel_ratio"
+    if isinstance(value, bool | np.bool_):
+        value = repr(bool(value))  # a switch, not a ratio: refused below
     if value is None:
         value = os.environ.get(PIXEL_RATIO_ENV, "").strip() or 1.0
         source = f"the environment variable {PIXEL_RATIO_ENV}"
@@ -222,10 +224,10 @@ def _pixel_ratio(value) -> float:
     except (TypeError, ValueError):
         ratio = math.nan
     if not 1.0 <= ratio <= 4.0:
-        hint = (f" Unset it or set it to e.g. 2 (export {PIXEL_RATIO_ENV}=2)."
-                if source != "pixel_ratio" else " Use 2 for a high-DPI screen.")
+        hint = (f" Unset it, or set it to e.g. 2 ({PIXEL_RATIO_ENV}=2 make lab), and restart "
+                "JupyterLab." if source != "pixel_ratio" else " Use 2 for a high-DPI screen.")
         raise ControlInputError(f"Explorer: {source} must be a number from 1 to 4 (image "
-                                f"pixels per screen pixel); got {value!r}.{hint}")
+                                f"pixels per CSS pixel); got {value!r}.{hint}")
     return ratio
 
 
@@ -466,6 +468,13 @@ class Choice:
         if not values:
             raise ControlInputError(f"Choice {self.name!r}: options is empty; give at least one.")
         value = values[0] if self.value is None else self.value
+        for i, v in enumerate(values):
+            twin = next((j for j in range(i) if values[j] == v), None)
+            if twin is not None:
+                raise ControlInputError(
+                    f"Choice {self.name!r}: the options must be different values; "
+                    f"{labels[twin]!r} and {labels[i]!r} both stand for {v!r}. Give each "
+                    "option its own value (a mapping {label: value} may use any values).")
         if not any(value == v for v in values):
             raise ControlInputError(f"Choice {self.name!r}: value must be one of {list(values)}; "
                                     f"got {value!r}.")
@@ -963,15 +972,15 @@ class Explorer:
         return out
 
     def handout_contexts(self, frames: int | None = None, dpi: float | None = None) -> dict:
-        """For each slider, the toggle/choice values its offline frames are drawn with.
+        """For each slider, the setting of the toggles and choices it is shown in by default.
 
         A slider whose frames are all the same picture with the other controls at their
         defaults (``zeta`` when the poles are given as two real numbers, a gain of a
-        controller that is not selected) would do nothing in the offline handout. For such a
-        slider the combinations of the discrete controls (toggles and choices) are tried,
-        those closest to the defaults first, and the first one in which moving the slider
-        changes the picture is used: moving it where it changes nothing shows the toggles and
-        choices in that state.
+        controller that is not selected) would do nothing there in the offline handout. For
+        such a slider the combinations of the discrete controls (toggles and choices) are
+        tried, those closest to the defaults first, and the first one in which moving the
+        slider changes the picture is its context: moving it in a setting where it changes
+        nothing shows the toggles and choices in that state.
 
         Parameters
         ----------
@@ -1019,7 +1028,8 @@ class Explorer:
             ``{"frames": number of distinct frames, "frame_bytes": bytes of the default
             frame (base64), "bytes": estimated HTML size, "frames_per_slider": the frames per
             slider used, "settings": settings of the toggles and choices whose slider frames
-            are pre-rendered (the defaults included), "of": the number of such settings,
+            are pre-rendered (the defaults included), "of": the number of all settings of the
+            toggles and choices (1 when there are none),
             "contexts": the result of handout_contexts}``.
 
         Examples
@@ -1042,7 +1052,7 @@ class Explorer:
         finally:
             self._apply(saved)
         return {"frames": len(pictures), "frame_bytes": frame,
-                "bytes": sum(len(p) + 8 for p in pictures) + 7000,
+                "bytes": _html_bytes(pictures, len(plan.states), len(self.controls)),
                 "frames_per_slider": plan.frames_per_slider, "settings": plan.settings,
                 "of": plan.of, "contexts": plan.contexts}
 
@@ -1056,14 +1066,21 @@ class Explorer:
         The frames are drawn for one slider at a time: moving a slider puts the other sliders
         back to their defaults. The toggles and choices keep their setting: each slider's
         frames are drawn in every combination of the toggles' and choices' values, so that,
-        say, a gain can be moved with the controller the reader picked. When those frames do
-        not fit ``max_bytes``, fewer frames per slider are drawn (down to 5); when they still
-        do not fit, the combinations closest to the defaults are kept while they fit, and in
-        the others moving a slider puts the toggles and choices back to their defaults. A
-        slider that changes nothing in the current setting (``zeta`` while the poles are given
-        as two real numbers) shows the setting where it acts (:meth:`handout_contexts`).
-        Identical pictures are stored once. Nothing is loaded: no http(s) URL, no require.js,
-        no widget manager.
+        say, a gain can be moved with the controller the reader picked. The plan, in order:
+
+        1. every combination, with ``frames`` per slider, or fewer (down to 5) if the frames
+           do not fit ``max_bytes``;
+        2. if none fits: each control alone, the others at their defaults, with ``frames``
+           per slider, plus the combinations closest to the defaults while they fit; in the
+           others, a move puts the other controls back to their defaults;
+        3. if even each control alone does not fit: that, with fewer frames per slider
+           (down to 3), and the toggles and choices do not keep their setting.
+
+        A slider that changes nothing in the current setting (``zeta`` while the poles are
+        given as two real numbers) is not drawn there: moving it shows the setting where it
+        acts (:meth:`handout_contexts`). Identical pictures are stored once. The note under
+        the controls says which of these the page does. Nothing is loaded: no http(s) URL,
+        no require.js, no widget manager.
 
         Parameters
         ----------
@@ -1072,9 +1089,9 @@ class Explorer:
         dpi : float, optional
             Resolution of the frames (default :attr:`handout_dpi`).
         max_bytes : int, default 2_500_000
-            Size budget for this control (a handout page must stay under 5 MB). If even one
-            control at a time with the others at their defaults exceeds it, fewer frames per
-            slider are used (down to 3) and the toggles and choices do not keep their setting.
+            Size budget for this control: the rendered frames plus an allowance for the HTML
+            around them must fit, unless even step 3 at 3 frames per slider does not. A
+            handout page must stay under 5 MB, so two such controls fit on one page.
 
         Returns
         -------
@@ -1086,11 +1103,11 @@ class Explorer:
             ``data-ctrlnb-settings`` ``"kept/all"``, the settings of the toggles and choices
             (the defaults' included) in which the sliders' frames were drawn. The JSON payload
             has ``frames`` (base64 PNGs), ``states`` (``"p0,p1,..."``, the controls'
-            positions, to the index of its frame) and
-            ``controls``: per control its ``kind``, ``labels``, ``default`` position,
-            ``frames`` (its frames with the other controls at their defaults) and ``context``
-            (``{name: position}`` of the toggles and choices it is shown with where it changes
-            nothing; ``{}``: the defaults).
+            positions, to the index of its frame) and ``controls``: per control its ``kind``,
+            ``labels``, ``default`` position, ``frames`` (its frames with the other controls
+            at their defaults, a slider's in its context) and ``context`` (``{name:
+            position}`` of the toggles and choices it is shown with where it changes nothing;
+            ``{}``: the defaults).
         """
         saved = dict(self._values)
         try:
@@ -1191,76 +1208,110 @@ class Explorer:
                     states.setdefault(self._frame_key(self.controls, vals), vals)
         return states
 
-    def _live_states(self, values: Mapping, setting: Mapping, dpi: float,
-                     cache: dict) -> dict:
-        """:meth:`_setting_states` without the sliders that change nothing in ``setting``
-        (the page shows those where they act); renders the frames into ``cache``."""
+    def _acting_sliders(self, values: Mapping, contexts: Mapping,
+                        frame: Callable[[Mapping], str]) -> set:
+        """Names of the sliders whose frames differ with the defaults or in their context."""
+        defaults = self.defaults
+        acting = set()
+        for c in self.controls:
+            if isinstance(c, Slider):
+                base = {**defaults, **contexts.get(c.name, {})}
+                if len({frame({**base, c.name: v}) for v in values[c.name]}) > 1:
+                    acting.add(c.name)
+        return acting
+
+    def _live_states(self, values: Mapping, setting: Mapping, frame: Callable[[Mapping], str],
+                     acting: set) -> tuple[dict, set]:
+        """:meth:`_setting_states`, leaving out each slider of ``acting`` that changes nothing
+        in ``setting`` (the page shows it where it acts); returns (states, names left out)."""
         base = {**self.defaults, **setting}
         states = {self._frame_key(self.controls, base): base}
+        left = set()
         for c in self.controls:
             if not isinstance(c, Slider):
                 continue
             moved = [{**base, c.name: v} for v in values[c.name]]
-            if len({self._cached_frame(vals, dpi, cache) for vals in moved}) > 1:
-                for vals in moved:
-                    states.setdefault(self._frame_key(self.controls, vals), vals)
-        return states
+            if c.name in acting and len({frame(vals) for vals in moved}) == 1:
+                left.add(c.name)
+                continue
+            for vals in moved:
+                states.setdefault(self._frame_key(self.controls, vals), vals)
+        return states, left
 
     def _handout_plan(self, frames: int | None, dpi: float | None, max_bytes: int,
                       cache: dict) -> _HandoutPlan:
-        """Which combinations of the controls the offline control draws (see :meth:`to_html`)."""
+        """Which combinations of the controls the offline control draws (see :meth:`to_html`).
+
+        Every size compared with ``max_bytes`` is that of the rendered frames (distinct
+        pictures), plus an allowance for the HTML around them (:func:`_html_bytes`)."""
         n = self.handout_frames if frames is None else int(frames)
         dpi = self.handout_dpi if dpi is None else float(dpi)
         values = self.handout_values(n)
         contexts = self._handout_contexts(values, dpi, cache)
-        frame_bytes = len(self._cached_frame(self.defaults, dpi, cache))
-        # 1. one control at a time within the budget: fewer frames per slider (down to 3)
-        reduced = False
-        while n > 3 and len(self._frame_plan(values, contexts)) * frame_bytes > max_bytes:
-            n -= 1
-            values = self.handout_values(n)
-            reduced = True
-        if reduced:  # the contexts of the values actually shown
-            contexts = self._handout_contexts(values, dpi, cache)
+
+        def frame(vals: Mapping) -> str:
+            return self._cached_frame(vals, dpi, cache)
+
+        def size(states: Mapping) -> int:
+            return _html_bytes({frame(v) for v in states.values()}, len(states),
+                               len(self.controls))
+
+        frame_bytes = len(frame(self.defaults))
         settings = self._discrete_settings()
-        plan = _HandoutPlan(values, contexts, self._frame_plan(values, contexts), n,
-                            lambda vals: self._cached_frame(vals, dpi, cache),
-                            settings=1, of=1 + len(settings))
-        if not settings or reduced:
-            return plan
-        # 2. every setting of the toggles and choices, with fewer frames per slider if need
-        #    be (down to _FULL_FRAMES); the bound counts every state as a distinct picture
-        for m in range(n, min(n, _FULL_FRAMES) - 1, -1):
-            vals = values if m == n else self.handout_values(m)
-            bound = {}
-            for setting in [{}, *settings]:
-                bound.update(self._setting_states(vals, setting))
-            if len(bound) * frame_bytes <= max_bytes:
-                ctx = contexts if m == n else self._handout_contexts(vals, dpi, cache)
-                states = self._frame_plan(vals, ctx)
+        of = 1 + len(settings)
+        # 1. every setting of the toggles and choices, with fewer frames per slider if need be
+        #    (down to _FULL_FRAMES): the most frames whose rendered plan fits. A frame count
+        #    that is not worth rendering is skipped: its combinations, as many default frames,
+        #    times the share that the last plan rendered kept (identical pictures are stored
+        #    once; a half before any is rendered), exceed the budget by more than 15 %.
+        if settings:
+            share = 0.5
+            for m in range(n, min(n, _FULL_FRAMES) - 1, -1):
+                vals = values if m == n else self.handout_values(m)
+                count: dict = {}
                 for setting in [{}, *settings]:
-                    for key, v in self._live_states(vals, setting, dpi, cache).items():
+                    count.update(self._setting_states(vals, setting))
+                if len(count) * frame_bytes * share > 1.15 * max_bytes:
+                    continue
+                ctx = contexts if m == n else self._handout_contexts(vals, dpi, cache)
+                acting = self._acting_sliders(vals, ctx, frame)
+                states, left = self._frame_plan(vals, ctx), False
+                for setting in [{}, *settings]:
+                    live, out = self._live_states(vals, setting, frame, acting)
+                    left = left or bool(out)
+                    for key, v in live.items():
                         states.setdefault(key, v)
-                return _HandoutPlan(vals, ctx, states, m, plan.frame, settings=plan.of,
-                                    of=plan.of)
-        # 3. the settings closest to the defaults, while their distinct pictures fit
-        states = dict(plan.states)
-        for key, v in self._live_states(values, {}, dpi, cache).items():
-            states.setdefault(key, v)
-        pictures = {plan.frame(v) for v in states.values()}
-        total = sum(len(p) for p in pictures)
+                total = size(states)
+                if total <= max_bytes:
+                    return _HandoutPlan(vals, ctx, states, m, frame, settings=of, of=of,
+                                        left_out=left)
+                share = total / (len(count) * frame_bytes)
+        # 2. one control at a time, the others at their defaults (a slider in its context);
+        #    if even that does not fit, fewer frames per slider (down to 3)
+        base = self._frame_plan(values, contexts)
+        if size(base) > max_bytes:
+            while n > 3:
+                n -= 1
+                values = self.handout_values(n)
+                contexts = self._handout_contexts(values, dpi, cache)
+                base = self._frame_plan(values, contexts)
+                if size(base) <= max_bytes:
+                    break
+            return _HandoutPlan(values, contexts, base, n, frame, settings=1, of=of,
+                                left_out=any(contexts.values()))
+        # 3. ... plus the settings closest to the defaults, while the control fits
+        acting = self._acting_sliders(values, contexts, frame)
+        live, out = self._live_states(values, {}, frame, acting)
+        states, left = {**live, **base}, bool(out)
         kept = 1
         for setting in settings:
-            new = {key: v for key, v in self._live_states(values, setting, dpi, cache).items()
-                   if key not in states}
-            extra = {plan.frame(v) for v in new.values()} - pictures
-            if total + sum(len(p) for p in extra) > max_bytes:
+            live, out = self._live_states(values, setting, frame, acting)
+            trial = {**live, **states}
+            if size(trial) > max_bytes:
                 break
-            states.update(new)
-            pictures |= extra
-            total += sum(len(p) for p in extra)
-            kept += 1
-        return _HandoutPlan(values, contexts, states, n, plan.frame, settings=kept, of=plan.of)
+            states, left, kept = trial, left or bool(out), kept + 1
+        return _HandoutPlan(values, contexts, states, n, frame, settings=kept, of=of,
+                            left_out=left)
 
     def _offline_position(self, control: Control, values: Mapping, value) -> int:
         """The position of ``value`` in the offline control of ``control``."""
@@ -1309,7 +1360,7 @@ class Explorer:
             name = html.escape(c.name)
             desc = html.escape(c.description or c.name)
             common = (f'class="ctrlnb-offline-control" data-ctrlnb-control="{name}" '
-                      f'aria-label="{desc}"')
+                      f'aria-label="{desc}" autocomplete="off"')
             if isinstance(c, Slider):
                 field = (f'<input type="range" {common} min="0" max="{len(spec["frames"]) - 1}" '
                          f'step="1" value="{spec["default"]}">'
@@ -1324,8 +1375,7 @@ class Explorer:
                 field = f"<select {common}>{opts}</select>"
             rows.append(f'<label style="display:contents"><span>{desc}</span>'
                         f"<span>{field}</span></label>")
-        note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls),
-                             gated=any(spec["context"] for spec in specs))
+        note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls))
         payload = json.dumps({"frames": frames, "states": states, "controls": specs},
                              separators=(",", ":"))
         payload = payload.replace("</", "<\\/")
@@ -1358,23 +1408,29 @@ class _HandoutPlan:
     frame: Callable[[Mapping], str]  # control values -> base64 frame (rendered once)
     settings: int  # settings of the toggles and choices that keep their setting (defaults too)
     of: int        # all their settings
+    left_out: bool  # a slider is not drawn in some setting: moved there, it shows another
 
 
-def _offline_note(plan: _HandoutPlan, sliders: int, gated: bool) -> str:
+def _html_bytes(pictures: set, states: int, controls: int) -> int:
+    """Size of an offline control with these distinct base64 ``pictures`` and ``states``
+    combinations: the pictures, the states' keys, the controls, the script."""
+    return sum(len(p) + 3 for p in pictures) + states * (2 * controls + 6) + 7000
+
+
+def _offline_note(plan: _HandoutPlan, sliders: int) -> str:
     """The sentence under the offline controls: what moves together and what does not."""
     note = "Offline handout: pre-rendered frames."
-    if sliders > 1:
+    if plan.of > 1 and plan.settings == 1:
+        note += " One control at a time: moving one puts the others back to their defaults."
+    elif sliders > 1:
         note += " Moving a slider puts the other sliders back to their defaults."
-    if plan.of > 1:
-        if plan.settings == plan.of:
-            note += " The switches and lists keep their setting."
-        elif plan.settings == 1:
-            note += " Moving a slider puts the switches and lists back to their defaults."
-        else:
-            note += (f" The switches and lists keep their setting in {plan.settings} of their "
-                     f"{plan.of} combinations (the rest did not fit the page); in the others, "
-                     "moving a slider puts them back to their defaults.")
-    if gated:
+    if plan.of > 1 and plan.settings == plan.of:
+        note += " The switches and lists keep their setting."
+    elif 1 < plan.settings < plan.of:
+        note += (f" The switches and lists keep their setting in {plan.settings} of their "
+                 f"{plan.of} combinations (the rest did not fit the page); elsewhere a move "
+                 "puts the other controls back to their defaults.")
+    if plan.left_out:
         note += (" A slider that changes nothing in the current setting shows the setting "
                  "where it acts.")
     return note
@@ -1423,13 +1479,20 @@ _OFFLINE_JS = """(function () {
     var candidates = [kept, reset, inContext(k, pos), alone];
     for (var i = 0; i < candidates.length; i++) {
       var frame = spec.states[candidates[i].join(",")];
-      if (frame === undefined) { continue; }
-      shown = candidates[i];
-      for (var m = 0; m < inputs.length; m++) { place(inputs[m], controls[m], shown[m]); }
-      img.src = "data:image/png;base64," + spec.frames[frame];
-      return;
+      if (frame !== undefined) { display(candidates[i], frame); return; }
     }
+    display(inContext(k, pos), controls[k].frames[pos]);  // its frames are always there
   }
+  function display(state, frame) {
+    shown = state;
+    for (var m = 0; m < inputs.length; m++) { place(inputs[m], controls[m], shown[m]); }
+    img.src = "data:image/png;base64," + spec.frames[frame];
+  }
+  // a reloaded page may keep the positions the reader left: show them if they were drawn
+  var restored = Array.prototype.map.call(inputs, position);
+  var start = spec.states[restored.join(",")];
+  if (start === undefined) { display(defaults, spec.states[defaults.join(",")]); }
+  else { display(restored, start); }
   Array.prototype.forEach.call(inputs, function (el, k) {
     el.addEventListener("input", function () { show(k); });
     el.addEventListener("change", function () { show(k); });

@@ -334,11 +334,11 @@ def test_pixel_ratio_from_the_environment(monkeypatch):
     assert make_explorer(pixel_ratio=1).pixel_ratio == 1.0     # an argument wins
     monkeypatch.setenv(PIXEL_RATIO_ENV, "sharp")
     with pytest.raises(ControlInputError, match=r"CTRLNB_PIXEL_RATIO must be a number from 1 "
-                                                r"to 4.*got 'sharp'.*export CTRLNB_PIXEL_RATIO=2"):
+                                                r"to 4.*got 'sharp'.*restart JupyterLab"):
         make_explorer()
 
 
-@pytest.mark.parametrize("bad", [0.5, 0, 5, -2, "x", float("nan")])
+@pytest.mark.parametrize("bad", [0.5, 0, 5, -2, "x", float("nan"), True])
 def test_pixel_ratio_out_of_range_is_refused(bad, monkeypatch):
     monkeypatch.delenv(PIXEL_RATIO_ENV, raising=False)
     with pytest.raises(ControlInputError, match=r"pixel_ratio must be a number from 1 to 4"):
@@ -545,62 +545,89 @@ def test_handout_values_include_ends_and_default():
         e.handout_values(frames=1)
 
 
-def _states_in_every_setting(ex, frames: int) -> int:
-    """How many combinations the plan draws to keep every setting at ``frames`` per slider."""
-    values = ex.handout_values(frames)
-    per_setting = 1 + sum(len(values[c.name]) - 1 for c in ex.controls if isinstance(c, Slider))
-    settings = 1
-    for c in ex.controls:
-        if not isinstance(c, Slider):
-            settings *= len(c.options)
-    return per_setting * settings
-
-
 def _one_control_at_a_time(ex, frames: int) -> int:
     return 1 + sum(len(v) - 1 for v in ex.handout_values(frames).values())
 
 
+def _fewer_settings(ex, frames: int, size: dict) -> dict:
+    """Shrink the budget below ``size`` until the plan keeps one setting fewer."""
+    smaller = ex.handout_size(frames=frames, max_bytes=size["bytes"] - 1)
+    assert smaller["settings"] < size["settings"] or smaller["frames_per_slider"] < frames
+    return smaller
+
+
+# The explorer's axes only widen ("grow"), so a frame's bytes depend a little on the frames drawn
+# before it: the budgets below leave a margin far smaller than one setting's frames.
 def test_handout_budget_trades_frames_per_slider_then_settings(ex):
     full = ex.handout_size(frames=6)
     assert (full["frames_per_slider"], full["settings"], full["of"]) == (6, 4, 4)
-    fb = full["frame_bytes"]
-    # too small for every setting at 6 frames per slider, enough at 5: 5 frames, every setting
-    assert _states_in_every_setting(ex, 6) > _states_in_every_setting(ex, 5)
-    five = ex.handout_size(frames=6, max_bytes=fb * _states_in_every_setting(ex, 5))
-    assert (five["frames_per_slider"], five["settings"]) == (5, 4)
-    assert five["frames"] < full["frames"]
-    # below that, the frames per slider stay and only the defaults' setting keeps its sliders
-    budget = fb * (_one_control_at_a_time(ex, 6) + 1)
-    base = ex.handout_size(frames=6, max_bytes=budget)
-    assert (base["frames_per_slider"], base["settings"]) == (6, 1)
+    # a budget that fits every setting at 5 frames per slider but not at 6: 5, every setting
+    five = ex.handout_size(frames=5)
+    assert five["bytes"] < full["bytes"]
+    between = (five["bytes"] + full["bytes"]) // 2
+    at_five = ex.handout_size(frames=6, max_bytes=between)
+    assert (at_five["frames_per_slider"], at_five["settings"]) == (5, 4)
+    assert at_five["frames"] < full["frames"]
+    # below that: 6 frames per slider again, and the settings closest to the defaults ...
+    plan = ex.handout_size(frames=6, max_bytes=int(five["bytes"] * 0.97))
+    assert plan["frames_per_slider"] == 6 and plan["settings"] < 4
+    while plan["settings"] > 1:                      # ... fewer of them as the budget shrinks
+        plan = _fewer_settings(ex, 6, plan)
+        assert plan["frames_per_slider"] == 6
+    # only the defaults' setting: each control alone
+    assert plan["frames"] <= _one_control_at_a_time(ex, 6)
+    budget = plan["bytes"] + 500
     page = ex.to_html(frames=6, max_bytes=budget)
-    assert len(_payload(page)["frames"]) == base["frames"] <= _one_control_at_a_time(ex, 6)
-    assert "back to their defaults" in page and "keep their setting" not in page
-    # too small even for one control at a time: fewer frames per slider, down to 3
-    three = _one_control_at_a_time(ex, 3)
-    small = ex.handout_size(frames=6, max_bytes=fb * three)
-    assert (small["frames_per_slider"], small["settings"], small["frames"]) == (3, 1, three)
-    assert 0.5 < full["bytes"] / len(ex.to_html(frames=6)) < 2.0
-    assert len(ex.to_html(frames=6)) < 5_000_000
+    assert len(page) <= budget and len(_payload(page)["frames"]) == plan["frames"]
+    assert "One control at a time: moving one puts the others back" in page
+    assert "keep their setting" not in page
+    # too small even for that: fewer frames per slider, down to 3
+    small = ex.handout_size(frames=6, max_bytes=int(plan["bytes"] * 0.9))
+    assert small["frames_per_slider"] < 6 and small["settings"] == 1
+    assert ex.handout_size(frames=6, max_bytes=1)["frames_per_slider"] == 3
+    # each page stays within its budget, the HTML around the frames included, and the
+    # estimate is close to the page
+    for budget, size in [(2_500_000, full), (between, at_five)]:
+        html_page = ex.to_html(frames=6, max_bytes=budget)
+        assert len(html_page) <= budget
+        assert 0.9 < len(html_page) / size["bytes"] <= 1.02
 
 
 def test_handout_budget_keeps_the_settings_closest_to_the_defaults():
     e = make_explorer(handout_frames=3)
-    full = e.handout_size()
-    fb = full["frame_bytes"]
-    # room for the defaults' setting and about one more (each setting adds ~4 new pictures)
-    budget = fb * (_one_control_at_a_time(e, 3) + 6)
-    part = e.handout_size(max_bytes=budget)
-    assert part["frames_per_slider"] == 3 and 1 < part["settings"] < part["of"] == 4
-    page = e.to_html(max_bytes=budget)
+    plan = e.handout_size()
+    assert plan["settings"] == plan["of"] == 4
+    while plan["settings"] > 2:
+        plan = _fewer_settings(e, 3, plan)
+    assert (plan["frames_per_slider"], plan["settings"]) == (3, 2)
+    page = e.to_html(max_bytes=plan["bytes"])
     data = _payload(page)
     values = e.handout_values(3)
-    # the setting with one change is kept first: "damped" on (the first discrete control)
+    # the one setting kept besides the defaults is "damped" on: one change, the first control
     on = {**e.defaults, "damped": True, "pole": values["pole"][0]}
     assert _state_key(e, values, on) in data["states"]
-    both = {**e.defaults, "damped": True, "shape": "cos", "pole": values["pole"][0]}
-    assert _state_key(e, values, both) not in data["states"]
-    assert f"in {part['settings']} of their 4 combinations" in page
+    cos = {**e.defaults, "shape": "cos", "pole": values["pole"][0]}
+    assert _state_key(e, values, cos) not in data["states"]
+    assert "keep their setting in 2 of their 4 combinations" in page
+    assert "elsewhere a move puts the other controls back to their defaults" in page
+
+
+def test_handout_size_keeps_the_frames_per_slider_it_can():
+    """A large ``handout_frames`` that does not fit is brought down to where every setting
+    fits, not cut to where each control alone fits."""
+    e = Explorer(lambda k, on: {"y": k * (2.0 if on else 1.0)},
+                 lambda fig: {"ax": fig.add_subplot()},
+                 lambda a, d: a["ax"].set_title(f"{d['y']:.2f}"),
+                 [Slider("k", 0.0, 1.0, 0.5, step=0.05), Toggle("on", False)],
+                 figsize=(2, 1.5), dpi=30, handout_dpi=30, handout_frames=12)
+    budget = e.handout_size(frames=6)["bytes"]
+    size = e.handout_size(max_bytes=budget)
+    assert size["settings"] == size["of"] == 2 and size["frames_per_slider"] >= 6
+
+
+def test_a_choice_needs_distinct_values():
+    with pytest.raises(ControlInputError, match=r"'lecture' and 'same' both stand for 1\.0"):
+        Choice("gain", {"lecture": 1.0, "same": 1.0, "double": 2.0})
 
 
 def make_gated_explorer(**kwargs) -> Explorer:

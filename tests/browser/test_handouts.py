@@ -73,10 +73,73 @@ def check_offline_page(opened) -> None:
                 f"explorer {k}: no position of slider {name!r} changes the figure (with the "
                 f"other controls at their defaults)")
             assert all(src.startswith("data:image/png;base64,") for src in seen)
+    check_offline_states(page)
     # nothing left the file system, nothing failed to load, nothing complained
     assert opened.blocked == [], f"requests that left the file: {opened.blocked}"
     assert opened.failed == [], f"resources that failed to load: {opened.failed}"
     assert opened.errors == [], f"console errors: {opened.errors}"
+
+
+# A seeded random walk over an offline explorer's controls, in the page itself. After each move
+# it checks that the moved control shows the chosen position, that the picture is the frame
+# drawn for the positions now shown, and the rules of the page: a slider moved in a setting
+# where its frames were drawn keeps the switches and lists; a switch or list changed to a
+# setting that was drawn with the slider now shown keeps everything else.
+_WALK = """([root, moves]) => {
+  const spec = JSON.parse(root.querySelector('script.ctrlnb-offline-frames').textContent);
+  const img = root.querySelector('img.ctrlnb-offline-image');
+  const inputs = Array.from(root.querySelectorAll('.ctrlnb-offline-control'));
+  const controls = spec.controls;
+  const pos = el => el.type === 'checkbox' ? (el.checked ? 1 : 0) : parseInt(el.value, 10);
+  const shown = () => inputs.map(pos);
+  const frame = st => {
+    const i = spec.states[st.join(',')];
+    return i === undefined ? null : 'data:image/png;base64,' + spec.frames[i];
+  };
+  let seed = 12345;  // Park-Miller: exact in double precision
+  const rand = n => { seed = (seed * 16807) % 2147483647; return seed % n; };
+  const problems = [], seen = new Set();
+  for (let step = 0; step < moves; step++) {
+    const before = shown();
+    seen.add(before.join(','));
+    const k = rand(inputs.length), c = controls[k], count = c.labels.length;
+    const p = (before[k] + 1 + rand(count - 1)) % count;
+    const el = inputs[k];
+    if (el.type === 'checkbox') { el.checked = p === 1; }
+    else { el.value = String(p); }
+    el.dispatchEvent(new Event(el.type === 'range' ? 'input' : 'change'));
+    const after = shown();
+    const say = what => problems.push(
+      `${what}: ${c.name} -> ${p} from [${before}] gave [${after}]`);
+    if (after[k] !== p) { say('the control does not show the chosen position'); }
+    if (frame(after) === null) { say('no frame for the positions shown'); }
+    else if (img.src !== frame(after)) { say('the picture is not the frame of the positions'); }
+    const expect = before.slice();
+    expect[k] = p;
+    if (c.kind === 'slider') {
+      controls.forEach((o, j) => {
+        if (j !== k && o.kind === 'slider') { expect[j] = o['default']; }
+      });
+    }
+    if (frame(expect) !== null && after.join(',') !== expect.join(',')) {
+      say(c.kind === 'slider' ? 'the switches and lists were not kept'
+                              : 'the other controls were not kept');
+    }
+    if (problems.length >= 10) { break; }
+  }
+  return {problems: problems, states: seen.size, drawn: Object.keys(spec.states).length};
+}"""
+
+
+def check_offline_states(page, moves: int = 1500) -> list[dict]:
+    """Walk every offline explorer on ``page`` (see _WALK); return each walk's report."""
+    reports = []
+    explorers = page.locator(".ctrlnb-offline-explorer")
+    for k in range(explorers.count()):
+        report = page.evaluate(_WALK, [explorers.nth(k).element_handle(), moves])
+        assert report["problems"] == [], f"explorer {k}: {report['problems']}"
+        reports.append(report)
+    return reports
 
 
 def check_local_links(opened, folder: Path) -> None:
@@ -217,3 +280,75 @@ def test_course_index_lists_every_notebook(course_handouts):
 def test_course_pages_under_limit(course_handouts):
     sizes = {p.page: p.nbytes for p in course_handouts.pages}
     assert all(n < 5_000_000 for n in sizes.values()), sizes
+
+
+# -- the offline explorer's rules, on a small explorer, in each of its plans ------------------
+
+
+def _gated_explorer():
+    """Slider ``a`` acts everywhere; slider ``k`` only with the toggle ``on``; the choice
+    ``shape`` scales the curve."""
+    import numpy as np
+
+    from ctrlnb.widgets import Choice, Explorer, Slider, Toggle
+
+    t = np.linspace(0, 4, 41)
+
+    def compute(a, k, on, shape):
+        y = a * np.sin(t) + (k * t if on else 0.0)
+        return {"y": y * {"sin": 1.0, "half": 0.5, "third": 0.33}[shape]}
+
+    def setup(fig):
+        ax = fig.add_subplot()
+        (line,) = ax.plot(t, 0 * t)
+        ax.set_ylim(-3, 12)
+        return {"line": line}
+
+    def update(artists, data):
+        artists["line"].set_ydata(data["y"])
+
+    return Explorer(compute, setup, update,
+                    [Slider("a", 0.0, 2.0, 1.0, step=0.5), Slider("k", 0.0, 2.0, 1.0, step=0.5),
+                     Toggle("on", False), Choice("shape", ["sin", "half", "third"])],
+                    figsize=(3, 2), dpi=40, handout_dpi=30, handout_frames=5)
+
+
+def _budget_for(ex, plan: str) -> int:
+    size = ex.handout_size()
+    if plan == "every setting":
+        return 2_500_000
+    if plan == "fewest frames":
+        return 1
+    want = (lambda s: 1 < s["settings"] < s["of"]) if plan == "some settings" \
+        else (lambda s: s["settings"] == 1)
+    while not want(size):
+        size = ex.handout_size(max_bytes=size["bytes"] - 1)
+    return size["bytes"] + 200
+
+
+@pytest.mark.parametrize("plan", ["every setting", "some settings", "defaults only",
+                                  "fewest frames"])
+def test_offline_explorer_rules_in_every_plan(open_offline, tmp_path, plan):
+    ex = _gated_explorer()
+    fragment = ex.to_html(max_bytes=_budget_for(ex, plan))
+    page_file = tmp_path / "explorer.html"
+    page_file.write_text(f'<!DOCTYPE html><html><head><meta charset="utf-8"></head>'
+                         f'<body data-mathjax="done">{fragment}</body></html>', encoding="utf-8")
+    opened = open_offline(page_file)
+    (report,) = check_offline_states(opened.page, moves=600)
+    assert report["states"] >= min(report["drawn"], 12)   # the walk went round the plan
+    root = opened.page.locator(".ctrlnb-offline-explorer")
+    settings = root.get_attribute("data-ctrlnb-settings")
+    kept, of = (int(x) for x in settings.split("/"))
+    assert of == 6 and {"every setting": kept == 6, "some settings": 1 < kept < 6,
+                        "defaults only": kept == 1, "fewest frames": kept == 1}[plan]
+    # k changes nothing with "on" off: moving it there shows "on" switched on
+    root.locator('input[data-ctrlnb-control="on"]').evaluate(
+        "el => { el.checked = false; el.dispatchEvent(new Event('change')); }")
+    root.locator('input[data-ctrlnb-control="k"]').evaluate(
+        "el => { el.value = '0'; el.dispatchEvent(new Event('input')); }")
+    assert root.locator('input[data-ctrlnb-control="on"]').is_checked()
+    note = root.locator(".ctrlnb-offline-controls").inner_text()
+    assert "shows the setting where it acts" in note
+    assert ("keep their setting." in note) == (plan == "every setting")
+    assert opened.errors == [] and opened.blocked == []
