@@ -474,7 +474,7 @@ class Choice:
                 raise ControlInputError(
                     f"Choice {self.name!r}: the options must be different values; "
                     f"{labels[twin]!r} and {labels[i]!r} both stand for {v!r}. Give each "
-                    "option its own value (a mapping {label: value} may use any values).")
+                    "option its own value, or drop one of the two.")
         if not any(value == v for v in values):
             raise ControlInputError(f"Choice {self.name!r}: value must be one of {list(values)}; "
                                     f"got {value!r}.")
