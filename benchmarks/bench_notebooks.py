@@ -250,19 +250,27 @@ def suite_time(repeats: int) -> tuple[list[tuple[str, float, list[float]]], floa
     return rows, statistics.median(floors)
 
 
-def redraw_rows(quick: bool) -> list[tuple[str, float, float, float, float]]:
-    """Time every registered explorer: (stem, redraw median, floor median, ratio, goal)."""
+def _explorer_factories() -> list[tuple[str, object]]:
+    """(stem, factory) of every registered explorer whose notebook exists and imports."""
     from ctrlnb.explorers import REGISTRY, get
-    from ctrlnb.widgets import time_redraw
 
-    rows = []
+    found = []
     for stem in REGISTRY:
         if not (NOTEBOOKS / f"{stem}.ipynb").exists():
             continue
         try:
-            factory = get(stem)
+            found.append((stem, get(stem)))
         except ImportError:
             continue
+    return found
+
+
+def redraw_rows(quick: bool) -> list[tuple[str, float, float, float, float]]:
+    """Time every registered explorer: (stem, redraw median, floor median, ratio, goal)."""
+    from ctrlnb.widgets import time_redraw
+
+    rows = []
+    for stem, factory in _explorer_factories():
         print(f"  timing the {stem} explorer", flush=True)
         timing = time_redraw(factory(), repeats=3 if quick else 7)
         rows.append((stem, timing["redraw"], timing["floor"], timing["ratio"],
@@ -275,15 +283,14 @@ def sharpness_rows(quick: bool) -> list[tuple[str, float, float, int, int]]:
     (stem, redraw median at 1, at 2, PNG bytes at 1, at 2)."""
     import os
 
-    from ctrlnb.explorers import REGISTRY, get
     from ctrlnb.widgets import PIXEL_RATIO_ENV, time_redraw
 
-    def build(stem: str, ratio: int):
+    def build(factory, ratio: int):
         """The notebook's explorer, with the ratio a student would set in the environment."""
         before = os.environ.get(PIXEL_RATIO_ENV)
         os.environ[PIXEL_RATIO_ENV] = str(ratio)
         try:
-            return get(stem)()
+            return factory()
         finally:
             if before is None:
                 del os.environ[PIXEL_RATIO_ENV]
@@ -291,11 +298,9 @@ def sharpness_rows(quick: bool) -> list[tuple[str, float, float, int, int]]:
                 os.environ[PIXEL_RATIO_ENV] = before
 
     rows = []
-    for stem in REGISTRY:
-        if not (NOTEBOOKS / f"{stem}.ipynb").exists():
-            continue
+    for stem, factory in _explorer_factories():
         print(f"  timing the {stem} explorer at pixel_ratio 1 and 2", flush=True)
-        explorers = {ratio: build(stem, ratio) for ratio in (1, 2)}
+        explorers = {ratio: build(factory, ratio) for ratio in (1, 2)}
         assert all(ex.pixel_ratio == ratio for ratio, ex in explorers.items())
         times: dict = {1: [], 2: []}
         for _ in range(2 if quick else 3):      # alternate, so that load hits both alike

@@ -1196,18 +1196,6 @@ class Explorer:
                 plan.setdefault(self._frame_key(self.controls, vals), vals)
         return plan
 
-    def _setting_states(self, values: Mapping, setting: Mapping) -> dict:
-        """``{frame key: control values}``: one setting of the toggles and choices, and each
-        slider's values in it (the other sliders at their defaults)."""
-        base = {**self.defaults, **setting}
-        states = {self._frame_key(self.controls, base): base}
-        for c in self.controls:
-            if isinstance(c, Slider):
-                for v in values[c.name]:
-                    vals = {**base, c.name: v}
-                    states.setdefault(self._frame_key(self.controls, vals), vals)
-        return states
-
     def _acting_sliders(self, values: Mapping, contexts: Mapping,
                         frame: Callable[[Mapping], str]) -> set:
         """Names of the sliders whose frames differ with the defaults or in their context."""
@@ -1222,8 +1210,10 @@ class Explorer:
 
     def _live_states(self, values: Mapping, setting: Mapping, frame: Callable[[Mapping], str],
                      acting: set) -> tuple[dict, set]:
-        """:meth:`_setting_states`, leaving out each slider of ``acting`` that changes nothing
-        in ``setting`` (the page shows it where it acts); returns (states, names left out)."""
+        """``{frame key: control values}`` of one setting of the toggles and choices and each
+        slider's values in it (the other sliders at their defaults), leaving out each slider
+        of ``acting`` that changes nothing in ``setting`` (the page shows it where it acts);
+        returns (states, names left out). With ``acting`` empty nothing is rendered."""
         base = {**self.defaults, **setting}
         states = {self._frame_key(self.controls, base): base}
         left = set()
@@ -1270,7 +1260,7 @@ class Explorer:
                 vals = values if m == n else self.handout_values(m)
                 count: dict = {}
                 for setting in [{}, *settings]:
-                    count.update(self._setting_states(vals, setting))
+                    count.update(self._live_states(vals, setting, frame, set())[0])
                 if len(count) * frame_bytes * share > 1.15 * max_bytes:
                     continue
                 ctx = contexts if m == n else self._handout_contexts(vals, dpi, cache)
