@@ -36,6 +36,26 @@ __all__ = [
 
 UNSTABLE_COLOR = "#c62828"
 _GUIDE = {"color": "0.55", "linewidth": 0.8, "zorder": 0}
+_LEGEND_PLACES = ("best", "upper right", "upper left", "lower left", "lower right", "right",
+                  "center left", "center right", "lower center", "upper center", "center",
+                  "outside")
+
+
+def _legend(ax, where: str, **kwargs):
+    """Draw ``ax``'s legend at ``where``: a matplotlib location, or ``"outside"`` (right of
+    the axes, level with its top, for curves that fill the whole axes, like a sinusoid)."""
+    if where == "outside":
+        return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                         **kwargs)
+    return ax.legend(loc=where, **kwargs)
+
+
+def _check_legend(where, caller: str) -> str:
+    if not isinstance(where, str) or where not in _LEGEND_PLACES:
+        raise ControlInputError(
+            f"{caller}: legend must be one of {', '.join(map(repr, _LEGEND_PLACES))}; got "
+            f"{where!r}. Use 'outside' when the curves fill the axes (e.g. a sinusoid).")
+    return where
 
 
 # --------------------------------------------------------------------------- titles
@@ -359,7 +379,7 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
                     controls: Sequence[str] = ("$u$",), *, references: Sequence[str] = (),
                     with_poles: bool = True, discrete: bool = False, time_label: str = "time",
                     state_label: str = "states", control_label: str = "control",
-                    autoscale: str = "fit") -> dict:
+                    autoscale: str = "fit", legend: str = "upper right") -> dict:
     """Create the standard explorer layout: states over control, poles on the right.
 
     Meant for an :class:`~ctrlnb.widgets.Explorer`'s ``setup``; fill it with
@@ -382,6 +402,9 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
         Axis labels.
     autoscale : {"fit", "grow", "fixed"}, default "fit"
         How :func:`update_response` rescales the value axes (see :func:`rescale`).
+    legend : str, default "upper right"
+        Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...) or
+        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid).
 
     Returns
     -------
@@ -404,6 +427,7 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
     if autoscale not in ("fit", "grow", "fixed"):
         raise ControlInputError(f"response_layout: autoscale must be 'fit', 'grow' or "
                                 f"'fixed'; got {autoscale!r}.")
+    legend = _check_legend(legend, "response_layout")
     if with_poles:
         grid = fig.add_gridspec(2, 2, width_ratios=(2.3, 1.0))
         ax_states = fig.add_subplot(grid[0, 0])
@@ -423,9 +447,9 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
     ax_states.tick_params(labelbottom=False)
     for ax in (ax_states, ax_control):
         ax.grid(True, alpha=0.3)
-    ax_states.legend(loc="upper right", fontsize="small")
+    _legend(ax_states, legend, fontsize="small")
     if len(controls) > 1:
-        ax_control.legend(loc="upper right", fontsize="small")
+        _legend(ax_control, legend, fontsize="small")
     poles = PolesArtist(ax_poles, discrete=discrete) if with_poles else None
     return {"fig": fig, "ax_states": ax_states, "ax_control": ax_control, "ax_poles": ax_poles,
             "states": state_lines, "controls": control_lines, "references": ref_lines,
@@ -497,7 +521,8 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
 def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | None = None, *,
                   control_labels: Sequence[str] | None = None, refs=None,
                   ref_labels: Sequence[str] | None = None, poles=None, fig=None,
-                  figsize: tuple[float, float] = (7, 5), xlabel: str = "time"):
+                  figsize: tuple[float, float] = (7, 5), xlabel: str = "time",
+                  legend: str = "best"):
     """The lectures' MATLAB figure: states on top, control below, eigenvalues in the title.
 
     Mirrors ``subplot(2,1,1); plot(t,x); legend(...); ylabel('states'); title(...)`` and
@@ -527,6 +552,9 @@ def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | Non
     figsize : (float, float), default (7, 5)
         Size of a new figure.
     xlabel : str, default "time"
+    legend : str, default "best"
+        Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...) or
+        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid).
 
     Returns
     -------
@@ -543,6 +571,7 @@ def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | Non
     >>> ax1.get_title(), ax2.get_ylabel(), len(ax1.lines)
     ('$\\\\lambda_A$ are -2 and -3', 'Control', 2)
     """
+    legend = _check_legend(legend, "plot_response")
     t = np.asarray(t, dtype=float).ravel()
     xs = np.asarray(x, dtype=float)
     xs = xs.reshape(-1, 1) if xs.ndim == 1 else xs
@@ -580,7 +609,7 @@ def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | Non
                                     "reference(s); give one label per reference.")
         for k in range(count):
             ax1.plot(t, rs[:, k], linestyle="--", label=rlabels[k])
-    ax1.legend()
+    _legend(ax1, legend)
     ax1.set_ylabel("states")
     ax1.set_xlabel(xlabel)
     if title is None and poles is not None:
@@ -591,7 +620,7 @@ def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | Non
         label = control_labels[k] if control_labels is not None else None
         ax2.plot(t, us[:, k], label=label)
     if control_labels is not None:
-        ax2.legend()
+        _legend(ax2, legend)
     ax2.set_ylabel("Control")
     ax2.set_xlabel(xlabel)
     fig.tight_layout()

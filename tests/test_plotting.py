@@ -213,6 +213,61 @@ def test_plot_response_with_references_and_two_controls():
     np.testing.assert_allclose(ax1.lines[1].get_ydata(), 4.0)
 
 
+def _legend_clear_of_the_curves(fig, ax) -> bool:
+    """True when ``ax``'s legend box lies wholly right of the axes, in the figure."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    box = ax.get_legend().get_window_extent(renderer)
+    return box.x0 > ax.get_window_extent(renderer).x1 and box.x1 <= fig.bbox.x1
+
+
+def test_plot_response_legend_outside_keeps_a_sinusoid_uncovered():
+    # a tracked sinusoid fills its axes: "best" has no free corner, "outside" goes right of it
+    t = np.linspace(0, 25, 251)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = Figure(figsize=(7, 5))
+    FigureCanvasAgg(fig)
+    _, (ax1, ax2) = plot_response(t, np.sin(2 * t - 0.3), np.column_stack([t, t]),
+                                  refs=np.sin(2 * t)[:, None], ref_labels=["sin"],
+                                  control_labels=["commanded", "actual"], fig=fig,
+                                  legend="outside")
+    assert _legend_clear_of_the_curves(fig, ax1) and _legend_clear_of_the_curves(fig, ax2)
+    # both panels keep one width, so their time axes line up
+    assert ax1.get_position().x1 == pytest.approx(ax2.get_position().x1)
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    _, (ax1, _) = plot_response(t, t, t, fig=fig, legend="lower right")
+    fig.canvas.draw()
+    box, axes = ax1.get_legend().get_window_extent(), ax1.get_window_extent()
+    assert box.x0 > (axes.x0 + axes.x1) / 2 and box.y1 < (axes.y0 + axes.y1) / 2
+
+
+def test_legend_places_are_checked():
+    t = np.linspace(0, 1, 5)
+    for bad in ("outside left", "", None, 3):
+        with pytest.raises(ControlInputError, match="legend must be one of .*'outside'"):
+            plot_response(t, t, t, fig=Figure(), legend=bad)
+        with pytest.raises(ControlInputError, match="response_layout: legend"):
+            response_layout(Figure(), legend=bad)
+
+
+def test_response_layout_legend_outside():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = Figure(figsize=(8, 4.5))
+    FigureCanvasAgg(fig)
+    art = response_layout(fig, states=("$x_1$",), controls=("commanded", "actual"),
+                          references=("r",), legend="outside")
+    fig.tight_layout()
+    assert _legend_clear_of_the_curves(fig, art["ax_states"])
+    assert _legend_clear_of_the_curves(fig, art["ax_control"])
+    # the legends sit between the response axes and the poles axes, not over the poles
+    renderer = fig.canvas.get_renderer()
+    poles_x0 = art["ax_poles"].get_window_extent(renderer).x0
+    assert art["ax_states"].get_legend().get_window_extent(renderer).x1 < poles_x0
+
+
 def test_plot_response_without_fig_uses_pyplot():
     t = np.linspace(0, 1, 5)
     fig, _ = plot_response(t, t, t)

@@ -156,7 +156,8 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
 
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$",), references=(r"$\sin 2t$",),
-                          controls=("commanded $u_c$", "actual $u$"), with_poles=True)
+                          controls=("commanded $u_c$", "actual $u$"), with_poles=True,
+                          legend="outside")
     art["text"] = info_box(art["ax_control"], 0.02, 0.92, ha="left")
     return art
 

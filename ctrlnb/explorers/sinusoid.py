@@ -138,7 +138,7 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
 
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$",), references=(r"$\sin\omega t$",),
-                          controls=("$u$",), with_poles=True)
+                          controls=("$u$",), with_poles=True, legend="outside")
     art["text"] = info_box(art["ax_control"], 0.02, 0.92, ha="left")
     return art
 
