@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .errors import ControlInputError
@@ -11,6 +13,24 @@ def _shape_text(shape) -> str:
     return "(" + ", ".join(str(s) for s in shape) + ")"
 
 
+def _numbers(data) -> np.ndarray:
+    """``data`` as a float array, or as a complex one when an entry has an imaginary part.
+
+    A complex NumPy array cast to float would silently drop its imaginary parts (numpy only
+    warns), so complex data is detected first, whatever container it comes in.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", np.exceptions.ComplexWarning)
+        try:
+            return np.array(data, dtype=float)
+        except (TypeError, np.exceptions.ComplexWarning):
+            pass
+    arr = np.array(data, dtype=complex)
+    if np.all(np.isfinite(arr)) and not np.any(arr.imag):
+        return arr.real.copy()  # complex dtype, real values: nothing is lost
+    return arr
+
+
 def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
               cols: int | None = None, column: bool = False) -> np.ndarray:
     """Return ``data`` as a finite 2-D float (or complex) array, or raise ControlInputError.
@@ -18,16 +38,16 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     ``column=True`` turns a 1-D array into a column (how a single-input ``B`` is usually
     typed); otherwise a 1-D array becomes a row (an output matrix ``C`` or a gain ``K``).
     """
+    if data is None:
+        raise ControlInputError(f"{name} is missing (None); give a matrix of numbers, "
+                                f"e.g. {name} = [[0, 1], [0, 0]].")
     try:
-        arr = np.array(data, dtype=float)
+        arr = _numbers(data)
     except (TypeError, ValueError):
-        try:
-            arr = np.array(data, dtype=complex)
-        except (TypeError, ValueError):
-            raise ControlInputError(
-                f"{name} must be a matrix of numbers (a nested list or a NumPy array); "
-                f"got {type(data).__name__} {data!r:.60}. Try e.g. {name} = [[0, 1], [0, 0]]."
-            ) from None
+        raise ControlInputError(
+            f"{name} must be a matrix of numbers (a nested list or a NumPy array); "
+            f"got {type(data).__name__} {data!r:.60}. Try e.g. {name} = [[0, 1], [0, 0]]."
+        ) from None
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
     elif arr.ndim == 1:
@@ -61,8 +81,11 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     return arr
 
 
-def as_vector(data, name: str, *, size: int | None = None) -> np.ndarray:
-    """Return ``data`` as a finite 1-D float array (a state or set point), or raise."""
+def as_vector(data, name: str, *, size: int | None = None, per: str = "state") -> np.ndarray:
+    """Return ``data`` as a finite 1-D float array (a state or set point), or raise.
+
+    ``per`` names what each entry stands for in the size error ("one per state").
+    """
     arr = as_matrix(data, name, column=True)
     if arr.shape[1] != 1:
         raise ControlInputError(
@@ -71,7 +94,7 @@ def as_vector(data, name: str, *, size: int | None = None) -> np.ndarray:
     vec = arr[:, 0]
     if size is not None and vec.size != size:
         raise ControlInputError(
-            f"{name} must have {size} entries (one per state); got {vec.size}."
+            f"{name} must have {size} entries (one per {per}); got {vec.size}."
         )
     return vec
 
@@ -81,6 +104,17 @@ def state_pair(A, B, *, a_name: str = "A", b_name: str = "B") -> tuple[np.ndarra
     A = as_matrix(A, a_name, square=True)
     B = as_matrix(B, b_name, rows=A.shape[0], column=True)
     return A, B
+
+
+def finite_scalar(value, name: str) -> float:
+    """Return ``value`` as a finite float (any sign), or raise ControlInputError naming it."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
+    if not np.isfinite(v):
+        raise ControlInputError(f"{name} must be a finite number; got {v!r}.")
+    return v
 
 
 def positive_scalar(value, name: str, *, allow_zero: bool = False) -> float:

@@ -40,6 +40,7 @@ Examples
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,19 +79,33 @@ class ResponseMetrics:
     final_error: float
 
 
-def _signal(value, name: str, size: int):
-    """A constant vector or a callable of t -> (callable giving shape (size,), constant or None)."""
+def _signal(value, name: str, size: int, *, spread: bool = False):
+    """A constant vector or a callable of t -> (callable giving shape (size,), constant or None).
+
+    ``spread=True`` lets one number stand for all ``size`` channels (a disturbance); a state
+    reference must list every state, as a scalar there is ambiguous.
+    """
     if callable(value):
         def fn(t, _f=value):
             return np.asarray(_f(t), dtype=float).reshape(size)
         try:
-            fn(0.0)
-        except ValueError:
+            first = fn(0.0)
+        except (TypeError, ValueError):
             raise ControlInputError(
-                f"{name}(t) must return {size} numbers; got {np.shape(value(0.0))} at t = 0."
+                f"{name}(t) must return {size} number(s); at t = 0 it returned "
+                f"{value(0.0)!r:.60}."
             ) from None
+        if not np.all(np.isfinite(first)):
+            raise ControlInputError(f"{name}(t) returned NaN or infinite values at t = 0: "
+                                    f"{first.tolist()}; it must return finite numbers.")
         return fn, None
-    vec = as_vector(np.broadcast_to(np.asarray(value, dtype=float), (size,)), name, size=size)
+    if np.ndim(value) == 0 and not spread and size > 1:
+        raise ControlInputError(
+            f"{name} must list all {size} states (a scalar is ambiguous here); got {value!r}. "
+            f"For the notes' integrator loop [e_I, x1, x2] and x_des = 4: {name}=[0, 4, 0].")
+    if np.ndim(value) == 0:
+        value = np.full(size, value, dtype=float) if isinstance(value, numbers.Real) else value
+    vec = as_vector(value, name, size=size, per="state" if not spread else "column of E")
     return (lambda t, _v=vec: _v), vec
 
 
@@ -117,7 +132,7 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
         dist = None
     else:
         E = as_matrix(E if E is not None else np.eye(n), "E", rows=n)
-        w, w_const = _signal(disturbance, "disturbance", E.shape[1])
+        w, w_const = _signal(disturbance, "disturbance", E.shape[1], spread=True)
 
         def dist(t, _E=E, _w=w):
             return _E @ _w(t)
@@ -276,7 +291,7 @@ def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
     True
     """
     t = as_vector(t, "t")
-    y = as_vector(y, "y", size=t.size)
+    y = as_vector(y, "y", size=t.size, per="time sample")
     target = float(target)
     if target == 0 or not math.isfinite(target):
         raise ControlInputError(f"target must be a finite, non-zero set point; got {target!r}.")

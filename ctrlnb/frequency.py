@@ -36,10 +36,10 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.signal import ss2tf
 
-from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from ._validate import as_matrix, as_vector, finite_scalar, positive_scalar, state_pair
 from .discrete import is_stable
 from .errors import ControlInputError
-from .simulate import SimResult
+from .simulate import SimResult, _check_blowup
 
 __all__ = [
     "SinusoidalError",
@@ -146,6 +146,12 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     -------
     complex
 
+    Raises
+    ------
+    ControlInputError
+        If ``j omega`` is (nearly) a closed-loop eigenvalue: the loop resonates and has no
+        sinusoidal steady state.
+
     Notes
     -----
     ``G_e(jw) = C (jw I - A + BK)^-1 (B K M + B F + E) [1, jw, (jw)^2, ...]^T - 1``, evaluated by
@@ -162,7 +168,18 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     n, q = Bref.shape
     s = 1j * w
     v = Bref @ (s ** np.arange(q))
-    return complex((C @ np.linalg.solve(s * np.eye(n) - Acl, v))[0] - 1.0)
+    return complex((C @ np.linalg.solve(_shifted(Acl, w), v))[0] - 1.0)
+
+
+def _shifted(Acl: np.ndarray, w: float) -> np.ndarray:
+    """``j w I - Acl``, or ControlInputError when ``j w`` is (nearly) a closed-loop pole."""
+    shifted = 1j * w * np.eye(Acl.shape[0]) - Acl
+    if np.linalg.cond(shifted) > 1e12:
+        raise ControlInputError(
+            f"j*omega = {w:g}j is (nearly) a closed-loop eigenvalue: the loop resonates and has "
+            "no sinusoidal steady state. Move the poles off the imaginary axis or change omega."
+        )
+    return shifted
 
 
 def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
@@ -210,6 +227,11 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
     Returns
     -------
     SinusoidalError
+
+    Raises
+    ------
+    ControlInputError
+        At resonance, as :func:`error_gain`.
 
     Examples
     --------
@@ -266,7 +288,7 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     [ 0.5 -1.   0.2]
     """
     t = as_vector(t, "t")
-    y = as_vector(y, "y", size=t.size)
+    y = as_vector(y, "y", size=t.size, per="time sample")
     w = positive_scalar(omega, "omega")
     keep = t >= (t[0] if t_from is None else float(t_from))
     if keep.sum() < 3:
@@ -327,20 +349,16 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     A, B, K, M, F, Bref = _loop(A, B, K, x_ref, None, u_ff, E, full=True)
     n, q = Bref.shape
     w = positive_scalar(omega, "omega")
-    a = float(amplitude)
+    a = finite_scalar(amplitude, "amplitude")
+    phase = finite_scalar(phase, "phase")
     x0 = as_vector(x0, "x0", size=n)
+    blowup = _check_blowup(x0, blowup)
     t = as_vector(t, "t")
     if t.size > 1 and np.any(np.diff(t) <= 0):
         raise ControlInputError("t must be strictly increasing; try t = np.linspace(0, 25, 501).")
     Acl = A - B @ K
     jw = (1j * w) ** np.arange(q)
-    shifted = 1j * w * np.eye(n) - Acl
-    if np.linalg.cond(shifted) > 1e12:
-        raise ControlInputError(
-            f"j*omega = {w:g}j is (nearly) a closed-loop eigenvalue: the loop resonates and has "
-            "no sinusoidal steady state. Move the poles off the imaginary axis or change omega."
-        )
-    X = np.linalg.solve(shifted, Bref @ jw)
+    X = np.linalg.solve(_shifted(Acl, w), Bref @ jw)
     phasor = a * np.exp(1j * (w * t + float(phase)))            # (T,)
     xp = np.imag(np.outer(phasor, X))                          # (T, n)
     free = np.empty((t.size, n))

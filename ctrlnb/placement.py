@@ -14,6 +14,7 @@ import warnings
 import control
 import numpy as np
 import scipy.optimize
+import scipy.special
 
 from . import _validate
 from .controllability import (
@@ -223,6 +224,8 @@ def place(A, B, poles):
     A, B = _real_pair(A, B)
     n, m = B.shape
     rank_b = int(np.linalg.matrix_rank(B))
+    if rank_b == 0:  # B = 0: no pole moves; say so before counting repeats against rank(B)
+        _require_controllable(A, B, "place")
     p = _check_poles(poles, n, max_repeat=rank_b)
     _require_controllable(A, B, "place")
     if rank_b < m:
@@ -272,6 +275,9 @@ def place(A, B, poles):
     )
 
 
+_COEFF_RTOL = 1e-8  # characteristic-polynomial coefficients, relative to C(n, k) r^k
+
+
 def _placement_score(A, B, K, poles, rtol: float = 1e-4) -> float:
     """How far eig(A - BK) is from ``poles`` (matched as a multiset); <= 1 means placed.
 
@@ -280,11 +286,20 @@ def _placement_score(A, B, K, poles, rtol: float = 1e-4) -> float:
     """
     if not np.all(np.isfinite(K)):
         return np.inf
-    eigs = np.linalg.eigvals(A - B @ K)
+    A_cl = A - B @ K
+    eigs = np.linalg.eigvals(A_cl)
     rows, cols = scipy.optimize.linear_sum_assignment(np.abs(eigs[:, None] - poles[None, :]))
     mult = np.array([np.sum(np.abs(poles - q) <= 1e-9 * max(1.0, abs(q))) for q in poles])
     err = np.abs(eigs[rows] - poles[cols]) / np.maximum(1.0, np.abs(poles[cols]))
-    return float(np.max(err / rtol ** (1.0 / mult[cols])))
+    roots = float(np.max(err / rtol ** (1.0 / mult[cols])))
+    # The roots' tolerance must be loose for (nearly) repeated poles, so the characteristic
+    # polynomial is checked as well: its coefficients are well conditioned however close the
+    # poles are (a gain placing -2 and -1.98 for the poles -2, -2 - 1e-13 fails here).
+    n = len(poles)
+    r = max(1.0, float(np.max(np.abs(poles))), float(np.linalg.norm(A_cl, 2)))
+    scale = np.array([scipy.special.comb(n, k) * r ** k for k in range(n + 1)])
+    coeff_err = np.abs(np.poly(eigs) - np.poly(poles)) / scale
+    return max(roots, float(np.max(coeff_err)) / _COEFF_RTOL)
 
 
 def closed_loop_poles(A, B, K):

@@ -28,21 +28,12 @@ import numbers
 
 import numpy as np
 
+from ._validate import finite_scalar as _finite
 from ._validate import positive_scalar
 from .errors import ControlInputError
 
 __all__ = ["Reference", "Step", "Sinusoid", "ReferenceSum", "VectorReference", "stack",
            "saturate"]
-
-
-def _finite(value, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
-    if not np.isfinite(v):
-        raise ControlInputError(f"{name} must be a finite number; got {v!r}.")
-    return v
 
 
 def _times(t) -> np.ndarray:

@@ -221,7 +221,7 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
     if isinstance(obj, numbers.Real) and state:
         from .references import Step
         return _signal(Step(obj), dim, name, state=True, t0=t0)
-    const = as_vector(obj, name, size=dim)
+    const = as_vector(obj, name, size=dim, per="state" if state else "channel")
     return _Signal(dim, lambda _t: const, (np.zeros((1, 1)), np.ones(1), const[:, None]))
 
 

@@ -348,7 +348,13 @@ class Slider:
                 f"Slider {self.name!r}: value must lie inside [min, max] = "
                 f"[{self.min!r}, {self.max!r}]; got {value!r}."
             )
-        return int(value) if self.integer else float(value)
+        if self.integer:
+            if value != round(value):
+                raise ControlInputError(
+                    f"Slider {self.name!r} takes whole numbers (it is an integer slider); got "
+                    f"{value!r}. Try {round(value)}.")
+            return int(round(value))
+        return float(value)
 
     def label(self, value) -> str:
         """The readout of ``value`` as the slider shows it."""

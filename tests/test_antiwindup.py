@@ -132,3 +132,24 @@ def test_input_errors():
         simulate_antiwindup(A, B, K, np.zeros(3), T, limit=10, integrators=[2])
     with pytest.raises(ControlInputError, match="limit"):
         run(2.0, "none", limit=-1.0)
+
+
+def test_reference_and_disturbance_errors_say_what_to_give():
+    def sim(**kw):
+        return simulate_antiwindup(A, B, K, np.zeros(3), T, limit=10, **kw)
+
+    # a scalar x_ref was spread over every state here, but means [x, 0, ...] in
+    # simulate_feedback: it is refused with the notes' form instead
+    with pytest.raises(ControlInputError, match=r"x_ref must list all 3 states.*\[0, 4, 0\]"):
+        sim(x_ref=4.0)
+    with pytest.raises(ControlInputError, match=r"x_ref must have 3 entries \(one per state\)"):
+        sim(x_ref=[4.0, 0.0])
+    with pytest.raises(ControlInputError, match=r"one per column of E"):
+        sim(x_ref=[0, 4, 0], disturbance=[1.0, 2.0], E=E)
+    with pytest.raises(ControlInputError, match=r"disturbance\(t\) returned NaN"):
+        sim(x_ref=[0, 4, 0], disturbance=lambda t: None, E=E)
+    with pytest.raises(ControlInputError, match=r"x_ref\(t\) returned NaN"):
+        sim(x_ref=lambda t: [0.0, np.nan, 0.0])
+    # one number stands for every channel of a disturbance
+    spread = sim(x_ref=[0, 4, 0], disturbance=4.0, E=np.hstack([E, 0 * E]))
+    np.testing.assert_allclose(spread.x, sim(x_ref=[0, 4, 0], disturbance=4.0, E=E).x)

@@ -170,6 +170,17 @@ def test_routh_column_of_known_polynomials():
     assert any(c < 0 for c in unstable)
 
 
+def test_routh_column_refuses_the_special_case_and_non_polynomials():
+    s = sp.Symbol("s")
+    # (s + 1)(s^2 + 1): a zero in the first column, where nan/zoo used to come out
+    with pytest.raises(ControlInputError, match="zero in its first column"):
+        routh_column(sp.expand((s + 1) * (s**2 + 1)), s)
+    with pytest.raises(ControlInputError, match="polynomial in the symbol s"):
+        routh_column(sp.sin(s), s)
+    with pytest.raises(ControlInputError, match="degree 1 or more"):
+        routh_column(sp.Integer(5), s)
+
+
 def test_unstable_pid_gains_warn_but_build():
     with pytest.warns(UnstableGainsWarning, match="Kd Kp > Ki"):
         ctl = computed_torque(ARM, Kp=1.0, Kd=1.0, Ki=5.0)

@@ -181,9 +181,15 @@ def test_compare_under_payload_rows():
     ({"t": [0.0, 1.0, 0.5]}, "strictly increasing"),
     ({"t": [0.0]}, "at least two"),
     ({"q0": [0.0]}, "q0 must have 2 entries"),
-    ({"rtol": 0.0}, "rtol, atol and blowup must be positive"),
+    ({"rtol": 0.0}, "rtol .* must be a finite, positive number"),
+    ({"rtol": "a"}, "rtol .* must be a number"),
+    ({"atol": None}, "atol .* must be a number"),
+    ({"blowup": -1.0}, "blowup must be a finite, positive number"),
     ({"reference": 3.0}, "reference must be a callable"),
     ({"reference": lambda t: (0.0, 0.0, 0.0)}, "three joint vectors"),
+    ({"reference": lambda t: 3}, r"three joint vectors .* got a int"),
+    ({"reference": lambda t: (np.array([np.nan, 0.0]), np.zeros(2), np.zeros(2))},
+     "returned NaN or infinite values at t = 0"),
     ({"controller": "pd"}, "controller must come from"),
 ])
 def test_bad_inputs(kwargs, match):
@@ -239,3 +245,7 @@ def test_hold_and_reference_validation():
         JointSinusoid(amplitude=[1.0, 2.0, 3.0])
     with pytest.raises(ControlInputError, match="omega must be a finite"):
         JointSinusoid(omega=-1.0)
+    with pytest.raises(ControlInputError, match="t_start must be a finite number"):
+        Quintic([0, 0], [1, 1], t_start=np.nan)
+    with pytest.raises(ControlInputError, match=r"amplitude must be a number or one number per"):
+        JointSinusoid(amplitude="a")

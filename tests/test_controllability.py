@@ -262,6 +262,18 @@ def test_similarity_transform_convention_x_hat_is_p_x():
     np.testing.assert_array_equal(D_hat, D)
 
 
+def test_complex_arrays_and_lists_give_the_same_answer():
+    # a complex ndarray used to lose its imaginary part on the way in (numpy only warns)
+    P = [[1, 1j], [1j, 1]]
+    A, B = [[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0]
+    from_list, from_array = similarity_transform(A, B, P), similarity_transform(A, B, np.array(P))
+    for a, b in zip(from_list[:2], from_array[:2], strict=True):
+        np.testing.assert_allclose(a, b)
+    assert np.iscomplexobj(from_array[0]) and np.abs(from_array[0].imag).max() > 0.1
+    np.testing.assert_allclose(uncontrollable_modes(np.diag([1j, -1j]), [1, 1]),
+                               uncontrollable_modes([[1j, 0], [0, -1j]], [1, 1]))
+
+
 def test_similarity_transform_without_c_returns_none():
     assert similarity_transform(*DOUBLE_INTEGRATOR, np.eye(2))[2:] == (None, None)
 

@@ -100,6 +100,20 @@ def test_resonance_raises():
     Kosc = np.array([[1.0, -2.0]])                   # exactly s^2 + 4
     with pytest.raises(ControlInputError, match="resonates"):
         sinusoid_response(A, B, Kosc, np.eye(2), 2.0, [0, 0], np.linspace(0, 1, 11))
+    # the predictions refuse it too, instead of numpy's "Singular matrix"
+    for predict in (error_gain, sinusoid_error):
+        with pytest.raises(ControlInputError, match="resonates"):
+            predict(A, B, Kosc, np.eye(2), 2.0)
+    with pytest.raises(ControlInputError, match="resonates"):       # a pole at 0, omega = 0
+        sinusoid_error([[0, 1], [0, 0]], [0, 1], [[0, 0]], np.eye(2), 0.0)
+
+
+def test_sinusoid_response_checks_amplitude_phase_and_blowup():
+    t = np.linspace(0, 1, 11)
+    for kwargs, what in [({"amplitude": "a"}, "amplitude"), ({"amplitude": np.nan}, "amplitude"),
+                         ({"phase": None}, "phase"), ({"blowup": -1}, "blowup")]:
+        with pytest.raises(ControlInputError, match=what):
+            sinusoid_response(A, B, K, np.eye(2), 2.0, [0, 0], t, **kwargs)
 
 
 def test_fit_sinusoid_is_exact_and_checks_inputs():

@@ -135,7 +135,37 @@ def test_place_recovers_when_scipy_returns_a_gain_that_misses_the_poles():
     assert_poles_placed(A, B, K, poles, rtol=1e-6)
 
 
+@pytest.mark.parametrize("gap", [1e-13, 1e-11, 1e-9])
+def test_place_nearly_repeated_poles_gets_the_unique_gain(gap):
+    # one input: the gain is unique, K = [4, 4] up to the gap; a gain that puts the poles at
+    # -2 and -1.98 passed the looser test for repeated roots, so the polynomial is checked too
+    K = place([[0, 1], [0, 0]], [0, 1], [-2, -2 - gap])
+    np.testing.assert_allclose(K, [[4, 4]], atol=1e-6)
+    np.testing.assert_allclose(np.poly(closed_loop_poles([[0, 1], [0, 0]], [0, 1], K)),
+                               [1, 4, 4], atol=1e-8)
+
+
 # ----------------------------------------------------------------------------- bad input
+def test_place_with_b_zero_says_not_controllable():
+    with pytest.raises(NotControllableError):
+        place([[1.0]], [0.0], [-1.0])
+
+
+def test_complex_numpy_arrays_keep_their_imaginary_part():
+    # a complex ndarray cast to float would drop its imaginary part with only a warning
+    with pytest.raises(ControlInputError, match="must be a real matrix"):
+        acker(np.array([[0, 1j], [0, 0]]), [0, 1], [-1, -2])
+    with pytest.raises(ControlInputError, match="must be a real matrix"):
+        ctrb(np.array([[0, 1j], [0, 0]]), [0, 1])
+    # complex dtype with real values loses nothing and is accepted
+    np.testing.assert_allclose(acker(np.array([[0, 1 + 0j], [0, 0]]), [0, 1], [-2, -3]), [[6, 5]])
+
+
+def test_a_missing_matrix_is_named():
+    with pytest.raises(ControlInputError, match="A is missing"):
+        acker(None, [0, 1], [-1, -2])
+
+
 @BOTH
 def test_wrong_number_of_poles(design):
     with pytest.raises(ControlInputError, match="expected 2 poles, one per state"):

@@ -250,6 +250,13 @@ def test_slider_defaults():
     assert Slider("k", 0.0, 1.0, 0.5, continuous_update=True)._widget(False).continuous_update
 
 
+def test_integer_slider_refuses_fractions_instead_of_truncating():
+    n = Slider("n", 1, 10, 5)
+    assert n.check(3) == 3 and n.check(3.0) == 3 and type(n.check(3.0)) is int
+    with pytest.raises(ControlInputError, match=r"whole numbers .* got 2.7. Try 3"):
+        n.check(2.7)
+
+
 def test_toggle_and_choice_validation():
     with pytest.raises(ControlInputError, match="True or False"):
         Toggle("on", 1)

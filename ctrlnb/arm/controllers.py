@@ -445,6 +445,12 @@ def routh_column(polynomial, s):
     All entries positive (given a positive leading coefficient) <=> all roots in Re s < 0
     (for the regular case, no zero in the first column).
 
+    Raises
+    ------
+    ControlInputError
+        If ``polynomial`` is not a polynomial in ``s`` of degree 1 or more, or a zero appears
+        in the first column (the special case the regular test does not decide).
+
     Examples
     --------
     >>> import sympy as sp
@@ -452,12 +458,25 @@ def routh_column(polynomial, s):
     >>> routh_column(s**3 + a*s**2 + b*s + c, s)
     [1, a, (a*b - c)/a, c]
     """
-    coeffs = sp.Poly(polynomial, s).all_coeffs()
+    try:
+        coeffs = sp.Poly(polynomial, s).all_coeffs()
+    except (sp.PolynomialError, sp.GeneratorsNeeded, TypeError, ValueError) as exc:
+        raise ControlInputError(f"routh_column needs a polynomial in the symbol {s!r}; got "
+                                f"{polynomial!r:.80} ({exc}).") from None
+    if len(coeffs) < 2:
+        raise ControlInputError(f"routh_column needs a polynomial of degree 1 or more in {s}; "
+                                f"got {polynomial!r}.")
     rows = [coeffs[0::2], coeffs[1::2]]
     width = len(rows[0])
     rows = [r + [0] * (width - len(r)) for r in rows]
     while len(rows) < len(coeffs):
         above, prev = rows[-2], rows[-1]
+        if sp.simplify(prev[0]) == 0:
+            raise ControlInputError(
+                f"the Routh array of {polynomial} has a zero in its first column (row "
+                f"{len(rows) - 1}): the special case (roots on the imaginary axis, or placed "
+                "symmetrically about the origin), where the regular test does not decide. "
+                f"Find the roots instead, e.g. sympy.Poly(polynomial, s).nroots().")
         new = [sp.cancel((prev[0] * above[j + 1] - above[0] * prev[j + 1]) / prev[0])
                for j in range(width - 1)] + [0]
         rows.append(new)

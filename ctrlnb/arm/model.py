@@ -353,7 +353,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
     def _joint(self, x, name):
         arr = np.asarray(x, dtype=float)
         if arr.ndim == 1 or arr.ndim == 0:
-            return as_vector(x, name, size=2), False
+            return as_vector(x, name, size=2, per="joint"), False
         if arr.ndim != 2 or arr.shape[1] != 2 or not np.all(np.isfinite(arr)):
             raise ControlInputError(
                 f"{name} must be a joint vector of 2 numbers or a stack of shape (k, 2); "

@@ -20,8 +20,14 @@ __all__ = ["JointSinusoid", "Quintic", "Hold"]
 
 
 def _pair(value, name):
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (2,)) if np.ndim(value) == 0 else \
-        as_vector(value, name, size=2)
+    if np.ndim(value) == 0:
+        try:
+            arr = np.full(2, float(value))
+        except (TypeError, ValueError):
+            raise ControlInputError(f"{name} must be a number or one number per joint, e.g. "
+                                    f"{name}=[0.5, 0.25]; got {value!r}.") from None
+    else:
+        arr = as_vector(value, name, size=2, per="joint")
     if not np.all(np.isfinite(arr)):
         raise ControlInputError(f"{name} must be finite numbers; got {value!r}.")
     return tuple(float(v) for v in arr)
@@ -127,6 +133,8 @@ class Quintic:
             self.t_start = float(t_start)
         except (TypeError, ValueError):
             raise ControlInputError(f"t_start must be a number; got {t_start!r}.") from None
+        if not np.isfinite(self.t_start):
+            raise ControlInputError(f"t_start must be a finite number (seconds); got {t_start!r}.")
 
     def __repr__(self):
         return (f"Quintic(q_start={list(self.q_start)}, q_end={list(self.q_end)}, "
@@ -177,7 +185,7 @@ class Hold(JointSinusoid):
     """
 
     def __init__(self, q):
-        super().__init__(amplitude=0.0, omega=0.0, offset=as_vector(q, "q", size=2))
+        super().__init__(amplitude=0.0, omega=0.0, offset=as_vector(q, "q", size=2, per="joint"))
 
     def __repr__(self):
         return f"Hold({list(self.offset)})"

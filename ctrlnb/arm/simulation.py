@@ -21,7 +21,7 @@ import sympy as sp
 from scipy.integrate import ODEintWarning, odeint
 from sympy.printing.pycode import pycode
 
-from .._validate import as_vector
+from .._validate import as_vector, positive_scalar
 from ..errors import ControlInputError
 from .controllers import Controller, _symbolic_law
 from .model import PARAMETER_NAMES, TwoLinkArm, derive
@@ -124,10 +124,21 @@ def _check_reference(reference, t0):
             f"reference must be a callable ref(t) -> (qd, dqd, ddqd); got "
             f"{type(reference).__name__}. Try ctrlnb.arm.JointSinusoid() or Quintic(...).")
     out = reference(t0)
-    if len(out) != 3 or any(np.shape(a) != (2,) for a in out):
+    try:
+        values = [np.asarray(a, dtype=float) for a in out]
+    except (TypeError, ValueError):
+        values = None
+    if values is None or len(values) != 3 or any(v.shape != (2,) for v in values):
+        shapes = ([np.shape(a) for a in out] if isinstance(out, (tuple, list))
+                  else f"a {type(out).__name__}")
         raise ControlInputError(
             "reference(t) must return three joint vectors (qd, dqd, ddqd), each of 2 numbers; "
-            f"got shapes {[np.shape(a) for a in out]}.")
+            f"got {shapes} at t = {t0:g}.")
+    if not all(np.all(np.isfinite(v)) for v in values):
+        raise ControlInputError(
+            f"reference(t) returned NaN or infinite values at t = {t0:g}: "
+            f"{[v.tolist() for v in values]}; it must return finite angles, rates and "
+            "accelerations.")
 
 
 @cache
@@ -279,11 +290,10 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
             f"t must be at least two strictly increasing times; got {t.size} values"
             f"{'' if t.size < 2 else ' that are not increasing'}. "
             "Try t = np.linspace(0, 10, 1001).")
-    q0, dq0 = as_vector(q0, "q0", size=2), as_vector(dq0, "dq0", size=2)
-    rtol, atol, blowup = float(rtol), float(atol), float(blowup)
-    if not (rtol > 0 and atol > 0 and blowup > 0):
-        raise ControlInputError(f"rtol, atol and blowup must be positive; got rtol={rtol}, "
-                                f"atol={atol}, blowup={blowup}.")
+    q0, dq0 = as_vector(q0, "q0", size=2, per="joint"), as_vector(dq0, "dq0", size=2, per="joint")
+    rtol = positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)")
+    atol = positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)")
+    blowup = positive_scalar(blowup, "blowup")
     _check_reference(reference, t[0])
     x0 = np.concatenate([q0, dq0, np.zeros(controller.n_states)])
     rhs = _closed_loop(arm, controller, reference, blowup)
