@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import numbers
 import warnings
 
 import numpy as np
@@ -32,11 +34,13 @@ def _numbers(data) -> np.ndarray:
 
 
 def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
-              cols: int | None = None, column: bool = False) -> np.ndarray:
+              cols: int | None = None, column: bool = False,
+              rows_of: str | None = None) -> np.ndarray:
     """Return ``data`` as a finite 2-D float (or complex) array, or raise ControlInputError.
 
     ``column=True`` turns a 1-D array into a column (how a single-input ``B`` is usually
     typed); otherwise a 1-D array becomes a row (an output matrix ``C`` or a gain ``K``).
+    ``rows_of`` says what the rows stand for in the error ("one per state, to match A").
     """
     if data is None:
         raise ControlInputError(f"{name} is missing (None); give a matrix of numbers, "
@@ -70,7 +74,8 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
         )
     if rows is not None and arr.shape[0] != rows:
         raise ControlInputError(
-            f"{name} has the wrong number of rows: expected {rows} (to match A), "
+            f"{name} has the wrong number of rows: expected {rows}"
+            f"{f' ({rows_of})' if rows_of else ''}, "
             f"got {arr.shape[0]} (shape {_shape_text(arr.shape)})."
         )
     if cols is not None and arr.shape[1] != cols:
@@ -102,7 +107,8 @@ def as_vector(data, name: str, *, size: int | None = None, per: str = "state") -
 def state_pair(A, B, *, a_name: str = "A", b_name: str = "B") -> tuple[np.ndarray, np.ndarray]:
     """Validate a state matrix and an input matrix of matching sizes."""
     A = as_matrix(A, a_name, square=True)
-    B = as_matrix(B, b_name, rows=A.shape[0], column=True)
+    B = as_matrix(B, b_name, rows=A.shape[0], column=True,
+                  rows_of=f"one per state, to match {a_name}")
     return A, B
 
 
@@ -115,6 +121,19 @@ def finite_scalar(value, name: str) -> float:
     if not np.isfinite(v):
         raise ControlInputError(f"{name} must be a finite number; got {v!r}.")
     return v
+
+
+def whole_number(value, name: str, *, minimum: int = 0) -> int:
+    """Return ``value`` as an int of at least ``minimum``, or raise ControlInputError.
+
+    Whole floats (``5.0``) are accepted; fractions, NaN, booleans and non-numbers are not.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
+            math.isfinite(value) and value == int(value)):
+        raise ControlInputError(f"{name} must be a whole number; got {value!r}.")
+    if value < minimum:
+        raise ControlInputError(f"{name} must be at least {minimum}; got {value!r}.")
+    return int(value)
 
 
 def positive_scalar(value, name: str, *, allow_zero: bool = False) -> float:

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from ._validate import as_matrix, as_vector, finite_scalar, positive_scalar, state_pair
 from .errors import ControlInputError
 from .simulate import SimResult, simulate_nonlinear
 
@@ -112,7 +112,7 @@ def _signal(value, name: str, size: int, *, spread: bool = False):
 def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw):
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n)
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
     limit = positive_scalar(limit, "limit")
     if method not in METHODS:
         raise ControlInputError(f"method must be one of {METHODS}; got {method!r}.")
@@ -131,7 +131,8 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
     if disturbance is None:
         dist = None
     else:
-        E = as_matrix(E if E is not None else np.eye(n), "E", rows=n)
+        E = as_matrix(E if E is not None else np.eye(n), "E", rows=n,
+                      rows_of="one per state")
         w, w_const = _signal(disturbance, "disturbance", E.shape[1], spread=True)
 
         def dist(t, _E=E, _w=w):
@@ -260,7 +261,7 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     n = np.shape(as_matrix(A, "A", square=True))[0]
     x0 = as_vector(x0, "x0", size=n)
     res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)
-    m = np.shape(as_matrix(B, "B", rows=n, column=True))[1]
+    m = np.shape(as_matrix(B, "B", rows=n, column=True, rows_of="one per state"))[1]
     u = np.array([command(tk, xk) for tk, xk in zip(res.t, res.x, strict=True)]).reshape(-1, m)
     return SimResult(res.t, res.x, np.clip(u, -float(limit), float(limit)), res.diverged,
                      res.message, u)
@@ -291,9 +292,12 @@ def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
     True
     """
     t = as_vector(t, "t")
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        raise ControlInputError("t must be strictly increasing (the times of the samples of y); "
+                                "try t = res.t of the simulation.")
     y = as_vector(y, "y", size=t.size, per="time sample")
-    target = float(target)
-    if target == 0 or not math.isfinite(target):
+    target = finite_scalar(target, "target (the set point)")
+    if target == 0:
         raise ControlInputError(f"target must be a finite, non-zero set point; got {target!r}.")
     tol = positive_scalar(tol, "tol")
     sign = math.copysign(1.0, target)

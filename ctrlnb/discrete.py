@@ -64,7 +64,12 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     M = np.zeros((n + m, n + m))
     M[:n, :n] = A
     M[:n, n:] = B
-    E = expm(M * dt)
+    with np.errstate(all="ignore"):
+        E = expm(M * dt)
+    if not np.all(np.isfinite(E)):
+        raise ControlInputError(
+            f"dt = {dt:g} is too long for this A: e^(A dt) overflows. Use a smaller dt (a "
+            "sampling period much shorter than the system's time constants).")
     return E[:n, :n], E[:n, n:]
 
 
@@ -80,7 +85,8 @@ def is_stable(A) -> bool:
     bool
         True if max Re(lambda) < 0 (an eigenvalue on the imaginary axis is not stable, also
         when round-off puts it a hair to the left: real parts within :data:`BOUNDARY_RTOL` of
-        the largest eigenvalue modulus count as zero).
+        the size of A, the larger of its largest eigenvalue modulus and its 1-norm, count as
+        zero).
 
     Examples
     --------
@@ -89,8 +95,11 @@ def is_stable(A) -> bool:
     >>> is_stable([[0, 1, 0], [0, 0, 1], [-20, -10, -2]])  # poles -2, +-j sqrt(10)
     False
     """
-    lam = np.linalg.eigvals(as_matrix(A, "A", square=True))
-    return bool(np.max(lam.real) < -BOUNDARY_RTOL * max(1.0, float(np.max(np.abs(lam)))))
+    A = as_matrix(A, "A", square=True)
+    lam = np.linalg.eigvals(A)
+    # the scale is that of A itself (not 1), so a slow system, A = 1e-10 diag(-1, -2), is stable
+    scale = max(float(np.max(np.abs(lam))), float(np.linalg.norm(A, 1)))
+    return bool(np.max(lam.real) < -BOUNDARY_RTOL * scale)
 
 
 def is_stable_discrete(A) -> bool:
@@ -160,7 +169,7 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     """
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n)
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
     x0 = as_vector(x0, "x0", size=n)
     if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
         raise ControlInputError(f"steps must be a non-negative integer; got {steps!r}.")

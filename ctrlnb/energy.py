@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from ._validate import as_vector, positive_scalar, state_pair
+from ._validate import as_vector, positive_scalar, state_pair, whole_number
 from .errors import ControlInputError, NotControllableError
 
 __all__ = [
@@ -40,7 +40,13 @@ def _van_loan(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarray, np.
     """Return (W(T), e^{A T}) from one matrix exponential (Van Loan, 1978)."""
     n = A.shape[0]
     M = np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * T
-    F = expm(M)
+    with np.errstate(all="ignore"):
+        F = expm(M)
+    if not np.all(np.isfinite(F)):
+        raise ControlInputError(
+            f"the horizon T = {T:g} is too long for this A: e^(A T) overflows (its largest "
+            f"eigenvalue real part times T is {float(np.max(np.linalg.eigvals(A).real)) * T:.3g}). "
+            "Use a shorter T.")
     eAT_T = F[n:, n:]                      # e^{A^T T}
     W = eAT_T.T @ F[:n, n:]                # = int_0^T e^{A s} B B^T e^{A^T s} ds
     return 0.5 * (W + W.T), eAT_T.T
@@ -196,8 +202,8 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    t = np.linspace(0.0, T, 101) if t is None else np.asarray(t, dtype=float).ravel()
-    if t.size == 0 or t.min() < 0 or t.max() > T * (1 + 1e-12):
+    t = np.linspace(0.0, T, 101) if t is None else as_vector(t, "t")
+    if t.min() < 0 or t.max() > T * (1 + 1e-12):
         raise ControlInputError(
             f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "
             f"{t.min() if t.size else 'nothing'} to {t.max() if t.size else 'nothing'}."
@@ -276,11 +282,7 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     n, m = B.shape
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
-    if steps is None:
-        steps = n
-    if int(steps) != steps or steps < 1:
-        raise ControlInputError(f"steps must be a positive integer; got {steps!r}.")
-    steps = int(steps)
+    steps = n if steps is None else whole_number(steps, "steps", minimum=1)
     blocks = [B]
     for _ in range(steps - 1):
         blocks.append(A @ blocks[-1])

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._validate import finite_scalar
 from .errors import ControlInputError
 
 __all__ = [
@@ -73,10 +74,9 @@ def spring_mass_damper(k: float = 3.0, c: float = 2.0) -> tuple[np.ndarray, np.n
     >>> A.tolist()
     [[0.0, 1.0], [-3.0, -2.0]]
     """
-    for name, value in (("k", k), ("c", c)):
-        if not np.isfinite(value):
-            raise ControlInputError(f"{name} must be a finite number; got {value!r}.")
-    return np.array([[0.0, 1.0], [-float(k), -float(c)]]), np.array([[0.0], [1.0]])
+    k = finite_scalar(k, "k (the spring stiffness)")
+    c = finite_scalar(c, "c (the damping)")
+    return np.array([[0.0, 1.0], [-k, -c]]), np.array([[0.0], [1.0]])
 
 
 def smd_with_integrator() -> tuple[np.ndarray, np.ndarray]:

@@ -81,13 +81,13 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
     """Validate the loop description; return Acl, the q input columns and C as arrays."""
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n)
-    M = as_matrix(x_ref, "x_ref", rows=n)
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
+    M = as_matrix(x_ref, "x_ref", rows=n, rows_of="one per state")
     parts = [M]
     if u_ff is not None:
-        parts.append(as_matrix(u_ff, "u_ff", rows=m))
+        parts.append(as_matrix(u_ff, "u_ff", rows=m, rows_of="one per input"))
     if E is not None:
-        parts.append(as_matrix(E, "E", rows=n))
+        parts.append(as_matrix(E, "E", rows=n, rows_of="one per state"))
     q = max(p.shape[1] for p in parts)
 
     def pad(P):
@@ -203,6 +203,9 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
     >>> print(np.round(G(2j), 4))
     (-0.3654-0.1731j)
     """
+    if not isinstance(name, str) or not name:
+        raise ControlInputError(f"name must be a non-empty string (the system's name); got "
+                                f"{name!r}.")
     Acl, Bref, C = _loop(A, B, K, x_ref, C, u_ff, E)
     n, q = Bref.shape
     # one common denominator det(sI - Acl); numerator sum_k s^k N_k(s) - det(sI - Acl)

@@ -128,7 +128,13 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
     >>> eigenvalue_title([-1 + 1j, -1 - 1j], symbol="poles")
     'poles are -1+i and -1-i'
     """
-    values = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
+    try:
+        values = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
+    except (TypeError, ValueError):
+        values = None
+    if values is None or poles is None or isinstance(poles, str):
+        raise ControlInputError(f"eigenvalue_title: poles must be numbers (the eigenvalues); "
+                                f"got {poles!r:.60}. Try np.linalg.eigvals(A - B @ K).")
     if values.size == 0:
         raise ControlInputError("eigenvalue_title: poles is empty; give at least one "
                                 "eigenvalue, e.g. np.linalg.eigvals(A - B @ K).")

@@ -520,6 +520,8 @@ def saturate(u, limit: float):
     """
     limit = positive_scalar(limit, "limit")
     try:
+        if u is None:
+            raise TypeError
         arr = np.asarray(u, dtype=float)
     except (TypeError, ValueError):
         raise ControlInputError(

@@ -100,6 +100,12 @@ def _time_grid(t) -> np.ndarray:
     return t
 
 
+def _tolerances(rtol, atol) -> tuple[float, float]:
+    """The solver's tolerances, each a finite positive number."""
+    return (positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)"),
+            positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)"))
+
+
 def _check_blowup(x0: np.ndarray, blowup) -> float:
     blowup = positive_scalar(blowup, "blowup")
     if np.max(np.abs(x0)) >= blowup:
@@ -216,6 +222,11 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
                 f"{name}(t) must return {dim} number(s) (shape ({dim},)); at t = {t0:g} it "
                 f"returned shape {first.shape}."
             )
+        if not np.all(np.isfinite(first)):
+            raise ControlInputError(
+                f"{name}(t) returned NaN or infinite values at t = {t0:g} "
+                f"({obj(t0)!r:.40}); it must return finite numbers."
+            )
         return _Signal(dim, lambda tt: np.asarray(obj(tt), dtype=float).reshape(dim))
     # a constant
     if isinstance(obj, numbers.Real) and state:
@@ -280,9 +291,16 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
 
     grid_input = None
     if u is not None and not isinstance(u, (Reference, VectorReference)) and not callable(u):
-        arr = np.asarray(u, dtype=float) if not isinstance(u, numbers.Real) else None
+        try:
+            arr = np.asarray(u, dtype=float) if not isinstance(u, numbers.Real) else None
+        except (TypeError, ValueError):
+            raise ControlInputError(
+                f"u must be None, a number, an array of samples (one row per time), a "
+                f"Reference such as Step(1.0), or a function u(t); got {u!r:.60}. For one "
+                "signal per input use ctrlnb.references.stack(...).") from None
         if arr is not None and arr.ndim >= 1 and arr.shape[0] == T and (arr.ndim == 2 or m == 1):
-            grid_input = as_matrix(arr, "u", rows=T, cols=m, column=True)
+            grid_input = as_matrix(arr, "u", rows=T, cols=m, column=True,
+                                       rows_of="one per time sample")
     if callable(u) and not isinstance(u, (Reference, VectorReference)):
         sig = _signal(u, m, "u", state=False, t0=t[0])
         grid_input = sig.values(t)
@@ -365,10 +383,21 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     t = _time_grid(t)
     blowup = _check_blowup(x0, blowup)
     max_wall_time = positive_scalar(max_wall_time, "max_wall_time")
-    if method not in _SOLVERS:
+    if not isinstance(method, str) or method not in _SOLVERS:
         raise ControlInputError(f"method must be one of {sorted(_SOLVERS)}; got {method!r}.")
+    rtol, atol = _tolerances(rtol, atol)
+    if max_step is not None:
+        max_step = positive_scalar(max_step, "max_step")
     n, T = x0.size, t.size
-    first = np.asarray(f(t[0], x0), dtype=float)
+    try:
+        first = np.asarray(f(t[0], x0), dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ControlInputError(f"f(t, x) must return {n} number(s); at t = {t[0]:g} it did "
+                                f"not ({exc}).") from exc
+    if first.shape in ((n,), (n, 1)) and not np.all(np.isfinite(first)):
+        raise ControlInputError(f"f(t, x) returned NaN or infinite values at t = {t[0]:g}: "
+                                f"{first.ravel().tolist()}; check the function for a division "
+                                "by zero.")
     if first.shape not in ((n,), (n, 1)):
         raise ControlInputError(
             f"f(t, x) must return {n} derivative(s) (shape ({n},)) for a state of {n} entries; it "
@@ -492,17 +521,18 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     """
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n)
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
     x0 = as_vector(x0, "x0", size=n)
     t = _time_grid(t)
     blowup = _check_blowup(x0, blowup)
-    E = B if E is None else as_matrix(E, "E", rows=n, column=True)
+    E = B if E is None else as_matrix(E, "E", rows=n, column=True, rows_of="one per state")
     if limit is not None:
         limit = positive_scalar(limit, "limit")
-    if method not in ("auto", "exact", *_SOLVERS):
+    if not isinstance(method, str) or method not in ("auto", "exact", *_SOLVERS):
         raise ControlInputError(
             f"method must be 'auto', 'exact' or one of {sorted(_SOLVERS)}; got {method!r}."
         )
+    rtol, atol = _tolerances(rtol, atol)
     r = _signal(x_ref, n, "x_ref", state=True, t0=t[0])
     ff = _signal(u_ff, m, "u_ff", state=False, t0=t[0])
     d = _signal(disturbance, E.shape[1], "disturbance", state=False, t0=t[0])

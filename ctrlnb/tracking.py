@@ -27,7 +27,7 @@ ILL_CONDITIONED = 1e10
 
 
 def _gain(K, n: int, m: int) -> np.ndarray:
-    return as_matrix(K, "K", rows=m, cols=n)
+    return as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
 
 
 def steady_state_error(A, B, K, x_des) -> np.ndarray:
@@ -108,7 +108,7 @@ def _output_row(C, n: int) -> np.ndarray:
     if C is None:
         C = 0
     if isinstance(C, numbers.Integral) and not isinstance(C, bool):
-        if not -n <= C < n:
+        if not 0 <= C < n:
             raise ControlInputError(
                 f"C as an index selects the tracked state; it must be in 0..{n - 1} for n = {n} "
                 f"states; got {C}."
@@ -116,6 +116,10 @@ def _output_row(C, n: int) -> np.ndarray:
         row = np.zeros((1, n))
         row[0, C] = 1.0
         return row
+    if isinstance(C, numbers.Real) and not isinstance(C, bool) and n > 1:
+        raise ControlInputError(
+            f"C must be a state index (an int in 0..{n - 1}) or an output row of {n} entries; "
+            f"got {C!r}. For the notes' x1: C=0 or C=[[1{', 0' * (n - 1)}]].")
     return as_matrix(C, "C", cols=n)
 
 

@@ -90,6 +90,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ._validate import positive_scalar, whole_number
 from .errors import ControlInputError
 
 __all__ = [
@@ -644,6 +645,9 @@ class Explorer:
                 raise ControlInputError(f"Explorer: {fname} must be a function; got {f!r}.")
         if isinstance(controls, Slider | Toggle | Choice):
             controls = [controls]
+        if not isinstance(controls, Sequence) or isinstance(controls, str):
+            raise ControlInputError(f"Explorer: controls must be a list of Slider, Toggle or "
+                                    f"Choice; got {controls!r:.60}.")
         controls = tuple(controls)
         if not controls:
             raise ControlInputError("Explorer: controls is empty; give at least one Slider, "
@@ -669,12 +673,15 @@ class Explorer:
         except (TypeError, ValueError):
             raise ControlInputError(f"Explorer: figsize must be (width, height) in inches; "
                                     f"got {figsize!r}.") from None
-        if not (w > 0 and h > 0 and float(dpi) > 0):
-            raise ControlInputError(f"Explorer: figsize and dpi must be positive; got "
-                                    f"figsize={figsize!r}, dpi={dpi!r}.")
-        if int(handout_frames) < 2:
-            raise ControlInputError(f"Explorer: handout_frames must be at least 2 (the two "
-                                    f"ends); got {handout_frames!r}.")
+        if not (math.isfinite(w) and math.isfinite(h) and w > 0 and h > 0):
+            raise ControlInputError(f"Explorer: figsize must be positive (width, height) in "
+                                    f"inches; got {figsize!r}.")
+        dpi = positive_scalar(dpi, "Explorer: dpi (dots per inch, e.g. 90)")
+        handout_dpi = positive_scalar(handout_dpi, "Explorer: handout_dpi (e.g. 80)")
+        handout_frames = whole_number(handout_frames, "Explorer: handout_frames (frames per "
+                                      "slider, at least the two ends)", minimum=2)
+        if blas_threads is not None:
+            blas_threads = whole_number(blas_threads, "Explorer: blas_threads", minimum=1)
         ratio = _pixel_ratio(pixel_ratio)
 
         self._compute, self._setup, self._update = compute, setup, update
@@ -683,9 +690,9 @@ class Explorer:
         self._values = {c.name: c.value for c in controls}
         self.title = title
         self._position = controls_position
-        self.handout_frames = int(handout_frames)
-        self.handout_dpi = float(handout_dpi)
-        self.blas_threads = None if blas_threads is None else int(blas_threads)
+        self.handout_frames = handout_frames
+        self.handout_dpi = handout_dpi
+        self.blas_threads = blas_threads
         _BLAS.scan()
         self._id = next(_explorer_counter)
 
@@ -966,9 +973,8 @@ class Explorer:
         >>> ex.handout_values(frames=5)
         {'k': [0.0, 0.25, 0.3, 0.5, 0.75, 1.0]}
         """
-        n = self.handout_frames if frames is None else int(frames)
-        if n < 2:
-            raise ControlInputError(f"frames must be at least 2 (the two ends); got {frames!r}.")
+        n = self.handout_frames if frames is None else whole_number(
+            frames, "frames (per slider, at least the two ends)", minimum=2)
         out = {}
         for c in self.controls:
             if isinstance(c, Slider):
@@ -1010,7 +1016,7 @@ class Explorer:
         {'k': {'on': True}}
         """
         saved = dict(self._values)
-        dpi = self.handout_dpi if dpi is None else float(dpi)
+        dpi = self.handout_dpi if dpi is None else positive_scalar(dpi, "dpi")
         try:
             return self._handout_contexts(self.handout_values(frames), dpi, {})
         finally:
@@ -1240,8 +1246,10 @@ class Explorer:
 
         Every size compared with ``max_bytes`` is that of the rendered frames (distinct
         pictures), plus an allowance for the HTML around them (:func:`_html_bytes`)."""
-        n = self.handout_frames if frames is None else int(frames)
-        dpi = self.handout_dpi if dpi is None else float(dpi)
+        n = self.handout_frames if frames is None else whole_number(
+            frames, "frames (per slider, at least the two ends)", minimum=2)
+        dpi = self.handout_dpi if dpi is None else positive_scalar(dpi, "dpi")
+        max_bytes = positive_scalar(max_bytes, "max_bytes")
         values = self.handout_values(n)
         contexts = self._handout_contexts(values, dpi, cache)
 
@@ -1578,6 +1586,7 @@ def sweep(explorer: Explorer, points: int = 2) -> list[SweepResult]:
     """
     if not isinstance(explorer, Explorer):
         raise ControlInputError(f"sweep needs an Explorer; got {type(explorer).__name__}.")
+    points = whole_number(points, "sweep: points (values per slider)", minimum=2)
     results = []
     defaults = explorer.defaults
     try:
@@ -1604,6 +1613,9 @@ def slider_moves(explorer: Explorer, points: int = 6) -> list[dict]:
     >>> slider_moves(ex, points=3)
     [{'k': 0.0}, {'k': 0.5}, {'k': 1.0}, {'k': 0.5}, {'on': True}, {'on': False}]
     """
+    if not isinstance(explorer, Explorer):
+        raise ControlInputError(f"slider_moves needs an Explorer; got {type(explorer).__name__}.")
+    points = whole_number(points, "slider_moves: points (values per slider)", minimum=2)
     moves = []
     for c in explorer.controls:
         vals = [v for v in _ends(c, points)]

@@ -117,7 +117,7 @@ def _gain(value, name, *, allow_zero=False):
     elif np.ndim(value) == 1:
         K = np.diag(as_matrix(value, name, cols=2)[0])
     else:
-        K = as_matrix(value, name, rows=2, cols=2)
+        K = as_matrix(value, name, rows=2, cols=2, rows_of="one per joint")
     if not np.allclose(K, K.T, rtol=1e-10, atol=1e-12):
         raise ControlInputError(
             f"{name} must be symmetric (a positive scalar, two positive diagonal entries, or a "
@@ -134,8 +134,11 @@ def _gain(value, name, *, allow_zero=False):
 def _limit(limit):
     if limit is None:
         return None
-    arr = np.broadcast_to(np.asarray(limit, dtype=float), (2,)) if np.ndim(limit) == 0 else \
-        as_matrix(limit, "limit", cols=2)[0]
+    try:
+        arr = np.full(2, float(limit)) if np.ndim(limit) == 0 else \
+            as_matrix(limit, "limit", cols=2)[0]
+    except (TypeError, ValueError):
+        arr = np.full(2, np.nan)
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ControlInputError(
             f"limit (the torque saturation) must be positive [N m], one number or one per joint; "

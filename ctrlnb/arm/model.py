@@ -351,18 +351,28 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
 
     # -- dynamics ------------------------------------------------------------------------------
     def _joint(self, x, name):
-        arr = np.asarray(x, dtype=float)
+        try:
+            arr = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            raise ControlInputError(f"{name} must be joint angles in numbers (2 of them, or a "
+                                    f"stack of shape (k, 2)); got {x!r:.60}.") from None
         if arr.ndim == 1 or arr.ndim == 0:
             return as_vector(x, name, size=2, per="joint"), False
-        if arr.ndim != 2 or arr.shape[1] != 2 or not np.all(np.isfinite(arr)):
+        if arr.ndim != 2 or arr.shape[1] != 2:
             raise ControlInputError(
                 f"{name} must be a joint vector of 2 numbers or a stack of shape (k, 2); "
                 f"got an array of shape {arr.shape}.")
+        if not np.all(np.isfinite(arr)):
+            raise ControlInputError(f"{name} contains NaN or infinite entries; every joint value "
+                                    "must be a finite number.")
         return arr, True
 
     def _eval(self, q, dq=None):
         q, stack_q = self._joint(q, "q")
         dq, stack_dq = (np.zeros_like(q), stack_q) if dq is None else self._joint(dq, "dq")
+        if stack_q and stack_dq and q.shape != dq.shape:
+            raise ControlInputError(f"q and dq must be stacks of the same length; got shapes "
+                                    f"{q.shape} and {dq.shape}.")
         q, dq = np.broadcast_arrays(q, dq)
         return q, dq, stack_q or stack_dq
 
@@ -451,8 +461,11 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         >>> print(np.round(arm.forward_dynamics([0, 0], [0, 0], arm.N([0, 0])), 4))
         [0. 0.]
         """
-        q, dq, _ = self._eval(q, dq)
-        tau, _ = self._joint(tau, "tau")
+        q, dq, stacked = self._eval(q, dq)
+        tau, stack_tau = self._joint(tau, "tau")
+        if stacked and stack_tau and tau.shape != q.shape:
+            raise ControlInputError(f"tau must be a stack of the same length as q; got shapes "
+                                    f"{tau.shape} and {q.shape}.")
         q, dq, tau = np.broadcast_arrays(q, dq, tau)
         a, b = _numeric().numpy.forward(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1],
                                         tau[..., 0], tau[..., 1], *self.params)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
 
@@ -363,6 +364,10 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
     >>> [r["payload"] for r in rows], rows[0]["rms_error"] < rows[1]["rms_error"]
     ([0.0, 0.5], True)
     """
+    if not isinstance(controllers, Mapping) or not controllers:
+        raise ControlInputError(
+            "controllers must be a dict {label: controller}, e.g. {\"PD\": computed_torque(arm, "
+            f"100, 20)}}; got {controllers!r:.60}.")
     rows = []
     for label, ctl in controllers.items():
         for frac in fractions:

@@ -1,0 +1,121 @@
+"""Bad input at the public boundary: a ControlInputError that names the argument and says what
+to give, never a raw TypeError/ValueError from numpy or scipy, a solver's cryptic message, or a
+silently wrong answer (cases from an adversarial review of the public API)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import ctrlnb
+from ctrlnb import examples
+from ctrlnb.antiwindup import response_metrics
+from ctrlnb.arm import TwoLinkArm, compare_under_payload, computed_torque
+from ctrlnb.discrete import c2d
+from ctrlnb.energy import gramian, minimum_energy_control, steer_discrete
+from ctrlnb.errors import ControlInputError
+from ctrlnb.frequency import error_transfer_function
+from ctrlnb.plotting import eigenvalue_title
+from ctrlnb.references import Step, saturate
+from ctrlnb.simulate import simulate_feedback, simulate_lti, simulate_nonlinear
+from ctrlnb.tracking import augment_integrator
+from ctrlnb.widgets import Explorer, Slider, slider_moves, sweep
+
+ARM = TwoLinkArm()
+T = np.linspace(0.0, 1.0, 11)
+SMD = ([[0.0, 1.0], [-3.0, -2.0]], [0.0, 1.0])
+DI = ([[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0])
+
+
+def _explorer(**kwargs):
+    return Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
+                    [Slider("k", 0.0, 1.0, 0.5)], **kwargs)
+
+
+CASES = {
+    "simulate_lti u text": (lambda: simulate_lti(*DI, [0, 0], T, u="abc"),
+                            r"u must be None, a number, an array of samples"),
+    "simulate_lti u list of references": (lambda: simulate_lti(*DI, [0, 0], T, u=[Step(1.0)]),
+                                          r"stack\(\.\.\.\)"),
+    "simulate_nonlinear atol": (lambda: simulate_nonlinear(lambda t, x: -x, [1.0], T, atol=-1),
+                                r"atol .* finite, positive"),
+    "simulate_nonlinear rtol": (lambda: simulate_nonlinear(lambda t, x: -x, [1.0], T, rtol="x"),
+                                r"rtol .* must be a number"),
+    "simulate_nonlinear method list": (
+        lambda: simulate_nonlinear(lambda t, x: -x, [1.0], T, method=["RK45"]), "method must be"),
+    "simulate_nonlinear f gives inf": (
+        lambda: simulate_nonlinear(lambda t, x: np.full_like(x, np.inf), [1.0], T),
+        "returned NaN or infinite"),
+    "simulate_feedback u_ff None": (
+        lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T, u_ff=lambda t: None),
+        r"u_ff\(t\) returned NaN or infinite"),
+    "simulate_feedback atol": (lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T, atol=0),
+                               r"atol .* finite, positive"),
+    "response_metrics target": (lambda: response_metrics(T, T, None), "target .* number"),
+    "response_metrics decreasing t": (lambda: response_metrics(T[::-1], T, 1.0),
+                                      "strictly increasing"),
+    "steer_discrete steps nan": (lambda: steer_discrete(*DI, [0, 0], [1, 0], steps=np.nan),
+                                 "steps must be a whole number"),
+    "steer_discrete steps list": (lambda: steer_discrete(*DI, [0, 0], [1, 0], steps=[2]),
+                                  "steps must be a whole number"),
+    "minimum_energy_control t nan": (
+        lambda: minimum_energy_control(*DI, [1, 0], [0, 0], 1.0, t=[0, np.nan, 1]),
+        "t contains NaN"),
+    "c2d overflow": (lambda: c2d([[1.0]], [1.0], 1e6), "dt = 1e.06 is too long"),
+    "gramian overflow": (lambda: gramian([[1.0]], [1.0], 1e4), "T = 10000 is too long"),
+    "spring_mass_damper text": (lambda: examples.spring_mass_damper("a"), "k .* must be a number"),
+    "eigenvalue_title text": (lambda: eigenvalue_title("ab"), "poles must be numbers"),
+    "eigenvalue_title None": (lambda: eigenvalue_title(None), "poles must be numbers"),
+    "error_transfer_function name": (
+        lambda: error_transfer_function(*SMD, [[3, 3]], np.eye(2), name=5),
+        "name must be a non-empty string"),
+    "saturate None": (lambda: saturate(None, 1.0), "u must be a number"),
+    "augment_integrator negative index": (lambda: augment_integrator(*SMD, C=-1),
+                                          r"in 0\.\.1"),
+    "augment_integrator float": (lambda: augment_integrator(*SMD, C=1.0),
+                                 r"state index .* or an output row"),
+    "arm limit text": (lambda: computed_torque(ARM, 10, 5, limit="a"),
+                       "limit .* must be positive"),
+    "arm gain rows say joints": (lambda: computed_torque(ARM, [[1, 2]], 10),
+                                 r"expected 2 \(one per joint\)"),
+    "arm M text": (lambda: ARM.M("a"), "q must be joint angles in numbers"),
+    "arm M nan stack": (lambda: ARM.M([[np.nan, 0.0], [0.0, 0.0]]), "q contains NaN"),
+    "arm C mismatched stacks": (lambda: ARM.C(np.zeros((3, 2)), np.zeros((4, 2))),
+                                "same length"),
+    "arm forward_dynamics tau stack": (
+        lambda: ARM.forward_dynamics(np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((2, 2))),
+        "tau must be a stack of the same length"),
+    "compare_under_payload list": (
+        lambda: compare_under_payload(ARM, [computed_torque(ARM, 100, 20)], None, T, [0, 0],
+                                      [0, 0]), r"controllers must be a dict \{label: controller\}"),
+    "K rows say inputs": (lambda: simulate_feedback(*SMD, [[3, 3], [1, 1]], [0, 0], T),
+                          r"expected 1 \(one per input\)"),
+    "Explorer dpi": (lambda: _explorer(dpi="a"), r"dpi .* must be a number"),
+    "Explorer dpi inf": (lambda: _explorer(dpi=np.inf), "dpi .* finite, positive"),
+    "Explorer handout_frames": (lambda: _explorer(handout_frames=2.5), "whole number"),
+    "Explorer handout_dpi": (lambda: _explorer(handout_dpi=-5), "handout_dpi .* positive"),
+    "Explorer controls None": (lambda: Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
+                                                None), "controls must be a list"),
+    "to_html dpi": (lambda: _explorer().to_html(dpi=0), "dpi must be a finite, positive"),
+    "to_html frames": (lambda: _explorer().to_html(frames=1), "at least 2"),
+    "sweep points": (lambda: sweep(_explorer(), "a"), "points .* whole number"),
+    "slider_moves explorer": (lambda: slider_moves(3), "slider_moves needs an Explorer"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_input_is_a_clear_control_input_error(case):
+    call, match = CASES[case]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")           # no numpy/scipy warning on the way either
+        with pytest.raises(ControlInputError, match=match):
+            call()
+
+
+def test_slow_but_stable_systems_are_stable():
+    # the boundary tolerance scales with A, so time scales of 1e10 s are not "marginal"
+    assert ctrlnb.is_stable(1e-10 * np.diag([-1.0, -2.0]))
+    assert not ctrlnb.is_stable(np.zeros((2, 2)))
+    assert not ctrlnb.is_stable(1e-10 * np.array([[0.0, 1.0], [0.0, 0.0]]))
