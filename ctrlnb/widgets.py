@@ -721,6 +721,9 @@ class Explorer:
         self._suspend = False
 
         self._apply(self._values, layout=layout)
+        # Every axes' limits at the defaults: an offline frame starts from them, so that axes
+        # that only widen ("grow") show the same frame however many were drawn before it.
+        self._start_limits = [(ax, ax.get_xlim(), ax.get_ylim()) for ax in self.figure.axes]
         # The one-off layout pass (which also loads the fonts) is not part of a redraw: judge
         # "auto" on the compute and the render that followed it, without a second redraw.
         elapsed = self._redraw_seconds
@@ -1132,10 +1135,16 @@ class Explorer:
 
         The palette makes a frame about 3x smaller than full colour, with no visible change
         on line plots, so the handout can afford a readable resolution. The live image is not
-        rendered (the caller puts the explorer back afterwards).
+        rendered (the caller puts the explorer back afterwards). The axes start from their
+        limits at the defaults, so a frame depends on ``values`` alone, also where the limits
+        only widen (``rescale(..., "grow")``): it is the picture of moving straight from the
+        defaults to ``values``.
         """
         from PIL import Image
 
+        for ax, xlim, ylim in self._start_limits:   # as if moved straight from the defaults
+            ax.set_xlim(xlim, auto=None)
+            ax.set_ylim(ylim, auto=None)
         self._apply(values, render=False)
         buf = io.BytesIO()
         self.figure.savefig(buf, format="png", dpi=self.handout_dpi if dpi is None else dpi,

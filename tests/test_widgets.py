@@ -563,8 +563,31 @@ def _fewer_settings(ex, frames: int, size: dict) -> dict:
     return smaller
 
 
-# The explorer's axes only widen ("grow"), so a frame's bytes depend a little on the frames drawn
-# before it: the budgets below leave a margin far smaller than one setting's frames.
+def test_offline_frames_do_not_depend_on_the_frames_drawn_before():
+    # axes that only widen ("grow") start each offline frame from their limits at the defaults:
+    # a frame is the picture of moving straight from the defaults to its values
+    t = np.linspace(0.0, 5.0, 51)
+
+    def compute(gain):
+        y = gain * np.exp(-t)
+        return {"x": y[:, None], "u": -y}
+
+    def make():
+        return Explorer(compute, lambda fig: response_layout(fig, states=("x",), with_poles=False,
+                                                             autoscale="grow"),
+                        lambda a, d: update_response(a, t, d["x"], d["u"]),
+                        [Slider("gain", 1.0, 5.0, 2.0)], figsize=(3, 2), dpi=40, handout_dpi=30)
+
+    ex = make()
+    values = ex.handout_values(4)["gain"]
+    upwards = {v: ex._frame_b64({"gain": v}, None) for v in values}
+    downwards = {v: ex._frame_b64({"gain": v}, None) for v in reversed(values)}
+    assert upwards == downwards
+    for v in values:                       # and each equals a fresh explorer's first such frame
+        assert make()._frame_b64({"gain": v}, None) == upwards[v]
+
+
+# The budgets below leave a margin far smaller than one setting's frames.
 def test_handout_budget_trades_frames_per_slider_then_settings(ex):
     full = ex.handout_size(frames=6)
     assert (full["frames_per_slider"], full["settings"], full["of"]) == (6, 4, 4)
