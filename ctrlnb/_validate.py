@@ -35,12 +35,14 @@ def _numbers(data) -> np.ndarray:
 
 def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
               cols: int | None = None, column: bool = False,
-              rows_of: str | None = None) -> np.ndarray:
+              rows_of: str | None = None, real: bool = True) -> np.ndarray:
     """Return ``data`` as a finite 2-D float (or complex) array, or raise ControlInputError.
 
     ``column=True`` turns a 1-D array into a column (how a single-input ``B`` is usually
     typed); otherwise a 1-D array becomes a row (an output matrix ``C`` or a gain ``K``).
     ``rows_of`` says what the rows stand for in the error ("one per state, to match A").
+    ``real=False`` lets complex entries through (a similarity transform, a complex A for the
+    PBH test); otherwise they are refused rather than silently cut to their real parts.
     """
     if data is None:
         raise ControlInputError(f"{name} is missing (None); give a matrix of numbers, "
@@ -68,6 +70,11 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
             f"{name} contains NaN or infinite entries; every entry must be a finite number. "
             "Check for a division by zero where the matrix was built."
         )
+    if real and np.iscomplexobj(arr):
+        example = arr.flat[int(np.argmax(np.abs(arr.imag).ravel()))]
+        raise ControlInputError(
+            f"{name} must be real; got complex entries (e.g. {complex(example):g}). State-space "
+            "models, gains and states here are real: complex values belong in the poles.")
     if square and arr.shape[0] != arr.shape[1]:
         raise ControlInputError(
             f"{name} must be square (n x n); got shape {_shape_text(arr.shape)}."
@@ -104,11 +111,12 @@ def as_vector(data, name: str, *, size: int | None = None, per: str = "state") -
     return vec
 
 
-def state_pair(A, B, *, a_name: str = "A", b_name: str = "B") -> tuple[np.ndarray, np.ndarray]:
-    """Validate a state matrix and an input matrix of matching sizes."""
-    A = as_matrix(A, a_name, square=True)
+def state_pair(A, B, *, a_name: str = "A", b_name: str = "B",
+               real: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a state matrix and an input matrix of matching sizes (real unless told)."""
+    A = as_matrix(A, a_name, square=True, real=real)
     B = as_matrix(B, b_name, rows=A.shape[0], column=True,
-                  rows_of=f"one per state, to match {a_name}")
+                  rows_of=f"one per state, to match {a_name}", real=real)
     return A, B
 
 

@@ -58,8 +58,9 @@ def _real_pair(A, B) -> tuple[np.ndarray, np.ndarray]:
     return _real(A, "A"), _real(B, "B")
 
 
-def _output_matrices(C, D, n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
-    C = _validate.as_matrix(C, "C")
+def _output_matrices(C, D, n: int, m: int, *,
+                     real: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    C = _validate.as_matrix(C, "C", real=real)
     if C.shape[1] != n:
         raise ControlInputError(
             f"C must have one column per state: expected {n} columns (A is {n} x {n}), "
@@ -69,7 +70,7 @@ def _output_matrices(C, D, n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
     if D is None:
         D = np.zeros((p, m))
     else:
-        D = _validate.as_matrix(D, "D")
+        D = _validate.as_matrix(D, "D", real=real)
         if D.shape != (p, m):
             raise ControlInputError(
                 f"D must have shape (outputs, inputs) = ({p}, {m}) to match C and B; "
@@ -330,7 +331,7 @@ def uncontrollable_modes(A, B, tol=None):
     >>> print(uncontrollable_modes([[-1, 1], [0, -1]], [0, 1]))
     []
     """
-    A, B = _validate.state_pair(A, B)
+    A, B = _validate.state_pair(A, B, real=False)
     if tol is None:
         tol = _default_tol(A, B)
     else:
@@ -495,9 +496,9 @@ def similarity_transform(A, B, P, C=None, D=None):
     >>> print(Bh.ravel())
     [0. 1.]
     """
-    A, B = _validate.state_pair(A, B)
+    A, B = _validate.state_pair(A, B, real=False)
     n = A.shape[0]
-    P = _validate.as_matrix(P, "P")
+    P = _validate.as_matrix(P, "P", real=False)
     if P.shape != (n, n):
         raise ControlInputError(
             f"P must be square with the size of A: expected ({n}, {n}), got {P.shape}."
@@ -516,7 +517,7 @@ def similarity_transform(A, B, P, C=None, D=None):
     B_hat = P @ B
     if C is None:
         return A_hat, B_hat, None, None
-    C, D = _output_matrices(C, D, n, B.shape[1])
+    C, D = _output_matrices(C, D, n, B.shape[1], real=False)
     C_hat = np.linalg.solve(P.T, C.T).T
     return A_hat, B_hat, C_hat, D
 

@@ -95,7 +95,7 @@ def is_stable(A) -> bool:
     >>> is_stable([[0, 1, 0], [0, 0, 1], [-20, -10, -2]])  # poles -2, +-j sqrt(10)
     False
     """
-    A = as_matrix(A, "A", square=True)
+    A = as_matrix(A, "A", square=True, real=False)   # a complex A has eigenvalues too
     lam = np.linalg.eigvals(A)
     # the scale is that of A itself (not 1), so a slow system, A = 1e-10 diag(-1, -2), is stable
     scale = max(float(np.max(np.abs(lam))), float(np.linalg.norm(A, 1)))
@@ -129,7 +129,7 @@ def is_stable_discrete(A) -> bool:
     >>> is_stable_discrete(A)
     False
     """
-    A = as_matrix(A, "A", square=True)
+    A = as_matrix(A, "A", square=True, real=False)   # a complex A has eigenvalues too
     return bool(np.max(np.abs(np.linalg.eigvals(A))) < 1.0 - BOUNDARY_RTOL)
 
 

@@ -112,11 +112,18 @@ def smd_with_integrator_and_actuator(k_u: float = 5.0, lecture_typo: bool = Fals
     >>> smd_with_integrator_and_actuator(lecture_typo=True)[0][2].tolist()
     [0.0, -5.0, -2.0, 1.0]
     """
+    given = k_u
+    try:
+        k_u = float(k_u)
+    except (TypeError, ValueError):
+        k_u = float("nan")
     if not (np.isfinite(k_u) and k_u > 0):
         raise ControlInputError(
-            f"k_u (the actuator bandwidth) must be a positive number; got {k_u!r}. "
+            f"k_u (the actuator bandwidth) must be a positive number; got {given!r}. "
             "Try k_u = 5 as in the notes."
         )
+    if not isinstance(lecture_typo, bool | np.bool_):
+        raise ControlInputError(f"lecture_typo is True or False; got {lecture_typo!r}.")
     stiffness = 5.0 if lecture_typo else 3.0
     A = np.array([[0.0, 1.0, 0.0, 0.0],
                   [0.0, 0.0, 1.0, 0.0],

@@ -331,9 +331,9 @@ def closed_loop_poles(A, B, K):
     >>> print(np.round(closed_loop_poles([[0, 1], [0, 0]], [0, 1], [6, 5]), 4))
     [-3. -2.]
     """
-    A, B = _validate.state_pair(A, B)
+    A, B = _validate.state_pair(A, B, real=False)
     n, m = B.shape
-    K = _validate.as_matrix(K, "K")
+    K = _validate.as_matrix(K, "K", real=False)
     if K.shape != (m, n):
         raise ControlInputError(
             f"K must have shape (inputs, states) = ({m}, {n}), one row per column of B; "

@@ -310,7 +310,8 @@ class Slider:
         if not lo <= val <= hi:
             raise ControlInputError(
                 f"{label}: value must lie inside [min, max] = [{lo!r}, {hi!r}]; got {val!r}. "
-                "Move the default value inside the range, or widen the range."
+                f"Start it at a value from {lo!r} to {hi!r} (or, writing an explorer, widen "
+                "its range)."
             )
         integer = all(isinstance(v, numbers.Integral) for v in (lo, hi, val)) and (
             self.step is None or isinstance(self.step, numbers.Integral))

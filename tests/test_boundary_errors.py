@@ -14,8 +14,9 @@ from ctrlnb import examples
 from ctrlnb.antiwindup import response_metrics
 from ctrlnb.arm import TwoLinkArm, compare_under_payload, computed_torque
 from ctrlnb.discrete import c2d
-from ctrlnb.energy import gramian, minimum_energy_control, steer_discrete
+from ctrlnb.energy import gramian, minimum_energy, minimum_energy_control, steer_discrete
 from ctrlnb.errors import ControlInputError
+from ctrlnb.explorers import UnknownControlError, get
 from ctrlnb.frequency import error_transfer_function
 from ctrlnb.plotting import eigenvalue_title
 from ctrlnb.references import Step, saturate
@@ -102,6 +103,26 @@ CASES = {
     "to_html frames": (lambda: _explorer().to_html(frames=1), "at least 2"),
     "sweep points": (lambda: sweep(_explorer(), "a"), "points .* whole number"),
     "slider_moves explorer": (lambda: slider_moves(3), "slider_moves needs an Explorer"),
+    "switch given text": (lambda: get("04-integral-action")(integrator="False"),
+                          "integrator is a switch; give True or False"),
+    "arm switch given text": (lambda: get("08-two-link-tracking")(saturate="no"),
+                              "saturate is a switch"),
+    "slider given text": (lambda: get("02-regulator")(p1="abc"), "p1 is a slider; give a number"),
+    "slider given True": (lambda: get("02-regulator")(p1=True), "p1 is a slider"),
+    "slider out of range": (lambda: get("02-regulator")(p1=5.0), "Start it at a value from -8"),
+    "unknown override": (lambda: get("02-regulator")(unknown=1), "unknown overrides"),
+    "lecture_typo text": (lambda: examples.smd_with_integrator_and_actuator(5, lecture_typo="no"),
+                          "lecture_typo is True or False"),
+    "k_u text": (lambda: examples.smd_with_integrator_and_actuator("a"), "got 'a'"),
+    "arm symbolic numeric text": (lambda: ARM.symbolic(numeric="no"), "numeric is True or False"),
+    "gramian complex B": (lambda: gramian([[-1.0]], [1j], 1.0), "B must be real"),
+    "minimum_energy complex x0": (lambda: minimum_energy(*DI, [1j, 0], [0, 0], 1.0),
+                                  "x0 must be real"),
+    "arm complex gain": (lambda: computed_torque(ARM, 1 + 1j, 10), "Kp must be real"),
+    "steady_state_error complex K": (
+        lambda: ctrlnb.steady_state_error(*SMD, [3 + 1j, 3], [4, 0]), "K must be real"),
+    "error_transfer_function complex K": (
+        lambda: error_transfer_function(*SMD, [[3 + 1j, 3]], np.eye(2)), "K must be real"),
 }
 
 
@@ -119,3 +140,10 @@ def test_slow_but_stable_systems_are_stable():
     assert ctrlnb.is_stable(1e-10 * np.diag([-1.0, -2.0]))
     assert not ctrlnb.is_stable(np.zeros((2, 2)))
     assert not ctrlnb.is_stable(1e-10 * np.array([[0.0, 1.0], [0.0, 0.0]]))
+
+
+def test_an_unknown_override_is_also_a_type_error():
+    # like any unexpected keyword argument, and like a bad value
+    with pytest.raises(TypeError):
+        get("03-set-point-error")(pole=-1.0)
+    assert issubclass(UnknownControlError, ControlInputError)

@@ -338,7 +338,7 @@ def test_build_writes_pages_index_and_leaves_notebooks_alone(tmp_path):
     assert {p.name: p.read_bytes() for p in src.iterdir()} == before
     out = tmp_path / "out"
     assert sorted(p.name for p in out.iterdir()) == [
-        "01-first.html", "02-second.html", "index.html", "mathjax"]
+        ".ctrlnb-handouts", "01-first.html", "02-second.html", "index.html", "mathjax"]
     first = (out / "01-first.html").read_text()
     assert "HANDOUT 1" in first and "RELATIVE_PATH_OK" in first
     assert 'href="02-second.html"' in first and 'id="erratum-1-1"' in first
@@ -403,3 +403,27 @@ def test_coroutines_run_inside_a_running_loop():
     assert _run(inner) == 42
     with ThreadPoolExecutor(1) as pool:  # a thread of our own, where outer's loop can run
         assert pool.submit(asyncio.run, outer()).result() == 42
+
+
+def test_build_refuses_targets_it_must_not_replace(tmp_path):
+    # the build replaces its whole target: never the notebooks, nor a folder of other files
+    notebooks = tmp_path / "nbs"
+    notebooks.mkdir()
+    nbformat.write(nbformat.v4.new_notebook(), notebooks / "01-a.ipynb")
+    (notebooks / "keep-me.txt").write_text("mine")
+    for target in (notebooks, tmp_path, notebooks / "handouts"):
+        with pytest.raises(HandoutBuildError, match="must be a folder of its own"):
+            build_handouts(target, notebooks, progress=None)
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "notes.txt").write_text("mine")
+    with pytest.raises(HandoutBuildError, match="holds files that are not handouts .*notes.txt"):
+        build_handouts(docs, notebooks, progress=None)
+    assert (notebooks / "keep-me.txt").read_text() == "mine" and (docs / "notes.txt").exists()
+    for kwargs, match in [({"jobs": "2"}, "jobs must be a positive number"),
+                          ({"jobs": 1.5}, "jobs must be a whole number"),
+                          ({"max_page_bytes": "5MB"}, "max_page_bytes must be a positive"),
+                          ({"progress": 5}, "progress must be a function")]:
+        with pytest.raises(HandoutBuildError, match=match):
+            build_handouts(tmp_path / "out", notebooks, **kwargs)
+    assert not any(p.name.startswith(".out.new-") for p in tmp_path.iterdir())

@@ -153,9 +153,9 @@ def test_place_with_b_zero_says_not_controllable():
 
 def test_complex_numpy_arrays_keep_their_imaginary_part():
     # a complex ndarray cast to float would drop its imaginary part with only a warning
-    with pytest.raises(ControlInputError, match="must be a real matrix"):
+    with pytest.raises(ControlInputError, match="A must be real; got complex entries"):
         acker(np.array([[0, 1j], [0, 0]]), [0, 1], [-1, -2])
-    with pytest.raises(ControlInputError, match="must be a real matrix"):
+    with pytest.raises(ControlInputError, match="A must be real; got complex entries"):
         ctrb(np.array([[0, 1j], [0, 0]]), [0, 1])
     # complex dtype with real values loses nothing and is accepted
     np.testing.assert_allclose(acker(np.array([[0, 1 + 0j], [0, 0]]), [0, 1], [-2, -3]), [[6, 5]])

@@ -516,4 +516,6 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         -dq2*l1*lc2*m2*sin(q2)
         """
         sym = derive()
+        if not isinstance(numeric, bool | np.bool_):
+            raise ControlInputError(f"numeric is True or False; got {numeric!r}.")
         return sym.subs(self) if numeric else sym

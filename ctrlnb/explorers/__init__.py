@@ -9,8 +9,14 @@ imports it on demand (so importing ctrlnb stays fast).
 from __future__ import annotations
 
 import importlib
+import math
+import numbers
 
-__all__ = ["REGISTRY", "get", "start_values"]
+import numpy as np
+
+from ..errors import ControlInputError
+
+__all__ = ["REGISTRY", "UnknownControlError", "get", "start_values"]
 
 #: notebook stem -> "module:function" of its explorer factory
 REGISTRY: dict[str, str] = {
@@ -33,8 +39,6 @@ def get(stem: str):
     >>> sorted(REGISTRY)[0]
     '01-controllability'
     """
-    from ..errors import ControlInputError
-
     try:
         target = REGISTRY[stem]
     except KeyError:
@@ -48,20 +52,47 @@ def get(stem: str):
 def start_values(defaults: dict, overrides: dict) -> dict:
     """The controls' start values: ``defaults`` updated by the ``overrides`` a caller gave.
 
-    Shared by every ``explorer(**overrides)`` factory. An unknown name is a :class:`TypeError`,
-    as for any unexpected keyword argument, with the list of valid names.
+    Shared by every ``explorer(**overrides)`` factory. An unknown name is an
+    :class:`UnknownControlError` (a :class:`TypeError`, as for any unexpected keyword argument,
+    and a ControlInputError), with the list of valid names; a value of the wrong kind (text for
+    a switch or a slider) is a ControlInputError.
 
     Examples
     --------
     >>> start_values({"p1": -2.0, "p2": -3.0}, {"p2": -5.0})
     {'p1': -2.0, 'p2': -5.0}
-    >>> start_values({"p1": -2.0}, {"pole": -1.0})
+    >>> start_values({"p1": -2.0}, {"pole": -1.0})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    TypeError: explorer() got unknown overrides ['pole']; the controls are ['p1'].
+    ctrlnb.explorers.UnknownControlError: explorer() got unknown overrides ['pole']; the ...
     """
     unknown = set(overrides) - set(defaults)
     if unknown:
-        raise TypeError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                        f"the controls are {sorted(defaults)}.")
-    return {**defaults, **overrides}
+        raise UnknownControlError(f"explorer() got unknown overrides {sorted(unknown)}; "
+                                  f"the controls are {sorted(defaults)}.")
+    values = dict(defaults)
+    for name, value in overrides.items():
+        values[name] = _start_value(name, defaults[name], value)
+    return values
+
+
+class UnknownControlError(ControlInputError, TypeError):
+    """An override names no control: a :class:`TypeError` like any unexpected keyword, and a
+    :class:`~ctrlnb.errors.ControlInputError` like a bad value."""
+
+
+def _start_value(name: str, default, value):
+    """``value`` in the type of the control's ``default``: a switch takes True or False (the
+    text "False" would otherwise turn it on), a slider a finite number (as a float)."""
+    if isinstance(default, bool | np.bool_):
+        if not isinstance(value, bool | np.bool_):
+            raise ControlInputError(f"explorer(): {name} is a switch; give True or False, "
+                                    f"got {value!r}.")
+        return bool(value)
+    if isinstance(default, numbers.Real):
+        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real) \
+                or not math.isfinite(float(value)):
+            raise ControlInputError(f"explorer(): {name} is a slider; give a number such as "
+                                    f"{default!r}, got {value!r}.")
+        return int(value) if isinstance(default, numbers.Integral) else float(value)
+    return value                                           # a Choice checks its own options

@@ -828,6 +828,37 @@ def write_index(folder: str | Path, pages: list[PageReport]) -> Path:
     return path
 
 
+#: Written into every handouts folder: the build replaces only folders that carry it (or that
+#: hold nothing but pages and MathJax, as builds before the marker did).
+MARKER = ".ctrlnb-handouts"
+
+
+def _check_target(target: Path, notebooks: Path) -> None:
+    """Refuse a target the build must not replace: the notebooks' folder, a folder holding it
+    or held by it, or an existing folder with files that are not handouts."""
+    nb = notebooks.resolve()
+    if target == nb or nb.is_relative_to(target) or target.is_relative_to(nb):
+        raise HandoutBuildError(
+            f"the handouts folder {str(target)!r} must be a folder of its own, outside the "
+            f"notebooks folder {str(nb)!r} (the build replaces the whole handouts folder); "
+            "e.g. build/handouts")
+    if target.exists():
+        if not target.is_dir():
+            raise HandoutBuildError(f"{str(target)!r} is a file, not a folder; choose a folder "
+                                    "for the handouts, e.g. build/handouts")
+        entries = list(target.iterdir())
+        handouts = (target / MARKER).exists() or all(
+            (e.is_file() and e.suffix == ".html") or (e.is_dir() and e.name == "mathjax")
+            for e in entries)
+        if entries and not handouts:
+            other = next(e.name for e in entries
+                         if not (e.suffix == ".html" or e.name in ("mathjax", MARKER)))
+            raise HandoutBuildError(
+                f"{str(target)!r} exists and holds files that are not handouts (e.g. "
+                f"{other!r}); the build replaces the whole folder, so choose a new or empty "
+                "folder, e.g. build/handouts")
+
+
 def swap_into_place(built: str | Path, target: str | Path) -> None:
     """Replace ``target`` by the folder ``built`` (same parent), keeping the old one until done.
 
@@ -919,8 +950,20 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
     ------
     HandoutBuildError
         No notebook found, a cell failed (named with notebook and cell), a page refers to a
-        remote resource, or a page is too large.
+        remote resource, or a page is too large; before anything runs: a bad argument, or a
+        ``target`` the build must not replace (the notebooks folder, one holding it or inside
+        it, or an existing folder with files that are not handouts).
     """
+    if progress is not None and not callable(progress):
+        raise HandoutBuildError(f"progress must be a function of one line of text (e.g. print) "
+                                f"or None; got {progress!r}")
+    for name, value in (("timeout", timeout), ("jobs", jobs), ("max_page_bytes", max_page_bytes)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)
+                                  or not value > 0 or value != value):
+            raise HandoutBuildError(f"{name} must be a positive number; got {value!r}")
+    if jobs is not None and jobs != int(jobs):
+        raise HandoutBuildError(f"jobs must be a whole number of notebooks run at once; got "
+                                f"{jobs!r}")
     say = progress or (lambda _line: None)
     start = time.perf_counter()
     target, notebooks = Path(target).resolve(), Path(notebooks)
@@ -930,8 +973,8 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
             f"no notebooks found in {str(notebooks)!r}: expected files like 02-regulator.ipynb; "
             f"pass the notebooks folder with --notebooks"
         )
-    if jobs is None:
-        jobs = min(2, os.cpu_count() or 1)
+    _check_target(target, notebooks)
+    jobs = min(2, os.cpu_count() or 1) if jobs is None else int(jobs)
     env = {**os.environ, "CTRLNB_HANDOUT": "1"}
     pages_set = {page_name(p) for p in paths}
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -980,6 +1023,8 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
                 )
         copy_mathjax(staging / "mathjax")
         write_index(staging, reports)
+        (staging / MARKER).write_text("Built by ctrlnb.handouts; the next build replaces this "
+                                      "folder.\n")
         swap_into_place(staging, target)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
