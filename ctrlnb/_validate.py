@@ -98,6 +98,10 @@ def as_vector(data, name: str, *, size: int | None = None, per: str = "state") -
 
     ``per`` names what each entry stands for in the size error ("one per state").
     """
+    if data is None:
+        raise ControlInputError(f"{name} is missing (None); give "
+                                f"{'a vector' if size is None else f'{size} numbers'} (one per "
+                                f"{per}), e.g. {name} = [{', '.join(['0'] * (size or 2))}].")
     arr = as_matrix(data, name, column=True)
     if arr.shape[1] != 1:
         raise ControlInputError(

@@ -19,13 +19,15 @@ x[N] - A^N x[0] = M_A [u[N-1]; ...; u[0]] for the smallest input sequence.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
 
 from ._validate import as_vector, positive_scalar, state_pair, whole_number
-from .errors import ControlInputError, NotControllableError
+from .controllability import is_controllable
+from .errors import ControlInputError, IllConditionedWarning, NotControllableError
 
 __all__ = [
     "gramian",
@@ -117,7 +119,9 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     -------
     float
         ``d^T W(T)^{-1} d`` with ``d = xf - e^{A T} x0``; ``inf`` when the target is unreachable
-        (d has a component outside the range of the Gramian: an uncontrollable direction).
+        (d has a component outside the range of the Gramian: an uncontrollable direction), or,
+        with an :class:`~ctrlnb.errors.IllConditionedWarning`, when the pair is controllable but
+        the energy is beyond double precision (nearly uncontrollable over ``T``).
 
     Examples
     --------
@@ -137,7 +141,14 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
     W, eAT = _van_loan(A, B @ B.T, T)
-    return _energy_from(W, xf - eAT @ x0)
+    energy = _energy_from(W, xf - eAT @ x0)
+    if energy == float("inf") and is_controllable(A, B):
+        warnings.warn(
+            f"minimum_energy: (A, B) is controllable, but over T = {T:g} the Gramian is singular "
+            "to working precision in a direction xf - e^(AT) x0 needs: the energy is too large "
+            "for double precision and is returned as inf. The system is nearly uncontrollable "
+            "over this horizon; try a longer T.", IllConditionedWarning, stacklevel=2)
+    return energy
 
 
 @dataclass(frozen=True)
@@ -212,6 +223,12 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     W_T, eAT = _van_loan(A, BBt, T)
     d = xf - eAT @ x0
     energy = _energy_from(W_T, d)
+    if not np.isfinite(energy) and is_controllable(A, B):
+        raise ControlInputError(
+            f"(A, B) is controllable, but over T = {T:g} the Gramian is singular to working "
+            "precision in a direction xf - e^(AT) x0 needs: the minimum-energy input is too "
+            "large to compute (the system is nearly uncontrollable over this horizon). Try a "
+            "longer T, or modes that are further apart.")
     if not np.isfinite(energy):
         raise NotControllableError(
             "xf cannot be reached from x0: the difference xf - e^{AT} x0 lies partly in a "
@@ -284,11 +301,22 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     xf = as_vector(xf, "xf", size=n)
     steps = n if steps is None else whole_number(steps, "steps", minimum=1)
     blocks = [B]
-    for _ in range(steps - 1):
-        blocks.append(A @ blocks[-1])
-    M = np.hstack(blocks)                                   # [B, AB, ..., A^{N-1} B]
-    d = xf - np.linalg.matrix_power(A, steps) @ x0
-    stacked = np.linalg.lstsq(M, d, rcond=None)[0]          # [u[N-1]; ...; u[0]]
+    with np.errstate(all="ignore"):
+        for _ in range(steps - 1):
+            blocks.append(A @ blocks[-1])
+        M = np.hstack(blocks)                               # [B, AB, ..., A^{N-1} B]
+        d = xf - np.linalg.matrix_power(A, steps) @ x0
+    if not (np.all(np.isfinite(M)) and np.all(np.isfinite(d))):
+        raise ControlInputError(
+            f"A^k overflows within steps = {steps}: the powers of A grow beyond double "
+            "precision. Use fewer steps (n, the number of states, always suffice for a "
+            "controllable system).")
+    try:
+        stacked = np.linalg.lstsq(M, d, rcond=None)[0]      # [u[N-1]; ...; u[0]]
+    except np.linalg.LinAlgError:
+        raise ControlInputError(
+            f"the least-squares steering over {steps} steps did not converge (the columns "
+            "A^k B differ too much in size); use fewer steps.") from None
     if np.linalg.norm(M @ stacked - d) > 1e-9 * max(1.0, float(np.linalg.norm(d))):
         raise NotControllableError(
             f"no input sequence of {steps} steps reaches xf from x0: xf - A^N x0 is not in the "

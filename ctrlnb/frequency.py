@@ -291,9 +291,13 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     [ 0.5 -1.   0.2]
     """
     t = as_vector(t, "t")
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        raise ControlInputError("fit_sinusoid: t must be strictly increasing (the sample times "
+                                "of y); try t = res.t of the simulation.")
     y = as_vector(y, "y", size=t.size, per="time sample")
     w = positive_scalar(omega, "omega")
-    keep = t >= (t[0] if t_from is None else float(t_from))
+    t_from = t[0] if t_from is None else finite_scalar(t_from, "t_from")
+    keep = t >= t_from
     if keep.sum() < 3:
         raise ControlInputError(
             f"fit_sinusoid needs at least 3 samples at t >= t_from; got {int(keep.sum())}. "

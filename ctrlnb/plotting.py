@@ -79,7 +79,13 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     >>> format_eigenvalue(np.sqrt(2))
     '1.4142'
     """
-    z = complex(z)
+    try:
+        z = complex(z)
+    except (TypeError, ValueError):
+        raise ControlInputError(f"format_eigenvalue: z must be a number; got {z!r}.") from None
+    if isinstance(digits, bool) or not isinstance(digits, int) or digits < 0:
+        raise ControlInputError(f"digits must be a whole number of significant digits (0 or "
+                                f"more); got {digits!r}.")
     re, im = _tidy(z.real, digits), _tidy(z.imag, digits)
     if im == 0:
         return _num(re)

@@ -38,11 +38,16 @@ __all__ = ["Reference", "Step", "Sinusoid", "ReferenceSum", "VectorReference", "
 
 def _times(t) -> np.ndarray:
     try:
+        if t is None:
+            raise TypeError
         arr = np.asarray(t, dtype=float)
     except (TypeError, ValueError):
         raise ControlInputError(
             f"t must be a time (a number) or an array of times; got {type(t).__name__}."
         ) from None
+    if not np.all(np.isfinite(arr)):
+        raise ControlInputError("t contains NaN or infinite times; every time must be a finite "
+                                "number of seconds.")
     return arr
 
 

@@ -26,14 +26,37 @@ from .errors import ControlInputError, NotControllableError
 __all__ = ["characteristic_polynomial", "companion_plant", "ctrb", "acker", "steady_state_error"]
 
 
-def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> sp.Matrix:
+_NOT_FINITE = (sp.nan, sp.zoo, sp.oo, -sp.oo)
+
+
+def _scalar(value, name: str):
+    """``value`` as a sympy number or expression (not NaN or infinite), or ControlInputError."""
     try:
-        M = sp.Matrix(data)
+        expr = sp.sympify(value)
+    except (TypeError, ValueError, SyntaxError, sp.SympifyError):
+        expr = None
+    if expr is None or not isinstance(expr, sp.Expr):
+        raise ControlInputError(f"{name} must be a number or a sympy expression (e.g. "
+                                f"sp.Symbol('a0')); got {value!r:.60}.")
+    if expr.has(*_NOT_FINITE):
+        raise ControlInputError(f"{name} must be finite; got {value!r}.")
+    return expr
+
+
+def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> sp.Matrix:
+    if data is None or isinstance(data, str | dict | set):
+        raise ControlInputError(f"{name} must be a sympy Matrix or a nested list of "
+                                f"numbers/symbols; got {data!r:.60}.")
+    try:
+        M = sp.Matrix([[data]]) if isinstance(data, int | float | sp.Expr) else sp.Matrix(data)
     except (TypeError, ValueError, sp.SympifyError) as exc:
         raise ControlInputError(
             f"{name} must be a sympy Matrix or a nested list of numbers/symbols; got "
-            f"{type(data).__name__} ({exc})."
+            f"{type(data).__name__} ({' '.join(str(exc).split())})."
         ) from None
+    if any(isinstance(e, float) and e != e for e in M) or M.has(*_NOT_FINITE):
+        raise ControlInputError(f"{name} contains NaN or infinite entries; every entry must be "
+                                "a finite number or a symbol.")
     if M.rows == 0 or M.cols == 0:
         raise ControlInputError(f"{name} is empty; it needs at least one row and one column.")
     if not column and M.cols == 1 and name.startswith("K"):
@@ -83,7 +106,12 @@ def characteristic_polynomial(A, s="s"):
     s**2 + 2*s + 3
     """
     A = _matrix(A, "A", square=True)
-    s = sp.Symbol(s) if isinstance(s, str) else s
+    s = sp.Symbol(s) if isinstance(s, str) and s.isidentifier() else s
+    if not isinstance(s, sp.Symbol):
+        raise ControlInputError(f"s must be a sympy Symbol (or its name, e.g. 's'); got {s!r}.")
+    if s in A.free_symbols:
+        raise ControlInputError(f"s = {s} already appears in A; choose another symbol for the "
+                                "variable of the polynomial, e.g. sp.Symbol('lam').")
     return sp.expand(A.charpoly(s).as_expr())
 
 
@@ -110,7 +138,7 @@ def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
     [ 0,  1],
     [-3, -2]]), Matrix([[0, 1]]))
     """
-    a0, a1 = sp.sympify(a0), sp.sympify(a1)
+    a0, a1 = _scalar(a0, "a0 (the stiffness)"), _scalar(a1, "a1 (the damping)")
     return sp.Matrix([[0, 1], [-a0, -a1]]), sp.Matrix([0, 1])
 
 
@@ -173,7 +201,10 @@ def acker(A, B, poles) -> sp.Matrix:
         raise ControlInputError(
             f"acker needs a single input (B with one column); got {B.cols} columns."
         )
-    poles = list(poles)
+    if poles is None or isinstance(poles, str | dict | set) or not hasattr(poles, "__iter__"):
+        raise ControlInputError(f"poles must be a list of {n} numbers or symbols, e.g. "
+                                f"[-2, -3]; got {poles!r:.60}.")
+    poles = [_scalar(p, "each pole") for p in poles]
     if len(poles) != n:
         raise ControlInputError(
             f"poles must have n = {n} entries (one per state); got {len(poles)}."
@@ -185,7 +216,7 @@ def acker(A, B, poles) -> sp.Matrix:
             "has no solution. Check the model for repeated or decoupled states."
         )
     lam = sp.Dummy("lambda")
-    coeffs = sp.Poly(sp.expand(sp.prod([lam - sp.sympify(p) for p in poles])), lam).all_coeffs()
+    coeffs = sp.Poly(sp.expand(sp.prod([lam - p for p in poles])), lam).all_coeffs()
     Phi = sp.zeros(n, n)
     for c in coeffs:                                   # Horner: Phi = Phi A + c I
         Phi = (Phi * A + c * sp.eye(n)).applyfunc(sp.expand)

@@ -241,12 +241,17 @@ def _check_name(name, kind: str) -> str:
     return name
 
 
+_MAX_POSITIONS = 1e6   # a slider with more positions than this cannot be stepped through
+_MAX_PIXELS = 8000     # the widest live figure an explorer draws (before the pixel ratio)
+
+
 def _real(value, what: str) -> float | int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    """``value`` as a Python int or float (NumPy and sympy numbers too), or ControlInputError."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise ControlInputError(f"{what} must be a real number; got {value!r}.")
     if not math.isfinite(value):
         raise ControlInputError(f"{what} must be finite; got {value!r}.")
-    return value.item() if isinstance(value, np.generic) else value
+    return int(value) if isinstance(value, numbers.Integral) else float(value)
 
 
 @dataclass(frozen=True)
@@ -313,23 +318,31 @@ class Slider:
                 f"Start it at a value from {lo!r} to {hi!r} (or, writing an explorer, widen "
                 "its range)."
             )
+        if not math.isfinite(hi - lo):
+            raise ControlInputError(f"{label}: the range [{lo!r}, {hi!r}] is too wide to "
+                                    "step through; choose a narrower one.")
         integer = all(isinstance(v, numbers.Integral) for v in (lo, hi, val)) and (
             self.step is None or isinstance(self.step, numbers.Integral))
         if self.step is None:
             step = 1 if integer else (hi - lo) / 100
         else:
             step = _real(self.step, f"{label}: step")
-            if step <= 0 or step > hi - lo:
+            if step <= 0 or step > hi - lo or (hi - lo) / step > _MAX_POSITIONS:
                 raise ControlInputError(
-                    f"{label}: step must be positive and at most max - min = {hi - lo!r}; "
-                    f"got {step!r}."
+                    f"{label}: step must be positive, at most max - min = {hi - lo!r} and at "
+                    f"least (max - min) / {_MAX_POSITIONS:g}; got {step!r}."
                 )
         fmt = self.readout_format
         if fmt is None:
             fmt = "d" if integer else f".{_decimals(step)}f"
-        elif not isinstance(fmt, str):
-            raise ControlInputError(f"{label}: readout_format must be a format string such as "
-                                    f"'.2f'; got {fmt!r}.")
+        else:
+            try:
+                format(val, fmt) if isinstance(fmt, str) else None
+            except ValueError:
+                fmt = None
+            if not isinstance(fmt, str):
+                raise ControlInputError(f"{label}: readout_format must be a format string such "
+                                        f"as '.2f' or 'd'; got {self.readout_format!r}.")
         for field, v in (("min", lo), ("max", hi), ("value", val), ("step", step),
                          ("readout_format", fmt)):
             object.__setattr__(self, field, v)
@@ -475,6 +488,13 @@ class Choice:
                                     f"a dict {{label: value}}; got {opts!r}.")
         if not values:
             raise ControlInputError(f"Choice {self.name!r}: options is empty; give at least one.")
+        for label, v in zip(labels, values, strict=True):
+            if isinstance(v, np.ndarray | list | dict | set):
+                raise ControlInputError(
+                    f"Choice {self.name!r}: each option's value must be a single item (a "
+                    f"number, text, True/False or a tuple); {label!r} is a "
+                    f"{type(v).__name__}. Give a name, e.g. {{'slow': 'slow'}}, and look the "
+                    "array up in compute.")
         value = values[0] if self.value is None else self.value
         for i, v in enumerate(values):
             twin = next((j for j in range(i) if values[j] == v), None)
@@ -678,6 +698,9 @@ class Explorer:
             raise ControlInputError(f"Explorer: figsize must be positive (width, height) in "
                                     f"inches; got {figsize!r}.")
         dpi = positive_scalar(dpi, "Explorer: dpi (dots per inch, e.g. 90)")
+        if max(w, h) * dpi > _MAX_PIXELS:
+            raise ControlInputError(f"Explorer: figsize x dpi = ({w:g} x {h:g} in) x {dpi:g} "
+                                    f"would be over {_MAX_PIXELS} pixels wide; use a dpi near 90.")
         handout_dpi = positive_scalar(handout_dpi, "Explorer: handout_dpi (e.g. 80)")
         handout_frames = whole_number(handout_frames, "Explorer: handout_frames (frames per "
                                       "slider, at least the two ends)", minimum=2)
@@ -1681,8 +1704,13 @@ def time_redraw(explorer: Explorer, moves: Sequence[Mapping] | None = None,
     """
     if not isinstance(explorer, Explorer):
         raise ControlInputError(f"time_redraw needs an Explorer; got {type(explorer).__name__}.")
+    repeats = whole_number(repeats, "time_redraw: repeats", minimum=1)
     if moves is None:
         moves = slider_moves(explorer, points=4)
+    if isinstance(moves, Mapping) or not isinstance(moves, Sequence) or not all(
+            isinstance(m, Mapping) for m in moves):
+        raise ControlInputError(f"time_redraw: moves must be a list of {{name: value}} dicts, "
+                                f"e.g. [{{'k': 0.0}}, {{'k': 1.0}}]; got {moves!r:.60}.")
     moves = [dict(m) for m in moves]
     if not moves:
         raise ControlInputError("time_redraw: moves is empty; give at least one {name: value}.")

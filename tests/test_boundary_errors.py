@@ -8,23 +8,34 @@ import warnings
 
 import numpy as np
 import pytest
+import sympy as sp
 
 import ctrlnb
-from ctrlnb import examples
+from ctrlnb import examples, symbolic
 from ctrlnb.antiwindup import response_metrics
-from ctrlnb.arm import TwoLinkArm, compare_under_payload, computed_torque
+from ctrlnb.arm import (
+    JointSinusoid,
+    TwoLinkArm,
+    compare_under_payload,
+    computed_torque,
+    routh_column,
+    simulate,
+    table_markdown,
+)
 from ctrlnb.discrete import c2d
 from ctrlnb.energy import gramian, minimum_energy, minimum_energy_control, steer_discrete
 from ctrlnb.errors import ControlInputError
 from ctrlnb.explorers import UnknownControlError, get
-from ctrlnb.frequency import error_transfer_function
-from ctrlnb.plotting import eigenvalue_title
-from ctrlnb.references import Step, saturate
+from ctrlnb.frequency import error_transfer_function, fit_sinusoid
+from ctrlnb.plotting import eigenvalue_title, format_eigenvalue
+from ctrlnb.references import Sinusoid, Step, saturate
 from ctrlnb.simulate import simulate_feedback, simulate_lti, simulate_nonlinear
 from ctrlnb.tracking import augment_integrator
-from ctrlnb.widgets import Explorer, Slider, slider_moves, sweep
+from ctrlnb.widgets import Choice, Explorer, Slider, slider_moves, sweep, time_redraw
 
 ARM = TwoLinkArm()
+CT = computed_torque(ARM, 100, 20)
+Z = np.zeros(2)
 T = np.linspace(0.0, 1.0, 11)
 SMD = ([[0.0, 1.0], [-3.0, -2.0]], [0.0, 1.0])
 DI = ([[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0])
@@ -81,7 +92,7 @@ CASES = {
                        "limit .* must be positive"),
     "arm gain rows say joints": (lambda: computed_torque(ARM, [[1, 2]], 10),
                                  r"expected 2 \(one per joint\)"),
-    "arm M text": (lambda: ARM.M("a"), "q must be joint angles in numbers"),
+    "arm M text": (lambda: ARM.M("a"), "q must be numbers, one per joint"),
     "arm M nan stack": (lambda: ARM.M([[np.nan, 0.0], [0.0, 0.0]]), "q contains NaN"),
     "arm C mismatched stacks": (lambda: ARM.C(np.zeros((3, 2)), np.zeros((4, 2))),
                                 "same length"),
@@ -115,6 +126,59 @@ CASES = {
                           "lecture_typo is True or False"),
     "k_u text": (lambda: examples.smd_with_integrator_and_actuator("a"), "got 'a'"),
     "arm symbolic numeric text": (lambda: ARM.symbolic(numeric="no"), "numeric is True or False"),
+    "symbolic s a number": (lambda: symbolic.characteristic_polynomial([[0, 1], [-3, -2]], 5),
+                            "s must be a sympy Symbol"),
+    "symbolic s inside A": (lambda: symbolic.characteristic_polynomial(
+        [[0, 1], [-sp.Symbol("a0"), -2]], sp.Symbol("a0")), "already appears in A"),
+    "symbolic acker poles None": (lambda: symbolic.acker(*DI, None), "poles must be a list"),
+    "symbolic acker pole nan": (lambda: symbolic.acker(*DI, [np.nan, -1]), "finite"),
+    "symbolic acker poles dict": (lambda: symbolic.acker(*DI, {1: 2, 3: 4}), "poles must be"),
+    "symbolic A nan": (lambda: symbolic.acker([[np.nan, 1], [0, 0]], [0, 1], [-1, -2]),
+                       "A contains NaN"),
+    "companion_plant text": (lambda: symbolic.companion_plant("1+", 2), "a0 .* must be a number"),
+    "companion_plant nan": (lambda: symbolic.companion_plant(np.nan, 2), "must be finite"),
+    "routh_column symbol": (lambda: routh_column(sp.Symbol("s") ** 2 + 1, 5),
+                            "variable as a sympy Symbol"),
+    "routh_column None": (lambda: routh_column(None, sp.Symbol("s")), "got None"),
+    "minimum_energy_control nearly uncontrollable": (
+        lambda: minimum_energy_control([[-1, 0], [0, -1 - 1e-7]], [[1], [1]], [0, 0], [1, 0],
+                                       1.0), "controllable, but over T = 1 the Gramian"),
+    "steer_discrete overflow": (lambda: steer_discrete([[2.0]], [1.0], [1], [0], steps=1100),
+                                "overflows"),
+    "controller torque None": (lambda: CT.torque(None, Z, Z, Z, Z), "q is missing"),
+    "controller torque short": (lambda: CT.torque([0], Z, Z, Z, Z), "q must have 2 entries"),
+    "controller stacks": (lambda: CT.torque(np.zeros((3, 2)), np.zeros((4, 2)), Z, Z, Z),
+                          "one length"),
+    "controller saturate": (lambda: CT.saturate([5, 5, 5]), "tau must have 2 entries"),
+    "controller limit matrix": (lambda: computed_torque(ARM, 100, 20, limit=[[5, 5], [6, 6]]),
+                                "limit .* must be positive"),
+    "inverse_dynamics stacks": (lambda: ARM.inverse_dynamics(np.zeros((3, 2)), np.zeros((3, 2)),
+                                                             np.zeros((4, 2))), "same length"),
+    "arm q0 beyond blowup": (lambda: simulate(ARM, CT, JointSinusoid(), T, [1e5, 0], [0, 0]),
+                             "already at least blowup"),
+    "compare fractions": (lambda: compare_under_payload(ARM, {"PD": CT}, JointSinusoid(), T,
+                                                        [0, 0], [0, 0], fractions=0.5),
+                          "fractions must be a list"),
+    "compare fractions empty": (lambda: compare_under_payload(ARM, {"PD": CT}, JointSinusoid(),
+                                                              T, [0, 0], [0, 0], fractions=[]),
+                                "fractions is empty"),
+    "table_markdown": (lambda: table_markdown(5), "needs a list of dicts"),
+    "symbolic subs": (lambda: ARM.symbolic().subs(None), "subs needs a TwoLinkArm"),
+    "Choice of arrays": (lambda: Choice("K", {"slow": np.array([1, 2])}), "single item"),
+    "Slider readout_format": (lambda: Slider("k", 0.0, 1.0, 0.5, readout_format="zz"),
+                              "readout_format must be a format string"),
+    "Slider huge range": (lambda: Slider("k", -1e308, 1e308, 0.0), "too wide"),
+    "Slider tiny step": (lambda: Slider("k", 0.0, 1.0, 0.5, step=1e-300), "at least"),
+    "Explorer huge dpi": (lambda: _explorer(dpi=1e6), "pixels wide"),
+    "time_redraw dict": (lambda: time_redraw(_explorer(), {"k": 0.0}), "list of .*dicts"),
+    "time_redraw repeats": (lambda: time_redraw(_explorer(), repeats=2.7), "whole number"),
+    "fit_sinusoid t_from": (lambda: fit_sinusoid(T, np.sin(T), 1.0, t_from="a"),
+                            "t_from must be a number"),
+    "fit_sinusoid decreasing": (lambda: fit_sinusoid(T[::-1], np.sin(T), 1.0),
+                                "strictly increasing"),
+    "reference at None": (lambda: Sinusoid()(None), "t must be a time"),
+    "format_eigenvalue text": (lambda: format_eigenvalue("a"), "z must be a number"),
+    "eigenvalue_title digits": (lambda: eigenvalue_title([-1], digits=1.5), "whole number"),
     "gramian complex B": (lambda: gramian([[-1.0]], [1j], 1.0), "B must be real"),
     "minimum_energy complex x0": (lambda: minimum_energy(*DI, [1j, 0], [0, 0], 1.0),
                                   "x0 must be real"),
@@ -133,6 +197,26 @@ def test_bad_input_is_a_clear_control_input_error(case):
         warnings.simplefilter("error")           # no numpy/scipy warning on the way either
         with pytest.raises(ControlInputError, match=match):
             call()
+
+
+def test_nearly_uncontrollable_energy_warns_instead_of_saying_unreachable():
+    with pytest.warns(ctrlnb.IllConditionedWarning, match="controllable, but over T"):
+        assert minimum_energy([[-1, 0], [0, -1 - 1e-7]], [[1], [1]], [0, 0], [1, 0], 1.0) \
+            == float("inf")
+    with warnings.catch_warnings():                  # truly unreachable: inf, no warning
+        warnings.simplefilter("error")
+        assert minimum_energy([[-1, 0], [0, -2]], [[1], [0]], [0, 0], [0, 1], 1.0) == float("inf")
+
+
+def test_a_reference_that_turns_nan_is_named():
+    ref = JointSinusoid()
+
+    def broken(t):
+        qd, dqd, ddqd = ref(t)
+        return (qd * np.nan if np.ndim(t) == 0 and t > 0.5 else qd), dqd, ddqd
+
+    res = simulate(ARM, CT, broken, np.linspace(0, 1, 101), [0, 0], [0, 0])
+    assert res.diverged and "the reference returned NaN" in res.message
 
 
 def test_slow_but_stable_systems_are_stable():

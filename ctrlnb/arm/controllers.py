@@ -19,10 +19,10 @@ from functools import cache, lru_cache
 import numpy as np
 import sympy as sp
 
-from .._validate import as_matrix
+from .._validate import as_matrix, as_vector
 from ..discrete import is_stable
 from ..errors import ControlInputError
-from .model import PARAMETER_NAMES, TwoLinkArm, derive
+from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_values
 
 __all__ = [
     "Controller",
@@ -131,12 +131,26 @@ def _gain(value, name, *, allow_zero=False):
     return K
 
 
+def _joint_stacks(**values) -> list[np.ndarray]:
+    """Each value as a (2,) joint vector or a (k, 2) stack (ControlInputError otherwise), the
+    stacks all of one length."""
+    arrays, lengths = [], {}
+    for name, value in values.items():
+        arr, stacked = joint_values(value, name)
+        arrays.append(arr)
+        if stacked:
+            lengths[name] = arr.shape[0]
+    if len(set(lengths.values())) > 1:
+        raise ControlInputError(f"the stacks must have one length; got {lengths}.")
+    return arrays
+
+
 def _limit(limit):
     if limit is None:
         return None
     try:
         arr = np.full(2, float(limit)) if np.ndim(limit) == 0 else \
-            as_matrix(limit, "limit", cols=2)[0]
+            as_vector(limit, "limit", size=2, per="joint")
     except (TypeError, ValueError):
         arr = np.full(2, np.nan)
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
@@ -200,10 +214,9 @@ class Controller:
         >>> np.allclose(ctl.torque(q, [0, 0], q, [0, 0], [0, 0]), arm.N(q))
         True
         """
-        cols = [np.asarray(v, dtype=float) for v in (q, dq)]
-        z = np.zeros_like(cols[0]) if z is None else np.asarray(z, dtype=float)
-        cols += [z] + [np.asarray(v, dtype=float) for v in (qd, dqd, ddqd)]
-        cols = np.broadcast_arrays(*cols)
+        q, dq, qd, dqd, ddqd = _joint_stacks(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
+        z = np.zeros_like(q) if z is None else _joint_stacks(z=z)[0]
+        cols = np.broadcast_arrays(q, dq, z, qd, dqd, ddqd)
         flat = [c[..., i] for c in cols for i in (0, 1)]
         out = _compiled(self.kind, "numpy")(*flat, *self._args)
         return np.stack(np.broadcast_arrays(*out), -1).astype(float)
@@ -217,7 +230,7 @@ class Controller:
         >>> computed_torque(TwoLinkArm(), 100, 20, limit=[10, 5]).saturate([12.0, -7.0]).tolist()
         [10.0, -5.0]
         """
-        tau = np.asarray(tau, dtype=float)
+        (tau,) = _joint_stacks(tau=tau)
         return tau if self.limit is None else np.clip(tau, -np.array(self.limit),
                                                       np.array(self.limit))
 
@@ -243,8 +256,11 @@ class Controller:
         """
         if not self.has_lyapunov:
             return None, None
-        q, dq, qd, dqd, ddqd, ddq = (np.atleast_2d(np.asarray(v, dtype=float))
-                                     for v in (q, dq, qd, dqd, ddqd, ddq))
+        if not isinstance(arm, TwoLinkArm):
+            raise ControlInputError(f"lyapunov needs the simulated TwoLinkArm first; got "
+                                    f"{type(arm).__name__}.")
+        q, dq, qd, dqd, ddqd, ddq = (np.atleast_2d(v) for v in _joint_stacks(
+            q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd, ddq=ddq))
         Lam = self.gains["Lambda"]
         e, de, dde = q - qd, dq - dqd, ddq - ddqd
         s = de + e @ Lam.T
@@ -461,9 +477,16 @@ def routh_column(polynomial, s):
     >>> routh_column(s**3 + a*s**2 + b*s + c, s)
     [1, a, (a*b - c)/a, c]
     """
+    s = sp.Symbol(s) if isinstance(s, str) and s.isidentifier() else s
+    if not isinstance(s, sp.Symbol):
+        raise ControlInputError(f"routh_column needs the polynomial's variable as a sympy Symbol "
+                                f"(or its name, e.g. 's'); got {s!r}.")
+    if polynomial is None:
+        raise ControlInputError(f"routh_column needs a polynomial in {s}; got None.")
     try:
         coeffs = sp.Poly(polynomial, s).all_coeffs()
-    except (sp.PolynomialError, sp.GeneratorsNeeded, TypeError, ValueError) as exc:
+    except (sp.PolynomialError, sp.GeneratorsNeeded, sp.SympifyError, AttributeError, TypeError,
+            ValueError) as exc:
         raise ControlInputError(f"routh_column needs a polynomial in the symbol {s!r}; got "
                                 f"{polynomial!r:.80} ({exc}).") from None
     if len(coeffs) < 2:

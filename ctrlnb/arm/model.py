@@ -36,6 +36,26 @@ __all__ = ["TwoLinkArm", "SymbolicModel", "derive", "derivation_time"]
 PARAMETER_NAMES = ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2", "g")
 
 
+def joint_values(x, name: str):
+    """``x`` as a (2,) joint vector or a (k, 2) stack, and whether it is a stack; or
+    ControlInputError (text, wrong shape, NaN)."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ControlInputError(f"{name} must be numbers, one per joint (2), or a stack of "
+                                f"shape (k, 2); got {x!r:.60}.") from None
+    if arr.ndim == 1 or arr.ndim == 0:
+        return as_vector(x, name, size=2, per="joint"), False
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ControlInputError(
+            f"{name} must be a joint vector of 2 numbers or a stack of shape (k, 2); "
+            f"got an array of shape {arr.shape}.")
+    if not np.all(np.isfinite(arr)):
+        raise ControlInputError(f"{name} contains NaN or infinite entries; every joint value "
+                                "must be a finite number.")
+    return arr, True
+
+
 @dataclass(frozen=True)
 class SymbolicModel:
     """The sympy derivation of the two-link arm (the one definition every number comes from).
@@ -85,6 +105,9 @@ class SymbolicModel:
         >>> sym.M[1, 1]
         0.333333333333333
         """
+        if not isinstance(arm, TwoLinkArm):
+            raise ControlInputError(f"subs needs a TwoLinkArm (its numbers replace the symbols); "
+                                    f"got {type(arm).__name__}.")
         values = {self.params[name]: sp.Float(getattr(arm, name)) for name in PARAMETER_NAMES}
         return replace(self, M=self.M.subs(values), C=self.C.subs(values),
                        N=self.N.subs(values), Mdot=self.Mdot.subs(values),
@@ -351,21 +374,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
 
     # -- dynamics ------------------------------------------------------------------------------
     def _joint(self, x, name):
-        try:
-            arr = np.asarray(x, dtype=float)
-        except (TypeError, ValueError):
-            raise ControlInputError(f"{name} must be joint angles in numbers (2 of them, or a "
-                                    f"stack of shape (k, 2)); got {x!r:.60}.") from None
-        if arr.ndim == 1 or arr.ndim == 0:
-            return as_vector(x, name, size=2, per="joint"), False
-        if arr.ndim != 2 or arr.shape[1] != 2:
-            raise ControlInputError(
-                f"{name} must be a joint vector of 2 numbers or a stack of shape (k, 2); "
-                f"got an array of shape {arr.shape}.")
-        if not np.all(np.isfinite(arr)):
-            raise ControlInputError(f"{name} contains NaN or infinite entries; every joint value "
-                                    "must be a finite number.")
-        return arr, True
+        return joint_values(x, name)
 
     def _eval(self, q, dq=None):
         q, stack_q = self._joint(q, "q")
@@ -446,8 +455,11 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         >>> print(np.round(TwoLinkArm().inverse_dynamics([0, 0], [0, 0], [1, 0]), 4))
         [22.2867  5.7383]
         """
-        q, dq, _ = self._eval(q, dq)
-        ddq, _ = self._joint(ddq, "ddq")
+        q, dq, stacked = self._eval(q, dq)
+        ddq, stack_ddq = self._joint(ddq, "ddq")
+        if stacked and stack_ddq and ddq.shape != q.shape:
+            raise ControlInputError(f"ddq must be a stack of the same length as q; got shapes "
+                                    f"{ddq.shape} and {q.shape}.")
         return (np.einsum("...ij,...j->...i", self.M(q), ddq)
                 + np.einsum("...ij,...j->...i", self.C(q, dq), dq) + self.N(q))
 

@@ -22,7 +22,7 @@ import sympy as sp
 from scipy.integrate import ODEintWarning, odeint
 from sympy.printing.pycode import pycode
 
-from .._validate import as_vector, positive_scalar
+from .._validate import as_vector, positive_scalar, whole_number
 from ..errors import ControlInputError
 from .controllers import Controller, _symbolic_law
 from .model import PARAMETER_NAMES, TwoLinkArm, derive
@@ -296,6 +296,11 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     atol = positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)")
     blowup = positive_scalar(blowup, "blowup")
     _check_reference(reference, t[0])
+    if np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)) >= blowup:
+        raise ControlInputError(
+            f"the initial state is already at least blowup = {blowup:g} in size "
+            f"(|(q0, dq0)| = {np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)):.3g}); raise blowup or "
+            "start closer to 0.")
     x0 = np.concatenate([q0, dq0, np.zeros(controller.n_states)])
     rhs = _closed_loop(arm, controller, reference, blowup)
     with warnings.catch_warnings():         # a failure is reported in .message instead
@@ -314,8 +319,15 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
         blew_up = not (np.isfinite(size[n]) and size[n] < blowup)
         reason = (f"|(q, q')| exceeded {blowup:g}" if blew_up
                   else f"the integrator failed ({info['message'].strip()})")
+        near = np.linspace(t[n - 1], t[min(n + 1, t.size - 1)], 9)   # where the solver was
+        with np.errstate(all="ignore"):
+            values = [np.asarray(v, dtype=float) for tk in near for v in reference(float(tk))]
+        advice = "Try smaller gains, a smaller reference or a larger torque limit."
+        if not all(np.all(np.isfinite(v)) for v in values):
+            reason = "the reference returned NaN or infinite values"
+            advice = "Check the reference function near that time."
         message = (f"diverged: {reason} near t = {t[n]:g} s; results stop at t = {t[n - 1]:g} s. "
-                   "Try smaller gains, a smaller reference or a larger torque limit.")
+                   f"{advice}")
     t, x = t[:n], x[:n]
     q, dq = x[:, :2], x[:, 2:4]
     z = x[:, 4:6] if controller.n_states else None
@@ -368,6 +380,15 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
         raise ControlInputError(
             "controllers must be a dict {label: controller}, e.g. {\"PD\": computed_torque(arm, "
             f"100, 20)}}; got {controllers!r:.60}.")
+    if not isinstance(arm, TwoLinkArm):
+        raise ControlInputError(f"arm must be a TwoLinkArm; got {type(arm).__name__}.")
+    if isinstance(fractions, str) or not hasattr(fractions, "__iter__"):
+        raise ControlInputError(f"fractions must be a list of payload fractions of m2, e.g. "
+                                f"(0.0, 0.25, 0.5); got {fractions!r}.")
+    fractions = [positive_scalar(f, "each payload fraction", allow_zero=True) for f in fractions]
+    if not fractions:
+        raise ControlInputError("fractions is empty; give at least one payload fraction of m2, "
+                                "e.g. (0.0, 0.5).")
     rows = []
     for label, ctl in controllers.items():
         for frac in fractions:
@@ -390,6 +411,11 @@ def table_markdown(rows, digits=4) -> str:
     | 1 | x |
     | 0.1235 | y |
     """
+    if isinstance(rows, Mapping) or not isinstance(rows, list | tuple) or not all(
+            isinstance(r, Mapping) for r in rows):
+        raise ControlInputError(f"table_markdown needs a list of dicts (e.g. the rows of "
+                                f"compare_under_payload); got {rows!r:.60}.")
+    digits = whole_number(digits, "digits (significant digits)", minimum=1)
     if not rows:
         return ""
     keys = list(rows[0])

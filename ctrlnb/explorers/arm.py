@@ -30,6 +30,7 @@ from ..arm import (
     slotine_li,
 )
 from ..arm.plotting import tracking_layout, update_tracking
+from ..errors import ControlInputError
 from ..widgets import Choice, Explorer, Slider, Toggle
 
 __all__ = ["ARM", "REFERENCE", "T", "Q0", "DQ0", "LIMIT", "CONTROLLERS", "make_controller",
@@ -60,7 +61,7 @@ def make_controller(name, model, Kp, Kd, Ki, Lambda, limit=None):
         return slotine_li(model, Lambda=Lambda, Kd=Kd, limit=limit)
     if name == "passivity-based":
         return passivity_based(model, Lambda=Lambda, Kv=Kd, limit=limit)
-    raise ValueError(f"unknown controller {name!r}; expected one of {CONTROLLERS}")
+    raise ControlInputError(f"unknown controller {name!r}; expected one of {CONTROLLERS}")
 
 
 def compute(controller: str, Kp: float, Kd: float, Ki: float, Lambda: float, payload: float,
