@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import warnings
 
 import numpy as np
 
@@ -21,13 +20,13 @@ def _numbers(data) -> np.ndarray:
     A complex NumPy array cast to float would silently drop its imaginary parts (numpy only
     warns), so complex data is detected first, whatever container it comes in.
     """
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", np.exceptions.ComplexWarning)
+    raw = data if isinstance(data, np.ndarray) else np.asarray(data)
+    if raw.dtype.kind != "c":
         try:
-            return np.array(data, dtype=float)
-        except (TypeError, np.exceptions.ComplexWarning):
+            return np.array(raw, dtype=float)
+        except TypeError:               # complex sympy numbers, in an object array
             pass
-    arr = np.array(data, dtype=complex)
+    arr = np.array(raw, dtype=complex)
     if np.all(np.isfinite(arr)) and not np.any(arr.imag):
         return arr.real.copy()  # complex dtype, real values: nothing is lost
     return arr
@@ -93,6 +92,18 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     return arr
 
 
+def real_array(data, name: str) -> np.ndarray:
+    """``data`` as a float array of any shape, refusing text and complex values (which a float
+    cast would drop with only a warning); for callers that reshape themselves."""
+    try:
+        arr = _numbers(data)
+    except (TypeError, ValueError):
+        raise ControlInputError(f"{name} must be numbers; got {data!r:.60}.") from None
+    if np.iscomplexobj(arr):
+        raise ControlInputError(f"{name} must be real; got complex values.")
+    return arr
+
+
 def as_vector(data, name: str, *, size: int | None = None, per: str = "state") -> np.ndarray:
     """Return ``data`` as a finite 1-D float array (a state or set point), or raise.
 
@@ -140,7 +151,9 @@ def whole_number(value, name: str, *, minimum: int = 0) -> int:
 
     Whole floats (``5.0``) are accepted; fractions, NaN, booleans and non-numbers are not.
     """
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real) or not (
             math.isfinite(value) and value == int(value)):
         raise ControlInputError(f"{name} must be a whole number; got {value!r}.")
     if value < minimum:

@@ -127,7 +127,7 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
             "the integrator states must not be driven by u directly (rows of B at "
             f"integrators={idx.tolist()} must be zero); got {B[idx].tolist()}."
         )
-    ref = _signal(0.0 if x_ref is None else x_ref, "x_ref", n)
+    ref = _signal(np.zeros(n) if x_ref is None else x_ref, "x_ref", n)
     if disturbance is None:
         dist = None
     else:

@@ -42,20 +42,9 @@ _REFINE_STEPS = 2
 
 
 # --------------------------------------------------------------------------- private helpers
-def _real(arr: np.ndarray, name: str) -> np.ndarray:
-    if np.iscomplexobj(arr):
-        raise ControlInputError(
-            f"{name} must be a real matrix; got complex entries. ctrlnb's controllability "
-            "and pole-placement tools work on real state-space models (complex values belong "
-            "in the poles, not in A or B)."
-        )
-    return arr
-
-
 def _real_pair(A, B) -> tuple[np.ndarray, np.ndarray]:
     """Validate a real (A, B) pair: A square, B with n rows (a 1-D B is a column)."""
-    A, B = _validate.state_pair(A, B)
-    return _real(A, "A"), _real(B, "B")
+    return _validate.state_pair(A, B)   # real: as_matrix refuses complex entries
 
 
 def _output_matrices(C, D, n: int, m: int, *,
@@ -278,9 +267,9 @@ def obsv(A, C):
     [[1. 0.]
      [0. 1.]]
     """
-    A = _real(_validate.as_matrix(A, "A", square=True), "A")
+    A = _validate.as_matrix(A, "A", square=True)
     C, _ = _output_matrices(C, None, A.shape[0], 1)
-    return np.asarray(control.obsv(A, _real(C, "C")), dtype=float)
+    return np.asarray(control.obsv(A, C), dtype=float)
 
 
 def uncontrollable_modes(A, B, tol=None):
@@ -402,7 +391,7 @@ def output_ctrb(A, B, C, D=None):
     """
     A, B = _real_pair(A, B)
     C, D = _output_matrices(C, D, *B.shape)
-    return np.hstack([_real(C, "C") @ ctrb(A, B), _real(D, "D")])
+    return np.hstack([C @ ctrb(A, B), D])
 
 
 def is_output_controllable(A, B, C, D=None):

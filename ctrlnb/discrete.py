@@ -84,8 +84,8 @@ def is_stable(A) -> bool:
     -------
     bool
         True if max Re(lambda) < 0 (an eigenvalue on the imaginary axis is not stable, also
-        when round-off puts it a hair to the left: real parts within :data:`BOUNDARY_RTOL` of
-        the size of A, the larger of its largest eigenvalue modulus and its 1-norm, count as
+        when round-off puts it a hair to the left: real parts within :data:`BOUNDARY_RTOL`
+        times the largest eigenvalue modulus, and never less than 1000 eps ||A||_1, count as
         zero).
 
     Examples
@@ -97,9 +97,11 @@ def is_stable(A) -> bool:
     """
     A = as_matrix(A, "A", square=True, real=False)   # a complex A has eigenvalues too
     lam = np.linalg.eigvals(A)
-    # the scale is that of A itself (not 1), so a slow system, A = 1e-10 diag(-1, -2), is stable
-    scale = max(float(np.max(np.abs(lam))), float(np.linalg.norm(A, 1)))
-    return bool(np.max(lam.real) < -BOUNDARY_RTOL * scale)
+    # relative to the eigenvalues (not to 1), so a slow system, A = 1e-10 diag(-1, -2), is
+    # stable; and never below the round-off of eig, about eps ||A||, so that a fast, lightly
+    # damped one, [[0, 1], [-1e8, -0.1]], is too
+    floor = 1e3 * np.finfo(float).eps * float(np.linalg.norm(A, 1))
+    return bool(np.max(lam.real) < -max(BOUNDARY_RTOL * float(np.max(np.abs(lam))), floor))
 
 
 def is_stable_discrete(A) -> bool:

@@ -193,6 +193,10 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     ------
     NotControllableError
         If xf cannot be reached from x0 (an uncontrollable direction is involved).
+    ControlInputError
+        If the pair is controllable but the Gramian is singular to working precision in the
+        direction needed (nearly uncontrollable over ``T``: the input is too large to compute);
+        or a bad argument.
 
     Notes
     -----
@@ -213,7 +217,8 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    t = np.linspace(0.0, T, 101) if t is None else as_vector(t, "t")
+    t = np.linspace(0.0, T, 101) if t is None else as_vector(
+        t if np.ndim(t) != 2 else np.ravel(t), "t")
     if t.min() < 0 or t.max() > T * (1 + 1e-12):
         raise ControlInputError(
             f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "

@@ -20,6 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ._validate import whole_number
 from .errors import ControlInputError
 
 __all__ = [
@@ -83,9 +84,7 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
         z = complex(z)
     except (TypeError, ValueError):
         raise ControlInputError(f"format_eigenvalue: z must be a number; got {z!r}.") from None
-    if isinstance(digits, bool) or not isinstance(digits, int) or digits < 0:
-        raise ControlInputError(f"digits must be a whole number of significant digits (0 or "
-                                f"more); got {digits!r}.")
+    digits = whole_number(digits, "digits (significant digits)")
     re, im = _tidy(z.real, digits), _tidy(z.imag, digits)
     if im == 0:
         return _num(re)

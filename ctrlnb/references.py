@@ -29,7 +29,7 @@ import numbers
 import numpy as np
 
 from ._validate import finite_scalar as _finite
-from ._validate import positive_scalar
+from ._validate import positive_scalar, real_array
 from .errors import ControlInputError
 
 __all__ = ["Reference", "Step", "Sinusoid", "ReferenceSum", "VectorReference", "stack",
@@ -40,7 +40,7 @@ def _times(t) -> np.ndarray:
     try:
         if t is None:
             raise TypeError
-        arr = np.asarray(t, dtype=float)
+        arr = real_array(t, "t")
     except (TypeError, ValueError):
         raise ControlInputError(
             f"t must be a time (a number) or an array of times; got {type(t).__name__}."
@@ -527,7 +527,7 @@ def saturate(u, limit: float):
     try:
         if u is None:
             raise TypeError
-        arr = np.asarray(u, dtype=float)
+        arr = real_array(u, "u")
     except (TypeError, ValueError):
         raise ControlInputError(
             f"u must be a number or an array of numbers; got {u!r:.60}."

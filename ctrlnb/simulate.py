@@ -24,7 +24,7 @@ import numpy as np
 import scipy.integrate
 from scipy.linalg import expm
 
-from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from ._validate import _numbers, as_matrix, as_vector, positive_scalar, real_array, state_pair
 from .errors import ControlInputError
 from .references import Reference, VectorReference, _block_diag, saturate
 
@@ -212,7 +212,7 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
         return _Signal(dim, obj, obj.exosystem())
     if callable(obj):
         try:
-            first = np.asarray(obj(t0), dtype=float)
+            first = real_array(obj(t0), f"{name}(t)")
         except (TypeError, ValueError) as exc:
             raise ControlInputError(
                 f"{name} was called as {name}(t) and did not return numbers: {exc}"
@@ -292,7 +292,7 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
     grid_input = None
     if u is not None and not isinstance(u, (Reference, VectorReference)) and not callable(u):
         try:
-            arr = np.asarray(u, dtype=float) if not isinstance(u, numbers.Real) else None
+            arr = _numbers(u) if not isinstance(u, numbers.Real) else None
         except (TypeError, ValueError):
             raise ControlInputError(
                 f"u must be None, a number, an array of samples (one row per time), a "

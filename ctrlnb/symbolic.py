@@ -19,6 +19,7 @@ Matrix([[-a0 + p1*p2, -a1 - p1 - p2]])
 
 from __future__ import annotations
 
+import numpy as np
 import sympy as sp
 
 from .errors import ControlInputError, NotControllableError
@@ -48,6 +49,8 @@ def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> s
         raise ControlInputError(f"{name} must be a sympy Matrix or a nested list of "
                                 f"numbers/symbols; got {data!r:.60}.")
     try:
+        if isinstance(data, np.ndarray | np.generic) and np.ndim(data) == 0:
+            data = data.item()
         M = sp.Matrix([[data]]) if isinstance(data, int | float | sp.Expr) else sp.Matrix(data)
     except (TypeError, ValueError, sp.SympifyError) as exc:
         raise ControlInputError(

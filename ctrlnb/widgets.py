@@ -82,7 +82,7 @@ import os
 import statistics
 import time
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -666,7 +666,7 @@ class Explorer:
                 raise ControlInputError(f"Explorer: {fname} must be a function; got {f!r}.")
         if isinstance(controls, Slider | Toggle | Choice):
             controls = [controls]
-        if not isinstance(controls, Sequence) or isinstance(controls, str):
+        if not isinstance(controls, Iterable) or isinstance(controls, str | Mapping):
             raise ControlInputError(f"Explorer: controls must be a list of Slider, Toggle or "
                                     f"Choice; got {controls!r:.60}.")
         controls = tuple(controls)
@@ -1707,8 +1707,9 @@ def time_redraw(explorer: Explorer, moves: Sequence[Mapping] | None = None,
     repeats = whole_number(repeats, "time_redraw: repeats", minimum=1)
     if moves is None:
         moves = slider_moves(explorer, points=4)
-    if isinstance(moves, Mapping) or not isinstance(moves, Sequence) or not all(
-            isinstance(m, Mapping) for m in moves):
+    moves = list(moves) if isinstance(moves, Iterable) and not isinstance(
+        moves, str | Mapping) else moves
+    if not isinstance(moves, list) or not all(isinstance(m, Mapping) for m in moves):
         raise ControlInputError(f"time_redraw: moves must be a list of {{name: value}} dicts, "
                                 f"e.g. [{{'k': 0.0}}, {{'k': 1.0}}]; got {moves!r:.60}.")
     moves = [dict(m) for m in moves]

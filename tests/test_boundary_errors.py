@@ -25,8 +25,9 @@ from ctrlnb.arm import (
 from ctrlnb.discrete import c2d
 from ctrlnb.energy import gramian, minimum_energy, minimum_energy_control, steer_discrete
 from ctrlnb.errors import ControlInputError
-from ctrlnb.explorers import UnknownControlError, get
+from ctrlnb.explorers import UnknownControlError, get, start_values
 from ctrlnb.frequency import error_transfer_function, fit_sinusoid
+from ctrlnb.handouts.build import HandoutBuildError, build_handouts
 from ctrlnb.plotting import eigenvalue_title, format_eigenvalue
 from ctrlnb.references import Sinusoid, Step, saturate
 from ctrlnb.simulate import simulate_feedback, simulate_lti, simulate_nonlinear
@@ -92,7 +93,7 @@ CASES = {
                        "limit .* must be positive"),
     "arm gain rows say joints": (lambda: computed_torque(ARM, [[1, 2]], 10),
                                  r"expected 2 \(one per joint\)"),
-    "arm M text": (lambda: ARM.M("a"), "q must be numbers, one per joint"),
+    "arm M text": (lambda: ARM.M("a"), "q must be real numbers, one per joint"),
     "arm M nan stack": (lambda: ARM.M([[np.nan, 0.0], [0.0, 0.0]]), "q contains NaN"),
     "arm C mismatched stacks": (lambda: ARM.C(np.zeros((3, 2)), np.zeros((4, 2))),
                                 "same length"),
@@ -179,6 +180,12 @@ CASES = {
     "reference at None": (lambda: Sinusoid()(None), "t must be a time"),
     "format_eigenvalue text": (lambda: format_eigenvalue("a"), "z must be a number"),
     "eigenvalue_title digits": (lambda: eigenvalue_title([-1], digits=1.5), "whole number"),
+    "complex samples of u": (lambda: simulate_lti(*DI, [0, 0], T, u=np.full(11, 1j)),
+                             "u must be real"),
+    "complex joint angles": (lambda: ARM.M([[1j, 0], [0, 0]]), "q must be real numbers"),
+    "complex u(t)": (lambda: simulate_lti(*DI, [0, 0], T, u=lambda t: [1j]), "must be real"),
+    "integer override fraction": (lambda: start_values({"n": 3}, {"n": 2.5}),
+                                  "n takes whole numbers"),
     "gramian complex B": (lambda: gramian([[-1.0]], [1j], 1.0), "B must be real"),
     "minimum_energy complex x0": (lambda: minimum_energy(*DI, [1j, 0], [0, 0], 1.0),
                                   "x0 must be real"),
@@ -219,11 +226,45 @@ def test_a_reference_that_turns_nan_is_named():
     assert res.diverged and "the reference returned NaN" in res.message
 
 
+def test_antiwindup_default_reference_is_zero():
+    A, B = [[0, 1, 0], [0, 0, 1], [0, -3, -2]], [0, 0, 1]
+    res = ctrlnb.antiwindup.simulate_antiwindup(A, B, [[24, 23, 7]], [0, 1, 0], T, limit=10)
+    zero = ctrlnb.antiwindup.simulate_antiwindup(A, B, [[24, 23, 7]], [0, 1, 0], T, limit=10,
+                                                 x_ref=[0, 0, 0])
+    np.testing.assert_array_equal(res.x, zero.x)
+
+
+def test_valid_numpy_and_sympy_scalars_still_pass():
+    assert format_eigenvalue(-2.5, digits=np.int64(3)) == "-2.5"
+    assert steer_discrete(*DI, [0, 0], [1, 0], steps=np.array(2)).shape == (2, 1)
+    assert symbolic.steady_state_error([[-1]], [1], np.int64(2), [1]).shape == (1, 1)
+    r = minimum_energy_control(*DI, [1, 0], [0, 0], 1.0, t=np.linspace(0, 1, 5)[None, :])
+    assert r.x.shape == (5, 2)
+    ex = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
+                  (c for c in [Slider("k", 0.0, 1.0, 0.5)]))
+    assert time_redraw(ex, ({"k": v} for v in (0.0, 1.0)), repeats=1)["ratio"] > 0
+
+
+def test_handout_arguments_that_would_fail_late_fail_first(tmp_path):
+    (tmp_path / "nbs").mkdir()
+    with pytest.raises(HandoutBuildError, match="jobs .* must be"):
+        build_handouts(tmp_path / "out", tmp_path / "nbs", jobs=float("inf"), progress=None)
+    odd = tmp_path / "odd"
+    (odd / "x.html").mkdir(parents=True)                 # a folder named like a page
+    (tmp_path / "nbs" / "01-a.ipynb").write_text("{}")
+    with pytest.raises(HandoutBuildError, match="not handouts .*x.html"):
+        build_handouts(odd, tmp_path / "nbs", progress=None)
+
+
 def test_slow_but_stable_systems_are_stable():
     # the boundary tolerance scales with A, so time scales of 1e10 s are not "marginal"
     assert ctrlnb.is_stable(1e-10 * np.diag([-1.0, -2.0]))
     assert not ctrlnb.is_stable(np.zeros((2, 2)))
     assert not ctrlnb.is_stable(1e-10 * np.array([[0.0, 1.0], [0.0, 0.0]]))
+    # and fast, lightly damped ones too (round-off is about eps ||A||, not 1e-9 ||A||)
+    assert ctrlnb.is_stable([[0.0, 1.0], [-1e8, -0.1]])
+    assert ctrlnb.is_stable([[0.0, 1.0], [-1e4, -1e-5]])
+    assert not ctrlnb.is_stable([[0.0, 1.0], [-1e4, 0.0]])
 
 
 def test_an_unknown_override_is_also_a_type_error():

@@ -420,9 +420,9 @@ def test_build_refuses_targets_it_must_not_replace(tmp_path):
     with pytest.raises(HandoutBuildError, match="holds files that are not handouts .*notes.txt"):
         build_handouts(docs, notebooks, progress=None)
     assert (notebooks / "keep-me.txt").read_text() == "mine" and (docs / "notes.txt").exists()
-    for kwargs, match in [({"jobs": "2"}, "jobs must be a positive number"),
-                          ({"jobs": 1.5}, "jobs must be a whole number"),
-                          ({"max_page_bytes": "5MB"}, "max_page_bytes must be a positive"),
+    for kwargs, match in [({"jobs": "2"}, r"jobs .* must be a whole number; got '2'"),
+                          ({"jobs": 1.5}, r"jobs .* must be a whole number"),
+                          ({"max_page_bytes": "5MB"}, "max_page_bytes must be a number"),
                           ({"progress": 5}, "progress must be a function")]:
         with pytest.raises(HandoutBuildError, match=match):
             build_handouts(tmp_path / "out", notebooks, **kwargs)

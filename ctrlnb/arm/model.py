@@ -28,7 +28,7 @@ from types import SimpleNamespace
 import numpy as np
 import sympy as sp
 
-from .._validate import as_vector
+from .._validate import as_vector, real_array
 from ..errors import ControlInputError
 
 __all__ = ["TwoLinkArm", "SymbolicModel", "derive", "derivation_time"]
@@ -40,9 +40,9 @@ def joint_values(x, name: str):
     """``x`` as a (2,) joint vector or a (k, 2) stack, and whether it is a stack; or
     ControlInputError (text, wrong shape, NaN)."""
     try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ControlInputError(f"{name} must be numbers, one per joint (2), or a stack of "
+        arr = real_array(x, name)
+    except ControlInputError:
+        raise ControlInputError(f"{name} must be real numbers, one per joint (2), or a stack of "
                                 f"shape (k, 2); got {x!r:.60}.") from None
     if arr.ndim == 1 or arr.ndim == 0:
         return as_vector(x, name, size=2, per="joint"), False

@@ -94,5 +94,9 @@ def _start_value(name: str, default, value):
                 or not math.isfinite(float(value)):
             raise ControlInputError(f"explorer(): {name} is a slider; give a number such as "
                                     f"{default!r}, got {value!r}.")
-        return int(value) if isinstance(default, numbers.Integral) else float(value)
+        if isinstance(default, numbers.Integral):
+            if value != int(value):
+                raise ControlInputError(f"explorer(): {name} takes whole numbers; got {value!r}.")
+            return int(value)
+        return float(value)
     return value                                           # a Choice checks its own options

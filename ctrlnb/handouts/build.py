@@ -34,6 +34,9 @@ from pathlib import Path
 
 import nbformat
 
+from .._validate import positive_scalar, whole_number
+from ..errors import ControlInputError
+
 __all__ = [
     "DEFAULT_MAX_PAGE_BYTES",
     "BuildReport",
@@ -851,8 +854,9 @@ def _check_target(target: Path, notebooks: Path) -> None:
             (e.is_file() and e.suffix == ".html") or (e.is_dir() and e.name == "mathjax")
             for e in entries)
         if entries and not handouts:
-            other = next(e.name for e in entries
-                         if not (e.suffix == ".html" or e.name in ("mathjax", MARKER)))
+            other = next((e.name for e in entries
+                          if not ((e.is_file() and e.suffix == ".html")
+                                  or (e.is_dir() and e.name == "mathjax"))), entries[0].name)
             raise HandoutBuildError(
                 f"{str(target)!r} exists and holds files that are not handouts (e.g. "
                 f"{other!r}); the build replaces the whole folder, so choose a new or empty "
@@ -957,13 +961,14 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
     if progress is not None and not callable(progress):
         raise HandoutBuildError(f"progress must be a function of one line of text (e.g. print) "
                                 f"or None; got {progress!r}")
-    for name, value in (("timeout", timeout), ("jobs", jobs), ("max_page_bytes", max_page_bytes)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)
-                                  or not value > 0 or value != value):
-            raise HandoutBuildError(f"{name} must be a positive number; got {value!r}")
-    if jobs is not None and jobs != int(jobs):
-        raise HandoutBuildError(f"jobs must be a whole number of notebooks run at once; got "
-                                f"{jobs!r}")
+    try:
+        timeout = positive_scalar(timeout, "timeout (seconds per cell)")
+        if jobs is not None:
+            jobs = whole_number(jobs, "jobs (notebooks run at once)", minimum=1)
+        if max_page_bytes is not None:
+            max_page_bytes = positive_scalar(max_page_bytes, "max_page_bytes")
+    except ControlInputError as err:
+        raise HandoutBuildError(str(err)) from None
     say = progress or (lambda _line: None)
     start = time.perf_counter()
     target, notebooks = Path(target).resolve(), Path(notebooks)
@@ -974,7 +979,7 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
             f"pass the notebooks folder with --notebooks"
         )
     _check_target(target, notebooks)
-    jobs = min(2, os.cpu_count() or 1) if jobs is None else int(jobs)
+    jobs = min(2, os.cpu_count() or 1) if jobs is None else jobs
     env = {**os.environ, "CTRLNB_HANDOUT": "1"}
     pages_set = {page_name(p) for p in paths}
     target.parent.mkdir(parents=True, exist_ok=True)
