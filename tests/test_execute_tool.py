@@ -49,3 +49,18 @@ def test_widget_views_dropped_streams_joined_state_removed():
     assert "widgets" not in out.metadata and "execution" not in out.cells[0].metadata
     assert [(o.name, o.text) for o in out.cells[0].outputs] == [
         ("stdout", "x = 1\n"), ("stderr", "warning\n")]
+
+
+def test_execute_runs_an_encrypted_kernel_without_the_tcp_warning(tmp_path, capfd):
+    # ipykernel warns on every start over plain TCP; the tool asks for CurveZMQ when it can
+    import zmq
+
+    from ctrlnb.tools.execute import execute_notebook
+
+    path = tmp_path / "01-tiny.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("print(6 * 7)")]),
+                   path)
+    execute_notebook(path, timeout=60)
+    assert nbformat.read(path, as_version=4).cells[0].outputs[0]["text"] == "42\n"
+    if zmq.has("curve"):
+        assert "without encryption" not in capfd.readouterr().err

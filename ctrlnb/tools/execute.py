@@ -24,10 +24,19 @@ import time
 from pathlib import Path
 
 import nbformat
+import zmq
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
+from traitlets.config import Config
 
 __all__ = ["clean", "execute_notebook", "main", "normalize"]
+
+# Encrypt the kernel's messages (CurveZMQ) when pyzmq and the kernelspec support it, as
+# ipykernel asks: otherwise every kernel start warns "Kernel is running over TCP without
+# encryption". "auto" falls back to plain TCP where curve is missing.
+_KERNEL_CONFIG = Config()
+if zmq.has("curve"):
+    _KERNEL_CONFIG.KernelManager.transport_encryption = "auto"
 
 
 def clean(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -53,7 +62,7 @@ def execute_notebook(path: Path, timeout: int = 600, kernel_name: str = "python3
     """Execute one notebook in place and return the elapsed time in seconds."""
     path = Path(path)
     nb = clean(nbformat.read(path, as_version=4))
-    client = NotebookClient(nb, timeout=timeout, kernel_name=kernel_name,
+    client = NotebookClient(nb, timeout=timeout, kernel_name=kernel_name, config=_KERNEL_CONFIG,
                             resources={"metadata": {"path": str(path.parent.resolve())}})
     start = time.perf_counter()
     client.execute()
