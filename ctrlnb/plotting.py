@@ -254,11 +254,12 @@ class PolesArtist:
         self.ax.set_ylim(-half, half)
 
 
-def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right"):
+def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right", va: str = "top"):
     """An empty text box in axes coordinates, for numbers an explorer updates with ``set_text``.
 
     Every explorer uses the same look (small text on a translucent white box, hanging from
-    ``y``), so the figures of the course read alike.
+    ``y``, or standing on it with ``va="bottom"``), so the figures of the course read alike.
+    Put it where the curves are not (look at the PNG at the default and at the sliders' ends).
 
     Parameters
     ----------
@@ -267,6 +268,8 @@ def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right"):
         Position of the box's anchor in axes coordinates (0..1).
     ha : {"right", "left", "center"}, optional
         Which side of the box sits at ``x``.
+    va : {"top", "bottom"}, optional
+        Which edge of the box sits at ``y``.
 
     Returns
     -------
@@ -279,7 +282,7 @@ def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right"):
     >>> box.set_text("peak |u| = 3.6"); box.get_text(), box.get_ha()
     ('peak |u| = 3.6', 'left')
     """
-    return ax.text(x, y, "", transform=ax.transAxes, ha=ha, va="top", fontsize="small",
+    return ax.text(x, y, "", transform=ax.transAxes, ha=ha, va=va, fontsize="small",
                    bbox={"fc": "white", "ec": "0.7", "alpha": 0.85})
 
 

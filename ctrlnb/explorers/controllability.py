@@ -194,7 +194,7 @@ def _setup(fig) -> dict:
     (q1,) = ax_q.plot([], [], label="cart 1, $q_1$")
     (q2,) = ax_q.plot([], [], label="cart 2, $q_2$")
     target = ax_q.axhline(TARGET[0], color="0.4", linestyle="--", linewidth=0.9, label="target")
-    ax_q.legend(loc="upper left", fontsize="small")
+    ax_q.legend(loc="upper right", fontsize="small")   # the carts end at rest, at 1 m, below it
     ax_q.set_ylabel("position")
     ax_q.set_title("minimum-energy steering to the target")
     ax_q.tick_params(labelbottom=False)

@@ -192,7 +192,7 @@ def _setup(fig) -> dict:
         ax.axvline(T_DISTURBANCE, color="C3", linewidth=0.8, linestyle="--", zorder=0)
     art["ax_states"].text(T_DISTURBANCE, 1.0, " load d on", color="C3", fontsize="small",
                           va="top", transform=art["ax_states"].get_xaxis_transform())
-    art["ax_states"].legend(loc="lower right", fontsize="small")
+    art["ax_states"].legend(loc="best", fontsize="small")   # placed at each draw, off the curves
     if art["ax_control"].get_legend() is not None:  # grey = other loop, as in the states legend
         art["ax_control"].get_legend().remove()
     art["text"] = info_box(art["ax_control"], 0.98, 0.92, ha="right")

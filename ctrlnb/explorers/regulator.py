@@ -121,7 +121,8 @@ def compute(parametrisation: str, p1: float, p2: float, zeta: float, wn: float) 
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$", "$x_2$"), controls=("$u = -Kx$",),
                           with_poles=True)
-    art["effort"] = info_box(art["ax_control"], 0.98, 0.92, ha="right")
+    # lower right: u starts at its most negative and settles at 0, at the top of the panel
+    art["effort"] = info_box(art["ax_control"], 0.98, 0.06, ha="right", va="bottom")
     return art
 
 
