@@ -44,6 +44,15 @@ def _scalar(value, name: str):
     return expr
 
 
+def as_symbol(s, needs: str) -> sp.Symbol:
+    """``s`` as a sympy Symbol (a name such as ``"s"`` becomes one), or ControlInputError
+    saying ``needs`` "a sympy Symbol"."""
+    s = sp.Symbol(s) if isinstance(s, str) and s.isidentifier() else s
+    if not isinstance(s, sp.Symbol):
+        raise ControlInputError(f"{needs} a sympy Symbol (or its name, e.g. 's'); got {s!r}.")
+    return s
+
+
 def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> sp.Matrix:
     if data is None or isinstance(data, str | dict | set):
         raise ControlInputError(f"{name} must be a sympy Matrix or a nested list of "
@@ -109,9 +118,7 @@ def characteristic_polynomial(A, s="s"):
     s**2 + 2*s + 3
     """
     A = _matrix(A, "A", square=True)
-    s = sp.Symbol(s) if isinstance(s, str) and s.isidentifier() else s
-    if not isinstance(s, sp.Symbol):
-        raise ControlInputError(f"s must be a sympy Symbol (or its name, e.g. 's'); got {s!r}.")
+    s = as_symbol(s, "s must be")
     if s in A.free_symbols:
         raise ControlInputError(f"s = {s} already appears in A; choose another symbol for the "
                                 "variable of the polynomial, e.g. sp.Symbol('lam').")

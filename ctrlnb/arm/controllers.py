@@ -22,6 +22,7 @@ import sympy as sp
 from .._validate import as_matrix, as_vector
 from ..discrete import is_stable
 from ..errors import ControlInputError
+from ..symbolic import as_symbol
 from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_values
 
 __all__ = [
@@ -477,10 +478,7 @@ def routh_column(polynomial, s):
     >>> routh_column(s**3 + a*s**2 + b*s + c, s)
     [1, a, (a*b - c)/a, c]
     """
-    s = sp.Symbol(s) if isinstance(s, str) and s.isidentifier() else s
-    if not isinstance(s, sp.Symbol):
-        raise ControlInputError(f"routh_column needs the polynomial's variable as a sympy Symbol "
-                                f"(or its name, e.g. 's'); got {s!r}.")
+    s = as_symbol(s, "routh_column needs the polynomial's variable as")
     if polynomial is None:
         raise ControlInputError(f"routh_column needs a polynomial in {s}; got None.")
     try:

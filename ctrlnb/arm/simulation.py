@@ -24,6 +24,7 @@ from sympy.printing.pycode import pycode
 
 from .._validate import as_vector, positive_scalar, whole_number
 from ..errors import ControlInputError
+from ..simulate import _tolerances
 from .controllers import Controller, _symbolic_law
 from .model import PARAMETER_NAMES, TwoLinkArm, derive
 
@@ -292,15 +293,14 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
             f"{'' if t.size < 2 else ' that are not increasing'}. "
             "Try t = np.linspace(0, 10, 1001).")
     q0, dq0 = as_vector(q0, "q0", size=2, per="joint"), as_vector(dq0, "dq0", size=2, per="joint")
-    rtol = positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)")
-    atol = positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)")
+    rtol, atol = _tolerances(rtol, atol)
     blowup = positive_scalar(blowup, "blowup")
     _check_reference(reference, t[0])
-    if np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)) >= blowup:
+    size0 = float(np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)))
+    if size0 >= blowup:
         raise ControlInputError(
             f"the initial state is already at least blowup = {blowup:g} in size "
-            f"(|(q0, dq0)| = {np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)):.3g}); raise blowup or "
-            "start closer to 0.")
+            f"(|(q0, dq0)| = {size0:.3g}); raise blowup or start closer to 0.")
     x0 = np.concatenate([q0, dq0, np.zeros(controller.n_states)])
     rhs = _closed_loop(arm, controller, reference, blowup)
     with warnings.catch_warnings():         # a failure is reported in .message instead

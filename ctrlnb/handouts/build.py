@@ -849,14 +849,13 @@ def _check_target(target: Path, notebooks: Path) -> None:
         if not target.is_dir():
             raise HandoutBuildError(f"{str(target)!r} is a file, not a folder; choose a folder "
                                     "for the handouts, e.g. build/handouts")
-        entries = list(target.iterdir())
-        handouts = (target / MARKER).exists() or all(
-            (e.is_file() and e.suffix == ".html") or (e.is_dir() and e.name == "mathjax")
-            for e in entries)
-        if entries and not handouts:
-            other = next((e.name for e in entries
-                          if not ((e.is_file() and e.suffix == ".html")
-                                  or (e.is_dir() and e.name == "mathjax"))), entries[0].name)
+        def handout(entry: Path) -> bool:
+            return (entry.is_file() and entry.suffix == ".html") or (
+                entry.is_dir() and entry.name == "mathjax")
+
+        others = [e.name for e in target.iterdir() if not handout(e)]
+        if others and not (target / MARKER).exists():
+            other = others[0]
             raise HandoutBuildError(
                 f"{str(target)!r} exists and holds files that are not handouts (e.g. "
                 f"{other!r}); the build replaces the whole folder, so choose a new or empty "
