@@ -96,10 +96,11 @@ CASES = {
     "arm M text": (lambda: ARM.M("a"), "q must be real numbers, one per joint"),
     "arm M nan stack": (lambda: ARM.M([[np.nan, 0.0], [0.0, 0.0]]), "q contains NaN"),
     "arm C mismatched stacks": (lambda: ARM.C(np.zeros((3, 2)), np.zeros((4, 2))),
-                                "same length"),
+                                "the stacks q and dq must have the same number of rows"),
     "arm forward_dynamics tau stack": (
         lambda: ARM.forward_dynamics(np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((2, 2))),
-        "tau must be a stack of the same length"),
+        r"the stacks q, dq and tau must .* got q of shape \(3, 2\), dq of shape \(3, 2\) and "
+        r"tau of shape \(2, 2\)"),
     "compare_under_payload list": (
         lambda: compare_under_payload(ARM, [computed_torque(ARM, 100, 20)], None, T, [0, 0],
                                       [0, 0]), r"controllers must be a dict \{label: controller\}"),
@@ -149,12 +150,16 @@ CASES = {
     "controller torque None": (lambda: CT.torque(None, Z, Z, Z, Z), "q is missing"),
     "controller torque short": (lambda: CT.torque([0], Z, Z, Z, Z), "q must have 2 entries"),
     "controller stacks": (lambda: CT.torque(np.zeros((3, 2)), np.zeros((4, 2)), Z, Z, Z),
-                          "one length"),
+                          "the stacks q and dq must have the same number of rows"),
+    "controller z stack": (lambda: CT.torque(np.zeros((3, 2)), Z, Z, Z, Z, z=np.zeros((4, 2))),
+                           r"the stacks q and z must .* or a single joint vector"),
     "controller saturate": (lambda: CT.saturate([5, 5, 5]), "tau must have 2 entries"),
     "controller limit matrix": (lambda: computed_torque(ARM, 100, 20, limit=[[5, 5], [6, 6]]),
                                 "limit .* must be positive"),
     "inverse_dynamics stacks": (lambda: ARM.inverse_dynamics(np.zeros((3, 2)), np.zeros((3, 2)),
-                                                             np.zeros((4, 2))), "same length"),
+                                                             np.zeros((4, 2))),
+                                r"the stacks q, dq and ddq must have the same number of rows .* "
+                                r"ddq of shape \(4, 2\)"),
     "arm q0 beyond blowup": (lambda: simulate(ARM, CT, JointSinusoid(), T, [1e5, 0], [0, 0]),
                              "already at least blowup"),
     "compare fractions": (lambda: compare_under_payload(ARM, {"PD": CT}, JointSinusoid(), T,

@@ -23,7 +23,7 @@ from .._validate import as_matrix, as_vector
 from ..discrete import is_stable
 from ..errors import ControlInputError
 from ..symbolic import as_symbol
-from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_values
+from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_stacks
 
 __all__ = [
     "Controller",
@@ -132,20 +132,6 @@ def _gain(value, name, *, allow_zero=False):
     return K
 
 
-def _joint_stacks(**values) -> list[np.ndarray]:
-    """Each value as a (2,) joint vector or a (k, 2) stack (ControlInputError otherwise), the
-    stacks all of one length."""
-    arrays, lengths = [], {}
-    for name, value in values.items():
-        arr, stacked = joint_values(value, name)
-        arrays.append(arr)
-        if stacked:
-            lengths[name] = arr.shape[0]
-    if len(set(lengths.values())) > 1:
-        raise ControlInputError(f"the stacks must have one length; got {lengths}.")
-    return arrays
-
-
 def _limit(limit):
     if limit is None:
         return None
@@ -215,8 +201,10 @@ class Controller:
         >>> np.allclose(ctl.torque(q, [0, 0], q, [0, 0], [0, 0]), arm.N(q))
         True
         """
-        q, dq, qd, dqd, ddqd = _joint_stacks(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
-        z = np.zeros_like(q) if z is None else _joint_stacks(z=z)[0]
+        extra = {} if z is None else {"z": z}          # z is checked against the same samples
+        (q, dq, qd, dqd, ddqd, *z), _ = joint_stacks(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd,
+                                                     **extra)
+        z = z[0] if z else np.zeros_like(q)
         cols = np.broadcast_arrays(q, dq, z, qd, dqd, ddqd)
         flat = [c[..., i] for c in cols for i in (0, 1)]
         out = _compiled(self.kind, "numpy")(*flat, *self._args)
@@ -231,7 +219,7 @@ class Controller:
         >>> computed_torque(TwoLinkArm(), 100, 20, limit=[10, 5]).saturate([12.0, -7.0]).tolist()
         [10.0, -5.0]
         """
-        (tau,) = _joint_stacks(tau=tau)
+        (tau,), _ = joint_stacks(tau=tau)
         return tau if self.limit is None else np.clip(tau, -np.array(self.limit),
                                                       np.array(self.limit))
 
@@ -260,8 +248,8 @@ class Controller:
         if not isinstance(arm, TwoLinkArm):
             raise ControlInputError(f"lyapunov needs the simulated TwoLinkArm first; got "
                                     f"{type(arm).__name__}.")
-        q, dq, qd, dqd, ddqd, ddq = (np.atleast_2d(v) for v in _joint_stacks(
-            q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd, ddq=ddq))
+        q, dq, qd, dqd, ddqd, ddq = (np.atleast_2d(v) for v in joint_stacks(
+            q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd, ddq=ddq)[0])
         Lam = self.gains["Lambda"]
         e, de, dde = q - qd, dq - dqd, ddq - ddqd
         s = de + e @ Lam.T

@@ -56,6 +56,41 @@ def joint_values(x, name: str):
     return arr, True
 
 
+def joint_stacks(**values) -> tuple[list[np.ndarray], bool]:
+    """Each value as by :func:`joint_values`, and whether any is a stack; ControlInputError if
+    two stacks differ in length.
+
+    A single joint vector goes with a stack of any length (it holds at every sample); stacks
+    must have one row per sample, so all the same number of rows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> (q, tau), stacked = joint_stacks(q=np.zeros((3, 2)), tau=[1.0, 2.0])
+    >>> q.shape, tau.shape, stacked
+    ((3, 2), (2,), True)
+    >>> joint_stacks(q=np.zeros((3, 2)), dq=np.zeros((4, 2)))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: the stacks q and dq must have the same number of rows ...
+    """
+    arrays, shapes = [], {}
+    for name, value in values.items():
+        arr, stacked = joint_values(value, name)
+        arrays.append(arr)
+        if stacked:
+            shapes[name] = arr.shape
+    if len({shape[0] for shape in shapes.values()}) > 1:
+        names = list(shapes)
+        listed = ", ".join(names[:-1]) + " and " + names[-1]
+        given = ", ".join(f"{n} of shape {shapes[n]}" for n in names[:-1])
+        raise ControlInputError(
+            f"the stacks {listed} must have the same number of rows (one per sample); got "
+            f"{given} and {names[-1]} of shape {shapes[names[-1]]}. Give every stack the same "
+            "samples, or a single joint vector of 2 numbers to hold at every sample.")
+    return arrays, bool(shapes)
+
+
 @dataclass(frozen=True)
 class SymbolicModel:
     """The sympy derivation of the two-link arm (the one definition every number comes from).
@@ -373,17 +408,14 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return replace(self, m2=m2, lc2=lc2, I2=I2)
 
     # -- dynamics ------------------------------------------------------------------------------
-    def _joint(self, x, name):
-        return joint_values(x, name)
-
-    def _eval(self, q, dq=None):
-        q, stack_q = self._joint(q, "q")
-        dq, stack_dq = (np.zeros_like(q), stack_q) if dq is None else self._joint(dq, "dq")
-        if stack_q and stack_dq and q.shape != dq.shape:
-            raise ControlInputError(f"q and dq must be stacks of the same length; got shapes "
-                                    f"{q.shape} and {dq.shape}.")
-        q, dq = np.broadcast_arrays(q, dq)
-        return q, dq, stack_q or stack_dq
+    def _eval(self, q, dq=None, **more):
+        """q, dq (zeros if None) and ``more`` joint values, broadcast to one shape, and whether
+        any is a stack."""
+        values = {"q": q} if dq is None else {"q": q, "dq": dq}
+        arrays, stacked = joint_stacks(**values, **more)
+        if dq is None:
+            arrays.insert(1, np.zeros_like(arrays[0]))
+        return (*np.broadcast_arrays(*arrays), stacked)
 
     def _entries(self, q, dq):
         out = _numeric().numpy.mcn(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1], *self.params)
@@ -455,11 +487,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         >>> print(np.round(TwoLinkArm().inverse_dynamics([0, 0], [0, 0], [1, 0]), 4))
         [22.2867  5.7383]
         """
-        q, dq, stacked = self._eval(q, dq)
-        ddq, stack_ddq = self._joint(ddq, "ddq")
-        if stacked and stack_ddq and ddq.shape != q.shape:
-            raise ControlInputError(f"ddq must be a stack of the same length as q; got shapes "
-                                    f"{ddq.shape} and {q.shape}.")
+        q, dq, ddq, _ = self._eval(q, dq, ddq=ddq)
         return (np.einsum("...ij,...j->...i", self.M(q), ddq)
                 + np.einsum("...ij,...j->...i", self.C(q, dq), dq) + self.N(q))
 
@@ -473,12 +501,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         >>> print(np.round(arm.forward_dynamics([0, 0], [0, 0], arm.N([0, 0])), 4))
         [0. 0.]
         """
-        q, dq, stacked = self._eval(q, dq)
-        tau, stack_tau = self._joint(tau, "tau")
-        if stacked and stack_tau and tau.shape != q.shape:
-            raise ControlInputError(f"tau must be a stack of the same length as q; got shapes "
-                                    f"{tau.shape} and {q.shape}.")
-        q, dq, tau = np.broadcast_arrays(q, dq, tau)
+        q, dq, tau, _ = self._eval(q, dq, tau=tau)
         a, b = _numeric().numpy.forward(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1],
                                         tau[..., 0], tau[..., 1], *self.params)
         return np.stack([np.broadcast_to(a, q.shape[:-1]), np.broadcast_to(b, q.shape[:-1])], -1)
@@ -506,7 +529,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         >>> print(np.round(elbow, 4), np.round(tip, 4))
         [0. 1.] [1. 1.]
         """
-        q, _ = self._joint(q, "q")
+        q, _ = joint_values(q, "q")
         a1, a12 = q[..., 0], q[..., 0] + q[..., 1]
         elbow = np.stack([self.l1 * np.cos(a1), self.l1 * np.sin(a1)], -1)
         tip = elbow + np.stack([self.l2 * np.cos(a12), self.l2 * np.sin(a12)], -1)
