@@ -38,20 +38,33 @@ __all__ = [
 ]
 
 
-def _van_loan(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Return (W(T), e^{A T}) from one matrix exponential (Van Loan, 1978)."""
+# Van Loan's block exponential is exact in exact arithmetic but holds e^{-A t}: over a long
+# horizon a fast stable mode (A = -50, T = 2: e^{100}) swamps W in cancellation. It is used only
+# over steps with ||A||_1 h <= _STEP_NORM, where e^{-A h} stays near 1; W(T) is then built by
+# doubling, W(2t) = W(t) + e^{A t} W(t) e^{A^T t}, a sum of positive semi-definite terms.
+_STEP_NORM = 0.5
+
+
+def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Return (W(T), e^{A T}): Van Loan (1978) over T / 2^k, then k doublings."""
     n = A.shape[0]
-    M = np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * T
+    scaled = float(np.linalg.norm(A, 1)) * T
+    k = int(np.ceil(np.log2(scaled / _STEP_NORM))) if scaled > _STEP_NORM else 0
+    h = T / 2.0**k
     with np.errstate(all="ignore"):
-        F = expm(M)
-    if not np.all(np.isfinite(F)):
+        F = expm(np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * h)
+        Phi = F[n:, n:].T                      # e^{A h}
+        W = Phi @ F[:n, n:]                    # = int_0^h e^{A s} B B^T e^{A^T s} ds
+        for _ in range(k):
+            W = W + Phi @ W @ Phi.T
+            Phi = Phi @ Phi
+    if not (np.all(np.isfinite(W)) and np.all(np.isfinite(Phi))):
+        growth = float(np.max(np.linalg.eigvals(A).real)) * T
         raise ControlInputError(
-            f"the horizon T = {T:g} is too long for this A: e^(A T) overflows (its largest "
-            f"eigenvalue real part times T is {float(np.max(np.linalg.eigvals(A).real)) * T:.3g}). "
-            "Use a shorter T.")
-    eAT_T = F[n:, n:]                      # e^{A^T T}
-    W = eAT_T.T @ F[:n, n:]                # = int_0^T e^{A s} B B^T e^{A^T s} ds
-    return 0.5 * (W + W.T), eAT_T.T
+            f"the horizon T = {T:g} is too long for this A: e^(A T) and the Gramian overflow "
+            f"(the largest eigenvalue real part times T is {growth:.3g}, and the Gramian grows "
+            f"like e^(2 x {growth:.3g})). Use a shorter T.")
+    return 0.5 * (W + W.T), Phi
 
 
 def gramian(A, B, T) -> np.ndarray:
@@ -73,8 +86,11 @@ def gramian(A, B, T) -> np.ndarray:
 
     Notes
     -----
-    Computed with Van Loan's block exponential
-    ``expm([[-A, B B^T], [0, A^T]] T) = [[F11, F12], [0, F22]]``, ``W = F22^T F12``.
+    Van Loan's block exponential ``expm([[-A, B B^T], [0, A^T]] h) = [[F11, F12], [0, F22]]``
+    gives ``W(h) = F22^T F12`` over a step ``h = T / 2^k`` short enough (``||A||_1 h <= 1/2``)
+    that ``F11 = e^{-A h}`` stays near 1; then ``W(2t) = W(t) + e^{A t} W(t) e^{A^T t}``,
+    ``k`` times. Over the whole ``T`` at once, a fast stable mode would make ``e^{-A T}``
+    enormous and ``W`` pure round-off.
 
     Examples
     --------
@@ -84,10 +100,15 @@ def gramian(A, B, T) -> np.ndarray:
     >>> W = gramian([[0, 1], [0, 0]], [[0], [1]], 1.0)
     >>> np.allclose(W, [[1/3, 1/2], [1/2, 1]])
     True
+
+    A fast stable mode over a long horizon: x' = -50 x + u gives W = (1 - e^{-200}) / 100.
+
+    >>> float(gramian([[-50.0]], [[1.0]], 2.0)[0, 0])
+    0.01
     """
     A, B = state_pair(A, B)
     T = positive_scalar(T, "T (the horizon)")
-    return _van_loan(A, B @ B.T, T)[0]
+    return _gramian_and_exp(A, B @ B.T, T)[0]
 
 
 def _energy_from(W: np.ndarray, d: np.ndarray) -> float:
@@ -140,7 +161,7 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    W, eAT = _van_loan(A, B @ B.T, T)
+    W, eAT = _gramian_and_exp(A, B @ B.T, T)
     energy = _energy_from(W, xf - eAT @ x0)
     if energy == float("inf") and is_controllable(A, B):
         warnings.warn(
@@ -225,7 +246,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
             f"{t.min() if t.size else 'nothing'} to {t.max() if t.size else 'nothing'}."
         )
     BBt = B @ B.T
-    W_T, eAT = _van_loan(A, BBt, T)
+    W_T, eAT = _gramian_and_exp(A, BBt, T)
     d = xf - eAT @ x0
     energy = _energy_from(W_T, d)
     if not np.isfinite(energy) and is_controllable(A, B):
@@ -241,23 +262,30 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
             "ctrlnb.uncontrollable_modes(A, B), or choose a reachable target.",
         )
     lam = np.linalg.lstsq(W_T, d, rcond=None)[0]
-    # F(t) = expm([[-A, BB^T], [0, A^T]] t) = [[e^{-At}, F12], [0, e^{A^T t}]] gives everything at
-    # one sample: e^{At} = F22^T, W(t) = F22^T F12, e^{A^T (T - t)} = e^{A^T T} F11^T.
-    # On a uniform grid F(t_k) = F(t_0) F(h)^k: one exponential for the whole grid.
-    G = np.block([[-A, BBt], [np.zeros((n, n)), A.T]])
+    # x(t) = e^{At} x0 + W(t) e^{A^T (T - t)} lam and u(t) = B^T e^{A^T (T - t)} lam. On a
+    # uniform grid one step h carries all three: e^{A t_{k+1}} = e^{Ah} e^{A t_k},
+    # W(t_{k+1}) = W(h) + e^{Ah} W(t_k) e^{A^T h} and
+    # e^{A^T (T - t_k)} = e^{A^T h} e^{A^T (T - t_{k+1})}.
     steps = np.diff(t)
     uniform = t.size > 2 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0)
-    step = expm(G * steps[0]) if uniform else None
-    F = expm(G * t[0])
     x = np.empty((t.size, n))
-    u = np.empty((t.size, B.shape[1]))
-    for k in range(t.size):
-        if k:
-            F = F @ step if uniform else expm(G * t[k])
-        eAt = F[n:, n:].T
-        back = eAT.T @ (F[:n, :n].T @ lam)                 # e^{A^T (T - t_k)} lam
-        u[k] = B.T @ back
-        x[k] = eAt @ x0 + (eAt @ F[:n, n:]) @ back
+    back = np.empty((t.size, n))                           # e^{A^T (T - t_k)} lam
+    if uniform:
+        W_h, Phi_h = _gramian_and_exp(A, BBt, float(steps[0]))
+        back[-1] = expm(A.T * (T - t[-1])) @ lam
+        for k in range(t.size - 2, -1, -1):
+            back[k] = Phi_h.T @ back[k + 1]
+        W_k, Phi_k = _gramian_and_exp(A, BBt, float(t[0]))
+        for k in range(t.size):
+            if k:
+                W_k, Phi_k = W_h + Phi_h @ W_k @ Phi_h.T, Phi_h @ Phi_k
+            x[k] = Phi_k @ x0 + W_k @ back[k]
+    else:
+        for k, tk in enumerate(t):
+            W_k, Phi_k = _gramian_and_exp(A, BBt, float(tk))
+            back[k] = expm(A.T * (T - tk)) @ lam
+            x[k] = Phi_k @ x0 + W_k @ back[k]
+    u = back @ B
     return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
 
 

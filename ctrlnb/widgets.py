@@ -356,7 +356,18 @@ class Slider:
                                                               self.step))
 
     def check(self, value):
-        """Return ``value`` if it is a number inside the range, else raise ControlInputError."""
+        """Return ``value`` if it is a number inside the range, else raise ControlInputError.
+
+        Examples
+        --------
+        >>> Slider("p1", -6, -0.5, -2).check(-3)
+        -3.0
+        >>> Slider("n", 1, 10, 2).check(2.7)
+        Traceback (most recent call last):
+            ...
+        ctrlnb.errors.ControlInputError: Slider 'n' takes whole numbers (it is an integer \
+slider); got 2.7. Try 3.
+        """
         value = _real(value, f"Slider {self.name!r}: value")
         if not self.min <= value <= self.max:
             raise ControlInputError(
@@ -372,7 +383,13 @@ class Slider:
         return float(value)
 
     def label(self, value) -> str:
-        """The readout of ``value`` as the slider shows it."""
+        """The readout of ``value`` as the slider shows it.
+
+        Examples
+        --------
+        >>> Slider("p1", -6, -0.5, -2, step=0.5).label(-2.25)
+        '-2.2'
+        """
         return format(value, self.readout_format)
 
     def _widget(self, continuous_update: bool):
@@ -432,14 +449,31 @@ class Toggle:
         return (False, True)
 
     def check(self, value) -> bool:
-        """Return ``value`` as a bool, or raise ControlInputError."""
+        """Return ``value`` as a bool, or raise ControlInputError.
+
+        Examples
+        --------
+        >>> Toggle("integrator", True).check(False)
+        False
+        >>> Toggle("integrator", True).check("False")
+        Traceback (most recent call last):
+            ...
+        ctrlnb.errors.ControlInputError: Toggle 'integrator': value must be True or False; \
+got 'False'.
+        """
         if not isinstance(value, bool | np.bool_):
             raise ControlInputError(f"Toggle {self.name!r}: value must be True or False; "
                                     f"got {value!r}.")
         return bool(value)
 
     def label(self, value) -> str:
-        """``"on"`` or ``"off"``."""
+        """``"on"`` or ``"off"``.
+
+        Examples
+        --------
+        >>> Toggle("integrator", True).label(True)
+        'on'
+        """
         return "on" if value else "off"
 
     def _widget(self, continuous_update: bool):
@@ -513,14 +547,32 @@ class Choice:
             object.__setattr__(self, "description", self.name)
 
     def check(self, value):
-        """Return ``value`` if it is one of the options, else raise ControlInputError."""
+        """Return ``value`` if it is one of the options, else raise ControlInputError.
+
+        Examples
+        --------
+        >>> c = Choice("method", {"Ackermann": "acker", "place": "place"})
+        >>> c.check("place")
+        'place'
+        >>> c.check("Ackermann")          # a label is not a value
+        Traceback (most recent call last):
+            ...
+        ctrlnb.errors.ControlInputError: Choice 'method': value must be one of ['acker', \
+'place']; got 'Ackermann'.
+        """
         if not any(value == v for v in self.options):
             raise ControlInputError(f"Choice {self.name!r}: value must be one of "
                                     f"{list(self.options)}; got {value!r}.")
         return value
 
     def label(self, value) -> str:
-        """The label shown for ``value``."""
+        """The label shown for ``value``.
+
+        Examples
+        --------
+        >>> Choice("method", {"Ackermann": "acker", "place": "place"}).label("acker")
+        'Ackermann'
+        """
         return self._labels[self._index(value)]
 
     def _index(self, value) -> int:

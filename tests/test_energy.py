@@ -5,7 +5,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad_vec
-from scipy.linalg import expm
+from scipy.linalg import expm, solve_continuous_lyapunov
 
 from ctrlnb import ControlInputError, NotControllableError, ctrb
 from ctrlnb.energy import gramian, minimum_energy, minimum_energy_control, steer_discrete
@@ -27,6 +27,54 @@ def test_gramian_matches_quadrature_for_unstable_A():
     T = 1.7
     ref, _ = quad_vec(lambda s: expm(A * s) @ B @ B.T @ expm(A.T * s), 0.0, T, epsabs=1e-12)
     assert np.allclose(gramian(A, B, T), ref, atol=1e-10)
+
+
+# A fast stable mode over a long horizon: Van Loan's exponential over the whole T holds e^{-A T}
+# (e^{100} here) and, before the doubling, returned W ~ -1e70 for the K_u = 50 actuator.
+STIFF = [
+    (np.array([[-50.0]]), np.array([[1.0]]), 2.0),
+    (np.array([[0.0, 1.0, 0.0], [-3.0, -2.0, 1.0], [0.0, 0.0, -50.0]]),
+     np.array([[0.0], [0.0], [50.0]]), 2.0),                         # plant + actuator K_u = 50
+    (np.diag([-400.0, -1.0]), np.array([[1.0], [1.0]]), 3.0),         # e^{1200} overflowed
+]
+
+
+@pytest.mark.parametrize("A, B, T", STIFF)
+def test_gramian_with_a_fast_stable_mode_matches_the_lyapunov_closed_form(A, B, T):
+    # For stable A: W(T) = W_inf - e^{AT} W_inf e^{A^T T}, A W_inf + W_inf A^T + B B^T = 0.
+    W_inf = solve_continuous_lyapunov(A, -B @ B.T)
+    ref = W_inf - expm(A * T) @ W_inf @ expm(A.T * T)
+    W = gramian(A, B, T)
+    assert np.allclose(W, ref, rtol=1e-10, atol=1e-14)
+    assert np.all(np.linalg.eigvalsh(W) > 0)
+
+
+def test_steering_with_a_fast_actuator_reaches_the_target():
+    A, B, T = STIFF[1]
+    t = np.linspace(0.0, T, 4001)
+    res = minimum_energy_control(A, B, [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], T, t)
+    assert np.isfinite(res.energy) and res.energy > 0
+    assert np.allclose(res.x[-1], 0.0, atol=1e-9)
+    assert np.trapezoid(res.u[:, 0] ** 2, t) == pytest.approx(res.energy, rel=1e-5)
+    # An independent simulation of the sampled input (interpolated between samples, so it is
+    # only as good as the grid: u has a 1/50 s component near T).
+    sim = simulate_lti(A, B, [1.0, 0.0, 0.0], t, u=res.u)
+    assert np.allclose(sim.x, res.x, atol=1e-4)
+    idx = np.unique(np.concatenate([np.arange(0, t.size, 7), [t.size - 1]]))
+    ragged = minimum_energy_control(A, B, [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], T, t[idx])
+    assert np.allclose(ragged.x, res.x[idx], atol=1e-10)      # the non-uniform path agrees
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-60.0, -0.1), min_size=2, max_size=4, unique=True),
+       st.floats(0.5, 20.0))
+def test_gramian_of_stable_diagonal_systems_is_the_closed_form(rates, T):
+    # x_i' = a_i x_i + u: W_ij = (e^{(a_i + a_j) T} - 1) / (a_i + a_j), exactly.
+    a = np.array(rates)
+    A, B = np.diag(a), np.ones((a.size, 1))
+    s = a[:, None] + a[None, :]
+    ref = np.expm1(s * T) / s
+    assert np.allclose(gramian(A, B, T), ref, rtol=1e-11, atol=0.0)
 
 
 def test_minimum_energy_double_integrator_rest_to_rest():

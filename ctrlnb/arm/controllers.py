@@ -7,6 +7,30 @@ in the notebook, so what is simulated is exactly what is written.
 
 Sign conventions follow the lecture: the computed-torque law is written with q_d - q, the
 Lyapunov and passivity laws with e = q - q_d.
+
+Examples
+--------
+A law is plain matrix algebra, so it takes numpy arrays (here a unit-inertia arm held
+0.1 rad off a still reference, with no Coriolis or gravity terms: tau = K_P (q_d - q))
+
+>>> import numpy as np
+>>> I, z = np.eye(2), np.zeros(2)
+>>> print(computed_torque_law(I, 0 * I, z, np.array([0.1, 0.0]), z, z, z, z, z,
+...                           Kp=100 * I, Kd=20 * I, Ki=0 * I))
+[-10.   0.]
+
+and sympy matrices alike, which is how the simulator's code is generated:
+
+>>> import sympy as sp
+>>> m, k, lam, q, dq = sp.symbols("m k lambda q qdot")
+>>> M, Z = sp.Matrix([[m]]), sp.zeros(1, 1)
+>>> slotine_li_law(M, Z, Z, sp.Matrix([q]), sp.Matrix([dq]), Z, Z, Z,
+...                sp.Matrix([[lam]]), sp.Matrix([[k]]))
+Matrix([[-k*(lambda*q + qdot) - lambda*m*qdot]])
+
+The three laws' inputs are arrays or matrices, not lists: they are formulas, not entry points.
+A :class:`Controller` (built by :func:`computed_torque`, :func:`slotine_li` or
+:func:`passivity_based`) checks its inputs and applies its law.
 """
 
 from __future__ import annotations
@@ -165,6 +189,16 @@ class Controller:
         Per-joint torque saturation |tau_i| <= limit_i [N m], or None.
     n_states : int
         Controller states appended to the arm state (2 for the PID integral, else 0).
+
+    Examples
+    --------
+    >>> from ctrlnb.arm import TwoLinkArm, computed_torque, slotine_li
+    >>> arm = TwoLinkArm()
+    >>> pid = computed_torque(arm, Kp=100, Kd=20, Ki=200, limit=[25, 8])
+    >>> pid.name, pid.n_states, pid.limit, pid.has_lyapunov
+    ('computed torque PID', 2, (25.0, 8.0), False)
+    >>> slotine_li(arm, Lambda=5, Kd=20).gains["Lambda"].tolist()
+    [[5.0, 0.0], [0.0, 5.0]]
     """
 
     kind: str

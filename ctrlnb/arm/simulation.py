@@ -92,11 +92,34 @@ class ArmSimResult:
         return float(np.sqrt(np.mean(self.e**2)))
 
     def peak_error(self) -> float:
-        """Largest absolute joint tracking error [rad]."""
+        """Largest absolute joint tracking error [rad], over time and both joints.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from ctrlnb.arm import TwoLinkArm, Hold, computed_torque, simulate
+        >>> arm = TwoLinkArm()
+        >>> res = simulate(arm, computed_torque(arm, 100, 20), Hold([0.0, 0.0]),
+        ...                np.linspace(0, 1, 11), [0.2, -0.1], [0, 0])
+        >>> res.peak_error()                  # the start: the error only shrinks from there
+        0.2
+        """
         return float(np.max(np.abs(self.e)))
 
     def peak_torque(self) -> float:
-        """Largest absolute applied joint torque [N m]."""
+        """Largest absolute applied joint torque [N m] (after saturation), over time and joints.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from ctrlnb.arm import TwoLinkArm, Hold, computed_torque, simulate
+        >>> arm = TwoLinkArm()
+        >>> ctl = computed_torque(arm, 100, 20, limit=[5, 5])
+        >>> res = simulate(arm, ctl, Hold([0.0, 0.0]), np.linspace(0, 1, 11), [0.2, -0.1],
+        ...                [0, 0])
+        >>> res.peak_torque() <= 5.0, bool(res.tau_command.max() > 5.0)
+        (True, True)
+        """
         return float(np.max(np.abs(self.tau)))
 
 
