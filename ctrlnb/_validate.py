@@ -14,6 +14,13 @@ def _shape_text(shape) -> str:
     return "(" + ", ".join(str(s) for s in shape) + ")"
 
 
+def holds_text(raw: np.ndarray) -> bool:
+    """Whether an array holds text or True/False, which numpy would read as numbers ("1" as
+    1.0, True as 1.0) but which are not numbers here."""
+    return raw.dtype.kind in "USb" or (raw.dtype.kind == "O" and any(
+        isinstance(v, str | bytes | bool | np.bool_) for v in raw.flat))
+
+
 def _numbers(data) -> np.ndarray:
     """``data`` as a float array, or as a complex one when an entry has an imaginary part.
 
@@ -21,6 +28,8 @@ def _numbers(data) -> np.ndarray:
     warns), so complex data is detected first, whatever container it comes in.
     """
     raw = data if isinstance(data, np.ndarray) else np.asarray(data)
+    if holds_text(raw):
+        raise TypeError("text or True/False where numbers are needed")
     if raw.dtype.kind != "c":
         try:
             return np.array(raw, dtype=float)
@@ -135,8 +144,19 @@ def state_pair(A, B, *, a_name: str = "A", b_name: str = "B",
     return A, B
 
 
+def refuse_text(value, name: str) -> None:
+    """float() reads "10" as 10.0 and True as 1.0; a number typed as text, or a switch, is
+    refused instead."""
+    if isinstance(value, str | bytes):
+        raise ControlInputError(f"{name} must be a number; got the text {value!r}. Write the "
+                                "number without quotes.")
+    if isinstance(value, bool | np.bool_):
+        raise ControlInputError(f"{name} must be a number; got {value!r}, a switch value.")
+
+
 def finite_scalar(value, name: str) -> float:
     """Return ``value`` as a finite float (any sign), or raise ControlInputError naming it."""
+    refuse_text(value, name)
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -163,6 +183,7 @@ def whole_number(value, name: str, *, minimum: int = 0) -> int:
 
 def positive_scalar(value, name: str, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a finite positive float, or raise ControlInputError."""
+    refuse_text(value, name)
     try:
         v = float(value)
     except (TypeError, ValueError):

@@ -22,6 +22,7 @@ from .controllability import (
     _default_tol,
     _last_row_of_inverse,
     _pbh,
+    _pbh_sigma,
     _real_pair,
     _require_controllable,
     ctrb,
@@ -41,8 +42,14 @@ def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
     ``np.poly`` of it is real). ``max_repeat`` is rank(B) for :func:`place`, whose algorithm
     (scipy's ``place_poles``) cannot place one pole more than rank(B) times.
     """
+    if poles is None:
+        raise ControlInputError(f"poles are missing (None); give {n} desired closed-loop "
+                                "eigenvalues, e.g. [-2, -3] or [-1+2j, -1-2j].")
     try:
-        p = np.atleast_1d(np.squeeze(np.asarray(poles, dtype=complex)))
+        raw = np.asarray(poles)
+        if _validate.holds_text(raw):
+            raise TypeError("text or True/False is not a pole")
+        p = np.atleast_1d(np.squeeze(np.asarray(raw, dtype=complex)))
     except (TypeError, ValueError):
         raise ControlInputError(
             f"poles must be a list of numbers, e.g. [-2, -3] or [-1+2j, -1-2j]; got {poles!r:.60}."
@@ -67,18 +74,11 @@ def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
             continue
         partner = [j for j in unmatched if abs(p[j] - np.conj(p[i])) <= CONJ_RTOL * scale[i]]
         if not partner:
-            raise ControlInputError(
-                f"Complex poles must come with their conjugates: {p[i]} has no partner "
-                f"{np.conj(p[i])}. A real system's closed-loop poles are real or come in "
-                "conjugate pairs; add the conjugate (and drop a pole to keep the count)."
-            )
+            raise ControlInputError(_no_partner(p, i, unmatched, scale[i]))
         unmatched.remove(partner[0])
         p[partner[0]] = np.conj(p[i])
     if unmatched:
-        raise ControlInputError(
-            f"Complex poles must come with their conjugates: {p[unmatched[0]]} has no partner "
-            f"{np.conj(p[unmatched[0]])}."
-        )
+        raise ControlInputError(_no_partner(p, unmatched[0], [], 1.0))
     if max_repeat is not None:
         for value in p:
             count = int(np.sum(p == value))
@@ -91,6 +91,22 @@ def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
                     "poles slightly, e.g. [-2, -2.01] instead of [-2, -2]."
                 )
     return p.real.copy() if np.all(p.imag == 0) else p
+
+
+def _no_partner(p: np.ndarray, i: int, candidates: list[int], scale: float) -> str:
+    """The error for a complex pole p[i] whose conjugate is not among p[candidates]."""
+    z = complex(p[i])
+    near = min(candidates, key=lambda j: abs(p[j] - np.conj(z)), default=None)
+    if near is not None:
+        gap = abs(p[near] - np.conj(z))
+        seen = (f" The nearest candidate, {complex(p[near])!r}, is {gap:.2g} away from it; a "
+                f"partner must match to {CONJ_RTOL * scale:.0e}.")
+    else:
+        seen = ""
+    return (f"Complex poles must come with their conjugates: {z!r} has no partner "
+            f"{z.conjugate()!r}.{seen} A real system's closed-loop poles are real or come in "
+            f"conjugate pairs. Write the pair from one number, e.g. z = {z!r}; "
+            "poles = [z, np.conj(z), ...].")
 
 
 def _polyvalm(coeffs: np.ndarray, A: np.ndarray) -> np.ndarray:
@@ -125,6 +141,8 @@ def acker(A, B, poles):
     ControlInputError
         Wrong number of poles, a NaN or infinite pole, a complex pole without its conjugate,
         mismatched shapes, or a multi-input ``B`` (use :func:`place`).
+        Also if the gain, in double precision, leaves ``eig(A - BK)`` far from ``poles``
+        (a nearly uncontrollable pair: the message names the mode the input barely reaches).
     NotControllableError
         If ``(A, B)`` is not controllable; ``.modes`` holds the unreachable eigenvalues.
 
@@ -132,7 +150,8 @@ def acker(A, B, poles):
     -----
     IllConditionedWarning
         If ``cond(M_A) > 1e10``: the solve may have lost about ``log10(cond)`` digits, and
-        :func:`place` is the better tool.
+        :func:`place` is the better tool; or if ``eig(A - BK)`` misses ``poles`` by more than
+        rounding but not by much (one warning, giving the closed-loop poles).
 
     Notes
     -----
@@ -159,11 +178,69 @@ def acker(A, B, poles):
         )
     p = _check_poles(poles, n)
     _require_controllable(A, B, "acker")
+    with warnings.catch_warnings(record=True) as solve_warnings:
+        warnings.simplefilter("always")
+        K = _ackermann(A, B, p)
+    score = _placement_score(A, B, K, p)
+    if score <= 1.0:
+        for w in solve_warnings:                    # cond(M_A) large, yet the poles are placed
+            warnings.warn(w.message, w.category, stacklevel=2)
+    else:                                           # one message says both
+        found = np.linalg.eigvals(A - B @ K)
+        text = (f"acker: the gain K = {np.array2string(K.ravel(), precision=4)} gives "
+                f"eig(A - BK) = {_show(found)}, not the poles {_show(p)} asked for. "
+                f"{_weak_mode_note(A, B, K)}")
+        if score > _WARN_SCORE:
+            raise ControlInputError(text)
+        warnings.warn(text, IllConditionedWarning, stacklevel=2)
+    return K
+
+
+def _ackermann(A: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The formula alone, K = [0 ... 0 1] M_A^-1 Phi(A), for a checked single-input pair."""
     w = _last_row_of_inverse(
-        ctrb(A, B), "Use ctrlnb.place(A, B, poles), which does not go through M_A."
+        ctrb(A, b), "Use ctrlnb.place(A, B, poles), which does not go through M_A."
     )
-    coeffs = np.real(np.poly(p))
-    return (w @ _polyvalm(coeffs, A)).reshape(1, n)
+    return (w @ _polyvalm(np.real(np.poly(p)), A)).reshape(1, A.shape[0])
+
+
+#: A gain whose placement score (see _placement_score) is above 1 but at most this is returned
+#: with an IllConditionedWarning; beyond it the design functions raise.
+_WARN_SCORE = 1e3
+
+
+def _show(values) -> str:
+    """Poles as a short list, real ones without "+0j"."""
+    z = np.sort_complex(np.asarray(values, dtype=complex))
+    return "[" + ", ".join(f"{v.real:.4g}" if abs(v.imag) <= 1e-12 * max(1.0, abs(v))
+                           else f"{v.real:.4g}{v.imag:+.4g}j" for v in z) + "]"
+
+
+def _weak_mode_note(A, B, K=None) -> str:
+    """Why a placement is hypersensitive: a mode that B nearly fails to reach, or, failing
+    that, the conditioning of M_A."""
+    lam, sigma = min(((r[0], r[1]) for r in (_pbh_sigma(A, B, z) for z in np.linalg.eigvals(A))),
+                     key=lambda r: r[1])
+    scale = max(1.0, float(np.linalg.norm(np.hstack([A, B]), 2)))
+    cond = float(np.linalg.cond(ctrb(A, B)))
+    size = "" if K is None else f" (here |K| = {np.linalg.norm(K):.2g})"
+    if sigma / scale < _NEARLY_UNREACHABLE:
+        return (f"(A, B) is nearly uncontrollable: the input barely reaches the mode at "
+                f"s = {_show([lam])[1:-1]} (the smallest singular value of [A - sI, B] there is "
+                f"{sigma:.2g}, {sigma / scale:.2g} relative to [A, B]; cond(M_A) = {cond:.2g}). "
+                f"Moving that mode takes a huge gain{size}, and rounding then moves the "
+                "closed-loop poles. Change B so that the input reaches that mode better, or ask "
+                "for a pole close to that mode's eigenvalue: a nearly unreachable mode can only "
+                "be moved a little.")
+    return (f"The placement is badly conditioned: cond(M_A) = {cond:.2g}, so a formula through "
+            f"M_A loses about {max(0, round(np.log10(cond)))} of the 16 digits{size}. Try "
+            "ctrlnb.place(A, B, poles), which does not go through M_A, or fewer poles far from "
+            "the eigenvalues of A.")
+
+
+#: Below this relative distance to uncontrollability (min over eigenvalues s of the smallest
+#: singular value of [A - sI, B], over ||[A, B]||) a failed placement is blamed on the mode.
+_NEARLY_UNREACHABLE = 1e-6
 
 
 def place(A, B, poles):
@@ -254,24 +331,25 @@ def place(A, B, poles):
         b = B @ g[:, None]
         if _pbh(A, b, _default_tol(A, b))[0].size or np.linalg.cond(ctrb(A, b)) > COND_WARN:
             continue
-        K = g[:, None] @ acker(A, b, p)
+        K = g[:, None] @ _ackermann(A, b, p)
         score = _placement_score(A, B, K, p)
         if score <= 1.0:
             return K
         best = min(best, (score, K), key=lambda item: item[0])
-    if best[0] <= 1e3:
+    weak = _weak_mode_note(A, B)
+    if best[0] <= _WARN_SCORE:
         warnings.warn(
-            f"place: the closed-loop poles of the best gain found differ from {p} by more than "
-            "the expected rounding error (the problem is badly conditioned). Check "
-            "closed_loop_poles(A, B, K), or try more spread-out poles.",
+            f"place: the closed-loop poles of the best gain found, "
+            f"{_show(np.linalg.eigvals(A - B @ best[1]))}, differ from {_show(p)} by more than "
+            f"the expected rounding error. Check closed_loop_poles(A, B, K). {weak}",
             IllConditionedWarning,
             stacklevel=2,
         )
         return best[1]
     raise ControlInputError(
-        f"place could not place the poles {p}: scipy's place_poles did not converge to a gain "
-        "that places them, and no single input direction gives a usable Ackermann gain. Try "
-        "slightly different (e.g. more spread-out) poles."
+        f"place could not place the poles {_show(p)}: scipy's place_poles did not converge to "
+        "a gain that places them, and no single input direction gives a usable Ackermann gain. "
+        f"{weak}"
     )
 
 

@@ -28,6 +28,7 @@ from ctrlnb.errors import ControlInputError
 from ctrlnb.explorers import UnknownControlError, get, start_values
 from ctrlnb.frequency import error_transfer_function, fit_sinusoid
 from ctrlnb.handouts.build import HandoutBuildError, build_handouts
+from ctrlnb.placement import acker, place
 from ctrlnb.plotting import eigenvalue_title, format_eigenvalue
 from ctrlnb.references import Sinusoid, Step, saturate
 from ctrlnb.simulate import simulate_feedback, simulate_lti, simulate_nonlinear
@@ -90,7 +91,24 @@ CASES = {
     "augment_integrator float": (lambda: augment_integrator(*SMD, C=1.0),
                                  r"state index .* or an output row"),
     "arm limit text": (lambda: computed_torque(ARM, 10, 5, limit="a"),
-                       "limit .* must be positive"),
+                       "limit .* must be a number; got the text 'a'"),
+    "arm limit number as text": (lambda: computed_torque(ARM, 10, 5, limit="10"),
+                                 "got the text '10'. Write the number without quotes"),
+    "arm mass as text": (lambda: TwoLinkArm(m1="2"), "TwoLinkArm: m1 must be a number; got the "
+                         "text '2'"),
+    "A as text": (lambda: acker([["0", "1"], ["0", "0"]], [0, 1], [-2, -3]),
+                  "A must be a matrix of numbers"),
+    "B as booleans": (lambda: acker([[0, 1], [0, 0]], [False, True], [-2, -3]),
+                      "B must be a matrix of numbers"),
+    "poles as booleans": (lambda: acker([[0, 1], [0, 0]], [0, 1], [True, False]),
+                          "poles must be a list of numbers"),
+    "poles as text": (lambda: place([[0, 1], [0, 0]], [0, 1], ["-1", "-2"]),
+                      "poles must be a list of numbers"),
+    "poles None": (lambda: acker([[0, 1], [0, 0]], [0, 1], None), r"poles are missing \(None\)"),
+    "conjugate typed to other digits": (
+        lambda: place([[0, 1], [0, 0]], [0, 1], [-1 + 1.41421j, -1 - 1.414213j]),
+        r"The nearest candidate, \(-1-1.414213j\), is 3e-06 away .* poles = \[z, np.conj\(z\)"),
+    "set-point level as text": (lambda: Step("1"), "level must be a number; got the text '1'"),
     "arm gain rows say joints": (lambda: computed_torque(ARM, [[1, 2]], 10),
                                  r"expected 2 \(one per joint\)"),
     "arm M text": (lambda: ARM.M("a"), "q must be real numbers, one per joint"),

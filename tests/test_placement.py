@@ -1,5 +1,6 @@
 """Tests for ctrlnb.placement: Ackermann's formula, place, closed-loop poles."""
 
+import re
 import warnings
 
 import numpy as np
@@ -228,9 +229,35 @@ def test_shape_mismatch(design):
 
 def test_acker_warns_when_m_a_is_ill_conditioned():
     A, B = np.diag(np.arange(1.0, 10.0)), np.ones(9)  # cond(M_A) ~ 4e10
-    with pytest.warns(IllConditionedWarning, match=r"cond = .*e\+10.*ctrlnb\.place"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         K = acker(A, B, -np.arange(1.0, 10.0))
     assert K.shape == (1, 9)
+    assert len(caught) == 1 and caught[0].category is IllConditionedWarning   # one, not two
+    assert re.search(r"not the poles .*cond\(M_A\) = 4.2e\+10.*ctrlnb\.place",
+                     str(caught[0].message))
+
+
+def _nearly_shared_mode(eps):
+    """Two unstable modes 1 and 1 + eps pushed by one input: nearly uncontrollable as eps -> 0."""
+    return np.diag([1.0, 1.0 + eps]), np.array([1.0, 1.0])
+
+
+def test_acker_refuses_a_gain_that_rounding_keeps_from_placing_the_poles():
+    # cond(M_A) ~ 4e7 is far below the 1e10 of the solve's warning, yet the gain (|K| ~ 1e8)
+    # gives eig(A - BK) = [-2.27, -0.73] in double precision: before the check it was returned.
+    with pytest.raises(ControlInputError, match=r"eig\(A - BK\) = \[-2.267, -0.7325\], not the "
+                       r"poles \[-2, -1\].*barely reaches the mode at s = 1"):
+        acker(*_nearly_shared_mode(1e-7), [-1, -2])
+    with pytest.raises(ControlInputError, match=r"nearly uncontrollable.*s = 1"):
+        place(*_nearly_shared_mode(1e-7), [-1, -2])
+
+
+def test_acker_warns_when_rounding_moves_the_poles_a_little():
+    with pytest.warns(IllConditionedWarning, match="nearly uncontrollable"):
+        K = acker(*_nearly_shared_mode(1e-6), [-1, -2])
+    np.testing.assert_allclose(np.sort(closed_loop_poles(*_nearly_shared_mode(1e-6), K).real),
+                               [-2, -1], rtol=1e-2)
 
 
 def test_acker_does_not_warn_when_well_conditioned():

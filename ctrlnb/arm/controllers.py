@@ -43,7 +43,7 @@ from functools import cache, lru_cache
 import numpy as np
 import sympy as sp
 
-from .._validate import as_matrix, as_vector
+from .._validate import as_matrix, as_vector, refuse_text
 from ..discrete import is_stable
 from ..errors import ControlInputError
 from ..symbolic import as_symbol
@@ -159,6 +159,7 @@ def _gain(value, name, *, allow_zero=False):
 def _limit(limit):
     if limit is None:
         return None
+    refuse_text(limit, "limit (the torque saturation)")
     try:
         arr = np.full(2, float(limit)) if np.ndim(limit) == 0 else \
             as_vector(limit, "limit", size=2, per="joint")

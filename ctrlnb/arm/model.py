@@ -28,7 +28,7 @@ from types import SimpleNamespace
 import numpy as np
 import sympy as sp
 
-from .._validate import as_vector, real_array
+from .._validate import as_vector, real_array, refuse_text
 from ..errors import ControlInputError
 
 __all__ = ["TwoLinkArm", "SymbolicModel", "derive", "derivation_time"]
@@ -285,6 +285,7 @@ def _numeric() -> SimpleNamespace:
 
 
 def _positive(name, value, *, allow_zero=False, unit=""):
+    refuse_text(value, f"TwoLinkArm: {name}")
     try:
         v = float(value)
     except (TypeError, ValueError):
