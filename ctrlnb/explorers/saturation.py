@@ -76,7 +76,7 @@ def compute(limit: float, x_des: float, method: str) -> dict:
             "text": (f"overshoot {metrics.overshoot:.1f} %   2% settling {settle}   "
                      f"max |u_cmd| {np.max(np.abs(res.u_cmd)):.3g}")}
     warnings = []
-    if 3.0 * x_des > limit:
+    if abs(3.0 * x_des) > limit:
         warnings.append(f"x_des = {x_des:g} needs u = 3 x_des = {3 * x_des:g} at steady state, "
                         f"more than the limit {limit:g}: x1 cannot get past {limit / 3:.3g}")
     if res.diverged:
