@@ -33,6 +33,8 @@ __all__ = [
     "response_layout",
     "update_response",
     "plot_response",
+    "short_ticks",
+    "value_text",
 ]
 
 UNSTABLE_COLOR = "#c62828"
@@ -461,6 +463,7 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
     ax_states.tick_params(labelbottom=False)
     for ax in (ax_states, ax_control):
         ax.grid(True, alpha=0.3)
+        short_ticks(ax)
     _legend(ax_states, legend, fontsize="small")
     if len(controls) > 1:
         _legend(ax_control, legend, fontsize="small")
@@ -470,8 +473,38 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
             "poles": poles, "title": ax_states.title, "autoscale": autoscale}
 
 
+def short_ticks(ax) -> None:
+    """Write large values on the y axis as short numbers times a power of ten.
+
+    An explorer lays its figure out once, at the defaults; when a diverging response later
+    needs labels like "-400000", they would run off the figure (cutting the minus signs).
+    From 10^4 on, the labels become "-4" with "x10^5" above the axis.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> short_ticks(ax)
+    >>> ax.yaxis.get_major_formatter().get_useMathText()
+    True
+    """
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
+
+
+def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)") -> str:
+    """``format(value, spec)``, or ``missing`` for NaN: a student reads "none (unstable)",
+    not "nan".
+
+    Examples
+    --------
+    >>> value_text(0.51137, ".4f"), value_text(float("nan"))
+    ('0.5114', 'none (unstable)')
+    """
+    return missing if not np.isfinite(value) else format(value, spec)
+
+
 def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
-                    title: str | None = None) -> dict:
+                    title: str | None = None, t_end: float | None = None) -> dict:
     """Move the lines of a :func:`response_layout` to a new response; return ``artists``.
 
     Parameters
@@ -490,6 +523,9 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
         References, shape (N, k), or one constant per reference line (a set point).
     title : str, optional
         New title of the states axes (e.g. :func:`eigenvalue_title`).
+    t_end : float, optional
+        The end of the time axis (default ``t[-1]``): pass the planned horizon, so that a run
+        that diverged and stopped early is seen to stop, instead of the axis shrinking to it.
 
     Examples
     --------
@@ -524,8 +560,9 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
     ax_s, ax_c = artists["ax_states"], artists["ax_control"]
     for ax in (ax_s, ax_c):
         rescale(ax, mode, x=False)
-    if n >= 2 and np.isfinite(t[0]) and np.isfinite(t[-1]) and t[-1] > t[0]:
-        ax_s.set_xlim(t[0], t[-1])
+    end = t[-1] if t_end is None or n == 0 else max(float(t_end), t[-1])
+    if n >= 2 and np.isfinite(t[0]) and np.isfinite(end) and end > t[0]:
+        ax_s.set_xlim(t[0], end)
     return artists
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ControlInputError
+from ..plotting import short_ticks
 
 __all__ = ["tracking_layout", "update_tracking", "plot_tracking", "plot_lyapunov",
            "draw_arm", "animate"]
@@ -47,6 +48,8 @@ def tracking_layout(fig, *, angles: bool = True) -> dict:
     """
     n = 3 if angles else 2
     axes = list(np.atleast_1d(fig.subplots(n, 1, sharex=True)))
+    for ax in axes:
+        short_ticks(ax)                 # a diverging run's labels stay short, inside the figure
     art = {"axes": axes}
     if angles:
         ax = axes[0]

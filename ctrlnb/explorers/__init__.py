@@ -100,3 +100,25 @@ def _start_value(name: str, default, value):
             return int(value)
         return float(value)
     return value                                           # a Choice checks its own options
+
+
+def verdict_first(verdict: str | None, result) -> str | None:
+    """A banner that leads with the verdict ("unstable: ...") and then says, briefly, where a
+    diverged run stopped; the banner is cut to one line, so the verdict must come first.
+
+    Without a verdict, a diverged run's own message is the banner.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> run = SimpleNamespace(diverged=True, t=np.array([0.0, 14.35]), message="long text")
+    >>> verdict_first("unstable: a pole at Re = +1", run)
+    'unstable: a pole at Re = +1; diverged, the run stops at t = 14.3 s'
+    >>> verdict_first(None, run), verdict_first("unstable", SimpleNamespace(diverged=False))
+    ('long text', 'unstable')
+    """
+    if not getattr(result, "diverged", False):
+        return verdict
+    if not verdict:
+        return result.message
+    return f"{verdict}; diverged, the run stops at t = {result.t[-1]:.3g} s"

@@ -29,8 +29,9 @@ from ctrlnb.explorers import start_values
 from ..examples import LECTURE_POLES, smd_with_integrator_and_actuator
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
 from ..placement import closed_loop_poles, place
-from ..plotting import eigenvalue_title, info_box, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response, value_text
 from ..widgets import Choice, Explorer, Slider
+from . import verdict_first
 
 __all__ = ["DESIGNS", "FEEDFORWARDS", "reference_matrices", "gain", "compute", "explorer"]
 
@@ -139,18 +140,21 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
             "ref": ref[:, None], "u": np.column_stack([res.u[:, 0], res.x[:, 3]]),
             "predicted": err.amplitude, "simulated": simulated,
             "title": eigenvalue_title(poles, digits=2),
-            "text": (f"|e| predicted {err.amplitude:.4f}, simulated {simulated:.4f}   "
+            "text": (f"|e| predicted {value_text(err.amplitude if err.stable else np.nan, '.4f')}"
+                     f", simulated {value_text(simulated, '.4f')}   "
                      f"min damping {damping:.2f}\n"
                      f"K = [{', '.join(f'{k:.3g}' for k in np.ravel(K))}]")}
     re_max = float(np.max(poles.real))
+    verdict = None
     if re_max >= 0:
-        data["warning"] = (f"unstable: a closed-loop pole at Re = {re_max:+.3g} >= 0 "
-                           f"(K_u = {k_u:g} with this gain)")
+        verdict = (f"unstable: a closed-loop pole at Re = {re_max:+.3g} >= 0 "
+                   f"(K_u = {k_u:g} with this gain)")
     elif damping < _DAMPING_FLAG:
-        data["warning"] = (f"lightly damped: damping ratio {damping:.2f} < {_DAMPING_FLAG} "
-                           f"(slowest decay Re = {re_max:.3g})")
-    if res.diverged:
-        data["warning"] = res.message
+        verdict = (f"lightly damped: damping ratio {damping:.2f} < {_DAMPING_FLAG} "
+                   f"(slowest decay Re = {re_max:.3g})")
+    warning = verdict_first(verdict, res)
+    if warning:
+        data["warning"] = warning
     return data
 
 
@@ -158,13 +162,14 @@ def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$",), references=(r"$\sin 2t$",),
                           controls=("commanded $u_c$", "actual $u$"), with_poles=True,
                           legend="outside")
-    art["text"] = info_box(art["ax_control"], 0.02, 0.92, ha="left")
+    # upper right: u_c starts with its spike at the left (up to ~40 at the defaults)
+    art["text"] = info_box(art["ax_control"], 0.98, 0.92, ha="right")
     return art
 
 
 def _update(artists: dict, data: dict) -> None:
     update_response(artists, data["t"], data["x1"], data["u"], poles=data["poles"],
-                    refs=data["ref"], title=data["title"])
+                    refs=data["ref"], title=data["title"], t_end=_T[-1])
     artists["text"].set_text(data["text"])
 
 

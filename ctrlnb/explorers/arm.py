@@ -107,8 +107,8 @@ def compute(controller: str, Kp: float, Kd: float, Ki: float, Lambda: float, pay
     notes = [f"Routh fails: Kd Kp = {Kd * Kp:g} <= Ki = {Ki:g}, the PID error dynamics are "
              + ("marginal (an undamped oscillation)." if np.isclose(Kd * Kp, Ki) else "unstable.")
              for w in caught if issubclass(w.category, UnstableGainsWarning)]
-    if res.diverged:
-        notes.append(res.message)
+    if res.diverged:                            # first: the banner is cut to one line
+        notes.insert(0, f"Diverged: the run stops at t = {res.t[-1]:.3g} s.")
     if notes:
         data["warning"] = " ".join(notes)
     return data
@@ -145,8 +145,8 @@ def explorer(**overrides) -> Explorer:
     >>> bool(ex.data["rms"] > rms)
     True
     >>> ex.set(controller="computed torque PID", Kp=10.0, Kd=2.0, Ki=500.0)
-    >>> ex.banner[:21]
-    'Warning: Routh fails:'
+    >>> ex.banner.startswith("Warning: Diverged:"), "Routh fails" in ex.banner   # verdict first
+    (True, True)
     """
     defaults = {"controller": "computed torque PD", "Kp": 100.0, "Kd": 20.0, "Ki": 50.0,
                 "Lambda": 5.0, "payload": 0.0, "saturate": False}

@@ -25,7 +25,7 @@ from ctrlnb.explorers import start_values
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker, closed_loop_poles
-from ..plotting import eigenvalue_title, info_box, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response, value_text
 from ..simulate import simulate_feedback
 from ..tracking import augment_integrator
 from ..widgets import Explorer, Slider, Toggle
@@ -165,8 +165,11 @@ def compute(p1: float, p2: float, p3: float, d: float, integrator: bool) -> dict
         x, u, x_other, u_other, poles = x_P, u_P, x_I, u_I, poles_P
         warning = msg_P or warn_P
         gains = f"K = [{K_P[0, 0]:.3g}, {K_P[0, 1]:.3g}] (p3 unused)"
+    other = warn_P if integrator else _stability_warning(poles_I, "with integrator")
+    if warning and other:                      # the grey line of the other loop diverges too
+        warning += "; the other loop (grey) is unstable too"
     text = (f"{gains}   final error: with integrator {final['integrator']:.2g}, "
-            f"without {final['proportional']:.3g} (formula {predicted:.3g})")
+            f"without {final['proportional']:.3g} (formula {value_text(predicted)})")
     data = {"K_I": K_I, "K_P": K_P, "poles": poles, "t": _T, "x": x,
             "u": np.column_stack([u, u_other]),
             "refs": np.column_stack([np.full(_T.size, X_DES), x_other]),

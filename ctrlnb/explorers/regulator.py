@@ -25,6 +25,7 @@ from ..placement import acker, closed_loop_poles
 from ..plotting import eigenvalue_title, info_box, response_layout, update_response
 from ..simulate import simulate_feedback
 from ..widgets import Choice, Explorer, Slider
+from . import verdict_first
 
 __all__ = ["PARAMETRISATIONS", "design_poles", "compute", "explorer"]
 
@@ -106,15 +107,17 @@ def compute(parametrisation: str, p1: float, p2: float, zeta: float, wn: float) 
             "title": eigenvalue_title(poles, digits=2),
             "effort": f"peak |u| = {peak:.3g}   K = [{K[0, 0]:.3g}, {K[0, 1]:.3g}]"}
     re_max = float(np.max(np.real(poles)))
-    if res.diverged:
-        data["warning"] = res.message
-    elif re_max > 1e-9:
-        data["warning"] = (f"unstable: a closed-loop pole at Re = {re_max:+.2g} > 0, the "
-                           "response grows")
+    verdict = None
+    if re_max > 1e-9:
+        verdict = (f"unstable: a closed-loop pole at Re = {re_max:+.2g} > 0, the "
+                   "response grows")
     elif re_max > -1e-9:
-        data["warning"] = ("poles on the imaginary axis (zeta = 0): the response oscillates "
-                           "forever" if parametrisation == "complex" else
-                           "a closed-loop pole at 0: the response does not decay")
+        verdict = ("poles on the imaginary axis (zeta = 0): the response oscillates "
+                   "forever" if parametrisation == "complex" else
+                   "a closed-loop pole at 0: the response does not decay")
+    warning = verdict_first(verdict, res)
+    if warning:
+        data["warning"] = warning
     return data
 
 
@@ -128,7 +131,7 @@ def _setup(fig) -> dict:
 
 def _update(artists: dict, data: dict) -> None:
     update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"],
-                    title=data["title"])
+                    title=data["title"], t_end=_T[-1])
     artists["effort"].set_text(data["effort"])
 
 

@@ -25,7 +25,7 @@ from ctrlnb.explorers import start_values
 from ..antiwindup import METHODS, response_metrics, simulate_antiwindup
 from ..examples import LECTURE_POLES, smd_with_integrator
 from ..placement import closed_loop_poles, place
-from ..plotting import eigenvalue_title, info_box, rescale
+from ..plotting import eigenvalue_title, rescale, short_ticks
 from ..widgets import Choice, Explorer, Slider
 
 __all__ = ["compute", "explorer"]
@@ -79,8 +79,8 @@ def compute(limit: float, x_des: float, method: str) -> dict:
     if abs(3.0 * x_des) > limit:
         warnings.append(f"x_des = {x_des:g} needs u = 3 x_des = {3 * x_des:g} at steady state, "
                         f"more than the limit {limit:g}: x1 cannot get past {limit / 3:.3g}")
-    if res.diverged:
-        warnings.append(res.message)
+    if res.diverged:                            # first: the banner is cut to one line
+        warnings.insert(0, f"the run stops at t = {res.t[-1]:.3g} s ({res.message})")
     if warnings:
         data["warning"] = "; ".join(warnings)
     return data
@@ -104,9 +104,11 @@ def _setup(fig) -> dict:
     ax_x.set_xlim(_T[0], _T[-1])
     for ax in (ax_x, ax_u, ax_i):
         ax.grid(True, alpha=0.3)
+        short_ticks(ax)
     ax_x.legend(loc="lower right", fontsize="small")
-    ax_u.legend(loc="upper right", fontsize="small")
-    text = info_box(ax_u, 0.02, 0.92, ha="left")
+    ax_u.legend(loc="center right", fontsize="small")   # off the spike and the windup ramp
+    # the run's numbers go above the control panel, clear of the curves and the legend
+    text = ax_u.set_title("", loc="left", fontsize="small")
     return {"ax_x": ax_x, "ax_u": ax_u, "ax_i": ax_i, "x1": x1, "ref": ref, "cmd": cmd,
             "act": act, "e_I": e_i, "text": text, "title": ax_x.title}
 

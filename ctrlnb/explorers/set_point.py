@@ -24,10 +24,11 @@ from ctrlnb.explorers import start_values
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker, closed_loop_poles
-from ..plotting import eigenvalue_title, info_box, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response, value_text
 from ..simulate import simulate_feedback
 from ..tracking import steady_state_error
 from ..widgets import Explorer, Slider
+from . import verdict_first
 
 __all__ = ["compute", "explorer"]
 
@@ -78,10 +79,9 @@ def compute(p1: float, p2: float, x_des: float) -> dict:
         kind = "unstable" if re_max > 1e-9 else "not asymptotically stable"
         warning = (f"{kind}: a closed-loop pole {where}, so there is no steady state "
                    "(e_ss not shown)")
-    if res.diverged:
-        warning = res.message
+    warning = verdict_first(warning, res)
     text = (f"K = [{K[0, 0]:.3g}, {K[0, 1]:.3g}]   formula: e1_ss = -3 x_des/(p1 p2) = "
-            f"{e_ss[0]:.3g}   simulated x1(5) - x_des = {res.x[-1, 0] - xd[0]:.3g}")
+            f"{value_text(e_ss[0])}   simulated x1(5) - x_des = {res.x[-1, 0] - xd[0]:.3g}")
     data = {"K": K, "poles": poles, "t": res.t, "x": res.x, "u": res.u, "e_ss": e_ss,
             "refs": np.array([xd[0], xd[0] + e_ss[0]]), "title": eigenvalue_title(poles, digits=2),
             "text": text}

@@ -25,9 +25,10 @@ from ctrlnb.explorers import start_values
 from ..examples import LECTURE_POLES, smd_with_integrator, spring_mass_damper
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
 from ..placement import acker, closed_loop_poles
-from ..plotting import eigenvalue_title, info_box, response_layout, update_response
+from ..plotting import eigenvalue_title, info_box, response_layout, update_response, value_text
 from ..references import Sinusoid, stack
 from ..widgets import Explorer, Slider, Toggle
+from . import verdict_first
 
 __all__ = ["loop", "compute", "explorer"]
 
@@ -126,13 +127,14 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
     data = {"K": K, "poles": cl, "t": t, "x1": res.x[:, [i1]], "ref": ref[:, None],
             "u": res.u, "predicted": err.amplitude, "simulated": simulated,
             "title": eigenvalue_title(cl, digits=2),
-            "text": (f"steady-state |e|: predicted {err.amplitude:.4f}, "
-                     f"simulated {simulated:.4f}")}
-    if res.diverged:
-        data["warning"] = res.message
-    elif not err.stable:
-        data["warning"] = (f"unstable: a closed-loop pole at Re = {np.max(cl.real):+.2g} >= 0; "
-                           "there is no steady state to predict")
+            "text": (f"steady-state |e|: predicted "
+                     f"{value_text(err.amplitude if err.stable else np.nan, '.4f')}, "
+                     f"simulated {value_text(simulated, '.4f')}")}
+    verdict = None if err.stable else (
+        f"unstable: a closed-loop pole at Re = {np.max(cl.real):+.2g} >= 0, no steady state")
+    warning = verdict_first(verdict, res)
+    if warning:
+        data["warning"] = warning
     return data
 
 
@@ -145,7 +147,7 @@ def _setup(fig) -> dict:
 
 def _update(artists: dict, data: dict) -> None:
     update_response(artists, data["t"], data["x1"], data["u"], poles=data["poles"],
-                    refs=data["ref"], title=data["title"])
+                    refs=data["ref"], title=data["title"], t_end=_T[-1])
     artists["text"].set_text(data["text"])
 
 
