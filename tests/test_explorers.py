@@ -7,6 +7,7 @@ notebook's explorer is tested as soon as it is registered.
 from __future__ import annotations
 
 import importlib.util
+import re
 
 import matplotlib.pyplot as plt
 import pytest
@@ -54,3 +55,46 @@ def test_moving_a_control_changes_the_picture(explorer):
     first_move = slider_moves(explorer, points=2)[0]
     explorer.set(**first_move)
     assert bytes(explorer.image.value) != before, f"moving {first_move} left the figure as it was"
+
+
+# --------------------------------------------------- unstable settings stay readable (review)
+# A pole slider at its unstable end: (notebook, control, value).
+UNSTABLE_ENDS = [("02-regulator", "p1", 1.0), ("03-set-point-error", "p1", 1.0),
+                 ("04-integral-action", "p3", 1.0), ("05-sinusoid-tracking", "p1", 1.0),
+                 ("07-actuator-dynamics", "k_u", 0.2)]
+
+
+@pytest.mark.parametrize("stem, name, value", UNSTABLE_ENDS)
+def test_tick_labels_of_a_diverging_response_stay_inside_the_figure(stem, name, value):
+    # The layout is computed once, at the defaults; before short_ticks, 04 at p3 = 1 wrote
+    # "-400000" and the figure edge cut the minus signs.
+    ex = get(stem)()
+    ex.set(**{name: value})
+    fig = ex.figure
+    renderer = fig.canvas.get_renderer()
+    box = fig.bbox
+    for ax in fig.axes:
+        for label in ax.get_yticklabels():
+            if label.get_visible() and label.get_text():
+                ext = label.get_window_extent(renderer)
+                assert ext.x0 >= box.x0 - 1 and ext.x1 <= box.x1 + 1, (stem, label.get_text())
+                shown = re.sub(r"^\$\\mathdefault\{(.*)\}\$$", r"\1", label.get_text())
+                assert len(shown) <= 5, (stem, shown)           # "-1000" at most, then x10^k
+
+
+@pytest.mark.parametrize("stem, name", [("03-set-point-error", "p1"),
+                                        ("05-sinusoid-tracking", "p1")])
+def test_unstable_settings_say_so_instead_of_nan(stem, name):
+    ex = get(stem)()
+    ex.set(**{name: 1.0})
+    texts = [t.get_text() for ax in ex.figure.axes for t in ax.texts]
+    assert any("none (unstable)" in t for t in texts), texts
+    assert not any("nan" in t for t in texts), texts
+    assert ex.banner.startswith("Warning: unstable")
+
+
+def test_a_diverged_run_keeps_the_planned_time_axis_and_says_where_it_stopped():
+    ex = get("05-sinusoid-tracking")(p1=1.0)
+    assert ex.data["t"][-1] < 20.0                       # the run stopped early ...
+    assert tuple(ex.figure.axes[0].get_xlim()) == (0.0, 25.0)   # ... the axis did not
+    assert "diverged, the run stops at t = 14.3 s" in ex.banner
