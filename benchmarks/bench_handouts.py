@@ -58,7 +58,7 @@ def take_screenshot() -> str:
         from playwright.sync_api import sync_playwright
     except ImportError:
         return "no screenshot: Playwright is not installed"
-    candidates = [TARGET / n for n in SCREENSHOT_PAGES] + sorted(TARGET.glob("0*.html"))
+    candidates = [TARGET / n for n in SCREENSHOT_PAGES] + sorted(TARGET.glob("[0-9][0-9]-*.html"))
     with sync_playwright() as playwright:
         browser = launch(playwright)
         try:

@@ -77,6 +77,11 @@ __all__ += [
 # Not imported here (it loads nbconvert): `python -m ctrlnb.handouts build/handouts` or
 # `from ctrlnb.handouts import build_handouts`.
 
+# -- the Gramian and minimum control energy (ctrlnb.energy) --
+from .energy import gramian, minimum_energy, minimum_energy_control, steer_discrete  # noqa: E402
+
+__all__ += ["gramian", "minimum_energy", "minimum_energy_control", "steer_discrete"]
+
 # -- sinusoidal tracking error, anti-windup (ctrlnb.frequency, ctrlnb.antiwindup) --
 from .antiwindup import response_metrics, simulate_antiwindup  # noqa: E402
 from .frequency import (  # noqa: E402

@@ -298,6 +298,12 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
                 f"u must be None, a number, an array of samples (one row per time), a "
                 f"Reference such as Step(1.0), or a function u(t); got {u!r:.60}. For one "
                 "signal per input use ctrlnb.references.stack(...).") from None
+        if arr is not None and ((arr.ndim == 1 and arr.size not in (T, m)) or (
+                arr.ndim == 2 and arr.shape[0] != T and arr.shape not in ((m, 1), (1, m)))):
+            raise ControlInputError(
+                f"u has {arr.shape[0]} samples (rows) but t has {T} times. Give one row per "
+                f"time, shape ({T},) or ({T}, {m}), or a constant (one number per input, "
+                f"{m} here), a Reference such as Step(1.0), or a function u(t).")
         if arr is not None and arr.ndim >= 1 and arr.shape[0] == T and (arr.ndim == 2 or m == 1):
             grid_input = as_matrix(arr, "u", rows=T, cols=m, column=True,
                                        rows_of="one per time sample")

@@ -16,7 +16,9 @@ import pytest
 from ctrlnb.handouts.build import parse_errata
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("0[1-9]-*.ipynb"))
+# every numbered notebook but the index (01..99: next term's 10-... counts too)
+NOTEBOOKS = sorted(p for p in (ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb")
+                   if not p.name.startswith("00-"))
 ROW = re.compile(r"^\| \[?(\d+\.\d+)\]?(?:\(([^)#]+)#([^)]+)\))? \| (\d\d) \| .+ \|$", re.M)
 
 

@@ -144,6 +144,10 @@ def _grid_reference(reference, t):
 
 
 def _check_reference(reference, t0):
+    if isinstance(reference, type):          # JointSinusoid, not JointSinusoid()
+        raise ControlInputError(
+            f"reference is the class {reference.__name__}, not a reference made from it; call "
+            f"it: {reference.__name__}() (or with its arguments, e.g. amplitude=[0.8, 0.5]).")
     if not callable(reference):
         raise ControlInputError(
             f"reference must be a callable ref(t) -> (qd, dqd, ddqd); got "
