@@ -17,7 +17,7 @@ import warnings
 
 import numpy as np
 
-from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from ._validate import as_matrix, as_vector, finite_scalar, positive_scalar, state_pair
 from .errors import ControlInputError, IllConditionedWarning
 
 __all__ = ["steady_state_error", "augment_integrator", "augment_actuator"]
@@ -41,13 +41,15 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
         Input matrix (a 1-D B is a column).
     K : array_like, shape (m, n)
         State-feedback gain (a 1-D K is a row).
-    x_des : array_like, shape (n,)
-        Desired (constant) state.
+    x_des : array_like, shape (n,), or a number
+        Desired (constant) state; a number ``r`` means ``[r, 0, ..., 0]`` (the first state at
+        ``r``, as ``simulate_feedback(..., x_ref=r)`` reads it).
 
     Returns
     -------
     ndarray, shape (n,)
-        ``e_ss = -(A - BK)^-1 A x_des``; the state settles at ``x_des + e_ss``.
+        ``e_ss = -(A - BK)^-1 A x_des``; the state settles at ``x_des + e_ss``. Zeros are
+        ``0.0``, never ``-0.0``.
 
     Raises
     ------
@@ -76,10 +78,14 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     >>> A = [[0, 1], [-3, -2]]; B = [0, 1]
     >>> print(np.round(steady_state_error(A, B, [3, 3], [4, 0]), 4))
     [-2.  0.]
+    >>> print(steady_state_error(A, B, [3, 3], 4))        # a number: the first state's set point
+    [-2.  0.]
     """
     A, B = state_pair(A, B)
     n, m = B.shape
     K = _gain(K, n, m)
+    if isinstance(x_des, numbers.Real) and not isinstance(x_des, bool):
+        x_des = np.eye(n)[0] * finite_scalar(x_des, "x_des")
     x_des = as_vector(x_des, "x_des", size=n)
     A_cl = A - B @ K
     poles = np.linalg.eigvals(A_cl)
@@ -101,7 +107,7 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
             "close to 0), so e_ss is very sensitive to rounding. Try moving the poles away from 0.",
             IllConditionedWarning, stacklevel=2,
         )
-    return -np.linalg.solve(A_cl, A @ x_des)
+    return -np.linalg.solve(A_cl, A @ x_des) + 0.0       # + 0.0: no "-0." in a printout
 
 
 def _output_row(C, n: int) -> np.ndarray:

@@ -73,6 +73,7 @@ import contextlib
 import ctypes
 import hashlib
 import html
+import inspect
 import io
 import itertools
 import json
@@ -592,6 +593,32 @@ Control = Slider | Toggle | Choice
 # --------------------------------------------------------------------------- explorer
 
 
+def _check_compute_takes(compute, names: list[str]) -> None:
+    """ControlInputError unless ``compute(**{name: value})`` fits the controls' names: each
+    name is a parameter (or compute takes ``**kwargs``) and every required parameter is a
+    control. Caught here, a misspelt name is one clear error instead of a banner on every move.
+    """
+    try:
+        params = inspect.signature(compute).parameters.values()
+    except (TypeError, ValueError):               # a builtin or C function: nothing to check
+        return
+    kinds = inspect.Parameter
+    by_keyword = (kinds.POSITIONAL_OR_KEYWORD, kinds.KEYWORD_ONLY)
+    named = {p.name for p in params if p.kind in by_keyword}
+    takes_any = any(p.kind is kinds.VAR_KEYWORD for p in params)
+    unknown = [] if takes_any else [n for n in names if n not in named]
+    required = [p.name for p in params
+                if p.default is kinds.empty and p.kind in by_keyword and p.name not in names]
+    if unknown or required:
+        takes = ", ".join(p.name for p in params) or "nothing"
+        raise ControlInputError(
+            f"Explorer: compute is called as compute(**values) with one keyword per control "
+            f"({', '.join(names)}), but it takes ({takes})"
+            + (f"; no parameter for {unknown}" if unknown else "")
+            + (f"; no control for its required {required}" if required else "")
+            + ". Name each control like a parameter of compute (or give it a default).")
+
+
 class Explorer:
     """Controls and one persistent figure, redrawn in place when a control moves.
 
@@ -733,6 +760,7 @@ class Explorer:
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
             raise ControlInputError(f"Explorer: control names must be unique; {dupes} repeat.")
+        _check_compute_takes(compute, names)
         if layout not in ("tight", None):
             raise ControlInputError(f"Explorer: layout must be 'tight' or None; got {layout!r}.")
         if controls_position not in ("left", "top"):

@@ -109,6 +109,10 @@ CASES = {
         lambda: place([[0, 1], [0, 0]], [0, 1], [-1 + 1.41421j, -1 - 1.414213j]),
         r"The nearest candidate, \(-1-1.414213j\), is 3e-06 away .* poles = \[z, np.conj\(z\)"),
     "set-point level as text": (lambda: Step("1"), "level must be a number; got the text '1'"),
+    "Explorer control misspelt": (
+        lambda: Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
+                         [Slider("kk", 0, 1, 0.5)]),
+        r"takes \(k\); no parameter for \['kk'\]; no control for its required \['k'\]"),
     "u samples one short": (lambda: simulate_lti([[0, 1], [0, 0]], [0, 1], [1, 0],
                                                  np.linspace(0, 5, 51), u=np.ones(50)),
                             r"u has 50 samples \(rows\) but t has 51 times"),

@@ -169,3 +169,10 @@ def test_augment_actuator_multi_input():
 def test_augment_actuator_rejects_bad_bandwidth(k_u):
     with pytest.raises(ControlInputError, match="k_u"):
         augment_actuator(SMD_A, SMD_B, k_u)
+
+
+def test_steady_state_error_of_a_number_is_the_first_states_and_has_no_negative_zero():
+    A, B, K = [[0.0, 1.0], [-3.0, -2.0]], [0.0, 1.0], [3.0, 3.0]
+    e = steady_state_error(A, B, K, 4)
+    np.testing.assert_array_equal(e, steady_state_error(A, B, K, [4.0, 0.0]))
+    assert not np.signbit(e[1])                     # 0.0, not -0.0 (printed as "-0.")
