@@ -29,6 +29,7 @@ Examples
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import control as ct
@@ -39,6 +40,7 @@ from scipy.signal import ss2tf
 from ._validate import as_matrix, as_vector, finite_scalar, positive_scalar, state_pair
 from .discrete import is_stable
 from .errors import ControlInputError
+from .references import Reference, VectorReference
 from .simulate import SimResult, _check_blowup
 
 __all__ = [
@@ -82,6 +84,14 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
     A, B = state_pair(A, B)
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
+    for name, value, rows, example in (("x_ref", x_ref, n, "[[1, 0], [0, 1]] for x_ref = [r; r']"),
+                                       ("u_ff", u_ff, m, "[[3, 2, 1]] for u_ff = 3r + 2r' + r''")):
+        if isinstance(value, Reference | VectorReference) or callable(value) or (
+                isinstance(value, numbers.Real) and not isinstance(value, bool)):
+            raise ControlInputError(
+                f"{name} here is a matrix of coefficients ({rows} row(s)) on [r, r', r'', ...], "
+                f"not a signal or a number: e.g. {name} = {example}. The reference is "
+                "r = sin(omega t); omega sets it. (simulate_feedback takes signals instead.)")
     M = as_matrix(x_ref, "x_ref", rows=n, rows_of="one per state")
     parts = [M]
     if u_ff is not None:

@@ -227,7 +227,15 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
                 f"{name}(t) returned NaN or infinite values at t = {t0:g} "
                 f"({obj(t0)!r:.40}); it must return finite numbers."
             )
-        return _Signal(dim, lambda tt: np.asarray(obj(tt), dtype=float).reshape(dim))
+        def value(tt, f=obj):
+            v = np.asarray(f(tt), dtype=float).reshape(dim)
+            if not np.all(np.isfinite(v)):               # the solver would only say it failed
+                raise ControlInputError(
+                    f"{name}(t) returned NaN or infinite values at t = {np.max(tt):.4g} "
+                    f"({v.tolist()!r:.60}); it must return finite numbers at every time of the "
+                    "run. Check it for a division by zero or a log of a negative number.")
+            return v
+        return _Signal(dim, value)
     # a constant
     if isinstance(obj, numbers.Real) and state:
         from .references import Step

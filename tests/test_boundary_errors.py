@@ -113,6 +113,16 @@ CASES = {
         lambda: Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
                          [Slider("kk", 0, 1, 0.5)]),
         r"takes \(k\); no parameter for \['kk'\]; no control for its required \['k'\]"),
+    "x_ref NaN after the start": (
+        lambda: simulate_feedback(*SMD, [[3, 3]], [0, 0], np.linspace(0, 5, 51),
+                                  x_ref=lambda t: [np.nan if t > 1 else 4, 0]),
+        r"x_ref\(t\) returned NaN or infinite values at t = 1.0"),
+    "sinusoid_error given a signal": (
+        lambda: ctrlnb.sinusoid_error(*SMD, [[3, 3]], Sinusoid(omega=2.0), 2.0),
+        r"x_ref here is a matrix of coefficients \(2 row\(s\)\) on \[r, r', r'', ...\]"),
+    "sinusoid_error feedforward a number": (
+        lambda: ctrlnb.sinusoid_error(*SMD, [[3, 3]], [[1, 0], [0, 1]], 2.0, u_ff=3.0),
+        r"u_ff here is a matrix .* u_ff = \[\[3, 2, 1\]\]"),
     "u samples one short": (lambda: simulate_lti([[0, 1], [0, 0]], [0, 1], [1, 0],
                                                  np.linspace(0, 5, 51), u=np.ones(50)),
                             r"u has 50 samples \(rows\) but t has 51 times"),
