@@ -8,12 +8,10 @@ eigenvalue has *modulus* |lambda| < 1 (:func:`is_stable_discrete`). For example 
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 from scipy.linalg import expm
 
-from ._validate import as_matrix, as_vector, positive_scalar, state_pair
+from ._validate import as_matrix, as_vector, positive_scalar, state_pair, whole_number
 from .errors import ControlInputError
 from .simulate import SimResult
 
@@ -173,8 +171,7 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
     x0 = as_vector(x0, "x0", size=n)
-    if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
-        raise ControlInputError(f"steps must be a non-negative integer; got {steps!r}.")
+    steps = whole_number(steps, "steps (the number of steps k = 1..steps)")
     dt = positive_scalar(dt, "dt")
     blowup = positive_scalar(blowup, "blowup")
     A_cl = A - B @ K
