@@ -59,3 +59,20 @@ def test_index_links_reach_each_notebooks_errata_section():
                              if c.cell_type == "markdown")
         assert f'<a id="{anchor}"></a>' in markdown or re.search(
             rf"^#+ {re.escape(anchor)}\s*$", markdown, re.M), (number, target, anchor)
+
+
+@pytest.mark.parametrize("source", ["README.md", "00-index"])
+def test_notebook_tables_list_every_notebook(source):
+    # How to add a notebook, step 5: a new notebook goes into both tables of notebooks.
+    text = (ROOT / "README.md").read_text() if source == "README.md" else _index_markdown()
+    listed = set(re.findall(r"\]\((?:notebooks/)?(\d\d-[\w-]+)\.ipynb\)", text))
+    expected = {p.stem for p in NOTEBOOKS}
+    assert expected <= listed, f"{source} does not list {sorted(expected - listed)}"
+
+
+def test_each_notebook_links_to_the_next():
+    # the last line of each notebook's header and summary navigates on to the next notebook
+    for here, after in zip(NOTEBOOKS, NOTEBOOKS[1:]):
+        markdown = "\n".join(c.source for c in nbformat.read(here, as_version=4).cells
+                             if c.cell_type == "markdown")
+        assert f"]({after.name})" in markdown, f"{here.name} has no link to {after.name}"
