@@ -26,6 +26,9 @@ Two standard fixes modify only the integrator states' derivative:
 
 Examples
 --------
+>>> import numpy as np
+>>> from ctrlnb import response_metrics, simulate_antiwindup
+>>> from ctrlnb.antiwindup import METHODS
 >>> from ctrlnb.examples import smd_with_integrator
 >>> A, B = smd_with_integrator()
 >>> K = [[24.0, 23.0, 7.0]]      # poles -2, -3, -4 (the notes' In [23])
@@ -161,6 +164,8 @@ def antiwindup_dynamics(A, B, K, *, limit, x_ref=None, disturbance=None, E=None,
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.antiwindup import antiwindup_dynamics
     >>> f, command = antiwindup_dynamics([[0, 1, 0], [0, 0, 1], [0, -3, -2]], [[0], [0], [1]],
     ...                                  [[24, 23, 7]], limit=10, x_ref=[0, 4, 0],
     ...                                  disturbance=4.0, E=[[-1], [0], [0]],
@@ -244,6 +249,8 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     The notes' infeasible set point x_des = 4 (it needs u = 12 > 10): without anti-windup the
     commanded input grows without bound; conditional integration keeps it bounded.
 
+    >>> import numpy as np
+    >>> from ctrlnb import simulate_antiwindup
     >>> from ctrlnb.examples import smd_with_integrator
     >>> A, B = smd_with_integrator()
     >>> t = np.arange(0, 15.01, 0.1)
@@ -284,6 +291,9 @@ def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
 
     Examples
     --------
+    >>> import math
+    >>> import numpy as np
+    >>> from ctrlnb import response_metrics
     >>> t = np.linspace(0, 10, 1001)
     >>> m = response_metrics(t, 1 - np.exp(-t) * np.cos(3 * t), 1.0)
     >>> round(m.overshoot, 1), round(m.settling_time, 2)

@@ -49,6 +49,7 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import c2d
     >>> Ad, Bd = c2d([[0, 1], [0, 0]], [0, 1], 0.1)
     >>> print(np.round(Ad, 4))
     [[1.  0.1]
@@ -88,6 +89,7 @@ def is_stable(A) -> bool:
 
     Examples
     --------
+    >>> from ctrlnb import is_stable
     >>> is_stable([[0, 1], [-6, -5]]), is_stable([[0, 1], [0, 0]])
     (True, False)
     >>> is_stable([[0, 1, 0], [0, 0, 1], [-20, -10, -2]])  # poles -2, +-j sqrt(10)
@@ -123,6 +125,7 @@ def is_stable_discrete(A) -> bool:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import is_stable_discrete
     >>> A = [[0.5, 0.95], [-0.95, 0.5]]          # eigenvalues 0.5 +- 0.95j
     >>> bool(np.all(np.abs(np.linalg.eigvals(A).real) < 1))   # the notes' test
     True
@@ -161,6 +164,7 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import simulate_discrete
     >>> res = simulate_discrete([[1.0]], [1.0], [0.5], [1.0], 3)
     >>> print(res.x[:, 0])
     [1.    0.5   0.25  0.125]

@@ -97,6 +97,7 @@ def gramian(A, B, T) -> np.ndarray:
     The double integrator x'' = u over T = 1: W = [[1/3, 1/2], [1/2, 1]].
 
     >>> import numpy as np
+    >>> from ctrlnb import gramian
     >>> W = gramian([[0, 1], [0, 0]], [[0], [1]], 1.0)
     >>> np.allclose(W, [[1/3, 1/2], [1/2, 1]])
     True
@@ -148,6 +149,7 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     --------
     Moving the double integrator from rest at 0 to rest at 1 in one second costs 12:
 
+    >>> from ctrlnb import minimum_energy
     >>> round(minimum_energy([[0, 1], [0, 0]], [[0], [1]], [0, 0], [1, 0], 1.0), 6)
     12.0
 
@@ -227,6 +229,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import minimum_energy_control
     >>> r = minimum_energy_control([[0, 1], [0, 0]], [[0], [1]], [0, 0], [1, 0], 1.0)
     >>> np.allclose(r.x[-1], [1, 0]), round(r.energy, 6)
     (True, 12.0)
@@ -318,6 +321,7 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import steer_discrete
     >>> A, B = np.array([[1.0, 1.0], [0.0, 1.0]]), np.array([[0.5], [1.0]])
     >>> u = steer_discrete(A, B, [0, 0], [1, 0])
     >>> print(np.round(u.ravel(), 6))

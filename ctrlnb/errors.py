@@ -35,6 +35,7 @@ class NotControllableError(ControlInputError):
 
     Examples
     --------
+    >>> from ctrlnb import NotControllableError
     >>> err = NotControllableError("not controllable", modes=[-1.0])
     >>> err.modes
     array([-1.])

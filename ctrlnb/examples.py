@@ -4,6 +4,7 @@ Each function returns fresh NumPy arrays ``(A, B)`` exactly as the MEC 560 notes
 
 Examples
 --------
+>>> from ctrlnb.examples import double_integrator
 >>> A, B = double_integrator()
 >>> A.tolist(), B.ravel().tolist()
 ([[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0])
@@ -46,6 +47,7 @@ def double_integrator() -> tuple[np.ndarray, np.ndarray]:
 
     Examples
     --------
+    >>> from ctrlnb.examples import double_integrator
     >>> A, B = double_integrator()
     >>> A.shape, B.shape
     ((2, 2), (2, 1))
@@ -70,6 +72,7 @@ def spring_mass_damper(k: float = 3.0, c: float = 2.0) -> tuple[np.ndarray, np.n
 
     Examples
     --------
+    >>> from ctrlnb.examples import spring_mass_damper
     >>> A, B = spring_mass_damper()
     >>> A.tolist()
     [[0.0, 1.0], [-3.0, -2.0]]
@@ -84,6 +87,7 @@ def smd_with_integrator() -> tuple[np.ndarray, np.ndarray]:
 
     Examples
     --------
+    >>> from ctrlnb.examples import smd_with_integrator
     >>> A, B = smd_with_integrator()
     >>> A.tolist()
     [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -3.0, -2.0]]
@@ -106,6 +110,7 @@ def smd_with_integrator_and_actuator(k_u: float = 5.0, lecture_typo: bool = Fals
 
     Examples
     --------
+    >>> from ctrlnb.examples import smd_with_integrator_and_actuator
     >>> A, B = smd_with_integrator_and_actuator()
     >>> A[2].tolist(), B.ravel().tolist()
     ([0.0, -3.0, -2.0, 1.0], [0.0, 0.0, 0.0, 5.0])

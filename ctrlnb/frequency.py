@@ -20,6 +20,7 @@ and, once the transient has died out (A - BK Hurwitz), ``r = a sin(w t + phi)`` 
 
 Examples
 --------
+>>> from ctrlnb import sinusoid_error
 >>> from ctrlnb.examples import spring_mass_damper
 >>> A, B = spring_mass_damper()
 >>> err = sinusoid_error(A, B, [[3.0, 3.0]], [[1, 0], [0, 1]], omega=2.0)
@@ -169,6 +170,8 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.frequency import error_gain
     >>> g = error_gain([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], [[1, 0], [0, 1]], 2.0)
     >>> print(np.round(g, 4))
     (-0.3654-0.1731j)
@@ -207,6 +210,8 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb import error_transfer_function
     >>> G = error_transfer_function([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], [[1, 0], [0, 1]])
     >>> print(np.round(G.num[0][0], 4), np.round(G.den[0][0], 4))
     [-1. -2. -3.] [1. 5. 6.]
@@ -250,6 +255,7 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
     --------
     The lecture's spring-mass-damper, poles -2 and -3 (K = [3, 3]), tracking sin(2t):
 
+    >>> from ctrlnb import sinusoid_error
     >>> err = sinusoid_error([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], [[1, 0], [0, 1]], 2.0)
     >>> round(err.amplitude, 4), round(err.phase, 4)
     (0.4043, -2.6992)
@@ -295,6 +301,8 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb import fit_sinusoid
     >>> t = np.arange(0, 10, 0.1)
     >>> a, phi, c = fit_sinusoid(t, 0.5 * np.sin(2 * t - 1.0) + 0.2, 2.0)
     >>> print(np.round([a, phi, c], 4))
@@ -355,7 +363,9 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     --------
     Agrees with :func:`ctrlnb.simulate_feedback` on the lecture's loop:
 
+    >>> import numpy as np
     >>> from ctrlnb import Sinusoid, simulate_feedback
+    >>> from ctrlnb import sinusoid_response
     >>> A, B, K = [[0, 1], [-3, -2]], [[0], [1]], [[3, 3]]
     >>> t = np.linspace(0, 25, 251)
     >>> fr = sinusoid_response(A, B, K, np.eye(2), 2.0, [0, 0], t)

@@ -77,6 +77,8 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.plotting import format_eigenvalue
     >>> [format_eigenvalue(z) for z in (-2.0000000001, -1 + 2j, -0.5 - 1.25j)]
     ['-2', '-1+2i', '-0.5-1.25i']
     >>> format_eigenvalue(np.sqrt(2))
@@ -128,6 +130,7 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
 
     Examples
     --------
+    >>> from ctrlnb import eigenvalue_title
     >>> eigenvalue_title([-2, -3], symbol="lambda_A")
     'lambda_A are -2 and -3'
     >>> eigenvalue_title([-2, -3, -4])
@@ -190,6 +193,8 @@ class PolesArtist:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.plotting import PolesArtist
     >>> from matplotlib.figure import Figure
     >>> ax = Figure().add_subplot()
     >>> art = PolesArtist(ax, [-2, -3])
@@ -279,6 +284,7 @@ def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right", va: str
 
     Examples
     --------
+    >>> from ctrlnb.plotting import info_box
     >>> from matplotlib.figure import Figure
     >>> box = info_box(Figure().add_subplot(), 0.02, ha="left")
     >>> box.set_text("peak |u| = 3.6"); box.get_text(), box.get_ha()
@@ -307,6 +313,7 @@ def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):
 
     Examples
     --------
+    >>> from ctrlnb import plot_poles
     >>> from matplotlib.figure import Figure
     >>> ax = plot_poles(Figure().add_subplot(), [0.5, 0.9 + 0.2j, 0.9 - 0.2j], discrete=True)
     >>> len(ax.collections), ax.get_xlabel()
@@ -342,6 +349,7 @@ def rescale(ax, mode: str = "fit", *, x: bool = True, y: bool = True):
 
     Examples
     --------
+    >>> from ctrlnb.plotting import rescale
     >>> from matplotlib.figure import Figure
     >>> ax = Figure().add_subplot()
     >>> (line,) = ax.plot([0, 1], [0, 1])
@@ -431,6 +439,7 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
 
     Examples
     --------
+    >>> from ctrlnb.plotting import response_layout
     >>> from matplotlib.figure import Figure
     >>> art = response_layout(Figure(), states=("$x_1$", "$x_2$"), references=("$x_d$",))
     >>> len(art["states"]), len(art["controls"]), len(art["references"]), len(art["fig"].axes)
@@ -482,6 +491,7 @@ def short_ticks(ax) -> None:
 
     Examples
     --------
+    >>> from ctrlnb.plotting import short_ticks
     >>> from matplotlib.figure import Figure
     >>> ax = Figure().add_subplot()
     >>> short_ticks(ax)
@@ -497,6 +507,7 @@ def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)"
 
     Examples
     --------
+    >>> from ctrlnb.plotting import value_text
     >>> value_text(0.51137, ".4f"), value_text(float("nan"))
     ('0.5114', 'none (unstable)')
     """
@@ -529,6 +540,9 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb import eigenvalue_title
+    >>> from ctrlnb.plotting import response_layout, update_response
     >>> from matplotlib.figure import Figure
     >>> art = response_layout(Figure(), states=("$x_1$",), references=("$x_d$",))
     >>> t = np.linspace(0, 5, 6)
@@ -615,6 +629,8 @@ def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | Non
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb import plot_response
     >>> from matplotlib.figure import Figure
     >>> t = np.linspace(0, 8, 81)
     >>> x = np.column_stack([np.exp(-2 * t), -2 * np.exp(-2 * t)])

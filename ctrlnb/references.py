@@ -106,6 +106,7 @@ class Reference:
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb import Sinusoid
         >>> r = Sinusoid(omega=2.0)
         >>> print(np.round(r.state(0.0, 2), 4))
         [0. 2.]
@@ -177,6 +178,7 @@ class Step(Reference):
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import Step
     >>> r = Step(4.0)
     >>> r(1.5)
     4.0
@@ -196,6 +198,7 @@ class Step(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Step
         >>> Step(2.0).derivative(3.0), Step(2.0).derivative(3.0, order=0)
         (0.0, 2.0)
         """
@@ -208,6 +211,7 @@ class Step(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Step
         >>> Step(3.0).exosystem()[1]
         array([3.])
         """
@@ -218,6 +222,7 @@ class Step(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Step
         >>> Step(5.0).diff().level
         0.0
         """
@@ -228,6 +233,7 @@ class Step(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Step
         >>> Step(2.0).scaled(3.0).level
         6.0
         """
@@ -252,6 +258,7 @@ class Sinusoid(Reference):
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import Sinusoid
     >>> r = Sinusoid(amplitude=1.0, omega=2.0)
     >>> print(np.round(r(np.array([0.0, np.pi / 4])), 4))
     [0. 1.]
@@ -270,6 +277,7 @@ class Sinusoid(Reference):
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb import Sinusoid
         >>> print(np.round(Sinusoid(omega=2.0).derivative(0.0, order=3), 4))  # -w^3 cos(0)
         -8.0
         """
@@ -287,6 +295,7 @@ class Sinusoid(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Sinusoid
         >>> S, w0, L = Sinusoid(omega=2.0).exosystem()
         >>> S.tolist(), w0.tolist(), L.tolist()
         ([[0.0, 2.0], [-2.0, 0.0]], [0.0, 1.0], [[1.0, 0.0]])
@@ -300,6 +309,7 @@ class Sinusoid(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Sinusoid
         >>> d = Sinusoid(omega=2.0).diff()
         >>> d.amplitude, round(d.phase, 4)
         (2.0, 1.5708)
@@ -313,6 +323,7 @@ class Sinusoid(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Sinusoid
         >>> Sinusoid(2.0).scaled(-1.5).amplitude
         -3.0
         """
@@ -327,6 +338,7 @@ class ReferenceSum(Reference):
 
     Examples
     --------
+    >>> from ctrlnb import Sinusoid, Step
     >>> r = Step(1.0) + Sinusoid(omega=2.0)
     >>> type(r).__name__, r(0.0)
     ('ReferenceSum', 1.0)
@@ -355,6 +367,7 @@ class ReferenceSum(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Step
         >>> (Step(1.0) + Step(2.0)).derivative(0.0, order=0)
         3.0
         """
@@ -367,6 +380,7 @@ class ReferenceSum(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Step
         >>> S, w0, L = (Step(1.0) + Step(2.0)).exosystem()
         >>> w0.tolist(), L.tolist()
         ([1.0, 2.0], [[1.0, 1.0]])
@@ -382,6 +396,7 @@ class ReferenceSum(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Sinusoid, Step
         >>> (Step(1.0) + Sinusoid(omega=3.0)).diff()(0.0)
         3.0
         """
@@ -392,6 +407,7 @@ class ReferenceSum(Reference):
 
         Examples
         --------
+        >>> from ctrlnb import Step
         >>> (2 * (Step(1.0) + Step(2.0)))(0.0)
         6.0
         """
@@ -445,6 +461,7 @@ class VectorReference:
 
         Examples
         --------
+        >>> from ctrlnb import Step, stack
         >>> S, w0, L = stack(0.0, Step(4.0), 1.0).exosystem()
         >>> S.shape, L.tolist()
         ((2, 2), [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
@@ -490,6 +507,7 @@ def stack(*components) -> VectorReference:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import Sinusoid, stack
     >>> r = Sinusoid(omega=2.0)
     >>> x_des = stack(0.0, r, r.diff())
     >>> print(np.round(x_des(0.0), 4))
@@ -518,6 +536,7 @@ def saturate(u, limit: float):
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import saturate
     >>> print(saturate(np.array([-25.0, 3.0, 12.0]), 10.0))
     [-10.   3.  10.]
     >>> saturate(-4.0, 10.0)

@@ -59,6 +59,7 @@ class SimResult:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import SimResult
     >>> res = SimResult(t=np.zeros(1), x=np.zeros((1, 2)), u=np.zeros((1, 1)))
     >>> res.diverged, res.u_cmd.shape
     (False, (1, 1))
@@ -283,6 +284,7 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
     The double integrator under a unit step input: x1 = t^2 / 2.
 
     >>> import numpy as np
+    >>> from ctrlnb import simulate_lti
     >>> from ctrlnb.references import Step
     >>> res = simulate_lti([[0, 1], [0, 0]], [0, 1], [0, 0], [0.0, 1.0, 2.0], u=Step(1.0))
     >>> print(np.round(res.x[:, 0], 6))
@@ -381,6 +383,7 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import simulate_nonlinear
     >>> t = np.linspace(0, 1, 3)
     >>> res = simulate_nonlinear(lambda t, x: -x, [1.0], t)
     >>> print(np.round(res.x[:, 0], 6))
@@ -526,6 +529,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     settles at x1 = 2, half the set point.
 
     >>> import numpy as np
+    >>> from ctrlnb import simulate_feedback
     >>> t = np.linspace(0, 10, 101)
     >>> res = simulate_feedback([[0, 1], [-3, -2]], [0, 1], [3, 3], [0, 0], t, x_ref=[4, 0])
     >>> print(np.round(res.x[-1], 4))

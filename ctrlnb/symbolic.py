@@ -11,6 +11,7 @@ numeric functions of :mod:`ctrlnb.tracking` and :mod:`ctrlnb.placement` (the tes
 Examples
 --------
 >>> import sympy as sp
+>>> from ctrlnb.symbolic import acker, companion_plant
 >>> a0, a1, p1, p2 = sp.symbols("a0 a1 p1 p2")
 >>> A, B = companion_plant(a0, a1)
 >>> acker(A, B, [p1, p2])
@@ -113,6 +114,7 @@ def characteristic_polynomial(A, s="s"):
     Examples
     --------
     >>> import sympy as sp
+    >>> from ctrlnb.symbolic import characteristic_polynomial
     >>> s = sp.Symbol("s")
     >>> characteristic_polynomial([[0, 1], [-3, -2]], s)
     s**2 + 2*s + 3
@@ -142,6 +144,7 @@ def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
 
     Examples
     --------
+    >>> from ctrlnb.symbolic import companion_plant
     >>> A, B = companion_plant(3, 2)
     >>> A, B.T
     (Matrix([
@@ -158,6 +161,7 @@ def ctrb(A, B) -> sp.Matrix:
     Examples
     --------
     >>> import sympy as sp
+    >>> from ctrlnb.symbolic import companion_plant, ctrb
     >>> a0, a1 = sp.symbols("a0 a1")
     >>> ctrb(*companion_plant(a0, a1))
     Matrix([
@@ -202,6 +206,7 @@ def acker(A, B, poles) -> sp.Matrix:
     --------
     The notes' double integrator with poles -2, -3:
 
+    >>> from ctrlnb.symbolic import acker
     >>> acker([[0, 1], [0, 0]], [0, 1], [-2, -3])
     Matrix([[6, 5]])
     """
@@ -258,6 +263,7 @@ def steady_state_error(A, B, K, x_des) -> sp.Matrix:
     Examples
     --------
     >>> import sympy as sp
+    >>> from ctrlnb.symbolic import companion_plant, steady_state_error
     >>> a0, a1, k1, k2, r = sp.symbols("a0 a1 k1 k2 r")
     >>> A, B = companion_plant(a0, a1)
     >>> steady_state_error(A, B, [k1, k2], [r, 0]).T

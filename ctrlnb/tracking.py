@@ -75,6 +75,7 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     at 2, half the set point.
 
     >>> import numpy as np
+    >>> from ctrlnb import steady_state_error
     >>> A = [[0, 1], [-3, -2]]; B = [0, 1]
     >>> print(np.round(steady_state_error(A, B, [3, 3], [4, 0]), 4))
     [-2.  0.]
@@ -159,6 +160,7 @@ def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import augment_integrator
     >>> A_aug, B_aug, B_ref = augment_integrator([[0, 1], [-3, -2]], [0, 1])
     >>> print(A_aug)
     [[ 0.  1.  0.]
@@ -203,6 +205,7 @@ def augment_actuator(A, B, k_u) -> tuple[np.ndarray, np.ndarray]:
 
     Examples
     --------
+    >>> from ctrlnb import augment_actuator
     >>> A_act, B_act = augment_actuator([[0, 1], [-3, -2]], [0, 1], 5.0)
     >>> print(A_act)
     [[ 0.  1.  0.]

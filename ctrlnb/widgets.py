@@ -133,6 +133,7 @@ def handout_mode() -> bool:
     Examples
     --------
     >>> import os
+    >>> from ctrlnb.widgets import handout_mode
     >>> os.environ.pop("CTRLNB_HANDOUT", None) is None or True
     True
     >>> handout_mode()
@@ -284,6 +285,7 @@ class Slider:
 
     Examples
     --------
+    >>> from ctrlnb import Slider
     >>> s = Slider("p1", -6, -0.5, -2, step=0.5)
     >>> s.step, s.readout_format
     (0.5, '.1f')
@@ -361,6 +363,7 @@ class Slider:
 
         Examples
         --------
+        >>> from ctrlnb import Slider
         >>> Slider("p1", -6, -0.5, -2).check(-3)
         -3.0
         >>> Slider("n", 1, 10, 2).check(2.7)
@@ -388,6 +391,7 @@ slider); got 2.7. Try 3.
 
         Examples
         --------
+        >>> from ctrlnb import Slider
         >>> Slider("p1", -6, -0.5, -2, step=0.5).label(-2.25)
         '-2.2'
         """
@@ -427,6 +431,7 @@ class Toggle:
 
     Examples
     --------
+    >>> from ctrlnb import Toggle
     >>> Toggle("anti_windup", True).options
     (False, True)
     """
@@ -454,6 +459,7 @@ class Toggle:
 
         Examples
         --------
+        >>> from ctrlnb import Toggle
         >>> Toggle("integrator", True).check(False)
         False
         >>> Toggle("integrator", True).check("False")
@@ -472,6 +478,7 @@ got 'False'.
 
         Examples
         --------
+        >>> from ctrlnb import Toggle
         >>> Toggle("integrator", True).label(True)
         'on'
         """
@@ -500,6 +507,7 @@ class Choice:
 
     Examples
     --------
+    >>> from ctrlnb import Choice
     >>> c = Choice("method", {"Ackermann": "acker", "place": "place"})
     >>> c.options, c.value, c.label("place")
     (('acker', 'place'), 'acker', 'place')
@@ -552,6 +560,7 @@ class Choice:
 
         Examples
         --------
+        >>> from ctrlnb import Choice
         >>> c = Choice("method", {"Ackermann": "acker", "place": "place"})
         >>> c.check("place")
         'place'
@@ -571,6 +580,7 @@ class Choice:
 
         Examples
         --------
+        >>> from ctrlnb import Choice
         >>> Choice("method", {"Ackermann": "acker", "place": "place"}).label("acker")
         'Ackermann'
         """
@@ -701,6 +711,7 @@ class Explorer:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb import Explorer, Slider, Toggle
     >>> t = np.linspace(0, 5, 51)
     >>> def compute(a, damped):
     ...     if a == 0:
@@ -1075,6 +1086,7 @@ class Explorer:
 
         Examples
         --------
+        >>> from ctrlnb import Explorer, Slider
         >>> ex = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
         ...               [Slider("k", 0.0, 1.0, 0.3, step=0.05)])
         >>> ex.handout_values(frames=5)
@@ -1114,6 +1126,7 @@ class Explorer:
 
         Examples
         --------
+        >>> from ctrlnb import Explorer, Slider, Toggle
         >>> ex = Explorer(lambda k, on: {"y": k if on else 0.0},
         ...               lambda fig: {"ax": fig.add_subplot()},
         ...               lambda a, d: a["ax"].set_title(f"{d['y']:.1f}"),
@@ -1153,6 +1166,7 @@ class Explorer:
 
         Examples
         --------
+        >>> from ctrlnb import Explorer, Slider, Toggle
         >>> ex = Explorer(lambda k, on: {"y": k + on}, lambda fig: {"ax": fig.add_subplot()},
         ...               lambda a, d: a["ax"].set_title(f"{d['y']:.1f}"),
         ...               [Slider("k", 0.0, 1.0, 0.5), Toggle("on", False)],
@@ -1688,6 +1702,7 @@ def sweep(explorer: Explorer, points: int = 2) -> list[SweepResult]:
 
     Examples
     --------
+    >>> from ctrlnb import Explorer, Slider, sweep
     >>> ex = Explorer(lambda k: {"y": 1 / k}, lambda fig: {}, lambda a, d: None,
     ...               [Slider("k", 0.0, 2.0, 1.0)])
     >>> for name, value, error in sweep(ex):
@@ -1721,6 +1736,8 @@ def slider_moves(explorer: Explorer, points: int = 6) -> list[dict]:
 
     Examples
     --------
+    >>> from ctrlnb import Explorer, Slider, Toggle
+    >>> from ctrlnb.widgets import slider_moves
     >>> ex = Explorer(lambda k, on: {}, lambda fig: {}, lambda a, d: None,
     ...               [Slider("k", 0.0, 1.0, 0.5), Toggle("on")])
     >>> slider_moves(ex, points=3)
@@ -1775,6 +1792,8 @@ def time_redraw(explorer: Explorer, moves: Sequence[Mapping] | None = None,
 
     Examples
     --------
+    >>> from ctrlnb import Explorer, Slider
+    >>> from ctrlnb.widgets import time_redraw
     >>> ex = Explorer(lambda k: {"k": k}, lambda fig: {"ax": fig.add_subplot()},
     ...               lambda a, d: a["ax"].set_title(str(d["k"])), [Slider("k", 0.0, 1.0, 0.5)],
     ...               figsize=(2, 1.5), dpi=40)

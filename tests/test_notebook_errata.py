@@ -72,7 +72,7 @@ def test_notebook_tables_list_every_notebook(source):
 
 def test_each_notebook_links_to_the_next():
     # the last line of each notebook's header and summary navigates on to the next notebook
-    for here, after in zip(NOTEBOOKS, NOTEBOOKS[1:]):
+    for here, after in zip(NOTEBOOKS, NOTEBOOKS[1:], strict=False):
         markdown = "\n".join(c.source for c in nbformat.read(here, as_version=4).cells
                              if c.cell_type == "markdown")
         assert f"]({after.name})" in markdown, f"{here.name} has no link to {after.name}"

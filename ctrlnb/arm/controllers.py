@@ -14,6 +14,7 @@ A law is plain matrix algebra, so it takes numpy arrays (here a unit-inertia arm
 0.1 rad off a still reference, with no Coriolis or gravity terms: tau = K_P (q_d - q))
 
 >>> import numpy as np
+>>> from ctrlnb.arm.controllers import computed_torque_law, slotine_li_law
 >>> I, z = np.eye(2), np.zeros(2)
 >>> print(computed_torque_law(I, 0 * I, z, np.array([0.1, 0.0]), z, z, z, z, z,
 ...                           Kp=100 * I, Kd=20 * I, Ki=0 * I))
@@ -367,6 +368,7 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     Examples
     --------
     >>> from ctrlnb.arm import TwoLinkArm
+    >>> from ctrlnb.arm.controllers import computed_torque
     >>> ctl = computed_torque(TwoLinkArm(), Kp=100, Kd=20, Ki=50)
     >>> ctl.name, ctl.n_states
     ('computed torque PID', 2)
@@ -429,6 +431,7 @@ def slotine_li(model, Lambda, Kd, limit=None) -> Controller:
     Examples
     --------
     >>> from ctrlnb.arm import TwoLinkArm
+    >>> from ctrlnb.arm.controllers import slotine_li
     >>> slotine_li(TwoLinkArm(), Lambda=5, Kd=20).name
     'Slotine-Li'
     """
@@ -469,6 +472,7 @@ def passivity_based(model, Lambda, Kv, limit=None) -> Controller:
     Examples
     --------
     >>> from ctrlnb.arm import TwoLinkArm
+    >>> from ctrlnb.arm.controllers import passivity_based
     >>> passivity_based(TwoLinkArm(), Lambda=5, Kv=20).gains["Kv"].tolist()
     [[20.0, 0.0], [0.0, 20.0]]
     """
@@ -497,6 +501,7 @@ def routh_column(polynomial, s):
     Examples
     --------
     >>> import sympy as sp
+    >>> from ctrlnb.arm.controllers import routh_column
     >>> s, a, b, c = sp.symbols("s a b c", positive=True)
     >>> routh_column(s**3 + a*s**2 + b*s + c, s)
     [1, a, (a*b - c)/a, c]
@@ -547,6 +552,7 @@ def pid_error_dynamics() -> PIDErrorDynamics:
 
     Examples
     --------
+    >>> from ctrlnb.arm import pid_error_dynamics
     >>> pid = pid_error_dynamics()
     >>> pid.polynomial
     Kd*s**2 + Ki + Kp*s + s**3

@@ -66,6 +66,7 @@ def joint_stacks(**values) -> tuple[list[np.ndarray], bool]:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb.arm.model import joint_stacks
     >>> (q, tau), stacked = joint_stacks(q=np.zeros((3, 2)), tau=[1.0, 2.0])
     >>> q.shape, tau.shape, stacked
     ((3, 2), (2,), True)
@@ -114,6 +115,7 @@ class SymbolicModel:
     Examples
     --------
     >>> import sympy as sp
+    >>> from ctrlnb.arm.model import derive
     >>> sym = derive()
     >>> sp.expand(sym.T - (sym.dq[0] * (sym.M * sp.Matrix(sym.dq))[0]
     ...                    + sym.dq[1] * (sym.M * sp.Matrix(sym.dq))[1]) / 2)
@@ -136,6 +138,7 @@ class SymbolicModel:
 
         Examples
         --------
+        >>> from ctrlnb.arm.model import TwoLinkArm, derive
         >>> sym = derive().subs(TwoLinkArm())
         >>> sym.M[1, 1]
         0.333333333333333
@@ -188,6 +191,7 @@ def derive() -> SymbolicModel:
 
     Examples
     --------
+    >>> from ctrlnb.arm import derive
     >>> sym = derive()
     >>> sym.M[1, 1]
     I2 + lc2**2*m2
@@ -233,6 +237,7 @@ def derivation_time() -> dict:
 
     Examples
     --------
+    >>> from ctrlnb.arm.model import derivation_time
     >>> sorted(derivation_time())
     ['derive', 'lambdify']
     """
@@ -332,6 +337,7 @@ class TwoLinkArm:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb.arm.model import TwoLinkArm
     >>> arm = TwoLinkArm()
     >>> print(np.round(arm.M([0.0, 0.0]), 4))
     [[2.6667 0.8333]
@@ -398,6 +404,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
 
         Examples
         --------
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> heavy = TwoLinkArm().with_payload(0.5)
         >>> round(heavy.m2, 4), round(heavy.lc2, 4), round(heavy.I2, 4)
         (1.5, 0.6667, 0.1667)
@@ -428,6 +435,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> print(np.round(TwoLinkArm().M([0.0, np.pi / 2]), 4))
         [[1.6667 0.3333]
          [0.3333 0.3333]]
@@ -444,6 +452,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> print(np.round(TwoLinkArm().C([0.0, np.pi / 2], [1.0, 0.0]), 4))
         [[-0.  -0.5]
          [ 0.5  0. ]]
@@ -458,6 +467,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> print(np.round(TwoLinkArm().N([np.pi / 2, 0.0]), 4))
         [0. 0.]
         """
@@ -470,6 +480,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> print(np.round(TwoLinkArm().Mdot([0.0, np.pi / 2], [0.0, 1.0]), 4))
         [[-1.  -0.5]
          [-0.5  0. ]]
@@ -485,6 +496,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> print(np.round(TwoLinkArm().inverse_dynamics([0, 0], [0, 0], [1, 0]), 4))
         [22.2867  5.7383]
         """
@@ -498,6 +510,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> arm = TwoLinkArm()
         >>> print(np.round(arm.forward_dynamics([0, 0], [0, 0], arm.N([0, 0])), 4))
         [0. 0.]
@@ -512,6 +525,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
 
         Examples
         --------
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> T, P = TwoLinkArm().energy([0.0, 0.0], [1.0, 0.0])
         >>> round(float(T), 4), round(float(P), 4)
         (1.3333, 0.0)
@@ -526,6 +540,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         Examples
         --------
         >>> import numpy as np
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> elbow, tip = TwoLinkArm().positions([np.pi / 2, -np.pi / 2])
         >>> print(np.round(elbow, 4), np.round(tip, 4))
         [0. 1.] [1. 1.]
@@ -547,6 +562,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
 
         Examples
         --------
+        >>> from ctrlnb.arm.model import TwoLinkArm
         >>> sym = TwoLinkArm().symbolic()
         >>> sym.C[0, 0]
         -dq2*l1*lc2*m2*sin(q2)

@@ -41,6 +41,7 @@ def tracking_layout(fig, *, angles: bool = True) -> dict:
 
     Examples
     --------
+    >>> from ctrlnb.arm.plotting import tracking_layout
     >>> from matplotlib.figure import Figure
     >>> art = tracking_layout(Figure(), angles=False)
     >>> len(art["axes"]), len(art["tau"])
@@ -91,8 +92,9 @@ def update_tracking(art: dict, result, text: str = "") -> None:
     Examples
     --------
     >>> import numpy as np
-    >>> from matplotlib.figure import Figure
     >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque, simulate
+    >>> from ctrlnb.arm.plotting import tracking_layout, update_tracking
+    >>> from matplotlib.figure import Figure
     >>> arm = TwoLinkArm()
     >>> res = simulate(arm, computed_torque(arm, 100, 20), JointSinusoid(),
     ...                np.linspace(0, 1, 51), [0.1, 0], [0, 0])
@@ -122,6 +124,7 @@ def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6))
     --------
     >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, slotine_li, simulate
+    >>> from ctrlnb.arm.plotting import plot_tracking
     >>> arm = TwoLinkArm()
     >>> res = simulate(arm, slotine_li(arm, 5, 20), JointSinusoid(), np.linspace(0, 1, 51),
     ...                [0.1, 0], [0, 0])
@@ -144,6 +147,7 @@ def plot_lyapunov(result, ax=None, label: str | None = None, *, log: bool = True
     --------
     >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, slotine_li, simulate
+    >>> from ctrlnb.arm.plotting import plot_lyapunov
     >>> arm = TwoLinkArm()
     >>> res = simulate(arm, slotine_li(arm, 5, 20), JointSinusoid(), np.linspace(0, 1, 51),
     ...                [0.1, 0], [0, 0])
@@ -171,8 +175,9 @@ def draw_arm(ax, arm, q, **style):
 
     Examples
     --------
-    >>> from matplotlib.figure import Figure
     >>> from ctrlnb.arm import TwoLinkArm
+    >>> from ctrlnb.arm.plotting import draw_arm
+    >>> from matplotlib.figure import Figure
     >>> line = draw_arm(Figure().add_subplot(), TwoLinkArm(), [0.0, 0.0])
     >>> line.get_xdata().tolist()
     [0.0, 1.0, 2.0]
@@ -208,6 +213,7 @@ def animate(arm, result, frames: int = 60, dpi: float = 60, figsize=(4, 4), inte
     --------
     >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque, simulate
+    >>> from ctrlnb.arm.plotting import animate
     >>> arm = TwoLinkArm()
     >>> res = simulate(arm, computed_torque(arm, 100, 20), JointSinusoid(),
     ...                np.linspace(0, 1, 21), [0.1, 0], [0, 0])

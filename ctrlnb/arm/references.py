@@ -55,6 +55,7 @@ class JointSinusoid:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb.arm.references import JointSinusoid
     >>> ref = JointSinusoid(amplitude=[1.0, 0.5], omega=2.0, offset=[0.0, 1.0])
     >>> qd, dqd, ddqd = ref(0.0)
     >>> print(qd, dqd, ddqd)
@@ -117,6 +118,7 @@ class Quintic:
     Examples
     --------
     >>> import numpy as np
+    >>> from ctrlnb.arm.references import Quintic
     >>> ref = Quintic([0.0, 0.0], [1.0, -1.0], duration=2.0)
     >>> qd, dqd, ddqd = ref(1.0)
     >>> print(qd, dqd, np.abs(ddqd))
@@ -180,6 +182,7 @@ class Hold(JointSinusoid):
 
     Examples
     --------
+    >>> from ctrlnb.arm.references import Hold
     >>> print(Hold([0.5, -0.5])(3.0)[0])
     [ 0.5 -0.5]
     """

@@ -299,6 +299,7 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     --------
     >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque
+    >>> from ctrlnb.arm.simulation import simulate
     >>> arm = TwoLinkArm()
     >>> ctl = computed_torque(arm, Kp=100, Kd=20)
     >>> res = simulate(arm, ctl, JointSinusoid(), np.linspace(0, 5, 501), [0.2, 0], [0, 0])
@@ -397,6 +398,7 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
     --------
     >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, JointSinusoid, computed_torque
+    >>> from ctrlnb.arm.simulation import compare_under_payload
     >>> arm = TwoLinkArm()
     >>> rows = compare_under_payload(arm, {"CT": computed_torque(arm, 100, 20)}, JointSinusoid(),
     ...                              np.linspace(0, 2, 201), [0, 0], [0.5, 0.5], fractions=(0, 0.5))
@@ -432,6 +434,7 @@ def table_markdown(rows, digits=4) -> str:
 
     Examples
     --------
+    >>> from ctrlnb.arm.simulation import table_markdown
     >>> print(table_markdown([{"a": 1.0, "b": "x"}, {"a": 0.123456, "b": "y"}]))
     | a | b |
     | ---: | :--- |

@@ -36,6 +36,7 @@ def get(stem: str):
 
     Examples
     --------
+    >>> from ctrlnb.explorers import REGISTRY
     >>> sorted(REGISTRY)[0]
     '01-controllability'
     """
@@ -59,6 +60,7 @@ def start_values(defaults: dict, overrides: dict) -> dict:
 
     Examples
     --------
+    >>> from ctrlnb.explorers import start_values
     >>> start_values({"p1": -2.0, "p2": -3.0}, {"p2": -5.0})
     {'p1': -2.0, 'p2': -5.0}
     >>> start_values({"p1": -2.0}, {"pole": -1.0})  # doctest: +ELLIPSIS
@@ -110,6 +112,8 @@ def verdict_first(verdict: str | None, result) -> str | None:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers import verdict_first
     >>> from types import SimpleNamespace
     >>> run = SimpleNamespace(diverged=True, t=np.array([0.0, 14.35]), message="long text")
     >>> verdict_first("unstable: a pole at Re = +1", run)

@@ -13,6 +13,8 @@ flagged.
 
 Examples
 --------
+>>> import numpy as np
+>>> from ctrlnb.explorers.actuator import compute
 >>> d = compute(5.0, "lecture", "u_ss")
 >>> print(np.round(d["K"], 4), round(d["predicted"], 4))
 [[48.  46.6 15.8  2.4]] 0.0955
@@ -70,6 +72,8 @@ def reference_matrices(k_u: float, feedforward: str) -> tuple[np.ndarray, np.nda
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.actuator import reference_matrices
     >>> M, F = reference_matrices(5.0, "exact")
     >>> M[3].tolist(), np.round(F, 4).tolist()
     ([3.0, 2.0, 1.0, 0.0], [[3.0, 2.6, 1.4, 0.2]])
@@ -93,6 +97,8 @@ def gain(k_u: float, design: str) -> np.ndarray:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.actuator import gain
     >>> print(np.round(gain(0.5, "replace"), 4))
     [[480. 466. 158.  33.]]
     >>> gain(0.5, "ignore").tolist()
@@ -120,6 +126,7 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.actuator import compute
     >>> d = compute(0.5, "ignore", "u_ss")
     >>> d["warning"][:8]
     'unstable'
@@ -189,6 +196,8 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.actuator import explorer
     >>> ex = explorer()
     >>> round(ex.data["predicted"], 4)
     0.0955

@@ -7,6 +7,7 @@ The figure shows the tracking error and the applied torque.
 
 Examples
 --------
+>>> from ctrlnb.explorers.arm import compute
 >>> d = compute("Slotine-Li", 100.0, 20.0, 50.0, 5.0, 0.0, False)
 >>> d["result"].diverged, bool(d["rms"] < 0.05)
 (False, True)
@@ -50,6 +51,7 @@ def make_controller(name, model, Kp, Kd, Ki, Lambda, limit=None):
 
     Examples
     --------
+    >>> from ctrlnb.explorers.arm import ARM, make_controller
     >>> make_controller("passivity-based", ARM, 100, 20, 50, 5).name
     'passivity-based'
     """
@@ -90,6 +92,7 @@ def compute(controller: str, Kp: float, Kd: float, Ki: float, Lambda: float, pay
 
     Examples
     --------
+    >>> from ctrlnb.explorers.arm import compute
     >>> d = compute("computed torque PID", 1.0, 1.0, 50.0, 5.0, 0.0, False)
     >>> d["warning"]
     'Routh fails: Kd Kp = 1 <= Ki = 50, the PID error dynamics are unstable.'
@@ -137,6 +140,7 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.arm import explorer
     >>> ex = explorer()
     >>> ex.last_error is None, ex.data["result"].diverged
     (True, False)

@@ -9,6 +9,7 @@ moved). As ``k -> 0`` the smallest singular value of M_A shrinks like ``k`` and 
 
 Examples
 --------
+>>> from ctrlnb.explorers.controllability import smallest_singular_value, two_carts
 >>> A, B = two_carts(0.5)
 >>> print(A)
 [[ 0.   1.   0.   0. ]
@@ -60,6 +61,8 @@ def two_carts(k: float) -> tuple[np.ndarray, np.ndarray]:
 
     Examples
     --------
+    >>> from ctrlnb import uncontrollable_modes
+    >>> from ctrlnb.explorers.controllability import two_carts
     >>> A, B = two_carts(0.0)
     >>> print(uncontrollable_modes(A, B))
     [0. 0.]
@@ -77,6 +80,7 @@ def smallest_singular_value(k: float) -> float:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.controllability import smallest_singular_value
     >>> smallest_singular_value(0.0)
     0.0
     >>> round(smallest_singular_value(1.0), 4)
@@ -103,6 +107,8 @@ def energy_curve(T: float) -> tuple[np.ndarray, np.ndarray]:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.controllability import energy_curve
     >>> k, E = energy_curve(3.0)
     >>> bool(np.all(np.diff(E) < 0))     # weaker spring, more energy
     True
@@ -134,6 +140,8 @@ def compute(k: float, T: float) -> dict:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.controllability import compute
     >>> d = compute(0.5, 3.0)
     >>> round(d["sigma_min"], 4), round(d["energy"], 1), bool(np.allclose(d["q"][-1], [1, 1]))
     (0.437, 150.7, True)
@@ -242,6 +250,7 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.controllability import explorer
     >>> ex = explorer()
     >>> ex.set(k=0.05)
     >>> round(ex.data["sigma_min"], 4), ex.data["energy"] > 1e4, ex.last_error

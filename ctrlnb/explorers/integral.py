@@ -10,6 +10,8 @@ in full; the other one is drawn faintly for comparison.
 
 Examples
 --------
+>>> import numpy as np
+>>> from ctrlnb.explorers.integral import compute
 >>> data = compute(-2.0, -3.0, -4.0, -3.0, True)
 >>> print(np.round(data["K_I"], 4), np.round(data["K_P"], 4))
 [[24. 23.  7.]] [[3. 3.]]
@@ -65,6 +67,8 @@ def proportional_error(K, d: float, x_des: float = X_DES) -> np.ndarray:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.integral import proportional_error
     >>> print(np.round(proportional_error([[3.0, 3.0]], 0.0), 4))     # notebook 03: half of 4
     [-2.  0.]
     >>> np.allclose(proportional_error([[3.0, 3.0]], 12.0), 0)   # d = 3 x_des holds the spring
@@ -141,6 +145,7 @@ def compute(p1: float, p2: float, p3: float, d: float, integrator: bool) -> dict
 
     Examples
     --------
+    >>> from ctrlnb.explorers.integral import compute
     >>> d = compute(-2.0, -3.0, -4.0, 0.0, False)         # no disturbance: notebook 03 again
     >>> round(d["final_error"]["proportional"], 4), round(d["predicted_error"], 4)
     (-2.0, -2.0)
@@ -225,6 +230,8 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.integral import explorer
     >>> ex = explorer()
     >>> print(np.round(ex.data["K_I"], 4))
     [[24. 23.  7.]]

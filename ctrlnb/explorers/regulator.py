@@ -8,6 +8,8 @@ plane; an unstable or undamped choice is flagged on the figure.
 
 Examples
 --------
+>>> import numpy as np
+>>> from ctrlnb.explorers.regulator import compute
 >>> data = compute("real", -2.0, -3.0, 0.7, 2.0)
 >>> print(np.round(data["K"], 4), round(data["peak_u"], 4))
 [[6. 5.]] 6.0
@@ -60,6 +62,7 @@ def design_poles(parametrisation: str, p1: float, p2: float, zeta: float, wn: fl
 
     Examples
     --------
+    >>> from ctrlnb.explorers.regulator import design_poles
     >>> print(design_poles("complex", 0, 0, 0.6, 5.0))
     [-3.+4.j -3.-4.j]
     >>> print(design_poles("real", -2.0, -3.0, 0.6, 5.0))
@@ -94,6 +97,7 @@ def compute(parametrisation: str, p1: float, p2: float, zeta: float, wn: float) 
 
     Examples
     --------
+    >>> from ctrlnb.explorers.regulator import compute
     >>> d = compute("complex", 0.0, 0.0, 0.0, 2.0)      # zeta = 0: undamped
     >>> d["warning"]
     'poles on the imaginary axis (zeta = 0): the response oscillates forever'
@@ -152,6 +156,8 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.regulator import explorer
     >>> ex = explorer()
     >>> print(np.round(ex.data["K"], 4))
     [[6. 5.]]

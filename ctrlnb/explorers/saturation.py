@@ -9,6 +9,8 @@ state (u_ss = 3 x_des > limit, like the lecture's x_des = 4 with limit 10) is fl
 
 Examples
 --------
+>>> import numpy as np
+>>> from ctrlnb.explorers.saturation import compute
 >>> d = compute(10.0, 2.0, "none")
 >>> print(np.round(d["K"], 4), round(d["metrics"].overshoot, 1) > 5)
 [[24. 23.  7.]] True
@@ -58,6 +60,7 @@ def compute(limit: float, x_des: float, method: str) -> dict:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.saturation import compute
     >>> d = compute(10.0, 2.0, "back-calculation")
     >>> round(d["metrics"].overshoot, 1) < 2, round(float(d["x1"][-1, 0]), 3)
     (True, 2.0)
@@ -142,6 +145,7 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.saturation import explorer
     >>> ex = explorer()
     >>> over = ex.data["metrics"].overshoot
     >>> ex.set(method="conditional")

@@ -9,6 +9,8 @@ no steady state to predict then).
 
 Examples
 --------
+>>> import numpy as np
+>>> from ctrlnb.explorers.set_point import compute
 >>> data = compute(-2.0, -3.0, 4.0)
 >>> print(np.round(data["K"], 4), np.round(data["e_ss"], 4))
 [[3. 3.]] [-2.  0.]
@@ -58,6 +60,7 @@ def compute(p1: float, p2: float, x_des: float) -> dict:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.set_point import compute
     >>> d = compute(-4.0, -6.0, 2.0)          # p1 p2 = 24: e1_ss = -3 * 2 / 24
     >>> round(float(d["e_ss"][0]), 4)
     -0.25
@@ -124,6 +127,8 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from ctrlnb.explorers.set_point import explorer
     >>> ex = explorer()
     >>> print(np.round(ex.data["e_ss"], 4))
     [-2.  0.]

@@ -9,6 +9,8 @@ predicted from the frequency response next to the one fitted to the simulation.
 
 Examples
 --------
+>>> import numpy as np
+>>> from ctrlnb.explorers.sinusoid import compute
 >>> d = compute(2.0, -2.0, -3.0, -4.0, False, False)
 >>> print(np.round(d["K"], 4), round(d["predicted"], 4), round(d["simulated"], 4))
 [[3. 3.]] 0.4043 0.4043
@@ -57,6 +59,7 @@ def loop(omega: float, integrator: bool, feedforward: bool) -> dict:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.sinusoid import loop
     >>> L = loop(2.0, True, True)
     >>> L["A"].shape, L["M"].tolist(), L["F"].tolist()
     ((3, 3), [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], [[3.0, 2.0, 1.0]])
@@ -102,6 +105,7 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
 
     Examples
     --------
+    >>> from ctrlnb.explorers.sinusoid import compute
     >>> d = compute(2.0, -2.0, -3.0, -4.0, False, True)     # feedforward: no residual error
     >>> d["predicted"] < 1e-9, d["simulated"] < 1e-6
     (True, True)
@@ -166,6 +170,7 @@ def explorer(**overrides) -> Explorer:
 
     Examples
     --------
+    >>> from ctrlnb.explorers.sinusoid import explorer
     >>> ex = explorer()
     >>> round(ex.data["predicted"], 4)
     0.4043
