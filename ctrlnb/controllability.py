@@ -151,15 +151,15 @@ def _pbh(A: np.ndarray, B: np.ndarray, tol: float):
     return out, basis
 
 
-def _require_controllable(A: np.ndarray, B: np.ndarray, who: str) -> None:
+def _require_controllable(A: np.ndarray, B: np.ndarray, who: str,
+                          so: str = "so no gain K can place every pole") -> None:
     modes, _ = _pbh(A, B, _default_tol(A, B))
     if modes.size:
         shown = np.array2string(np.round(modes, 6) + 0.0, separator=", ")
         raise NotControllableError(
             f"{who}: the pair (A, B) is not controllable -- the mode(s) {shown} of A cannot be "
-            "moved by any input (PBH test), so no gain K can place every pole. Check B (is each "
-            "mode driven by some input?) or the model; ctrlnb.uncontrollable_modes(A, B) lists "
-            "them.",
+            f"moved by any input (PBH test), {so}. Check B (is each mode driven by some input?) "
+            "or the model; ctrlnb.uncontrollable_modes(A, B) lists them.",
             modes=modes,
         )
 
@@ -569,7 +569,8 @@ def controllable_canonical_form(A, B):
             f"controllable_canonical_form needs a single input (B with one column); B has "
             f"{m} columns. Transform one input column at a time, e.g. B[:, [0]]."
         )
-    _require_controllable(A, B, "controllable_canonical_form")
+    _require_controllable(A, B, "controllable_canonical_form",
+                          "so there is no controllable canonical form (it needs M_A invertible)")
     q = _last_row_of_inverse(ctrb(A, B), "T = [q; qA; ...] inherits that error.")
     T = np.empty((n, n))
     T[0] = q

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._validate import whole_number
+from ._validate import real_array, whole_number
 from .errors import ControlInputError
 
 __all__ = [
@@ -319,6 +319,11 @@ def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):
     >>> len(ax.collections), ax.get_xlabel()
     (1, 'Re')
     """
+    if ax is not None and not hasattr(ax, "axhline"):
+        raise ControlInputError(
+            f"plot_poles(ax, poles): the first argument is the matplotlib axes to draw on; got "
+            f"{ax!r:.40}. Call plot_poles(poles=[-1, -2]) to draw on the current axes, or "
+            "plot_poles(ax, [-1, -2]).")
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -583,7 +588,8 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
 # --------------------------------------------------------------------------- static
 
 
-def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | None = None, *,
+def plot_response(t, x=None, u=None, title: str | None = None,
+                  labels: Sequence[str] | None = None, *,
                   control_labels: Sequence[str] | None = None, refs=None,
                   ref_labels: Sequence[str] | None = None, poles=None, fig=None,
                   figsize: tuple[float, float] = (7, 5), xlabel: str = "time",
@@ -595,7 +601,9 @@ def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | Non
 
     Parameters
     ----------
-    t : array_like, shape (N,)
+    t : array_like, shape (N,), or a SimResult
+        The times; or a whole simulation result (``plot_response(res)``), whose ``t``, ``x``
+        and ``u`` are plotted.
     x : array_like, shape (N, n) or (N,)
         The states to plot (pass ``x[:, [1]]`` to plot one of them).
     u : array_like, shape (N, m) or (N,)
@@ -637,15 +645,31 @@ def plot_response(t, x, u, title: str | None = None, labels: Sequence[str] | Non
     >>> fig, (ax1, ax2) = plot_response(t, x, 4 * np.exp(-2 * t), poles=[-2, -3], fig=Figure())
     >>> ax1.get_title(), ax2.get_ylabel(), len(ax1.lines)
     ('$\\\\lambda_A$ are -2 and -3', 'Control', 2)
+
+    A simulation result can be passed whole:
+
+    >>> from ctrlnb import simulate_feedback
+    >>> res = simulate_feedback([[0, 1], [0, 0]], [0, 1], [[6, 5]], [1, 0], t)
+    >>> fig, (ax1, ax2) = plot_response(res, poles=[-2, -3], fig=Figure())
+    >>> len(ax1.lines), len(ax2.lines)
+    (2, 1)
     """
     legend = _check_legend(legend, "plot_response")
-    t = np.asarray(t, dtype=float).ravel()
-    xs = np.asarray(x, dtype=float)
+    if x is None and u is None and all(hasattr(t, a) for a in ("t", "x", "u")):
+        t, x, u = t.t, t.x, t.u                     # a SimResult: plot_response(res)
+    for name, value in (("x", x), ("u", u)):
+        if value is None:
+            raise ControlInputError(
+                f"plot_response(t, x, u): {name} is missing; give the "
+                f"{'states' if name == 'x' else 'control'} too (res.{name} of a simulation), "
+                "or pass the whole result: plot_response(res).")
+    t = real_array(t, "plot_response: t").ravel()
+    xs = real_array(x, "plot_response: x")
     xs = xs.reshape(-1, 1) if xs.ndim == 1 else xs
     if xs.ndim != 2 or xs.shape[0] != t.size:
         raise ControlInputError(f"plot_response: x must have one row per time sample "
                                 f"({t.size}); got shape {np.shape(x)}. If x is (n, N), pass x.T.")
-    us = np.asarray(u, dtype=float)
+    us = real_array(u, "plot_response: u")
     us = us.reshape(-1, 1) if us.ndim == 1 else us
     if us.ndim != 2 or us.shape[0] != t.size:
         raise ControlInputError(f"plot_response: u must have one row per time sample "

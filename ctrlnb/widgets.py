@@ -134,10 +134,15 @@ def handout_mode() -> bool:
     --------
     >>> import os
     >>> from ctrlnb.widgets import handout_mode
-    >>> os.environ.pop("CTRLNB_HANDOUT", None) is None or True
-    True
+    >>> saved = os.environ.pop("CTRLNB_HANDOUT", None)      # put back at the end
     >>> handout_mode()
     False
+    >>> os.environ["CTRLNB_HANDOUT"] = "1"
+    >>> handout_mode()
+    True
+    >>> del os.environ["CTRLNB_HANDOUT"]
+    >>> if saved is not None:
+    ...     os.environ["CTRLNB_HANDOUT"] = saved
     """
     return os.environ.get(HANDOUT_ENV, "").strip().lower() in {"1", "true", "yes", "on"}
 

@@ -123,6 +123,16 @@ CASES = {
     "sinusoid_error feedforward a number": (
         lambda: ctrlnb.sinusoid_error(*SMD, [[3, 3]], [[1, 0], [0, 1]], 2.0, u_ff=3.0),
         r"u_ff here is a matrix .* u_ff = \[\[3, 2, 1\]\]"),
+    "plot_poles given poles first": (lambda: ctrlnb.plot_poles([-1, -2]),
+                                     r"the first argument is the matplotlib axes .* "
+                                     r"plot_poles\(poles=\[-1, -2\]\)"),
+    "plot_response text": (lambda: ctrlnb.plot_response(np.linspace(0, 1, 5), "x", np.zeros(5)),
+                           "plot_response: x must be numbers"),
+    "plot_response without u": (lambda: ctrlnb.plot_response(np.linspace(0, 1, 5), np.zeros(5)),
+                                r"u is missing; .* plot_response\(res\)"),
+    "canonical form of an uncontrollable pair": (
+        lambda: ctrlnb.controllable_canonical_form([[-1, 0], [0, -2]], [1, 0]),
+        "so there is no controllable canonical form"),
     "u samples one short": (lambda: simulate_lti([[0, 1], [0, 0]], [0, 1], [1, 0],
                                                  np.linspace(0, 5, 51), u=np.ones(50)),
                             r"u has 50 samples \(rows\) but t has 51 times"),
