@@ -98,3 +98,10 @@ def test_a_diverged_run_keeps_the_planned_time_axis_and_says_where_it_stopped():
     assert ex.data["t"][-1] < 20.0                       # the run stopped early ...
     assert tuple(ex.figure.axes[0].get_xlim()) == (0.0, 25.0)   # ... the axis did not
     assert "diverged, the run stops at t = 14.3 s" in ex.banner
+
+
+def test_a_diverged_arm_run_keeps_the_planned_time_axis():
+    ex = get("08-two-link-tracking")(controller="computed torque PID", Kp=10.0, Kd=2.0, Ki=500.0)
+    assert ex.data["result"].diverged and ex.data["result"].t[-1] < 4.0
+    assert all(tuple(ax.get_xlim()) == (0.0, 5.0) for ax in ex.figure.axes)
+    assert ex.banner.startswith("Warning: Diverged: the run stops at t = 2.84 s")

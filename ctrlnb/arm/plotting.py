@@ -76,18 +76,22 @@ def tracking_layout(fig, *, angles: bool = True) -> dict:
     return art
 
 
-def _fit(ax, t, arrays, pad=0.08):
+def _fit(ax, t, arrays, pad=0.08, t_end=None):
     lo = min(float(np.nanmin(a)) for a in arrays)
     hi = max(float(np.nanmax(a)) for a in arrays)
     if not np.isfinite(lo) or not np.isfinite(hi):
         lo, hi = -1.0, 1.0
     span = max(hi - lo, 1e-9)
     ax.set_ylim(lo - pad * span, hi + pad * span)
-    ax.set_xlim(t[0], t[-1] if t[-1] > t[0] else t[0] + 1.0)
+    end = t[-1] if t_end is None else max(float(t_end), t[-1])
+    ax.set_xlim(t[0], end if end > t[0] else t[0] + 1.0)
 
 
-def update_tracking(art: dict, result, text: str = "") -> None:
+def update_tracking(art: dict, result, text: str = "", t_end: float | None = None) -> None:
     """Move the lines of :func:`tracking_layout` to ``result`` (an ArmSimResult) and refit.
+
+    ``t_end`` (default the result's last time) ends the time axis: pass the planned horizon, so
+    that a run that diverged and stopped early is seen to stop.
 
     Examples
     --------
@@ -108,12 +112,12 @@ def update_tracking(art: dict, result, text: str = "") -> None:
         for j in range(2):
             art["q"][j].set_data(t, result.q[:, j])
             art["qd"][j].set_data(t, result.qd[:, j])
-        _fit(art["axes"][0], t, [result.q, result.qd])
+        _fit(art["axes"][0], t, [result.q, result.qd], t_end=t_end)
     for j in range(2):
         art["e"][j].set_data(t, result.e[:, j])
         art["tau"][j].set_data(t, result.tau[:, j])
-    _fit(art["axes"][-2], t, [result.e])
-    _fit(art["axes"][-1], t, [result.tau])
+    _fit(art["axes"][-2], t, [result.e], t_end=t_end)
+    _fit(art["axes"][-1], t, [result.tau], t_end=t_end)
     art["text"].set_text(text)
 
 

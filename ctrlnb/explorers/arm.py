@@ -122,7 +122,7 @@ def _setup(fig) -> dict:
 
 
 def _update(artists: dict, data: dict) -> None:
-    update_tracking(artists, data["result"], data["text"])
+    update_tracking(artists, data["result"], data["text"], t_end=T[-1])
 
 
 def explorer(**overrides) -> Explorer:
