@@ -14,11 +14,29 @@ def _shape_text(shape) -> str:
     return "(" + ", ".join(str(s) for s in shape) + ")"
 
 
-def holds_text(raw: np.ndarray) -> bool:
-    """Whether an array holds text or True/False, which numpy would read as numbers ("1" as
-    1.0, True as 1.0) but which are not numbers here."""
+_NOT_NUMBERS = (str, bytes, bool, np.bool_)
+
+
+def _nested_text(data) -> bool:
+    """Whether nested lists/tuples hold text or True/False anywhere: numpy would turn
+    [True, -3] into the integers [1, -3] before any dtype could tell."""
+    if isinstance(data, _NOT_NUMBERS):
+        return True
+    if isinstance(data, list | tuple):
+        return any(_nested_text(v) for v in data)
+    if isinstance(data, np.ndarray):
+        return holds_text(data)
+    return False
+
+
+def holds_text(raw) -> bool:
+    """Whether ``raw`` (an array, or the nested lists it came from) holds text or True/False,
+    which numpy would read as numbers ("1" as 1.0, True as 1.0) but which are not numbers here.
+    """
+    if not isinstance(raw, np.ndarray):
+        return _nested_text(raw)
     return raw.dtype.kind in "USb" or (raw.dtype.kind == "O" and any(
-        isinstance(v, str | bytes | bool | np.bool_) for v in raw.flat))
+        isinstance(v, _NOT_NUMBERS) for v in raw.flat))
 
 
 def _numbers(data) -> np.ndarray:
@@ -27,6 +45,8 @@ def _numbers(data) -> np.ndarray:
     A complex NumPy array cast to float would silently drop its imaginary parts (numpy only
     warns), so complex data is detected first, whatever container it comes in.
     """
+    if not isinstance(data, np.ndarray) and _nested_text(data):
+        raise TypeError("text or True/False where numbers are needed")
     raw = data if isinstance(data, np.ndarray) else np.asarray(data)
     if holds_text(raw):
         raise TypeError("text or True/False where numbers are needed")
@@ -60,7 +80,8 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     except (TypeError, ValueError):
         raise ControlInputError(
             f"{name} must be a matrix of numbers (a nested list or a NumPy array); "
-            f"got {type(data).__name__} {data!r:.60}. Try e.g. {name} = [[0, 1], [0, 0]]."
+            f"got {type(data).__name__} {data!r:.60}. Give numbers, without quotes or True/False: "
+            "e.g. [[0, 1], [0, 0]] for a matrix, [1, 0] for a vector."
         ) from None
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
@@ -147,6 +168,8 @@ def state_pair(A, B, *, a_name: str = "A", b_name: str = "B",
 def refuse_text(value, name: str) -> None:
     """float() reads "10" as 10.0 and True as 1.0; a number typed as text, or a switch, is
     refused instead."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()                     # np.array("2"), np.array(True)
     if isinstance(value, str | bytes):
         raise ControlInputError(f"{name} must be a number; got the text {value!r}. Write the "
                                 "number without quotes.")

@@ -30,7 +30,6 @@ Examples
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 
 import control as ct
@@ -85,14 +84,20 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
     A, B = state_pair(A, B)
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
-    for name, value, rows, example in (("x_ref", x_ref, n, "[[1, 0], [0, 1]] for x_ref = [r; r']"),
-                                       ("u_ff", u_ff, m, "[[3, 2, 1]] for u_ff = 3r + 2r' + r''")):
+    examples = {"x_ref": ("[[1]] for x_ref = r" if n == 1 else
+                          f"np.eye({n}) for x_ref = [r; r'; ...]"),
+                "u_ff": ("[[3, 2, 1]] for u_ff = 3r + 2r' + r''" if m == 1 else
+                         f"a {m} x q matrix F for u_ff = F [r; r'; ...]")}
+    for name, value, rows in (("x_ref", x_ref, n), ("u_ff", u_ff, m)):
+        # a number is the 1 x 1 matrix (x_ref = r for one state, u_ff = c r for one input);
+        # a signal is refused: here the reference is always r = sin(omega t)
         if isinstance(value, Reference | VectorReference) or callable(value) or (
-                isinstance(value, numbers.Real) and not isinstance(value, bool)):
+                np.ndim(value) == 0 and value is not None and rows != 1):
             raise ControlInputError(
                 f"{name} here is a matrix of coefficients ({rows} row(s)) on [r, r', r'', ...], "
-                f"not a signal or a number: e.g. {name} = {example}. The reference is "
-                "r = sin(omega t); omega sets it. (simulate_feedback takes signals instead.)")
+                f"not a signal{'' if rows == 1 else ' or a number'}: e.g. {name} = "
+                f"{examples[name]}. The reference is r = sin(omega t); omega sets it. "
+                "(simulate_feedback takes signals instead.)")
     M = as_matrix(x_ref, "x_ref", rows=n, rows_of="one per state")
     parts = [M]
     if u_ff is not None:

@@ -47,7 +47,7 @@ def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
                                 "eigenvalues, e.g. [-2, -3] or [-1+2j, -1-2j].")
     try:
         raw = np.asarray(poles)
-        if _validate.holds_text(raw):
+        if _validate.holds_text(poles) or _validate.holds_text(raw):
             raise TypeError("text or True/False is not a pole")
         p = np.atleast_1d(np.squeeze(np.asarray(raw, dtype=complex)))
     except (TypeError, ValueError):
@@ -141,8 +141,6 @@ def acker(A, B, poles):
     ControlInputError
         Wrong number of poles, a NaN or infinite pole, a complex pole without its conjugate,
         mismatched shapes, or a multi-input ``B`` (use :func:`place`).
-        Also if the gain, in double precision, leaves ``eig(A - BK)`` far from ``poles``
-        (a nearly uncontrollable pair: the message names the mode the input barely reaches).
     NotControllableError
         If ``(A, B)`` is not controllable; ``.modes`` holds the unreachable eigenvalues.
 
@@ -150,8 +148,9 @@ def acker(A, B, poles):
     -----
     IllConditionedWarning
         If ``cond(M_A) > 1e10``: the solve may have lost about ``log10(cond)`` digits, and
-        :func:`place` is the better tool; or if ``eig(A - BK)`` misses ``poles`` by more than
-        rounding but not by much (one warning, giving the closed-loop poles).
+        :func:`place` is the better tool; or if ``eig(A - BK)``, computed from the gain,
+        misses ``poles`` by more than rounding (one warning, giving those poles and, for a
+        nearly uncontrollable pair, the mode the input barely reaches).
 
     Notes
     -----
@@ -182,17 +181,19 @@ def acker(A, B, poles):
         warnings.simplefilter("always")
         K = _ackermann(A, B, p)
     score = _placement_score(A, B, K, p)
-    if score <= 1.0:
+    if score <= _ACKER_WARN:
         for w in solve_warnings:                    # cond(M_A) large, yet the poles are placed
             warnings.warn(w.message, w.category, stacklevel=2)
     else:                                           # one message says both
+        # A warning, not an error: the gain is Ackermann's, as exact as the solve allows; what
+        # misses is eig(A - BK) computed from it, which rounding moves when |K| is large (a
+        # nearly uncontrollable pair) or the poles are ill-conditioned.
         found = np.linalg.eigvals(A - B @ K)
-        text = (f"acker: the gain K = {np.array2string(K.ravel(), precision=4)} gives "
-                f"eig(A - BK) = {_show(found)}, not the poles {_show(p)} asked for. "
-                f"{_weak_mode_note(A, B, K)}")
-        if score > _WARN_SCORE:
-            raise ControlInputError(text)
-        warnings.warn(text, IllConditionedWarning, stacklevel=2)
+        warnings.warn(
+            f"acker: the closed-loop poles computed from this gain (K = "
+            f"{np.array2string(K.ravel(), precision=4)}), eig(A - BK) = {_show(found)}, are not "
+            f"the poles {_show(p)} asked for: they are hypersensitive to rounding. "
+            f"{_weak_mode_note(A, B, K)}", IllConditionedWarning, stacklevel=2)
     return K
 
 
@@ -204,9 +205,13 @@ def _ackermann(A: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
     return (w @ _polyvalm(np.real(np.poly(p)), A)).reshape(1, A.shape[0])
 
 
-#: A gain whose placement score (see _placement_score) is above 1 but at most this is returned
-#: with an IllConditionedWarning; beyond it the design functions raise.
+#: place: a gain whose placement score (see _placement_score) is above 1 but at most this is
+#: returned with an IllConditionedWarning; beyond it place raises (scipy did not converge and
+#: no single input direction helped).
 _WARN_SCORE = 1e3
+#: acker: above this score, a warning that eig(A - BK) misses (10 x the rounding allowance: a
+#: score of 1-10 is eigvals' own error on a matrix with a large gain, not a wrong K).
+_ACKER_WARN = 10.0
 
 
 def _show(values) -> str:
@@ -232,10 +237,10 @@ def _weak_mode_note(A, B, K=None) -> str:
                 "closed-loop poles. Change B so that the input reaches that mode better, or ask "
                 "for a pole close to that mode's eigenvalue: a nearly unreachable mode can only "
                 "be moved a little.")
-    return (f"The placement is badly conditioned: cond(M_A) = {cond:.2g}, so a formula through "
-            f"M_A loses about {max(0, round(np.log10(cond)))} of the 16 digits{size}. Try "
-            "ctrlnb.place(A, B, poles), which does not go through M_A, or fewer poles far from "
-            "the eigenvalues of A.")
+    return (f"The placement is badly conditioned (cond(M_A) = {cond:.2g}{size}): the "
+            "closed-loop eigenvalues move with the rounding of A - BK, and closed_loop_poles "
+            "shows that. Compare ctrlnb.place(A, B, poles), or poles closer to the eigenvalues of "
+            "A (smaller gains).")
 
 
 #: Below this relative distance to uncontrollability (min over eigenvalues s of the smallest

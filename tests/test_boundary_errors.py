@@ -120,9 +120,9 @@ CASES = {
     "sinusoid_error given a signal": (
         lambda: ctrlnb.sinusoid_error(*SMD, [[3, 3]], Sinusoid(omega=2.0), 2.0),
         r"x_ref here is a matrix of coefficients \(2 row\(s\)\) on \[r, r', r'', ...\]"),
-    "sinusoid_error feedforward a number": (
-        lambda: ctrlnb.sinusoid_error(*SMD, [[3, 3]], [[1, 0], [0, 1]], 2.0, u_ff=3.0),
-        r"u_ff here is a matrix .* u_ff = \[\[3, 2, 1\]\]"),
+    "sinusoid_error x_ref a number for two states": (
+        lambda: ctrlnb.sinusoid_error(*SMD, [[3, 3]], 1.0, 2.0),
+        r"x_ref here is a matrix .* not a signal or a number: e.g. x_ref = np.eye\(2\)"),
     "plot_poles given poles first": (lambda: ctrlnb.plot_poles([-1, -2]),
                                      r"the first argument is the matplotlib axes .* "
                                      r"plot_poles\(poles=\[-1, -2\]\)"),
@@ -133,6 +133,12 @@ CASES = {
     "canonical form of an uncontrollable pair": (
         lambda: ctrlnb.controllable_canonical_form([[-1, 0], [0, -2]], [1, 0]),
         "so there is no controllable canonical form"),
+    "poles mixing True with numbers": (lambda: acker([[0, 1], [0, 0]], [0, 1], [True, -3]),
+                                       "poles must be a list of numbers"),
+    "gain mixing True with numbers": (
+        lambda: simulate_feedback([[0, 1], [0, 0]], [0, 1], [True, 3], [1, 0], T),
+        "K must be a matrix of numbers .* without quotes or True/False"),
+    "arm mass as a 0-d text array": (lambda: TwoLinkArm(m1=np.array("2")), "got the text '2'"),
     "u samples one short": (lambda: simulate_lti([[0, 1], [0, 0]], [0, 1], [1, 0],
                                                  np.linspace(0, 5, 51), u=np.ones(50)),
                             r"u has 50 samples \(rows\) but t has 51 times"),

@@ -133,3 +133,13 @@ def test_input_errors_name_the_argument():
         error_gain(A, B, K, np.eye(2), -1.0)
     with pytest.raises(ControlInputError, match="K"):
         error_gain(A, B, [[1, 2, 3]], np.eye(2), 1.0)
+
+
+def test_a_one_state_plant_takes_numbers_for_its_1x1_coefficients():
+    # x' = -x + u, u = 2 (r - x) (+ 3 r): numbers are the 1 x 1 matrices (a review caught a
+    # refusal of them); closed form |G_e(jw)| = |(jw + 3 - 2) / (jw + 3) - 1| etc.
+    w = 2.0
+    plain = sinusoid_error([[-1.0]], [[1.0]], [[2.0]], 1.0, w).amplitude
+    fed = sinusoid_error([[-1.0]], [[1.0]], [[2.0]], np.float64(1.0), w, u_ff=3.0).amplitude
+    assert plain == pytest.approx(abs(2 / (1j * w + 3) - 1))
+    assert fed == pytest.approx(abs(5 / (1j * w + 3) - 1))

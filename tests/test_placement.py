@@ -243,21 +243,42 @@ def _nearly_shared_mode(eps):
     return np.diag([1.0, 1.0 + eps]), np.array([1.0, 1.0])
 
 
-def test_acker_refuses_a_gain_that_rounding_keeps_from_placing_the_poles():
-    # cond(M_A) ~ 4e7 is far below the 1e10 of the solve's warning, yet the gain (|K| ~ 1e8)
-    # gives eig(A - BK) = [-2.27, -0.73] in double precision: before the check it was returned.
-    with pytest.raises(ControlInputError, match=r"eig\(A - BK\) = \[-2.267, -0.7325\], not the "
-                       r"poles \[-2, -1\].*barely reaches the mode at s = 1"):
-        acker(*_nearly_shared_mode(1e-7), [-1, -2])
+def test_acker_warns_when_rounding_keeps_the_gain_from_placing_the_poles():
+    # cond(M_A) ~ 4e7 is far below the 1e10 of the solve's warning, yet with |K| ~ 1e8 the
+    # closed-loop poles come out as [-2.27, -0.73]: before the check, silently.
+    with pytest.warns(IllConditionedWarning, match=r"eig\(A - BK\) = \[-2.267, -0.7325\], are "
+                      r"not the poles \[-2, -1\].*barely reaches the mode at s = 1"):
+        K = acker(*_nearly_shared_mode(1e-7), [-1, -2])
+    assert K.shape == (1, 2)
     with pytest.raises(ControlInputError, match=r"nearly uncontrollable.*s = 1"):
         place(*_nearly_shared_mode(1e-7), [-1, -2])
 
 
+def test_acker_does_not_warn_on_well_spread_random_designs():
+    # eigvals' own error on A - BK with a large gain is not a wrong K (a review found warnings
+    # and refusals on such designs with score 1-2 and even > 1e3, from 3000 random systems)
+    rng = np.random.default_rng(7)
+    warned = 0
+    for n in range(2, 7):
+        for _ in range(40):
+            A = rng.integers(-4, 5, size=(n, n)).astype(float)
+            b = rng.integers(-4, 5, size=(n, 1)).astype(float)
+            if np.linalg.matrix_rank(np.hstack([np.linalg.matrix_power(A, k) @ b
+                                                for k in range(n)])) < n:
+                continue
+            poles = -np.sort(rng.choice(np.arange(1, 2 * n + 1), size=n, replace=False))
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                acker(A, b, poles)
+            warned += any("hypersensitive" in str(w.message) for w in caught)
+    assert warned == 0
+
+
 def test_acker_warns_when_rounding_moves_the_poles_a_little():
     with pytest.warns(IllConditionedWarning, match="nearly uncontrollable"):
-        K = acker(*_nearly_shared_mode(1e-6), [-1, -2])
-    np.testing.assert_allclose(np.sort(closed_loop_poles(*_nearly_shared_mode(1e-6), K).real),
-                               [-2, -1], rtol=1e-2)
+        K = acker(*_nearly_shared_mode(3e-7), [-1, -2])
+    np.testing.assert_allclose(np.sort(closed_loop_poles(*_nearly_shared_mode(3e-7), K).real),
+                               [-2, -1], rtol=5e-2)
 
 
 def test_acker_does_not_warn_when_well_conditioned():
