@@ -308,12 +308,21 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
                 f"u must be None, a number, an array of samples (one row per time), a "
                 f"Reference such as Step(1.0), or a function u(t); got {u!r:.60}. For one "
                 "signal per input use ctrlnb.references.stack(...).") from None
+        if arr is not None and arr.ndim == 2 and arr.shape == (1, m) and T != 1:
+            u = arr = arr.ravel()                  # a constant written as one row
+        if arr is not None and arr.ndim == 1 and arr.size == T and m > 1 and T != m:
+            raise ControlInputError(
+                f"u of shape ({T},) is one input sample per time, but B has {m} inputs: give "
+                f"shape ({T}, {m}), one column per input (np.column_stack([u1, u2, ...])).")
         if arr is not None and ((arr.ndim == 1 and arr.size not in (T, m)) or (
-                arr.ndim == 2 and arr.shape[0] != T and arr.shape not in ((m, 1), (1, m)))):
+                arr.ndim == 2 and arr.shape[0] != T and arr.shape != (m, 1))):
+            rows = f"({T},) or ({T}, {m})" if m == 1 else f"({T}, {m})"
+            turned = (f" It looks transposed: pass u.T (shape ({T}, {arr.shape[0]}))."
+                      if arr.ndim == 2 and arr.shape[1] == T else "")
             raise ControlInputError(
                 f"u has {arr.shape[0]} samples (rows) but t has {T} times. Give one row per "
-                f"time, shape ({T},) or ({T}, {m}), or a constant (one number per input, "
-                f"{m} here), a Reference such as Step(1.0), or a function u(t).")
+                f"time, shape {rows}, or a constant (one number per input, {m} here), a "
+                f"Reference such as Step(1.0), or a function u(t).{turned}")
         if arr is not None and arr.ndim >= 1 and arr.shape[0] == T and (arr.ndim == 2 or m == 1):
             grid_input = as_matrix(arr, "u", rows=T, cols=m, column=True,
                                        rows_of="one per time sample")

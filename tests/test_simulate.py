@@ -299,3 +299,11 @@ def test_single_sample_grid():
     res = simulate_feedback(SMD_A, B2, [3, 3], [1, 0], [0.0])
     assert res.x.shape == (1, 2) and not res.diverged
     assert simulate_nonlinear(lambda t, x: -x, [1.0], [0.0]).x.shape == (1, 1)
+
+
+def test_a_constant_input_written_as_one_row_is_a_constant():
+    t = np.linspace(0.0, 1.0, 11)
+    row = simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=[[1.0, 2.0]])
+    flat = simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=[1.0, 2.0])
+    np.testing.assert_allclose(row.x, flat.x)
+    np.testing.assert_allclose(row.x[-1], [1.0, 2.0])
