@@ -45,10 +45,19 @@ __all__ = [
 _STEP_NORM = 0.5
 
 
+def _outer(B: np.ndarray) -> np.ndarray:
+    """B B^T; an overflow (inf) is reported by _gramian_and_exp, in words."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return B @ B.T
+
+
 def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
     """Return (W(T), e^{A T}): Van Loan (1978) over T / 2^k, then k doublings."""
     n = A.shape[0]
     scaled = float(np.linalg.norm(A, 1)) * T
+    if not scaled < 2.0**900:
+        raise ControlInputError(f"||A|| T = {scaled:.3g} is beyond double precision; use a "
+                                "shorter T or rescale time.")
     k = int(np.ceil(np.log2(scaled / _STEP_NORM))) if scaled > _STEP_NORM else 0
     h = T / 2.0**k
     with np.errstate(all="ignore"):
@@ -60,11 +69,31 @@ def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarr
             Phi = Phi @ Phi
     if not (np.all(np.isfinite(W)) and np.all(np.isfinite(Phi))):
         growth = float(np.max(np.linalg.eigvals(A).real)) * T
+        if growth < 300 or not np.all(np.isfinite(BBt)):     # e^(AT) is fine: B is too big
+            raise ControlInputError(
+                f"the Gramian overflows: B B^T is too large (largest entry "
+                f"{float(np.max(np.abs(BBt))):.3g}) for double precision. Rescale the input "
+                "(B smaller, u in larger units).")
         raise ControlInputError(
             f"the horizon T = {T:g} is too long for this A: e^(A T) and the Gramian overflow "
             f"(the largest eigenvalue real part times T is {growth:.3g}, and the Gramian grows "
             f"like e^(2 x {growth:.3g})). Use a shorter T.")
     return 0.5 * (W + W.T), Phi
+
+
+#: Above this growth max Re(eig(A)) T, the steering problems compare the Gramian with that of
+#: the time-reversed system (-A): for an unstable A over a long horizon the forward Gramian's
+#: eigenvalues spread like e^(2 growth), and a direction the target needs drowns in round-off.
+_GROWTH = 1.0
+
+
+def _reversed_gramian(A, BBt, T, W):
+    """(W_r, e^{-A T}) of the time-reversed system when its Gramian is the better conditioned
+    one (A's modes grow over T), else None."""
+    if float(np.max(np.linalg.eigvals(A).real)) * T <= _GROWTH:
+        return None
+    W_r, e_rev = _gramian_and_exp(-A, BBt, T)
+    return (W_r, e_rev) if np.linalg.cond(W_r) < np.linalg.cond(W) else None
 
 
 def gramian(A, B, T) -> np.ndarray:
@@ -109,7 +138,7 @@ def gramian(A, B, T) -> np.ndarray:
     """
     A, B = state_pair(A, B)
     T = positive_scalar(T, "T (the horizon)")
-    return _gramian_and_exp(A, B @ B.T, T)[0]
+    return _gramian_and_exp(A, _outer(B), T)[0]
 
 
 def _energy_from(W: np.ndarray, d: np.ndarray) -> float:
@@ -163,8 +192,11 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    W, eAT = _gramian_and_exp(A, B @ B.T, T)
-    energy = _energy_from(W, xf - eAT @ x0)
+    BBt = _outer(B)
+    W, eAT = _gramian_and_exp(A, BBt, T)
+    reverse = _reversed_gramian(A, BBt, T, W)
+    energy = (_energy_from(W, xf - eAT @ x0) if reverse is None
+              else _energy_from(reverse[0], x0 - reverse[1] @ xf))
     if energy == float("inf") and is_controllable(A, B):
         warnings.warn(
             f"minimum_energy: (A, B) is controllable, but over T = {T:g} the Gramian is singular "
@@ -248,8 +280,15 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
             f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "
             f"{t.min() if t.size else 'nothing'} to {t.max() if t.size else 'nothing'}."
         )
-    BBt = B @ B.T
+    BBt = _outer(B)
     W_T, eAT = _gramian_and_exp(A, BBt, T)
+    if _reversed_gramian(A, BBt, T, W_T) is not None:
+        # Steer the time-reversed system y(s) = x(T - s), y' = -A y - B u(T - s), from xf back
+        # to x0: its input v(s) = -u(T - s) has the same energy, and its Gramian is the
+        # better-conditioned one when A's modes grow over T.
+        back = minimum_energy_control(-A, B, xf, x0, T, np.clip(T - t[::-1], 0.0, T))
+        return MinimumEnergyResult(t=t, x=back.x[::-1].copy(), u=-back.u[::-1],
+                                   energy=back.energy)
     d = xf - eAT @ x0
     energy = _energy_from(W_T, d)
     if not np.isfinite(energy) and is_controllable(A, B):

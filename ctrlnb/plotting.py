@@ -516,7 +516,7 @@ def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)"
     >>> value_text(0.51137, ".4f"), value_text(float("nan"))
     ('0.5114', 'none (unstable)')
     """
-    return missing if not np.isfinite(value) else format(value, spec)
+    return missing if np.isnan(value) else format(value, spec)
 
 
 def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,

@@ -160,3 +160,20 @@ def test_steer_discrete_uncontrollable_and_bad_arguments():
         minimum_energy(DI_A, DI_B, [0, 0], [1, 0], -1.0)
     with pytest.raises(ControlInputError, match="inside"):
         minimum_energy_control(DI_A, DI_B, [0, 0], [1, 0], 1.0, t=[0.0, 2.0])
+
+
+@pytest.mark.parametrize("T", [20.0, 30.0, 60.0])
+def test_unstable_modes_over_a_long_horizon_keep_the_exact_energy(T):
+    # x' = diag(2, 1) x + [1; 1] u from [1, 1] to rest: the energy tends to
+    # x0^T W_r^{-1} x0 = 6 with W_r = [[1/4, 1/3], [1/3, 1/2]] (the reversed system's Gramian
+    # for T -> oo). The forward Gramian's eigenvalues spread like e^{4T}: before, 4.0, silently.
+    A, B, x0 = np.diag([2.0, 1.0]), np.array([[1.0], [1.0]]), np.array([1.0, 1.0])
+    W_r = np.array([[0.25, 1 / 3], [1 / 3, 0.5]]) - expm(-A * T) @ np.array(
+        [[0.25, 1 / 3], [1 / 3, 0.5]]) @ expm(-A.T * T)
+    exact = x0 @ np.linalg.solve(W_r, x0)
+    assert minimum_energy(A, B, x0, [0.0, 0.0], T) == pytest.approx(exact, rel=1e-9)
+    t = np.linspace(0.0, T, 4001)
+    res = minimum_energy_control(A, B, x0, [0.0, 0.0], T, t)
+    assert np.allclose(res.x[0], x0) and np.allclose(res.x[-1], 0.0, atol=1e-9)
+    assert res.energy == pytest.approx(exact, rel=1e-9)
+    assert np.trapezoid(res.u[:, 0] ** 2, t) == pytest.approx(exact, rel=1e-3)

@@ -123,6 +123,6 @@ def verdict_first(verdict: str | None, result) -> str | None:
     """
     if not getattr(result, "diverged", False):
         return verdict
-    if not verdict:
-        return result.message
+    if not verdict or not len(result.t):
+        return verdict or result.message
     return f"{verdict}; diverged, the run stops at t = {result.t[-1]:.3g} s"
