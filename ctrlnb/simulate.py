@@ -24,7 +24,15 @@ import numpy as np
 import scipy.integrate
 from scipy.linalg import expm
 
-from ._validate import _numbers, as_matrix, as_vector, positive_scalar, real_array, state_pair
+from ._validate import (
+    _numbers,
+    as_matrix,
+    as_vector,
+    positive_scalar,
+    real_array,
+    refuse_text,
+    state_pair,
+)
 from .errors import ControlInputError
 from .references import Reference, VectorReference, _block_diag, saturate
 
@@ -238,6 +246,8 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
             return v
         return _Signal(dim, value)
     # a constant
+    if np.ndim(obj) == 0:
+        refuse_text(obj, name)                     # x_ref=True: name x_ref, not Step's level
     if isinstance(obj, numbers.Real) and state:
         from .references import Step
         return _signal(Step(obj), dim, name, state=True, t0=t0)

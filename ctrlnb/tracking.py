@@ -85,7 +85,7 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     A, B = state_pair(A, B)
     n, m = B.shape
     K = _gain(K, n, m)
-    if isinstance(x_des, numbers.Real) and not isinstance(x_des, bool):
+    if np.ndim(x_des) == 0 and x_des is not None:     # 4, np.float64(4), np.array(4.0), ...
         x_des = np.eye(n)[0] * finite_scalar(x_des, "x_des")
     x_des = as_vector(x_des, "x_des", size=n)
     A_cl = A - B @ K
