@@ -92,7 +92,10 @@ def _reversed_gramian(A, BBt, T, W):
     one (A's modes grow over T), else None."""
     if float(np.max(np.linalg.eigvals(A).real)) * T <= _GROWTH:
         return None
-    W_r, e_rev = _gramian_and_exp(-A, BBt, T)
+    try:
+        W_r, e_rev = _gramian_and_exp(-A, BBt, T)
+    except ControlInputError:          # a fast stable mode of A grows in -A: keep the forward
+        return None
     return (W_r, e_rev) if np.linalg.cond(W_r) < np.linalg.cond(W) else None
 
 

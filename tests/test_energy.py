@@ -177,3 +177,17 @@ def test_unstable_modes_over_a_long_horizon_keep_the_exact_energy(T):
     assert np.allclose(res.x[0], x0) and np.allclose(res.x[-1], 0.0, atol=1e-9)
     assert res.energy == pytest.approx(exact, rel=1e-9)
     assert np.trapezoid(res.u[:, 0] ** 2, t) == pytest.approx(exact, rel=1e-3)
+
+
+def test_a_fast_stable_mode_beside_an_unstable_one_keeps_the_forward_gramian():
+    # -A would overflow (e^{1200}): the reversed problem is skipped, not an error
+    A, B = np.diag([1.0, -400.0]), np.array([[1.0], [1.0]])
+    W = gramian(A, B, 3.0)
+    ref, _ = quad_vec(lambda s: expm(A * s) @ B @ B.T @ expm(A.T * s), 0.0, 3.0, epsabs=1e-13,
+                      epsrel=1e-12, points=[0.01, 0.05])
+    assert np.allclose(W, ref, rtol=1e-8, atol=1e-12)
+    d = -expm(A * 3.0) @ np.array([1.0, 1.0])
+    assert minimum_energy(A, B, [1.0, 1.0], [0.0, 0.0], 3.0) == pytest.approx(
+        d @ np.linalg.solve(W, d), rel=1e-8)
+    res = minimum_energy_control(A, B, [1.0, 1.0], [0.0, 0.0], 3.0)
+    assert np.allclose(res.x[-1], 0.0, atol=1e-8)
