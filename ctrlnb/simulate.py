@@ -231,11 +231,7 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
                 f"{name}(t) must return {dim} number(s) (shape ({dim},)); at t = {t0:g} it "
                 f"returned shape {first.shape}."
             )
-        if not np.all(np.isfinite(first)):
-            raise ControlInputError(
-                f"{name}(t) returned NaN or infinite values at t = {t0:g} "
-                f"({obj(t0)!r:.40}); it must return finite numbers."
-            )
+
         def value(tt, f=obj):
             v = np.asarray(f(tt), dtype=float).reshape(dim)
             if not np.all(np.isfinite(v)):               # the solver would only say it failed
@@ -244,6 +240,8 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
                     f"({v.tolist()!r:.60}); it must return finite numbers at every time of the "
                     "run. Check it for a division by zero or a log of a negative number.")
             return v
+
+        value(t0)                        # the first NaN says so now, not in the solver's step
         return _Signal(dim, value)
     # a constant
     if np.ndim(obj) == 0:
