@@ -23,7 +23,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
+from scipy.linalg import expm, schur, solve_sylvester
 
 from ._validate import as_vector, positive_scalar, state_pair, whole_number
 from .controllability import is_controllable
@@ -81,22 +81,140 @@ def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarr
     return 0.5 * (W + W.T), Phi
 
 
-#: Above this growth max Re(eig(A)) T, the steering problems compare the Gramian with that of
-#: the time-reversed system (-A): for an unstable A over a long horizon the forward Gramian's
-#: eigenvalues spread like e^(2 growth), and a direction the target needs drowns in round-off.
+#: A mode whose growth Re(lambda) T is above this is steered backward in time (from xf), one
+#: below minus this forward (from x0); one in between may go either way. Over a long horizon a
+#: growing mode spreads the Gramian's eigenvalues like e^(2 growth), and a direction the target
+#: needs drowns in round-off; in reversed time it decays instead.
 _GROWTH = 1.0
 
 
-def _reversed_gramian(A, BBt, T, W):
-    """(W_r, e^{-A T}) of the time-reversed system when its Gramian is the better conditioned
-    one (A's modes grow over T), else None."""
-    if float(np.max(np.linalg.eigvals(A).real)) * T <= _GROWTH:
+def _cut(A: np.ndarray, T: float) -> float | None:
+    """Where to split A's spectrum: None to steer every mode forward, -inf every mode backward,
+    else a real part c: modes with Re(lambda) <= c forward, the others backward. A split is
+    chosen in the widest gap of the growths Re(lambda) T it may fall in, so that the two groups
+    are as far apart as they can be (the block-diagonalizing transform is then best
+    conditioned)."""
+    g = np.sort(np.linalg.eigvals(A).real) * T
+    if g[-1] <= _GROWTH:
         return None
-    try:
-        W_r, e_rev = _gramian_and_exp(-A, BBt, T)
-    except ControlInputError:          # a fast stable mode of A grows in -A: keep the forward
-        return None
-    return (W_r, e_rev) if np.linalg.cond(W_r) < np.linalg.cond(W) else None
+    if g[0] >= -_GROWTH:
+        return -np.inf
+    gaps = [(g[j + 1] - g[j], j) for j in range(g.size - 1)
+            if g[j] <= _GROWTH and g[j + 1] >= -_GROWTH]
+    j = max(gaps)[1]
+    return 0.5 * (g[j] + g[j + 1]) / T
+
+
+@dataclass(frozen=True)
+class _Split:
+    """A = V blockdiag(F, R) V^{-1}: F's modes (decaying, or growing at most e^_GROWTH over T)
+    steered from x0 forward, R's (growing) from xf backward, so that no e^{A T} of a growing
+    mode is ever formed.
+
+    In z = V^{-1} x the Gramian W_z(T), with its R block scaled by D = blockdiag(I, e^{-R T}),
+    is ``G = D W_z D^T = [[W_F(T), C(T)], [C(T)^T, W_-R(T)]]``: the forward Gramian of (F, B_F),
+    the Gramian of the time-reversed (-R, B_R), and the cross term
+    ``C(t) = int_0^t e^{F (t - s)} B_F B_R^T e^{-R^T s} ds``. Every exponential in them decays
+    (or grows at most e^_GROWTH), so G is as well conditioned as the problem allows, where W(T)
+    itself would hold both e^{-|lambda| T} and e^{|lambda| T}.
+    """
+
+    V: np.ndarray
+    Vinv: np.ndarray
+    F: np.ndarray
+    R: np.ndarray
+    BF: np.ndarray
+    BR: np.ndarray
+    T: float
+
+    @classmethod
+    def of(cls, A: np.ndarray, B: np.ndarray, T: float, cut: float) -> _Split:
+        S, U, k = schur(A, output="real", sort=lambda re, im: re <= cut)
+        X = solve_sylvester(S[:k, :k], -S[k:, k:], -S[:k, k:])   # F X - X R = -S_12
+        n = A.shape[0]
+        L = np.eye(n)
+        L[:k, k:] = X
+        Linv = np.eye(n)
+        Linv[:k, k:] = -X
+        Vinv = Linv @ U.T
+        Bz = Vinv @ B
+        return cls(V=U @ L, Vinv=Vinv, F=S[:k, :k], R=S[k:, k:], BF=Bz[:k], BR=Bz[k:], T=T)
+
+    def forward(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(W_F(t), e^{F t})."""
+        return _gramian_and_exp(self.F, _outer(self.BF), t)
+
+    def backward(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(W_-R(t), e^{-R t})."""
+        return _gramian_and_exp(-self.R, _outer(self.BR), t)
+
+    def cross(self, t: float) -> np.ndarray:
+        """C(t), by Van Loan's block exponential (both diagonal blocks decay)."""
+        k = self.F.shape[0]
+        M = np.block([[self.F, self.BF @ self.BR.T],
+                      [np.zeros((self.R.shape[0], k)), -self.R.T]])
+        return expm(M * t)[:k, k:]
+
+    def gram_and_gap(self, x0: np.ndarray, xf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(G, e): the energy is e^T G^{-1} e, with e = D V^{-1} (xf - e^{A T} x0) formed as
+        [xf_F - e^{F T} x0_F; e^{-R T} xf_R - x0_R]."""
+        k, T = self.F.shape[0], self.T
+        z0, zf = self.Vinv @ x0, self.Vinv @ xf
+        W_F, eFT = self.forward(T)
+        W_R, eRT = self.backward(T)
+        C = self.cross(T)
+        G = np.block([[W_F, C], [C.T, W_R]])
+        return 0.5 * (G + G.T), np.concatenate([zf[:k] - eFT @ z0[:k], eRT @ zf[k:] - z0[k:]])
+
+    def steer(self, x0: np.ndarray, xf: np.ndarray, mu: np.ndarray,
+              t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(x, u) at the times t for the input u(t) = B_F^T e^{F^T (T - t)} mu_F
+        + B_R^T e^{-R^T t} mu_R, with mu = G^{-1} e. The F part of z is propagated from x0,
+        the R part back from xf:
+
+        z_F(t) = e^{F t} z0_F + W_F(t) e^{F^T (T - t)} mu_F + C(t) mu_R,
+        z_R(t) = e^{-R (T - t)} zf_R - C(T - t)^T mu_F - W_-R(T - t) e^{-R^T t} mu_R.
+        """
+        k, T = self.F.shape[0], self.T
+        z0, zf = self.Vinv @ x0, self.Vinv @ xf
+        mF, mR = mu[:k], mu[k:]
+        N = t.size
+        left = np.maximum(T - t, 0.0)
+        steps = np.diff(t)
+        if N > 2 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
+            # One step h carries everything, forward in t and forward in T - t (whose grid is
+            # the same one, reversed): e^{F (t+h)} = e^{F h} e^{F t},
+            # W(t+h) = W(h) + e^{F h} W(t) e^{F^T h}, C(t+h) = e^{F h} C(t) + C(h) e^{-R^T t}.
+            h = float(steps[0])
+            WFh, eFh = self.forward(h)
+            WRh, eRh = self.backward(h)
+            Ch = self.cross(h)
+            fwd = [(*self.forward(float(t[0])), self.cross(float(t[0])),
+                    expm(-self.R.T * float(t[0])))]
+            bwd = [(*self.backward(float(left[-1])), self.cross(float(left[-1])),
+                    expm(self.F.T * float(left[-1])))]
+            for _ in range(N - 1):
+                W, e, C, E = fwd[-1]
+                fwd.append((WFh + eFh @ W @ eFh.T, eFh @ e, eFh @ C + Ch @ E, E @ eRh.T))
+                W, e, C, E = bwd[-1]
+                bwd.append((WRh + eRh @ W @ eRh.T, eRh @ e, eFh @ C + Ch @ e.T, E @ eFh.T))
+            bwd.reverse()                                     # bwd[i] is at T - t[i]
+        else:
+            fwd = [(*self.forward(float(ti)), self.cross(float(ti)), expm(-self.R.T * float(ti)))
+                   for ti in t]
+            bwd = [(*self.backward(float(r)), self.cross(float(r)), expm(self.F.T * float(r)))
+                   for r in left]
+        x = np.empty((N, self.V.shape[0]))
+        u = np.empty((N, self.BF.shape[1]))
+        for i in range(N):
+            W_F, eF, C_t, eRt = fwd[i]                        # at t: W_F, e^{F t}, C, e^{-R^T t}
+            W_R, eR, C_left, eFl = bwd[i]  # at T - t: W_-R, e^{-R .}, C, e^{F^T .}
+            wF, wR = eFl @ mF, eRt @ mR
+            zF = eF @ z0[:k] + W_F @ wF + C_t @ mR
+            zR = eR @ zf[k:] - C_left.T @ mF - W_R @ wR
+            x[i] = self.V @ np.concatenate([zF, zR])
+            u[i] = self.BF.T @ wF + self.BR.T @ wR
+        return x, u
 
 
 def gramian(A, B, T) -> np.ndarray:
@@ -157,6 +275,39 @@ def _energy_from(W: np.ndarray, d: np.ndarray) -> float:
     return float(np.sum(c[~small] ** 2 / w[~small]))
 
 
+def _gram_and_gap(A, B, x0, xf, T) -> tuple[np.ndarray, np.ndarray]:
+    """(G, e) with E_min = e^T G^+ e, from the best conditioned of the three forms: forward
+    (d = xf - e^{A T} x0 and W(T)), time-reversed (every mode grows over T), or split."""
+    cut = _cut(A, T)
+    if cut is None:
+        W, eAT = _gramian_and_exp(A, _outer(B), T)
+        return W, xf - eAT @ x0
+    if cut == -np.inf:
+        W_r, e_rev = _gramian_and_exp(-A, _outer(B), T)
+        return W_r, e_rev @ xf - x0
+    return _Split.of(A, B, T, cut).gram_and_gap(x0, xf)
+
+
+def _reachable_energy(G: np.ndarray, e: np.ndarray, A, B, T: float) -> float:
+    """e^T G^+ e, raising when it is infinite: NotControllableError for a target an
+    uncontrollable direction separates from x0, ControlInputError when (A, B) is controllable
+    but the energy is beyond double precision."""
+    energy = _energy_from(G, e)
+    if not np.isfinite(energy) and is_controllable(A, B):
+        raise ControlInputError(
+            f"(A, B) is controllable, but over T = {T:g} the Gramian is singular to working "
+            "precision in a direction xf - e^(AT) x0 needs: the minimum-energy input is too "
+            "large to compute (the system is nearly uncontrollable over this horizon). Try a "
+            "longer T, or modes that are further apart.")
+    if not np.isfinite(energy):
+        raise NotControllableError(
+            "xf cannot be reached from x0: the difference xf - e^{AT} x0 lies partly in a "
+            "direction no input reaches (the Gramian is singular there). Check "
+            "ctrlnb.uncontrollable_modes(A, B), or choose a reachable target.",
+        )
+    return energy
+
+
 def minimum_energy(A, B, x0, xf, T) -> float:
     """Least input energy int_0^T |u(t)|^2 dt that steers x(0) = x0 to x(T) = xf.
 
@@ -177,6 +328,17 @@ def minimum_energy(A, B, x0, xf, T) -> float:
         with an :class:`~ctrlnb.errors.IllConditionedWarning`, when the pair is controllable but
         the energy is beyond double precision (nearly uncontrollable over ``T``).
 
+    Notes
+    -----
+    ``W(T)`` itself is used only when no mode of A grows by more than a factor e over ``T``.
+    When every mode grows (none decays by more than e), the time-reversed system
+    ``y' = -A y - B v`` is steered from xf back to x0 instead: the same energy, from a Gramian
+    whose modes decay. When some modes grow and others decay, A is block-diagonalized (an ordered
+    Schur form and a Sylvester equation) and each group is steered in its own direction of time,
+    so that no ``e^{|lambda| T}`` of a growing mode is formed. With modes at -40, 1 and 3 over
+    T = 8 neither Gramian has the digits (``W(T)`` holds e^48 beside 1/80, the reversed one
+    e^640): they gave 96.5 where the energy is 595.9.
+
     Examples
     --------
     Moving the double integrator from rest at 0 to rest at 1 in one second costs 12:
@@ -195,11 +357,7 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    BBt = _outer(B)
-    W, eAT = _gramian_and_exp(A, BBt, T)
-    reverse = _reversed_gramian(A, BBt, T, W)
-    energy = (_energy_from(W, xf - eAT @ x0) if reverse is None
-              else _energy_from(reverse[0], x0 - reverse[1] @ xf))
+    energy = _energy_from(*_gram_and_gap(A, B, x0, xf, T))
     if energy == float("inf") and is_controllable(A, B):
         warnings.warn(
             f"minimum_energy: (A, B) is controllable, but over T = {T:g} the Gramian is singular "
@@ -259,7 +417,9 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     Notes
     -----
     With ``lam = W(T)^{-1} d``, ``u(t) = B^T e^{A^T (T - t)} lam`` and, exactly,
-    ``x(t) = e^{A t} x0 + W(t) e^{A^T (T - t)} lam``.
+    ``x(t) = e^{A t} x0 + W(t) e^{A^T (T - t)} lam``. When some modes grow over ``T`` the same
+    input and state are computed without ``e^{A T}`` (see :func:`minimum_energy`): the growing
+    modes' part of the state is propagated back from xf, the rest forward from x0.
 
     Examples
     --------
@@ -283,29 +443,25 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
             f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "
             f"{t.min() if t.size else 'nothing'} to {t.max() if t.size else 'nothing'}."
         )
-    BBt = _outer(B)
-    W_T, eAT = _gramian_and_exp(A, BBt, T)
-    if _reversed_gramian(A, BBt, T, W_T) is not None:
+    cut = _cut(A, T)
+    if cut == -np.inf:
         # Steer the time-reversed system y(s) = x(T - s), y' = -A y - B u(T - s), from xf back
         # to x0: its input v(s) = -u(T - s) has the same energy, and its Gramian is the
-        # better-conditioned one when A's modes grow over T.
+        # well-conditioned one when A has modes that grow over T and none that decays by more than
+        # a factor e.
         back = minimum_energy_control(-A, B, xf, x0, T, np.clip(T - t[::-1], 0.0, T))
         return MinimumEnergyResult(t=t, x=back.x[::-1].copy(), u=-back.u[::-1],
                                    energy=back.energy)
+    if cut is not None:                  # modes that grow and modes that decay over T
+        split = _Split.of(A, B, T, cut)
+        G, e = split.gram_and_gap(x0, xf)
+        energy = _reachable_energy(G, e, A, B, T)
+        x, u = split.steer(x0, xf, np.linalg.lstsq(G, e, rcond=None)[0], t)
+        return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
+    BBt = _outer(B)
+    W_T, eAT = _gramian_and_exp(A, BBt, T)
     d = xf - eAT @ x0
-    energy = _energy_from(W_T, d)
-    if not np.isfinite(energy) and is_controllable(A, B):
-        raise ControlInputError(
-            f"(A, B) is controllable, but over T = {T:g} the Gramian is singular to working "
-            "precision in a direction xf - e^(AT) x0 needs: the minimum-energy input is too "
-            "large to compute (the system is nearly uncontrollable over this horizon). Try a "
-            "longer T, or modes that are further apart.")
-    if not np.isfinite(energy):
-        raise NotControllableError(
-            "xf cannot be reached from x0: the difference xf - e^{AT} x0 lies partly in a "
-            "direction no input reaches (the Gramian is singular there). Check "
-            "ctrlnb.uncontrollable_modes(A, B), or choose a reachable target.",
-        )
+    energy = _reachable_energy(W_T, d, A, B, T)
     lam = np.linalg.lstsq(W_T, d, rcond=None)[0]
     # x(t) = e^{At} x0 + W(t) e^{A^T (T - t)} lam and u(t) = B^T e^{A^T (T - t)} lam. On a
     # uniform grid one step h carries all three: e^{A t_{k+1}} = e^{Ah} e^{A t_k},

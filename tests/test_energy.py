@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from scipy.integrate import quad_vec
+from scipy.integrate import quad_vec, simpson
 from scipy.linalg import expm, solve_continuous_lyapunov
 
 from ctrlnb import ControlInputError, NotControllableError, ctrb
@@ -191,3 +191,81 @@ def test_a_fast_stable_mode_beside_an_unstable_one_keeps_the_forward_gramian():
         d @ np.linalg.solve(W, d), rel=1e-8)
     res = minimum_energy_control(A, B, [1.0, 1.0], [0.0, 0.0], 3.0)
     assert np.allclose(res.x[-1], 0.0, atol=1e-8)
+
+
+def _exact_steering(lam, V, B, x0, xf, T, t, dps):
+    """E_min, u(t) and x(t) in mpmath at `dps` digits for A = V diag(lam) V^{-1} (exact small
+    integers or Gaussian integers): W(s) = V [b_i b_j (e^{(l_i + l_j) s} - 1) / (l_i + l_j)] V^T
+    with b = V^{-1} B (transposes, not conjugates: A is real)."""
+    import mpmath as mp
+
+    with mp.workdps(dps):
+        lam = [mp.mpc(v) for v in lam]
+        V = mp.matrix([[mp.mpc(v) for v in row] for row in V])
+        Vi = mp.inverse(V)
+        b = Vi * mp.matrix(B.tolist())
+        n, m = B.shape
+
+        def expA(s):
+            return V * mp.diag([mp.exp(li * s) for li in lam]) * Vi
+
+        def gram(s):
+            Wz = mp.matrix(n, n)
+            for i in range(n):
+                for j in range(n):
+                    rate = lam[i] + lam[j]
+                    Wz[i, j] = sum(b[i, c] * b[j, c] for c in range(m)) * mp.expm1(rate * s) / rate
+            return V * Wz * V.T
+
+        x0m, xfm, Bm = mp.matrix(list(x0)), mp.matrix(list(xf)), mp.matrix(B.tolist())
+        d = xfm - expA(T) * x0m
+        lam_T = mp.lu_solve(gram(T), d)
+        energy = float(mp.re((d.T * lam_T)[0]))
+        u, x = [], []
+        for s in t:
+            s = mp.mpf(float(s))
+            back = expA(T - s).T * lam_T
+            u.append([float(mp.re(v)) for v in Bm.T * back])
+            x.append([float(mp.re(v)) for v in expA(s) * x0m + gram(s) * back])
+    return energy, np.array(u), np.array(x)
+
+
+# Modes that decay fast beside modes that grow, over horizons where e^{|lambda| T} is far beyond
+# 1e16: A = V diag(l) V^{-1} with integer entries (V unimodular). Neither W(T) (it holds
+# e^{2 l T} of the growing modes beside ~1/|l| of the decaying ones) nor the reversed system's
+# Gramian (the decaying modes grow in it) has the digits. Before the split, ctrlnb returned inf
+# with a warning for the first (exact 136.04), 96.5 silently for the second (exact 595.95) and an
+# overflow error for the last; random 3x3 systems of this kind were off by over 1e-6 in 17 of 40.
+_V = [[1, 2, 0], [0, 1, 1], [1, 2, 1]]                                  # det 1
+SPLIT = [
+    ([-21, -1, 2], _V, [[1.0], [0.0], [2.0]], 9.0),
+    ([-40, 1, 3], _V, [[0.0], [0.0], [1.0]], 8.0),
+    ([-30, 1 + 2j, 1 - 2j], [[1, 0, 0], [0, 1, 1], [0, 1j, -1j]],           # a growing spiral
+     [[1.0], [1.0], [0.0]], 12.0),
+    ([-2, 100], [[1, 0], [0, 1]], [[1.0], [1.0]], 10.0),                    # e^{1000}
+]
+
+
+@pytest.mark.parametrize("lam, V, B, T", SPLIT)
+def test_growing_and_decaying_modes_together_match_high_precision(lam, V, B, T):
+    Vc = np.array(V, dtype=complex)
+    A = np.real(Vc @ np.diag(lam) @ np.linalg.inv(Vc)).round()           # exact integers
+    B = np.array(B)
+    n = A.shape[0]
+    x0, xf = np.arange(1.0, n + 1), np.array([1.0, -1.0, 2.0][:n])
+    uniform = np.linspace(0.0, T, 9)                       # the one-step recurrence
+    uneven = T * np.array([0.0, 0.03, 0.4, 0.5, 0.97])     # each sample on its own
+    # W(T) holds e^{2 max(l) T}; Gaussian elimination on it needs about as many digits
+    energy, u, x = _exact_steering(lam, V, B, x0, xf, T, np.concatenate([uniform, uneven]),
+                                   dps=100 + int(max(np.real(lam)) * T))
+    assert minimum_energy(A, B, x0, xf, T) == pytest.approx(energy, rel=1e-9)
+    for t, rows in ((uniform, slice(0, 9)), (uneven, slice(9, None))):
+        res = minimum_energy_control(A, B, x0, xf, T, t)
+        assert res.energy == pytest.approx(energy, rel=1e-9)
+        assert np.allclose(res.u, u[rows], rtol=1e-8, atol=1e-8 * np.abs(u).max())
+        assert np.allclose(res.x, x[rows], rtol=1e-8, atol=1e-8 * np.abs(x).max())
+    res = minimum_energy_control(A, B, x0, xf, T)
+    assert np.allclose(res.x[0], x0) and np.allclose(res.x[-1], xf)
+    fine = np.linspace(0.0, T, 20001)                       # uniform: the one-step recurrence
+    u_fine = minimum_energy_control(A, B, x0, xf, T, fine).u
+    assert simpson(np.sum(u_fine**2, axis=1), x=fine) == pytest.approx(energy, rel=1e-6)
