@@ -155,16 +155,19 @@ class _Split:
                       [np.zeros((self.R.shape[0], k)), -self.R.T]])
         return expm(M * t)[:k, k:]
 
-    def gram_and_gap(self, x0: np.ndarray, xf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(G, e): the energy is e^T G^{-1} e, with e = D V^{-1} (xf - e^{A T} x0) formed as
-        [xf_F - e^{F T} x0_F; e^{-R T} xf_R - x0_R]."""
+    def gram_and_gap(self, x0: np.ndarray,
+                     xf: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        """(G, e, size): the energy is e^T G^{-1} e, with e = D V^{-1} (xf - e^{A T} x0) formed
+        as [xf_F - e^{F T} x0_F; e^{-R T} xf_R - x0_R]; size is that of the two terms."""
         k, T = self.F.shape[0], self.T
         z0, zf = self.Vinv @ x0, self.Vinv @ xf
         W_F, eFT = self.forward(T)
         W_R, eRT = self.backward(T)
         C = self.cross(T)
         G = np.block([[W_F, C], [C.T, W_R]])
-        return 0.5 * (G + G.T), np.concatenate([zf[:k] - eFT @ z0[:k], eRT @ zf[k:] - z0[k:]])
+        ahead = np.concatenate([zf[:k], eRT @ zf[k:]])
+        behind = np.concatenate([eFT @ z0[:k], z0[k:]])
+        return 0.5 * (G + G.T), ahead - behind, _size(ahead, behind)
 
     def steer(self, x0: np.ndarray, xf: np.ndarray, mu: np.ndarray,
               t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -262,37 +265,45 @@ def gramian(A, B, T) -> np.ndarray:
     return _gramian_and_exp(A, _outer(B), T)[0]
 
 
-def _energy_from(W: np.ndarray, d: np.ndarray) -> float:
-    """d^T W^+ d, or inf when d has a component where W is (numerically) singular."""
+def _size(a: np.ndarray, b: np.ndarray) -> float:
+    """|a| + |b|: the scale of a difference a - b, by which its round-off is judged."""
+    return float(np.linalg.norm(a) + np.linalg.norm(b))
+
+
+def _energy_from(W: np.ndarray, d: np.ndarray, size: float) -> float:
+    """d^T W^+ d, or inf when d has a component where W is (numerically) singular.
+
+    ``size`` is that of the terms d was formed from (|xf| + |e^{A T} x0|): a component beyond
+    round-off of them (1e-9 of it) where W is singular means the target is unreachable, however
+    small the target is in the units chosen."""
     w, V = np.linalg.eigh(W)
     c = V.T @ d
     scale = max(float(w.max()), np.finfo(float).tiny)
     tol = W.shape[0] * np.finfo(float).eps * scale
     small = w <= tol
-    dnorm = max(float(np.linalg.norm(d)), 1.0)
-    if np.any(np.abs(c[small]) > 1e-9 * dnorm):
+    if np.any(np.abs(c[small]) > 1e-9 * size):
         return float("inf")
     return float(np.sum(c[~small] ** 2 / w[~small]))
 
 
-def _gram_and_gap(A, B, x0, xf, T) -> tuple[np.ndarray, np.ndarray]:
-    """(G, e) with E_min = e^T G^+ e, from the best conditioned of the three forms: forward
+def _gram_and_gap(A, B, x0, xf, T) -> tuple[np.ndarray, np.ndarray, float]:
+    """(G, e, size) with E_min = e^T G^+ e, from the best conditioned of the three forms: forward
     (d = xf - e^{A T} x0 and W(T)), time-reversed (every mode grows over T), or split."""
     cut = _cut(A, T)
     if cut is None:
         W, eAT = _gramian_and_exp(A, _outer(B), T)
-        return W, xf - eAT @ x0
+        return W, xf - eAT @ x0, _size(xf, eAT @ x0)
     if cut == -np.inf:
         W_r, e_rev = _gramian_and_exp(-A, _outer(B), T)
-        return W_r, e_rev @ xf - x0
+        return W_r, e_rev @ xf - x0, _size(e_rev @ xf, x0)
     return _Split.of(A, B, T, cut).gram_and_gap(x0, xf)
 
 
-def _reachable_energy(G: np.ndarray, e: np.ndarray, A, B, T: float) -> float:
+def _reachable_energy(G: np.ndarray, e: np.ndarray, size: float, A, B, T: float) -> float:
     """e^T G^+ e, raising when it is infinite: NotControllableError for a target an
     uncontrollable direction separates from x0, ControlInputError when (A, B) is controllable
     but the energy is beyond double precision."""
-    energy = _energy_from(G, e)
+    energy = _energy_from(G, e, size)
     if not np.isfinite(energy) and is_controllable(A, B):
         raise ControlInputError(
             f"(A, B) is controllable, but over T = {T:g} the Gramian is singular to working "
@@ -454,14 +465,14 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
                                    energy=back.energy)
     if cut is not None:                  # modes that grow and modes that decay over T
         split = _Split.of(A, B, T, cut)
-        G, e = split.gram_and_gap(x0, xf)
-        energy = _reachable_energy(G, e, A, B, T)
+        G, e, size = split.gram_and_gap(x0, xf)
+        energy = _reachable_energy(G, e, size, A, B, T)
         x, u = split.steer(x0, xf, np.linalg.lstsq(G, e, rcond=None)[0], t)
         return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
     BBt = _outer(B)
     W_T, eAT = _gramian_and_exp(A, BBt, T)
     d = xf - eAT @ x0
-    energy = _reachable_energy(W_T, d, A, B, T)
+    energy = _reachable_energy(W_T, d, _size(xf, eAT @ x0), A, B, T)
     lam = np.linalg.lstsq(W_T, d, rcond=None)[0]
     # x(t) = e^{At} x0 + W(t) e^{A^T (T - t)} lam and u(t) = B^T e^{A^T (T - t)} lam. On a
     # uniform grid one step h carries all three: e^{A t_{k+1}} = e^{Ah} e^{A t_k},
@@ -540,7 +551,8 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
         for _ in range(steps - 1):
             blocks.append(A @ blocks[-1])
         M = np.hstack(blocks)                               # [B, AB, ..., A^{N-1} B]
-        d = xf - np.linalg.matrix_power(A, steps) @ x0
+        AN_x0 = np.linalg.matrix_power(A, steps) @ x0
+        d = xf - AN_x0
     if not (np.all(np.isfinite(M)) and np.all(np.isfinite(d))):
         raise ControlInputError(
             f"A^k overflows within steps = {steps}: the powers of A grow beyond double "
@@ -552,7 +564,9 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
         raise ControlInputError(
             f"the least-squares steering over {steps} steps did not converge (the columns "
             "A^k B differ too much in size); use fewer steps.") from None
-    if np.linalg.norm(M @ stacked - d) > 1e-9 * max(1.0, float(np.linalg.norm(d))):
+    # judged against the size of xf and A^N x0, not 1: a target of 1e-10 in an unreachable
+    # direction is as unreachable as one of 1
+    if np.linalg.norm(M @ stacked - d) > 1e-9 * _size(xf, AN_x0):
         raise NotControllableError(
             f"no input sequence of {steps} steps reaches xf from x0: xf - A^N x0 is not in the "
             "range of [B, AB, ..., A^{N-1} B]. Try more steps, or check "

@@ -269,3 +269,32 @@ def test_growing_and_decaying_modes_together_match_high_precision(lam, V, B, T):
     fine = np.linspace(0.0, T, 20001)                       # uniform: the one-step recurrence
     u_fine = minimum_energy_control(A, B, x0, xf, T, fine).u
     assert simpson(np.sum(u_fine**2, axis=1), x=fine) == pytest.approx(energy, rel=1e-6)
+
+
+@pytest.mark.parametrize("size", [1.0, 1e-3, 1e-10, 1e-100])
+def test_a_small_unreachable_target_is_unreachable_in_any_units(size):
+    # x2 has no input: a target of 1e-10 there was judged reached (0.0), against 1e-9 absolute
+    A, B = np.diag([-1.0, -2.0]), np.array([[1.0], [0.0]])
+    assert minimum_energy(A, B, [0, 0], [0, size], 1.0) == np.inf
+    with pytest.raises(NotControllableError):
+        minimum_energy_control(A, B, [0, 0], [1e-3 * size, size], 1.0)
+    with pytest.raises(NotControllableError):
+        steer_discrete(np.diag([0.5, 0.2]), B, [0, 0], [0, size])
+    # ... while the same target along the input is reachable, at an energy that scales as size^2
+    e = minimum_energy(A, B, [0, 0], [size, 0], 1.0)
+    assert e == pytest.approx(size**2 * 2 / (1 - np.exp(-2.0)), rel=1e-12)
+    u = steer_discrete(np.diag([0.5, 0.2]), B, [0, 0], [size, 0])
+    x = np.zeros(2)
+    for uk in u:
+        x = np.diag([0.5, 0.2]) @ x + B @ uk
+    assert np.allclose(x, [size, 0], rtol=1e-12, atol=0)
+
+
+def test_a_marginal_uncontrollable_mode_left_where_it_is_is_not_unreachable():
+    # x2' = 0 has no input; xf = x0 in that direction. e^{AT} x0 equals x0 up to round-off, and
+    # the round-off must not make the target look unreachable.
+    A = np.array([[-1.0, 0.3], [0.0, 0.0]])
+    B = np.array([[1.0], [0.0]])
+    x0 = np.array([0.7, 1.3])
+    xf = np.array([0.0, 1.3])
+    assert np.isfinite(minimum_energy(A, B, x0, xf, 2.7))
