@@ -16,11 +16,11 @@ helpers when they have to create a figure.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from ._validate import real_array, whole_number
+from ._validate import holds_text, real_array, refuse_text, whole_number
 from .errors import ControlInputError
 
 __all__ = [
@@ -138,13 +138,7 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
     >>> eigenvalue_title([-1 + 1j, -1 - 1j], symbol="poles")
     'poles are -1+i and -1-i'
     """
-    try:
-        values = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
-    except (TypeError, ValueError):
-        values = None
-    if values is None or poles is None or isinstance(poles, str):
-        raise ControlInputError(f"eigenvalue_title: poles must be numbers (the eigenvalues); "
-                                f"got {poles!r:.60}. Try np.linalg.eigvals(A - B @ K).")
+    values = _pole_array(poles, "eigenvalue_title")
     if values.size == 0:
         raise ControlInputError("eigenvalue_title: poles is empty; give at least one "
                                 "eigenvalue, e.g. np.linalg.eigvals(A - B @ K).")
@@ -155,6 +149,29 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
 
 
 # --------------------------------------------------------------------------- poles
+
+
+def _pole_array(poles, caller: str) -> np.ndarray:
+    """``poles`` as a flat complex array, or ControlInputError for None, text or True/False
+    (which ``complex()`` would read as numbers) and anything else that is not numbers."""
+    values = None
+    if poles is not None and not holds_text(poles):
+        try:
+            values = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
+        except (TypeError, ValueError):
+            pass
+    if values is None:
+        raise ControlInputError(f"{caller}: poles must be numbers (the eigenvalues); "
+                                f"got {poles!r:.60}. Try np.linalg.eigvals(A - B @ K).")
+    return values
+
+
+_FAR = 1e300  # poles further out (in Re or Im) are drawn at this edge: limits stay finite
+
+
+def _on_scale(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The real and imaginary parts of ``z`` clipped to +-_FAR, as drawn."""
+    return np.clip(z.real, -_FAR, _FAR), np.clip(z.imag, -_FAR, _FAR)
 
 
 class PolesArtist:
@@ -182,7 +199,8 @@ class PolesArtist:
         Fit the limits to the poles on every :meth:`set_poles` (keeping the boundary and
         the origin in view).
     title : str, optional
-        Axes title; default "closed-loop poles".
+        Axes title; default "closed-loop poles". A pole further than 1e300 from the axes
+        (a diverged computation) is drawn at that edge and "(some off scale)" is added.
 
     Attributes
     ----------
@@ -227,6 +245,7 @@ class PolesArtist:
         ax.set_ylabel("Im")
         if title:
             ax.set_title(title)
+        self._title, self._off_scale = title or "", False
         self.poles = np.zeros(0, dtype=complex)
         self.set_poles(poles)
 
@@ -237,12 +256,23 @@ class PolesArtist:
         return self.poles.real >= 0.0
 
     def set_poles(self, poles) -> None:
-        """Move the markers to ``poles`` (any number of them; non-finite ones are skipped)."""
-        z = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
+        """Move the markers to ``poles`` (any number of them; non-finite ones are skipped).
+
+        Raises
+        ------
+        ControlInputError
+            If ``poles`` is not numbers (text, None, ...).
+        """
+        z = _pole_array(poles, "PolesArtist.set_poles")
         z = z[np.isfinite(z)]
         self.poles = z
-        self.scatter.set_offsets(np.column_stack([z.real, z.imag]) if z.size
-                                 else np.zeros((0, 2)))
+        re, im = _on_scale(z)
+        self.scatter.set_offsets(np.column_stack([re, im]) if z.size else np.zeros((0, 2)))
+        off_scale = bool(np.any(re != z.real) or np.any(im != z.imag))
+        if off_scale != self._off_scale:
+            self._off_scale = off_scale
+            self.ax.set_title(f"{self._title} (some off scale)".lstrip() if off_scale
+                              else self._title)
         if z.size:
             colors = np.where(self.unstable(), UNSTABLE_COLOR, None)
             self.scatter.set_color([c if c is not None else self.color for c in colors])
@@ -250,9 +280,9 @@ class PolesArtist:
             self._fit()
 
     def _fit(self) -> None:
-        z = self.poles
-        re = np.concatenate([z.real, [0.0], [-1.1, 1.1] if self.discrete else []])
-        im = np.concatenate([np.abs(z.imag), [1.1] if self.discrete else []])
+        re, im = _on_scale(self.poles)
+        re = np.concatenate([re, [0.0], [-1.1, 1.1] if self.discrete else []])
+        im = np.concatenate([np.abs(im), [1.1] if self.discrete else []])
         lo, hi = float(re.min()), float(re.max())
         span = max(hi - lo, float(im.max()) * 2 if im.size else 0.0, 1.0)
         pad = 0.15 * span
@@ -324,6 +354,7 @@ def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):
             f"plot_poles(ax, poles): the first argument is the matplotlib axes to draw on; got "
             f"{ax!r:.40}. Call plot_poles(poles=[-1, -2]) to draw on the current axes, or "
             "plot_poles(ax, [-1, -2]).")
+    poles = _pole_array(poles, "plot_poles")
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -386,7 +417,7 @@ def rescale(ax, mode: str = "fit", *, x: bool = True, y: bool = True):
 
 def _columns(values, t_len: int, name: str, count: int) -> np.ndarray:
     """``values`` as a float array (t_len, count): 1-D, 2-D, scalars broadcast; inf -> nan."""
-    arr = np.asarray(values, dtype=float)
+    arr = real_array(values, name)
     if arr.ndim == 0:
         arr = np.full((t_len, count), float(arr))
     elif arr.ndim == 1:
@@ -402,6 +433,14 @@ def _columns(values, t_len: int, name: str, count: int) -> np.ndarray:
                                 f"{count} line(s) for it; give one column per line.")
     arr = arr[:, :count]
     return np.where(np.isfinite(arr), arr, np.nan)
+
+
+def _check_figure(fig, caller: str) -> None:
+    """ControlInputError unless ``fig`` is a matplotlib Figure (or a subfigure) to draw on."""
+    if not hasattr(fig, "add_gridspec"):
+        raise ControlInputError(
+            f"{caller}: fig must be the matplotlib Figure to draw on (the fig an explorer's "
+            f"setup(fig) receives, or plt.figure()); got {fig!r:.40}.")
 
 
 def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
@@ -450,6 +489,7 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
     >>> len(art["states"]), len(art["controls"]), len(art["references"]), len(art["fig"].axes)
     (2, 1, 1, 3)
     """
+    _check_figure(fig, "response_layout")
     states, controls, references = tuple(states), tuple(controls), tuple(references)
     if not states:
         raise ControlInputError("response_layout: states is empty; give one label per state, "
@@ -516,7 +556,18 @@ def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)"
     >>> value_text(0.51137, ".4f"), value_text(float("nan"))
     ('0.5114', 'none (unstable)')
     """
-    return missing if np.isnan(value) else format(value, spec)
+    refuse_text(value, "value_text: value")
+    try:
+        if bool(np.isnan(value)):
+            return missing
+    except (TypeError, ValueError):
+        raise ControlInputError(f"value_text: value must be one number (NaN when there is "
+                                f"none); got {value!r:.60}.") from None
+    try:
+        return format(value, spec)
+    except (TypeError, ValueError):
+        raise ControlInputError(f"value_text: spec must be a format specification such as "
+                                f"'.3g' or '.4f'; got {spec!r}.") from None
 
 
 def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
@@ -558,21 +609,21 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
     >>> [float(v) for v in art["ax_states"].get_xlim()]
     [0.0, 5.0]
     """
-    t = np.asarray(t, dtype=float).ravel()
+    t = real_array(t, "update_response: t").ravel()
     n = t.size
-    xs = _columns(x, n, "x", len(artists["states"]))
+    xs = _columns(x, n, "update_response: x", len(artists["states"]))
     for k, line in enumerate(artists["states"]):
         line.set_data(t, xs[:, k])
     if u is not None and artists["controls"]:
-        us = _columns(u, n, "u", len(artists["controls"]))
+        us = _columns(u, n, "update_response: u", len(artists["controls"]))
         for k, line in enumerate(artists["controls"]):
             line.set_data(t, us[:, k])
     if refs is not None and artists["references"]:
-        rs = _columns(refs, n, "refs", len(artists["references"]))
+        rs = _columns(refs, n, "update_response: refs", len(artists["references"]))
         for k, line in enumerate(artists["references"]):
             line.set_data(t, rs[:, k])
     if poles is not None and artists.get("poles") is not None:
-        artists["poles"].set_poles(poles)
+        artists["poles"].set_poles(_pole_array(poles, "update_response"))
     if title is not None:
         artists["title"].set_text(title)
     mode = artists.get("autoscale", "fit")
@@ -586,6 +637,24 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
 
 
 # --------------------------------------------------------------------------- static
+
+
+def _line_labels(labels, count: int, name: str, lines: str, per: str, default):
+    """``labels`` as a list of ``count`` legend entries (``default`` when None), or
+    ControlInputError: for a bare string (whose letters would become the labels), or when
+    there is not one label per line."""
+    if labels is None:
+        return default
+    if isinstance(labels, str) or not isinstance(labels, Iterable):
+        example = [labels] if isinstance(labels, str) and count == 1 else [
+            f"line {k + 1}" for k in range(count)]
+        raise ControlInputError(f"plot_response: {name} must be a list of {count} label(s), "
+                                f"one per {per}; got {labels!r:.60}. Write e.g. {example}.")
+    labels = list(labels)
+    if len(labels) != count:
+        raise ControlInputError(f"plot_response: {len(labels)} {name} for {count} {lines}; "
+                                f"give one label per {per} ({count} label(s)).")
+    return labels
 
 
 def plot_response(t, x=None, u=None, title: str | None = None,
@@ -674,30 +743,30 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     if us.ndim != 2 or us.shape[0] != t.size:
         raise ControlInputError(f"plot_response: u must have one row per time sample "
                                 f"({t.size}); got shape {np.shape(u)}. If u is (m, N), pass u.T.")
-    labels = list(labels) if labels is not None else [f"$x_{k + 1}$" for k in range(xs.shape[1])]
-    if len(labels) != xs.shape[1]:
-        raise ControlInputError(f"plot_response: {len(labels)} label(s) for {xs.shape[1]} "
-                                "state column(s); give one label per column of x.")
+    labels = _line_labels(labels, xs.shape[1], "label(s)", "state column(s)", "column of x",
+                          [f"$x_{k + 1}$" for k in range(xs.shape[1])])
+    control_labels = _line_labels(control_labels, us.shape[1], "control_labels",
+                                  "control column(s)", "column of u", None)
     if fig is None:
         import matplotlib.pyplot as plt
 
         fig = plt.figure(figsize=figsize)
+    else:
+        _check_figure(fig, "plot_response")
     ax1, ax2 = fig.subplots(2, 1)
     for k in range(xs.shape[1]):
         ax1.plot(t, xs[:, k], label=labels[k])
     if refs is not None:
-        r = np.asarray(refs, dtype=float)
+        r = real_array(refs, "plot_response: refs")
         if r.ndim == 2:
             count = r.shape[1]
         elif r.ndim == 1 and r.size != t.size:
             count = r.size  # one constant per reference
         else:
             count = 1
-        rs = _columns(r, t.size, "refs", count)
-        rlabels = list(ref_labels) if ref_labels is not None else ["$x_{des}$"] * count
-        if len(rlabels) != count:
-            raise ControlInputError(f"plot_response: {len(rlabels)} ref_labels for {count} "
-                                    "reference(s); give one label per reference.")
+        rs = _columns(r, t.size, "plot_response: refs", count)
+        rlabels = _line_labels(ref_labels, count, "ref_labels", "reference(s)", "reference",
+                               ["$x_{des}$"] * count)
         for k in range(count):
             ax1.plot(t, rs[:, k], linestyle="--", label=rlabels[k])
     _legend(ax1, legend)

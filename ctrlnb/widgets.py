@@ -248,6 +248,18 @@ def _check_name(name, kind: str) -> str:
     return name
 
 
+def _set_description(control, kind: str) -> None:
+    """Default ``control.description`` to its name; refuse anything but text (ipywidgets would
+    only refuse it when the explorer is displayed, as a traitlets error)."""
+    if control.description is None:
+        object.__setattr__(control, "description", control.name)
+    elif not isinstance(control.description, str):
+        raise ControlInputError(
+            f"{kind} {control.name!r}: description must be text (the label shown beside the "
+            f"control); got {control.description!r}. Write it in quotes, e.g. "
+            f"description='pole 1', or leave it out to show the name.")
+
+
 _MAX_POSITIONS = 1e6   # a slider with more positions than this cannot be stepped through
 _MAX_PIXELS = 8000     # the widest live figure an explorer draws (before the pixel ratio)
 
@@ -286,7 +298,8 @@ class Slider:
     Raises
     ------
     ControlInputError
-        If ``min >= max``, ``value`` is outside the range, or ``step`` is not positive.
+        If ``min >= max``, ``value`` is outside the range, ``step`` is not positive,
+        ``description`` is not text or ``continuous_update`` is not True, False or None.
 
     Examples
     --------
@@ -351,11 +364,16 @@ class Slider:
             if not isinstance(fmt, str):
                 raise ControlInputError(f"{label}: readout_format must be a format string such "
                                         f"as '.2f' or 'd'; got {self.readout_format!r}.")
+        cu = self.continuous_update
+        if cu is not None and not isinstance(cu, bool | np.bool_):
+            raise ControlInputError(
+                f"{label}: continuous_update must be True (redraw while dragging), False "
+                f"(redraw on release) or None (the explorer's choice); got {cu!r}.")
         for field, v in (("min", lo), ("max", hi), ("value", val), ("step", step),
-                         ("readout_format", fmt)):
+                         ("readout_format", fmt),
+                         ("continuous_update", None if cu is None else bool(cu))):
             object.__setattr__(self, field, v)
-        if self.description is None:
-            object.__setattr__(self, "description", self.name)
+        _set_description(self, "Slider")
 
     @property
     def integer(self) -> bool:
@@ -413,6 +431,18 @@ slider); got 2.7. Try 3.
                    layout=widgets.Layout(width="98%"))
 
 
+_NOT_ITEMS = (np.ndarray, list, dict, set)  # not one option of a Choice
+
+
+def _same(a, b) -> bool:
+    """``a == b`` as one bool; False when the comparison is not one (a NumPy number against a
+    tuple compares element-wise)."""
+    try:
+        return bool(a == b)
+    except (TypeError, ValueError):
+        return False
+
+
 def _decimals(step: float) -> int:
     """Decimals needed to show multiples of ``step`` (0.25 -> 2, 0.1 -> 1, 5 -> 0)."""
     for d in range(5):
@@ -451,8 +481,7 @@ class Toggle:
             raise ControlInputError(f"Toggle {self.name!r}: value must be True or False; "
                                     f"got {self.value!r}.")
         object.__setattr__(self, "value", bool(self.value))
-        if self.description is None:
-            object.__setattr__(self, "description", self.name)
+        _set_description(self, "Toggle")
 
     @property
     def options(self) -> tuple:
@@ -537,28 +566,30 @@ class Choice:
         if not values:
             raise ControlInputError(f"Choice {self.name!r}: options is empty; give at least one.")
         for label, v in zip(labels, values, strict=True):
-            if isinstance(v, np.ndarray | list | dict | set):
+            if isinstance(v, _NOT_ITEMS):
                 raise ControlInputError(
                     f"Choice {self.name!r}: each option's value must be a single item (a "
                     f"number, text, True/False or a tuple); {label!r} is a "
                     f"{type(v).__name__}. Give a name, e.g. {{'slow': 'slow'}}, and look the "
                     "array up in compute.")
-        value = values[0] if self.value is None else self.value
+        for label, v in zip(labels, values, strict=True):
+            if not _same(v, v):
+                raise ControlInputError(
+                    f"Choice {self.name!r}: option {label!r} is {v!r}, which never equals "
+                    "itself (NaN is not a number), so it could never be chosen. Give it a "
+                    "name instead, e.g. {'none': 'none'}, and handle that name in compute.")
         for i, v in enumerate(values):
-            twin = next((j for j in range(i) if values[j] == v), None)
+            twin = next((j for j in range(i) if _same(values[j], v)), None)
             if twin is not None:
                 raise ControlInputError(
                     f"Choice {self.name!r}: the options must be different values; "
                     f"{labels[twin]!r} and {labels[i]!r} both stand for {v!r}. Give each "
                     "option its own value, or drop one of the two.")
-        if not any(value == v for v in values):
-            raise ControlInputError(f"Choice {self.name!r}: value must be one of {list(values)}; "
-                                    f"got {value!r}.")
         object.__setattr__(self, "options", values)
-        object.__setattr__(self, "value", value)
         object.__setattr__(self, "_labels", labels)
-        if self.description is None:
-            object.__setattr__(self, "description", self.name)
+        object.__setattr__(self, "value", values[0] if self.value is None else
+                           self.check(self.value))
+        _set_description(self, "Choice")
 
     def check(self, value):
         """Return ``value`` if it is one of the options, else raise ControlInputError.
@@ -573,11 +604,9 @@ class Choice:
         Traceback (most recent call last):
             ...
         ctrlnb.errors.ControlInputError: Choice 'method': value must be one of ['acker', \
-'place']; got 'Ackermann'.
+'place']; got 'Ackermann', the label of 'acker': give the value, 'acker'.
         """
-        if not any(value == v for v in self.options):
-            raise ControlInputError(f"Choice {self.name!r}: value must be one of "
-                                    f"{list(self.options)}; got {value!r}.")
+        self._index(value)
         return value
 
     def label(self, value) -> str:
@@ -586,13 +615,36 @@ class Choice:
         Examples
         --------
         >>> from ctrlnb import Choice
-        >>> Choice("method", {"Ackermann": "acker", "place": "place"}).label("acker")
+        >>> c = Choice("method", {"Ackermann": "acker", "place": "place"})
+        >>> c.label("acker")
         'Ackermann'
+        >>> c.label("Ackermann")          # label() takes a value, not a label
+        Traceback (most recent call last):
+            ...
+        ctrlnb.errors.ControlInputError: Choice 'method': label(value) takes one of the \
+values ['acker', 'place']; got 'Ackermann', the label of 'acker': give the value, 'acker'.
         """
-        return self._labels[self._index(value)]
+        return self._labels[self._index(value, "label(value) takes one of the values")]
 
-    def _index(self, value) -> int:
-        return next(i for i, v in enumerate(self.options) if v == value)
+    def _index(self, value, expected: str = "value must be one of") -> int:
+        """The position of ``value`` among the options, or a ControlInputError listing them
+        after ``expected`` (what the caller takes: "value must be one of")."""
+        if isinstance(value, np.ndarray) and value.ndim == 0:
+            value = value.item()                 # np.array('acker'): one item
+        if isinstance(value, _NOT_ITEMS):
+            raise ControlInputError(
+                f"Choice {self.name!r}: {expected} {list(self.options)}, a single item; got "
+                f"{type(value).__name__} {value!r:.60}. Give one of the options, e.g. "
+                f"{self.options[0]!r}.")
+        found = next((i for i, v in enumerate(self.options) if _same(value, v)), None)
+        if found is not None:
+            return found
+        hint = ""
+        if isinstance(value, str) and value in self._labels:
+            named = self.options[self._labels.index(value)]
+            hint = f", the label of {named!r}: give the value, {named!r}"
+        raise ControlInputError(f"Choice {self.name!r}: {expected} {list(self.options)}; "
+                                f"got {value!r}{hint}.")
 
     def _widget(self, continuous_update: bool):
         import ipywidgets as widgets

@@ -19,6 +19,7 @@ from ctrlnb.plotting import (
     rescale,
     response_layout,
     update_response,
+    value_text,
 )
 
 matplotlib.use("Agg")
@@ -282,3 +283,89 @@ def test_plot_response_shape_errors_say_what_to_try():
         plot_response(t, t, np.zeros((1, 5)), fig=Figure())
     with pytest.raises(ControlInputError, match="one label per column"):
         plot_response(t, t, t, labels=["a", "b"], fig=Figure())
+
+
+def test_plot_response_needs_one_label_per_line_in_a_list():
+    t = np.linspace(0, 1, 5)
+    two = np.column_stack([t, t])
+    with pytest.raises(ControlInputError, match=r"1 control_labels for 2 control column\(s\); "
+                       r"give one label per column of u \(2 label\(s\)\)"):
+        plot_response(t, t, two, control_labels=["cmd"], fig=Figure())
+    with pytest.raises(ControlInputError, match="3 control_labels for 2"):
+        plot_response(t, t, two, control_labels=["a", "b", "c"], fig=Figure())
+    # a bare string would give one label per letter
+    with pytest.raises(ControlInputError, match=r"control_labels must be a list of 2 label\(s\)"):
+        plot_response(t, t, two, control_labels="ab", fig=Figure())
+    with pytest.raises(ControlInputError, match=r"label\(s\) must be a list .*\['x'\]"):
+        plot_response(t, t, t, labels="x", fig=Figure())
+    with pytest.raises(ControlInputError, match="ref_labels must be a list"):
+        plot_response(t, t, t, refs=[1.0], ref_labels="r", fig=Figure())
+    _, (ax1, _) = plot_response(t, two, t, labels=(f"$x_{k}$" for k in (1, 2)), fig=Figure())
+    assert [line.get_label() for line in ax1.lines] == ["$x_1$", "$x_2$"]
+
+
+def test_text_poles_are_refused_clearly():
+    ax = Figure().add_subplot()
+    with pytest.raises(ControlInputError, match="plot_poles: poles must be numbers"):
+        plot_poles(ax, "ab")
+    art = PolesArtist(Figure().add_subplot(), [-1])
+    for bad in ("ab", ["-1"], None, True):
+        with pytest.raises(ControlInputError, match="set_poles: poles must be numbers"):
+            art.set_poles(bad)
+    assert art.poles.tolist() == [-1]
+    layout = response_layout(Figure())
+    t = np.linspace(0, 1, 5)
+    with pytest.raises(ControlInputError, match="update_response: poles must be numbers"):
+        update_response(layout, t, np.zeros((5, 2)), poles="ab")
+    with pytest.raises(ControlInputError, match="eigenvalue_title: poles must be numbers"):
+        eigenvalue_title(["-1"])
+
+
+def test_text_samples_are_refused_clearly():
+    art = response_layout(Figure())
+    t = np.linspace(0, 1, 5)
+    for args, name in (((t, "ab"), "x"), (("ab", t), "t"), ((t, np.zeros((5, 2)), "ab"), "u")):
+        with pytest.raises(ControlInputError, match=f"update_response: {name} must be numbers"):
+            update_response(art, *args)
+    with pytest.raises(ControlInputError, match="update_response: refs must be numbers"):
+        update_response(response_layout(Figure(), states=("x",), references=("r",)), t, t,
+                        refs="ab")
+    with pytest.raises(ControlInputError, match="plot_response: refs must be numbers"):
+        plot_response(t, t, t, refs="ab", fig=Figure())
+
+
+def test_layouts_need_a_figure():
+    with pytest.raises(ControlInputError, match="response_layout: fig must be the matplotlib "
+                       "Figure to draw on .*; got None"):
+        response_layout(None)
+    t = np.linspace(0, 1, 5)
+    with pytest.raises(ControlInputError, match="plot_response: fig must be"):
+        plot_response(t, t, t, fig=Figure().add_subplot())
+
+
+def test_value_text_refuses_what_is_not_one_number():
+    assert value_text(np.float64("nan")) == "none (unstable)" and value_text(2) == "2"
+    with pytest.raises(ControlInputError, match="got the text 'a'"):
+        value_text("a")
+    for bad in (None, [1.0, 2.0], {}):
+        with pytest.raises(ControlInputError, match="value must be one number"):
+            value_text(bad)
+    with pytest.raises(ControlInputError, match="spec must be a format"):
+        value_text(1.0, "zz")
+
+
+def test_poles_near_the_largest_float_are_drawn_at_the_edge():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    art = PolesArtist(fig.add_subplot(), [-1, 1e308, -1e308 + 1e308j])
+    ax = art.ax
+    assert art.poles.size == 3 and art.unstable().tolist() == [False, True, False]
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert np.all(np.isfinite([x0, x1, y0, y1])) and x1 > 1e300 and x0 < -1e300
+    assert np.abs(art.scatter.get_offsets()).max() <= 1e300     # on the edge, in view
+    assert ax.get_title() == "closed-loop poles (some off scale)"
+    fig.canvas.draw()
+    art.set_poles([-2, -3])
+    assert ax.get_title() == "closed-loop poles" and ax.get_xlim()[0] > -5

@@ -660,6 +660,73 @@ def test_a_choice_needs_distinct_values():
         Choice("gain", {"lecture": 1.0, "same": 1.0, "double": 2.0})
 
 
+def test_choice_label_of_a_non_option_lists_the_options_and_names_the_value_of_a_label():
+    c = Choice("method", {"Ackermann": "acker", "place": "place"})
+    assert c.label("acker") == "Ackermann"
+    with pytest.raises(ControlInputError, match=r"label\(value\) takes one of the values "
+                       r"\['acker', 'place'\]; got 'Ackermann', the label of 'acker': give "
+                       r"the value, 'acker'"):
+        c.label("Ackermann")
+    with pytest.raises(ControlInputError, match=r"one of the values \['acker', 'place'\]; "
+                       r"got 'lqr'\.$"):
+        c.label("lqr")
+    with pytest.raises(ControlInputError, match=r"got 'Ackermann', the label of 'acker'"):
+        c.check("Ackermann")
+
+
+def test_choice_refuses_arrays_as_values_clearly(ex):
+    c = Choice("shape", ["exp", "cos"])
+    for bad in (np.array([1, 2]), ["exp"]):
+        with pytest.raises(ControlInputError, match=r"one of \['exp', 'cos'\], a single item"):
+            c.check(bad)
+        with pytest.raises(ControlInputError, match="a single item"):
+            ex.set(shape=bad)
+    with pytest.raises(ControlInputError, match="a single item"):
+        Choice("c", [1, 2], value=np.array([1, 2]))
+    assert ex.values == ex.defaults
+    # a NumPy number against tuple options compares element-wise: still a plain answer
+    with pytest.raises(ControlInputError, match=r"must be one of \[\(1, 1\), \(2, 2\)\]"):
+        Choice("pair", [(1, 1), (2, 2)]).check(np.float64(1.0))
+
+
+@pytest.mark.parametrize("options", [[np.nan, 1], [1, float("nan")], {"off": 0, "none": np.nan}])
+def test_a_choice_refuses_nan_options_that_could_never_be_chosen(options):
+    with pytest.raises(ControlInputError, match="never equals itself"):
+        Choice("c", options)
+
+
+@pytest.mark.parametrize("make", [lambda **k: Slider("k", 0.0, 1.0, 0.5, **k),
+                                  lambda **k: Toggle("k", **k),
+                                  lambda **k: Choice("k", ["a", "b"], **k)])
+def test_a_description_must_be_text_when_the_control_is_made(make):
+    with pytest.raises(ControlInputError, match="description must be text"):
+        make(description=5)
+    assert make(description="$k$").description == "$k$" and make().description == "k"
+
+
+def test_a_slider_continuous_update_must_be_true_false_or_none():
+    for bad in ("yes", 1, "auto"):
+        with pytest.raises(ControlInputError, match="continuous_update must be True"):
+            Slider("k", 0.0, 1.0, 0.5, continuous_update=bad)
+    s = Slider("k", 0.0, 1.0, 0.5, continuous_update=np.False_)
+    assert s.continuous_update is False and s._widget(True).continuous_update is False
+
+
+def test_poles_near_the_largest_float_are_drawn_not_a_banner():
+    def compute(k):
+        return {"t": T, "x": np.zeros((T.size, 2)), "u": np.zeros(T.size),
+                "poles": [k, -k + 1j * k]}
+
+    def update(artists, data):
+        update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"])
+
+    e = Explorer(compute, lambda fig: response_layout(fig), update,
+                 [Slider("k", 1.0, 1e308, 1.0, step=1e303)], figsize=(4, 2.5), dpi=40)
+    e.set(k=1e308)
+    assert e.last_error is None and _png_ok(e.png)
+    assert e.artists["ax_poles"].get_title() == "closed-loop poles (some off scale)"
+
+
 def make_gated_explorer(**kwargs) -> Explorer:
     """A slider ``k`` that only acts when the toggle ``on`` is on (and a choice ``shape`` that
     does not gate it), plus a slider ``a`` that always acts."""
