@@ -221,3 +221,35 @@ def test_integral_on_one_joint_only_is_judged_by_the_joints_error_dynamics():
         computed_torque(ARM, Kp=[1.0, 100.0], Kd=[1.0, 20.0], Ki=[5.0, 0.0])   # joint 1 fails
     with pytest.warns(UnstableGainsWarning):
         computed_torque(ARM, Kp=[100.0, 1.0], Kd=[20.0, 1.0], Ki=[0.0, 5.0])   # joint 2 fails
+
+
+def test_coupled_pid_gains_warn_with_the_roots_not_the_per_joint_products():
+    # Kp = [[100, 99], [99, 100]], Kd = 20, Ki = 50: every per-joint product Kd Kp = 2000 > 50,
+    # yet the coupled error dynamics have roots 0.037 +- 1.58j
+    with pytest.warns(UnstableGainsWarning) as caught:
+        computed_torque(ARM, Kp=[[100, 99], [99, 100]], Kd=20, Ki=50)
+    text = str(caught[0].message)
+    assert "0.03713+1.578j, 0.03713-1.578j" in text and "per-joint Routh test" in text
+    assert "Kd Kp = [" not in text
+    with pytest.warns(UnstableGainsWarning, match=r"Kd Kp = \[1\.0, 2000\.0\]"):
+        computed_torque(ARM, Kp=[1.0, 100.0], Kd=[1.0, 20.0], Ki=[5.0, 0.0])   # diagonal
+
+
+def test_gains_are_read_only_as_the_simulation_would_ignore_a_change():
+    Lam = np.diag([5.0, 5.0])
+    ctl = slotine_li(ARM, Lambda=Lam, Kd=20)
+    with pytest.raises(ValueError, match="read-only"):
+        ctl.gains["Kd"][:] = 200 * np.eye(2)
+    with pytest.raises(ValueError, match="read-only"):
+        computed_torque(ARM, 100, 20, Ki=5).gains["Ki"][0, 0] = 1.0
+    Lam[0, 0] = 1.0                                  # the caller's own array stays writable
+    assert ctl.gains["Lambda"][0, 0] == 5.0
+
+
+def test_a_missing_gain_suggests_a_gain_that_would_be_accepted():
+    with pytest.raises(ControlInputError, match=r"Kp is missing \(None\); give a positive gain, "
+                                                r"e\.g\. Kp=10") as err:
+        computed_torque(ARM, None, 20)
+    assert "[[0, 1]" not in str(err.value)
+    with pytest.raises(ControlInputError, match="Lambda is missing"):
+        slotine_li(ARM, None, 20)

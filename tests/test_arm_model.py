@@ -172,6 +172,25 @@ def test_payload_adds_a_point_mass_at_the_tip(arm, q, mass):
     assert 0 <= heavy.lc2 <= heavy.l2
 
 
+@pytest.mark.parametrize("l2", [0.9, 0.3, 1.7, 0.7])
+def test_payload_on_a_link_whose_mass_is_at_its_tip(l2):
+    # lc2 = l2: the new centre of mass is l2 in exact arithmetic; rounded to l2 + 1 ulp it was
+    # refused as outside the link (l2 = 0.9, mass 0.2 among others)
+    for mass in (0.2, 0.1, 0.7, 3.3):
+        heavy = TwoLinkArm(l2=l2, lc2=l2, I2=0.0).with_payload(mass)
+        assert heavy.lc2 <= l2 and heavy.lc2 == pytest.approx(l2, rel=1e-15)
+        assert heavy.I2 == pytest.approx(0.0, abs=1e-15)
+
+
+def test_parameters_must_be_named():
+    with pytest.raises(ControlInputError, match=r"by name, e\.g\. TwoLinkArm\(m1=1\.0.*"
+                                                r"1 unnamed value\(s\) \(1\.0,\)"):
+        TwoLinkArm(1.0)
+    with pytest.raises(ControlInputError, match=r"the unknown \['mass'\]\. The names are m1"):
+        TwoLinkArm(mass=2.0)
+    assert TwoLinkArm(m1=2.0).m1 == 2.0
+
+
 def test_symbolic_equals_numeric():
     arm = TwoLinkArm(m1=2.0, l2=0.8, lc2=0.3, g=3.0)
     sym = arm.symbolic(numeric=True)

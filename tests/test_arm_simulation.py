@@ -1,5 +1,6 @@
 """ctrlnb.arm.simulate against closed forms, an independent integration, and Lyapunov's V."""
 
+import re
 import warnings
 
 import numpy as np
@@ -22,7 +23,8 @@ from ctrlnb.arm import (
     slotine_li,
     table_markdown,
 )
-from ctrlnb.arm.simulation import _closed_loop
+from ctrlnb.arm.plotting import animate, draw_arm, plot_lyapunov, plot_tracking
+from ctrlnb.arm.simulation import _closed_loop, _divergence_message, _inline_form
 from ctrlnb.errors import ControlInputError
 
 ARM = TwoLinkArm()
@@ -165,6 +167,54 @@ def test_inlined_reference_code_equals_the_callable_path(reference, make):
         np.testing.assert_allclose(inlined(x, tk), called(x, tk), rtol=1e-12, atol=1e-12)
 
 
+class Shifted(JointSinusoid):
+    """Overrides __call__ but inherits JointSinusoid's _symbolic_form."""
+
+    def __call__(self, t):
+        qd, dqd, ddqd = super().__call__(t)
+        return qd + 1.0, dqd, ddqd
+
+
+class SlowQuintic(Quintic):
+    """Overrides the helper Quintic.__call__ uses."""
+
+    def _profile(self, t):
+        return tuple(0.5 * v for v in super()._profile(t))
+
+
+def test_a_subclass_that_overrides_call_is_tracked_as_it_says():
+    # the simulator used to inline the parent's formula: the arm followed JointSinusoid while
+    # res.qd came from Shifted.__call__, so e was -1 throughout
+    res = simulate(ARM, computed_torque(ARM, 100, 20), Shifted(), T, [1.0, 1.0], [0.5, 0.5])
+    assert np.max(np.abs(res.e)) < 1e-6
+    assert _inline_form(Shifted()) is None and _inline_form(SlowQuintic([0, 0], [1, 1])) is None
+    assert _inline_form(Hold([0.1, 0.2])) is JointSinusoid       # Hold keeps the fast path
+    assert _inline_form(REF) is JointSinusoid and _inline_form(lambda t: REF(t)) is None
+
+
+def test_a_reference_that_becomes_nan_is_blamed_not_the_gains():
+    def ref(t):
+        v = np.nan if t > 2.0 else np.sin(t)
+        return np.array([v, 0.0]), np.array([np.cos(t), 0.0]), np.array([-np.sin(t), 0.0])
+
+    res = simulate(ARM, computed_torque(ARM, 100, 20), ref, np.linspace(0, 4, 401), [0, 0],
+                   [1, 0])
+    assert res.diverged and res.t[-1] <= 2.0
+    assert re.search(r"reference returned NaN or infinite values at t = 2\.\d+ s", res.message)
+    assert "exceeded" not in res.message and "gains" not in res.message
+    # a state that becomes NaN by itself is not said to have exceeded the bound either
+    text = _divergence_message(T, 5, np.nan, 1e4, None, [])
+    assert "state became NaN" in text and "without |(q, q')| exceeding" in text
+    assert "exceeded" not in text
+
+
+def test_tolerances_too_small_advise_larger_tolerances():
+    res = simulate(ARM, computed_torque(ARM, 100, 20), REF, T, [0, 0], [0, 0], rtol=1e-20,
+                   atol=1e-20)
+    assert res.diverged and "tolerances too small" in res.message
+    assert "Try larger tolerances" in res.message and "gains" not in res.message
+
+
 def test_compare_under_payload_rows():
     ctls = {"CT": computed_torque(ARM, 100, 20), "SL": slotine_li(ARM, 5, 20)}
     rows = compare_under_payload(ARM, ctls, REF, T, [0.2, -0.3], [0.6, 0.8],
@@ -175,6 +225,44 @@ def test_compare_under_payload_rows():
     assert all(r["peak_error"] >= r["rms_error"] and not r["diverged"] for r in rows)
     text = table_markdown(rows)
     assert text.count("\n") == 5 and text.startswith("| controller | payload |")
+    with pytest.raises(ControlInputError, match="only rtol, atol and blowup .* got 'foo'"):
+        compare_under_payload(ARM, ctls, REF, T, [0, 0], [0, 0], foo=1)
+    # a payload at the tip of a link whose centre of mass is at its tip (lc2 = l2)
+    tip_heavy = TwoLinkArm(l2=0.9, lc2=0.9, I2=0.0)
+    rows = compare_under_payload(tip_heavy, {"CT": computed_torque(tip_heavy, 100, 20)}, REF,
+                                 T, [0, 0], [0, 0], fractions=(0.2,))
+    assert not rows[0]["diverged"]
+
+
+def test_table_markdown_names_the_row_with_other_keys():
+    with pytest.raises(ControlInputError,
+                       match=r"rows\[1\] lacks \['a'\] and has the extra \['b'\]"):
+        table_markdown([{"a": 1}, {"b": 2}])
+    with pytest.raises(ControlInputError, match=r"rows\[2\] lacks \['b'\]\. Give every"):
+        table_markdown([{"a": 1, "b": 2}, {"b": 3, "a": 4}, {"a": 5}])
+    assert table_markdown([{"a": 1, "b": 2}, {"b": 3, "a": 4}]).endswith("| 4 | 3 |")
+
+
+def test_plotting_helpers_check_their_arguments():
+    from matplotlib.figure import Figure
+
+    res = simulate(ARM, slotine_li(ARM, 5, 20), REF, np.linspace(0, 1, 11), [0, 0], [0, 0])
+    ax = Figure().add_subplot()
+    for frames, match in [(0, "must be at least 1; got 0"), (-5, "must be at least 1"),
+                          ("a", "must be a whole number")]:
+        with pytest.raises(ControlInputError, match=r"frames \(the number of frames.*" + match):
+            animate(ARM, res, frames=frames)
+    with pytest.raises(ControlInputError, match=r"one configuration.*shape \(11, 2\).*res\.q\[k\]"):
+        draw_arm(ax, ARM, res.q)
+    with pytest.raises(ControlInputError, match="result must be an ArmSimResult .* got str"):
+        plot_tracking("x")
+    with pytest.raises(ControlInputError, match="result must be an ArmSimResult .* got list"):
+        plot_lyapunov([1, 2])
+    with pytest.raises(ControlInputError, match=r"arm must be a TwoLinkArm \(e\.g\."):
+        animate(None, res)
+    assert draw_arm(ax, ARM, res.q[-1]).get_xdata().shape == (3,)
+    html = animate(ARM, res, frames=3.0, dpi=20, figsize=(1, 1)).to_jshtml()
+    assert len(re.findall(r"frames\[\d+\] = ", html)) == 3
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -185,11 +273,16 @@ def test_compare_under_payload_rows():
     ({"rtol": "a"}, "rtol .* must be a number"),
     ({"atol": None}, "atol .* must be a number"),
     ({"blowup": -1.0}, "blowup must be a finite, positive number"),
+    ({"blowup": 1e160}, r"blowup = 1e\+160 is too large: .* try blowup=1e6"),
     ({"reference": 3.0}, "reference must be a callable"),
     ({"reference": lambda t: (0.0, 0.0, 0.0)}, "three joint vectors"),
     ({"reference": lambda t: 3}, r"three joint vectors .* got a int"),
     ({"reference": lambda t: (np.array([np.nan, 0.0]), np.zeros(2), np.zeros(2))},
      "returned NaN or infinite values at t = 0"),
+    ({"reference": lambda t: (["0", "1"], [0, 0], [0, 0])},
+     r"must return real numbers .* qd must be numbers; got \['0', '1'\]"),
+    ({"reference": lambda t: ([0, 0], np.array([1j, 0]), [0, 0])}, "dqd must be real"),
+    ({"reference": lambda t: ([0, 0], [0, 0], [True, False])}, "ddqd must be numbers"),
     ({"controller": "pd"}, "controller must come from"),
 ])
 def test_bad_inputs(kwargs, match):

@@ -45,7 +45,7 @@ import numpy as np
 import sympy as sp
 
 from .._validate import as_matrix, as_vector, refuse_text
-from ..discrete import is_stable
+from ..discrete import BOUNDARY_RTOL, is_stable
 from ..errors import ControlInputError
 from ..symbolic import as_symbol
 from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_stacks
@@ -138,6 +138,9 @@ def _compiled(kind, module):
 
 def _gain(value, name, *, allow_zero=False):
     """A scalar, a (2,) diagonal or a 2 x 2 gain as a symmetric positive-definite 2 x 2 array."""
+    if value is None:
+        raise ControlInputError(f"{name} is missing (None); give a positive gain, e.g. {name}=10, "
+                                f"[10, 5] (one per joint) or [[10, 0], [0, 5]].")
     if np.ndim(value) == 0:
         K = as_matrix(value, name)[0, 0] * np.eye(2)
     elif np.ndim(value) == 1:
@@ -186,7 +189,8 @@ class Controller:
     model : TwoLinkArm
         The model the controller computes M, C, N from (may differ from the simulated arm).
     gains : dict
-        Gain name -> symmetric positive-definite 2 x 2 array.
+        Gain name -> symmetric positive-definite 2 x 2 array (read-only: build a new controller
+        to change a gain).
     limit : tuple of float or None
         Per-joint torque saturation |tau_i| <= limit_i [N m], or None.
     n_states : int
@@ -306,6 +310,8 @@ def _build(kind, model, gains, limit, n_states=0):
             f"model must be a TwoLinkArm (the model the controller believes in); got "
             f"{type(model).__name__}. Try model=TwoLinkArm() or arm.with_payload(0.2).")
     flat = tuple(float(v) for K in gains.values() for v in K.ravel())
+    for K in gains.values():        # the simulation uses ``flat``: a changed gain would be ignored
+        K.setflags(write=False)
     return Controller(kind=kind, model=model, gains=gains, limit=_limit(limit),
                       n_states=n_states, _args=flat + model.params)
 
@@ -357,8 +363,9 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     -----
     UnstableGainsWarning
         When the PID error dynamics e''' + K_D e'' + K_P e' + K_I e = 0 are not Hurwitz (for
-        scalar or diagonal gains, the Routh condition K_D K_P > K_I fails). A warning, not an
-        error, so the unstable case can be simulated and seen to diverge.
+        scalar or diagonal gains, the Routh condition K_D K_P > K_I fails; for coupled gains the
+        message lists the roots not in Re s < 0). A warning, not an error, so the unstable case
+        can be simulated and seen to diverge.
 
     Notes
     -----
@@ -381,13 +388,25 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     Kp, Kd = _gain(Kp, "Kp"), _gain(Kd, "Kd")
     Ki = np.zeros((2, 2)) if Ki is None else _gain(Ki, "Ki", allow_zero=True)
     n_states = 2 if np.any(Ki != 0) else 0
-    if n_states and not is_stable(_pid_error_matrix(Kp, Kd, Ki)):
+    A = _pid_error_matrix(Kp, Kd, Ki) if n_states else None
+    if n_states and not is_stable(A):
+        if all(np.array_equal(K, np.diag(np.diag(K))) for K in (Kp, Kd, Ki)):
+            test = ("they diverge, or oscillate without decaying when Kd Kp = Ki (Routh: need "
+                    "Kd Kp > Ki, all positive, per joint; got "
+                    f"Kd Kp = {np.round(np.diag(Kd) * np.diag(Kp), 4).tolist()}, "
+                    f"Ki = {np.round(np.diag(Ki), 4).tolist()})")
+        else:                       # coupled joints: no per-joint test, the roots decide
+            lam = np.linalg.eigvals(A)
+            cut = min(float(np.max(lam.real)), -BOUNDARY_RTOL * float(np.max(np.abs(lam))))
+            roots = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" if z.imag else f"{z.real:.4g}"
+                              for z in lam[lam.real >= cut])
+            test = ("with off-diagonal gains the joints are coupled and the per-joint Routh test "
+                    "Kd Kp > Ki does not apply; the roots of the error dynamics include "
+                    f"{roots}, not in Re s < 0 (they diverge, or oscillate without decaying on "
+                    "Re s = 0)")
         warnings.warn(
             "computed_torque: the PID error dynamics s^3 + Kd s^2 + Kp s + Ki are not stable "
-            "with these gains: they diverge, or oscillate without decaying when Kd Kp = Ki "
-            "(Routh: need Kd Kp > Ki, all positive, per joint; got "
-            f"Kd Kp = {np.round(np.diag(Kd) * np.diag(Kp), 4).tolist()}, "
-            f"Ki = {np.round(np.diag(Ki), 4).tolist()}). Lower Ki or raise Kp or Kd.",
+            f"with these gains: {test}. Lower Ki or raise Kp or Kd.",
             UnstableGainsWarning, stacklevel=2)
     return _build("computed_torque", model, {"Kp": Kp, "Kd": Kd, "Ki": Ki}, limit, n_states)
 

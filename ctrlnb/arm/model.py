@@ -361,6 +361,15 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
     I2: float = 1.0 / 12.0
     g: float = 9.81
 
+    def __new__(cls, *args, **kwargs):     # the dataclass __init__ is keyword-only: say so
+        unknown = [k for k in kwargs if k not in PARAMETER_NAMES]
+        if args or unknown:
+            given = f"{len(args)} unnamed value(s) {args}" if args else f"the unknown {unknown}"
+            raise ControlInputError(
+                f"TwoLinkArm takes its parameters by name, e.g. TwoLinkArm(m1=1.0, l2=0.8); got "
+                f"{given}. The names are {', '.join(PARAMETER_NAMES)}.")
+        return super().__new__(cls)
+
     def __post_init__(self):
         units = {"m": " [kg]", "l": " [m]", "I": " [kg m^2]", "g": " [m/s^2]"}
         for f in fields(self):
@@ -411,7 +420,8 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         """
         mp = _positive("payload mass", mass, allow_zero=True, unit=" [kg]")
         m2 = self.m2 + mp
-        lc2 = (self.m2 * self.lc2 + mp * self.l2) / m2
+        # at most l2, as in exact arithmetic: rounding must not put it past the tip (lc2 = l2)
+        lc2 = min((self.m2 * self.lc2 + mp * self.l2) / m2, self.l2)
         I2 = self.I2 + self.m2 * (self.lc2 - lc2) ** 2 + mp * (self.l2 - lc2) ** 2
         return replace(self, m2=m2, lc2=lc2, I2=I2)
 

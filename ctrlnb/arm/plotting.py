@@ -8,13 +8,28 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import whole_number
 from ..errors import ControlInputError
 from ..plotting import short_ticks
+from .model import TwoLinkArm, joint_values
+from .simulation import ArmSimResult
 
 __all__ = ["tracking_layout", "update_tracking", "plot_tracking", "plot_lyapunov",
            "draw_arm", "animate"]
 
 _JOINT_COLORS = ("C0", "C1")
+
+
+_KINDS = {ArmSimResult: "an ArmSimResult (what simulate(arm, controller, reference, t, q0, "
+                        "dq0) returns)",
+          TwoLinkArm: "a TwoLinkArm (e.g. TwoLinkArm())"}
+
+
+def _need(value, kind, name):
+    """ControlInputError unless ``value`` is a ``kind`` (an ArmSimResult or a TwoLinkArm)."""
+    if not isinstance(value, kind):
+        raise ControlInputError(f"{name} must be {_KINDS[kind]}; got {type(value).__name__} "
+                                f"{value!r:.40}.")
 
 
 def _figure(fig, figsize):
@@ -107,6 +122,7 @@ def update_tracking(art: dict, result, text: str = "", t_end: float | None = Non
     >>> art["text"].get_text(), len(art["e"][0].get_xdata())
     ('PD', 51)
     """
+    _need(result, ArmSimResult, "result")
     t = result.t
     if "q" in art:
         for j in range(2):
@@ -135,6 +151,7 @@ def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6))
     >>> len(plot_tracking(res, title="Slotine-Li").axes)
     3
     """
+    _need(result, ArmSimResult, "result")
     fig = _figure(fig, figsize)
     art = tracking_layout(fig)
     text = f"RMS error {result.rms_error():.2e} rad, peak torque {result.peak_torque():.1f} N m"
@@ -158,6 +175,7 @@ def plot_lyapunov(result, ax=None, label: str | None = None, *, log: bool = True
     >>> plot_lyapunov(res).get_yscale()
     'log'
     """
+    _need(result, ArmSimResult, "result")
     if result.V is None:
         raise ControlInputError(
             "this result has no V(t): only slotine_li and passivity_based define one.")
@@ -186,6 +204,13 @@ def draw_arm(ax, arm, q, **style):
     >>> line.get_xdata().tolist()
     [0.0, 1.0, 2.0]
     """
+    _need(arm, TwoLinkArm, "arm")
+    q, stacked = joint_values(q, "q")
+    if stacked:
+        raise ControlInputError(
+            f"draw_arm draws one configuration: q must be 2 joint angles, shape (2,); got a stack "
+            f"of shape {q.shape}. For sample k of a result pass res.q[k] (res.q[-1] is the last); "
+            "to show the motion use animate(arm, res).")
     elbow, tip = arm.positions(q)
     kw = {"marker": "o", "lw": 3, "color": "C0"} | style
     (line,) = ax.plot([0.0, elbow[0], tip[0]], [0.0, elbow[1], tip[1]], **kw)
@@ -225,10 +250,13 @@ def animate(arm, result, frames: int = 60, dpi: float = 60, figsize=(4, 4), inte
     >>> "<script" in anim.to_jshtml()
     True
     """
+    _need(arm, TwoLinkArm, "arm")
+    _need(result, ArmSimResult, "result")
+    frames = whole_number(frames, "frames (the number of frames, e.g. 60)", minimum=1)
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
 
-    idx = np.unique(np.linspace(0, len(result.t) - 1, int(frames)).round().astype(int))
+    idx = np.unique(np.linspace(0, len(result.t) - 1, frames).round().astype(int))
     fig = plt.figure(figsize=figsize, dpi=dpi)
     ax = fig.add_subplot()
     reach = arm.l1 + arm.l2

@@ -5,7 +5,8 @@ Every reference is a callable ``ref(t) -> (qd, dqd, ddqd)``: for a scalar ``t`` 
 into its generated code when the reference provides two private hooks: the classmethod
 ``_symbolic_form(t)`` (the six expressions qd1, qd2, dqd1, dqd2, ddqd1, ddqd2 in ``t`` and
 the list of parameter symbols) and the property ``_values`` (this instance's numbers for
-those symbols); any other callable is called.
+those symbols), and its ``__call__`` is the one ``_symbolic_form`` describes (a subclass that
+overrides ``__call__`` but not ``_symbolic_form`` is called); any other callable is called.
 """
 
 from __future__ import annotations

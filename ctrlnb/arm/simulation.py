@@ -1,16 +1,17 @@
 """Closed-loop simulation of the two-link arm under a tracking controller, fast enough for sliders.
 
 The inner loop is one generated scalar Python function for the whole closed loop: the reference
-(inlined when it is a :class:`JointSinusoid` or :class:`Quintic`, called otherwise), the
-controller's law on its model, the saturation, and the arm's forward dynamics, all from the one
-symbolic derivation, with common subexpressions eliminated and ``math``-module calls only (no
-small NumPy arrays). ``scipy.integrate.odeint`` (LSODA, little per-call overhead) integrates
-it. Torques, errors and V(t) are computed afterwards, vectorised on the output grid, with code
-lambdified from the same expressions.
+(inlined when it is a :class:`JointSinusoid` or :class:`Quintic`, or a subclass that keeps their
+``__call__``; called otherwise), the controller's law on its model, the saturation, and the arm's
+forward dynamics, all from the one symbolic derivation, with common subexpressions eliminated and
+``math``-module calls only (no small NumPy arrays). ``scipy.integrate.odeint`` (LSODA, little
+per-call overhead) integrates it. Torques, errors and V(t) are computed afterwards, vectorised on
+the output grid, with code lambdified from the same expressions.
 """
 
 from __future__ import annotations
 
+import inspect
 import math
 import warnings
 from collections.abc import Mapping
@@ -22,7 +23,7 @@ import sympy as sp
 from scipy.integrate import ODEintWarning, odeint
 from sympy.printing.pycode import pycode
 
-from .._validate import as_vector, positive_scalar, whole_number
+from .._validate import as_vector, positive_scalar, real_array, whole_number
 from ..errors import ControlInputError
 from ..simulate import _tolerances
 from .controllers import Controller, _symbolic_law
@@ -55,7 +56,8 @@ class ArmSimResult:
     z : ndarray, shape (k, 2), or None
         The PID integral state int (q_d - q) dt.
     diverged : bool
-        True if the state left the bound ``blowup`` (or the integrator failed) before the end.
+        True if the state left the bound ``blowup`` or became NaN (or the integrator failed)
+        before the end.
     message : str
         What happened, in words.
     """
@@ -124,11 +126,34 @@ class ArmSimResult:
 
 
 def _scalar_reference(reference):
-    """Wrap a plain callable reference to return six Python floats."""
+    """Wrap a plain callable reference to return six Python floats.
+
+    ``slow.not_finite`` lists the first time the reference returned NaN or an infinity: the
+    integrator calls it between the output times too, where nothing else would see it.
+    """
     def slow(t):
         qd, dqd, ddqd = reference(t)
-        return tuple(np.concatenate([np.ravel(qd), np.ravel(dqd), np.ravel(ddqd)]).tolist())
+        values = tuple(np.concatenate([np.ravel(qd), np.ravel(dqd), np.ravel(ddqd)]).tolist())
+        if not slow.not_finite and not all(map(math.isfinite, values)):
+            slow.not_finite.append(t)
+        return values
+    slow.not_finite = []
     return slow
+
+
+def _inline_form(reference):
+    """The class whose ``_symbolic_form`` gives ``reference``'s numbers, or None (call it).
+
+    A subclass that overrides ``__call__`` (or a method it uses, such as ``Quintic._profile``)
+    but inherits ``_symbolic_form`` computes other numbers than that formula: it is called.
+    """
+    cls = type(reference)
+    owner = next((k for k in cls.__mro__ if "_symbolic_form" in vars(k)), None)
+    if owner is None:
+        return None
+    numeric = [n for n, v in vars(owner).items()
+               if inspect.isfunction(v) and (n == "__call__" or not n.startswith("__"))]
+    return owner if all(getattr(cls, n) is getattr(owner, n) for n in numeric) else None
 
 
 def _grid_reference(reference, t):
@@ -153,11 +178,17 @@ def _check_reference(reference, t0):
             f"reference must be a callable ref(t) -> (qd, dqd, ddqd); got "
             f"{type(reference).__name__}. Try ctrlnb.arm.JointSinusoid() or Quintic(...).")
     out = reference(t0)
-    try:
-        values = [np.asarray(a, dtype=float) for a in out]
-    except (TypeError, ValueError):
-        values = None
-    if values is None or len(values) != 3 or any(v.shape != (2,) for v in values):
+    values = None
+    if (isinstance(out, tuple | list) or np.ndim(out) == 2) and len(out) == 3:
+        try:
+            values = [real_array(a, name) for a, name in zip(out, ("qd", "dqd", "ddqd"),
+                                                             strict=True)]
+        except ControlInputError as err:
+            raise ControlInputError(
+                f"reference(t) must return real numbers (qd, dqd, ddqd); at t = {t0:g}, {err} "
+                "Return floats, without quotes, True/False or complex parts, e.g. "
+                "np.array([0.0, 1.0]).") from None
+    if values is None or any(v.shape != (2,) for v in values):
         shapes = ([np.shape(a) for a in out] if isinstance(out, (tuple, list))
                   else f"a {type(out).__name__}")
         raise ControlInputError(
@@ -253,14 +284,48 @@ def _closed_loop_code(kind, limited, integral, reference_form=None):
 
 
 def _closed_loop(arm, controller, reference, blowup):
-    """The closed-loop right-hand side x' = f(x, t) for odeint (generated scalar code)."""
+    """The closed-loop right-hand side x' = f(x, t) for odeint (generated scalar code).
+
+    ``rhs.reference_not_finite`` lists the first time a called reference returned NaN or an
+    infinity (empty if it never did, or if the reference is inlined).
+    """
     limited = controller.limit is not None
-    form = type(reference) if hasattr(type(reference), "_symbolic_form") else None
+    form = _inline_form(reference)
     make = _closed_loop_code(controller.kind, limited, controller.n_states == 2, form)
     consts = controller._args + arm.params + (controller.limit if limited else ())
+    bound = float(blowup) * float(blowup)
     if form is not None:
-        return make(None, float(blowup) ** 2, *consts, *reference._values)
-    return make(_scalar_reference(reference), float(blowup) ** 2, *consts)
+        rhs = make(None, bound, *consts, *reference._values)
+        rhs.reference_not_finite = []        # an inlined reference has finite parameters
+        return rhs
+    slow = _scalar_reference(reference)
+    rhs = make(slow, bound, *consts)
+    rhs.reference_not_finite = slow.not_finite
+    return rhs
+
+
+def _divergence_message(t, n, size, blowup, solver, reference_not_finite):
+    """Why the run stopped at output row ``n`` (``size`` = |(q, q')| there; ``solver`` the
+    integrator's message if it gave up there, else None): the reference or the state became
+    NaN, the state left the bound, or the integrator failed."""
+    where = f"results stop at t = {t[n - 1]:g} s."
+    if reference_not_finite and (solver or not np.isfinite(size)):
+        return (f"diverged: the reference returned NaN or infinite values at t = "
+                f"{reference_not_finite[0]:g} s, so the state stopped being finite; {where} "
+                "Check the reference function near that time.")
+    if solver:
+        advice = ("Try larger tolerances, e.g. the defaults rtol=1e-8, atol=1e-10."
+                  if "tolerances too small" in solver
+                  else "Try smaller gains, a smaller reference or a larger torque limit.")
+        return (f"diverged: the integrator failed ({solver}) near t = {t[n]:g} s; {where} "
+                f"{advice}")
+    if np.isnan(size):
+        return (f"diverged: the state became NaN (not a number) near t = {t[n]:g} s without "
+                f"|(q, q')| exceeding blowup = {blowup:g}; {where} A term of the closed loop "
+                "was not finite: check for gains, a reference or a blowup so large that the "
+                "torques overflow.")
+    return (f"diverged: |(q, q')| exceeded {blowup:g} near t = {t[n]:g} s; {where} Try smaller "
+            "gains, a smaller reference or a larger torque limit.")
 
 
 def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
@@ -282,7 +347,8 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     rtol, atol : float
         Integrator tolerances (LSODA through ``scipy.integrate.odeint``).
     blowup : float, default 1e4
-        The simulation counts as diverged once |(q, q')| (the Euclidean norm) exceeds this.
+        The simulation counts as diverged once |(q, q')| (the Euclidean norm) exceeds this
+        (below about 1e154, so that its square is a float).
 
     Returns
     -------
@@ -323,6 +389,11 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     q0, dq0 = as_vector(q0, "q0", size=2, per="joint"), as_vector(dq0, "dq0", size=2, per="joint")
     rtol, atol = _tolerances(rtol, atol)
     blowup = positive_scalar(blowup, "blowup")
+    if not math.isfinite(blowup * blowup):
+        raise ControlInputError(
+            f"blowup = {blowup:g} is too large: the simulator compares |(q, q')|^2 with "
+            "blowup^2, which must be a finite number (blowup below about 1e154). The default "
+            "1e4 already marks a run that has left any physical range; try blowup=1e6.")
     _check_reference(reference, t[0])
     size0 = float(np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)))
     if size0 >= blowup:
@@ -334,28 +405,20 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     with warnings.catch_warnings():         # a failure is reported in .message instead
         warnings.simplefilter("ignore", ODEintWarning)
         x, info = odeint(rhs, x0, t, rtol=rtol, atol=atol, full_output=True, mxstep=50000)
-    size = np.sqrt(np.sum(x[:, :4] ** 2, axis=1))
-    good = np.isfinite(size) & (size < blowup)
     failed = info["message"] != "Integration successful."
+    stop = t.size
     if failed:      # odeint leaves the rows after a failure unset; tcur[i] >= t[i+1] marks success
         reached = np.append(info["tcur"] >= t[1:], False)
-        good[1 + int(np.argmin(reached)):] = False
+        stop = 1 + int(np.argmin(reached))
+        x[stop:] = np.nan
+    size = np.sqrt(np.sum(x[:, :4] ** 2, axis=1))
+    good = np.isfinite(size) & (size < blowup)
     n = t.size if good.all() else max(int(np.argmin(good)), 1)
     diverged = n < t.size
     message = f"simulated {t[0]:g} to {t[-1]:g} s"
     if diverged:
-        blew_up = not (np.isfinite(size[n]) and size[n] < blowup)
-        reason = (f"|(q, q')| exceeded {blowup:g}" if blew_up
-                  else f"the integrator failed ({info['message'].strip()})")
-        near = np.linspace(t[n - 1], t[min(n + 1, t.size - 1)], 9)   # where the solver was
-        with np.errstate(all="ignore"):
-            values = [np.asarray(v, dtype=float) for tk in near for v in reference(float(tk))]
-        advice = "Try smaller gains, a smaller reference or a larger torque limit."
-        if not all(np.all(np.isfinite(v)) for v in values):
-            reason = "the reference returned NaN or infinite values"
-            advice = "Check the reference function near that time."
-        message = (f"diverged: {reason} near t = {t[n]:g} s; results stop at t = {t[n - 1]:g} s. "
-                   f"{advice}")
+        solver = info["message"].strip() if n == stop else None
+        message = _divergence_message(t, n, size[n], blowup, solver, rhs.reference_not_finite)
     t, x = t[:n], x[:n]
     q, dq = x[:, :2], x[:, 2:4]
     z = x[:, 4:6] if controller.n_states else None
@@ -386,7 +449,7 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
     fractions : sequence of float
         Payload masses as fractions of ``arm.m2`` (a point mass at the tip of link 2).
     **options :
-        Passed to :func:`simulate` (rtol, atol).
+        Passed to :func:`simulate`: ``rtol``, ``atol``, ``blowup``.
 
     Returns
     -------
@@ -415,6 +478,11 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
         raise ControlInputError(f"fractions must be a list of payload fractions of m2, e.g. "
                                 f"(0.0, 0.25, 0.5); got {fractions!r}.")
     fractions = [positive_scalar(f, "each payload fraction", allow_zero=True) for f in fractions]
+    unknown = [k for k in options if k not in ("rtol", "atol", "blowup")]
+    if unknown:
+        raise ControlInputError(
+            f"compare_under_payload passes only rtol, atol and blowup on to simulate; got "
+            f"{', '.join(map(repr, unknown))}. Check the spelling, e.g. rtol=1e-8.")
     if not fractions:
         raise ControlInputError("fractions is empty; give at least one payload fraction of m2, "
                                 "e.g. (0.0, 0.5).")
@@ -449,6 +517,14 @@ def table_markdown(rows, digits=4) -> str:
     if not rows:
         return ""
     keys = list(rows[0])
+    for i, row in enumerate(rows):
+        missing, extra = [k for k in keys if k not in row], [k for k in row if k not in keys]
+        if missing or extra:
+            problems = ([f"lacks {missing}"] if missing else []) + (
+                [f"has the extra {extra}"] if extra else [])
+            raise ControlInputError(
+                f"table_markdown needs the same keys in every row (the columns of rows[0]: "
+                f"{keys}); rows[{i}] {' and '.join(problems)}. Give every row the same keys.")
 
     def fmt(v):
         if isinstance(v, bool) or not isinstance(v, (int, float)):
