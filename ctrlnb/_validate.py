@@ -39,6 +39,41 @@ def holds_text(raw) -> bool:
         isinstance(v, _NOT_NUMBERS) for v in raw.flat))
 
 
+def _too_large(name: str) -> str:
+    """The message for a number beyond floating point (a Python int such as 10**400)."""
+    return (f"{name} holds a number too large for floating point (a Python integer such as "
+            "10**400; the largest float is about 1.8e308). Check how it was computed, or "
+            "rescale it (other units).")
+
+
+def _ragged(name: str, value) -> str:
+    return (f"{name} has rows of different lengths ({value!r:.60}), so it is not an array. "
+            "Give every row the same number of entries: e.g. [[1, 2], [3, 4]], not "
+            "[[1, 2], [3]].")
+
+
+def ndim(value, name: str) -> int:
+    """``np.ndim(value)``, but a ragged nested list (rows of different lengths), on which numpy
+    raises its own "inhomogeneous shape" ValueError, raises ControlInputError naming ``name``.
+
+    Examples
+    --------
+    >>> from ctrlnb._validate import ndim
+    >>> ndim(4.0, "x_des"), ndim([[4, 0], [1, 0]], "x_des")
+    (0, 2)
+    >>> ndim([[4, 0], [1]], "x_des")
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: x_des has rows of different lengths ([[4, 0], [1]]), ...
+    """
+    if isinstance(value, np.ndarray):
+        return value.ndim
+    try:
+        return np.ndim(value)
+    except ValueError:
+        raise ControlInputError(_ragged(name, value)) from None
+
+
 def _numbers(data) -> np.ndarray:
     """``data`` as a float array, or as a complex one when an entry has an imaginary part.
 
@@ -75,8 +110,11 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     if data is None:
         raise ControlInputError(f"{name} is missing (None); give a matrix of numbers, "
                                 f"e.g. {name} = [[0, 1], [0, 0]].")
+    ndim(data, name)
     try:
         arr = _numbers(data)
+    except OverflowError:
+        raise ControlInputError(_too_large(name)) from None
     except (TypeError, ValueError):
         raise ControlInputError(
             f"{name} must be a matrix of numbers (a nested list or a NumPy array); "
@@ -127,6 +165,8 @@ def real_array(data, name: str) -> np.ndarray:
     cast would drop with only a warning); for callers that reshape themselves."""
     try:
         arr = _numbers(data)
+    except OverflowError:
+        raise ControlInputError(_too_large(name)) from None
     except (TypeError, ValueError):
         raise ControlInputError(f"{name} must be numbers; got {data!r:.60}.") from None
     if np.iscomplexobj(arr):
@@ -177,13 +217,19 @@ def refuse_text(value, name: str) -> None:
         raise ControlInputError(f"{name} must be a number; got {value!r}, a switch value.")
 
 
+def _float(value, name: str) -> float:
+    try:
+        return float(value)
+    except OverflowError:
+        raise ControlInputError(_too_large(name)) from None
+    except (TypeError, ValueError):
+        raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
+
+
 def finite_scalar(value, name: str) -> float:
     """Return ``value`` as a finite float (any sign), or raise ControlInputError naming it."""
     refuse_text(value, name)
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
+    v = _float(value, name)
     if not np.isfinite(v):
         raise ControlInputError(f"{name} must be a finite number; got {v!r}.")
     return v
@@ -196,8 +242,13 @@ def whole_number(value, name: str, *, minimum: int = 0) -> int:
     """
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value.item()
-    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real) or not (
-            math.isfinite(value) and value == int(value)):
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise ControlInputError(f"{name} must be a whole number; got {value!r}.")
+    try:
+        whole = math.isfinite(value) and value == int(value)
+    except OverflowError:
+        raise ControlInputError(_too_large(name)) from None
+    if not whole:
         raise ControlInputError(f"{name} must be a whole number; got {value!r}.")
     if value < minimum:
         raise ControlInputError(f"{name} must be at least {minimum}; got {value!r}.")
@@ -207,10 +258,7 @@ def whole_number(value, name: str, *, minimum: int = 0) -> int:
 def positive_scalar(value, name: str, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a finite positive float, or raise ControlInputError."""
     refuse_text(value, name)
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
+    v = _float(value, name)
     if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         bound = "zero or positive" if allow_zero else "positive"
         raise ControlInputError(f"{name} must be a finite, {bound} number; got {v!r}.")

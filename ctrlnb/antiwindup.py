@@ -43,14 +43,21 @@ Examples
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_matrix, as_vector, finite_scalar, positive_scalar, state_pair
+from ._validate import (
+    as_matrix,
+    as_vector,
+    finite_scalar,
+    ndim,
+    positive_scalar,
+    state_pair,
+    whole_number,
+)
 from .errors import ControlInputError
-from .simulate import SimResult, simulate_nonlinear
+from .simulate import SimResult, _returned, _spread, simulate_nonlinear
 
 __all__ = ["METHODS", "ResponseMetrics", "antiwindup_dynamics",
            "simulate_antiwindup", "response_metrics"]
@@ -85,31 +92,73 @@ class ResponseMetrics:
 def _signal(value, name: str, size: int, *, spread: bool = False):
     """A constant vector or a callable of t -> (callable giving shape (size,), constant or None).
 
-    ``spread=True`` lets one number stand for all ``size`` channels (a disturbance); a state
-    reference must list every state, as a scalar there is ambiguous.
+    ``spread=True`` lets one number stand for all ``size`` channels (a disturbance, as in
+    :func:`ctrlnb.simulate.simulate_feedback`); a state reference must list every state, as a
+    scalar there is ambiguous.
     """
     if callable(value):
+        call, shape = f"{name}(t)", f"{size} number(s) (shape ({size},))"
+
         def fn(t, _f=value):
-            return np.asarray(_f(t), dtype=float).reshape(size)
+            return np.asarray(_returned(_f(t), call, t, shape), dtype=float).reshape(size)
         try:
             first = fn(0.0)
+        except ControlInputError:
+            raise
         except (TypeError, ValueError):
             raise ControlInputError(
-                f"{name}(t) must return {size} number(s); at t = 0 it returned "
-                f"{value(0.0)!r:.60}."
+                f"{name}(t) must return {shape}; at t = 0 it returned {value(0.0)!r:.60}."
             ) from None
         if not np.all(np.isfinite(first)):
             raise ControlInputError(f"{name}(t) returned NaN or infinite values at t = 0: "
                                     f"{first.tolist()}; it must return finite numbers.")
         return fn, None
-    if np.ndim(value) == 0 and not spread and size > 1:
+    if spread:
+        value = _spread(value, size)
+    elif size > 1 and ndim(value, name) == 0:
         raise ControlInputError(
             f"{name} must list all {size} states (a scalar is ambiguous here); got {value!r}. "
             f"For the notes' integrator loop [e_I, x1, x2] and x_des = 4: {name}=[0, 4, 0].")
-    if np.ndim(value) == 0:
-        value = np.full(size, value, dtype=float) if isinstance(value, numbers.Real) else value
-    vec = as_vector(value, name, size=size, per="state" if not spread else "column of E")
+    vec = as_vector(value, name, size=size,
+                    per="state" if not spread else "column of E; E defaults to B, one per input")
     return (lambda t, _v=vec: _v), vec
+
+
+def _indices(integrators, n: int) -> np.ndarray:
+    """The integrator states' indices: distinct whole numbers in 0..n-1 (one, or a list)."""
+    listed = isinstance(integrators, list | tuple | range) or (
+        isinstance(integrators, np.ndarray) and integrators.ndim == 1)
+    items = list(integrators) if listed else [integrators]
+    idx = []
+    for i in items:
+        try:
+            k = whole_number(i, "integrators")
+        except ControlInputError:
+            k = -1
+        if not 0 <= k < n:
+            raise ControlInputError(
+                f"integrators lists the integrator states' indices, whole numbers each in "
+                f"0..{n - 1}; got {integrators!r:.60}. The notes' e_I is state 0: "
+                "integrators=(0,).")
+        idx.append(k)
+    if not idx or len(set(idx)) < len(idx):
+        raise ControlInputError(
+            f"integrators must list at least one state index, each once; got {integrators!r:.60}. "
+            "The notes' e_I is state 0: integrators=(0,).")
+    return np.array(idx)
+
+
+def _back_calculation_gain(A, B, K, K_I, k_aw):
+    """``pinv(K_I) k_aw``; k_aw defaults to the fastest closed-loop pole's |eigenvalue|."""
+    if k_aw is None:
+        k_aw = float(np.max(np.abs(np.linalg.eigvals(A - B @ K))))
+        if not (np.isfinite(k_aw) and k_aw > 0):
+            raise ControlInputError(
+                "k_aw (the back-calculation rate) defaults to the largest |eigenvalue| of A - BK, "
+                f"but that is {k_aw:g} here (every closed-loop pole at 0), so the design gives no "
+                "rate. Give it explicitly, e.g. k_aw=1.0 (1/s: the command relaxes to the limit "
+                "within about 1/k_aw s).")
+    return np.linalg.pinv(K_I) * positive_scalar(k_aw, "k_aw (the back-calculation rate)")
 
 
 def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw):
@@ -117,14 +166,9 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
     limit = positive_scalar(limit, "limit")
-    if method not in METHODS:
-        raise ControlInputError(f"method must be one of {METHODS}; got {method!r}.")
-    idx = np.atleast_1d(np.asarray(integrators, dtype=int))
-    if idx.size == 0 or np.any(idx < 0) or np.any(idx >= n):
-        raise ControlInputError(
-            f"integrators lists the integrator states' indices, each in 0..{n - 1}; got "
-            f"{list(np.atleast_1d(integrators))}. The notes' e_I is state 0: integrators=(0,)."
-        )
+    if not isinstance(method, str) or method not in METHODS:
+        raise ControlInputError(f"method must be one of {METHODS}; got {method!r:.60}.")
+    idx = _indices(integrators, n)
     if np.any(B[idx] != 0):
         raise ControlInputError(
             "the integrator states must not be driven by u directly (rows of B at "
@@ -134,18 +178,16 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
     if disturbance is None:
         dist = None
     else:
-        E = as_matrix(E if E is not None else np.eye(n), "E", rows=n,
-                      rows_of="one per state")
+        E = B if E is None else as_matrix(E, "E", rows=n, rows_of="one per state")
         w, w_const = _signal(disturbance, "disturbance", E.shape[1], spread=True)
 
         def dist(t, _E=E, _w=w):
             return _E @ _w(t)
         dist = (dist, None if w_const is None else E @ w_const)
     K_I = K[:, idx]
-    if k_aw is None:
-        k_aw = float(np.max(np.abs(np.linalg.eigvals(A - B @ K))))
-    k_aw = positive_scalar(k_aw, "k_aw (the back-calculation rate)")
-    return A, B, K, limit, ref, dist, idx, K_I, np.linalg.pinv(K_I) * k_aw
+    back = (_back_calculation_gain(A, B, K, K_I, k_aw) if method == "back-calculation"
+            else None)
+    return A, B, K, limit, ref, dist, idx, K_I, back
 
 
 def antiwindup_dynamics(A, B, K, *, limit, x_ref=None, disturbance=None, E=None,
@@ -217,22 +259,27 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     B : array_like, shape (n, m)
     K : array_like, shape (m, n)
     x0 : array_like, shape (n,)
-    t : array_like, shape (T,)
+    t : array_like, shape (T,) or (T, 1)
         Output times (increasing).
     limit : float
         The actuator limit, ``|u| <= limit``.
     x_ref : array_like of shape (n,) or callable, optional
         The reference state ``z_ref`` (constant, or ``t -> (n,)``); default zero.
     disturbance : float, array_like or callable, optional
-        ``w(t)`` entering as ``E w``; the notes' integrator gets ``-x_des`` through
-        ``E = [[-1], [0], [0]]`` and ``disturbance = x_des``.
+        ``w(t)`` entering as ``E w`` (q numbers, or ``t -> (q,)``); a single number ``d`` stands
+        for ``d`` on every column of E, as in :func:`ctrlnb.simulate.simulate_feedback`. The
+        notes' integrator gets ``-x_des`` through ``E = [[-1], [0], [0]]`` and
+        ``disturbance = x_des``.
     E : array_like, shape (n, q), optional
-        Default identity.
-    integrators : sequence of int, optional
-        Indices of the integrator states (default ``(0,)``, the notes' ``e_I``).
+        Default ``B``: a number ``d`` is then a constant input disturbance,
+        ``z' = A z + B (sat(u) + d)``, the same as in :func:`ctrlnb.simulate.simulate_feedback`.
+    integrators : int or sequence of int, optional
+        Indices of the integrator states, distinct whole numbers in ``0..n-1`` (default
+        ``(0,)``, the notes' ``e_I``).
     method : {"none", "conditional", "back-calculation"}
     k_aw : float, optional
-        Back-calculation rate (1/s). Default: the largest ``|eigenvalue|`` of ``A - BK``.
+        Back-calculation rate (1/s), used only by ``method="back-calculation"``. Default: the
+        largest ``|eigenvalue|`` of ``A - BK`` (if that is 0, give ``k_aw``).
     band : float, optional
         Conditional integration fades out over ``band * limit`` past the limit (default 1e-3).
     max_step, rtol, atol : float, optional

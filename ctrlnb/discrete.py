@@ -13,7 +13,7 @@ from scipy.linalg import expm
 
 from ._validate import as_matrix, as_vector, positive_scalar, state_pair, whole_number
 from .errors import ControlInputError
-from .simulate import SimResult
+from .simulate import SimResult, _check_blowup
 
 __all__ = ["c2d", "is_stable", "is_stable_discrete", "simulate_discrete"]
 
@@ -153,7 +153,8 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     dt : float, optional
         Sampling period, only used for the time axis ``t = dt * k`` (default 1: t is k).
     blowup : float, optional
-        Stop early (``diverged=True``) once any |x_i| exceeds this (default 1e12).
+        Stop early (``diverged=True``) once any |x_i| exceeds this (default 1e12); an ``x0``
+        already that large is refused, as in :func:`ctrlnb.simulate_lti`.
 
     Returns
     -------
@@ -177,7 +178,7 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     x0 = as_vector(x0, "x0", size=n)
     steps = whole_number(steps, "steps (the number of steps k = 1..steps)")
     dt = positive_scalar(dt, "dt")
-    blowup = positive_scalar(blowup, "blowup")
+    blowup = _check_blowup(x0, blowup)
     A_cl = A - B @ K
     X = np.empty((steps + 1, n))
     X[0] = x0

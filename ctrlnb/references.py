@@ -19,7 +19,8 @@ Shapes
   state); calling it gives shape ``(d,)`` or ``(len(t), d)``.
 
 References can be added and scaled: ``Step(1) + 0.5 * Sinusoid(omega=2)`` is a reference, and so is
-``r.diff(2) + 2 * r.diff() + 3 * r`` (the steady-state input of the notes' actuator example).
+``r.diff(2) + 2 * r.diff() + 3 * r`` (the steady-state input of the notes' actuator example);
+dividing by a number scales too (``Step(1) / 2`` is ``Step(0.5)``).
 """
 
 from __future__ import annotations
@@ -131,7 +132,7 @@ class Reference:
         """Return the reference c r(t)."""
         raise NotImplementedError
 
-    # -- arithmetic: sums and scalar multiples stay references (and stay exact) --
+    # -- arithmetic: sums, scalar multiples and quotients stay references (and stay exact) --
     def __add__(self, other):
         if isinstance(other, numbers.Real) and not isinstance(other, bool):
             other = Step(other)
@@ -159,10 +160,18 @@ class Reference:
 
     def __mul__(self, c):
         if isinstance(c, numbers.Real) and not isinstance(c, bool):
-            return self.scaled(float(c))
+            return self.scaled(c)
         return NotImplemented
 
     __rmul__ = __mul__
+
+    def __truediv__(self, c):
+        if not isinstance(c, numbers.Real) or isinstance(c, bool):
+            return NotImplemented
+        c = _finite(c, "the divisor of a reference")
+        if c == 0:
+            raise ControlInputError("a reference cannot be divided by zero; got r / 0.")
+        return self.scaled(1.0 / c)
 
 
 class Step(Reference):

@@ -26,8 +26,11 @@ from scipy.linalg import expm
 
 from ._validate import (
     _numbers,
+    _too_large,
     as_matrix,
     as_vector,
+    finite_scalar,
+    ndim,
     positive_scalar,
     real_array,
     refuse_text,
@@ -87,26 +90,37 @@ class SimResult:
 
 # --------------------------------------------------------------------------- validation helpers
 def _time_grid(t) -> np.ndarray:
+    """t as a strictly increasing 1-D float array; a column (T, 1) is flattened."""
+    example = "Try t = np.linspace(0, 5, 501)."
+    ndim(t, "t")
     try:
-        t = np.asarray(t, dtype=float)
+        if t is None:
+            raise TypeError
+        arr = _numbers(t)
+    except OverflowError:
+        raise ControlInputError(_too_large("t")) from None
     except (TypeError, ValueError):
         raise ControlInputError(
-            f"t must be a 1-D array of sample times; got {type(t).__name__}. "
-            "Try t = np.linspace(0, 5, 501)."
+            f"t must be a 1-D array of sample times (numbers, without quotes or True/False); "
+            f"got {type(t).__name__} {t!r:.60}. {example}"
         ) from None
-    if t.ndim != 1 or t.size == 0:
+    if arr.ndim == 2 and arr.shape[1] == 1:
+        arr = arr[:, 0]               # a column of times, as as_vector takes it elsewhere
+    if arr.ndim != 1 or arr.size == 0:
+        flat = " (for a row of times pass t.ravel())" if arr.ndim == 2 else ""
         raise ControlInputError(
-            f"t must be a non-empty 1-D array of sample times; got shape {t.shape}. "
-            "Try t = np.linspace(0, 5, 501)."
+            f"t must be a non-empty 1-D array (or a column) of sample times; got shape "
+            f"{arr.shape}{flat}. {example}"
         )
-    if not np.all(np.isfinite(t)):
+    if not np.all(np.isfinite(arr)):
         raise ControlInputError("t contains NaN or infinite times; every time must be finite.")
-    if t.size > 1 and np.any(np.diff(t) <= 0):
+    if np.iscomplexobj(arr):
+        raise ControlInputError(f"t must be real times; got complex values. {example}")
+    if arr.size > 1 and np.any(np.diff(arr) <= 0):
         raise ControlInputError(
-            "t must be strictly increasing (each time larger than the one before). "
-            "Try t = np.linspace(0, 5, 501)."
+            f"t must be strictly increasing (each time larger than the one before). {example}"
         )
-    return t
+    return arr
 
 
 def _tolerances(rtol, atol) -> tuple[float, float]:
@@ -144,23 +158,41 @@ _UNSTABLE_HINT = ("The system is probably unstable: check that every closed-loop
                   "of A - BK) has a negative real part.")
 
 
+def _stop_message(t: np.ndarray, kept: int, blowup: float, status: str | None) -> str:
+    """The message of an exact run that stopped at sample ``kept`` (``status`` from _propagate)."""
+    if status is None:
+        return ""
+    if status == "overflow":
+        return (f"Over the step from t = {t[kept - 1]:.4g} to {t[kept]:.4g} s the matrix "
+                f"exponential overflows (the state would grow past 1e308 within one step), so the "
+                f"simulation stopped early ({kept} of {t.size} samples returned). The system is "
+                "unstable: check that every pole (eigenvalue of A, or of A - BK in a loop) has a "
+                "negative real part, or use a shorter time span or a finer grid.")
+    return _diverged_message(t[kept], blowup, kept, t.size, _UNSTABLE_HINT)
+
+
 def _propagate(M: np.ndarray, z0: np.ndarray, t: np.ndarray, n: int, blowup: float,
                inputs=None):
     """z_{k+1} = expm(M dt_k) z_k (+ input terms); stop when |z[:n]| > blowup.
 
     ``inputs`` is None or ``U`` for a first-order hold of U (T, m) in an augmented M.
-    Returns (Z of shape (K, len(z0)) for the kept samples, diverged flag).
+    Returns (Z of shape (K, len(z0)) for the kept samples, status): status is None when every
+    sample was kept, "blowup" when |z[:n]| passed ``blowup`` and "overflow" when ``expm(M dt_k)``
+    itself overflowed (an unstable M over a long step).
     """
     T = t.size
     Z = np.empty((T, z0.size))
     Z[0] = z0
     h = _uniform_step(t)
-    Phi = expm(M * h) if h is not None else None
-    diverged = False
+    status = None
     k = 1
     with np.errstate(over="ignore", invalid="ignore"):
+        Phi = expm(M * h) if h is not None else None
         for k in range(1, T):
             step = Phi if Phi is not None else expm(M * (t[k] - t[k - 1]))
+            if not np.all(np.isfinite(step)):
+                status = "overflow"
+                break
             if inputs is None:
                 z = step @ Z[k - 1]
             else:
@@ -168,12 +200,12 @@ def _propagate(M: np.ndarray, z0: np.ndarray, t: np.ndarray, n: int, blowup: flo
                 aug = np.concatenate([Z[k - 1], U[k - 1], (U[k] - U[k - 1]) / hk])
                 z = (step @ aug)[:z0.size]
             if not np.all(np.isfinite(z[:n])) or np.max(np.abs(z[:n])) > blowup:
-                diverged = True
+                status = "blowup"
                 break
             Z[k] = z
         else:
             k = T
-    return Z[:k], diverged
+    return Z[:k], status
 
 
 # --------------------------------------------------------------------------- signals
@@ -192,6 +224,16 @@ class _Signal:
     def exo_at(self, t0: float):
         S, w0, L = self.exo
         return S, (expm(S * t0) @ w0 if S.size else w0), L
+
+
+def _returned(value, call: str, tt, shape: str):
+    """``value``, what the user's function returned for ``call`` (e.g. "u(t)"), unless it is
+    None (a function without a ``return``, or one that returns nothing on some branch)."""
+    if value is None:
+        raise ControlInputError(
+            f"{call} returned None (no numbers) at t = {np.max(tt):.4g}; it must return "
+            f"{shape}. Check that every branch of the function ends in a return.")
+    return value
 
 
 def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
@@ -220,20 +262,21 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
             )
         return _Signal(dim, obj, obj.exosystem())
     if callable(obj):
+        call, shape = f"{name}(t)", f"{dim} number(s) (shape ({dim},), e.g. return {[0.0] * dim})"
         try:
-            first = real_array(obj(t0), f"{name}(t)")
+            first = obj(t0)
+            first = first if first is None else real_array(first, f"{name}(t)")
         except (TypeError, ValueError) as exc:
             raise ControlInputError(
                 f"{name} was called as {name}(t) and did not return numbers: {exc}"
             ) from exc
-        if first.size != dim:
+        if _returned(first, call, t0, shape).size != dim:
             raise ControlInputError(
-                f"{name}(t) must return {dim} number(s) (shape ({dim},)); at t = {t0:g} it "
-                f"returned shape {first.shape}."
+                f"{name}(t) must return {shape}; at t = {t0:g} it returned shape {first.shape}."
             )
 
         def value(tt, f=obj):
-            v = np.asarray(f(tt), dtype=float).reshape(dim)
+            v = np.asarray(_returned(f(tt), call, tt, shape), dtype=float).reshape(dim)
             if not np.all(np.isfinite(v)):               # the solver would only say it failed
                 raise ControlInputError(
                     f"{name}(t) returned NaN or infinite values at t = {np.max(tt):.4g} "
@@ -244,13 +287,21 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
         value(t0)                        # the first NaN says so now, not in the solver's step
         return _Signal(dim, value)
     # a constant
-    if np.ndim(obj) == 0:
+    if ndim(obj, name) == 0:
         refuse_text(obj, name)                     # x_ref=True: name x_ref, not Step's level
     if isinstance(obj, numbers.Real) and state:
         from .references import Step
         return _signal(Step(obj), dim, name, state=True, t0=t0)
     const = as_vector(obj, name, size=dim, per="state" if state else "channel")
     return _Signal(dim, lambda _t: const, (np.zeros((1, 1)), np.ones(1), const[:, None]))
+
+
+def _spread(disturbance, columns: int):
+    """A single number as that number on each of the ``columns`` columns of E, else unchanged."""
+    if isinstance(disturbance, numbers.Real) or (isinstance(disturbance, np.ndarray)
+                                                 and disturbance.ndim == 0):
+        return np.full(columns, finite_scalar(disturbance, "disturbance"))
+    return disturbance
 
 
 # --------------------------------------------------------------------------- simulators
@@ -263,7 +314,7 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
     B : array_like, shape (n, m)
     x0 : array_like, shape (n,)
         State at ``t[0]``.
-    t : array_like, shape (T,)
+    t : array_like, shape (T,) or (T, 1)
         Strictly increasing sample times.
     u : None, array_like, Reference, VectorReference or callable, optional
         - None: free response.
@@ -274,7 +325,9 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
           sum of them (m = 1), or a ``stack(...)`` of m of them: exact, through the exosystem.
         - a callable ``u(t) -> (m,)``: sampled on the grid, then first-order hold.
     blowup : float, optional
-        Stop (``diverged=True``) once any |x_i| exceeds this (default 1e6).
+        Stop (``diverged=True``) once any |x_i| exceeds this (default 1e6), or when the matrix
+        exponential of one step overflows (an unstable system over a long step); ``message``
+        says which.
 
     Returns
     -------
@@ -309,6 +362,7 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
 
     grid_input = None
     if u is not None and not isinstance(u, (Reference, VectorReference)) and not callable(u):
+        ndim(u, "u")
         try:
             arr = _numbers(u) if not isinstance(u, numbers.Real) else None
         except (TypeError, ValueError):
@@ -347,7 +401,7 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
         M[:n, :n] = A
         M[:n, n:n + m] = B
         M[n:n + m, n + m:] = np.eye(m)
-        Z, diverged = _propagate(M, x0, t, n, blowup, inputs=grid_input)
+        Z, status = _propagate(M, x0, t, n, blowup, inputs=grid_input)
         X, U = Z[:, :n], grid_input[:Z.shape[0]]
     else:
         sig = _signal(u, m, "u", state=False, t0=t[0])
@@ -357,11 +411,10 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
         M[:n, :n] = A
         M[:n, n:] = B @ L
         M[n:, n:] = S
-        Z, diverged = _propagate(M, np.concatenate([x0, w0]), t, n, blowup)
+        Z, status = _propagate(M, np.concatenate([x0, w0]), t, n, blowup)
         X, U = Z[:, :n], Z[:, n:] @ L.T
     k = X.shape[0]
-    message = _diverged_message(t[k], blowup, k, T, _UNSTABLE_HINT) if diverged else ""
-    return SimResult(t[:k], X, U, diverged, message)
+    return SimResult(t[:k], X, U, status is not None, _stop_message(t, k, blowup, status))
 
 
 def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str = "RK45",
@@ -375,11 +428,14 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
         ``f(t, x) -> (n,)``, the right-hand side.
     x0 : array_like, shape (n,)
         State at ``t[0]``.
-    t : array_like, shape (T,)
+    t : array_like, shape (T,) or (T, 1)
         Strictly increasing output times (the solution is reported exactly there).
     max_step : float, optional
-        Largest solver step. Default: the smallest spacing of ``t``, so that a short pulse in an
-        input is not stepped over.
+        Largest solver step. Default: the typical (median) spacing of ``t`` (on a uniform grid,
+        its step), so that the solver does not step over a feature of an input that the grid
+        samples, such as a short pulse. A median, not the smallest spacing: one close pair of
+        samples, or a logarithmic grid, would otherwise make every step tiny and a simple run
+        crawl. To resolve a feature narrower than the grid's spacing, pass ``max_step``.
     blowup : float, optional
         Stop once any |x_i| exceeds this (default 1e6): an unstable closed loop ends in a fraction
         of a second instead of overflowing.
@@ -424,7 +480,10 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
         max_step = positive_scalar(max_step, "max_step")
     n, T = x0.size, t.size
     try:
-        first = np.asarray(f(t[0], x0), dtype=float)
+        first = _returned(f(t[0], x0), "f(t, x)", t[0], f"{n} derivative(s) (shape ({n},))")
+        first = np.asarray(first, dtype=float)
+    except ControlInputError:
+        raise
     except (TypeError, ValueError) as exc:
         raise ControlInputError(f"f(t, x) must return {n} number(s); at t = {t[0]:g} it did "
                                 f"not ({exc}).") from exc
@@ -439,10 +498,9 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
         )
     if T == 1:
         return SimResult(t, x0[None, :].copy(), np.zeros((1, 0)))
-    if max_step is None:
-        max_step = float(np.min(np.diff(t)))
-    else:
-        max_step = positive_scalar(max_step, "max_step")
+    if max_step is None:                # (on a uniform grid the smallest spacing, as it was)
+        spacing = np.diff(t)
+        max_step = float(np.min(spacing) if _uniform_step(t) is not None else np.median(spacing))
 
     def fun(tt, x):
         return np.asarray(f(tt, x), dtype=float).reshape(n)
@@ -453,13 +511,16 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     start = time.perf_counter()
     with np.errstate(over="ignore", invalid="ignore"):
         solver = _SOLVERS[method](fun, t[0], x0, t[-1], max_step=max_step, rtol=rtol, atol=atol)
+        steps = 0
         while solver.status == "running":
             status_msg = solver.step()
+            steps += 1
             if solver.status == "failed":
                 diverged = True
                 message = (f"The {method} solver failed near t = {solver.t:.4g} s ({status_msg}); "
                            f"{filled} of {T} samples returned. The state may be blowing up, or "
-                           "the system is stiff: try method='Radau'.")
+                           "f may change abruptly there; for a stiff system (very different "
+                           "time scales) try method='Radau'.")
                 break
             j = int(np.searchsorted(t, solver.t, side="right"))
             vals = solver.dense_output()(t[filled:j]).T if j > filled else np.empty((0, n))
@@ -480,8 +541,10 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
                 diverged = True
                 message = (f"The simulation took longer than max_wall_time = {max_wall_time:g} s "
                            f"and stopped at t = {solver.t:.4g} s ({filled} of {T} samples "
-                           "returned). Very large gains make the system stiff: try "
-                           "method='Radau', or smaller gains.")
+                           f"returned) after {steps} solver steps with max_step = {max_step:.3g} "
+                           "s. If max_step is tiny next to the span of t, raise it; if the "
+                           "steps are much smaller than max_step, the system is stiff (very "
+                           "different time scales, e.g. very large gains): try method='Radau'.")
                 break
     return SimResult(t[:filled], out[:filled], np.zeros((filled, 0)), diverged, message)
 
@@ -499,7 +562,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         State-feedback gain (a 1-D K is a row).
     x0 : array_like, shape (n,)
         State at ``t[0]``.
-    t : array_like, shape (T,)
+    t : array_like, shape (T,) or (T, 1)
         Strictly increasing sample times.
     x_ref : optional
         Desired state x_ref(t), shape (n,) at each t. One of: None (regulator, x_ref = 0);
@@ -512,9 +575,11 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         Feed-forward input, m channels: None, numbers, a reference (m = 1), ``stack(...)`` or a
         callable ``u_ff(t) -> (m,)``.
     disturbance : optional
-        The signal w(t) entering as ``E w``: same kinds as ``u_ff`` with E's number of columns.
-        For the integrator of :func:`~ctrlnb.tracking.augment_integrator` pass the reference r
-        here with ``E=B_ref``.
+        The signal w(t) entering as ``E w``: same kinds as ``u_ff`` with E's number of columns,
+        and a single number ``d`` stands for ``d`` on every column. With the default ``E = B``
+        a number is a constant input disturbance, ``x' = A x + B (sat(u) + d)`` (as in
+        :func:`~ctrlnb.antiwindup.simulate_antiwindup`). For the integrator of
+        :func:`~ctrlnb.tracking.augment_integrator` pass the reference r here with ``E=B_ref``.
     limit : float, optional
         Actuator limit: the plant receives ``saturate(u, limit)``.
     E : array_like, shape (n, p), optional
@@ -570,14 +635,14 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     rtol, atol = _tolerances(rtol, atol)
     r = _signal(x_ref, n, "x_ref", state=True, t0=t[0])
     ff = _signal(u_ff, m, "u_ff", state=False, t0=t[0])
-    d = _signal(disturbance, E.shape[1], "disturbance", state=False, t0=t[0])
+    d = _signal(_spread(disturbance, E.shape[1]), E.shape[1], "disturbance", state=False,
+                t0=t[0])
     exact_ok = limit is None and all(s.exo is not None for s in (r, ff, d))
     if method == "exact" and not exact_ok:
         raise ControlInputError(
             "method='exact' needs no limit and only constant/Step/Sinusoid signals (or sums and "
             "stacks of them); use method='auto' for saturation or callable signals."
         )
-    T = t.size
 
     if exact_ok and method in ("auto", "exact"):
         blocks = [s.exo_at(t[0]) for s in (r, ff, d)]
@@ -591,12 +656,11 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         M[:n, n:] = np.hstack([B @ K @ Lr, B @ Lf, E @ Ld])
         M[n:, n:] = S_big
         z0 = np.concatenate([x0, *(b[1] for b in blocks)])
-        Z, diverged = _propagate(M, z0, t, n, blowup)
+        Z, status = _propagate(M, z0, t, n, blowup)
         X = Z[:, :n]
         U = Z[:, n:] @ U_w.T - X @ K.T
         k = X.shape[0]
-        message = _diverged_message(t[k], blowup, k, T, _UNSTABLE_HINT) if diverged else ""
-        return SimResult(t[:k], X, U, diverged, message, U)
+        return SimResult(t[:k], X, U, status is not None, _stop_message(t, k, blowup, status), U)
 
     def command(tt, x):
         return ff.value1(tt) - K @ (x - r.value1(tt))

@@ -146,10 +146,47 @@ def test_reference_and_disturbance_errors_say_what_to_give():
         sim(x_ref=[4.0, 0.0])
     with pytest.raises(ControlInputError, match=r"one per column of E"):
         sim(x_ref=[0, 4, 0], disturbance=[1.0, 2.0], E=E)
-    with pytest.raises(ControlInputError, match=r"disturbance\(t\) returned NaN"):
+    with pytest.raises(ControlInputError, match=r"disturbance\(t\) returned None \(no numbers"):
         sim(x_ref=[0, 4, 0], disturbance=lambda t: None, E=E)
     with pytest.raises(ControlInputError, match=r"x_ref\(t\) returned NaN"):
         sim(x_ref=lambda t: [0.0, np.nan, 0.0])
     # one number stands for every channel of a disturbance
     spread = sim(x_ref=[0, 4, 0], disturbance=4.0, E=np.hstack([E, 0 * E]))
     np.testing.assert_allclose(spread.x, sim(x_ref=[0, 4, 0], disturbance=4.0, E=E).x)
+
+
+def test_integrators_must_be_whole_state_indices():
+    for bad in (0.9, "0", None, "abc", np.nan, np.inf, {0: 1}, 10 ** 400, True, [0, 0], [],
+                [0, -1], (0.5,)):
+        with pytest.raises(ControlInputError, match=r"integrators .* state 0: integrators=\(0,\)"):
+            simulate_antiwindup(A, B, K, np.zeros(3), T, limit=10, integrators=bad)
+    ref = run(2.0, "conditional")
+    for good in (0, 0.0, np.array([0]), [np.int64(0)]):
+        np.testing.assert_array_equal(run(2.0, "conditional", integrators=good).x, ref.x)
+
+
+def test_method_must_be_a_name():
+    with pytest.raises(ControlInputError, match=r"method must be one of .* got array"):
+        run(2.0, np.ones(3))
+
+
+def test_k_aw_is_derived_only_for_back_calculation():
+    # every closed-loop pole at 0: there is no default rate, but only back-calculation needs one
+    A0, B0, K0 = [[0, 1], [0, 0]], [0, 1], [[0, 0]]
+    t = np.linspace(0, 1, 11)
+    for m in ("none", "conditional"):
+        assert not simulate_antiwindup(A0, B0, K0, [0, 0], t, limit=1, method=m).diverged
+    with pytest.raises(ControlInputError, match=r"k_aw .* is 0 here .* Give it explicitly"):
+        simulate_antiwindup(A0, B0, K0, [0, 0], t, limit=1, method="back-calculation")
+    assert simulate_antiwindup(A0, B0, K0, [0, 0], t, limit=1, method="back-calculation",
+                               k_aw=1.0).t.size == 11
+
+
+def test_a_scalar_disturbance_enters_through_b_as_in_simulate_feedback():
+    # E defaults to B (an input disturbance) here too, not the identity (every state, e_I too)
+    t = np.linspace(0, 5, 51)
+    ours = simulate_antiwindup(A, B, K, np.zeros(3), t, limit=100, disturbance=1.0)
+    ref = simulate_feedback(A, B, K, np.zeros(3), t, disturbance=1.0)
+    np.testing.assert_allclose(ours.x, ref.x, atol=1e-6)
+    with pytest.raises(ControlInputError, match=r"one per column of E; E defaults to B"):
+        simulate_antiwindup(A, B, K, np.zeros(3), t, limit=100, disturbance=[1.0, 0.0, 0.0])

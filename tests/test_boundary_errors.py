@@ -64,7 +64,7 @@ CASES = {
         "returned NaN or infinite"),
     "simulate_feedback u_ff None": (
         lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T, u_ff=lambda t: None),
-        r"u_ff\(t\) returned NaN or infinite"),
+        r"u_ff\(t\) returned None \(no numbers\) at t = 0; it must return 1 number"),
     "simulate_feedback atol": (lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T, atol=0),
                                r"atol .* finite, positive"),
     "response_metrics target": (lambda: response_metrics(T, T, None), "target .* number"),
@@ -261,6 +261,41 @@ CASES = {
         lambda: ctrlnb.steady_state_error(*SMD, [3 + 1j, 3], [4, 0]), "K must be real"),
     "error_transfer_function complex K": (
         lambda: error_transfer_function(*SMD, [[3 + 1j, 3]], np.eye(2)), "K must be real"),
+    # ragged nested lists: numpy's "inhomogeneous shape" ValueError must not get through
+    "simulate_feedback x_ref ragged": (
+        lambda: simulate_feedback(*SMD, [[3, 3]], [0, 0], T, x_ref=[[4, 0], [1]]),
+        r"x_ref has rows of different lengths \(\[\[4, 0\], \[1\]\]\)"),
+    "simulate_feedback u_ff ragged": (
+        lambda: simulate_feedback(*SMD, [[3, 3]], [0, 0], T, u_ff=[[4, 0], [1]]),
+        "u_ff has rows of different lengths"),
+    "simulate_feedback disturbance ragged": (
+        lambda: simulate_feedback(*SMD, [[3, 3]], [0, 0], T, disturbance=[[4, 0], [1]]),
+        "disturbance has rows of different lengths"),
+    "simulate_antiwindup x_ref ragged": (
+        lambda: ctrlnb.simulate_antiwindup(*examples.smd_with_integrator(), [[24, 23, 7]],
+                                           [0, 0, 0], T, limit=10, x_ref=[[0, 4], [0]]),
+        "x_ref has rows of different lengths"),
+    "simulate_antiwindup disturbance ragged": (
+        lambda: ctrlnb.simulate_antiwindup(*examples.smd_with_integrator(), [[24, 23, 7]],
+                                           [0, 0, 0], T, limit=10, disturbance=[[0, 4], [0]]),
+        "disturbance has rows of different lengths"),
+    "simulate_lti u ragged": (lambda: simulate_lti(*DI, [0, 0], T, u=[[0, 1], [1]]),
+                              "u has rows of different lengths"),
+    "B ragged": (lambda: acker([[0, 1], [0, 0]], [[0], [1, 2]], [-1, -2]),
+                 r"B has rows of different lengths .* same number of entries"),
+    # a Python int beyond floating point: no raw OverflowError
+    "x0 huge int": (lambda: simulate_lti(*DI, [10 ** 400, 0], T),
+                    "x0 holds a number too large for floating point"),
+    "t huge int": (lambda: simulate_nonlinear(lambda t, x: -x, [1.0], [0, 10 ** 400]),
+                   "t holds a number too large"),
+    "limit huge int": (lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T, limit=10 ** 400),
+                       "limit holds a number too large"),
+    "disturbance huge int": (lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T,
+                                                       disturbance=10 ** 400),
+                             "disturbance holds a number too large"),
+    "steps huge int": (lambda: ctrlnb.simulate_discrete([[1.0]], [1.0], [0.5], [1.0], 10 ** 400),
+                       "steps .* holds a number too large"),
+    "c2d dt huge int": (lambda: c2d(*DI, 10 ** 400), "dt holds a number too large"),
 }
 
 
@@ -271,6 +306,15 @@ def test_bad_input_is_a_clear_control_input_error(case):
         warnings.simplefilter("error")           # no numpy/scipy warning on the way either
         with pytest.raises(ControlInputError, match=match):
             call()
+
+
+def test_ndim_refuses_ragged_lists_by_name():
+    from ctrlnb._validate import ndim
+    assert [ndim(v, "v") for v in (4.0, [1, 2], [[1, 2], [3, 4]], np.zeros((2, 3)), None)] \
+        == [0, 1, 2, 2, 0]
+    for ragged in ([[4, 0], [1]], [1, [2, 3]], [np.zeros(2), np.zeros(3)]):
+        with pytest.raises(ControlInputError, match=r"x_des has rows of different lengths"):
+            ndim(ragged, "x_des")
 
 
 def test_nearly_uncontrollable_energy_warns_instead_of_saying_unreachable():

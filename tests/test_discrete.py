@@ -131,3 +131,10 @@ def test_simulate_discrete_time_axis_and_divergence():
 def test_bad_inputs(call, match):
     with pytest.raises(ControlInputError, match=match):
         call()
+
+
+def test_x0_beyond_blowup_is_refused_as_in_simulate_lti():
+    for simulate in (lambda b: simulate_discrete([[0.5]], [1.0], [0.0], [10.0], 3, blowup=b),
+                     lambda b: simulate_lti([[-0.5]], [1.0], [10.0], [0.0, 1.0], blowup=b)):
+        with pytest.raises(ControlInputError, match=r"x0 is already at least blowup = 5"):
+            simulate(5.0)

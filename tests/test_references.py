@@ -125,3 +125,21 @@ def test_saturate_scalar():
 def test_bad_inputs(make, match):
     with pytest.raises(ControlInputError, match=match):
         make()
+
+
+def test_division_by_a_number_scales_like_multiplication():
+    r = Step(1.0) + Sinusoid(omega=2.0)
+    half = r / 2
+    assert isinstance(Step(1) / 2, Step) and (Step(1) / np.float64(4)).level == 0.25
+    np.testing.assert_allclose(half(np.linspace(0, 3, 7)), 0.5 * r(np.linspace(0, 3, 7)))
+    with pytest.raises(ControlInputError, match="cannot be divided by zero"):
+        Step(1.0) / 0
+    with pytest.raises(TypeError):                      # r / "2" is not a number: Python says so
+        Step(1.0) / "2"
+
+
+def test_a_number_beyond_floating_point_is_a_clear_error():
+    for make in (lambda: 10 ** 400 * Step(1.0), lambda: Step(1.0) / 10 ** 400,
+                 lambda: Step(10 ** 400), lambda: Sinusoid(omega=10 ** 400)):
+        with pytest.raises(ControlInputError, match="too large for floating point"):
+            make()

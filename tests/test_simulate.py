@@ -307,3 +307,92 @@ def test_a_constant_input_written_as_one_row_is_a_constant():
     flat = simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=[1.0, 2.0])
     np.testing.assert_allclose(row.x, flat.x)
     np.testing.assert_allclose(row.x[-1], [1.0, 2.0])
+
+
+# --------------------------------------------------------------------------- review fixes
+@pytest.mark.parametrize("t", [np.sort(np.r_[np.linspace(0, 10, 101), 5.00001]),
+                               np.r_[0, np.logspace(-3, 1, 100)]],
+                         ids=["one close pair", "logarithmic"])
+def test_default_max_step_is_not_set_by_the_closest_samples(t):
+    # min(diff(t)) made the solver take ~1e6 steps here and run out of wall time
+    res = simulate_nonlinear(lambda tt, x: -x, [1.0], t, max_wall_time=2.0)
+    assert not res.diverged and res.t.size == t.size
+    np.testing.assert_allclose(res.x[:, 0], np.exp(-t), rtol=1e-6)
+    u = np.linspace(0, 10, 101)              # a uniform grid keeps its step (same results)
+    np.testing.assert_array_equal(simulate_nonlinear(lambda tt, x: -x, [1.0], u).x,
+                                  simulate_nonlinear(lambda tt, x: -x, [1.0], u,
+                                                     max_step=np.min(np.diff(u))).x)
+
+
+def test_out_of_time_message_names_the_step_budget_not_gains():
+    res = simulate_nonlinear(lambda tt, x: -x, [1.0], np.linspace(0, 10, 11), max_step=1e-7,
+                             max_wall_time=0.2)
+    assert res.diverged and "max_wall_time" in res.message
+    assert "max_step = 1e-07 s" in res.message and "raise it" in res.message
+
+
+@pytest.mark.parametrize("t, match", [
+    (["0", "1", "2"], "without quotes or True/False"),
+    ([False, True], "without quotes or True/False"),
+    (np.array([0, 1j, 2j]), "t must be real"),
+    ([[0, 1], [2]], "t has rows of different lengths"),
+    (np.linspace(0, 1, 5)[None, :], r"shape \(1, 5\) \(for a row of times pass t.ravel\(\)\)"),
+])
+def test_time_grid_is_checked_like_other_arrays(t, match):
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                       # no ComplexWarning either
+        for call in (lambda: simulate_lti(SMD_A, B2, [1, 0], t),
+                     lambda: simulate_nonlinear(lambda tt, x: -x, [1.0], t),
+                     lambda: simulate_feedback(SMD_A, B2, [3, 3], [1, 0], t, limit=5)):
+            with pytest.raises(ControlInputError, match=match):
+                call()
+
+
+def test_a_column_of_times_is_taken_everywhere():
+    t = np.linspace(0, 2, 21)
+    flat = simulate_lti(SMD_A, B2, [1, 0], t, u=Step(1.0))
+    col = simulate_lti(SMD_A, B2, [1, 0], t[:, None], u=Step(1.0))
+    np.testing.assert_array_equal(col.t, t)
+    np.testing.assert_array_equal(col.x, flat.x)
+    assert simulate_nonlinear(lambda tt, x: -x, [1.0], t[:, None]).t.shape == (21,)
+
+
+def test_overflow_of_the_step_exponential_is_reported_without_a_warning():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                       # expm's overflow stays inside
+        res = simulate_lti([[1.0]], [1.0], [1.0], [0.0, 1.0, 1000.0])
+        fb = simulate_feedback([[1.0]], [1.0], [0.0], [1.0], [0.0, 1000.0])
+    assert res.diverged and res.t.size == 2 and fb.diverged and fb.t.size == 1
+    assert "from t = 1 to 1000 s the matrix exponential overflows" in res.message
+    assert "overflows" in fb.message
+
+
+@pytest.mark.parametrize("run, call", [
+    (lambda f: simulate_lti(SMD_A, B2, [0, 0], np.linspace(0, 1, 11), u=f), r"u\(t\)"),
+    (lambda f: simulate_feedback(SMD_A, B2, [3, 3], [0, 0], np.linspace(0, 1, 11), u_ff=f,
+                                 limit=5), r"u_ff\(t\)"),
+])
+def test_a_signal_function_that_returns_none_is_named(run, call):
+    with pytest.raises(ControlInputError,
+                       match=call + r" returned None \(no numbers\) at t = 0; it must return "
+                                    r"1 number\(s\) \(shape \(1,\)"):
+        run(lambda t: None)
+    with pytest.raises(ControlInputError, match=call + r" returned None .* at t = 0\.5"):
+        run(lambda t: 1.0 if t < 0.5 else None)          # a branch without a return
+
+
+def test_f_returning_none_is_named():
+    with pytest.raises(ControlInputError, match=r"f\(t, x\) returned None .* 2 derivative"):
+        simulate_nonlinear(lambda t, x: None, [1.0, 0.0], np.linspace(0, 1, 5))
+
+
+def test_a_scalar_disturbance_is_the_same_on_every_input():
+    # E = B with two inputs: d stands for [d, d], as in simulate_antiwindup
+    t = np.linspace(0, 2, 21)
+    one = simulate_feedback(np.zeros((2, 2)), np.eye(2), np.eye(2), [0, 0], t, disturbance=1.0)
+    both = simulate_feedback(np.zeros((2, 2)), np.eye(2), np.eye(2), [0, 0], t,
+                             disturbance=[1.0, 1.0])
+    np.testing.assert_array_equal(one.x, both.x)
+    np.testing.assert_allclose(one.x[-1], 1 - np.exp(-2.0) * np.ones(2), rtol=1e-9)
