@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm, schur, solve_sylvester
 
-from ._validate import as_vector, positive_scalar, state_pair, whole_number
+from ._validate import as_vector, ndim, positive_scalar, state_pair, whole_number
 from .controllability import is_controllable
 from .errors import ControlInputError, IllConditionedWarning, NotControllableError
 
@@ -448,7 +448,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
     t = np.linspace(0.0, T, 101) if t is None else as_vector(
-        t if np.ndim(t) != 2 else np.ravel(t), "t")
+        t if ndim(t, "t") != 2 else np.ravel(t), "t")
     if t.min() < 0 or t.max() > T * (1 + 1e-12):
         raise ControlInputError(
             f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "

@@ -298,3 +298,8 @@ def test_a_marginal_uncontrollable_mode_left_where_it_is_is_not_unreachable():
     x0 = np.array([0.7, 1.3])
     xf = np.array([0.0, 1.3])
     assert np.isfinite(minimum_energy(A, B, x0, xf, 2.7))
+
+
+def test_ragged_sample_times_are_refused_by_name():
+    with pytest.raises(ControlInputError, match="t has rows of different lengths"):
+        minimum_energy_control(DI_A, DI_B, [0, 0], [1, 0], 1.0, t=[[0.0, 0.5], [1.0]])
