@@ -145,6 +145,15 @@ def _pbh(A: np.ndarray, B: np.ndarray, tol: float):
     if not (np.iscomplexobj(A) or np.iscomplexobj(B)):
         small = np.abs(out.imag) <= np.sqrt(_EPS) * np.maximum(1.0, np.abs(out))
         out[small] = out[small].real
+        # a complex pair's members are found one at a time, with real parts that differ in the
+        # last digits; make them exact conjugates, so that the sort puts -imag first
+        lower = list(np.flatnonzero(out.imag < 0))
+        for i in np.flatnonzero(out.imag > 0):
+            if lower:
+                j = min(lower, key=lambda j: abs(out[j] - np.conj(out[i])))
+                lower.remove(j)
+                out[i] = (out[i] + np.conj(out[j])) / 2
+                out[j] = np.conj(out[i])
     out = out[np.lexsort((out.imag, out.real))]
     if out.size == 0 or np.all(out.imag == 0):
         out = out.real.copy()
@@ -291,7 +300,8 @@ def uncontrollable_modes(A, B, tol=None):
     -------
     numpy.ndarray
         The uncontrollable eigenvalues with their multiplicity, sorted by real then imaginary
-        part; empty when ``(A, B)`` is controllable. Real when they all are.
+        part; empty when ``(A, B)`` is controllable. Real when they all are; for a real pair
+        ``(A, B)`` complex ones come as exact conjugates, the negative imaginary part first.
 
     Raises
     ------

@@ -11,18 +11,12 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
+from ._spectrum import _eig_rounding
 from ._validate import as_matrix, as_vector, positive_scalar, state_pair, whole_number
 from .errors import ControlInputError
 from .simulate import SimResult, _check_blowup
 
 __all__ = ["c2d", "is_stable", "is_stable_discrete", "simulate_discrete"]
-
-#: Eigenvalues within this fraction of their size of the stability boundary count as on it.
-#: Poles on the boundary (K_D K_P = K_I for PID, a rotation) come out of ``eigvals`` with
-#: round-off of about 1e-16 of their size, of either sign; a strict test alone would call half
-#: of those cases stable.
-BOUNDARY_RTOL = 1e-9
-
 
 def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     """Discretise x' = A x + B u with a zero-order hold: x[k+1] = Ad x[k] + Bd u[k].
@@ -82,10 +76,17 @@ def is_stable(A) -> bool:
     Returns
     -------
     bool
-        True if max Re(lambda) < 0 (an eigenvalue on the imaginary axis is not stable, also
-        when round-off puts it a hair to the left: real parts within :data:`BOUNDARY_RTOL`
-        times the largest eigenvalue modulus, and never less than 1000 eps ||A||_1, count as
-        zero).
+        True if max Re(lambda) < 0. An eigenvalue on the imaginary axis is not stable, also
+        when round-off puts it a hair to the left: a real part within the distance rounding
+        may have moved that eigenvalue (about 100 eps ||A|| times its condition number; see
+        Notes) counts as zero.
+
+    Notes
+    -----
+    The margin is per eigenvalue and relative to ``||A||``, not to the largest eigenvalue:
+    a slow pole beside a fast one, ``diag(-1e-3, -2e8)``, is stable (a margin of 1e-9 of the
+    largest modulus, 0.2, called it not stable), while a pole placed on the imaginary axis
+    stays unstable whatever rounding does to it.
 
     Examples
     --------
@@ -96,12 +97,10 @@ def is_stable(A) -> bool:
     False
     """
     A = as_matrix(A, "A", square=True, real=False)   # a complex A has eigenvalues too
-    lam = np.linalg.eigvals(A)
-    # relative to the eigenvalues (not to 1), so a slow system, A = 1e-10 diag(-1, -2), is
-    # stable; and never below the round-off of eig, about eps ||A||, so that a fast, lightly
-    # damped one, [[0, 1], [-1e8, -0.1]], is too
-    floor = 1e3 * np.finfo(float).eps * float(np.linalg.norm(A, 1))
-    return bool(np.max(lam.real) < -max(BOUNDARY_RTOL * float(np.max(np.abs(lam))), floor))
+    # per eigenvalue and relative to ||A|| (not to 1): a slow system, A = 1e-10 diag(-1, -2), is
+    # stable, and so is a fast, lightly damped one, [[0, 1], [-1e8, -0.1]]
+    lam, rounding = _eig_rounding(A)
+    return bool(np.all(lam.real < -rounding))
 
 
 def is_stable_discrete(A) -> bool:
@@ -114,8 +113,8 @@ def is_stable_discrete(A) -> bool:
     Returns
     -------
     bool
-        True if the spectral radius max |lambda| < 1 (moduli within :data:`BOUNDARY_RTOL` of
-        1 count as 1).
+        True if the spectral radius max |lambda| < 1 (a modulus within the distance rounding
+        may have moved that eigenvalue, as in :func:`is_stable`, counts as 1).
 
     Notes
     -----
@@ -133,7 +132,8 @@ def is_stable_discrete(A) -> bool:
     False
     """
     A = as_matrix(A, "A", square=True, real=False)   # a complex A has eigenvalues too
-    return bool(np.max(np.abs(np.linalg.eigvals(A))) < 1.0 - BOUNDARY_RTOL)
+    lam, rounding = _eig_rounding(A)
+    return bool(np.all(np.abs(lam) < 1.0 - rounding))
 
 
 def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,

@@ -37,9 +37,12 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.signal import ss2tf
 
-from ._validate import as_matrix, as_vector, finite_scalar, positive_scalar, state_pair
+from ._spectrum import _eig_rounding
+from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
+from .controllability import _warn_cond
 from .discrete import is_stable
 from .errors import ControlInputError
+from .placement import _show
 from .references import Reference, VectorReference
 from .simulate import SimResult, _check_blowup
 
@@ -92,16 +95,20 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
         # a number is the 1 x 1 matrix (x_ref = r for one state, u_ff = c r for one input);
         # a signal is refused: here the reference is always r = sin(omega t)
         if isinstance(value, Reference | VectorReference) or callable(value) or (
-                np.ndim(value) == 0 and value is not None and rows != 1):
+                ndim(value, name) == 0 and value is not None and rows != 1):
             raise ControlInputError(
                 f"{name} here is a matrix of coefficients ({rows} row(s)) on [r, r', r'', ...], "
                 f"not a signal{'' if rows == 1 else ' or a number'}: e.g. {name} = "
                 f"{examples[name]}. The reference is r = sin(omega t); omega sets it. "
                 "(simulate_feedback takes signals instead.)")
-    M = as_matrix(x_ref, "x_ref", rows=n, rows_of="one per state")
+    if x_ref is None:
+        raise ControlInputError(
+            f"x_ref is missing (None); give the coefficients ({n} row(s), one per state) on "
+            f"[r, r', r'', ...], e.g. x_ref = {examples['x_ref']}.")
+    M = _coefficients(x_ref, "x_ref", n, "one per state", examples["x_ref"])
     parts = [M]
     if u_ff is not None:
-        parts.append(as_matrix(u_ff, "u_ff", rows=m, rows_of="one per input"))
+        parts.append(_coefficients(u_ff, "u_ff", m, "one per input", examples["u_ff"]))
     if E is not None:
         parts.append(as_matrix(E, "E", rows=n, rows_of="one per state"))
     q = max(p.shape[1] for p in parts)
@@ -136,6 +143,22 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
     return A - B @ K, Bref, C
 
 
+def _coefficients(value, name: str, rows: int, rows_of: str, example: str) -> np.ndarray:
+    """``value`` as a matrix of coefficients on [r, r', ...] with ``rows`` rows, or an error
+    that shows one (a flat list of ``rows`` numbers, read as one row, shown as a column)."""
+    P = as_matrix(value, name)
+    if P.shape[0] != rows:
+        if np.ndim(value) == 1 and P.shape[1] == rows:
+            fix = (f"A flat list is read as one row; as a column (one coefficient on r per "
+                   f"row) write {name} = [{', '.join(f'[{v:g}]' for v in P[0])}]")
+        else:
+            fix = f"For example {name} = {example}"
+        raise ControlInputError(
+            f"{name} has the wrong number of rows: expected {rows} ({rows_of}), got "
+            f"{P.shape[0]} (shape {P.shape}). {fix}.")
+    return P
+
+
 def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     """The reference-to-error frequency response ``G_e(j omega)`` of a tracking loop.
 
@@ -148,7 +171,8 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     x_ref : array_like, shape (n, q)
         ``x_ref = x_ref @ [r, r', ..., r^(q-1)]``: which derivative of r each state should follow.
     omega : float
-        Frequency in rad/s (zero is allowed: the set-point error).
+        Frequency in rad/s, >= 0 (zero is allowed: ``G_e(0)`` is the set-point error per unit
+        of a constant reference).
     C : array_like, shape (1, n), optional
         The tracked output, error ``e = C x - r``. Default: the first state whose row of
         ``x_ref`` is ``[1, 0, ...]``.
@@ -165,8 +189,11 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     Raises
     ------
     ControlInputError
-        If ``j omega`` is (nearly) a closed-loop eigenvalue: the loop resonates and has no
-        sinusoidal steady state.
+        If ``j omega`` is a closed-loop eigenvalue, to within the rounding of the computed
+        eigenvalues (100 ``eps ||A - BK||`` times the eigenvalue's condition number, as
+        :func:`~ctrlnb.steady_state_error` uses for the stability boundary): the loop resonates
+        and has no sinusoidal steady state. A stable loop with fast poles is not refused at
+        ``omega = 0``, however badly conditioned ``A - BK`` is.
 
     Notes
     -----
@@ -190,14 +217,43 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
 
 
 def _shifted(Acl: np.ndarray, w: float) -> np.ndarray:
-    """``j w I - Acl``, or ControlInputError when ``j w`` is (nearly) a closed-loop pole."""
-    shifted = 1j * w * np.eye(Acl.shape[0]) - Acl
-    if np.linalg.cond(shifted) > 1e12:
+    """``j w I - Acl``, or ControlInputError when ``j w`` is a closed-loop pole (its distance to
+    one is within that eigenvalue's rounding error)."""
+    lam, rounding = _eig_rounding(Acl)
+    hit = np.abs(1j * w - lam) <= rounding
+    if np.any(hit):
         raise ControlInputError(
-            f"j*omega = {w:g}j is (nearly) a closed-loop eigenvalue: the loop resonates and has "
-            "no sinusoidal steady state. Move the poles off the imaginary axis or change omega."
+            f"j*omega = {w:g}j is (to within rounding) a closed-loop eigenvalue, eig(A - BK) = "
+            f"{_show(lam[hit])}: the loop resonates and has no sinusoidal steady state. Move "
+            "the poles off the imaginary axis or change omega."
         )
-    return shifted
+    return 1j * w * np.eye(Acl.shape[0]) - Acl
+
+
+#: error_transfer_function: numerator coefficients below this fraction of the denominator's
+#: (compared at the poles' scale) are rounding noise.
+_NUM_RTOL = 1e-10
+
+
+def _polynomial_degree(Acl: np.ndarray, Bref: np.ndarray, C: np.ndarray) -> int:
+    """Degree of the polynomial part of ``G_e(s)``, 0 when ``G_e`` is proper.
+
+    ``(sI - Acl)^-1 = sum_j Acl^j s^-(j+1)``, so the term ``s^k C (sI - Acl)^-1 b_k`` of
+    ``G_e`` puts ``C Acl^j b_k`` on ``s^(k-1-j)``: the coefficient of ``s^p`` (p >= 1) is
+    ``h_p = sum_(k > p) C Acl^(k-1-p) b_k``. An ``h_p`` within the rounding error of that sum,
+    ``100 n q eps sum |C| |Acl|^(k-1-p) |b_k|``, counts as zero.
+    """
+    n, q = Bref.shape
+    powers, sizes = [Bref], [np.abs(Bref)]             # Acl^j Bref and |Acl|^j |Bref|
+    for _ in range(q - 2):
+        powers.append(Acl @ powers[-1])
+        sizes.append(np.abs(Acl) @ sizes[-1])
+    for p in range(q - 2, 0, -1):
+        h = sum(float(C[0] @ powers[k - 1 - p][:, k]) for k in range(p + 1, q))
+        bound = sum(float(np.abs(C[0]) @ sizes[k - 1 - p][:, k]) for k in range(p + 1, q))
+        if abs(h) > 100 * n * q * np.finfo(float).eps * bound:
+            return p
+    return 0
 
 
 def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
@@ -210,8 +266,11 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
     -------
     control.TransferFunction
         SISO, input ``r``, output ``e``, over the closed-loop characteristic polynomial
-        ``det(sI - A + BK)`` (common factors are *not* cancelled; numerator coefficients below
-        1e-12 of the largest are set to zero).
+        ``det(sI - A + BK)`` (common factors are *not* cancelled). Rounding noise is removed
+        from the numerator: it is never of higher degree than the exact one (a proper
+        ``G_e`` stays proper), and a coefficient below 1e-10 of the denominator's is set to
+        zero, both compared at the scale of the poles (as coefficients of ``z = s / rho``,
+        ``rho`` the largest pole modulus, so that a loop made faster is cleaned alike).
 
     Examples
     --------
@@ -229,13 +288,20 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
     Acl, Bref, C = _loop(A, B, K, x_ref, C, u_ff, E)
     n, q = Bref.shape
     # one common denominator det(sI - Acl); numerator sum_k s^k N_k(s) - det(sI - Acl)
-    den = np.real(np.poly(Acl))
+    poles = np.linalg.eigvals(Acl)
+    den = np.real(np.poly(poles))
     num = -den
     for k in range(q):
         if np.any(Bref[:, k]):
             N_k = np.atleast_2d(ss2tf(Acl, Bref[:, [k]], C, np.zeros((1, 1)))[0])[0]
             num = np.polyadd(num, np.polymul(N_k, np.eye(1, k + 1)[0]))
-    num = np.where(np.abs(num) > 1e-12 * max(1.0, float(np.max(np.abs(num)))), num, 0.0)
+    num = num[-(n + _polynomial_degree(Acl, Bref, C) + 1):]    # the rest cancels exactly
+    # coefficient sizes at the poles' scale, log |c_i rho^i| for the power i (log 0 = -inf)
+    log_rho = np.log(float(np.max(np.abs(poles))) or 1.0)
+    with np.errstate(divide="ignore"):
+        size = np.log(np.abs(num)) + np.arange(num.size)[::-1] * log_rho
+        den_size = np.max(np.log(np.abs(den)) + np.arange(n, -1, -1) * log_rho)
+    num = np.where(size > np.log(_NUM_RTOL) + den_size, num, 0.0)
     nz = np.flatnonzero(num)
     num = num[nz[0]:] if nz.size else np.zeros(1)
     return ct.tf(num, den, name=name, inputs="r", outputs="e")
@@ -245,7 +311,11 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
                    E=None) -> SinusoidalError:
     """Predict the steady-state error left by ``r = amplitude * sin(omega t)``.
 
-    Parameters are those of :func:`error_gain`; ``amplitude`` scales the reference.
+    Parameters are those of :func:`error_gain`; ``amplitude`` scales the reference. A negative
+    amplitude is the same sinusoid shifted by pi: the error amplitude is
+    ``|amplitude| |G_e(j omega)|`` and its phase relative to the reference is unchanged. At
+    ``omega = 0`` the reference is constant and ``amplitude`` is the size of the error it leaves
+    (``|G_e(0)|`` per unit of ``r``), as in :func:`sinusoid_response`.
 
     Returns
     -------
@@ -272,7 +342,7 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
     >>> err.amplitude < 1e-12
     True
     """
-    a = positive_scalar(amplitude, "amplitude", allow_zero=True)
+    a = abs(finite_scalar(amplitude, "amplitude"))
     g = error_gain(A, B, K, x_ref, omega, C=C, u_ff=u_ff, E=E)
     Acl, _, _ = _loop(A, B, K, x_ref, C, u_ff, E)
     stable = is_stable(Acl)
@@ -304,6 +374,19 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     offset : float
         ``c``.
 
+    Raises
+    ------
+    ControlInputError
+        If ``t`` is not increasing, fewer than 3 samples are fitted, or the samples alias at
+        ``omega`` (2 or fewer per period, e.g. exactly 2: then ``sin(omega t)`` is 0 at every
+        sample and the fit would return a wrong amplitude).
+
+    Warns
+    -----
+    IllConditionedWarning
+        If the least-squares matrix is badly conditioned (cond > 1e10: nearly aliased
+        sampling), so that noise in ``y`` is amplified.
+
     Examples
     --------
     >>> import numpy as np
@@ -328,7 +411,19 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
         )
     tk = t[keep]
     X = np.column_stack([np.sin(w * tk), np.cos(w * tk), np.ones_like(tk)])
-    (p, q, c), *_ = np.linalg.lstsq(X, y[keep], rcond=None)
+    (p, q, c), _, rank, sv = np.linalg.lstsq(X, y[keep], rcond=None)
+    period, spacing = 2 * np.pi / w, float(np.median(np.diff(tk)))
+    fine = int(np.ceil(20 * (tk[-1] - tk[0]) / period)) + 1       # 20 samples per period
+    advice = (f"Sample more finely: more than 2 samples per period are needed, e.g. 20, "
+              f"t = np.linspace({tk[0]:.4g}, {tk[-1]:.4g}, {fine}); or check omega.")
+    if rank < 3:
+        raise ControlInputError(
+            f"fit_sinusoid: the samples at t >= t_from are too sparse for omega = {w:g} rad/s "
+            f"(period {period:.3g} s): at a spacing of {spacing:.3g} s that is "
+            f"{period / spacing:.3g} samples per period, and sin(omega t), cos(omega t) and the "
+            f"offset cannot be told apart at the sample times (aliasing). {advice}")
+    _warn_cond(sv[0] / sv[-1], "fit_sinusoid's least-squares problem (nearly aliased "
+               "sampling)", advice)
     return float(np.hypot(p, q)), float(np.arctan2(q, p)), float(c)
 
 
@@ -344,13 +439,15 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     Parameters
     ----------
     A, B, K, x_ref, omega, u_ff, E :
-        As in :func:`error_gain` (``omega > 0``).
+        As in :func:`error_gain` (``omega >= 0``; at 0 the reference is the constant
+        ``amplitude * sin(phase)``, as for ``Sinusoid(omega=0)``).
     x0 : array_like, shape (n,)
         State at ``t[0]``.
     t : array_like, shape (T,)
         Increasing sample times (one matrix exponential when uniform).
     amplitude, phase : float, optional
-        Of the reference (default ``sin(omega t)``).
+        Of the reference (default ``sin(omega t)``); a negative amplitude is a phase shift of
+        pi, as for :class:`~ctrlnb.Sinusoid`.
     blowup : float, optional
         Stop (``diverged=True``) at the first sample where some ``|x_i| > blowup``.
 
@@ -380,7 +477,7 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     """
     A, B, K, M, F, Bref = _loop(A, B, K, x_ref, None, u_ff, E, full=True)
     n, q = Bref.shape
-    w = positive_scalar(omega, "omega")
+    w = positive_scalar(omega, "omega", allow_zero=True)
     a = finite_scalar(amplitude, "amplitude")
     phase = finite_scalar(phase, "phase")
     x0 = as_vector(x0, "x0", size=n)

@@ -50,6 +50,8 @@ def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
         if _validate.holds_text(poles) or _validate.holds_text(raw):
             raise TypeError("text or True/False is not a pole")
         p = np.atleast_1d(np.squeeze(np.asarray(raw, dtype=complex)))
+    except OverflowError:
+        raise ControlInputError(_validate._too_large("poles")) from None
     except (TypeError, ValueError):
         raise ControlInputError(
             f"poles must be a list of numbers, e.g. [-2, -3] or [-1+2j, -1-2j]; got {poles!r:.60}."
@@ -150,14 +152,22 @@ def acker(A, B, poles):
         If ``cond(M_A) > 1e10``: the solve may have lost about ``log10(cond)`` digits, and
         :func:`place` is the better tool; or if ``eig(A - BK)``, computed from the gain,
         misses ``poles`` by more than rounding (one warning, giving those poles and, for a
-        nearly uncontrollable pair, the mode the input barely reaches).
+        nearly uncontrollable pair, the mode the input barely reaches). "More than rounding"
+        is a placement score (see Notes) above 10, not the 1 at which :func:`place` warns:
+        :func:`place` uses 1 to decide whether scipy's gain, or a fallback, is good enough,
+        while Ackermann's gain is as exact as the solve allows, and a score of 1-10 is
+        ``eig``'s own error on an ``A - BK`` with a large gain. So on the same pair and poles
+        :func:`place` may warn where ``acker`` returns the same gain silently.
 
     Notes
     -----
     ``Phi(s) = prod (s - p_i)`` is the desired characteristic polynomial (coefficients by
     :func:`numpy.poly`, real because the poles are conjugate-closed), evaluated at ``A`` by
     Horner's rule. The row ``w^T = [0 ... 0 1] M_A^-1`` is found by solving
-    ``M_A^T w = e_n`` -- no explicit inverse -- and ``K = w^T Phi(A)``.
+    ``M_A^T w = e_n`` -- no explicit inverse -- and ``K = w^T Phi(A)``. The placement score is
+    the largest miss of ``eig(A - BK)``, relative to ``max(1, |pole|)``, in units of ``1e-4``
+    (of ``1e-4 ** (1/k)`` for a pole repeated k times), or the largest error of the
+    characteristic polynomial's coefficients in units of ``1e-8`` of their scale.
 
     Examples
     --------
@@ -193,8 +203,9 @@ def acker(A, B, poles):
             f"acker: the closed-loop poles computed from this gain (K = "
             f"{np.array2string(K.ravel(), precision=4)}), eig(A - BK) = {_show(found)}, are not "
             f"the poles {_show(p)} asked for: they are hypersensitive to rounding. "
-            f"{_weak_mode_note(A, B, K)}", IllConditionedWarning, stacklevel=2)
-    return K
+            f"{_weak_mode_note(A, B, K, other='ctrlnb.place')}", IllConditionedWarning,
+            stacklevel=2)
+    return K + 0.0                                  # + 0.0: no "-0." in a printout
 
 
 def _ackermann(A: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -221,14 +232,16 @@ def _show(values) -> str:
                            else f"{v.real:.4g}{v.imag:+.4g}j" for v in z) + "]"
 
 
-def _weak_mode_note(A, B, K=None) -> str:
+def _weak_mode_note(A, B, K=None, *, other: str = "") -> str:
     """Why a placement is hypersensitive: a mode that B nearly fails to reach, or, failing
-    that, the conditioning of M_A."""
+    that, the conditioning of M_A. ``other`` is the other design function to compare with
+    (``"ctrlnb.place"`` from acker; none from place, which is the better tool already)."""
     lam, sigma = min(((r[0], r[1]) for r in (_pbh_sigma(A, B, z) for z in np.linalg.eigvals(A))),
                      key=lambda r: r[1])
     scale = max(1.0, float(np.linalg.norm(np.hstack([A, B]), 2)))
     cond = float(np.linalg.cond(ctrb(A, B)))
     size = "" if K is None else f" (here |K| = {np.linalg.norm(K):.2g})"
+    compare = f"Compare {other}(A, B, poles), or try" if other else "Try"
     if sigma / scale < _NEARLY_UNREACHABLE:
         return (f"(A, B) is nearly uncontrollable: the input barely reaches the mode at "
                 f"s = {_show([lam])[1:-1]} (the smallest singular value of [A - sI, B] there is "
@@ -239,8 +252,7 @@ def _weak_mode_note(A, B, K=None) -> str:
                 "be moved a little.")
     return (f"The placement is badly conditioned (cond(M_A) = {cond:.2g}{size}): the "
             "closed-loop eigenvalues move with the rounding of A - BK, and closed_loop_poles "
-            "shows that. Compare ctrlnb.place(A, B, poles), or poles closer to the eigenvalues of "
-            "A (smaller gains).")
+            f"shows that. {compare} poles closer to the eigenvalues of A (smaller gains).")
 
 
 #: Below this relative distance to uncontrollability (min over eigenvalues s of the smallest
@@ -277,7 +289,14 @@ def place(A, B, poles):
     Warns
     -----
     IllConditionedWarning
-        If no gain found places the poles to the expected accuracy but the best one is close.
+        If no gain found places the poles to the expected accuracy (a placement score, see
+        :func:`acker`, of at most 1) but the best one is close (a score of at most 1000).
+        :func:`acker` warns only above 10: on a badly conditioned single-input design both
+        may return the same gain, with ``eig(A - BK)`` off by a score of 1-10, and only
+        ``place`` warns. Such a miss can be ``eig``'s rounding of ``A - BK`` rather than the
+        gain's (on a 6-state example, ``eig`` is 1e-3 off while the exact eigenvalues for the
+        returned gain are within 3e-9 of the poles); ``place`` flags it because it cannot
+        tell it from a scipy iteration that did not converge.
 
     Notes
     -----
@@ -315,7 +334,7 @@ def place(A, B, poles):
         # singular vectors V of its nonzero singular values, so placing with B V (full column
         # rank) and mapping back, K = V K_r, gives the same A - BK.
         V = np.linalg.svd(B)[2][:rank_b].T
-        return V @ place(A, B @ V, p)
+        return V @ place(A, B @ V, p) + 0.0          # + 0.0: no "-0." in a printout
     try:
         K = np.asarray(control.place(A, B, p), dtype=float).reshape(m, n)
     except ValueError:
@@ -324,7 +343,7 @@ def place(A, B, poles):
     if K is not None:
         best = (_placement_score(A, B, K, p), K)
         if best[0] <= 1.0:
-            return K
+            return K + 0.0
     # scipy's iteration occasionally ends with a gain that does not place the poles (e.g. the
     # regression case in tests/test_placement.py). Fall back on one input direction g: if
     # (A, B g) is controllable, Ackermann's gain k for it gives K = g k.
@@ -339,7 +358,7 @@ def place(A, B, poles):
         K = g[:, None] @ _ackermann(A, b, p)
         score = _placement_score(A, B, K, p)
         if score <= 1.0:
-            return K
+            return K + 0.0
         best = min(best, (score, K), key=lambda item: item[0])
     weak = _weak_mode_note(A, B)
     if best[0] <= _WARN_SCORE:
@@ -350,7 +369,7 @@ def place(A, B, poles):
             IllConditionedWarning,
             stacklevel=2,
         )
-        return best[1]
+        return best[1] + 0.0
     raise ControlInputError(
         f"place could not place the poles {_show(p)}: scipy's place_poles did not converge to "
         "a gain that places them, and no single input direction gives a usable Ackermann gain. "
@@ -405,7 +424,9 @@ def closed_loop_poles(A, B, K):
     Raises
     ------
     ControlInputError
-        If ``K`` is not ``(m, n)`` or the other shapes do not match.
+        If ``K`` is not ``(m, n)``, has complex entries (a gain is real; ``A`` and ``B`` may
+        be complex, e.g. after a complex similarity transform), or the other shapes do not
+        match.
 
     Examples
     --------
@@ -416,7 +437,7 @@ def closed_loop_poles(A, B, K):
     """
     A, B = _validate.state_pair(A, B, real=False)
     n, m = B.shape
-    K = _validate.as_matrix(K, "K", real=False)
+    K = _validate.as_matrix(K, "K")
     if K.shape != (m, n):
         raise ControlInputError(
             f"K must have shape (inputs, states) = ({m}, {n}), one row per column of B; "

@@ -17,8 +17,10 @@ import warnings
 
 import numpy as np
 
-from ._validate import as_matrix, as_vector, finite_scalar, positive_scalar, state_pair
+from ._spectrum import _eig_rounding
+from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
 from .errors import ControlInputError, IllConditionedWarning
+from .placement import _show
 
 __all__ = ["steady_state_error", "augment_integrator", "augment_actuator"]
 
@@ -54,8 +56,11 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     Raises
     ------
     ControlInputError
-        If shapes do not match, or A - BK is singular (a closed-loop pole at 0: there is no
-        steady state to settle at).
+        If shapes do not match, A - BK is singular (a closed-loop pole at 0), or the closed
+        loop is not asymptotically stable: a closed-loop pole with a real part >= 0, up to the
+        rounding of the computed eigenvalue (see Notes). Then there is no steady state to
+        settle at; the formula's value is an equilibrium the state moves away from (or, for a
+        pole on the imaginary axis, oscillates or drifts around).
 
     Warns
     -----
@@ -68,6 +73,11 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     ``0 = (A - BK) e_ss + A x_des``. Solved with ``numpy.linalg.solve`` (no explicit inverse).
     Larger gains shrink ``e_ss`` but do not remove it; the integrator of
     :func:`augment_integrator` does.
+
+    A pole counts as on the imaginary axis when its real part is within the rounding error of
+    the computed eigenvalue: 100 ``eps ||A - BK||`` times its condition number (on the
+    balanced matrix, capped at ``1/sqrt(eps)`` for a repeated pole), so that a slow pole
+    beside a fast one, -1e-3 beside -2e8, is stable, while a double pole at 0 is not.
 
     Examples
     --------
@@ -85,12 +95,12 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     A, B = state_pair(A, B)
     n, m = B.shape
     K = _gain(K, n, m)
-    if np.ndim(x_des) == 0 and x_des is not None:     # 4, np.float64(4), np.array(4.0), ...
+    if ndim(x_des, "x_des") == 0 and x_des is not None:     # 4, np.float64(4), np.array(4.0), ...
         x_des = np.eye(n)[0] * finite_scalar(x_des, "x_des")
     x_des = as_vector(x_des, "x_des", size=n)
     A_cl = A - B @ K
-    poles = np.linalg.eigvals(A_cl)
-    nearest = poles[np.argmin(np.abs(poles))]
+    poles, rounding = _eig_rounding(A_cl)
+    nearest = _show(poles[[np.argmin(np.abs(poles))]])[1:-1]
     advice = ("There is no steady state to settle at. Try moving the closed-loop poles away from 0 "
               "(for example to -1, -2).")
     try:
@@ -99,16 +109,26 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
         cond = np.inf
     if not np.isfinite(cond) or cond > 1.0 / (n * np.finfo(float).eps):
         raise ControlInputError(
-            f"A - BK is singular: it has a closed-loop pole at 0 (nearest pole {nearest:.3g}). "
+            f"A - BK is singular: it has a closed-loop pole at 0 (nearest pole {nearest}). "
             + advice
         )
+    e_ss = -np.linalg.solve(A_cl, A @ x_des) + 0.0       # + 0.0: no "-0." in a printout
+    if np.any(poles.real >= -rounding):
+        bad = poles[poles.real >= -rounding]
+        raise ControlInputError(
+            f"The closed loop is not stable: A - BK has the eigenvalue(s) {_show(bad)} with a "
+            "real part >= 0, so there is no steady state. The formula's value, e_ss = "
+            f"{np.round(e_ss, 4).tolist()}, is an equilibrium that the state moves away from "
+            "(or, on the imaginary axis, oscillates around). Choose K so that every "
+            "closed-loop pole has a negative real part, e.g. K = ctrlnb.place(A, B, "
+            f"{[-(i + 1) for i in range(n)]}).")
     if cond > ILL_CONDITIONED:
         warnings.warn(
-            f"A - BK is nearly singular (cond = {cond:.2e}; a closed-loop pole at {nearest:.3g} is "
+            f"A - BK is nearly singular (cond = {cond:.2e}; a closed-loop pole at {nearest} is "
             "close to 0), so e_ss is very sensitive to rounding. Try moving the poles away from 0.",
             IllConditionedWarning, stacklevel=2,
         )
-    return -np.linalg.solve(A_cl, A @ x_des) + 0.0       # + 0.0: no "-0." in a printout
+    return e_ss
 
 
 def _output_row(C, n: int) -> np.ndarray:
@@ -177,7 +197,7 @@ def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray
     A_aug[:p, p:] = C
     A_aug[p:, p:] = A
     B_aug = np.vstack([np.zeros((p, m)), B])
-    B_ref = np.vstack([-np.eye(p), np.zeros((n, p))])
+    B_ref = np.vstack([-np.eye(p), np.zeros((n, p))]) + 0.0   # + 0.0: no "-0." off the diagonal
     return A_aug, B_aug, B_ref
 
 

@@ -337,3 +337,18 @@ def test_canonical_form_rejects_uncontrollable_pair():
     with pytest.raises(NotControllableError, match="not controllable") as info:
         controllable_canonical_form([[-1, 0], [0, -2]], [1, 0])
     np.testing.assert_allclose(info.value.modes, [-2.0])
+
+
+def test_uncontrollable_complex_pairs_are_exact_conjugates_in_sorted_order():
+    # each member of a pair is found separately, with real parts that differ in the last
+    # digits, so the +imag member came first about a third of the time
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        A22 = rng.integers(-3, 4, (3, 3)).astype(float)
+        A = np.block([[np.array([[-1.0]]), rng.integers(-3, 4, (1, 3))], [np.zeros((3, 1)), A22]])
+        Q, _ = np.linalg.qr(rng.standard_normal((4, 4)))
+        modes = uncontrollable_modes(Q @ A @ Q.T, Q @ np.array([1.0, 0, 0, 0]))
+        assert_same_multiset(modes, np.linalg.eigvals(A22), 1e-6)
+        np.testing.assert_array_equal(modes, modes[np.lexsort((modes.imag, modes.real))])
+        upper = modes[modes.imag > 0]
+        np.testing.assert_array_equal(np.conj(upper), modes[modes.imag < 0])

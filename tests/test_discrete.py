@@ -138,3 +138,24 @@ def test_x0_beyond_blowup_is_refused_as_in_simulate_lti():
                      lambda b: simulate_lti([[-0.5]], [1.0], [10.0], [0.0, 1.0], blowup=b)):
         with pytest.raises(ControlInputError, match=r"x0 is already at least blowup = 5"):
             simulate(5.0)
+
+
+def test_a_slow_pole_beside_a_fast_one_is_stable():
+    # the old margin, 1e-9 of the largest modulus (0.2 here), called -1e-3 "on the boundary"
+    assert is_stable(np.diag([-1e-3, -2e8]))
+    R = np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    assert is_stable(R @ np.diag([-1e-3, -2e8]) @ R.T)          # the same, not diagonal
+    assert not is_stable(np.diag([1e-3, -2e8]))
+    assert is_stable_discrete(np.diag([1 - 1e-10, 0.5]))
+    assert not is_stable_discrete(np.diag([1 + 1e-10, 0.5]))
+
+
+@pytest.mark.parametrize("A", [
+    [[0.0, 1.0], [0.0, 0.0]],                                   # double integrator, K = 0
+    [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-20.0, -10.0, -2.0]],   # poles -2, +-j sqrt(10)
+    [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-2000.0, -100.0, -20.0]],   # PID at Kd Kp = Ki
+])
+def test_poles_on_the_imaginary_axis_stay_unstable(A):
+    assert not is_stable(A)
+    assert not is_stable(np.asarray(A) * 1e6)                   # whatever the scale
+    assert not is_stable(np.asarray(A) * 1e-6)

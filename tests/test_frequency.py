@@ -1,13 +1,15 @@
 """ctrlnb.frequency: the reference-to-error frequency response of a tracking loop."""
 
+import warnings
+
 import control as ct
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ctrlnb import Sinusoid, simulate_feedback, stack
-from ctrlnb.errors import ControlInputError
+from ctrlnb import Sinusoid, acker, simulate_feedback, stack
+from ctrlnb.errors import ControlInputError, IllConditionedWarning
 from ctrlnb.examples import smd_with_integrator, spring_mass_damper
 from ctrlnb.frequency import (
     error_gain,
@@ -143,3 +145,67 @@ def test_a_one_state_plant_takes_numbers_for_its_1x1_coefficients():
     fed = sinusoid_error([[-1.0]], [[1.0]], [[2.0]], np.float64(1.0), w, u_ff=3.0).amplitude
     assert plain == pytest.approx(abs(2 / (1j * w + 3) - 1))
     assert fed == pytest.approx(abs(5 / (1j * w + 3) - 1))
+
+
+def test_fit_sinusoid_refuses_aliased_samples_and_warns_near_them():
+    # 2 samples per period: sin(2 t) is 0 at every sample, and the fit returned (0.236, pi/2)
+    # for 0.8 sin(2t + 0.3)
+    t = np.arange(0, 20, np.pi / 2)
+    with pytest.raises(ControlInputError, match=r"too sparse for omega = 2 .*2 samples per "
+                                                r"period.*more than 2 samples per period"):
+        fit_sinusoid(t, 0.8 * np.sin(2 * t + 0.3), 2.0)
+    with pytest.raises(ControlInputError, match="1 samples per period"):
+        fit_sinusoid(2 * t, np.sin(2 * t), 2.0)
+    with pytest.warns(IllConditionedWarning, match="nearly aliased"):
+        fit_sinusoid(t * (1 + 1e-12), np.sin(2 * t), 2.0)
+
+
+def test_fast_stable_loops_are_not_resonant_at_omega_zero():
+    # cond(A - BK) > 1e12 was taken for j*0 being a pole; a chain of integrators tracking all
+    # derivatives of r has G_e(0) = 0
+    for n, poles in [(6, -np.arange(100.0, 106.0)), (4, [-1000.0, -1001.0, -1002.0, -1003.0])]:
+        A6, B6 = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IllConditionedWarning)
+            Kn = acker(A6, B6, poles)
+        err = sinusoid_error(A6, B6, Kn, np.eye(n), 0.0)
+        assert err.stable and err.amplitude < 1e-9
+
+
+def test_error_transfer_function_stays_proper():
+    # a chain of integrators tracking every derivative of r: exact G_e = -s^n / den, but
+    # rounding left 1.6e-12 s^5 + ... for n = 4, which control calls non-proper, and for
+    # n = 6 more noise above s^6 than any cleaning threshold would remove
+    for n in (4, 6):
+        An, Bn = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+        G = error_transfer_function(An, Bn, acker(An, Bn, -10.0 - np.arange(n)), np.eye(n))
+        num = G.num[0][0]
+        assert num.size == n + 1 and num[0] == pytest.approx(-1) and np.all(num[1:] == 0)
+        assert ct.step_response(G, 1.0).outputs.shape[-1] > 1
+    # a G_e that really is improper keeps its degree: u_ff = r''' on a double integrator
+    G = error_transfer_function([[0, 1], [0, 0]], [0, 1], [[6, 5]], [[1], [0]],
+                                u_ff=[[0, 0, 0, 1]])
+    np.testing.assert_allclose(G.num[0][0], [1, -1, -5, 0], atol=1e-12)
+
+
+def test_omega_zero_and_negative_amplitudes_are_read_alike():
+    # sinusoid_error took omega = 0 but refused amplitude < 0; sinusoid_response the opposite
+    neg = sinusoid_error(A, B, K, np.eye(2), 2.0, amplitude=-2.0)
+    pos = sinusoid_error(A, B, K, np.eye(2), 2.0, amplitude=2.0)
+    assert neg == pos and neg.amplitude == pytest.approx(2 * np.sqrt(17 / 104))
+    t = np.linspace(0, 10, 101)
+    fr = sinusoid_response(A, B, K, np.eye(2), 0.0, [0.1, 0], t, amplitude=0.7, phase=0.5)
+    sim = simulate_feedback(A, B, K, [0.1, 0], t,
+                            x_ref=Sinusoid(amplitude=0.7, omega=0.0, phase=0.5))
+    assert np.allclose(fr.x, sim.x, atol=1e-12) and np.allclose(fr.u, sim.u, atol=1e-12)
+    assert fr.x[-1, 0] == pytest.approx(0.7 * np.sin(0.5) / 2, abs=1e-8)   # half the set point
+
+
+def test_x_ref_errors_show_an_x_ref_that_fits():
+    with pytest.raises(ControlInputError, match=r"got 1 \(shape \(1, 2\)\).*flat list.*"
+                                                r"x_ref = \[\[1\], \[0\]\]"):
+        sinusoid_error(A, B, K, [1, 0], 2.0)
+    with pytest.raises(ControlInputError, match=r"x_ref is missing.*x_ref = np\.eye\(2\)"):
+        sinusoid_error(A, B, K, None, 2.0)
+    with pytest.raises(ControlInputError, match=r"expected 2 .*For example x_ref = np\.eye\(2\)"):
+        sinusoid_error(A, B, K, np.eye(3), 2.0)

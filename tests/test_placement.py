@@ -353,3 +353,28 @@ def test_acker_gain_transforms_with_the_state(system):
     expected = np.linalg.solve(P.T, K.T).T
     np.testing.assert_allclose(K_hat, expected, rtol=1e-6, atol=1e-6 * np.abs(expected).max())
     assert_poles_placed(A_hat, B_hat, K_hat, poles)
+
+
+# a 6-state design whose poles eig(A - BK) misses by up to 1e-3 (score 1.27): rounding of A - BK
+REVIEW_6 = (np.array([[-3, 2, 3, -4, -4, 2], [-1, 2, 0, -2, 0, 1], [-4, 3, 4, 4, 3, -1],
+                      [3, 4, -1, 3, -4, -4], [-2, 1, 1, -4, 3, 2], [2, -1, 0, 2, -4, -2]], float),
+            np.array([[3.0], [4], [2], [1], [1], [3]]), [-1, -3, -7, -8, -9, -12])
+
+
+def test_place_warning_does_not_send_the_user_to_place():
+    with pytest.warns(IllConditionedWarning) as caught:
+        place(*REVIEW_6)
+    text = " ".join(str(w.message) for w in caught)
+    assert "badly conditioned" in text and "poles closer to the eigenvalues of A" in text
+    assert "ctrlnb.place" not in text
+
+
+def test_a_zero_gain_has_no_negative_zero():
+    K = place(np.diag([-1.0, -2.0]), [1, 1], [-1, -2])       # the poles are A's own: K = 0
+    np.testing.assert_array_equal(K, 0)
+    assert not np.any(np.signbit(K))
+
+
+def test_closed_loop_poles_refuses_a_complex_gain():
+    with pytest.raises(ControlInputError, match="K must be real; got complex entries"):
+        closed_loop_poles(*DOUBLE_INTEGRATOR, [[6 + 1j, 5]])

@@ -75,9 +75,12 @@ def test_substituted_steady_state_error_equals_numeric(c0, c1, k1, k2, r):
     values = {a0: sp.Rational(c0), a1: sp.Rational(c1), k1s: sp.Rational(k1),
               k2s: sp.Rational(k2), rs: r}
     e_num = np.array(e.subs(values), dtype=float).ravel()
-    expected = ctrlnb.steady_state_error(np.array(A.subs(values), dtype=float), [0, 1],
-                                         [float(k1), float(k2)], [r, 0])
-    np.testing.assert_allclose(e_num, expected, rtol=1e-9, atol=1e-12)
+    args = (np.array(A.subs(values), dtype=float), [0, 1], [float(k1), float(k2)], [r, 0])
+    if not (c0 + k1 > 0 and c1 + k2 > 0):     # s^2 + (a1 + k2) s + (a0 + k1) is not Hurwitz
+        with pytest.raises(ctrlnb.ControlInputError, match="no steady state"):
+            ctrlnb.steady_state_error(*args)  # the formula's value is no steady state
+        return
+    np.testing.assert_allclose(e_num, ctrlnb.steady_state_error(*args), rtol=1e-9, atol=1e-12)
 
 
 def test_general_third_order_companion_gain_is_small_and_right():

@@ -176,3 +176,26 @@ def test_steady_state_error_of_a_number_is_the_first_states_and_has_no_negative_
     e = steady_state_error(A, B, K, 4)
     np.testing.assert_array_equal(e, steady_state_error(A, B, K, [4.0, 0.0]))
     assert not np.signbit(e[1])                     # 0.0, not -0.0 (printed as "-0.")
+
+
+def test_no_steady_state_error_for_an_unstable_or_oscillating_loop():
+    # K = [-10, 0]: poles -3.83 and +1.83; the formula gives [1.714, 0], an equilibrium the
+    # state runs away from (a review found it returned as the answer)
+    with pytest.raises(ControlInputError, match=r"not stable.*\[1\.828\].*\[1\.7143, 0\.0\].*"
+                                                r"moves away.*negative real part"):
+        steady_state_error(SMD_A, SMD_B, [[-10, 0]], [4, 0])
+    with pytest.raises(ControlInputError, match=r"\[0-1j, 0\+1j\].*oscillates"):   # s^2 + 1
+        steady_state_error(SMD_A, SMD_B, [[-2, -2]], [4, 0])
+    # the boundary allows for the rounding of each eigenvalue, not 1e-9 of the largest one:
+    # a slow pole beside a fast one, and a pole at -5e-13 computed to 1e-16, are stable
+    e = steady_state_error(np.diag([-1e-3, -2e6]), np.eye(2), np.zeros((2, 2)), [1, 1])
+    np.testing.assert_allclose(e, [-1, -1])
+    with pytest.warns(IllConditionedWarning, match="nearly singular"):
+        steady_state_error(SMD_A, SMD_B, [-3 + 1e-12, 0], [4, 0])
+
+
+def test_integrator_reference_input_has_no_negative_zero():
+    _, _, B_ref = augment_integrator(np.diag([-1.0, -2.0, -3.0]), np.eye(3),
+                                     C=[[1, 0, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(B_ref[:2], -np.eye(2))
+    assert not np.any(np.signbit(B_ref[B_ref == 0]))          # 0., not -0. off the diagonal

@@ -44,8 +44,9 @@ from functools import cache, lru_cache
 import numpy as np
 import sympy as sp
 
+from .._spectrum import _eig_rounding
 from .._validate import as_matrix, as_vector, refuse_text
-from ..discrete import BOUNDARY_RTOL, is_stable
+from ..discrete import is_stable
 from ..errors import ControlInputError
 from ..symbolic import as_symbol
 from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_stacks
@@ -396,10 +397,9 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
                     f"Kd Kp = {np.round(np.diag(Kd) * np.diag(Kp), 4).tolist()}, "
                     f"Ki = {np.round(np.diag(Ki), 4).tolist()})")
         else:                       # coupled joints: no per-joint test, the roots decide
-            lam = np.linalg.eigvals(A)
-            cut = min(float(np.max(lam.real)), -BOUNDARY_RTOL * float(np.max(np.abs(lam))))
+            lam, rounding = _eig_rounding(A)            # the roots is_stable found wanting
             roots = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" if z.imag else f"{z.real:.4g}"
-                              for z in lam[lam.real >= cut])
+                              for z in lam[lam.real >= -rounding])
             test = ("with off-diagonal gains the joints are coupled and the per-joint Routh test "
                     "Kd Kp > Ki does not apply; the roots of the error dynamics include "
                     f"{roots}, not in Re s < 0 (they diverge, or oscillate without decaying on "

@@ -1,0 +1,36 @@
+"""How far rounding may have moved each computed eigenvalue: the boundary tests of stability
+(:func:`ctrlnb.is_stable`), of steady states (:func:`ctrlnb.steady_state_error`) and of
+resonance (:func:`ctrlnb.sinusoid_error`) share it."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+#: How far rounding may move a computed eigenvalue, in units of its first-order estimate
+#: eps ||A||_F kappa (see _eig_rounding). Measured on about 8000 random loops (acker and place,
+#: n = 2..10) whose gain puts a pole at 0 or at +-j w: at most 21, mostly below 5.
+_EIG_ROUNDING = 100.0
+
+
+def _eig_rounding(A) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of ``A`` and, for each, the radius within which rounding may have moved it.
+
+    A computed eigenvalue is an exact one of ``A + E`` with ``||E||`` about ``eps ||A||``,
+    which moves a simple eigenvalue by up to ``kappa ||E||``; ``kappa = 1 / |y^H x|`` (unit left
+    and right eigenvectors) is its condition number. Both are taken on the balanced matrix,
+    which LAPACK works on, so that a badly scaled companion matrix is not blamed for its
+    scaling. ``kappa`` is capped at ``1 / sqrt(eps)``, the sensitivity of a double root: an
+    eigenvalue of a Jordan block (``kappa`` infinite) moves by about ``sqrt(eps) ||A||``, and
+    a defective eigenvalue on the imaginary axis is still caught, since its computed copies
+    straddle it. The radius is :data:`_EIG_ROUNDING` times ``eps ||A||_F kappa``: relative to
+    ``||A||``, not to the eigenvalue, so that an eigenvalue at 0 has one, and per eigenvalue,
+    so that a slow pole beside a fast one (``diag(-1e-3, -2e8)``) is not swamped.
+    """
+    balanced = scipy.linalg.matrix_balance(A, permute=False)[0]
+    lam, left, right = scipy.linalg.eig(balanced, left=True, right=True)
+    with np.errstate(divide="ignore"):
+        kappa = 1.0 / np.abs(np.sum(left.conj() * right, axis=0))
+    eps = np.finfo(float).eps
+    kappa = np.minimum(kappa, 1.0 / np.sqrt(eps))
+    return lam, _EIG_ROUNDING * eps * float(np.linalg.norm(balanced)) * kappa
