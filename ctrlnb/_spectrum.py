@@ -20,10 +20,10 @@ def _eig_rounding(A) -> tuple[np.ndarray, np.ndarray]:
     which moves a simple eigenvalue by up to ``kappa ||E||``; ``kappa = 1 / |y^H x|`` (unit left
     and right eigenvectors) is its condition number. Both are taken on the balanced matrix,
     which LAPACK works on, so that a badly scaled companion matrix is not blamed for its
-    scaling. ``kappa`` is capped at ``1 / sqrt(eps)``, the sensitivity of a double root: an
-    eigenvalue of a Jordan block (``kappa`` infinite) moves by about ``sqrt(eps) ||A||``, and
-    a defective eigenvalue on the imaginary axis is still caught, since its computed copies
-    straddle it. The radius is :data:`_EIG_ROUNDING` times ``eps ||A||_F kappa``: relative to
+    scaling. The radius is :data:`_EIG_ROUNDING` times ``eps ||A||_F kappa``, capped at
+    ``sqrt(eps) ||A||_F``, how far a double root moves: an eigenvalue of a Jordan block
+    (``kappa`` infinite) moves by about that, and a defective eigenvalue on the imaginary axis
+    is still caught, since its computed copies straddle it. The radius is relative to
     ``||A||``, not to the eigenvalue, so that an eigenvalue at 0 has one, and per eigenvalue,
     so that a slow pole beside a fast one (``diag(-1e-3, -2e8)``) is not swamped.
     """
@@ -32,5 +32,7 @@ def _eig_rounding(A) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(divide="ignore"):
         kappa = 1.0 / np.abs(np.sum(left.conj() * right, axis=0))
     eps = np.finfo(float).eps
-    kappa = np.minimum(kappa, 1.0 / np.sqrt(eps))
-    return lam, _EIG_ROUNDING * eps * float(np.linalg.norm(balanced)) * kappa
+    # the margin of 100 is on the first-order estimate only: with it on the cap as well, a
+    # double pole at -1 beside one at -1e6 (radius 100 sqrt(eps) ||A|| = 1.5) was "unstable"
+    reach = np.minimum(_EIG_ROUNDING * kappa, 1.0 / np.sqrt(eps))
+    return lam, eps * float(np.linalg.norm(balanced)) * reach

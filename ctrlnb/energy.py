@@ -45,6 +45,26 @@ __all__ = [
 _STEP_NORM = 0.5
 
 
+def _expm(M: np.ndarray) -> np.ndarray:
+    """e^M by scaling and squaring around ``scipy.linalg.expm`` of a matrix of 1-norm <= 1/2.
+
+    scipy (1.17) squares a *triangular* matrix of larger norm with a shortcut whose
+    superdiagonal is (e^b - e^a) / (b - a): for nearly equal diagonal entries that cancels
+    catastrophically (``expm([[-4, 1], [0, -4 + 9e-16]])[0, 1]`` is 0.0195, not e^-4 =
+    0.0183). The real Schur blocks here are triangular, and mirror-image modes (+-a, as in
+    the inverted pendulum) give exactly such diagonals. Below norm 1/2 scipy needs no
+    squaring and takes its generic path; the squarings here are plain products.
+    """
+    norm = float(np.linalg.norm(M, 1))
+    if not np.isfinite(norm):       # an overflowed B B^T: the callers report it in words
+        return expm(M)
+    k = int(np.ceil(np.log2(norm / 0.5))) if norm > 0.5 else 0
+    E = expm(M / 2.0**k)
+    for _ in range(k):
+        E = E @ E
+    return E
+
+
 def _outer(B: np.ndarray) -> np.ndarray:
     """B B^T; an overflow (inf) is reported by _gramian_and_exp, in words."""
     with np.errstate(over="ignore", invalid="ignore"):
@@ -61,7 +81,7 @@ def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarr
     k = int(np.ceil(np.log2(scaled / _STEP_NORM))) if scaled > _STEP_NORM else 0
     h = T / 2.0**k
     with np.errstate(all="ignore"):
-        F = expm(np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * h)
+        F = _expm(np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * h)
         Phi = F[n:, n:].T                      # e^{A h}
         W = Phi @ F[:n, n:]                    # = int_0^h e^{A s} B B^T e^{A^T s} ds
         for _ in range(k):
@@ -153,7 +173,7 @@ class _Split:
         k = self.F.shape[0]
         M = np.block([[self.F, self.BF @ self.BR.T],
                       [np.zeros((self.R.shape[0], k)), -self.R.T]])
-        return expm(M * t)[:k, k:]
+        return _expm(M * t)[:k, k:]
 
     def gram_and_gap(self, x0: np.ndarray,
                      xf: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -193,9 +213,9 @@ class _Split:
             WRh, eRh = self.backward(h)
             Ch = self.cross(h)
             fwd = [(*self.forward(float(t[0])), self.cross(float(t[0])),
-                    expm(-self.R.T * float(t[0])))]
+                    _expm(-self.R.T * float(t[0])))]
             bwd = [(*self.backward(float(left[-1])), self.cross(float(left[-1])),
-                    expm(self.F.T * float(left[-1])))]
+                    _expm(self.F.T * float(left[-1])))]
             for _ in range(N - 1):
                 W, e, C, E = fwd[-1]
                 fwd.append((WFh + eFh @ W @ eFh.T, eFh @ e, eFh @ C + Ch @ E, E @ eRh.T))
@@ -203,9 +223,9 @@ class _Split:
                 bwd.append((WRh + eRh @ W @ eRh.T, eRh @ e, eFh @ C + Ch @ e.T, E @ eFh.T))
             bwd.reverse()                                     # bwd[i] is at T - t[i]
         else:
-            fwd = [(*self.forward(float(ti)), self.cross(float(ti)), expm(-self.R.T * float(ti)))
+            fwd = [(*self.forward(float(ti)), self.cross(float(ti)), _expm(-self.R.T * float(ti)))
                    for ti in t]
-            bwd = [(*self.backward(float(r)), self.cross(float(r)), expm(self.F.T * float(r)))
+            bwd = [(*self.backward(float(r)), self.cross(float(r)), _expm(self.F.T * float(r)))
                    for r in left]
         x = np.empty((N, self.V.shape[0]))
         u = np.empty((N, self.BF.shape[1]))
@@ -484,7 +504,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     back = np.empty((t.size, n))                           # e^{A^T (T - t_k)} lam
     if uniform:
         W_h, Phi_h = _gramian_and_exp(A, BBt, float(steps[0]))
-        back[-1] = expm(A.T * (T - t[-1])) @ lam
+        back[-1] = _expm(A.T * (T - t[-1])) @ lam
         for k in range(t.size - 2, -1, -1):
             back[k] = Phi_h.T @ back[k + 1]
         W_k, Phi_k = _gramian_and_exp(A, BBt, float(t[0]))
@@ -495,7 +515,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     else:
         for k, tk in enumerate(t):
             W_k, Phi_k = _gramian_and_exp(A, BBt, float(tk))
-            back[k] = expm(A.T * (T - tk)) @ lam
+            back[k] = _expm(A.T * (T - tk)) @ lam
             x[k] = Phi_k @ x0 + W_k @ back[k]
     u = back @ B
     return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
@@ -526,6 +546,14 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     ------
     NotControllableError
         If no input sequence of that length reaches xf.
+
+    Warns
+    -----
+    IllConditionedWarning
+        If every target is reachable in ``steps`` steps (``[B, AB, ...]`` has full row rank)
+        but the inputs found miss xf by more than 1e-9 of its size: the controllability
+        matrix is so badly conditioned that rounding, about ``eps cond(M)`` of the target,
+        shows (e.g. a chain of integrators sampled fast).
 
     Examples
     --------
@@ -566,7 +594,16 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
             "A^k B differ too much in size); use fewer steps.") from None
     # judged against the size of xf and A^N x0, not 1: a target of 1e-10 in an unreachable
     # direction is as unreachable as one of 1
-    if np.linalg.norm(M @ stacked - d) > 1e-9 * _size(xf, AN_x0):
+    miss, size = float(np.linalg.norm(M @ stacked - d)), _size(xf, AN_x0)
+    if miss > 1e-9 * size and np.linalg.matrix_rank(M) == n:
+        # every target is reachable in N steps; the miss is the rounding of a badly
+        # conditioned [B, AB, ...] (about eps cond(M) of the target), not a lost direction
+        warnings.warn(
+            f"steer_discrete: [B, AB, ..., A^{{N-1}} B] is badly conditioned (cond = "
+            f"{np.linalg.cond(M):.2g}): the inputs reach xf only to within {miss:.2g} (the "
+            f"target and A^N x0 are of size {size:.2g}). Rescale the states, or use more steps "
+            "or a longer sampling period.", IllConditionedWarning, stacklevel=2)
+    elif miss > 1e-9 * size:
         raise NotControllableError(
             f"no input sequence of {steps} steps reaches xf from x0: xf - A^N x0 is not in the "
             "range of [B, AB, ..., A^{N-1} B]. Try more steps, or check "

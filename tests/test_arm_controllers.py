@@ -229,7 +229,7 @@ def test_coupled_pid_gains_warn_with_the_roots_not_the_per_joint_products():
     with pytest.warns(UnstableGainsWarning) as caught:
         computed_torque(ARM, Kp=[[100, 99], [99, 100]], Kd=20, Ki=50)
     text = str(caught[0].message)
-    assert "0.03713+1.578j, 0.03713-1.578j" in text and "per-joint Routh test" in text
+    assert "0.03713-1.578j, 0.03713+1.578j" in text and "per-joint Routh test" in text
     assert "Kd Kp = [" not in text
     with pytest.warns(UnstableGainsWarning, match=r"Kd Kp = \[1\.0, 2000\.0\]"):
         computed_torque(ARM, Kp=[1.0, 100.0], Kd=[1.0, 20.0], Ki=[5.0, 0.0])   # diagonal

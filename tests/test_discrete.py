@@ -159,3 +159,17 @@ def test_poles_on_the_imaginary_axis_stay_unstable(A):
     assert not is_stable(A)
     assert not is_stable(np.asarray(A) * 1e6)                   # whatever the scale
     assert not is_stable(np.asarray(A) * 1e-6)
+
+
+@pytest.mark.parametrize("poles", [[-1.0, -1.0, -1e6], [-1e-3, -1e-3, -1000.0]])
+def test_a_repeated_slow_pole_beside_a_fast_one_is_stable(poles):
+    # the rounding margin of a double root is sqrt(eps) ||A|| (1.5e-2 here), not 100 times it
+    # (1.5, which called the double pole at -1 "on the boundary")
+    from ctrlnb import acker, sinusoid_error, steady_state_error
+
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -3.0, -2.0]])
+    B = np.array([[0.0], [0.0], [1.0]])
+    K = acker(A, B, poles)
+    assert is_stable(A - B @ K)
+    assert np.allclose(steady_state_error(A, B, K, [1.0, 0.0, 0.0]), 0.0, atol=1e-6)
+    assert sinusoid_error(A, B, K, [[1.0], [0.0], [0.0]], 0.0).stable

@@ -195,7 +195,7 @@ def test_a_fast_stable_mode_beside_an_unstable_one_keeps_the_forward_gramian():
 
 def _exact_steering(lam, V, B, x0, xf, T, t, dps):
     """E_min, u(t) and x(t) in mpmath at `dps` digits for A = V diag(lam) V^{-1} (exact small
-    integers or Gaussian integers): W(s) = V [b_i b_j (e^{(l_i + l_j) s} - 1) / (l_i + l_j)] V^T
+    integers or Gaussian integers): W(s) = V [b_i b_j int_0^s e^{(l_i + l_j) v} dv] V^T
     with b = V^{-1} B (transposes, not conjugates: A is real)."""
     import mpmath as mp
 
@@ -214,7 +214,8 @@ def _exact_steering(lam, V, B, x0, xf, T, t, dps):
             for i in range(n):
                 for j in range(n):
                     rate = lam[i] + lam[j]
-                    Wz[i, j] = sum(b[i, c] * b[j, c] for c in range(m)) * mp.expm1(rate * s) / rate
+                    grow = mp.expm1(rate * s) / rate if rate != 0 else s    # int_0^s e^{rate v}
+                    Wz[i, j] = sum(b[i, c] * b[j, c] for c in range(m)) * grow
             return V * Wz * V.T
 
         x0m, xfm, Bm = mp.matrix(list(x0)), mp.matrix(list(xf)), mp.matrix(B.tolist())
@@ -243,6 +244,8 @@ SPLIT = [
     ([-30, 1 + 2j, 1 - 2j], [[1, 0, 0], [0, 1, 1], [0, 1j, -1j]],           # a growing spiral
      [[1.0], [1.0], [0.0]], 12.0),
     ([-2, 100], [[1, 0], [0, 1]], [[1.0], [1.0]], 10.0),                    # e^{1000}
+    ([-2, 2], [[1, 1], [-2, 2]], [[0.0], [1.0]], 3.0),                      # x'' = 4x
+    ([-3, -1, 1], _V, [[1.0], [0.0], [2.0]], 4.0),
 ]
 
 
@@ -303,3 +306,43 @@ def test_a_marginal_uncontrollable_mode_left_where_it_is_is_not_unreachable():
 def test_ragged_sample_times_are_refused_by_name():
     with pytest.raises(ControlInputError, match="t has rows of different lengths"):
         minimum_energy_control(DI_A, DI_B, [0, 0], [1, 0], 1.0, t=[[0.0, 0.5], [1.0]])
+
+
+@pytest.mark.parametrize("a2, T", [(2.0, 3.0), (3.0, 2.5), (0.5, 9.0)])
+def test_the_inverted_pendulum_mirror_modes_match_high_precision(a2, T):
+    # x'' = a2 x: modes -a and +a, steered forward and backward. The two groups' diagonal
+    # entries, -a and -(+a), agree to an ulp, and scipy's expm of the triangular cross block
+    # took (e^b - e^a) / (b - a) for its superdiagonal: 1.9 % off for a2 = 2, and a
+    # simulation of the returned input ended at [1.38, 0.53] instead of xf = [1, 0].
+    import mpmath as mp
+
+    A, B = np.array([[0.0, 1.0], [a2, 0.0]]), np.array([[0.0], [1.0]])
+    with mp.workdps(60):
+        a = mp.sqrt(mp.mpf(a2))
+        lam, V = [-a, a], [[1, 1], [-a, a]]
+        energy, u, x = _exact_steering(lam, V, B, [0.0, 0.0], [1.0, 0.0], T,
+                                       np.linspace(0.0, T, 7), dps=60)
+    assert minimum_energy(A, B, [0, 0], [1, 0], T) == pytest.approx(energy, rel=1e-10)
+    res = minimum_energy_control(A, B, [0, 0], [1, 0], T, np.linspace(0.0, T, 7))
+    assert np.allclose(res.u, u, rtol=1e-9, atol=1e-9 * np.abs(u).max())
+    assert np.allclose(res.x, x, rtol=1e-9, atol=1e-9)
+    fine = minimum_energy_control(A, B, [0, 0], [1, 0], T, np.linspace(0.0, T, 3001))
+    assert np.allclose(simulate_lti(A, B, [0, 0], fine.t, u=fine.u).x[-1], [1.0, 0.0], atol=1e-5)
+
+
+def test_steering_a_badly_conditioned_chain_warns_instead_of_refusing():
+    # five integrators sampled every 0.01 s: cond([B, AB, ...]) ~ 2e9, so a target of 1e-3 is
+    # reached only to ~5e-10; that is rounding, not an unreachable direction
+    from ctrlnb import IllConditionedWarning, c2d
+
+    A, B = np.eye(5, k=1), np.eye(5)[:, [4]]
+    Ad, Bd = c2d(A, B, 0.01)
+    xf = 1e-3 * np.ones(5)
+    with pytest.warns(IllConditionedWarning, match="badly conditioned"):
+        u = steer_discrete(Ad, Bd, np.zeros(5), xf)
+    x = np.zeros(5)
+    for uk in u:
+        x = Ad @ x + Bd @ uk
+    assert np.allclose(x, xf, rtol=1e-5, atol=0)
+    with pytest.raises(NotControllableError):               # a lost direction still raises
+        steer_discrete(Ad, Bd * [[1], [0], [0], [0], [0]], np.zeros(5), xf)

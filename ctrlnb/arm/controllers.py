@@ -48,6 +48,7 @@ from .._spectrum import _eig_rounding
 from .._validate import as_matrix, as_vector, refuse_text
 from ..discrete import is_stable
 from ..errors import ControlInputError
+from ..placement import _show
 from ..symbolic import as_symbol
 from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_stacks
 
@@ -398,8 +399,7 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
                     f"Ki = {np.round(np.diag(Ki), 4).tolist()})")
         else:                       # coupled joints: no per-joint test, the roots decide
             lam, rounding = _eig_rounding(A)            # the roots is_stable found wanting
-            roots = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" if z.imag else f"{z.real:.4g}"
-                              for z in lam[lam.real >= -rounding])
+            roots = _show(lam[lam.real >= -rounding])[1:-1]
             test = ("with off-diagonal gains the joints are coupled and the per-joint Routh test "
                     "Kd Kp > Ki does not apply; the roots of the error dynamics include "
                     f"{roots}, not in Re s < 0 (they diverge, or oscillate without decaying on "
