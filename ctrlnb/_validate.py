@@ -147,10 +147,15 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
             f"{name} must be square (n x n); got shape {_shape_text(arr.shape)}."
         )
     if rows is not None and arr.shape[0] != rows:
+        flipped = ""
+        if arr.ndim == 2 and arr.shape[1] == rows and arr.size <= 12:   # typed as its transpose
+            shown = ", ".join("[" + ", ".join(f"{v:g}" for v in row) + "]" for row in arr.T)
+            flipped = (f" Its transpose has {rows} rows: did you mean {name} = [{shown}]"
+                       f"{' (a column)' if arr.shape[0] == 1 else ''}?")
         raise ControlInputError(
             f"{name} has the wrong number of rows: expected {rows}"
             f"{f' ({rows_of})' if rows_of else ''}, "
-            f"got {arr.shape[0]} (shape {_shape_text(arr.shape)})."
+            f"got {arr.shape[0]} (shape {_shape_text(arr.shape)}).{flipped}"
         )
     if cols is not None and arr.shape[1] != cols:
         raise ControlInputError(

@@ -289,6 +289,8 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
     # a constant
     if ndim(obj, name) == 0:
         refuse_text(obj, name)                     # x_ref=True: name x_ref, not Step's level
+        if isinstance(obj, np.ndarray):            # np.array(4.0) reads as 4.0
+            obj = obj.item()
     if isinstance(obj, numbers.Real) and state:
         from .references import Step
         return _signal(Step(obj), dim, name, state=True, t0=t0)

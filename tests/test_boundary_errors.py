@@ -383,3 +383,19 @@ def test_an_unknown_override_is_also_a_type_error():
     with pytest.raises(TypeError):
         get("03-set-point-error")(pole=-1.0)
     assert issubclass(UnknownControlError, ControlInputError)
+
+
+def test_an_input_matrix_typed_as_a_row_suggests_its_transpose():
+    with pytest.raises(ControlInputError, match=r"did you mean B = \[\[0\], \[1\]\] \(a column\)"):
+        ctrlnb.ctrb([[0, 1], [-3, -2]], [[0, 1]])
+    with pytest.raises(ControlInputError) as err:          # no transpose would fit: no hint
+        ctrlnb.ctrb([[0, 1, 0], [0, 0, 1], [1, 2, 3]], [[0, 1], [1, 0]])
+    assert "transpose" not in str(err.value)
+
+
+def test_a_zero_dimensional_array_set_point_is_the_number_it_holds():
+    # steady_state_error took np.array(4.0) as 4, simulate_feedback refused it ("1 entry")
+    A, B, K, t = [[0, 1], [-3, -2]], [0, 1], [[3, 3]], np.linspace(0, 5, 51)
+    as_array = simulate_feedback(A, B, K, [0, 0], t, x_ref=np.array(4.0))
+    as_number = simulate_feedback(A, B, K, [0, 0], t, x_ref=4.0)
+    assert np.array_equal(as_array.x, as_number.x)
