@@ -128,8 +128,8 @@ def _cut(A: np.ndarray, T: float) -> float | None:
 @dataclass(frozen=True)
 class _Split:
     """A = V blockdiag(F, R) V^{-1}: F's modes (decaying, or growing at most e^_GROWTH over T)
-    steered from x0 forward, R's (growing) from xf backward, so that no e^{A T} of a growing
-    mode is ever formed.
+    steered from x0 forward, R's (growing, or decaying at most that much) from xf backward,
+    so that no e^{A T} of a growing mode is ever formed.
 
     In z = V^{-1} x the Gramian W_z(T), with its R block scaled by D = blockdiag(I, e^{-R T}),
     is ``G = D W_z D^T = [[W_F(T), C(T)], [C(T)^T, W_-R(T)]]``: the forward Gramian of (F, B_F),
