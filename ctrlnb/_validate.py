@@ -150,7 +150,8 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
         flipped = ""
         if arr.ndim == 2 and arr.shape[1] == rows and arr.size <= 12:   # typed as its transpose
             shown = ", ".join("[" + ", ".join(f"{v:g}" for v in row) + "]" for row in arr.T)
-            flipped = (f" Its transpose has {rows} rows: did you mean {name} = [{shown}]"
+            flipped = (f" Its transpose has {rows} row{'s' if rows != 1 else ''}: did you mean "
+                       f"{name} = [{shown}]"
                        f"{' (a column)' if arr.shape[0] == 1 else ''}?")
         raise ControlInputError(
             f"{name} has the wrong number of rows: expected {rows}"

@@ -76,3 +76,29 @@ def test_each_notebook_links_to_the_next():
         markdown = "\n".join(c.source for c in nbformat.read(here, as_version=4).cells
                              if c.cell_type == "markdown")
         assert f"]({after.name})" in markdown, f"{here.name} has no link to {after.name}"
+
+
+_COUNTS = {w: i for i, w in enumerate(
+    "no one two three four five six seven eight nine ten eleven twelve".split())}
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_summary_and_header_count_the_boxes(path):
+    # "and seven errata" / "errata 2.1-2.2" went stale when 8.8 and 2.3 were added; the handout
+    # index prints the summary beside the full list
+    nb = nbformat.read(path, as_version=4)
+    boxes = [e.number for e in parse_errata(nb)]
+    for text in (nb.metadata.get("ctrlnb", {}).get("summary", ""), nb.cells[0].source):
+        for word in re.findall(r"\b(\w+) errat(?:a|um)\b", text, re.I):
+            if word.lower() in _COUNTS:
+                assert _COUNTS[word.lower()] == len(boxes), (path.name, word, boxes)
+        for first, last in re.findall(r"\berrata (\d+\.\d+)-(\d+\.\d+)", text, re.I):
+            assert (first, last) == (boxes[0], boxes[-1]), (path.name, first, last, boxes)
+
+
+def test_each_notebook_ends_with_its_navigation_line():
+    # the README promises the "Next" link in the header and in the summary's last line
+    for here, after in zip(NOTEBOOKS, NOTEBOOKS[1:], strict=False):
+        cells = nbformat.read(here, as_version=4).cells
+        last = [c.source for c in cells if c.cell_type == "markdown"][-1].strip().splitlines()[-1]
+        assert f"]({after.name})" in last, f"{here.name} does not end with a link to {after.name}"
