@@ -57,7 +57,7 @@ from ._validate import (
     whole_number,
 )
 from .errors import ControlInputError
-from .simulate import SimResult, _returned, _spread, simulate_nonlinear
+from .simulate import SimResult, _returned, _spread, _time_grid, simulate_nonlinear
 
 __all__ = ["METHODS", "ResponseMetrics", "antiwindup_dynamics",
            "simulate_antiwindup", "response_metrics"]
@@ -89,12 +89,12 @@ class ResponseMetrics:
     final_error: float
 
 
-def _signal(value, name: str, size: int, *, spread: bool = False):
+def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.0):
     """A constant vector or a callable of t -> (callable giving shape (size,), constant or None).
 
     ``spread=True`` lets one number stand for all ``size`` channels (a disturbance, as in
     :func:`ctrlnb.simulate.simulate_feedback`); a state reference must list every state, as a
-    scalar there is ambiguous.
+    scalar there is ambiguous. A callable is checked once, at ``t0``, the run's first time.
     """
     if callable(value):
         call, shape = f"{name}(t)", f"{size} number(s) (shape ({size},))"
@@ -102,15 +102,15 @@ def _signal(value, name: str, size: int, *, spread: bool = False):
         def fn(t, _f=value):
             return np.asarray(_returned(_f(t), call, t, shape), dtype=float).reshape(size)
         try:
-            first = fn(0.0)
+            first = fn(t0)
         except ControlInputError:
             raise
         except (TypeError, ValueError):
             raise ControlInputError(
-                f"{name}(t) must return {shape}; at t = 0 it returned {value(0.0)!r:.60}."
+                f"{name}(t) must return {shape}; at t = {t0:g} it returned {value(t0)!r:.60}."
             ) from None
         if not np.all(np.isfinite(first)):
-            raise ControlInputError(f"{name}(t) returned NaN or infinite values at t = 0: "
+            raise ControlInputError(f"{name}(t) returned NaN or infinite values at t = {t0:g}: "
                                     f"{first.tolist()}; it must return finite numbers.")
         return fn, None
     if spread:
@@ -161,7 +161,7 @@ def _back_calculation_gain(A, B, K, K_I, k_aw):
     return np.linalg.pinv(K_I) * positive_scalar(k_aw, "k_aw (the back-calculation rate)")
 
 
-def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw):
+def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw, t0):
     A, B = state_pair(A, B)
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
@@ -174,12 +174,12 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
             "the integrator states must not be driven by u directly (rows of B at "
             f"integrators={idx.tolist()} must be zero); got {B[idx].tolist()}."
         )
-    ref = _signal(np.zeros(n) if x_ref is None else x_ref, "x_ref", n)
+    ref = _signal(np.zeros(n) if x_ref is None else x_ref, "x_ref", n, t0=t0)
     if disturbance is None:
         dist = None
     else:
         E = B if E is None else as_matrix(E, "E", rows=n, rows_of="one per state")
-        w, w_const = _signal(disturbance, "disturbance", E.shape[1], spread=True)
+        w, w_const = _signal(disturbance, "disturbance", E.shape[1], spread=True, t0=t0)
 
         def dist(t, _E=E, _w=w):
             return _E @ _w(t)
@@ -191,11 +191,12 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
 
 
 def antiwindup_dynamics(A, B, K, *, limit, x_ref=None, disturbance=None, E=None,
-                        integrators=(0,), method="none", k_aw=None, band=1e-3):
+                        integrators=(0,), method="none", k_aw=None, band=1e-3, t0=0.0):
     """Build the right-hand side ``f(t, z)`` of the saturated loop with anti-windup.
 
     Parameters are those of :func:`simulate_antiwindup` (without ``x0``, ``t`` and the solver
-    options).
+    options), and ``t0``, the first time of the run, where a callable ``x_ref`` or
+    ``disturbance`` is first checked (default 0).
 
     Returns
     -------
@@ -216,7 +217,8 @@ def antiwindup_dynamics(A, B, K, *, limit, x_ref=None, disturbance=None, E=None,
     [92.] [ 0.  0. 10.]
     """
     A, B, K, limit, ref, dist, idx, K_I, back = _normalise(
-        A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw)
+        A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw,
+        finite_scalar(t0, "t0 (the run's first time)"))
     band = positive_scalar(band, "band") * limit
 
     ref_fn, ref_const = ref
@@ -309,9 +311,10 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     >>> print(np.round(fixed.x[-1, 1], 2))     # x1 settles at limit / 3
     3.33
     """
+    t = _time_grid(t)
     f, command = antiwindup_dynamics(A, B, K, limit=limit, x_ref=x_ref, disturbance=disturbance,
                                      E=E, integrators=integrators, method=method, k_aw=k_aw,
-                                     band=band)
+                                     band=band, t0=float(t[0]))
     n = np.shape(as_matrix(A, "A", square=True))[0]
     x0 = as_vector(x0, "x0", size=n)
     res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)

@@ -190,3 +190,14 @@ def test_a_scalar_disturbance_enters_through_b_as_in_simulate_feedback():
     np.testing.assert_allclose(ours.x, ref.x, atol=1e-6)
     with pytest.raises(ControlInputError, match=r"one per column of E; E defaults to B"):
         simulate_antiwindup(A, B, K, np.zeros(3), t, limit=100, disturbance=[1.0, 0.0, 0.0])
+
+
+def test_a_callable_signal_is_checked_at_the_runs_first_time():
+    # a reference defined only for t >= 1 was called at t = 0, returned NaN and was refused
+    A, B, K = [[0, 1, 0], [0, 0, 1], [0, -3, -2]], [[0], [0], [1]], [[24, 23, 7]]
+    t = np.linspace(1.0, 6.0, 51)
+    res = simulate_antiwindup(A, B, K, [0, 0, 0], t, limit=100,
+                              x_ref=lambda tt: [0.0, 4.0, 0.0] if tt >= 1 else [np.nan] * 3)
+    assert not res.diverged and res.t[0] == 1.0
+    with pytest.raises(ControlInputError, match="at t = 1"):
+        simulate_antiwindup(A, B, K, [0, 0, 0], t, limit=100, x_ref=lambda tt: [np.nan] * 3)
