@@ -71,6 +71,15 @@ def _outer(B: np.ndarray) -> np.ndarray:
         return B @ B.T
 
 
+def _uniform_step(t: np.ndarray) -> float | None:
+    """The step h of a uniform grid of more than two samples (to 1e-9), else None: on such a
+    grid one step's exponentials carry the steering from sample to sample."""
+    steps = np.diff(t)
+    if t.size > 2 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
+        return float(steps[0])
+    return None
+
+
 def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
     """Return (W(T), e^{A T}): Van Loan (1978) over T / 2^k, then k doublings."""
     n = A.shape[0]
@@ -203,12 +212,11 @@ class _Split:
         mF, mR = mu[:k], mu[k:]
         N = t.size
         left = np.maximum(T - t, 0.0)
-        steps = np.diff(t)
-        if N > 2 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
+        h = _uniform_step(t)
+        if h is not None:
             # One step h carries everything, forward in t and forward in T - t (whose grid is
             # the same one, reversed): e^{F (t+h)} = e^{F h} e^{F t},
             # W(t+h) = W(h) + e^{F h} W(t) e^{F^T h}, C(t+h) = e^{F h} C(t) + C(h) e^{-R^T t}.
-            h = float(steps[0])
             WFh, eFh = self.forward(h)
             WRh, eRh = self.backward(h)
             Ch = self.cross(h)
@@ -306,10 +314,9 @@ def _energy_from(W: np.ndarray, d: np.ndarray, size: float) -> float:
     return float(np.sum(c[~small] ** 2 / w[~small]))
 
 
-def _gram_and_gap(A, B, x0, xf, T) -> tuple[np.ndarray, np.ndarray, float]:
-    """(G, e, size) with E_min = e^T G^+ e, from the best conditioned of the three forms: forward
+def _gram_and_gap(A, B, x0, xf, T, cut) -> tuple[np.ndarray, np.ndarray, float]:
+    """(G, e, size) with E_min = e^T G^+ e, in the form ``cut = _cut(A, T)`` chose: forward
     (d = xf - e^{A T} x0 and W(T)), time-reversed (every mode grows over T), or split."""
-    cut = _cut(A, T)
     if cut is None:
         W, eAT = _gramian_and_exp(A, _outer(B), T)
         return W, xf - eAT @ x0, _size(xf, eAT @ x0)
@@ -388,7 +395,7 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    energy = _energy_from(*_gram_and_gap(A, B, x0, xf, T))
+    energy = _energy_from(*_gram_and_gap(A, B, x0, xf, T, _cut(A, T)))
     if energy == float("inf") and is_controllable(A, B):
         warnings.warn(
             f"minimum_energy: (A, B) is controllable, but over T = {T:g} the Gramian is singular "
@@ -489,21 +496,19 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
         energy = _reachable_energy(G, e, size, A, B, T)
         x, u = split.steer(x0, xf, np.linalg.lstsq(G, e, rcond=None)[0], t)
         return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
-    BBt = _outer(B)
-    W_T, eAT = _gramian_and_exp(A, BBt, T)
-    d = xf - eAT @ x0
-    energy = _reachable_energy(W_T, d, _size(xf, eAT @ x0), A, B, T)
+    W_T, d, size = _gram_and_gap(A, B, x0, xf, T, cut)
+    energy = _reachable_energy(W_T, d, size, A, B, T)
     lam = np.linalg.lstsq(W_T, d, rcond=None)[0]
+    BBt = _outer(B)
     # x(t) = e^{At} x0 + W(t) e^{A^T (T - t)} lam and u(t) = B^T e^{A^T (T - t)} lam. On a
     # uniform grid one step h carries all three: e^{A t_{k+1}} = e^{Ah} e^{A t_k},
     # W(t_{k+1}) = W(h) + e^{Ah} W(t_k) e^{A^T h} and
     # e^{A^T (T - t_k)} = e^{A^T h} e^{A^T (T - t_{k+1})}.
-    steps = np.diff(t)
-    uniform = t.size > 2 and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0)
+    h = _uniform_step(t)
     x = np.empty((t.size, n))
     back = np.empty((t.size, n))                           # e^{A^T (T - t_k)} lam
-    if uniform:
-        W_h, Phi_h = _gramian_and_exp(A, BBt, float(steps[0]))
+    if h is not None:
+        W_h, Phi_h = _gramian_and_exp(A, BBt, h)
         back[-1] = _expm(A.T * (T - t[-1])) @ lam
         for k in range(t.size - 2, -1, -1):
             back[k] = Phi_h.T @ back[k + 1]
