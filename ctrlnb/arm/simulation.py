@@ -309,6 +309,7 @@ def _divergence_message(t, n, size, blowup, solver, reference_not_finite):
     integrator's message if it gave up there, else None): the reference or the state became
     NaN, the state left the bound, or the integrator failed."""
     where = f"results stop at t = {t[n - 1]:g} s."
+    gains = "Try smaller gains, a smaller reference or a larger torque limit."
     if reference_not_finite and (solver or not np.isfinite(size)):
         return (f"diverged: the reference returned NaN or infinite values at t = "
                 f"{reference_not_finite[0]:g} s, so the state stopped being finite; {where} "
@@ -316,7 +317,7 @@ def _divergence_message(t, n, size, blowup, solver, reference_not_finite):
     if solver:
         advice = ("Try larger tolerances, e.g. the defaults rtol=1e-8, atol=1e-10."
                   if "tolerances too small" in solver
-                  else "Try smaller gains, a smaller reference or a larger torque limit.")
+                  else gains)
         return (f"diverged: the integrator failed ({solver}) near t = {t[n]:g} s; {where} "
                 f"{advice}")
     if np.isnan(size):
@@ -324,8 +325,7 @@ def _divergence_message(t, n, size, blowup, solver, reference_not_finite):
                 f"|(q, q')| exceeding blowup = {blowup:g}; {where} A term of the closed loop "
                 "was not finite: check for gains, a reference or a blowup so large that the "
                 "torques overflow.")
-    return (f"diverged: |(q, q')| exceeded {blowup:g} near t = {t[n]:g} s; {where} Try smaller "
-            "gains, a smaller reference or a larger torque limit.")
+    return f"diverged: |(q, q')| exceeded {blowup:g} near t = {t[n]:g} s; {where} {gains}"
 
 
 def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
