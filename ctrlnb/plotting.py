@@ -180,18 +180,44 @@ def _on_scale(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 _SAME_POLE = 1e-4
 
 
-def _coincident(z: np.ndarray) -> list[tuple[complex, int]]:
-    """Groups of poles that one marker shows: (first pole of the group, how many), for the
-    groups of two or more."""
+def _groups(z: np.ndarray) -> list[list]:
+    """Poles that one marker shows, grouped: [first pole, how many, their indices in ``z``]."""
     groups: list[list] = []
-    for p in z:
+    for k, p in enumerate(z):
         for g in groups:
             if abs(p - g[0]) <= _SAME_POLE * max(1.0, abs(g[0])):
                 g[1] += 1
+                g[2].append(k)
                 break
         else:
-            groups.append([p, 1])
-    return [(complex(p), n) for p, n in groups if n > 1]
+            groups.append([p, 1, [k]])
+    return groups
+
+
+def _coincident(z: np.ndarray) -> list[tuple[complex, int]]:
+    """Groups of poles that one marker shows: (first pole of the group, how many), for the
+    groups of two or more."""
+    return [(complex(p), n) for p, n, _ in _groups(z) if n > 1]
+
+
+#: A pole more than this many times further from the origin than every pole nearer to it (and
+#: than 1) is "far": the continuous-time view is fitted to the nearer poles and the far one is
+#: drawn at the view's edge with its value. Otherwise a fast actuator's pole at -165 (notebook
+#: 07) squeezes the design poles at -2 ... -4 into one marker at the origin.
+_SPREAD = 25.0
+
+
+def _far(z: np.ndarray) -> np.ndarray:
+    """Mask of the far poles of ``z`` (see ``_SPREAD``): those beyond the first jump, in the
+    sorted distances from the origin, by more than ``_SPREAD`` times."""
+    far = np.zeros(z.size, dtype=bool)
+    radius = np.hypot(*_on_scale(z))
+    order = np.argsort(radius)
+    for k in range(z.size - 1):
+        if radius[order[k + 1]] > _SPREAD * max(float(radius[order[k]]), 1.0):
+            far[order[k + 1:]] = True
+            break
+    return far
 
 
 class PolesArtist:
@@ -200,7 +226,10 @@ class PolesArtist:
     Draws the stability boundary (the imaginary axis, or the unit circle when
     ``discrete=True``) and a scatter of the poles; poles outside the stable region are
     drawn in red. Poles that one marker would hide (a double pole, within rounding) get their
-    number next to it, "x2".
+    number next to it, "x2". In continuous time, a pole more than 25 times further out than all
+    the poles nearer the origin (a fast actuator's, say) does not squeeze them into one dot: the
+    view fits the near poles, and the far one is drawn at the view's edge with an arrow and its
+    value, "<- -165.25".
 
     Parameters
     ----------
@@ -229,6 +258,8 @@ class PolesArtist:
     scatter : matplotlib.collections.PathCollection
     poles : numpy.ndarray
         The poles last set (complex).
+    multiplicity, far_labels : list of matplotlib.text.Annotation
+        The "x2" labels and the far poles' labels (only the visible ones are in use).
 
     Examples
     --------
@@ -247,6 +278,9 @@ class PolesArtist:
     >>> art.set_poles([-3.0, -3.0 + 1e-8, -1.0])         # a double pole, split by rounding
     >>> [t.get_text() for t in art.multiplicity if t.get_visible()]
     ['×2']
+    >>> art.set_poles([-165.25, -2.5 + 1.5j, -2.5 - 1.5j])     # a fast actuator's pole
+    >>> [t.get_text() for t in art.far_labels if t.get_visible()], bool(ax.get_xlim()[0] > -4)
+    (['← -165.25'], True)
     """
 
     def __init__(self, ax, poles=(), *, discrete: bool = False, marker: str = "x",
@@ -270,7 +304,9 @@ class PolesArtist:
         if title:
             ax.set_title(title)
         self._title, self._off_scale = title or "", False
+        self._marker, self._far_drawn = self.scatter.get_paths()[0], False
         self.multiplicity: list = []        # "x2" labels, made as needed and then reused
+        self.far_labels: list = []          # "<- -165.25" labels of far poles, likewise
         self.poles = np.zeros(0, dtype=complex)
         self.set_poles(poles)
 
@@ -292,37 +328,62 @@ class PolesArtist:
         z = z[np.isfinite(z)]
         self.poles = z
         re, im = _on_scale(z)
-        self.scatter.set_offsets(np.column_stack([re, im]) if z.size else np.zeros((0, 2)))
         off_scale = bool(np.any(re != z.real) or np.any(im != z.imag))
         if off_scale != self._off_scale:
             self._off_scale = off_scale
             self.ax.set_title(f"{self._title} (some off scale)".lstrip() if off_scale
                               else self._title)
+        far = _far(z) if self.autoscale and not self.discrete else np.zeros(z.size, dtype=bool)
+        if self.autoscale:
+            self._fit(~far)
+        x, y = re.copy(), im.copy()
+        if far.any():                           # at the edge of the view fitted to the others
+            (x0, x1), (y0, y1) = self.ax.get_xlim(), self.ax.get_ylim()
+            inset_x, inset_y = 0.04 * (x1 - x0), 0.06 * (y1 - y0)
+            x[far] = np.clip(re[far], x0 + inset_x, x1 - inset_x)
+            y[far] = np.clip(im[far], y0 + inset_y, y1 - inset_y)
+        self.scatter.set_offsets(np.column_stack([x, y]) if z.size else np.zeros((0, 2)))
+        if far.any() or self._far_drawn:        # a triangle pointing the way a far pole lies
+            self._far_drawn = bool(far.any())
+            self.scatter.set_paths([_pointer(re[k], im[k], x[k], y[k]) if far[k]
+                                    else self._marker for k in range(z.size)]
+                                   if self._far_drawn else [self._marker])
         if z.size:
             colors = np.where(self.unstable(), UNSTABLE_COLOR, None)
             self.scatter.set_color([c if c is not None else self.color for c in colors])
-        self._label_coincident(z)
-        if self.autoscale:
-            self._fit()
+        groups = _groups(re + 1j * im)          # as drawn: no overflow in the differences
+        self._label(self.multiplicity, [
+            ((x[g[2][0]], y[g[2][0]]), f"\N{MULTIPLICATION SIGN}{g[1]}", "left", (5, 4))
+            for g in groups if g[1] > 1 and not far[g[2][0]]], self._new_label)
+        self._label(self.far_labels, [
+            _far_label(z[g[2][0]], g[1], (x[g[2][0]], y[g[2][0]]), (re[g[2][0]], im[g[2][0]]))
+            for g in groups if far[g[2][0]]], self._new_label)
 
-    def _label_coincident(self, z: np.ndarray) -> None:
-        re, im = _on_scale(z)                   # as drawn: no overflow in the differences
-        groups = _coincident(re + 1j * im)
-        while len(self.multiplicity) < len(groups):
-            self.multiplicity.append(self.ax.annotate(
-                "", (0.0, 0.0), xytext=(5, 4), textcoords="offset points", fontsize="small",
-                ha="left", va="bottom", zorder=4, annotation_clip=False))
-        for k, label in enumerate(self.multiplicity):
-            if k < len(groups):
-                p, n = groups[k]
-                label.xy = (p.real, p.imag)
-                label.set_text(f"\N{MULTIPLICATION SIGN}{n}")
+    def _new_label(self):
+        return self.ax.annotate("", (0.0, 0.0), xytext=(0, 0), textcoords="offset points",
+                                fontsize="small", va="bottom", zorder=4, annotation_clip=False)
+
+    @staticmethod
+    def _label(pool: list, wanted: list, new) -> None:
+        """Show ``wanted`` labels ((x, y), text, ha, offset) with the annotations of ``pool``,
+        making more as needed and hiding the rest."""
+        while len(pool) < len(wanted):
+            pool.append(new())
+        for k, label in enumerate(pool):
+            if k < len(wanted):
+                xy, text, ha, offset = wanted[k]
+                label.xy = xy
+                label.set_text(text)
+                label.set_ha(ha)
+                label.xyann = offset
                 label.set_visible(True)
             elif label.get_visible():
                 label.set_visible(False)
 
-    def _fit(self) -> None:
-        re, im = _on_scale(self.poles)
+    def _fit(self, shown: np.ndarray | None = None) -> None:
+        """Fit the limits to the poles of mask ``shown`` (default all), the origin and the
+        boundary."""
+        re, im = _on_scale(self.poles if shown is None else self.poles[shown])
         re = np.concatenate([re, [0.0], [-1.1, 1.1] if self.discrete else []])
         im = np.concatenate([np.abs(im), [1.1] if self.discrete else []])
         lo, hi = float(re.min()), float(re.max())
@@ -331,6 +392,36 @@ class PolesArtist:
         half = max(float(im.max()) if im.size else 0.0, 0.25 * span) + pad
         self.ax.set_xlim(lo - pad, hi + pad)
         self.ax.set_ylim(-half, half)
+
+
+def _direction(true: tuple, drawn: tuple) -> str:
+    """Which way a far pole drawn at ``drawn`` lies: "<", ">", "^" or "v" (a marker name)."""
+    if true[0] != drawn[0]:
+        return "<" if true[0] < drawn[0] else ">"
+    return "^" if true[1] > drawn[1] else "v"
+
+
+def _pointer(re: float, im: float, x: float, y: float):
+    """The marker path of a far pole at (re, im) drawn at (x, y): a triangle pointing at it."""
+    from matplotlib.markers import MarkerStyle
+
+    style = MarkerStyle(_direction((re, im), (x, y)))
+    return style.get_path().transformed(style.get_transform())
+
+
+_ARROWS = {"<": "\N{LEFTWARDS ARROW}", ">": "\N{RIGHTWARDS ARROW}",
+           "^": "\N{UPWARDS ARROW}", "v": "\N{DOWNWARDS ARROW}"}
+
+
+def _far_label(pole: complex, count: int, drawn: tuple, true: tuple) -> tuple:
+    """The label of a far pole drawn at ``drawn`` instead of ``true``: (xy, text, ha, offset),
+    an arrow pointing the way the pole lies, its value and, for a group, "x2"."""
+    value = format_eigenvalue(pole, 2) + (f" \N{MULTIPLICATION SIGN}{count}" if count > 1
+                                          else "")
+    way = _direction(true, drawn)
+    if way == ">":
+        return drawn, f"{value} {_ARROWS[way]}", "right", (-7, 4)
+    return drawn, f"{_ARROWS[way]} {value}", "left", (7, -12 if way == "^" else 4)
 
 
 def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right", va: str = "top"):

@@ -363,8 +363,11 @@ def test_poles_near_the_largest_float_are_drawn_at_the_edge():
     ax = art.ax
     assert art.poles.size == 3 and art.unstable().tolist() == [False, True, False]
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-    assert np.all(np.isfinite([x0, x1, y0, y1])) and x1 > 1e300 and x0 < -1e300
-    assert np.abs(art.scatter.get_offsets()).max() <= 1e300     # on the edge, in view
+    assert np.all(np.isfinite([x0, x1, y0, y1])) and x0 < -1 < x1 < 1    # fitted to -1
+    drawn = np.asarray(art.scatter.get_offsets())
+    assert np.all((x0 < drawn[:, 0]) & (drawn[:, 0] < x1) & (y0 < drawn[:, 1]) & (drawn[:, 1] < y1))
+    assert [t.get_text() for t in art.far_labels if t.get_visible()] == [
+        "1e+308 \N{RIGHTWARDS ARROW}", "\N{LEFTWARDS ARROW} -1e+308+1e+308i"]
     assert ax.get_title() == "closed-loop poles (some off scale)"
     fig.canvas.draw()
     art.set_poles([-2, -3])
@@ -388,3 +391,54 @@ def test_coincident_poles_are_labelled_with_their_number():
     assert labels == ["\N{MULTIPLICATION SIGN}2"]
     art.set_poles([-1.0, -1.01])                                 # apart: no label
     assert not any(t.get_visible() for t in art.multiplicity)
+
+
+def test_a_far_pole_is_drawn_at_the_edge_of_a_view_fitted_to_the_near_ones():
+    ax = Figure().add_subplot()
+    art = PolesArtist(ax, [-165.25, -2.52 + 1.45j, -2.52 - 1.45j, -1.72])  # 07 at K_u = 50
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert -4 < x0 < -2.52 and x1 > 0 and y1 == pytest.approx(-y0) and 1.45 < y1 < 3
+    drawn = np.asarray(art.scatter.get_offsets())
+    np.testing.assert_allclose(drawn[1:], [[-2.52, 1.45], [-2.52, -1.45], [-1.72, 0]])
+    assert x0 < drawn[0, 0] < -2.52 and drawn[0, 1] == 0          # inside, left of the rest
+    shown = [t for t in art.far_labels if t.get_visible()]
+    assert [t.get_text() for t in shown] == ["\N{LEFTWARDS ARROW} -165.25"]
+    assert np.allclose(shown[0].xy, drawn[0])
+    paths = art.scatter.get_paths()
+    assert len(paths) == 4 and paths[1] is paths[2] is paths[3] is not paths[0]  # a triangle
+    art.set_poles([-2.0, -3.0])                                   # no far pole: all back
+    assert not any(t.get_visible() for t in art.far_labels)
+    assert len(art.scatter.get_paths()) == 1 and ax.get_xlim()[0] < -3
+
+
+def test_far_poles_keep_their_colour_direction_and_multiplicity():
+    art = PolesArtist(Figure().add_subplot(), [-2.0, -3.0, 200.0, 200.0 + 1e-9])
+    assert art.unstable().tolist() == [False, False, True, True]
+    assert [t.get_text() for t in art.far_labels if t.get_visible()] == [
+        "200 \N{MULTIPLICATION SIGN}2 \N{RIGHTWARDS ARROW}"]
+    assert not any(t.get_visible() for t in art.multiplicity)     # said once, in the far label
+    red = matplotlib.colors.to_rgba(UNSTABLE_COLOR)
+    assert np.allclose(art.scatter.get_facecolors()[2], red)
+    assert art.ax.get_xlim()[1] > np.asarray(art.scatter.get_offsets())[2, 0] > 0
+    art.set_poles([-1 + 1j, -1 - 1j, -1 + 300j, -1 - 300j])       # far in Im only
+    assert [t.get_text() for t in art.far_labels if t.get_visible()] == [
+        "\N{UPWARDS ARROW} -1+300i", "\N{DOWNWARDS ARROW} -1-300i"]
+
+
+@pytest.mark.parametrize("poles", [[-20, -0.1], [-1, -12], [-0.5, -10, -200], [0.5, 1.2]])
+def test_poles_within_the_spread_are_all_in_view(poles):
+    ax = Figure().add_subplot()
+    art = PolesArtist(ax, poles)
+    assert not any(t.get_visible() for t in art.far_labels)
+    np.testing.assert_allclose(np.asarray(art.scatter.get_offsets())[:, 0], poles)
+    assert ax.get_xlim()[0] < min(poles)
+
+
+def test_discrete_and_fixed_views_never_move_a_pole():
+    art = PolesArtist(Figure().add_subplot(), [0.01, 0.9], discrete=True)
+    assert not any(t.get_visible() for t in art.far_labels)
+    ax = Figure().add_subplot()
+    ax.set_xlim(-5, 1)
+    art = PolesArtist(ax, [-1.0, -300.0], autoscale=False)
+    np.testing.assert_allclose(np.asarray(art.scatter.get_offsets())[:, 0], [-1, -300])
+    assert not any(t.get_visible() for t in art.far_labels)
