@@ -96,6 +96,20 @@ def _numbers(data) -> np.ndarray:
     return arr
 
 
+def is_lti_system(value) -> bool:
+    """Whether ``value`` is a python-control system (``ct.ss``, ``ct.tf``, ...)."""
+    return hasattr(value, "nstates") or type(value).__module__.startswith("control.")
+
+
+def _lti_refused(data, name: str) -> ControlInputError:
+    part = f"sys.{name}" if name in ("A", "B", "C", "D") else "sys.A, sys.B, sys.C or sys.D"
+    label = getattr(data, "name", None)
+    return ControlInputError(
+        f"{name} must be a matrix of numbers; got a python-control system "
+        f"({type(data).__name__}{f' {label!r}' if isinstance(label, str) else ''}). Pass its "
+        f"matrix instead: {name} = {part} (for a transfer function, ct.ss(G) first).")
+
+
 def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
               cols: int | None = None, column: bool = False,
               rows_of: str | None = None, real: bool = True,
@@ -114,6 +128,8 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     if data is None:
         raise ControlInputError(f"{name} is missing (None); give a matrix of numbers, "
                                 f"e.g. {name} = [[0, 1], [0, 0]].")
+    if is_lti_system(data):
+        raise _lti_refused(data, name)
     ndim(data, name)
     try:
         arr = _numbers(data)
@@ -151,7 +167,9 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
             "models, gains and states here are real: complex values belong in the poles.")
     if square and arr.shape[0] != arr.shape[1]:
         raise ControlInputError(
-            f"{name} must be square (n x n); got shape {_shape_text(arr.shape)}."
+            f"{name} must be square (n x n); got shape {_shape_text(arr.shape)}"
+            + (", a flat list of numbers, read as one row. Give the whole matrix, e.g. "
+               f"{name} = [[0, 1], [-3, -2]]." if flat else ".")
         )
     if rows is not None and arr.shape[0] != rows:
         flipped = ""
@@ -210,7 +228,8 @@ def as_vector(data, name: str, *, size: int | None = None, per: str = "state") -
     vec = arr[:, 0]
     if size is not None and vec.size != size:
         raise ControlInputError(
-            f"{name} must have {size} entries (one per {per}); got {vec.size}. For example "
+            f"{name} must have {size} {'entry' if size == 1 else 'entries'} (one per {per}); "
+            f"got {vec.size}. For example "
             f"{example}."
         )
     return vec

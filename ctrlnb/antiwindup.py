@@ -47,6 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._calls import explains_bad_calls
 from ._validate import (
     as_matrix,
     as_vector,
@@ -57,7 +58,14 @@ from ._validate import (
     whole_number,
 )
 from .errors import ControlInputError
-from .simulate import SimResult, _returned, _spread, _time_grid, simulate_nonlinear
+from .simulate import (
+    DISTURBANCE_ENTRY,
+    SimResult,
+    _returned,
+    _spread,
+    _time_grid,
+    simulate_nonlinear,
+)
 
 __all__ = ["METHODS", "ResponseMetrics", "antiwindup_dynamics",
            "simulate_antiwindup", "response_metrics"]
@@ -120,7 +128,7 @@ def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.
             f"{name} must list all {size} states (a scalar is ambiguous here); got {value!r}. "
             f"For the notes' integrator loop [e_I, x1, x2] and x_des = 4: {name}=[0, 4, 0].")
     vec = as_vector(value, name, size=size,
-                    per="state" if not spread else "column of E; E defaults to B, one per input")
+                    per="state" if not spread else DISTURBANCE_ENTRY)
     return (lambda t, _v=vec: _v), vec
 
 
@@ -190,6 +198,7 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw,
     return A, B, K, limit, ref, dist, idx, K_I, back
 
 
+@explains_bad_calls
 def antiwindup_dynamics(A, B, K, *, limit, x_ref=None, disturbance=None, E=None,
                         integrators=(0,), method="none", k_aw=None, band=1e-3, t0=0.0):
     """Build the right-hand side ``f(t, z)`` of the saturated loop with anti-windup.
@@ -249,6 +258,7 @@ def antiwindup_dynamics(A, B, K, *, limit, x_ref=None, disturbance=None, E=None,
     return f, command
 
 
+@explains_bad_calls
 def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, E=None,
                         integrators=(0,), method="none", k_aw=None, band=1e-3,
                         max_step=None, rtol=1e-8, atol=1e-10) -> SimResult:
@@ -324,6 +334,7 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
                      res.message, u)
 
 
+@explains_bad_calls
 def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
     """Overshoot, peak, settling time and final error of a response toward a set point.
 

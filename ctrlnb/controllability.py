@@ -18,7 +18,8 @@ import numpy as np
 import scipy.linalg
 
 from . import _validate
-from .errors import ControlInputError, IllConditionedWarning, NotControllableError
+from ._calls import explains_bad_calls
+from .errors import ControlInputError, IllConditionedWarning, NotControllableError, warn
 
 __all__ = [
     "ctrb",
@@ -173,18 +174,17 @@ def _require_controllable(A: np.ndarray, B: np.ndarray, who: str,
         )
 
 
-def _warn_cond(cond: float, what: str, advice: str, stacklevel: int = 3) -> None:
+def _warn_cond(cond: float, what: str, advice: str) -> None:
     if cond > COND_WARN:
         digits = min(16, int(np.log10(cond))) if np.isfinite(cond) else 16
-        warnings.warn(
+        warn(
             f"{what} is badly conditioned (cond = {cond:.1e} > {COND_WARN:.0e}); the result may "
             f"have lost about {digits} of its 16 significant digits. {advice}",
             IllConditionedWarning,
-            stacklevel=stacklevel,
         )
 
 
-def _last_row_of_inverse(M: np.ndarray, advice: str, stacklevel: int = 4) -> np.ndarray:
+def _last_row_of_inverse(M: np.ndarray, advice: str) -> np.ndarray:
     """Return w with w^T = [0 ... 0 1] M^-1, by solving M^T w = e_n (no explicit inverse).
 
     One LU factorisation of M, then ``_REFINE_STEPS`` steps of iterative refinement
@@ -193,7 +193,7 @@ def _last_row_of_inverse(M: np.ndarray, advice: str, stacklevel: int = 4) -> np.
     """
     n = M.shape[0]
     cond = np.linalg.cond(M)
-    _warn_cond(cond, "The controllability matrix M_A", advice, stacklevel=stacklevel)
+    _warn_cond(cond, "The controllability matrix M_A", advice)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
         lu, piv = scipy.linalg.lu_factor(M, check_finite=False)
@@ -211,6 +211,7 @@ def _last_row_of_inverse(M: np.ndarray, advice: str, stacklevel: int = 4) -> np.
 
 
 # --------------------------------------------------------------------------- public functions
+@explains_bad_calls
 def ctrb(A, B):
     """Controllability matrix ``M_A = [B, AB, A^2 B, ..., A^{n-1} B]``.
 
@@ -249,6 +250,7 @@ def ctrb(A, B):
     return np.asarray(control.ctrb(A, B), dtype=float)
 
 
+@explains_bad_calls
 def obsv(A, C):
     """Observability matrix ``[C; CA; CA^2; ...; CA^{n-1}]``.
 
@@ -281,6 +283,7 @@ def obsv(A, C):
     return np.asarray(control.obsv(A, C), dtype=float)
 
 
+@explains_bad_calls
 def uncontrollable_modes(A, B, tol=None):
     """Eigenvalues of ``A`` that no input can move (the uncontrollable modes), by the PBH test.
 
@@ -339,6 +342,7 @@ def uncontrollable_modes(A, B, tol=None):
     return modes
 
 
+@explains_bad_calls
 def is_controllable(A, B, tol=None):
     """Whether ``(A, B)`` is controllable, by the PBH test (see :func:`uncontrollable_modes`).
 
@@ -375,6 +379,7 @@ def is_controllable(A, B, tol=None):
     return uncontrollable_modes(A, B, tol).size == 0
 
 
+@explains_bad_calls
 def output_ctrb(A, B, C, D=None):
     """Output controllability matrix ``[CB, CAB, CA^2 B, ..., CA^{n-1} B, D]``.
 
@@ -404,6 +409,7 @@ def output_ctrb(A, B, C, D=None):
     return np.hstack([C @ ctrb(A, B), D])
 
 
+@explains_bad_calls
 def is_output_controllable(A, B, C, D=None):
     """Whether every output value can be reached: rank of :func:`output_ctrb` equals ``p``.
 
@@ -446,6 +452,7 @@ def is_output_controllable(A, B, C, D=None):
     return bool(np.linalg.matrix_rank(reach) == C.shape[0])
 
 
+@explains_bad_calls
 def similarity_transform(A, B, P, C=None, D=None):
     """Change of state coordinates ``x_hat = P x``.
 
@@ -510,8 +517,7 @@ def similarity_transform(A, B, P, C=None, D=None):
             "are independent, e.g. np.linalg.matrix_rank(P) == n."
         )
     _warn_cond(s[0] / s[-1], "The transformation P",
-               "Transformed matrices may be inaccurate; prefer a better-conditioned P.",
-               stacklevel=3)
+               "Transformed matrices may be inaccurate; prefer a better-conditioned P.")
     A_hat = np.linalg.solve(P.T, (P @ A).T).T
     B_hat = P @ B
     if C is None:
@@ -521,6 +527,7 @@ def similarity_transform(A, B, P, C=None, D=None):
     return A_hat, B_hat, C_hat, D
 
 
+@explains_bad_calls
 def controllable_canonical_form(A, B):
     """Controllable canonical (companion) form of a single-input system.
 

@@ -11,13 +11,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
+from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding, _not_stable
-from ._validate import as_matrix, as_vector, positive_scalar, state_pair, whole_number
+from ._validate import as_matrix, as_vector, ndim, positive_scalar, state_pair, whole_number
 from .errors import ControlInputError
 from .simulate import SimResult, _check_blowup
 
 __all__ = ["c2d", "is_stable", "is_stable_discrete", "simulate_discrete"]
 
+@explains_bad_calls
 def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     """Discretise x' = A x + B u with a zero-order hold: x[k+1] = Ad x[k] + Bd u[k].
 
@@ -66,6 +68,15 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     return E[:n, :n], E[:n, n:]
 
 
+def _refuse_eigenvalues(A, caller: str, test: str) -> None:
+    """A flat list given for the matrix is most likely its eigenvalues: say what to give."""
+    if ndim(A, "A") == 1:
+        raise ControlInputError(
+            f"{caller}(A) takes the matrix, e.g. A - B @ K, not its eigenvalues; got the flat "
+            f"list {A!r:.40}. To test eigenvalues p yourself: {test}.")
+
+
+@explains_bad_calls
 def is_stable(A) -> bool:
     """Continuous-time (asymptotic) stability: every eigenvalue of A has a negative real part.
 
@@ -96,12 +107,14 @@ def is_stable(A) -> bool:
     >>> is_stable([[0, 1, 0], [0, 0, 1], [-20, -10, -2]])  # poles -2, +-j sqrt(10)
     False
     """
+    _refuse_eigenvalues(A, "is_stable", "np.all(np.real(p) < 0)")
     A = as_matrix(A, "A", square=True, real=False)   # a complex A has eigenvalues too
     # per eigenvalue and relative to ||A|| (not to 1): a slow system, A = 1e-10 diag(-1, -2), is
     # stable, and so is a fast, lightly damped one, [[0, 1], [-1e8, -0.1]]
     return not np.any(_not_stable(*_eig_rounding(A)))
 
 
+@explains_bad_calls
 def is_stable_discrete(A) -> bool:
     """Discrete-time stability of x[k+1] = A x[k]: every eigenvalue has modulus |lambda| < 1.
 
@@ -130,11 +143,13 @@ def is_stable_discrete(A) -> bool:
     >>> is_stable_discrete(A)
     False
     """
+    _refuse_eigenvalues(A, "is_stable_discrete", "np.all(np.abs(p) < 1)")
     A = as_matrix(A, "A", square=True, real=False)   # a complex A has eigenvalues too
     lam, rounding = _eig_rounding(A)
     return bool(np.all(np.abs(lam) < 1.0 - rounding))
 
 
+@explains_bad_calls
 def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
                       blowup: float = 1e12) -> SimResult:
     """Discrete full-state feedback u[k] = -K x[k], x[k+1] = (A - BK) x[k].

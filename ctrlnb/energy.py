@@ -19,15 +19,15 @@ x[N] - A^N x[0] = M_A [u[N-1]; ...; u[0]] for the smallest input sequence.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm, schur, solve_sylvester
 
+from ._calls import explains_bad_calls
 from ._validate import as_vector, ndim, positive_scalar, state_pair, whole_number
 from .controllability import is_controllable
-from .errors import ControlInputError, IllConditionedWarning, NotControllableError
+from .errors import ControlInputError, IllConditionedWarning, NotControllableError, warn
 
 __all__ = [
     "gramian",
@@ -248,6 +248,7 @@ class _Split:
         return x, u
 
 
+@explains_bad_calls
 def gramian(A, B, T) -> np.ndarray:
     """Finite-horizon controllability Gramian W(T) = int_0^T e^{A t} B B^T e^{A^T t} dt.
 
@@ -346,6 +347,7 @@ def _reachable_energy(G: np.ndarray, e: np.ndarray, size: float, A, B, T: float)
     return energy
 
 
+@explains_bad_calls
 def minimum_energy(A, B, x0, xf, T) -> float:
     """Least input energy int_0^T |u(t)|^2 dt that steers x(0) = x0 to x(T) = xf.
 
@@ -397,11 +399,11 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     T = positive_scalar(T, "T (the horizon)")
     energy = _energy_from(*_gram_and_gap(A, B, x0, xf, T, _cut(A, T)))
     if energy == float("inf") and is_controllable(A, B):
-        warnings.warn(
+        warn(
             f"minimum_energy: (A, B) is controllable, but over T = {T:g} the Gramian is singular "
             "to working precision in a direction xf - e^(AT) x0 needs: the energy is too large "
             "for double precision and is returned as inf. The system is nearly uncontrollable "
-            "over this horizon; try a longer T.", IllConditionedWarning, stacklevel=2)
+            "over this horizon; try a longer T.", IllConditionedWarning)
     return energy
 
 
@@ -426,6 +428,7 @@ class MinimumEnergyResult:
     energy: float
 
 
+@explains_bad_calls
 def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     """The input of least energy from x0 to xf in time T, and the state it produces.
 
@@ -526,6 +529,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
 
 
+@explains_bad_calls
 def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     """The smallest input sequence u[0], ..., u[N-1] taking x[k+1] = A x[k] + B u[k] to xf.
 
@@ -603,11 +607,11 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     if miss > 1e-9 * size and np.linalg.matrix_rank(M) == n:
         # every target is reachable in N steps; the miss is the rounding of a badly
         # conditioned [B, AB, ...] (about eps cond(M) of the target), not a lost direction
-        warnings.warn(
+        warn(
             f"steer_discrete: [B, AB, ..., A^{{N-1}} B] is badly conditioned (cond = "
             f"{np.linalg.cond(M):.2g}): the inputs reach xf only to within {miss:.2g} (the "
             f"target and A^N x0 are of size {size:.2g}). Rescale the states, or use more steps "
-            "or a longer sampling period.", IllConditionedWarning, stacklevel=2)
+            "or a longer sampling period.", IllConditionedWarning)
     elif miss > 1e-9 * size:
         raise NotControllableError(
             f"no input sequence of {steps} steps reaches xf from x0: xf - A^N x0 is not in the "

@@ -6,15 +6,36 @@ expected, what was given, and what to try next.
 
 from __future__ import annotations
 
+import os
+import sys
+import warnings
+
 import numpy as np
 
-__all__ = ["ControlInputError", "NotControllableError", "IllConditionedWarning"]
+__all__ = ["ControlInputError", "ArgumentError", "NotControllableError", "IllConditionedWarning"]
 
 
 class ControlInputError(ValueError):
     """An argument has the wrong shape, type or value.
 
     Subclasses :class:`ValueError`, so ``except ValueError`` keeps working.
+    """
+
+
+class ArgumentError(ControlInputError, TypeError):
+    """A call names an argument the function does not have, or leaves out one it needs.
+
+    A :class:`TypeError`, as Python's own error for such a call is, and a ControlInputError; the
+    message lists the function's arguments and the nearest name to a misspelt one.
+
+    Examples
+    --------
+    >>> import ctrlnb
+    >>> try:
+    ...     ctrlnb.steady_state_error([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], x_ref=[4, 0])
+    ... except ctrlnb.ArgumentError as err:
+    ...     print(str(err).split("? ")[0] + "?")
+    steady_state_error(): There is no argument 'x_ref'; did you mean x_des=?
     """
 
 
@@ -48,3 +69,28 @@ class NotControllableError(ControlInputError):
 
 class IllConditionedWarning(UserWarning):
     """A computation is valid but numerically fragile (for example a badly conditioned M_A)."""
+
+
+_PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def warn(message: str, category: type[Warning] = UserWarning) -> None:
+    """``warnings.warn`` pointed at the first caller outside ctrlnb: the student's cell.
+
+    A fixed ``stacklevel`` would point inside ctrlnb whenever one ctrlnb function calls another
+    (an explorer calling ``acker``), so the frames of the package are skipped instead.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from ctrlnb.errors import IllConditionedWarning, warn
+    >>> with warnings.catch_warnings(record=True) as seen:
+    ...     warnings.simplefilter("always")
+    ...     warn("cond(M_A) is large", IllConditionedWarning)
+    >>> seen[0].category.__name__, seen[0].filename     # this line, not errors.py
+    ('IllConditionedWarning', '<doctest ctrlnb.errors.warn[2]>')
+    """
+    frame, level = sys._getframe(1), 2
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, category, stacklevel=level)

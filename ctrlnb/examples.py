@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import finite_scalar
+from ._calls import explains_bad_calls
+from ._validate import finite_scalar, positive_scalar
 from .errors import ControlInputError
 
 __all__ = [
@@ -37,6 +38,7 @@ LECTURE_POLES = {
 }
 
 
+@explains_bad_calls
 def double_integrator() -> tuple[np.ndarray, np.ndarray]:
     """The regulator example, x'' = u, with state [x, x'].
 
@@ -55,20 +57,28 @@ def double_integrator() -> tuple[np.ndarray, np.ndarray]:
     return np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])
 
 
-def spring_mass_damper(k: float = 3.0, c: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
-    """The spring-mass-damper x'' + c x' + k x = u of the notes (c = 2, k = 3), state [x, x'].
+@explains_bad_calls
+def spring_mass_damper(k: float = 3.0, c: float = 2.0, *,
+                       m: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The spring-mass-damper m x'' + c x' + k x = u, state [x, x'], input the force u.
+
+    The notes' example is the default: m = 1, c = 2, k = 3, that is x'' + 2 x' + 3 x = u.
 
     Parameters
     ----------
     k : float, optional
-        Stiffness over mass (the notes: 3).
+        Spring stiffness (the notes: 3).
     c : float, optional
-        Damping over mass (the notes: 2).
+        Damping coefficient (the notes: 2).
+    m : float, optional
+        Mass, positive (the notes: 1). Keyword only: ``spring_mass_damper(5, 1, m=2)``.
 
     Returns
     -------
     A : ndarray, shape (2, 2)
+        ``[[0, 1], [-k/m, -c/m]]``.
     B : ndarray, shape (2, 1)
+        ``[[0], [1/m]]``: the force enters divided by the mass.
 
     Examples
     --------
@@ -76,12 +86,17 @@ def spring_mass_damper(k: float = 3.0, c: float = 2.0) -> tuple[np.ndarray, np.n
     >>> A, B = spring_mass_damper()
     >>> A.tolist()
     [[0.0, 1.0], [-3.0, -2.0]]
+    >>> A, B = spring_mass_damper(k=5, c=1, m=2)
+    >>> A.tolist(), B.ravel().tolist()
+    ([[0.0, 1.0], [-2.5, -0.5]], [0.0, 0.5])
     """
     k = finite_scalar(k, "k (the spring stiffness)")
     c = finite_scalar(c, "c (the damping)")
-    return np.array([[0.0, 1.0], [-k, -c]]), np.array([[0.0], [1.0]])
+    m = positive_scalar(m, "m (the mass)")
+    return np.array([[0.0, 1.0], [-k / m, -c / m]]), np.array([[0.0], [1.0 / m]])
 
 
+@explains_bad_calls
 def smd_with_integrator() -> tuple[np.ndarray, np.ndarray]:
     """The spring-mass-damper with the error integrator, state [e_I, x1, x2] (notes' In [16]).
 
@@ -96,6 +111,7 @@ def smd_with_integrator() -> tuple[np.ndarray, np.ndarray]:
     return A, np.array([[0.0], [0.0], [1.0]])
 
 
+@explains_bad_calls
 def smd_with_integrator_and_actuator(k_u: float = 5.0, lecture_typo: bool = False
                                      ) -> tuple[np.ndarray, np.ndarray]:
     """The actuator-dynamics example, state [e_I, x1, x2, u] (notes' In [33]).

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.linalg import expm
 from scipy.signal import ss2tf
 
+from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding, _not_stable
 from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
 from .controllability import _warn_cond
@@ -143,6 +144,7 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
     return A - B @ K, Bref, C
 
 
+@explains_bad_calls
 def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     """The reference-to-error frequency response ``G_e(j omega)`` of a tracking loop.
 
@@ -246,6 +248,7 @@ def _polynomial_degree(Acl: np.ndarray, Bref: np.ndarray, C: np.ndarray) -> int:
     return 0
 
 
+@explains_bad_calls
 def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
                             name: str = "reference_to_error") -> ct.TransferFunction:
     """The reference-to-error transfer function ``G_e(s)`` as a named python-control system.
@@ -297,6 +300,7 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
     return ct.tf(num, den, name=name, inputs="r", outputs="e")
 
 
+@explains_bad_calls
 def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
                    E=None) -> SinusoidalError:
     """Predict the steady-state error left by ``r = amplitude * sin(omega t)``.
@@ -338,6 +342,7 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
                            phase=float(np.angle(g)), stable=stable)
 
 
+@explains_bad_calls
 def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     """Least-squares fit ``y ~ a sin(omega t + phi) + c`` to a simulated signal.
 
@@ -415,6 +420,7 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     return float(np.hypot(p, q)), float(np.arctan2(q, p)), float(c)
 
 
+@explains_bad_calls
 def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0, u_ff=None,
                       E=None, blowup=1e6) -> SimResult:
     """Exact closed-loop response to ``r = amplitude sin(omega t + phase)``: forced plus free.

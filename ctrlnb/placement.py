@@ -17,6 +17,7 @@ import scipy.optimize
 import scipy.special
 
 from . import _validate
+from ._calls import explains_bad_calls
 from .controllability import (
     COND_WARN,
     _default_tol,
@@ -27,7 +28,7 @@ from .controllability import (
     _require_controllable,
     ctrb,
 )
-from .errors import ControlInputError, IllConditionedWarning
+from .errors import ControlInputError, IllConditionedWarning, warn
 
 __all__ = ["acker", "place", "closed_loop_poles"]
 
@@ -120,6 +121,7 @@ def _polyvalm(coeffs: np.ndarray, A: np.ndarray) -> np.ndarray:
     return Phi
 
 
+@explains_bad_calls
 def acker(A, B, poles):
     """State-feedback gain by Ackermann's formula, ``K = [0 ... 0 1] M_A^-1 Phi(A)``.
 
@@ -193,18 +195,17 @@ def acker(A, B, poles):
     score = _placement_score(A, B, K, p)
     if score <= _ACKER_WARN:
         for w in solve_warnings:                    # cond(M_A) large, yet the poles are placed
-            warnings.warn(w.message, w.category, stacklevel=2)
+            warn(str(w.message), w.category)
     else:                                           # one message says both
         # A warning, not an error: the gain is Ackermann's, as exact as the solve allows; what
         # misses is eig(A - BK) computed from it, which rounding moves when |K| is large (a
         # nearly uncontrollable pair) or the poles are ill-conditioned.
         found = np.linalg.eigvals(A - B @ K)
-        warnings.warn(
+        warn(
             f"acker: the closed-loop poles computed from this gain (K = "
             f"{np.array2string(K.ravel(), precision=4)}), eig(A - BK) = {_show(found)}, are not "
             f"the poles {_show(p)} asked for: they are hypersensitive to rounding. "
-            f"{_weak_mode_note(A, B, K, other='ctrlnb.place')}", IllConditionedWarning,
-            stacklevel=2)
+            f"{_weak_mode_note(A, B, K, other='ctrlnb.place')}", IllConditionedWarning)
     return K + 0.0                                  # + 0.0: no "-0." in a printout
 
 
@@ -260,6 +261,7 @@ def _weak_mode_note(A, B, K=None, *, other: str = "") -> str:
 _NEARLY_UNREACHABLE = 1e-6
 
 
+@explains_bad_calls
 def place(A, B, poles):
     """State-feedback gain placing the poles of ``A - BK`` (robust method, any number of inputs).
 
@@ -362,12 +364,11 @@ def place(A, B, poles):
         best = min(best, (score, K), key=lambda item: item[0])
     weak = _weak_mode_note(A, B)
     if best[0] <= _WARN_SCORE:
-        warnings.warn(
+        warn(
             f"place: the closed-loop poles of the best gain found, "
             f"{_show(np.linalg.eigvals(A - B @ best[1]))}, differ from {_show(p)} by more than "
             f"the expected rounding error. Check closed_loop_poles(A, B, K). {weak}",
             IllConditionedWarning,
-            stacklevel=2,
         )
         return best[1] + 0.0
     raise ControlInputError(
@@ -404,6 +405,7 @@ def _placement_score(A, B, K, poles, rtol: float = 1e-4) -> float:
     return max(roots, float(np.max(coeff_err)) / _COEFF_RTOL)
 
 
+@explains_bad_calls
 def closed_loop_poles(A, B, K):
     """Eigenvalues of ``A - BK``, sorted by real part, then imaginary part.
 

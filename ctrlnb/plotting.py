@@ -20,6 +20,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from ._calls import explains_bad_calls
 from ._validate import holds_text, real_array, refuse_text, whole_number
 from .errors import ControlInputError
 
@@ -64,6 +65,7 @@ def _check_legend(where, caller: str) -> str:
 # --------------------------------------------------------------------------- titles
 
 
+@explains_bad_calls
 def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     """Format a number the way MATLAB's ``num2str`` shows an eigenvalue.
 
@@ -111,6 +113,7 @@ def _num(x: float) -> str:
     return f"{x:.12g}"
 
 
+@explains_bad_calls
 def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> str:
     """The lecture's title, ``lambda_A are -2 and -3``, for a set of closed-loop eigenvalues.
 
@@ -424,6 +427,7 @@ def _far_label(pole: complex, count: int, drawn: tuple, true: tuple) -> tuple:
     return drawn, f"{_ARROWS[way]} {value}", "left", (7, -12 if way == "^" else 4)
 
 
+@explains_bad_calls
 def info_box(ax, x: float = 0.98, y: float = 0.92, *, ha: str = "right", va: str = "top"):
     """An empty text box in axes coordinates, for numbers an explorer updates with ``set_text``.
 
@@ -499,6 +503,7 @@ def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):
 # --------------------------------------------------------------------------- lines
 
 
+@explains_bad_calls
 def rescale(ax, mode: str = "fit", *, x: bool = True, y: bool = True):
     """Refit the limits of ``ax`` after its lines' data changed in place; return ``ax``.
 
@@ -576,6 +581,7 @@ def _check_figure(fig, caller: str) -> None:
             f"setup(fig) receives, or plt.figure()); got {fig!r:.40}.")
 
 
+@explains_bad_calls
 def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
                     controls: Sequence[str] = ("$u$",), *, references: Sequence[str] = (),
                     with_poles: bool = True, discrete: bool = False, time_label: str = "time",
@@ -660,6 +666,7 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
             "poles": poles, "title": ax_states.title, "autoscale": autoscale}
 
 
+@explains_bad_calls
 def short_ticks(ax) -> None:
     """Write large values on the y axis as short numbers times a power of ten.
 
@@ -679,6 +686,7 @@ def short_ticks(ax) -> None:
     ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
 
 
+@explains_bad_calls
 def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)") -> str:
     """``format(value, spec)``, or ``missing`` for NaN: a student reads "none (unstable)",
     not "nan".
@@ -703,6 +711,7 @@ def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)"
                                 f"'.3g' or '.4f'; got {spec!r}.") from None
 
 
+@explains_bad_calls
 def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
                     title: str | None = None, t_end: float | None = None) -> dict:
     """Move the lines of a :func:`response_layout` to a new response; return ``artists``.
@@ -790,6 +799,7 @@ def _line_labels(labels, count: int, name: str, lines: str, per: str, default):
     return labels
 
 
+@explains_bad_calls
 def plot_response(t, x=None, u=None, title: str | None = None,
                   labels: Sequence[str] | None = None, *,
                   control_labels: Sequence[str] | None = None, refs=None,

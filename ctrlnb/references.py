@@ -29,6 +29,7 @@ import numbers
 
 import numpy as np
 
+from ._calls import explains_bad_calls
 from ._validate import finite_scalar as _finite
 from ._validate import positive_scalar, real_array
 from .errors import ControlInputError
@@ -497,6 +498,7 @@ class VectorReference:
         return "stack(" + ", ".join(repr(c) for c in self.components) + ")"
 
 
+@explains_bad_calls
 def stack(*components) -> VectorReference:
     """Stack numbers and scalar references into a vector reference.
 
@@ -527,6 +529,7 @@ def stack(*components) -> VectorReference:
     return VectorReference(components)
 
 
+@explains_bad_calls
 def saturate(u, limit: float):
     """Clip ``u`` to ``[-limit, limit]`` (the notes' ``sign(u) .* min(abs(u), limit)``).
 

@@ -24,6 +24,7 @@ import numpy as np
 import scipy.integrate
 from scipy.linalg import expm
 
+from ._calls import explains_bad_calls
 from ._validate import (
     _numbers,
     _too_large,
@@ -236,8 +237,16 @@ def _returned(value, call: str, tt, shape: str):
     return value
 
 
-def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
-    """Normalise None / number / array / Reference / VectorReference / callable to a _Signal."""
+#: What each entry of a disturbance stands for, in size errors (here and in antiwindup).
+DISTURBANCE_ENTRY = "column of E; E defaults to B, one per input"
+
+
+def _signal(obj, dim: int, name: str, *, state: bool, t0: float,
+            per: str | None = None) -> _Signal:
+    """Normalise None / number / array / Reference / VectorReference / callable to a _Signal.
+
+    ``per`` says what an entry stands for in a size error (default "state" or "channel")."""
+    per = per or ("state" if state else "channel")
     if obj is None:
         zero = np.zeros(dim)
         return _Signal(dim, lambda _t: zero, (np.zeros((0, 0)), np.zeros(0), np.zeros((dim, 0))))
@@ -257,8 +266,7 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
     if isinstance(obj, VectorReference):
         if obj.dim != dim:
             raise ControlInputError(
-                f"{name} has {obj.dim} components but must have {dim} (one per "
-                f"{'state' if state else 'channel'})."
+                f"{name} has {obj.dim} components but must have {dim} (one per {per})."
             )
         return _Signal(dim, obj, obj.exosystem())
     if callable(obj):
@@ -294,7 +302,7 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float) -> _Signal:
     if isinstance(obj, numbers.Real) and state:
         from .references import Step
         return _signal(Step(obj), dim, name, state=True, t0=t0)
-    const = as_vector(obj, name, size=dim, per="state" if state else "channel")
+    const = as_vector(obj, name, size=dim, per=per)
     return _Signal(dim, lambda _t: const, (np.zeros((1, 1)), np.ones(1), const[:, None]))
 
 
@@ -307,6 +315,7 @@ def _spread(disturbance, columns: int):
 
 
 # --------------------------------------------------------------------------- simulators
+@explains_bad_calls
 def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
     """Exact response of x' = A x + B u on the grid t (matrix exponential, no ODE solver).
 
@@ -419,6 +428,7 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
     return SimResult(t[:k], X, U, status is not None, _stop_message(t, k, blowup, status))
 
 
+@explains_bad_calls
 def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str = "RK45",
                        rtol: float = 1e-8, atol: float = 1e-10, *,
                        max_wall_time: float = 20.0) -> SimResult:
@@ -551,6 +561,7 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     return SimResult(t[:filled], out[:filled], np.zeros((filled, 0)), diverged, message)
 
 
+@explains_bad_calls
 def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, limit=None,
                       E=None, *, method: str = "auto", rtol: float = 1e-8, atol: float = 1e-10,
                       max_step=None, blowup: float = 1e6) -> SimResult:
@@ -638,7 +649,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     r = _signal(x_ref, n, "x_ref", state=True, t0=t[0])
     ff = _signal(u_ff, m, "u_ff", state=False, t0=t[0])
     d = _signal(_spread(disturbance, E.shape[1]), E.shape[1], "disturbance", state=False,
-                t0=t[0])
+                t0=t[0], per=DISTURBANCE_ENTRY)
     exact_ok = limit is None and all(s.exo is not None for s in (r, ff, d))
     if method == "exact" and not exact_ok:
         raise ControlInputError(

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
+from ._calls import explains_bad_calls
 from .errors import ControlInputError, NotControllableError
 
 __all__ = ["characteristic_polynomial", "companion_plant", "ctrb", "acker", "steady_state_error"]
@@ -97,6 +98,7 @@ def _tidy(expr):
     return num if den == 1 else num / sp.factor(den)
 
 
+@explains_bad_calls
 def characteristic_polynomial(A, s="s"):
     """det(s I - A) as an expanded sympy expression in ``s``.
 
@@ -127,6 +129,7 @@ def characteristic_polynomial(A, s="s"):
     return sp.expand(A.charpoly(s).as_expr())
 
 
+@explains_bad_calls
 def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
     """The plant x'' + a1 x' + a0 x = u in state-space form, state [x, x'].
 
@@ -155,6 +158,7 @@ def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
     return sp.Matrix([[0, 1], [-a0, -a1]]), sp.Matrix([0, 1])
 
 
+@explains_bad_calls
 def ctrb(A, B) -> sp.Matrix:
     """The controllability matrix M_A = [B, AB, ..., A^(n-1) B] (entries expanded).
 
@@ -175,6 +179,7 @@ def ctrb(A, B) -> sp.Matrix:
     return sp.Matrix.hstack(*cols)
 
 
+@explains_bad_calls
 def acker(A, B, poles) -> sp.Matrix:
     """Ackermann's formula K = [0 ... 0 1] M_A^-1 Phi(A) on sympy matrices and symbols.
 
@@ -241,6 +246,7 @@ def acker(A, B, poles) -> sp.Matrix:
     return (y.T * Phi).applyfunc(_tidy)
 
 
+@explains_bad_calls
 def steady_state_error(A, B, K, x_des) -> sp.Matrix:
     """Steady-state error e_ss = -(A - BK)^-1 A x_des, symbolically.
 

@@ -13,13 +13,13 @@ The notes' three steps beyond the regulator:
 from __future__ import annotations
 
 import numbers
-import warnings
 
 import numpy as np
 
+from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding, _not_stable
 from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
-from .errors import ControlInputError, IllConditionedWarning
+from .errors import ControlInputError, IllConditionedWarning, warn
 from .placement import _show
 
 __all__ = ["steady_state_error", "augment_integrator", "augment_actuator"]
@@ -32,6 +32,7 @@ def _gain(K, n: int, m: int) -> np.ndarray:
     return as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
 
 
+@explains_bad_calls
 def steady_state_error(A, B, K, x_des) -> np.ndarray:
     """Steady-state error e_ss = x_ss - x_des of the set-point controller u = -K (x - x_des).
 
@@ -123,10 +124,10 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
             "closed-loop pole has a negative real part, e.g. K = ctrlnb.place(A, B, "
             f"{[-(i + 1) for i in range(n)]}).")
     if cond > ILL_CONDITIONED:
-        warnings.warn(
+        warn(
             f"A - BK is nearly singular (cond = {cond:.2e}; a closed-loop pole at {nearest} is "
             "close to 0), so e_ss is very sensitive to rounding. Try moving the poles away from 0.",
-            IllConditionedWarning, stacklevel=2,
+            IllConditionedWarning,
         )
     return e_ss
 
@@ -150,6 +151,7 @@ def _output_row(C, n: int) -> np.ndarray:
     return as_matrix(C, "C", cols=n, example=f"[[1{', 0' * (n - 1)}]] (track x1)")
 
 
+@explains_bad_calls
 def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Append the error integrator e_I' = C x - r to x' = A x + B u (the notes' I-term).
 
@@ -206,6 +208,7 @@ def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return A_aug, B_aug, B_ref
 
 
+@explains_bad_calls
 def augment_actuator(A, B, k_u) -> tuple[np.ndarray, np.ndarray]:
     """Append first-order actuator dynamics u' = -k_u (u - u_c) to x' = A x + B u.
 

@@ -91,6 +91,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ._calls import explains_bad_calls
 from ._validate import positive_scalar, whole_number
 from .errors import ControlInputError
 
@@ -1804,6 +1805,7 @@ def _ends(control: Control, points: int) -> list:
     return list(control.options)
 
 
+@explains_bad_calls
 def sweep(explorer: Explorer, points: int = 2, *, setting: Mapping | None = None
           ) -> list[SweepResult]:
     """Move every control of ``explorer`` through its range, one at a time; report errors.
@@ -1878,6 +1880,7 @@ def _setting(explorer: Explorer, setting: Mapping | None) -> dict:
     return held
 
 
+@explains_bad_calls
 def discrete_settings(explorer: Explorer) -> list[dict]:
     """Every setting of ``explorer``'s toggles and choices other than the defaults.
 
@@ -1901,6 +1904,7 @@ def discrete_settings(explorer: Explorer) -> list[dict]:
     return explorer._discrete_settings()
 
 
+@explains_bad_calls
 def slider_moves(explorer: Explorer, points: int = 6) -> list[dict]:
     """A list of control changes covering every control, for :func:`time_redraw`.
 
@@ -1931,6 +1935,7 @@ def slider_moves(explorer: Explorer, points: int = 6) -> list[dict]:
     return moves
 
 
+@explains_bad_calls
 def time_redraw(explorer: Explorer, moves: Sequence[Mapping] | None = None,
                 repeats: int = 5) -> dict:
     """Median time from a control change to the finished redraw, and its floor.

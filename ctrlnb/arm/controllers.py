@@ -36,7 +36,6 @@ A :class:`Controller` (built by :func:`computed_torque`, :func:`slotine_li` or
 
 from __future__ import annotations
 
-import warnings
 from collections import namedtuple
 from dataclasses import dataclass, field
 from functools import cache, lru_cache
@@ -45,10 +44,11 @@ from types import MappingProxyType
 import numpy as np
 import sympy as sp
 
+from .._calls import explains_bad_calls
 from .._spectrum import _eig_rounding, _not_stable
 from .._validate import as_matrix, as_vector, refuse_text
 from ..discrete import is_stable
-from ..errors import ControlInputError
+from ..errors import ControlInputError, warn
 from ..placement import _show
 from ..symbolic import as_symbol
 from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_stacks
@@ -360,6 +360,7 @@ def _pid_error_matrix(Kp, Kd, Ki):
                      [-Ki @ Ur, -Kp, -Kd]])
 
 
+@explains_bad_calls
 def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     """Inverse-dynamics (computed-torque) control, PD or PID.
 
@@ -429,10 +430,10 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
                     "Kd Kp > Ki does not apply; the roots of the error dynamics include "
                     f"{roots}, not in Re s < 0 (they diverge, or oscillate without decaying on "
                     "Re s = 0)")
-        warnings.warn(
+        warn(
             "computed_torque: the PID error dynamics s^3 + Kd s^2 + Kp s + Ki are not stable "
             f"with these gains: {test}. Lower Ki or raise Kp or Kd.",
-            UnstableGainsWarning, stacklevel=2)
+            UnstableGainsWarning)
     return _build("computed_torque", model, {"Kp": Kp, "Kd": Kd, "Ki": Ki}, limit, n_states)
 
 
@@ -447,6 +448,7 @@ def _lambda_kd(Lam, K, kname):
     return Lam, K
 
 
+@explains_bad_calls
 def slotine_li(model, Lambda, Kd, limit=None) -> Controller:
     """Slotine-Li (Lyapunov-based) tracking control.
 
@@ -483,6 +485,7 @@ def slotine_li(model, Lambda, Kd, limit=None) -> Controller:
     return _build("slotine_li", model, {"Lambda": Lam, "Kd": Kd}, limit)
 
 
+@explains_bad_calls
 def passivity_based(model, Lambda, Kv, limit=None) -> Controller:
     """Passivity-based tracking control (Spong ch. 8.4; the lecture's special case Phi = 0).
 
@@ -530,6 +533,7 @@ PIDErrorDynamics = namedtuple("PIDErrorDynamics",
                               "equation polynomial routh condition s Kp Kd Ki")
 
 
+@explains_bad_calls
 def routh_column(polynomial, s):
     """First column of the Routh array of a polynomial in ``s`` (sympy).
 

@@ -28,6 +28,7 @@ from types import SimpleNamespace
 import numpy as np
 import sympy as sp
 
+from .._calls import explains_bad_calls
 from .._validate import as_vector, real_array, refuse_text
 from ..errors import ControlInputError
 
@@ -398,6 +399,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return tuple(getattr(self, name) for name in PARAMETER_NAMES)
 
     @classmethod
+    @explains_bad_calls
     def uniform_rods(cls, m1: float = 1.0, m2: float = 1.0, l1: float = 1.0, l2: float = 1.0, *,
                      g: float = 9.81) -> TwoLinkArm:
         """An arm whose links are uniform rods: ``lc_i = l_i / 2`` and ``I_i = m_i l_i^2 / 12``.
@@ -429,6 +431,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
                    I1=masses["m1"] * lengths["l1"] ** 2 / 12,
                    I2=masses["m2"] * lengths["l2"] ** 2 / 12, g=g)
 
+    @explains_bad_calls
     def with_payload(self, mass: float) -> TwoLinkArm:
         """Return the arm carrying a point mass at the tip of link 2 (for model mismatch).
 

@@ -23,6 +23,7 @@ import sympy as sp
 from scipy.integrate import ODEintWarning, odeint
 from sympy.printing.pycode import pycode
 
+from .._calls import explains_bad_calls
 from .._validate import as_vector, positive_scalar, real_array, whole_number
 from ..errors import ControlInputError
 from ..references import Reference
@@ -334,6 +335,7 @@ def _divergence_message(t, n, size, blowup, solver, reference_not_finite):
     return f"diverged: |(q, q')| exceeded {blowup:g} near t = {t[n]:g} s; {where} {gains}"
 
 
+@explains_bad_calls
 def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
              blowup=1e4) -> ArmSimResult:
     """Simulate ``arm`` under ``controller`` tracking ``reference`` on the time grid ``t``.
@@ -503,6 +505,7 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
     return rows
 
 
+@explains_bad_calls
 def table_markdown(rows, digits=4) -> str:
     """Format rows of dicts (e.g. from :func:`compare_under_payload`) as a Markdown table.
 

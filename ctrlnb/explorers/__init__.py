@@ -16,7 +16,7 @@ import numbers
 
 import numpy as np
 
-from ..errors import ControlInputError
+from ..errors import ArgumentError, ControlInputError
 
 __all__ = ["REGISTRY", "UnknownControlError", "get", "start_values", "fitted_text"]
 
@@ -103,7 +103,7 @@ def start_values(defaults: dict, overrides: dict) -> dict:
     return values
 
 
-class UnknownControlError(ControlInputError, TypeError):
+class UnknownControlError(ArgumentError):
     """An override names no control: a :class:`TypeError` like any unexpected keyword, and a
     :class:`~ctrlnb.errors.ControlInputError` like a bad value."""
 

@@ -1,0 +1,139 @@
+"""Calls with a misspelt keyword or a missing argument: a message that shows the right call.
+
+Python's own ``TypeError: simulate_feedback() got an unexpected keyword argument 'x_des'``
+says what is wrong but not what to write instead. :func:`explains_bad_calls` wraps a public
+function so that such a call raises :class:`~ctrlnb.errors.ArgumentError` (a ``TypeError``, as
+before, and a ``ControlInputError``) with the function's arguments, the nearest name to the
+misspelt one and, for a missing argument, the call written out. A correct call costs one set
+comparison and one length test.
+"""
+
+from __future__ import annotations
+
+import difflib
+import functools
+import inspect
+
+from ._validate import is_lti_system
+from .errors import ArgumentError
+
+__all__ = ["explains_bad_calls"]
+
+#: Names the course uses for the same thing in different functions: the set point is
+#: ``x_des`` in the steady-state error, ``x_ref`` in the simulators.
+_SYNONYMS = {"x_des": "x_ref", "x_ref": "x_des", "xdes": "x_ref", "xref": "x_des",
+             "setpoint": "x_ref", "set_point": "x_ref", "tspan": "t", "time": "t",
+             "mass": "m", "p": "poles", "pole": "poles", "eigenvalues": "poles"}
+
+_POSITIONAL = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+
+
+def _nearest(name: str, names: list[str]) -> str | None:
+    """The argument of ``names`` that ``name`` most likely meant, or None."""
+    lower = {n.lower(): n for n in names}
+    if name.lower() in lower:                           # kp for Kp
+        return lower[name.lower()]
+    if _SYNONYMS.get(name) in names:
+        return _SYNONYMS[name]
+    close = difflib.get_close_matches(name.lower(), list(lower), n=1, cutoff=0.5)
+    return lower[close[0]] if close else None
+
+
+def _shown(sig: inspect.Signature) -> list[inspect.Parameter]:
+    """The parameters a caller writes: all but a method's ``self`` or ``cls``."""
+    params = list(sig.parameters.values())
+    return params[1:] if params and params[0].name in ("self", "cls") else params
+
+
+def _call_text(title: str, sig: inspect.Signature) -> str:
+    """``title(A, B, K, x_ref, omega, *, amplitude=1.0, ...)``: the call with its defaults."""
+    words, star = [], False
+    for p in _shown(sig):
+        if p.kind is inspect.Parameter.KEYWORD_ONLY and not star:
+            words.append("*")
+            star = True
+        elif p.kind is inspect.Parameter.VAR_POSITIONAL:
+            star = True
+        words.append(p.name if p.default is inspect.Parameter.empty
+                     else f"{p.name}={p.default!r}")
+    return f"{title}({', '.join(words)})"
+
+
+def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
+             problem: TypeError) -> str:
+    shown = _shown(sig)
+    args = args[len(sig.parameters) - len(shown):]      # without self or cls
+    names = [p.name for p in shown]
+    lines = []
+    for bad in (k for k in kwargs if k not in sig.parameters):
+        near = _nearest(bad, names)
+        lines.append(f"There is no argument {bad!r}" + (f"; did you mean {near}=?" if near
+                                                        else "."))
+    in_order = [p.name for p in shown if p.kind in _POSITIONAL]
+    required = [n for n in in_order if sig.parameters[n].default is inspect.Parameter.empty]
+    missing = [n for n in required[len(args):] if n not in kwargs]
+    if missing:
+        have = "has" if len(missing) == 1 else "have"
+        names_missing = (missing[0] if len(missing) == 1
+                         else f"{', '.join(missing[:-1])} and {missing[-1]}")
+        text = f"{names_missing} {have} no value"
+        if args:
+            taken = ", ".join(in_order[:len(args)])
+            text += (f": the value given in order was taken as {taken}" if len(args) == 1
+                     else f": the {len(args)} values given in order were taken as {taken}")
+        lines.append(text + ".")
+    if len(args) > len(in_order) and not any(
+            p.kind is inspect.Parameter.VAR_POSITIONAL for p in shown):
+        lines.append(f"It takes at most {len(in_order)} values in order "
+                     f"({', '.join(in_order)}); got {len(args)}.")
+    if any(is_lti_system(a) for a in args) or any(is_lti_system(v) for v in kwargs.values()):
+        lines.append("A python-control system was given: pass its matrices instead, "
+                     "sys.A and sys.B (and sys.C, sys.D).")
+    if not lines:
+        lines.append(f"{problem}.")
+    return f"{title}(): {' '.join(lines)} The call is {_call_text(title, sig)}."
+
+
+def explains_bad_calls(func):
+    """Wrap ``func`` so that a misspelt keyword or a missing argument raises ArgumentError.
+
+    The wrapper keeps ``func``'s name, docstring and signature (``functools.wraps``). A function
+    that takes ``**kwargs`` is returned unchanged.
+
+    Examples
+    --------
+    >>> from ctrlnb._calls import explains_bad_calls
+    >>> @explains_bad_calls
+    ... def set_point_error(A, B, K, x_des):
+    ...     return x_des
+    >>> import textwrap
+    >>> try:
+    ...     set_point_error(1, 2, 3, x_ref=4)
+    ... except TypeError as err:
+    ...     print(textwrap.fill(str(err), 80))
+    set_point_error(): There is no argument 'x_ref'; did you mean x_des=? x_des has
+    no value: the 3 values given in order were taken as A, B, K. The call is
+    set_point_error(A, B, K, x_des).
+    """
+    sig = inspect.signature(func)
+    params = sig.parameters.values()
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params):
+        return func
+    known = frozenset(p.name for p in params if p.kind is not inspect.Parameter.VAR_POSITIONAL)
+    required = sum(1 for p in params if p.default is inspect.Parameter.empty
+                   and p.kind is not inspect.Parameter.VAR_POSITIONAL)
+    most = (float("inf") if any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in params)
+            else sum(1 for p in params if p.kind in _POSITIONAL))
+    title = func.__qualname__.replace(".__init__", "")
+
+    @functools.wraps(func)
+    def checked(*args, **kwargs):
+        if (len(args) + len(kwargs) < required or len(args) > most
+                or not known.issuperset(kwargs)):
+            try:
+                sig.bind(*args, **kwargs)
+            except TypeError as problem:
+                raise ArgumentError(_explain(title, sig, args, kwargs, problem)) from None
+        return func(*args, **kwargs)
+
+    return checked
