@@ -23,7 +23,8 @@ __all__ = ["explains_bad_calls"]
 #: ``x_des`` in the steady-state error, ``x_ref`` in the simulators.
 _SYNONYMS = {"x_des": "x_ref", "x_ref": "x_des", "xdes": "x_ref", "xref": "x_des",
              "setpoint": "x_ref", "set_point": "x_ref", "tspan": "t", "time": "t",
-             "mass": "m", "p": "poles", "pole": "poles", "eigenvalues": "poles"}
+             "mass": "m", "p": "poles", "pole": "poles", "eigenvalues": "poles",
+             "frequency": "omega", "freq": "omega", "w": "omega", "colour": "color"}
 
 _POSITIONAL = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
 

@@ -35,7 +35,9 @@ def _eig_rounding(A) -> tuple[np.ndarray, np.ndarray]:
     # the margin of 100 is on the first-order estimate only: with it on the cap as well, a
     # double pole at -1 beside one at -1e6 (radius 100 sqrt(eps) ||A|| = 1.5) was "unstable"
     reach = np.minimum(_EIG_ROUNDING * kappa, 1.0 / np.sqrt(eps))
-    return lam, eps * float(np.linalg.norm(balanced)) * reach
+    big = float(np.max(np.abs(balanced))) if balanced.size else 0.0
+    size = big * float(np.linalg.norm(balanced / big)) if big > 0 else 0.0  # no overflow at 1e160
+    return lam, eps * size * reach
 
 
 def _not_stable(lam: np.ndarray, rounding: np.ndarray) -> np.ndarray:

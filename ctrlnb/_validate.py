@@ -14,11 +14,14 @@ def _shape_text(shape) -> str:
     return "(" + ", ".join(str(s) for s in shape) + ")"
 
 
-_NOT_NUMBERS = (str, bytes, bool, np.bool_)
+#: Entries that numpy would turn into numbers but that are not: "1" and True as 1.0, and None
+#: as NaN (np.array([None, 1.0], dtype=float) is [nan, 1.0], which no later check can tell
+#: from a computed NaN).
+_NOT_NUMBERS = (str, bytes, bool, np.bool_, type(None))
 
 
 def _nested_text(data) -> bool:
-    """Whether nested lists/tuples hold text or True/False anywhere: numpy would turn
+    """Whether nested lists/tuples hold text, None or True/False anywhere: numpy would turn
     [True, -3] into the integers [1, -3] before any dtype could tell."""
     if isinstance(data, _NOT_NUMBERS):
         return True
@@ -30,8 +33,9 @@ def _nested_text(data) -> bool:
 
 
 def holds_text(raw) -> bool:
-    """Whether ``raw`` (an array, or the nested lists it came from) holds text or True/False,
-    which numpy would read as numbers ("1" as 1.0, True as 1.0) but which are not numbers here.
+    """Whether ``raw`` (an array, or the nested lists it came from) holds text, None or
+    True/False, which numpy would read as numbers ("1" and True as 1.0, None as NaN) but which
+    are not numbers here.
     """
     if not isinstance(raw, np.ndarray):
         return _nested_text(raw)
@@ -274,10 +278,13 @@ def finite_scalar(value, name: str) -> float:
     return v
 
 
-def whole_number(value, name: str, *, minimum: int = 0) -> int:
-    """Return ``value`` as an int of at least ``minimum``, or raise ControlInputError.
+def whole_number(value, name: str, *, minimum: int = 0, maximum: int | None = None,
+                 advice: str = "") -> int:
+    """Return ``value`` as an int from ``minimum`` to ``maximum``, or raise ControlInputError.
 
     Whole floats (``5.0``) are accepted; fractions, NaN, booleans and non-numbers are not.
+    ``maximum`` keeps a loop over the value (steps of a simulation) from running for hours or
+    filling the memory on a typo such as ``1e20``; ``advice`` follows its message.
     """
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value.item()
@@ -291,6 +298,9 @@ def whole_number(value, name: str, *, minimum: int = 0) -> int:
         raise ControlInputError(f"{name} must be a whole number; got {value!r}.")
     if value < minimum:
         raise ControlInputError(f"{name} must be at least {minimum}; got {value!r}.")
+    if maximum is not None and value > maximum:
+        raise ControlInputError(f"{name} must be at most {maximum:,}; got {value!r:.12}. "
+                                f"{advice}".rstrip())
     return int(value)
 
 
@@ -302,3 +312,17 @@ def positive_scalar(value, name: str, *, allow_zero: bool = False) -> float:
         bound = "zero or positive" if allow_zero else "positive"
         raise ControlInputError(f"{name} must be a finite, {bound} number; got {v!r}.")
     return v
+
+
+def figure_size(figsize, caller: str) -> tuple[float, float]:
+    """``figsize`` as positive finite (width, height) in inches, or ControlInputError."""
+    try:
+        refuse_text(figsize, f"{caller}: figsize")
+        w, h = (float(v) for v in figsize)
+    except (TypeError, ValueError):
+        raise ControlInputError(f"{caller}: figsize must be (width, height) in inches, e.g. "
+                                f"(7, 5); got {figsize!r:.40}.") from None
+    if not (math.isfinite(w) and math.isfinite(h) and w > 0 and h > 0):
+        raise ControlInputError(f"{caller}: figsize must be positive (width, height) in "
+                                f"inches, e.g. (7, 5); got {figsize!r:.40}.")
+    return w, h

@@ -183,10 +183,10 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw,
             f"integrators={idx.tolist()} must be zero); got {B[idx].tolist()}."
         )
     ref = _signal(np.zeros(n) if x_ref is None else x_ref, "x_ref", n, t0=t0)
+    E = B if E is None else as_matrix(E, "E", rows=n, rows_of="one per state")  # even if unused
     if disturbance is None:
         dist = None
     else:
-        E = B if E is None else as_matrix(E, "E", rows=n, rows_of="one per state")
         w, w_const = _signal(disturbance, "disturbance", E.shape[1], spread=True, t0=t0)
 
         def dist(t, _E=E, _w=w):

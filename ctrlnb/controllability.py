@@ -520,6 +520,11 @@ def similarity_transform(A, B, P, C=None, D=None):
                "Transformed matrices may be inaccurate; prefer a better-conditioned P.")
     A_hat = np.linalg.solve(P.T, (P @ A).T).T
     B_hat = P @ B
+    if C is None and D is not None:
+        raise ControlInputError(
+            "similarity_transform: D was given without C. D maps the input to the output y = "
+            "C x + D u, so it needs the C of that output; give C as well (D itself is "
+            "unchanged by the transform).")
     if C is None:
         return A_hat, B_hat, None, None
     C, D = _output_matrices(C, D, n, B.shape[1], real=False)

@@ -149,6 +149,12 @@ def is_stable_discrete(A) -> bool:
     return bool(np.all(np.abs(lam) < 1.0 - rounding))
 
 
+#: The most steps simulate_discrete and ctrlnb.energy.steer_discrete take (about 10 s and
+#: 2 s of work); more is a typo, and steer_discrete's matrix would fill the memory.
+MAX_STEPS = 1_000_000
+FEWER_STEPS = "Use fewer steps, or a longer step each."
+
+
 @explains_bad_calls
 def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
                       blowup: float = 1e12) -> SimResult:
@@ -163,7 +169,7 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
         Gain (a 1-D K is a row); pass zeros for the open loop.
     x0 : array_like, shape (n,)
     steps : int
-        Number of steps k = 1..steps (the result has steps + 1 samples).
+        Number of steps k = 1..steps (the result has steps + 1 samples), at most 1,000,000.
     dt : float, optional
         Sampling period, only used for the time axis ``t = dt * k`` (default 1: t is k).
     blowup : float, optional
@@ -190,7 +196,8 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
     x0 = as_vector(x0, "x0", size=n)
-    steps = whole_number(steps, "steps (the number of steps k = 1..steps)")
+    steps = whole_number(steps, "steps (the number of steps k = 1..steps)", maximum=MAX_STEPS,
+                         advice=FEWER_STEPS)
     dt = positive_scalar(dt, "dt")
     blowup = _check_blowup(x0, blowup)
     A_cl = A - B @ K

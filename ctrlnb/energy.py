@@ -27,6 +27,7 @@ from scipy.linalg import expm, schur, solve_sylvester
 from ._calls import explains_bad_calls
 from ._validate import as_vector, ndim, positive_scalar, state_pair, whole_number
 from .controllability import is_controllable
+from .discrete import FEWER_STEPS, MAX_STEPS
 from .errors import ControlInputError, IllConditionedWarning, NotControllableError, warn
 
 __all__ = [
@@ -544,7 +545,7 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     x0, xf : array_like, shape (n,)
     steps : int, optional
         N, the number of steps (default n, the dimension: the fewest that always suffice for a
-        single-input controllable pair).
+        single-input controllable pair), at most 1,000,000.
 
     Returns
     -------
@@ -582,7 +583,8 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     n, m = B.shape
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
-    steps = n if steps is None else whole_number(steps, "steps", minimum=1)
+    steps = n if steps is None else whole_number(steps, "steps", minimum=1, maximum=MAX_STEPS,
+                                                 advice=FEWER_STEPS)
     blocks = [B]
     with np.errstate(all="ignore"):
         for _ in range(steps - 1):

@@ -371,14 +371,16 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     ------
     ControlInputError
         If ``t`` is not increasing, fewer than 3 samples are fitted, or the samples alias at
-        ``omega`` (2 or fewer per period, e.g. exactly 2: then ``sin(omega t)`` is 0 at every
-        sample and the fit would return a wrong amplitude).
+        ``omega``: 2 or fewer per period at their median spacing. At exactly 2, ``sin(omega t)``
+        is 0 at every sample; at fewer, the samples fit a lower frequency (an alias) as well,
+        and the fit would return that component's amplitude as omega's.
 
     Warns
     -----
     IllConditionedWarning
-        If the least-squares matrix is badly conditioned (cond > 1e10: nearly aliased
-        sampling), so that noise in ``y`` is amplified.
+        If the least-squares matrix is badly conditioned (cond > 1e10: sampling within about
+        1e-11 of 2 per period, or samples over a tiny part of one period), so that noise in
+        ``y`` is amplified.
 
     Examples
     --------
@@ -388,6 +390,10 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     >>> a, phi, c = fit_sinusoid(t, 0.5 * np.sin(2 * t - 1.0) + 0.2, 2.0)
     >>> print(np.round([a, phi, c], 4))
     [ 0.5 -1.   0.2]
+    >>> fit_sinusoid(t, np.sin(2 * t), 2 + 20 * np.pi)   # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: fit_sinusoid: ... too sparse for omega = 64.8319 rad/s ...
     """
     t = as_vector(t, "t")
     if t.size > 1 and np.any(np.diff(t) <= 0):
@@ -409,14 +415,17 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     fine = int(np.ceil(20 * (tk[-1] - tk[0]) / period)) + 1       # 20 samples per period
     advice = (f"Sample more finely: more than 2 samples per period are needed, e.g. 20, "
               f"t = np.linspace({tk[0]:.4g}, {tk[-1]:.4g}, {fine}); or check omega.")
-    if rank < 3:
+    if rank < 3 or period <= 2.0 * spacing * (1.0 + 1e-12):
+        # 2 or fewer samples per period: at exactly 2 the columns are dependent (rank < 3);
+        # below, they are not, but the data fit an alias omega' = omega - 2 pi k / spacing as
+        # well as omega (sin(2 t) sampled at 0.1 s "has" a 64.8 rad/s component of amplitude 1)
         raise ControlInputError(
             f"fit_sinusoid: the samples at t >= t_from are too sparse for omega = {w:g} rad/s "
             f"(period {period:.3g} s): at a spacing of {spacing:.3g} s that is "
             f"{period / spacing:.3g} samples per period, and sin(omega t), cos(omega t) and the "
             f"offset cannot be told apart at the sample times (aliasing). {advice}")
     _warn_cond(sv[0] / sv[-1], "fit_sinusoid's least-squares problem (nearly aliased "
-               "sampling)", advice)
+               "sampling, or a stretch of samples much shorter than a period)", advice)
     return float(np.hypot(p, q)), float(np.arctan2(q, p)), float(c)
 
 

@@ -21,7 +21,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from ._calls import explains_bad_calls
-from ._validate import holds_text, real_array, refuse_text, whole_number
+from ._validate import figure_size, holds_text, real_array, refuse_text, whole_number
 from .errors import ControlInputError
 
 __all__ = [
@@ -90,7 +90,7 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
         z = complex(z)
     except (TypeError, ValueError):
         raise ControlInputError(f"format_eigenvalue: z must be a number; got {z!r}.") from None
-    digits = whole_number(digits, "digits (significant digits)")
+    digits = whole_number(digits, "digits (significant digits)", maximum=17)
     re, im = _tidy(z.real, digits), _tidy(z.imag, digits)
     if im == 0:
         return _num(re)
@@ -141,6 +141,9 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
     >>> eigenvalue_title([-1 + 1j, -1 - 1j], symbol="poles")
     'poles are -1+i and -1-i'
     """
+    if not isinstance(symbol, str):
+        raise ControlInputError(f"eigenvalue_title: symbol is the text before 'are', e.g. "
+                                f"symbol='$\\lambda$'; got {symbol!r:.40}.")
     values = _pole_array(poles, "eigenvalue_title")
     if values.size == 0:
         raise ControlInputError("eigenvalue_title: poles is empty; give at least one "
@@ -286,6 +289,7 @@ class PolesArtist:
     (['← -165.25'], True)
     """
 
+    @explains_bad_calls
     def __init__(self, ax, poles=(), *, discrete: bool = False, marker: str = "x",
                  color="C0", size: float = 64, label: str | None = None,
                  autoscale: bool = True, title: str | None = "closed-loop poles"):
@@ -893,7 +897,7 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     if fig is None:
         import matplotlib.pyplot as plt
 
-        fig = plt.figure(figsize=figsize)
+        fig = plt.figure(figsize=figure_size(figsize, "plot_response"))
     else:
         _check_figure(fig, "plot_response")
     ax1, ax2 = fig.subplots(2, 1)

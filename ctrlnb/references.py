@@ -200,6 +200,7 @@ class Step(Reference):
     ([[0.0]], [4.0], [[1.0]])
     """
 
+    @explains_bad_calls
     def __init__(self, level: float):
         self.level = _finite(level, "level")
 
@@ -276,6 +277,7 @@ class Sinusoid(Reference):
     2.0
     """
 
+    @explains_bad_calls
     def __init__(self, amplitude: float = 1.0, omega: float = 1.0, phase: float = 0.0):
         self.amplitude = _finite(amplitude, "amplitude")
         self.omega = positive_scalar(omega, "omega", allow_zero=True)

@@ -646,6 +646,8 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
             f"method must be 'auto', 'exact' or one of {sorted(_SOLVERS)}; got {method!r}."
         )
     rtol, atol = _tolerances(rtol, atol)
+    if max_step is not None:            # checked on the exact path too, like rtol and atol
+        max_step = positive_scalar(max_step, "max_step")
     r = _signal(x_ref, n, "x_ref", state=True, t0=t[0])
     ff = _signal(u_ff, m, "u_ff", state=False, t0=t[0])
     d = _signal(_spread(disturbance, E.shape[1]), E.shape[1], "disturbance", state=False,

@@ -55,15 +55,30 @@ def as_symbol(s, needs: str) -> sp.Symbol:
     return s
 
 
+_NOT_ENTRIES = (bool, np.bool_, bytes, sp.logic.boolalg.BooleanAtom)
+
+
+def _not_entry(value) -> bool:
+    """Whether nested lists hold None, True/False or bytes, which sympy would take as an
+    object, a Boolean or character codes rather than refuse."""
+    if isinstance(value, list | tuple):
+        return any(_not_entry(v) for v in value)
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "bS" or (value.dtype.kind == "O" and any(
+            _not_entry(v) for v in value.flat))
+    # sympy's true and false, not Boolean: a Symbol is a Boolean too
+    return value is None or isinstance(value, _NOT_ENTRIES)
+
+
 def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> sp.Matrix:
-    if data is None or isinstance(data, str | dict | set):
+    if data is None or isinstance(data, str | bytes | dict | set) or _not_entry(data):
         raise ControlInputError(f"{name} must be a sympy Matrix or a nested list of "
-                                f"numbers/symbols; got {data!r:.60}.")
+                                f"numbers/symbols (no None or True/False); got {data!r:.60}.")
     try:
         if isinstance(data, np.ndarray | np.generic) and np.ndim(data) == 0:
             data = data.item()
         M = sp.Matrix([[data]]) if isinstance(data, int | float | sp.Expr) else sp.Matrix(data)
-    except (TypeError, ValueError, sp.SympifyError) as exc:
+    except (TypeError, ValueError, NotImplementedError, sp.SympifyError) as exc:  # 3-D: NotImpl.
         raise ControlInputError(
             f"{name} must be a sympy Matrix or a nested list of numbers/symbols; got "
             f"{type(data).__name__} ({' '.join(str(exc).split())})."
@@ -221,7 +236,8 @@ def acker(A, B, poles) -> sp.Matrix:
         raise ControlInputError(
             f"acker needs a single input (B with one column); got {B.cols} columns."
         )
-    if poles is None or isinstance(poles, str | dict | set) or not hasattr(poles, "__iter__"):
+    if (poles is None or isinstance(poles, str | bytes | dict | set) or np.ndim(poles) == 0
+            or not hasattr(poles, "__iter__")):
         raise ControlInputError(f"poles must be a list of {n} numbers or symbols, e.g. "
                                 f"[-2, -3]; got {poles!r:.60}.")
     poles = [_scalar(p, "each pole") for p in poles]

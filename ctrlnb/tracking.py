@@ -116,9 +116,12 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     e_ss = -np.linalg.solve(A_cl, A @ x_des) + 0.0       # + 0.0: no "-0." in a printout
     if np.any(not_stable := _not_stable(poles, rounding)):
         bad = poles[not_stable]
+        where = ("with a real part >= 0" if np.all(bad.real >= 0) else
+                 "with a real part >= 0, or too close to 0 for the size of A - BK to tell "
+                 f"(rounding may move them by {np.max(rounding[not_stable]):.2g})")
         raise ControlInputError(
-            f"The closed loop is not stable: A - BK has the eigenvalue(s) {_show(bad)} with a "
-            "real part >= 0, so there is no steady state. The formula's value, e_ss = "
+            f"The closed loop is not stable: A - BK has the eigenvalue(s) {_show(bad)} {where}"
+            ", so there is no steady state. The formula's value, e_ss = "
             f"{np.round(e_ss, 4).tolist()}, is an equilibrium that the state moves away from "
             "(or, on the imaginary axis, oscillates around). Choose K so that every "
             "closed-loop pole has a negative real part, e.g. K = ctrlnb.place(A, B, "

@@ -77,6 +77,7 @@ import inspect
 import io
 import itertools
 import json
+import keyword
 import math
 import numbers
 import os
@@ -92,7 +93,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ._calls import explains_bad_calls
-from ._validate import positive_scalar, whole_number
+from ._validate import figure_size, positive_scalar, whole_number
 from .errors import ControlInputError
 
 __all__ = [
@@ -242,10 +243,11 @@ def _pixel_ratio(value) -> float:
 
 
 def _check_name(name, kind: str) -> str:
-    if not isinstance(name, str) or not name.isidentifier():
+    if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
         raise ControlInputError(
-            f"{kind} name must be a Python identifier (it is passed to compute as a keyword "
-            f"argument); got {name!r}. Try e.g. {kind}('p1', ...)."
+            f"{kind} name must be a Python identifier and not a keyword such as 'lambda' (it "
+            f"is passed to compute as a keyword argument); got {name!r}. Try e.g. "
+            f"{kind}('p1', ...) or {kind}('lam', ...)."
         )
     return name
 
@@ -802,6 +804,7 @@ class Explorer:
     True
     """
 
+    @explains_bad_calls
     def __init__(self, compute: Callable[..., Mapping], setup: Callable[[Figure], Mapping],
                  update: Callable[[Mapping, Mapping], None], controls: Sequence[Control], *,
                  figsize: tuple[float, float] = (8, 5), dpi: float = 90,
@@ -839,14 +842,7 @@ class Explorer:
         if continuous_update not in (True, False, "auto"):
             raise ControlInputError("Explorer: continuous_update must be True, False or 'auto'; "
                                     f"got {continuous_update!r}.")
-        try:
-            w, h = (float(v) for v in figsize)
-        except (TypeError, ValueError):
-            raise ControlInputError(f"Explorer: figsize must be (width, height) in inches; "
-                                    f"got {figsize!r}.") from None
-        if not (math.isfinite(w) and math.isfinite(h) and w > 0 and h > 0):
-            raise ControlInputError(f"Explorer: figsize must be positive (width, height) in "
-                                    f"inches; got {figsize!r}.")
+        w, h = figure_size(figsize, "Explorer")
         dpi = positive_scalar(dpi, "Explorer: dpi (dots per inch, e.g. 90)")
         if max(w, h) * dpi > _MAX_PIXELS:
             raise ControlInputError(f"Explorer: figsize x dpi = ({w:g} x {h:g} in) x {dpi:g} "

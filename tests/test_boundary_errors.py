@@ -12,8 +12,9 @@ import sympy as sp
 
 import ctrlnb
 from ctrlnb import examples, symbolic
-from ctrlnb.antiwindup import response_metrics
+from ctrlnb.antiwindup import response_metrics, simulate_antiwindup
 from ctrlnb.arm import (
+    Hold,
     JointSinusoid,
     Quintic,
     TwoLinkArm,
@@ -23,6 +24,7 @@ from ctrlnb.arm import (
     simulate,
     table_markdown,
 )
+from ctrlnb.arm.controllers import Controller
 from ctrlnb.discrete import c2d
 from ctrlnb.energy import gramian, minimum_energy, minimum_energy_control, steer_discrete
 from ctrlnb.errors import ControlInputError
@@ -321,6 +323,65 @@ CASES = {
     "steps huge int": (lambda: ctrlnb.simulate_discrete([[1.0]], [1.0], [0.5], [1.0], 10 ** 400),
                        "steps .* holds a number too large"),
     "c2d dt huge int": (lambda: c2d(*DI, 10 ** 400), "dt holds a number too large"),
+    # from a fuzz of the public API (6000 calls): each of these was a raw error, a NaN, a hang
+    # or a silently wrong answer
+    "fit_sinusoid aliased": (lambda: fit_sinusoid(T, np.sin(2 * T), 2 + 20 * np.pi),
+                             "too sparse for omega = 64.83.*aliasing"),
+    "JointSinusoid t None": (lambda: JointSinusoid()(None), "t must be a time"),
+    "JointSinusoid t text": (lambda: JointSinusoid()("1"), "t must be a time .* got str"),
+    "Quintic t complex": (lambda: Quintic([0, 0], [1, 1])(1j), "t must be a time"),
+    "Hold t None": (lambda: Hold([0, 0])(None), "t must be a time"),
+    "Quintic duration tiny": (lambda: Quintic([0, 0], [1, 1], duration=1e-300),
+                              "duration must be at least 1e-6 s"),
+    "arm dq None": (lambda: ARM.forward_dynamics([0, 1], None, [0, 0]), "dq is missing"),
+    "arm C dq None": (lambda: ARM.C([0, 1], None), "dq is missing"),
+    "saturate None entry": (lambda: saturate([None, 1.0], 2.0), "u must be a number"),
+    "eigenvalue_title None entry": (lambda: eigenvalue_title([None, -1]),
+                                    "poles must be numbers"),
+    "eigenvalue_title symbol": (lambda: eigenvalue_title([-1], symbol=None),
+                                "symbol is the text before 'are'"),
+    "matrix None entry": (lambda: acker([[0, 1], [0, None]], [0, 1], [-1, -2]),
+                          "A must be a matrix of numbers"),
+    "similarity D without C": (lambda: ctrlnb.similarity_transform(*SMD, np.eye(2), D=[[5]]),
+                               "D was given without C"),
+    "simulate_discrete steps 1e200": (
+        lambda: ctrlnb.simulate_discrete([[0.5]], [[1]], [[0.1]], [1], 1e200),
+        "steps .* must be at most 1,000,000; got 1e\\+200. Use fewer steps"),
+    "steer_discrete steps 1e200": (lambda: steer_discrete([[0.5]], [[1]], [0], [1], steps=1e200),
+                                   "steps must be at most 1,000,000"),
+    "plot_response figsize zero": (lambda: ctrlnb.plot_response(
+        simulate_feedback(*SMD, [3, 3], [1, 0], T), figsize=(0, 0)),
+        r"plot_response: figsize must be positive"),
+    "plot_response figsize text": (lambda: ctrlnb.plot_response(
+        simulate_feedback(*SMD, [3, 3], [1, 0], T), figsize="big"), "figsize must be"),
+    "payload fractions 0-d": (lambda: compare_under_payload(
+        ARM, {"CT": CT}, JointSinusoid(), T, Z, Z, fractions=np.array(0.5)),
+        "fractions must be a list"),
+    "payload fractions bytes": (lambda: compare_under_payload(
+        ARM, {"CT": CT}, JointSinusoid(), T, Z, Z, fractions=b"1"), "fractions must be a list"),
+    "arm length huge": (lambda: TwoLinkArm.uniform_rods(l1=1e160), "beyond any arm"),
+    "arm mass huge": (lambda: TwoLinkArm(m1=1e200), "m1 = 1e\\+200 \\[kg\\] is beyond"),
+    "symbolic None entry": (lambda: symbolic.ctrb([[None, 1], [0, 0]], [[0], [1]]),
+                            "no None or True/False"),
+    "symbolic True": (lambda: symbolic.characteristic_polynomial(True), "no None or True"),
+    "symbolic 3-D": (lambda: symbolic.characteristic_polynomial(np.zeros((2, 2, 2))),
+                     "1D and 2D"),
+    "symbolic poles 0-d": (lambda: symbolic.acker(*DI, np.array(1.0)), "poles must be a list"),
+    "symbolic bytes": (lambda: symbolic.acker(DI[0], b"12", [-1, -2]), "B must be a sympy"),
+    "routh_column set": (lambda: routh_column({3, 1, 2}, sp.Symbol("s")),
+                         "needs a polynomial in s"),
+    "explorers start_values None": (lambda: start_values(None, {}), "defaults must be a dict"),
+    "explorers get list": (lambda: get(["02-regulator"]), "stem is a notebook's name"),
+    "max_step on the exact path": (lambda: simulate_feedback(*SMD, [3, 3], [1, 0], T,
+                                                             max_step="abc"),
+                                   "max_step must be a number"),
+    "antiwindup E without disturbance": (lambda: simulate_antiwindup(
+        *examples.smd_with_integrator(), [[24, 23, 7]], [0, 0, 0], T, limit=1, E="abc"),
+        "E must be a matrix"),
+    "table_markdown digits": (lambda: table_markdown([{"a": 1.0}], digits=10 ** 20),
+                              "digits .* at most 17"),
+    "Controller kind": (lambda: Controller("ct", ARM, {}), "kind must be one of"),
+    "Slider keyword name": (lambda: Slider("lambda", 0, 1, 0.5), "not a keyword"),
 }
 
 

@@ -156,8 +156,14 @@ def test_fit_sinusoid_refuses_aliased_samples_and_warns_near_them():
         fit_sinusoid(t, 0.8 * np.sin(2 * t + 0.3), 2.0)
     with pytest.raises(ControlInputError, match="1 samples per period"):
         fit_sinusoid(2 * t, np.sin(2 * t), 2.0)
-    with pytest.warns(IllConditionedWarning, match="nearly aliased"):
-        fit_sinusoid(t * (1 + 1e-12), np.sin(2 * t), 2.0)
+    # fewer than 2: the fit was "exact" for an alias, amplitude 1 at 64.8 rad/s for sin(2 t)
+    t_fine = np.arange(0, 10, 0.1)
+    for w in (2 + 20 * np.pi, 40.0, np.pi / 0.1 * (1 - 1e-13)):
+        with pytest.raises(ControlInputError, match="too sparse .*aliasing"):
+            fit_sinusoid(t_fine, np.sin(2 * t_fine), w)
+    assert fit_sinusoid(t_fine, np.sin(30 * t_fine), 30.0)[0] == pytest.approx(1.0)  # 2.09
+    with pytest.warns(IllConditionedWarning, match="much shorter than a period"):
+        fit_sinusoid(np.linspace(0, 1e-6, 10), np.sin(np.linspace(0, 1e-6, 10)), 1.0)
 
 
 def test_fast_stable_loops_are_not_resonant_at_omega_zero():

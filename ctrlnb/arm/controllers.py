@@ -81,6 +81,9 @@ def computed_torque_law(M, C, N, q, dq, qd, dqd, ddqd, z, Kp, Kd, Ki):
 
     tau = M(q) a_q + C(q, q') q' + N(q),
     a_q = q_d'' + K_D (q_d' - q') + K_P (q_d - q) + K_I z.
+
+    The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
+    computed_torque(arm, Kp, Kd, Ki) builds the checked controller.
     """
     a_q = ddqd + Kd @ (dqd - dq) + Kp @ (qd - q) + Ki @ z
     return M @ a_q + C @ dq + N
@@ -90,6 +93,9 @@ def slotine_li_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kd):
     """Slotine-Li (Lyapunov-based): u = M xi'' + C(q, q') xi' + N - K_D sigma.
 
     With e = q - q_d: xi' = q_d' - Lambda e, sigma = q' - xi' = e' + Lambda e.
+
+    The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
+    slotine_li(arm, Lambda, Kd) builds the checked controller.
     """
     e, de = q - qd, dq - dqd
     dxi, ddxi, sigma = dqd - Lam @ e, ddqd - Lam @ de, de + Lam @ e
@@ -100,6 +106,9 @@ def passivity_based_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kv):
     """Passivity-based: tau = M a + C(q, q') v + N - K_v r.
 
     With e = q - q_d: v = q_d' - Lambda e, a = v', r = e' + Lambda e.
+
+    The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
+    passivity_based(arm, Lambda, Kv) builds the checked controller.
     """
     e, de = q - qd, dq - dqd
     v, a, r = dqd - Lam @ e, ddqd - Lam @ de, de + Lam @ e
@@ -227,6 +236,18 @@ class Controller:
     limit: tuple | None = None
     n_states: int = 0
     _args: tuple = field(default=(), repr=False)
+
+    def __post_init__(self):
+        if self.kind not in _LAWS:
+            raise ControlInputError(
+                f"Controller: kind must be one of {sorted(_LAWS)}; got {self.kind!r}. Build "
+                "a controller with computed_torque(arm, Kp, Kd), slotine_li(arm, Lambda, Kd) or "
+                "passivity_based(arm, Lambda, Kv), which check the gains too.")
+        wanted = [g for g in _LAWS[self.kind][1] if g != "Ki" or self.n_states]
+        if not isinstance(self.model, TwoLinkArm) or any(g not in self.gains for g in wanted):
+            raise ControlInputError(
+                f"Controller({self.kind!r}, ...) needs a TwoLinkArm model and the gains "
+                f"{wanted}; build it with {self.kind}(arm, ...), which checks them.")
 
     def __repr__(self) -> str:
         def show(K):
@@ -555,8 +576,9 @@ def routh_column(polynomial, s):
     [1, a, (a*b - c)/a, c]
     """
     s = as_symbol(s, "routh_column needs the polynomial's variable as")
-    if polynomial is None:
-        raise ControlInputError(f"routh_column needs a polynomial in {s}; got None.")
+    if polynomial is None or isinstance(polynomial, bytes | set | dict):
+        raise ControlInputError(f"routh_column needs a polynomial in {s} (an expression, or "
+                                f"its coefficients in a list); got {polynomial!r:.40}.")
     try:
         coeffs = sp.Poly(polynomial, s).all_coeffs()
     except (sp.PolynomialError, sp.GeneratorsNeeded, sp.SympifyError, AttributeError, TypeError,

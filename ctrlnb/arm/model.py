@@ -36,10 +36,14 @@ __all__ = ["TwoLinkArm", "SymbolicModel", "derive", "derivation_time"]
 
 PARAMETER_NAMES = ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2", "g")
 
+_AT_REST = object()  # M(q) and N(q) take no velocity: TwoLinkArm._eval puts in zeros
+
 
 def joint_values(x, name: str):
     """``x`` as a (2,) joint vector or a (k, 2) stack, and whether it is a stack; or
     ControlInputError (text, wrong shape, NaN)."""
+    if x is None:
+        return as_vector(x, name, size=2, per="joint"), False      # "q is missing (None)"
     try:
         arr = real_array(x, name)
     except ControlInputError:
@@ -302,6 +306,10 @@ def _positive(name, value, *, allow_zero=False, unit=""):
         raise ControlInputError(
             f"TwoLinkArm: {name} must be a finite, {need} number{unit}; got {v!r}. "
             "A physical arm has positive masses and lengths and non-negative inertias.")
+    if v > 1e12:                    # m l^2 and the products in M(q)^-1 would overflow
+        raise ControlInputError(
+            f"TwoLinkArm: {name} = {v:g}{unit} is beyond any arm (at most 1e12); check the "
+            "units (kilograms, metres).")
     return v
 
 
@@ -464,12 +472,13 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return replace(self, m2=m2, lc2=lc2, I2=I2)
 
     # -- dynamics ------------------------------------------------------------------------------
-    def _eval(self, q, dq=None, **more):
-        """q, dq (zeros if None) and ``more`` joint values, broadcast to one shape, and whether
-        any is a stack."""
-        values = {"q": q} if dq is None else {"q": q, "dq": dq}
+    def _eval(self, q, dq=_AT_REST, **more):
+        """q, dq (zeros for M and N, which leave it out) and ``more`` joint values, broadcast
+        to one shape, and whether any is a stack. A caller's dq=None is refused, not read as
+        rest."""
+        values = {"q": q} if dq is _AT_REST else {"q": q, "dq": dq}
         arrays, stacked = joint_stacks(**values, **more)
-        if dq is None:
+        if dq is _AT_REST:
             arrays.insert(1, np.zeros_like(arrays[0]))
         return (*np.broadcast_arrays(*arrays), stacked)
 

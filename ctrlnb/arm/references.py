@@ -14,8 +14,10 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
+from .._calls import explains_bad_calls
 from .._validate import as_vector, finite_scalar, positive_scalar, refuse_text
 from ..errors import ControlInputError
+from ..references import _times
 
 __all__ = ["JointSinusoid", "Quintic", "Hold"]
 
@@ -68,6 +70,7 @@ class JointSinusoid:
     (5, 2)
     """
 
+    @explains_bad_calls
     def __init__(self, amplitude=0.5, omega=1.0, *, offset=0.0, phase=0.0):
         self.amplitude = _pair(amplitude, "amplitude")
         self.omega = tuple(positive_scalar(w, "omega", allow_zero=True)
@@ -80,7 +83,7 @@ class JointSinusoid:
                 f"offset={list(self.offset)}, phase={list(self.phase)})")
 
     def __call__(self, t):
-        t = np.asarray(t, dtype=float)
+        t = _times(t)                 # None, text and complex times refused, not NaN or 1.0
         q, dq, ddq = [], [], []
         for a, w, c, p in zip(self.amplitude, self.omega, self.offset, self.phase, strict=True):
             s, co = np.sin(w * t + p), np.cos(w * t + p)
@@ -131,10 +134,15 @@ class Quintic:
     [0. 0.] [0. 0.]
     """
 
+    @explains_bad_calls
     def __init__(self, q_start, q_end, duration=2.0, t_start=0.0):
         self.q_start = _pair(q_start, "q_start")
         self.q_end = _pair(q_end, "q_end")
         self.duration = positive_scalar(duration, "duration")
+        if self.duration < 1e-6:                    # its 1 / duration^2 would overflow to NaN
+            raise ControlInputError(
+                f"duration must be at least 1e-6 s (a move that short needs accelerations "
+                f"beyond any arm); got {self.duration:g}. For a jump, use Hold(q_end).")
         self.t_start = finite_scalar(t_start, "t_start")
 
     def __repr__(self):
@@ -143,7 +151,7 @@ class Quintic:
 
     def _profile(self, t):
         T = self.duration
-        tau = np.clip((np.asarray(t, dtype=float) - self.t_start) / T, 0.0, 1.0)
+        tau = np.clip((_times(t) - self.t_start) / T, 0.0, 1.0)
         s = tau**3 * (10 - 15 * tau + 6 * tau**2)
         ds = 30 * tau**2 * (1 - tau) ** 2 / T
         dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
@@ -186,6 +194,7 @@ class Hold(JointSinusoid):
     [ 0.5 -0.5]
     """
 
+    @explains_bad_calls
     def __init__(self, q):
         super().__init__(amplitude=0.0, omega=0.0, offset=as_vector(q, "q", size=2, per="joint"))
 

@@ -24,7 +24,7 @@ from scipy.integrate import ODEintWarning, odeint
 from sympy.printing.pycode import pycode
 
 from .._calls import explains_bad_calls
-from .._validate import as_vector, positive_scalar, real_array, whole_number
+from .._validate import as_vector, ndim, positive_scalar, real_array, whole_number
 from ..errors import ControlInputError
 from ..references import Reference
 from ..simulate import _tolerances
@@ -482,7 +482,7 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
             f"100, 20)}}; got {controllers!r:.60}.")
     if not isinstance(arm, TwoLinkArm):
         raise ControlInputError(f"arm must be a TwoLinkArm; got {type(arm).__name__}.")
-    if isinstance(fractions, str) or not hasattr(fractions, "__iter__"):
+    if isinstance(fractions, str | bytes) or ndim(fractions, "fractions") != 1:
         raise ControlInputError(f"fractions must be a list of payload fractions of m2, e.g. "
                                 f"(0.0, 0.25, 0.5); got {fractions!r}.")
     fractions = [positive_scalar(f, "each payload fraction", allow_zero=True) for f in fractions]
@@ -522,7 +522,7 @@ def table_markdown(rows, digits=4) -> str:
             isinstance(r, Mapping) for r in rows):
         raise ControlInputError(f"table_markdown needs a list of dicts (e.g. the rows of "
                                 f"compare_under_payload); got {rows!r:.60}.")
-    digits = whole_number(digits, "digits (significant digits)", minimum=1)
+    digits = whole_number(digits, "digits (significant digits)", minimum=1, maximum=17)
     if not rows:
         return ""
     keys = list(rows[0])

@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import math
 import numbers
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -47,6 +48,9 @@ def get(stem: str):
     >>> sorted(REGISTRY)[0]
     '01-controllability'
     """
+    if not isinstance(stem, str):
+        raise ControlInputError(f"get(stem): stem is a notebook's name as text, e.g. "
+                                f"'02-regulator'; got {stem!r:.40}.")
     try:
         target = REGISTRY[stem]
     except KeyError:
@@ -93,6 +97,10 @@ def start_values(defaults: dict, overrides: dict) -> dict:
     ...
     ctrlnb.explorers.UnknownControlError: explorer() got unknown overrides ['pole']; the ...
     """
+    for name, value in (("defaults", defaults), ("overrides", overrides)):
+        if not isinstance(value, Mapping):
+            raise ControlInputError(f"start_values: {name} must be a dict of control name -> "
+                                    f"value, e.g. {{'p1': -2.0}}; got {value!r:.40}.")
     unknown = set(overrides) - set(defaults)
     if unknown:
         raise UnknownControlError(f"explorer() got unknown overrides {sorted(unknown)}; "
