@@ -81,9 +81,10 @@ class ResponseMetrics:
     Attributes
     ----------
     overshoot : float
-        Percent above the target (0 if the output never passes it).
+        Percent beyond the target (0 if the output never passes it).
     peak : float
-        The largest value of the output.
+        The output's extreme value in the direction of the target: the largest value for a
+        positive target, the most negative for a negative one.
     settling_time : float
         The first time after which ``|y - target| <= tol |target|`` holds to the end of the
         simulation; ``nan`` if it never settles within the time span.

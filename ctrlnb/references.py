@@ -260,7 +260,8 @@ class Sinusoid(Reference):
     Parameters
     ----------
     amplitude : float, optional
-        Amplitude (default 1).
+        Amplitude (default 1). It comes first: ``Sinusoid(3)`` is 3 sin(t); for sin(3t)
+        write ``Sinusoid(omega=3)``.
     omega : float, optional
         Angular frequency in rad/s, >= 0 (default 1).
     phase : float, optional

@@ -75,6 +75,11 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     Larger gains shrink ``e_ss`` but do not remove it; the integrator of
     :func:`augment_integrator` does.
 
+    The formula is for the law ``u = -K (x - x_des)`` on the plant's own state. Applied to the
+    augmented plant of :func:`augment_integrator` it answers a different question (the
+    reference enters that loop through ``B_ref``, not through ``x_des``): for that loop's error,
+    simulate it, as the Notes of :func:`augment_integrator` show.
+
     A pole counts as on the imaginary axis when its real part is within the rounding error of
     the computed eigenvalue: 100 ``eps ||A - BK||`` times its condition number (on the
     balanced matrix, capped at ``1/sqrt(eps)`` for a repeated pole), so that a slow pole
@@ -185,7 +190,8 @@ def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray
     moving reference ``ref``, ``x_ref=stack(0.0, ref, ref.diff())`` and ``disturbance=ref``).
     At steady state ``e_I' = 0`` forces ``C x = r``. :func:`steady_state_error` of
     ``(A_aug, B_aug)`` leaves out the ``B_ref r`` term, so it is not the error of this loop: the
-    simulation is.
+    simulation is. A constant input disturbance ``d`` as well (notebook 04) is a second
+    channel: ``E=np.hstack([B_ref, B_aug]), disturbance=[r, d]``.
 
     Examples
     --------
