@@ -53,8 +53,10 @@ def _call_text(title: str, sig: inspect.Signature) -> str:
         if p.kind is inspect.Parameter.KEYWORD_ONLY and not star:
             words.append("*")
             star = True
-        elif p.kind is inspect.Parameter.VAR_POSITIONAL:
+        if p.kind is inspect.Parameter.VAR_POSITIONAL:
             star = True
+            words.append(f"*{p.name}")
+            continue
         words.append(p.name if p.default is inspect.Parameter.empty
                      else f"{p.name}={p.default!r}")
     return f"{title}({', '.join(words)})"
@@ -72,7 +74,9 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
                                                         else "."))
     in_order = [p.name for p in shown if p.kind in _POSITIONAL]
     required = [n for n in in_order if sig.parameters[n].default is inspect.Parameter.empty]
-    missing = [n for n in required[len(args):] if n not in kwargs]
+    missing = [n for n in required[len(args):] if n not in kwargs] + [
+        p.name for p in shown if p.kind is inspect.Parameter.KEYWORD_ONLY
+        and p.default is inspect.Parameter.empty and p.name not in kwargs]
     if missing:
         have = "has" if len(missing) == 1 else "have"
         names_missing = (missing[0] if len(missing) == 1
@@ -125,12 +129,14 @@ def explains_bad_calls(func):
                    and p.kind is not inspect.Parameter.VAR_POSITIONAL)
     most = (float("inf") if any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in params)
             else sum(1 for p in params if p.kind in _POSITIONAL))
+    by_keyword = frozenset(p.name for p in params if p.kind is inspect.Parameter.KEYWORD_ONLY
+                           and p.default is inspect.Parameter.empty)
     title = func.__qualname__.replace(".__init__", "")
 
     @functools.wraps(func)
     def checked(*args, **kwargs):
         if (len(args) + len(kwargs) < required or len(args) > most
-                or not known.issuperset(kwargs)):
+                or not known.issuperset(kwargs) or not by_keyword.issubset(kwargs)):
             try:
                 sig.bind(*args, **kwargs)
             except TypeError as problem:

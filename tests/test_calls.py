@@ -13,6 +13,7 @@ import pytest
 
 import ctrlnb
 from ctrlnb import ArgumentError, ControlInputError, examples
+from ctrlnb.antiwindup import simulate_antiwindup
 from ctrlnb.arm import TwoLinkArm, computed_torque
 from ctrlnb.frequency import sinusoid_error
 
@@ -73,6 +74,10 @@ def test_every_public_function_explains_a_bad_call(name, func):
      r"It takes at most 3 values in order \(A, B, poles\); got 4\."),
     (lambda: ctrlnb.ctrb(ct.ss(A, B, np.eye(2), 0)), r"B has no value: .* A python-control "
      r"system was given: pass its matrices instead, sys.A and sys.B"),
+    (lambda: simulate_antiwindup(A, B, K, [0, 0], T, limt=1),          # keyword-only, missing
+     r"did you mean limit=\? limit has no value: the 5 values given in order were taken as A, "
+     r"B, K, x0, t\. The call is simulate_antiwindup\(A, B, K, x0, t, \*, limit, x_ref=None"),
+    (lambda: ctrlnb.stack(1.0, bad=2), r"The call is stack\(\*components\)\.$"),
 ])
 def test_a_bad_call_says_what_to_write(call, message):
     with pytest.raises(ArgumentError, match=message) as info:
