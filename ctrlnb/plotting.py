@@ -676,7 +676,9 @@ def short_ticks(ax) -> None:
 
     An explorer lays its figure out once, at the defaults; when a diverging response later
     needs labels like "-400000", they would run off the figure (cutting the minus signs).
-    From 10^4 on, the labels become "-4" with "x10^5" above the axis.
+    From 10^4 on, the labels become "-4" with "x10^5" above the axis; below 0.1 likewise
+    ("-1.25" with "x10^-2", not the seven characters of "-0.0125"), so that no label is
+    longer than the six characters the layout makes room for.
 
     Examples
     --------
@@ -687,7 +689,7 @@ def short_ticks(ax) -> None:
     >>> ax.yaxis.get_major_formatter().get_useMathText()
     True
     """
-    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 4), useMathText=True)
 
 
 @explains_bad_calls

@@ -442,3 +442,19 @@ def test_discrete_and_fixed_views_never_move_a_pole():
     art = PolesArtist(ax, [-1.0, -300.0], autoscale=False)
     np.testing.assert_allclose(np.asarray(art.scatter.get_offsets())[:, 0], [-1, -300])
     assert not any(t.get_visible() for t in art.far_labels)
+
+
+@pytest.mark.parametrize("size", [0.01, 0.0075, 0.102, 4e5, 1.0])
+def test_short_ticks_keep_the_labels_short(size):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from ctrlnb.plotting import short_ticks
+
+    fig = Figure()
+    ax = fig.add_subplot()
+    short_ticks(ax)
+    ax.plot([0, 1], [-size, size])
+    FigureCanvasAgg(fig).draw()
+    labels = [t.get_text().replace("$\\mathdefault{", "").replace("}$", "")
+              for t in ax.get_yticklabels()]
+    assert labels and max(len(label) for label in labels) <= 6, labels   # "-0.0125" was 7
