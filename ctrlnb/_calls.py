@@ -17,7 +17,7 @@ import inspect
 from ._validate import is_lti_system
 from .errors import ArgumentError
 
-__all__ = ["explains_bad_calls"]
+__all__ = ["explains_bad_calls", "nearest_name"]
 
 #: Names the course uses for the same thing in different functions: the set point is
 #: ``x_des`` in the steady-state error, ``x_ref`` in the simulators.
@@ -29,7 +29,7 @@ _SYNONYMS = {"x_des": "x_ref", "x_ref": "x_des", "xdes": "x_ref", "xref": "x_des
 _POSITIONAL = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
 
 
-def _nearest(name: str, names: list[str]) -> str | None:
+def nearest_name(name: str, names: list[str]) -> str | None:
     """The argument of ``names`` that ``name`` most likely meant, or None."""
     lower = {n.lower(): n for n in names}
     if name.lower() in lower:                           # kp for Kp
@@ -69,7 +69,7 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
     names = [p.name for p in shown]
     lines = []
     for bad in (k for k in kwargs if k not in sig.parameters):
-        near = _nearest(bad, names)
+        near = nearest_name(bad, names)
         lines.append(f"There is no argument {bad!r}" + (f"; did you mean {near}=?" if near
                                                         else "."))
     in_order = [p.name for p in shown if p.kind in _POSITIONAL]
@@ -92,8 +92,9 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
         lines.append(f"It takes at most {len(in_order)} values in order "
                      f"({', '.join(in_order)}); got {len(args)}.")
     if any(is_lti_system(a) for a in args) or any(is_lti_system(v) for v in kwargs.values()):
-        lines.append("A python-control system was given: pass its matrices instead, "
-                     "sys.A and sys.B (and sys.C, sys.D).")
+        call = ", ".join(f"sys.{n}" if n in ("A", "B", "C", "D") else n for n in required)
+        lines.append(f"A python-control system was given: pass its matrices instead, e.g. "
+                     f"{title}({call}).")
     if not lines:
         lines.append(f"{problem}.")
     return f"{title}(): {' '.join(lines)} The call is {_call_text(title, sig)}."

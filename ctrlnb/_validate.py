@@ -116,13 +116,14 @@ def _lti_refused(data, name: str) -> ControlInputError:
 
 def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
               cols: int | None = None, column: bool = False,
-              rows_of: str | None = None, real: bool = True,
+              rows_of: str | None = None, cols_of: str | None = None, real: bool = True,
               example: str | None = None, kind: str = "matrix") -> np.ndarray:
     """Return ``data`` as a finite 2-D float (or complex) array, or raise ControlInputError.
 
     ``column=True`` turns a 1-D array into a column (how a single-input ``B`` is usually
     typed); otherwise a 1-D array becomes a row (an output matrix ``C`` or a gain ``K``).
-    ``rows_of`` says what the rows stand for in the error ("one per state, to match A").
+    ``rows_of`` and ``cols_of`` say what the rows and columns stand for in the error ("one per
+    state, to match A").
     ``real=False`` lets complex entries through (a similarity transform, a complex A for the
     PBH test); otherwise they are refused rather than silently cut to their real parts.
     ``example`` is a matrix of the right shape, shown when the columns are wrong, or the rows
@@ -192,7 +193,8 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
         )
     if cols is not None and arr.shape[1] != cols:
         raise ControlInputError(
-            f"{name} has the wrong number of columns: expected {cols}, "
+            f"{name} has the wrong number of columns: expected {cols}"
+            f"{f' ({cols_of})' if cols_of else ''}, "
             f"got {arr.shape[1]} (shape {_shape_text(arr.shape)})."
             + (f" For example {name} = {example}." if example is not None else "")
         )

@@ -173,7 +173,7 @@ def _back_calculation_gain(A, B, K, K_I, k_aw):
 def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw, t0):
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input", cols_of="one per state")
     limit = positive_scalar(limit, "limit")
     if not isinstance(method, str) or method not in METHODS:
         raise ControlInputError(f"method must be one of {METHODS}; got {method!r:.60}.")

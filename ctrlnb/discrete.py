@@ -72,8 +72,8 @@ def _refuse_eigenvalues(A, caller: str, test: str) -> None:
     """A flat list given for the matrix is most likely its eigenvalues: say what to give."""
     if ndim(A, "A") == 1:
         raise ControlInputError(
-            f"{caller}(A) takes the matrix, e.g. A - B @ K, not its eigenvalues; got the flat "
-            f"list {A!r:.40}. To test eigenvalues p yourself: {test}.")
+            f"{caller}(A) takes the matrix, e.g. A - B @ K, not its eigenvalues; got a flat "
+            f"list of numbers, {A!r:.40}. To test eigenvalues p yourself: {test}.")
 
 
 @explains_bad_calls
@@ -194,7 +194,7 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     """
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input", cols_of="one per state")
     x0 = as_vector(x0, "x0", size=n)
     steps = whole_number(steps, "steps (the number of steps k = 1..steps)", maximum=MAX_STEPS,
                          advice=FEWER_STEPS)

@@ -86,7 +86,7 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
     """Validate the loop description; return Acl, the q input columns and C as arrays."""
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input", cols_of="one per state")
     examples = {"x_ref": ("[[1]] for x_ref = r" if n == 1 else
                           f"np.eye({n}) for x_ref = [r; r'; ...]"),
                 "u_ff": ("[[3, 2, 1]] for u_ff = 3r + 2r' + r''" if m == 1 else

@@ -55,7 +55,8 @@ def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
         raise ControlInputError(_validate._too_large("poles")) from None
     except (TypeError, ValueError):
         raise ControlInputError(
-            f"poles must be a list of numbers, e.g. [-2, -3] or [-1+2j, -1-2j]; got {poles!r:.60}."
+            f"poles must be a list of numbers, e.g. [-2, -3] or [-1+2j, -1-2j] (without quotes); "
+            f"got {poles!r:.60}."
         ) from None
     if p.ndim != 1:
         raise ControlInputError(f"poles must be a flat list (1-D); got shape {p.shape}.")

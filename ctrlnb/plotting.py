@@ -208,9 +208,11 @@ def _coincident(z: np.ndarray) -> list[tuple[complex, int]]:
 
 #: A pole more than this many times further from the origin than every pole nearer to it (and
 #: than 1) is "far": the continuous-time view is fitted to the nearer poles and the far one is
-#: drawn at the view's edge with its value. Otherwise a fast actuator's pole at -165 (notebook
-#: 07) squeezes the design poles at -2 ... -4 into one marker at the origin.
-_SPREAD = 25.0
+#: drawn at the view's edge with its value. Otherwise a fast actuator's pole (notebook 07: -36
+#: at K_u = 12, -165 at K_u = 50) squeezes the design poles at -2 ... -3 into one marker. The
+#: pole sliders of notebooks 02-05 span at most 10 times (-10 ... -1, with the floor at 1), so
+#: their poles are always drawn to scale.
+_SPREAD = 12.0
 
 
 def _far(z: np.ndarray) -> np.ndarray:
@@ -232,10 +234,10 @@ class PolesArtist:
     Draws the stability boundary (the imaginary axis, or the unit circle when
     ``discrete=True``) and a scatter of the poles; poles outside the stable region are
     drawn in red. Poles that one marker would hide (a double pole, within rounding) get their
-    number next to it, "x2". In continuous time, a pole more than 25 times further out than all
+    number next to it, "x2". In continuous time, a pole more than 12 times further out than all
     the poles nearer the origin (a fast actuator's, say) does not squeeze them into one dot: the
-    view fits the near poles, and the far one is drawn at the view's edge with an arrow and its
-    value, "<- -165.25".
+    view fits the near poles, and the far one is drawn at the view's edge as a triangle pointing
+    its way, labelled with its value, "<- -165.25 (off scale)".
 
     Parameters
     ----------
@@ -286,7 +288,7 @@ class PolesArtist:
     ['×2']
     >>> art.set_poles([-165.25, -2.5 + 1.5j, -2.5 - 1.5j])     # a fast actuator's pole
     >>> [t.get_text() for t in art.far_labels if t.get_visible()], bool(ax.get_xlim()[0] > -4)
-    (['← -165.25'], True)
+    (['← -165.25 (off scale)'], True)
     """
 
     @explains_bad_calls
@@ -313,7 +315,7 @@ class PolesArtist:
         self._title, self._off_scale = title or "", False
         self._marker, self._far_drawn = self.scatter.get_paths()[0], False
         self.multiplicity: list = []        # "x2" labels, made as needed and then reused
-        self.far_labels: list = []          # "<- -165.25" labels of far poles, likewise
+        self.far_labels: list = []          # "<- -165.25 (off scale)" labels, likewise
         self.poles = np.zeros(0, dtype=complex)
         self.set_poles(poles)
 
@@ -424,7 +426,7 @@ def _far_label(pole: complex, count: int, drawn: tuple, true: tuple) -> tuple:
     """The label of a far pole drawn at ``drawn`` instead of ``true``: (xy, text, ha, offset),
     an arrow pointing the way the pole lies, its value and, for a group, "x2"."""
     value = format_eigenvalue(pole, 2) + (f" \N{MULTIPLICATION SIGN}{count}" if count > 1
-                                          else "")
+                                          else "") + " (off scale)"
     way = _direction(true, drawn)
     if way == ">":
         return drawn, f"{value} {_ARROWS[way]}", "right", (-7, 4)

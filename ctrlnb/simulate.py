@@ -634,7 +634,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     """
     A, B = state_pair(A, B)
     n, m = B.shape
-    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
+    K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input", cols_of="one per state")
     x0 = as_vector(x0, "x0", size=n)
     t = _time_grid(t)
     blowup = _check_blowup(x0, blowup)

@@ -29,7 +29,7 @@ ILL_CONDITIONED = 1e10
 
 
 def _gain(K, n: int, m: int) -> np.ndarray:
-    return as_matrix(K, "K", rows=m, cols=n, rows_of="one per input")
+    return as_matrix(K, "K", rows=m, cols=n, rows_of="one per input", cols_of="one per state")
 
 
 @explains_bad_calls

@@ -23,11 +23,38 @@ T = np.linspace(0.0, 1.0, 11)
 
 #: Public functions that need no wrapper: they take **kwargs (Python's message is all there
 #: is to say), or they are the control laws, called on every step of the arm's simulation.
-UNWRAPPED = {"plot_poles", "compare_under_payload", "computed_torque_law", "slotine_li_law",
-             "passivity_based_law", "handout_mode", "derivation_time"}
+UNWRAPPED = {"plot_poles", "compare_under_payload", "draw_arm", "computed_torque_law",
+             "slotine_li_law", "passivity_based_law", "handout_mode", "derivation_time"}
 
-MODULES = ["ctrlnb", "ctrlnb.arm", "ctrlnb.antiwindup", "ctrlnb.energy", "ctrlnb.frequency",
-           "ctrlnb.symbolic", "ctrlnb.examples", "ctrlnb.plotting", "ctrlnb.widgets"]
+#: Every module with public functions (its __all__); a new module goes here.
+MODULES = ["ctrlnb", "ctrlnb.antiwindup", "ctrlnb.controllability", "ctrlnb.discrete",
+           "ctrlnb.energy", "ctrlnb.examples", "ctrlnb.explorers", "ctrlnb.frequency",
+           "ctrlnb.placement", "ctrlnb.plotting", "ctrlnb.references", "ctrlnb.simulate",
+           "ctrlnb.symbolic", "ctrlnb.tracking", "ctrlnb.widgets", "ctrlnb.arm",
+           "ctrlnb.arm.controllers", "ctrlnb.arm.model", "ctrlnb.arm.plotting",
+           "ctrlnb.arm.references", "ctrlnb.arm.simulation"]
+
+
+def test_every_module_with_public_functions_is_listed():
+    import pkgutil
+
+    listed = set(MODULES)
+    for info in pkgutil.walk_packages(ctrlnb.__path__, "ctrlnb."):
+        if info.name.rsplit(".", 1)[-1].startswith("_") or ".handouts" in info.name \
+                or ".tools" in info.name or info.name.startswith("ctrlnb.explorers."):
+            continue        # private; build tools; the explorers' explorer(**overrides)
+        module = importlib.import_module(info.name)
+        if any(inspect.isfunction(getattr(module, n)) for n in getattr(module, "__all__", [])):
+            assert info.name in listed, f"{info.name} has public functions: add it to MODULES"
+
+
+def test_warnings_go_through_ctrlnb_errors_warn():
+    from pathlib import Path
+
+    root = Path(ctrlnb.__file__).parent
+    raw = [str(f.relative_to(root)) for f in root.rglob("*.py")
+           if f.name != "errors.py" and "warnings.warn(" in f.read_text(encoding="utf-8")]
+    assert not raw, f"use ctrlnb.errors.warn (it points at the caller's line) in {raw}"
 
 
 def _public_functions():
@@ -73,7 +100,9 @@ def test_every_public_function_explains_a_bad_call(name, func):
     (lambda: ctrlnb.acker(A, B, [-1, -2], [0]),
      r"It takes at most 3 values in order \(A, B, poles\); got 4\."),
     (lambda: ctrlnb.ctrb(ct.ss(A, B, np.eye(2), 0)), r"B has no value: .* A python-control "
-     r"system was given: pass its matrices instead, sys.A and sys.B"),
+     r"system was given: pass its matrices instead, e\.g\. ctrb\(sys\.A, sys\.B\)\."),
+    (lambda: ctrlnb.acker(ct.ss(A, B, np.eye(2), 0), [-2, -3]),
+     r"e\.g\. acker\(sys\.A, sys\.B, poles\)\."),
     (lambda: simulate_antiwindup(A, B, K, [0, 0], T, limt=1),          # keyword-only, missing
      r"did you mean limit=\? limit has no value: the 5 values given in order were taken as A, "
      r"B, K, x0, t\. The call is simulate_antiwindup\(A, B, K, x0, t, \*, limit, x_ref=None"),
@@ -109,8 +138,8 @@ def test_a_python_control_system_for_a_matrix_names_the_matrix_to_take():
                                               r"np\.all\(np\.abs\(p\) < 1\)")])
 def test_eigenvalues_given_for_the_matrix_are_explained(func, test):
     with pytest.raises(ControlInputError, match=rf"{func.__name__}\(A\) takes the matrix, e\.g\. "
-                       rf"A - B @ K, not its eigenvalues; got the flat list \[0\.5, 0\.6\]\. "
-                       rf"To test eigenvalues p yourself: {test}\."):
+                       rf"A - B @ K, not its eigenvalues; got a flat list of numbers, "
+                       rf"\[0\.5, 0\.6\]\. To test eigenvalues p yourself: {test}\."):
         func([0.5, 0.6])
     with pytest.raises(ControlInputError, match=r"must be square \(n x n\); got shape "
                        r"\(1, 3\)\.$"):

@@ -168,3 +168,37 @@ def test_axis_labels_and_titles_stay_inside_the_figure_and_their_own_panel(stem,
             if kind == "y label" and any(_crossing(box, tick) for tick in ticks):
                 problems.append(f"{what} runs into its own tick labels")
     assert not problems, problems
+
+
+@pytest.mark.parametrize("stem", ["02-regulator", "03-set-point-error", "04-integral-action",
+                                  "05-sinusoid-tracking"])
+def test_design_pole_sliders_always_draw_their_poles_to_scale(stem):
+    """Their pole sliders span at most 10x, inside the pole plot's 12x far-pole spread, so no
+    pole a student places is ever moved to the edge of the view (07's fast actuator is)."""
+    import itertools
+
+    from ctrlnb.plotting import PolesArtist
+    from ctrlnb.widgets import Slider
+
+    ex = get(stem)()
+    poles = [s for s in ex.controls if isinstance(s, Slider) and s.name.startswith("p")]
+    arts = [a for a in ex.artists.values() if isinstance(a, PolesArtist)]
+    assert poles and arts
+    for ends in itertools.product(*[(s.min, s.max, -0.1) for s in poles]):
+        ex.set(**dict(zip([s.name for s in poles], ends, strict=True)))
+        assert not any(t.get_visible() for a in arts for t in a.far_labels), ends
+    plt.close("all")
+
+
+def test_a_fast_actuator_pole_goes_to_the_edge_with_its_value():
+    from ctrlnb.plotting import PolesArtist
+
+    ex = get("07-actuator-dynamics")()
+    (art,) = [a for a in ex.artists.values() if isinstance(a, PolesArtist)]
+    ex.set(k_u=10.0)                                   # -28.7 beside -1.8 ... -3: to scale
+    assert not any(t.get_visible() for t in art.far_labels)
+    ex.set(k_u=50.0)
+    assert [t.get_text() for t in art.far_labels if t.get_visible()] == [
+        "\N{LEFTWARDS ARROW} -165.25 (off scale)"]
+    assert art.ax.get_xlim()[0] > -4
+    plt.close("all")

@@ -71,7 +71,7 @@ def test_poles_artist_moves_in_place_and_flags_unstable_poles():
 def test_poles_limits_keep_every_pole_and_the_boundary_in_view():
     ax = Figure().add_subplot()
     art = PolesArtist(ax)
-    for poles in ([-20, -0.1], [3 + 5j, 3 - 5j], [-0.01]):
+    for poles in ([-10, -0.1], [3 + 5j, 3 - 5j], [-0.01]):
         art.set_poles(poles)
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
         z = np.asarray(poles, dtype=complex)
@@ -367,7 +367,8 @@ def test_poles_near_the_largest_float_are_drawn_at_the_edge():
     drawn = np.asarray(art.scatter.get_offsets())
     assert np.all((x0 < drawn[:, 0]) & (drawn[:, 0] < x1) & (y0 < drawn[:, 1]) & (drawn[:, 1] < y1))
     assert [t.get_text() for t in art.far_labels if t.get_visible()] == [
-        "1e+308 \N{RIGHTWARDS ARROW}", "\N{LEFTWARDS ARROW} -1e+308+1e+308i"]
+        "1e+308 (off scale) \N{RIGHTWARDS ARROW}",
+        "\N{LEFTWARDS ARROW} -1e+308+1e+308i (off scale)"]
     assert ax.get_title() == "closed-loop poles (some off scale)"
     fig.canvas.draw()
     art.set_poles([-2, -3])
@@ -402,7 +403,7 @@ def test_a_far_pole_is_drawn_at_the_edge_of_a_view_fitted_to_the_near_ones():
     np.testing.assert_allclose(drawn[1:], [[-2.52, 1.45], [-2.52, -1.45], [-1.72, 0]])
     assert x0 < drawn[0, 0] < -2.52 and drawn[0, 1] == 0          # inside, left of the rest
     shown = [t for t in art.far_labels if t.get_visible()]
-    assert [t.get_text() for t in shown] == ["\N{LEFTWARDS ARROW} -165.25"]
+    assert [t.get_text() for t in shown] == ["\N{LEFTWARDS ARROW} -165.25 (off scale)"]
     assert np.allclose(shown[0].xy, drawn[0])
     paths = art.scatter.get_paths()
     assert len(paths) == 4 and paths[1] is paths[2] is paths[3] is not paths[0]  # a triangle
@@ -415,23 +416,26 @@ def test_far_poles_keep_their_colour_direction_and_multiplicity():
     art = PolesArtist(Figure().add_subplot(), [-2.0, -3.0, 200.0, 200.0 + 1e-9])
     assert art.unstable().tolist() == [False, False, True, True]
     assert [t.get_text() for t in art.far_labels if t.get_visible()] == [
-        "200 \N{MULTIPLICATION SIGN}2 \N{RIGHTWARDS ARROW}"]
+        "200 \N{MULTIPLICATION SIGN}2 (off scale) \N{RIGHTWARDS ARROW}"]
     assert not any(t.get_visible() for t in art.multiplicity)     # said once, in the far label
     red = matplotlib.colors.to_rgba(UNSTABLE_COLOR)
     assert np.allclose(art.scatter.get_facecolors()[2], red)
     assert art.ax.get_xlim()[1] > np.asarray(art.scatter.get_offsets())[2, 0] > 0
     art.set_poles([-1 + 1j, -1 - 1j, -1 + 300j, -1 - 300j])       # far in Im only
     assert [t.get_text() for t in art.far_labels if t.get_visible()] == [
-        "\N{UPWARDS ARROW} -1+300i", "\N{DOWNWARDS ARROW} -1-300i"]
+        "\N{UPWARDS ARROW} -1+300i (off scale)", "\N{DOWNWARDS ARROW} -1-300i (off scale)"]
 
 
-@pytest.mark.parametrize("poles", [[-20, -0.1], [-1, -12], [-0.5, -10, -200], [0.5, 1.2]])
+@pytest.mark.parametrize("poles", [[-10, -0.1], [-1, -12], [-0.5, -10, -100], [0.5, 1.2],
+                                   [-8 + 0j, -1 + 0j], [-10, -1 + 1j, -1 - 1j]])
 def test_poles_within_the_spread_are_all_in_view(poles):
+    # the pole sliders of 02-05 span at most 10 times (-10 ... -1): always drawn to scale
     ax = Figure().add_subplot()
     art = PolesArtist(ax, poles)
     assert not any(t.get_visible() for t in art.far_labels)
-    np.testing.assert_allclose(np.asarray(art.scatter.get_offsets())[:, 0], poles)
-    assert ax.get_xlim()[0] < min(poles)
+    drawn = np.asarray(art.scatter.get_offsets())
+    np.testing.assert_allclose(drawn[:, 0] + 1j * drawn[:, 1], np.asarray(poles, dtype=complex))
+    assert ax.get_xlim()[0] < np.min(np.real(poles))
 
 
 def test_discrete_and_fixed_views_never_move_a_pole():

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._calls import explains_bad_calls
 from .._validate import whole_number
 from ..errors import ControlInputError
 from ..plotting import short_ticks
@@ -39,6 +40,7 @@ def _figure(fig, figsize):
     return fig
 
 
+@explains_bad_calls
 def tracking_layout(fig, *, angles: bool = True) -> dict:
     """Create the axes and lines of a tracking figure once (for an Explorer or a static plot).
 
@@ -103,6 +105,7 @@ def _fit(ax, t, arrays, pad=0.08, t_end=None):
     ax.set_xlim(t[0], end if end > t[0] else t[0] + 1.0)
 
 
+@explains_bad_calls
 def update_tracking(art: dict, result, text: str = "", t_end: float | None = None) -> None:
     """Move the lines of :func:`tracking_layout` to ``result`` (an ArmSimResult) and refit.
 
@@ -138,6 +141,7 @@ def update_tracking(art: dict, result, text: str = "", t_end: float | None = Non
     art["text"].set_text(text)
 
 
+@explains_bad_calls
 def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6)):
     """Static tracking figure: q and q_d, the error, the torque. Returns the figure.
 
@@ -162,6 +166,7 @@ def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6))
     return fig
 
 
+@explains_bad_calls
 def plot_lyapunov(result, ax=None, label: str | None = None, *, log: bool = True):
     """Plot V(t) of a result that has one; returns the axes.
 
@@ -218,6 +223,7 @@ def draw_arm(ax, arm, q, **style):
     return line
 
 
+@explains_bad_calls
 def animate(arm, result, frames: int = 60, dpi: float = 60, figsize=(4, 4), interval=None):
     """Animate the arm following its reference (a FuncAnimation; call ``.to_jshtml()``).
 

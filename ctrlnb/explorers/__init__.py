@@ -17,6 +17,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from .._calls import explains_bad_calls, nearest_name
 from ..errors import ArgumentError, ControlInputError
 
 __all__ = ["REGISTRY", "UnknownControlError", "get", "start_values", "fitted_text"]
@@ -39,6 +40,7 @@ REGISTRY: dict[str, str] = {
 }
 
 
+@explains_bad_calls
 def get(stem: str):
     """Return the explorer factory for a notebook stem such as ``"02-regulator"``.
 
@@ -79,6 +81,7 @@ def get(stem: str):
     return factory
 
 
+@explains_bad_calls
 def start_values(defaults: dict, overrides: dict) -> dict:
     """The controls' start values: ``defaults`` updated by the ``overrides`` a caller gave.
 
@@ -103,8 +106,11 @@ def start_values(defaults: dict, overrides: dict) -> dict:
                                     f"value, e.g. {{'p1': -2.0}}; got {value!r:.40}.")
     unknown = set(overrides) - set(defaults)
     if unknown:
+        hints = [f"{bad}: did you mean {near}?" for bad in sorted(unknown)
+                 if (near := nearest_name(bad, list(defaults)))]
         raise UnknownControlError(f"explorer() got unknown overrides {sorted(unknown)}; "
-                                  f"the controls are {sorted(defaults)}.")
+                                  f"the controls are {sorted(defaults)}."
+                                  + (f" ({'; '.join(hints)})" if hints else ""))
     values = dict(defaults)
     for name, value in overrides.items():
         values[name] = _start_value(name, defaults[name], value)
@@ -137,6 +143,7 @@ def _start_value(name: str, default, value):
     return value                                           # a Choice checks its own options
 
 
+@explains_bad_calls
 def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[bool, str]:
     """Whether a fit from ``t_from`` on has settled (:data:`SETTLED`), and how to show it.
 
