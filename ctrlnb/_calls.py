@@ -136,6 +136,7 @@ def explains_bad_calls(func):
 
     @functools.wraps(func)
     def checked(*args, **kwargs):
+        __tracebackhide__ = True    # noqa: F841 (IPython and pytest leave this frame out)
         if (len(args) + len(kwargs) < required or len(args) > most
                 or not known.issuperset(kwargs) or not by_keyword.issubset(kwargs)):
             try:

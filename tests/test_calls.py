@@ -73,6 +73,7 @@ def test_every_public_function_explains_a_bad_call(name, func):
     if func.__name__ in UNWRAPPED:
         return
     assert hasattr(func, "__wrapped__"), f"{name} lacks @explains_bad_calls"
+    assert "__tracebackhide__" in func.__code__.co_varnames     # no extra frame in IPython
     assert inspect.signature(func) == inspect.signature(func.__wrapped__)
     assert func.__doc__ == func.__wrapped__.__doc__
     with pytest.raises(ArgumentError, match=rf"{func.__name__}\(\): There is no argument "
