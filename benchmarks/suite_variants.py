@@ -5,7 +5,7 @@ notebook's first code cell (its imports), ``after`` right behind it. Each round 
 notebook of :mod:`benchmarks.bench_notebooks` (it only imports ctrlnb), then every notebook once
 per variant, each in a fresh kernel, so that a change in the machine's load reaches all variants
 alike; a notebook's time is its median over the rounds. Not part of ``make bench``: it answers
-"is this change worth making?", and the README quotes its answers for the changes tried.
+"is this change worth making?", and docs/SUITE-TIME.md quotes its answers for the changes tried.
 
 Usage::
 
