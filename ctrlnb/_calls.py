@@ -66,13 +66,14 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
              problem: TypeError) -> str:
     shown = _shown(sig)
     args = args[len(sig.parameters) - len(shown):]      # without self or cls
-    names = [p.name for p in shown]
+    in_order = [p.name for p in shown if p.kind in _POSITIONAL]
+    given = set(in_order[:len(args)]) | set(kwargs)
+    free = [p.name for p in shown if p.name not in given]     # a suggestion not yet used
     lines = []
     for bad in (k for k in kwargs if k not in sig.parameters):
-        near = nearest_name(bad, names)
+        near = nearest_name(bad, free)
         lines.append(f"There is no argument {bad!r}" + (f"; did you mean {near}=?" if near
                                                         else "."))
-    in_order = [p.name for p in shown if p.kind in _POSITIONAL]
     required = [n for n in in_order if sig.parameters[n].default is inspect.Parameter.empty]
     missing = [n for n in required[len(args):] if n not in kwargs] + [
         p.name for p in shown if p.kind is inspect.Parameter.KEYWORD_ONLY
@@ -89,8 +90,9 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
         lines.append(text + ".")
     if len(args) > len(in_order) and not any(
             p.kind is inspect.Parameter.VAR_POSITIONAL for p in shown):
-        lines.append(f"It takes at most {len(in_order)} values in order "
-                     f"({', '.join(in_order)}); got {len(args)}.")
+        most = f"{len(in_order)} value{'s' if len(in_order) != 1 else ''}"
+        lines.append(f"It takes at most {most} in order ({', '.join(in_order)}); "
+                     f"got {len(args)}.")
     if any(is_lti_system(a) for a in args) or any(is_lti_system(v) for v in kwargs.values()):
         call = ", ".join(f"sys.{n}" if n in ("A", "B", "C", "D") else n for n in required)
         lines.append(f"A python-control system was given: pass its matrices instead, e.g. "

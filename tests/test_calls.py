@@ -108,6 +108,9 @@ def test_every_public_function_explains_a_bad_call(name, func):
      r"did you mean limit=\? limit has no value: the 5 values given in order were taken as A, "
      r"B, K, x0, t\. The call is simulate_antiwindup\(A, B, K, x0, t, \*, limit, x_ref=None"),
     (lambda: ctrlnb.stack(1.0, bad=2), r"The call is stack\(\*components\)\.$"),
+    (lambda: ctrlnb.Step(level=1, lvl=2), r"There is no argument 'lvl'\. The call is "),  # given
+    (lambda: TwoLinkArm().with_payload(1, 2), r"It takes at most 1 value in order \(mass\); "
+     r"got 2\. The call is TwoLinkArm\.with_payload\(mass\)\."),
 ])
 def test_a_bad_call_says_what_to_write(call, message):
     with pytest.raises(ArgumentError, match=message) as info:
