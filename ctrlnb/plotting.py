@@ -200,12 +200,6 @@ def _groups(z: np.ndarray) -> list[list]:
     return groups
 
 
-def _coincident(z: np.ndarray) -> list[tuple[complex, int]]:
-    """Groups of poles that one marker shows: (first pole of the group, how many), for the
-    groups of two or more."""
-    return [(complex(p), n) for p, n, _ in _groups(z) if n > 1]
-
-
 #: A pole more than this many times further from the origin than every pole nearer to it (and
 #: than 1) is "far": the continuous-time view is fitted to the nearer poles and the far one is
 #: drawn at the view's edge with its value. Otherwise a fast actuator's pole (notebook 07: -36
@@ -389,10 +383,9 @@ class PolesArtist:
             elif label.get_visible():
                 label.set_visible(False)
 
-    def _fit(self, shown: np.ndarray | None = None) -> None:
-        """Fit the limits to the poles of mask ``shown`` (default all), the origin and the
-        boundary."""
-        re, im = _on_scale(self.poles if shown is None else self.poles[shown])
+    def _fit(self, shown: np.ndarray) -> None:
+        """Fit the limits to the poles of mask ``shown``, the origin and the boundary."""
+        re, im = _on_scale(self.poles[shown])
         re = np.concatenate([re, [0.0], [-1.1, 1.1] if self.discrete else []])
         im = np.concatenate([np.abs(im), [1.1] if self.discrete else []])
         lo, hi = float(re.min()), float(re.max())
