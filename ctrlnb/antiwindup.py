@@ -288,7 +288,11 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
         ``z' = A z + B (sat(u) + d)``, the same as in :func:`ctrlnb.simulate.simulate_feedback`.
     integrators : int or sequence of int, optional
         Indices of the integrator states, distinct whole numbers in ``0..n-1`` (default
-        ``(0,)``, the notes' ``e_I``).
+        ``(0,)``, the notes' ``e_I``, first in the state of
+        :func:`~ctrlnb.tracking.augment_integrator`). Give it for any other layout: a plant
+        without an integrator at state 0 would have its own first state (a position, say)
+        frozen by the anti-windup while the input is saturated, and nothing can tell that
+        row from an integrator's.
     method : {"none", "conditional", "back-calculation"}
     k_aw : float, optional
         Back-calculation rate (1/s), used only by ``method="back-calculation"``. Default: the

@@ -263,8 +263,8 @@ def acker(A, B, poles) -> sp.Matrix:
 
 
 @explains_bad_calls
-def steady_state_error(A, B, K, x_des) -> sp.Matrix:
-    """Steady-state error e_ss = -(A - BK)^-1 A x_des, symbolically.
+def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix:
+    """Steady-state error e_ss = -(A - BK)^-1 (A x_des + E d), symbolically.
 
     Parameters
     ----------
@@ -272,10 +272,17 @@ def steady_state_error(A, B, K, x_des) -> sp.Matrix:
     B : sympy.Matrix or nested list, shape (n, m)
     K : sympy.Matrix or nested list, shape (m, n) (a flat list is a row)
     x_des : sympy.Matrix or list, shape (n,)
+    disturbance : sympy expression, or list, optional
+        A constant disturbance ``d`` entering as ``E d``, one entry per column of E; a single
+        symbol or number stands for it on every column (as in
+        :func:`ctrlnb.tracking.steady_state_error`).
+    E : sympy.Matrix or nested list, shape (n, p), optional
+        Disturbance input matrix (default: B, an input disturbance).
 
     Returns
     -------
     sympy.Matrix, shape (n, 1)
+        ``-(A - BK)^-1 A x_des`` without a disturbance, the notes' formula.
 
     Raises
     ------
@@ -292,6 +299,9 @@ def steady_state_error(A, B, K, x_des) -> sp.Matrix:
     Matrix([[-a0*r/(a0 + k1), 0]])
     >>> steady_state_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0]).T
     Matrix([[-2, 0]])
+    >>> d = sp.Symbol("d")
+    >>> steady_state_error(A, B, [k1, k2], [r, 0], disturbance=d).T
+    Matrix([[(-a0*r + d)/(a0 + k1), 0]])
     """
     A, B = _pair(A, B)
     K = _matrix(K, "K")
@@ -300,10 +310,27 @@ def steady_state_error(A, B, K, x_des) -> sp.Matrix:
         raise ControlInputError(f"K must have shape ({B.cols}, {A.rows}); got {K.shape}.")
     if x_des.shape != (A.rows, 1):
         raise ControlInputError(f"x_des must have {A.rows} entries; got shape {x_des.shape}.")
+    forcing = A * x_des
+    if disturbance is not None or E is not None:
+        E = B if E is None else _matrix(E, "E", column=True)
+        if E.rows != A.rows:
+            raise ControlInputError(f"E must have {A.rows} rows (one per state); got shape "
+                                    f"{E.shape}.")
+        if disturbance is None:
+            raise ControlInputError("steady_state_error: E was given without a disturbance; "
+                                    "pass disturbance=d too (the constant d entering as E d).")
+        d = _matrix(disturbance, "disturbance", column=True)
+        if d.shape == (1, 1):
+            d = sp.ones(E.cols, 1) * d[0]
+        if d.shape != (E.cols, 1):
+            entries = f"{E.cols} entr{'y' if E.cols == 1 else 'ies'}"
+            raise ControlInputError(f"disturbance must have {entries} (one per column of E; E "
+                                    f"defaults to B, one per input); got shape {d.shape}.")
+        forcing = forcing + E * d
     A_cl = (A - B * K).applyfunc(sp.expand)
     if _tidy(A_cl.det()) == 0:
         raise ControlInputError(
             "A - BK is singular (a closed-loop pole at 0), so there is no steady state. "
             "Try moving the poles away from 0."
         )
-    return (-A_cl.LUsolve(A * x_des)).applyfunc(_tidy)
+    return (-A_cl.LUsolve(forcing)).applyfunc(_tidy)

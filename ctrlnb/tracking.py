@@ -33,7 +33,7 @@ def _gain(K, n: int, m: int) -> np.ndarray:
 
 
 @explains_bad_calls
-def steady_state_error(A, B, K, x_des) -> np.ndarray:
+def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarray:
     """Steady-state error e_ss = x_ss - x_des of the set-point controller u = -K (x - x_des).
 
     Parameters
@@ -47,12 +47,19 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     x_des : array_like, shape (n,), or a number
         Desired (constant) state; a number ``r`` means ``[r, 0, ..., 0]`` (the first state at
         ``r``, as ``simulate_feedback(..., x_ref=r)`` reads it).
+    disturbance : array_like or number, optional
+        A constant disturbance ``d`` entering as ``E d`` (a load torque, a constant force), as
+        in :func:`~ctrlnb.simulate.simulate_feedback`: one entry per column of E, and a single
+        number stands for that number on every column.
+    E : array_like, shape (n, p), optional
+        Disturbance input matrix (default: B, an input disturbance).
 
     Returns
     -------
     ndarray, shape (n,)
-        ``e_ss = -(A - BK)^-1 A x_des``; the state settles at ``x_des + e_ss``. Zeros are
-        ``0.0``, never ``-0.0``.
+        ``e_ss = -(A - BK)^-1 (A x_des + E d)`` (``-(A - BK)^-1 A x_des`` without a disturbance,
+        the notes' formula); the state settles at ``x_des + e_ss``. Zeros are ``0.0``, never
+        ``-0.0``.
 
     Raises
     ------
@@ -70,8 +77,8 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
 
     Notes
     -----
-    From ``e' + x_des' = A (e + x_des) - B K e`` with ``e' = x_des' = 0`` at steady state:
-    ``0 = (A - BK) e_ss + A x_des``. Solved with ``numpy.linalg.solve`` (no explicit inverse).
+    From ``e' + x_des' = A (e + x_des) - B K e + E d`` with ``e' = x_des' = 0`` at steady state:
+    ``0 = (A - BK) e_ss + A x_des + E d``. Solved with ``numpy.linalg.solve`` (no explicit inverse).
     Larger gains shrink ``e_ss`` but do not remove it; the integrator of
     :func:`augment_integrator` does.
 
@@ -97,6 +104,12 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     [-2.  0.]
     >>> print(steady_state_error(A, B, [3, 3], 4))        # a number: the first state's set point
     [-2.  0.]
+
+    A constant load d = 1.5 on the input adds -(A - BK)^-1 B d, here 0.25 (a double
+    integrator, A x_des = 0, is then off by the load alone):
+
+    >>> print(np.round(steady_state_error(A, B, [3, 3], [4, 0], disturbance=1.5), 4))
+    [-1.75  0.  ]
     """
     A, B = state_pair(A, B)
     n, m = B.shape
@@ -104,6 +117,9 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
     if ndim(x_des, "x_des") == 0 and x_des is not None:     # 4, np.float64(4), np.array(4.0), ...
         x_des = np.eye(n)[0] * finite_scalar(x_des, "x_des")
     x_des = as_vector(x_des, "x_des", size=n)
+    forcing = A @ x_des
+    if disturbance is not None or E is not None:
+        forcing = forcing + _load(disturbance, B if E is None else E, n)
     A_cl = A - B @ K
     poles, rounding = _eig_rounding(A_cl)
     nearest = _show(poles[[np.argmin(np.abs(poles))]])[1:-1]
@@ -118,7 +134,7 @@ def steady_state_error(A, B, K, x_des) -> np.ndarray:
             f"A - BK is singular: it has a closed-loop pole at 0 (nearest pole {nearest}). "
             + advice
         )
-    e_ss = -np.linalg.solve(A_cl, A @ x_des) + 0.0       # + 0.0: no "-0." in a printout
+    e_ss = -np.linalg.solve(A_cl, forcing) + 0.0         # + 0.0: no "-0." in a printout
     if np.any(not_stable := _not_stable(poles, rounding)):
         bad = poles[not_stable]
         where = ("with a real part >= 0" if np.all(bad.real >= 0) else
@@ -159,6 +175,20 @@ def _output_row(C, n: int) -> np.ndarray:
     return as_matrix(C, "C", cols=n, example=f"[[1{', 0' * (n - 1)}]] (track x1)")
 
 
+def _load(disturbance, E, n: int) -> np.ndarray:
+    """``E d`` for a constant disturbance ``d`` (one number stands for it on every column)."""
+    from .simulate import DISTURBANCE_ENTRY
+
+    E = as_matrix(E, "E", rows=n, column=True, rows_of="one per state")
+    if disturbance is None:
+        raise ControlInputError("steady_state_error: E was given without a disturbance; pass "
+                                "disturbance=d too (the constant d entering as E d).")
+    if ndim(disturbance, "disturbance") == 0:
+        d = np.full(E.shape[1], finite_scalar(disturbance, "disturbance"))
+    else:
+        d = as_vector(disturbance, "disturbance", size=E.shape[1], per=DISTURBANCE_ENTRY)
+    return E @ d
+
 @explains_bad_calls
 def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Append the error integrator e_I' = C x - r to x' = A x + B u (the notes' I-term).
@@ -191,7 +221,9 @@ def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray
     At steady state ``e_I' = 0`` forces ``C x = r``. :func:`steady_state_error` of
     ``(A_aug, B_aug)`` leaves out the ``B_ref r`` term, so it is not the error of this loop: the
     simulation is. A constant input disturbance ``d`` as well (notebook 04) is a second
-    channel: ``E=np.hstack([B_ref, B_aug]), disturbance=[r, d]``.
+    channel: ``E=np.hstack([B_ref, B_aug]), disturbance=[r, d]``. A disturbance through the
+    plant's own matrix E (n x q) enters the augmented state below the integrators:
+    ``np.vstack([np.zeros((p, q)), E])``, with p the number of tracked outputs.
 
     Examples
     --------

@@ -104,6 +104,7 @@ __all__ = [
     "SweepResult",
     "sweep",
     "discrete_settings",
+    "layout_problems",
     "slider_moves",
     "time_redraw",
     "handout_mode",
@@ -1857,6 +1858,84 @@ def sweep(explorer: Explorer, points: int = 2, *, setting: Mapping | None = None
         explorer.set(**defaults)
     return results
 
+
+
+def _overlap(box, other) -> bool:
+    """True when two display boxes share more than a pixel each way."""
+    return (min(box.x1, other.x1) - max(box.x0, other.x0) > 1
+            and min(box.y1, other.y1) - max(box.y0, other.y0) > 1)
+
+
+@explains_bad_calls
+def layout_problems(figure) -> list[str]:
+    """The labels and titles of a figure that leave it or run into another panel.
+
+    For each axes: its x and y labels and its three titles must stay inside the figure and
+    off every other axes' frame, the y label off its own tick labels, and the y tick labels
+    inside the figure. An explorer's layout is made once, at its defaults, so check it also
+    where a slider widens the tick labels (a diverging response, a large set point):
+    ``ex.set(p1=1.0)`` and then ``layout_problems(ex)``.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure or Explorer
+        The figure, or an explorer (its current picture).
+
+    Returns
+    -------
+    list of str
+        One line per problem, naming the axes and the text; empty when the layout is fine.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from ctrlnb.widgets import layout_problems
+    >>> fig = Figure(figsize=(4, 3))
+    >>> ax = fig.add_subplot()
+    >>> _ = ax.set_ylabel("position")
+    >>> layout_problems(fig)          # the default margins are a little too narrow here
+    ["axes 0 y label 'position' leaves the figure by 2 px"]
+    >>> fig.tight_layout()
+    >>> layout_problems(fig)
+    []
+    """
+    if isinstance(figure, Explorer):
+        figure = figure.figure
+    if not isinstance(figure, Figure):
+        raise ControlInputError("layout_problems needs a matplotlib Figure or an Explorer; got "
+                                f"{type(figure).__name__}. For pyplot: layout_problems(plt.gcf()).")
+    if figure.canvas is None or not hasattr(figure.canvas, "get_renderer"):
+        FigureCanvasAgg(figure)
+    figure.draw_without_rendering()          # the labels take their places at a draw
+    renderer = figure.canvas.get_renderer()
+    edge = figure.bbox
+    frames = [ax.get_window_extent(renderer) for ax in figure.axes]
+
+    def leaves(box) -> str:
+        over = max(edge.x0 - box.x0, edge.y0 - box.y0, box.x1 - edge.x1, box.y1 - edge.y1)
+        return f" leaves the figure by {math.ceil(over)} px" if over > 1 else ""
+
+    problems = []
+    for i, ax in enumerate(figure.axes):
+        ticks = [(t.get_text(), t.get_window_extent(renderer)) for t in ax.get_yticklabels()
+                 if t.get_visible() and t.get_text()]
+        problems += [f"axes {i} y tick label {text!r}{leaves(box)}"
+                     for text, box in ticks if leaves(box)]
+        texts = [("x label", ax.xaxis.label), ("y label", ax.yaxis.label)]
+        texts += [(f"{loc} title", ax.title if loc == "center" else getattr(ax, f"_{loc}_title"))
+                  for loc in ("left", "center", "right")]
+        for kind, text in texts:
+            if not (text.get_visible() and text.get_text()):
+                continue
+            box = text.get_window_extent(renderer)
+            what = f"axes {i} {kind} {text.get_text()[:30]!r}"
+            if leaves(box):
+                problems.append(what + leaves(box))
+            problems += [f"{what} crosses the frame of axes {j}"
+                         for j, frame in enumerate(frames) if j != i and _overlap(box, frame)]
+            if kind == "y label" and any(_overlap(box, tick) for _, tick in ticks):
+                problems.append(f"{what} runs into its own tick labels")
+    return problems
 
 def _setting(explorer: Explorer, setting: Mapping | None) -> dict:
     """``setting`` checked: names of toggles or choices of ``explorer``, with valid values."""

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import pytest
 
 from ctrlnb.explorers import REGISTRY, get
-from ctrlnb.widgets import Explorer, discrete_settings, slider_moves, sweep
+from ctrlnb.widgets import Explorer, discrete_settings, layout_problems, slider_moves, sweep
 
 AVAILABLE = [stem for stem, target in REGISTRY.items()
              if importlib.util.find_spec(target.split(":")[0]) is not None]
@@ -135,39 +135,12 @@ LABEL_SETTINGS = [
 ] + [(stem, {}) for stem in AVAILABLE]
 
 
-def _crossing(box, other) -> bool:
-    """True when two display boxes share more than a pixel each way."""
-    return (min(box.x1, other.x1) - max(box.x0, other.x0) > 1
-            and min(box.y1, other.y1) - max(box.y0, other.y0) > 1)
-
-
 @pytest.mark.parametrize("stem, settings", LABEL_SETTINGS,
                          ids=[f"{s}-{v}" for s, v in LABEL_SETTINGS])
 def test_axis_labels_and_titles_stay_inside_the_figure_and_their_own_panel(stem, settings):
     ex = get(stem)()
     ex.set(**settings)
-    fig = ex.figure
-    renderer = fig.canvas.get_renderer()
-    frames = [ax.get_window_extent(renderer) for ax in fig.axes]
-    problems = []
-    for i, ax in enumerate(fig.axes):
-        texts = [("x label", ax.xaxis.label), ("y label", ax.yaxis.label)]
-        texts += [(f"{loc} title", ax.title if loc == "center" else getattr(ax, f"_{loc}_title"))
-                  for loc in ("left", "center", "right")]
-        ticks = [t.get_window_extent(renderer) for t in ax.get_yticklabels()
-                 if t.get_visible() and t.get_text()]
-        for kind, text in texts:
-            if not (text.get_visible() and text.get_text()):
-                continue
-            box = text.get_window_extent(renderer)
-            what = f"axes {i} {kind} {text.get_text()[:30]!r}"
-            if box.x0 < -1 or box.y0 < -1 or box.x1 > fig.bbox.x1 + 1 or box.y1 > fig.bbox.y1 + 1:
-                problems.append(f"{what} leaves the figure: {box.bounds}")
-            problems += [f"{what} crosses the frame of axes {j}"
-                         for j, frame in enumerate(frames) if j != i and _crossing(box, frame)]
-            if kind == "y label" and any(_crossing(box, tick) for tick in ticks):
-                problems.append(f"{what} runs into its own tick labels")
-    assert not problems, problems
+    assert layout_problems(ex) == []
 
 
 @pytest.mark.parametrize("stem", ["02-regulator", "03-set-point-error", "04-integral-action",

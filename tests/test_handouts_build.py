@@ -177,6 +177,18 @@ def test_rewrite_links_reports_missing_pages():
     assert broken == ["09-b.ipynb"]
 
 
+def test_a_missing_page_is_reported_once_per_target_with_its_count():
+    # a draft built alone links its neighbours from its header and its summary
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("[p](07-x.ipynb) [n](08-x.ipynb#Errata)"),
+        nbformat.v4.new_markdown_cell("[n](08-x.ipynb#Errata) [me](09-me.ipynb)"),
+        nbformat.v4.new_markdown_cell("[n](08-x.ipynb#Errata)")])
+    said = []
+    prepare_notebook(nb, {"09-me.html"}, warn=said.append)
+    assert said == ["link to '07-x.ipynb' has no handout page",
+                    "link to '08-x.ipynb#Errata' has no handout page (3 links)"]
+
+
 def test_page_name():
     assert page_name("notebooks/05-sinusoid-tracking.ipynb") == "05-sinusoid-tracking.html"
 

@@ -199,3 +199,60 @@ def test_integrator_reference_input_has_no_negative_zero():
                                      C=[[1, 0, 0], [0, 1, 0]])
     np.testing.assert_array_equal(B_ref[:2], -np.eye(2))
     assert not np.any(np.signbit(B_ref[B_ref == 0]))          # 0., not -0. off the diagonal
+
+
+# ------------------------------------------------- a constant disturbance (instructor review)
+@HYP
+@given(poles=st.lists(st.floats(-6, -0.5), min_size=2, max_size=2),
+       x1=st.floats(-5, 5), d=st.floats(-5, 5))
+def test_error_under_a_constant_load_equals_the_simulated_final_state(poles, x1, d):
+    """e_ss = -(A - BK)^-1 (A x_des + B d), against an exact simulation with the same load, and
+    the symbolic formula in exact arithmetic."""
+    import sympy as sp
+
+    from ctrlnb import place
+    from ctrlnb.symbolic import steady_state_error as sym_error
+
+    poles = [poles[0], poles[1] - 0.5]                    # distinct, for place
+    K = place(SMD_A, SMD_B, poles)
+    e = steady_state_error(SMD_A, SMD_B, K, [x1, 0.0], disturbance=d)
+    t = np.linspace(0, 40 / min(abs(p) for p in poles), 401)
+    run = simulate_feedback(SMD_A, SMD_B, K, [0.0, 0.0], t, x_ref=[x1, 0.0], disturbance=d)
+    np.testing.assert_allclose(run.x[-1], np.array([x1, 0.0]) + e, atol=1e-7)
+    exact = sym_error(sp.Matrix(SMD_A), sp.Matrix(SMD_B), sp.Matrix(K), [x1, 0.0],
+                      disturbance=d)
+    np.testing.assert_allclose(np.array(exact, dtype=float).ravel(), e, atol=1e-9)
+
+
+def test_a_load_through_its_own_matrix_and_on_every_column():
+    K = [[3.0, 3.0]]
+    E = [[0.0, 1.0], [1.0, 0.0]]                          # the load, and a velocity push
+    e = steady_state_error(SMD_A, SMD_B, K, [4, 0], disturbance=[1.5, 0.0], E=E)
+    np.testing.assert_allclose(e, steady_state_error(SMD_A, SMD_B, K, [4, 0], disturbance=1.5))
+    both = steady_state_error(SMD_A, SMD_B, K, [4, 0], disturbance=2.0, E=E)   # 2 on each
+    np.testing.assert_allclose(both, -np.linalg.solve(SMD_A - SMD_B @ K,
+                                                      SMD_A @ [4, 0] + np.array(E) @ [2, 2]))
+    np.testing.assert_array_equal(steady_state_error(SMD_A, SMD_B, K, [4, 0], disturbance=0.0),
+                                  steady_state_error(SMD_A, SMD_B, K, [4, 0]))
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"E": [[0.0], [1.0]]}, "without a disturbance"),
+    ({"disturbance": [1.0, 2.0]}, "1 entry .one per column of E"),
+    ({"disturbance": 1.0, "E": [[1.0, 2.0, 3.0]]}, "rows"),
+    ({"disturbance": "1"}, "without quotes"),
+    ({"disturbance": np.nan}, "finite"),
+])
+def test_bad_disturbances_are_named(kwargs, match):
+    with pytest.raises(ControlInputError, match=match):
+        steady_state_error(SMD_A, SMD_B, [[3.0, 3.0]], [4, 0], **kwargs)
+
+
+def test_symbolic_bad_disturbances_are_named():
+    from ctrlnb.symbolic import steady_state_error as sym_error
+
+    for kwargs, match in [({"E": [[0], [1]]}, "without a disturbance"),
+                          ({"disturbance": [1, 2]}, "1 entry "),
+                          ({"disturbance": 1, "E": [[1, 2, 3]]}, "2 rows")]:
+        with pytest.raises(ControlInputError, match=match):
+            sym_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0], **kwargs)

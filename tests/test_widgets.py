@@ -899,3 +899,34 @@ def test_the_module_usage_example_runs_and_sweeps_clean_also_at_equal_poles():
     ex.set(p1=-3.0, p2=-3.0)                           # a repeated pole: acker places it
     assert ex.last_error is None and ex.banner == ""
     plt.close(ex.figure)
+
+
+# ------------------------------------- layout_problems (public since the instructor review)
+def test_layout_problems_names_each_kind_of_problem():
+    from matplotlib.figure import Figure
+
+    from ctrlnb.widgets import layout_problems
+
+    fig = Figure(figsize=(4, 4))
+    top, bottom = fig.subplots(2, 1)
+    top.set_xlabel("a label that runs down into the panel below")
+    top.set_ylim(-1e9, 1e9)                                  # wide tick labels ...
+    top.yaxis.set_major_formatter(lambda v, _: f"{v:.0f}")
+    top.set_ylabel("y")                                      # ... run over the y label
+    bottom.set_title("centre", loc="center")
+    problems = layout_problems(fig)
+    assert any(p.startswith("axes 0 y tick label '-1000000000' leaves the figure by")
+               for p in problems)
+    assert "axes 0 x label 'a label that runs down into th' crosses the frame of axes 1" in problems
+    assert any(p.startswith("axes 0 y label 'y'") for p in problems)
+    assert not any(p.startswith("axes 1") for p in problems), problems
+
+
+def test_layout_problems_of_an_explorer_and_a_wrong_argument():
+    from ctrlnb.explorers import get
+    from ctrlnb.widgets import layout_problems
+
+    ex = get("02-regulator")()
+    assert layout_problems(ex) == layout_problems(ex.figure) == []
+    with pytest.raises(ControlInputError, match="needs a matplotlib Figure or an Explorer"):
+        layout_problems([ex.figure])

@@ -20,7 +20,7 @@ import numpy as np
 from .._calls import explains_bad_calls, nearest_name
 from ..errors import ArgumentError, ControlInputError
 
-__all__ = ["REGISTRY", "UnknownControlError", "get", "start_values", "fitted_text"]
+__all__ = ["REGISTRY", "UnknownControlError", "get", "start_values", "fitted_text", "verdict_first"]
 
 #: A fitted steady-state amplitude is shown once the slowest mode has decayed to this fraction
 #: of its start by the fit window's first time, exp(max Re(pole) t_from); before that the fit
@@ -163,6 +163,7 @@ def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[b
     return settled, f"simulated: not settled by t = {t_end:g} s"
 
 
+@explains_bad_calls
 def verdict_first(verdict: str | None, result) -> str | None:
     """A banner that leads with the verdict ("unstable: ...") and then says, briefly, where a
     diverged run stopped; the banner is cut to one line, so the verdict must come first.

@@ -623,12 +623,16 @@ def prepare_notebook(nb: nbformat.NotebookNode, pages: Iterable[str],
     nb.metadata.pop("widgets", None)
     errata = add_erratum_anchors(nb)
     pages = set(pages)
+    missing: dict[str, int] = {}
     for cell in nb.cells:
         if cell.cell_type == "markdown":
             cell.source, broken = rewrite_links(cell.source, pages)
             for target in broken:
-                if warn is not None:
-                    warn(f"link to {target!r} has no handout page")
+                missing[target] = missing.get(target, 0) + 1
+    if warn is not None:                   # each target once, however often the page links it
+        for target, count in missing.items():
+            times = f" ({count} links)" if count > 1 else ""
+            warn(f"link to {target!r} has no handout page{times}")
     return errata
 
 

@@ -132,7 +132,8 @@ def _renumber_animations(cell: nbformat.NotebookNode, key: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point: execute every notebook given, report progress."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m ctrlnb.tools.execute",
+                                     description=__doc__.splitlines()[0])
     parser.add_argument("notebooks", nargs="+", type=Path)
     parser.add_argument("--timeout", type=int, default=600, help="per-cell timeout (s)")
     args = parser.parse_args(argv)
