@@ -73,7 +73,9 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     ----------
     z : complex or float
     digits : int, default 4
-        Decimals kept (trailing zeros dropped).
+        Decimals kept (trailing zeros dropped). A real part that these decimals would round
+        to 0 is kept, to two significant digits, when it is more than rounding noise (above
+        1e-6 max(|z|, 1)): its sign says whether the pole is stable.
     imag_unit : str, default "i"
         Written after the imaginary part (MATLAB writes ``i``).
 
@@ -85,6 +87,8 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     ['-2', '-1+2i', '-0.5-1.25i']
     >>> format_eigenvalue(np.sqrt(2))
     '1.4142'
+    >>> format_eigenvalue(0.00122 + 2.28j, digits=2), format_eigenvalue(1e-17 + 2j)
+    ('0.0012+2.28i', '2i')
     """
     try:
         z = complex(z)
@@ -92,14 +96,20 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
         raise ControlInputError(f"format_eigenvalue: z must be a number; got {z!r}.") from None
     digits = whole_number(digits, "digits (significant digits)", maximum=17)
     re, im = _tidy(z.real, digits), _tidy(z.imag, digits)
+    re_text = _num(re)
+    if re == 0 and abs(z.real) > _NOISE * max(abs(z), 1.0):   # rounds away; its sign matters
+        re_text = f"{z.real:.2g}"
     if im == 0:
-        return _num(re)
+        return re_text
     sign = "-" if im < 0 else "+"
     mag = _num(abs(im))
     mag = "" if mag == "1" else mag
-    if re == 0:
+    if re_text == "0":
         return f"{'-' if im < 0 else ''}{mag}{imag_unit}"
-    return f"{_num(re)}{sign}{mag}{imag_unit}"
+    return f"{re_text}{sign}{mag}{imag_unit}"
+
+
+_NOISE = 1e-6  # a real part below _NOISE max(|z|, 1) is rounding noise: format_eigenvalue drops it
 
 
 def _tidy(x: float, digits: int) -> float:

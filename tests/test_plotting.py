@@ -462,3 +462,17 @@ def test_short_ticks_keep_the_labels_short(size):
     labels = [t.get_text().replace("$\\mathdefault{", "").replace("}$", "")
               for t in ax.get_yticklabels()]
     assert labels and max(len(label) for label in labels) <= 6, labels   # "-0.0125" was 7
+
+
+def test_a_real_part_that_rounds_away_keeps_its_sign_in_the_title():
+    """07 with the gain that ignores a K_u = 0.5 actuator: the banner says Re = +0.00122, and the
+    title (two decimals) had shown the pair as '-2.28i and 2.28i', on the axis (review)."""
+    from ctrlnb.explorers import get
+    from ctrlnb.plotting import format_eigenvalue
+
+    ex = get("07-actuator-dynamics")(k_u=0.5, design="ignore")
+    assert ex.data["title"].endswith("0.0012-2.28i and 0.0012+2.28i"), ex.data["title"]
+    assert ex.banner.startswith("Warning: unstable: a closed-loop pole at Re = +0.00122")
+    assert format_eigenvalue(-3e-4 + 2j, digits=2) == "-0.0003+2i"
+    assert [format_eigenvalue(z) for z in (1e-17 + 5j, 1e-9, 3e-6j + 4e-12)] == ["5i", "0", "0"]
+    assert format_eigenvalue(2e-6 + 1e3j, digits=2) == "1000i"     # noise beside a big part
