@@ -91,6 +91,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
 
 from ._calls import explains_bad_calls
 from ._validate import figure_size, positive_scalar, whole_number
@@ -1652,8 +1653,8 @@ _OFFLINE_JS = """(function () {
     var out = el.parentNode.querySelector("output");
     if (out) { out.textContent = c.labels[pos]; }
   }
-  function inContext(k, pos) {
-    var state = defaults.slice(), context = controls[k].context || {};
+  function inContext(k, pos, from) {  // from (default: the defaults), in k's context, k at pos
+    var state = (from || defaults).slice(), context = controls[k].context || {};
     for (var j = 0; j < controls.length; j++) {
       if (Object.prototype.hasOwnProperty.call(context, controls[j].name)) {
         state[j] = context[controls[j].name];
@@ -1672,7 +1673,8 @@ _OFFLINE_JS = """(function () {
     }
     var alone = defaults.slice();
     alone[k] = pos;
-    var candidates = [kept, reset, inContext(k, pos), alone];
+    // the other switches keep their setting where they can, also when k's context changes one
+    var candidates = [kept, reset, inContext(k, pos, reset), inContext(k, pos), alone];
     for (var i = 0; i < candidates.length; i++) {
       var frame = spec.states[candidates[i].join(",")];
       if (frame !== undefined) { display(candidates[i], frame); return; }
@@ -1871,10 +1873,11 @@ def layout_problems(figure) -> list[str]:
     """The labels and titles of a figure that leave it or run into another panel.
 
     For each axes: its x and y labels and its three titles must stay inside the figure and
-    off every other axes' frame, the y label off its own tick labels, and the y tick labels
-    inside the figure. An explorer's layout is made once, at its defaults, so check it also
-    where a slider widens the tick labels (a diverging response, a large set point):
-    ``ex.set(p1=1.0)`` and then ``layout_problems(ex)``.
+    off every other axes' frame, the y label off its own tick labels, the titles off its
+    y axis' ``x10^k`` label, and the y tick labels inside the figure. An explorer's layout
+    is made once, at its defaults, so check it also where a slider widens the tick labels (a
+    diverging response, a large set point): ``ex.set(p1=1.0)`` and then
+    ``layout_problems(ex)``.
 
     Parameters
     ----------
@@ -1919,6 +1922,9 @@ def layout_problems(figure) -> list[str]:
     for i, ax in enumerate(figure.axes):
         ticks = [(t.get_text(), t.get_window_extent(renderer)) for t in ax.get_yticklabels()
                  if t.get_visible() and t.get_text()]
+        offset = ax.yaxis.get_offset_text()
+        offset_box = (offset.get_window_extent(renderer) if offset.get_visible()
+                      and offset.get_text() else Bbox.null())
         problems += [f"axes {i} y tick label {text!r}{leaves(box)}"
                      for text, box in ticks if leaves(box)]
         texts = [("x label", ax.xaxis.label), ("y label", ax.yaxis.label)]
@@ -1935,6 +1941,8 @@ def layout_problems(figure) -> list[str]:
                          for j, frame in enumerate(frames) if j != i and _overlap(box, frame)]
             if kind == "y label" and any(_overlap(box, tick) for _, tick in ticks):
                 problems.append(f"{what} runs into its own tick labels")
+            if kind.endswith("title") and _overlap(box, offset_box):
+                problems.append(f"{what} runs into the axis' x10^k label")
     return problems
 
 def _setting(explorer: Explorer, setting: Mapping | None) -> dict:

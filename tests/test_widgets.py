@@ -930,3 +930,21 @@ def test_layout_problems_of_an_explorer_and_a_wrong_argument():
     assert layout_problems(ex) == layout_problems(ex.figure) == []
     with pytest.raises(ControlInputError, match="needs a matplotlib Figure or an Explorer"):
         layout_problems([ex.figure])
+
+
+def test_layout_problems_sees_a_readout_under_the_power_of_ten():
+    # the 05 explorer's readout ran under the control panel's x10^6 in the offline frames
+    from matplotlib.figure import Figure
+
+    from ctrlnb.widgets import layout_problems
+
+    fig = Figure(figsize=(4, 3))
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [0, 3e6])
+    ax.yaxis.set_offset_position("right")
+    ax.set_title("a readout as wide as the axes, and more than it", loc="left", y=1.0, pad=2,
+                 fontsize="small")
+    assert layout_problems(fig) == [
+        "axes 0 left title 'a readout as wide as the axes,' runs into the axis' x10^k label"]
+    ax.set_title("a short readout", loc="left", y=1.0, pad=2, fontsize="small")
+    assert layout_problems(fig) == []

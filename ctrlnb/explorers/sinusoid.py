@@ -134,8 +134,8 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
     data = {"K": K, "poles": cl, "t": t, "x1": res.x[:, [i1]], "ref": ref[:, None],
             "u": res.u, "predicted": err.amplitude, "simulated": simulated, "settled": settled,
             "title": eigenvalue_title(cl, digits=2),
-            "text": (f"steady-state |e|: predicted "
-                     f"{value_text(err.amplitude if err.stable else np.nan, '.4f')}, {shown}")}
+            "text": (f"steady-state |e|: predicted {value_text(err.amplitude, '.4f')}, {shown}"
+                     if err.stable else f"steady-state |e|: {value_text(np.nan)}")}
     verdict = None if err.stable else (
         f"unstable: a closed-loop pole at Re = {np.max(cl.real):+.2g} >= 0, no steady state")
     warning = verdict_first(verdict, res)
@@ -150,7 +150,7 @@ def _setup(fig) -> dict:
     # the numbers above the control panel, clear of the curves (as notebooks 06 and 08): a box
     # inside hid the peaks of u (omega = 6) and its hump (omega = 0.2); the x10^k of a
     # diverging u goes right, or it would lift them into the states panel
-    art["text"] = art["ax_control"].set_title("", loc="left", fontsize="small")
+    art["text"] = art["ax_control"].set_title("", loc="left", fontsize="small", pad=3)
     art["ax_control"].yaxis.set_offset_position("right")
     return art
 

@@ -8,6 +8,7 @@ notebooks (whichever exist).
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 from urllib.parse import unquote, urlparse
@@ -348,6 +349,23 @@ def test_offline_explorer_rules_in_every_plan(open_offline, tmp_path, plan):
     root.locator('input[data-ctrlnb-control="k"]').evaluate(
         "el => { el.value = '0'; el.dispatchEvent(new Event('input')); }")
     assert root.locator('input[data-ctrlnb-control="on"]').is_checked()
+    # ... and a list the context does not name keeps its setting where that state is drawn
+    # (the review: 08's torque limits went off when K_I switched the controller to PID)
+    shape = root.locator('[data-ctrlnb-control="shape"]')
+    for el in ("on", "shape"):
+        value = "false" if el == "on" else "'1'"
+        prop = "checked" if el == "on" else "value"
+        root.locator(f'[data-ctrlnb-control="{el}"]').evaluate(
+            f"el => {{ el.{prop} = {value}; el.dispatchEvent(new Event('change')); }}")
+    root.locator('input[data-ctrlnb-control="k"]').evaluate(
+        "el => { el.value = '0'; el.dispatchEvent(new Event('input')); }")
+    assert root.locator('input[data-ctrlnb-control="on"]').is_checked()
+    spec = json.loads(root.locator("script.ctrlnb-offline-frames").text_content())
+    wanted = [c["default"] for c in spec["controls"]]
+    wanted[1:] = [0, 1, 1]                          # k at its first position, on, "half"
+    drawn = ",".join(map(str, wanted)) in spec["states"]
+    assert drawn or plan != "every setting"
+    assert shape.evaluate("el => el.value") == ("1" if drawn else "0")
     note = root.locator(".ctrlnb-offline-controls").inner_text()
     assert "shows the setting where it acts" in note
     assert ("keep their setting." in note) == (plan == "every setting")
