@@ -278,6 +278,14 @@ def test_course_index_lists_every_notebook(course_handouts):
         assert f'id="{erratum.anchor}"' in (course_handouts.target / page.page).read_text()
 
 
+def test_course_index_is_no_wider_than_the_window(course_handouts, open_offline):
+    # the errata table's long formulas and code made the page 1819 px wide at 1280 (review)
+    opened = open_offline(course_handouts.target / "index.html")
+    check_offline_page(opened)
+    wide = opened.page.evaluate("[document.documentElement.scrollWidth, window.innerWidth]")
+    assert wide[0] <= wide[1], wide
+
+
 def test_course_pages_under_limit(course_handouts):
     sizes = {p.page: p.nbytes for p in course_handouts.pages}
     assert all(n < 5_000_000 for n in sizes.values()), sizes
