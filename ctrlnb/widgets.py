@@ -300,12 +300,17 @@ class Slider:
         ``step``.
     continuous_update : bool, optional
         Redraw while dragging (True) or on release (False); default: the explorer's choice.
+    marks : sequence of float, optional
+        Values the offline handout always draws, besides its evenly spaced positions and the
+        default: the values a "Try this" prompt names (07's ``K_u = 0.5``). The live slider
+        is unchanged.
 
     Raises
     ------
     ControlInputError
-        If ``min >= max``, ``value`` is outside the range, ``step`` is not positive,
-        ``description`` is not text or ``continuous_update`` is not True, False or None.
+        If ``min >= max``, ``value`` or a mark is outside the range, ``step`` is not
+        positive, ``description`` is not text or ``continuous_update`` is not True, False or
+        None.
 
     Examples
     --------
@@ -327,6 +332,7 @@ class Slider:
     description: str | None = None
     readout_format: str | None = None
     continuous_update: bool | None = None
+    marks: tuple = ()
 
     def __post_init__(self):
         _check_name(self.name, "Slider")
@@ -380,6 +386,15 @@ class Slider:
                          ("continuous_update", None if cu is None else bool(cu))):
             object.__setattr__(self, field, v)
         _set_description(self, "Slider")
+        marks = self.marks
+        if isinstance(marks, str | bytes | numbers.Number) or not isinstance(marks, Iterable):
+            raise ControlInputError(f"{label}: marks lists values of the slider, e.g. "
+                                    f"marks=({val!r},); got {marks!r:.40}.")
+        for m in marks:
+            if not lo <= _real(m, f"{label}: a mark") <= hi:
+                raise ControlInputError(f"{label}: the mark {m!r} lies outside [min, max] = "
+                                        f"[{lo!r}, {hi!r}]; marks are values of the slider.")
+        object.__setattr__(self, "marks", tuple(sorted({self.check(m) for m in marks})))
 
     @property
     def integer(self) -> bool:
@@ -1147,8 +1162,9 @@ class Explorer:
         """The control values pre-rendered for the offline control, ``{name: [values]}``.
 
         A slider gets ``frames`` values spread evenly over its range (snapped to its step),
-        plus its default if that is not among them; a toggle gets ``[False, True]``; a choice
-        gets every option. Which combinations of them are drawn is :meth:`to_html`'s plan.
+        plus its default and its ``marks`` if they are not among them; a toggle gets
+        ``[False, True]``; a choice gets every option. Which combinations of them are drawn
+        is :meth:`to_html`'s plan.
 
         Examples
         --------
@@ -1157,13 +1173,17 @@ class Explorer:
         ...               [Slider("k", 0.0, 1.0, 0.3, step=0.05)])
         >>> ex.handout_values(frames=5)
         {'k': [0.0, 0.25, 0.3, 0.5, 0.75, 1.0]}
+        >>> ex = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
+        ...               [Slider("k", 0.0, 1.0, 0.3, step=0.05, marks=(0.9, 0.45))])
+        >>> ex.handout_values(frames=3)
+        {'k': [0.0, 0.3, 0.45, 0.5, 0.9, 1.0]}
         """
         n = self.handout_frames if frames is None else whole_number(
             frames, "frames (per slider, at least the two ends)", minimum=2)
         out = {}
         for c in self.controls:
             if isinstance(c, Slider):
-                out[c.name] = sorted({*_ends(c, n), c.value})
+                out[c.name] = sorted({*_ends(c, n), c.value, *c.marks})
             else:
                 out[c.name] = list(c.options)
         return out
@@ -1673,7 +1693,7 @@ _OFFLINE_JS = """(function () {
     }
     var alone = defaults.slice();
     alone[k] = pos;
-    // the other switches keep their setting where they can, also when k's context changes one
+    // other switches stay as set where that state is drawn, also when k's context changes one
     var candidates = [kept, reset, inContext(k, pos, reset), inContext(k, pos), alone];
     for (var i = 0; i < candidates.length; i++) {
       var frame = spec.states[candidates[i].join(",")];

@@ -189,6 +189,18 @@ def test_a_missing_page_is_reported_once_per_target_with_its_count():
                     "link to '08-x.ipynb#Errata' has no handout page (3 links)"]
 
 
+def test_try_this_sections_say_what_the_offline_sliders_cannot_do():
+    from ctrlnb.handouts.build import TRY_OFFLINE
+
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_markdown_cell("## Try this\n\n1. Put both poles at $-8$."),
+        nbformat.v4.new_markdown_cell("See [Try this](#Try-this) 1."),
+        nbformat.v4.new_markdown_cell("## Try thistle")])
+    prepare_notebook(nb, set())
+    assert nb.cells[0].source == f"## Try this\n\n{TRY_OFFLINE}\n\n1. Put both poles at $-8$."
+    assert [c.source for c in nb.cells[1:]] == ["See [Try this](#Try-this) 1.", "## Try thistle"]
+
+
 def test_page_name():
     assert page_name("notebooks/05-sinusoid-tracking.ipynb") == "05-sinusoid-tracking.html"
 

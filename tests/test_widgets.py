@@ -948,3 +948,21 @@ def test_layout_problems_sees_a_readout_under_the_power_of_ten():
         "axes 0 left title 'a readout as wide as the axes,' runs into the axis' x10^k label"]
     ax.set_title("a short readout", loc="left", y=1.0, pad=2, fontsize="small")
     assert layout_problems(fig) == []
+
+
+# ------------------------------------ marks: the values a "Try this" prompt names, drawn offline
+def test_marks_are_drawn_offline_and_checked():
+    from ctrlnb.widgets import Explorer, Slider
+
+    s = Slider("k_u", 0.2, 50.0, 5.0, step=0.1, marks=[0.5, 0.4, 0.5])
+    assert s.marks == (0.4, 0.5)
+    ex = Explorer(lambda k_u: {}, lambda fig: {}, lambda a, d: None, [s])
+    values = ex.handout_values(frames=3)["k_u"]
+    assert values == [0.2, 0.4, 0.5, 5.0, 25.1, 50.0]
+    for marks, match in [(5, "marks lists values"), ("0.5", "marks lists values"),
+                         ((60,), "the mark 60 lies outside"), ((None,), "a mark must be"),
+                         (("a",), "a mark must be")]:
+        with pytest.raises(ControlInputError, match=match):
+            Slider("k", 0.0, 10.0, 1.0, marks=marks)
+    with pytest.raises(ControlInputError, match="whole numbers"):
+        Slider("n", 1, 10, 2, marks=[2.5])

@@ -218,7 +218,8 @@ def explorer(**overrides) -> Explorer:
     defaults = {"k_u": 5.0, "design": "lecture", "feedforward": "u_ss"}
     v = start_values(defaults, overrides)
     controls = [
-        Slider("k_u", 0.2, 50.0, float(v["k_u"]), step=0.1, description="actuator $K_u$"),
+        Slider("k_u", 0.2, 50.0, float(v["k_u"]), step=0.1, description="actuator $K_u$",
+               marks=(0.4, 0.5, 0.7)),        # Try this 1-2: the unstable window near 0.5
         Choice("design", DESIGNS, v["design"], description="gain"),
         Choice("feedforward", FEEDFORWARDS, v["feedforward"], description="feedforward"),
     ]

@@ -178,7 +178,8 @@ def explorer(**overrides) -> Explorer:
     controls = [
         Choice("parametrisation", PARAMETRISATIONS, v["parametrisation"],
                description="poles given as"),
-        Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$"),
+        Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$",
+               marks=(-1.0, 0.5)),            # Try this 1: towards 0, then +0.5
         Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$"),
         Slider("zeta", 0.0, 2.0, float(v["zeta"]), step=0.05, description=r"damping $\zeta$"),
         Slider("wn", 0.5, 8.0, float(v["wn"]), step=0.1, description=r"$\omega_n$"),

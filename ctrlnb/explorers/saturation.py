@@ -169,8 +169,10 @@ def explorer(**overrides) -> Explorer:
     defaults = {"limit": 10.0, "x_des": 2.0, "method": "none"}
     v = start_values(defaults, overrides)
     controls = [
-        Slider("limit", 2.0, 50.0, float(v["limit"]), step=0.5, description="limit |u| ≤"),
-        Slider("x_des", 0.5, 6.0, float(v["x_des"]), step=0.1, description="set point $x_{des}$"),
+        Slider("limit", 2.0, 50.0, float(v["limit"]), step=0.5, description="limit |u| ≤",
+               marks=(46.0,)),                # Try this 1: u(0) = 23 x_des = 46
+        Slider("x_des", 0.5, 6.0, float(v["x_des"]), step=0.1, description="set point $x_{des}$",
+               marks=(3.4, 4.0)),             # Try this 2, and the lecture's 4
         Choice("method", list(METHODS), v["method"], description="anti-windup"),
     ]
     return Explorer(compute, _setup, _update, controls, figsize=(9, 5),

@@ -149,7 +149,8 @@ def explorer(**overrides) -> Explorer:
     defaults = {"p1": p1, "p2": p2, "x_des": 4.0}
     v = start_values(defaults, overrides)
     controls = [
-        Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$"),
+        Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$",
+               marks=(-0.8,)),                # Try this 3: p1 p2 < 3, k1 < 0
         Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$"),
         Slider("x_des", -5.0, 5.0, float(v["x_des"]), step=0.1, description="set point $x_{des}$"),
     ]

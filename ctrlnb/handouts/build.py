@@ -613,12 +613,21 @@ def execute_notebook(path: str | Path, workdir: str | Path, timeout: int = 600,
 # --------------------------------------------------------------------------------------------
 
 
+#: Put under a notebook's "## Try this" heading on its handout page: its prompts are written
+#: for the live notebook.
+TRY_OFFLINE = ("*On this offline page a slider takes only the positions drawn for it and moves "
+               "one at a time: a prompt that needs a value between them, or two sliders at "
+               "once, needs the live notebook (`make lab`).*")
+_TRY_THIS = re.compile(r"##\s+Try this\s*(\n|$)")
+
+
 def prepare_notebook(nb: nbformat.NotebookNode, pages: Iterable[str],
                      warn: Callable[[str], None] | None = None) -> list[Erratum]:
     """Ready an executed notebook for conversion, in place; return its errata.
 
     Drops the saved widget state (it would make nbconvert load the CDN widget manager),
-    anchors the errata and rewrites the navigation links of every Markdown cell.
+    anchors the errata, rewrites the navigation links of every Markdown cell and tells the
+    reader of a "Try this" section what the offline sliders cannot do (:data:`TRY_OFFLINE`).
     """
     nb.metadata.pop("widgets", None)
     errata = add_erratum_anchors(nb)
@@ -626,6 +635,9 @@ def prepare_notebook(nb: nbformat.NotebookNode, pages: Iterable[str],
     missing: dict[str, int] = {}
     for cell in nb.cells:
         if cell.cell_type == "markdown":
+            if _TRY_THIS.match(cell.source):
+                head, _, rest = cell.source.partition("\n")
+                cell.source = f"{head}\n\n{TRY_OFFLINE}\n{rest}"
             cell.source, broken = rewrite_links(cell.source, pages)
             for target in broken:
                 missing[target] = missing.get(target, 0) + 1
