@@ -73,9 +73,10 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     ----------
     z : complex or float
     digits : int, default 4
-        Decimals kept (trailing zeros dropped). A real part that these decimals would round
-        to 0 is kept, to two significant digits, when it is more than rounding noise (above
-        1e-6 max(|z|, 1)): its sign says whether the pole is stable.
+        Decimals kept (trailing zeros dropped). A real or imaginary part that these decimals
+        would round to 0 is kept, to two significant digits, when it is more than rounding
+        noise (above 1e-6 max(|z|, 1)): the real part's sign says whether the pole is stable,
+        and a small complex pair stays complex.
     imag_unit : str, default "i"
         Written after the imaginary part (MATLAB writes ``i``).
 
@@ -89,27 +90,36 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     '1.4142'
     >>> format_eigenvalue(0.00122 + 2.28j, digits=2), format_eigenvalue(1e-17 + 2j)
     ('0.0012+2.28i', '2i')
+    >>> format_eigenvalue(0.003 - 0.004j, digits=2)
+    '0.003-0.004i'
     """
     try:
         z = complex(z)
     except (TypeError, ValueError):
         raise ControlInputError(f"format_eigenvalue: z must be a number; got {z!r}.") from None
-    digits = whole_number(digits, "digits (significant digits)", maximum=17)
-    re, im = _tidy(z.real, digits), _tidy(z.imag, digits)
-    re_text = _num(re)
-    if re == 0 and abs(z.real) > _NOISE * max(abs(z), 1.0):   # rounds away; its sign matters
-        re_text = f"{z.real:.2g}"
-    if im == 0:
+    digits = whole_number(digits, "digits (decimals kept)", maximum=17)
+    noise = _NOISE * max(abs(z), 1.0)
+    re_text, im_text = _part(z.real, digits, noise), _part(abs(z.imag), digits, noise)
+    if im_text == "0":
         return re_text
-    sign = "-" if im < 0 else "+"
-    mag = _num(abs(im))
-    mag = "" if mag == "1" else mag
+    sign = "-" if z.imag < 0 else "+"
+    mag = "" if im_text == "1" else im_text
     if re_text == "0":
-        return f"{'-' if im < 0 else ''}{mag}{imag_unit}"
+        return f"{'-' if z.imag < 0 else ''}{mag}{imag_unit}"
     return f"{re_text}{sign}{mag}{imag_unit}"
 
 
-_NOISE = 1e-6  # a real part below _NOISE max(|z|, 1) is rounding noise: format_eigenvalue drops it
+def _part(x: float, digits: int, noise: float) -> str:
+    """One part of an eigenvalue: ``digits`` decimals, or two significant digits when those
+    would round it to 0 and it is more than ``noise`` (a sign that decides stability, or the
+    imaginary part of a small complex pair)."""
+    v = _tidy(x, digits)
+    if v == 0 and abs(x) > noise:
+        return f"{x:.2g}"
+    return _num(v)
+
+
+_NOISE = 1e-6  # a part below _NOISE max(|z|, 1) is rounding noise: format_eigenvalue drops it
 
 
 def _tidy(x: float, digits: int) -> float:

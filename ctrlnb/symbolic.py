@@ -20,6 +20,8 @@ Matrix([[-a0 + p1*p2, -a1 - p1 - p2]])
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 import sympy as sp
 
@@ -319,8 +321,16 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
         if disturbance is None:
             raise ControlInputError("steady_state_error: E was given without a disturbance; "
                                     "pass disturbance=d too (the constant d entering as E d).")
+        scalar = isinstance(disturbance, numbers.Number | sp.Expr) or (
+            isinstance(disturbance, np.ndarray) and disturbance.ndim == 0)
+        if isinstance(disturbance, complex) or scalar and sp.sympify(disturbance).has(sp.I):
+            raise ControlInputError(f"disturbance must be real (a number or symbol); got "
+                                    f"{disturbance!r:.40}.")
         d = _matrix(disturbance, "disturbance", column=True)
-        if d.shape == (1, 1):
+        if d.cols != 1:
+            raise ControlInputError(f"disturbance must be a vector (one column); got shape "
+                                    f"{d.shape}. Give a flat list, e.g. disturbance=[0, 0].")
+        if scalar:                                   # one value stands for every column
             d = sp.ones(E.cols, 1) * d[0]
         if d.shape != (E.cols, 1):
             entries = f"{E.cols} entr{'y' if E.cols == 1 else 'ies'}"

@@ -82,10 +82,11 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
     Larger gains shrink ``e_ss`` but do not remove it; the integrator of
     :func:`augment_integrator` does.
 
-    The formula is for the law ``u = -K (x - x_des)`` on the plant's own state. Applied to the
-    augmented plant of :func:`augment_integrator` it answers a different question (the
-    reference enters that loop through ``B_ref``, not through ``x_des``): for that loop's error,
-    simulate it, as the Notes of :func:`augment_integrator` show.
+    The formula is for the law ``u = -K (x - x_des)``. For the augmented plant of
+    :func:`augment_integrator` the reference also enters through ``B_ref``: give it as a
+    disturbance, as the simulation does, ``steady_state_error(A_aug, B_aug, K, [0, r, 0],
+    disturbance=r, E=B_ref)``; then the x entries are 0 and the first is where the
+    integrator state settles. Without it the answer is a different loop's (no ``B_ref r``).
 
     A pole counts as on the imaginary axis when its real part is within the rounding error of
     the computed eigenvalue: 100 ``eps ||A - BK||`` times its condition number (on the
@@ -110,6 +111,16 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
 
     >>> print(np.round(steady_state_error(A, B, [3, 3], [4, 0], disturbance=1.5), 4))
     [-1.75  0.  ]
+
+    With the integrator of :func:`augment_integrator` (poles -2, -3, -4, K = [24, 23, 7]) the
+    reference enters through B_ref too, and x1 settles on the set point whatever the load;
+    the first entry is where e_I settles:
+
+    >>> from ctrlnb import augment_integrator
+    >>> A_i, B_i, B_ref = augment_integrator(A, B)
+    >>> print(steady_state_error(A_i, B_i, [24, 23, 7], [0, 4, 0], disturbance=[4, 1.5],
+    ...                          E=np.hstack([B_ref, B_i])))
+    [-0.4375  0.      0.    ]
     """
     A, B = state_pair(A, B)
     n, m = B.shape
@@ -183,6 +194,16 @@ def _load(disturbance, E, n: int) -> np.ndarray:
     if disturbance is None:
         raise ControlInputError("steady_state_error: E was given without a disturbance; pass "
                                 "disturbance=d too (the constant d entering as E d).")
+    from .references import Reference, Step, VectorReference
+
+    if isinstance(disturbance, Reference | VectorReference) or callable(disturbance):
+        if isinstance(disturbance, Step):
+            advice = f"Pass its level: disturbance={disturbance.level:g}."
+        else:
+            advice = ("Pass a number (or one per column of E); a signal that keeps changing "
+                      "leaves no steady state: simulate it (simulate_feedback) instead.")
+        raise ControlInputError(f"steady_state_error takes the disturbance's constant value, "
+                                f"not a signal; got {disturbance!r:.40}. {advice}")
     if ndim(disturbance, "disturbance") == 0:
         d = np.full(E.shape[1], finite_scalar(disturbance, "disturbance"))
     else:
@@ -218,11 +239,12 @@ def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray
     Simulate with ``simulate_feedback(A_aug, B_aug, K, x0, t, x_ref=[0, r, 0], disturbance=r,
     E=B_ref)`` for a set point ``r`` of x1 (the integrator state's own reference is 0; for a
     moving reference ``ref``, ``x_ref=stack(0.0, ref, ref.diff())`` and ``disturbance=ref``).
-    At steady state ``e_I' = 0`` forces ``C x = r``. :func:`steady_state_error` of
-    ``(A_aug, B_aug)`` leaves out the ``B_ref r`` term, so it is not the error of this loop: the
-    simulation is. A constant input disturbance ``d`` as well (notebook 04) is a second
-    channel: ``E=np.hstack([B_ref, B_aug]), disturbance=[r, d]``. A disturbance through the
-    plant's own matrix E (n x q) enters the augmented state below the integrators:
+    At steady state ``e_I' = 0`` forces ``C x = r``. :func:`steady_state_error` gives that
+    steady state with the same reference term, ``steady_state_error(A_aug, B_aug, K, [0, r, 0],
+    disturbance=r, E=B_ref)`` (without it, it leaves out ``B_ref r`` and answers for another
+    loop). A constant input disturbance ``d`` as well (notebook 04) is a second channel:
+    ``E=np.hstack([B_ref, B_aug]), disturbance=[r, d]``, in both functions. A disturbance
+    through the plant's own matrix E (n x q) enters the augmented state below the integrators:
     ``np.vstack([np.zeros((p, q)), E])``, with p the number of tracked outputs.
 
     Examples

@@ -387,14 +387,23 @@ class Slider:
             object.__setattr__(self, field, v)
         _set_description(self, "Slider")
         marks = self.marks
-        if isinstance(marks, str | bytes | numbers.Number) or not isinstance(marks, Iterable):
+        if (isinstance(marks, str | bytes | numbers.Number) or not isinstance(marks, Iterable)
+                or np.ndim(marks) == 0 and isinstance(marks, np.ndarray)):
             raise ControlInputError(f"{label}: marks lists values of the slider, e.g. "
                                     f"marks=({val!r},); got {marks!r:.40}.")
-        for m in marks:
-            if not lo <= _real(m, f"{label}: a mark") <= hi:
+        checked = set()
+        for m in tuple(marks):                       # a generator is read once
+            v = _real(m, f"{label}: a mark")
+            if not lo <= v <= hi:
                 raise ControlInputError(f"{label}: the mark {m!r} lies outside [min, max] = "
                                         f"[{lo!r}, {hi!r}]; marks are values of the slider.")
-        object.__setattr__(self, "marks", tuple(sorted({self.check(m) for m in marks})))
+            on_grid = _snap(v, self)
+            if abs(on_grid - v) > 1e-9 * step:
+                raise ControlInputError(f"{label}: the mark {m!r} is not on the slider's steps "
+                                        f"of {step:g} from {lo:g}, so the live slider cannot "
+                                        f"reach it; use {on_grid!r}, or a finer step.")
+            checked.add(self.check(v))
+        object.__setattr__(self, "marks", tuple(sorted(checked)))
 
     @property
     def integer(self) -> bool:
@@ -472,6 +481,8 @@ def _decimals(step: float) -> int:
     return 4
 
 
+Slider.__init__ = explains_bad_calls(Slider.__init__)   # Slider(mark=...): did you mean marks=?
+
 @dataclass(frozen=True)
 class Toggle:
     """An on/off switch (an ``ipywidgets.Checkbox``); ``compute`` receives a bool.
@@ -544,6 +555,8 @@ got 'False'.
 
         return widgets.Checkbox(value=self.value, description=self.description, indent=False)
 
+
+Toggle.__init__ = explains_bad_calls(Toggle.__init__)
 
 @dataclass(frozen=True)
 class Choice:
@@ -674,6 +687,8 @@ values ['acker', 'place']; got 'Ackermann', the label of 'acker': give the value
                                 value=self.value, description=self.description,
                                 style={"description_width": "initial"})
 
+
+Choice.__init__ = explains_bad_calls(Choice.__init__)
 
 Control = Slider | Toggle | Choice
 
@@ -1894,10 +1909,10 @@ def layout_problems(figure) -> list[str]:
 
     For each axes: its x and y labels and its three titles must stay inside the figure and
     off every other axes' frame, the y label off its own tick labels, the titles off its
-    y axis' ``x10^k`` label, and the y tick labels inside the figure. An explorer's layout
-    is made once, at its defaults, so check it also where a slider widens the tick labels (a
-    diverging response, a large set point): ``ex.set(p1=1.0)`` and then
-    ``layout_problems(ex)``.
+    y axis' ``x10^k`` label, and the y tick labels in view inside the figure. Only 2-D
+    (rectilinear) axes are checked. An explorer's layout is made once, at its defaults, so
+    check it also where a slider widens the tick labels (a diverging response, a large set
+    point): ``ex.set(p1=1.0)`` and then ``layout_problems(ex)``.
 
     Parameters
     ----------
@@ -1927,7 +1942,7 @@ def layout_problems(figure) -> list[str]:
     if not isinstance(figure, Figure):
         raise ControlInputError("layout_problems needs a matplotlib Figure or an Explorer; got "
                                 f"{type(figure).__name__}. For pyplot: layout_problems(plt.gcf()).")
-    if figure.canvas is None or not hasattr(figure.canvas, "get_renderer"):
+    if not hasattr(figure.canvas, "get_renderer"):   # a bare Figure's FigureCanvasBase
         FigureCanvasAgg(figure)
     figure.draw_without_rendering()          # the labels take their places at a draw
     renderer = figure.canvas.get_renderer()
@@ -1940,14 +1955,21 @@ def layout_problems(figure) -> list[str]:
 
     problems = []
     for i, ax in enumerate(figure.axes):
-        ticks = [(t.get_text(), t.get_window_extent(renderer)) for t in ax.get_yticklabels()
-                 if t.get_visible() and t.get_text()]
+        if ax.name != "rectilinear":         # polar and 3-D axes place their labels otherwise
+            continue
+        lo, hi = sorted(ax.get_ylim())
+        slack = 1e-9 * (hi - lo)
+        ticks = [(t.get_text(), t.get_window_extent(renderer))      # the ticks in view only
+                 for loc, t in zip(ax.yaxis.get_majorticklocs(), ax.yaxis.get_majorticklabels(),
+                                   strict=False)
+                 if lo - slack <= loc <= hi + slack and t.get_visible() and t.get_text()]
         offset = ax.yaxis.get_offset_text()
         offset_box = (offset.get_window_extent(renderer) if offset.get_visible()
                       and offset.get_text() else Bbox.null())
         problems += [f"axes {i} y tick label {text!r}{leaves(box)}"
                      for text, box in ticks if leaves(box)]
         texts = [("x label", ax.xaxis.label), ("y label", ax.yaxis.label)]
+        # matplotlib keeps the left and right titles as _left_title and _right_title only
         texts += [(f"{loc} title", ax.title if loc == "center" else getattr(ax, f"_{loc}_title"))
                   for loc in ("left", "center", "right")]
         for kind, text in texts:

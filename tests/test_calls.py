@@ -111,6 +111,10 @@ def test_every_public_function_explains_a_bad_call(name, func):
     (lambda: ctrlnb.Step(level=1, lvl=2), r"There is no argument 'lvl'\. The call is "),  # given
     (lambda: TwoLinkArm().with_payload(1, 2), r"It takes at most 1 value in order \(mass\); "
      r"got 2\. The call is TwoLinkArm\.with_payload\(mass\)\."),
+    (lambda: ctrlnb.Slider("k", 0.0, 1.0, 0.5, mark=(0.2,)),           # the controls' dataclasses
+     r"Slider\(\): There is no argument 'mark'; did you mean marks=\?"),
+    (lambda: ctrlnb.Toggle("on", True, desc="x"), r"did you mean description=\?"),
+    (lambda: ctrlnb.Choice("c", ["a", "b"], valu="a"), r"did you mean value=\?"),
 ])
 def test_a_bad_call_says_what_to_write(call, message):
     with pytest.raises(ArgumentError, match=message) as info:

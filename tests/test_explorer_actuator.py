@@ -98,3 +98,16 @@ def test_a_settled_fit_shows_the_simulated_amplitude(k_u, design):
     assert d["settled"] and "not settled" not in d["text"]
     assert f"simulated {d['simulated']:.4f}" in d["text"]
     assert d["simulated"] == pytest.approx(d["predicted"], rel=1e-3)
+
+
+def test_a_pair_exactly_on_the_imaginary_axis_is_named_so():
+    """Ignoring the actuator, Routh puts the loop on the imaginary axis at K_u = 10/21 and 3/5
+    exactly; the banner had read 'a closed-loop pole at Re = +5.55e-17' (newcomer review)."""
+    from ctrlnb.explorers.actuator import compute
+
+    for k_u, pair in ((0.6, "2.449"), (10 / 21, "2.236")):
+        warning = compute(k_u, "ignore", "u_ss")["warning"]
+        assert warning.startswith(f"unstable: a closed-loop pair on the imaginary axis, ±{pair}i")
+        assert "e-1" not in warning
+    assert compute(0.5, "ignore", "u_ss")["warning"].startswith(
+        "unstable: a closed-loop pole at Re = +0.00122")

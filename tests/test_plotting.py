@@ -474,5 +474,9 @@ def test_a_real_part_that_rounds_away_keeps_its_sign_in_the_title():
     assert ex.data["title"].endswith("0.0012-2.28i and 0.0012+2.28i"), ex.data["title"]
     assert ex.banner.startswith("Warning: unstable: a closed-loop pole at Re = +0.00122")
     assert format_eigenvalue(-3e-4 + 2j, digits=2) == "-0.0003+2i"
-    assert [format_eigenvalue(z) for z in (1e-17 + 5j, 1e-9, 3e-6j + 4e-12)] == ["5i", "0", "0"]
+    assert [format_eigenvalue(z) for z in (1e-17 + 5j, 1e-9, 3e-6j + 4e-12)] == [
+        "5i", "0", "3e-06i"]
+    # a small complex pair stays a complex pair (the newcomer: '0.003 and 0.003')
+    assert eigenvalue_title([0.003 + 0.004j, 0.003 - 0.004j], digits=2, symbol="p") == \
+        "p are 0.003+0.004i and 0.003-0.004i"
     assert format_eigenvalue(2e-6 + 1e3j, digits=2) == "1000i"     # noise beside a big part

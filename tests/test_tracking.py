@@ -256,3 +256,44 @@ def test_symbolic_bad_disturbances_are_named():
                           ({"disturbance": 1, "E": [[1, 2, 3]]}, "2 rows")]:
         with pytest.raises(ControlInputError, match=match):
             sym_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0], **kwargs)
+
+
+def test_symbolic_and_numeric_errors_agree_with_a_matrix_E_and_each_form_of_d():
+    import sympy as sp
+
+    from ctrlnb.symbolic import steady_state_error as sym_error
+
+    E = [[1.0, 0.0], [0.0, 1.0]]
+    for d in ([1.0, 2.0], 2.0, np.float64(2.0), np.array(2.0)):
+        numeric = steady_state_error(SMD_A, SMD_B, [[3.0, 3.0]], [4, 0], disturbance=d, E=E)
+        exact = sym_error(sp.Matrix(SMD_A), sp.Matrix(SMD_B), [3, 3], [4, 0], disturbance=d,
+                          E=E)
+        np.testing.assert_allclose(np.array(exact, dtype=float).ravel(), numeric, atol=1e-12)
+    # the integrator loop: the reference through B_ref, a load through B_aug; x1 is exact
+    A_i, B_i, B_ref = augment_integrator(SMD_A, SMD_B)
+    e = steady_state_error(A_i, B_i, [[24, 23, 7]], [0, 4, 0], disturbance=[4, 1.5],
+                           E=np.hstack([B_ref, B_i]))
+    t = np.linspace(0, 30, 301)
+    run = simulate_feedback(A_i, B_i, [[24, 23, 7]], [0, 0, 0], t, x_ref=[0, 4, 0],
+                            disturbance=[4, 1.5], E=np.hstack([B_ref, B_i]))
+    np.testing.assert_allclose(run.x[-1] - [0, 4, 0], e, atol=1e-9)
+    np.testing.assert_allclose(e, [-(12 - 1.5) / 24, 0, 0])
+
+
+def test_a_signal_or_a_complex_disturbance_is_refused_with_what_to_pass():
+    from ctrlnb import Sinusoid
+    from ctrlnb.symbolic import steady_state_error as sym_error
+
+    with pytest.raises(ControlInputError, match="Pass its level: disturbance=1.5"):
+        steady_state_error(SMD_A, SMD_B, [[3, 3]], [4, 0], disturbance=Step(1.5))
+    with pytest.raises(ControlInputError, match="simulate it"):
+        steady_state_error(SMD_A, SMD_B, [[3, 3]], [4, 0], disturbance=Sinusoid(1.0))
+    for d in (1j, __import__("sympy").I):
+        with pytest.raises(ControlInputError, match="must be real"):
+            sym_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0], disturbance=d)
+    with pytest.raises(ControlInputError, match="one column"):        # as numeric
+        sym_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0], disturbance=[[1, 2]],
+                  E=[[1, 0], [0, 1]])
+    with pytest.raises(ControlInputError, match="2 entries"):        # as numeric: no spread
+        sym_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0], disturbance=[1.5],
+                  E=[[1, 0], [0, 1]])

@@ -964,5 +964,34 @@ def test_marks_are_drawn_offline_and_checked():
                          (("a",), "a mark must be")]:
         with pytest.raises(ControlInputError, match=match):
             Slider("k", 0.0, 10.0, 1.0, marks=marks)
-    with pytest.raises(ControlInputError, match="whole numbers"):
+    with pytest.raises(ControlInputError, match="not on the slider's steps of 1 from 1"):
         Slider("n", 1, 10, 2, marks=[2.5])
+
+
+def test_marks_from_a_generator_are_kept_and_off_step_marks_refused():
+    import numpy as np
+
+    from ctrlnb.widgets import Slider
+
+    assert Slider("k", 0.0, 10.0, 1.0, marks=(x for x in [2.0, 1.0])).marks == (1.0, 2.0)
+    with pytest.raises(ControlInputError, match="marks lists values"):
+        Slider("k", 0.0, 10.0, 1.0, marks=np.array(0.5))
+    with pytest.raises(ControlInputError, match="not on the slider's steps of 0.1 from 0, so the "
+                                                "live slider cannot reach it; use 0.4"):
+        Slider("k", 0.0, 1.0, 0.3, step=0.1, marks=(0.45,))
+
+
+def test_layout_problems_sees_only_the_ticks_in_view_and_2d_axes():
+    # matplotlib keeps labels for ticks outside the view (-0.2 on a plot from 0 to 1), and a
+    # 3-D axes places its labels its own way: neither is a problem (the newcomer's review)
+    import matplotlib.pyplot as plt
+
+    from ctrlnb.widgets import layout_problems
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    assert layout_problems(fig) == []
+    fig3 = plt.figure()
+    fig3.add_subplot(projection="3d")
+    assert layout_problems(fig3) == []
+    plt.close("all")

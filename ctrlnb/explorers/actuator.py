@@ -28,10 +28,17 @@ import numpy as np
 
 from ctrlnb.explorers import start_values
 
+from .._spectrum import _eig_rounding
 from ..examples import LECTURE_POLES, smd_with_integrator_and_actuator
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
 from ..placement import closed_loop_poles, place
-from ..plotting import eigenvalue_title, response_layout, update_response, value_text
+from ..plotting import (
+    eigenvalue_title,
+    format_eigenvalue,
+    response_layout,
+    update_response,
+    value_text,
+)
 from ..widgets import Choice, Explorer, Slider
 from . import fitted_text, verdict_first
 
@@ -157,7 +164,12 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
                      f"min damping {damping:.2f}   "
                      f"K = [{', '.join(f'{k:.3g}' for k in np.ravel(K))}]")}
     verdict = None
-    if re_max >= 0:
+    lam, rounding = _eig_rounding(A - B @ K)
+    if np.any(on_axis := np.abs(lam.real) <= rounding):       # Re = 0 up to rounding
+        pair = format_eigenvalue(abs(lam[on_axis][0].imag), 3)
+        verdict = (f"unstable: a closed-loop pair on the imaginary axis, ±{pair}i (K_u = "
+                   f"{k_u:g} with this gain): it never decays")
+    elif re_max >= 0:
         verdict = (f"unstable: a closed-loop pole at Re = {re_max:+.3g} >= 0 "
                    f"(K_u = {k_u:g} with this gain)")
     elif damping < _DAMPING_FLAG:

@@ -31,7 +31,7 @@ from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker, closed_loop_poles
 from ..plotting import eigenvalue_title, response_layout, update_response, value_text
 from ..simulate import simulate_feedback
-from ..tracking import augment_integrator
+from ..tracking import augment_integrator, steady_state_error
 from ..widgets import Explorer, Slider, Toggle
 
 __all__ = ["T_DISTURBANCE", "X_DES", "proportional_error", "compute", "explorer"]
@@ -52,7 +52,8 @@ def proportional_error(K, d: float, x_des: float = X_DES) -> np.ndarray:
     """Steady-state error of u = -K (x - x_des) on the spring-mass-damper with a load d.
 
     With ``x' = A x + B (u + d)``: ``e_ss = -(A - BK)^-1 (A x_des + B d)`` for
-    ``x_des = [x_des, 0]`` (the formula of notebook 03 with the disturbance added).
+    ``x_des = [x_des, 0]`` (the formula of notebook 03 with the disturbance added):
+    :func:`ctrlnb.tracking.steady_state_error` on the lecture's plant.
 
     Parameters
     ----------
@@ -76,9 +77,7 @@ def proportional_error(K, d: float, x_des: float = X_DES) -> np.ndarray:
     >>> np.allclose(proportional_error([[3.0, 3.0]], 12.0), 0)   # d = 3 x_des holds the spring
     True
     """
-    K = np.atleast_2d(np.asarray(K, dtype=float))
-    rhs = _A @ np.array([float(x_des), 0.0]) + _B[:, 0] * float(d)
-    return -np.linalg.solve(_A - _B @ K, rhs)
+    return steady_state_error(_A, _B, K, [x_des, 0.0], disturbance=d)
 
 
 def _padded(res_parts, n_total: int, col: int) -> tuple[np.ndarray, np.ndarray, str]:
