@@ -111,3 +111,11 @@ def test_a_pair_exactly_on_the_imaginary_axis_is_named_so():
         assert "e-1" not in warning
     assert compute(0.5, "ignore", "u_ss")["warning"].startswith(
         "unstable: a closed-loop pole at Re = +0.00122")
+
+
+def test_the_readout_never_shows_minus_zero_damping_or_unstable_twice():
+    from ctrlnb.explorers.actuator import compute
+
+    just_across = compute(0.5, "ignore", "u_ss")["text"]
+    assert just_across == "|e|: none (unstable)\nmin damping -0.0005   K = [24, 23, 7, 0]"
+    assert "min damping 0.00 " in compute(0.6, "ignore", "u_ss")["text"]     # on the axis

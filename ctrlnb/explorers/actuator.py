@@ -159,9 +159,9 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
             "ref": ref[:, None], "u": np.column_stack([res.u[:, 0], res.x[:, 3]]),
             "predicted": err.amplitude, "simulated": simulated, "settled": settled,
             "title": eigenvalue_title(poles, digits=2),
-            "text": (f"|e| predicted {value_text(err.amplitude if err.stable else np.nan, '.4f')}"
-                     f", {shown}\n"
-                     f"min damping {damping:.2f}   "
+            "text": ((f"|e| predicted {value_text(err.amplitude, '.4f')}, {shown}"
+                      if err.stable else f"|e|: {value_text(np.nan)}")
+                     + f"\nmin damping {_damping_text(damping)}   "
                      f"K = [{', '.join(f'{k:.3g}' for k in np.ravel(K))}]")}
     verdict = None
     lam, rounding = _eig_rounding(A - B @ K)
@@ -173,13 +173,22 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
         verdict = (f"unstable: a closed-loop pole at Re = {re_max:+.3g} >= 0 "
                    f"(K_u = {k_u:g} with this gain)")
     elif damping < _DAMPING_FLAG:
-        verdict = (f"lightly damped: damping ratio {damping:.2f} < {_DAMPING_FLAG} "
+        verdict = (f"lightly damped: damping ratio {_damping_text(damping)} < {_DAMPING_FLAG} "
                    f"(slowest decay Re = {re_max:.3g})")
     warning = verdict_first(verdict, res)
     if warning:
         data["warning"] = warning
     return data
 
+
+
+def _damping_text(damping: float) -> str:
+    """Two decimals, or one significant digit where those would read 0.00 or -0.00 (a pair just
+    across the imaginary axis has a damping ratio of -0.0005); 0.00 on the axis itself, up to
+    rounding."""
+    if abs(damping) < 1e-9 or abs(damping) >= 0.005:
+        return f"{abs(damping) if abs(damping) < 1e-9 else damping:.2f}"
+    return f"{damping:.1g}"
 
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$",), references=(r"$\sin 2t$",),
