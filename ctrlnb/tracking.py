@@ -210,6 +210,7 @@ def _load(disturbance, E, n: int) -> np.ndarray:
         d = as_vector(disturbance, "disturbance", size=E.shape[1], per=DISTURBANCE_ENTRY)
     return E @ d
 
+
 @explains_bad_calls
 def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Append the error integrator e_I' = C x - r to x' = A x + B u (the notes' I-term).

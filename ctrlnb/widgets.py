@@ -483,6 +483,7 @@ def _decimals(step: float) -> int:
 
 Slider.__init__ = explains_bad_calls(Slider.__init__)   # Slider(mark=...): did you mean marks=?
 
+
 @dataclass(frozen=True)
 class Toggle:
     """An on/off switch (an ``ipywidgets.Checkbox``); ``compute`` receives a bool.
@@ -557,6 +558,7 @@ got 'False'.
 
 
 Toggle.__init__ = explains_bad_calls(Toggle.__init__)
+
 
 @dataclass(frozen=True)
 class Choice:
@@ -1896,7 +1898,6 @@ def sweep(explorer: Explorer, points: int = 2, *, setting: Mapping | None = None
     return results
 
 
-
 def _overlap(box, other) -> bool:
     """True when two display boxes share more than a pixel each way."""
     return (min(box.x1, other.x1) - max(box.x0, other.x0) > 1
@@ -1986,6 +1987,7 @@ def layout_problems(figure) -> list[str]:
             if kind.endswith("title") and _overlap(box, offset_box):
                 problems.append(f"{what} runs into the axis' x10^k label")
     return problems
+
 
 def _setting(explorer: Explorer, setting: Mapping | None) -> dict:
     """``setting`` checked: names of toggles or choices of ``explorer``, with valid values."""

@@ -181,7 +181,6 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
     return data
 
 
-
 def _damping_text(damping: float) -> str:
     """Two decimals, or one significant digit where those would read 0.00 or -0.00 (a pair just
     across the imaginary axis has a damping ratio of -0.0005); 0.00 on the axis itself, up to
@@ -189,6 +188,7 @@ def _damping_text(damping: float) -> str:
     if abs(damping) < 1e-9 or abs(damping) >= 0.005:
         return f"{abs(damping) if abs(damping) < 1e-9 else damping:.2f}"
     return f"{damping:.1g}"
+
 
 def _setup(fig) -> dict:
     art = response_layout(fig, states=("$x_1$",), references=(r"$\sin 2t$",),
