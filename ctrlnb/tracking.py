@@ -21,6 +21,8 @@ from ._spectrum import _eig_rounding, _not_stable
 from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
 from .errors import ControlInputError, IllConditionedWarning, warn
 from .placement import _show
+from .references import Reference, Step, VectorReference
+from .simulate import DISTURBANCE_ENTRY
 
 __all__ = ["steady_state_error", "augment_integrator", "augment_actuator"]
 
@@ -188,14 +190,10 @@ def _output_row(C, n: int) -> np.ndarray:
 
 def _load(disturbance, E, n: int) -> np.ndarray:
     """``E d`` for a constant disturbance ``d`` (one number stands for it on every column)."""
-    from .simulate import DISTURBANCE_ENTRY
-
     E = as_matrix(E, "E", rows=n, column=True, rows_of="one per state")
     if disturbance is None:
         raise ControlInputError("steady_state_error: E was given without a disturbance; pass "
                                 "disturbance=d too (the constant d entering as E d).")
-    from .references import Reference, Step, VectorReference
-
     if isinstance(disturbance, Reference | VectorReference) or callable(disturbance):
         if isinstance(disturbance, Step):
             advice = f"Pass its level: disturbance={disturbance.level:g}."

@@ -185,8 +185,10 @@ def _damping_text(damping: float) -> str:
     """Two decimals, or one significant digit where those would read 0.00 or -0.00 (a pair just
     across the imaginary axis has a damping ratio of -0.0005); 0.00 on the axis itself, up to
     rounding."""
-    if abs(damping) < 1e-9 or abs(damping) >= 0.005:
-        return f"{abs(damping) if abs(damping) < 1e-9 else damping:.2f}"
+    if abs(damping) < 1e-9:
+        return "0.00"
+    if abs(damping) >= 0.005:
+        return f"{damping:.2f}"
     return f"{damping:.1g}"
 
 
