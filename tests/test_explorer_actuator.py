@@ -107,7 +107,7 @@ def test_a_pair_exactly_on_the_imaginary_axis_is_named_so():
 
     for k_u, pair in ((0.6, "2.449"), (10 / 21, "2.236")):
         warning = compute(k_u, "ignore", "u_ss")["warning"]
-        assert warning.startswith(f"unstable: a closed-loop pair on the imaginary axis, ±{pair}i")
+        assert warning.startswith(f"on the stability boundary: a closed-loop pair at ±{pair}i")
         assert "e-1" not in warning
     assert compute(0.5, "ignore", "u_ss")["warning"].startswith(
         "unstable: a closed-loop pole at Re = +0.00122")

@@ -50,7 +50,8 @@ def test_complex_parametrisation():
 
 def test_unstable_and_undamped_choices_are_flagged():
     assert "unstable" in compute("real", 1.0, -3.0, 0.7, 3.0)["warning"]
-    assert "imaginary axis" in compute("complex", 0.0, 0.0, 0.0, 2.0)["warning"]
+    assert compute("complex", 0.0, 0.0, 0.0, 2.0)["warning"] == (
+        "on the stability boundary: a closed-loop pair at ±2i (zeta = 0): it oscillates forever")
     assert "does not decay" in compute("real", 0.0, -3.0, 0.7, 3.0)["warning"]
     with pytest.raises(ValueError, match="parametrisation"):
         design_poles("polar", -1, -2, 0.5, 1.0)

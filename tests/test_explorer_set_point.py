@@ -66,7 +66,8 @@ def test_unstable_or_marginal_poles_are_flagged_and_no_error_is_predicted():
     d = compute(1.0, -3.0, 4.0)
     assert d["warning"].startswith("unstable") and np.all(np.isnan(d["e_ss"]))
     d = compute(0.0, -3.0, 4.0)
-    assert "imaginary axis" in d["warning"] and np.all(np.isnan(d["e_ss"]))
+    assert d["warning"].startswith("on the stability boundary: a closed-loop pole at 0")
+    assert np.all(np.isnan(d["e_ss"]))
 
 
 def test_explorer_overlays_the_formula():

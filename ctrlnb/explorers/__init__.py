@@ -14,13 +14,15 @@ import importlib
 import math
 import numbers
 from collections.abc import Mapping
+from typing import NamedTuple
 
 import numpy as np
 
 from .._calls import explains_bad_calls, nearest_name
 from ..errors import ArgumentError, ControlInputError
 
-__all__ = ["REGISTRY", "UnknownControlError", "get", "start_values", "fitted_text", "verdict_first"]
+__all__ = ["REGISTRY", "LoopStability", "UnknownControlError", "fitted_text", "get",
+           "loop_stability", "start_values", "verdict_first"]
 
 #: A fitted steady-state amplitude is shown once the slowest mode has decayed to this fraction
 #: of its start by the fit window's first time, exp(max Re(pole) t_from); before that the fit
@@ -186,3 +188,80 @@ def verdict_first(verdict: str | None, result) -> str | None:
     if not verdict or not len(result.t):
         return verdict or result.message
     return f"{verdict}; diverged, the run stops at t = {result.t[-1]:.3g} s"
+
+
+class LoopStability(NamedTuple):
+    """What :func:`loop_stability` found: the poles, their kind and the banner's verdict."""
+
+    #: the closed-loop poles, as :func:`ctrlnb.closed_loop_poles` gives them
+    poles: np.ndarray
+    #: ``"stable"``, ``"boundary"`` (on the imaginary axis, up to rounding) or ``"unstable"``
+    kind: str
+    #: the banner's verdict, None when the loop is stable
+    verdict: str | None
+
+
+@explains_bad_calls
+def loop_stability(A, B, K, *, loop: str = "", grows: str = "", stays: str = "") -> LoopStability:
+    """The closed-loop poles of ``A - BK`` and the verdict an explorer's banner leads with.
+
+    Every explorer words a loop that is not stable the same way. A pole counts as on the
+    imaginary axis when its real part is within the rounding error of its computation, the test
+    :func:`ctrlnb.is_stable` and :func:`ctrlnb.steady_state_error` use, so a pole placed at 0
+    reads "at 0", not "at Re = +5.6e-17". A loop with a pole on the axis is "on the stability
+    boundary", not "marginally stable": a repeated pole on the axis grows.
+
+    Parameters
+    ----------
+    A, B, K : array_like
+        The loop ``x' = (A - BK) x``, as for :func:`ctrlnb.closed_loop_poles`.
+    loop : str, optional
+        Which loop, after the kind: ``" with integrator"`` gives "unstable with integrator: ...".
+    grows, stays : str, optional
+        Appended as written to the verdict of an unstable loop (``grows``) and of one on the
+        imaginary axis (``stays``): what that means for the figure, e.g.
+        ``", so there is no steady state"``.
+
+    Returns
+    -------
+    LoopStability
+        ``poles``, ``kind`` and ``verdict``.
+
+    Examples
+    --------
+    >>> from ctrlnb.explorers import loop_stability
+    >>> A, B = [[0, 1], [0, 0]], [[0], [1]]
+    >>> loop_stability(A, B, [[6, 5]]).verdict is None
+    True
+    >>> loop_stability(A, B, [[4, 0]], stays=": it never decays").verdict
+    'on the stability boundary: a closed-loop pair at ±2i: it never decays'
+    >>> loop_stability(A, B, [[0, 1]]).verdict
+    'on the stability boundary: a closed-loop pole at 0'
+    >>> loop_stability(A, B, [[-1, 0]], loop=" with this gain", grows=", so x grows").verdict
+    'unstable with this gain: a closed-loop pole at Re = +1 > 0, so x grows'
+    """
+    from .. import _validate
+    from .._spectrum import _eig_rounding, _not_stable
+    from ..placement import closed_loop_poles
+    from ..plotting import format_eigenvalue
+
+    for name, text in (("loop", loop), ("grows", grows), ("stays", stays)):
+        if not isinstance(text, str):
+            raise ControlInputError(f"loop_stability: {name} is text added to the verdict, "
+                                    f"e.g. ', so there is no steady state'; got {text!r:.40}.")
+    poles = closed_loop_poles(A, B, K)              # checks the shapes
+    A, B = _validate.state_pair(A, B, real=False)
+    lam, rounding = _eig_rounding(A - B @ _validate.as_matrix(K, "K"))
+    not_stable = _not_stable(lam, rounding)
+    if not np.any(not_stable):
+        return LoopStability(poles, "stable", None)
+    on_axis = not_stable & (lam.real <= rounding)
+    if np.any(not_stable & ~on_axis):
+        re_max = float(np.max(lam.real))
+        return LoopStability(poles, "unstable", f"unstable{loop}: a closed-loop pole at "
+                                                f"Re = {re_max:+.3g} > 0{grows}")
+    w = float(np.max(np.abs(lam[on_axis].imag)))
+    # a pair's imaginary part is beyond rounding; a pole at 0 may have a tiny one
+    where = (f"a closed-loop pair at ±{format_eigenvalue(w, 3)}i"
+             if w > float(np.max(rounding[on_axis])) else "a closed-loop pole at 0")
+    return LoopStability(poles, "boundary", f"on the stability boundary{loop}: {where}{stays}")

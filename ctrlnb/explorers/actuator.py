@@ -28,19 +28,17 @@ import numpy as np
 
 from ctrlnb.explorers import start_values
 
-from .._spectrum import _eig_rounding
 from ..examples import LECTURE_POLES, smd_with_integrator_and_actuator
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
-from ..placement import closed_loop_poles, place
+from ..placement import place
 from ..plotting import (
     eigenvalue_title,
-    format_eigenvalue,
     response_layout,
     update_response,
     value_text,
 )
 from ..widgets import Choice, Explorer, Slider
-from . import fitted_text, verdict_first
+from . import fitted_text, loop_stability, verdict_first
 
 __all__ = ["DESIGNS", "FEEDFORWARDS", "reference_matrices", "gain", "compute", "explorer"]
 
@@ -144,7 +142,9 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
     A, B = smd_with_integrator_and_actuator(k_u)
     K = gain(k_u, design)
     M, F = reference_matrices(k_u, feedforward)
-    poles = closed_loop_poles(A, B, K)
+    gain_note = f" (K_u = {k_u:g} with this gain)"
+    stability = loop_stability(A, B, K, grows=gain_note, stays=f"{gain_note}: it never decays")
+    poles = stability.poles
     res = sinusoid_response(A, B, K, M, _OMEGA, np.zeros(4), _T, u_ff=F, E=_E)
     err = sinusoid_error(A, B, K, M, _OMEGA, u_ff=F, E=_E)
     t = res.t
@@ -163,16 +163,8 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
                       if err.stable else f"|e|: {value_text(np.nan)}")
                      + f"\nmin damping {_damping_text(damping)}   "
                      f"K = [{', '.join(f'{k:.3g}' for k in np.ravel(K))}]")}
-    verdict = None
-    lam, rounding = _eig_rounding(A - B @ K)
-    if np.any(on_axis := np.abs(lam.real) <= rounding):       # Re = 0 up to rounding
-        pair = format_eigenvalue(abs(lam[on_axis][0].imag), 3)
-        verdict = (f"unstable: a closed-loop pair on the imaginary axis, ±{pair}i (K_u = "
-                   f"{k_u:g} with this gain): it never decays")
-    elif re_max >= 0:
-        verdict = (f"unstable: a closed-loop pole at Re = {re_max:+.3g} >= 0 "
-                   f"(K_u = {k_u:g} with this gain)")
-    elif damping < _DAMPING_FLAG:
+    verdict = stability.verdict
+    if verdict is None and damping < _DAMPING_FLAG:
         verdict = (f"lightly damped: damping ratio {_damping_text(damping)} < {_DAMPING_FLAG} "
                    f"(slowest decay Re = {re_max:.3g})")
     warning = verdict_first(verdict, res)

@@ -25,10 +25,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ctrlnb.explorers import start_values, verdict_first
+from ctrlnb.explorers import loop_stability, start_values, verdict_first
 
 from ..examples import LECTURE_POLES, spring_mass_damper
-from ..placement import acker, closed_loop_poles
+from ..placement import acker
 from ..plotting import eigenvalue_title, response_layout, update_response, value_text
 from ..simulate import simulate_feedback
 from ..tracking import augment_integrator, steady_state_error
@@ -113,21 +113,12 @@ def _run_proportional(K, d: float):
     return _padded(parts, _T.size, col=0)
 
 
-def _stability_warning(poles, which: str) -> str | None:
-    re_max = float(np.max(poles.real))
-    if re_max > 1e-9:
-        return f"unstable {which}: a closed-loop pole at Re = {re_max:+.2g} > 0"
-    if re_max > -1e-9:
-        return f"{which}: a closed-loop pole at 0, the error does not decay"
-    return None
-
-
-def _final_text(error: float, poles, spec: str) -> str:
+def _final_text(error: float, kind: str, spec: str) -> str:
     """x1(12) - x_des as written on the figure: "diverged" for a run that stopped early,
     "unstable" for a loop that grows (its last value means nothing), else the number."""
     if not np.isfinite(error):
         return "diverged"
-    if float(np.max(poles.real)) > 1e-9:
+    if kind == "unstable":
         return "unstable"
     return format(error, spec)
 
@@ -191,25 +182,27 @@ def compute(p1: float, p2: float, p3: float, d: float, integrator: bool) -> dict
     d = float(d)
     K_I = acker(_A_AUG, _B_AUG, [p1, p2, p3])
     K_P = acker(_A, _B, [p1, p2])
-    poles_I = closed_loop_poles(_A_AUG, _B_AUG, K_I)
-    poles_P = closed_loop_poles(_A, _B, K_P)
+    stays = ", the error does not decay"
+    loop_I = loop_stability(_A_AUG, _B_AUG, K_I, loop=" with integrator", stays=stays)
+    loop_P = loop_stability(_A, _B, K_P, loop=" without integrator", stays=stays)
+    poles_I, poles_P = loop_I.poles, loop_P.poles
     x_I, u_I, msg_I = _run_integrator(K_I, d)
     x_P, u_P, msg_P = _run_proportional(K_P, d)
-    warn_P = _stability_warning(poles_P, "without integrator")
-    predicted = float("nan") if warn_P else float(proportional_error(K_P, d)[0])
+    predicted = (float(proportional_error(K_P, d)[0]) if loop_P.kind == "stable"
+                 else float("nan"))
     final = {"integrator": float(x_I[-1] - X_DES), "proportional": float(x_P[-1] - X_DES)}
-    warn_I = _stability_warning(poles_I, "with integrator")
     if integrator:
         x, u, x_other, u_other, poles = x_I, u_I, x_P, u_P, poles_I
-        warning = verdict_first(warn_I, _run(x_I, msg_I))
+        warning = verdict_first(loop_I.verdict, _run(x_I, msg_I))
         gains = f"K = [{K_I[0, 0]:.3g}, {K_I[0, 1]:.3g}, {K_I[0, 2]:.3g}]"
     else:
         x, u, x_other, u_other, poles = x_P, u_P, x_I, u_I, poles_P
-        warning = verdict_first(warn_P, _run(x_P, msg_P))
+        warning = verdict_first(loop_P.verdict, _run(x_P, msg_P))
         gains = f"K = [{K_P[0, 0]:.3g}, {K_P[0, 1]:.3g}] (p3 unused)"
-    other = warn_P if integrator else warn_I
+    other = (loop_P if integrator else loop_I).kind
+    other = "" if other == "stable" else "unstable" if other == "unstable" else "on the boundary"
     if warning and other:                      # the grey line of the other loop diverges too
-        warning += "; the other loop (grey) is unstable too"
+        warning += f"; the other loop (grey) is {other} too"
     # the limits follow the selected loop, and the grey one only while it is stable: an
     # unstable grey loop would squash the selected one flat, so it may run off the axes
     shown = ((), ()) if other else ((x_other,), (u_other,))
@@ -217,12 +210,12 @@ def compute(p1: float, p2: float, p3: float, d: float, integrator: bool) -> dict
     off_scale = any(np.any((v < lo) | (v > hi)) for v, (lo, hi) in
                     ((x_other[np.isfinite(x_other)], ylim[0]),
                      (u_other[np.isfinite(u_other)], ylim[1])))
-    note = ", unstable" if other else ""
+    note = f", {other}" if other else ""
     note += ", off scale" if off_scale else ""
     text = (f"{gains}   e1_ss formula (no integrator) = {value_text(predicted)}\n"
             f"final error x1(12) - x_des: with integrator "
-            f"{_final_text(final['integrator'], poles_I, '.2g')}, without "
-            f"{_final_text(final['proportional'], poles_P, '.3g')}")
+            f"{_final_text(final['integrator'], loop_I.kind, '.2g')}, without "
+            f"{_final_text(final['proportional'], loop_P.kind, '.3g')}")
     data = {"K_I": K_I, "K_P": K_P, "poles": poles, "t": _T, "x": x,
             "u": np.column_stack([u, u_other]),
             "refs": np.column_stack([np.full(_T.size, X_DES), x_other]),

@@ -23,11 +23,11 @@ from ctrlnb.explorers import start_values
 
 from ..errors import ControlInputError
 from ..examples import LECTURE_POLES, double_integrator
-from ..placement import acker, closed_loop_poles
+from ..placement import acker
 from ..plotting import eigenvalue_title, response_layout, update_response
 from ..simulate import simulate_feedback
 from ..widgets import Choice, Explorer, Slider
-from . import verdict_first
+from . import loop_stability, verdict_first
 
 __all__ = ["PARAMETRISATIONS", "design_poles", "compute", "explorer"]
 
@@ -100,26 +100,21 @@ def compute(parametrisation: str, p1: float, p2: float, zeta: float, wn: float) 
     >>> from ctrlnb.explorers.regulator import compute
     >>> d = compute("complex", 0.0, 0.0, 0.0, 2.0)      # zeta = 0: undamped
     >>> d["warning"]
-    'poles on the imaginary axis (zeta = 0): the response oscillates forever'
+    'on the stability boundary: a closed-loop pair at ±2i (zeta = 0): it oscillates forever'
     """
     desired = design_poles(parametrisation, p1, p2, zeta, wn)
     K = acker(_A, _B, desired)
-    poles = closed_loop_poles(_A, _B, K)
+    stability = loop_stability(
+        _A, _B, K, grows=", the response grows",
+        stays=(" (zeta = 0): it oscillates forever" if parametrisation == "complex"
+               else ": the response does not decay"))
+    poles = stability.poles
     res = simulate_feedback(_A, _B, K, _X0, _T)
     peak = float(np.max(np.abs(res.u)))
     data = {"K": K, "poles": poles, "t": res.t, "x": res.x, "u": res.u, "peak_u": peak,
             "title": eigenvalue_title(poles, digits=2),
             "effort": f"peak |u| = {peak:.3g}   K = [{K[0, 0]:.3g}, {K[0, 1]:.3g}]"}
-    re_max = float(np.max(np.real(poles)))
-    verdict = None
-    if re_max > 1e-9:
-        verdict = (f"unstable: a closed-loop pole at Re = {re_max:+.2g} > 0, the "
-                   "response grows")
-    elif re_max > -1e-9:
-        verdict = ("poles on the imaginary axis (zeta = 0): the response oscillates "
-                   "forever" if parametrisation == "complex" else
-                   "a closed-loop pole at 0: the response does not decay")
-    warning = verdict_first(verdict, res)
+    warning = verdict_first(stability.verdict, res)
     if warning:
         data["warning"] = warning
     return data

@@ -25,12 +25,12 @@ import numpy as np
 from ctrlnb.explorers import start_values
 
 from ..examples import LECTURE_POLES, spring_mass_damper
-from ..placement import acker, closed_loop_poles
+from ..placement import acker
 from ..plotting import eigenvalue_title, response_layout, update_response, value_text
 from ..simulate import simulate_feedback
 from ..tracking import steady_state_error
 from ..widgets import Explorer, Slider
-from . import verdict_first
+from . import loop_stability, verdict_first
 
 __all__ = ["compute", "explorer"]
 
@@ -69,20 +69,14 @@ def compute(p1: float, p2: float, x_des: float) -> dict:
     'unstable: a closed-loop pole at Re = +0.5 > 0, so there is no steady state (e_ss not shown)'
     """
     K = acker(_A, _B, [p1, p2])
-    poles = closed_loop_poles(_A, _B, K)
+    no_steady_state = ", so there is no steady state (e_ss not shown)"
+    stability = loop_stability(_A, _B, K, grows=no_steady_state, stays=no_steady_state)
+    poles = stability.poles
     xd = np.array([float(x_des), 0.0])
     res = simulate_feedback(_A, _B, K, _X0, _T, x_ref=xd)
-    re_max = float(np.max(poles.real))
-    warning = None
-    if re_max < -1e-9:
-        e_ss = steady_state_error(_A, _B, K, xd)
-    else:
-        e_ss = np.full(2, np.nan)
-        where = "on the imaginary axis (at 0)" if re_max <= 1e-9 else f"at Re = {re_max:+.2g} > 0"
-        kind = "unstable" if re_max > 1e-9 else "not asymptotically stable"
-        warning = (f"{kind}: a closed-loop pole {where}, so there is no steady state "
-                   "(e_ss not shown)")
-    warning = verdict_first(warning, res)
+    e_ss = (steady_state_error(_A, _B, K, xd) if stability.kind == "stable"
+            else np.full(2, np.nan))
+    warning = verdict_first(stability.verdict, res)
     # two lines, as the control panel's left title: one line ran out of the axes
     text = (f"K = [{K[0, 0]:.3g}, {K[0, 1]:.3g}]   simulated x1(5) - x_des = "
             f"{res.x[-1, 0] - xd[0]:.3g}\n"

@@ -26,11 +26,11 @@ from ctrlnb.explorers import start_values
 
 from ..examples import LECTURE_POLES, smd_with_integrator, spring_mass_damper
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
-from ..placement import acker, closed_loop_poles
+from ..placement import acker
 from ..plotting import eigenvalue_title, response_layout, update_response, value_text
 from ..references import Sinusoid, stack
 from ..widgets import Explorer, Slider, Toggle
-from . import fitted_text, verdict_first
+from . import fitted_text, loop_stability, verdict_first
 
 __all__ = ["loop", "compute", "explorer"]
 
@@ -115,7 +115,9 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
     L = loop(omega, integrator, feedforward)
     poles = [p1, p2, p3] if integrator else [p1, p2]
     K = acker(L["A"], L["B"], poles)
-    cl = closed_loop_poles(L["A"], L["B"], K)
+    stability = loop_stability(L["A"], L["B"], K, grows=", no steady state",
+                               stays=", no steady state")
+    cl = stability.poles
     # exact: forced response from the frequency response + free response (same as
     # simulate_feedback, which tests/test_explorer_sinusoid.py checks, but ~10x faster)
     res = sinusoid_response(L["A"], L["B"], K, L["M"], omega, L["x0"], _T, u_ff=L["F"],
@@ -136,9 +138,7 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
             "title": eigenvalue_title(cl, digits=2),
             "text": (f"steady-state |e|: predicted {value_text(err.amplitude, '.4f')}, {shown}"
                      if err.stable else f"steady-state |e|: {value_text(np.nan)}")}
-    verdict = None if err.stable else (
-        f"unstable: a closed-loop pole at Re = {np.max(cl.real):+.2g} >= 0, no steady state")
-    warning = verdict_first(verdict, res)
+    warning = verdict_first(stability.verdict, res)
     if warning:
         data["warning"] = warning
     return data

@@ -1,0 +1,83 @@
+"""ctrlnb.explorers.loop_stability: one wording of "not stable" for every explorer's banner,
+with the rounding-aware boundary test of ctrlnb.is_stable."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ctrlnb import ControlInputError, acker, closed_loop_poles, is_stable
+from ctrlnb.examples import spring_mass_damper
+from ctrlnb.explorers import loop_stability
+
+A2, B2 = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])
+
+
+def test_a_stable_loop_has_no_verdict_and_the_poles_of_closed_loop_poles():
+    s = loop_stability(A2, B2, [[6.0, 5.0]])
+    assert s.kind == "stable" and s.verdict is None
+    np.testing.assert_array_equal(s.poles, closed_loop_poles(A2, B2, [[6.0, 5.0]]))
+
+
+def test_a_pole_placed_at_0_reads_at_0_not_a_rounding_residue():
+    A, B = spring_mass_damper(2.0, 3.0)
+    K = acker(A, B, [0.0, -3.0])
+    s = loop_stability(A, B, K)
+    assert s.kind == "boundary"
+    assert s.verdict == "on the stability boundary: a closed-loop pole at 0"
+
+
+def test_a_double_pole_at_0_is_on_the_boundary_not_a_pair():
+    # K = 0 leaves the Jordan block: its computed eigenvalues may split by ~sqrt(eps)
+    s = loop_stability(A2, B2, [[0.0, 0.0]])
+    assert s.kind == "boundary" and s.verdict.endswith("a closed-loop pole at 0")
+
+
+def test_a_pair_on_the_axis_is_named_with_its_frequency():
+    s = loop_stability(A2, B2, [[6.25, 0.0]], stays=": it never decays")
+    assert s.verdict == "on the stability boundary: a closed-loop pair at ±2.5i: it never decays"
+
+
+def test_a_pole_right_of_the_axis_outranks_one_on_it():
+    # poles 0 and +1: x'' - x' = u with K = 0
+    s = loop_stability([[0.0, 1.0], [0.0, 1.0]], B2, [[0.0, 0.0]], loop=" with integrator",
+                       grows=", so x grows")
+    assert s.kind == "unstable"
+    assert s.verdict == "unstable with integrator: a closed-loop pole at Re = +1 > 0, so x grows"
+
+
+def test_the_kind_agrees_with_is_stable_on_random_loops():
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        n = int(rng.integers(2, 6))
+        A, B = rng.normal(size=(n, n)), rng.normal(size=(n, 1))
+        K = rng.normal(size=(1, n))
+        assert (loop_stability(A, B, K).kind == "stable") == is_stable(A - B @ K)
+
+
+AT_0 = "on the stability boundary: a closed-loop pole at 0"
+
+
+@pytest.mark.parametrize("stem, call, start", [
+    ("regulator", ("real", 0.0, -3.0, 0.7, 3.0), AT_0),
+    ("regulator", ("real", 1.0, -3.0, 0.7, 3.0), "unstable: a closed-loop pole at Re = +1 > 0"),
+    ("set_point", (0.0, -3.0, 4.0), AT_0),
+    ("integral", (-2.0, -3.0, 0.0, 1.0, True),
+     "on the stability boundary with integrator: a closed-loop pole at 0"),
+    ("sinusoid", (2.0, 0.0, -3.0, -4.0, False, False), AT_0),
+    ("sinusoid", (2.0, -2.0, -3.0, 0.5, True, False), "unstable: a closed-loop pole at Re = +0.5"),
+    ("actuator", (0.6, "ignore", "u_ss"),
+     "on the stability boundary: a closed-loop pair at ±2.449i"),
+])
+def test_every_explorer_words_its_verdict_the_same_way(stem, call, start):
+    import importlib
+
+    compute = importlib.import_module(f"ctrlnb.explorers.{stem}").compute
+    assert compute(*call)["warning"].startswith(start)
+
+
+def test_bad_calls_are_explained():
+    with pytest.raises(ControlInputError, match="K must have shape"):
+        loop_stability(A2, B2, [[1.0, 2.0, 3.0]])
+    with pytest.raises(ControlInputError, match="grows is text"):
+        loop_stability(A2, B2, [[6.0, 5.0]], grows=3)
