@@ -84,6 +84,25 @@ def computed_torque_law(M, C, N, q, dq, qd, dqd, ddqd, z, Kp, Kd, Ki):
 
     The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
     computed_torque(arm, Kp, Kd, Ki) builds the checked controller.
+
+    Examples
+    --------
+    On the trajectory it is the inverse dynamics M q_d'' + C q_d' + N; 0.1 rad behind it, the
+    law adds M K_P (q_d - q):
+
+    >>> import numpy as np
+    >>> from ctrlnb.arm import TwoLinkArm, computed_torque_law
+    >>> arm, q, dq, ddqd = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
+    >>> M, C, N, gain, z = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2), np.zeros(2)
+    >>> exact = M @ ddqd + C @ dq + N
+    >>> print(np.round(exact, 4))
+    [20.6491  5.2364]
+    >>> on = computed_torque_law(M, C, N, q, dq, q, dq, ddqd, z, gain, gain, gain)
+    >>> bool(np.allclose(on, exact))
+    True
+    >>> behind = computed_torque_law(M, C, N, q, dq, q + [0.1, 0], dq, ddqd, z, gain, gain, gain)
+    >>> bool(np.allclose(behind - exact, M @ gain @ [0.1, 0]))
+    True
     """
     a_q = ddqd + Kd @ (dqd - dq) + Kp @ (qd - q) + Ki @ z
     return M @ a_q + C @ dq + N
@@ -96,6 +115,23 @@ def slotine_li_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kd):
 
     The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
     slotine_li(arm, Lambda, Kd) builds the checked controller.
+
+    Examples
+    --------
+    On the trajectory (e = 0, sigma = 0) it is the inverse dynamics; on symbols, sigma is
+    e' + Lambda e:
+
+    >>> import numpy as np, sympy as sp
+    >>> from ctrlnb.arm import TwoLinkArm, slotine_li_law
+    >>> arm, q, dq, ddqd = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
+    >>> M, C, N, gain = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2)
+    >>> bool(np.allclose(slotine_li_law(M, C, N, q, dq, q, dq, ddqd, gain, gain),
+    ...                  M @ ddqd + C @ dq + N))
+    True
+    >>> q, dq, qd, dqd, ddqd, lam, kd = sp.symbols("q dq q_d dq_d ddq_d lambda k_D")
+    >>> sp.factor(slotine_li_law(sp.Matrix([1]), sp.zeros(1), sp.zeros(1), *(sp.Matrix([v])
+    ...     for v in (q, dq, qd, dqd, ddqd, lam, kd)))[0] - (ddqd - lam * (dq - dqd)))
+    -k_D*(dq - dq_d + lambda*q - lambda*q_d)
     """
     e, de = q - qd, dq - dqd
     dxi, ddxi, sigma = dqd - Lam @ e, ddqd - Lam @ de, de + Lam @ e
@@ -109,6 +145,18 @@ def passivity_based_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kv):
 
     The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
     passivity_based(arm, Lambda, Kv) builds the checked controller.
+
+    Examples
+    --------
+    On the trajectory (e = 0, r = 0) it is the inverse dynamics:
+
+    >>> import numpy as np
+    >>> from ctrlnb.arm import TwoLinkArm, passivity_based_law
+    >>> arm, q, dq, ddqd = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
+    >>> M, C, N, gain = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2)
+    >>> bool(np.allclose(passivity_based_law(M, C, N, q, dq, q, dq, ddqd, gain, gain),
+    ...                  M @ ddqd + C @ dq + N))
+    True
     """
     e, de = q - qd, dq - dqd
     v, a, r = dqd - Lam @ e, ddqd - Lam @ de, de + Lam @ e
