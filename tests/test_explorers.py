@@ -175,3 +175,24 @@ def test_a_fast_actuator_pole_goes_to_the_edge_with_its_value():
         "\N{LEFTWARDS ARROW} -165.25 (off scale)"]
     assert art.ax.get_xlim()[0] > -4
     plt.close("all")
+
+
+def test_the_banner_never_cuts_its_verdict(explorer):
+    """The banner is cut to one line; only where a diverged run stops may be cut, since the plot
+    shows it: 04 with the integrator off at p2 = 1 had lost "the other loop (grey) is unstable
+    too" after it, and 01 at k = 0 the end of its only sentence (banner audit)."""
+    from ctrlnb.widgets import Slider
+
+    cut = []
+    for setting in [{}] + discrete_settings(explorer):
+        for control in explorer.controls:
+            if not isinstance(control, Slider):
+                continue
+            for value in {control.min, control.max, *control.marks}:
+                explorer.set(**setting, **{control.name: value})
+                message, banner = explorer.message, explorer.banner
+                essential = re.sub(r"; diverged, the run stops at t = [^;]*", "", message)
+                if essential not in banner and banner != message:
+                    cut.append((setting, control.name, value, banner))
+            explorer.set(**explorer.defaults)
+    assert not cut, cut

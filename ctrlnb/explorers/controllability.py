@@ -163,8 +163,8 @@ def compute(k: float, T: float) -> dict:
         data.update(energy=float("inf"), q=np.column_stack([nan, nan]), u=nan,
                     peak_u=float("inf"))
         names = ", ".join(format_eigenvalue(z) for z in modes)
-        data["warning"] = (f"k = 0: the carts are not coupled, so no force on cart 1 moves "
-                           f"cart 2 (uncontrollable modes {names}); E_min is infinite")
+        data["warning"] = (f"k = 0 uncouples the carts: no force on cart 1 moves cart 2 "
+                           f"(uncontrollable modes {names}); E_min is infinite")
         data["summary"] = (f"k = {k:.2f}:  sigma_min(M_A) = 0,  E_min = inf\n"
                            "uncontrollable: no input reaches the target")
         return data

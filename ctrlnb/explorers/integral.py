@@ -191,18 +191,21 @@ def compute(p1: float, p2: float, p3: float, d: float, integrator: bool) -> dict
     predicted = (float(proportional_error(K_P, d)[0]) if loop_P.kind == "stable"
                  else float("nan"))
     final = {"integrator": float(x_I[-1] - X_DES), "proportional": float(x_P[-1] - X_DES)}
+    shown_loop, other_loop = (loop_I, loop_P) if integrator else (loop_P, loop_I)
+    other = {"stable": "", "boundary": "on the boundary"}.get(other_loop.kind, "unstable")
+    verdict = shown_loop.verdict
+    # the grey loop's verdict goes before where the run stopped: the banner is cut to one line,
+    # and the plot itself shows where a run ends
+    if verdict and other:
+        verdict += f"; the grey loop is {other} too"
     if integrator:
         x, u, x_other, u_other, poles = x_I, u_I, x_P, u_P, poles_I
-        warning = verdict_first(loop_I.verdict, _run(x_I, msg_I))
+        warning = verdict_first(verdict, _run(x_I, msg_I))
         gains = f"K = [{K_I[0, 0]:.3g}, {K_I[0, 1]:.3g}, {K_I[0, 2]:.3g}]"
     else:
         x, u, x_other, u_other, poles = x_P, u_P, x_I, u_I, poles_P
-        warning = verdict_first(loop_P.verdict, _run(x_P, msg_P))
+        warning = verdict_first(verdict, _run(x_P, msg_P))
         gains = f"K = [{K_P[0, 0]:.3g}, {K_P[0, 1]:.3g}] (p3 unused)"
-    other = (loop_P if integrator else loop_I).kind
-    other = "" if other == "stable" else "unstable" if other == "unstable" else "on the boundary"
-    if warning and other:                      # the grey line of the other loop diverges too
-        warning += f"; the other loop (grey) is {other} too"
     # the limits follow the selected loop, and the grey one only while it is stable: an
     # unstable grey loop would squash the selected one flat, so it may run off the axes
     shown = ((), ()) if other else ((x_other,), (u_other,))
