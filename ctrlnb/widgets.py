@@ -81,6 +81,7 @@ import keyword
 import math
 import numbers
 import os
+import re
 import statistics
 import time
 import warnings
@@ -106,6 +107,7 @@ __all__ = [
     "sweep",
     "discrete_settings",
     "layout_problems",
+    "spoken_label",
     "slider_moves",
     "time_redraw",
     "handout_mode",
@@ -1241,7 +1243,7 @@ class Explorer:
         saved = dict(self._values)
         dpi = self.handout_dpi if dpi is None else positive_scalar(dpi, "dpi")
         try:
-            return self._handout_contexts(self.handout_values(frames), dpi, {})
+            return self._handout_contexts(self.handout_values(frames), dpi, _Frames())
         finally:
             self._apply(saved)
 
@@ -1282,13 +1284,15 @@ class Explorer:
         """
         saved = dict(self._values)
         try:
-            plan = self._handout_plan(frames, dpi, max_bytes, {})
+            cache = _Frames()
+            plan = self._handout_plan(frames, dpi, max_bytes, cache)
             frame = len(plan.frame(self.defaults))
             pictures = {plan.frame(vals) for vals in plan.states.values()}
         finally:
             self._apply(saved)
         return {"frames": len(pictures), "frame_bytes": frame,
-                "bytes": _html_bytes(pictures, len(plan.states), len(self.controls)),
+                "bytes": _html_bytes(pictures, len(plan.states), len(self.controls),
+                                     cache.messages),
                 "frames_per_slider": plan.frames_per_slider, "settings": plan.settings,
                 "of": plan.of, "contexts": plan.contexts}
 
@@ -1314,7 +1318,10 @@ class Explorer:
 
         A slider that changes nothing in the current setting (``zeta`` while the poles are
         given as two real numbers) is not drawn there: moving it shows the setting where it
-        acts (:meth:`handout_contexts`). Identical pictures are stored once. The note under
+        acts (:meth:`handout_contexts`). Identical pictures are stored once (the script shows
+        the first, so the image starts as one blank pixel). For screen readers, a slider's value
+        is its ``aria-valuetext`` and its name the label without TeX (:func:`spoken_label`);
+        the image's text alternative lists the controls' values and the banner. The note under
         the controls says which of these the page does. Nothing is loaded: no http(s) URL,
         no require.js, no widget manager.
 
@@ -1338,16 +1345,20 @@ class Explorer:
             distinct frames, ``data-ctrlnb-per-slider`` the frames per slider used and
             ``data-ctrlnb-settings`` ``"kept/all"``, the settings of the toggles and choices
             (the defaults' included) in which the sliders' frames were drawn. The JSON payload
-            has ``frames`` (base64 PNGs), ``states`` (``"p0,p1,..."``, the controls'
-            positions, to the index of its frame) and ``controls``: per control its ``kind``,
-            ``labels``, ``default`` position, ``frames`` (its frames with the other controls
+            has ``frames`` (base64 PNGs), ``banners`` (each frame's banner text, "" for none:
+            the image's text alternative and a status region read it out), ``states``
+            (``"p0,p1,..."``, the controls' positions, to the index of its frame) and
+            ``controls``: per control its ``kind``, ``labels``, ``spoken`` (the label without
+            TeX), ``default`` position, ``frames`` (its frames with the other controls
             at their defaults, a slider's in its context) and ``context`` (``{name:
             position}`` of the toggles and choices it is shown with where it changes nothing;
             ``{}``: the defaults).
         """
         saved = dict(self._values)
         try:
-            return self._build_html(self._handout_plan(frames, dpi, max_bytes, {}))
+            frames_cache = _Frames()
+            plan = self._handout_plan(frames, dpi, max_bytes, frames_cache)
+            return self._build_html(plan, frames_cache.messages)
         finally:
             self._apply(saved)
 
@@ -1381,11 +1392,13 @@ class Explorer:
     def _frame_key(controls, vals: Mapping) -> tuple:
         return tuple(repr(vals[c.name]) for c in controls)
 
-    def _cached_frame(self, vals: Mapping, dpi: float, cache: dict) -> str:
-        """:meth:`_frame_b64` of ``vals``, rendered once per ``cache``."""
+    def _cached_frame(self, vals: Mapping, dpi: float, cache: _Frames) -> str:
+        """:meth:`_frame_b64` of ``vals``, rendered once per ``cache``, which also keeps each
+        picture's banner text (the offline page gives it to screen readers)."""
         key = self._frame_key(self.controls, vals)
         if key not in cache:
             cache[key] = self._frame_b64(vals, dpi)
+            cache.messages[cache[key]] = self.message
         return cache[key]
 
     def _discrete_settings(self) -> list[dict]:
@@ -1400,7 +1413,7 @@ class Explorer:
                     combos.append({c.name: v for c, v in zip(changed, combo, strict=True)})
         return combos
 
-    def _handout_contexts(self, values: Mapping, dpi: float, cache: dict) -> dict:
+    def _handout_contexts(self, values: Mapping, dpi: float, cache: _Frames) -> dict:
         """The work of :meth:`handout_contexts`; frames rendered go into ``cache``."""
         defaults = self.defaults
         contexts: dict = {}
@@ -1471,7 +1484,7 @@ class Explorer:
         return states, left
 
     def _handout_plan(self, frames: int | None, dpi: float | None, max_bytes: int,
-                      cache: dict) -> _HandoutPlan:
+                      cache: _Frames) -> _HandoutPlan:
         """Which combinations of the controls the offline control draws (see :meth:`to_html`).
 
         Every size compared with ``max_bytes`` is that of the rendered frames (distinct
@@ -1488,7 +1501,7 @@ class Explorer:
 
         def size(states: Mapping) -> int:
             return _html_bytes({frame(v) for v in states.values()}, len(states),
-                               len(self.controls))
+                               len(self.controls), cache.messages)
 
         frame_bytes = len(frame(self.defaults))
         settings = self._discrete_settings()
@@ -1555,7 +1568,8 @@ class Explorer:
             return int(bool(value))
         return control._index(value)
 
-    def _build_html(self, plan: _HandoutPlan) -> str:
+    def _build_html(self, plan: _HandoutPlan, messages: Mapping[str, str]) -> str:
+        """The offline control's HTML; ``messages`` maps a picture to its banner text."""
         values, contexts = plan.values, plan.contexts
         defaults = self.defaults
         frames: list[str] = []
@@ -1584,6 +1598,7 @@ class Explorer:
             kind = ("slider" if isinstance(c, Slider) else
                     "toggle" if isinstance(c, Toggle) else "choice")
             specs.append({"name": c.name, "kind": kind, "labels": [c.label(v) for v in vals],
+                          "spoken": spoken_label(c.description or c.name),
                           "frames": [frame_for({**base, c.name: v}) for v in vals],
                           "default": self._offline_position(c, values, c.value),
                           "context": context})
@@ -1593,12 +1608,16 @@ class Explorer:
         for c, spec in zip(self.controls, specs, strict=True):
             name = html.escape(c.name)
             desc = html.escape(c.description or c.name)
+            # the visible label is typeset by MathJax; a screen reader gets it without TeX
             common = (f'class="ctrlnb-offline-control" data-ctrlnb-control="{name}" '
-                      f'aria-label="{desc}" autocomplete="off"')
+                      f'aria-label="{html.escape(spoken_label(c.description or c.name))}" '
+                      'autocomplete="off"')
             if isinstance(c, Slider):
+                shown = html.escape(spec["labels"][spec["default"]])
+                # the value is read out from aria-valuetext; the <output> is for the eye only
                 field = (f'<input type="range" {common} min="0" max="{len(spec["frames"]) - 1}" '
-                         f'step="1" value="{spec["default"]}">'
-                         f'<output>{html.escape(spec["labels"][spec["default"]])}</output>')
+                         f'step="1" value="{spec["default"]}" aria-valuetext="{shown}">'
+                         f'<output aria-hidden="true">{shown}</output>')
             elif isinstance(c, Toggle):
                 checked = " checked" if c.value else ""
                 field = f'<input type="checkbox" {common}{checked}>'
@@ -1610,8 +1629,11 @@ class Explorer:
             rows.append(f'<label style="display:contents"><span>{desc}</span>'
                         f"<span>{field}</span></label>")
         note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls))
-        payload = json.dumps({"frames": frames, "states": states, "controls": specs},
-                             separators=(",", ":"))
+        banners = [messages.get(picture, "") for picture in frames]
+        alt = _frame_alt([(spec["spoken"], spec["labels"][spec["default"]]) for spec in specs],
+                         banners[default_frame])
+        payload = json.dumps({"frames": frames, "banners": banners, "states": states,
+                              "controls": specs}, separators=(",", ":"))
         payload = payload.replace("</", "<\\/")
         return (
             f'<div id="{root_id}" class="ctrlnb-offline-explorer" '
@@ -1623,8 +1645,12 @@ class Explorer:
             f'align-items:center">{"".join(rows)}</div>'
             f'<div style="font-size:smaller;color:#555;margin-top:8px">'
             f"{html.escape(note)}</div></div>"
-            f'<img class="ctrlnb-offline-image" alt="explorer figure" '
-            f'src="data:image/png;base64,{frames[default_frame]}">'
+            # the script below shows the first frame: the picture is not stored twice
+            f'<img class="ctrlnb-offline-image" alt="{html.escape(alt)}" src="{_BLANK_GIF}">'
+            # what the banner says, for a screen reader: announced when it changes
+            f'<div class="ctrlnb-offline-status" role="status" style="position:absolute;'
+            f'width:1px;height:1px;overflow:hidden;clip:rect(0 0 0 0);white-space:nowrap">'
+            f"{html.escape(banners[default_frame])}</div>"
             f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
             f"<script>{_OFFLINE_JS.replace('ROOT_ID', root_id)}</script></div>"
         )
@@ -1645,10 +1671,67 @@ class _HandoutPlan:
     left_out: bool  # a slider is not drawn in some setting: moved there, it shows another
 
 
-def _html_bytes(pictures: set, states: int, controls: int) -> int:
+def _html_bytes(pictures: set, states: int, controls: int, messages: Mapping[str, str]) -> int:
     """Size of an offline control with these distinct base64 ``pictures`` and ``states``
-    combinations: the pictures, the states' keys, the controls, the script."""
-    return sum(len(p) + 3 for p in pictures) + states * (2 * controls + 6) + 7000
+    combinations: the pictures and their banners' text (``messages``), the states' keys, the
+    controls, the script."""
+    banners = sum(len(json.dumps(messages.get(p, ""))) + 1 for p in pictures)
+    return sum(len(p) + 3 for p in pictures) + banners + states * (2 * controls + 6) + 7000
+
+
+#: The offline image's source until its script shows the first frame: one transparent pixel.
+_BLANK_GIF = "data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAEAAAIBRAA7"
+
+
+class _Frames(dict):
+    """The rendered frames of one offline control (frame key -> picture), and each picture's
+    banner text (``messages``)."""
+
+    def __init__(self):
+        super().__init__()
+        self.messages: dict[str, str] = {}
+
+
+def _frame_alt(settings: Sequence[tuple[str, str]], banner: str) -> str:
+    """The offline image's text alternative: the controls' settings, then the banner's text
+    (the offline JavaScript writes the same for every frame it shows).
+
+    Examples
+    --------
+    >>> _frame_alt([("pole p1", "-2.0"), ("integrator on", "off")], "")
+    'Explorer figure at pole p1 = -2.0, integrator on = off.'
+    """
+    text = "Explorer figure at " + ", ".join(f"{name} = {value}" for name, value in settings)
+    return f"{text}. {banner}" if banner else f"{text}."
+
+
+@explains_bad_calls
+def spoken_label(text: str) -> str:
+    r"""A control's label without TeX, as a screen reader should say it.
+
+    The page typesets ``$...$`` in the visible label; an ``aria-label`` is read as written,
+    dollar signs and backslashes included. A subscript of digits joins its letter ("p1"),
+    any other is a separate word ("x des", "omega n").
+
+    Examples
+    --------
+    >>> from ctrlnb.widgets import spoken_label
+    >>> spoken_label("pole $p_1$"), spoken_label(r"$\omega_n$"), spoken_label("$x_{des}$")
+    ('pole p1', 'omega n', 'x des')
+    >>> spoken_label(r"$\Lambda$ (Slotine-Li)"), spoken_label("unmodelled payload (% of $m_2$)")
+    ('Lambda (Slotine-Li)', 'unmodelled payload (% of m2)')
+    """
+    if not isinstance(text, str):
+        raise ControlInputError(f"spoken_label takes a label's text; got {text!r:.40}.")
+
+    def math(match: re.Match) -> str:
+        tex = re.sub(r"\\([A-Za-z]+)\s*", r"\1 ", match[1])           # \omega -> omega
+        tex = re.sub(r"\s*_\{?(\d+)\}?", r"\1", tex)                   # p_1 -> p1
+        tex = re.sub(r"\s*_\{([^}]*)\}|\s*_(\w)", lambda m: " " + (m[1] or m[2]), tex)
+        tex = re.sub(r"\\[,;:! ]|[{}\\^]", " ", tex)                   # spacing, braces
+        return " ".join(tex.split())
+
+    return " ".join(re.sub(r"\$([^$]*)\$", math, text).split())
 
 
 def _offline_note(plan: _HandoutPlan, sliders: int) -> str:
@@ -1684,9 +1767,11 @@ _OFFLINE_JS = """(function () {
     if (el.type === "checkbox") { return el.checked ? 1 : 0; }
     return parseInt(el.value, 10);
   }
+  var status = root.querySelector(".ctrlnb-offline-status");
   function place(el, c, pos) {
     if (el.type === "checkbox") { el.checked = pos === 1; }
     else { el.value = String(pos); }
+    if (el.type === "range") { el.setAttribute("aria-valuetext", c.labels[pos]); }
     var out = el.parentNode.querySelector("output");
     if (out) { out.textContent = c.labels[pos]; }
   }
@@ -1722,6 +1807,12 @@ _OFFLINE_JS = """(function () {
     shown = state;
     for (var m = 0; m < inputs.length; m++) { place(inputs[m], controls[m], shown[m]); }
     img.src = "data:image/png;base64," + spec.frames[frame];
+    // the same text as the page's first image (_frame_alt), and the banner for a screen reader
+    var banner = spec.banners[frame];
+    img.alt = "Explorer figure at " + controls.map(function (c, m) {
+      return c.spoken + " = " + c.labels[shown[m]];
+    }).join(", ") + "." + (banner ? " " + banner : "");
+    if (status.textContent !== banner) { status.textContent = banner; }
   }
   // a reloaded page may keep the positions the reader left: show them if they were drawn
   var restored = Array.prototype.map.call(inputs, position);

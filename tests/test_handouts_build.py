@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import base64
 import re
 from concurrent.futures import ThreadPoolExecutor
 
@@ -451,3 +452,38 @@ def test_build_refuses_targets_it_must_not_replace(tmp_path):
         with pytest.raises(HandoutBuildError, match=match):
             build_handouts(tmp_path / "out", notebooks, **kwargs)
     assert not any(p.name.startswith(".out.new-") for p in tmp_path.iterdir())
+
+
+def test_pages_keep_keyboard_and_screen_reader_users_in_mind(tmp_path):
+    """Accessibility review: a figure says what it is (nbconvert's alt had been "No description
+    has been provided for this image"), Markdown and images are not Tab stops (hundreds stood
+    before the explorer's controls), printed text keeps its stop (it may scroll), and MathJax
+    leaves formulas out of the tab order and gives screen readers their MathML."""
+    png = base64.b64encode(b"\x89PNG\r\n\x1a\n" + b"\0" * 16).decode()
+    nb = notebook("# 03 · Set point\n\n## The lecture's example $x_{des} = 4$",
+                  ("code", "fig"), ("code", "print(K)"))
+    nb.cells[1].outputs = [v4.new_output("display_data", data={
+        "image/png": png, "text/plain": "<Figure size 900x500 with 2 Axes>"})]
+    nb.cells[2].outputs = [v4.new_output("stream", name="stdout", text="[[3. 3.]]\n")]
+    prepare_notebook(nb, set())
+    page = export_page(nb, tmp_path, "03-set-point-error")
+    assert "alt=\"Figure with 2 panels, in the section 'The lecture's example x des = 4'\"" in page
+    assert "No description has been provided" not in page
+    stops = re.findall(r'<div\b[^>]*tabindex="0"[^>]*>', page)
+    assert len(stops) == 1 and "jp-OutputArea-output" in stops[0]        # the printed K
+    assert "assistiveMML: true, inTabOrder: false" in page
+    # an author's own text alternative wins
+    nb = notebook(("code", "fig"))
+    nb.cells[0].metadata["alt"] = "x1 rises to 2, half of x_des"
+    nb.cells[0].outputs = [v4.new_output("display_data", data={"image/png": png})]
+    prepare_notebook(nb, set())
+    assert 'alt="x1 rises to 2, half of x_des"' in export_page(nb, tmp_path, "x")
+
+
+def test_the_animation_slider_gets_a_name():
+    page = ('<img alt="No description has been provided for this image" id="_anim_img1f"/>'
+            '<input id="_anim_slider" type="range" class="anim-slider" name="points" min="0">'
+            '<input type="range" aria-label="mine" class="anim-slider">')
+    offline = make_offline(page)
+    assert offline.count('aria-label="animation frame"') == 1 and 'aria-label="mine"' in offline
+    assert '<img alt="Animation: the buttons below play it' in offline

@@ -68,10 +68,10 @@ def make_explorer(counter: Counter | None = None, **kwargs) -> Explorer:
         update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"],
                         title=data["title"])
 
-    controls = [Slider("pole", -3.0, 1.0, -1.0, step=0.5),
-                Slider("gain", 1, 5, 2),
-                Toggle("damped", False),
-                Choice("shape", ["exp", "cos"])]
+    controls = kwargs.pop("controls", None) or [Slider("pole", -3.0, 1.0, -1.0, step=0.5),
+                                                Slider("gain", 1, 5, 2),
+                                                Toggle("damped", False),
+                                                Choice("shape", ["exp", "cos"])]
     kwargs.setdefault("figsize", (4, 2.5))
     kwargs.setdefault("dpi", 40)
     kwargs.setdefault("handout_dpi", 30)
@@ -995,3 +995,41 @@ def test_layout_problems_sees_only_the_ticks_in_view_and_2d_axes():
     fig3.add_subplot(projection="3d")
     assert layout_problems(fig3) == []
     plt.close("all")
+
+
+def test_offline_control_speaks_to_screen_readers():
+    """Accessibility review of the handouts: a slider's value is read from aria-valuetext (it
+    had announced the frame number), its name has no TeX, the <output> beside it is for the
+    eye only, and each frame's banner text is in the payload for the image's text and a
+    status region (a warning had been pixels only)."""
+    ex = make_explorer(controls=[Slider("pole", -3.0, 1.0, -1.0, step=0.5,
+                                        description="pole $p_1$"), Slider("gain", 1, 5, 2),
+                                 Toggle("damped", False), Choice("shape", ["exp", "cos"])])
+    page = ex.to_html(frames=3)
+    data = _payload(page)
+    assert 'aria-label="pole p1"' in page and "$p_1$</span>" in page    # shown typeset
+    assert re.search(r'type="range"[^>]*aria-valuetext="-1\.0"', page)
+    assert '<output aria-hidden="true">-1.0</output>' in page
+    assert [spec["spoken"] for spec in data["controls"]] == ["pole p1", "gain", "damped", "shape"]
+    # the banner of each frame: "" where there is none, the warning where the pole is unstable
+    assert len(data["banners"]) == len(data["frames"])
+    pole = data["controls"][0]
+    banners = [data["banners"][i] for i in pole["frames"]]
+    assert banners[0] == "" and banners[-1] == "Warning: unstable: closed-loop pole at +1"
+    alt = re.search(r'<img class="ctrlnb-offline-image" alt="([^"]*)"', page)[1]
+    assert alt == "Explorer figure at pole p1 = -1.0, gain = 2, damped = off, shape = exp."
+    assert 'role="status"' in page
+    # the picture is in the payload once, the script shows it: the image starts blank
+    assert 'src="data:image/gif;base64,' in page and page.count(data["frames"][0]) == 1
+
+
+@pytest.mark.parametrize("label, spoken", [
+    ("pole $p_1$", "pole p1"), (r"$\omega$ (rad/s)", "omega (rad/s)"),
+    (r"$K_D$ / $K_v$", "K D / K v"), ("set point $x_{des}$", "set point x des"),
+    (r"limit |u| $\leq$ 10", "limit |u| leq 10"), ("no maths", "no maths"),
+    (r"$\dot q_{12}$", "dot q12"),
+])
+def test_spoken_label(label, spoken):
+    from ctrlnb.widgets import spoken_label
+
+    assert spoken_label(label) == spoken

@@ -628,13 +628,21 @@ def prepare_notebook(nb: nbformat.NotebookNode, pages: Iterable[str],
     Drops the saved widget state (it would make nbconvert load the CDN widget manager),
     anchors the errata, rewrites the navigation links of every Markdown cell and tells the
     reader of a "Try this" section what the offline sliders cannot do (:data:`TRY_OFFLINE`).
+    Each figure gets a text alternative (:func:`figure_alt`).
     """
     nb.metadata.pop("widgets", None)
     errata = add_erratum_anchors(nb)
     pages = set(pages)
     missing: dict[str, int] = {}
+    heading = ""
     for cell in nb.cells:
+        if cell.cell_type == "code":
+            for output in cell.get("outputs", []):
+                if "image/png" in output.get("data", {}):
+                    meta = output.setdefault("metadata", {}).setdefault("image/png", {})
+                    meta.setdefault("alt", figure_alt(cell, heading, output))
         if cell.cell_type == "markdown":
+            heading = _last_heading(cell.source) or heading
             if _TRY_THIS.match(cell.source):
                 head, _, rest = cell.source.partition("\n")
                 cell.source = f"{head}\n\n{TRY_OFFLINE}\n{rest}"
@@ -646,6 +654,49 @@ def prepare_notebook(nb: nbformat.NotebookNode, pages: Iterable[str],
             times = f" ({count} links)" if count > 1 else ""
             warn(f"link to {target!r} has no handout page{times}")
     return errata
+
+
+_AXES = re.compile(r"with (\d+) Axes")
+
+
+def _last_heading(markdown: str) -> str:
+    """The text of a Markdown cell's last heading, without markup ("" if it has none)."""
+    from ..widgets import spoken_label
+
+    found = [m["text"] for line in markdown.splitlines() if (m := _HEADING.match(line))]
+    if not found:
+        return ""
+    text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", found[-1])       # [text](link) -> text
+    return spoken_label(re.sub(r"<[^>]+>|[*`]", "", text))
+
+
+def figure_alt(cell, heading: str, output=None) -> str:
+    """A figure's text alternative on a handout page.
+
+    The code cell's ``metadata["alt"]``, if its author wrote one; otherwise the section it is
+    in and its number of panels, which tells a screen reader what the figure is for (the
+    figure itself says what it shows in its title).
+
+    Examples
+    --------
+    >>> import nbformat
+    >>> from ctrlnb.handouts.build import figure_alt
+    >>> cell = nbformat.v4.new_code_cell("plot_response(res)")
+    >>> out = {"data": {"text/plain": "<Figure size 900x500 with 2 Axes>"}}
+    >>> figure_alt(cell, "The lecture's example", out)
+    "Figure with 2 panels, in the section 'The lecture's example'"
+    >>> cell.metadata["alt"] = "x1 and x2 decaying to 0; u starts at -6"
+    >>> figure_alt(cell, "The lecture's example", out)
+    'x1 and x2 decaying to 0; u starts at -6'
+    """
+    own = cell.get("metadata", {}).get("alt")
+    if isinstance(own, str) and own.strip():
+        return own.strip()
+    plain = str((output or {}).get("data", {}).get("text/plain", ""))
+    axes = _AXES.search(plain)
+    panels = int(axes[1]) if axes else 0
+    what = "Figure" if panels < 2 else f"Figure with {panels} panels"
+    return f"{what}, in the section '{heading}'" if heading else what
 
 
 def export_page(nb: nbformat.NotebookNode, workdir: str | Path, name: str,
@@ -677,7 +728,42 @@ def export_page(nb: nbformat.NotebookNode, workdir: str | Path, name: str,
     )
     resources = {"metadata": {"path": str(workdir), "name": name}}
     body, _ = exporter.from_notebook_node(nb, resources=resources)
-    return make_offline(inline_local_images(body, workdir))
+    return make_offline(inline_local_images(drop_idle_tab_stops(body), workdir))
+
+
+#: nbconvert makes every cell's input and every output a Tab stop (tabindex="0"), so that a
+#: scrolling one can be scrolled from the keyboard; on a handout they stood, hundreds of them,
+#: between a keyboard user and the explorer's controls
+_IDLE_TAB_STOP = re.compile(
+    r'(<div\b[^>]*\bclass="[^"]*\bjp-(?:Cell-inputWrapper|OutputArea-output)\b[^"]*"[^>]*?)'
+    r'\s+tabindex="0"')
+_SCROLLS = ("<pre", "<table")
+
+
+def drop_idle_tab_stops(page: str) -> str:
+    """Remove nbconvert's ``tabindex="0"`` from inputs and outputs that have nothing to scroll.
+
+    Kept on an output that holds text or a table (printed arrays may be wider than a phone);
+    an image, Markdown or an offline explorer (whose controls are Tab stops of their own) is
+    not one.
+
+    Examples
+    --------
+    >>> from ctrlnb.handouts.build import drop_idle_tab_stops
+    >>> drop_idle_tab_stops('<div class="jp-Cell-inputWrapper" tabindex="0"><p>text</p></div>')
+    '<div class="jp-Cell-inputWrapper"><p>text</p></div>'
+    >>> drop_idle_tab_stops('<div class="jp-OutputArea-output" tabindex="0"><pre>[1 2]</pre></div>')
+    '<div class="jp-OutputArea-output" tabindex="0"><pre>[1 2]</pre></div>'
+    """
+    out, last = [], 0
+    for match in _IDLE_TAB_STOP.finditer(page):
+        content = page[match.end():match.end() + 400]
+        head = content.split("</div>", 1)[0]
+        keep = "jp-OutputArea-output" in match[1] and any(tag in head for tag in _SCROLLS)
+        out.append(page[last:match.end()] if keep else page[last:match.start()] + match[1])
+        last = match.end()
+    out.append(page[last:])
+    return "".join(out)
 
 
 _IMG_SRC = re.compile(r"(?P<pre><img\b[^>]*?\bsrc\s*=\s*(?P<q>[\"']))(?P<src>[^\"']+)(?P=q)",
@@ -749,7 +835,16 @@ def make_offline(page: str) -> str:
     page, removed = _FONT_AWESOME_LINK.subn("", page)
     if removed and "</head>" in page:
         page = page.replace("</head>", _ANIMATION_CSS + "</head>", 1)
-    return page
+    # its frame slider has no label a screen reader could read, its image nbconvert's "no
+    # description"
+    page = _ANIMATION_SLIDER.sub(r'\g<0> aria-label="animation frame"', page)
+    return _ANIMATION_IMAGE.sub(r'\g<pre>alt="Animation: the buttons below play it, the slider '
+                                r'picks a frame"', page)
+
+
+_ANIMATION_SLIDER = re.compile(r'<input\b(?=[^>]*\bclass="anim-slider")(?![^>]*\baria-label)')
+_ANIMATION_IMAGE = re.compile(r'(?P<pre><img\b[^>]*?)alt="No description has been provided for '
+                              r'this image"(?=[^>]*\bid="_anim_img)')
 
 
 _REMOTE = re.compile(

@@ -75,10 +75,60 @@ def check_offline_page(opened) -> None:
                 f"other controls at their defaults)")
             assert all(src.startswith("data:image/png;base64,") for src in seen)
     check_offline_states(page)
+    check_accessible(page)
     # nothing left the file system, nothing failed to load, nothing complained
     assert opened.blocked == [], f"requests that left the file: {opened.blocked}"
     assert opened.failed == [], f"resources that failed to load: {opened.failed}"
     assert opened.errors == [], f"console errors: {opened.errors}"
+
+
+#: Tab stops a keyboard user may pass before an explorer's first control: the navigation and
+#: the text's links and printed outputs, not every formula and cell (01 had had 358).
+TAB_STOPS_BEFORE_CONTROLS = 60
+
+
+def check_accessible(page) -> None:
+    """The accessibility review's findings stay fixed: formulas are not Tab stops and carry
+    MathML for screen readers; images have a real text alternative; an offline slider's value
+    and banner are read out as shown."""
+    state = page.evaluate("""() => {
+        const focusable = Array.from(document.querySelectorAll(
+            'a[href], input, select, button, textarea, [tabindex]'))
+            .filter(e => e.tabIndex >= 0 && !e.disabled);
+        const first = focusable.findIndex(e => e.classList.contains('ctrlnb-offline-control'));
+        return {
+            before: first,
+            math: document.querySelectorAll('.MathJax, .MathJax_Display').length,
+            mathml: document.querySelectorAll('.MJX_Assistive_MathML').length,
+            mathStops: document.querySelectorAll('.MathJax[tabindex="0"]').length,
+            noAlt: Array.from(document.images).filter(i => !i.alt
+                || i.alt.startsWith('No description')).map(i => i.src.slice(0, 40)),
+            sliders: Array.from(document.querySelectorAll(
+                '.ctrlnb-offline-explorer input[type=range]')).map(el => [
+                    el.getAttribute('aria-valuetext'),
+                    el.parentNode.querySelector('output').textContent,
+                    (el.getAttribute('aria-label') || '').includes('$')]),
+            explorers: Array.from(document.querySelectorAll('.ctrlnb-offline-explorer')).map(
+                root => {
+                    const spec = JSON.parse(
+                        root.querySelector('script.ctrlnb-offline-frames').textContent);
+                    const img = root.querySelector('img.ctrlnb-offline-image');
+                    const frame = spec.frames.findIndex(
+                        f => img.src === 'data:image/png;base64,' + f);
+                    return [img.alt, spec.banners[frame],
+                            root.querySelector('[role=status]').textContent];
+                }),
+        };
+    }""")
+    assert state["before"] <= TAB_STOPS_BEFORE_CONTROLS, state["before"]
+    assert state["mathStops"] == 0
+    assert state["math"] == 0 or state["mathml"] > 0, "no MathML for screen readers"
+    assert state["noAlt"] == [], state["noAlt"]
+    for valuetext, shown, tex in state["sliders"]:
+        assert valuetext == shown and not tex, (valuetext, shown, tex)
+    for alt, banner, status in state["explorers"]:
+        assert alt.startswith("Explorer figure at ") and alt.endswith(banner), alt
+        assert status == banner, (status, banner)
 
 
 # A seeded random walk over an offline explorer's controls, in the page itself. After each move
@@ -284,6 +334,25 @@ def test_course_index_is_no_wider_than_the_window(course_handouts, open_offline)
     check_offline_page(opened)
     wide = opened.page.evaluate("[document.documentElement.scrollWidth, window.innerWidth]")
     assert wide[0] <= wide[1], wide
+
+
+def test_course_index_errata_stack_on_a_phone(course_handouts, open_offline):
+    # at 640 px the five columns were 909 px wide: the correction was off screen (review)
+    opened = open_offline(course_handouts.target / "index.html")
+    opened.page.set_viewport_size({"width": 400, "height": 800})
+    opened.page.wait_for_timeout(500)
+    cells = opened.page.evaluate("""() => Array.from(
+        document.querySelectorAll('table.ctrlnb-errata td')).map(td => {
+            const box = td.getBoundingClientRect();
+            return [box.left, box.right, getComputedStyle(td).display, td.dataset.label];
+        })""")
+    assert cells, "no errata in the index"
+    width = opened.page.evaluate("window.innerWidth")
+    off = [c for c in cells if c[0] < 0 or c[1] > width]
+    assert off == [], off[:3]
+    assert {c[2] for c in cells} == {"block"}                      # one labelled row each
+    assert {c[3] for c in cells} == {"Erratum", "What", "The notes say", "Correction",
+                                     "Shown in"}
 
 
 def test_course_pages_under_limit(course_handouts):
