@@ -474,7 +474,7 @@ def test_pages_keep_keyboard_and_screen_reader_users_in_mind(tmp_path):
     assert "assistiveMML: true, inTabOrder: false" in page
     # an author's own text alternative wins
     nb = notebook(("code", "fig"))
-    nb.cells[0].metadata["alt"] = "x1 rises to 2, half of x_des"
+    nb.cells[0].metadata["ctrlnb"] = {"alt": "x1 rises to 2, half of x_des"}
     nb.cells[0].outputs = [v4.new_output("display_data", data={"image/png": png})]
     prepare_notebook(nb, set())
     assert 'alt="x1 rises to 2, half of x_des"' in export_page(nb, tmp_path, "x")

@@ -673,7 +673,8 @@ def _last_heading(markdown: str) -> str:
 def figure_alt(cell, heading: str, output=None) -> str:
     """A figure's text alternative on a handout page.
 
-    The code cell's ``metadata["alt"]``, if its author wrote one; otherwise the section it is
+    The code cell's ``metadata["ctrlnb"]["alt"]``, if its author wrote one (the notebook's own
+    metadata keeps ctrlnb's keys under ``"ctrlnb"`` too); otherwise the section it is
     in and its number of panels, which tells a screen reader what the figure is for (the
     figure itself says what it shows in its title).
 
@@ -685,11 +686,11 @@ def figure_alt(cell, heading: str, output=None) -> str:
     >>> out = {"data": {"text/plain": "<Figure size 900x500 with 2 Axes>"}}
     >>> figure_alt(cell, "The lecture's example", out)
     "Figure with 2 panels, in the section 'The lecture's example'"
-    >>> cell.metadata["alt"] = "x1 and x2 decaying to 0; u starts at -6"
+    >>> cell.metadata["ctrlnb"] = {"alt": "x1 and x2 decaying to 0; u starts at -6"}
     >>> figure_alt(cell, "The lecture's example", out)
     'x1 and x2 decaying to 0; u starts at -6'
     """
-    own = cell.get("metadata", {}).get("alt")
+    own = cell.get("metadata", {}).get("ctrlnb", {}).get("alt")
     if isinstance(own, str) and own.strip():
         return own.strip()
     plain = str((output or {}).get("data", {}).get("text/plain", ""))

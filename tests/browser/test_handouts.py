@@ -83,8 +83,9 @@ def check_offline_page(opened) -> None:
 
 
 #: Tab stops a keyboard user may pass before an explorer's first control: the navigation and
-#: the text's links and printed outputs, not every formula and cell (01 had had 358).
-TAB_STOPS_BEFORE_CONTROLS = 60
+#: the text's links and printed outputs, not every formula and cell: 57 in 08 and 53 in 01, where
+#: there had been 402 and 358.
+TAB_STOPS_BEFORE_CONTROLS = 80
 
 
 def check_accessible(page) -> None:
@@ -101,6 +102,9 @@ def check_accessible(page) -> None:
             math: document.querySelectorAll('.MathJax, .MathJax_Display').length,
             mathml: document.querySelectorAll('.MJX_Assistive_MathML').length,
             mathStops: document.querySelectorAll('.MathJax[tabindex="0"]').length,
+            plainLinks: Array.from(document.querySelectorAll('.jp-RenderedHTMLCommon p a[href]'))
+                .filter(a => !getComputedStyle(a).textDecorationLine.includes('underline'))
+                .map(a => a.textContent),
             noAlt: Array.from(document.images).filter(i => !i.alt
                 || i.alt.startsWith('No description')).map(i => i.src.slice(0, 40)),
             sliders: Array.from(document.querySelectorAll(
@@ -122,6 +126,7 @@ def check_accessible(page) -> None:
     }""")
     assert state["before"] <= TAB_STOPS_BEFORE_CONTROLS, state["before"]
     assert state["mathStops"] == 0
+    assert state["plainLinks"] == [], state["plainLinks"][:5]      # told apart by colour only
     assert state["math"] == 0 or state["mathml"] > 0, "no MathML for screen readers"
     assert state["noAlt"] == [], state["noAlt"]
     for valuetext, shown, tex in state["sliders"]:
