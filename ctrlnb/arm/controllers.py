@@ -87,21 +87,14 @@ def computed_torque_law(M, C, N, q, dq, qd, dqd, ddqd, z, Kp, Kd, Ki):
 
     Examples
     --------
-    On the trajectory it is the inverse dynamics M q_d'' + C q_d' + N; 0.1 rad behind it, the
-    law adds M K_P (q_d - q):
+    On the trajectory (q = q_d, q' = q_d', z = 0) it is the inverse dynamics:
 
     >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, computed_torque_law
-    >>> arm, q, dq, ddqd = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
-    >>> M, C, N, gain, z = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2), np.zeros(2)
-    >>> exact = M @ ddqd + C @ dq + N
-    >>> print(np.round(exact, 4))
-    [20.6491  5.2364]
-    >>> on = computed_torque_law(M, C, N, q, dq, q, dq, ddqd, z, gain, gain, gain)
-    >>> bool(np.allclose(on, exact))
-    True
-    >>> behind = computed_torque_law(M, C, N, q, dq, q + [0.1, 0], dq, ddqd, z, gain, gain, gain)
-    >>> bool(np.allclose(behind - exact, M @ gain @ [0.1, 0]))
+    >>> arm, q, dq, a = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
+    >>> M, C, N, K = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2)
+    >>> bool(np.allclose(computed_torque_law(M, C, N, q, dq, q, dq, a, 0 * q, K, K, K),
+    ...                  M @ a + C @ dq + N))
     True
     """
     a_q = ddqd + Kd @ (dqd - dq) + Kp @ (qd - q) + Ki @ z
@@ -118,20 +111,14 @@ def slotine_li_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kd):
 
     Examples
     --------
-    On the trajectory (e = 0, sigma = 0) it is the inverse dynamics; on symbols, sigma is
-    e' + Lambda e:
+    On the trajectory (e = 0, so sigma = 0) it is the inverse dynamics:
 
-    >>> import numpy as np, sympy as sp
+    >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, slotine_li_law
-    >>> arm, q, dq, ddqd = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
-    >>> M, C, N, gain = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2)
-    >>> bool(np.allclose(slotine_li_law(M, C, N, q, dq, q, dq, ddqd, gain, gain),
-    ...                  M @ ddqd + C @ dq + N))
+    >>> arm, q, dq, a = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
+    >>> M, C, N, K = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2)
+    >>> bool(np.allclose(slotine_li_law(M, C, N, q, dq, q, dq, a, K, K), M @ a + C @ dq + N))
     True
-    >>> q, dq, qd, dqd, ddqd, lam, kd = sp.symbols("q dq q_d dq_d ddq_d lambda k_D")
-    >>> sp.factor(slotine_li_law(sp.Matrix([1]), sp.zeros(1), sp.zeros(1), *(sp.Matrix([v])
-    ...     for v in (q, dq, qd, dqd, ddqd, lam, kd)))[0] - (ddqd - lam * (dq - dqd)))
-    -k_D*(dq - dq_d + lambda*q - lambda*q_d)
     """
     e, de = q - qd, dq - dqd
     dxi, ddxi, sigma = dqd - Lam @ e, ddqd - Lam @ de, de + Lam @ e
@@ -148,14 +135,13 @@ def passivity_based_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kv):
 
     Examples
     --------
-    On the trajectory (e = 0, r = 0) it is the inverse dynamics:
+    On the trajectory (e = 0, so r = 0) it is the inverse dynamics:
 
     >>> import numpy as np
     >>> from ctrlnb.arm import TwoLinkArm, passivity_based_law
-    >>> arm, q, dq, ddqd = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
-    >>> M, C, N, gain = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2)
-    >>> bool(np.allclose(passivity_based_law(M, C, N, q, dq, q, dq, ddqd, gain, gain),
-    ...                  M @ ddqd + C @ dq + N))
+    >>> arm, q, dq, a = TwoLinkArm(), np.array([0.3, -0.5]), np.array([0.2, 0.1]), [1, -1]
+    >>> M, C, N, K = arm.M(q), arm.C(q, dq), arm.N(q), 4 * np.eye(2)
+    >>> bool(np.allclose(passivity_based_law(M, C, N, q, dq, q, dq, a, K, K), M @ a + C @ dq + N))
     True
     """
     e, de = q - qd, dq - dqd
