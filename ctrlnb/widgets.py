@@ -1318,8 +1318,9 @@ class Explorer:
 
         A slider that changes nothing in the current setting (``zeta`` while the poles are
         given as two real numbers) is not drawn there: moving it shows the setting where it
-        acts (:meth:`handout_contexts`). Identical pictures are stored once (the script shows
-        the first, so the image starts as one blank pixel). For screen readers, a slider's value
+        acts (:meth:`handout_contexts`). Identical pictures are stored once: the first is the
+        image's source, and its slot in the payload is empty until the script fills it from
+        the image. For screen readers, a slider's value
         is its ``aria-valuetext`` and its name the label without TeX (:func:`spoken_label`);
         the image's text alternative lists the controls' values and the banner. The note under
         the controls says which of these the page does. Nothing is loaded: no http(s) URL,
@@ -1345,8 +1346,9 @@ class Explorer:
             distinct frames, ``data-ctrlnb-per-slider`` the frames per slider used and
             ``data-ctrlnb-settings`` ``"kept/all"``, the settings of the toggles and choices
             (the defaults' included) in which the sliders' frames were drawn. The JSON payload
-            has ``frames`` (base64 PNGs), ``banners`` (each frame's banner text, "" for none:
-            the image's text alternative and a status region read it out), ``states``
+            has ``frames`` (base64 PNGs; the defaults' is ``""``, the image holds it),
+            ``banners`` (each frame's banner text, "" for none: the image's text alternative
+            and a status region read it out), ``states``
             (``"p0,p1,..."``, the controls' positions, to the index of its frame) and
             ``controls``: per control its ``kind``, ``labels``, ``spoken`` (the label without
             TeX), ``default`` position, ``frames`` (its frames with the other controls
@@ -1632,7 +1634,10 @@ class Explorer:
         banners = [messages.get(picture, "") for picture in frames]
         alt = _frame_alt([(spec["spoken"], spec["labels"][spec["default"]]) for spec in specs],
                          banners[default_frame])
-        payload = json.dumps({"frames": frames, "banners": banners, "states": states,
+        # the first picture is the image's source (shown without JavaScript too); its slot in
+        # the payload stays empty, and the script fills it from the image: stored once
+        stored = [("" if i == default_frame else picture) for i, picture in enumerate(frames)]
+        payload = json.dumps({"frames": stored, "banners": banners, "states": states,
                               "controls": specs}, separators=(",", ":"))
         payload = payload.replace("</", "<\\/")
         return (
@@ -1645,8 +1650,8 @@ class Explorer:
             f'align-items:center">{"".join(rows)}</div>'
             f'<div style="font-size:smaller;color:#555;margin-top:8px">'
             f"{html.escape(note)}</div></div>"
-            # the script below shows the first frame: the picture is not stored twice
-            f'<img class="ctrlnb-offline-image" alt="{html.escape(alt)}" src="{_BLANK_GIF}">'
+            f'<img class="ctrlnb-offline-image" alt="{html.escape(alt)}" '
+            f'src="data:image/png;base64,{frames[default_frame]}">'
             # what the banner says, for a screen reader: announced when it changes
             f'<div class="ctrlnb-offline-status" role="status" style="position:absolute;'
             f'width:1px;height:1px;overflow:hidden;clip:rect(0 0 0 0);white-space:nowrap">'
@@ -1679,10 +1684,6 @@ def _html_bytes(pictures: set, states: int, controls: int, messages: Mapping[str
     return sum(len(p) + 3 for p in pictures) + banners + states * (2 * controls + 6) + 7000
 
 
-#: The offline image's source until its script shows the first frame: one transparent pixel.
-_BLANK_GIF = "data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAEAAAIBRAA7"
-
-
 class _Frames(dict):
     """The rendered frames of one offline control (frame key -> picture), and each picture's
     banner text (``messages``)."""
@@ -1710,8 +1711,11 @@ def spoken_label(text: str) -> str:
     r"""A control's label without TeX, as a screen reader should say it.
 
     The page typesets ``$...$`` in the visible label; an ``aria-label`` is read as written,
-    dollar signs and backslashes included. A subscript of digits joins its letter ("p1"),
-    any other is a separate word ("x des", "omega n").
+    dollar signs and backslashes included. Within ``$...$``: a command is its name
+    (``\omega`` -> "omega"), a few are words or signs (``\frac{a}{b}`` -> "a over b",
+    ``\leq`` -> "≤"), ``\mathrm{..}``, ``\text{..}`` and the like are their text, and
+    ``\left``/``\right`` and spacing vanish; a subscript of digits joins its letter ("p1"),
+    any other is a separate word ("x des", "omega n"). An escaped ``\$`` is a dollar sign.
 
     Examples
     --------
@@ -1720,18 +1724,34 @@ def spoken_label(text: str) -> str:
     ('pole p1', 'omega n', 'x des')
     >>> spoken_label(r"$\Lambda$ (Slotine-Li)"), spoken_label("unmodelled payload (% of $m_2$)")
     ('Lambda (Slotine-Li)', 'unmodelled payload (% of m2)')
+    >>> spoken_label(r"ratio $\frac{k}{m}$"), spoken_label(r"$x_{\mathrm{des}} \leq 4$")
+    ('ratio k over m', 'x des ≤ 4')
     """
     if not isinstance(text, str):
         raise ControlInputError(f"spoken_label takes a label's text; got {text!r:.40}.")
 
     def math(match: re.Match) -> str:
-        tex = re.sub(r"\\([A-Za-z]+)\s*", r"\1 ", match[1])           # \omega -> omega
-        tex = re.sub(r"\s*_\{?(\d+)\}?", r"\1", tex)                   # p_1 -> p1
-        tex = re.sub(r"\s*_\{([^}]*)\}|\s*_(\w)", lambda m: " " + (m[1] or m[2]), tex)
+        tex = match[1]
+        tex = re.sub(r"\\frac\s*\{([^{}]*)\}\s*\{([^{}]*)\}", r" \1 over \2 ", tex)
+        tex = re.sub(r"\\(?:mathrm|mathbf|mathit|mathsf|text|textrm|operatorname)\s*"
+                     r"\{([^{}]*)\}", r" \1 ", tex)
+        tex = re.sub(r"\\(?:left|right)\b\s*\\?", " ", tex)             # \left( -> (
+        tex = re.sub(r"\\([A-Za-z]+)", lambda m: f" {_TEX_WORDS.get(m[1], m[1])} ", tex)
+        tex = re.sub(r"(?<![_^])\{([^{}]*)\}", r" \1 ", tex)         # \dot{q}_1 -> dot q_1
+        tex = re.sub(r"\s*_\s*\{?\s*(\d+)\s*\}?", r"\1", tex)             # p_1 -> p1
+        tex = re.sub(r"\s*_\s*\{([^}]*)\}|\s*_\s*(\w)", lambda m: " " + (m[1] or m[2]), tex)
         tex = re.sub(r"\\[,;:! ]|[{}\\^]", " ", tex)                   # spacing, braces
-        return " ".join(tex.split())
+        return re.sub(r"([(\[])\s+|\s+([)\]])", r"\1\2", " ".join(tex.split()))
 
-    return " ".join(re.sub(r"\$([^$]*)\$", math, text).split())
+    dollar = "\x00"                                    # an escaped \$ is not a delimiter
+    spoken = re.sub(r"\$([^$]*)\$", math, text.replace("\\$", dollar))
+    return " ".join(spoken.replace(dollar, "$").split())
+
+
+#: TeX commands a screen reader should hear as a word or sign (others are read by name)
+_TEX_WORDS = {"leq": "≤", "le": "≤", "geq": "≥", "ge": "≥", "neq": "≠", "pm": "±",
+              "cdot": "·", "times": "×", "to": "→", "infty": "infinity", "dot": "dot",
+              "ddot": "double dot", "hat": "hat", "bar": "bar", "tilde": "tilde"}
 
 
 def _offline_note(plan: _HandoutPlan, sliders: int) -> str:
@@ -1768,6 +1788,12 @@ _OFFLINE_JS = """(function () {
     return parseInt(el.value, 10);
   }
   var status = root.querySelector(".ctrlnb-offline-status");
+  var banners = spec.banners || [];
+  var first = spec.states[defaults.join(",")];  // its picture is the image's own source
+  if (first !== undefined && !spec.frames[first]) {
+    spec.frames[first] = img.getAttribute("src").split(",")[1];
+  }
+  root.ctrlnbSpec = spec;  // the payload with every picture, for tests and other scripts
   function place(el, c, pos) {
     if (el.type === "checkbox") { el.checked = pos === 1; }
     else { el.value = String(pos); }
@@ -1808,11 +1834,11 @@ _OFFLINE_JS = """(function () {
     for (var m = 0; m < inputs.length; m++) { place(inputs[m], controls[m], shown[m]); }
     img.src = "data:image/png;base64," + spec.frames[frame];
     // the same text as the page's first image (_frame_alt), and the banner for a screen reader
-    var banner = spec.banners[frame];
+    var banner = banners[frame] || "";
     img.alt = "Explorer figure at " + controls.map(function (c, m) {
-      return c.spoken + " = " + c.labels[shown[m]];
+      return (c.spoken || c.name) + " = " + c.labels[shown[m]];
     }).join(", ") + "." + (banner ? " " + banner : "");
-    if (status.textContent !== banner) { status.textContent = banner; }
+    if (status && status.textContent !== banner) { status.textContent = banner; }
   }
   // a reloaded page may keep the positions the reader left: show them if they were drawn
   var restored = Array.prototype.map.call(inputs, position);

@@ -55,6 +55,49 @@ def test_the_kind_agrees_with_is_stable_on_random_loops():
         assert (loop_stability(A, B, K).kind == "stable") == is_stable(A - B @ K)
 
 
+def test_poles_placed_on_the_axis_are_on_the_boundary_and_named_there():
+    # random plants, acker putting a pole at 0 or a pair at +-j w beside stable ones: the
+    # cases where rounding decides between "at 0" and "Re = +1e-15"
+    rng = np.random.default_rng(7)
+    for trial in range(60):
+        n = int(rng.integers(3, 6))
+        A, B = rng.normal(size=(n, n)), rng.normal(size=(n, 1))
+        w = float(rng.uniform(0.5, 3.0))
+        on_axis = [0.0] if trial % 2 else [1j * w, -1j * w]
+        poles = on_axis + list(-rng.uniform(0.5, 4.0, size=n - len(on_axis)))
+        s = loop_stability(A, B, acker(A, B, poles))
+        assert s.kind == "boundary", (trial, s.verdict)
+        assert s.verdict.endswith("pole at 0" if trial % 2 else f"pair at ±{w:.4g}i"), s.verdict
+
+
+def test_mixed_complex_and_slow_cases_are_named_as_they_are():
+    chain, b3 = np.diag([1.0, 1.0], k=1), np.array([[0.0], [0.0], [1.0]])
+    assert loop_stability(chain, b3, [[0.0, 4.0, 0.0]]).verdict.endswith("poles at 0 and ±2i")
+    # a complex loop's pole without its conjugate is not a pair
+    assert loop_stability(np.array([[2j]]), np.eye(1), [[0.0]]).verdict.endswith("pole at 2i")
+    # a very slow pair keeps its frequency (it had read "±0i")
+    assert loop_stability(A2, B2, [[1e-12, 0.0]]).verdict.endswith("pair at ±1e-06i")
+
+
+def test_a_readout_does_not_call_a_boundary_loop_unstable():
+    from ctrlnb.explorers import set_point
+
+    assert loop_stability(A2, B2, [[0.0, 1.0]]).none_text == "none (on the boundary)"
+    assert loop_stability(A2, B2, [[-1.0, 0.0]]).none_text == "none (unstable)"
+    assert set_point.compute(0.0, -3.0, 4.0)["text"].endswith("none (on the boundary)")
+    assert set_point.compute(1.0, -3.0, 4.0)["text"].endswith("none (unstable)")
+
+
+def test_the_grey_loop_is_unstable_too_only_when_the_drawn_one_is():
+    from ctrlnb.explorers import integral
+
+    both = integral.compute(-2.0, 1.0, -4.0, 1.0, False)["warning"]     # both unstable
+    assert "; the grey loop is unstable too" in both
+    mixed = integral.compute(0.0, -3.0, 1.0, 1.0, False)["warning"]     # boundary, grey unstable
+    assert mixed.startswith("on the stability boundary without integrator")
+    assert "; the grey loop is unstable" in mixed and "too" not in mixed
+
+
 AT_0 = "on the stability boundary: a closed-loop pole at 0"
 
 

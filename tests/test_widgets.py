@@ -502,10 +502,18 @@ def test_time_redraw_validates_moves(ex):
 
 
 def _payload(page: str) -> dict:
+    """The offline control's payload, with the defaults' picture filled in from the image (as
+    its script does)."""
     m = re.search(r'<script type="application/json" class="ctrlnb-offline-frames">(.*?)</script>',
                   page, re.S)
     assert m is not None
-    return json.loads(m.group(1))
+    data = json.loads(m.group(1))
+    first = data["states"][",".join(str(c["default"]) for c in data["controls"])]
+    assert data["frames"][first] == ""                    # stored once: in the image
+    image = re.search(r'<img class="ctrlnb-offline-image" [^>]*src="data:image/png;base64,'
+                      r'([^"]+)"', page)
+    data["frames"][first] = image[1]
+    return data
 
 
 def test_handout_mode_reads_the_environment(monkeypatch):
@@ -1019,15 +1027,17 @@ def test_offline_control_speaks_to_screen_readers():
     alt = re.search(r'<img class="ctrlnb-offline-image" alt="([^"]*)"', page)[1]
     assert alt == "Explorer figure at pole p1 = -1.0, gain = 2, damped = off, shape = exp."
     assert 'role="status"' in page
-    # the picture is in the payload once, the script shows it: the image starts blank
-    assert 'src="data:image/gif;base64,' in page and page.count(data["frames"][0]) == 1
+    # each picture is stored once: the defaults' is the image's source, not in the payload too
+    assert all(page.count(frame) == 1 for frame in data["frames"])
 
 
 @pytest.mark.parametrize("label, spoken", [
     ("pole $p_1$", "pole p1"), (r"$\omega$ (rad/s)", "omega (rad/s)"),
     (r"$K_D$ / $K_v$", "K D / K v"), ("set point $x_{des}$", "set point x des"),
-    (r"limit |u| $\leq$ 10", "limit |u| leq 10"), ("no maths", "no maths"),
-    (r"$\dot q_{12}$", "dot q12"),
+    (r"limit |u| $\leq$ 10", "limit |u| ≤ 10"), ("no maths", "no maths"),
+    (r"$\dot q_{12}$", "dot q12"), (r"$\dot{q}_1$", "dot q1"), (r"$\frac{k}{m}$", "k over m"),
+    (r"$x_{\mathrm{des}}$", "x des"), (r"$\left(x\right)$", "(x)"),
+    (r"costs \$5 or \$6", "costs $5 or $6"),
 ])
 def test_spoken_label(label, spoken):
     from ctrlnb.widgets import spoken_label

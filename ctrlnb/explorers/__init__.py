@@ -200,12 +200,20 @@ class LoopStability(NamedTuple):
     #: the banner's verdict, None when the loop is stable
     verdict: str | None
 
+    @property
+    def none_text(self) -> str:
+        """How a readout shows a value the loop does not have (a steady state, an error):
+        ``"none (unstable)"``, or ``"none (on the boundary)"`` for a loop on the imaginary
+        axis, so that the figure does not call a loop unstable that its banner does not."""
+        return "none (on the boundary)" if self.kind == "boundary" else "none (unstable)"
+
 
 @explains_bad_calls
 def loop_stability(A, B, K, *, loop: str = "", grows: str = "", stays: str = "") -> LoopStability:
     """The closed-loop poles of ``A - BK`` and the verdict an explorer's banner leads with.
 
-    Every explorer words a loop that is not stable the same way. A pole counts as on the
+    Every explorer of a state-space loop words a loop that is not stable the same way (the
+    08 arm explorer judges its PID error dynamics by Routh's test instead). A pole counts as on the
     imaginary axis when its real part is within the rounding error of its computation, the test
     :func:`ctrlnb.is_stable` and :func:`ctrlnb.steady_state_error` use, so a pole placed at 0
     reads "at 0", not "at Re = +5.6e-17". A loop with a pole on the axis is "on the stability
@@ -219,8 +227,8 @@ def loop_stability(A, B, K, *, loop: str = "", grows: str = "", stays: str = "")
         Which loop, after the kind: ``" with integrator"`` gives "unstable with integrator: ...".
     grows, stays : str, optional
         Appended as written to the verdict of an unstable loop (``grows``) and of one on the
-        imaginary axis (``stays``): what that means for the figure, e.g.
-        ``", so there is no steady state"``.
+        imaginary axis (``stays``), so they bring their own punctuation: what that means for
+        the figure, e.g. ``", so there is no steady state"``.
 
     Returns
     -------
@@ -239,11 +247,13 @@ def loop_stability(A, B, K, *, loop: str = "", grows: str = "", stays: str = "")
     'on the stability boundary: a closed-loop pole at 0'
     >>> loop_stability(A, B, [[-1, 0]], loop=" with this gain", grows=", so x grows").verdict
     'unstable with this gain: a closed-loop pole at Re = +1 > 0, so x grows'
+    >>> chain = [[0, 1, 0], [0, 0, 1], [0, 0, 0]]          # poles 0 and +-2i
+    >>> loop_stability(chain, [[0], [0], [1]], [[0, 4, 0]]).verdict
+    'on the stability boundary: closed-loop poles at 0 and ±2i'
     """
     from .. import _validate
     from .._spectrum import _eig_rounding, _not_stable
     from ..placement import closed_loop_poles
-    from ..plotting import format_eigenvalue
 
     for name, text in (("loop", loop), ("grows", grows), ("stays", stays)):
         if not isinstance(text, str):
@@ -260,8 +270,23 @@ def loop_stability(A, B, K, *, loop: str = "", grows: str = "", stays: str = "")
         re_max = float(np.max(lam.real))
         return LoopStability(poles, "unstable", f"unstable{loop}: a closed-loop pole at "
                                                 f"Re = {re_max:+.3g} > 0{grows}")
-    w = float(np.max(np.abs(lam[on_axis].imag)))
-    # a pair's imaginary part is beyond rounding; a pole at 0 may have a tiny one
-    where = (f"a closed-loop pair at ±{format_eigenvalue(w, 3)}i"
-             if w > float(np.max(rounding[on_axis])) else "a closed-loop pole at 0")
-    return LoopStability(poles, "boundary", f"on the stability boundary{loop}: {where}{stays}")
+    return LoopStability(poles, "boundary", f"on the stability boundary{loop}: "
+                                            f"{_on_axis(lam[on_axis], rounding[on_axis])}{stays}")
+
+
+def _on_axis(lam: np.ndarray, rounding: np.ndarray) -> str:
+    """Name the poles on the imaginary axis: "a closed-loop pole at 0", "a closed-loop pair at
+    ±2i", "closed-loop poles at 0 and ±2i"; a pole of a complex loop without its conjugate is
+    named alone ("a closed-loop pole at 2i")."""
+    zero = np.abs(lam.imag) <= rounding                 # a pole at 0 may have a tiny imag. part
+    names = ["0"] if np.any(zero) else []
+    freqs = np.unique(np.round(lam.imag[~zero], 12))
+    for w in freqs[freqs > 0]:
+        mirrored = np.any(np.abs(freqs + w) <= 1e-9 * max(abs(w), 1.0))
+        names.append(f"±{w:.4g}i" if mirrored else f"{w:.4g}i")
+    names += [f"{w:.4g}i" for w in freqs[freqs < 0]
+              if not np.any(np.abs(freqs - abs(w)) <= 1e-9 * max(abs(w), 1.0))]
+    single = len(names) == 1
+    kind = ("a closed-loop pair at " if single and names[0].startswith("±")
+            else "a closed-loop pole at " if single else "closed-loop poles at ")
+    return kind + (names[0] if single else ", ".join(names[:-1]) + " and " + names[-1])

@@ -160,7 +160,7 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
             "predicted": err.amplitude, "simulated": simulated, "settled": settled,
             "title": eigenvalue_title(poles, digits=2),
             "text": ((f"|e| predicted {value_text(err.amplitude, '.4f')}, {shown}"
-                      if err.stable else f"|e|: {value_text(np.nan)}")
+                      if err.stable else f"|e|: {value_text(np.nan, missing=stability.none_text)}")
                      + f"\nmin damping {_damping_text(damping)}   "
                      f"K = [{', '.join(f'{k:.3g}' for k in np.ravel(K))}]")}
     verdict = stability.verdict

@@ -197,7 +197,8 @@ def compute(p1: float, p2: float, p3: float, d: float, integrator: bool) -> dict
     # the grey loop's verdict goes before where the run stopped: the banner is cut to one line,
     # and the plot itself shows where a run ends
     if verdict and other:
-        verdict += f"; the grey loop is {other} too"
+        verdict += f"; the grey loop is {other}" + (" too" if other_loop.kind == shown_loop.kind
+                                                    else "")
     if integrator:
         x, u, x_other, u_other, poles = x_I, u_I, x_P, u_P, poles_I
         warning = verdict_first(verdict, _run(x_I, msg_I))
@@ -215,7 +216,8 @@ def compute(p1: float, p2: float, p3: float, d: float, integrator: bool) -> dict
                      (u_other[np.isfinite(u_other)], ylim[1])))
     note = f", {other}" if other else ""
     note += ", off scale" if off_scale else ""
-    text = (f"{gains}   e1_ss formula (no integrator) = {value_text(predicted)}\n"
+    text = (f"{gains}   e1_ss formula (no integrator) = "
+            f"{value_text(predicted, missing=loop_P.none_text)}\n"
             f"final error x1(12) - x_des: with integrator "
             f"{_final_text(final['integrator'], loop_I.kind, '.2g')}, without "
             f"{_final_text(final['proportional'], loop_P.kind, '.3g')}")

@@ -80,7 +80,8 @@ def compute(p1: float, p2: float, x_des: float) -> dict:
     # two lines, as the control panel's left title: one line ran out of the axes
     text = (f"K = [{K[0, 0]:.3g}, {K[0, 1]:.3g}]   simulated x1(5) - x_des = "
             f"{res.x[-1, 0] - xd[0]:.3g}\n"
-            f"formula: e1_ss = -3 x_des/(p1 p2) = {value_text(e_ss[0])}")
+            "formula: e1_ss = -3 x_des/(p1 p2) = "
+            f"{value_text(e_ss[0], missing=stability.none_text)}")
     data = {"K": K, "poles": poles, "t": res.t, "x": res.x, "u": res.u, "e_ss": e_ss,
             "refs": np.array([xd[0], xd[0] + e_ss[0]]), "title": eigenvalue_title(poles, digits=2),
             "text": text}

@@ -137,7 +137,8 @@ def compute(omega: float, p1: float, p2: float, p3: float, integrator: bool,
             "u": res.u, "predicted": err.amplitude, "simulated": simulated, "settled": settled,
             "title": eigenvalue_title(cl, digits=2),
             "text": (f"steady-state |e|: predicted {value_text(err.amplitude, '.4f')}, {shown}"
-                     if err.stable else f"steady-state |e|: {value_text(np.nan)}")}
+                     if err.stable else
+                     f"steady-state |e|: {value_text(np.nan, missing=stability.none_text)}")}
     warning = verdict_first(stability.verdict, res)
     if warning:
         data["warning"] = warning

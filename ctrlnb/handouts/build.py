@@ -663,7 +663,12 @@ def _last_heading(markdown: str) -> str:
     """The text of a Markdown cell's last heading, without markup ("" if it has none)."""
     from ..widgets import spoken_label
 
-    found = [m["text"] for line in markdown.splitlines() if (m := _HEADING.match(line))]
+    found, in_fence = [], False
+    for line in markdown.splitlines():
+        if line.lstrip().startswith(("```", "~~~")):      # a "# comment" in code is no heading
+            in_fence = not in_fence
+        elif not in_fence and (m := _HEADING.match(line)):
+            found.append(m["text"])
     if not found:
         return ""
     text = re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", found[-1])       # [text](link) -> text
@@ -735,18 +740,16 @@ def export_page(nb: nbformat.NotebookNode, workdir: str | Path, name: str,
 #: nbconvert makes every cell's input and every output a Tab stop (tabindex="0"), so that a
 #: scrolling one can be scrolled from the keyboard; on a handout they stood, hundreds of them,
 #: between a keyboard user and the explorer's controls
-_IDLE_TAB_STOP = re.compile(
-    r'(<div\b[^>]*\bclass="[^"]*\bjp-(?:Cell-inputWrapper|OutputArea-output)\b[^"]*"[^>]*?)'
-    r'\s+tabindex="0"')
-_SCROLLS = ("<pre", "<table")
+_WRAPPERS = "div.jp-Cell-inputWrapper, div.jp-OutputArea-output"
 
 
 def drop_idle_tab_stops(page: str) -> str:
-    """Remove nbconvert's ``tabindex="0"`` from inputs and outputs that have nothing to scroll.
+    """Remove nbconvert's ``tabindex="0"`` from the cells' inputs and outputs that hold nothing
+    that may scroll.
 
-    Kept on an output that holds text or a table (printed arrays may be wider than a phone);
-    an image, Markdown or an offline explorer (whose controls are Tab stops of their own) is
-    not one.
+    Kept where there is preformatted text or a table (a code cell, printed arrays may be wider
+    than a phone); Markdown text, an image or an offline explorer (whose controls are Tab
+    stops of their own) has none.
 
     Examples
     --------
@@ -756,15 +759,15 @@ def drop_idle_tab_stops(page: str) -> str:
     >>> drop_idle_tab_stops('<div class="jp-OutputArea-output" tabindex="0"><pre>[1 2]</pre></div>')
     '<div class="jp-OutputArea-output" tabindex="0"><pre>[1 2]</pre></div>'
     """
-    out, last = [], 0
-    for match in _IDLE_TAB_STOP.finditer(page):
-        content = page[match.end():match.end() + 400]
-        head = content.split("</div>", 1)[0]
-        keep = "jp-OutputArea-output" in match[1] and any(tag in head for tag in _SCROLLS)
-        out.append(page[last:match.end()] if keep else page[last:match.start()] + match[1])
-        last = match.end()
-    out.append(page[last:])
-    return "".join(out)
+    from bs4 import BeautifulSoup
+
+    # the parser nbconvert wrote the page with: writing it out again changes nothing else
+    soup = BeautifulSoup(page, features="html.parser")
+    idle = [div for div in soup.select(_WRAPPERS)
+            if div.get("tabindex") == "0" and div.find(["pre", "table"]) is None]
+    for div in idle:
+        del div["tabindex"]
+    return str(soup) if idle else page
 
 
 _IMG_SRC = re.compile(r"(?P<pre><img\b[^>]*?\bsrc\s*=\s*(?P<q>[\"']))(?P<src>[^\"']+)(?P=q)",

@@ -119,8 +119,8 @@ def course_handouts(browser):
 class OfflinePage:
     """A page opened with the network off; records blocked requests and console errors."""
 
-    def __init__(self, browser, url: str):
-        self.context = browser.new_context(viewport={"width": 1280, "height": 900})
+    def __init__(self, browser, url: str, width: int = 1280):
+        self.context = browser.new_context(viewport={"width": width, "height": 900})
         self.blocked: list[str] = []
         self.failed: list[str] = []
         self.errors: list[str] = []
@@ -142,11 +142,12 @@ class OfflinePage:
 
 @pytest.fixture
 def open_offline(browser):
-    """``open_offline(path) -> OfflinePage``; every page opened is closed after the test."""
+    """``open_offline(path, width=1280) -> OfflinePage``; every page opened is closed after the
+    test."""
     opened = []
 
-    def opener(path: Path) -> OfflinePage:
-        page = OfflinePage(browser, Path(path).resolve().as_uri())
+    def opener(path: Path, width: int = 1280) -> OfflinePage:
+        page = OfflinePage(browser, Path(path).resolve().as_uri(), width)
         opened.append(page)
         return page
 

@@ -114,8 +114,7 @@ def check_accessible(page) -> None:
                     (el.getAttribute('aria-label') || '').includes('$')]),
             explorers: Array.from(document.querySelectorAll('.ctrlnb-offline-explorer')).map(
                 root => {
-                    const spec = JSON.parse(
-                        root.querySelector('script.ctrlnb-offline-frames').textContent);
+                    const spec = root.ctrlnbSpec;
                     const img = root.querySelector('img.ctrlnb-offline-image');
                     const frame = spec.frames.findIndex(
                         f => img.src === 'data:image/png;base64,' + f);
@@ -142,7 +141,7 @@ def check_accessible(page) -> None:
 # where its frames were drawn keeps the switches and lists; a switch or list changed to a
 # setting that was drawn with the slider now shown keeps everything else.
 _WALK = """([root, moves]) => {
-  const spec = JSON.parse(root.querySelector('script.ctrlnb-offline-frames').textContent);
+  const spec = root.ctrlnbSpec;  // the payload, the first picture filled in from the image
   const img = root.querySelector('img.ctrlnb-offline-image');
   const inputs = Array.from(root.querySelectorAll('.ctrlnb-offline-control'));
   const controls = spec.controls;
@@ -259,7 +258,7 @@ def test_sample_slider_keeps_the_toggle_setting(sample_handouts, open_offline):
     opened = open_offline(sample_handouts.target / "02-sample-explorer.html")
     page = opened.page
     root = page.locator(".ctrlnb-offline-explorer").first
-    spec = root.locator("script.ctrlnb-offline-frames").evaluate("el => JSON.parse(el.textContent)")
+    spec = root.evaluate("el => el.ctrlnbSpec")
     toggle = root.locator('input[type="checkbox"]')
     slider = root.locator('input[type="range"]')
     image = root.locator("img.ctrlnb-offline-image")
@@ -358,6 +357,19 @@ def test_course_index_errata_stack_on_a_phone(course_handouts, open_offline):
     assert {c[2] for c in cells} == {"block"}                      # one labelled row each
     assert {c[3] for c in cells} == {"Erratum", "What", "The notes say", "Correction",
                                      "Shown in"}
+
+
+def test_a_wide_equation_on_a_phone_can_be_scrolled_from_the_keyboard(course_handouts,
+                                                                       open_offline):
+    # the formulas left the tab order, so a display that scrolls on its own is a Tab stop
+    opened = open_offline(course_handouts.target / "01-controllability.html", width=400)
+    displays = opened.page.evaluate("""() => Array.from(
+        document.querySelectorAll('.MathJax_Display')).map(
+            d => [d.scrollWidth > d.clientWidth + 1, d.getAttribute('tabindex')])""")
+    wide = [tab for scrolls, tab in displays if scrolls]
+    assert wide, "no display of notebook 01 is wider than a 400 px screen"
+    assert set(wide) == {"0"}
+    assert all(tab is None for scrolls, tab in displays if not scrolls)
 
 
 def test_course_pages_under_limit(course_handouts):
