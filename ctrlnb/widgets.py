@@ -1320,11 +1320,11 @@ class Explorer:
         given as two real numbers) is not drawn there: moving it shows the setting where it
         acts (:meth:`handout_contexts`). Identical pictures are stored once: the first is the
         image's source, and its slot in the payload is empty until the script fills it from
-        the image. For screen readers, a slider's value
-        is its ``aria-valuetext`` and its name the label without TeX (:func:`spoken_label`);
-        the image's text alternative lists the controls' values and the banner. The note under
-        the controls says which of these the page does. Nothing is loaded: no http(s) URL,
-        no require.js, no widget manager.
+        the image. For screen readers, a slider's value is its ``aria-valuetext`` and its
+        name the label without TeX (:func:`spoken_label`); the image's text alternative lists
+        the controls' values and the banner, which a status region also announces. The note
+        under the controls says which of these the page does. Nothing is loaded: no http(s)
+        URL, no require.js, no widget manager.
 
         Parameters
         ----------
@@ -1750,8 +1750,7 @@ def spoken_label(text: str) -> str:
 
 #: TeX commands a screen reader should hear as a word or sign (others are read by name)
 _TEX_WORDS = {"leq": "≤", "le": "≤", "geq": "≥", "ge": "≥", "neq": "≠", "pm": "±",
-              "cdot": "·", "times": "×", "to": "→", "infty": "infinity", "dot": "dot",
-              "ddot": "double dot", "hat": "hat", "bar": "bar", "tilde": "tilde"}
+              "cdot": "·", "times": "×", "to": "→", "infty": "infinity", "ddot": "double dot"}
 
 
 def _offline_note(plan: _HandoutPlan, sliders: int) -> str:
