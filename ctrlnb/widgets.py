@@ -1842,7 +1842,7 @@ _OFFLINE_JS = """(function () {
   // a reloaded page may keep the positions the reader left: show them if they were drawn
   var restored = Array.prototype.map.call(inputs, position);
   var start = spec.states[restored.join(",")];
-  if (start === undefined) { display(defaults, spec.states[defaults.join(",")]); }
+  if (start === undefined) { display(defaults, first); }
   else { display(restored, start); }
   Array.prototype.forEach.call(inputs, function (el, k) {
     el.addEventListener("input", function () { show(k); });

@@ -281,11 +281,13 @@ def _on_axis(lam: np.ndarray, rounding: np.ndarray) -> str:
     zero = np.abs(lam.imag) <= rounding                 # a pole at 0 may have a tiny imag. part
     names = ["0"] if np.any(zero) else []
     freqs = np.unique(np.round(lam.imag[~zero], 12))
+
+    def present(w: float) -> bool:
+        return bool(np.any(np.abs(freqs - w) <= 1e-9 * max(abs(w), 1.0)))
+
     for w in freqs[freqs > 0]:
-        mirrored = np.any(np.abs(freqs + w) <= 1e-9 * max(abs(w), 1.0))
-        names.append(f"±{w:.4g}i" if mirrored else f"{w:.4g}i")
-    names += [f"{w:.4g}i" for w in freqs[freqs < 0]
-              if not np.any(np.abs(freqs - abs(w)) <= 1e-9 * max(abs(w), 1.0))]
+        names.append(f"±{w:.4g}i" if present(-w) else f"{w:.4g}i")
+    names += [f"{w:.4g}i" for w in freqs[freqs < 0] if not present(-w)]
     single = len(names) == 1
     kind = ("a closed-loop pair at " if single and names[0].startswith("±")
             else "a closed-loop pole at " if single else "closed-loop poles at ")
