@@ -359,17 +359,43 @@ def test_course_index_errata_stack_on_a_phone(course_handouts, open_offline):
                                      "Shown in"}
 
 
+def _display_tab_stops(page):
+    """[(scrolls, tabindex)] of every MathJax display on ``page``."""
+    return page.evaluate("""() => Array.from(
+        document.querySelectorAll('.MathJax_Display')).map(
+            d => [d.scrollWidth > d.clientWidth + 1, d.getAttribute('tabindex')])""")
+
+
+def _assert_tab_stops_follow_scrolling(displays):
+    assert all(tab == "0" for scrolls, tab in displays if scrolls)
+    assert all(tab is None for scrolls, tab in displays if not scrolls)
+
+
 def test_a_wide_equation_on_a_phone_can_be_scrolled_from_the_keyboard(course_handouts,
                                                                        open_offline):
     # the formulas left the tab order, so a display that scrolls on its own is a Tab stop
     opened = open_offline(course_handouts.target / "01-controllability.html", width=400)
-    displays = opened.page.evaluate("""() => Array.from(
-        document.querySelectorAll('.MathJax_Display')).map(
-            d => [d.scrollWidth > d.clientWidth + 1, d.getAttribute('tabindex')])""")
-    wide = [tab for scrolls, tab in displays if scrolls]
-    assert wide, "no display of notebook 01 is wider than a 400 px screen"
-    assert set(wide) == {"0"}
-    assert all(tab is None for scrolls, tab in displays if not scrolls)
+    displays = _display_tab_stops(opened.page)
+    assert any(scrolls for scrolls, _ in displays), \
+        "no display of notebook 01 is wider than a 400 px screen"
+    _assert_tab_stops_follow_scrolling(displays)
+
+
+def test_a_wide_equation_becomes_a_tab_stop_when_the_window_narrows(course_handouts,
+                                                                    open_offline):
+    # decided again on resize: a laptop window narrowed to a phone's width, then widened
+    opened = open_offline(course_handouts.target / "01-controllability.html", width=1280)
+    assert not any(scrolls for scrolls, _ in _display_tab_stops(opened.page))
+    for width in (400, 1280):
+        opened.page.set_viewport_size({"width": width, "height": 900})
+        # the resize handler waits for the next frame: wait until the stops are updated
+        opened.page.wait_for_function("""() => Array.from(
+            document.querySelectorAll('.MathJax_Display')).every(
+                d => (d.scrollWidth > d.clientWidth + 1) === (d.getAttribute('tabindex') === '0'))
+            """, timeout=10_000)
+        displays = _display_tab_stops(opened.page)
+        assert any(scrolls for scrolls, _ in displays) == (width == 400)
+        _assert_tab_stops_follow_scrolling(displays)
 
 
 def test_course_pages_under_limit(course_handouts):
