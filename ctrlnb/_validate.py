@@ -114,6 +114,20 @@ def _lti_refused(data, name: str) -> ControlInputError:
         f"matrix instead: {name} = {part} (for a transfer function, ct.ss(G) first).")
 
 
+def refuse_system_signal(value, name: str) -> None:
+    """Raise ControlInputError if ``value``, given as a signal or a function, is a system.
+
+    A python-control system is callable (``G(s)`` evaluates its frequency response), so it
+    would otherwise pass for a signal of t and be run as ``G(t)``.
+    """
+    if is_lti_system(value):
+        raise ControlInputError(
+            f"{name} must be a signal (a number, a Reference such as Step(4.0), or a function "
+            f"of t); got a python-control system ({type(value).__name__}). A system is not a "
+            "signal: to drive one, simulate it, e.g. ctrlnb.simulate_lti(sys.A, sys.B, x0, t, "
+            "u=...) or control.forced_response(sys, t, u).")
+
+
 def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
               cols: int | None = None, column: bool = False,
               rows_of: str | None = None, cols_of: str | None = None, real: bool = True,

@@ -54,10 +54,11 @@ from ._validate import (
     finite_scalar,
     ndim,
     positive_scalar,
+    refuse_system_signal,
     state_pair,
     whole_number,
 )
-from .errors import ControlInputError
+from .errors import ControlInputError, warn
 from .simulate import (
     DISTURBANCE_ENTRY,
     SimResult,
@@ -105,6 +106,7 @@ def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.
     :func:`ctrlnb.simulate.simulate_feedback`); a state reference must list every state, as a
     scalar there is ambiguous. A callable is checked once, at ``t0``, the run's first time.
     """
+    refuse_system_signal(value, name)
     if callable(value):
         call, shape = f"{name}(t)", f"{size} number(s) (shape ({size},))"
 
@@ -183,6 +185,15 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw,
             "the integrator states must not be driven by u directly (rows of B at "
             f"integrators={idx.tolist()} must be zero); got {B[idx].tolist()}."
         )
+    feeding = [int(i) for i in idx if np.any(A[:, i] != 0)]
+    if method != "none" and feeding:
+        warn(f"integrators={idx.tolist()} names state(s) {feeding} whose column of A is not "
+             f"zero (A[:, {feeding[0]}] = {A[:, feeding[0]].tolist()}): they drive the plant's "
+             "own dynamics, as a position or a velocity does, while the notes' e_I drives "
+             "nothing. The anti-windup would freeze or bleed them while the input saturates. If "
+             "they are plant states, give integrators= the index of e_I (0 in the state of "
+             "ctrlnb.augment_integrator); a loop without an integrator needs no anti-windup: "
+             "method='none', or ctrlnb.simulate_feedback(..., limit=...).")
     ref = _signal(np.zeros(n) if x_ref is None else x_ref, "x_ref", n, t0=t0)
     E = B if E is None else as_matrix(E, "E", rows=n, rows_of="one per state")  # even if unused
     if disturbance is None:
@@ -291,8 +302,9 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
         ``(0,)``, the notes' ``e_I``, first in the state of
         :func:`~ctrlnb.tracking.augment_integrator`). Give it for any other layout: a plant
         without an integrator at state 0 would have its own first state (a position, say)
-        frozen by the anti-windup while the input is saturated, and nothing can tell that
-        row from an integrator's.
+        frozen by the anti-windup while the input is saturated. A state whose column of A is
+        not zero drives the plant, unlike the notes' e_I, and gets a warning (a leaky
+        integrator does too; a double integrator's position does not, as its column is zero).
     method : {"none", "conditional", "back-calculation"}
     k_aw : float, optional
         Back-calculation rate (1/s), used only by ``method="back-calculation"``. Default: the

@@ -556,6 +556,9 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     ------
     NotControllableError
         If no input sequence of that length reaches xf.
+    ControlInputError
+        If (A, B) is controllable but ``[B, AB, ...]`` is so badly conditioned (cond beyond
+        1/eps) that the inputs cannot be computed in double precision.
 
     Warns
     -----
@@ -614,6 +617,14 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
             f"{np.linalg.cond(M):.2g}): the inputs reach xf only to within {miss:.2g} (the "
             f"target and A^N x0 are of size {size:.2g}). Rescale the states, or use more steps "
             "or a longer sampling period.", IllConditionedWarning)
+    elif miss > 1e-9 * size and steps >= n and is_controllable(A, B):
+        # controllable (the PBH test), yet [B, AB, ...] lost its rank to rounding
+        raise ControlInputError(
+            f"steer_discrete: (A, B) is controllable, but [B, AB, ..., A^{{N-1}} B] is too badly "
+            f"conditioned (cond = {np.linalg.cond(M):.2g}, beyond 1/eps = 4.5e+15) for double "
+            f"precision: the inputs that reach xf cannot be computed (the best found misses it "
+            f"by {miss:.2g}). Rescale the states, or sample more slowly (a larger dt in "
+            "ctrlnb.c2d), so that the columns A^k B differ more.")
     elif miss > 1e-9 * size:
         raise NotControllableError(
             f"no input sequence of {steps} steps reaches xf from x0: xf - A^N x0 is not in the "

@@ -55,6 +55,42 @@ __all__ = [
     "sinusoid_error",
 ]
 
+# The parameters the functions below share, written once and filled into their docstrings
+# (``%(name)s``), as scipy.ndimage does: each function's help() lists every argument it takes.
+_PARAMETERS = {
+    "loop": """\
+    A : array_like, shape (n, n)
+        The plant's state matrix.
+    B : array_like, shape (n, m)
+        The plant's input matrix.
+    K : array_like, shape (m, n)
+        The feedback gain in ``u = u_ff - K (x - x_ref)``.
+    x_ref : array_like, shape (n, q)
+        ``x_ref = x_ref @ [r, r', ..., r^(q-1)]``: which derivative of r each state should
+        follow (``np.eye(2)`` for ``x_ref = [r, r']``).""",
+    "omega": """\
+    omega : float
+        Frequency in rad/s, >= 0 (zero is allowed: ``G_e(0)`` is the set-point error per unit
+        of a constant reference).""",
+    "C": """\
+    C : array_like, shape (1, n), optional
+        The tracked output, error ``e = C x - r``. Default: the first state whose row of
+        ``x_ref`` is ``[1, 0, ...]``.""",
+    "u_ff_E": """\
+    u_ff : array_like, shape (m, q'), optional
+        Feedforward ``u_ff = u_ff @ [r, r', ...]`` (``[[3, 2, 1]]`` for
+        ``u_ff = r'' + 2 r' + 3 r``). Default: none.
+    E : array_like, shape (n, q''), optional
+        A direct reference term ``E @ [r, r', ...]`` in ``x'`` (e.g. ``-[[1], [0], [0]]`` for
+        the integrator state ``e_I' = x1 - r``). Default: none.""",
+}
+
+
+def _fill_parameters(func):
+    """Fill the shared :data:`_PARAMETERS` blocks into ``func``'s docstring."""
+    func.__doc__ = func.__doc__ % _PARAMETERS
+    return func
+
 
 @dataclass(frozen=True)
 class SinusoidalError:
@@ -145,28 +181,16 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
 
 
 @explains_bad_calls
+@_fill_parameters
 def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     """The reference-to-error frequency response ``G_e(j omega)`` of a tracking loop.
 
     Parameters
     ----------
-    A : array_like, shape (n, n)
-    B : array_like, shape (n, m)
-    K : array_like, shape (m, n)
-        The feedback gain in ``u = u_ff - K (x - x_ref)``.
-    x_ref : array_like, shape (n, q)
-        ``x_ref = x_ref @ [r, r', ..., r^(q-1)]``: which derivative of r each state should follow.
-    omega : float
-        Frequency in rad/s, >= 0 (zero is allowed: ``G_e(0)`` is the set-point error per unit
-        of a constant reference).
-    C : array_like, shape (1, n), optional
-        The tracked output, error ``e = C x - r``. Default: the first state whose row of
-        ``x_ref`` is ``[1, 0, ...]``.
-    u_ff : array_like, shape (m, q'), optional
-        Feedforward ``u_ff = u_ff @ [r, r', ...]``.
-    E : array_like, shape (n, q''), optional
-        A direct reference term ``E @ [r, r', ...]`` in ``x'`` (e.g. ``-[[1], [0], [0]]`` for the
-        integrator state ``e_I' = x1 - r``).
+%(loop)s
+%(omega)s
+%(C)s
+%(u_ff_E)s
 
     Returns
     -------
@@ -249,11 +273,18 @@ def _polynomial_degree(Acl: np.ndarray, Bref: np.ndarray, C: np.ndarray) -> int:
 
 
 @explains_bad_calls
+@_fill_parameters
 def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
                             name: str = "reference_to_error") -> ct.TransferFunction:
     """The reference-to-error transfer function ``G_e(s)`` as a named python-control system.
 
-    Parameters are those of :func:`error_gain` (without ``omega``); ``name`` names the system.
+    Parameters
+    ----------
+%(loop)s
+%(C)s
+%(u_ff_E)s
+    name : str, optional
+        The system's name in python-control (default ``"reference_to_error"``).
 
     Returns
     -------
@@ -301,15 +332,23 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
 
 
 @explains_bad_calls
+@_fill_parameters
 def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
                    E=None) -> SinusoidalError:
     """Predict the steady-state error left by ``r = amplitude * sin(omega t)``.
 
-    Parameters are those of :func:`error_gain`; ``amplitude`` scales the reference. A negative
-    amplitude is the same sinusoid shifted by pi: the error amplitude is
-    ``|amplitude| |G_e(j omega)|`` and its phase relative to the reference is unchanged. At
-    ``omega = 0`` the reference is constant and ``amplitude`` is the size of the error it leaves
-    (``|G_e(0)|`` per unit of ``r``), as in :func:`sinusoid_response`.
+    Parameters
+    ----------
+%(loop)s
+%(omega)s
+    amplitude : float, optional
+        Scales the reference (default 1). A negative amplitude is the same sinusoid shifted by
+        pi: the error amplitude is ``|amplitude| |G_e(j omega)|`` and its phase relative to the
+        reference is unchanged. At ``omega = 0`` the reference is constant and ``amplitude`` is
+        the size of the error it leaves (``|G_e(0)|`` per unit of ``r``), as in
+        :func:`sinusoid_response`.
+%(C)s
+%(u_ff_E)s
 
     Returns
     -------
@@ -430,6 +469,7 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
 
 
 @explains_bad_calls
+@_fill_parameters
 def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0, u_ff=None,
                       E=None, blowup=1e6) -> SimResult:
     """Exact closed-loop response to ``r = amplitude sin(omega t + phase)``: forced plus free.
@@ -441,8 +481,9 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
 
     Parameters
     ----------
-    A, B, K, x_ref, omega, u_ff, E :
-        As in :func:`error_gain` (``omega >= 0``; at 0 the reference is the constant
+%(loop)s
+    omega : float
+        Frequency in rad/s, >= 0 (at 0 the reference is the constant
         ``amplitude * sin(phase)``, as for ``Sinusoid(omega=0)``).
     x0 : array_like, shape (n,)
         State at ``t[0]``.
@@ -451,6 +492,7 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     amplitude, phase : float, optional
         Of the reference (default ``sin(omega t)``); a negative amplitude is a phase shift of
         pi, as for :class:`~ctrlnb.Sinusoid`.
+%(u_ff_E)s
     blowup : float, optional
         Stop (``diverged=True``) at the first sample where some ``|x_i| > blowup``.
 

@@ -31,9 +31,11 @@ from ._validate import (
     as_matrix,
     as_vector,
     finite_scalar,
+    is_lti_system,
     ndim,
     positive_scalar,
     real_array,
+    refuse_system_signal,
     refuse_text,
     state_pair,
 )
@@ -269,6 +271,7 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float,
                 f"{name} has {obj.dim} components but must have {dim} (one per {per})."
             )
         return _Signal(dim, obj, obj.exosystem())
+    refuse_system_signal(obj, name)
     if callable(obj):
         call, shape = f"{name}(t)", f"{dim} number(s) (shape ({dim},), e.g. return {[0.0] * dim})"
         try:
@@ -477,6 +480,11 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     >>> bad.diverged, bool(bad.t[-1] < 1.0)
     (True, True)
     """
+    if is_lti_system(f):
+        raise ControlInputError(
+            f"f must be a function f(t, x) returning x'; got a python-control system "
+            f"({type(f).__name__}). For a linear system use ctrlnb.simulate_lti(sys.A, sys.B, "
+            "x0, t, u=...), or write f = lambda t, x: sys.A @ x.")
     if not callable(f):
         raise ControlInputError(
             f"f must be a function f(t, x) returning x'; got {type(f).__name__}."

@@ -196,6 +196,23 @@ def ctrb(A, B) -> sp.Matrix:
     return sp.Matrix.hstack(*cols)
 
 
+def _refuse_unpaired(poles) -> None:
+    """Refuse a complex pole given as a number without its conjugate: the gain would be
+    complex. With a symbol among them the pairs cannot be checked, and are left to the caller."""
+    if not all(p.is_number for p in poles):
+        return
+    values = [complex(p) for p in poles]
+    for v in values:
+        if v.imag != 0:
+            same = sum(abs(w - v) <= 1e-12 * max(1.0, abs(v)) for w in values)
+            mirror = sum(abs(w - v.conjugate()) <= 1e-12 * max(1.0, abs(v)) for w in values)
+            if same != mirror:
+                raise ControlInputError(
+                    f"the complex pole {v:.4g} is given without its conjugate {v.conjugate():.4g}"
+                    f" (or not as often), so the gain would be complex; got poles {poles}. Give "
+                    "complex poles in pairs, e.g. [-1 + 2*sp.I, -1 - 2*sp.I, -3].")
+
+
 @explains_bad_calls
 def acker(A, B, poles) -> sp.Matrix:
     """Ackermann's formula K = [0 ... 0 1] M_A^-1 Phi(A) on sympy matrices and symbols.
@@ -215,7 +232,8 @@ def acker(A, B, poles) -> sp.Matrix:
     Raises
     ------
     ControlInputError
-        If B has more than one column or the number of poles is not n.
+        If B has more than one column, the number of poles is not n, or a complex pole given
+        as a number lacks its conjugate.
     NotControllableError
         If det(M_A) is identically zero.
 
@@ -247,6 +265,7 @@ def acker(A, B, poles) -> sp.Matrix:
         raise ControlInputError(
             f"poles must have n = {n} entries (one per state); got {len(poles)}."
         )
+    _refuse_unpaired(poles)
     M = ctrb(A, B)
     if _tidy(M.det()) == 0:
         raise NotControllableError(
@@ -273,7 +292,9 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     A : sympy.Matrix or nested list, shape (n, n)
     B : sympy.Matrix or nested list, shape (n, m)
     K : sympy.Matrix or nested list, shape (m, n) (a flat list is a row)
-    x_des : sympy.Matrix or list, shape (n,)
+    x_des : sympy.Matrix or list, shape (n,), or a number or symbol
+        The set point; one number or symbol ``r`` stands for ``[r, 0, ..., 0]`` (as in
+        :func:`ctrlnb.tracking.steady_state_error`).
     disturbance : sympy expression, or list, optional
         A constant disturbance ``d`` entering as ``E d``, one entry per column of E; a single
         symbol or number stands for it on every column (as in
@@ -289,7 +310,10 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     Raises
     ------
     ControlInputError
-        If shapes disagree or det(A - BK) is identically zero (a closed-loop pole at 0).
+        If shapes disagree, det(A - BK) is identically zero (a closed-loop pole at 0), or the
+        matrices are numbers and A - BK is not stable (no steady state; with symbols, the
+        stability condition is the caller's, e.g. from
+        :func:`characteristic_polynomial`).
 
     Examples
     --------
@@ -307,6 +331,9 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     """
     A, B = _pair(A, B)
     K = _matrix(K, "K")
+    if isinstance(x_des, numbers.Number | sp.Expr) and not isinstance(x_des, bool | complex) or (
+            isinstance(x_des, np.ndarray) and x_des.ndim == 0):
+        x_des = [x_des] + [0] * (A.rows - 1)           # r alone: [r, 0, ...], as numerically
     x_des = _matrix(x_des, "x_des", column=True)
     if K.shape != (B.cols, A.rows):
         raise ControlInputError(f"K must have shape ({B.cols}, {A.rows}); got {K.shape}.")
@@ -343,4 +370,23 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
             "A - BK is singular (a closed-loop pole at 0), so there is no steady state. "
             "Try moving the poles away from 0."
         )
-    return (-A_cl.LUsolve(forcing)).applyfunc(_tidy)
+    e_ss = (-A_cl.LUsolve(forcing)).applyfunc(_tidy)
+    if not A_cl.free_symbols:                 # numbers only: the loop's stability is known
+        _refuse_unstable(A_cl, e_ss)
+    return e_ss
+
+
+def _refuse_unstable(A_cl: sp.Matrix, e_ss: sp.Matrix) -> None:
+    """Refuse a numeric closed loop that is not stable, as the numeric steady_state_error does:
+    its e_ss is an equilibrium the state moves away from, not a steady state."""
+    from ._spectrum import _eig_rounding, _not_stable
+    from .placement import _show
+
+    poles, rounding = _eig_rounding(np.array(A_cl.evalf(), dtype=complex))
+    if np.any(not_stable := _not_stable(poles, rounding)):
+        raise ControlInputError(
+            f"The closed loop is not stable: A - BK has the eigenvalue(s) "
+            f"{_show(poles[not_stable])} with a real part >= 0, so there is no steady state. "
+            f"The formula's value, e_ss = {list(e_ss)}, is an equilibrium that the state moves "
+            "away from (or, on the imaginary axis, oscillates around). Choose K so that every "
+            "closed-loop pole has a negative real part.")

@@ -277,3 +277,15 @@ def test_no_payload_is_the_same_arm():
     arm = TwoLinkArm.uniform_rods(m2=3.0, l2=0.8)
     assert arm.with_payload(0.0) == arm          # 3 * 0.4 / 3 rounds to 0.4000000000000001
     assert arm.with_payload(1e-12) != arm
+
+
+def test_help_shows_the_arms_keyword_parameters():
+    # __new__(*args, **kwargs) explains a value given by position; help() and Shift-Tab must
+    # still show the nine named parameters and their defaults
+    import inspect
+
+    sig = inspect.signature(TwoLinkArm)
+    assert list(sig.parameters) == ["m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2", "g"]
+    assert all(p.kind is p.KEYWORD_ONLY for p in sig.parameters.values())
+    assert sig.parameters["g"].default == 9.81
+    assert sig.return_annotation is inspect.Signature.empty

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import warnings
 
+import control as ct
 import numpy as np
 import pytest
 import sympy as sp
@@ -20,15 +21,18 @@ from ctrlnb.arm import (
     TwoLinkArm,
     compare_under_payload,
     computed_torque,
+    computed_torque_law,
+    passivity_based_law,
     routh_column,
     simulate,
+    slotine_li_law,
     table_markdown,
 )
 from ctrlnb.arm.controllers import Controller
 from ctrlnb.discrete import c2d
 from ctrlnb.energy import gramian, minimum_energy, minimum_energy_control, steer_discrete
 from ctrlnb.errors import ControlInputError
-from ctrlnb.explorers import UnknownControlError, get, start_values
+from ctrlnb.explorers import UnknownControlError, fitted_text, get, start_values
 from ctrlnb.frequency import error_transfer_function, fit_sinusoid
 from ctrlnb.handouts.build import HandoutBuildError, build_handouts
 from ctrlnb.placement import acker, place
@@ -41,9 +45,13 @@ from ctrlnb.widgets import Choice, Explorer, Slider, Toggle, slider_moves, sweep
 ARM = TwoLinkArm()
 CT = computed_torque(ARM, 100, 20)
 Z = np.zeros(2)
+_MCN = (ARM.M(Z), ARM.C(Z, Z), ARM.N(Z))
+G = ct.tf([1], [1, 2, 3])
+SYS = ct.ss([[0, 1], [-3, -2]], [[0], [1]], [[1, 0]], 0)
 T = np.linspace(0.0, 1.0, 11)
 SMD = ([[0.0, 1.0], [-3.0, -2.0]], [0.0, 1.0])
 DI = ([[0.0, 1.0], [0.0, 0.0]], [0.0, 1.0])
+SMD_EXACT = ([[0, 1], [-3, -2]], [0, 1])               # integers: exact sympy results
 
 
 def _explorer(**kwargs):
@@ -382,6 +390,41 @@ CASES = {
                               "digits .* at most 17"),
     "Controller kind": (lambda: Controller("ct", ARM, {}), "kind must be one of"),
     "Slider keyword name": (lambda: Slider("lambda", 0, 1, 0.5), "not a keyword"),
+    # a python-control system is callable (its frequency response), not a signal of t
+    "simulate_lti u a transfer function": (lambda: simulate_lti(*DI, [0, 0], T, u=G),
+                                           r"u must be a signal .*\(TransferFunction\)"),
+    "simulate_feedback x_ref a system": (lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T,
+                                                                   x_ref=SYS),
+                                         r"x_ref must be a signal .*\(StateSpace\)"),
+    "simulate_feedback u_ff a system": (lambda: simulate_feedback(*SMD, [3, 3], [0, 0], T,
+                                                                  u_ff=G), "u_ff must be a signal"),
+    "simulate_feedback disturbance a system": (lambda: simulate_feedback(
+        *SMD, [3, 3], [0, 0], T, disturbance=G), "disturbance must be a signal"),
+    "antiwindup x_ref a system": (lambda: simulate_antiwindup(
+        *examples.smd_with_integrator(), [[24, 23, 7]], [0, 0, 0], T, limit=10, x_ref=G),
+        "x_ref must be a signal"),
+    "simulate_nonlinear f a system": (lambda: simulate_nonlinear(SYS, [0, 0], T),
+                                      r"f must be a function .*\(StateSpace\)\. .*simulate_lti"),
+    "arm gain ragged": (lambda: computed_torque(ARM, Kp=[[100, 0], [0]], Kd=20),
+                        "Kp has rows of different lengths"),
+    "arm law shapes": (lambda: computed_torque_law(*_MCN, [0, 0, 0], Z, Z, Z, Z, Z, 1, 1, 1),
+                       r"computed_torque_law: the shapes do not fit .*q \(3,\)"),
+    "arm law three gains": (lambda: slotine_li_law(*_MCN, Z, Z, Z, Z, Z, [1, 2, 3], 1),
+                            "Lam as a list gives the two joints' gains"),
+    "arm law text": (lambda: passivity_based_law(*_MCN, Z, Z, Z, Z, Z, "a", 1),
+                     "Lam must be numbers"),
+    "fitted_text poles text": (lambda: fitted_text(0.4, "poles", 15, 25), "must be numbers"),
+    "fitted_text no poles": (lambda: fitted_text(0.4, [], 15, 25), "at least one"),
+    "fitted_text t_from text": (lambda: fitted_text(0.4, [-2, -3], "15", 25),
+                                "t_from must be a number"),
+    "symbolic acker unpaired complex": (lambda: symbolic.acker(SMD[0], SMD[1], [-1 + 2j, -3]),
+                                        "without its conjugate"),
+    "symbolic acker unpaired sympy complex": (lambda: symbolic.acker(
+        SMD[0], SMD[1], [-1 + 2 * sp.I, -3]), "without its conjugate"),
+    "symbolic e_ss unstable loop": (lambda: symbolic.steady_state_error(
+        *SMD_EXACT, [[-10, 0]], [4, 0]), r"not stable: .*1\.828.* e_ss = \[12/7, 0\]"),
+    "symbolic e_ss oscillating loop": (lambda: symbolic.steady_state_error(
+        SMD[0], SMD[1], [[0, -2]], [4, 0]), "not stable"),
 }
 
 
@@ -516,3 +559,63 @@ def test_gain_and_output_shape_errors_show_a_shape_that_fits():
     with pytest.raises(ControlInputError, match=r"expected 2, got 1 \(shape \(1, 1\)\)\. For "
                                                 r"example C = \[\[1, 0\]\] \(track x1\)"):
         ctrlnb.augment_integrator([[0, 1], [-3, -2]], [0, 1], C=[[1]])
+
+
+def test_an_integrator_state_that_drives_the_plant_is_warned_about():
+    # the default integrators=(0,) on a plant with no integrator would freeze its position
+    t = np.linspace(0, 10, 101)
+    with pytest.warns(UserWarning, match=r"integrators=\[0\] names state\(s\) \[0\] whose "
+                      r"column of A is not zero"):
+        simulate_antiwindup(*SMD, [[3, 3]], [0, 0], t, limit=1, x_ref=[4, 0],
+                            method="conditional")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")           # the notes' layout, and no anti-windup: silent
+        A_i, B_i = examples.smd_with_integrator()
+        for method in ("conditional", "back-calculation"):
+            simulate_antiwindup(A_i, B_i, [[24, 23, 7]], [0, 0, 0], t, limit=10,
+                                x_ref=[0, 4, 0], method=method)
+        simulate_antiwindup(*SMD, [[3, 3]], [0, 0], t, limit=1, x_ref=[4, 0], method="none")
+
+
+def test_the_arm_laws_take_lists_and_scalar_gains_as_arrays():
+    q, dq, qd = np.array([0.3, -0.5]), np.array([0.2, 0.1]), np.array([0.5, 0.0])
+    M, C, N = ARM.M(q), ARM.C(q, dq), ARM.N(q)
+    args = (q, dq, qd, Z, [1.0, -1.0])
+    assert np.allclose(computed_torque_law(M.tolist(), C, N, *map(list, args), list(Z), 100, 20, 0),
+                       computed_torque_law(M, C, N, *args, Z, 100 * np.eye(2), 20 * np.eye(2),
+                                           np.zeros((2, 2))))
+    assert np.allclose(slotine_li_law(M, C, N, *args, [5, 2], 20),
+                       slotine_li_law(M, C, N, *args, np.diag([5.0, 2.0]), 20 * np.eye(2)))
+    assert np.allclose(passivity_based_law(M, C, N, *args, 5, [20, 10]),
+                       passivity_based_law(M, C, N, *args, 5 * np.eye(2), np.diag([20.0, 10.0])))
+    # on symbols the formula runs unchanged (the derivations use it)
+    e = sp.Matrix(sp.symbols("e1 e2"))
+    K = sp.Matrix(2, 2, sp.symbols("k1:5"))
+    assert computed_torque_law(sp.eye(2), sp.zeros(2), sp.zeros(2, 1), -e, sp.zeros(2, 1),
+                               sp.zeros(2, 1), sp.zeros(2, 1), sp.zeros(2, 1), sp.zeros(2, 1),
+                               K, sp.zeros(2), sp.zeros(2)) == K * e
+
+
+def test_a_controllable_pair_too_ill_conditioned_to_steer_is_not_called_uncontrollable():
+    n = 10
+    Ad, Bd = c2d(np.eye(n, k=1), np.eye(n)[:, [-1]], 1e-2)      # a chain of integrators, fast
+    assert ctrlnb.is_controllable(Ad, Bd)
+    with pytest.raises(ControlInputError, match="is controllable, but .* too badly conditioned") \
+            as err:
+        steer_discrete(Ad, Bd, np.zeros(n), np.ones(n))
+    assert not isinstance(err.value, ctrlnb.NotControllableError)
+    with pytest.raises(ctrlnb.NotControllableError):            # a lost direction still is
+        steer_discrete(np.eye(2), [[1], [1]], [0, 0], [1, 0])
+
+
+def test_the_symbolic_set_point_may_be_one_number_or_symbol():
+    r = sp.Symbol("r")
+    assert symbolic.steady_state_error(*SMD_EXACT, [3, 3], 4) == symbolic.steady_state_error(
+        *SMD_EXACT, [3, 3], [4, 0]) == sp.Matrix([-2, 0])
+    assert symbolic.steady_state_error(*SMD_EXACT, [3, 3], r) == sp.Matrix([-r / 2, 0])
+
+
+def test_symbolic_acker_leaves_symbolic_pairs_to_the_caller():
+    p = sp.Symbol("p")
+    assert symbolic.acker(*SMD_EXACT, [-1 + 2 * sp.I, -1 - 2 * sp.I]) == sp.Matrix([[2, 0]])
+    assert symbolic.acker(*SMD_EXACT, [-1 + 2 * sp.I, p]).shape == (1, 2)

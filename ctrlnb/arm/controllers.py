@@ -36,9 +36,10 @@ A :class:`Controller` (built by :func:`computed_torque`, :func:`slotine_li` or
 
 from __future__ import annotations
 
+import inspect
 from collections import namedtuple
 from dataclasses import dataclass, field
-from functools import cache, lru_cache
+from functools import cache, lru_cache, wraps
 from types import MappingProxyType
 
 import numpy as np
@@ -46,7 +47,7 @@ import sympy as sp
 
 from .._calls import explains_bad_calls
 from .._spectrum import _eig_rounding, _not_stable
-from .._validate import as_matrix, as_vector, refuse_text
+from .._validate import as_matrix, as_vector, ndim, real_array, refuse_text
 from ..discrete import is_stable
 from ..errors import ControlInputError, warn
 from ..placement import _show
@@ -76,14 +77,76 @@ class UnstableGainsWarning(UserWarning):
 
 # -- the laws (one readable line each) --------------------------------------------------------
 
+_LAW_SHAPES = ("M and C are 2x2 matrices, N, q, q', q_d, q_d', q_d'' (and z) are 2-vectors, and "
+               "each gain is a number, two numbers (the diagonal) or a 2x2 matrix")
+
+
+def law_inputs(*gains):
+    """Let a law's formula take numbers as a student types them: lists become arrays, and a gain
+    given as one number ``k`` or two ``[k1, k2]`` becomes ``k I`` or ``diag(k1, k2)``.
+
+    Called with sympy objects, the law runs on them unchanged (the derivations). Numbers that do
+    not fit together raise :class:`~ctrlnb.errors.ControlInputError` naming the shapes, not
+    numpy's matmul error.
+    """
+    def wrap(law):
+        signature = inspect.signature(law)
+        names = list(signature.parameters)
+
+        @wraps(law)
+        def checked(*args, **kwargs):
+            values = signature.bind(*args, **kwargs).arguments    # a wrong count: TypeError
+            if any(isinstance(v, sp.Basic | sp.MatrixBase) for v in values.values()):
+                return law(*args, **kwargs)
+            arrays = {}
+            for name, value in values.items():
+                arr = real_array(value, name)
+                if name in gains and arr.ndim < 2:
+                    if arr.size not in (1, 2):
+                        raise ControlInputError(
+                            f"{law.__name__}: {name} as a list gives the two joints' gains (the "
+                            f"diagonal); got {arr.size} numbers. {_LAW_SHAPES}.")
+                    arr = np.diag(np.broadcast_to(arr, (2,)).astype(float))
+                arrays[name] = arr
+            try:
+                return law(**arrays)
+            except ValueError:
+                shapes = ", ".join(f"{n} {arrays[n].shape}" for n in names if n in arrays)
+                raise ControlInputError(
+                    f"{law.__name__}: the shapes do not fit ({shapes}). {_LAW_SHAPES}."
+                ) from None
+        return checked
+    return wrap
+
+
+@explains_bad_calls
+@law_inputs("Kp", "Kd", "Ki")
 def computed_torque_law(M, C, N, q, dq, qd, dqd, ddqd, z, Kp, Kd, Ki):
     """Computed torque with optional integral action (``z`` = integral of q_d - q).
 
     tau = M(q) a_q + C(q, q') q' + N(q),
     a_q = q_d'' + K_D (q_d' - q') + K_P (q_d - q) + K_I z.
 
-    The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
-    computed_torque(arm, Kp, Kd, Ki) builds the checked controller.
+    The bare formula, on numbers (lists too) or sympy symbols alike; the gains are not
+    checked here: computed_torque(arm, Kp, Kd, Ki) builds the checked controller.
+
+    Parameters
+    ----------
+    M, C, N : array_like, shapes (2, 2), (2, 2) and (2,)
+        The model at the current state: ``M(q)``, ``C(q, q')`` and ``N(q)``.
+    q, dq : array_like, shape (2,)
+        The joint angles and velocities.
+    qd, dqd, ddqd : array_like, shape (2,)
+        The desired angles, velocities and accelerations.
+    z : array_like, shape (2,)
+        The integral of ``q_d - q`` (zeros without integral action).
+    Kp, Kd, Ki : array_like
+        The gains: each 2x2, or one number (``k I``) or two (the diagonal).
+
+    Returns
+    -------
+    tau : numpy.ndarray or sympy.Matrix, shape (2,) or (2, 1)
+        The joint torques (a sympy Matrix when the inputs are symbols).
 
     Examples
     --------
@@ -101,13 +164,28 @@ def computed_torque_law(M, C, N, q, dq, qd, dqd, ddqd, z, Kp, Kd, Ki):
     return M @ a_q + C @ dq + N
 
 
+@explains_bad_calls
+@law_inputs("Lam", "Kd")
 def slotine_li_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kd):
     """Slotine-Li (Lyapunov-based): u = M xi'' + C(q, q') xi' + N - K_D sigma.
 
     With e = q - q_d: xi' = q_d' - Lambda e, sigma = q' - xi' = e' + Lambda e.
 
-    The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
-    slotine_li(arm, Lambda, Kd) builds the checked controller.
+    The bare formula, on numbers (lists too) or sympy symbols alike; the gains are not
+    checked here: slotine_li(arm, Lambda, Kd) builds the checked controller.
+
+    Parameters
+    ----------
+    M, C, N, q, dq, qd, dqd, ddqd :
+        As in :func:`computed_torque_law`: the model at the current state, the joints' state
+        and the desired trajectory.
+    Lam, Kd : array_like
+        Lambda and K_D: each 2x2, or one number (``k I``) or two (the diagonal).
+
+    Returns
+    -------
+    tau : numpy.ndarray or sympy.Matrix, shape (2,) or (2, 1)
+        The joint torques (a sympy Matrix when the inputs are symbols).
 
     Examples
     --------
@@ -125,13 +203,27 @@ def slotine_li_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kd):
     return M @ ddxi + C @ dxi + N - Kd @ sigma
 
 
+@explains_bad_calls
+@law_inputs("Lam", "Kv")
 def passivity_based_law(M, C, N, q, dq, qd, dqd, ddqd, Lam, Kv):
     """Passivity-based: tau = M a + C(q, q') v + N - K_v r.
 
     With e = q - q_d: v = q_d' - Lambda e, a = v', r = e' + Lambda e.
 
-    The bare formula, on numbers or sympy symbols alike, so nothing is checked here:
-    passivity_based(arm, Lambda, Kv) builds the checked controller.
+    The bare formula, on numbers (lists too) or sympy symbols alike; the gains are not
+    checked here: passivity_based(arm, Lambda, Kv) builds the checked controller.
+
+    Parameters
+    ----------
+    M, C, N, q, dq, qd, dqd, ddqd, Lam :
+        As in :func:`slotine_li_law`.
+    Kv : array_like
+        The velocity-error gain K_v, as the gains there.
+
+    Returns
+    -------
+    tau : numpy.ndarray or sympy.Matrix
+        The joint torques, as :func:`slotine_li_law` returns them.
 
     Examples
     --------
@@ -187,9 +279,10 @@ def _gain(value, name, *, allow_zero=False):
     if value is None:
         raise ControlInputError(f"{name} is missing (None); give a positive gain, e.g. {name}=10, "
                                 f"[10, 5] (one per joint) or [[10, 0], [0, 5]].")
-    if np.ndim(value) == 0:
+    dims = ndim(value, name)                    # a ragged list is named, not numpy's error
+    if dims == 0:
         K = as_matrix(value, name)[0, 0] * np.eye(2)
-    elif np.ndim(value) == 1:
+    elif dims == 1:
         diagonal = as_vector(value, name)
         if diagonal.size != 2:
             raise ControlInputError(

@@ -19,6 +19,7 @@ link at distance lc_i from its joint, and I_i is the link's moment of inertia ab
 
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from dataclasses import dataclass, field, fields, replace
@@ -317,6 +318,9 @@ def _positive(name, value, *, allow_zero=False, unit=""):
 class TwoLinkArm:
     """A planar two-link (elbow) arm with revolute joints (Spong's convention).
 
+    The parameters are given by name (``TwoLinkArm(m1=2.0, l2=0.8)``); any left out keeps its
+    default.
+
     Parameters
     ----------
     m1, m2 : float, default 1.0
@@ -336,7 +340,8 @@ class TwoLinkArm:
     ------
     ControlInputError
         For a non-positive mass or length, lc_i outside [0, l_i], a negative inertia or g, or a
-        link with no inertia about its joint (m_i lc_i^2 + I_i = 0 makes M(q) singular).
+        link with no inertia about its joint (m_i lc_i^2 + I_i = 0 makes M(q) singular); for
+        a value given by position or an unknown name.
 
     Notes
     -----
@@ -628,3 +633,11 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         if not isinstance(numeric, bool | np.bool_):
             raise ControlInputError(f"numeric is True or False; got {numeric!r}.")
         return sym.subs(self) if numeric else sym
+
+
+# help(), Jupyter's Shift-Tab and inspect show the keyword-only parameters, not the
+# (*args, **kwargs) of the __new__ that explains a value given by position
+_init = inspect.signature(TwoLinkArm.__init__)
+TwoLinkArm.__signature__ = _init.replace(parameters=list(_init.parameters.values())[1:],
+                                         return_annotation=inspect.Signature.empty)
+del _init

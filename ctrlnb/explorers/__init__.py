@@ -146,8 +146,26 @@ def _start_value(name: str, default, value):
 
 
 @explains_bad_calls
+@explains_bad_calls
 def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[bool, str]:
     """Whether a fit from ``t_from`` on has settled (:data:`SETTLED`), and how to show it.
+
+    Parameters
+    ----------
+    simulated : float
+        The amplitude fitted to the simulation (NaN when the fit failed).
+    poles : array_like
+        The closed-loop poles: the slowest sets how far the transient has decayed by
+        ``t_from``.
+    t_from, t_end : float
+        Where the fit starts and the run ends (s).
+
+    Returns
+    -------
+    settled : bool
+        Whether the slowest mode has decayed to :data:`SETTLED` of its size by ``t_from``.
+    text : str
+        The readout: the fitted value, or "not settled by t = ..." when it has not settled.
 
     Examples
     --------
@@ -157,9 +175,22 @@ def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[b
     >>> fitted_text(0.0899, [-0.18 + 2j, -0.18 - 2j], 10.6, 20.0)   # e^(-0.18 * 10.6) = 0.15
     (False, 'simulated: not settled by t = 20 s')
     """
+    from .._validate import _float, finite_scalar, holds_text
     from ..plotting import value_text
 
-    settled = bool(np.exp(float(np.max(np.real(poles))) * t_from) <= SETTLED)
+    if holds_text(simulated) or holds_text(poles):
+        raise ControlInputError(f"simulated and poles must be numbers; got {simulated!r:.30} "
+                                f"and {poles!r:.30}.")
+    simulated = _float(simulated, "simulated")           # NaN allowed: the fit failed
+    t_from, t_end = finite_scalar(t_from, "t_from"), finite_scalar(t_end, "t_end")
+    try:
+        slowest = np.real(np.asarray(poles, dtype=complex)).ravel()
+    except (TypeError, ValueError):
+        slowest = np.array([np.nan])
+    if slowest.size == 0 or not np.all(np.isfinite(slowest)):
+        raise ControlInputError(f"poles must be the closed loop's finite poles, at least one; "
+                                f"got {poles!r:.60}.")
+    settled = bool(np.exp(float(np.max(slowest)) * t_from) <= SETTLED)
     if settled or np.isnan(simulated):
         return settled, f"simulated {value_text(simulated, '.4f')}"
     return settled, f"simulated: not settled by t = {t_end:g} s"
