@@ -24,7 +24,8 @@ __all__ = ["explains_bad_calls", "nearest_name"]
 _SYNONYMS = {"x_des": "x_ref", "x_ref": "x_des", "xdes": "x_ref", "xref": "x_des",
              "setpoint": "x_ref", "set_point": "x_ref", "tspan": "t", "time": "t",
              "mass": "m", "p": "poles", "pole": "poles", "eigenvalues": "poles",
-             "frequency": "omega", "freq": "omega", "w": "omega", "colour": "color"}
+             "frequency": "omega", "freq": "omega", "w": "omega", "colour": "color",
+             "payload": "mass", "load": "mass"}
 
 _POSITIONAL = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
 

@@ -51,6 +51,11 @@ def _too_large(name: str) -> str:
 
 
 def _ragged(name: str, value) -> str:
+    if isinstance(value, tuple) and len(value) == 3 and all(
+            isinstance(v, np.ndarray) for v in value):
+        return (f"{name} is a tuple of three arrays, like the (K, S, E) that control.lqr "
+                f"returns, not one matrix. Take the gain alone: {name} = ct.lqr(...)[0], or "
+                f"K, S, E = ct.lqr(...).")
     return (f"{name} has rows of different lengths ({value!r:.60}), so it is not an array. "
             "Give every row the same number of entries: e.g. [[1, 2], [3, 4]], not "
             "[[1, 2], [3]].")
@@ -108,10 +113,14 @@ def is_lti_system(value) -> bool:
 def _lti_refused(data, name: str) -> ControlInputError:
     part = f"sys.{name}" if name in ("A", "B", "C", "D") else "sys.A, sys.B, sys.C or sys.D"
     label = getattr(data, "name", None)
+    dt = getattr(data, "dt", 0)
+    discrete = (f" It is a discrete-time system (dt = {dt}): its stability is "
+                "ctrlnb.is_stable_discrete(sys.A) (|lambda| < 1), not is_stable."
+                if dt is not None and dt is not False and dt != 0 else "")
     return ControlInputError(
         f"{name} must be a matrix of numbers; got a python-control system "
         f"({type(data).__name__}{f' {label!r}' if isinstance(label, str) else ''}). Pass its "
-        f"matrix instead: {name} = {part} (for a transfer function, ct.ss(G) first).")
+        f"matrix instead: {name} = {part} (for a transfer function, ct.ss(G) first).{discrete}")
 
 
 def refuse_system_signal(value, name: str) -> None:
@@ -234,12 +243,14 @@ def as_vector(data, name: str, *, size: int | None = None, per: str = "state") -
 
     ``per`` names what each entry stands for in the size error ("one per state").
     """
+    # a short vector is shown in full; a long one (a signal on a time grid) as np.zeros(size)
+    example = (f"{name} = [{', '.join(['0'] * (size or 2))}]" if (size or 2) <= 8
+               else f"{name} = np.zeros({size})")
     if data is None:
         raise ControlInputError(f"{name} is missing (None); give "
                                 f"{'a vector' if size is None else f'{size} numbers'} (one per "
-                                f"{per}), e.g. {name} = [{', '.join(['0'] * (size or 2))}].")
+                                f"{per}), e.g. {example}.")
     arr = as_matrix(data, name, column=True, kind="vector")
-    example = f"{name} = [{', '.join(['0'] * (size or 2))}]"
     if arr.shape[1] != 1:
         raise ControlInputError(
             f"{name} must be a vector (one column); got shape {_shape_text(arr.shape)}. Give a "

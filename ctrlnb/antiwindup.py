@@ -59,6 +59,7 @@ from ._validate import (
     whole_number,
 )
 from .errors import ControlInputError, warn
+from .references import actuator_limit
 from .simulate import (
     DISTURBANCE_ENTRY,
     SimResult,
@@ -176,7 +177,7 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw,
     A, B = state_pair(A, B)
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input", cols_of="one per state")
-    limit = positive_scalar(limit, "limit")
+    limit = actuator_limit(limit)
     if not isinstance(method, str) or method not in METHODS:
         raise ControlInputError(f"method must be one of {METHODS}; got {method!r:.60}.")
     idx = _indices(integrators, n)
@@ -361,7 +362,7 @@ def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
     target : float
         The set point (non-zero).
     tol : float, optional
-        The settling band as a fraction of ``|target|`` (default 2 %).
+        The settling band as a fraction of ``|target|``, in (0, 1) (default 0.02: 2 %).
 
     Returns
     -------
@@ -388,6 +389,10 @@ def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
     if target == 0:
         raise ControlInputError(f"target must be a finite, non-zero set point; got {target!r}.")
     tol = positive_scalar(tol, "tol")
+    if tol >= 1:
+        raise ControlInputError(
+            f"tol is the settling band as a fraction of |target| (0.02 for 2 %), below 1; got "
+            f"{tol:g}. For a {tol:g} % band write tol={tol / 100:g}.")
     sign = math.copysign(1.0, target)
     peak = float(y[np.argmax(sign * y)])
     overshoot = max(0.0, 100.0 * (peak - target) / target)

@@ -52,9 +52,13 @@ def _output_matrices(C, D, n: int, m: int, *,
                      real: bool = True) -> tuple[np.ndarray, np.ndarray]:
     C = _validate.as_matrix(C, "C", real=real)
     if C.shape[1] != n:
+        row = [1] + [0] * (n - 1)
+        hint = (f"Its transpose has {n} columns: did you mean C = "
+                f"[[{', '.join(f'{v:g}' for v in C[:, 0])}]] (one row)?"
+                if C.shape == (n, 1) else f"A single output is a row, e.g. C = [{row}].")
         raise ControlInputError(
             f"C must have one column per state: expected {n} columns (A is {n} x {n}), "
-            f"got shape {C.shape}. A single output is a row, e.g. C = [1] + [0] * {n - 1}."
+            f"got shape {C.shape}. {hint}"
         )
     p = C.shape[0]
     if D is None:

@@ -442,9 +442,13 @@ def closed_loop_poles(A, B, K):
     n, m = B.shape
     K = _validate.as_matrix(K, "K")
     if K.shape != (m, n):
+        flipped = ""
+        if K.shape == (n, m) and K.size <= 12:
+            rows = ", ".join("[" + ", ".join(f"{v:g}" for v in row) + "]" for row in K.T)
+            flipped = f" Its transpose fits: did you mean K = [{rows}]?"
         raise ControlInputError(
             f"K must have shape (inputs, states) = ({m}, {n}), one row per column of B; "
-            f"got {K.shape}."
+            f"got {K.shape}.{flipped}"
         )
     poles = np.linalg.eigvals(A - B @ K)
     return poles[np.lexsort((poles.imag, poles.real))]

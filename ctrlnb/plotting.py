@@ -164,7 +164,7 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
     if not isinstance(symbol, str):
         raise ControlInputError(f"eigenvalue_title: symbol is the text before 'are', e.g. "
                                 f"symbol='$\\lambda$'; got {symbol!r:.40}.")
-    values = _pole_array(poles, "eigenvalue_title")
+    values = _given_poles(poles, "eigenvalue_title")
     if values.size == 0:
         raise ControlInputError("eigenvalue_title: poles is empty; give at least one "
                                 "eigenvalue, e.g. np.linalg.eigvals(A - B @ K).")
@@ -189,6 +189,16 @@ def _pole_array(poles, caller: str) -> np.ndarray:
     if values is None:
         raise ControlInputError(f"{caller}: poles must be numbers (the eigenvalues); "
                                 f"got {poles!r:.60}. Try np.linalg.eigvals(A - B @ K).")
+    return values
+
+
+def _given_poles(poles, caller: str) -> np.ndarray:
+    """:func:`_pole_array` for poles a caller typed: NaN is refused (an eigenvalue never is
+    NaN; it comes from a failed computation upstream), infinity is drawn at the edge."""
+    values = _pole_array(poles, caller)
+    if np.any(np.isnan(values)):
+        raise ControlInputError(f"{caller}: poles contain NaN ({values.tolist()}); an eigenvalue "
+                                "is never NaN, so check the computation that produced them.")
     return values
 
 
@@ -510,7 +520,10 @@ def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):
             f"plot_poles(ax, poles): the first argument is the matplotlib axes to draw on; got "
             f"{ax!r:.40}. Call plot_poles(poles=[-1, -2]) to draw on the current axes, or "
             "plot_poles(ax, [-1, -2]).")
-    poles = _pole_array(poles, "plot_poles")
+    poles = _given_poles(poles, "plot_poles")
+    if not isinstance(discrete, bool | np.bool_):
+        raise ControlInputError(f"plot_poles: discrete is True (draw the unit circle) or False "
+                                f"(the imaginary axis); got {discrete!r:.40}.")
     if ax is None:
         import matplotlib.pyplot as plt
 

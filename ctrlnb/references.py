@@ -31,7 +31,7 @@ import numpy as np
 
 from ._calls import explains_bad_calls
 from ._validate import finite_scalar as _finite
-from ._validate import positive_scalar, real_array
+from ._validate import ndim, positive_scalar, real_array
 from .errors import ControlInputError
 
 __all__ = ["Reference", "Step", "Sinusoid", "ReferenceSum", "VectorReference", "stack",
@@ -532,6 +532,17 @@ def stack(*components) -> VectorReference:
     return VectorReference(components)
 
 
+def actuator_limit(limit) -> float:
+    """``limit`` as one finite positive number, the same for every input, or raise
+    ControlInputError (a list of per-input limits is named as such)."""
+    if ndim(limit, "limit") > 0 and np.size(limit) > 1:
+        raise ControlInputError(
+            f"limit is one number, the same for every input (|u_i| <= limit); got {limit!r:.60}. "
+            "Limits that differ between inputs are not supported here: rescale the inputs so "
+            "that one limit fits (the arm's controllers take one limit per joint).")
+    return positive_scalar(limit if ndim(limit, "limit") == 0 else np.ravel(limit)[0], "limit")
+
+
 @explains_bad_calls
 def saturate(u, limit: float):
     """Clip ``u`` to ``[-limit, limit]`` (the notes' ``sign(u) .* min(abs(u), limit)``).
@@ -541,12 +552,12 @@ def saturate(u, limit: float):
     u : float or array_like
         Commanded input(s).
     limit : float
-        The actuator limit, > 0.
+        The actuator limit, > 0, the same for every input.
 
     Returns
     -------
     float or ndarray
-        The applied input, same shape as ``u``.
+        The applied input, same shape as ``u`` (NaN stays NaN).
 
     Examples
     --------
@@ -557,7 +568,7 @@ def saturate(u, limit: float):
     >>> saturate(-4.0, 10.0)
     -4.0
     """
-    limit = positive_scalar(limit, "limit")
+    limit = actuator_limit(limit)
     try:
         if u is None:
             raise TypeError

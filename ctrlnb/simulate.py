@@ -40,7 +40,7 @@ from ._validate import (
     state_pair,
 )
 from .errors import ControlInputError
-from .references import Reference, VectorReference, _block_diag, saturate
+from .references import Reference, VectorReference, _block_diag, actuator_limit, saturate
 
 __all__ = ["SimResult", "simulate_lti", "simulate_feedback", "simulate_nonlinear"]
 
@@ -514,7 +514,8 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     if first.shape not in ((n,), (n, 1)):
         raise ControlInputError(
             f"f(t, x) must return {n} derivative(s) (shape ({n},)) for a state of {n} entries; it "
-            f"returned shape {first.shape}."
+            f"returned shape {first.shape}. It is called with time first, then the state: "
+            "def f(t, x) (scipy's solve_ivp order; odeint's f(x, t) is the other way round)."
         )
     if T == 1:
         return SimResult(t, x0[None, :].copy(), np.zeros((1, 0)))
@@ -648,7 +649,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     blowup = _check_blowup(x0, blowup)
     E = B if E is None else as_matrix(E, "E", rows=n, column=True, rows_of="one per state")
     if limit is not None:
-        limit = positive_scalar(limit, "limit")
+        limit = actuator_limit(limit)
     if not isinstance(method, str) or method not in ("auto", "exact", *_SOLVERS):
         raise ControlInputError(
             f"method must be 'auto', 'exact' or one of {sorted(_SOLVERS)}; got {method!r}."

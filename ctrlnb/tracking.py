@@ -127,6 +127,11 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
     A, B = state_pair(A, B)
     n, m = B.shape
     K = _gain(K, n, m)
+    if isinstance(x_des, Reference):
+        raise ControlInputError(
+            f"x_des is a constant set point here, not a signal; got {x_des!r:.60}. Give its "
+            "value, e.g. x_des=4 for Step(4) (the first state's set point) or x_des=[4, 0]; for "
+            "a sinusoid the steady-state error comes from ctrlnb.sinusoid_error.")
     if ndim(x_des, "x_des") == 0 and x_des is not None:     # 4, np.float64(4), np.array(4.0), ...
         x_des = np.eye(n)[0] * finite_scalar(x_des, "x_des")
     x_des = as_vector(x_des, "x_des", size=n)

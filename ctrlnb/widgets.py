@@ -94,7 +94,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox
 
-from ._calls import explains_bad_calls
+from ._calls import explains_bad_calls, nearest_name
 from ._validate import figure_size, positive_scalar, whole_number
 from .errors import ControlInputError
 
@@ -974,8 +974,11 @@ class Explorer:
         checked = {}
         for name, value in values.items():
             if name not in self._by_name:
-                raise ControlInputError(f"Explorer.set: no control named {name!r}; the controls "
-                                        f"are {list(self._by_name)}.")
+                near = nearest_name(name, list(self._by_name))
+                raise ControlInputError(
+                    f"Explorer.set: no control named {name!r}"
+                    f"{f'; did you mean {near}=?' if near else '.'} The controls are "
+                    f"{list(self._by_name)}.")
             checked[name] = self._by_name[name].check(value)
         if not checked:
             return

@@ -425,7 +425,43 @@ CASES = {
         *SMD_EXACT, [[-10, 0]], [4, 0]), r"not stable: .*1\.828.* e_ss = \[12/7, 0\]"),
     "symbolic e_ss oscillating loop": (lambda: symbolic.steady_state_error(
         SMD[0], SMD[1], [[0, -2]], [4, 0]), "not stable"),
+    # messages that give the fix (a review's "weak" cases)
+    "obsv C a column": (lambda: ctrlnb.obsv(SMD[0], [[1], [0]]),
+                        r"did you mean C = \[\[1, 0\]\] \(one row\)\?"),
+    "closed_loop_poles K a column": (lambda: ctrlnb.closed_loop_poles(*DI, [[6], [5]]),
+                                     r"did you mean K = \[\[6, 5\]\]\?"),
+    "K the tuple lqr returns": (lambda: ctrlnb.closed_loop_poles(
+        *SMD, ct.lqr(SMD[0], [[0], [1]], np.eye(2), 1)), r"control\.lqr returns.*\[0\]"),
+    "e_ss set point a Step": (lambda: ctrlnb.steady_state_error(*SMD, [3, 3], Step(4)),
+                              r"x_des=4 for Step\(4\)"),
+    "e_ss set point a Sinusoid": (lambda: ctrlnb.steady_state_error(*SMD, [3, 3], Sinusoid()),
+                                  "sinusoid_error"),
+    "is_stable of a discrete system": (lambda: ctrlnb.is_stable(ct.c2d(SYS, 0.1)),
+                                       r"discrete-time system \(dt = 0\.1\).*is_stable_discrete"),
+    "simulate_nonlinear f(x, t)": (lambda: simulate_nonlinear(lambda x, t: -x, [1.0, 2.0], T),
+                                   r"time first, then the state: def f\(t, x\)"),
+    "fit_sinusoid y one short": (lambda: fit_sinusoid(np.linspace(0, 10, 101),
+                                                      np.zeros(100), 2.0),
+                                 r"For example y = np\.zeros\(101\)\.$"),
+    "saturate per-input limits": (lambda: saturate([1.0, 20.0], [10, 5]),
+                                  "one number, the same for every input"),
+    "simulate_feedback per-input limits": (lambda: simulate_feedback(
+        *SMD, [3, 3], [0, 0], T, limit=[10, 5]), "one number, the same for every input"),
+    "response_metrics tol in percent": (lambda: response_metrics(T, T, 1.0, tol=2),
+                                        r"For a 2 % band write tol=0\.02"),
+    "TwoLinkArm misspelt parameter": (lambda: TwoLinkArm(M1=1.0), "Did you mean m1= for M1=?"),
+    "arm method missing argument": (lambda: ARM.C([0, 0]), r"TwoLinkArm\.C\(\): dq has no value"),
+    "with_payload payload=": (lambda: ARM.with_payload(payload=0.1), "did you mean mass=?"),
+    "Explorer.set misspelt control": (lambda: _explorer().set(kk=0.5), "did you mean k=?"),
+    "eigenvalue_title NaN": (lambda: eigenvalue_title([np.nan]), "poles contain NaN"),
+    "plot_poles discrete text": (lambda: ctrlnb.plot_poles(_axes(), [-1.0], discrete="yes"),
+                                 "discrete is True"),
 }
+
+
+def _axes():
+    from matplotlib.figure import Figure
+    return Figure().add_subplot()
 
 
 @pytest.mark.parametrize("case", sorted(CASES))

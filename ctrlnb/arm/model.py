@@ -29,9 +29,9 @@ from types import SimpleNamespace
 import numpy as np
 import sympy as sp
 
-from .._calls import explains_bad_calls
+from .._calls import explains_bad_calls, nearest_name
 from .._validate import as_vector, real_array, refuse_text
-from ..errors import ControlInputError
+from ..errors import ArgumentError, ControlInputError
 
 __all__ = ["TwoLinkArm", "SymbolicModel", "derive", "derivation_time"]
 
@@ -380,9 +380,12 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         unknown = [k for k in kwargs if k not in PARAMETER_NAMES]
         if args or unknown:
             given = f"{len(args)} unnamed value(s) {args}" if args else f"the unknown {unknown}"
-            raise ControlInputError(
+            free = [p for p in PARAMETER_NAMES if p not in kwargs]
+            near = [f"{n}= for {k}=" for k in unknown if (n := nearest_name(k, free))]
+            raise ArgumentError(
                 f"TwoLinkArm takes its parameters by name, e.g. TwoLinkArm(m1=1.0, l2=0.8); got "
-                f"{given}. The names are {', '.join(PARAMETER_NAMES)}.")
+                f"{given}.{f' Did you mean {chr(44).join(near)}?' if near else ''} The names are "
+                f"{', '.join(PARAMETER_NAMES)}.")
         return super().__new__(cls)
 
     def __post_init__(self):
@@ -491,6 +494,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         out = _numeric().numpy.mcn(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1], *self.params)
         return [np.broadcast_to(e, q.shape[:-1]).astype(float) for e in out]
 
+    @explains_bad_calls
     def M(self, q) -> np.ndarray:
         """Inertia matrix M(q), shape (2, 2) (or (k, 2, 2) for a stack of joint vectors).
 
@@ -506,6 +510,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         m11, m12, m22 = self._entries(q, dq)[:3]
         return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
 
+    @explains_bad_calls
     def C(self, q, dq) -> np.ndarray:
         """Coriolis and centrifugal matrix C(q, q') in Christoffel-symbol form, shape (2, 2).
 
@@ -523,6 +528,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         c11, c12, c21, c22 = self._entries(q, dq)[3:7]
         return np.stack([np.stack([c11, c12], -1), np.stack([c21, c22], -1)], -2)
 
+    @explains_bad_calls
     def N(self, q) -> np.ndarray:
         """Gravity vector N(q) = dP/dq, shape (2,) (or (k, 2)).
 
@@ -536,6 +542,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         q, dq, _ = self._eval(q)
         return np.stack(self._entries(q, dq)[7:9], -1)
 
+    @explains_bad_calls
     def Mdot(self, q, dq) -> np.ndarray:
         """Time derivative of the inertia matrix along the motion, sum_i dM/dq_i q_i'.
 
@@ -552,6 +559,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         a, b, c = (np.broadcast_to(e, q.shape[:-1]).astype(float) for e in out)
         return np.stack([np.stack([a, b], -1), np.stack([b, c], -1)], -2)
 
+    @explains_bad_calls
     def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
         """Joint torques tau = M(q) q'' + C(q, q') q' + N(q) that produce the acceleration ``ddq``.
 
@@ -566,6 +574,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return (np.einsum("...ij,...j->...i", self.M(q), ddq)
                 + np.einsum("...ij,...j->...i", self.C(q, dq), dq) + self.N(q))
 
+    @explains_bad_calls
     def forward_dynamics(self, q, dq, tau) -> np.ndarray:
         """Joint accelerations q'' = M(q)^-1 (tau - C(q, q') q' - N(q)).
 
@@ -582,6 +591,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
                                         tau[..., 0], tau[..., 1], *self.params)
         return np.stack([np.broadcast_to(a, q.shape[:-1]), np.broadcast_to(b, q.shape[:-1])], -1)
 
+    @explains_bad_calls
     def energy(self, q, dq) -> tuple:
         """Kinetic and potential energy (T, P) [J].
 
@@ -596,6 +606,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         T, P = _numeric().numpy.energy(q[..., 0], q[..., 1], dq[..., 0], dq[..., 1], *self.params)
         return np.broadcast_to(T, q.shape[:-1]) * 1.0, np.broadcast_to(P, q.shape[:-1]) * 1.0
 
+    @explains_bad_calls
     def positions(self, q) -> tuple:
         """Forward kinematics: the elbow and tip positions (x, y) [m] for joint angles ``q``.
 
@@ -613,6 +624,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         tip = elbow + np.stack([self.l2 * np.cos(a12), self.l2 * np.sin(a12)], -1)
         return elbow, tip
 
+    @explains_bad_calls
     def symbolic(self, numeric: bool = False) -> SymbolicModel:
         """The sympy M, C, N (and symbols) this arm's numbers come from.
 
