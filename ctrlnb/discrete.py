@@ -37,6 +37,11 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     Bd : ndarray, shape (n, m)
         ``integral_0^dt expm(A s) ds B``.
 
+    Raises
+    ------
+    ControlInputError
+        If the pair (A, B) is not valid, or dt is not a finite, positive number.
+
     Notes
     -----
     Both come from one exponential of the block matrix: ``expm([[A, B], [0, 0]] dt) =
@@ -91,6 +96,12 @@ def is_stable(A) -> bool:
         when round-off puts it a hair to the left: a real part within the distance rounding
         may have moved that eigenvalue (about 100 eps ||A|| times its condition number; see
         Notes) counts as zero.
+
+    Raises
+    ------
+    ControlInputError
+        If A is not a square matrix of finite numbers (for a python-control system,
+        pass ``sys.A``).
 
     Notes
     -----
@@ -181,6 +192,11 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     SimResult
         ``t`` (steps + 1,), ``x`` (steps + 1, n) with row k = x[k] = (A - BK)^k x0, and
         ``u`` (steps + 1, m) with row k = -K x[k].
+
+    Raises
+    ------
+    ControlInputError
+        If the shapes disagree, or steps is not a whole number from 1 to 1,000,000.
 
     Examples
     --------

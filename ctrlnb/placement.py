@@ -284,8 +284,8 @@ def place(A, B, poles):
     Raises
     ------
     ControlInputError
-        Wrong number of poles, a NaN pole, a complex pole without its conjugate, a pole
-        repeated more than ``rank(B)`` times, or mismatched shapes.
+        Wrong number of poles, a NaN or infinite pole, a complex pole without its
+        conjugate, a pole repeated more than ``rank(B)`` times, or mismatched shapes.
     NotControllableError
         If ``(A, B)`` is not controllable; ``.modes`` holds the unreachable eigenvalues.
 

@@ -80,6 +80,10 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     imag_unit : str, default "i"
         Written after the imaginary part (MATLAB writes ``i``).
 
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> import numpy as np
@@ -150,6 +154,11 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
         ``"lambda_A"`` for plain text.
     digits : int, default 4
         Decimals kept in each eigenvalue.
+
+    Returns
+    -------
+    str
+        ``"<symbol> are <eigenvalues>"`` (``"is"`` for one eigenvalue).
 
     Examples
     --------
@@ -769,6 +778,11 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
     t_end : float, optional
         The end of the time axis (default ``t[-1]``): pass the planned horizon, so that a run
         that diverged and stopped early is seen to stop, instead of the axis shrinking to it.
+
+    Returns
+    -------
+    dict
+        ``artists``, the same dict, its lines now showing the new response.
 
     Examples
     --------

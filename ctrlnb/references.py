@@ -559,6 +559,12 @@ def saturate(u, limit: float):
     float or ndarray
         The applied input, same shape as ``u`` (NaN stays NaN).
 
+    Raises
+    ------
+    ControlInputError
+        If ``u`` is not numbers, or ``limit`` is not one finite, positive number (the
+        same for every input).
+
     Examples
     --------
     >>> import numpy as np

@@ -348,6 +348,12 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
     SimResult
         ``x`` (T, n) and ``u`` (T, m), the input on the grid.
 
+    Raises
+    ------
+    ControlInputError
+        If the shapes disagree, t is not increasing, u has a number of samples other
+        than t's or is a python-control system, or x0 is already beyond ``blowup``.
+
     Notes
     -----
     On a uniform grid one ``expm`` is computed and reused. The first-order hold uses the
@@ -588,7 +594,8 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         Strictly increasing sample times.
     x_ref : optional
         Desired state x_ref(t), shape (n,) at each t. One of: None (regulator, x_ref = 0);
-        an array of n numbers (a constant set point, e.g. ``[4, 0]``); a scalar reference
+        an array of n numbers (a constant set point, e.g. ``[4, 0]``); one number ``r``,
+        read as ``[r, 0, ..., 0]`` (the first state's set point); a scalar reference
         (:class:`~ctrlnb.references.Step`, :class:`~ctrlnb.references.Sinusoid`, or a sum),
         meaning ``ref.state(t, n) = [r, r', ..., r^(n-1)]`` (a chain of integrators); a
         ``stack(...)`` of n numbers/references (e.g. ``stack(0, r, r.diff())`` for the
@@ -620,6 +627,13 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         ``x`` (T, n); ``u`` (T, m), the input applied (saturated); ``u_cmd`` (T, m), the input
         commanded (equal to ``u`` without a limit). ``diverged``/``message`` as in
         :func:`simulate_nonlinear`.
+
+    Raises
+    ------
+    ControlInputError
+        If the shapes disagree, t is not increasing, a signal is a python-control system,
+        ``method`` is not one of its names, or ``method='exact'`` is asked for a loop it
+        cannot propagate exactly (a limit, or a signal that is a function of t).
 
     Notes
     -----

@@ -179,6 +179,15 @@ def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
 def ctrb(A, B) -> sp.Matrix:
     """The controllability matrix M_A = [B, AB, ..., A^(n-1) B] (entries expanded).
 
+    Parameters
+    ----------
+    A : sympy.Matrix or nested list, shape (n, n)
+    B : sympy.Matrix or nested list, shape (n, m)
+
+    Returns
+    -------
+    sympy.Matrix, shape (n, n m)
+
     Examples
     --------
     >>> import sympy as sp

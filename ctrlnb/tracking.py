@@ -236,6 +236,12 @@ def augment_integrator(A, B, C=None) -> tuple[np.ndarray, np.ndarray, np.ndarray
     B_ref : ndarray, shape (p + n, p)
         ``[-I; 0]``: the reference enters as ``+ B_ref r``.
 
+    Raises
+    ------
+    ControlInputError
+        If A is not square, B does not have one row per state, or C is neither a state
+        index in 0..n-1 nor an output row of n entries.
+
     Notes
     -----
     The augmented dynamics are ``d/dt [e_I; x] = A_aug [e_I; x] + B_aug u + B_ref r``. The notes
@@ -292,6 +298,12 @@ def augment_actuator(A, B, k_u) -> tuple[np.ndarray, np.ndarray]:
         ``[[A, B], [0, -k_u I]]`` for the state ``[x; u]``.
     B_act : ndarray, shape (n + m, m)
         ``[0; k_u I]``: the new input is the commanded u_c.
+
+    Raises
+    ------
+    ControlInputError
+        If the pair (A, B) is not valid, or k_u (the actuator bandwidth) is not a
+        finite, positive number.
 
     Notes
     -----

@@ -310,9 +310,10 @@ class Slider:
     Raises
     ------
     ControlInputError
-        If ``min >= max``, ``value`` or a mark is outside the range, ``step`` is not
-        positive, ``description`` is not text or ``continuous_update`` is not True, False or
-        None.
+        If ``name`` is not a Python identifier (or is a keyword), ``min`` or ``max`` is not
+        finite, ``min >= max``, ``value`` or a mark is outside the range, ``step`` is not
+        positive, is larger than ``max - min`` or smaller than a millionth of it,
+        ``description`` is not text or ``continuous_update`` is not True, False or None.
 
     Examples
     --------
@@ -424,8 +425,7 @@ class Slider:
         >>> Slider("n", 1, 10, 2).check(2.7)
         Traceback (most recent call last):
             ...
-        ctrlnb.errors.ControlInputError: Slider 'n' takes whole numbers (it is an integer \
-slider); got 2.7. Try 3.
+        ctrlnb.errors.ControlInputError: Slider 'n' takes whole numbers ... got 2.7. Try 3.
         """
         value = _real(value, f"Slider {self.name!r}: value")
         if not self.min <= value <= self.max:
@@ -534,8 +534,7 @@ class Toggle:
         >>> Toggle("integrator", True).check("False")
         Traceback (most recent call last):
             ...
-        ctrlnb.errors.ControlInputError: Toggle 'integrator': value must be True or False; \
-got 'False'.
+        ctrlnb.errors.ControlInputError: Toggle 'integrator': value must be True or False; ...
         """
         if not isinstance(value, bool | np.bool_):
             raise ControlInputError(f"Toggle {self.name!r}: value must be True or False; "
@@ -641,8 +640,7 @@ class Choice:
         >>> c.check("Ackermann")          # a label is not a value
         Traceback (most recent call last):
             ...
-        ctrlnb.errors.ControlInputError: Choice 'method': value must be one of ['acker', \
-'place']; got 'Ackermann', the label of 'acker': give the value, 'acker'.
+        ctrlnb.errors.ControlInputError: Choice 'method': value must be one of ... 'acker'.
         """
         self._index(value)
         return value
@@ -659,8 +657,7 @@ class Choice:
         >>> c.label("Ackermann")          # label() takes a value, not a label
         Traceback (most recent call last):
             ...
-        ctrlnb.errors.ControlInputError: Choice 'method': label(value) takes one of the \
-values ['acker', 'place']; got 'Ackermann', the label of 'acker': give the value, 'acker'.
+        ctrlnb.errors.ControlInputError: Choice 'method': label(value) takes one of ... 'acker'.
         """
         return self._labels[self._index(value, "label(value) takes one of the values")]
 
@@ -2132,6 +2129,15 @@ def discrete_settings(explorer: Explorer) -> list[dict]:
 
     Each is a dict of the controls it changes, fewest changes first (the order the offline
     handout draws them in); with :func:`sweep` it moves every slider in every setting.
+
+    Parameters
+    ----------
+    explorer : Explorer
+
+    Returns
+    -------
+    list of dict
+        One ``{control name: value}`` per setting; empty without toggles or choices.
 
     Examples
     --------

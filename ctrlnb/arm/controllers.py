@@ -533,7 +533,9 @@ def computed_torque(model, Kp, Kd, Ki=None, limit=None) -> Controller:
     Raises
     ------
     ControlInputError
-        For a gain that is not symmetric positive (semi-)definite.
+        For a gain that is not symmetric positive (semi-)definite or not one number, two
+        or a 2x2 matrix, a model that is not a :class:`~ctrlnb.arm.TwoLinkArm`, or a
+        ``limit`` that is not positive.
 
     Warns
     -----
@@ -687,6 +689,18 @@ def routh_column(polynomial, s):
 
     All entries positive (given a positive leading coefficient) <=> all roots in Re s < 0
     (for the regular case, no zero in the first column).
+
+    Parameters
+    ----------
+    polynomial : sympy expression
+        A polynomial in ``s`` of degree 1 or more; its coefficients may hold symbols.
+    s : sympy.Symbol
+        The polynomial's variable.
+
+    Returns
+    -------
+    list of sympy expressions
+        The first column, one entry per power of ``s`` (degree + 1 entries).
 
     Raises
     ------

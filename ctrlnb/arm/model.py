@@ -634,6 +634,12 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
             False: the general expressions with parameter symbols (``sym.params``); True: this
             arm's parameter values substituted.
 
+        Returns
+        -------
+        SymbolicModel
+            The derivation: ``M``, ``C``, ``N``, ``Mdot``, the energies and the symbols
+            (``q``, ``dq``, ``params``).
+
         Examples
         --------
         >>> from ctrlnb.arm.model import TwoLinkArm

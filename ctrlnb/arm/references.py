@@ -83,6 +83,7 @@ class JointSinusoid:
                 f"offset={list(self.offset)}, phase={list(self.phase)})")
 
     def __call__(self, t):
+        """``(q_d, q_d', q_d'')`` at ``t``: each of shape (2,) for one time, (k, 2) for k."""
         t = _times(t)                 # None, text and complex times refused, not NaN or 1.0
         q, dq, ddq = [], [], []
         for a, w, c, p in zip(self.amplitude, self.omega, self.offset, self.phase, strict=True):
@@ -158,6 +159,7 @@ class Quintic:
         return s, ds, dds
 
     def __call__(self, t):
+        """``(q_d, q_d', q_d'')`` at ``t``: each of shape (2,) for one time, (k, 2) for k."""
         s, ds, dds = self._profile(t)
         q, dq, ddq = [], [], []
         for a, b in zip(self.q_start, self.q_end, strict=True):
@@ -186,6 +188,11 @@ class Quintic:
 
 class Hold(JointSinusoid):
     """A constant set point q_d(t) = q (regulation), zero velocity and acceleration.
+
+    Parameters
+    ----------
+    q : array_like, shape (2,)
+        The joint angles to hold (rad).
 
     Examples
     --------

@@ -364,6 +364,13 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
         Trajectories, torques, tracking error, V(t) and V'(t) where defined. If the state
         diverges, the arrays stop at the last time before it did and ``diverged`` is True.
 
+    Raises
+    ------
+    ControlInputError
+        If t has fewer than two increasing times, q0 or dq0 is not two numbers, the
+        reference or controller is not one of ctrlnb.arm's, or ``blowup`` is not a finite,
+        positive number below about 1e154.
+
     Notes
     -----
     The PID integral z = int (q_d - q) dt is appended to the state (six states) and starts at 0.
@@ -508,6 +515,18 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
 @explains_bad_calls
 def table_markdown(rows, digits=4) -> str:
     """Format rows of dicts (e.g. from :func:`compare_under_payload`) as a Markdown table.
+
+    Parameters
+    ----------
+    rows : list of dict
+        One dict per row, all with the same keys (the columns, in the first row's order).
+    digits : int, default 4
+        Significant digits of the numbers (1 to 17); text is shown as it is.
+
+    Returns
+    -------
+    str
+        The table: numbers right-aligned, text left-aligned; empty for no rows.
 
     Examples
     --------
