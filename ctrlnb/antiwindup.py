@@ -59,7 +59,7 @@ from ._validate import (
     whole_number,
 )
 from .errors import ControlInputError, warn
-from .references import actuator_limit
+from .references import Reference, actuator_limit
 from .simulate import (
     DISTURBANCE_ENTRY,
     SimResult,
@@ -108,6 +108,11 @@ def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.
     scalar there is ambiguous. A callable is checked once, at ``t0``, the run's first time.
     """
     refuse_system_signal(value, name)
+    if isinstance(value, Reference) and size > 1 and not spread:
+        raise ControlInputError(
+            f"{name} is one signal ({value!r:.40}) but it must give all {size} states: stack "
+            f"one per state, e.g. {name}=ctrlnb.stack(0, Step(4.0), 0) for the notes' [e_I, x1, "
+            "x2] (or the constant [0, 4, 0]).")
     if callable(value):
         call, shape = f"{name}(t)", f"{size} number(s) (shape ({size},))"
 

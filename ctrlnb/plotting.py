@@ -952,6 +952,11 @@ def plot_response(t, x=None, u=None, title: str | None = None,
         if r.ndim == 2:
             count = r.shape[1]
         elif r.ndim == 1 and r.size != t.size:
+            if r.size > xs.shape[1]:
+                raise ControlInputError(
+                    f"plot_response: refs has {r.size} values, neither one per time sample "
+                    f"({t.size}) nor a set point per state (at most {xs.shape[1]}). Give "
+                    "samples on t (e.g. res.t), or the constant set points, e.g. refs=[4.0].")
             count = r.size  # one constant per reference
         else:
             count = 1

@@ -244,10 +244,12 @@ DISTURBANCE_ENTRY = "column of E; E defaults to B, one per input"
 
 
 def _signal(obj, dim: int, name: str, *, state: bool, t0: float,
-            per: str | None = None) -> _Signal:
+            per: str | None = None, samples: int | None = None) -> _Signal:
     """Normalise None / number / array / Reference / VectorReference / callable to a _Signal.
 
-    ``per`` says what an entry stands for in a size error (default "state" or "channel")."""
+    ``per`` says what an entry stands for in a size error (default "state" or "channel");
+    ``samples``, the number of times of the run, names an array with one row per time as
+    samples (which a constant is not)."""
     per = per or ("state" if state else "channel")
     if obj is None:
         zero = np.zeros(dim)
@@ -305,6 +307,12 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float,
     if isinstance(obj, numbers.Real) and state:
         from .references import Step
         return _signal(Step(obj), dim, name, state=True, t0=t0)
+    if samples not in (None, dim) and np.shape(obj)[:1] == (samples,):
+        raise ControlInputError(
+            f"{name} has {samples} rows, one per time of t: samples are not taken here. Give "
+            f"{name} as a constant ({dim} number(s)), a Reference (Step, Sinusoid, stack(...)) "
+            f"or a function of t; for samples, interpolate them, e.g. "
+            f"{name}=lambda tt: np.interp(tt, t, samples) for one column.")
     const = as_vector(obj, name, size=dim, per=per)
     return _Signal(dim, lambda _t: const, (np.zeros((1, 1)), np.ones(1), const[:, None]))
 
@@ -671,10 +679,10 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     rtol, atol = _tolerances(rtol, atol)
     if max_step is not None:            # checked on the exact path too, like rtol and atol
         max_step = positive_scalar(max_step, "max_step")
-    r = _signal(x_ref, n, "x_ref", state=True, t0=t[0])
-    ff = _signal(u_ff, m, "u_ff", state=False, t0=t[0])
+    r = _signal(x_ref, n, "x_ref", state=True, t0=t[0], samples=t.size)
+    ff = _signal(u_ff, m, "u_ff", state=False, t0=t[0], samples=t.size)
     d = _signal(_spread(disturbance, E.shape[1]), E.shape[1], "disturbance", state=False,
-                t0=t[0], per=DISTURBANCE_ENTRY)
+                t0=t[0], per=DISTURBANCE_ENTRY, samples=t.size)
     exact_ok = limit is None and all(s.exo is not None for s in (r, ff, d))
     if method == "exact" and not exact_ok:
         raise ControlInputError(

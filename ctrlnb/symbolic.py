@@ -100,6 +100,11 @@ def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> s
 def _pair(A, B) -> tuple[sp.Matrix, sp.Matrix]:
     A = _matrix(A, "A", square=True)
     B = _matrix(B, "B", column=True)
+    if A.shape == (1, 1) and B.rows > 1 and isinstance(A[0, 0], sp.Symbol):
+        raise ControlInputError(
+            f"A is one symbol ({A[0, 0]}), a 1 x 1 matrix, but B has {B.rows} rows. Give A's "
+            "entries, e.g. A = sp.Matrix([[0, 1], [-a0, -a1]]) (or companion_plant(a0, a1) for "
+            "the notes' plant).")
     if B.rows != A.rows:
         raise ControlInputError(
             f"B has the wrong number of rows: expected {A.rows} (to match A), got {B.rows}."

@@ -456,7 +456,26 @@ CASES = {
     "eigenvalue_title NaN": (lambda: eigenvalue_title([np.nan]), "poles contain NaN"),
     "plot_poles discrete text": (lambda: ctrlnb.plot_poles(_axes(), [-1.0], discrete="yes"),
                                  "discrete is True"),
+    "simulate_feedback x_ref samples": (lambda: simulate_feedback(
+        *SMD, [3, 3], [0, 0], T, x_ref=np.full(T.size, 4.0)),
+        r"x_ref has 11 rows, one per time of t: samples are not taken here.*np\.interp"),
+    "simulate_feedback u_ff samples": (lambda: simulate_feedback(
+        *SMD, [3, 3], [0, 0], T, u_ff=np.full((T.size, 1), 3.0)), "u_ff has 11 rows"),
+    "antiwindup x_ref one Step": (lambda: simulate_antiwindup(
+        *examples.smd_with_integrator(), [[24, 23, 7]], [0, 0, 0], T, limit=10,
+        x_ref=Step(4.0)), r"x_ref=ctrlnb\.stack\(0, Step\(4\.0\), 0\)"),
+    "symbolic A one symbol": (lambda: symbolic.ctrb(sp.Symbol("A"), [0, 1]),
+                              r"A is one symbol \(A\).*sp\.Matrix"),
+    "arm joints transposed": (lambda: ARM.M(np.zeros((2, 5))), r"did you mean q\.T\?"),
+    "plot_response refs one short of t": (lambda: ctrlnb.plot_response(
+        T, np.zeros((T.size, 2)), np.zeros(T.size), refs=np.zeros(T.size - 1), fig=_figure()),
+        r"refs has 10 values, neither one per time sample \(11\) nor a set point per state"),
 }
+
+
+def _figure():
+    from matplotlib.figure import Figure
+    return Figure()
 
 
 def _axes():

@@ -55,7 +55,9 @@ def joint_values(x, name: str):
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ControlInputError(
             f"{name} must be a joint vector of 2 numbers or a stack of shape (k, 2); "
-            f"got an array of shape {arr.shape}.")
+            f"got an array of shape {arr.shape}."
+            + (f" Its transpose is a stack: did you mean {name}.T?"
+               if arr.ndim == 2 and arr.shape[0] == 2 else ""))
     if not np.all(np.isfinite(arr)):
         raise ControlInputError(f"{name} contains NaN or infinite entries; every joint value "
                                 "must be a finite number.")
