@@ -40,11 +40,15 @@ def _setup():
 
 def python_control_system(arm, ctl, ref):
     """The same closed loop as a python-control ``nlsys``: same M, C, N code, same law function."""
+    import inspect
+
     import control as ct
 
     from ctrlnb.arm.controllers import computed_torque_law
     from ctrlnb.arm.model import _numeric
 
+    # the bare formula: the input checks a student's direct call gets are no part of a simulator
+    law = inspect.unwrap(computed_torque_law)
     mcn = _numeric().math.mcn
     Kp, Kd = ctl.gains["Kp"], ctl.gains["Kd"]
     zero, no_ki = np.zeros(2), np.zeros((2, 2))
@@ -58,7 +62,7 @@ def python_control_system(arm, ctl, ref):
     def updfcn(t, x, u, params):
         q, dq = x[:2], x[2:]
         qd, dqd, ddqd = ref(t)
-        tau = computed_torque_law(*matrices(x, model), q, dq, qd, dqd, ddqd, zero, Kp, Kd, no_ki)
+        tau = law(*matrices(x, model), q, dq, qd, dqd, ddqd, zero, Kp, Kd, no_ki)
         M, C, N = matrices(x, plant)
         return np.concatenate([dq, np.linalg.solve(M, tau - C @ dq - N)])
 

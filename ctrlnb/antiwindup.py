@@ -353,8 +353,8 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)
     m = np.shape(as_matrix(B, "B", rows=n, column=True, rows_of="one per state"))[1]
     u = np.array([command(tk, xk) for tk, xk in zip(res.t, res.x, strict=True)]).reshape(-1, m)
-    return SimResult(res.t, res.x, np.clip(u, -float(limit), float(limit)), res.diverged,
-                     res.message, u)
+    limit = actuator_limit(limit)
+    return SimResult(res.t, res.x, np.clip(u, -limit, limit), res.diverged, res.message, u)
 
 
 @explains_bad_calls

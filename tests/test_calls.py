@@ -23,8 +23,8 @@ T = np.linspace(0.0, 1.0, 11)
 
 #: Public functions that need no wrapper: they take **kwargs (Python's message is all there
 #: is to say), or they are the control laws, called on every step of the arm's simulation.
-UNWRAPPED = {"plot_poles", "compare_under_payload", "draw_arm", "computed_torque_law",
-             "slotine_li_law", "passivity_based_law", "handout_mode", "derivation_time"}
+UNWRAPPED = {"plot_poles", "compare_under_payload", "draw_arm", "handout_mode",
+             "derivation_time"}
 
 #: Every module with public functions (its __all__); a new module goes here.
 MODULES = ["ctrlnb", "ctrlnb.antiwindup", "ctrlnb.controllability", "ctrlnb.discrete",
