@@ -51,7 +51,7 @@ def _too_large(name: str) -> str:
 
 
 def _ragged(name: str, value) -> str:
-    if isinstance(value, tuple) and len(value) == 3 and all(
+    if name.startswith("K") and isinstance(value, tuple) and len(value) == 3 and all(
             isinstance(v, np.ndarray) for v in value):
         return (f"{name} is a tuple of three arrays, like the (K, S, E) that control.lqr "
                 f"returns, not one matrix. Take the gain alone: {name} = ct.lqr(...)[0], or "
@@ -129,6 +129,12 @@ def refuse_system_signal(value, name: str) -> None:
     A python-control system is callable (``G(s)`` evaluates its frequency response), so it
     would otherwise pass for a signal of t and be run as ``G(t)``.
     """
+    if hasattr(value, "time") and hasattr(value, "outputs") and is_lti_system(value):
+        raise ControlInputError(
+            f"{name} must be a signal (a number, a Reference such as Step(4.0), or a function "
+            f"of t); got a python-control time response ({type(value).__name__}). To follow "
+            f"its output, interpolate it: {name}=lambda tt: np.interp(tt, resp.time, "
+            "resp.outputs) (resp.outputs[0] for the first of several outputs).")
     if is_lti_system(value):
         raise ControlInputError(
             f"{name} must be a signal (a number, a Reference such as Step(4.0), or a function "

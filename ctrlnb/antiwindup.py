@@ -165,6 +165,27 @@ def _indices(integrators, n: int) -> np.ndarray:
     return np.array(idx)
 
 
+def _warn_if_plant_states(A, idx: np.ndarray, ref_const) -> None:
+    """Warn when the states named integrators look like the plant's own: one that drives the
+    other states (its column of A outside the integrators' rows is not zero), or one given a
+    non-zero constant reference (the notes' e_I has 0). The anti-windup would freeze them."""
+    others = np.setdiff1d(np.arange(A.shape[0]), idx)
+    feeding = [int(i) for i in idx if np.any(A[others, i] != 0)]
+    aimed = [] if ref_const is None else [int(i) for i in idx if ref_const[i] != 0]
+    if not feeding and not aimed:
+        return
+    why = (f"state(s) {feeding} drive the other states (A[:, {feeding[0]}] = "
+           f"{A[:, feeding[0]].tolist()}), as a position or a velocity does" if feeding else
+           f"x_ref sets state(s) {aimed} to {[float(ref_const[i]) for i in aimed]}, as for a "
+           "position")
+    warn(f"integrators={idx.tolist()} looks like the plant's own states: {why}, while the notes' "
+         "e_I drives nothing and has the reference 0. The anti-windup would freeze or bleed "
+         "them while the input saturates. If they are plant states, give integrators= the "
+         "index of e_I (0 in the state of ctrlnb.augment_integrator); a loop without an "
+         "integrator needs no anti-windup: method='none', or "
+         "ctrlnb.simulate_feedback(..., limit=...).")
+
+
 def _back_calculation_gain(A, B, K, K_I, k_aw):
     """``pinv(K_I) k_aw``; k_aw defaults to the fastest closed-loop pole's |eigenvalue|."""
     if k_aw is None:
@@ -191,16 +212,9 @@ def _normalise(A, B, K, limit, x_ref, disturbance, E, integrators, method, k_aw,
             "the integrator states must not be driven by u directly (rows of B at "
             f"integrators={idx.tolist()} must be zero); got {B[idx].tolist()}."
         )
-    feeding = [int(i) for i in idx if np.any(A[:, i] != 0)]
-    if method != "none" and feeding:
-        warn(f"integrators={idx.tolist()} names state(s) {feeding} whose column of A is not "
-             f"zero (A[:, {feeding[0]}] = {A[:, feeding[0]].tolist()}): they drive the plant's "
-             "own dynamics, as a position or a velocity does, while the notes' e_I drives "
-             "nothing. The anti-windup would freeze or bleed them while the input saturates. If "
-             "they are plant states, give integrators= the index of e_I (0 in the state of "
-             "ctrlnb.augment_integrator); a loop without an integrator needs no anti-windup: "
-             "method='none', or ctrlnb.simulate_feedback(..., limit=...).")
     ref = _signal(np.zeros(n) if x_ref is None else x_ref, "x_ref", n, t0=t0)
+    if method != "none":
+        _warn_if_plant_states(A, idx, ref[1])
     E = B if E is None else as_matrix(E, "E", rows=n, rows_of="one per state")  # even if unused
     if disturbance is None:
         dist = None
@@ -308,9 +322,9 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
         ``(0,)``, the notes' ``e_I``, first in the state of
         :func:`~ctrlnb.tracking.augment_integrator`). Give it for any other layout: a plant
         without an integrator at state 0 would have its own first state (a position, say)
-        frozen by the anti-windup while the input is saturated. A state whose column of A is
-        not zero drives the plant, unlike the notes' e_I, and gets a warning (a leaky
-        integrator does too; a double integrator's position does not, as its column is zero).
+        frozen by the anti-windup while the input is saturated. With anti-windup on, a named
+        state that drives the others (its column of A outside the integrators' rows is not
+        zero) or has a non-zero constant reference, unlike the notes' e_I, gets a warning.
     method : {"none", "conditional", "back-calculation"}
     k_aw : float, optional
         Back-calculation rate (1/s), used only by ``method="back-calculation"``. Default: the
@@ -397,7 +411,7 @@ def response_metrics(t, y, target, *, tol=0.02) -> ResponseMetrics:
     if tol >= 1:
         raise ControlInputError(
             f"tol is the settling band as a fraction of |target| (0.02 for 2 %), below 1; got "
-            f"{tol:g}. For a {tol:g} % band write tol={tol / 100:g}.")
+            f"{tol:g}." + (f" For a {tol:g} % band write tol={tol / 100:g}." if tol < 100 else ""))
     sign = math.copysign(1.0, target)
     peak = float(y[np.argmax(sign * y)])
     overshoot = max(0.0, 100.0 * (peak - target) / target)

@@ -196,7 +196,7 @@ def simulate_discrete(A, B, K, x0, steps, *, dt: float = 1.0,
     Raises
     ------
     ControlInputError
-        If the shapes disagree, or steps is not a whole number from 1 to 1,000,000.
+        If the shapes disagree, or steps is not a whole number from 0 to 1,000,000.
 
     Examples
     --------

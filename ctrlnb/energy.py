@@ -557,8 +557,9 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
     NotControllableError
         If no input sequence of that length reaches xf.
     ControlInputError
-        If (A, B) is controllable but ``[B, AB, ...]`` is so badly conditioned (cond beyond
-        1/eps) that the inputs cannot be computed in double precision.
+        If (A, B) is controllable but ``[B, AB, ...]`` is so badly conditioned that it has
+        lost rank in double precision (``numpy.linalg.matrix_rank``), so the inputs cannot be
+        computed.
 
     Warns
     -----
@@ -621,8 +622,8 @@ def steer_discrete(A, B, x0, xf, steps: int | None = None) -> np.ndarray:
         # controllable (the PBH test), yet [B, AB, ...] lost its rank to rounding
         raise ControlInputError(
             f"steer_discrete: (A, B) is controllable, but [B, AB, ..., A^{{N-1}} B] is too badly "
-            f"conditioned (cond = {np.linalg.cond(M):.2g}, beyond 1/eps = 4.5e+15) for double "
-            f"precision: the inputs that reach xf cannot be computed (the best found misses it "
+            f"conditioned (cond = {np.linalg.cond(M):.2g}: in double precision it has lost rank) "
+            f"for the inputs that reach xf to be computed (the best found misses it "
             f"by {miss:.2g}). Rescale the states, or sample more slowly (a larger dt in "
             "ctrlnb.c2d), so that the columns A^k B differ more.")
     elif miss > 1e-9 * size:

@@ -88,7 +88,8 @@ _PARAMETERS = {
 
 def _fill_parameters(func):
     """Fill the shared :data:`_PARAMETERS` blocks into ``func``'s docstring."""
-    func.__doc__ = func.__doc__ % _PARAMETERS
+    if func.__doc__:                        # None under python -OO
+        func.__doc__ = func.__doc__ % _PARAMETERS
     return func
 
 

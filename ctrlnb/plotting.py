@@ -938,6 +938,23 @@ def plot_response(t, x=None, u=None, title: str | None = None,
                           [f"$x_{k + 1}$" for k in range(xs.shape[1])])
     control_labels = _line_labels(control_labels, us.shape[1], "control_labels",
                                   "control column(s)", "column of u", None)
+    if refs is not None:                       # checked before a figure is made
+        r = real_array(refs, "plot_response: refs")
+        if r.ndim == 2:
+            count = r.shape[1]
+        elif r.ndim == 1 and r.size != t.size:
+            if r.size > xs.shape[1]:
+                raise ControlInputError(
+                    f"plot_response: refs has {r.size} values, neither one per time sample "
+                    f"({t.size}) nor a set point per state (at most {xs.shape[1]}). Give the "
+                    "reference's samples on t (e.g. r(t) for a Reference r), or the constant "
+                    "set points, e.g. refs=[4.0].")
+            count = r.size  # one constant per reference
+        else:
+            count = 1
+        rs = _columns(r, t.size, "plot_response: refs", count)
+        rlabels = _line_labels(ref_labels, count, "ref_labels", "reference(s)", "reference",
+                               ["$x_{des}$"] * count)
     if fig is None:
         import matplotlib.pyplot as plt
 
@@ -948,21 +965,6 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     for k in range(xs.shape[1]):
         ax1.plot(t, xs[:, k], label=labels[k])
     if refs is not None:
-        r = real_array(refs, "plot_response: refs")
-        if r.ndim == 2:
-            count = r.shape[1]
-        elif r.ndim == 1 and r.size != t.size:
-            if r.size > xs.shape[1]:
-                raise ControlInputError(
-                    f"plot_response: refs has {r.size} values, neither one per time sample "
-                    f"({t.size}) nor a set point per state (at most {xs.shape[1]}). Give "
-                    "samples on t (e.g. res.t), or the constant set points, e.g. refs=[4.0].")
-            count = r.size  # one constant per reference
-        else:
-            count = 1
-        rs = _columns(r, t.size, "plot_response: refs", count)
-        rlabels = _line_labels(ref_labels, count, "ref_labels", "reference(s)", "reference",
-                               ["$x_{des}$"] * count)
         for k in range(count):
             ax1.plot(t, rs[:, k], linestyle="--", label=rlabels[k])
     _legend(ax1, legend)

@@ -535,11 +535,12 @@ def stack(*components) -> VectorReference:
 def actuator_limit(limit) -> float:
     """``limit`` as one finite positive number, the same for every input, or raise
     ControlInputError (a list of per-input limits is named as such)."""
-    if ndim(limit, "limit") > 0 and np.size(limit) > 1:
+    if ndim(limit, "limit") > 0 and np.size(limit) != 1:
         raise ControlInputError(
-            f"limit is one number, the same for every input (|u_i| <= limit); got {limit!r:.60}. "
-            "Limits that differ between inputs are not supported here: rescale the inputs so "
-            "that one limit fits (the arm's controllers take one limit per joint).")
+            f"limit is one number, the same for every input (|u_i| <= limit); got {limit!r:.60}."
+            + (" Limits that differ between inputs are not supported here: rescale the inputs "
+               "so that one limit fits (the arm's controllers take one limit per joint)."
+               if np.size(limit) > 1 else " Give it as a number, e.g. limit=10."))
     return positive_scalar(limit if ndim(limit, "limit") == 0 else np.ravel(limit)[0], "limit")
 
 

@@ -229,6 +229,16 @@ class _Signal:
         return S, (expm(S * t0) @ w0 if S.size else w0), L
 
 
+def _takes_state_first(f, t0: float, x0: np.ndarray) -> bool:
+    """Whether ``f``, which returned the wrong shape as f(t, x), returns x's shape as f(x, t):
+    the order of odeint, which a student may bring."""
+    try:
+        swapped = np.asarray(f(x0, t0), dtype=float)
+    except Exception:                              # noqa: BLE001 (any failure: it is not that)
+        return False
+    return swapped.shape in (x0.shape, (x0.size, 1))
+
+
 def _returned(value, call: str, tt, shape: str):
     """``value``, what the user's function returned for ``call`` (e.g. "u(t)"), unless it is
     None (a function without a ``return``, or one that returns nothing on some branch)."""
@@ -308,11 +318,16 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float,
         from .references import Step
         return _signal(Step(obj), dim, name, state=True, t0=t0)
     if samples not in (None, dim) and np.shape(obj)[:1] == (samples,):
+        flat = np.ndim(obj) == 1
+        pad = "".join(", 0" for _ in range(dim - 1))
+        use = (f"lambda tt: [np.interp(tt, t, samples){pad}]" if flat and dim > 1 else
+               "lambda tt: np.interp(tt, t, samples)" if flat else
+               "lambda tt: [np.interp(tt, t, col) for col in samples.T]")
         raise ControlInputError(
-            f"{name} has {samples} rows, one per time of t: samples are not taken here. Give "
-            f"{name} as a constant ({dim} number(s)), a Reference (Step, Sinusoid, stack(...)) "
-            f"or a function of t; for samples, interpolate them, e.g. "
-            f"{name}=lambda tt: np.interp(tt, t, samples) for one column.")
+            f"{name} has {samples} {'values' if flat else 'rows'}, one per time of t: samples "
+            f"are not taken here. Give {name} as a constant ({dim} number(s)), a Reference "
+            f"(Step, Sinusoid, stack(...)) or a function of t; to follow samples, interpolate "
+            f"them: {name}={use}.")
     const = as_vector(obj, name, size=dim, per=per)
     return _Signal(dim, lambda _t: const, (np.zeros((1, 1)), np.ones(1), const[:, None]))
 
@@ -528,9 +543,10 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     if first.shape not in ((n,), (n, 1)):
         raise ControlInputError(
             f"f(t, x) must return {n} derivative(s) (shape ({n},)) for a state of {n} entries; it "
-            f"returned shape {first.shape}. It is called with time first, then the state: "
-            "def f(t, x) (scipy's solve_ivp order; odeint's f(x, t) is the other way round)."
-        )
+            f"returned shape {first.shape}." + (
+                " It is called with time first, then the state: def f(t, x) (scipy's "
+                "solve_ivp order; odeint's f(x, t) is the other way round)."
+                if _takes_state_first(f, t[0], x0) else ""))
     if T == 1:
         return SimResult(t, x0[None, :].copy(), np.zeros((1, 0)))
     if max_step is None:                # (on a uniform grid the smallest spacing, as it was)

@@ -345,8 +345,13 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     """
     A, B = _pair(A, B)
     K = _matrix(K, "K")
-    if isinstance(x_des, numbers.Number | sp.Expr) and not isinstance(x_des, bool | complex) or (
-            isinstance(x_des, np.ndarray) and x_des.ndim == 0):
+    if isinstance(x_des, np.ndarray) and x_des.ndim == 0:
+        x_des = x_des.item()                            # np.array(4.0) is the number 4.0
+    if (isinstance(x_des, numbers.Number | sp.Expr) and not isinstance(x_des, bool)
+            and not isinstance(x_des, sp.MatrixBase | sp.MatrixExpr)):
+        if isinstance(x_des, complex) or sp.sympify(x_des).has(sp.I):
+            raise ControlInputError(f"x_des must be real (a number or symbol); got "
+                                    f"{x_des!r:.40}.")
         x_des = [x_des] + [0] * (A.rows - 1)           # r alone: [r, 0, ...], as numerically
     x_des = _matrix(x_des, "x_des", column=True)
     if K.shape != (B.cols, A.rows):

@@ -458,7 +458,7 @@ CASES = {
                                  "discrete is True"),
     "simulate_feedback x_ref samples": (lambda: simulate_feedback(
         *SMD, [3, 3], [0, 0], T, x_ref=np.full(T.size, 4.0)),
-        r"x_ref has 11 rows, one per time of t: samples are not taken here.*np\.interp"),
+        r"x_ref has 11 values, one per time of t: samples are not taken here.*np\.interp"),
     "simulate_feedback u_ff samples": (lambda: simulate_feedback(
         *SMD, [3, 3], [0, 0], T, u_ff=np.full((T.size, 1), 3.0)), "u_ff has 11 rows"),
     "antiwindup x_ref one Step": (lambda: simulate_antiwindup(
@@ -619,9 +619,13 @@ def test_gain_and_output_shape_errors_show_a_shape_that_fits():
 def test_an_integrator_state_that_drives_the_plant_is_warned_about():
     # the default integrators=(0,) on a plant with no integrator would freeze its position
     t = np.linspace(0, 10, 101)
-    with pytest.warns(UserWarning, match=r"integrators=\[0\] names state\(s\) \[0\] whose "
-                      r"column of A is not zero"):
+    with pytest.warns(UserWarning, match=r"integrators=\[0\] looks like the plant's own states: "
+                      r"state\(s\) \[0\] drive the other states"):
         simulate_antiwindup(*SMD, [[3, 3]], [0, 0], t, limit=1, x_ref=[4, 0],
+                            method="conditional")
+    # a double integrator's position drives nothing (its column is zero), but it has a set point
+    with pytest.warns(UserWarning, match=r"x_ref sets state\(s\) \[0\] to \[1\.0\]"):
+        simulate_antiwindup(*DI, [[1, 2]], [0, 0], t, limit=1, x_ref=[1, 0],
                             method="conditional")
     with warnings.catch_warnings():
         warnings.simplefilter("error")           # the notes' layout, and no anti-windup: silent
@@ -629,6 +633,10 @@ def test_an_integrator_state_that_drives_the_plant_is_warned_about():
         for method in ("conditional", "back-calculation"):
             simulate_antiwindup(A_i, B_i, [[24, 23, 7]], [0, 0, 0], t, limit=10,
                                 x_ref=[0, 4, 0], method=method)
+        leaky = np.array(A_i, dtype=float)
+        leaky[0, 0] = -0.1                       # e_I' = -0.1 e_I + x1 - r: still an integrator
+        simulate_antiwindup(leaky, B_i, [[24, 23, 7]], [0, 0, 0], t, limit=10,
+                            x_ref=[0, 4, 0], method="conditional")
         simulate_antiwindup(*SMD, [[3, 3]], [0, 0], t, limit=1, x_ref=[4, 0], method="none")
 
 
@@ -643,12 +651,20 @@ def test_the_arm_laws_take_lists_and_scalar_gains_as_arrays():
                        slotine_li_law(M, C, N, *args, np.diag([5.0, 2.0]), 20 * np.eye(2)))
     assert np.allclose(passivity_based_law(M, C, N, *args, 5, [20, 10]),
                        passivity_based_law(M, C, N, *args, 5 * np.eye(2), np.diag([20.0, 10.0])))
-    # on symbols the formula runs unchanged (the derivations use it)
+    # on symbols the formula runs unchanged (the derivations use it); one number is k I there too
     e = sp.Matrix(sp.symbols("e1 e2"))
     K = sp.Matrix(2, 2, sp.symbols("k1:5"))
-    assert computed_torque_law(sp.eye(2), sp.zeros(2), sp.zeros(2, 1), -e, sp.zeros(2, 1),
-                               sp.zeros(2, 1), sp.zeros(2, 1), sp.zeros(2, 1), sp.zeros(2, 1),
+    zero = [sp.zeros(2, 1)] * 5
+    assert computed_torque_law(sp.eye(2), sp.zeros(2), sp.zeros(2, 1), -e, *zero,
                                K, sp.zeros(2), sp.zeros(2)) == K * e
+    assert computed_torque_law(sp.eye(2), sp.zeros(2), sp.zeros(2, 1), -e, *zero,
+                               100, 20, 0) == 100 * e
+    assert slotine_li_law(sp.eye(2), sp.zeros(2), sp.zeros(2, 1), -e, *zero[:4], [5, 2],
+                          1) == sp.Matrix([5 * e[0], 2 * e[1]])         # K_D Lambda e
+    # a NumPy array of symbols is symbolic too (it had been refused as "not numbers")
+    tau = computed_torque_law(M, C, N, np.array(sp.symbols("q1 q2")), Z, Z, Z, Z, Z,
+                              100 * np.eye(2), 20 * np.eye(2), np.zeros((2, 2)))
+    assert all(isinstance(v, sp.Expr) for v in tau)
 
 
 def test_a_controllable_pair_too_ill_conditioned_to_steer_is_not_called_uncontrollable():
@@ -665,12 +681,90 @@ def test_a_controllable_pair_too_ill_conditioned_to_steer_is_not_called_uncontro
 
 def test_the_symbolic_set_point_may_be_one_number_or_symbol():
     r = sp.Symbol("r")
-    assert symbolic.steady_state_error(*SMD_EXACT, [3, 3], 4) == symbolic.steady_state_error(
-        *SMD_EXACT, [3, 3], [4, 0]) == sp.Matrix([-2, 0])
+    half = sp.Matrix([-2, 0])
+    for x_des in (4, [4, 0], np.array(4), sp.Integer(4), sp.ImmutableMatrix([4, 0]),
+                  sp.Matrix([4, 0])):
+        assert symbolic.steady_state_error(*SMD_EXACT, [3, 3], x_des) == half, x_des
     assert symbolic.steady_state_error(*SMD_EXACT, [3, 3], r) == sp.Matrix([-r / 2, 0])
+    for complex_set_point in (1 + 2 * sp.I, 2j):
+        with pytest.raises(ControlInputError, match="x_des must be real"):
+            symbolic.steady_state_error(*SMD_EXACT, [3, 3], complex_set_point)
 
 
 def test_symbolic_acker_leaves_symbolic_pairs_to_the_caller():
     p = sp.Symbol("p")
     assert symbolic.acker(*SMD_EXACT, [-1 + 2 * sp.I, -1 - 2 * sp.I]) == sp.Matrix([[2, 0]])
     assert symbolic.acker(*SMD_EXACT, [-1 + 2 * sp.I, p]).shape == (1, 2)
+    # an exact pole and its conjugate typed as floats are a pair
+    K = symbolic.acker(*SMD_EXACT, [-1 + 2 * sp.I, -1.0 - 2.0 * sp.I])
+    assert np.allclose(np.array(K, dtype=complex), [[2, 0]])
+
+
+def test_one_limit_in_a_list_is_that_limit():
+    A_i, B_i = examples.smd_with_integrator()
+    for limit in ([10], np.array(10.0), np.array([10.0])):
+        a = simulate_antiwindup(A_i, B_i, [[24, 23, 7]], [0, 0, 0], T, limit=limit,
+                                x_ref=[0, 4, 0])
+        assert np.max(np.abs(a.u)) <= 10.0
+        assert saturate(20.0, limit) == 10.0
+    with pytest.raises(ControlInputError, match="Give it as a number, e.g. limit=10"):
+        saturate(20.0, [])
+
+
+def test_suggested_fixes_run_when_copied():
+    # the fix a message suggests, pasted as it is, runs (samples on t, a time response)
+    t = np.linspace(0.0, 5.0, 51)
+    for name, samples in (("x_ref", np.full(51, 4.0)), ("x_ref", np.tile([4.0, 0.0], (51, 1))),
+                          ("u_ff", np.full(51, 3.0)), ("disturbance", np.full(51, 1.0))):
+        with pytest.raises(ControlInputError) as err:
+            simulate_feedback(*SMD, [3, 3], [0, 0], t, **{name: samples})
+        fix = str(err.value).split("interpolate them: ")[1].split("=", 1)[1][:-1]
+        use = eval(fix, {"np": np, "t": t, "samples": samples})                 # noqa: S307
+        res = simulate_feedback(*SMD, [3, 3], [0, 0], t, **{name: use})
+        assert not res.diverged and res.x.shape == (51, 2)
+    resp = ct.step_response(SYS, t)
+    with pytest.raises(ControlInputError, match="python-control time response") as err:
+        simulate_lti(*SMD, [0, 0], t, u=resp)
+    fix = str(err.value).split("interpolate it: u=")[1].split(" (resp")[0]
+    use = eval(fix, {"np": np, "resp": resp})                                 # noqa: S307
+    assert simulate_lti(*SMD, [0, 0], t, u=use).x.shape == (51, 2)
+
+
+def test_hints_appear_only_where_they_apply():
+    t = np.linspace(0.0, 1.0, 11)
+    with pytest.raises(ControlInputError) as err:             # f(t, x), but the wrong size
+        simulate_nonlinear(lambda tt, x: np.zeros(3), [1.0, 2.0], t)
+    assert "time first" not in str(err.value)
+    with pytest.raises(ControlInputError) as err:             # a percentage no fraction fixes
+        response_metrics(T, T, 1.0, tol=100)
+    assert "write tol=" not in str(err.value)
+    with pytest.raises(ControlInputError) as err:             # lqr's tuple where A belongs
+        ctrlnb.is_stable(ct.lqr(SMD[0], [[0], [1]], np.eye(2), 1))
+    assert "lqr" not in str(err.value)
+    with pytest.raises(ControlInputError, match=r"did you mean q\.ravel\(\)\?"):
+        ARM.M(np.zeros((2, 1)))
+    with pytest.raises(ControlInputError, match="Did you mean m1= for M1=, l2= for L2=?"):
+        TwoLinkArm(M1=2.0, L2=1.0)
+
+
+def test_a_failed_refs_check_leaves_no_figure_behind():
+    import matplotlib.pyplot as plt
+
+    before = plt.get_fignums()
+    with pytest.raises(ControlInputError):
+        ctrlnb.plot_response(T, np.zeros((T.size, 2)), np.zeros(T.size), refs=np.zeros(10))
+    assert plt.get_fignums() == before
+
+
+def test_fitted_text_shows_a_failed_fit_as_missing():
+    assert fitted_text(np.nan, [-2.0, -3.0], 15.0, 25.0) == (True, "simulated none (unstable)")
+
+
+def test_ctrlnb_imports_without_docstrings():
+    # python -OO strips docstrings; the shared parameter text must not be filled into None
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-OO", "-c", "import ctrlnb, ctrlnb.frequency"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr

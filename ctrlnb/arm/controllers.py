@@ -81,13 +81,30 @@ _LAW_SHAPES = ("M and C are 2x2 matrices, N, q, q', q_d, q_d', q_d'' (and z) are
                "each gain is a number, two numbers (the diagonal) or a 2x2 matrix")
 
 
+def _symbolic(value) -> bool:
+    """Whether ``value`` holds sympy symbols: a sympy object, or a NumPy array of them."""
+    return isinstance(value, sp.Basic | sp.MatrixBase) or (
+        isinstance(value, np.ndarray) and value.dtype == object)
+
+
+def _symbolic_gain(k):
+    """A gain among symbols: one number or symbol as ``k * sp.eye(2)``, two as their diagonal,
+    a matrix as given."""
+    if isinstance(k, sp.MatrixBase) or np.ndim(k) == 2:
+        return k
+    if np.ndim(k) == 0:
+        return k * sp.eye(2)
+    return sp.diag(*k) if len(k) == 2 else k
+
+
 def law_inputs(*gains):
     """Let a law's formula take numbers as a student types them: lists become arrays, and a gain
     given as one number ``k`` or two ``[k1, k2]`` becomes ``k I`` or ``diag(k1, k2)``.
 
-    Called with sympy objects, the law runs on them unchanged (the derivations). Numbers that do
-    not fit together raise :class:`~ctrlnb.errors.ControlInputError` naming the shapes, not
-    numpy's matmul error.
+    Called with sympy objects (or arrays of them), the law runs on them as given (the
+    derivations), a gain of one number or two becoming ``k * sp.eye(2)`` or ``sp.diag(k1, k2)``.
+    Numbers that do not fit together raise :class:`~ctrlnb.errors.ControlInputError` naming the
+    shapes, not numpy's matmul error.
     """
     def wrap(law):
         signature = inspect.signature(law)
@@ -96,8 +113,9 @@ def law_inputs(*gains):
         @wraps(law)
         def checked(*args, **kwargs):
             values = signature.bind(*args, **kwargs).arguments    # a wrong count: TypeError
-            if any(isinstance(v, sp.Basic | sp.MatrixBase) for v in values.values()):
-                return law(*args, **kwargs)
+            if any(_symbolic(v) for v in values.values()):
+                return law(**{name: _symbolic_gain(v) if name in gains else v
+                              for name, v in values.items()})
             arrays = {}
             for name, value in values.items():
                 arr = real_array(value, name)

@@ -56,7 +56,8 @@ def joint_values(x, name: str):
         raise ControlInputError(
             f"{name} must be a joint vector of 2 numbers or a stack of shape (k, 2); "
             f"got an array of shape {arr.shape}."
-            + (f" Its transpose is a stack: did you mean {name}.T?"
+            + (f" A column of 2: did you mean {name}.ravel()?" if arr.shape == (2, 1) else
+               f" Its transpose is a stack: did you mean {name}.T?"
                if arr.ndim == 2 and arr.shape[0] == 2 else ""))
     if not np.all(np.isfinite(arr)):
         raise ControlInputError(f"{name} contains NaN or infinite entries; every joint value "
@@ -383,10 +384,10 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         if args or unknown:
             given = f"{len(args)} unnamed value(s) {args}" if args else f"the unknown {unknown}"
             free = [p for p in PARAMETER_NAMES if p not in kwargs]
-            near = [f"{n}= for {k}=" for k in unknown if (n := nearest_name(k, free))]
+            near = ", ".join(f"{n}= for {k}=" for k in unknown if (n := nearest_name(k, free)))
             raise ArgumentError(
                 f"TwoLinkArm takes its parameters by name, e.g. TwoLinkArm(m1=1.0, l2=0.8); got "
-                f"{given}.{f' Did you mean {chr(44).join(near)}?' if near else ''} The names are "
+                f"{given}.{f' Did you mean {near}?' if near else ''} The names are "
                 f"{', '.join(PARAMETER_NAMES)}.")
         return super().__new__(cls)
 

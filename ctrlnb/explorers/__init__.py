@@ -146,7 +146,6 @@ def _start_value(name: str, default, value):
 
 
 @explains_bad_calls
-@explains_bad_calls
 def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[bool, str]:
     """Whether a fit from ``t_from`` on has settled (:data:`SETTLED`), and how to show it.
 
