@@ -349,9 +349,7 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
         x_des = x_des.item()                            # np.array(4.0) is the number 4.0
     if (isinstance(x_des, numbers.Number | sp.Expr) and not isinstance(x_des, bool)
             and not isinstance(x_des, sp.MatrixBase | sp.MatrixExpr)):
-        if isinstance(x_des, complex) or sp.sympify(x_des).has(sp.I):
-            raise ControlInputError(f"x_des must be real (a number or symbol); got "
-                                    f"{x_des!r:.40}.")
+        _refuse_complex(x_des, "x_des")
         x_des = [x_des] + [0] * (A.rows - 1)           # r alone: [r, 0, ...], as numerically
     x_des = _matrix(x_des, "x_des", column=True)
     if K.shape != (B.cols, A.rows):
@@ -369,9 +367,8 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
                                     "pass disturbance=d too (the constant d entering as E d).")
         scalar = isinstance(disturbance, numbers.Number | sp.Expr) or (
             isinstance(disturbance, np.ndarray) and disturbance.ndim == 0)
-        if isinstance(disturbance, complex) or scalar and sp.sympify(disturbance).has(sp.I):
-            raise ControlInputError(f"disturbance must be real (a number or symbol); got "
-                                    f"{disturbance!r:.40}.")
+        if scalar:
+            _refuse_complex(disturbance, "disturbance")
         d = _matrix(disturbance, "disturbance", column=True)
         if d.cols != 1:
             raise ControlInputError(f"disturbance must be a vector (one column); got shape "
@@ -393,6 +390,12 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     if not A_cl.free_symbols:                 # numbers only: the loop's stability is known
         _refuse_unstable(A_cl, e_ss)
     return e_ss
+
+
+def _refuse_complex(value, name: str) -> None:
+    """Refuse a complex number, Python's or sympy's, given where a real number or symbol goes."""
+    if isinstance(value, complex) or sp.sympify(value).has(sp.I):
+        raise ControlInputError(f"{name} must be real (a number or symbol); got {value!r:.40}.")
 
 
 def _refuse_unstable(A_cl: sp.Matrix, e_ss: sp.Matrix) -> None:
