@@ -63,11 +63,11 @@ from .references import Reference, actuator_limit
 from .simulate import (
     DISTURBANCE_ENTRY,
     SimResult,
-    _returned,
     _spread,
     _time_grid,
     simulate_nonlinear,
 )
+from .simulate import _signal as _checked_signal
 
 __all__ = ["METHODS", "ResponseMetrics", "antiwindup_dynamics",
            "simulate_antiwindup", "response_metrics"]
@@ -101,11 +101,13 @@ class ResponseMetrics:
 
 
 def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.0):
-    """A constant vector or a callable of t -> (callable giving shape (size,), constant or None).
+    """A constant vector or a signal of t -> (callable giving shape (size,), constant or None).
 
     ``spread=True`` lets one number stand for all ``size`` channels (a disturbance, as in
     :func:`ctrlnb.simulate.simulate_feedback`); a state reference must list every state, as a
-    scalar there is ambiguous. A callable is checked once, at ``t0``, the run's first time.
+    scalar there is ambiguous. A function, a one-channel Reference or a VectorReference is
+    checked as the simulators check it (:func:`ctrlnb.simulate._signal`: once at ``t0``, the
+    run's first time, then for NaN at every call).
     """
     refuse_system_signal(value, name)
     if isinstance(value, Reference) and size > 1 and not spread:
@@ -113,31 +115,16 @@ def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.
             f"{name} is one signal ({value!r:.40}) but it must give all {size} states: stack "
             f"one per state, e.g. {name}=ctrlnb.stack(0, Step(4.0), 0) for the notes' [e_I, x1, "
             "x2] (or the constant [0, 4, 0]).")
+    per = "state" if not spread else DISTURBANCE_ENTRY
     if callable(value):
-        call, shape = f"{name}(t)", f"{size} number(s) (shape ({size},))"
-
-        def fn(t, _f=value):
-            return np.asarray(_returned(_f(t), call, t, shape), dtype=float).reshape(size)
-        try:
-            first = fn(t0)
-        except ControlInputError:
-            raise
-        except (TypeError, ValueError):
-            raise ControlInputError(
-                f"{name}(t) must return {shape}; at t = {t0:g} it returned {value(t0)!r:.60}."
-            ) from None
-        if not np.all(np.isfinite(first)):
-            raise ControlInputError(f"{name}(t) returned NaN or infinite values at t = {t0:g}: "
-                                    f"{first.tolist()}; it must return finite numbers.")
-        return fn, None
+        return _checked_signal(value, size, name, state=False, t0=t0, per=per).value1, None
     if spread:
         value = _spread(value, size)
     elif size > 1 and ndim(value, name) == 0:
         raise ControlInputError(
             f"{name} must list all {size} states (a scalar is ambiguous here); got {value!r}. "
             f"For the notes' integrator loop [e_I, x1, x2] and x_des = 4: {name}=[0, 4, 0].")
-    vec = as_vector(value, name, size=size,
-                    per="state" if not spread else DISTURBANCE_ENTRY)
+    vec = as_vector(value, name, size=size, per=per)
     return (lambda t, _v=vec: _v), vec
 
 
