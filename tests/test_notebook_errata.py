@@ -83,13 +83,16 @@ _COUNTS = {w: i for i, w in enumerate(
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_summary_and_header_count_the_boxes(path):
-    # "and seven errata" / "errata 2.1-2.2" went stale when 8.8 and 2.3 were added; the handout
-    # index prints the summary beside the full list
+def test_every_count_of_the_errata_is_the_boxes(path):
+    # "and seven errata" / "errata 2.1-2.2" went stale when 8.8 and 2.3 were added, and 01's
+    # errata section said "Ten places" above eleven boxes; the handout index prints the summary
+    # beside the full list
     nb = nbformat.read(path, as_version=4)
     boxes = [e.number for e in parse_errata(nb)]
-    for text in (nb.metadata.get("ctrlnb", {}).get("summary", ""), nb.cells[0].source):
-        for word in re.findall(r"\b(\w+) errat(?:a|um)\b", text, re.I):
+    markdown = [c.source for c in nb.cells if c.cell_type == "markdown"]
+    for text in (nb.metadata.get("ctrlnb", {}).get("summary", ""), *markdown):
+        for word in re.findall(r"\b(\w+) (?:errat(?:a|um)|places where the notes)\b", text,
+                               re.I):
             if word.lower() in _COUNTS:
                 assert _COUNTS[word.lower()] == len(boxes), (path.name, word, boxes)
         for first, last in re.findall(r"\berrata (\d+\.\d+)-(\d+\.\d+)", text, re.I):
