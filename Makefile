@@ -20,14 +20,15 @@ $(STAMP): environment.txt pyproject.toml
 	touch $(STAMP)
 
 ## make lab: open JupyterLab on notebooks/
+# its kernels import this checkout's ctrlnb, whatever the venv's editable install points at
 lab: $(STAMP)
-	$(BIN)/jupyter lab --notebook-dir=notebooks $(ALLOW_ROOT)
+	PYTHONPATH="$(CURDIR)$${PYTHONPATH:+:$$PYTHONPATH}" $(BIN)/jupyter lab --notebook-dir=notebooks $(ALLOW_ROOT)
 
 ## make test: lint, unit + property tests, doctests, browser tests, nbval on every notebook
 test: lint unit doctest nbval
 
 lint: $(STAMP)
-	$(BIN)/ruff check ctrlnb tests benchmarks
+	$(BIN)/ruff check ctrlnb tests benchmarks conftest.py
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest tests

@@ -26,6 +26,8 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
+from ctrlnb.tools import kernel_env
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 GOALS = {"08-two-link-tracking": 1.5}
@@ -49,7 +51,7 @@ def _execute_split(nb: nbformat.NotebookNode, cwd: Path) -> tuple[float, float]:
                             extra_arguments=["--IPKernelApp.log_level=ERROR"],
                             on_cell_executed=lambda **_: last.append(time.perf_counter()))
     start = time.perf_counter()
-    client.execute()
+    client.execute(env=kernel_env())
     end = time.perf_counter()
     return end - start, end - (last[-1] if last else start)
 

@@ -1,6 +1,8 @@
 """The lectures' example systems, defined once so every notebook uses the same matrices.
 
 Each function returns fresh NumPy arrays ``(A, B)`` exactly as the MEC 560 notes write them.
+A later term's example goes here too, its docstring saying where it comes from, and its poles
+under a new key of :data:`LECTURE_POLES` (docs/CONVENTIONS.md, "Explorers and lecture examples").
 
 Examples
 --------

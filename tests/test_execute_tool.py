@@ -64,3 +64,19 @@ def test_execute_runs_an_encrypted_kernel_without_the_tcp_warning(tmp_path, capf
     assert nbformat.read(path, as_version=4).cells[0].outputs[0]["text"] == "42\n"
     if zmq.has("curve"):
         assert "without encryption" not in capfd.readouterr().err
+
+
+def test_the_kernel_imports_this_checkouts_ctrlnb(tmp_path, monkeypatch):
+    # a copied checkout whose venv's editable install points at the original: its kernels
+    # imported the original's ctrlnb, and a new function "did not exist" (instructor review)
+    from ctrlnb.tools.execute import execute_notebook
+
+    decoy = tmp_path / "elsewhere" / "ctrlnb"
+    decoy.mkdir(parents=True)
+    (decoy / "__init__.py").write_text('WHERE = "another copy"\n')
+    monkeypatch.setenv("PYTHONPATH", str(decoy.parent))        # found before site-packages
+    path = tmp_path / "01-which.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        'import ctrlnb; print(getattr(ctrlnb, "WHERE", "this checkout"))')]), path)
+    execute_notebook(path, timeout=60)
+    assert nbformat.read(path, as_version=4).cells[0].outputs[0]["text"] == "this checkout\n"

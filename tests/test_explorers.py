@@ -25,7 +25,11 @@ def test_every_notebook_has_an_explorer():
     folder = Path(__file__).parents[1] / "notebooks"
     notebooks = sorted(p.stem for p in folder.glob("[0-9][0-9]-*.ipynb"))
     missing = [stem for stem in notebooks if stem != "00-index" and stem not in AVAILABLE]
-    assert not missing, f"notebooks without a registered explorer module: {missing}"
+    assert not missing, (
+        f"notebooks without a registered explorer module: {missing}. Register each in REGISTRY "
+        "in ctrlnb/explorers/__init__.py, as the notebook's file name without .ipynb, e.g. "
+        '"09-observers": "ctrlnb.explorers.observers:explorer" (README, How to add a notebook, '
+        "step 4).")
 
 
 @pytest.fixture(params=AVAILABLE)
@@ -133,6 +137,23 @@ LABEL_SETTINGS = [
     ("04-integral-action", {"integrator": True, "p2": 1.0}),
     ("04-integral-action", {"integrator": False, "p3": 1.0}),
 ] + [(stem, {}) for stem in AVAILABLE]
+
+
+def test_labels_stay_inside_their_panels_at_every_slider_end_in_every_setting(explorer):
+    # LABEL_SETTINGS keeps the review's positions; this covers every explorer, next term's too,
+    # at each slider's ends in each setting of its switches, without a list to extend
+    from ctrlnb.widgets import Slider
+
+    problems = []
+    for setting in [{}] + discrete_settings(explorer):
+        for control in explorer.controls:
+            if isinstance(control, Slider):
+                for value in (control.min, control.max):
+                    explorer.set(**setting, **{control.name: value})
+                    problems += [(setting, control.name, value, p)
+                                 for p in layout_problems(explorer)]
+            explorer.set(**explorer.defaults)
+    assert not problems, problems
 
 
 @pytest.mark.parametrize("stem, settings", LABEL_SETTINGS,

@@ -105,3 +105,30 @@ def test_each_notebook_ends_with_its_navigation_line():
         cells = nbformat.read(here, as_version=4).cells
         last = [c.source for c in cells if c.cell_type == "markdown"][-1].strip().splitlines()[-1]
         assert f"]({after.name})" in last, f"{here.name} does not end with a link to {after.name}"
+
+
+def _numbers(listed: str) -> set[str]:
+    return set(re.findall(r"\d\d", listed))
+
+
+@pytest.mark.parametrize("source", ["README.md", "00-index"])
+def test_the_sentence_on_notebooks_without_errata_names_exactly_them(source):
+    # "Notebook 06 has none." had to be found and edited by hand when a notebook was added
+    # (instructor review): it must name exactly the notebooks with no erratum box
+    none = {path.name[:2] for path in NOTEBOOKS
+            if not parse_errata(nbformat.read(path, as_version=4))}
+    text = (ROOT / "README.md").read_text() if source == "README.md" else _index_markdown()
+    pattern = (r"Notebooks? ((?:\d\d(?:, | and )?)+) checks? [^.]* nothing to correct"
+               if source == "README.md" else r"Notebooks? ((?:\d\d(?:, | and )?)+) ha(?:s|ve) none")
+    found = re.search(pattern, text)
+    assert (_numbers(found[1]) if found else set()) == none, (source, found and found[0], none)
+
+
+def test_the_last_notebook_ends_with_links_to_the_index_and_the_readme():
+    # its header and summary end where the others have "Next": a new last notebook takes these
+    # links over (README, How to add a notebook, step 5)
+    cells = nbformat.read(NOTEBOOKS[-1], as_version=4).cells
+    markdown = [c.source for c in cells if c.cell_type == "markdown"]
+    for where, text in (("header", markdown[0]), ("summary", markdown[-1])):
+        ending = text.strip().rsplit("\n\n", 1)[-1]
+        assert "](00-index.ipynb)" in ending and "](../README.md)" in ending, (where, ending)

@@ -36,6 +36,7 @@ import nbformat
 
 from .._validate import positive_scalar, whole_number
 from ..errors import ControlInputError
+from ..tools import kernel_env
 
 __all__ = [
     "DEFAULT_MAX_PAGE_BYTES",
@@ -604,7 +605,7 @@ def execute_notebook(path: str | Path, workdir: str | Path, timeout: int = 600,
         When a cell fails; the message names the notebook and the cell (index and first line).
     """
     if env is None:
-        env = {**os.environ, "CTRLNB_HANDOUT": "1"}
+        env = kernel_env({**os.environ, "CTRLNB_HANDOUT": "1"})
     return _run(lambda: _execute_async(Path(path), Path(workdir), timeout, kernel_name, env))
 
 
@@ -1094,7 +1095,7 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
         )
     _check_target(target, notebooks)
     jobs = min(2, os.cpu_count() or 1) if jobs is None else jobs
-    env = {**os.environ, "CTRLNB_HANDOUT": "1"}
+    env = kernel_env({**os.environ, "CTRLNB_HANDOUT": "1"})
     pages_set = {page_name(p) for p in paths}
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.new-", dir=target.parent))

@@ -29,6 +29,8 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 from traitlets.config import Config
 
+from . import kernel_env
+
 __all__ = ["clean", "execute_notebook", "main", "normalize"]
 
 # Encrypt the kernel's messages (CurveZMQ) when pyzmq and the kernelspec support it, as
@@ -65,7 +67,7 @@ def execute_notebook(path: Path, timeout: int = 600, kernel_name: str = "python3
     client = NotebookClient(nb, timeout=timeout, kernel_name=kernel_name, config=_KERNEL_CONFIG,
                             resources={"metadata": {"path": str(path.parent.resolve())}})
     start = time.perf_counter()
-    client.execute()
+    client.execute(env=kernel_env())       # the kernel imports this ctrlnb, not another copy's
     elapsed = time.perf_counter() - start
     nbformat.write(normalize(nb, path.name), path)
     return elapsed
