@@ -417,11 +417,11 @@ def test_display_gives_the_widget_box(ex):
 def test_continuous_update_choice(monkeypatch):
     # "auto" judges the first redraw against _LIVE_SECONDS, so the test sets that threshold
     # rather than rely on how fast a shared machine draws
-    monkeypatch.setattr(widgets, "_LIVE_SECONDS", float("inf"))
+    monkeypatch.setattr(widgets.explorer, "_LIVE_SECONDS", float("inf"))
     counter = Counter()
     assert make_explorer(counter).continuous_update is True       # a fast first redraw
     assert counter.calls == 1
-    monkeypatch.setattr(widgets, "_LIVE_SECONDS", 0.0)
+    monkeypatch.setattr(widgets.explorer, "_LIVE_SECONDS", 0.0)
     counter = Counter()
     assert make_explorer(counter).continuous_update is False      # slow, and slow again
     assert counter.calls == 2                # a slow first compute is given a second chance

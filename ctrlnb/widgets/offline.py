@@ -1,0 +1,206 @@
+"""The offline control of a handout: the plan of pre-rendered frames, their size, the text
+alternatives and the labels a screen reader says, and the page's JavaScript
+(:meth:`ctrlnb.widgets.Explorer.to_html` uses them).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+from .._calls import explains_bad_calls
+from ..errors import ControlInputError
+
+
+@dataclass
+class _HandoutPlan:
+    """What the offline control draws: the values per control, the sliders' contexts, and
+    ``states`` (``{frame key: control values}``, every combination drawn)."""
+
+    values: dict
+    contexts: dict
+    states: dict
+    frames_per_slider: int
+    frame: Callable[[Mapping], str]  # control values -> base64 frame (rendered once)
+    settings: int  # settings of the toggles and choices that keep their setting (defaults too)
+    of: int        # all their settings
+    left_out: bool  # a slider is not drawn in some setting: moved there, it shows another
+
+
+def _html_bytes(pictures: set, states: int, controls: int, messages: Mapping[str, str]) -> int:
+    """Size of an offline control with these distinct base64 ``pictures`` and ``states``
+    combinations: the pictures and their banners' text (``messages``), the states' keys, the
+    controls, the script."""
+    banners = sum(len(json.dumps(messages.get(p, ""))) + 1 for p in pictures)
+    return sum(len(p) + 3 for p in pictures) + banners + states * (2 * controls + 6) + 7000
+
+
+class _Frames(dict):
+    """The rendered frames of one offline control (frame key -> picture), and each picture's
+    banner text (``messages``)."""
+
+    def __init__(self):
+        super().__init__()
+        self.messages: dict[str, str] = {}
+
+
+def _frame_alt(settings: Sequence[tuple[str, str]], banner: str) -> str:
+    """The offline image's text alternative: the controls' settings, then the banner's text
+    (the offline JavaScript writes the same for every frame it shows).
+
+    Examples
+    --------
+    >>> _frame_alt([("pole p1", "-2.0"), ("integrator on", "off")], "")
+    'Explorer figure at pole p1 = -2.0, integrator on = off.'
+    """
+    text = "Explorer figure at " + ", ".join(f"{name} = {value}" for name, value in settings)
+    return f"{text}. {banner}" if banner else f"{text}."
+
+
+@explains_bad_calls
+def spoken_label(text: str) -> str:
+    r"""A control's label without TeX, as a screen reader should say it.
+
+    The page typesets ``$...$`` in the visible label; an ``aria-label`` is read as written,
+    dollar signs and backslashes included. Within ``$...$``: a command is its name
+    (``\omega`` -> "omega"), a few are words or signs (``\frac{a}{b}`` -> "a over b",
+    ``\leq`` -> "≤"), ``\mathrm{..}``, ``\text{..}`` and the like are their text, and
+    ``\left``/``\right`` and spacing vanish; a subscript of digits joins its letter ("p1"),
+    any other is a separate word ("x des", "omega n"). An escaped ``\$`` is a dollar sign.
+
+    Examples
+    --------
+    >>> from ctrlnb.widgets import spoken_label
+    >>> spoken_label("pole $p_1$"), spoken_label(r"$\omega_n$"), spoken_label("$x_{des}$")
+    ('pole p1', 'omega n', 'x des')
+    >>> spoken_label(r"$\Lambda$ (Slotine-Li)"), spoken_label("unmodelled payload (% of $m_2$)")
+    ('Lambda (Slotine-Li)', 'unmodelled payload (% of m2)')
+    >>> spoken_label(r"ratio $\frac{k}{m}$"), spoken_label(r"$x_{\mathrm{des}} \leq 4$")
+    ('ratio k over m', 'x des ≤ 4')
+    """
+    if not isinstance(text, str):
+        raise ControlInputError(f"spoken_label takes a label's text; got {text!r:.40}.")
+
+    def math(match: re.Match) -> str:
+        tex = match[1]
+        tex = re.sub(r"\\frac\s*\{([^{}]*)\}\s*\{([^{}]*)\}", r" \1 over \2 ", tex)
+        tex = re.sub(r"\\(?:mathrm|mathbf|mathit|mathsf|text|textrm|operatorname)\s*"
+                     r"\{([^{}]*)\}", r" \1 ", tex)
+        tex = re.sub(r"\\(?:left|right)\b\s*\\?", " ", tex)             # \left( -> (
+        tex = re.sub(r"\\([A-Za-z]+)", lambda m: f" {_TEX_WORDS.get(m[1], m[1])} ", tex)
+        tex = re.sub(r"(?<![_^])\{([^{}]*)\}", r" \1 ", tex)         # \dot{q}_1 -> dot q_1
+        tex = re.sub(r"\s*_\s*\{?\s*(\d+)\s*\}?", r"\1", tex)             # p_1 -> p1
+        tex = re.sub(r"\s*_\s*\{([^}]*)\}|\s*_\s*(\w)", lambda m: " " + (m[1] or m[2]), tex)
+        tex = re.sub(r"\\[,;:! ]|[{}\\^]", " ", tex)                   # spacing, braces
+        return re.sub(r"([(\[])\s+|\s+([)\]])", r"\1\2", " ".join(tex.split()))
+
+    dollar = "\x00"                                    # an escaped \$ is not a delimiter
+    spoken = re.sub(r"\$([^$]*)\$", math, text.replace("\\$", dollar))
+    return " ".join(spoken.replace(dollar, "$").split())
+
+
+#: TeX commands a screen reader should hear as a word or sign (others are read by name)
+_TEX_WORDS = {"leq": "≤", "le": "≤", "geq": "≥", "ge": "≥", "neq": "≠", "pm": "±",
+              "cdot": "·", "times": "×", "to": "→", "infty": "infinity", "ddot": "double dot"}
+
+
+def _offline_note(plan: _HandoutPlan, sliders: int) -> str:
+    """The sentence under the offline controls: what moves together and what does not."""
+    note = "Offline handout: pre-rendered frames."
+    if plan.of > 1 and plan.settings == 1:
+        note += " One control at a time: moving one puts the others back to their defaults."
+    elif sliders > 1:
+        note += " Moving a slider puts the other sliders back to their defaults."
+    if plan.of > 1 and plan.settings == plan.of:
+        note += " The switches and lists keep their setting."
+    elif 1 < plan.settings < plan.of:
+        note += (f" The switches and lists keep their setting in {plan.settings} of their "
+                 f"{plan.of} combinations (the rest did not fit the page); elsewhere a move "
+                 "puts the other controls back to their defaults.")
+    if plan.left_out:
+        note += (" A slider that changes nothing in the current setting shows the setting "
+                 "where it acts.")
+    return note
+
+
+_OFFLINE_JS = """(function () {
+  var root = document.getElementById("ROOT_ID");
+  if (!root || root.dataset.ctrlnbReady) { return; }
+  root.dataset.ctrlnbReady = "1";
+  var spec = JSON.parse(root.querySelector("script.ctrlnb-offline-frames").textContent);
+  var img = root.querySelector("img.ctrlnb-offline-image");
+  var inputs = root.querySelectorAll(".ctrlnb-offline-control");
+  var controls = spec.controls;
+  var defaults = controls.map(function (c) { return c["default"]; });
+  var shown = defaults.slice();
+  function position(el) {
+    if (el.type === "checkbox") { return el.checked ? 1 : 0; }
+    return parseInt(el.value, 10);
+  }
+  var status = root.querySelector(".ctrlnb-offline-status");
+  var banners = spec.banners || [];
+  var first = spec.states[defaults.join(",")];  // its picture is the image's own source
+  if (first !== undefined && !spec.frames[first]) {
+    spec.frames[first] = img.getAttribute("src").split(",")[1];
+  }
+  root.ctrlnbSpec = spec;  // the payload with every picture, for tests and other scripts
+  function place(el, c, pos) {
+    if (el.type === "checkbox") { el.checked = pos === 1; }
+    else { el.value = String(pos); }
+    if (el.type === "range") { el.setAttribute("aria-valuetext", c.labels[pos]); }
+    var out = el.parentNode.querySelector("output");
+    if (out) { out.textContent = c.labels[pos]; }
+  }
+  function inContext(k, pos, from) {  // from (default: the defaults), in k's context, k at pos
+    var state = (from || defaults).slice(), context = controls[k].context || {};
+    for (var j = 0; j < controls.length; j++) {
+      if (Object.prototype.hasOwnProperty.call(context, controls[j].name)) {
+        state[j] = context[controls[j].name];
+      }
+    }
+    state[k] = pos;
+    return state;
+  }
+  function show(k) {
+    var pos = position(inputs[k]);
+    var kept = shown.slice();
+    kept[k] = pos;
+    var reset = kept.slice();
+    for (var j = 0; j < controls.length; j++) {
+      if (j !== k && controls[j].kind === "slider") { reset[j] = defaults[j]; }
+    }
+    var alone = defaults.slice();
+    alone[k] = pos;
+    // other switches stay as set where that state is drawn, also when k's context changes one
+    var candidates = [kept, reset, inContext(k, pos, reset), inContext(k, pos), alone];
+    for (var i = 0; i < candidates.length; i++) {
+      var frame = spec.states[candidates[i].join(",")];
+      if (frame !== undefined) { display(candidates[i], frame); return; }
+    }
+    display(inContext(k, pos), controls[k].frames[pos]);  // its frames are always there
+  }
+  function display(state, frame) {
+    shown = state;
+    for (var m = 0; m < inputs.length; m++) { place(inputs[m], controls[m], shown[m]); }
+    img.src = "data:image/png;base64," + spec.frames[frame];
+    // the same text as the page's first image (_frame_alt), and the banner for a screen reader
+    var banner = banners[frame] || "";
+    img.alt = "Explorer figure at " + controls.map(function (c, m) {
+      return (c.spoken || c.name) + " = " + c.labels[shown[m]];
+    }).join(", ") + "." + (banner ? " " + banner : "");
+    if (status && status.textContent !== banner) { status.textContent = banner; }
+  }
+  // a reloaded page may keep the positions the reader left: show them if they were drawn
+  var restored = Array.prototype.map.call(inputs, position);
+  var start = spec.states[restored.join(",")];
+  if (start === undefined) { display(defaults, first); }
+  else { display(restored, start); }
+  Array.prototype.forEach.call(inputs, function (el, k) {
+    el.addEventListener("input", function () { show(k); });
+    el.addEventListener("change", function () { show(k); });
+  });
+})();"""
+
+
