@@ -152,20 +152,32 @@ def characteristic_polynomial(A, s="s"):
 
 
 @explains_bad_calls
-def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
-    """The plant x'' + a1 x' + a0 x = u in state-space form, state [x, x'].
+def companion_plant(a0, a1, *higher) -> tuple[sp.Matrix, sp.Matrix]:
+    """The plant x^(n) + ... + a1 x' + a0 x = u in state-space form, state [x, x', ..., x^(n-1)].
+
+    Two coefficients give the notes' second-order plant x'' + a1 x' + a0 x = u; each further
+    one raises the order by one (a third-order chain: ``companion_plant(6, 11, 6)``).
 
     Parameters
     ----------
     a0, a1 : number or sympy expression
-        Stiffness and damping coefficients (the notes' spring-mass-damper: a0 = 3, a1 = 2).
+        The coefficients of x and x' (the notes' spring-mass-damper: a0 = 3, the stiffness,
+        and a1 = 2, the damping).
+    *higher : number or sympy expression
+        a2, a3, ...: the coefficients of x'', x''', ... for a plant of order 2 + len(higher).
 
     Returns
     -------
-    A : sympy.Matrix, shape (2, 2)
-        ``[[0, 1], [-a0, -a1]]``.
-    B : sympy.Matrix, shape (2, 1)
-        ``[0, 1]^T``.
+    A : sympy.Matrix, shape (n, n)
+        The companion matrix: ones above the diagonal, last row ``[-a0, -a1, ..., -a_(n-1)]``
+        (for n = 2, ``[[0, 1], [-a0, -a1]]``).
+    B : sympy.Matrix, shape (n, 1)
+        ``[0, ..., 0, 1]^T``.
+
+    Raises
+    ------
+    ControlInputError
+        If a coefficient is not a finite number or sympy expression.
 
     Examples
     --------
@@ -175,9 +187,20 @@ def companion_plant(a0, a1) -> tuple[sp.Matrix, sp.Matrix]:
     (Matrix([
     [ 0,  1],
     [-3, -2]]), Matrix([[0, 1]]))
+    >>> A, B = companion_plant(6, 11, 6)                   # (s + 1)(s + 2)(s + 3)
+    >>> A.row(2), B.T, A.charpoly().as_expr().factor()
+    (Matrix([[-6, -11, -6]]), Matrix([[0, 0, 1]]), (lambda + 1)*(lambda + 2)*(lambda + 3))
     """
-    a0, a1 = _scalar(a0, "a0 (the stiffness)"), _scalar(a1, "a1 (the damping)")
-    return sp.Matrix([[0, 1], [-a0, -a1]]), sp.Matrix([0, 1])
+    coefficients = [_scalar(a, f"a{k} (the coefficient of x{chr(39) * k})")
+                    for k, a in enumerate((a0, a1, *higher))]
+    n = len(coefficients)
+    A = sp.zeros(n, n)
+    for i in range(n - 1):
+        A[i, i + 1] = 1
+    A[n - 1, :] = sp.Matrix([[-a for a in coefficients]])
+    B = sp.zeros(n, 1)
+    B[n - 1] = 1
+    return A, B
 
 
 @explains_bad_calls

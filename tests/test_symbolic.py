@@ -28,6 +28,26 @@ def test_general_second_order_gain():
     assert sp.expand(K[1] - (-(p1 + p2) - a1)) == 0
 
 
+def test_companion_plant_of_any_order_gives_the_bass_gura_gain():
+    # K = (desired coefficients) - (plant coefficients), for x^(3) + a2 x" + a1 x' + a0 x = u
+    A, B = sym.companion_plant(a0, a1, a2)
+    assert sp.expand(sym.characteristic_polynomial(A, s) - (s**3 + a2 * s**2 + a1 * s + a0)) == 0
+    K = sym.acker(A, B, [p1, p2, p3])
+    desired = sp.Poly(sp.expand((s - p1) * (s - p2) * (s - p3)), s).all_coeffs()[::-1][:3]
+    assert all(sp.expand(k - (d - a)) == 0
+               for k, d, a in zip(K, desired, (a0, a1, a2), strict=True))
+    # numbers: symbolic = ctrlnb.acker = python-control's place, [24, 20, 4] for -2, -3, -5
+    A3, B3 = sym.companion_plant(6, 11, 6)
+    K3 = sym.acker(A3, B3, [-2, -3, -5])
+    assert K3 == sp.Matrix([[24, 20, 4]])
+    numeric = ctrlnb.acker(np.array(A3, float), np.array(B3, float), [-2, -3, -5])
+    np.testing.assert_allclose(numeric, np.array(K3, float), atol=1e-12)
+    import control as ct
+    np.testing.assert_allclose(ct.place(np.array(A3, float), np.array(B3, float),
+                                        [-2, -3, -5]), numeric, atol=1e-9)
+    assert sym.companion_plant(3, 2, 0, 0)[0].shape == (4, 4)
+
+
 def test_double_integrator_gain_6_5():
     assert sym.acker([[0, 1], [0, 0]], [0, 1], [-2, -3]) == sp.Matrix([[6, 5]])
     assert sym.acker(*sym.companion_plant(0, 0), [-2, -3]) == sp.Matrix([[6, 5]])
