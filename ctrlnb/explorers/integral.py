@@ -247,7 +247,10 @@ def _setup(fig) -> dict:
     art["ax_states"].text(T_DISTURBANCE, 1.0, " load d on", color="C3", fontsize="small",
                           va="top", transform=art["ax_states"].get_xaxis_transform(), zorder=4,
                           bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
-    legend = art["ax_states"].legend(loc="best", fontsize="small")  # at each draw, off the curves
+    # one row, placed at each draw off the curves: three rows had no free corner with the
+    # integrator off (x1 at 2 between the grey loop's 4 and the axis), and covered x1
+    legend = art["ax_states"].legend(loc="best", fontsize="small", ncol=3, handlelength=1.5,
+                                     columnspacing=1.0, borderaxespad=0.3)
     if art["ax_control"].get_legend() is not None:  # grey = other loop, as in the states legend
         art["ax_control"].get_legend().remove()
     art["other_label"] = legend.get_texts()[-1]     # "... (other loop, unstable, off scale)"
