@@ -44,3 +44,50 @@ def _not_stable(lam: np.ndarray, rounding: np.ndarray) -> np.ndarray:
     """Which eigenvalues (from :func:`_eig_rounding`) are not continuous-time stable: on the
     imaginary axis to within their rounding radius, or right of it."""
     return lam.real >= -rounding
+
+
+#: How far, in units of eps**(1/k) max(|lambda|, 1), the k computed copies of a k-fold
+#: eigenvalue may lie from their mean and still be read as one eigenvalue (merge_repeated).
+#: Measured: a triple pole at -2 placed by acker comes back 1.6e-5 apart (about 1.3 units).
+_REPEAT_SPREAD = 30.0
+
+
+def merge_repeated(lam) -> np.ndarray:
+    """Computed eigenvalues with each numerically repeated one written as its copies' mean.
+
+    LAPACK returns a k-fold eigenvalue of a defective matrix (a pole placed k times with one
+    input) as k copies spread over about ``eps**(1/k) |lambda|``: a triple pole placed at -2
+    comes back as ``-2-1.6e-05i``, ``-2+1.6e-05i`` and ``-1.99998``. A group of k copies within
+    :data:`_REPEAT_SPREAD` ``eps**(1/k) max(|mean|, 1)`` of their mean is replaced by k times
+    the mean, which is accurate to about ``eps |lambda|``; a mean whose imaginary part is
+    rounding is real. Distinct eigenvalues are returned as they are, in their order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb._spectrum import merge_repeated
+    >>> lam = np.array([-2.00000899 - 1.5568e-5j, -2.00000899 + 1.5568e-5j, -1.99998202])
+    >>> print(np.round(merge_repeated(lam), 12))
+    [-2. -2. -2.]
+    >>> print(merge_repeated([-2.0, -2.1, -2.2]))
+    [-2.  -2.1 -2.2]
+    """
+    lam = np.atleast_1d(np.asarray(lam, dtype=complex)).copy()
+    eps = np.finfo(float).eps
+    free = list(range(lam.size))
+    while free:
+        i = free[0]
+        nearest = sorted(free, key=lambda j: abs(lam[j] - lam[i]))
+        for k in range(len(nearest), 1, -1):
+            group = nearest[:k]
+            mean = lam[group].mean()
+            if np.max(np.abs(lam[group] - mean)) <= (_REPEAT_SPREAD * eps ** (1.0 / k)
+                                                     * max(abs(mean), 1.0)):
+                if abs(mean.imag) <= 1e3 * eps * max(abs(mean), 1.0):
+                    mean = complex(mean.real, 0.0)
+                lam[group] = mean
+                break
+        else:
+            group = [i]
+        free = [j for j in free if j not in group]
+    return lam.real if np.all(lam.imag == 0) else lam

@@ -124,3 +124,41 @@ def test_bad_calls_are_explained():
         loop_stability(A2, B2, [[1.0, 2.0, 3.0]])
     with pytest.raises(ControlInputError, match="grows is text"):
         loop_stability(A2, B2, [[6.0, 5.0]], grows=3)
+
+
+# ------------------------------------------- a repeated pole reads as placed (04's p1 = p2 = p3)
+def _chain(n: int) -> tuple[np.ndarray, np.ndarray]:
+    A = np.diag(np.ones(n - 1), 1)
+    B = np.zeros((n, 1))
+    B[-1] = 1.0
+    return A, B
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 5])
+@pytest.mark.parametrize("pole", [-0.5, -2.0, -3.7, -8.0])
+def test_a_pole_placed_n_times_reads_n_times_as_placed(n, pole):
+    # LAPACK splits an n-fold pole by about eps**(1/n) |pole|: 04's triple pole at -2 had read
+    # "-2-1.6e-05i, -2+1.6e-05i and -2" in the explorer's title
+    A, B = _chain(n)
+    K = acker(A, B, [pole] * n)
+    raw = closed_loop_poles(A, B, K)
+    shown = loop_stability(A, B, K).poles
+    if n >= 3:
+        assert np.max(np.abs(raw - pole)) > 1e-7          # the solver does split it
+    assert np.isrealobj(shown) and np.all(shown == shown[0])
+    assert abs(shown[0] - pole) <= 1e-9 * max(abs(pole), 1)
+
+
+DISTINCT = [[-2.0, -2.1, -2.2], [-2.0, -2.0, -2.1], [-1.0, -1.05, -1.1, -1.15],
+            [-1 + 2j, -1 - 2j, -1 + 2j, -1 - 2j], [-3.0, -0.5 + 1e-3j, -0.5 - 1e-3j]]
+
+
+@pytest.mark.parametrize("poles", DISTINCT)
+def test_distinct_poles_are_not_merged(poles):
+    # a slider moves a pole by 0.1 at least; a pair 2e-3 apart is a pair, and a repeated complex
+    # pair is two copies of each conjugate, not their real mean
+    A, B = _chain(len(poles))
+    K = acker(A, B, poles)
+    shown = np.sort_complex(np.asarray(loop_stability(A, B, K).poles, dtype=complex))
+    np.testing.assert_allclose(shown, np.sort_complex(np.asarray(poles, dtype=complex)), atol=5e-4)
+    assert len(set(np.round(shown, 6))) == len(set(np.round(np.asarray(poles, complex), 6)))

@@ -223,7 +223,8 @@ def verdict_first(verdict: str | None, result) -> str | None:
 class LoopStability(NamedTuple):
     """What :func:`loop_stability` found: the poles, their kind and the banner's verdict."""
 
-    #: the closed-loop poles, as :func:`ctrlnb.closed_loop_poles` gives them
+    #: the closed-loop poles, as :func:`ctrlnb.closed_loop_poles` gives them, a numerically
+    #: repeated one written once per copy (a triple pole at -2 reads -2, -2 and -2)
     poles: np.ndarray
     #: ``"stable"``, ``"boundary"`` (on the imaginary axis, up to rounding) or ``"unstable"``
     kind: str
@@ -247,7 +248,10 @@ def loop_stability(A, B, K, *, loop: str = "", grows: str = "", stays: str = "")
     imaginary axis when its real part is within the rounding error of its computation, the test
     :func:`ctrlnb.is_stable` and :func:`ctrlnb.steady_state_error` use, so a pole placed at 0
     reads "at 0", not "at Re = +5.6e-17". A loop with a pole on the axis is "on the stability
-    boundary", not "marginally stable": a repeated pole on the axis grows.
+    boundary", not "marginally stable": a repeated pole on the axis grows. A numerically
+    repeated pole (a triple pole placed at -2 comes back from the eigenvalue solver as
+    -2-1.6e-05i, -2+1.6e-05i and -1.99998) is written once per copy at their mean, so the
+    title and the pole plot show what was placed (``ctrlnb._spectrum.merge_repeated``).
 
     Parameters
     ----------
@@ -278,18 +282,20 @@ def loop_stability(A, B, K, *, loop: str = "", grows: str = "", stays: str = "")
     >>> loop_stability(A, B, [[-1, 0]], loop=" with this gain", grows=", so x grows").verdict
     'unstable with this gain: a closed-loop pole at Re = +1 > 0, so x grows'
     >>> chain = [[0, 1, 0], [0, 0, 1], [0, 0, 0]]          # poles 0 and +-2i
+    >>> print(loop_stability(chain, [[0], [0], [1]], [[8, 12, 6]]).poles)   # (s + 2)^3
+    [-2. -2. -2.]
     >>> loop_stability(chain, [[0], [0], [1]], [[0, 4, 0]]).verdict
     'on the stability boundary: closed-loop poles at 0 and ±2i'
     """
     from .. import _validate
-    from .._spectrum import _eig_rounding, _not_stable
+    from .._spectrum import _eig_rounding, _not_stable, merge_repeated
     from ..placement import closed_loop_poles
 
     for name, text in (("loop", loop), ("grows", grows), ("stays", stays)):
         if not isinstance(text, str):
             raise ControlInputError(f"loop_stability: {name} is text added to the verdict, "
                                     f"e.g. ', so there is no steady state'; got {text!r:.40}.")
-    poles = closed_loop_poles(A, B, K)              # checks the shapes
+    poles = merge_repeated(closed_loop_poles(A, B, K))      # checks the shapes
     A, B = _validate.state_pair(A, B, real=False)
     lam, rounding = _eig_rounding(A - B @ _validate.as_matrix(K, "K"))
     not_stable = _not_stable(lam, rounding)
