@@ -20,7 +20,11 @@ Two standard fixes modify only the integrator states' derivative:
 ``"back-calculation"``
     feed the excess ``u - sat(u)`` back into the integrator,
     ``e_I' = e_I'_raw + pinv(K_I) k_aw (u - sat(u))``, so that (through ``u = -K_I e_I - ...``)
-    the command relaxes toward the limit at the rate ``k_aw`` (1 / the tracking time constant).
+    the integrator stops running away; ``k_aw`` (1 / the tracking time constant) sets how hard
+    the excess pulls it back. At a set point the actuator cannot hold, ``e_I' = 0``
+    leaves the excess at ``(k_I / k_aw) (x_des - x1)`` (one input, one integrator), so the
+    command settles at ``u_max`` plus that instead of ramping (14 in the notes' loop: x_des = 4,
+    ``|u| <= 10``, k_I = 24, k_aw = 4).
 
 ``"none"`` is the notes' loop. Every method runs on :func:`ctrlnb.simulate.simulate_nonlinear`.
 
@@ -106,8 +110,8 @@ def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.
     ``spread=True`` lets one number stand for all ``size`` channels (a disturbance, as in
     :func:`ctrlnb.simulate.simulate_feedback`); a state reference must list every state, as a
     scalar there is ambiguous. A function, a one-channel Reference or a VectorReference is
-    checked as the simulators check it (:func:`ctrlnb.simulate._signal`: once at ``t0``, the
-    run's first time, then for NaN at every call).
+    checked as the simulators check it (:func:`ctrlnb.simulate._signal`): a function once at
+    ``t0``, the run's first time, and then at every call for its shape and for NaN.
     """
     refuse_system_signal(value, name)
     if isinstance(value, Reference) and size > 1 and not spread:
@@ -181,8 +185,8 @@ def _back_calculation_gain(A, B, K, K_I, k_aw):
             raise ControlInputError(
                 "k_aw (the back-calculation rate) defaults to the largest |eigenvalue| of A - BK, "
                 f"but that is {k_aw:g} here (every closed-loop pole at 0), so the design gives no "
-                "rate. Give it explicitly, e.g. k_aw=1.0 (1/s: the command relaxes to the limit "
-                "within about 1/k_aw s).")
+                "rate. Give it explicitly, e.g. k_aw=1.0 (1/s: one over the tracking time "
+                "constant, how hard the command's excess over the limit pulls the integrator).")
     return np.linalg.pinv(K_I) * positive_scalar(k_aw, "k_aw (the back-calculation rate)")
 
 

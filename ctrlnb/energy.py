@@ -12,8 +12,9 @@ measures how far: the least input energy that steers x(0) = x0 to x(T) = xf is
 reached by u(t) = B^T e^{A^T (T - t)} W(T)^{-1} d. W(T) is invertible exactly when M_A has full row
 rank, and as a system approaches uncontrollability the smallest eigenvalue of W(T) (and the smallest
 singular value of M_A) goes to zero, so E_min grows without bound for the targets the limiting,
-uncontrollable system cannot reach (a target it can reach may stay cheap: notebook 01's two carts,
-moving cart 1 alone).
+uncontrollable system cannot reach (for one it can reach it stays bounded, though not near its
+cost in the limit: notebook 01's two carts, moving cart 1 alone, 44.4 as k -> 0 against 0.44 at
+k = 0).
 
 The discrete counterpart, :func:`steer_discrete`, solves the notes' equation
 x[N] - A^N x[0] = M_A [u[N-1]; ...; u[0]] for the smallest input sequence.

@@ -299,7 +299,16 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float,
             )
 
         def value(tt, f=obj):
-            v = np.asarray(_returned(f(tt), call, tt, shape), dtype=float).reshape(dim)
+            raw = _returned(f(tt), call, tt, shape)
+            try:
+                v = np.asarray(raw, dtype=float).reshape(dim)
+            except (TypeError, ValueError):              # checked as at t0: named, not raw
+                v = real_array(raw, call)
+                if v.size != dim:
+                    raise ControlInputError(
+                        f"{call} must return {shape}; at t = {np.max(tt):.4g} it returned shape "
+                        f"{v.shape}.") from None
+                v = v.reshape(dim)
             if not np.all(np.isfinite(v)):               # the solver would only say it failed
                 raise ControlInputError(
                     f"{name}(t) returned NaN or infinite values at t = {np.max(tt):.4g} "

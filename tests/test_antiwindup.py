@@ -1,5 +1,6 @@
 """ctrlnb.antiwindup: the saturated integrator loop, windup, and the two anti-windup fixes."""
 
+import functools
 import math
 
 import numpy as np
@@ -201,3 +202,22 @@ def test_a_callable_signal_is_checked_at_the_runs_first_time():
     assert not res.diverged and res.t[0] == 1.0
     with pytest.raises(ControlInputError, match="at t = 1"):
         simulate_antiwindup(A, B, K, [0, 0, 0], t, limit=100, x_ref=lambda tt: [np.nan] * 3)
+
+
+def test_a_callable_signal_is_checked_at_every_time_as_simulate_feedback_checks_it():
+    # antiwindup takes simulate's checked signal (review): a real 1+0j is 1 at every time, not a
+    # TypeError from the second call on; a function that changes shape or returns text later in
+    # the run is named with the time; NaN later in the run is refused, not a solver failure
+    A, B, K = [[0, 1, 0], [0, 0, 1], [0, -3, -2]], [[0], [0], [1]], [[24, 23, 7]]
+    t = np.linspace(0.0, 3.0, 31)
+    run = functools.partial(simulate_antiwindup, A, B, K, [0, 0, 0], t, limit=10)
+    np.testing.assert_allclose(run(x_ref=lambda tt: [0, 1 + 0j, 0]).x, run(x_ref=[0, 1, 0]).x,
+                               atol=1e-9)
+    for bad, match in ((lambda tt: [0, 1, 0] if tt < 1 else [0, 1], r"at t = 1\.\d+ it returned "
+                        r"shape \(2,\)"),
+                       (lambda tt: [0, 1, 0] if tt < 1 else "x", "must be numbers; got 'x'"),
+                       (lambda tt: [0, 1, 0] if tt < 1 else [0, np.nan, 0], "NaN or infinite")):
+        with pytest.raises(ControlInputError, match=match):
+            run(x_ref=bad)
+    with pytest.raises(ControlInputError, match="NaN or infinite"):
+        run(x_ref=[0, 1, 0], disturbance=lambda tt: 0.0 if tt < 1 else np.inf)

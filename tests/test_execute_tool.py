@@ -80,3 +80,25 @@ def test_the_kernel_imports_this_checkouts_ctrlnb(tmp_path, monkeypatch):
         'import ctrlnb; print(getattr(ctrlnb, "WHERE", "this checkout"))')]), path)
     execute_notebook(path, timeout=60)
     assert nbformat.read(path, as_version=4).cells[0].outputs[0]["text"] == "this checkout\n"
+
+
+def test_an_installed_ctrlnb_leaves_pythonpath_alone(tmp_path):
+    # only a checkout's folder goes first: site-packages on PYTHONPATH would come before the
+    # standard library (review)
+    import importlib.util
+    import os
+    import shutil
+    from pathlib import Path
+
+    import ctrlnb.tools
+
+    installed = tmp_path / "site-packages" / "ctrlnb" / "tools"
+    installed.mkdir(parents=True)
+    shutil.copy(Path(ctrlnb.tools.__file__), installed / "__init__.py")
+    spec = importlib.util.spec_from_file_location("installed_tools", installed / "__init__.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.kernel_env({"PYTHONPATH": "/x"}) == {"PYTHONPATH": "/x"}
+    checkout = ctrlnb.tools.kernel_env({"PYTHONPATH": "/x"})["PYTHONPATH"]
+    first, rest = checkout.split(os.pathsep, 1)
+    assert rest == "/x" and Path(first, "pyproject.toml").is_file()

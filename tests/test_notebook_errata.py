@@ -93,9 +93,11 @@ def test_every_count_of_the_errata_is_the_boxes(path):
     for text in (nb.metadata.get("ctrlnb", {}).get("summary", ""), *markdown):
         for word in re.findall(r"\b(\w+) (?:errat(?:a|um)|places where the notes)\b", text,
                                re.I):
-            if word.lower() in _COUNTS:
-                assert _COUNTS[word.lower()] == len(boxes), (path.name, word, boxes)
-        for first, last in re.findall(r"\berrata (\d+\.\d+)-(\d+\.\d+)", text, re.I):
+            if word.lower() in _COUNTS or word.isdigit():
+                count = int(word) if word.isdigit() else _COUNTS[word.lower()]
+                assert count == len(boxes), (path.name, word, boxes)
+        for first, last in re.findall(r"\berrata (\d+\.\d+) ?[-\u2013] ?(\d+\.\d+)", text,
+                                      re.I):
             assert (first, last) == (boxes[0], boxes[-1]), (path.name, first, last, boxes)
 
 

@@ -202,9 +202,11 @@ def _setup(fig) -> dict:
     (q1,) = ax_q.plot([], [], label="cart 1, $q_1$")
     (q2,) = ax_q.plot([], [], label="cart 2, $q_2$")
     target = ax_q.axhline(TARGET[0], color="0.4", linestyle="--", linewidth=0.9, label="target")
-    # placed at each draw, off the curves: not on the right, where both carts reach the target
-    # at t = T (the point of the panel), nor on cart 1's swing when T is short
-    ax_q.legend(loc="best", fontsize="small")
+    # one row, placed at each draw off the curves: not on the right, where both carts reach the
+    # target at t = T (the point of the panel), nor on cart 1's swing when T is short (three
+    # rows found no free corner at the defaults and covered cart 1's swing below 0)
+    ax_q.legend(loc="best", fontsize="small", ncol=3, handlelength=1.5, columnspacing=1.0,
+                borderaxespad=0.3)
     ax_q.set_ylabel("position")
     ax_q.set_title("minimum-energy steering to the target")
     ax_q.tick_params(labelbottom=False)

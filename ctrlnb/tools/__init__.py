@@ -14,10 +14,12 @@ def kernel_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
 
     A kernel runs in the notebook's folder, so it imports whichever ctrlnb its interpreter's
     site-packages name. In a copied checkout (a virtual environment installed elsewhere in
-    editable mode) that is another folder's ctrlnb, and a new function "does not exist". The
-    folder holding this process's ``ctrlnb`` goes first on ``PYTHONPATH``, so that
-    :mod:`ctrlnb.tools.execute`, the handouts, the benchmarks and nbval (``conftest.py``) run
-    the notebooks on the package beside them.
+    editable mode) that is another folder's ctrlnb, and a new function "does not exist". When
+    this process's ``ctrlnb`` is a checkout's (its folder holds ``pyproject.toml``), that folder
+    goes first on ``PYTHONPATH``, so that :mod:`ctrlnb.tools.execute`, the handouts and the
+    benchmarks run the notebooks on the package beside them (``conftest.py`` does the same for
+    nbval and the browser tests). An installed ctrlnb (in site-packages) changes nothing: its
+    folder on ``PYTHONPATH`` would put site-packages ahead of the standard library.
 
     Parameters
     ----------
@@ -27,7 +29,7 @@ def kernel_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
     Returns
     -------
     dict
-        A copy of ``base`` with ``PYTHONPATH`` starting with the folder of ``ctrlnb``.
+        A copy of ``base``, with ``PYTHONPATH`` starting with the checkout's folder.
 
     Examples
     --------
@@ -40,7 +42,10 @@ def kernel_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
     (True, '/elsewhere')
     """
     env = dict(os.environ if base is None else base)
-    here = str(Path(__file__).resolve().parents[2])
+    checkout = Path(__file__).resolve().parents[2]
+    if not (checkout / "pyproject.toml").is_file():
+        return env
+    here = str(checkout)
     rest = [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p and p != here]
     env["PYTHONPATH"] = os.pathsep.join([here, *rest])
     return env

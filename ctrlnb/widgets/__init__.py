@@ -74,7 +74,7 @@ Import them all from ``ctrlnb.widgets``.
 
 from __future__ import annotations
 
-from .controls import Choice, Slider, Toggle
+from .controls import Choice, Control, Slider, Toggle
 from .explorer import HANDOUT_BYTES, HANDOUT_ENV, PIXEL_RATIO_ENV, Explorer, handout_mode
 from .offline import spoken_label
 from .testing import (
@@ -90,6 +90,7 @@ __all__ = [
     "Slider",
     "Toggle",
     "Choice",
+    "Control",
     "Explorer",
     "SweepResult",
     "sweep",
