@@ -42,15 +42,21 @@ UNSTABLE_COLOR = "#c62828"
 _GUIDE = {"color": "0.55", "linewidth": 0.8, "zorder": 0}
 _LEGEND_PLACES = ("best", "upper right", "upper left", "lower left", "lower right", "right",
                   "center left", "center right", "lower center", "upper center", "center",
-                  "outside")
+                  "outside", "row")
 
 
 def _legend(ax, where: str, **kwargs):
-    """Draw ``ax``'s legend at ``where``: a matplotlib location, or ``"outside"`` (right of
-    the axes, level with its top, for curves that fill the whole axes, like a sinusoid)."""
+    """Draw ``ax``'s legend at ``where``: a matplotlib location, ``"outside"`` (right of the
+    axes, level with its top, for curves that fill the whole axes, like a sinusoid) or
+    ``"row"`` (every entry side by side in one row, placed off the curves at each draw: a thin
+    strip is free where three rows found no corner, as in 01's carts and 04's two loops)."""
     if where == "outside":
         return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                          **kwargs)
+    if where == "row":
+        entries = len(ax.get_legend_handles_labels()[0])
+        return ax.legend(loc="best", ncol=max(entries, 1), handlelength=1.5, columnspacing=1.0,
+                         borderaxespad=0.3, **kwargs)
     return ax.legend(loc=where, **kwargs)
 
 
@@ -651,8 +657,9 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
     autoscale : {"fit", "grow", "fixed"}, default "fit"
         How :func:`update_response` rescales the value axes (see :func:`rescale`).
     legend : str, default "upper right"
-        Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...) or
-        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid).
+        Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...),
+        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid), or
+        ``"row"``, the entries side by side, placed off the curves at each draw.
 
     Returns
     -------
@@ -886,8 +893,9 @@ def plot_response(t, x=None, u=None, title: str | None = None,
         Size of a new figure.
     xlabel : str, default "time"
     legend : str, default "best"
-        Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...) or
-        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid).
+        Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...),
+        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid), or
+        ``"row"``, the entries side by side, placed off the curves at each draw.
 
     Returns
     -------

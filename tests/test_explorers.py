@@ -139,20 +139,26 @@ LABEL_SETTINGS = [
 ] + [(stem, {}) for stem in AVAILABLE]
 
 
+def _at_slider_positions(explorer, *, marks: bool = False):
+    """Move each slider to its ends (and its marks), in every setting of the switches, one
+    slider at a time, back to the defaults after each; yield (setting, name, value) there."""
+    from ctrlnb.widgets import Slider
+
+    for setting in [{}] + discrete_settings(explorer):
+        for control in explorer.controls:
+            if not isinstance(control, Slider):
+                continue
+            for value in {control.min, control.max, *(control.marks if marks else ())}:
+                explorer.set(**setting, **{control.name: value})
+                yield setting, control.name, value
+            explorer.set(**explorer.defaults)
+
+
 def test_labels_stay_inside_their_panels_at_every_slider_end_in_every_setting(explorer):
     # LABEL_SETTINGS keeps the review's positions; this covers every explorer, next term's too,
     # at each slider's ends in each setting of its switches, without a list to extend
-    from ctrlnb.widgets import Slider
-
-    problems = []
-    for setting in [{}] + discrete_settings(explorer):
-        for control in explorer.controls:
-            if isinstance(control, Slider):
-                for value in (control.min, control.max):
-                    explorer.set(**setting, **{control.name: value})
-                    problems += [(setting, control.name, value, p)
-                                 for p in layout_problems(explorer)]
-            explorer.set(**explorer.defaults)
+    problems = [(setting, name, value, p) for setting, name, value in _at_slider_positions(explorer)
+                for p in layout_problems(explorer)]
     assert not problems, problems
 
 
@@ -202,18 +208,10 @@ def test_the_banner_never_cuts_its_verdict(explorer):
     """The banner is cut to one line; only where a diverged run stops may be cut, since the plot
     shows it: 04 with the integrator off at p2 = 1 had lost "the other loop (grey) is unstable
     too" after it, and 01 at k = 0 the end of its only sentence (banner audit)."""
-    from ctrlnb.widgets import Slider
-
     cut = []
-    for setting in [{}] + discrete_settings(explorer):
-        for control in explorer.controls:
-            if not isinstance(control, Slider):
-                continue
-            for value in {control.min, control.max, *control.marks}:
-                explorer.set(**setting, **{control.name: value})
-                message, banner = explorer.message, explorer.banner
-                essential = re.sub(r"; diverged, the run stops at t = [^;]*", "", message)
-                if essential not in banner and banner != message:
-                    cut.append((setting, control.name, value, banner))
-            explorer.set(**explorer.defaults)
+    for setting, name, value in _at_slider_positions(explorer, marks=True):
+        message, banner = explorer.message, explorer.banner
+        essential = re.sub(r"; diverged, the run stops at t = [^;]*", "", message)
+        if essential not in banner and banner != message:
+            cut.append((setting, name, value, banner))
     assert not cut, cut

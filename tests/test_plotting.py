@@ -244,6 +244,29 @@ def test_plot_response_legend_outside_keeps_a_sinusoid_uncovered():
     assert box.x0 > (axes.x0 + axes.x1) / 2 and box.y1 < (axes.y0 + axes.y1) / 2
 
 
+def test_legend_row_puts_every_entry_side_by_side_off_the_curves():
+    # the explorers of 01 and 04 had three rows over their curves; "row" is one row, at "best"
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    t = np.linspace(0, 12, 121)
+    fig = Figure(figsize=(7, 5))
+    FigureCanvasAgg(fig)
+    x = np.column_stack([2 * (1 - np.exp(-t)), 4 * (1 - np.exp(-2 * t))])
+    _, (ax1, _) = plot_response(t, x[:, 0], t, refs=np.column_stack([np.full_like(t, 4.0),
+                                x[:, 1]]), ref_labels=["x_des", "other"], fig=fig, legend="row")
+    fig.canvas.draw()
+    legend = ax1.get_legend()
+    assert legend._ncols == 3 and len(legend.get_texts()) == 3
+    box = legend.get_window_extent(fig.canvas.get_renderer())
+    for line in ax1.get_lines():
+        xy = line.get_xydata()
+        fine = np.interp(np.linspace(0, len(xy) - 1, 20 * len(xy)), np.arange(len(xy)), xy[:, 0])
+        points = ax1.transData.transform(np.column_stack(
+            [fine, np.interp(fine, xy[:, 0], xy[:, 1])]))
+        assert not np.any((points[:, 0] > box.x0) & (points[:, 0] < box.x1)
+                          & (points[:, 1] > box.y0) & (points[:, 1] < box.y1)), line.get_label()
+
+
 def test_legend_places_are_checked():
     t = np.linspace(0, 1, 5)
     for bad in ("outside left", "", None, 3):

@@ -31,7 +31,7 @@ from ctrlnb.explorers import start_values
 from ..controllability import ctrb, uncontrollable_modes
 from ..energy import minimum_energy, minimum_energy_control
 from ..errors import NotControllableError
-from ..plotting import format_eigenvalue, info_box, short_ticks
+from ..plotting import _legend, format_eigenvalue, info_box, short_ticks
 from ..widgets import Explorer, Slider
 
 __all__ = ["TARGET", "two_carts", "smallest_singular_value", "energy_curve", "compute",
@@ -205,8 +205,7 @@ def _setup(fig) -> dict:
     # one row, placed at each draw off the curves: not on the right, where both carts reach the
     # target at t = T (the point of the panel), nor on cart 1's swing when T is short (three
     # rows found no free corner at the defaults and covered cart 1's swing below 0)
-    ax_q.legend(loc="best", fontsize="small", ncol=3, handlelength=1.5, columnspacing=1.0,
-                borderaxespad=0.3)
+    _legend(ax_q, "row", fontsize="small")
     ax_q.set_ylabel("position")
     ax_q.set_title("minimum-energy steering to the target")
     ax_q.tick_params(labelbottom=False)

@@ -29,7 +29,7 @@ from ctrlnb.explorers import loop_stability, start_values, verdict_first
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker
-from ..plotting import eigenvalue_title, response_layout, update_response, value_text
+from ..plotting import _legend, eigenvalue_title, response_layout, update_response, value_text
 from ..simulate import simulate_feedback
 from ..tracking import augment_integrator, steady_state_error
 from ..widgets import Explorer, Slider, Toggle
@@ -249,8 +249,7 @@ def _setup(fig) -> dict:
                           bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
     # one row, placed at each draw off the curves: three rows had no free corner with the
     # integrator off (x1 at 2 between the grey loop's 4 and the axis), and covered x1
-    legend = art["ax_states"].legend(loc="best", fontsize="small", ncol=3, handlelength=1.5,
-                                     columnspacing=1.0, borderaxespad=0.3)
+    legend = _legend(art["ax_states"], "row", fontsize="small")
     if art["ax_control"].get_legend() is not None:  # grey = other loop, as in the states legend
         art["ax_control"].get_legend().remove()
     art["other_label"] = legend.get_texts()[-1]     # "... (other loop, unstable, off scale)"
