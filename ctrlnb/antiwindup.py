@@ -316,7 +316,11 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
         frozen by the anti-windup while the input is saturated. With anti-windup on, a named
         state that drives the others (its column of A outside the integrators' rows is not
         zero) or has a non-zero constant reference, unlike the notes' e_I, gets a warning.
-    method : {"none", "conditional", "back-calculation"}
+    method : {"none", "conditional", "back-calculation"}, default "none"
+        The notes' loop (the integrator winds up), conditional integration (the integrators
+        stop while integrating would push the command further past the limit) or
+        back-calculation (the excess ``u - sat(u)`` pulls them back, as hard as ``k_aw`` sets);
+        see the module's description.
     k_aw : float, optional
         Back-calculation rate (1/s), used only by ``method="back-calculation"``. Default: the
         largest ``|eigenvalue|`` of ``A - BK`` (if that is 0, give ``k_aw``).

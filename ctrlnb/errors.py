@@ -46,8 +46,8 @@ class NotControllableError(ControlInputError):
     ----------
     message : str
         The explanation shown to the user.
-    modes : array_like
-        The eigenvalues of ``A`` that no input reaches (the uncontrollable modes).
+    modes : array_like, optional
+        The eigenvalues of ``A`` that no input reaches (the uncontrollable modes; default none).
 
     Attributes
     ----------

@@ -512,7 +512,8 @@ def plot_poles(ax=None, poles=(), *, discrete: bool = False, **kwargs):
     ----------
     ax : matplotlib.axes.Axes, optional
         Default: the current pyplot axes.
-    poles : array_like
+    poles : array_like, optional
+        The poles to mark (default none: only the stability boundary is drawn).
     discrete : bool, default False
         Draw the unit circle (discrete time) instead of the imaginary axis.
     **kwargs
@@ -642,7 +643,7 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-    states : sequence of str
+    states : sequence of str, default ("$x_1$", "$x_2$")
         One label (and line) per plotted state.
     controls : sequence of str, default ("$u$",)
         One label (and line) per control signal (e.g. ``("commanded", "actual")``).
@@ -652,8 +653,8 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
         Add a poles axes (a :class:`PolesArtist`) on the right.
     discrete : bool, default False
         Discrete-time poles (unit circle); the responses are drawn as steps.
-    time_label, state_label, control_label : str
-        Axis labels.
+    time_label, state_label, control_label : str, optional
+        Axis labels (defaults ``"time"``, ``"states"`` and ``"control"``).
     autoscale : {"fit", "grow", "fixed"}, default "fit"
         How :func:`update_response` rescales the value axes (see :func:`rescale`).
     legend : str, default "upper right"
@@ -871,10 +872,12 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     t : array_like, shape (N,), or a SimResult
         The times; or a whole simulation result (``plot_response(res)``), whose ``t``, ``x``
         and ``u`` are plotted.
-    x : array_like, shape (N, n) or (N,)
-        The states to plot (pass ``x[:, [1]]`` to plot one of them).
-    u : array_like, shape (N, m) or (N,)
-        The control (several columns: e.g. commanded and actual).
+    x : array_like, shape (N, n) or (N,), optional
+        The states to plot (pass ``x[:, [1]]`` to plot one of them); needed unless ``t`` is a
+        SimResult.
+    u : array_like, shape (N, m) or (N,), optional
+        The control (several columns: e.g. commanded and actual); needed unless ``t`` is a
+        SimResult.
     title : str, optional
         Title of the states plot; default :func:`eigenvalue_title` of ``poles`` if given.
     labels : sequence of str, optional

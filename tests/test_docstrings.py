@@ -5,9 +5,11 @@ misleads (a review found a parameter documented in another function, and one out
 
 from __future__ import annotations
 
+import ast
 import importlib
 import inspect
 import re
+import warnings
 
 import pytest
 
@@ -114,3 +116,80 @@ def test_the_check_reads_a_section_as_numpydoc_does():
     assert list(sections(f.__doc__)) == ["Parameters", "Returns"]
     f.__doc__ = f.__doc__.replace("a, b : float", "b, a : float")
     assert documented(sections(f.__doc__)["Parameters"]) != _parameters(f)
+
+
+def _literal(text: str):
+    """The value a type line's ``default ...`` names: a Python literal (``"fit"``, ``(0, 1)``,
+    ``1e-3``), with reST backquotes, or a quotient of two numbers (``1/12``)."""
+    text = text.strip().strip("`")
+    with warnings.catch_warnings():                 # "$\lambda_A$" is written as printed
+        warnings.simplefilter("ignore", SyntaxWarning)      # Python 3.12 on
+        warnings.simplefilter("ignore", DeprecationWarning)  # Python 3.11
+        node = ast.parse(text, mode="eval").body
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Div):
+        return ast.literal_eval(node.left) / ast.literal_eval(node.right)
+    return ast.literal_eval(node)
+
+
+def defaults_problems(obj) -> list[str]:
+    """Where a Parameters section's type lines disagree with the signature's defaults.
+
+    A parameter with a default says ``optional`` or ``default <value>`` after its type, and
+    ``default <value>`` names the signature's value; one without a default is not
+    ``optional`` (``*args`` and ``**kwargs`` aside)."""
+    parameters, problems = inspect.signature(obj).parameters, []
+    for line in sections(obj.__doc__)["Parameters"]:
+        if not line.strip() or line.startswith(" ") or " : " not in line:
+            continue
+        head, kind = line.split(" : ", 1)
+        stated = re.search(r"\bdefault\s+(.+)$", kind)
+        for name in (n.strip().lstrip("*") for n in head.split(",")):
+            p = parameters.get(name)
+            if p is None or p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+                continue
+            if p.default is inspect.Parameter.empty:
+                if stated or re.search(r"\boptional\b", kind):
+                    problems.append(f"{name}: documented as optional, but it has no default")
+            elif stated:
+                try:
+                    value = _literal(stated.group(1))
+                except (SyntaxError, ValueError):
+                    problems.append(f"{name}: 'default {stated.group(1)}' is not a Python value")
+                    continue
+                if value != p.default:
+                    problems.append(f"{name}: documented default {value!r}, "
+                                    f"the signature's is {p.default!r}")
+            elif not re.search(r"\boptional\b", kind):
+                problems.append(f"{name}: has the default {p.default!r}, documented neither "
+                                "'optional' nor 'default ...'")
+    return problems
+
+
+@pytest.mark.parametrize(("name", "obj"), WITH_SECTION, ids=[n for n, _ in WITH_SECTION])
+def test_a_parameters_section_states_the_signature_defaults(name, obj):
+    assert defaults_problems(obj) == [], name
+
+
+def test_the_defaults_check_catches_each_kind_of_slip():
+    def f(a, b=2, c="fit", d=1.0 / 12.0, e=None, *rest, **options):
+        """Summary.
+
+        Parameters
+        ----------
+        a : float
+        b : int, default 2
+        c : {"fit", "grow"}, default ``"fit"``
+        d : float, default 1/12
+        e : str, optional
+        *rest : float, optional
+        **options
+        """
+    assert defaults_problems(f) == []
+    doc = f.__doc__
+    for slip, problem in [(("default 2", "default 3"), "b: documented default 3"),
+                          (("a : float", "a : float, optional"), "a: documented as optional"),
+                          (("e : str, optional", "e : str"), "e: has the default None"),
+                          (("default 1/12", "default one twelfth"), "is not a Python value")]:
+        f.__doc__ = doc.replace(*slip)
+        found = defaults_problems(f)
+        assert len(found) == 1 and problem in found[0], found

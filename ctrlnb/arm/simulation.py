@@ -352,8 +352,9 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
         Increasing output times [s], k >= 2.
     q0, dq0 : array_like, shape (2,)
         Initial joint angles [rad] and velocities [rad/s].
-    rtol, atol : float
-        Integrator tolerances (LSODA through ``scipy.integrate.odeint``).
+    rtol, atol : float, optional
+        Integrator tolerances (LSODA through ``scipy.integrate.odeint``; defaults 1e-8 and
+        1e-10).
     blowup : float, default 1e4
         The simulation counts as diverged once |(q, q')| (the Euclidean norm) exceeds this
         (below about 1e154, so that its square is a float).
@@ -461,7 +462,7 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
         Label -> Controller.
     reference, t, q0, dq0 :
         As for :func:`simulate`.
-    fractions : sequence of float
+    fractions : sequence of float, default (0.0, 0.1, 0.25, 0.5)
         Payload masses as fractions of ``arm.m2`` (a point mass at the tip of link 2).
     **options :
         Passed to :func:`simulate`: ``rtol``, ``atol``, ``blowup``.
