@@ -3,10 +3,12 @@
 A figure's code cell carries ``"ctrlnb": {"alt": "..."}`` in its metadata (see
 ``ctrlnb.handouts.build.figure_alt``): one or two plain sentences a screen reader can say, what
 is plotted where and what to notice. Without it the handout falls back to the section's name.
+Its numbers are checked against the plotted lines in ``tests/test_alt_texts.py``.
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import nbformat
@@ -29,6 +31,9 @@ def test_every_figure_says_what_it_shows(path):
         assert alt.strip(), f"{path.name}, cell {cell.get('id')}: no 'ctrlnb': {{'alt': ...}}"
         assert 40 <= len(alt) <= 300, (cell.get("id"), len(alt))
         assert not any(c in alt for c in "$\\`*"), f"TeX or Markdown in the alt of {cell.get('id')}"
+        assert re.fullmatch(r"fig-[a-z0-9]+(-[a-z0-9]+)*", cell.get("id", "")), (
+            f"{path.name}: the figure cell {cell.get('id')!r} needs an id 'fig-<what it shows>', "
+            "the key of its check in tests/test_alt_texts.py")
 
 
 def test_the_course_has_figures():
