@@ -264,3 +264,17 @@ def test_repr_is_short_and_shows_every_gain():
     text = repr(slotine_li(ARM.with_payload(0.2), Lambda=[[5, 1], [1, 5]], Kd=20))
     assert text.startswith("<Slotine-Li: Lambda = [[5.0, 1.0], [1.0, 5.0]], Kd = diag(20, 20); ")
     assert "m2=1.2" in text and "limit" not in text and "array" not in text and len(text) < 200
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_a_refused_lambda_kd_pair_quotes_lambda_transpose_kd():
+    # The refusal quotes P = Lambda^T K_D, the matrix of V's term e^T P e; for Lambda = [[3, 1],
+    # [1, 3]] and K_D = diag(10, 20) that is [[30, 20], [10, 60]], not its transpose (only the
+    # message tells the two apart: the decision is the same for K_D Lambda^T)
+    from ctrlnb.arm import TwoLinkArm, slotine_li
+
+    with pytest.raises(ControlInputError, match=r"Lambda\^T Kd must be symmetric.*got "
+                                                r"\[\[30\.0, 20\.0\], \[10\.0, 60\.0\]\]"):
+        slotine_li(TwoLinkArm(), Lambda=[[3.0, 1.0], [1.0, 3.0]], Kd=[10.0, 20.0])

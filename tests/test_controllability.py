@@ -352,3 +352,43 @@ def test_uncontrollable_complex_pairs_are_exact_conjugates_in_sorted_order():
         np.testing.assert_array_equal(modes, modes[np.lexsort((modes.imag, modes.real))])
         upper = modes[modes.imag > 0]
         np.testing.assert_array_equal(np.conj(upper), modes[modes.imag < 0])
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_the_default_tolerance_is_the_documented_one():
+    # Default tol = max(n, n + m) * eps * ||[A, B]||_2 (the docstring): two modes
+    # 1 and 1 + d driven by one input are as far from uncontrollable as sigma ~ d / 2, so d
+    # sweeps the distance through the default tolerance, where the verdicts with tol=None and
+    # with the documented formula must agree (they differ if the default is not the formula)
+    verdicts = set()
+    for d in (1e-15, 3e-15, 1e-14, 3e-14, 1e-12):
+        A, B = np.diag([1.0, 1.0 + d]), np.array([[1.0], [1.0]])
+        n, m = B.shape
+        tol = max(n, n + m) * np.finfo(float).eps * np.linalg.norm(np.hstack([A, B]), 2)
+        verdict = is_controllable(A, B)
+        assert verdict == is_controllable(A, B, tol=tol), d
+        verdicts.add(verdict)
+    assert verdicts == {True, False}          # the sweep crossed the tolerance
+
+
+def test_zero_tolerance_still_finds_an_exactly_unreachable_mode():
+    # "A mode lambda is uncontrollable when the smallest singular value of
+    # [A - lambda I, B] is at most tol": with tol = 0 a mode no input touches (singular value
+    # exactly 0) is still uncontrollable, with its multiplicity for the undriven Jordan block
+    np.testing.assert_array_equal(uncontrollable_modes(np.diag([-1.0, -2.0]), [1, 0], tol=0),
+                                  [-2.0])
+    np.testing.assert_array_equal(uncontrollable_modes([[-1, 1], [0, -1]], [0, 0], tol=0.0),
+                                  [-1.0, -1.0])
+    assert not is_controllable(np.diag([-1.0, -2.0]), [1, 0], tol=0)
+
+
+def test_similarity_transform_warns_just_above_1e10():
+    # The Warns section: IllConditionedWarning if cond(P) > 1e10; cond = 3e10 is
+    # past it (and loses ~10 digits), cond = 3e9 is not
+    with pytest.warns(IllConditionedWarning, match=r"cond = 3\.0e\+10 > 1e\+10"):
+        similarity_transform(*DOUBLE_INTEGRATOR, np.diag([1.0, 1.0 / 3e10]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        similarity_transform(*DOUBLE_INTEGRATOR, np.diag([1.0, 1.0 / 3e9]))

@@ -8,12 +8,14 @@ from hypothesis import strategies as st
 
 from ctrlnb import (
     ControlInputError,
+    acker,
     c2d,
     is_stable,
     is_stable_discrete,
     simulate_discrete,
     simulate_lti,
 )
+from ctrlnb.explorers import loop_stability
 
 HYP = settings(max_examples=40, derandomize=True, deadline=None)
 ERRATUM_A = np.array([[0.5, 0.95], [-0.95, 0.5]])      # eigenvalues 0.5 +- 0.95j
@@ -173,3 +175,37 @@ def test_a_repeated_slow_pole_beside_a_fast_one_is_stable(poles):
     assert is_stable(A - B @ K)
     assert np.allclose(steady_state_error(A, B, K, [1.0, 0.0, 0.0]), 0.0, atol=1e-6)
     assert sinusoid_error(A, B, K, [[1.0], [0.0], [0.0]], 0.0).stable
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+# a 5-state loop found among 3000 random designs (acker, one pole at 0, rng seed 11): the
+# computed eigenvalue of the pole at 0 has Re = -1.6e-14, 50 times its first-order rounding
+# estimate eps ||A - BK||_F kappa (the measured maximum over 8000 loops had been 21)
+AXIS_5 = (np.array([[0.685, 0.117, 1.51, -0.103, -1.425], [-0.901, 0.791, -1.34, 0.808, 0.715],
+                    [0.914, -0.417, -1.112, 1.205, -0.315], [0.001, -1.597, -1.106, -1.455, -0.413],
+                    [-2.516, 0.204, -2.062, 0.573, -0.302]]),
+          np.array([[-1.009], [-0.411], [-0.884], [0.058], [0.786]]),
+          [0.0, -3.115, -2.4, -1.516, -2.157])
+
+
+def test_a_pole_placed_at_0_that_computes_far_left_of_the_axis_is_not_stable():
+    # A pole placed on the imaginary axis is not stable, however rounding
+    # moves the computed eigenvalue: this one lands at 50 x its first-order estimate, inside
+    # the margin of 100 (is_stable's Notes) but outside 10
+    A, B, poles = AXIS_5
+    K = acker(A, B, poles)
+    assert not is_stable(A - B @ K)
+    assert loop_stability(A, B, K).kind == "boundary"
+
+
+def test_a_well_conditioned_pair_just_left_of_the_axis_is_stable():
+    # The rounding radius is ~100 eps ||A|| kappa, kappa = 1 / |y^H x| (unit left and
+    # right eigenvectors): a normal matrix has kappa = 1, so the pair -1e-9 +- 1j is 1e-9 from
+    # the axis against a radius of ~3e-14, and stable (with |y^T x| instead, which is 0 for the
+    # complex eigenvectors of a real normal matrix, kappa is "infinite" and the pair is called
+    # "on the boundary")
+    assert is_stable([[-1e-9, 1.0], [-1.0, -1e-9]])
+    assert is_stable(1e6 * np.array([[-1e-9, 1.0], [-1.0, -1e-9]]))
+    assert not is_stable([[0.0, 1.0], [-1.0, 0.0]])

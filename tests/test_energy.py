@@ -346,3 +346,29 @@ def test_steering_a_badly_conditioned_chain_warns_instead_of_refusing():
     assert np.allclose(x, xf, rtol=1e-5, atol=0)
     with pytest.raises(NotControllableError):               # a lost direction still raises
         steer_discrete(Ad, Bd * [[1], [0], [0], [0], [0]], np.zeros(5), xf)
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_gramian_is_exactly_symmetric():
+    # Returns: "Symmetric positive semi-definite": W = W^T to the last bit (eigh and
+    # the energy read one triangle; an unsymmetric W would make them depend on which), also for
+    # an unstable, non-normal A over several doublings
+    A = np.array([[0.3, 1.0], [-2.0, 0.5]])
+    for B, T in ((np.array([[1.0], [0.5]]), 1.7), (np.array([[0.0], [1.0]]), 9.0)):
+        W = gramian(A, B, T)
+        np.testing.assert_array_equal(W, W.T)
+    W = gramian(np.diag([-50.0, 0.2, 1.0]) + np.diag([3.0, -7.0], 1), np.ones((3, 1)), 4.0)
+    np.testing.assert_array_equal(W, W.T)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-12, 1e9])
+def test_a_small_unreachable_component_is_unreachable_in_any_units(scale):
+    # x2 of diag(-1, -2) with B = [1; 0] is never reached: any xf with x2 != 0 costs
+    # infinite energy. A component of 3e-9 of the target is far above rounding (1e-16) and must
+    # be reported as unreachable, whatever the units (the docstring: "however small the target
+    # is in the units chosen"); the reachable part alone stays finite
+    A, B = np.diag([-1.0, -2.0]), np.array([[1.0], [0.0]])
+    assert minimum_energy(A, B, [0, 0], scale * np.array([1.0, 3e-9]), 1.0) == np.inf
+    assert np.isfinite(minimum_energy(A, B, [0, 0], scale * np.array([1.0, 0.0]), 1.0))

@@ -219,3 +219,26 @@ def test_x_ref_errors_show_an_x_ref_that_fits():
         sinusoid_error(A, B, K, None, 2.0)
     with pytest.raises(ControlInputError, match=r"expected 2 .*For example x_ref = np\.eye\(2\)"):
         sinusoid_error(A, B, K, np.eye(3), 2.0)
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_the_default_output_is_the_first_state_that_follows_r():
+    # C's default: "the first state whose row of x_ref is [1, 0, ...]". With
+    # x_ref = [r; r] both rows are [1]; the error is that of x1, not x2
+    A, B = spring_mass_damper()
+    K = np.array([[3.0, 3.0]])
+    for w in (0.0, 0.5, 2.0):
+        g = error_gain(A, B, K, [[1.0], [1.0]], w)
+        assert g == pytest.approx(error_gain(A, B, K, [[1.0], [1.0]], w, C=[[1.0, 0.0]]))
+        assert g != pytest.approx(error_gain(A, B, K, [[1.0], [1.0]], w, C=[[0.0, 1.0]]))
+
+
+def test_a_pure_integrator_resonates_at_omega_zero():
+    # x' = u with K = 0 has its closed-loop pole exactly at 0 = j omega for omega = 0:
+    # it resonates (a constant reference leaves an error growing like t), and sinusoid_error says
+    # so instead of numpy's "Singular matrix" (the rounding radius of the zero matrix is 0)
+    for predict in (error_gain, sinusoid_error):
+        with pytest.raises(ControlInputError, match="resonates"):
+            predict([[0.0]], [[1.0]], [[0.0]], 1.0, 0.0)

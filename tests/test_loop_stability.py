@@ -3,10 +3,12 @@ with the rounding-aware boundary test of ctrlnb.is_stable."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
-from ctrlnb import ControlInputError, acker, closed_loop_poles, is_stable
+from ctrlnb import ControlInputError, IllConditionedWarning, acker, closed_loop_poles, is_stable
 from ctrlnb.examples import spring_mass_damper
 from ctrlnb.explorers import loop_stability
 
@@ -162,3 +164,20 @@ def test_distinct_poles_are_not_merged(poles):
     shown = np.sort_complex(np.asarray(loop_stability(A, B, K).poles, dtype=complex))
     np.testing.assert_allclose(shown, np.sort_complex(np.asarray(poles, dtype=complex)), atol=5e-4)
     assert len(set(np.round(shown, 6))) == len(set(np.round(np.asarray(poles, complex), 6)))
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_a_pole_placed_three_times_on_a_full_plant_reads_as_placed():
+    # Notebook 04's p1 = p2 = p3 on a plant that is not a chain of integrators: the
+    # copies LAPACK returns are spread by ~eps**(1/3) times the conditioning of A - BK, and the
+    # explorer must still show one triple pole at -1, not three nearby ones
+    A = np.array([[-3.0, -1.0, 1.0], [-3.0, 3.0, -1.0], [-2.0, 0.0, 3.0]])
+    B = np.array([[3.0], [3.0], [-1.0]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IllConditionedWarning)
+        K = acker(A, B, [-1.0] * 3)
+    shown = loop_stability(A, B, K).poles
+    assert np.isrealobj(shown) and np.all(shown == shown[0])
+    assert abs(shown[0] + 1.0) <= 1e-6

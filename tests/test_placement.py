@@ -2,9 +2,11 @@
 
 import re
 import warnings
+from fractions import Fraction
 
 import numpy as np
 import pytest
+import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
@@ -378,3 +380,98 @@ def test_a_zero_gain_has_no_negative_zero():
 def test_closed_loop_poles_refuses_a_complex_gain():
     with pytest.raises(ControlInputError, match="K must be real; got complex entries"):
         closed_loop_poles(*DOUBLE_INTEGRATOR, [[6 + 1j, 5]])
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+@BOTH
+def test_a_partner_off_by_more_than_the_conjugate_tolerance_is_refused(design):
+    # A partner must equal the conjugate to 1e-10 of max(1, |pole|) (CONJ_RTOL): a
+    # pair 1e-9 apart (4.5e-10 of |pole| = 2.24) is a typing or computing error, not rounding,
+    # and is refused; 1e-13 apart (test_a_conjugate_within_rounding_is_accepted) is rounding.
+    with pytest.raises(ControlInputError, match=r"has no partner.*must match to 2e-10"):
+        design(*DOUBLE_INTEGRATOR, [-1 + 2j, -1 - 2j + 1e-9])
+
+
+def test_acker_warns_when_and_only_when_eig_misses_the_poles_beyond_rounding():
+    # The Warns section: acker warns when the placement score (the largest relative
+    # miss of eig(A - BK) in units of 1e-4) is above 10. The miss is measured here, from the
+    # returned gain, over a family of nearly uncontrollable pairs; the margins (a miss above
+    # 2e-3 must warn, one below 1e-4 must not) keep clear of the threshold itself.
+    seen = set()
+    for eps in (1e-7, 3e-7, 5e-7, 3e-6, 1e-5, 1e-4):
+        A, B = _nearly_shared_mode(eps)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            K = acker(A, B, [-1, -2])
+        warned = any(issubclass(w.category, IllConditionedWarning) for w in caught)
+        eigs = np.sort(closed_loop_poles(A, B, K).real)
+        miss = float(np.max(np.abs(eigs - [-2.0, -1.0]) / [2.0, 1.0]))
+        if miss > 2e-3:
+            assert warned, (eps, miss)
+            seen.add("warn")
+        elif miss < 1e-4:
+            assert not warned, (eps, miss)
+            seen.add("quiet")
+    assert seen == {"warn", "quiet"}          # both sides of the threshold were exercised
+
+
+@pytest.mark.parametrize("n", [2, 4, 6])
+def test_acker_places_a_pole_repeated_n_times_without_a_false_alarm(n):
+    # A k-fold root moves by about rtol**(1/k) (a 6-fold pole placed by acker comes
+    # back spread by ~4e-3): that is the formula's exactness, not a hypersensitive placement,
+    # and acker must return the gain silently (the chain of integrators is well conditioned).
+    A, B = np.diag(np.ones(n - 1), 1), np.eye(n)[:, [n - 1]]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        K = acker(A, B, [-2.0] * n)
+    # the companion gain is the desired coefficients: (s + 2)^n
+    np.testing.assert_allclose(K.ravel(), np.poly([-2.0] * n)[1:][::-1], rtol=1e-12)
+
+
+def test_closed_loop_poles_are_sorted_by_real_part_before_imaginary_part():
+    # "sorted by real part, then imaginary part": -3 comes before the pair -1 +- 2j
+    # (sorting by the imaginary part first would put -1 - 2j first and -3 in the middle)
+    A = np.diag([1.0, 1.0], k=1)
+    B = np.array([[0.0], [0.0], [1.0]])
+    K = [[15.0, 11.0, 5.0]]                  # (s + 3)(s^2 + 2 s + 5) = s^3 + 5 s^2 + 11 s + 15
+    np.testing.assert_allclose(closed_loop_poles(A, B, K), [-3, -1 - 2j, -1 + 2j], atol=1e-12)
+
+
+def _exact_diagonal_gain(lam, poles):
+    """Ackermann's gain for A = diag(lam), B = ones, in exact rational arithmetic: for a
+    diagonal single-input pair K_i = prod_j (lam_i - p_j) / prod_{j != i} (lam_i - lam_j)."""
+    K = []
+    for i, li in enumerate(lam):
+        num = np.prod([Fraction(li) - Fraction(p) for p in poles])
+        den = np.prod([Fraction(li) - Fraction(lj) for j, lj in enumerate(lam) if j != i])
+        K.append(float(num / den))
+    return np.array(K)
+
+
+def test_ackermanns_solve_with_refinement_beats_a_plain_solve():
+    # _last_row_of_inverse refines the solve M_A^T w = e_n ("on the benchmark's
+    # ill-conditioned controllability matrices, it roughly halves the error of the gain"):
+    # against the exact gain, acker's error is at most half that of the same formula with one
+    # plain LU solve, on the Vandermonde-like M_A of diag(1..n), n = 6..11 (geometric mean
+    # over n; cond(M_A) from 7e5 to 1e14).
+    from ctrlnb import ctrb
+
+    ratios = []
+    for n in range(6, 12):
+        lam = np.arange(1.0, n + 1)
+        A, b = np.diag(lam), np.ones((n, 1))
+        exact = _exact_diagonal_gain(lam, -lam)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IllConditionedWarning)
+            K = acker(A, b, -lam).ravel()
+        # the same formula with one LU solve of M_A^T w = e_n, no refinement; Phi(A) is exact
+        # here (diagonal, integer entries below 2^53)
+        lu = scipy.linalg.lu_factor(ctrb(A, b))
+        w_plain = scipy.linalg.lu_solve(lu, np.eye(n)[-1], trans=1)
+        K_plain = w_plain @ np.diag([np.prod(li + lam) for li in lam])    # prod (A - p_j I)
+        err = np.max(np.abs(K - exact)) / np.max(np.abs(exact))
+        err_plain = np.max(np.abs(K_plain - exact)) / np.max(np.abs(exact))
+        ratios.append(err / err_plain)
+    assert np.exp(np.mean(np.log(ratios))) <= 0.5, ratios

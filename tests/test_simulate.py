@@ -13,6 +13,7 @@ from ctrlnb import (
     Step,
     augment_actuator,
     augment_integrator,
+    simulate_discrete,
     simulate_feedback,
     simulate_lti,
     simulate_nonlinear,
@@ -396,3 +397,18 @@ def test_a_scalar_disturbance_is_the_same_on_every_input():
                              disturbance=[1.0, 1.0])
     np.testing.assert_array_equal(one.x, both.x)
     np.testing.assert_allclose(one.x[-1], 1 - np.exp(-2.0) * np.ones(2), rtol=1e-9)
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_x0_exactly_at_blowup_is_refused():
+    # "an x0 already that large is refused": the message says "at least blowup", so
+    # |x0| = blowup is refused, by every simulator that takes blowup
+    runs = (lambda: simulate_lti([[-0.5]], [1.0], [5.0], [0.0, 1.0], blowup=5.0),
+            lambda: simulate_discrete([[0.5]], [1.0], [0.0], [-5.0], 3, blowup=5.0),
+            lambda: simulate_feedback([[-0.5]], [1.0], [0.0], [5.0], [0.0, 1.0], blowup=5.0))
+    for run in runs:
+        with pytest.raises(ControlInputError, match=r"x0 is already at least blowup = 5"):
+            run()
+    assert not simulate_lti([[-0.5]], [1.0], [4.999], [0.0, 1.0], blowup=5.0).diverged

@@ -10,6 +10,9 @@ import ctrlnb
 from ctrlnb import ControlInputError, NotControllableError
 from ctrlnb import symbolic as sym
 
+SMD_A = np.array([[0.0, 1.0], [-3.0, -2.0]])     # the notes' spring-mass-damper
+SMD_B = np.array([[0.0], [1.0]])
+
 HYP = settings(max_examples=30, derandomize=True, deadline=None)
 a0, a1, a2, p1, p2, p3, s = sp.symbols("a0 a1 a2 p1 p2 p3 s")
 rationals = st.fractions(min_value=-6, max_value=6, max_denominator=4)
@@ -144,3 +147,40 @@ def test_symbolic_errors():
         sym.acker(A, [0, 0, 1], [p1, p2])
     with pytest.raises(ControlInputError, match="K must have shape"):
         sym.steady_state_error(A, B, [1, 2, 3], [1, 0])
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_acker_on_a_plant_whose_controllability_matrix_is_not_symmetric():
+    # Every plant in test_symbolic.py has a symmetric (Hankel) M_A, for which
+    # [0 ... 0 1] M_A^-1 is the same row whether M_A^T y = e_n or M_A y = e_n is solved. Here
+    # M_A = [[5, 19], [7, 43]]: the gain must equal ctrlnb.acker and place the poles exactly.
+    A, B, lam = sp.Matrix([[1, 2], [3, 4]]), sp.Matrix([5, 7]), sp.Symbol("lam")
+    K = sym.acker(A, B, [-2, -3])
+    assert sp.expand((A - B * K).charpoly(lam).as_expr() - (lam**2 + 5 * lam + 6)) == 0
+    np.testing.assert_allclose(np.array(K, dtype=float),
+                               ctrlnb.acker([[1, 2], [3, 4]], [5, 7], [-2, -3]), rtol=1e-12)
+
+
+def test_symbolic_set_point_as_a_number_is_the_first_states():
+    # "one number or symbol r stands for [r, 0, ..., 0] (as in
+    # ctrlnb.tracking.steady_state_error)": the notes' x_des = 4 settles x1 at 2
+    r = sp.Symbol("r")
+    A, B = sym.companion_plant(3, 2)
+    assert sym.steady_state_error(A, B, [3, 3], 4) == sym.steady_state_error(A, B, [3, 3], [4, 0])
+    assert sym.steady_state_error(A, B, [3, 3], 4) == sp.Matrix([-2, 0])
+    assert sym.steady_state_error(A, B, [3, 3], r) == sym.steady_state_error(A, B, [3, 3], [r, 0])
+    np.testing.assert_allclose(np.array(sym.steady_state_error(A, B, [3, 3], 4), dtype=float)
+                               .ravel(), ctrlnb.steady_state_error(SMD_A, SMD_B, [3, 3], 4))
+
+
+def test_symbolic_error_of_an_unstable_numeric_loop_is_refused_like_the_numeric_one():
+    # Raises: "the matrices are numbers and A - BK is not stable (no steady
+    # state)", as ctrlnb.steady_state_error: K = [-10, 0] puts a pole at +1.83
+    with pytest.raises(ControlInputError, match="not stable.*no steady state"):
+        sym.steady_state_error([[0, 1], [-3, -2]], [0, 1], [-10, 0], [4, 0])
+    with pytest.raises(ControlInputError, match="not stable"):
+        ctrlnb.steady_state_error(SMD_A, SMD_B, [[-10, 0]], [4, 0])
+    with pytest.raises(ControlInputError, match="not stable"):        # s^2 + 1: on the axis
+        sym.steady_state_error([[0, 1], [-3, -2]], [0, 1], [-2, -2], [4, 0])

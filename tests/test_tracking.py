@@ -297,3 +297,30 @@ def test_a_signal_or_a_complex_disturbance_is_refused_with_what_to_pass():
     with pytest.raises(ControlInputError, match="2 entries"):        # as numeric: no spread
         sym_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0], disturbance=[1.5],
                   E=[[1, 0], [0, 1]])
+
+
+# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
+# mutant and passes on the code)
+
+def test_the_nearly_singular_warning_starts_at_cond_1e10():
+    # Warns: "If cond(A - BK) > 1e10". K = [-3 + d, 0] leaves a closed-loop pole at
+    # about -d / 2 next to -2, so cond(A - BK) ~ 5 / d: 1.7e10 for d = 3e-10 (warn), 1.7e9 for
+    # d = 3e-9 (quiet); both loops are stable (poles ~ -d/2 and -2), so e_ss exists
+    d = 3e-10
+    assert np.linalg.cond(SMD_A - SMD_B @ [[-3 + d, 0]]) > 1e10
+    with pytest.warns(IllConditionedWarning, match="nearly singular"):
+        e = steady_state_error(SMD_A, SMD_B, [[-3 + d, 0]], [4, 0])
+    assert e[0] == pytest.approx(-3 * 4 / (3 + (-3 + d)), rel=1e-5)    # -a0 r / (a0 + k1)
+    assert e[1] == 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        steady_state_error(SMD_A, SMD_B, [[-3 + 10 * d, 0]], [4, 0])
+
+
+def test_an_integrator_index_one_past_the_last_state_is_refused():
+    # "an int i tracks state x[i], counted from 0": for n = 2 the indices are 0 and
+    # 1; C = 2 is refused with the range, not an IndexError
+    with pytest.raises(ControlInputError, match=r"must be in 0\.\.1 for n = 2 states; got 2"):
+        augment_integrator(SMD_A, SMD_B, C=2)
+    A_aug, _, _ = augment_integrator(SMD_A, SMD_B, C=1)            # the last valid index
+    np.testing.assert_array_equal(A_aug[0], [0, 0, 1])
