@@ -75,7 +75,7 @@ def _output_matrices(C, D, n: int, m: int, *,
 
 def _default_tol(A: np.ndarray, B: np.ndarray) -> float:
     n, m = B.shape
-    return max(n, n + m) * _EPS * np.linalg.norm(np.hstack([A, B]), 2)
+    return (n + m) * _EPS * np.linalg.norm(np.hstack([A, B]), 2)   # (n + m): max of its shape
 
 
 def _clusters(eigs: np.ndarray, ctol: float) -> list[np.ndarray]:
@@ -192,8 +192,10 @@ def _last_row_of_inverse(M: np.ndarray, advice: str) -> np.ndarray:
     """Return w with w^T = [0 ... 0 1] M^-1, by solving M^T w = e_n (no explicit inverse).
 
     One LU factorisation of M, then ``_REFINE_STEPS`` steps of iterative refinement
-    (``w += solve(M^T, e_n - M^T w)``) reusing it: cheap (O(n^2) each) and, on the benchmark's
-    ill-conditioned controllability matrices, it roughly halves the error of the gain.
+    (``w += solve(M^T, e_n - M^T w)``) reusing it: cheap (O(n^2) each). It lowers the residual;
+    the error of the gain stays of the order of cond(M) eps, lower or higher than a plain
+    solve's by rounding, depending on the BLAS kernel (``make bench`` compares ``acker`` with
+    python-control's on ill-conditioned M_A).
     """
     n = M.shape[0]
     cond = np.linalg.cond(M)
@@ -300,8 +302,8 @@ def uncontrollable_modes(A, B, tol=None):
     tol : float, optional
         A mode ``lambda`` is uncontrollable when the smallest singular value of
         ``[A - lambda I, B]`` is at most ``tol``. Default
-        ``max(n, n + m) * eps * ||[A, B]||_2`` (the scaling ``numpy.linalg.matrix_rank`` uses,
-        applied to the well-conditioned PBH matrix instead of to ``M_A``).
+        ``(n + m) * eps * ||[A, B]||_2`` (the scaling ``numpy.linalg.matrix_rank`` uses, the
+        larger side of the n x (n + m) PBH matrix, applied to it instead of to ``M_A``).
 
     Returns
     -------
@@ -358,7 +360,7 @@ def is_controllable(A, B, tol=None):
         Input matrix; a 1-D ``B`` is a column.
     tol : float, optional
         Tolerance on the smallest singular value of ``[A - lambda I, B]``; default
-        ``max(n, n + m) * eps * ||[A, B]||_2``.
+        ``(n + m) * eps * ||[A, B]||_2``.
 
     Returns
     -------

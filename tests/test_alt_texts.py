@@ -1,6 +1,6 @@
 """The numbers in the figures' text alternatives, checked against what the figures plot.
 
-Every figure cell of notebooks 01-08 carries a hand-written text alternative,
+Every figure cell of the numbered notebooks carries a hand-written text alternative,
 ``cell.metadata["ctrlnb"]["alt"]`` (read by screen readers on the HTML handouts; see
 ``tests/test_notebook_figures.py``). These sentences state numbers: "x2 dips to about -0.9",
 "peak torque 41.7 N m", "within about 0.5 s". This module runs each notebook's own code, takes
@@ -27,12 +27,15 @@ Claims
     last digit sets the tolerance:
 
     - ``exact``: the measured value rounds to the stated number at its last digit (41.7
-      accepts 41.65 to 41.75, 12 accepts 11.5 to 12.5);
+      accepts 41.65 to 41.75, 12 accepts 11.5 to 12.5), except that a plain 0 ("settles at
+      0") means at most 1e-3 (:data:`ZERO`), under a pixel on these figures;
+    - ``design``: a value the design sets exactly (a placed pole, a gain): within 1e-6 of it,
+      relative (:data:`DESIGN`), whatever digits are written;
     - ``about`` ("about", "near", "roughly"): as ``exact``, or within 5 % of it;
     - ``just_under`` ("just under", "nearly"): below the number by less than 10 % of it (on a
       log axis: by less than a tenth of a decade);
     - ``within`` ("within / by about T s"): the time is at most T or ``about`` T, and at least
-      T / 2 (a far earlier time would make "about" misleading);
+      3/4 T (:data:`WITHIN_LOW`; a far earlier time would make "about T" misleading);
     - ``below_about``: less than the number, or ``about`` it; ``less`` and ``greater``: strict;
     - ``given``: a number the alt states as the criterion it uses ("within 2 % of 2"), which
       the check then applies.
@@ -43,8 +46,8 @@ Claims
 Measurements (all on the plotted lines)
     - settling ("decays to 0 within", "join", "vanish", "settle by"): the first sample after
       the last one at which a line is farther from its final value than 2 % of the largest
-      deviation from it (the course's 2 % band, as in ``ctrlnb.response_metrics``), or than
-      the band the alt itself states ("within 2 % of 2");
+      deviation from it, or than the band the alt itself states ("within 2 % of 2")
+      (``ctrlnb.response_metrics`` takes 2 % of the target: the same for a step from 0);
     - steady amplitudes and lags: a least-squares sinusoid (with offset) over the last three
       periods of the plot, the frequency measured from the zero crossings of the curve;
     - the time of a peak: a parabola through the three samples around the extreme;
@@ -71,11 +74,16 @@ import pytest
 matplotlib.use("Agg")
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = {p.name[:2]: p for p in sorted((ROOT / "notebooks").glob("0[1-8]-*.ipynb"))}
+#: Every numbered notebook but the index (00), by its two-digit prefix: next term's 09 too.
+NOTEBOOKS = {p.name[:2]: p for p in sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+             if not p.name.startswith("00-")}
 SKIP_TAG = "nbval-ignore-output"
 SETTLING_BAND = 0.02        # 2 % of the largest deviation from the final value
 ABOUT = 0.05                # "about": within 5 %, when rounding does not already match
 JUST_UNDER = 0.10           # "just under X": 0.9 X <= value < X
+ZERO = 1e-3                 # a stated plain 0: |value| <= 1e-3 (the smallest plotted range is 0.2)
+DESIGN = 1e-6               # a placed pole or a gain: equal to 1e-6, relative
+WITHIN_LOW = 0.75           # "within about T": at least 3/4 T
 STEADY_PERIODS = 3          # steady sinusoids are fitted over the plot's last three periods
 
 _NUMBER = re.compile(r"(?<![\w.^/)\-])-?\d+(?:\.\d+)?(?:/\d+)?(?:e-?\d+)?")
@@ -104,9 +112,11 @@ def _value(text: str) -> float:
 
 def _half_unit(text: str) -> float:
     """Half a unit of the last digit written: "41.7" -> 0.05, "12" -> 0.5, "1e-12" -> 5e-13;
-    0 for a fraction ("1/2" is exact)."""
+    0 for a fraction ("1/2" is exact); :data:`ZERO` for a plain 0."""
     if "/" in text:
         return 0.0
+    if text.lstrip("-") == "0":
+        return ZERO
     mantissa, _, exponent = text.lstrip("-").partition("e")
     decimals = len(mantissa.partition(".")[2])
     return 0.5 * 10.0 ** (int(exponent or 0) - decimals)
@@ -184,8 +194,13 @@ class Alt:
         self._claim(phrase, values, named, rule, lambda m, x, h: x * floor <= m < x)
 
     def within(self, phrase: str, *values, **named):
-        self._claim(phrase, values, named, "at most it or about it, and at least half of it",
-                    lambda m, x, h: x / 2 <= m and (m <= x or _about(m, x, h)))
+        self._claim(phrase, values, named,
+                    f"at most it or about it, and at least {WITHIN_LOW:g} of it",
+                    lambda m, x, h: WITHIN_LOW * x <= m and (m <= x or _about(m, x, h)))
+
+    def design(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named, f"equal to it within {DESIGN:g}, relative",
+                    lambda m, x, h: abs(m - x) <= DESIGN * max(abs(x), 1.0))
 
     def below_about(self, phrase: str, *values, **named):
         self._claim(phrase, values, named, "below it or about it",
@@ -458,7 +473,9 @@ CHECKS: dict[str, Callable[[Alt, NotebookRun], None]] = {}
 
 
 def check(key: str):
+    """Register the check of the alt ``key`` ("02-fig-regulator"), once."""
     def register(func):
+        assert key not in CHECKS, f"two checks for {key}"
         CHECKS[key] = func
         return func
     return register
@@ -535,8 +552,8 @@ def _regulator(alt: Alt, run: NotebookRun):
     t, x1 = _xy(_line(top, "$x_1$"))
     x2, u = _y(top, "$x_2$"), _y(bottom)
     poles = _real_modes(alt, x1, 2, _step(t))                    # [-3, -2]
-    alt.exact("eigenvalues {-2} and", poles[1])
-    alt.exact("-2 and {-3}. Top", poles[0])
+    alt.design("eigenvalues {-2} and", poles[1])
+    alt.design("-2 and {-3}. Top", poles[0])
     alt.exact("from x1 = {1},", x1[0])
     alt.exact("x2 = {0}, x1", x2[0])
     alt.exact("decays to {0} within", x1[-1])
@@ -584,8 +601,8 @@ def _set_point_lines(fig):
 def _set_point(alt: Alt, run: NotebookRun):
     t, x1, ref, u = _set_point_lines(run.figure("fig-set-point"))
     poles = _real_modes(alt, x1, 2, _step(t))
-    alt.exact("eigenvalues {-3} and", poles[0])
-    alt.exact("-3 and {-2}. Top", poles[1])
+    alt.design("eigenvalues {-3} and", poles[0])
+    alt.design("-3 and {-2}. Top", poles[1])
     alt.exact("from {0}, x1", x1[0])
     alt.exact("settles at {2}, only", x1[-1])
     alt.holds("only half of", np.isclose(x1[-1] / ref[-1], 0.5, rtol=1e-3),
@@ -601,9 +618,9 @@ def _set_point(alt: Alt, run: NotebookRun):
 def _integral(alt: Alt, run: NotebookRun):
     t, x1, ref, u = _set_point_lines(run.figure("fig-integral-action"))
     poles = _real_modes(alt, x1, 3, _step(t))
-    alt.exact("eigenvalues {-4}, -3", poles[0])
-    alt.exact("-4, {-3} and", poles[1])
-    alt.exact("and {-2}. Top", poles[2])
+    alt.design("eigenvalues {-4}, -3", poles[0])
+    alt.design("-4, {-3} and", poles[1])
+    alt.design("and {-2}. Top", poles[2])
     alt.exact("rises from {0}", x1[0])
     alt.exact("overshoots x_des = {4} to", ref)
     alt.about("to about {4.6} near", x1.max())
@@ -623,13 +640,13 @@ def _disturbance(alt: Alt, run: NotebookRun):
     k_i, k_p = _numbers(with_i.get_label()), _numbers(without.get_label())
     alt.exact("d = {-3}, over", _numbers(ax.get_title()))
     alt.exact("over {20} s", t[-1])
-    alt.exact("(K = [{24}, 23, 7])", k_i[0])
-    alt.exact("(K = [24, {23}, 7])", k_i[1])
-    alt.exact("(K = [24, 23, {7}])", k_i[2])
+    alt.design("(K = [{24}, 23, 7])", k_i[0])
+    alt.design("(K = [24, {23}, 7])", k_i[1])
+    alt.design("(K = [24, 23, {7}])", k_i[2])
     alt.about("overshoots to about {4.6}", x_i.max())
     alt.exact("holds x_des = {4};", x_i[-1], ref)
-    alt.exact("(K = [{3}, 3])", k_p[0])
-    alt.exact("(K = [3, {3}])", k_p[1])
+    alt.design("(K = [{3}, 3])", k_p[0])
+    alt.design("(K = [3, {3}])", k_p[1])
     alt.exact("settles at {1.5},", x_p[-1])
     alt.holds("far below the set point", x_p[-1] < 0.5 * ref[0], f"x1 ends at {x_p[-1]:.3g}")
 
@@ -641,8 +658,8 @@ def _sinusoid(alt: Alt, run: NotebookRun):
     t, x1 = _xy(_line(top, "$x_1$"))
     ref, u = _y(top, "$\\sin(2t)$"), _y(bottom)
     poles = _title_poles(top)                             # forced response: the title's
-    alt.exact("eigenvalues {-3} and", poles[0])
-    alt.exact("-3 and {-2}, 0", poles[1])
+    alt.design("eigenvalues {-3} and", poles[0])
+    alt.design("-3 and {-2}, 0", poles[1])
     alt.exact("-2, {0} to 25", t[0])
     alt.exact("0 to {25} s", t[-1])
     alt.exact("follows sin({2}t)", _frequency(t, ref))
@@ -661,9 +678,9 @@ def _sinusoid_integrator(alt: Alt, run: NotebookRun):
     t, x1 = _xy(_line(top, "$x_1$"))
     ref, u = _y(top, "$\\sin(2t)$"), _y(bottom)
     poles, top_of_range = _title_poles(top), bottom.get_ylim()[1]
-    alt.exact("eigenvalues {-4}, -3", poles[0])
-    alt.exact("-4, {-3} and", poles[1])
-    alt.exact("and {-2}. Top", poles[2])
+    alt.design("eigenvalues {-4}, -3", poles[0])
+    alt.design("-4, {-3} and", poles[1])
+    alt.design("and {-2}. Top", poles[2])
     alt.about("full amplitude {1} of", _steady(t, x1)[0])
     alt.exact("of sin({2}t)", _frequency(t, ref))
     alt.holds("only a small lag", 0 < _lag(t, x1, ref) < 15,
@@ -683,7 +700,7 @@ def _tracking_errors(alt: Alt, run: NotebookRun):
     alt.exact("x1 - sin {2}t", _frequency(t[late], plain[late]))
     alt.holds("three control laws", len(ax.get_lines()) == 3, f"{len(ax.get_lines())} lines")
     alt.about("amplitude about {0.4},", _steady(t, plain)[0])
-    alt.just_under("integrator just under {0.2}", _steady(t, integ)[0])
+    alt.about("integrator about {0.18},", _steady(t, integ)[0])
     alt.holds("decays to zero", abs(ff[-1]) < 1e-6, f"e(end) = {ff[-1]:.2g}")
     alt.within("within about {3} s", _settling_time(t, ff))
 
@@ -697,9 +714,9 @@ def _windup(alt: Alt, run: NotebookRun):
     command, actual = _y(bottom, "commanded"), _y(bottom, "actual")
     alt.exact("x_des = {4}, |u|", ref)
     alt.exact("|u| <= {10}, eigen", np.abs(actual).max())
-    alt.exact("eigenvalues {-4}, -3", poles[0])
-    alt.exact("-4, {-3}, -2", poles[1])
-    alt.exact("-3, {-2}. Top", poles[2])
+    alt.design("eigenvalues {-4}, -3", poles[0])
+    alt.design("-4, {-3}, -2", poles[1])
+    alt.design("-3, {-2}. Top", poles[2])
     alt.about("peaks near {3.7}", x1.max())
     alt.exact("stalls at {3.33}", x1[-1])
     alt.holds("stalls at", np.ptp(x1[t >= t[-1] - 3]) < 1e-3, "x1 still moving at the end")
@@ -804,7 +821,7 @@ def _lecture_plot(alt: Alt, fig, stated_poles: list[str], follows: str):
     ref = _y(top, "$\\sin(2t)$")
     command, actual = _y(bottom, "commanded"), _y(bottom, "actual")
     for phrase, pole in zip(stated_poles, _title_poles(top), strict=True):
-        alt.exact(phrase, pole)
+        alt.design(phrase, pole)
     alt.exact(follows, _frequency(t, ref))
     alt.about("spikes to about {40} at", command.max())
     alt.exact("at t = {0},", t[np.argmax(command)])
@@ -942,7 +959,7 @@ def _lyapunov_slotine_li(alt: Alt, run: NotebookRun):
     t, v = _xy(_line(ax, "Slotine-Li"))
     floor = _lyapunov(alt, ax, {"V": "Slotine-Li"})
     alt.holds("without ever rising", np.diff(v)[v[1:] >= floor].max() <= 0, "V rising")
-    alt.just_under("starts just below {10}", v[0], log=True)
+    alt.about("starts near {8.4} and", v[0])
     alt.exact("floor of {1e-12}", floor)
     alt.about("at about {3} s", _crossing(t, v, floor))
 
@@ -957,7 +974,7 @@ def _two_lyapunov(alt: Alt, run: NotebookRun):
     slope = {name: np.polyfit(t[y >= floor], np.log10(y[y >= floor]), 1)[0]
              for name, y in (("V", v), ("V_p", v_p))}
     alt.holds("two Lyapunov functions", len(ax.get_lines()) == 2, f"{len(ax.get_lines())} lines")
-    alt.just_under("V starts just below {10}", v[0], log=True)
+    alt.about("V starts near {8.4} and", v[0])
     alt.exact("V_p = {1/2} r^T M r", _numbers(passivity.get_label()))
     alt.less("r^T M r below {1};", v_p[0])
     alt.holds("V_p faster", slope["V_p"] < slope["V"], f"slopes {slope}")
@@ -991,6 +1008,13 @@ def _torque_limits(alt: Alt, run: NotebookRun):
 # --------------------------------------------------------------------------- the tests
 
 
+def test_every_numbered_notebook_is_read():
+    numbered = sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+    # two notebooks with one prefix would leave one of them out here
+    assert sorted(NOTEBOOKS.values()) == [p for p in numbered if not p.name.startswith("00-")]
+    assert len(NOTEBOOKS) >= 8
+
+
 def test_every_alt_has_a_check():
     assert sorted(CHECKS) == sorted(ALT_KEYS), (
         f"alts without a check: {sorted(set(ALT_KEYS) - set(CHECKS))}; checks without their "
@@ -1008,48 +1032,12 @@ def test_alt_numbers_match_the_figure(key, notebook):
     alt.verify()
 
 
-def lines_under_legends(fig) -> list[str]:
-    """The visible lines of ``fig`` that pass under a legend of their axes (each segment
-    sampled at 20 points, in display coordinates, after a draw)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    canvas = FigureCanvasAgg(fig)           # a figure closed by pyplot has lost its canvas
-    canvas.draw()
-    covered = []
-    for ax in fig.axes:
-        legend = ax.get_legend()
-        if legend is None or not legend.get_visible():
-            continue
-        box = legend.get_window_extent(canvas.get_renderer())
-        for line in ax.get_lines():
-            if not line.get_visible():
-                continue
-            xy = line.get_transform().transform(np.column_stack(_xy(line)))
-            if len(xy) > 1:
-                w = np.linspace(0.0, 1.0, 20)[None, :, None]
-                xy = ((1 - w) * xy[:-1, None, :] + w * xy[1:, None, :]).reshape(-1, 2)
-            under = ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1)
-                     & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
-            if under.any():
-                covered.append(f"{ax.get_ylabel() or ax.get_title()!r}: {line.get_label()!r}")
-    return covered
-
-
 @pytest.mark.parametrize("prefix", list(NOTEBOOKS))
 def test_no_legend_covers_a_plotted_line(prefix, notebook):
     """The figures are drawn here anyway: check that each legend found a free place, since
     "best" settles for the least covered corner when there is none."""
+    from ctrlnb.widgets import lines_under_legends
+
     run = notebook(prefix)
-    found = {cell: lines_under_legends(fig) for cell in run.alts for fig in [run.figure(cell)]}
+    found = {cell: lines_under_legends(run.figure(cell)) for cell in run.alts}
     assert not any(found.values()), {cell: lines for cell, lines in found.items() if lines}
-
-
-def test_the_legend_check_sees_a_line_under_a_legend():
-    fig, ax = plt.subplots()
-    ax.plot([0, 1], [0, 0], label="low")
-    ax.plot([0, 1], [1, 1], label="high")
-    ax.legend(loc="upper right")
-    assert lines_under_legends(fig) == ["'': 'high'"]
-    ax.legend(loc="center right")
-    assert lines_under_legends(fig) == []
-    plt.close(fig)

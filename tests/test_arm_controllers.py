@@ -266,8 +266,8 @@ def test_repr_is_short_and_shows_every_gain():
     assert "m2=1.2" in text and "limit" not in text and "array" not in text and len(text) < 200
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_a_refused_lambda_kd_pair_quotes_lambda_transpose_kd():
     # The refusal quotes P = Lambda^T K_D, the matrix of V's term e^T P e; for Lambda = [[3, 1],

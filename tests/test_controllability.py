@@ -354,19 +354,26 @@ def test_uncontrollable_complex_pairs_are_exact_conjugates_in_sorted_order():
         np.testing.assert_array_equal(np.conj(upper), modes[modes.imag < 0])
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_the_default_tolerance_is_the_documented_one():
-    # Default tol = max(n, n + m) * eps * ||[A, B]||_2 (the docstring): two modes
-    # 1 and 1 + d driven by one input are as far from uncontrollable as sigma ~ d / 2, so d
-    # sweeps the distance through the default tolerance, where the verdicts with tol=None and
-    # with the documented formula must agree (they differ if the default is not the formula)
+    # Default tol = (n + m) * eps * ||[A, B]||_2 (the docstring). First the formula itself, on
+    # a pair where n + m, n, the 2-norm, the Frobenius norm and ||A|| all differ; then two modes
+    # 1 and 1 + d driven by one input, as far from uncontrollable as sigma ~ d / 2: d sweeps
+    # the distance through the default tolerance, where the verdicts with tol=None and with
+    # the documented formula must agree
+    from ctrlnb.controllability import _default_tol
+
+    A, B = np.array([[1.0, 2.0], [0.0, 3.0]]), np.array([[4.0, 0.0], [5.0, 1.0]])
+    assert _default_tol(A, B) == pytest.approx(
+        4 * np.finfo(float).eps * np.linalg.svd(np.hstack([A, B]), compute_uv=False)[0],
+        rel=1e-12)
     verdicts = set()
     for d in (1e-15, 3e-15, 1e-14, 3e-14, 1e-12):
         A, B = np.diag([1.0, 1.0 + d]), np.array([[1.0], [1.0]])
         n, m = B.shape
-        tol = max(n, n + m) * np.finfo(float).eps * np.linalg.norm(np.hstack([A, B]), 2)
+        tol = (n + m) * np.finfo(float).eps * np.linalg.norm(np.hstack([A, B]), 2)
         verdict = is_controllable(A, B)
         assert verdict == is_controllable(A, B, tol=tol), d
         verdicts.add(verdict)

@@ -177,12 +177,13 @@ def test_a_repeated_slow_pole_beside_a_fast_one_is_stable(poles):
     assert sinusoid_error(A, B, K, [[1.0], [0.0], [0.0]], 0.0).stable
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
-# a 5-state loop found among 3000 random designs (acker, one pole at 0, rng seed 11): the
-# computed eigenvalue of the pole at 0 has Re = -1.6e-14, 50 times its first-order rounding
-# estimate eps ||A - BK||_F kappa (the measured maximum over 8000 loops had been 21)
+# a 5-state loop from a search of random designs (acker, one pole placed at 0) whose computed
+# eigenvalue for that pole lands far from 0 for its conditioning: about 50 times the first-order
+# rounding estimate eps ||A - BK||_F kappa on one OpenBLAS kernel, about 9 times on others (the
+# sign of its real part changes with the kernel too)
 AXIS_5 = (np.array([[0.685, 0.117, 1.51, -0.103, -1.425], [-0.901, 0.791, -1.34, 0.808, 0.715],
                     [0.914, -0.417, -1.112, 1.205, -0.315], [0.001, -1.597, -1.106, -1.455, -0.413],
                     [-2.516, 0.204, -2.062, 0.573, -0.302]]),
@@ -191,9 +192,9 @@ AXIS_5 = (np.array([[0.685, 0.117, 1.51, -0.103, -1.425], [-0.901, 0.791, -1.34,
 
 
 def test_a_pole_placed_at_0_that_computes_far_left_of_the_axis_is_not_stable():
-    # A pole placed on the imaginary axis is not stable, however rounding
-    # moves the computed eigenvalue: this one lands at 50 x its first-order estimate, inside
-    # the margin of 100 (is_stable's Notes) but outside 10
+    # A pole placed on the imaginary axis is not stable, however rounding moves the computed
+    # eigenvalue: this one lands up to 50 x its first-order estimate from 0, inside the margin
+    # of 100 (ctrlnb._spectrum's rounding radius)
     A, B, poles = AXIS_5
     K = acker(A, B, poles)
     assert not is_stable(A - B @ K)

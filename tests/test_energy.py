@@ -348,8 +348,8 @@ def test_steering_a_badly_conditioned_chain_warns_instead_of_refusing():
         steer_discrete(Ad, Bd * [[1], [0], [0], [0], [0]], np.zeros(5), xf)
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_gramian_is_exactly_symmetric():
     # Returns: "Symmetric positive semi-definite": W = W^T to the last bit (eigh and

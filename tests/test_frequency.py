@@ -221,8 +221,8 @@ def test_x_ref_errors_show_an_x_ref_that_fits():
         sinusoid_error(A, B, K, np.eye(3), 2.0)
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_the_default_output_is_the_first_state_that_follows_r():
     # C's default: "the first state whose row of x_ref is [1, 0, ...]". With

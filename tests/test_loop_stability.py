@@ -166,8 +166,8 @@ def test_distinct_poles_are_not_merged(poles):
     assert len(set(np.round(shown, 6))) == len(set(np.round(np.asarray(poles, complex), 6)))
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_a_pole_placed_three_times_on_a_full_plant_reads_as_placed():
     # Notebook 04's p1 = p2 = p3 on a plant that is not a chain of integrators: the

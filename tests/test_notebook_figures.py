@@ -33,7 +33,8 @@ def test_every_figure_says_what_it_shows(path):
         assert not any(c in alt for c in "$\\`*"), f"TeX or Markdown in the alt of {cell.get('id')}"
         assert re.fullmatch(r"fig-[a-z0-9]+(-[a-z0-9]+)*", cell.get("id", "")), (
             f"{path.name}: the figure cell {cell.get('id')!r} needs an id 'fig-<what it shows>', "
-            "the key of its check in tests/test_alt_texts.py")
+            "the key of its check in tests/test_alt_texts.py (set it with nbformat: README, "
+            "'How to add a notebook', step 1)")
 
 
 def test_the_course_has_figures():

@@ -6,7 +6,6 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
@@ -357,15 +356,16 @@ def test_acker_gain_transforms_with_the_state(system):
     assert_poles_placed(A_hat, B_hat, K_hat, poles)
 
 
-# a 6-state design whose poles eig(A - BK) misses by up to 1e-3 (score 1.27): rounding of A - BK
-REVIEW_6 = (np.array([[-3, 2, 3, -4, -4, 2], [-1, 2, 0, -2, 0, 1], [-4, 3, 4, 4, 3, -1],
-                      [3, 4, -1, 3, -4, -4], [-2, 1, 1, -4, 3, 2], [2, -1, 0, 2, -4, -2]], float),
-            np.array([[3.0], [4], [2], [1], [1], [3]]), [-1, -3, -7, -8, -9, -12])
+# an 8-state design whose poles eig(A - BK) misses by up to 7e-4 (A = diag(1..8), B = ones,
+# poles -1..-8, cond(M_A) = 1e9): a placement score of 22 to 72 over OpenBLAS's CPU kernels,
+# clear of both the warning (1) and the refusal (1e3); a 6-state design with a score of 1.27 on
+# one kernel had scored 0.1 on another and not warned there
+BADLY_CONDITIONED_8 = (np.diag(np.arange(1.0, 9.0)), np.ones((8, 1)), -np.arange(1.0, 9.0))
 
 
 def test_place_warning_does_not_send_the_user_to_place():
     with pytest.warns(IllConditionedWarning) as caught:
-        place(*REVIEW_6)
+        place(*BADLY_CONDITIONED_8)
     text = " ".join(str(w.message) for w in caught)
     assert "badly conditioned" in text and "poles closer to the eigenvalues of A" in text
     assert "ctrlnb.place" not in text
@@ -382,8 +382,8 @@ def test_closed_loop_poles_refuses_a_complex_gain():
         closed_loop_poles(*DOUBLE_INTEGRATOR, [[6 + 1j, 5]])
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 @BOTH
 def test_a_partner_off_by_more_than_the_conjugate_tolerance_is_refused(design):
@@ -450,28 +450,20 @@ def _exact_diagonal_gain(lam, poles):
     return np.array(K)
 
 
-def test_ackermanns_solve_with_refinement_beats_a_plain_solve():
-    # _last_row_of_inverse refines the solve M_A^T w = e_n ("on the benchmark's
-    # ill-conditioned controllability matrices, it roughly halves the error of the gain"):
-    # against the exact gain, acker's error is at most half that of the same formula with one
-    # plain LU solve, on the Vandermonde-like M_A of diag(1..n), n = 6..11 (geometric mean
-    # over n; cond(M_A) from 7e5 to 1e14).
+@pytest.mark.parametrize("n", range(3, 12))
+def test_acker_on_a_vandermonde_controllability_matrix_is_exact_to_its_conditioning(n):
+    # diag(1..n) with B = ones has the Vandermonde M_A (cond 50 to 1e14 for n = 3..11) and a
+    # gain known exactly in rational arithmetic; the error of acker's gain is bounded by
+    # cond(M_A) eps (measured: 1e-9 to 2e-2 of that bound on five OpenBLAS CPU kernels). The
+    # benefit of the iterative refinement itself is rounding-level and kernel-dependent, so it
+    # is measured by make bench (acker against python-control), not asserted here.
     from ctrlnb import ctrb
 
-    ratios = []
-    for n in range(6, 12):
-        lam = np.arange(1.0, n + 1)
-        A, b = np.diag(lam), np.ones((n, 1))
-        exact = _exact_diagonal_gain(lam, -lam)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", IllConditionedWarning)
-            K = acker(A, b, -lam).ravel()
-        # the same formula with one LU solve of M_A^T w = e_n, no refinement; Phi(A) is exact
-        # here (diagonal, integer entries below 2^53)
-        lu = scipy.linalg.lu_factor(ctrb(A, b))
-        w_plain = scipy.linalg.lu_solve(lu, np.eye(n)[-1], trans=1)
-        K_plain = w_plain @ np.diag([np.prod(li + lam) for li in lam])    # prod (A - p_j I)
-        err = np.max(np.abs(K - exact)) / np.max(np.abs(exact))
-        err_plain = np.max(np.abs(K_plain - exact)) / np.max(np.abs(exact))
-        ratios.append(err / err_plain)
-    assert np.exp(np.mean(np.log(ratios))) <= 0.5, ratios
+    lam = np.arange(1.0, n + 1)
+    A, b = np.diag(lam), np.ones((n, 1))
+    exact = _exact_diagonal_gain(lam, -lam)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IllConditionedWarning)
+        K = acker(A, b, -lam).ravel()
+    bound = np.linalg.cond(ctrb(A, b)) * np.finfo(float).eps
+    assert np.max(np.abs(K - exact)) / np.max(np.abs(exact)) <= bound

@@ -21,6 +21,7 @@ from ctrlnb.plotting import (
     update_response,
     value_text,
 )
+from ctrlnb.widgets import lines_under_legends
 
 matplotlib.use("Agg")
 
@@ -257,14 +258,7 @@ def test_legend_row_puts_every_entry_side_by_side_off_the_curves():
     fig.canvas.draw()
     legend = ax1.get_legend()
     assert legend._ncols == 3 and len(legend.get_texts()) == 3
-    box = legend.get_window_extent(fig.canvas.get_renderer())
-    for line in ax1.get_lines():
-        xy = line.get_xydata()
-        fine = np.interp(np.linspace(0, len(xy) - 1, 20 * len(xy)), np.arange(len(xy)), xy[:, 0])
-        points = ax1.transData.transform(np.column_stack(
-            [fine, np.interp(fine, xy[:, 0], xy[:, 1])]))
-        assert not np.any((points[:, 0] > box.x0) & (points[:, 0] < box.x1)
-                          & (points[:, 1] > box.y0) & (points[:, 1] < box.y1)), line.get_label()
+    assert lines_under_legends(fig) == []
 
 
 def test_legend_places_are_checked():

@@ -399,8 +399,8 @@ def test_a_scalar_disturbance_is_the_same_on_every_input():
     np.testing.assert_allclose(one.x[-1], 1 - np.exp(-2.0) * np.ones(2), rtol=1e-9)
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_x0_exactly_at_blowup_is_refused():
     # "an x0 already that large is refused": the message says "at least blowup", so

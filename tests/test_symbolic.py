@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 import ctrlnb
 from ctrlnb import ControlInputError, NotControllableError
 from ctrlnb import symbolic as sym
+from ctrlnb.examples import spring_mass_damper
 
-SMD_A = np.array([[0.0, 1.0], [-3.0, -2.0]])     # the notes' spring-mass-damper
-SMD_B = np.array([[0.0], [1.0]])
+SMD_A, SMD_B = spring_mass_damper()            # the notes' spring-mass-damper
 
 HYP = settings(max_examples=30, derandomize=True, deadline=None)
 a0, a1, a2, p1, p2, p3, s = sp.symbols("a0 a1 a2 p1 p2 p3 s")
@@ -149,8 +149,8 @@ def test_symbolic_errors():
         sym.steady_state_error(A, B, [1, 2, 3], [1, 0])
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_acker_on_a_plant_whose_controllability_matrix_is_not_symmetric():
     # Every plant in test_symbolic.py has a symmetric (Hankel) M_A, for which

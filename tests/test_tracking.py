@@ -299,8 +299,8 @@ def test_a_signal_or_a_complex_disturbance_is_refused_with_what_to_pass():
                   E=[[1, 0], [0, 1]])
 
 
-# From a mutation review (survivors of 71 hand-made mutants; each test below fails on its
-# mutant and passes on the code)
+# From a mutation review: each test below catches a plausible slip in the code (a threshold,
+# a boundary, a transpose, a default) that the tests above let through
 
 def test_the_nearly_singular_warning_starts_at_cond_1e10():
     # Warns: "If cond(A - BK) > 1e10". K = [-3 + d, 0] leaves a closed-loop pole at

@@ -28,6 +28,7 @@ from ctrlnb.widgets import (
     SweepResult,
     Toggle,
     handout_mode,
+    lines_under_legends,
     slider_moves,
     sweep,
     time_redraw,
@@ -1043,3 +1044,33 @@ def test_spoken_label(label, spoken):
     from ctrlnb.widgets import spoken_label
 
     assert spoken_label(label) == spoken
+
+
+def test_lines_under_legends_sees_a_line_as_drawn():
+    from matplotlib.figure import Figure
+
+    fig = Figure()
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [0, 0], label="low")
+    ax.plot([0, 1], [1, 1], label="high")
+    ax.set_ylabel("x")
+    ax.legend(loc="upper right")
+    assert lines_under_legends(fig) == ["x: high"]
+    ax.legend(loc="center right")
+    assert lines_under_legends(fig) == []
+    # a step plot is drawn flat to x = 2, then up: its flat run passes under a lower-right
+    # legend although the straight line between its two points would not
+    fig = Figure()
+    ax = fig.add_subplot()
+    ax.plot([0, 2], [0, 1], drawstyle="steps-post", label="held")
+    ax.legend(loc="lower right")
+    assert lines_under_legends(fig) == [": held"]
+    # markers only: the gap between two far markers is not a line
+    fig = Figure()
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [0, 0.0], "o", label="two dots")
+    ax.set_xlim(-1, 2)
+    ax.legend(loc="lower center")
+    assert lines_under_legends(fig) == []
+    with pytest.raises(ControlInputError, match="needs a matplotlib Figure or an Explorer"):
+        lines_under_legends("figure")

@@ -68,7 +68,8 @@ Benchmarks call :func:`time_redraw`.
 One concept a module: :mod:`~ctrlnb.widgets.controls` (:class:`Slider`, :class:`Toggle`,
 :class:`Choice`), :mod:`~ctrlnb.widgets.explorer` (:class:`Explorer`),
 :mod:`~ctrlnb.widgets.offline` (a handout's pre-rendered control) and
-:mod:`~ctrlnb.widgets.testing` (:func:`sweep`, :func:`layout_problems`, :func:`time_redraw`, ...).
+:mod:`~ctrlnb.widgets.testing` (:func:`sweep`, :func:`layout_problems`,
+:func:`lines_under_legends`, :func:`time_redraw`, ...).
 Import them all from ``ctrlnb.widgets``.
 """
 
@@ -81,6 +82,7 @@ from .testing import (
     SweepResult,
     discrete_settings,
     layout_problems,
+    lines_under_legends,
     slider_moves,
     sweep,
     time_redraw,
@@ -96,6 +98,7 @@ __all__ = [
     "sweep",
     "discrete_settings",
     "layout_problems",
+    "lines_under_legends",
     "spoken_label",
     "slider_moves",
     "time_redraw",

@@ -1,6 +1,6 @@
 """Helpers for tests and benchmarks: move every control (:func:`sweep`), list every setting of the
-switches (:func:`discrete_settings`), check the labels' layout (:func:`layout_problems`) and
-time a redraw (:func:`time_redraw`).
+switches (:func:`discrete_settings`), check the labels' layout (:func:`layout_problems`) and the
+legends' places (:func:`lines_under_legends`), and time a redraw (:func:`time_redraw`).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import time
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, NamedTuple
 
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox
@@ -127,13 +128,7 @@ def layout_problems(figure) -> list[str]:
     >>> layout_problems(fig)
     []
     """
-    if isinstance(figure, Explorer):
-        figure = figure.figure
-    if not isinstance(figure, Figure):
-        raise ControlInputError("layout_problems needs a matplotlib Figure or an Explorer; got "
-                                f"{type(figure).__name__}. For pyplot: layout_problems(plt.gcf()).")
-    if not hasattr(figure.canvas, "get_renderer"):   # a bare Figure's FigureCanvasBase
-        FigureCanvasAgg(figure)
+    figure = _figure_of(figure, "layout_problems")
     figure.draw_without_rendering()          # the labels take their places at a draw
     renderer = figure.canvas.get_renderer()
     edge = figure.bbox
@@ -176,6 +171,75 @@ def layout_problems(figure) -> list[str]:
             if kind.endswith("title") and _overlap(box, offset_box):
                 problems.append(f"{what} runs into the axis' x10^k label")
     return problems
+
+
+def _figure_of(figure, caller: str) -> Figure:
+    """The Figure of ``figure`` (a Figure, or an Explorer's), with a canvas that can draw."""
+    if isinstance(figure, Explorer):
+        figure = figure.figure
+    if not isinstance(figure, Figure):
+        raise ControlInputError(f"{caller} needs a matplotlib Figure or an Explorer; got "
+                                f"{type(figure).__name__}. For pyplot: {caller}(plt.gcf()).")
+    if not hasattr(figure.canvas, "get_renderer"):   # a bare or closed Figure's FigureCanvasBase
+        FigureCanvasAgg(figure)
+    return figure
+
+
+@explains_bad_calls
+def lines_under_legends(figure) -> list[str]:
+    """The visible lines of a figure that pass under a legend of their axes.
+
+    A legend at ``loc="best"`` settles for the least covered place when there is no free one;
+    this finds where that hides part of a line. Each line is taken as drawn (its steps, for a
+    step plot), each segment sampled at 20 points; a line with markers only counts its
+    markers.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure or Explorer
+        The figure, or an explorer (its current picture).
+
+    Returns
+    -------
+    list of str
+        ``"<axes' y label or title>: <line's label>"`` for each covered line; empty when every
+        legend is clear of the lines.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from ctrlnb.widgets import lines_under_legends
+    >>> fig = Figure()
+    >>> ax = fig.add_subplot()
+    >>> _ = ax.plot([0, 1], [0, 0], label="low"), ax.plot([0, 1], [1, 1], label="high")
+    >>> _ = ax.set_ylabel("x"), ax.legend(loc="upper right")
+    >>> lines_under_legends(fig)
+    ['x: high']
+    >>> _ = ax.legend(loc="center right")
+    >>> lines_under_legends(fig)
+    []
+    """
+    figure = _figure_of(figure, "lines_under_legends")
+    figure.draw_without_rendering()          # "best" legends take their places at a draw
+    renderer = figure.canvas.get_renderer()
+    covered = []
+    for ax in figure.axes:
+        legend = ax.get_legend()
+        if legend is None or not legend.get_visible():
+            continue
+        box = legend.get_window_extent(renderer)
+        for line in ax.get_lines():
+            if not line.get_visible():
+                continue
+            xy = line.get_transform().transform(line.get_path().vertices)
+            if line.get_linestyle() not in ("None", "", " ") and len(xy) > 1:
+                w = np.linspace(0.0, 1.0, 20)[None, :, None]
+                xy = ((1 - w) * xy[:-1, None, :] + w * xy[1:, None, :]).reshape(-1, 2)
+            under = ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1)
+                     & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
+            if under.any():
+                covered.append(f"{ax.get_ylabel() or ax.get_title()}: {line.get_label()}")
+    return covered
 
 
 def _setting(explorer: Explorer, setting: Mapping | None) -> dict:
