@@ -13,7 +13,14 @@ import matplotlib.pyplot as plt
 import pytest
 
 from ctrlnb.explorers import REGISTRY, get
-from ctrlnb.widgets import Explorer, discrete_settings, layout_problems, slider_moves, sweep
+from ctrlnb.widgets import (
+    Explorer,
+    discrete_settings,
+    layout_problems,
+    lines_under_legends,
+    slider_moves,
+    sweep,
+)
 
 AVAILABLE = [stem for stem, target in REGISTRY.items()
              if importlib.util.find_spec(target.split(":")[0]) is not None]
@@ -160,6 +167,18 @@ def test_labels_stay_inside_their_panels_at_every_slider_end_in_every_setting(ex
     problems = [(setting, name, value, p) for setting, name, value in _at_slider_positions(explorer)
                 for p in layout_problems(explorer)]
     assert not problems, problems
+
+
+def test_no_legend_covers_a_line_at_the_defaults_in_any_setting(explorer):
+    # at the sliders' ends a "best" legend can find no free place (04 with p1 = 1 crosses the
+    # load marker; 08 with the torque limits on, a limit line): a known limit, not checked
+    covered = {}
+    for setting in [{}] + discrete_settings(explorer):
+        explorer.set(**{**explorer.defaults, **setting})
+        if found := lines_under_legends(explorer):
+            covered[str(setting)] = found
+    explorer.set(**explorer.defaults)
+    assert covered == {}
 
 
 @pytest.mark.parametrize("stem, settings", LABEL_SETTINGS,
