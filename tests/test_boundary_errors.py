@@ -768,3 +768,13 @@ def test_ctrlnb_imports_without_docstrings():
     done = subprocess.run([sys.executable, "-OO", "-c", "import ctrlnb, ctrlnb.frequency"],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+@pytest.mark.parametrize("size", [(0, 3), (4, 0), (-1, 3)])
+def test_a_figure_size_with_a_side_that_is_not_positive_is_refused(size):
+    # (0, 0) is refused already; a zero width alone made an empty figure
+    with pytest.raises(ControlInputError, match="Explorer: figsize must be positive"):
+        _explorer(figsize=size)

@@ -119,3 +119,14 @@ def test_the_readout_never_shows_minus_zero_damping_or_unstable_twice():
     just_across = compute(0.5, "ignore", "u_ss")["text"]
     assert just_across == "|e|: none (unstable)\nmin damping -0.0005   K = [24, 23, 7, 0]"
     assert "min damping 0.00 " in compute(0.6, "ignore", "u_ss")["text"]     # on the axis
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_the_lightly_damped_banner_gives_the_slowest_decay_rate():
+    # K_u = 0.5 with the lecture's gain: stable (all Re < 0) but lightly damped
+    d = compute(0.5, "lecture", "u_ss")
+    re_max = float(np.max(d["poles"].real))
+    assert re_max < 0
+    assert f"(slowest decay Re = {re_max:.3g})" in d["warning"]

@@ -61,3 +61,15 @@ def test_another_arm_reference_horizon_and_limit():
     with pytest.raises(ControlInputError, match=r"the saturate toggle.s two torque limits.*"
                                                 r"None keeps \(25\.0, 8\.0\)"):
         explorer(limit=[-1.0, 2.0])
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_the_readout_shows_the_rms_and_the_peak_error_each_in_its_place():
+    # an unmodelled payload leaves an error; its RMS is smaller than its peak
+    d = compute("Slotine-Li", 100.0, 20.0, 50.0, 5.0, 50.0, False)
+    e = d["result"].e
+    rms, peak = float(np.sqrt(np.mean(e**2))), float(np.max(np.abs(e)))
+    assert rms < peak
+    assert f"RMS error {rms:.2e} rad, peak |e| {peak:.2e} rad" in d["text"]

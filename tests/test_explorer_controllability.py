@@ -76,3 +76,13 @@ def test_explorer_moves_and_reports():
 def test_explorer_rejects_unknown_override():
     with pytest.raises(TypeError, match="unknown overrides"):
         ex_mod.explorer(stiffness=1.0)
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+@pytest.mark.parametrize("k, shown", [(0.05, "k = 0.05:"), (0.01, "k = 0.01:"),
+                                      (1.25, "k = 1.25:"), (2.0, "k = 2.00:")])
+def test_the_summary_shows_k_as_the_slider_steps_it(k, shown):
+    # the k slider steps by 0.01: its readout needs two decimals (0.05 is not "0.1")
+    assert compute(k, 3.0)["summary"].startswith(shown)

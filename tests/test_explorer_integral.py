@@ -130,3 +130,20 @@ def test_a_diverged_run_reads_diverged_and_the_banner_leads_with_the_verdict(int
         assert final.endswith("without diverged")
     assert "with integrator unstable" in final
     assert all(len(line) < 80 for line in d["text"].split("\n"))   # two lines that fit
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_the_readout_shows_the_three_lecture_gains():
+    # K = [24, 23, 7] for the poles -2, -3, -4 (notes' In [21])
+    assert compute(-2.0, -3.0, -4.0, 0.0, True)["text"].startswith("K = [24, 23, 7]   ")
+
+
+def test_a_loop_on_the_boundary_is_not_called_unstable_in_the_readout():
+    # a pole at 0 with the integrator: the banner says "on the stability boundary", so the
+    # final-error line must not call the loop unstable (as none_text does for e_ss)
+    d = compute(-2.0, -3.0, 0.0, 1.0, True)
+    assert d["warning"].startswith("on the stability boundary with integrator")
+    final = d["text"].split("\n")[1]
+    assert "unstable" not in final and "diverged" not in final

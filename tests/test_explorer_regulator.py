@@ -83,3 +83,20 @@ def test_any_real_poles_are_placed_and_the_effort_starts_at_p1_p2(q1, q2):
     assert np.allclose(d["K"], [[q1 * q2, -(q1 + q2)]])
     assert abs(d["u"][0, 0]) == pytest.approx(q1 * q2)        # u(0) = -K x0, x0 = [1, 0]
     assert d["peak_u"] >= q1 * q2 - 1e-9
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+@pytest.mark.parametrize("q1, q2", [(-2.0, -3.0), (-1.0, -4.0), (-6.0, -8.0), (-0.5, -7.5)])
+def test_the_effort_readout_shows_both_gains(q1, q2):
+    # the double integrator's K = [p1 p2, -(p1 + p2)]: the lecture's [6, 5]
+    d = compute("real", q1, q2, 0.7, 3.0)
+    assert d["effort"].endswith(f"K = [{q1 * q2:.3g}, {-(q1 + q2):.3g}]")
+
+
+def test_a_complex_pair_is_titled_to_two_decimals():
+    # zeta = 0.5, w_n = 2: -1 +- j 2 sqrt(1 - 0.25) = -1 +- 1.7321j, titled -1+1.73i
+    d = compute("complex", 0.0, 0.0, 0.5, 2.0)
+    assert "-1+1.73i" in d["title"] and "-1-1.73i" in d["title"]
+    assert d["title"].startswith(r"$\lambda_A$ are ")

@@ -1,7 +1,10 @@
 """The actuator-saturation explorer: windup, anti-windup and the unreachable set point."""
 
+import re
+
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 
 from ctrlnb.explorers import saturation as ex_mod
 from ctrlnb.explorers.saturation import compute
@@ -45,3 +48,40 @@ def test_explorer_set_and_sweep():
     assert all(err is None for _name, _value, err in sweep(ex_mod.explorer()))
     with pytest.raises(TypeError, match="unknown overrides"):
         ex_mod.explorer(poles=[-1, -2, -3])
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_a_set_point_that_needs_exactly_the_limit_is_not_flagged():
+    # u_ss = 3 x_des = 6 = limit can be held; only u_ss > limit cannot (both on the grid)
+    assert "needs u" not in compute(6.0, 2.0, "back-calculation").get("warning", "")
+    assert "needs u = 3 x_des = 6.3" in compute(6.0, 2.1, "back-calculation")["warning"]
+
+
+def test_the_warning_names_the_value_where_x1_stalls():
+    # at full actuator u = limit the spring holds x1 = limit / 3 (x1'' + 2x1' + 3x1 = u)
+    d = compute(10.0, 4.0, "none")
+    stall = float(re.search(r"x1 cannot get past ([\d.]+)", d["warning"])[1])
+    assert stall == pytest.approx(10.0 / 3.0, abs=5e-3)
+    assert d["x1"][-1, 0] == pytest.approx(stall, abs=5e-3)
+
+
+def test_the_readout_gives_the_overshoot_in_percent():
+    # the linear design (u(0) = 46 < 50) overshoots by 16.05 % of x_des
+    d = compute(50.0, 2.0, "none")
+    shown = float(re.search(r"overshoot ([\d.]+) %", d["text"])[1])
+    assert shown == pytest.approx(100 * (np.max(d["x1"]) - 2.0) / 2.0, abs=0.06)
+    assert shown == pytest.approx(16.05, abs=0.06)
+
+
+def test_each_limit_line_is_drawn_at_the_bound_it_marks():
+    # a commanded u beyond -limit too (not reached on the sliders' ranges, where u_cmd
+    # stays above -limit): each dotted line sits on its own bound
+    art = ex_mod._setup(Figure())
+    d = compute(10.0, 2.0, "none")
+    d["u"] = d["u"].copy()
+    d["u"][5:10, 0] = -12.0
+    ex_mod._update(art, d)
+    assert sorted(line.get_ydata()[0] for line in art["limits"] if line.get_visible()) == [
+        -10.0, 10.0]

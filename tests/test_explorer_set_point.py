@@ -112,3 +112,16 @@ def test_the_legend_and_the_numbers_keep_off_the_curves(values):
     title = ex.artists["text"].get_window_extent(renderer)
     assert title.y0 >= ax_u.get_window_extent(renderer).y1 - 1           # above the panel
     assert title.y1 <= ax.get_window_extent(renderer).y0 + 1             # below the states
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+@pytest.mark.parametrize("p1, p2, x_des", [(-5.0, -6.0, -3.0), (-4.0, -6.0, 2.0)])
+def test_the_readout_puts_the_simulated_error_beside_the_formula(p1, p2, x_des):
+    # for poles this fast x1 has settled by t = 5: the simulated x1(5) - x_des and the
+    # formula -3 x_des / (p1 p2) read the same
+    e1 = -3 * x_des / (p1 * p2)
+    simulated, formula = compute(p1, p2, x_des)["text"].split("\n")
+    assert simulated.endswith(f"simulated x1(5) - x_des = {e1:.3g}")
+    assert formula.endswith(f"= {e1:.3g}")

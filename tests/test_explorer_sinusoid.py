@@ -86,3 +86,22 @@ def test_slow_poles_say_the_simulation_has_not_settled():
     assert f"{d['simulated']:.4f}" not in d["text"]
     d = compute(0.2, -2.0, -3.0, -4.0, False, False)                # the default poles
     assert d["settled"] and f"simulated {d['simulated']:.4f}" in d["text"]
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_the_fit_never_opens_before_half_the_run():
+    # at omega = 0.2 three periods (94 s) do not fit in 25 s: the window opens at t = 12.5,
+    # where a pole at -0.6 has decayed to e^-7.5 = 5.5e-4 < 1e-3 (at t = 25/3 it had not)
+    assert np.exp(-0.6 * 12.5) < 1e-3 < np.exp(-0.6 * 25 / 3)
+    d = compute(0.2, -0.6, -3.0, -4.0, False, False)
+    assert d["settled"] and f"simulated {d['simulated']:.4f}" in d["text"]
+
+
+def test_the_readout_gives_the_lecture_amplitudes_to_four_decimals():
+    # the notes' 0.4043 (no integrator) and 0.1808 (integrator), predicted and simulated
+    assert "predicted 0.4043, simulated 0.4043" in compute(2.0, -2.0, -3.0, -4.0, False,
+                                                           False)["text"]
+    assert "predicted 0.1808, simulated 0.1808" in compute(2.0, -2.0, -3.0, -4.0, True,
+                                                           False)["text"]

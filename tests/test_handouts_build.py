@@ -22,12 +22,16 @@ from ctrlnb.handouts import (
     rewrite_links,
 )
 from ctrlnb.handouts.build import (
+    Erratum,
+    PageReport,
     copy_mathjax,
     export_page,
+    figure_alt,
     inline_local_images,
     make_offline,
     prepare_notebook,
     swap_into_place,
+    write_index,
 )
 
 v4 = nbformat.v4
@@ -487,3 +491,53 @@ def test_the_animation_slider_gets_a_name():
     offline = make_offline(page)
     assert offline.count('aria-label="animation frame"') == 1 and 'aria-label="mine"' in offline
     assert '<img alt="Animation: the buttons below play it' in offline
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_a_blank_line_ends_an_erratum_field():
+    # prose after a blank line of the box is not part of what the notes say
+    src = ("> **Erratum 2.2 — Gain.**\n> *Notes:* wrong $K$.\n>\n"
+           "> The slide has it twice.\n>\n> *Correct:* right $K$.")
+    [e] = parse_errata(notebook(src))
+    assert (e.notes, e.correct) == ("wrong $K$.", "right $K$.")
+
+
+def test_the_index_gives_every_erratum_row_its_own_id(tmp_path):
+    # two pages with an erratum of the same number: the table rows need distinct ids
+    e = Erratum("1.1", "Same number", "", "", "erratum-1-1", 0)
+    pages = [PageReport(f"0{n}-x.ipynb", f"0{n}-x.html", f"0{n}", "", 1, 0.0, (e,))
+             for n in (1, 2)]
+    text = write_index(tmp_path, pages).read_text()
+    ids = re.findall(r'\bid="([^"]+)"', text)
+    assert len(ids) == len(set(ids)), ids
+    assert 'href="01-x.html#erratum-1-1"' in text and 'href="02-x.html#erratum-1-1"' in text
+
+
+@pytest.mark.parametrize("axes, alt", [(1, "Figure, in the section 'Poles'"),
+                                       (2, "Figure with 2 panels, in the section 'Poles'"),
+                                       (3, "Figure with 3 panels, in the section 'Poles'")])
+def test_a_figure_alt_counts_its_panels_in_words(axes, alt):
+    # one axes is "Figure", not "Figure with 1 panels"
+    out = {"data": {"text/plain": f"<Figure size 640x480 with {axes} Axes>"}}
+    assert figure_alt(v4.new_code_cell("fig"), "Poles", out) == alt
+
+
+def test_inline_local_images_ignores_a_query_and_a_fragment(tmp_path):
+    # "a.png?v=2" and "a.png#x" name the file a.png
+    (tmp_path / "a.png").write_bytes(b"\x89PNG\r\n")
+    out = inline_local_images('<img src="a.png?v=2"><img src="a.png#x">', tmp_path)
+    assert out.count('src="data:image/png;base64,iVBORw0K"') == 2
+
+
+def test_html_and_markdown_errata_of_one_cell_keep_their_order_and_anchors():
+    # an HTML erratum above a Markdown one: parsed in that order, each anchor before its own
+    nb = notebook('<div class="erratum"><b>Erratum 2.1 — Html first.</b></div>\n\n'
+                  "> **Erratum 2.2 — Markdown second.**\n> *Correct:* two.")
+    assert [e.number for e in parse_errata(nb)] == ["2.1", "2.2"]
+    assert [e.anchor for e in add_erratum_anchors(nb)] == ["erratum-2-1", "erratum-2-2"]
+    src = nb.cells[0].source
+    assert (src.index('id="erratum-2-1"') < src.index("Erratum 2.1")
+            < src.index('id="erratum-2-2"') < src.index("Erratum 2.2"))
+    assert [e.number for e in parse_errata(nb)] == ["2.1", "2.2"]

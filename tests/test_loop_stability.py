@@ -4,13 +4,14 @@ with the rounding-aware boundary test of ctrlnb.is_stable."""
 from __future__ import annotations
 
 import warnings
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from ctrlnb import ControlInputError, IllConditionedWarning, acker, closed_loop_poles, is_stable
 from ctrlnb.examples import spring_mass_damper
-from ctrlnb.explorers import loop_stability
+from ctrlnb.explorers import loop_stability, verdict_first
 
 A2, B2 = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])
 
@@ -181,3 +182,16 @@ def test_a_pole_placed_three_times_on_a_full_plant_reads_as_placed():
     shown = loop_stability(A, B, K).poles
     assert np.isrealobj(shown) and np.all(shown == shown[0])
     assert abs(shown[0] + 1.0) <= 1e-6
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_a_diverged_run_without_samples_still_leads_with_the_verdict():
+    # the banner is cut to one line, so the verdict comes first even when the run stopped
+    # before its first sample (nothing to say about where it stopped); without a verdict the
+    # run's own message is the banner
+    run = SimpleNamespace(diverged=True, t=np.array([]), message="the solver stopped at once")
+    verdict = "unstable: a closed-loop pole at Re = +1 > 0"
+    assert verdict_first(verdict, run) == verdict
+    assert verdict_first(None, run) == "the solver stopped at once"

@@ -6,6 +6,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ctrlnb.errors import ControlInputError
@@ -14,6 +15,7 @@ from ctrlnb.plotting import (
     PolesArtist,
     eigenvalue_title,
     format_eigenvalue,
+    info_box,
     plot_poles,
     plot_response,
     rescale,
@@ -497,3 +499,65 @@ def test_a_real_part_that_rounds_away_keeps_its_sign_in_the_title():
     assert eigenvalue_title([0.003 + 0.004j, 0.003 - 0.004j], digits=2, symbol="p") == \
         "p are 0.003+0.004i and 0.003-0.004i"
     assert format_eigenvalue(2e-6 + 1e3j, digits=2) == "1000i"     # noise beside a big part
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_a_far_pole_label_hangs_toward_the_inside_of_the_view():
+    # a pole far above (below) the view is drawn at its top (bottom) edge: its label goes
+    # under (over) the marker, into the view, not out of the axes
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    art = PolesArtist(fig.add_subplot(), [-1 + 1j, -1 - 1j, -1 + 300j, -1 - 300j])
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    drawn = art.ax.transData.transform(np.asarray(art.scatter.get_offsets()))
+    boxes = {t.get_text()[0]: t.get_window_extent(renderer)
+             for t in art.far_labels if t.get_visible()}
+    assert boxes["\N{UPWARDS ARROW}"].y1 < drawn[2, 1]
+    assert boxes["\N{DOWNWARDS ARROW}"].y0 > drawn[3, 1]
+
+
+def test_value_text_shows_three_significant_digits_by_default():
+    # the explorers' readouts (e_ss, e1_ss) use the default: 3 significant digits
+    assert value_text(-12 / 14) == "-0.857" and value_text(2 / 3) == "0.667"
+    assert value_text(12345.0) == "1.23e+04"
+
+
+def test_an_info_box_hangs_from_its_anchor_by_default():
+    # the box's top edge is at y (va="top"), so a box at y = 0.95 stays inside the axes
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    box = info_box(ax, 0.98, 0.95)
+    box.set_text("k = 0.50\npeak |u| = 3.6")
+    fig.canvas.draw()
+    extent = box.get_window_extent(fig.canvas.get_renderer())
+    anchor_y = ax.transAxes.transform((0.98, 0.95))[1]
+    assert box.get_va() == "top"
+    assert extent.y1 == pytest.approx(anchor_y, abs=1.0) and extent.y0 < anchor_y - 10
+    assert extent.y1 <= ax.get_window_extent().y1
+
+
+def test_rescale_grow_never_narrows_either_end():
+    # "grow" only widens the limits: also downwards, and not back when the data shrink
+    ax = Figure().add_subplot()
+    (line,) = ax.plot([0, 1], [0, 10])
+    rescale(ax, "grow")
+    line.set_data([0, 1], [-10, 2])
+    rescale(ax, "grow")
+    lo, hi = ax.get_ylim()
+    assert lo <= -10 and hi >= 10
+    line.set_data([0, 1], [-1, 1])
+    rescale(ax, "grow")
+    assert ax.get_ylim() == (lo, hi)
+
+
+def test_a_pole_on_the_imaginary_axis_is_drawn_as_not_stable():
+    # stable means Re < 0: a pole at 0 or a pair at +-2i is red, like the banner's verdict
+    art = PolesArtist(Figure().add_subplot(), [0.0, -1.0, 2j, -2j])
+    assert art.unstable().tolist() == [True, False, True, True]
+    red = matplotlib.colors.to_rgba(UNSTABLE_COLOR)
+    colors = art.scatter.get_facecolors()
+    assert np.allclose(colors[0], red) and not np.allclose(colors[1], red)

@@ -143,3 +143,15 @@ def test_a_number_beyond_floating_point_is_a_clear_error():
                  lambda: Step(10 ** 400), lambda: Sinusoid(omega=10 ** 400)):
         with pytest.raises(ControlInputError, match="too large for floating point"):
             make()
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_a_number_plus_a_reference_adds_the_number():
+    # 2 + r is a set point plus a sinusoid, as r + 2 is; only 0 + r (sum's start) is r
+    r = Sinusoid(omega=2.0)
+    t = np.linspace(0, 2, 5)
+    np.testing.assert_allclose((2.0 + r)(t), 2.0 + np.sin(2 * t), atol=1e-14)
+    np.testing.assert_allclose((2.0 + r)(t), (r + 2.0)(t), atol=1e-14)
+    assert (0 + r) is r

@@ -1074,3 +1074,80 @@ def test_lines_under_legends_sees_a_line_as_drawn():
     assert lines_under_legends(fig) == []
     with pytest.raises(ControlInputError, match="needs a matplotlib Figure or an Explorer"):
         lines_under_legends("figure")
+
+
+# From a second mutation review (what students see): each test below catches a slip in a
+# readout, a title, a control or the handout builder that the tests above let through
+
+def test_a_step_as_wide_as_the_range_is_allowed():
+    # the docstring: step "at most max - min"; a two-position slider is a valid control
+    s = Slider("k", 0.0, 1.0, 0.0, step=1.0)
+    assert s.step == 1.0 and s.readout_format == ".0f"
+    e = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None, [s])
+    assert e.handout_values(frames=5)["k"] == [0.0, 1.0]
+
+
+def test_offline_values_stay_inside_a_range_that_is_not_a_whole_number_of_steps():
+    # steps of 0.6 on [0, 1]: 0.9 rounds to the step 1.2, which is past the end; the
+    # range's own end, 1.0, is a value of the slider (and a valid mark)
+    s = Slider("k", 0.0, 1.0, 0.0, step=0.6, marks=(1.0,))
+    e = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None, [s])
+    values = e.handout_values(frames=11)["k"]
+    assert values[0] == 0.0 and values[-1] == 1.0
+    assert all(0.0 <= v <= 1.0 for v in values), values
+
+
+@pytest.mark.parametrize("figsize", [(8, 5), (9, 5), (9.5, 5.5)])
+def test_a_shortened_banner_stays_inside_the_figure(figsize):
+    # the banner is cut to the characters that fit one line of the figure's width (the
+    # explorers' figure sizes, and two of their longest verdicts)
+    for message in ("unstable: a closed-loop pole at Re = +0.5 > 0, the response grows; the grey "
+                    "loop is unstable too; diverged, the run stops at t = 11.9 s",
+                    "x_des = 6 needs u = 3 x_des = 18 at steady state, more than the limit 2: x1 "
+                    "cannot get past 0.667; and more words after that to make it long enough"):
+        e = Explorer(lambda k, m=message: {"warning": m}, lambda fig: {}, lambda a, d: None,
+                     [Slider("k", 0.0, 1.0, 0.5)], figsize=figsize, dpi=40)
+        assert e.banner.endswith("...")
+        box = e._banner.get_window_extent(e.figure.canvas.get_renderer())
+        assert e.figure.bbox.x0 <= box.x0 and box.x1 <= e.figure.bbox.x1, (len(e.banner), box)
+
+
+def test_an_error_banner_is_red_and_a_warning_banner_amber(ex):
+    # the colours say which is which: white on red cannot compute, black on amber a warning
+    to_hex = matplotlib.colors.to_hex
+    ex.set(pole=0.0)
+    assert ex.last_error is not None
+    assert to_hex(ex._banner.get_bbox_patch().get_facecolor()) == "#c62828"
+    assert to_hex(ex._banner.get_color()) == "#ffffff"
+    ex.set(pole=1.0)
+    assert ex.last_error is None and ex.banner.startswith("Warning: unstable")
+    assert to_hex(ex._banner.get_bbox_patch().get_facecolor()) == "#f9a825"
+    assert to_hex(ex._banner.get_color()) == "#000000"
+
+
+def test_the_compute_s_own_warning_outranks_a_python_warning():
+    # the verdict the compute words (the banner leads with it) comes before a library's
+    # warning caught on the way; the Python warning is the banner only when there is no verdict
+    def compute(k):
+        warnings.warn("M_A is badly conditioned", UserWarning, stacklevel=1)
+        return {"warning": "unstable: a closed-loop pole at Re = +1 > 0"} if k > 0.5 else {}
+
+    e = Explorer(compute, lambda fig: {}, lambda a, d: None, [Slider("k", 0.0, 1.0, 1.0)])
+    assert e.banner == "Warning: unstable: a closed-loop pole at Re = +1 > 0"
+    e.set(k=0.0)
+    assert e.banner == "Warning: M_A is badly conditioned"
+
+
+def test_a_slider_that_acts_nowhere_is_drawn_in_every_setting_and_not_called_gated():
+    # its frames are kept in each setting of the toggle, and the note does not send the
+    # reader to "the setting where it acts" (the check of the test above looks for the phrase
+    # "shows them in that setting", which no note has)
+    e = Explorer(lambda k, on: {}, lambda fig: {"ax": fig.add_subplot()}, lambda a, d: None,
+                 [Slider("k", 0.0, 1.0, 0.5), Toggle("on")], figsize=(2, 1.5), dpi=30,
+                 handout_dpi=30)
+    page = e.to_html(frames=3)
+    assert "Offline handout" in page and "shows the setting where it acts" not in page
+    data, values = _payload(page), e.handout_values(3)
+    for on in (False, True):
+        for v in values["k"]:
+            assert _state_key(e, values, {"k": v, "on": on}) in data["states"]
