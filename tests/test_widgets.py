@@ -877,7 +877,7 @@ def test_a_slider_that_acts_nowhere_keeps_the_defaults():
     page = e.to_html(frames=3)
     data = _payload(page)
     assert data["controls"][0]["context"] == {}
-    assert "shows them in that setting" not in page
+    assert "shows the setting where it acts" not in page   # the note of a gated slider
     assert len({data["frames"][i] for i in data["controls"][0]["frames"]}) == 1
 
 
@@ -1140,8 +1140,7 @@ def test_the_compute_s_own_warning_outranks_a_python_warning():
 
 def test_a_slider_that_acts_nowhere_is_drawn_in_every_setting_and_not_called_gated():
     # its frames are kept in each setting of the toggle, and the note does not send the
-    # reader to "the setting where it acts" (the check of the test above looks for the phrase
-    # "shows them in that setting", which no note has)
+    # reader to "the setting where it acts"
     e = Explorer(lambda k, on: {}, lambda fig: {"ax": fig.add_subplot()}, lambda a, d: None,
                  [Slider("k", 0.0, 1.0, 0.5), Toggle("on")], figsize=(2, 1.5), dpi=30,
                  handout_dpi=30)
