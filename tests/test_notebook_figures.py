@@ -31,6 +31,11 @@ def test_every_figure_says_what_it_shows(path):
         assert alt.strip(), f"{path.name}, cell {cell.get('id')}: no 'ctrlnb': {{'alt': ...}}"
         assert 40 <= len(alt) <= 300, (cell.get("id"), len(alt))
         assert not any(c in alt for c in "$\\`*"), f"TeX or Markdown in the alt of {cell.get('id')}"
+        # numbers the alt checks can read (tests/test_alt_texts.py): 1e-9, not 10^-9; 1000, not
+        # 1,000
+        assert not re.search(r"\d\^[-+]?\d|\d,\d{3}\b", alt), (
+            f"{path.name}, cell {cell.get('id')}: write powers of ten as 1e-9 and no thousands "
+            "separators in an alt")
         assert re.fullmatch(r"fig-[a-z0-9]+(-[a-z0-9]+)*", cell.get("id", "")), (
             f"{path.name}: the figure cell {cell.get('id')!r} needs an id 'fig-<what it shows>', "
             "the key of its check in tests/test_alt_texts.py (set it with nbformat: README, "
