@@ -71,6 +71,8 @@ import nbformat
 import numpy as np
 import pytest
 
+from ctrlnb.widgets import lines_under_legends
+
 matplotlib.use("Agg")
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -1036,8 +1038,6 @@ def test_alt_numbers_match_the_figure(key, notebook):
 def test_no_legend_covers_a_plotted_line(prefix, notebook):
     """The figures are drawn here anyway: check that each legend found a free place, since
     "best" settles for the least covered corner when there is none."""
-    from ctrlnb.widgets import lines_under_legends
-
     run = notebook(prefix)
     found = {cell: lines_under_legends(run.figure(cell)) for cell in run.alts}
     assert not any(found.values()), {cell: lines for cell, lines in found.items() if lines}

@@ -457,8 +457,6 @@ def test_acker_on_a_vandermonde_controllability_matrix_is_exact_to_its_condition
     # cond(M_A) eps (measured: 1e-9 to 2e-2 of that bound on five OpenBLAS CPU kernels). The
     # benefit of the iterative refinement itself is rounding-level and kernel-dependent, so it
     # is measured by make bench (acker against python-control), not asserted here.
-    from ctrlnb import ctrb
-
     lam = np.arange(1.0, n + 1)
     A, b = np.diag(lam), np.ones((n, 1))
     exact = _exact_diagonal_gain(lam, -lam)
