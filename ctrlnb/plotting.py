@@ -60,6 +60,24 @@ def _legend(ax, where: str, **kwargs):
     return ax.legend(loc=where, **kwargs)
 
 
+# the top fraction of an axes kept free of curves for its legend (:func:`_legend_band`)
+_LEGEND_BAND = 0.2
+
+
+def _legend_band(lo: float, hi: float, band: float = _LEGEND_BAND) -> tuple[float, float]:
+    """y limits that show ``lo`` .. ``hi`` in the lower ``1 - band`` of an axes and leave its
+    top ``band`` free: a legend placed there covers no curve, whatever the curves do (where
+    curves fill the whole axes, "best" finds no free place).
+
+    Examples
+    --------
+    >>> from ctrlnb.plotting import _legend_band
+    >>> _legend_band(0.0, 4.0)                 # 0 .. 4 fill the lower 80 % of 0 .. 5
+    (0.0, 5.0)
+    """
+    return lo, hi + band / (1.0 - band) * (hi - lo)
+
+
 def _check_legend(where, caller: str) -> str:
     if not isinstance(where, str) or where not in _LEGEND_PLACES:
         raise ControlInputError(

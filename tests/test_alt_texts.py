@@ -61,6 +61,7 @@ from __future__ import annotations
 import contextlib
 import io
 import re
+import sys
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -220,7 +221,8 @@ class Alt:
         return np.nan if stated is None else stated[2]
 
     def holds(self, phrase: str, condition: bool, shown: str):
-        if phrase not in self.text:
+        # the phrase as whole words: "rises" is not found in "arises"
+        if not re.search(rf"(?<!\w){re.escape(phrase)}(?!\w)", self.text):
             self.failures.append(f"{phrase!r}: the alt no longer says it; update the check. "
                                  f"Alt: {self.text!r}")
         elif not condition:
@@ -271,10 +273,12 @@ def _python(source: str) -> str:
 
 @contextlib.contextmanager
 def _sandbox(folder: Path):
-    """What the notebook changes (cwd, rcParams, print options, warnings) is undone after."""
+    """What the notebook changes (cwd, sys.path, rcParams, print options, warnings) is undone
+    after. As in a kernel, the notebook's folder is the working directory and importable."""
     with contextlib.ExitStack() as stack:
         mp = stack.enter_context(pytest.MonkeyPatch.context())
         mp.chdir(folder)
+        mp.syspath_prepend(str(folder))
         mp.setattr(plt, "show", lambda *args, **kwargs: None)
         stack.enter_context(matplotlib.rc_context())
         stack.enter_context(np.printoptions())
@@ -1041,3 +1045,26 @@ def test_no_legend_covers_a_plotted_line(prefix, notebook):
     run = notebook(prefix)
     found = {cell: lines_under_legends(run.figure(cell)) for cell in run.alts}
     assert not any(found.values()), {cell: lines for cell, lines in found.items() if lines}
+
+
+# --------------------------------------------------------------------------- the checker itself
+
+
+def test_holds_reads_a_phrase_as_whole_words():
+    alt = Alt("00-fig-test", "The response arises slowly and rises to 4.")
+    alt.holds("rises", True, "")
+    assert alt.failures == []
+    alt = Alt("00-fig-test", "The response arises slowly.")
+    alt.holds("rises", True, "")                      # only inside "arises": not said
+    assert len(alt.failures) == 1 and "no longer says it" in alt.failures[0]
+
+
+def test_a_notebook_runs_with_its_folder_importable(tmp_path):
+    (tmp_path / "helper_for_alt_test.py").write_text("VALUE = 7\n")
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("%matplotlib inline\nimport helper_for_alt_test\n"
+                                          "assert helper_for_alt_test.VALUE == 7")]
+    path = tmp_path / "99-probe.ipynb"
+    nbformat.write(nb, path)
+    assert execute(path).figures == {nb.cells[0].id: []}
+    assert str(tmp_path) not in sys.path                # undone afterwards

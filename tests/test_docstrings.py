@@ -165,9 +165,81 @@ def defaults_problems(obj) -> list[str]:
     return problems
 
 
+def _entries(lines: list[str]):
+    """(names, description) of each entry of a Parameters section, the description joined
+    into one line."""
+    head, body = None, []
+    for line in [*lines, "-"]:
+        if line.strip() and not line.startswith(" "):
+            if head is not None:
+                names = head.split(" : ")[0].rstrip(" :")
+                yield [n.strip().lstrip("*") for n in names.split(",")], " ".join(body)
+            head, body = line, []
+        elif line.strip():
+            body.append(line.strip())
+
+
+# "(default 1e6)", "(default 0.02: 2 %)", "(default 0; pi/2 gives a cosine)",
+# "(defaults 1e-8 and 1e-10, much tighter ...)": the value(s) up to ")", ";", ":" or ", <word>"
+_PROSE_DEFAULT = re.compile(r"\(defaults? ((?:[^();:]|\([^()]*\))+?)(?=[);:]|, (?!``)[a-z])")
+
+
+def prose_defaults_problems(obj) -> list[str]:
+    """Where a description's "(default X)", or "(defaults X and Y)" for ``a, b : ...``,
+    names a Python value other than the signature's default. Prose that is not a value
+    (":data:`ARM`", "none: only the boundary is drawn") and a signature default of None
+    (the value is then worked out in the function) are not compared."""
+    parameters, problems = inspect.signature(obj).parameters, []
+    for names, text in _entries(sections(obj.__doc__)["Parameters"]):
+        for found in _PROSE_DEFAULT.finditer(text):
+            said = found.group(1)
+            values = [said] if len(names) == 1 else re.split(r",\s*|\s+and\s+", said)
+            if len(values) != len(names):
+                continue
+            for name, written in zip(names, values, strict=True):
+                p = parameters.get(name)
+                if p is None or p.default is inspect.Parameter.empty or p.default is None:
+                    continue
+                try:
+                    value = _literal(written)
+                except (SyntaxError, ValueError):
+                    continue
+                if value != p.default:
+                    problems.append(f"{name}: the description says '(default {written})', "
+                                    f"the signature's default is {p.default!r}")
+    return problems
+
+
 @pytest.mark.parametrize(("name", "obj"), WITH_SECTION, ids=[n for n, _ in WITH_SECTION])
 def test_a_parameters_section_states_the_signature_defaults(name, obj):
     assert defaults_problems(obj) == [], name
+    assert prose_defaults_problems(obj) == [], name
+
+
+def test_the_prose_defaults_check_reads_one_value_or_one_per_name():
+    def f(blowup=1e6, rtol=1e-8, atol=1e-10, band=0.02, arm=None):
+        """Summary.
+
+        Parameters
+        ----------
+        blowup : float, optional
+            Stop once |x| exceeds this (default 1e6), or when ...
+        rtol, atol : float, optional
+            Tolerances (defaults 1e-8 and
+            1e-10, much tighter than solve_ivp's).
+        band : float, optional
+            The band (default 0.02: 2 %).
+        arm : TwoLinkArm, optional
+            The arm (default :data:`ARM`).
+        """
+    assert prose_defaults_problems(f) == []
+    doc = f.__doc__
+    for slip, problem in [(("(default 1e6)", "(default 1e5)"), "blowup: the description says"),
+                          (("1e-10, much", "1e-9, much"), "atol: the description says"),
+                          (("(default 0.02:", "(default 0.05:"), "band: the description says")]:
+        f.__doc__ = doc.replace(*slip)
+        found = prose_defaults_problems(f)
+        assert len(found) == 1 and problem in found[0], found
 
 
 def test_the_defaults_check_catches_each_kind_of_slip():

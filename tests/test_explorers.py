@@ -161,17 +161,18 @@ def _at_slider_positions(explorer, *, marks: bool = False):
             explorer.set(**explorer.defaults)
 
 
-def test_labels_stay_inside_their_panels_at_every_slider_end_in_every_setting(explorer):
+def test_labels_and_legends_stay_clear_at_every_slider_end_in_every_setting(explorer):
     # LABEL_SETTINGS keeps the review's positions; this covers every explorer, next term's too,
-    # at each slider's ends in each setting of its switches, without a list to extend
+    # at each slider's ends in each setting of its switches, without a list to extend. Legends
+    # too: a "best" legend had found no free place at some ends (04 with p1 = 1 covered the
+    # load marker, d = -10 the grey loop; 08's PID with the limits on, a limit line), so those
+    # legends now keep a band of their own (plotting._legend_band)
     problems = [(setting, name, value, p) for setting, name, value in _at_slider_positions(explorer)
-                for p in layout_problems(explorer)]
+                for p in layout_problems(explorer) + lines_under_legends(explorer)]
     assert not problems, problems
 
 
 def test_no_legend_covers_a_line_at_the_defaults_in_any_setting(explorer):
-    # at the sliders' ends a "best" legend can find no free place (04 with p1 = 1 crosses the
-    # load marker; 08 with the torque limits on, a limit line): a known limit, not checked
     covered = {}
     for setting in [{}] + discrete_settings(explorer):
         explorer.set(**{**explorer.defaults, **setting})

@@ -561,3 +561,17 @@ def test_a_pole_on_the_imaginary_axis_is_drawn_as_not_stable():
     red = matplotlib.colors.to_rgba(UNSTABLE_COLOR)
     colors = art.scatter.get_facecolors()
     assert np.allclose(colors[0], red) and not np.allclose(colors[1], red)
+
+
+def test_a_legend_band_keeps_the_data_below_it_and_the_legend_in_it():
+    from ctrlnb.plotting import _LEGEND_BAND, _legend_band
+
+    fig = Figure(figsize=(6, 2))
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [-3.0, 7.0], label="a line across the whole axes")
+    ax.set_ylim(*_legend_band(-3.0, 7.0))
+    top = ax.transLimits.transform((0.0, 7.0))[1]
+    assert top == pytest.approx(1.0 - _LEGEND_BAND)              # the data's top, the band's foot
+    assert ax.transLimits.transform((0.0, -3.0))[1] == pytest.approx(0.0)
+    ax.legend(loc="upper right", fontsize="small")                # the explorers' place for it
+    assert lines_under_legends(fig) == []

@@ -36,6 +36,7 @@ from ..arm import (
 from ..arm.plotting import tracking_layout, update_tracking
 from ..arm.simulation import _check_reference
 from ..errors import ControlInputError
+from ..plotting import _legend_band
 from ..widgets import Choice, Explorer, Slider, Toggle
 
 __all__ = ["ARM", "REFERENCE", "T", "Q0", "DQ0", "LIMIT", "CONTROLLERS", "make_controller",
@@ -133,6 +134,10 @@ def _setup(fig) -> dict:
     # the torque limits of the "saturate" toggle, dotted in each joint's colour (after the
     # legend: no entry); shown only while that joint's torque reaches them
     ax_tau = art["axes"][-1]
+    # the torque legend has the top band of its axes to itself (_update keeps it free of
+    # curves): a torque pinned at its limits runs along both edges, and "best" found no free
+    # place (PID with the limits on, at Kd = 2 or a 100 % payload)
+    ax_tau.get_legend().set_loc("upper right")
     art["limits"] = [(ax_tau.axhline(0.0, color=f"C{j}", linestyle=":", linewidth=1.0,
                                      zorder=1, visible=False), j, sign)
                      for j in range(2) for sign in (1.0, -1.0)]
@@ -142,6 +147,8 @@ def _setup(fig) -> dict:
 def _update(artists: dict, data: dict) -> None:
     result, limit = data["result"], data["limit"]
     update_tracking(artists, result, data["text"], t_end=data["t_end"])
+    ax_tau = artists["axes"][-1]
+    ax_tau.set_ylim(*_legend_band(*ax_tau.get_ylim()))
     for line, j, sign in artists["limits"]:      # the limits do not enter the axis' fit
         reached = data["saturate"] and bool(np.any(sign * result.tau[:, j]
                                                    >= limit[j] * (1.0 - 1e-9)))

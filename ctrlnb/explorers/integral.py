@@ -29,7 +29,14 @@ from ctrlnb.explorers import loop_stability, start_values, verdict_first
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker
-from ..plotting import _legend, eigenvalue_title, response_layout, update_response, value_text
+from ..plotting import (
+    _LEGEND_BAND,
+    _legend_band,
+    eigenvalue_title,
+    response_layout,
+    update_response,
+    value_text,
+)
 from ..simulate import simulate_feedback
 from ..tracking import augment_integrator, steady_state_error
 from ..widgets import Explorer, Slider, Toggle
@@ -242,14 +249,21 @@ def _setup(fig) -> dict:
     other.set_linewidth(1.0)
     art["controls"][1].set_color("0.6")
     art["controls"][1].set_linewidth(1.0)
-    for ax in (art["ax_states"], art["ax_control"]):
-        ax.axvline(T_DISTURBANCE, color="C3", linewidth=0.8, linestyle="--", zorder=0)
-    art["ax_states"].text(T_DISTURBANCE, 1.0, " load d on", color="C3", fontsize="small",
+    # the states' legend has the top band of its axes to itself (_update leaves it free of
+    # curves, and the load marker stops below it): "best" had found no free place at some
+    # slider values (p1 = 1, d = -10), where the curves and the marker at t = 6 s cross the
+    # whole axes
+    top = 1.0 - _LEGEND_BAND
+    art["ax_states"].axvline(T_DISTURBANCE, ymax=top, color="C3", linewidth=0.8,
+                             linestyle="--", zorder=0)
+    art["ax_control"].axvline(T_DISTURBANCE, color="C3", linewidth=0.8, linestyle="--",
+                              zorder=0)
+    art["ax_states"].text(T_DISTURBANCE, top, " load d on", color="C3", fontsize="small",
                           va="top", transform=art["ax_states"].get_xaxis_transform(), zorder=4,
                           bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
-    # one row, placed at each draw off the curves: three rows had no free corner with the
-    # integrator off (x1 at 2 between the grey loop's 4 and the axis), and covered x1
-    legend = _legend(art["ax_states"], "row", fontsize="small")
+    entries = len(art["ax_states"].get_legend_handles_labels()[0])
+    legend = art["ax_states"].legend(loc="upper right", ncol=entries, handlelength=1.5,
+                                     columnspacing=1.0, borderaxespad=0.3, fontsize="small")
     if art["ax_control"].get_legend() is not None:  # grey = other loop, as in the states legend
         art["ax_control"].get_legend().remove()
     art["other_label"] = legend.get_texts()[-1]     # "... (other loop, unstable, off scale)"
@@ -263,7 +277,8 @@ def _setup(fig) -> dict:
 def _update(artists: dict, data: dict) -> None:
     update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"],
                     refs=data["refs"], title=data["title"])
-    artists["ax_states"].set_ylim(*data["ylim"][0])    # the grey loop may run off the axes
+    # the grey loop may run off the axes; the top band is the legend's
+    artists["ax_states"].set_ylim(*_legend_band(*data["ylim"][0]))
     artists["ax_control"].set_ylim(*data["ylim"][1])
     artists["other_label"].set_text(f"$x_1$ (other loop{data['other_note']})")
     artists["text"].set_text(data["text"])
