@@ -256,18 +256,12 @@ def suite_time(repeats: int) -> tuple[list[tuple[str, float, list[float]]], floa
 
 
 def _explorer_factories() -> list[tuple[str, object]]:
-    """(stem, factory) of every registered explorer whose notebook exists and imports."""
+    """(stem, factory) of every registered explorer whose notebook exists. An explorer that
+    does not import fails the benchmark: its row would otherwise be missing from the table
+    without a word (it once was, when a module was edited during a run)."""
     from ctrlnb.explorers import REGISTRY, get
 
-    found = []
-    for stem in REGISTRY:
-        if not (NOTEBOOKS / f"{stem}.ipynb").exists():
-            continue
-        try:
-            found.append((stem, get(stem)))
-        except ImportError:
-            continue
-    return found
+    return [(stem, get(stem)) for stem in REGISTRY if (NOTEBOOKS / f"{stem}.ipynb").exists()]
 
 
 def redraw_rows(quick: bool) -> list[tuple[str, float, float, float, float]]:

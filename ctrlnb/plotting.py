@@ -21,7 +21,14 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from ._calls import explains_bad_calls
-from ._validate import figure_size, holds_text, real_array, refuse_text, whole_number
+from ._validate import (
+    figure_size,
+    finite_scalar,
+    holds_text,
+    real_array,
+    refuse_text,
+    whole_number,
+)
 from .errors import ControlInputError
 
 __all__ = [
@@ -36,6 +43,8 @@ __all__ = [
     "plot_response",
     "short_ticks",
     "value_text",
+    "legend_band",
+    "LEGEND_BAND",
 ]
 
 UNSTABLE_COLOR = "#c62828"
@@ -60,21 +69,52 @@ def _legend(ax, where: str, **kwargs):
     return ax.legend(loc=where, **kwargs)
 
 
-# the top fraction of an axes kept free of curves for its legend (:func:`_legend_band`)
-_LEGEND_BAND = 0.2
+#: The top fraction of an axes that :func:`legend_band` keeps free of curves for the legend.
+LEGEND_BAND = 0.2
 
 
-def _legend_band(lo: float, hi: float, band: float = _LEGEND_BAND) -> tuple[float, float]:
+@explains_bad_calls
+def legend_band(lo: float, hi: float, band: float = LEGEND_BAND) -> tuple[float, float]:
     """y limits that show ``lo`` .. ``hi`` in the lower ``1 - band`` of an axes and leave its
-    top ``band`` free: a legend placed there covers no curve, whatever the curves do (where
-    curves fill the whole axes, "best" finds no free place).
+    top ``band`` free for a legend.
+
+    Where the curves can fill the whole axes at some slider value (a response diverging
+    across it, a torque pinned at both limits), ``loc="best"`` finds no free place and covers
+    a curve; a legend at ``"upper right"`` above these limits covers none, whatever the
+    curves do. A vertical marker across the axes should stop at ``1 - band``
+    (``ax.axvline(t, ymax=1 - band)``).
+
+    Parameters
+    ----------
+    lo, hi : float
+        The y range the curves need (their limits with margins), ``lo <= hi``.
+    band : float, default 0.2
+        The fraction of the axes' height kept free, in (0, 1); one row of small legend
+        entries takes about 0.15 of a 2-inch axes.
+
+    Returns
+    -------
+    tuple of float
+        ``(lo, top)`` for ``ax.set_ylim``.
 
     Examples
     --------
-    >>> from ctrlnb.plotting import _legend_band
-    >>> _legend_band(0.0, 4.0)                 # 0 .. 4 fill the lower 80 % of 0 .. 5
+    >>> from ctrlnb.plotting import legend_band
+    >>> legend_band(0.0, 4.0)                  # 0 .. 4 fill the lower 80 % of 0 .. 5
     (0.0, 5.0)
+    >>> legend_band(-1.0, 1.0, band=0.5)
+    (-1.0, 3.0)
     """
+    lo = finite_scalar(lo, "legend_band: lo (the curves' lowest y)")
+    hi = finite_scalar(hi, "legend_band: hi (the curves' highest y)")
+    band = finite_scalar(band, "legend_band: band (a fraction of the axes' height)")
+    if hi < lo:
+        raise ControlInputError(f"legend_band: hi must be at least lo; got lo={lo:g}, "
+                                f"hi={hi:g}. Pass the limits in order, e.g. "
+                                f"legend_band(*ax.get_ylim()).")
+    if not 0.0 < band < 1.0:
+        raise ControlInputError(f"legend_band: band must be a fraction of the axes' height "
+                                f"between 0 and 1; got {band:g}. Try 0.2.")
     return lo, hi + band / (1.0 - band) * (hi - lo)
 
 

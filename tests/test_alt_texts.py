@@ -81,6 +81,9 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = {p.name[:2]: p for p in sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
              if not p.name.startswith("00-")}
 SKIP_TAG = "nbval-ignore-output"
+# with pytest-xdist's --dist loadgroup (README), every test here runs on one worker, which then
+# executes each notebook once; with plain -n each worker executes the notebooks it needs again
+pytestmark = pytest.mark.xdist_group("alt_texts")
 SETTLING_BAND = 0.02        # 2 % of the largest deviation from the final value
 ABOUT = 0.05                # "about": within 5 %, when rounding does not already match
 JUST_UNDER = 0.10           # "just under X": 0.9 X <= value < X
@@ -945,17 +948,18 @@ def _slotine_li(alt: Alt, run: NotebookRun):
     alt.less("to below {20} N m", tau1[int(np.argmax(tau1 < 20)):].max())
 
 
-def _lyapunov(alt: Alt, ax, lines: dict[str, str]):
-    """Log-scale V(t) lines: "straight" (log V is a line), never rising above the floor."""
+def _lyapunov(alt: Alt, ax, lines: dict[str, str], straight: str, falls: str):
+    """Log-scale V(t) lines: ``straight`` (log V is a line) and ``falls`` (never rising above
+    the floor), the two phrases as the alt words them for one line or for two."""
     floor = ax.get_ylim()[0]
     alt.holds("log scale", ax.get_yscale() == "log", ax.get_yscale())
     for name, label in lines.items():
         t, v = _xy(_line(ax, label))
         shown = v >= floor
         off = _straight(t[shown], v[shown], log=True)
-        alt.holds("straight line", off < 0.02, f"{name}: {off:.1%} of its decades off a line")
+        alt.holds(straight, off < 0.02, f"{name}: {off:.1%} of its decades off a line")
         rises = np.diff(v)[shown[1:]].max()
-        alt.holds("fall", rises <= 0, f"{name} rising by {rises:.2g}")
+        alt.holds(falls, rises <= 0, f"{name} rising by {rises:.2g}")
     return floor
 
 
@@ -963,7 +967,7 @@ def _lyapunov(alt: Alt, ax, lines: dict[str, str]):
 def _lyapunov_slotine_li(alt: Alt, run: NotebookRun):
     ax = _axes(run.figure("fig-slotine-li-lyapunov"), "V(t)")
     t, v = _xy(_line(ax, "Slotine-Li"))
-    floor = _lyapunov(alt, ax, {"V": "Slotine-Li"})
+    floor = _lyapunov(alt, ax, {"V": "Slotine-Li"}, "along a straight line", "falls")
     alt.holds("without ever rising", np.diff(v)[v[1:] >= floor].max() <= 0, "V rising")
     alt.about("starts near {8.4} and", v[0])
     alt.exact("floor of {1e-12}", floor)
@@ -976,7 +980,8 @@ def _two_lyapunov(alt: Alt, run: NotebookRun):
     t, v = _xy(_line(ax, "Slotine-Li $V$"))
     passivity = _line(ax, "passivity")
     v_p = _xy(passivity)[1]
-    floor = _lyapunov(alt, ax, {"V": "Slotine-Li $V$", "V_p": "passivity"})
+    floor = _lyapunov(alt, ax, {"V": "Slotine-Li $V$", "V_p": "passivity"},
+                      "as straight lines", "both fall")
     slope = {name: np.polyfit(t[y >= floor], np.log10(y[y >= floor]), 1)[0]
              for name, y in (("V", v), ("V_p", v_p))}
     alt.holds("two Lyapunov functions", len(ax.get_lines()) == 2, f"{len(ax.get_lines())} lines")

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from ctrlnb.explorers import integral as ex_mod
 from ctrlnb.explorers.integral import T_DISTURBANCE, X_DES, compute, proportional_error
-from ctrlnb.plotting import _legend_band
+from ctrlnb.plotting import legend_band
 from ctrlnb.widgets import sweep
 
 POLE = st.floats(-6.0, -1.5, allow_nan=False)
@@ -107,7 +107,7 @@ def test_a_diverging_grey_loop_does_not_squash_the_selected_one():
     ex = ex_mod.explorer(integrator=False, p3=1.0)
     lo, hi = ex.data["ylim"][0]                                    # below the legend's band
     assert -1.0 < lo < 0.0 and X_DES < hi < X_DES + 1.0           # x1 in [0, 2] and x_des = 4
-    assert ex.artists["ax_states"].get_ylim() == _legend_band(lo, hi)
+    assert ex.artists["ax_states"].get_ylim() == legend_band(lo, hi)
     u = ex.data["u"][:, 0]
     assert ex.artists["ax_control"].get_ylim()[1] < 2 * np.nanmax(u)
     assert np.nanmin(ex.data["refs"][:, 1]) < lo                   # the grey line runs off

@@ -166,7 +166,7 @@ def test_labels_and_legends_stay_clear_at_every_slider_end_in_every_setting(expl
     # at each slider's ends in each setting of its switches, without a list to extend. Legends
     # too: a "best" legend had found no free place at some ends (04 with p1 = 1 covered the
     # load marker, d = -10 the grey loop; 08's PID with the limits on, a limit line), so those
-    # legends now keep a band of their own (plotting._legend_band)
+    # legends now keep a band of their own (plotting.legend_band)
     problems = [(setting, name, value, p) for setting, name, value in _at_slider_positions(explorer)
                 for p in layout_problems(explorer) + lines_under_legends(explorer)]
     assert not problems, problems

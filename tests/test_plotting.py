@@ -16,6 +16,7 @@ from ctrlnb.plotting import (
     eigenvalue_title,
     format_eigenvalue,
     info_box,
+    legend_band,
     plot_poles,
     plot_response,
     rescale,
@@ -564,14 +565,27 @@ def test_a_pole_on_the_imaginary_axis_is_drawn_as_not_stable():
 
 
 def test_a_legend_band_keeps_the_data_below_it_and_the_legend_in_it():
-    from ctrlnb.plotting import _LEGEND_BAND, _legend_band
+    from ctrlnb.plotting import LEGEND_BAND
 
     fig = Figure(figsize=(6, 2))
     ax = fig.add_subplot()
     ax.plot([0, 1], [-3.0, 7.0], label="a line across the whole axes")
-    ax.set_ylim(*_legend_band(-3.0, 7.0))
+    ax.set_ylim(*legend_band(-3.0, 7.0))
     top = ax.transLimits.transform((0.0, 7.0))[1]
-    assert top == pytest.approx(1.0 - _LEGEND_BAND)              # the data's top, the band's foot
+    assert top == pytest.approx(1.0 - LEGEND_BAND)          # the data's top, the band's foot
     assert ax.transLimits.transform((0.0, -3.0))[1] == pytest.approx(0.0)
     ax.legend(loc="upper right", fontsize="small")                # the explorers' place for it
     assert lines_under_legends(fig) == []
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda: legend_band(4.0, 0.0), r"hi must be at least lo; got lo=4, hi=0"),
+    (lambda: legend_band(0.0, 4.0, band=1.0), r"between 0 and 1; got 1\. Try 0\.2"),
+    (lambda: legend_band(0.0, 4.0, band=0.0), r"between 0 and 1; got 0\."),
+    (lambda: legend_band(0.0, np.inf), r"hi \(the curves' highest y\) must be a finite"),
+    (lambda: legend_band("0", 4.0), r"lo \(the curves' lowest y\) must be a number; got the "
+                                    r"text '0'"),
+])
+def test_legend_band_says_what_it_needs(call, message):
+    with pytest.raises(ControlInputError, match=message):
+        call()

@@ -39,3 +39,16 @@ def test_bad_arguments_are_refused(argv, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "unknown variant" in err or "--rounds must be at least 1" in err
+
+
+def test_the_redraw_benchmark_names_an_explorer_that_does_not_import(monkeypatch, tmp_path):
+    # a broken explorer must fail the benchmark, not leave its row out of the table
+    from benchmarks import bench_notebooks
+    from ctrlnb import explorers
+
+    (tmp_path / "broken_explorer_for_bench.py").write_text("import no_such_module_anywhere\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setitem(explorers.REGISTRY, "02-regulator",
+                        "broken_explorer_for_bench:explorer")
+    with pytest.raises(ModuleNotFoundError, match="no_such_module_anywhere"):
+        bench_notebooks._explorer_factories()

@@ -36,7 +36,7 @@ from ..arm import (
 from ..arm.plotting import tracking_layout, update_tracking
 from ..arm.simulation import _check_reference
 from ..errors import ControlInputError
-from ..plotting import _legend_band
+from ..plotting import legend_band
 from ..widgets import Choice, Explorer, Slider, Toggle
 
 __all__ = ["ARM", "REFERENCE", "T", "Q0", "DQ0", "LIMIT", "CONTROLLERS", "make_controller",
@@ -148,7 +148,7 @@ def _update(artists: dict, data: dict) -> None:
     result, limit = data["result"], data["limit"]
     update_tracking(artists, result, data["text"], t_end=data["t_end"])
     ax_tau = artists["axes"][-1]
-    ax_tau.set_ylim(*_legend_band(*ax_tau.get_ylim()))
+    ax_tau.set_ylim(*legend_band(*ax_tau.get_ylim()))
     for line, j, sign in artists["limits"]:      # the limits do not enter the axis' fit
         reached = data["saturate"] and bool(np.any(sign * result.tau[:, j]
                                                    >= limit[j] * (1.0 - 1e-9)))

@@ -30,9 +30,9 @@ from ctrlnb.explorers import loop_stability, start_values, verdict_first
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker
 from ..plotting import (
-    _LEGEND_BAND,
-    _legend_band,
+    LEGEND_BAND,
     eigenvalue_title,
+    legend_band,
     response_layout,
     update_response,
     value_text,
@@ -253,7 +253,7 @@ def _setup(fig) -> dict:
     # curves, and the load marker stops below it): "best" had found no free place at some
     # slider values (p1 = 1, d = -10), where the curves and the marker at t = 6 s cross the
     # whole axes
-    top = 1.0 - _LEGEND_BAND
+    top = 1.0 - LEGEND_BAND
     art["ax_states"].axvline(T_DISTURBANCE, ymax=top, color="C3", linewidth=0.8,
                              linestyle="--", zorder=0)
     art["ax_control"].axvline(T_DISTURBANCE, color="C3", linewidth=0.8, linestyle="--",
@@ -278,7 +278,7 @@ def _update(artists: dict, data: dict) -> None:
     update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"],
                     refs=data["refs"], title=data["title"])
     # the grey loop may run off the axes; the top band is the legend's
-    artists["ax_states"].set_ylim(*_legend_band(*data["ylim"][0]))
+    artists["ax_states"].set_ylim(*legend_band(*data["ylim"][0]))
     artists["ax_control"].set_ylim(*data["ylim"][1])
     artists["other_label"].set_text(f"$x_1$ (other loop{data['other_note']})")
     artists["text"].set_text(data["text"])
