@@ -87,7 +87,7 @@ def legend_band(lo: float, hi: float, band: float = LEGEND_BAND) -> tuple[float,
     Parameters
     ----------
     lo, hi : float
-        The y range the curves need (their limits with margins), ``lo <= hi``.
+        The y range the curves need (their limits with margins), ``lo < hi``.
     band : float, default 0.2
         The fraction of the axes' height kept free, in (0, 1); one row of small legend
         entries takes about 0.15 of a 2-inch axes.
@@ -108,10 +108,10 @@ def legend_band(lo: float, hi: float, band: float = LEGEND_BAND) -> tuple[float,
     lo = finite_scalar(lo, "legend_band: lo (the curves' lowest y)")
     hi = finite_scalar(hi, "legend_band: hi (the curves' highest y)")
     band = finite_scalar(band, "legend_band: band (a fraction of the axes' height)")
-    if hi < lo:
-        raise ControlInputError(f"legend_band: hi must be at least lo; got lo={lo:g}, "
-                                f"hi={hi:g}. Pass the limits in order, e.g. "
-                                f"legend_band(*ax.get_ylim()).")
+    if not hi > lo:
+        raise ControlInputError(f"legend_band: hi must be above lo; got lo={lo:g}, hi={hi:g}. "
+                                f"Pass the limits in order, e.g. legend_band(*ax.get_ylim()), "
+                                f"and widen a flat range first (a band of nothing is nothing).")
     if not 0.0 < band < 1.0:
         raise ControlInputError(f"legend_band: band must be a fraction of the axes' height "
                                 f"between 0 and 1; got {band:g}. Try 0.2.")

@@ -579,7 +579,8 @@ def test_a_legend_band_keeps_the_data_below_it_and_the_legend_in_it():
 
 
 @pytest.mark.parametrize(("call", "message"), [
-    (lambda: legend_band(4.0, 0.0), r"hi must be at least lo; got lo=4, hi=0"),
+    (lambda: legend_band(4.0, 0.0), r"hi must be above lo; got lo=4, hi=0"),
+    (lambda: legend_band(2.0, 2.0), r"hi must be above lo; got lo=2, hi=2\. .*widen a flat"),
     (lambda: legend_band(0.0, 4.0, band=1.0), r"between 0 and 1; got 1\. Try 0\.2"),
     (lambda: legend_band(0.0, 4.0, band=0.0), r"between 0 and 1; got 0\."),
     (lambda: legend_band(0.0, np.inf), r"hi \(the curves' highest y\) must be a finite"),

@@ -131,13 +131,13 @@ def compute(controller: str, Kp: float, Kd: float, Ki: float, Lambda: float, pay
 
 def _setup(fig) -> dict:
     art = tracking_layout(fig, angles=False)
-    # the torque limits of the "saturate" toggle, dotted in each joint's colour (after the
-    # legend: no entry); shown only while that joint's torque reaches them
     ax_tau = art["axes"][-1]
     # the torque legend has the top band of its axes to itself (_update keeps it free of
     # curves): a torque pinned at its limits runs along both edges, and "best" found no free
     # place (PID with the limits on, at Kd = 2 or a 100 % payload)
     ax_tau.get_legend().set_loc("upper right")
+    # the torque limits of the "saturate" toggle, dotted in each joint's colour (after the
+    # legend: no entry); shown only while that joint's torque reaches them
     art["limits"] = [(ax_tau.axhline(0.0, color=f"C{j}", linestyle=":", linewidth=1.0,
                                      zorder=1, visible=False), j, sign)
                      for j in range(2) for sign in (1.0, -1.0)]
