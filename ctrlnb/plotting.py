@@ -58,14 +58,15 @@ def _legend(ax, where: str, **kwargs):
     """Draw ``ax``'s legend at ``where``: a matplotlib location, ``"outside"`` (right of the
     axes, level with its top, for curves that fill the whole axes, like a sinusoid) or
     ``"row"`` (every entry side by side in one row, placed off the curves at each draw: a thin
-    strip is free where three rows found no corner, as in 01's carts and 04's two loops)."""
+    strip is free where three rows found no corner, as in 01's carts) or ``"band"`` (that row at
+    the upper right, in the band :func:`legend_band` keeps free: 03's and 04's explorers)."""
     if where == "outside":
         return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                          **kwargs)
-    if where == "row":
+    if where in ("row", "band"):
         entries = len(ax.get_legend_handles_labels()[0])
-        return ax.legend(loc="best", ncol=max(entries, 1), handlelength=1.5, columnspacing=1.0,
-                         borderaxespad=0.3, **kwargs)
+        return ax.legend(loc="best" if where == "row" else "upper right", ncol=max(entries, 1),
+                         handlelength=1.5, columnspacing=1.0, borderaxespad=0.3, **kwargs)
     return ax.legend(loc=where, **kwargs)
 
 

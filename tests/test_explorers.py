@@ -10,6 +10,7 @@ import importlib.util
 import re
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 from ctrlnb.explorers import REGISTRY, get
@@ -170,6 +171,31 @@ def test_labels_and_legends_stay_clear_at_every_slider_end_in_every_setting(expl
     problems = [(setting, name, value, p) for setting, name, value in _at_slider_positions(explorer)
                 for p in layout_problems(explorer) + lines_under_legends(explorer)]
     assert not problems, problems
+
+
+def test_labels_and_legends_stay_clear_with_every_slider_moved_at_once(explorer):
+    # students move several sliders: a few seeded positions inside every slider's range at
+    # once, in every setting (a scan of 25 such positions per setting found 03's "best" legend
+    # over x_des at p1 = -1, p2 = -4.4, x_des = 1.4; it now keeps a band of its own)
+    from ctrlnb.widgets import Slider
+
+    rng = np.random.default_rng(560)
+    sliders = [c for c in explorer.controls if isinstance(c, Slider)]
+    problems = []
+    for setting in [{}] + discrete_settings(explorer):
+        for _ in range(3):
+            values = {c.name: float(rng.uniform(c.min, c.max)) for c in sliders}
+            explorer.set(**{**explorer.defaults, **setting, **values})
+            problems += [(setting, values, p) for p in
+                         layout_problems(explorer) + lines_under_legends(explorer)]
+    explorer.set(**explorer.defaults)
+    assert not problems, problems
+
+
+def test_the_set_point_legend_that_best_could_not_place_is_clear():
+    ex = get("03-set-point-error")()
+    ex.set(p1=-1.0, p2=-4.4, x_des=1.4)
+    assert lines_under_legends(ex) == []
 
 
 def test_no_legend_covers_a_line_at_the_defaults_in_any_setting(explorer):

@@ -31,6 +31,7 @@ from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker
 from ..plotting import (
     LEGEND_BAND,
+    _legend,
     eigenvalue_title,
     legend_band,
     response_layout,
@@ -261,9 +262,7 @@ def _setup(fig) -> dict:
     art["ax_states"].text(T_DISTURBANCE, top, " load d on", color="C3", fontsize="small",
                           va="top", transform=art["ax_states"].get_xaxis_transform(), zorder=4,
                           bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
-    entries = len(art["ax_states"].get_legend_handles_labels()[0])
-    legend = art["ax_states"].legend(loc="upper right", ncol=entries, handlelength=1.5,
-                                     columnspacing=1.0, borderaxespad=0.3, fontsize="small")
+    legend = _legend(art["ax_states"], "band", fontsize="small")
     if art["ax_control"].get_legend() is not None:  # grey = other loop, as in the states legend
         art["ax_control"].get_legend().remove()
     art["other_label"] = legend.get_texts()[-1]     # "... (other loop, unstable, off scale)"

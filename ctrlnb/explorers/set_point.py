@@ -26,7 +26,14 @@ from ctrlnb.explorers import start_values
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker
-from ..plotting import eigenvalue_title, response_layout, update_response, value_text
+from ..plotting import (
+    _legend,
+    eigenvalue_title,
+    legend_band,
+    response_layout,
+    update_response,
+    value_text,
+)
 from ..simulate import simulate_feedback
 from ..tracking import steady_state_error
 from ..widgets import Explorer, Slider
@@ -97,9 +104,10 @@ def _setup(fig) -> dict:
     art["references"][0].set_linestyle(":")
     art["references"][0].set_color("k")
     art["references"][1].set_color("C3")
-    # placed at each draw, off the curves: x1, x_des and x_des + e_ss meet at the lower right
-    # for x_des > 0, at the upper right for x_des < 0, anywhere for an unstable loop
-    art["ax_states"].legend(loc="best", fontsize="small")
+    # one row in the top band of the axes, which _update keeps free of curves: x1, x_des and
+    # x_des + e_ss can leave no free corner for "best" (p1 = -1, p2 = -4.4, x_des = 1.4: x1
+    # and the formula's line low across the axes, x_des along the top)
+    _legend(art["ax_states"], "band", fontsize="small")
     # the numbers above the control panel, clear of the curves (as notebooks 06 and 08); the
     # x10^k of a diverging u goes right, or it would lift them into the states panel
     art["text"] = art["ax_control"].set_title("", loc="left", fontsize="small")
@@ -110,6 +118,8 @@ def _setup(fig) -> dict:
 def _update(artists: dict, data: dict) -> None:
     update_response(artists, data["t"], data["x"], data["u"], poles=data["poles"],
                     refs=data["refs"], title=data["title"])
+    ax = artists["ax_states"]                          # fitted to the curves: add the band
+    ax.set_ylim(*legend_band(*ax.get_ylim()), auto=True)
     artists["text"].set_text(data["text"])
 
 
