@@ -1,0 +1,25 @@
+"""Fixtures shared by the test modules that run the notebooks in-process."""
+
+from __future__ import annotations
+
+import pytest
+from notebook_claims import NOTEBOOKS, NotebookRun, execute
+
+
+@pytest.fixture(scope="session")
+def notebook():
+    """``notebook("02")``: notebook 02 executed in-process (:func:`notebook_claims.execute`),
+    once per session, on first use; shared by the alt and the Markdown checks."""
+    runs: dict[str, NotebookRun | BaseException] = {}
+
+    def get(prefix: str) -> NotebookRun:
+        if prefix not in runs:
+            try:
+                runs[prefix] = execute(NOTEBOOKS[prefix])
+            except Exception as err:     # remembered: one failure per notebook, not per check
+                runs[prefix] = err
+        if isinstance(runs[prefix], BaseException):
+            pytest.fail(f"{NOTEBOOKS[prefix].name} failed to run: {runs[prefix]}")
+        return runs[prefix]
+
+    return get

@@ -1,0 +1,350 @@
+"""The notebooks run in-process, and the claims a test makes about the numbers in their text.
+
+Shared by ``tests/test_alt_texts.py`` (the figures' text alternatives, checked against the
+plotted lines) and ``tests/test_markdown_numbers.py`` (the numbers the Markdown cells state,
+checked against what the notebook computes). Both describe their rules in their module Notes;
+the notebook fixture that runs each notebook once per session is in ``tests/conftest.py``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+import matplotlib
+import matplotlib.pyplot as plt
+import nbformat
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Every numbered notebook but the index (00), by its two-digit prefix: next term's 09 too.
+NOTEBOOKS = {p.name[:2]: p for p in sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+             if not p.name.startswith("00-")}
+SKIP_TAG = "nbval-ignore-output"
+ABOUT = 0.05                # "about": within 5 %, when rounding does not already match
+JUST_UNDER = 0.10           # "just under X": 0.9 X <= value < X
+ZERO = 1e-3                 # a stated plain 0: |value| <= 1e-3 (the smallest plotted range is 0.2)
+DESIGN = 1e-6               # a placed pole or a gain: equal to 1e-6, relative
+WITHIN_LOW = 0.75           # "within about T": at least 3/4 T
+
+NUMBER = re.compile(r"(?<![\w.^/)\-])-?\d+(?:\.\d+)?(?:/\d+)?(?:e-?\d+)?")
+_MAGIC = re.compile(r"^%matplotlib\b.*$", re.M)
+
+
+def alt_cells(nb) -> dict[str, str]:
+    """The alt of every code cell that has one, by cell id (``fig-...``)."""
+    return {cell.id: cell.metadata["ctrlnb"]["alt"] for cell in nb.cells
+            if cell.cell_type == "code" and cell.metadata.get("ctrlnb", {}).get("alt")}
+
+
+# --------------------------------------------------------------------------- the claims
+
+
+def _value(text: str) -> float:
+    if "/" in text:
+        num, den = text.split("/")
+        return float(num) / float(den)
+    return float(text)
+
+
+def _half_unit(text: str) -> float:
+    """Half a unit of the last digit written: "41.7" -> 0.05, "12" -> 0.5, "1e-12" -> 5e-13;
+    0 for a fraction ("1/2" is exact); :data:`ZERO` for a plain 0."""
+    if "/" in text:
+        return 0.0
+    if text.lstrip("-") == "0":
+        return ZERO
+    mantissa, _, exponent = text.lstrip("-").partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return 0.5 * 10.0 ** (int(exponent or 0) - decimals)
+
+
+class Claims:
+    """One text (a figure's alt, a Markdown cell) and the claims a check makes about it.
+
+    ``noun`` names the text in messages ("alt", "Markdown"), ``source`` what its numbers are
+    measured on ("the figure", "the notebook"). ``prose`` is the set of positions of the
+    numbers that :meth:`verify` requires a claim for (default: every number of the text).
+
+    Failed claims are collected, so that :meth:`verify` reports all of them at once.
+    """
+
+    def __init__(self, key: str, text: str, *, noun: str = "alt", source: str = "the figure",
+                 prose: set[int] | None = None):
+        self.key, self.text, self.noun, self.source = key, text, noun, source
+        self.tokens = {m.start(): m.group() for m in NUMBER.finditer(text)}
+        self.required = set(self.tokens) if prose is None else set(prose) & set(self.tokens)
+        self.checked: set[int] = set()
+        self.failures: list[str] = []
+        self.log: list[tuple[str, str, float, str, bool]] = []     # for reports
+
+    # ---------------------------------------------------------------- the phrase
+    def _stated(self, phrase: str) -> tuple[str, list[str]] | None:
+        """The phrase as the text says it and its numbers as written there.
+
+        A phrase has one number in braces, or several ("K = [{24}, {23}, {7}]"). If the text says
+        the phrase with other numbers, that is a failure (the check is out of date), but the
+        text's numbers are still returned, so that the failure message also tells whether the
+        new numbers match what is measured.
+        """
+        pieces = re.split(r"\{([^{}]*)\}", phrase)
+        texts, expected = pieces[0::2], pieces[1::2]
+        if not expected or any("{" in t or "}" in t for t in texts):
+            raise ValueError(f"a claim needs a number in braces: {phrase!r}")
+        for number in expected:
+            if not NUMBER.fullmatch(number):
+                raise ValueError(f"{{{number}}} in {phrase!r} is not a number")
+        pattern = "".join(re.escape(t) + (f"({NUMBER.pattern})" if k < len(expected) else "")
+                          for k, t in enumerate(texts))
+        plain = "".join(t + (expected[k] if k < len(expected) else "")
+                        for k, t in enumerate(texts))
+        found = [m for m in re.finditer(pattern, self.text)
+                 if all(self.tokens.get(m.start(g)) == m[g] for g in range(1, len(expected) + 1))]
+        if len(found) != 1:
+            said = "says it more than once" if found else "no longer says it"
+            self.failures.append(f"{plain!r}: the {self.noun} {said}; update the check. "
+                                 f"{self.noun.capitalize()}: {self.text!r}")
+            return None
+        written = [found[0][g] for g in range(1, len(expected) + 1)]
+        said = found[0][0]
+        if written != expected:
+            self.failures.append(f"{said!r}: the {self.noun} now says {', '.join(written)} "
+                                 f"where its check says {', '.join(expected)}; update the check")
+        self.checked.update(found[0].start(g) for g in range(1, len(expected) + 1))
+        return said, written
+
+    def _claim(self, phrase: str, values: tuple, named: dict, rule: str,
+               ok: Callable[[float, float, float], bool]):
+        """Check every measured value against the number the phrase states. ``values`` are
+        numbers or arrays; ``named`` the same with a name the failure message gives them. A
+        phrase with several numbers takes one value per number, in order (one array or as
+        many scalars)."""
+        stated = self._stated(phrase)
+        if stated is None:
+            return
+        plain, written = stated
+        if len(written) == 1:
+            pairs = [(written[0], float(m), name)
+                     for name, value in [("", v) for v in values]
+                     + [(f" ({k})", v) for k, v in named.items()]
+                     for m in np.ravel(np.asarray(value, dtype=float))]
+        else:
+            measured = np.ravel(np.asarray(values, dtype=float))
+            if named or measured.size != len(written):
+                raise ValueError(f"{phrase!r} states {len(written)} numbers: give one value "
+                                 f"for each, in order; got {measured.size}"
+                                 f"{' and named ones' if named else ''}")
+            pairs = [(w, float(m), f" (number {k + 1})")
+                     for k, (w, m) in enumerate(zip(written, measured, strict=True))]
+        for number, measured, name in pairs:
+            passed = bool(ok(measured, _value(number), _half_unit(number)))
+            self.log.append((plain, number, measured, rule, passed))
+            if not passed:
+                self.failures.append(f"{plain!r} states {number}, {self.source} shows "
+                                     f"{measured:.6g}{name} (rule: {rule})")
+
+    # ---------------------------------------------------------------- the rules
+    def exact(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named, "rounds to it at its last digit", _rounds)
+
+    def about(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named, f"rounds to it or within {ABOUT:.0%}", _about)
+
+    def just_under(self, phrase: str, *values, log: bool = False, **named):
+        rule = ("less than a tenth of a decade below it" if log
+                else f"below it by less than {JUST_UNDER:.0%}")
+        floor = 10 ** -0.1 if log else 1 - JUST_UNDER
+        self._claim(phrase, values, named, rule, lambda m, x, h: x * floor <= m < x)
+
+    def within(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named,
+                    f"at most it or about it, and at least {WITHIN_LOW:g} of it",
+                    lambda m, x, h: WITHIN_LOW * x <= m and (m <= x or _about(m, x, h)))
+
+    def design(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named, f"equal to it within {DESIGN:g}, relative",
+                    lambda m, x, h: abs(m - x) <= DESIGN * max(abs(x), 1.0))
+
+    def below_about(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named, "below it or about it",
+                    lambda m, x, h: m < x or _about(m, x, h))
+
+    def less(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named, "strictly less", lambda m, x, h: m < x)
+
+    def greater(self, phrase: str, *values, **named):
+        self._claim(phrase, values, named, "strictly greater", lambda m, x, h: m > x)
+
+    def given(self, phrase: str) -> float:
+        """A number the text states as its own criterion; the check uses the returned value."""
+        stated = self._stated(phrase)
+        if stated is not None and len(stated[1]) != 1:
+            raise ValueError(f"given takes one number in braces: {phrase!r}")
+        return np.nan if stated is None else _value(stated[1][0])
+
+    def holds(self, phrase: str, condition: bool, shown: str):
+        # the phrase as whole words: "rises" is not found in "arises"
+        if not re.search(rf"(?<!\w){re.escape(phrase)}(?!\w)", self.text):
+            self.failures.append(f"{phrase!r}: the {self.noun} no longer says it; update the "
+                                 f"check. {self.noun.capitalize()}: {self.text!r}")
+        elif not condition:
+            self.failures.append(f"{phrase!r} does not hold: {self.source} shows {shown}")
+
+    def verify(self):
+        """Fail with every claim that did not hold and every number no claim checked."""
+        unchecked = [f"{self.tokens[i]!r} in {self.text[max(i - 20, 0):i + 12]!r}"
+                     for i in sorted(self.required - self.checked)]
+        if unchecked:
+            self.failures.append(f"numbers no claim checks: {'; '.join(unchecked)}")
+        if self.failures:
+            pytest.fail(f"{self.noun} of {self.key}:\n  " + "\n  ".join(self.failures),
+                        pytrace=False)
+
+
+def _rounds(measured: float, stated: float, half: float) -> bool:
+    return abs(measured - stated) <= half * (1 + 1e-9)
+
+
+def _about(measured: float, stated: float, half: float) -> bool:
+    return _rounds(measured, stated, half) or abs(measured - stated) <= ABOUT * abs(stated)
+
+
+# --------------------------------------------------------------------------- the notebooks
+
+
+class NotebookRun:
+    """One executed notebook: the figures each code cell drew and the namespace after it, by
+    cell id, and its alts and Markdown cells."""
+
+    def __init__(self, path: Path, nb):
+        self.path = path
+        self.alts = alt_cells(nb)
+        self.markdown = {cell.id: cell.source for cell in nb.cells
+                         if cell.cell_type == "markdown"}
+        self.order = [(cell.cell_type, cell.id) for cell in nb.cells]
+        self.figures: dict[str, list] = {}
+        self.namespaces: dict[str, dict] = {}
+
+    def figure(self, cell: str):
+        figures = self.figures.get(cell, [])
+        assert len(figures) == 1, (f"{self.path.name}, cell {cell}: expected one figure, the "
+                                   f"cell drew {len(figures)}")
+        return figures[0]
+
+    def namespace_under(self, markdown: str) -> dict:
+        """The notebook's variables once the code under a Markdown cell has run: after the last
+        code cell executed before the next Markdown cell (or before this one, if no code cell
+        follows it). A shallow copy: a name bound again later keeps its value here."""
+        at = self.order.index(("markdown", markdown))
+        ran = [cell_id for _, cell_id in self.order if cell_id in self.namespaces]
+        under = []
+        for kind, cell_id in self.order[at + 1:]:
+            if kind == "markdown":
+                break
+            if cell_id in self.namespaces:
+                under.append(cell_id)
+        before = [cell_id for _, cell_id in self.order[:at] if cell_id in self.namespaces]
+        last = (under or before or [None])[-1]
+        assert last is not None, f"{self.path.name}: no code ran ({len(ran)} cells)"
+        return self.namespaces[last]
+
+
+def _python(source: str) -> str:
+    """A cell's source as plain Python: ``%matplotlib inline`` is dropped (Agg is in use)."""
+    source = _MAGIC.sub("", source)
+    assert not re.search(r"^\s*[%!]", source, re.M), f"IPython syntax left in:\n{source}"
+    return source
+
+
+@contextlib.contextmanager
+def _sandbox(folder: Path):
+    """What the notebook changes (cwd, sys.path, rcParams, print options, warnings) is undone
+    after. As in a kernel, the notebook's folder is the working directory and importable."""
+    with contextlib.ExitStack() as stack:
+        mp = stack.enter_context(pytest.MonkeyPatch.context())
+        mp.chdir(folder)
+        mp.syspath_prepend(str(folder))
+        mp.setattr(plt, "show", lambda *args, **kwargs: None)
+        stack.enter_context(matplotlib.rc_context())
+        stack.enter_context(np.printoptions())
+        stack.enter_context(warnings.catch_warnings())
+        stack.enter_context(contextlib.redirect_stdout(io.StringIO()))
+        yield
+
+
+def execute(path: Path) -> NotebookRun:
+    """Run a notebook's code cells in one namespace and keep the figures of each cell."""
+    nb = nbformat.read(path, as_version=4)
+    run = NotebookRun(path, nb)
+    namespace = {"__name__": "__main__", "display": lambda *args, **kwargs: None}
+    with _sandbox(path.parent):
+        for cell in nb.cells:
+            if cell.cell_type != "code":
+                continue
+            if SKIP_TAG in cell.metadata.get("tags", []):
+                assert "alt" not in cell.metadata.get("ctrlnb", {}), (path.name, cell.id)
+                continue
+            before = set(plt.get_fignums())
+            try:
+                exec(compile(_python(cell.source), f"{path.name}, cell {cell.id}", "exec"),
+                     namespace)
+            except Exception as err:
+                raise RuntimeError(f"{path.name}, cell {cell.id}: {err!r}") from err
+            new = [plt.figure(n) for n in plt.get_fignums() if n not in before]
+            run.figures[cell.id] = new
+            run.namespaces[cell.id] = dict(namespace)
+            for fig in new:
+                plt.close(fig)
+    return run
+
+
+# --------------------------------------------------------------------------- Markdown
+
+#: What a number in a Markdown cell can be when it is not a result of the notebook's code.
+STATED_KINDS = {
+    "notes": "the lecture notes' own number, quoted (as in an erratum), or where in the notes",
+    "course": "the course's structure: a notebook, section, erratum or step number",
+    "suggestion": "a value the reader is invited to try (a slider setting, a change to make)",
+    "convention": "a threshold or definition the text sets (a 2 % band, a tolerance)",
+}
+_NOT_PROSE = re.compile(
+    r"\$\$.*?\$\$"            # display math
+    r"|(?<!\\)\$.+?(?<!\\)\$"  # inline math
+    r"|```.*?```"             # code blocks
+    r"|`[^`]*`"               # code spans
+    r"|\]\([^)]*\)"           # link targets
+    r"|<[^>]*>",              # HTML tags
+    re.S)
+
+
+def prose_positions(text: str) -> set[int]:
+    """Where the numbers of a Markdown text's prose start: outside TeX math, code, link
+    targets and HTML tags (numbers there are the derivations', which sympy cells check)."""
+    hidden = [m.span() for m in _NOT_PROSE.finditer(text)]
+    return {m.start() for m in NUMBER.finditer(text)
+            if not any(a <= m.start() < b for a, b in hidden)}
+
+
+class Markdown(Claims):
+    """The claims a check makes about one Markdown cell. Every number of its prose needs a
+    claim (:func:`prose_positions`); a number in its math may have one."""
+
+    def __init__(self, key: str, text: str):
+        super().__init__(key, text, noun="Markdown", source="the notebook",
+                         prose=prose_positions(text))
+        self.stated: list[tuple[str, str]] = []
+
+    def states(self, phrase: str, kind: str):
+        """A number (or several) that is not a result of the notebook's code: ``kind`` is one
+        of :data:`STATED_KINDS`. Nothing is measured; the phrase must still be in the text."""
+        if kind not in STATED_KINDS:
+            raise ValueError(f"kind must be one of {sorted(STATED_KINDS)}; got {kind!r}")
+        if self._stated(phrase) is not None:
+            self.stated.append((phrase, kind))
