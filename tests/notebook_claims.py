@@ -44,6 +44,21 @@ def alt_cells(nb) -> dict[str, str]:
             if cell.cell_type == "code" and cell.metadata.get("ctrlnb", {}).get("alt")}
 
 
+def check_registry() -> tuple[dict[str, Callable], Callable]:
+    """A dict of checks by key, and the decorator ``@check(key)`` that adds one (once per key:
+    two checks for one alt or cell would leave one of them unused)."""
+    checks: dict[str, Callable] = {}
+
+    def check(key: str):
+        def register(func):
+            assert key not in checks, f"two checks for {key}"
+            checks[key] = func
+            return func
+        return register
+
+    return checks, check
+
+
 # --------------------------------------------------------------------------- the claims
 
 
@@ -89,18 +104,31 @@ class Claims:
     def _stated(self, phrase: str) -> tuple[str, list[str]] | None:
         """The phrase as the text says it and its numbers as written there.
 
-        A phrase has one number in braces, or several ("K = [{24}, {23}, {7}]"). If the text says
-        the phrase with other numbers, that is a failure (the check is out of date), but the
-        text's numbers are still returned, so that the failure message also tells whether the
-        new numbers match what is measured.
+        A phrase has one number in braces, or several ("K = [{24}, {23}, {7}]"); a literal brace
+        is doubled, as in ``str.format`` (r"x_{{des}} = {4}" is the TeX "x_{des} = 4"). If the
+        text says the phrase with other numbers, that is a failure (the check is out of date),
+        but the text's numbers are still returned, so that the failure message also tells
+        whether the new numbers match what is measured.
         """
-        pieces = re.split(r"\{([^{}]*)\}", phrase)
-        texts, expected = pieces[0::2], pieces[1::2]
-        if not expected or any("{" in t or "}" in t for t in texts):
+        texts, expected, current = [], [], []
+        for piece in re.findall(r"\{\{|\}\}|\{[^{}]*\}|[^{}]+|[{}]", phrase):
+            if piece in ("{{", "}}"):          # a literal brace, as in str.format: TeX's {}
+                current.append(piece[0])
+            elif piece.startswith("{") and len(piece) > 1:
+                texts.append("".join(current))
+                expected.append(piece[1:-1])
+                current = []
+            elif piece in ("{", "}"):
+                raise ValueError(f"a lone brace in {phrase!r}: write a literal one as {{{{ or }}}}")
+            else:
+                current.append(piece)
+        texts.append("".join(current))
+        if not expected:
             raise ValueError(f"a claim needs a number in braces: {phrase!r}")
         for number in expected:
             if not NUMBER.fullmatch(number):
-                raise ValueError(f"{{{number}}} in {phrase!r} is not a number")
+                raise ValueError(f"{{{number}}} in {phrase!r} is not a number (a literal brace "
+                                 "is doubled: x_{{des}})")
         pattern = "".join(re.escape(t) + (f"({NUMBER.pattern})" if k < len(expected) else "")
                           for k, t in enumerate(texts))
         plain = "".join(t + (expected[k] if k < len(expected) else "")
@@ -238,7 +266,7 @@ class NotebookRun:
                                    f"cell drew {len(figures)}")
         return figures[0]
 
-    def namespace_under(self, markdown: str) -> dict:
+    def namespace_under(self, markdown: str) -> Namespace:
         """The notebook's variables once the code under a Markdown cell has run: after the last
         code cell executed before the next Markdown cell (or before this one, if no code cell
         follows it). A shallow copy: a name bound again later keeps its value here."""
@@ -253,7 +281,26 @@ class NotebookRun:
         before = [cell_id for _, cell_id in self.order[:at] if cell_id in self.namespaces]
         last = (under or before or [None])[-1]
         assert last is not None, f"{self.path.name}: no code ran ({len(ran)} cells)"
-        return self.namespaces[last]
+        return Namespace(self, last)
+
+    def namespace_after(self, cell: str) -> Namespace:
+        """The notebook's variables right after the code cell ``cell`` ran."""
+        assert cell in self.namespaces, (f"{self.path.name}: no code cell {cell!r} ran (the "
+                                         f"skipped explorers keep no namespace)")
+        return Namespace(self, cell)
+
+
+class Namespace(dict):
+    """A notebook's variables after one of its code cells (a shallow copy), which can also
+    give the variables after another: ``ns.after("03-06")["xd"]``, for a sentence about a
+    result computed further down (a header, a summary)."""
+
+    def __init__(self, run: NotebookRun, cell: str):
+        super().__init__(run.namespaces[cell])
+        self.run, self.cell = run, cell
+
+    def after(self, cell: str) -> Namespace:
+        return self.run.namespace_after(cell)
 
 
 def _python(source: str) -> str:
@@ -314,31 +361,34 @@ STATED_KINDS = {
     "suggestion": "a value the reader is invited to try (a slider setting, a change to make)",
     "convention": "a threshold or definition the text sets (a 2 % band, a tolerance)",
 }
-_NOT_PROSE = re.compile(
-    r"\$\$.*?\$\$"            # display math
-    r"|(?<!\\)\$.+?(?<!\\)\$"  # inline math
-    r"|```.*?```"             # code blocks
-    r"|`[^`]*`"               # code spans
-    r"|\]\([^)]*\)"           # link targets
-    r"|<[^>]*>",              # HTML tags
-    re.S)
+_NOT_CLAIMED = re.compile(
+    r"(?s:`{3}.*?`{3})|`[^`]*`"                  # code blocks and spans
+    r"|\]\([^)]*\)|</?[A-Za-z][^<>\n]*>"         # link targets, HTML tags (not "|z| < 1 ... >")
+    r"|[_^](?:\{[^{}]*\}|\\?\w)"                 # sub- and superscripts: x_{1,ss}, (A-BK)^{-1}
+    r"|^.*(?:Previous:|Next:).*$"                # the navigation line
+    r"|^# .*$|^\*MEC 560\b.*$"                   # the header: title and lecture section
+    r"|^[ \t>]*\d+\.(?=\s)|^#+ \d+(?:\.\d+)*"    # list markers, heading numbers
+    r"|\bErratum \d+(?:\.\d+)*",                 # erratum labels
+    re.M)
 
 
-def prose_positions(text: str) -> set[int]:
-    """Where the numbers of a Markdown text's prose start: outside TeX math, code, link
-    targets and HTML tags (numbers there are the derivations', which sympy cells check)."""
-    hidden = [m.span() for m in _NOT_PROSE.finditer(text)]
+def required_positions(text: str) -> set[int]:
+    """Where the numbers of a Markdown text that a check must claim start: every number, in
+    the prose and in TeX math, but not in code, link targets, HTML tags, sub- and superscripts
+    (notation: $x_1$, $(A-BK)^{-1}$), the header and navigation lines, list markers, heading
+    numbers and erratum labels (the course's structure)."""
+    hidden = [m.span() for m in _NOT_CLAIMED.finditer(text)]
     return {m.start() for m in NUMBER.finditer(text)
             if not any(a <= m.start() < b for a, b in hidden)}
 
 
 class Markdown(Claims):
-    """The claims a check makes about one Markdown cell. Every number of its prose needs a
-    claim (:func:`prose_positions`); a number in its math may have one."""
+    """The claims a check makes about one Markdown cell. Every number :func:`required_positions`
+    finds needs a claim; any other number of the cell may have one."""
 
     def __init__(self, key: str, text: str):
         super().__init__(key, text, noun="Markdown", source="the notebook",
-                         prose=prose_positions(text))
+                         prose=required_positions(text))
         self.stated: list[tuple[str, str]] = []
 
     def states(self, phrase: str, kind: str):

@@ -11,7 +11,9 @@ With the figures drawn, it also checks that no legend hides part of a plotted li
 Notes
 -----
 Running the notebooks
-    Each notebook is executed once per session, in-process: its code cells in order, in one
+    (``tests/notebook_claims.py``, with the claims below; shared with the Markdown number checks
+    of ``tests/test_markdown_numbers.py``.) Each notebook is executed once per session,
+    in-process (the fixture ``notebook``, ``tests/conftest.py``): its code cells in order, in one
     namespace, with the working directory in ``notebooks/``, the Agg backend, ``plt.show`` a
     no-op, ``display`` and printing discarded, and rcParams, numpy's print options and the
     warning filters restored afterwards. Cells tagged ``nbval-ignore-output`` (the slider
@@ -60,12 +62,11 @@ from __future__ import annotations
 
 import re
 import sys
-from collections.abc import Callable
 
 import nbformat
 import numpy as np
 import pytest
-from notebook_claims import NOTEBOOKS, ROOT, NotebookRun, alt_cells, execute
+from notebook_claims import NOTEBOOKS, ROOT, NotebookRun, alt_cells, check_registry, execute
 from notebook_claims import Claims as Alt
 
 from ctrlnb.widgets import lines_under_legends
@@ -226,16 +227,8 @@ def _title_poles(ax) -> list[float]:
 
 # --------------------------------------------------------------------------- the checks
 
-CHECKS: dict[str, Callable[[Alt, NotebookRun], None]] = {}
-
-
-def check(key: str):
-    """Register the check of the alt ``key`` ("02-fig-regulator"), once."""
-    def register(func):
-        assert key not in CHECKS, f"two checks for {key}"
-        CHECKS[key] = func
-        return func
-    return register
+#: The check of each alt, ``(alt, run) -> None``, registered with ``@check("02-fig-regulator")``.
+CHECKS, check = check_registry()
 
 
 @check("01-fig-minimum-energy")

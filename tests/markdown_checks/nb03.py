@@ -1,0 +1,295 @@
+"""The numbers in the Markdown of ``notebooks/03-set-point-error.ipynb``, checked against what the
+notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+
+import ctrlnb
+from ctrlnb import examples
+from ctrlnb.explorers import set_point
+from markdown_checks import check
+
+#: The factors c of the table under "Larger gains shrink the error" (cell 03-12).
+TABLE_C = (1, 2, 5, 10, 100)
+
+def on_slider(md, phrase: str, slider):
+    """A value the text suggests to try lies strictly inside the slider's range."""
+    md.less(phrase, slider.min)
+    md.greater(phrase, slider.max)
+
+
+def _sliders() -> dict:
+    """The set-point explorer's controls (cell 03-23, not run by the tests), by name."""
+    return {c.name: c for c in set_point.explorer().controls}
+
+
+def _symbolic(ns) -> dict:
+    """The numbers of the symbolic e_1,ss (cell 03-04), in both of the text's forms:
+    ``-3 x_des / (p1 p2)`` and ``-3 x_des / (3 + k1)``."""
+    sym = ns.after("03-04")
+    K_s, e1, p1, p2, x_des = (sym[n] for n in ("K_s", "e_ss_s", "p1", "p2", "x_des"))
+    e1 = e1[0]
+    over_poles = sp.simplify(e1 * p1 * p2 / x_des)            # -3, free of p1, p2, x_des
+    k1 = sp.Symbol("k1")
+    (p1_of_k1,) = sp.solve(sp.Eq(K_s[0], k1), p1)
+    num, den = sp.fraction(sp.together(sp.simplify(e1.subs(p1, p1_of_k1))))
+    scale = den.coeff(k1)                                     # den = scale (k1 + const)
+    num, den = sp.expand(num / scale), sp.expand(den / scale)
+    product = sp.Symbol("P")                                  # k1 < 0 for p1 p2 < P0
+    (k1_zero,) = sp.solve(K_s[0].subs(p1, product / p2), product)
+    return {"over_poles": float(over_poles), "free": not over_poles.free_symbols,
+            "over_k1": float(sp.simplify(num / x_des)), "k1_den": float(den.subs(k1, 0)),
+            "k1_den_ok": sp.simplify(den - den.subs(k1, 0) - k1) == 0,
+            "k1_const": -float(K_s[0].subs({p1: 0, p2: 0})),
+            "k2_const": -float(K_s[1].subs({p1: 0, p2: 0})),
+            "e2": float(sym["e_ss_s"][1]), "k1_zero": float(k1_zero),
+            "stiffness": float(sp.expand(-(sym["A_s"] - sym["B_s"] * K_s)[1, 0] - K_s[0]))}
+
+
+def _zero_error_plants(ns) -> list[np.ndarray]:
+    """A x_des of the plants of cell 03-19 that track x_des with zero error."""
+    lecture = ns.after("03-19")
+    xd, poles = lecture["xd"], lecture["poles"]
+    out = []
+    for A_i, B_i in (examples.double_integrator(), examples.spring_mass_damper(k=0.0),
+                     examples.spring_mass_damper()):
+        e_i = ctrlnb.steady_state_error(A_i, B_i, ctrlnb.acker(A_i, B_i, poles), xd)
+        if np.allclose(e_i, 0, atol=1e-12):
+            out.append(A_i @ xd)
+    assert len(out) == 2, "cell 03-19: the double integrator and the plant without a spring"
+    return out
+
+
+@check("03-03-00")
+def _header(md, ns):
+    """What you will learn: the lecture's example, as the cell under "The lecture's example"
+    computes it (only the imports have run under the header)."""
+    lecture = ns.after("03-06")
+    md.design("poles ${-2}, {-3}$", sorted(lecture["poles"], reverse=True))
+    md.design(r"$K = [{3},\ {3}]$", lecture["K"])
+    md.exact(r"settling at ${2}$ instead", lecture["xd"][0] + lecture["e_num"][0])
+    md.design(r"instead of ${4}$", lecture["xd"][0])
+
+
+@check("03-03-02")
+def _derivation(md, ns):
+    """Derivation: the error dynamics and e_ss = -(A-BK)^-1 A x_des for the spring-mass-damper."""
+    lecture, final = ns.after("03-06"), ns.after("03-10")
+    A, B, K, xd, e_num = (lecture[n] for n in ("A", "B", "K", "xd", "e_num"))
+    Acl = A - B @ K
+    md.states(r"($\dot x_{{des}} = {0}$)", "convention")       # what "constant" means
+    e_end = final["res_long"].x[-1] - xd                     # e at t = 20
+    md.exact(r"$\dot e = {0}$:", Acl @ e_end + A @ xd)
+    md.exact(r"$${0} = (A-BK)", Acl @ e_num + A @ xd)
+    md.greater(r"no eigenvalue at ${0}$", np.abs(np.linalg.eigvals(Acl)))
+    md.exact(r"$A\,x_{{des}} = {0}$. For", *_zero_error_plants(ns))
+    md.design(r"$\ddot x + {2}\dot x + {3}x = u$", -A[1, [1, 0]] / B[1, 0])
+    md.design(r"$x_{{des}} = [x_{{des}},\ {0}]$", xd[1])
+    md.design(r"$A\,x_{{des}} = [{0},\ {-3}x_{{des}}]$", A @ xd / xd[0])
+    md.design(r"spring force ${3}x_{{des}}$", -(A @ xd)[1] / B[1, 0] / xd[0])
+    md.holds("so $e$ cannot be zero", abs(e_num[0]) > 1e-6, f"e_ss = {e_num}")
+
+
+@check("03-03-05")
+def _symbolic_error(md, ns):
+    """The symbolic k_1, k_2 and e_1,ss, and the lecture's numbers in them."""
+    sym = _symbolic(ns)
+    lecture = ns.after("03-06")
+    poles, xd = lecture["poles"], lecture["xd"]
+    md.design(r"$k_1 = p_1p_2 - {3}$", sym["k1_const"])
+    md.design(r"$k_2 = -(p_1+p_2) - {2}$", sym["k2_const"])
+    md.design(r"-\frac{{{3}\,x_{{des}}}}{{p_1 p_2}}", -sym["over_poles"])
+    md.design(r"-\frac{{{3}\,x_{{des}}}}{{{3} + k_1}}", [-sym["over_k1"], sym["k1_den"]])
+    md.design(r"e_{{2,ss}} = {0} .$$", sym["e2"])
+    md.design(r"stiffness ${3} + k_1$", sym["stiffness"])
+    md.design(r"For $p_1 = {-2}$, $p_2 = {-3}$ and $x_{{des}} = {4}$", [*poles, xd[0]])
+    md.holds("depends only on the product", sym["free"] and sym["k1_den_ok"],
+             "e_1,ss p1 p2 / x_des still holds a symbol")
+    md.design(r"= {-12/6} = -2$", lecture["e_sym"][0])
+    md.exact(r"= -12/6 = {-2}$", lecture["e_sym"][0], lecture["e_num"][0], lecture["e_ct"][0])
+    md.holds("half the set\npoint", np.isclose(lecture["e_num"][0], -xd[0] / 2),
+             f"e_1,ss = {lecture['e_num'][0]:.4g} for x_des = {xd[0]:g}")
+
+
+@check("03-03-07")
+def _lecture_example(md, ns):
+    """The lecture's example: the simulated set-point response."""
+    res, K, poles, xd = ns["res"], ns["K"], ns["poles"], ns["xd"]
+    md.design(r"Poles ${-2}, {-3}$ give", sorted(poles, reverse=True))
+    md.design(r"Poles ${-2}, {-3}$ give", sorted(ns["eig"].real, reverse=True))
+    md.design(r"give $K = [{3},\ {3}]$", K)
+    md.exact(r"$x_0 = {0}$ with", res.x[0])
+    md.design(r"$x_{{des}} = {4}$ over", xd[0])
+    md.exact(r"settles at ${2}$ —", res.x[-1, 0])
+    md.holds("half the desired value", np.isclose(res.x[-1, 0] / xd[0], 0.5, atol=1e-3),
+             f"x1(5) = {res.x[-1, 0]:.4g} of x_des = {xd[0]:g}")
+
+
+@check("03-03-09")
+def _simulation_agrees(md, ns):
+    """The simulation agrees with the formula: x1(5), the transient, u(0) and u's end."""
+    A, B, K, res, long, x_ss = (ns[n] for n in ("A", "B", "K", "res", "res_long", "x_ss"))
+    md.exact(r"x_{{des}} + e_{{1,ss}} = {2}$", x_ss[0], long.x[-1, 0])
+    dev_5 = abs(res.x[-1, 0] - x_ss[0])
+    md.less(r"(within ${10}^", dev_5 / 1e-4)          # in units of 1e-4: 10^-3 is 10
+    md.exact(r"at $t = {5}$, where", res.t[-1])
+    # the transient x1 - x1_ss as a sum of the two modes, fitted on the simulation
+    lam = np.sort(np.linalg.eigvals(A - B @ K).real)[::-1]           # -2, -3
+    modes = np.exp(np.outer(res.t, lam))
+    coef = np.linalg.lstsq(modes, res.x[:, 0] - x_ss[0], rcond=None)[0]
+    md.exact(r"${-6}e^{{-2t}} + {4}e^{{-3t}}$", coef)
+    md.about("about\n${3}\\cdot10^", abs(np.exp(lam * res.t[-1]) @ coef) / 1e-4, dev_5 / 1e-4)
+    dev_20 = np.abs(long.x[-1] - x_ss).max()
+    md.less(r"to ${10}^", dev_20 / 1e-9)               # in units of 1e-9: 10^-8 is 10
+    md.exact(r"at $t = {20}$)", long.t[-1])
+    md.exact(r"$u({0}) = k_1x_{{des}} = {12}$", [res.t[0], res.u[0, 0]])
+    md.exact(r"x_{{des}} = {12}$ and", K[0, 0] * ns["xd"][0])
+    md.exact(r"settles at ${6}$:", res.u[-1, 0], long.u[-1, 0])
+    md.design(r"force ${3}x_1$", -A[1, 0] / B[1, 0])
+    md.exact(r"at $x_1 = {2}$, which", x_ss[0])
+
+
+@check("03-03-11")
+def _larger_gains(md, ns):
+    """Larger gains shrink the error, but never remove it: poles -2c, -3c."""
+    A, B, xd = ns["A"], ns["B"], ns["xd"]
+    table = []
+    for c in TABLE_C:
+        Kc = ctrlnb.acker(A, B, [-2 * c, -3 * c])
+        cl = np.sort(ctrlnb.closed_loop_poles(A, B, Kc).real)[::-1]
+        e1 = ctrlnb.steady_state_error(A, B, Kc, xd)[0]
+        table.append((c, cl, Kc[0, 0], e1))
+    c = np.array([row[0] for row in table], dtype=float)
+    cl = np.array([row[1] for row in table])
+    k1 = np.array([row[2] for row in table])
+    e1 = np.array([row[3] for row in table])
+    md.design(r"(poles ${-2}c, -3c$)", cl[:, 0] / c)
+    md.design(r"(poles $-2c, {-3}c$)", cl[:, 1] / c)
+    md.design(r"$p_1p_2 = {6}c^2$", cl.prod(axis=1) / c**2)
+    md.design(r"$e_{{1,ss}} = {-2}/c^2$", e1 * c**2)
+    md.design(r"for $x_{{des}} = {4}$", xd[0])
+    slope, const = np.polyfit(c**2, k1, 1)
+    md.design(r"$k_1 = {6}c^2 - {3}$", [slope, -const])
+    md.holds("ten times faster poles give a hundred times smaller error",
+             np.isclose(e1[TABLE_C.index(1)] / e1[TABLE_C.index(10)], 100),
+             f"e1(c=1)/e1(c=10) = {e1[TABLE_C.index(1)] / e1[TABLE_C.index(10)]:.4g}")
+    Kc = ctrlnb.acker(A, B, [-4.0, -6.0])                               # c = 2
+    r = ctrlnb.simulate_feedback(A, B, Kc, [0.0, 0.0], ns["t"], x_ref=xd)
+    md.exact(r"$u({0}) = k_1 x", r.t[0])
+    md.holds("grow just as fast", np.isclose(r.u[0, 0], Kc[0, 0] * xd[0]),
+             f"u(0) = {r.u[0, 0]:.4g}, k1 x_des = {Kc[0, 0] * xd[0]:.4g}")
+
+
+@check("03-03-13")
+def _no_finite_gain(md, ns):
+    """Symbolically: e_1,ss tends to zero only as c grows without bound."""
+    sym = ns.after("03-04")
+    zero = md.given(r"$e_{{1,ss}} = {0}$ has no solution")
+    solutions = sp.solve(sp.Eq(sym["e_ss_s"][0], zero), sym["p1"])
+    md.holds("has no solution", solutions == [], f"solutions p1 = {solutions}")
+    md.holds("tends to zero", sp.limit(ns["e1_c"], ns["c"], sp.oo) == 0,
+             f"limit {sp.limit(ns['e1_c'], ns['c'], sp.oo)}")
+
+
+@check("03-03-18")
+def _erratum_zero_error(md, ns):
+    """Erratum 3.2: the error is zero when A x_des = 0 (double integrator, no spring)."""
+    zero_plants = _zero_error_plants(ns)
+    A, xd = ns["A"], ns["xd"]                            # the spring-mass-damper's, cell 03-06
+    md.exact(r"zero when $A\,x_{{des}} = {0}$.**", *zero_plants)
+    md.states('the steady state error is not {0}"', "notes")
+    md.greater(r"$A\,x_{{des}} \neq {0}$; when", np.abs(A @ xd).max())
+    md.exact(r"($A\,x_{{des}} = {0}$) proportional", *zero_plants)
+    md.states(r"notebook {02} (and", "course")
+    md.design(r"$A\,[x_{{des}},\ {0}]^T", xd[1])
+    md.exact(r"]^T = {0}$: nothing", *zero_plants)
+    e_smd = ctrlnb.steady_state_error(A, ns["B"], ns["K"], xd)
+    md.holds("is non-zero only when", abs(e_smd[0]) > 1e-6, f"e_ss = {e_smd}")
+
+
+@check("03-03-20")
+def _erratum_no_finite_gain(md, ns):
+    """Erratum 3.3: no finite gain drives the error to zero; the feedforward u_ss does."""
+    A, B, K, xd, u_ss = (ns[n] for n in ("A", "B", "K", "xd", "u_ss"))
+    sym = _symbolic(ns)
+    md.states(r"driving the error to {0} will", "notes")
+    md.greater(r"$A\,x_{{des}} \neq {0}$ the error", np.abs(A @ xd).max())
+    md.exact(r"B\,u_{{ss}} = {0}$ (here", A @ xd + B[:, 0] * u_ss)
+    needed = np.linalg.lstsq(B, -A @ xd, rcond=None)[0][0]        # A x_des + B u = 0
+    md.design(r"(here $u_{{ss}} = {3}x_{{des}}$)", u_ss / xd[0], needed / xd[0])
+    md.states(r"(notebook {04})", "course")
+    md.design(r"$e_{{1,ss}} = {-3}x_{{des}}/({3}+k_1)$", [sym["over_k1"], sym["k1_den"]])
+    md.holds("Zero error needs a different structure",
+             np.isclose(ns["r_ff"].x[-1, 0], xd[0], atol=1e-6),
+             f"x1(20) = {ns['r_ff'].x[-1, 0]:.6g} with the feedforward")
+    e_k2 = [ctrlnb.steady_state_error(A, B, np.array([[3.0, k2]]), xd)[0] for k2 in (3.0, 30.0)]
+    md.holds("does not depend on $k_2$ at all", np.isclose(*e_k2),
+             f"e_1,ss = {e_k2[0]:.4g} for k2 = 3, {e_k2[1]:.4g} for k2 = 30")
+
+
+@check("03-03-24")
+def _try_this(md, ns):
+    """Try this: the poles, the set point and the feedforward to try on the explorer."""
+    sliders = _sliders()
+    lecture = ns.after("03-06")
+    poles, xd, A, B = lecture["poles"], lecture["xd"], lecture["A"], lecture["B"]
+    sym = _symbolic(ns)
+    # 1. the same p1 p2 as the lecture's poles
+    on_slider(md, r"$p_1 = {-1}$, $p_2", sliders["p1"])
+    on_slider(md, r"$p_2 = {-6}$ against", sliders["p2"])
+    same = [md.given(r"$p_1 = {-1}$, $p_2"), md.given(r"$p_2 = {-6}$ against")]
+    md.design(r"against ${-2}, {-3}$", sorted(poles, reverse=True))
+    md.holds("Keep $p_1 p_2$ fixed", np.isclose(np.prod(same), np.prod(poles)),
+             f"p1 p2 = {np.prod(same):g} against {np.prod(poles):g}")
+    # 2. both poles at the sliders' end
+    ends = [sliders["p1"].min, sliders["p2"].min]
+    md.design(r"sliders' end, ${-8}$", ends)
+    md.design(r"sliders stop at ${-8}$", ends)
+    band = md.given(r"below {1} %") / 100
+    e_end = set_point.compute(*ends, xd[0])
+    md.holds("The sliders stop at", abs(e_end["e_ss"][0]) / xd[0] > band,
+             f"|e1_ss| / x_des = {abs(e_end['e_ss'][0]) / xd[0]:.3g} at the sliders' end")
+    md.design(r"$e_{{1,ss}} = {-3}x_{{des}}/(p_1p_2)$", sym["over_poles"])
+    md.exact(r"What is $u({0})$ then?", e_end["t"][0])
+    # 3. p1 p2 < 3: k1 < 0
+    md.design(r"$p_1p_2 < {3}$", sym["k1_zero"])
+    md.design(r"e.g. ${-0.8}$ and", sliders["p1"].marks[0])
+    on_slider(md, r"e.g. ${-0.8}$ and", sliders["p1"])
+    md.design(r"and ${-3}$: now", poles[1])
+    low = set_point.compute(sliders["p1"].marks[0], poles[1], xd[0])
+    md.less(r"now $k_1 < {0}$", low["K"][0, 0])
+    md.holds("why does it move *away* from the set point", low["x"][-1, 0] < low["x"][0, 0],
+             f"x1 from {low['x'][0, 0]:g} to {low['x'][-1, 0]:.3g}, x_des = {xd[0]:g}")
+    # 4. x_des = 0
+    on_slider(md, r"Set $x_{{des}} = {0}$", sliders["x_des"])
+    # 6. the feedforward of cell 03-21, u_ss = 3 x_des
+    u_ss = ns.after("03-21")["u_ss"]
+    md.design(r"keep $u_{{ss}} = {3}x_{{des}}$", u_ss / xd[0],
+              np.linalg.lstsq(B, -A @ xd, rcond=None)[0][0] / xd[0])
+    md.states(r"(Notebook {04}'s", "course")
+
+
+@check("03-03-25")
+def _summary(md, ns):
+    """Summary: e_1,ss for the spring-mass-damper, the lecture's poles, the zero-error plants."""
+    sym = _symbolic(ns)
+    lecture = ns.after("03-06")
+    A, B, xd = lecture["A"], lecture["B"], lecture["xd"]
+    md.design(r"$e_{{1,ss}} = {-3}x_{{des}}/(p_1p_2) = {-3}x_{{des}}/({3}+k_1)$",
+              [sym["over_poles"], sym["over_k1"], sym["k1_den"]])
+    md.design(r"poles ${-2}, {-3}$", sorted(lecture["poles"], reverse=True))
+    md.design(r"($K = [{3},\ {3}]$)", lecture["K"])
+    x1 = ns.after("fig-set-point")["res"].x[-1, 0]
+    md.holds("leave $x_1$ at half the set point", np.isclose(x1 / xd[0], 0.5, atol=1e-3),
+             f"x1(5) = {x1:.4g}")
+    # the error against the pole product over the table's c: the slope of log|e| on log(p1 p2)
+    prods, errs = [], []
+    for c in TABLE_C:
+        Kc = ctrlnb.acker(A, B, [-2 * c, -3 * c])
+        prods.append(np.prod(ctrlnb.closed_loop_poles(A, B, Kc).real))
+        errs.append(abs(ctrlnb.steady_state_error(A, B, Kc, xd)[0]))
+    slope = np.polyfit(np.log(prods), np.log(errs), 1)[0]
+    md.exact(r"like ${1}/(p_1p_2)$", -slope)
+    md.exact(r"$A\,x_{{des}} = {0}$ (e.g. the double integrator)", *_zero_error_plants(ns))

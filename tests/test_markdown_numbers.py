@@ -1,0 +1,150 @@
+"""The numbers the notebooks' Markdown cells state, checked against what the notebooks compute.
+
+The Markdown of a notebook says things like "K = [24, 23, 7]", "x1 settles at 2, half of
+x_des", "the error falls about 5.5 times as dt falls five times" or "the peak torque is 41.7
+N m". nbval compares a notebook's outputs with the committed ones, never its prose: a change of
+a pole or a gain changes the printed numbers, nbval is updated with ``make notebooks``, and the
+sentence above them goes on saying the old number. Here every number of every Markdown cell's
+prose has a check, run on the notebook's own variables, so that such a sentence fails.
+
+Notes
+-----
+Which numbers
+    Every number of the cell, in the prose and in its TeX math ("$K = [24, 23, 7]$", a matrix,
+    the 3 of "$e_{1,ss} = -3x_{des}/(3+k_1)$"), except the course's structure and notation,
+    which :func:`notebook_claims.required_positions` leaves out: code, link targets, HTML tags,
+    sub- and superscripts ($x_1$, $(A-BK)^{-1}$), the header and navigation lines, list
+    markers, heading numbers and erratum labels. Each of these numbers needs a claim in its
+    cell's check; a number left out may have one too. The index notebook (00) states no
+    results and is not read.
+
+The variables
+    Each notebook runs once per session, in-process (``tests/conftest.py``, shared with
+    ``tests/test_alt_texts.py``, whose Notes describe the runner). A cell's check gets the
+    notebook's variables once the code under the cell has run: after the last code cell
+    before the next Markdown cell (or, for a cell with no code under it, after the code above
+    it). A check may also compute a number again with ctrlnb, where the notebook does not keep
+    it in a variable.
+
+Claims
+    As for the alts (``tests/test_alt_texts.py``): ``md.exact``, ``md.about``, ``md.design``,
+    ``md.within``, ``md.just_under``, ``md.less``, ``md.greater``, ``md.below_about`` with
+    the number in braces in a phrase the cell says exactly once, the tolerance from the
+    number's last digit or the rule's word. A phrase may hold several numbers, checked in
+    order against one value each: ``md.design("K = [{24}, {23}, {7}]", K)``. A literal brace
+    of the TeX is doubled, as in ``str.format``: ``md.design(r"$x_{{des}} = {4}$", xd[0])``.
+    ``md.holds(phrase, condition, shown)`` checks a statement without a number. A number that
+    is not a result of the notebook's code is named with ``md.states(phrase, kind)`` and a
+    kind of :data:`notebook_claims.STATED_KINDS` (the notes' own number, the course's
+    structure, a suggestion to try, a convention the text sets); nothing is measured for it,
+    but the phrase must still be in the cell, so that an edited sentence is looked at again.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+
+import markdown_checks
+import nbformat
+import pytest
+from markdown_checks import CHECKS
+from notebook_claims import NOTEBOOKS, Markdown, required_positions
+
+# one worker executes each notebook once for these and the alt checks (``--dist loadgroup``)
+pytestmark = pytest.mark.xdist_group("notebook_runs")
+
+for _module in pkgutil.iter_modules(markdown_checks.__path__):
+    importlib.import_module(f"markdown_checks.{_module.name}")
+
+
+def _markdown_keys() -> list[str]:
+    keys = []
+    for prefix, path in NOTEBOOKS.items():
+        for cell in nbformat.read(path, as_version=4).cells:
+            if cell.cell_type == "markdown" and required_positions(cell.source):
+                keys.append(f"{prefix}-{cell.id}")
+    return keys
+
+
+MD_KEYS = _markdown_keys()
+
+
+def test_every_markdown_cell_with_numbers_has_a_check():
+    assert sorted(CHECKS) == sorted(MD_KEYS), (
+        f"Markdown cells with numbers and no check: {sorted(set(MD_KEYS) - set(CHECKS))}; "
+        f"checks without their cell (renamed or gone?): {sorted(set(CHECKS) - set(MD_KEYS))}")
+
+
+@pytest.mark.parametrize("key", MD_KEYS)
+def test_markdown_numbers_match_the_notebook(key, notebook):
+    prefix, cell_id = key.split("-", 1)
+    if key not in CHECKS:
+        pytest.fail(f"{key}: no check written for this Markdown cell")
+    run = notebook(prefix)
+    md = Markdown(key, run.markdown[cell_id])
+    CHECKS[key](md, run.namespace_under(cell_id))
+    md.verify()
+
+
+# --------------------------------------------------------------------------- the checker itself
+
+
+def test_required_numbers_leave_code_links_notation_and_structure_out():
+    text = ("# 03 · Set point\n*MEC 560, section 3*\n"
+            "1. Poles -2 and -3 give $K = [6, 5]$ (`acker(A, B, [-2, -3])`), e^{-2t}; see "
+            "[02](02-regulator.ipynb) and <img width=40>.\n$$x_1 = 4 (A-BK)^{-1}$$ and 2 %.\n"
+            "> **Erratum 3.1 — see 3.2**\n## 2. Next\n[Previous: 02 · Regulator](02-r.ipynb)")
+    found = [text[i:i + 2] for i in sorted(required_positions(text))]
+    assert found == ["-2", "-3", "6,", "5]", "02", "4 ", "2 ", "3."]
+    # a "<" of the text is not an HTML tag, even with a blockquote's ">" on the next line
+    assert len(required_positions("> |z| < 1, not 2\n> so 3 <br/> and <b>4</b>")) == 4
+
+
+def test_every_prose_number_needs_a_claim():
+    md = Markdown("00-test", "Poles -2 and -3 give $K = [6, 5]$.")
+    md.design("Poles {-2} and", -2.0)
+    with pytest.raises(pytest.fail.Exception, match=r"numbers no claim checks: '-3'"):
+        md.verify()
+    md = Markdown("00-test", "Poles -2 and -3 give $K = [6, 5]$, $x_1$.")
+    md.design("Poles {-2} and {-3}", [-2.0, -3.0])
+    md.design("K = [{6}, {5}]", [6.0, 5.0])
+    md.verify()                                    # the 1 of x_1 is not required
+
+
+def test_a_phrase_with_several_numbers_checks_each_in_order():
+    md = Markdown("00-test", "It gives $K = [24, 23, 7]$.")
+    md.design("K = [{24}, {23}, {7}]", [24.0, 23.0, 7.5])
+    assert md.failures == ["'K = [24, 23, 7]' states 7, the notebook shows 7.5 (number 3) "
+                           "(rule: equal to it within 1e-06, relative)"]
+    with pytest.raises(ValueError, match="3 numbers"):
+        md.design("K = [{24}, {23}, {7}]", [24.0, 23.0])
+
+
+def test_a_literal_brace_is_doubled():
+    md = Markdown("00-test", r"$x_{des} = 4$ and $\begin{bmatrix} 0 & 1 \end{bmatrix}$")
+    md.design(r"$x_{{des}} = {4}$", 4.0)
+    md.exact(r"\begin{{bmatrix}} {0} & {1} \end{{bmatrix}}", [0.0, 1.0])
+    md.verify()
+    with pytest.raises(ValueError, match="not a number"):
+        md.exact(r"$x_{des} = {4}$", 4.0)
+    with pytest.raises(ValueError, match="lone brace"):
+        md.exact(r"$x_{{des} = {4}$", 4.0)
+
+
+def test_an_edited_sentence_fails_its_check():
+    md = Markdown("00-test", "x1 settles at 2.5, half of x_des.")
+    md.exact("settles at {2}, half", 2.0)
+    assert md.failures == ["'settles at 2.5, half': the Markdown now says 2.5 where its check "
+                           "says 2; update the check",
+                           "'settles at 2.5, half' states 2.5, the notebook shows 2 (rule: "
+                           "rounds to it at its last digit)"]
+    md = Markdown("00-test", "See section 4 of the notes.")
+    md.states("section {3} of", "notes")
+    assert md.failures == ["'section 4 of': the Markdown now says 4 where its check says 3; "
+                           "update the check"]
+    md = Markdown("00-test", "See the notes.")
+    md.states("section {3} of", "notes")
+    assert "no longer says it" in md.failures[0]
+    with pytest.raises(ValueError, match="kind must be one of"):
+        md.states("section {4} of", "because")
