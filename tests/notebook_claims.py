@@ -34,7 +34,10 @@ ZERO = 1e-3                 # a stated plain 0: |value| <= 1e-3 (the smallest pl
 DESIGN = 1e-6               # a placed pole or a gain: equal to 1e-6, relative
 WITHIN_LOW = 0.75           # "within about T": at least 3/4 T
 
-NUMBER = re.compile(r"(?<![\w.^/)\-])-?\d+(?:\.\d+)?(?:/\d+)?(?:e-?\d+)?")
+# a number, or the upper end of a range ("2.7-2.8 s", "settles in 2-3 s"): a minus right after a
+# letter, a dot, a power or a bracket belongs to a name or an expression, not to a number
+NUMBER = re.compile(r"(?<![\w.^/)\-])-?\d+(?:\.\d+)?(?:/\d+)?(?:e-?\d+)?"
+                    r"|(?<=\d-)\d+(?:\.\d+)?")
 _MAGIC = re.compile(r"^%matplotlib\b.*$", re.M)
 
 

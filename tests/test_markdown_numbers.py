@@ -49,7 +49,7 @@ import markdown_checks
 import nbformat
 import pytest
 from markdown_checks import CHECKS
-from notebook_claims import NOTEBOOKS, Markdown, required_positions
+from notebook_claims import NOTEBOOKS, NUMBER, Markdown, required_positions
 
 # one worker executes each notebook once for these and the alt checks (``--dist loadgroup``)
 pytestmark = pytest.mark.xdist_group("notebook_runs")
@@ -97,6 +97,9 @@ def test_required_numbers_leave_code_links_notation_and_structure_out():
             "> **Erratum 3.1 — see 3.2**\n## 2. Next\n[Previous: 02 · Regulator](02-r.ipynb)")
     found = [text[i:i + 2] for i in sorted(required_positions(text))]
     assert found == ["-2", "-3", "6,", "5]", "02", "4 ", "2 ", "3."]
+    # a range's upper end is a number; a minus after a name or a bracket is not a sign
+    assert [NUMBER.findall(t) for t in ("2.7-2.8 s", "x[k-1]", "in 02-regulator", "(A-BK)-1")] \
+        == [["2.7", "2.8"], [], ["02"], []]
     # a "<" of the text is not an HTML tag, even with a blockquote's ">" on the next line
     assert len(required_positions("> |z| < 1, not 2\n> so 3 <br/> and <b>4</b>")) == 4
 

@@ -10,6 +10,7 @@ from functools import lru_cache
 import nbformat
 import numpy as np
 import pytest
+import scipy.linalg
 import sympy as sp
 
 import ctrlnb
@@ -193,8 +194,14 @@ def _steer_in_n_steps(md, ns):
     """Reaching a target exactly in n steps, checked by simulation."""
     A, B = ns["examples"].spring_mass_damper()                 # discretised by the cell
     md.design(r"$\ddot x + {2}\dot x + {3}x = u$", [-A[1, 1], -A[1, 0]])
-    md.holds("= u$ with a zero-order hold", B[1, 0] == 1.0 and A[0, 1] == 1.0, f"A={A}, B={B}")
-    md.design(r"($\Delta t = {0.5}$)", ns["dt"])
+    # a zero-order hold: Ad = e^{A dt}, Bd = int_0^dt e^{As} ds B, the top blocks of the
+    # exponential of [[A, B], [0, 0]] dt
+    n, dt = A.shape[0], ns["dt"]
+    held = scipy.linalg.expm(np.block([[A, B], [np.zeros((B.shape[1], n + B.shape[1]))]]) * dt)
+    md.holds("= u$ with a zero-order hold",
+             B[1, 0] == 1.0 and A[0, 1] == 1.0 and np.allclose(ns["Ad"], held[:n, :n])
+             and np.allclose(ns["Bd"], held[:n, n:]), f"A={A}, B={B}, Ad={ns['Ad']}, Bd={ns['Bd']}")
+    md.design(r"($\Delta t = {0.5}$)", dt)
     resp, steps = ns["resp"], _discrete_steps(ns)
     md.exact("from rest at ${0}$ to", resp.states[:, 0])
     md.design("$x_f = [{1}, {0}]$", ns["x_target"])
@@ -415,7 +422,7 @@ def _erratum_slow_actuator(md, ns):
     md.holds("it stays finite", bool(np.all(np.isfinite(E))), f"E_min = {E}")
     md.states("coupling of section {5}.", "course")
     md.exact("Only $K_u = {0}$, an actuator", np.real(loss), np.imag(loss))
-    md.states("notebooks {03}-07 with", "course")
+    md.states("notebooks {03}-{07} with", "course")
     md.design("steered from $x = {1}$ to rest at the origin in $T = {2}$ s",
               [runs[0][0][2][0], runs[0][0][4]])
     md.holds("to rest at the origin",
@@ -443,8 +450,7 @@ def _erratum_stable_eigenvalues(md, ns):
     free, pushed, A = ns["free"], ns["pushed"], ns["A_p"]
     md.exact("bring the state to {0} only when", free.x[-1])
     md.states("parts, the states converge to {0}, for continuous", "notes")
-    md.exact("x({0})$ (with $u = {0}$)", [_start_time(free, [1.0, 0.0]),
-                                                           np.abs(free.u).max()])
+    md.exact("x({0})$ (with $u = {0}$)", [free.t[0], np.abs(free.u).max()])
     md.exact("keeps the state away from {0}: a", free.x[-1])
     md.holds("A persistent input keeps the state away",
              np.linalg.norm(pushed.x[-1]) > 0.1, f"x(20) = {pushed.x[-1]}")
@@ -494,8 +500,11 @@ def _try_this(md, ns):
     # 1. halving k: the suggested values are slider positions
     _on_slider(md, "Starting from $k = {0.32}$", k_slider, 1)
     _on_slider(md, "({0.16}, {0.08}, {0.04}, {0.02})", k_slider, 4)
-    on_steps = all(np.isclose(v / k_slider[2], round(v / k_slider[2]))
-                   for v in (0.32, 0.16, 0.08, 0.04, 0.02))
+    halved = [md.given("Starting from $k = {0.32}$"), md.given("({0.16}, 0.08"),
+              md.given("0.16, {0.08}, 0.04"), md.given("0.08, {0.04}, 0.02"),
+              md.given("0.04, {0.02})")]
+    on_steps = (all(np.isclose(v / k_slider[2], round(v / k_slider[2])) for v in halved)
+                and np.allclose(np.divide(halved[:-1], halved[1:]), 2))
     md.holds("halve $k$ a few times", on_steps, "off the slider's steps")
     T = T_slider[3]                                                  # the explorer's default
     small = [0.002, 0.001]

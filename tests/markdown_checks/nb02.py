@@ -3,8 +3,8 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
-import ast
-import re
+import contextlib
+import io
 from functools import cache
 
 import nbformat
@@ -13,9 +13,7 @@ import sympy as sp
 
 import ctrlnb
 from ctrlnb import examples
-from ctrlnb.discrete import c2d, simulate_discrete
 from ctrlnb.explorers import regulator
-from ctrlnb.simulate import simulate_feedback
 from markdown_checks import check
 
 # --------------------------------------------------------------------------- helpers
@@ -80,23 +78,35 @@ def _x1_coefficients(ns) -> tuple[float, float]:
     return float(x1.coeff(sp.exp(-2 * t))), float(x1.coeff(sp.exp(-3 * t)))
 
 
-def _comparison_steps(ns) -> tuple[float, ...]:
-    """The steps of the comparison cell's ``for h in (...)`` loop (only the last stays in h)."""
-    nb = nbformat.read(ns.run.path, as_version=4)
-    source = next(c.source for c in nb.cells if c.id == "c1e61c12")
-    return tuple(ast.literal_eval(re.search(r"for h in (\([^)]*\))", source)[1]))
+def _comparison_errors(ns) -> dict[float, tuple[float, float]]:
+    """The comparison cell's two errors at each of its steps h: max |x[k] - x(k dt)| with K_d,
+    and with K held. The cell keeps only its last step's runs, so it runs again on a copy of
+    the variables it started from, with its two simulators wrapped to record each run (three
+    per step, in the cell's order: with K_d, with K held, continuous)."""
+    run = ns.run
+    at = run.order.index(("code", "c1e61c12"))
+    before = [cell_id for _, cell_id in run.order[:at] if cell_id in run.namespaces][-1]
+    variables = dict(run.namespaces[before])
+    source = next(c.source for c in nbformat.read(run.path, as_version=4).cells
+                  if c.id == "c1e61c12")
+    runs: list[tuple[float, np.ndarray]] = []
 
+    def recorded(func):
+        def wrapper(*args, **kwargs):
+            result = func(*args, **kwargs)
+            runs.append((variables["h"], result.x))
+            return result
+        return wrapper
 
-def _sampling_errors(ns, h: float) -> tuple[float, float]:
-    """The comparison cell's two errors at step h: max |x[k] - x(k dt)| with K_d, with K held."""
-    A, B, K, poles = ns["A"], ns["B"], ns["K"], ns["poles"]
-    Ad_h, Bd_h = c2d(A, B, h)
-    K_h = ctrlnb.acker(Ad_h, Bd_h, np.exp(np.array(poles) * h))
-    steps = int(round(8 / h))
-    x_d = simulate_discrete(Ad_h, Bd_h, K_h, [1.0, 0.0], steps, dt=h).x
-    x_held = simulate_discrete(Ad_h, Bd_h, K, [1.0, 0.0], steps, dt=h).x
-    x_c = simulate_feedback(A, B, K, [1.0, 0.0], h * np.arange(steps + 1)).x
-    return float(np.abs(x_d - x_c).max()), float(np.abs(x_held - x_c).max())
+    for name in ("simulate_discrete", "simulate_feedback"):
+        variables[name] = recorded(variables[name])
+    with contextlib.redirect_stdout(io.StringIO()):
+        exec(compile(source, f"{run.path.name}, cell c1e61c12 (again)", "exec"), variables)
+    assert len(runs) % 3 == 0 and runs, f"{len(runs)} simulations"
+    errors = {}
+    for (h, x_d), (_, x_held), (_, x_c) in zip(*[iter(runs)] * 3, strict=True):
+        errors[float(h)] = (float(np.abs(x_d - x_c).max()), float(np.abs(x_held - x_c).max()))
+    return errors
 
 
 @cache
@@ -234,8 +244,11 @@ def _discrete_feedback(md, ns):
     p = np.concatenate([np.asarray(ns["poles"], dtype=complex),
                         np.log(ns.after("7f9cabe6")["z_bad"]) / dt, [0.5, -0.01 + 3j]])
     same = (p.real < stable_p) == (np.abs(np.exp(p * dt)) < stable_z)
-    md.holds("corresponds to the discrete pole", bool(np.all(same)),
-             f"Re p and |e^(p dt)| for p = {p}")
+    # and the notebook's discrete design: the poles of Ad - Bd K_d are e^{p dt} of its p
+    placed = np.sort_complex(ns["lam_d"])
+    mapped = np.sort_complex(np.exp(np.asarray(ns["poles"], dtype=complex) * dt))
+    md.holds("corresponds to the discrete pole", bool(np.all(same) and np.allclose(placed, mapped)),
+             f"Re p and |e^(p dt)| for p = {p}; z = {placed} against e^(p dt) = {mapped}")
     md.design(r"with $\Delta t = {0.1}$:", dt)
     sample_times = ns.after("fig-sampled-regulator")["res_d"].t
     md.exact(r"with $\Delta t = {0.1}$:", np.unique(np.diff(sample_times).round(12)))
@@ -244,8 +257,8 @@ def _discrete_feedback(md, ns):
 @check("02-1bb40f59")
 def _sampled_error(md, ns):
     """How the sampled response's error shrinks with dt, with K_d and with K held."""
-    steps = _comparison_steps(ns)
-    errors = {h: _sampling_errors(ns, h) for h in steps}
+    errors = _comparison_errors(ns)
+    steps = tuple(errors)
     md.design(r"from $\Delta t = {0.05}$ to", steps[-2])
     md.design(r"to ${0.01}$, five times", steps[-1], ns["h"])
     md.holds("five times smaller", abs(steps[-2] / steps[-1] - 5) < 1e-9,
@@ -302,7 +315,7 @@ def _erratum_regulation(md, ns):
     md.design("leaves $x_0 = [{1}, {0}]$", res.x[0])
     md.exact("and reaches {0}, while", _final_norm(ns))
     md.states("(notebook {03})", "course")
-    md.exact(r"\neq {0}$.", _final_norm(ns))
+    md.states(r"\neq {0}$.", "convention")                   # what a set point is
 
 
 @check("02-868ca2ad")
@@ -352,18 +365,21 @@ def _try_this(md, ns):
     md.holds("Then move it to", "warning" in unstable, "no warning for p1 = +0.5")
     # 2. both poles at -8: |u(0)| = p1 p2 = 64
     _in_range(md, "both poles at ${-8}$", s["p1"], s["p2"])
-    fast = regulator.compute("real", -8.0, -8.0, defaults["zeta"], defaults["wn"])
+    both = md.given("both poles at ${-8}$")
+    fast = regulator.compute("real", both, both, defaults["zeta"], defaults["wn"])
     md.exact("The peak $|u|$ is {64}", fast["peak_u"], abs(fast["u"][0, 0]))
     md.exact("that $|u({0})| =", fast["t"][0])
-    md.holds("Fast poles cost effort", abs(fast["u"][0, 0]) == (-8.0) * (-8.0), "|u(0)| != p1 p2")
+    md.holds("Fast poles cost effort", bool(np.isclose(abs(fast["u"][0, 0]), both * both)),
+             f"|u(0)| = {abs(fast['u'][0, 0]):.4g}, p1 p2 = {both * both:g}")
     md.design("for $x_0 = [{1}, {0}]$", fast["x"][0])
     # 3. complex pair, wn = 3, zeta from 0.1 to 1.5; K = [wn^2, 2 zeta wn]
     _in_range(md, r"fix $\omega_n = {3}$", s["wn"])
     _in_range(md, r"from {0.1} to 1.5.", s["zeta"])
     _in_range(md, r"from 0.1 to {1.5}.", s["zeta"])
+    ends = (md.given(r"from {0.1} to 1.5."), md.given(r"from 0.1 to {1.5}."))
     md.holds("slide $\\zeta$", all(abs(v / s["zeta"].step - round(v / s["zeta"].step)) < 1e-9
-                                   for v in (0.1, 1.5)), "0.1 or 1.5 off the slider's steps")
-    zeta, wn = 0.7, 3.0
+                                   for v in ends), f"{ends} off the slider's steps")
+    zeta, wn = 0.7, md.given(r"fix $\omega_n = {3}$")
     K_pair = regulator.compute("complex", 0.0, 0.0, zeta, wn)["K"]
     md.exact(r"\ {2}\zeta\omega_n]$", K_pair[0, 1] / (zeta * wn))
     md.holds("against the plot's label", abs(K_pair[0, 0] - wn**2) < 1e-9, f"K = {K_pair}")

@@ -3,16 +3,58 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
+import contextlib
+import io
+
+import nbformat
 import numpy as np
+import pytest
 import sympy as sp
 
 import ctrlnb
-from ctrlnb import examples
 from ctrlnb.explorers import set_point
 from markdown_checks import check
 
-#: The factors c of the table under "Larger gains shrink the error" (cell 03-12).
-TABLE_C = (1, 2, 5, 10, 100)
+
+def _rerun(ns, cell: str, names: tuple[str, ...], watch: tuple[str, ...] = ()) -> dict:
+    """Every call of ``ctrlnb.<name>`` that the code cell ``cell`` makes, by name: a list of
+    (args, result, the cell's variables ``watch`` at the call). The cell runs again on a copy
+    of the variables it started from, with the functions wrapped: for the values a cell passes
+    as literals or loop variables (the table's c and poles, the plants of a loop)."""
+    run = ns.run
+    at = run.order.index(("code", cell))
+    before = [cell_id for _, cell_id in run.order[:at] if cell_id in run.namespaces][-1]
+    variables = dict(run.namespaces[before])
+    source = next(c.source for c in nbformat.read(run.path, as_version=4).cells if c.id == cell)
+    log: dict[str, list] = {name: [] for name in names}
+
+    def wrapped(name, func):
+        def recorded(*args, **kwargs):
+            result = func(*args, **kwargs)
+            log[name].append((args, result, {w: variables.get(w) for w in watch}))
+            return result
+        return recorded
+
+    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(io.StringIO()):
+        for name in names:
+            mp.setattr(ctrlnb, name, wrapped(name, getattr(ctrlnb, name)))
+        exec(compile(source, f"{run.path.name}, cell {cell} (again)", "exec"), variables)
+    assert all(log.values()), f"cell {cell} never called one of {names}"
+    return log
+
+
+def _gain_table(ns) -> dict[str, np.ndarray]:
+    """The table under "Larger gains shrink the error" (cell 03-12), as the cell computes it:
+    its factors c, the closed-loop poles of each gain it places, k1 and e_1,ss."""
+    log = _rerun(ns, "03-12", ("acker", "steady_state_error"), watch=("c",))
+    A, B = ns.after("03-06")["A"], ns.after("03-06")["B"]
+    c = np.array([w["c"] for _, _, w in log["acker"]], dtype=float)
+    K = [K for _, K, _ in log["acker"]]
+    cl = np.array([np.sort(ctrlnb.closed_loop_poles(A, B, Kc).real)[::-1] for Kc in K])
+    e1 = np.array([e[0] for _, e, _ in log["steady_state_error"]])
+    assert len(e1) == len(c), "one e_1,ss per gain"
+    return {"c": c, "cl": cl, "k1": np.array([Kc[0, 0] for Kc in K]), "e1": e1, "K": K}
+
 
 def on_slider(md, phrase: str, slider):
     """A value the text suggests to try lies strictly inside the slider's range."""
@@ -48,18 +90,20 @@ def _symbolic(ns) -> dict:
             "stiffness": float(sp.expand(-(sym["A_s"] - sym["B_s"] * K_s)[1, 0] - K_s[0]))}
 
 
-def _zero_error_plants(ns) -> list[np.ndarray]:
-    """A x_des of the plants of cell 03-19 that track x_des with zero error."""
-    lecture = ns.after("03-19")
-    xd, poles = lecture["xd"], lecture["poles"]
-    out = []
-    for A_i, B_i in (examples.double_integrator(), examples.spring_mass_damper(k=0.0),
-                     examples.spring_mass_damper()):
-        e_i = ctrlnb.steady_state_error(A_i, B_i, ctrlnb.acker(A_i, B_i, poles), xd)
-        if np.allclose(e_i, 0, atol=1e-12):
-            out.append(A_i @ xd)
-    assert len(out) == 2, "cell 03-19: the double integrator and the plant without a spring"
+def _zero_error_plants(ns) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """(A, A x_des, e_ss) of the plants of cell 03-19 with no spring (A's stiffness entry 0:
+    the double integrator and the spring-mass-damper without a spring), as the cell computes
+    them; the text says these track x_des with zero error."""
+    log = _rerun(ns, "03-19", ("steady_state_error",))
+    out = [(args[0], args[0] @ np.asarray(args[3], dtype=float), e)
+           for args, e, _ in log["steady_state_error"] if args[0][1, 0] == 0]
     return out
+
+
+def _no_spring_kinds(plants) -> set[str]:
+    """Which of the two unsprung plants the text names are among ``plants``: the double
+    integrator (no damper either) and a spring-mass-damper without a spring (a damper)."""
+    return {"double integrator" if A[1, 1] == 0 else "damper only" for A, _, _ in plants}
 
 
 @check("03-03-00")
@@ -84,7 +128,8 @@ def _derivation(md, ns):
     md.exact(r"$\dot e = {0}$:", Acl @ e_end + A @ xd)
     md.exact(r"$${0} = (A-BK)", Acl @ e_num + A @ xd)
     md.greater(r"no eigenvalue at ${0}$", np.abs(np.linalg.eigvals(Acl)))
-    md.exact(r"$A\,x_{{des}} = {0}$. For", *_zero_error_plants(ns))
+    unsprung = _zero_error_plants(ns)
+    md.exact(r"$A\,x_{{des}} = {0}$. For", *[Axd for _, Axd, _ in unsprung])
     md.design(r"$\ddot x + {2}\dot x + {3}x = u$", -A[1, [1, 0]] / B[1, 0])
     md.design(r"$x_{{des}} = [x_{{des}},\ {0}]$", xd[1])
     md.design(r"$A\,x_{{des}} = [{0},\ {-3}x_{{des}}]$", A @ xd / xd[0])
@@ -155,16 +200,8 @@ def _simulation_agrees(md, ns):
 def _larger_gains(md, ns):
     """Larger gains shrink the error, but never remove it: poles -2c, -3c."""
     A, B, xd = ns["A"], ns["B"], ns["xd"]
-    table = []
-    for c in TABLE_C:
-        Kc = ctrlnb.acker(A, B, [-2 * c, -3 * c])
-        cl = np.sort(ctrlnb.closed_loop_poles(A, B, Kc).real)[::-1]
-        e1 = ctrlnb.steady_state_error(A, B, Kc, xd)[0]
-        table.append((c, cl, Kc[0, 0], e1))
-    c = np.array([row[0] for row in table], dtype=float)
-    cl = np.array([row[1] for row in table])
-    k1 = np.array([row[2] for row in table])
-    e1 = np.array([row[3] for row in table])
+    table = _gain_table(ns)
+    c, cl, k1, e1 = table["c"], table["cl"], table["k1"], table["e1"]
     md.design(r"(poles ${-2}c, -3c$)", cl[:, 0] / c)
     md.design(r"(poles $-2c, {-3}c$)", cl[:, 1] / c)
     md.design(r"$p_1p_2 = {6}c^2$", cl.prod(axis=1) / c**2)
@@ -172,14 +209,17 @@ def _larger_gains(md, ns):
     md.design(r"for $x_{{des}} = {4}$", xd[0])
     slope, const = np.polyfit(c**2, k1, 1)
     md.design(r"$k_1 = {6}c^2 - {3}$", [slope, -const])
+    tenfold = [(i, j) for i in range(len(c)) for j in range(len(c)) if np.isclose(c[j], 10 * c[i])]
     md.holds("ten times faster poles give a hundred times smaller error",
-             np.isclose(e1[TABLE_C.index(1)] / e1[TABLE_C.index(10)], 100),
-             f"e1(c=1)/e1(c=10) = {e1[TABLE_C.index(1)] / e1[TABLE_C.index(10)]:.4g}")
-    Kc = ctrlnb.acker(A, B, [-4.0, -6.0])                               # c = 2
+             bool(tenfold) and all(np.isclose(e1[i] / e1[j], 100) for i, j in tenfold),
+             f"c = {c}, e_1,ss = {e1}")
+    Kc = table["K"][1]                                       # the table's second row
     r = ctrlnb.simulate_feedback(A, B, Kc, [0.0, 0.0], ns["t"], x_ref=xd)
     md.exact(r"$u({0}) = k_1 x", r.t[0])
-    md.holds("grow just as fast", np.isclose(r.u[0, 0], Kc[0, 0] * xd[0]),
-             f"u(0) = {r.u[0, 0]:.4g}, k1 x_des = {Kc[0, 0] * xd[0]:.4g}")
+    # u(0) = k1 x_des, and k1 grows like c^2, as fast as e_1,ss shrinks
+    like_c2 = abs((k1[-1] / k1[-2]) / (c[-1] / c[-2]) ** 2 - 1) < 0.05
+    md.holds("grow just as fast", bool(np.isclose(r.u[0, 0], Kc[0, 0] * xd[0]) and like_c2),
+             f"u(0) = {r.u[0, 0]:.4g}, k1 x_des = {Kc[0, 0] * xd[0]:.4g}, k1 = {k1} for c = {c}")
 
 
 @check("03-03-13")
@@ -196,15 +236,19 @@ def _no_finite_gain(md, ns):
 @check("03-03-18")
 def _erratum_zero_error(md, ns):
     """Erratum 3.2: the error is zero when A x_des = 0 (double integrator, no spring)."""
-    zero_plants = _zero_error_plants(ns)
+    unsprung = _zero_error_plants(ns)
+    zero_x = [Axd for _, Axd, _ in unsprung]
     A, xd = ns["A"], ns["xd"]                            # the spring-mass-damper's, cell 03-06
-    md.exact(r"zero when $A\,x_{{des}} = {0}$.**", *zero_plants)
+    md.exact(r"zero when $A\,x_{{des}} = {0}$.**", *zero_x, errors=[e for _, _, e in unsprung])
     md.states('the steady state error is not {0}"', "notes")
     md.greater(r"$A\,x_{{des}} \neq {0}$; when", np.abs(A @ xd).max())
-    md.exact(r"($A\,x_{{des}} = {0}$) proportional", *zero_plants)
+    md.exact(r"($A\,x_{{des}} = {0}$) proportional", *zero_x)
     md.states(r"notebook {02} (and", "course")
+    md.holds("and a spring-mass-damper without a spring",
+             _no_spring_kinds(unsprung) == {"double integrator", "damper only"},
+             f"the unsprung plants of the cell: {[A_i.tolist() for A_i, _, _ in unsprung]}")
     md.design(r"$A\,[x_{{des}},\ {0}]^T", xd[1])
-    md.exact(r"]^T = {0}$: nothing", *zero_plants)
+    md.exact(r"]^T = {0}$: nothing", *zero_x)
     e_smd = ctrlnb.steady_state_error(A, ns["B"], ns["K"], xd)
     md.holds("is non-zero only when", abs(e_smd[0]) > 1e-6, f"e_ss = {e_smd}")
 
@@ -276,7 +320,7 @@ def _summary(md, ns):
     """Summary: e_1,ss for the spring-mass-damper, the lecture's poles, the zero-error plants."""
     sym = _symbolic(ns)
     lecture = ns.after("03-06")
-    A, B, xd = lecture["A"], lecture["B"], lecture["xd"]
+    xd = lecture["xd"]
     md.design(r"$e_{{1,ss}} = {-3}x_{{des}}/(p_1p_2) = {-3}x_{{des}}/({3}+k_1)$",
               [sym["over_poles"], sym["over_k1"], sym["k1_den"]])
     md.design(r"poles ${-2}, {-3}$", sorted(lecture["poles"], reverse=True))
@@ -284,12 +328,9 @@ def _summary(md, ns):
     x1 = ns.after("fig-set-point")["res"].x[-1, 0]
     md.holds("leave $x_1$ at half the set point", np.isclose(x1 / xd[0], 0.5, atol=1e-3),
              f"x1(5) = {x1:.4g}")
-    # the error against the pole product over the table's c: the slope of log|e| on log(p1 p2)
-    prods, errs = [], []
-    for c in TABLE_C:
-        Kc = ctrlnb.acker(A, B, [-2 * c, -3 * c])
-        prods.append(np.prod(ctrlnb.closed_loop_poles(A, B, Kc).real))
-        errs.append(abs(ctrlnb.steady_state_error(A, B, Kc, xd)[0]))
-    slope = np.polyfit(np.log(prods), np.log(errs), 1)[0]
+    # the error against the pole product over the table's rows: the slope of log|e| on log(p1 p2)
+    rows = _gain_table(ns)
+    slope = np.polyfit(np.log(rows["cl"].prod(axis=1)), np.log(np.abs(rows["e1"])), 1)[0]
     md.exact(r"like ${1}/(p_1p_2)$", -slope)
-    md.exact(r"$A\,x_{{des}} = {0}$ (e.g. the double integrator)", *_zero_error_plants(ns))
+    md.exact(r"$A\,x_{{des}} = {0}$ (e.g. the double integrator)",
+             *[Axd for _, Axd, _ in _zero_error_plants(ns)])

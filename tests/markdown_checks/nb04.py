@@ -142,7 +142,8 @@ def _integrator_settles(md, ns):
     md.holds("above", above > 0, f"x1(5) - x_des = {above:.3g}")
     later = ns.after("04-15")
     e_03 = ctrlnb.steady_state_error(A, B, later["K_P"], [xd, 0.0])[0]     # notebook 03's loop
-    md.exact(r"error of ${-2}$ in notebook 03", e_03)
+    # exactly -3 x_des / (3 + k1) = -2: "rounds to it" would also pass -1.5 or -2.5
+    md.design(r"error of ${-2}$ in notebook 03", e_03)
     md.states(r"in notebook {03}. The", "course")
     spring = -K[0, 0] * res_long.x[-1, 0] / xd                              # -k_I e_I / x_des
     md.exact("the spring force\n${3}x", spring, stiffness=-A[1, 0])

@@ -125,9 +125,10 @@ def _derivation(md, ns):
     s0 = md.given(r"it makes $G_e({0}) = 0$")
     md.exact(r"$G_e(0) = {0}$ (no", abs(complex(G_i(s0))))
     md.design(r"not $G_e({2}j)$", w)
-    md.holds("the integrator row of the forcing", num_i[-1] == 0,
+    md.holds("The factor $s$ is the integrator's", num_i[-1] == 0 and num_i[-2] != 0,
              f"G_e of the integrator loop has numerator {num_i}")
-    G_formula = sp.cancel(-inner * poly.as_expr())
+    # -C (sI - A + BK)^-1 B U_d(s)/R(s), U_d from the plant (not from G_lec's own numerator)
+    G_formula = sp.cancel(-inner * sp.nsimplify(c_rdd * _S**2 + c_rd * _S + c_r))
     md.holds("tracking error", sp.simplify(G_formula - G_lec) == 0,
              f"-C(sI - A + BK)^-1 B (s^2 + 2s + 3) = {G_formula}, not {G_lec}")
 
@@ -162,8 +163,9 @@ def _any_poles(md, ns):
     md.design(r"$G_e(s) = -(s^2 + {2}s + {3})/\big((s - p_1)(s - p_2)\big)$",
               [float(coeffs[1] / coeffs[0]), float(coeffs[2] / coeffs[0])])
     md.design(r"magnitude at $\omega = {2}$", ns["err"].omega)
-    md.holds("must agree", bool(ns["mag_ct"] and np.isclose(ns["mag_ct"], ns["err"].amplitude)),
-             f"evalfr {ns['mag_ct']:.6g}, ctrlnb {ns['err'].amplitude:.6g}")
+    mags = [float(ns["mag_sym"]), float(ns["mag_ct"]), float(ns["err"].amplitude)]
+    md.holds("must agree", bool(mags[0] > 0 and np.allclose(mags, mags[0])),
+             f"sympy, evalfr, ctrlnb: {mags}")
 
 
 @check("05-cell-07")
@@ -188,7 +190,8 @@ def _prediction(md, ns):
     left = np.exp(np.max(poles.real) * t_after)                  # e^{-2t} at t = 10
     md.about(r"\approx {2}\cdot 10^", left / 1e-9)
     md.about(r"2\cdot {10}^", left / 2e-10)       # the 10 of 2·10^-9: in units of 2·10^-10
-    md.holds("A least-squares fit", 25 - 3 * np.pi > t_after, "the fit starts before t = 10")
+    fit_from = ns["t"][-1] - 3 * 2 * np.pi / w                   # the last three periods
+    md.holds("A least-squares fit", fit_from > t_after, f"the fit starts at t = {fit_from:.3g}")
     md.design(r"$x_1 - \sin {2}t$ is", w)
     md.design("amplitude\n$|G_e({2}j)|$", err.omega)
     md.design(r"\angle G_e({2}j)$. A", err.omega)
@@ -331,10 +334,10 @@ def _try_this(md, ns):
     zeros_i = np.roots(G_i.num[0][0])
     md.exact(r"vanishes as $\omega \to {0}$", np.abs(zeros_i).min())
     p3 = sliders["p3"].value
-    ratio = [abs(sinusoid_error(*examples.smd_with_integrator(),
-                                ctrlnb.acker(*examples.smd_with_integrator(), [*poles, p3]),
-                                np.array([[0, 0], [1, 0], [0, 1]]), x,
-                                E=np.array([[-1.0], [0], [0]])).amplitude)
+    integ = ns.after("cell-14")
+    A_i, B_i = integ["A_i"], integ["B_i"]
+    ratio = [abs(sinusoid_error(A_i, B_i, ctrlnb.acker(A_i, B_i, [*poles, p3]), integ["M_i"], x,
+                                E=integ["B_ref"]).amplitude)
              / abs(error_gain(A, B, lec["K"], np.eye(2), x)) for x in grid]
     md.less(r"$|j\omega/(j\omega - p_3)| < {1}$", max(ratio))
     md.holds("the integrator multiplies the error by",

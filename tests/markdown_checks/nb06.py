@@ -45,6 +45,11 @@ def _limit(ns) -> float:
     return ns.after("cell-14")["kw"]["limit"]
 
 
+def _held_set_point(ns) -> float:
+    """The reachable set point the x_des = 2 runs and the anti-windup table use (``kw``)."""
+    return float(ns.after("cell-14")["kw"]["x_ref"][1])
+
+
 def _saturated_until(t, u_cmd, limit) -> float:
     """When the command first falls back inside the limit (interpolated between samples)."""
     inside = np.flatnonzero(np.abs(u_cmd) <= limit)[0]
@@ -203,6 +208,10 @@ def _windup_and_fixes(md, ns):
                              limit=limit, x_ref=[0, 4, 0], disturbance=4.0, E=B_ref)
     md.exact(r"set point $\dot e_I = {0}$ holds", np.diff(bc.x[late, 0]).max() / np.diff(t)[0])
     k_aw = np.abs(ns["poles"]).max()
+    # the rate the back-calculation run used, from where it holds the excess:
+    # k_I (x_des - x1) / k_aw = u - sat(u)
+    k_aw_run = K[0, 0] * (_set_point(bc, K) - bc.x[-1, 1]) / (bc.u_cmd[-1, 0] - limit)
+    md.about(r"pole's, ${4}\ \mathrm", k_aw_run)
     md.design(r"at ${10} + 6 \cdot", limit)
     md.design(r"+ {6} \cdot", K[0, 0] / k_aw)
     md.exact(r"\tfrac23 = {14}$", bc.u_cmd[-1, 0])
@@ -213,8 +222,9 @@ def _windup_and_fixes(md, ns):
 def _recovery(md, ns):
     """Under the anti-windup table, and the step-down from an unreachable set point."""
     t, lin2, res4, K = ns["t"], ns["lin2"], ns["res4"], ns["K"]
-    metrics = {m: response_metrics(t, r.x[:, 1], 2.0) for m, r in ns["runs"].items()}
-    linear = response_metrics(t, lin2.x[:, 1], 2.0)
+    x_des = _held_set_point(ns)
+    metrics = {m: response_metrics(t, r.x[:, 1], x_des) for m, r in ns["runs"].items()}
+    linear = response_metrics(t, lin2.x[:, 1], x_des)
     fixes = [metrics["conditional"], metrics["back-calculation"]]
     md.holds("Both fixes bring the overshoot below even the linear design's",
              all(m.overshoot < linear.overshoot for m in fixes),
@@ -259,18 +269,19 @@ def _try_this(md, ns):
     md.design(r"to 50 at $x_{{des}} = {2}$:", x_des.value)
     md.exact("linear design's {16} %", ns["m_lin"].overshoot)
     md.exact(r"$u({0}) = 23\,x", ns["t"][0])
-    md.design(r"$u(0) = {23}\,x", ns["lin2"].u[0, 0] / x_des.value, ns["K"][0, 1])
+    md.design(r"$u(0) = {23}\,x", ns["lin2"].u[0, 0] / _held_set_point(ns), ns["K"][0, 1])
     phrase = r"Set $x_{{des}} = {3.4}$ with"
     md.greater(phrase, x_des.max)                   # inside the slider's range ...
     md.less(phrase, x_des.min)
     md.less(phrase, float(lec["rest"]))             # ... and just past u_max / 3
     md.design("with limit {10} (", limit.value)
-    u_ss = lec["u_hold_of"](3.4)
+    u_ss = lec["u_hold_of"](md.given(phrase))
     md.exact(r"($u_{{ss}} = {10.2}$, just", u_ss)
     md.holds("just out of reach", limit.value < u_ss < 1.05 * limit.value, f"u_ss = {u_ss:g}")
     md.greater("Lower the limit to {4} at", limit.max)
     md.less("Lower the limit to {4} at", limit.min)
-    md.less("Lower the limit to {4} at", lec["u_hold_of"](1.0))    # x_des = 1 stays reachable
+    md.less("Lower the limit to {4} at",                            # x_des = 1 stays reachable
+            lec["u_hold_of"](md.given(r"to 4 at $x_{{des}} = {1}$ and")))
     md.greater(r"to 4 at $x_{{des}} = {1}$ and", x_des.max)
     md.less(r"to 4 at $x_{{des}} = {1}$ and", x_des.min)
     md.design(r"change for $x_{{des}} = {4}$?", _set_point(ns["res4"], ns["K"]),
@@ -290,12 +301,12 @@ def _summary(md, ns):
     md.exact(r"/3) = {16}\ \mathrm", ns["slope_u"], float(lec["u_rate"]))
     recovery = _step_down_runs(ns)
     md.exact("unwinds ({8.0} s against", recovery["none"][1])
-    md.exact("against {2.7}-2.8 s", recovery["conditional"][1])
-    md.holds("2.7-2.8 s", round(recovery["back-calculation"][1], 1) == 2.8,
-             f"back-calculation after {recovery['back-calculation'][1]:.3g} s")
+    md.exact("against {2.7}-{2.8} s", recovery["conditional"][1],
+             recovery["back-calculation"][1])
     md.exact("overshoot ({32} % against", ns["m_sat"].overshoot)
     md.exact("against {16} % without", ns["m_lin"].overshoot)
-    metrics = {m: response_metrics(t, r.x[:, 1], 2.0) for m, r in ns["runs"].items()}
+    metrics = {m: response_metrics(t, r.x[:, 1], _held_set_point(ns))
+               for m, r in ns["runs"].items()}
     md.about("overshoot about {4} % and", metrics["conditional"].overshoot)
     md.about("and {1} %, faster", metrics["back-calculation"].overshoot)
     md.holds("faster settling", all(metrics[m].settling_time < metrics["none"].settling_time

@@ -326,7 +326,10 @@ def _explore(md, ns):
     md.design(r"lecture's $K_u = {5}$, one", _k_u(ns["A"]))
     md.holds("the one designed for the", np.allclose(actuator.gain(0.5, "lecture"), ns["K"]),
              f"{actuator.gain(0.5, 'lecture')} against {ns['K']}")
-    md.design(r"re-placed at ${-2}, {-3}, {-4}, {-10}$ for the current", actuator._POLES)
+    for k_u in (slider.min, slider.max):               # the explorer's re-placed gain
+        replaced = actuator.compute(k_u, "replace", "u_ss")["poles"]
+        md.design(r"re-placed at ${-2}, {-3}, {-4}, {-10}$ for the current",
+                  np.sort(replaced.real)[::-1])
     md.states("notebook {04}'s", "course")
     K04 = ctrlnb.place(*examples.smd_with_integrator(), examples.LECTURE_POLES["integrator"])
     md.design(r"$[{24},\ {23},\ {7}]$ that ignores", K04)
@@ -334,7 +337,10 @@ def _explore(md, ns):
              np.allclose(actuator.gain(0.5, "ignore"), np.c_[K04, [[0.0]]]),
              f"{actuator.gain(0.5, 'ignore')}")
     md.design(r"reference (${0}$ or", actuator.reference_matrices(5.0, "none")[0][3])
-    md.design(r"(damping ratio below {0.2})", actuator._DAMPING_FLAG)
+    # the explorer's flag, read from its banner at a lightly damped loop (no public constant)
+    banner = actuator.compute(0.5, "lecture", "u_ss").get("warning", "")
+    flag = re.search(r"lightly damped: damping ratio -?[\d.]+ < ([\d.]+)", banner)
+    md.design(r"(damping ratio below {0.2})", float(flag[1]) if flag else np.nan)
     md.about(r"above about {12})", _far_from(5.0, slider.max))
     md.design(r"more than {12} times", plotting._SPREAD)
     k_u = md.given(r"at $K_u = {50}$)")

@@ -622,7 +622,8 @@ def _try_this_and_summary(md, ns):
               np.ravel(critical) if len(critical) == 2 else np.zeros(4))
     md.holds("two critically damped settings", len(critical) == 2, f"settings {critical}")
     payload = _suggested(md, "Now add a {50} % payload", "payload")
-    loaded = arm_explorer.compute("computed torque PD", 100.0, 20.0, 0.0, 5.0, payload, False)
+    kp_pd, kd_pd = critical[0] if critical else (np.nan, np.nan)   # the first setting above
+    loaded = arm_explorer.compute("computed torque PD", kp_pd, kd_pd, 0.0, 5.0, payload, False)
     md.holds("the error no longer goes to zero", _final(loaded["result"].e) > 1e-3,
              f"final error {loaded['result'].e[-1]}")
     md.exact("moves in steps of {10}:", sliders["Ki"].step)
@@ -672,11 +673,13 @@ def _try_this_and_summary(md, ns):
     md.exact(r"$r \to {0}$ needs more", _final(r))
     md.below_about(r"more than $\dot V \le {0}$, e.g.", res_pb.Vdot.max())
     rows = ns.after("61c7da31")["rows"]
+    loaded = sorted({row["payload"] for row in rows} - {0})       # the table's payloads
     worst = {f: sorted((row["rms_error"], row["controller"]) for row in rows
-                       if row["payload"] == f) for f in (0.1, 0.25, 0.5)}
+                       if row["payload"] == f) for f in loaded}
     md.holds("Slotine–Li least, PD most",
-             all(v[0][1] in ("Slotine-Li", "passivity-based") and v[-1][1] == "computed torque PD"
-                 for v in worst.values()), f"{worst}")
+             bool(worst) and all(v[0][1] in ("Slotine-Li", "passivity-based")
+                                 and v[-1][1] == "computed torque PD" for v in worst.values()),
+             f"{worst}")
     sat = ns.after("fig-torque-limits")
     md.holds("do not\n  destroy it", _final(sat["limited"].e) < 1e-6
              and sat["limited"].rms_error() > sat["free"].rms_error(), "no convergence")
