@@ -9,11 +9,13 @@ the notebook fixture that runs each notebook once per session is in ``tests/conf
 from __future__ import annotations
 
 import contextlib
+import copy
 import io
 import re
 import warnings
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import matplotlib
 import matplotlib.pyplot as plt
@@ -286,11 +288,76 @@ class NotebookRun:
         assert last is not None, f"{self.path.name}: no code ran ({len(ran)} cells)"
         return Namespace(self, last)
 
+    def calls(self, cell: str, owner, names: tuple[str, ...], watch: tuple[str, ...] = ()
+              ) -> dict[str, list[Call]]:
+        """Every call the code cell ``cell`` makes of ``owner.<name>`` for each of ``names``:
+        ``owner`` is a module (``ctrlnb``, ``ctrlnb.energy``) or ``None`` for the names the
+        cell finds among the notebook's variables (``from ctrlnb.discrete import ...``).
+
+        The cell runs again, its output discarded, on a deep copy of the variables it started
+        from (a list it appends to, an array it fills, are copies), with the functions wrapped
+        to record their arguments, their result and the cell's variables ``watch`` at the call
+        (a loop variable): for the values a cell passes as literals or keeps only for its last
+        pass. The notebook's own run is left as it was.
+        """
+        at = self.order.index(("code", cell))
+        before = [cell_id for _, cell_id in self.order[:at] if cell_id in self.namespaces]
+        variables = _deep_copy(self.namespaces[before[-1]]) if before else {}
+        source = next(c.source for c in nbformat.read(self.path, as_version=4).cells
+                      if c.id == cell)
+        log: dict[str, list[Call]] = {name: [] for name in names}
+
+        def recorded(name, func):
+            def wrapper(*args, **kwargs):
+                result = func(*args, **kwargs)
+                log[name].append(Call(args, kwargs, result,
+                                      {w: variables.get(w) for w in watch}))
+                return result
+            return wrapper
+
+        with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(io.StringIO()):
+            for name in names:
+                if owner is None:
+                    variables[name] = recorded(name, variables[name])
+                else:
+                    mp.setattr(owner, name, recorded(name, getattr(owner, name)))
+            exec(compile(_python(source), f"{self.path.name}, cell {cell} (again)", "exec"),
+                 variables)
+        missing = [name for name, made in log.items() if not made]
+        assert not missing, f"{self.path.name}, cell {cell} never called {missing}"
+        return log
+
     def namespace_after(self, cell: str) -> Namespace:
         """The notebook's variables right after the code cell ``cell`` ran."""
         assert cell in self.namespaces, (f"{self.path.name}: no code cell {cell!r} ran (the "
                                          f"skipped explorers keep no namespace)")
         return Namespace(self, cell)
+
+
+def _deep_copy(variables: dict) -> dict:
+    """A deep copy of a notebook's variables, one memo for all (``res`` and ``x = res.x`` stay
+    one array); a value that cannot be copied (a module, an open file) is shared, and so are
+    the figures and axes (slow to copy, closed once their cell has run)."""
+    memo: dict = {}
+    copied = {}
+    for name, value in variables.items():
+        if type(value).__module__.startswith("matplotlib."):
+            memo[id(value)] = copied[name] = value
+            continue
+        try:
+            copied[name] = copy.deepcopy(value, memo)
+        except Exception:
+            copied[name] = value
+    return copied
+
+
+class Call(NamedTuple):
+    """One recorded call (:meth:`NotebookRun.calls`)."""
+
+    args: tuple
+    kwargs: dict
+    result: object
+    watched: dict
 
 
 class Namespace(dict):

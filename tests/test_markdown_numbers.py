@@ -43,13 +43,14 @@ Claims
 from __future__ import annotations
 
 import importlib
+import math
 import pkgutil
 
 import markdown_checks
 import nbformat
 import pytest
 from markdown_checks import CHECKS
-from notebook_claims import NOTEBOOKS, NUMBER, Markdown, required_positions
+from notebook_claims import NOTEBOOKS, NUMBER, Markdown, execute, required_positions
 
 # one worker executes each notebook once for these and the alt checks (``--dist loadgroup``)
 pytestmark = pytest.mark.xdist_group("notebook_runs")
@@ -151,3 +152,23 @@ def test_an_edited_sentence_fails_its_check():
     assert "no longer says it" in md.failures[0]
     with pytest.raises(ValueError, match="kind must be one of"):
         md.states("section {4} of", "because")
+
+
+def test_calls_records_a_cells_calls_without_changing_the_run(tmp_path):
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("import math\nfrom math import hypot\nroots = []"),
+                nbformat.v4.new_code_cell("for c in (1, 4, 9):\n    roots.append(math.sqrt(c))\n"
+                                          "far = hypot(3, 4)\nprint(far)")]
+    path = tmp_path / "99-probe.ipynb"
+    nbformat.write(nb, path)
+    run = execute(path)
+    second = nb.cells[1].id
+    made = run.calls(second, math, ("sqrt",), watch=("c",))["sqrt"]
+    assert [(call.args, call.result, call.watched) for call in made] == [
+        ((1,), 1.0, {"c": 1}), ((4,), 2.0, {"c": 4}), ((9,), 3.0, {"c": 9})]
+    (hyp,) = run.calls(second, None, ("hypot",))["hypot"]      # a name among the variables
+    assert hyp.args == (3, 4) and hyp.result == 5.0
+    assert run.namespaces[second]["roots"] == [1.0, 2.0, 3.0]  # the run's own values stay
+    assert math.sqrt(4) == 2.0 and not hasattr(math.sqrt, "__wrapped__")
+    with pytest.raises(AssertionError, match="never called"):
+        run.calls(second, math, ("cos",))

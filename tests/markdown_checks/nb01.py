@@ -3,13 +3,10 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
-import contextlib
-import io
 from functools import lru_cache
 
 import nbformat
 import numpy as np
-import pytest
 import scipy.linalg
 import sympy as sp
 
@@ -30,26 +27,9 @@ def _sources(path) -> dict[str, str]:
 
 
 def _calls(ns, cell: str, module, name: str) -> list[tuple[tuple, object]]:
-    """The arguments and result of every call of ``module.name`` that the code cell ``cell``
-    makes: the cell runs again on a copy of the variables it started from, with the function
-    wrapped, for the values a cell passes as literals (a time ``T``, a target state)."""
-    run = ns.run
-    at = run.order.index(("code", cell))
-    before = [cell_id for _, cell_id in run.order[:at] if cell_id in run.namespaces][-1]
-    names = dict(run.namespaces[before])
-    func, log = getattr(module, name), []
-
-    def recorded(*args, **kwargs):
-        result = func(*args, **kwargs)
-        log.append((args, result))
-        return result
-
-    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(io.StringIO()):
-        mp.setattr(module, name, recorded)
-        exec(compile(_sources(run.path)[cell], f"{run.path.name}, cell {cell} (again)", "exec"),
-             names)
-    assert log, f"cell {cell} never called {name}"
-    return log
+    """(args, result) of every call of ``module.name`` the code cell ``cell`` makes, for the
+    values a cell passes as literals (a time ``T``, a target state): :meth:`NotebookRun.calls`."""
+    return [(c.args, c.result) for c in ns.run.calls(cell, module, (name,))[name]]
 
 
 def _start_time(result, x0) -> float:

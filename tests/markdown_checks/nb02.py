@@ -3,11 +3,8 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
-import contextlib
-import io
 from functools import cache
 
-import nbformat
 import numpy as np
 import sympy as sp
 
@@ -80,32 +77,19 @@ def _x1_coefficients(ns) -> tuple[float, float]:
 
 def _comparison_errors(ns) -> dict[float, tuple[float, float]]:
     """The comparison cell's two errors at each of its steps h: max |x[k] - x(k dt)| with K_d,
-    and with K held. The cell keeps only its last step's runs, so it runs again on a copy of
-    the variables it started from, with its two simulators wrapped to record each run (three
-    per step, in the cell's order: with K_d, with K held, continuous)."""
-    run = ns.run
-    at = run.order.index(("code", "c1e61c12"))
-    before = [cell_id for _, cell_id in run.order[:at] if cell_id in run.namespaces][-1]
-    variables = dict(run.namespaces[before])
-    source = next(c.source for c in nbformat.read(run.path, as_version=4).cells
-                  if c.id == "c1e61c12")
-    runs: list[tuple[float, np.ndarray]] = []
-
-    def recorded(func):
-        def wrapper(*args, **kwargs):
-            result = func(*args, **kwargs)
-            runs.append((variables["h"], result.x))
-            return result
-        return wrapper
-
-    for name in ("simulate_discrete", "simulate_feedback"):
-        variables[name] = recorded(variables[name])
-    with contextlib.redirect_stdout(io.StringIO()):
-        exec(compile(source, f"{run.path.name}, cell c1e61c12 (again)", "exec"), variables)
-    assert len(runs) % 3 == 0 and runs, f"{len(runs)} simulations"
+    and with K held. The cell keeps only its last step's runs, so its simulators' calls are
+    recorded (:meth:`NotebookRun.calls`): per step, two discrete runs (with K_d, with K held)
+    and one continuous."""
+    log = ns.run.calls("c1e61c12", None, ("simulate_discrete", "simulate_feedback"),
+                       watch=("h",))
+    discrete, continuous = log["simulate_discrete"], log["simulate_feedback"]
+    assert len(discrete) == 2 * len(continuous), f"{len(discrete)}, {len(continuous)} runs"
     errors = {}
-    for (h, x_d), (_, x_held), (_, x_c) in zip(*[iter(runs)] * 3, strict=True):
-        errors[float(h)] = (float(np.abs(x_d - x_c).max()), float(np.abs(x_held - x_c).max()))
+    for with_kd, held, exact in zip(discrete[0::2], discrete[1::2], continuous, strict=True):
+        assert with_kd.watched["h"] == held.watched["h"] == exact.watched["h"]
+        x_c = exact.result.x
+        errors[float(exact.watched["h"])] = (float(np.abs(with_kd.result.x - x_c).max()),
+                                             float(np.abs(held.result.x - x_c).max()))
     return errors
 
 

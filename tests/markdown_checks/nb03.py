@@ -3,12 +3,7 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
-import contextlib
-import io
-
-import nbformat
 import numpy as np
-import pytest
 import sympy as sp
 
 import ctrlnb
@@ -18,29 +13,11 @@ from markdown_checks import check
 
 def _rerun(ns, cell: str, names: tuple[str, ...], watch: tuple[str, ...] = ()) -> dict:
     """Every call of ``ctrlnb.<name>`` that the code cell ``cell`` makes, by name: a list of
-    (args, result, the cell's variables ``watch`` at the call). The cell runs again on a copy
-    of the variables it started from, with the functions wrapped: for the values a cell passes
-    as literals or loop variables (the table's c and poles, the plants of a loop)."""
-    run = ns.run
-    at = run.order.index(("code", cell))
-    before = [cell_id for _, cell_id in run.order[:at] if cell_id in run.namespaces][-1]
-    variables = dict(run.namespaces[before])
-    source = next(c.source for c in nbformat.read(run.path, as_version=4).cells if c.id == cell)
-    log: dict[str, list] = {name: [] for name in names}
-
-    def wrapped(name, func):
-        def recorded(*args, **kwargs):
-            result = func(*args, **kwargs)
-            log[name].append((args, result, {w: variables.get(w) for w in watch}))
-            return result
-        return recorded
-
-    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(io.StringIO()):
-        for name in names:
-            mp.setattr(ctrlnb, name, wrapped(name, getattr(ctrlnb, name)))
-        exec(compile(source, f"{run.path.name}, cell {cell} (again)", "exec"), variables)
-    assert all(log.values()), f"cell {cell} never called one of {names}"
-    return log
+    (args, result, the cell's variables ``watch`` at the call), for the values a cell passes
+    as literals or loop variables (the table's c and poles, the plants of a loop):
+    :meth:`NotebookRun.calls`."""
+    return {name: [(c.args, c.result, c.watched) for c in made]
+            for name, made in ns.run.calls(cell, ctrlnb, names, watch).items()}
 
 
 def _gain_table(ns) -> dict[str, np.ndarray]:
