@@ -274,7 +274,9 @@ class NotebookRun:
     def namespace_under(self, markdown: str) -> Namespace:
         """The notebook's variables once the code under a Markdown cell has run: after the last
         code cell executed before the next Markdown cell (or before this one, if no code cell
-        follows it). A shallow copy: a name bound again later keeps its value here."""
+        follows it). A shallow copy: a name bound again later keeps its value here, but an
+        object a later cell changes in place (a list it appends to) shows the change; for such
+        a value, :meth:`calls` runs its cell again on a deep copy."""
         at = self.order.index(("markdown", markdown))
         ran = [cell_id for _, cell_id in self.order if cell_id in self.namespaces]
         under = []
