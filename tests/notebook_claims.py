@@ -149,7 +149,8 @@ class Claims:
         said = found[0][0]
         if written != expected:
             self.failures.append(f"{said!r}: the {self.noun} now says {', '.join(written)} "
-                                 f"where its check says {', '.join(expected)}; update the check")
+                                 f"where its check says {', '.join(expected)}: correct the "
+                                 f"{self.noun} if its number is wrong, else the check")
         self.checked.update(found[0].start(g) for g in range(1, len(expected) + 1))
         return said, written
 

@@ -23,14 +23,33 @@ The variables
     ``tests/test_alt_texts.py``, whose Notes describe the runner). A cell's check gets the
     notebook's variables once the code under the cell has run: after the last code cell
     before the next Markdown cell (or, for a cell with no code under it, after the code above
-    it). A check may also compute a number again with ctrlnb, where the notebook does not keep
-    it in a variable.
+    it). ``ns.after("<code cell id>")`` gives the variables after any other code cell (for a
+    header or a summary that states a result computed further down), and
+    ``ns.run.calls(cell, owner, names)`` the calls a cell makes (for a value it passes as a
+    literal or keeps only for its last loop pass). A check may also compute a number again
+    with ctrlnb, where the notebook does not keep it in a variable.
+
+Writing a check
+    In ``tests/markdown_checks/nbNN.py``, one function per Markdown cell, registered under the
+    key ``"NN-<cell id>"``: the notebook's two-digit prefix, a dash, the cell's id (for a cell
+    whose id is ``04-12`` that is ``"04-04-12"``; for an id ``integral-state``,
+    ``"04-integral-state"``)::
+
+        @check("04-integral-state")
+        def _integral_state(md, ns):
+            '''After the lecture's simulation: where the integral state settles.'''
+            md.design(r"set point $x_{{des}} = {4}$", ns["xd"])
+            md.exact(r"settles at $e_I = {-0.5}$", ns["res_long"].x[-1, 0])
+
+    The test names the cells without a check and, for each check, the numbers no claim covers.
+    A Markdown edit changes no output: nbval and ``make notebooks`` are not needed for it.
 
 Claims
-    As for the alts (``tests/test_alt_texts.py``): ``md.exact``, ``md.about``, ``md.design``,
-    ``md.within``, ``md.just_under``, ``md.less``, ``md.greater``, ``md.below_about`` with
-    the number in braces in a phrase the cell says exactly once, the tolerance from the
-    number's last digit or the rule's word. A phrase may hold several numbers, checked in
+    As for the alts (the Notes of ``tests/test_alt_texts.py``, "Claims", say what each rule
+    accepts): ``md.exact`` (rounds to the number at its last digit), ``md.about`` (that, or
+    within 5 %), ``md.design`` (equal to 1e-6: a pole, a gain, a matrix entry), ``md.within``,
+    ``md.just_under``, ``md.less``, ``md.greater``, ``md.below_about``, each with the number
+    in braces in a phrase the cell says exactly once. A phrase may hold several numbers, checked in
     order against one value each: ``md.design("K = [{24}, {23}, {7}]", K)``. A literal brace
     of the TeX is doubled, as in ``str.format``: ``md.design(r"$x_{{des}} = {4}$", xd[0])``.
     ``md.holds(phrase, condition, shown)`` checks a statement without a number. A number that
@@ -71,17 +90,32 @@ def _markdown_keys() -> list[str]:
 MD_KEYS = _markdown_keys()
 
 
+def _where(key: str) -> str:
+    return f"tests/markdown_checks/nb{key[:2]}.py"
+
+
 def test_every_markdown_cell_with_numbers_has_a_check():
-    assert sorted(CHECKS) == sorted(MD_KEYS), (
-        f"Markdown cells with numbers and no check: {sorted(set(MD_KEYS) - set(CHECKS))}; "
-        f"checks without their cell (renamed or gone?): {sorted(set(CHECKS) - set(MD_KEYS))}")
+    missing, orphans = sorted(set(MD_KEYS) - set(CHECKS)), sorted(set(CHECKS) - set(MD_KEYS))
+    problems = [f"no check for the Markdown cell {key}: add @check({key!r}) to {_where(key)}"
+                for key in missing]
+    problems += [f"the check {key!r} has no Markdown cell with numbers (a key is "
+                 f"'NN-<cell id>', e.g. '04-' + the id; or the cell was renamed, removed or "
+                 f"lost its numbers)" for key in orphans]
+    if problems:
+        pytest.fail("\n".join(problems), pytrace=False)
 
 
 @pytest.mark.parametrize("key", MD_KEYS)
 def test_markdown_numbers_match_the_notebook(key, notebook):
     prefix, cell_id = key.split("-", 1)
     if key not in CHECKS:
-        pytest.fail(f"{key}: no check written for this Markdown cell")
+        text = nbformat.read(NOTEBOOKS[prefix], as_version=4).cells
+        source = next(cell.source for cell in text if cell.id == cell_id)
+        numbers = [NUMBER.match(source, i).group() for i in sorted(required_positions(source))]
+        pytest.fail(f"{key}: no check for this Markdown cell. Add to {_where(key)} a function "
+                    f"registered with @check({key!r}) that claims each of its numbers "
+                    f"{numbers} (the Notes of tests/test_markdown_numbers.py, 'Writing a "
+                    f"check')", pytrace=False)
     run = notebook(prefix)
     md = Markdown(key, run.markdown[cell_id])
     CHECKS[key](md, run.namespace_under(cell_id))
@@ -140,13 +174,13 @@ def test_an_edited_sentence_fails_its_check():
     md = Markdown("00-test", "x1 settles at 2.5, half of x_des.")
     md.exact("settles at {2}, half", 2.0)
     assert md.failures == ["'settles at 2.5, half': the Markdown now says 2.5 where its check "
-                           "says 2; update the check",
+                           "says 2: correct the Markdown if its number is wrong, else the check",
                            "'settles at 2.5, half' states 2.5, the notebook shows 2 (rule: "
                            "rounds to it at its last digit)"]
     md = Markdown("00-test", "See section 4 of the notes.")
     md.states("section {3} of", "notes")
-    assert md.failures == ["'section 4 of': the Markdown now says 4 where its check says 3; "
-                           "update the check"]
+    assert md.failures == ["'section 4 of': the Markdown now says 4 where its check says 3: "
+                           "correct the Markdown if its number is wrong, else the check"]
     md = Markdown("00-test", "See the notes.")
     md.states("section {3} of", "notes")
     assert "no longer says it" in md.failures[0]
