@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import functools
 import io
 import re
 import warnings
@@ -466,8 +467,55 @@ class Markdown(Claims):
 
     def states(self, phrase: str, kind: str):
         """A number (or several) that is not a result of the notebook's code: ``kind`` is one
-        of :data:`STATED_KINDS`. Nothing is measured; the phrase must still be in the text."""
+        of :data:`STATED_KINDS`. Nothing is measured; the phrase must still be in the text.
+
+        A "course" reference that can be looked up is: a notebook number ("notebook {04}")
+        names a notebook that exists, a section number ("section {5}") a numbered heading of
+        this notebook ("## 5. ..."), an erratum number ("({7.2})", "errata {1.1}") an
+        erratum box of that notebook (:func:`course_reference_problems`)."""
         if kind not in STATED_KINDS:
             raise ValueError(f"kind must be one of {sorted(STATED_KINDS)}; got {kind!r}")
-        if self._stated(phrase) is not None:
-            self.stated.append((phrase, kind))
+        stated = self._stated(phrase)
+        if stated is None:
+            return
+        self.stated.append((phrase, kind))
+        if kind == "course":
+            self.failures += course_reference_problems(self.key[:2], stated[0], stated[1])
+
+
+@functools.cache
+def _structure(prefix: str) -> tuple[frozenset, frozenset]:
+    """The numbered sections ("## 5. ...") and the erratum labels ("7.2") of notebook
+    ``prefix``."""
+    cells = nbformat.read(NOTEBOOKS[prefix], as_version=4).cells
+    text = "\n".join(cell.source for cell in cells if cell.cell_type == "markdown")
+    sections = frozenset(re.findall(r"^## (\d+)\. ", text, re.M))
+    errata = frozenset(re.findall(r"\*\*Erratum (\d+\.\d+)\b", text))
+    return sections, errata
+
+
+def course_reference_problems(prefix: str, said: str, numbers: list[str]) -> list[str]:
+    """What is wrong with the notebook, section and erratum numbers a "course" phrase of
+    notebook ``prefix`` states (``said``, as the cell says it; ``numbers``, as written there):
+    a notebook that does not exist, a section this notebook has no numbered heading for, an
+    erratum no notebook has a box for. Other course numbers (a step of "Try this") pass."""
+    problems = []
+    tokens = NUMBER.finditer(said)          # the numbers in order; each goes with the word
+    # ("notebook", "section") last before it: "notebook 04 and section 5"
+    for number in numbers:
+        at = next(m for m in tokens if m.group() == number).start()
+        words = re.findall(r"\b([Nn]otebooks?|[Ss]ections?)\b", said[:at])
+        notebook = bool(words) and words[-1].lower().startswith("notebook")
+        section = bool(words) and not notebook
+        if re.fullmatch(r"\d+\.\d+", number):
+            owner = f"{int(number.split('.')[0]):02d}"
+            if owner not in NOTEBOOKS or number not in _structure(owner)[1]:
+                problems.append(f"{said!r}: no notebook has an erratum {number}")
+        elif notebook:
+            if f"{int(number):02d}" not in NOTEBOOKS and int(number) != 0:
+                problems.append(f"{said!r}: there is no notebook {number} "
+                                f"(there are {', '.join(NOTEBOOKS)})")
+        elif section and number not in _structure(prefix)[0]:
+            problems.append(f"{said!r}: notebook {prefix} has no section {number} (its "
+                            f"numbered headings: {', '.join(sorted(_structure(prefix)[0]))})")
+    return problems

@@ -57,6 +57,9 @@ Claims
     kind of :data:`notebook_claims.STATED_KINDS` (the notes' own number, the course's
     structure, a suggestion to try, a convention the text sets); nothing is measured for it,
     but the phrase must still be in the cell, so that an edited sentence is looked at again.
+    A "course" number that can be looked up is: "notebook {04}" names a notebook that exists,
+    "section {5}" a numbered heading ("## 5. ...") of the cell's notebook, "({7.2})" an
+    erratum box.
 """
 
 from __future__ import annotations
@@ -206,3 +209,18 @@ def test_calls_records_a_cells_calls_without_changing_the_run(tmp_path):
     assert math.sqrt(4) == 2.0 and not hasattr(math.sqrt, "__wrapped__")
     with pytest.raises(AssertionError, match="never called"):
         run.calls(second, math, ("cos",))
+
+
+def test_course_references_are_looked_up():
+    md = Markdown("01-test", "As notebook 04 and section 5 show, and errata 1.1 and 7.2 "
+                             "correct; see step 6.")
+    md.states("As notebook {04} and section {5} show", "course")
+    md.states("errata {1.1} and {7.2} correct", "course")
+    md.states("see step {6}.", "course")                # not a reference that can be read
+    assert md.failures == []
+    md = Markdown("01-test", "As notebook 12 and section 9 show, and erratum 7.9.")
+    md.states("As notebook {12} and section {9} show", "course")
+    md.states("erratum {7.9}.", "course")
+    assert [f.split(": ", 1)[1][:30] for f in md.failures] == [
+        "there is no notebook 12 (there", "notebook 01 has no section 9 (",
+        "no notebook has an erratum 7.9"]
