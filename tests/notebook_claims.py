@@ -37,10 +37,10 @@ ZERO = 1e-3                 # a stated plain 0: |value| <= 1e-3 (the smallest pl
 DESIGN = 1e-6               # a placed pole or a gain: equal to 1e-6, relative
 WITHIN_LOW = 0.75           # "within about T": at least 3/4 T
 
-# a number, or the upper end of a range ("2.7-2.8 s", "settles in 2-3 s"): a minus right after a
+# a number, or the upper end of a range ("2.7-2.8 s", "1.04x-1.10x"): a minus right after a
 # letter, a dot, a power or a bracket belongs to a name or an expression, not to a number
 NUMBER = re.compile(r"(?<![\w.^/)\-])-?\d+(?:\.\d+)?(?:/\d+)?(?:e-?\d+)?"
-                    r"|(?<=\d-)\d+(?:\.\d+)?")
+                    r"|(?<=\d-)\d+(?:\.\d+)?|(?<=\d[x%]-)\d+(?:\.\d+)?")  # 1.04x-1.10x
 _MAGIC = re.compile(r"^%matplotlib\b.*$", re.M)
 
 
@@ -144,7 +144,7 @@ class Claims:
         if len(found) != 1:
             said = "says it more than once" if found else "no longer says it"
             self.failures.append(f"{plain!r}: the {self.noun} {said}; update the check. "
-                                 f"{self.noun.capitalize()}: {self.text!r}")
+                                 f"{self.noun[:1].upper() + self.noun[1:]}: {self.text!r}")
             return None
         written = [found[0][g] for g in range(1, len(expected) + 1)]
         said = found[0][0]
@@ -228,7 +228,7 @@ class Claims:
         # the phrase as whole words: "rises" is not found in "arises"
         if not re.search(rf"(?<!\w){re.escape(phrase)}(?!\w)", self.text):
             self.failures.append(f"{phrase!r}: the {self.noun} no longer says it; update the "
-                                 f"check. {self.noun.capitalize()}: {self.text!r}")
+                                 f"check. {self.noun[:1].upper() + self.noun[1:]}: {self.text!r}")
         elif not condition:
             self.failures.append(f"{phrase!r} does not hold: {self.source} shows {shown}")
 

@@ -1,0 +1,160 @@
+"""The README's benchmark figures, checked against the ``benchmarks/results.md`` they summarise.
+
+``make bench`` rewrites ``benchmarks/results.md``; the README's table of the last run is copied
+from it by hand. Here each number of that table's "measured" column (and of the sentence on the
+sharper images' cost) is read back from ``results.md``, with the claims of the notebooks'
+Markdown checks (``tests/notebook_claims.py``), so that a README left behind by a new run fails.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from notebook_claims import Claims
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text(encoding="utf-8")
+RESULTS = (ROOT / "benchmarks" / "results.md").read_text(encoding="utf-8")
+
+
+def _tables(text: str) -> list[list[dict[str, str]]]:
+    """Every Markdown table of ``text``: a list of rows, each ``{column header: cell}`` (a header
+    that repeats gets ``#2``: the LTI table's two "ratio" columns)."""
+    tables, lines = [], text.splitlines()
+    for i, line in enumerate(lines[:-1]):
+        if line.startswith("|") and re.fullmatch(r"\|(\s*:?-+:?\s*\|)+", lines[i + 1].strip()):
+            header = [c.strip() for c in line.strip("|").split("|")]
+            names = [h if header[:k].count(h) == 0 else f"{h}#{header[:k].count(h) + 1}"
+                     for k, h in enumerate(header)]
+            rows = []
+            for row in lines[i + 2:]:
+                if not row.startswith("|"):
+                    break
+                cells = [c.strip() for c in row.strip("|").split("|")]
+                if len(cells) != len(names):     # a "|" inside a cell (|λ| in an errata table)
+                    rows = []
+                    break
+                rows.append(dict(zip(names, cells, strict=True)))
+            if rows:
+                tables.append(rows)
+    return tables
+
+
+def _table(*headers: str) -> list[dict[str, str]]:
+    """The one table of ``results.md`` whose columns start with ``headers``."""
+    (table,) = [t for t in _tables(RESULTS) if list(t[0])[:len(headers)] == list(headers)]
+    return table
+
+
+def _numbers(rows, column: str) -> list[float]:
+    return [float(re.sub(r"[x*%]", "", row[column])) for row in rows]
+
+
+def _readme_row(benchmark: str) -> Claims:
+    """The "measured" cell of the README's row for ``benchmark`` (its first cell starts so)."""
+    (row,) = [r for r in _tables(README)[-1] if r["benchmark"].startswith(benchmark)]
+    return Claims(f"README {benchmark}", row["measured"], noun="README",
+                  source="benchmarks/results.md")
+
+
+def _line(pattern: str) -> re.Match:
+    found = re.search(pattern, RESULTS)
+    assert found, f"benchmarks/results.md no longer has a line like {pattern!r}"
+    return found
+
+
+def test_acker_row():
+    ratios = _numbers(_table("order n"), "ratio ctrlnb / python-control")
+    readme = _readme_row("`acker` error")
+    readme.exact("median ratio {0.71}-{1.00} at every order", min(ratios), max(ratios))
+    readme.verify()
+
+
+def test_lti_simulator_row():
+    rows = _table("case")
+    readme = _readme_row("exact LTI simulator")
+    speedups = _numbers(rows, "ratio#2")                    # against the tight solve_ivp
+    readme.exact("{15.9}x-{137.7}x faster", min(speedups), max(speedups))
+    readme.exact("error {2e-13} or less", max(_numbers(rows, "exact err")))
+    readme.exact("vs up to {3e-10}", max(_numbers(rows, "tight err")))
+    readme.verify()
+
+
+def test_arm_row():
+    rows = {row["simulator"]: row for row in _table("simulator")}
+    ours = rows["ctrlnb.arm.simulate (odeint/LSODA)"]
+    theirs = rows["control.input_output_response (LSODA)"]
+    readme = _readme_row("arm:")
+    readme.exact("{24.3}x faster", float(theirs["ratio to ctrlnb"].rstrip("x")))
+    readme.exact("({3.6} ms vs {88.6} ms)", float(ours["median (ms)"]),
+                 float(theirs["median (ms)"]))
+    readme.exact("error {5.5e-8}", float(ours["max error vs tight"]))
+    readme.verify()
+
+
+def test_redraw_rows():
+    rows = _table("notebook", "redraw median (ms)", "floor median (ms)")
+    ratios = {row["notebook"][:2]: float(row["ratio"]) for row in rows}
+    lecture = [ratios[p] for p in ratios if p != "08"]
+    readme = _readme_row("slider redraw vs the floor")
+    readme.exact("{1.04}x-{1.10}x", min(lecture), max(lecture))
+    readme.verify()
+    arm = float(_table("redraw median (ms)")[0]["ratio"])  # 08, timed by the arm benchmark too
+    readme = _readme_row("slider redraw vs its floor, notebook 08")
+    readme.exact("{1.04}x-{1.05}x (timed twice)", min(arm, ratios["08"]), max(arm, ratios["08"]))
+    readme.verify()
+
+
+def test_pixel_ratio_row_and_sentence():
+    sharp = _table("notebook", "redraw at 1x (ms)", "redraw at 2x (ms)")
+    redraw, png = _numbers(sharp, "ratio"), _numbers(sharp, "ratio#2")
+    readme = _readme_row("live image at")
+    readme.exact("redraw {1.24}x-{1.63}x, PNG {2.40}x-{2.47}x",
+                 min(redraw), max(redraw), min(png), max(png))
+    readme.verify()
+    start = README.index("A redraw takes")
+    sentence = Claims("README sharper images", README[start:README.index("The default", start)],
+                      noun="README", source="benchmarks/results.md")
+    sentence.exact("takes {1.2}-{1.6} times as long", min(redraw), max(redraw))
+    sentence.exact("sends {2.4}-{2.5} times the bytes", min(png), max(png))
+    sentence.verify()
+
+
+def test_suite_row():
+    found = _line(r"Floor notebook: ([\d.]+) s; goal: suite <= 1\.5 x floor x (\d+) = ([\d.]+) s; "
+                  r"measured ([\d.]+) s = ([\d.]+) x")
+    floor, _, budget, suite, ratio = (float(g) for g in found.groups())
+    readme = _readme_row("notebook suite execution")
+    readme.exact("{44.8} s vs a {32.8} s budget (floor {2.43} s): {2.05}x",
+                 suite, budget, floor, ratio)
+    readme.verify()
+    tail = Claims("README suite sentence", README[README.index("The notebook suite misses"):],
+                  noun="README", source="benchmarks/results.md", prose=set())
+    tail.exact("misses its goal: {2.05}x in the last run", ratio)
+    tail.verify()
+
+
+def test_handouts_row():
+    wall = float(_line(r"the median wall time is ([\d.]+) s").group(1))
+    pages = {row["page"]: float(row["size (MB)"]) for row in _table("page")}
+    largest = max(pages, key=pages.get)
+    readme = _readme_row("`make handouts`")
+    readme.exact("{158} s; largest page {3.49} MB ({08})", wall, pages[largest],
+                 float(largest[:2]))
+    readme.verify()
+
+
+def test_every_readme_row_is_checked():
+    benchmarks = [row["benchmark"] for row in _tables(README)[-1]]
+    checked = ["`acker` error", "exact LTI simulator", "arm:", "slider redraw vs the floor",
+               "slider redraw vs its floor, notebook 08", "live image at",
+               "notebook suite execution", "`make handouts`"]
+    unchecked = [b for b in benchmarks if not any(b.startswith(c) for c in checked)]
+    assert not unchecked, f"README benchmark rows without a check here: {unchecked}"
+
+
+@pytest.mark.parametrize("header", ["order n", "simulator", "case", "page", "redraw median (ms)"])
+def test_the_results_tables_are_found(header):
+    assert _table(header)
