@@ -263,6 +263,7 @@ class NotebookRun:
         self.alts = alt_cells(nb)
         self.markdown = {cell.id: cell.source for cell in nb.cells
                          if cell.cell_type == "markdown"}
+        self.code = {cell.id: cell.source for cell in nb.cells if cell.cell_type == "code"}
         self.order = [(cell.cell_type, cell.id) for cell in nb.cells]
         self.figures: dict[str, list] = {}
         self.namespaces: dict[str, dict] = {}
@@ -330,6 +331,14 @@ class NotebookRun:
         missing = [name for name, made in log.items() if not made]
         assert not missing, f"{self.path.name}, cell {cell} never called {missing}"
         return log
+
+    def namespace_at(self, cell: str) -> Namespace:
+        """The variables after the code cell ``cell``, or, for a cell the runner skips (an
+        explorer), after the last code cell that ran before it."""
+        at = self.order.index(("code", cell))
+        ran = [cell_id for _, cell_id in self.order[:at + 1] if cell_id in self.namespaces]
+        assert ran, f"{self.path.name}: no code ran up to {cell}"
+        return Namespace(self, ran[-1])
 
     def namespace_after(self, cell: str) -> Namespace:
         """The notebook's variables right after the code cell ``cell`` ran."""
@@ -519,3 +528,34 @@ def course_reference_problems(prefix: str, said: str, numbers: list[str]) -> lis
             problems.append(f"{said!r}: notebook {prefix} has no section {number} (its "
                             f"numbered headings: {', '.join(sorted(_structure(prefix)[0]))})")
     return problems
+
+
+def comment_positions(source: str) -> set[int]:
+    """Where the numbers of a code cell's comments start (``# poles -2, -3``): every number of
+    a ``#`` comment, found with Python's tokenizer, so that a ``#`` inside a string is not
+    taken for one; a cell the tokenizer cannot read (IPython syntax) is read line by line."""
+    import tokenize
+
+    lines = source.splitlines(keepends=True)
+    starts = [0]
+    for line in lines:
+        starts.append(starts[-1] + len(line))
+    spans = []
+    try:
+        for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+            if tok.type == tokenize.COMMENT:
+                row, col = tok.start
+                spans.append((starts[row - 1] + col, starts[row - 1] + col + len(tok.string)))
+    except (tokenize.TokenError, IndentationError, SyntaxError):
+        spans = [m.span() for m in re.finditer(r"(?m)(?<![\"'])#[^\n]*$", source)]
+    return {m.start() for a, b in spans for m in NUMBER.finditer(source, a, b)}
+
+
+class Comments(Markdown):
+    """The claims a check makes about the numbers of one code cell's comments (the cell's
+    whole source is the text; every number of its comments needs a claim, as for Markdown)."""
+
+    def __init__(self, key: str, source: str):
+        Claims.__init__(self, key, source, noun="comments", source="the notebook",
+                        prose=comment_positions(source))
+        self.stated = []

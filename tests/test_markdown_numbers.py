@@ -44,6 +44,13 @@ Writing a check
     The test names the cells without a check and, for each check, the numbers no claim covers.
     A Markdown edit changes no output: nbval and ``make notebooks`` are not needed for it.
 
+Code comments
+    A code cell's comments state numbers too (``# poles -2, -3, -4``, ``# 0:0.1:5`` for the
+    notes' MATLAB grid, ``# [[3, 3]]``), and a student reads them as the text. Every number of
+    a ``#`` comment (:func:`notebook_claims.comment_positions`) needs a claim in a check
+    registered with ``@comments("NN-<code cell id>")`` in the same module, run with the
+    variables after that cell (or, for a cell the runner skips, after the one before it).
+
 Claims
     As for the alts (the Notes of ``tests/test_alt_texts.py``, "Claims", say what each rule
     accepts): ``md.exact`` (rounds to the number at its last digit), ``md.about`` (that, or
@@ -71,8 +78,16 @@ import pkgutil
 import markdown_checks
 import nbformat
 import pytest
-from markdown_checks import CHECKS
-from notebook_claims import NOTEBOOKS, NUMBER, Markdown, execute, required_positions
+from markdown_checks import CHECKS, COMMENT_CHECKS
+from notebook_claims import (
+    NOTEBOOKS,
+    NUMBER,
+    Comments,
+    Markdown,
+    comment_positions,
+    execute,
+    required_positions,
+)
 
 # one worker executes each notebook once for these and the alt checks (``--dist loadgroup``)
 pytestmark = pytest.mark.xdist_group("notebook_runs")
@@ -97,15 +112,19 @@ def _where(key: str) -> str:
     return f"tests/markdown_checks/nb{key[:2]}.py"
 
 
-def test_every_markdown_cell_with_numbers_has_a_check():
-    missing, orphans = sorted(set(MD_KEYS) - set(CHECKS)), sorted(set(CHECKS) - set(MD_KEYS))
-    problems = [f"no check for the Markdown cell {key}: add @check({key!r}) to {_where(key)}"
-                for key in missing]
-    problems += [f"the check {key!r} has no Markdown cell with numbers (a key is "
-                 f"'NN-<cell id>', e.g. '04-' + the id; or the cell was renamed, removed or "
-                 f"lost its numbers)" for key in orphans]
+def _fail_unmatched(keys: list[str], checks: dict, what: str, decorator: str) -> None:
+    """Fail naming each cell without a check and each check without its cell."""
+    problems = [f"no check for {what} {key}: add @{decorator}({key!r}) to {_where(key)}"
+                for key in sorted(set(keys) - set(checks))]
+    problems += [f"the check {key!r} has no {what} with numbers (a key is 'NN-<cell id>', e.g. "
+                 f"'04-' + the id; or the cell was renamed, removed or lost its numbers)"
+                 for key in sorted(set(checks) - set(keys))]
     if problems:
         pytest.fail("\n".join(problems), pytrace=False)
+
+
+def test_every_markdown_cell_with_numbers_has_a_check():
+    _fail_unmatched(MD_KEYS, CHECKS, "the Markdown cell", "check")
 
 
 @pytest.mark.parametrize("key", MD_KEYS)
@@ -122,6 +141,34 @@ def test_markdown_numbers_match_the_notebook(key, notebook):
     run = notebook(prefix)
     md = Markdown(key, run.markdown[cell_id])
     CHECKS[key](md, run.namespace_under(cell_id))
+    md.verify()
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+def _comment_keys() -> list[str]:
+    return [f"{prefix}-{cell.id}" for prefix, path in NOTEBOOKS.items()
+            for cell in nbformat.read(path, as_version=4).cells
+            if cell.cell_type == "code" and comment_positions(cell.source)]
+
+
+COMMENT_KEYS = _comment_keys()
+
+
+def test_every_code_comment_with_numbers_has_a_check():
+    _fail_unmatched(COMMENT_KEYS, COMMENT_CHECKS, "the comments of code cell", "comments")
+
+
+@pytest.mark.parametrize("key", COMMENT_KEYS)
+def test_comment_numbers_match_the_notebook(key, notebook):
+    prefix, cell_id = key.split("-", 1)
+    if key not in COMMENT_CHECKS:
+        pytest.fail(f"{key}: no check for this code cell's comments; add to {_where(key)} a "
+                    f"function registered with @comments({key!r})", pytrace=False)
+    run = notebook(prefix)
+    md = Comments(key, run.code[cell_id])
+    COMMENT_CHECKS[key](md, run.namespace_at(cell_id))
     md.verify()
 
 
@@ -224,3 +271,15 @@ def test_course_references_are_looked_up():
     assert [f.split(": ", 1)[1][:30] for f in md.failures] == [
         "there is no notebook 12 (there", "notebook 01 has no section 9 (",
         "no notebook has an erratum 7.9"]
+
+
+def test_comment_numbers_are_the_comments_only():
+    source = ('label = "#1 is not a comment"  # poles -2, -3\n%matplotlib inline\n'
+              't = np.linspace(0, 5, 51)  # 0:0.1:5\n')
+    assert [NUMBER.match(source, i).group() for i in sorted(comment_positions(source))] == [
+        "-2", "-3", "0", "0.1", "5"]
+    md = Comments("00-test", source)
+    md.design("# poles {-2}, {-3}", [-2.0, -3.0])
+    with pytest.raises(pytest.fail.Exception, match=r"comments of 00-test:\n  numbers no claim "
+                                                    r"checks: '0'"):
+        md.verify()

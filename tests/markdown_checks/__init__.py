@@ -10,7 +10,21 @@ variables once the code under the cell has run
 
 from __future__ import annotations
 
+import numpy as np
 from notebook_claims import check_registry
 
 #: The check of each Markdown cell, ``(md, ns) -> None``, registered with ``@check(key)``.
 CHECKS, check = check_registry()
+#: The check of the numbers in each code cell's comments, ``(md, ns) -> None``, registered with
+#: ``@comments("<prefix>-<code cell id>")``; ``ns`` holds the variables after that cell ran.
+COMMENT_CHECKS, comments = check_registry()
+
+
+def matlab_grid(md, phrase: str, t) -> None:
+    """A MATLAB range ``start:step:end`` the text states (the notes' ``Tspan = 0:0.1:5``), with
+    its three numbers in braces, against the samples ``t`` of a run: the first sample, every
+    step and the last sample."""
+    t = np.asarray(t, dtype=float)
+    steps = np.diff(t)
+    md.design(phrase, [t[0], steps.min(), t[-1]])
+    md.design(phrase, [t[0], steps.max(), t[-1]])

@@ -15,7 +15,7 @@ import ctrlnb.symbolic as sym
 from ctrlnb import energy, examples
 from ctrlnb.discrete import is_stable_discrete
 from ctrlnb.explorers import controllability as carts
-from markdown_checks import check
+from markdown_checks import check, comments
 
 # --------------------------------------------------------------------------- helpers
 
@@ -551,3 +551,176 @@ def _summary(md, ns):
                   "{1.8} a slow", "{1.9} inputs", "{1.10} with stable", "{1.11} only a"):
         md.states(label, "course")
     md.exact("the state goes to {0} only when", ns.after("52b26eae")["free"].x[-1])
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+def _a_degree(expr, A_s) -> int:
+    """The power of A in a term of the symbolic stepping: its total degree in A's entries."""
+    return sp.Poly(sp.expand(expr), *A_s).total_degree()
+
+
+def _sympy_steps(ns) -> tuple[int, dict]:
+    """Section 1's symbolic stepping: the step x_n is (the power of A on x[0] once the inputs
+    are 0) and the step each input symbol enters at (u[i] reaches x[n] through A^{n-1-i} B)."""
+    A_s, u_s, x_n = ns["A_s"], ns["u_s"], ns["x_n"]
+    free = x_n.subs({u: 0 for u in u_s})
+    state = max(_a_degree(e, A_s) for e in free)
+    enters = {u: state - 1 - max(_a_degree(e, A_s) for e in x_n.diff(u)) for u in u_s}
+    return state, enters
+
+
+def _input_steps(s, values) -> list[float]:
+    """The step at which section 1's discrete simulation applies each of ``values``."""
+    resp, dt = s["resp"], s["dt"]
+    steps = resp.time / dt
+    U = resp.inputs.reshape(-1, steps.size)[0]
+    return [steps[np.flatnonzero(np.isclose(U, u))[0]] for u in values]
+
+
+def _section_of(ns, cell: str) -> float:
+    """The number of the numbered heading ("## 3. ...") the code cell ``cell`` is under."""
+    number = np.nan
+    for kind, cell_id in ns.run.order:
+        if kind == "markdown":
+            for line in ns.run.markdown[cell_id].splitlines():
+                head, dot, _ = line.removeprefix("## ").partition(". ")
+                if line.startswith("## ") and dot and head.isdigit():
+                    number = float(head)
+        elif cell_id == cell:
+            return number
+    raise KeyError(cell)
+
+
+def _plant_coefficients(A, B) -> list[float]:
+    """c and k of x'' + c x' + k x = u for a plant in companion form."""
+    return list(-A[1, [1, 0]] / B[1, 0])
+
+
+@comments("01-91635970")
+def _comments_sympy_stepping(md, ns):
+    """The sympy cell stepping a general third-order system n times."""
+    state, enters = _sympy_steps(ns)
+    md.exact("# u[{0}], u[{1}], u[{2}]", [enters[u] for u in ns["u_s"]])
+    md.exact("# x[k+{1}] = A x[k] + B u[k]", state / len(range(ns["n"])),
+             _discrete_steps(ns)["one"])
+    # the input each column of M_A multiplies in rhs: d rhs / d u is that column
+    M_s, rhs = ns["M_s"], ns["rhs"]
+    by_column = [next(u for u in ns["u_s"] if sp.expand(rhs.diff(u) - M_s[:, j]) == sp.zeros(3, 1))
+                 for j in range(M_s.shape[1])]
+    md.exact("# M_A [u[{2}]; u[{1}]; u[{0}]]", [enters[u] for u in by_column])
+
+
+@comments("01-b0c48f97")
+def _comments_steer_in_n_steps(md, ns):
+    """The discrete steering to x_f in two steps, simulated with forced_response."""
+    md.exact("# [u[{1}], u[{0}]]", _input_steps(ns, ns["u_rev"]))
+    resp, dt = ns["resp"], ns["dt"]
+    md.exact("the last one, at x[{2}], is never applied", resp.time[-1] / dt,
+             _discrete_steps(ns)["target"])
+    md.holds("is never applied", np.allclose(resp.states[:, -1], ns["x_target"]),
+             f"x at the last step {resp.states[:, -1]}, not the target")
+
+
+@comments("01-63fd6af2")
+def _comments_lecture_actuator(md, ns):
+    """The lecture's system with the actuator, over a range of K_u."""
+    md.states("# notebook {07}'s actuator", "course")
+    k_us = [args[0] for args, _ in
+            _calls(ns, "63fd6af2", examples, "smd_with_integrator_and_actuator")]
+    md.holds("slow to fast", bool(np.all(np.diff(k_us) > 0)), f"K_u = {k_us}")
+
+
+@comments("01-fig-discrete-spiral")
+def _comments_discrete_spiral(md, ns):
+    """Erratum 1.1's discrete spiral: |Re lambda| < 1 but |lambda| > 1."""
+    lam = ns["lam"]
+    upper, lower = lam[lam.imag > 0][0], lam[lam.imag < 0][0]
+    md.exact("# eigenvalues {0.5} +- {0.95}j", [upper.real, upper.imag])
+    md.exact("# eigenvalues {0.5} +- {0.95}j", [lower.real, -lower.imag])
+    x, A = ns["x"], ns["A_spiral"]
+    later = [next(j for j in range(len(x)) if np.allclose(x[j], A @ x[m])) - m
+             for m in range(len(x) - 1)]
+    md.exact("# x[k+{1}] = A x[k]", later)
+
+
+@comments("01-b891498a")
+def _comments_notes_sum(md, ns):
+    """Erratum 1.2: the notes' sum with A, B and with Ad, Bd against the continuous x(k dt)."""
+    (run,) = ns.run.calls("b891498a", None, ("simulate_lti",))["simulate_lti"]
+    md.design("# continuous x(k dt), u = {1}", run.kwargs["u"])
+    # the constant u[i] for which the notes' sum with Ad, Bd gives the continuous x(k dt)
+    Ad, Bd, k, x0 = ns["Ad"], ns["Bd"], ns["k"], ns["x0"]
+    unit = sum(np.linalg.matrix_power(Ad, k - i - 1) @ Bd[:, 0] for i in range(k))
+    forced = ns["x_cont"] - np.linalg.matrix_power(Ad, k) @ x0
+    md.exact("# the notes' sum, u[i] = {1}", float(unit @ forced / (unit @ unit)))
+
+
+@comments("01-fig-similarity")
+def _comments_similarity_simulation(md, ns):
+    """Erratum 1.3: simulating x_hat = P x with the right and the notes' formulas."""
+    P3 = ns.after("cf19f65e")["P"]                                  # section 3's P
+    md.design("# P = [[{1}, {1}], [{1}, {2}]] from", P3.ravel())
+    md.states("from section {3}", "course")
+    md.holds("from section", np.array_equal(ns["P"], P3)
+             and _section_of(ns, "cf19f65e") == md.given("from section {3}"),
+             f"P = {ns['P'].tolist()}, section 3's cell is under {_section_of(ns, 'cf19f65e')}")
+
+
+@comments("01-c6e77e5f")
+def _comments_two_pumps(md, ns):
+    """Erratum 1.5: the two tanks with a pump each, steered in two steps."""
+    (args, _), = _calls(ns, "c6e77e5f", None, "c2d")
+    md.design("sampled every {0.5} s", args[2])
+    (steer_args, _), = _calls(ns, "c6e77e5f", energy, "steer_discrete")
+    A, B, x0, x_f = (np.asarray(a, dtype=float) for a in steer_args)
+    u = ns["u_two"]
+    # the order of the rows that reaches x_f: the step each row is applied at
+    order = [o for o in ((0, 1), (1, 0))
+             if np.allclose(A @ (A @ x0 + B @ u[o[0]]) + B @ u[o[1]], x_f)]
+    assert len(order) == 1, order
+    md.exact("# least-norm u[{0}], u[{1}]", [order[0].index(0), order[0].index(1)])
+    md.exact("({2} inputs each)", u.shape[1], B.shape[1])
+    M = ns["M_two"]                                                  # M_A [u[1]; u[0]] = x_f
+    d = x_f - A @ A @ x0
+    first, second = order[0]
+    md.holds("least-norm", np.allclose(np.linalg.pinv(M) @ d, np.r_[u[second], u[first]]),
+             f"u = {u.tolist()}")
+
+
+@comments("01-5e7d94c9")
+def _comments_zero_dynamics(md, ns):
+    """Erratum 1.7: a plant with a zero at +1, held at y = 0."""
+    A, B, C, held = ns["A_z"], ns["B_z"], ns["C_z"], ns["held"]
+    md.design("# x'' + {3}x' + {2}x = u", _plant_coefficients(A, B))
+    zero = np.real(_zeros(ns))
+    v = np.array([-C[0, 1], C[0, 0]])                               # along C v = 0
+    u_per_x1 = ((zero[0] * np.eye(2) - A) @ v)[1] / B[1, 0] / v[0]
+    ratio = held.u[:, 0] / held.x[:, 0]
+    md.exact("# u = {6} x1", u_per_x1, ratio.min(), ratio.max())
+
+
+@comments("01-05793dcd")
+def _comments_slow_actuator(md, ns):
+    """Erratum 1.8: the spring-mass-damper with an actuator of falling K_u, and K_u = 0."""
+    A_p, B_p = ns["A_p"], ns["B_p"]
+    md.design("# x'' + {2}x' + {3}x = u", _plant_coefficients(A_p, B_p))
+    # the K_u that A_0 is, on the line A_act(K_u) (affine in K_u)
+    A1, A2 = ns["augment_actuator"](A_p, B_p, 1.0)[0], ns["augment_actuator"](A_p, B_p, 2.0)[0]
+    dA = A2 - A1
+    k_0 = 1.0 + float(np.sum((ns["A_0"] - A1) * dA) / np.sum(dA * dA))
+    md.exact("# K_u = {0}: u never moves", k_0)
+    md.holds("u never moves", np.allclose(ns["A_0"], A1 + (k_0 - 1.0) * dA)
+             and not np.any(ns["A_0"][-1]), f"A_0 = {ns['A_0'].tolist()}")
+
+
+@comments("01-52b26eae")
+def _comments_stable_eigenvalues(md, ns):
+    """Erratum 1.10: the spring-mass-damper without an input and with u = 1."""
+    A, B, free, pushed = ns["A_p"], ns["B_p"], ns["free"], ns["pushed"]
+    md.design("# x'' + {2}x' + {3}x = u", _plant_coefficients(A, B))
+    md.exact("t_c)                  # u = {0}", np.abs(free.u).max())
+    md.exact("Step(1.0))   # u = {1}", pushed.u.min(), pushed.u.max())
+    # the constant input x_eq is the equilibrium of: A x_eq + B u = 0
+    md.exact("# -A^-1 B u for u = {1}", -np.linalg.pinv(B) @ A @ ns["x_eq"])

@@ -3,6 +3,7 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
+import ast
 from functools import cache
 
 import numpy as np
@@ -11,7 +12,7 @@ import sympy as sp
 import ctrlnb
 from ctrlnb import examples
 from ctrlnb.explorers import regulator
-from markdown_checks import check
+from markdown_checks import check, comments, matlab_grid
 
 # --------------------------------------------------------------------------- helpers
 
@@ -399,3 +400,69 @@ def _summary(md, ns):
     md.design("from $x_0 = [{1}, {0}]$.", run["res"].x[0])
     md.exact(r"($x \to {0}$)", _final_norm(ns))
     md.exact(r"$\Phi(A)$ is ${6}I$.", lecture["coeffs"][2])
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+@comments("02-f361653c")
+def _comments_lecture_by_hand(md, ns):
+    """The lecture's steps by hand: its poles and the coefficients of Phi."""
+    A, B, K = ns["A"], ns["B"], ns["K"]
+    md.design("# ({-2}, {-3})", ns["poles"])
+    md.design("# ({-2}, {-3})", sorted(np.linalg.eigvals(A - B @ K).real, reverse=True))
+    md.design("# [{1}, {5}, {6}]", ns["coeffs"])
+    md.design("# [{1}, {5}, {6}]", np.poly(A - B @ K).real)      # of the gain it gives
+
+
+@comments("02-fig-regulator")
+def _comments_lecture_grid(md, ns):
+    """The lecture's simulation: the notes' time grid Tspan = 0:0.1:8."""
+    for t in (ns["t"], ns["res"].t):
+        matlab_grid(md, "# Tspan = {0}:{0.1}:{8}", t)
+
+
+@comments("02-fig-sampled-regulator")
+def _comments_sampled_span(md, ns):
+    """The sampled regulator's plot: the discrete run's time span."""
+    t = ns["res_d"].t
+    md.design("# {0} to {8} s", [t[0], t[-1]])
+
+
+def _printed_gain(source: str, ns) -> np.ndarray:
+    """What the cell's ``print("place: K =", ...)`` prints for the gain: its second argument,
+    the cell's own expression, evaluated on the cell's variables."""
+    (call,) = [node for node in ast.walk(ast.parse(source))
+               if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "print"
+               and isinstance(node.args[0], ast.Constant)
+               and str(node.args[0].value).startswith("place: K")]
+    return np.asarray(eval(ast.unparse(call.args[1]), dict(ns)))
+
+
+@comments("02-9eab40b2")
+def _comments_two_inputs(md, ns):
+    """Erratum 2.1's two-input plant, and the print of place's gain."""
+    B_two, force = ns["B_two"], ns["B"][:, 0]                  # the double integrator's force
+    columns = range(B_two.shape[1])
+    md.exact("# input {1} drives x1'", [j + 1 for j in columns
+                                        if B_two[0, j] != 0 and B_two[1, j] == 0])
+    md.exact("input {2} is the force", [j + 1 for j in columns
+                                        if np.allclose(B_two[:, j], force)])
+    printed, rounded = _printed_gain(md.text, ns), ns["K_two"].round(4)
+    md.exact("# + {0.0} prints", printed - rounded)
+    md.exact("a rounded {-0.0} as", rounded[rounded == 0])
+    md.exact("-0.0 as {0.0}", printed[rounded == 0])
+    guarded = np.float64(-0.0) + (printed - rounded).ravel()[0]     # the guard on a -0.0
+    md.holds("prints a rounded", not np.any(np.signbit(printed[rounded == 0]))
+             and not np.signbit(guarded) and str(guarded) == "0.0",
+             f"printed {printed.tolist()}, -0.0 guarded: {guarded!r}")
+
+
+@comments("02-c37022b9")
+def _comments_phi_constant(md, ns):
+    """Erratum 2.3: Phi(A) both ways."""
+    A, B = ns["A_di"], ns["B_di"]
+    md.exact("# [{0} {1}] M_A^-1", ns["to_last_row"] @ ctrlnb.ctrb(A, B))
+    md.exact("# [{0} {1}] M_A^-1", _ackermann_row(A, B, ns["poles"]))
+    added = np.unique(ns["phi"] - (A @ A + np.poly(ns["poles"])[1] * A))   # the loop's last phi
+    md.exact("# + {6}: every entry", added)

@@ -8,7 +8,7 @@ import sympy as sp
 
 import ctrlnb
 from ctrlnb.explorers import set_point
-from markdown_checks import check
+from markdown_checks import check, comments, matlab_grid
 
 
 def _rerun(ns, cell: str, names: tuple[str, ...], watch: tuple[str, ...] = ()) -> dict:
@@ -311,3 +311,55 @@ def _summary(md, ns):
     md.exact(r"like ${1}/(p_1p_2)$", -slope)
     md.exact(r"$A\,x_{{des}} = {0}$ (e.g. the double integrator)",
              *[Axd for _, Axd, _ in _zero_error_plants(ns)])
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+@comments("03-03-01")
+def _comments_tidy(md, ns):
+    """The imports and ``tidy``: what it prints for the two values the comment names."""
+    values = np.array([md.given("so that {-0.0} and"), md.given("and {1e-17} both")])
+    printed = [str(v) for v in ns["tidy"](values)]
+    md.exact("both print as {0}", [float(p) for p in printed])
+    md.holds("both print as", all(p == "0.0" for p in printed),
+             f"tidy({values.tolist()}) prints {printed}")
+
+
+@comments("03-03-04")
+def _comments_companion_plant(md, ns):
+    """The symbolic spring-mass-damper: its ODE's coefficients."""
+    A_s, B_s = ns["A_s"], ns["B_s"]
+    md.design("# x'' + {2} x' + {3} x = u", [float(-A_s[1, 1] / B_s[1]),
+                                              float(-A_s[1, 0] / B_s[1])])
+
+
+@comments("03-03-06")
+def _comments_lecture_poles(md, ns):
+    """The lecture's set-point design: its poles."""
+    md.design("# ({-2}, {-3})", ns["poles"])
+    md.design("# ({-2}, {-3})", sorted(ctrlnb.closed_loop_poles(ns["A"], ns["B"], ns["K"]).real,
+                                       reverse=True))
+
+
+@comments("03-fig-set-point")
+def _comments_lecture_grid(md, ns):
+    """The lecture's simulation: the notes' time grid 0:0.1:5 and axis([0 5 0 5])."""
+    for t in (ns["t"], ns["res"].t):
+        matlab_grid(md, "# {0}:{0.1}:{5}", t)
+    ax = ns["ax1"]
+    md.design("# axis([{0} {5} {0} {5}])", [*ax.get_xlim(), *ax.get_ylim()])
+
+
+@comments("03-03-17")
+def _comments_general_gain(md, ns):
+    """Erratum 3.1: the substitution, with a general gain row."""
+    md.exact("# a {1} x {2} row", ns["K_gen"].shape)
+    md.exact("# a {1} x {2} row", [ns["B_s"].shape[1], ns["A_s"].shape[0]])    # m x n
+
+
+@comments("03-03-21")
+def _comments_feedforward(md, ns):
+    """Erratum 3.3: the feedforward u_ss balances the spring."""
+    A, B, xd = ns["A"], ns["B"], ns["xd"]
+    md.design("# A x_des + B u_ss = {0}", A @ xd + B[:, 0] * ns["u_ss"])

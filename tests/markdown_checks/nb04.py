@@ -13,7 +13,7 @@ import sympy as sp
 import ctrlnb
 from ctrlnb import examples
 from ctrlnb.explorers import integral
-from markdown_checks import check
+from markdown_checks import check, comments, matlab_grid
 
 
 @functools.cache
@@ -301,3 +301,67 @@ def _summary(md, ns):
     md.exact(r"iff ${2}+k_2", c2)
     md.exact(r"$({2}+k_2)({3}+k_1) > k_I$", [f2, f1])
     md.states('The notes\' "{1}" in', "notes")
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+@comments("04-04-07")
+def _comments_target_polynomial(md, ns):
+    """The sympy cell matching the characteristic polynomial to the target's."""
+    roots = sorted((float(r) for r in sp.roots(ns["target"].as_expr(), ns["s"])), reverse=True)
+    md.design("# poles {-2}, {-3}, {-4}", roots)
+
+
+@comments("04-04-09")
+def _comments_lecture_poles(md, ns):
+    """The lecture's design: its poles."""
+    md.design("# ({-2}, {-3}, {-4})", sorted(ns["poles"], reverse=True))
+
+
+@comments("04-04-01")
+def _comments_tidy(md, ns):
+    """The setup cell: what ``tidy`` does to a negative zero and a rounding residue."""
+    tidy = ns["tidy"]
+    negative_zero, residue = md.given("so that {-0.0} and"), md.given("and {1e-17} both")
+    md.exact("both print as {0}", tidy(negative_zero), tidy(residue))
+    printed = [str(tidy(v)) for v in (negative_zero, residue)]
+    raw = [str(v) for v in (negative_zero, residue)]
+    md.holds("print as", printed == ["0.0", "0.0"] and all(r != "0.0" for r in raw),
+             f"{raw} print as {printed}")
+
+
+@comments("04-04-03")
+def _comments_augmented(md, ns):
+    """The augmented matrices: the tracked output, the notes' sizes, the reference term."""
+    A_aug, A_notes, B_ref = ns["A_aug"], ns["A_notes"], ns["B_ref"]
+    md.design("# C = [{1}, {0}]: track x1", A_aug[0, 1:])        # the integrator row is C
+    md.exact("# the notes' {3} x {3} matrices", A_notes.shape)
+    md.exact("# the notes' {3} x {3} matrices", A_aug.shape)
+    md.design("- [x_des;{0};{0}]", (B_ref * ns["xd"]).ravel()[1:])
+
+
+@comments("04-fig-integral-action")
+def _comments_lecture_run(md, ns):
+    """The lecture's simulation: the notes' time grid and the reference term."""
+    t, B_ref = ns["t"], ns["B_ref"]
+    matlab_grid(md, "# {0}:{0.1}:{5}", t)
+    (run,) = ns.run.calls("fig-integral-action", ctrlnb, ("simulate_feedback",))[
+        "simulate_feedback"]
+    term = (np.asarray(run.kwargs["E"]) * run.kwargs["disturbance"]).ravel()   # E w
+    md.design("= -[x_des; {0}; {0}]", term[1:])
+    md.design("= -[x_des; {0}; {0}]", (B_ref * ns["xd"]).ravel()[1:])
+
+
+@comments("04-04-15")
+def _comments_disturbance(md, ns):
+    """The disturbance run: notebook 03's gain, without an integrator."""
+    K_P = ns["K_P"]
+    md.design("# [{3}, {3}], no integrator", K_P)
+    md.holds("no integrator", K_P.shape == ns["B"].T.shape, f"K_P is {K_P.shape}")
+
+
+@comments("04-04-19")
+def _comments_integrator_row(md, ns):
+    """The three choices of C, and the notes' "1" read as a scalar."""
+    md.states('# "{1}" read as a number', "notes")

@@ -12,7 +12,7 @@ import ctrlnb
 from ctrlnb import examples
 from ctrlnb.explorers import sinusoid
 from ctrlnb.frequency import error_gain, sinusoid_error
-from markdown_checks import check
+from markdown_checks import check, comments, matlab_grid
 from markdown_checks.nb03 import on_slider
 
 _S = sp.Symbol("s")
@@ -369,3 +369,60 @@ def _summary(md, ns):
     md.states(r"missing $-K$ ({5.1})", "course")
     md.design(r"is $\sin {2}t$ (5.2)", w)
     md.states(r"is $\sin 2t$ ({5.2})", "course")
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+@comments("05-cell-04")
+def _comments_symbolic_plant(md, ns):
+    """The sympy cell: G_e(s) of the spring-mass-damper for any poles p1, p2."""
+    A_s, B_s = ns["A_s"], ns["B_s"]
+    md.design("# x'' + {2}x' + {3}x = u",
+              [float(-A_s[1, 1] / B_s[1, 0]), float(-A_s[1, 0] / B_s[1, 0])])
+
+
+@comments("05-cell-06")
+def _comments_lecture_gain(md, ns):
+    """The lecture's gain for the poles -2, -3 and |G_e(2j)| three ways."""
+    md.design("# [[{3}, {3}]]", ns["K"])
+    # the same gain from the symbolic acker of cell-04 at the poles the cell places
+    (place,) = ns.run.calls("cell-06", ctrlnb, ("place",))["place"]
+    first, second = place.args[2]
+    K_sym = ns["K_s"].subs({ns["p1"]: first, ns["p2"]: second})
+    md.design("# [[{3}, {3}]]", np.array(K_sym, dtype=float))
+
+
+@comments("05-fig-sinusoid")
+def _comments_time_grid(md, ns):
+    """The lecture's simulation of sin 2t without the integrator, on the notes' Tspan."""
+    t = ns["t"]
+    matlab_grid(md, "# Tspan = {0}:{0.1}:{25}", t)
+
+
+@comments("05-fig-sinusoid-integrator")
+def _comments_integrator_loop(md, ns):
+    """The loop with the error integrator: its gain and reference state."""
+    md.design("# [[{24}, {23}, {7}]]", ns["K_i"])
+    t, r, x_ref = ns["t"], ns["r"], ns["x_ref_i"](ns["t"])
+    md.exact("# [{0}; sin(wt); w cos(wt)]", np.abs(x_ref[:, 0]).max())
+    md.holds("sin(wt); w cos(wt)", np.allclose(x_ref[:, 1], np.sin(ns["w"] * t))
+             and np.allclose(x_ref[:, 2], r.diff()(t)), "x_ref,i is not [0; sin wt; w cos wt]")
+
+
+@comments("05-cell-14")
+def _comments_integrator_transfer_function(md, ns):
+    """The integrator loop's G_e(s), predicted against simulated."""
+    num, den = ns["G_i"].num[0][0], ns["G_i"].den[0][0]
+    num, den = num / den[0], den / den[0]
+    md.design("# -s(s^2+{2}s+{3}) / (s+{2})(s+{3})(s+{4})",
+              [num[1] / num[0], num[2] / num[0], *np.sort(-np.roots(den).real)])
+    md.holds("-s(s^2", num[0] < 0 and num[-1] == 0 and num[-2] != 0, f"numerator {num}")
+
+
+@comments("05-cell-22")
+def _comments_zero_crossings(md, ns):
+    """Erratum 5.2: counting the zero crossings of the plotted reference."""
+    t, r = ns["t"], ns["r"]
+    skipped = np.setdiff1d(t, t[1:])                       # the sample r(t[1:]) leaves out
+    md.exact("# skip t = {0}, where sin = {0}", [skipped[0], r(skipped)[0]])

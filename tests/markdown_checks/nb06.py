@@ -9,10 +9,11 @@ import inspect
 import numpy as np
 import sympy as sp
 
+import ctrlnb
 from ctrlnb import antiwindup, examples
 from ctrlnb.antiwindup import response_metrics, simulate_antiwindup
 from ctrlnb.explorers import saturation
-from markdown_checks import check
+from markdown_checks import check, comments, matlab_grid
 
 
 @functools.cache
@@ -312,3 +313,49 @@ def _summary(md, ns):
     md.holds("faster settling", all(metrics[m].settling_time < metrics["none"].settling_time
                                     for m in ("conditional", "back-calculation")),
              str({m: v.settling_time for m, v in metrics.items()}))
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+def _switch_time(f, a: float, b: float) -> float:
+    """Where the piecewise-constant f changes value between a and b (bisection, to 1e-9)."""
+    left = f(a)
+    assert f(b) != left, (a, b)
+    while b - a > 1e-9:
+        mid = 0.5 * (a + b)
+        a, b = (mid, b) if f(mid) == left else (a, mid)
+    return b
+
+
+@comments("06-cell-04")
+def _comments_saturated_rest(md, ns):
+    """The sympy cell: the plant's rest under u = u_max, against the plant's own matrices."""
+    A, B = examples.spring_mass_damper()
+    x1, x2, L, lecture = ns["x1"], ns["x2"], ns["L"], ns["lecture"]
+    rest = np.array([float(ns["sat_rest"][v].subs(lecture)) for v in (x1, x2)])
+    rate = A @ rest + B[:, 0] * lecture[L]                   # x' at the solved rest point
+    md.exact("x2 = {0}, -3 x1", float(ns["sat_rest"][x2]), x1_rate=rate[0])
+    md.design("{-3} x1 - {2} x2 + u_max", [A[1, 0], -A[1, 1]])
+    md.exact("+ u_max = {0}", rate[1])
+
+
+@comments("06-cell-06")
+def _comments_lecture_loop(md, ns):
+    """The lecture's loop for x_des = 4: the reference term, the gain, the notes' Tspan."""
+    _, _, B_ref = ctrlnb.augment_integrator(*examples.spring_mass_damper())
+    md.design("# the -[x_des; {0}; {0}] term", ns["B_ref"][1:])
+    md.design("# the -[x_des; {0}; {0}] term", B_ref[1:])
+    md.design("# [[{24}, {23}, {7}]]", ns["K"])
+    t = ns["t"]
+    matlab_grid(md, "# Tspan = {0}:{0.1}:{15}", t)
+
+
+@comments("06-fig-step-down")
+def _comments_step_down(md, ns):
+    """The step-down run: the set point before and after the step, and when it steps."""
+    t2, step_down, x_ref = ns["t2"], ns["step_down"], ns["kw2"]["x_ref"]
+    switch = _switch_time(step_down, float(t2[0]), float(t2[-1]))
+    md.design("# x_des = {4}, then", step_down(t2[0]), x_ref=x_ref(t2[0])[1])
+    md.design("then {2} from t", step_down(t2[-1]), x_ref=x_ref(t2[-1])[1])
+    md.design("from t = {10} s", switch, after=t2[ns["after"]][0])

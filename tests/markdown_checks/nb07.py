@@ -14,7 +14,7 @@ import ctrlnb
 from ctrlnb import examples, plotting
 from ctrlnb.explorers import actuator
 from ctrlnb.frequency import sinusoid_error
-from markdown_checks import check
+from markdown_checks import check, comments, matlab_grid
 
 PRIME = "(a')"           # the case (a') of Erratum 7.2
 OMEGA_CHECK = 1.0       # "at other frequencies the two differ": one other frequency
@@ -434,3 +434,82 @@ def _summary(md, ns):
     md.design(r"needs the ${1}$ coupling", A[2, 3])
     md.states(r"x_2$ ({7.4});", "course")
     md.states("eigenvalues ({7.5}).", "course")
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+@comments("07-cell-04")
+def _comments_sympy_augmented(md, ns):
+    """Cell 04, the sympy augmented system: the plant and the u_ss that holds x1 = x_des."""
+    A_p, B_p = ns["A_p"], ns["B_p"]
+    md.design("# x'' + {2}x' + {3}x = u", -float(A_p[1, 1]), -float(A_p[1, 0]))
+    x_d, t_s = ns["x_d"], ns["t_s"]
+    needed = (sp.diff(x_d, t_s, 2) - A_p[1, 0] * x_d - A_p[1, 1] * sp.diff(x_d, t_s)) / B_p[1]
+    md.holds("# u that keeps x1 = x_des", sp.simplify(ns["u_ss"] - needed) == 0,
+             f"u_ss = {ns['u_ss']}, the plant needs {needed}")
+
+
+@comments("07-cell-07")
+def _comments_lecture_example(md, ns):
+    """Cell 07, the lecture's example: u_ss, z_ref, the disturbance term and the time grid."""
+    r, t = ns["r"], ns["t"]
+    w = r.omega
+    # u_ss = -w^2 sin + a w cos + b sin, fitted on the reference the cell builds
+    basis = np.stack([w * np.cos(w * t), np.sin(w * t)], 1)
+    (a, b), *_ = np.linalg.lstsq(basis, ns["u_ss_ref"](t) + w**2 * np.sin(w * t), rcond=None)
+    md.design("# -w^2 sin + {2} w cos + {3} sin", a, b)
+    z = ns["z_ref"](t)
+    md.design("# [{0}; sin; w cos; u_ss]", np.abs(z[:, 0]).max())
+    md.holds("[0; sin; w cos; u_ss]", np.allclose(z[:, 1:], np.stack(
+        [np.sin(w * t), w * np.cos(w * t), ns["u_ss_ref"](t)], 1)), "other entries")
+    E = ns["E"]
+    md.design("# the -[sin(wt); {0}; {0}; {0}] term", E[1:, 0])
+    md.holds("the -[sin(wt)", E[0, 0] == -1, f"E = {E.ravel()}")
+    matlab_grid(md, "# Tspan = {0}:{0.1}:{20}", t)
+
+
+@comments("07-cell-10")
+def _comments_consistent_plant(md, ns):
+    """Cell 10, the consistent plant and the reference matrices with and without u_ss."""
+    A, M_uss, M_0 = ns["A"], ns["M_uss"], ns["M_0"]
+    where = np.argwhere(A != ns["A_lec"])            # the one entry the lecture's code differs in
+    md.holds("# A(3,2) = -3", where.shape[0] == 1, f"A and A_lec differ at {where.tolist()}")
+    md.design("# A({3},{2}) = {-3}", where[0, 0] + 1, where[0, 1] + 1, A[tuple(where[0])])
+    md.design("# [{0}; r; r'", np.abs(M_uss[0]).max())
+    md.design("; {3}r + 2r'", M_uss[3, 0], stiffness=_stiffness(A))
+    md.design("+ {2}r' + r''", M_uss[3, 1], damping=_damping(A))
+    md.holds("+ r''", M_uss[3, 2] == A[2, 3], f"M_uss[3] = {M_uss[3]}, A[2, 3] = {A[2, 3]}")
+    md.design("# u_ref = {0}", M_0[3], z_ref0=ns["z_ref0"](ns["t"])[:, 3])
+
+
+@comments("07-cell-13")
+def _comments_feedforward(md, ns):
+    """Cell 13, the commanded feedforward and its coefficients F on r and its derivatives."""
+    r, t, F = ns["r"], ns["t"], np.asarray(ns["F"], dtype=float)
+    basis = np.stack([r(t)] + [r.diff(k)(t) for k in range(1, F.shape[1])])
+    md.holds("# the same, on", np.allclose(F @ basis, ns["u_c_ff"](t)), "F differs from u_c_ff")
+    md.design("r^({3})", F.shape[1] - 1)
+
+
+@comments("07-cell-18")
+def _comments_lecture_u_ss(md, ns):
+    """Cell 18, the four cases of Erratum 7.2: the u_ss of the -5 plant."""
+    r, t, A_lec = ns["r"], ns["t"], ns["A_lec"]
+    u = ns["z_ref5"](t)[:, 3]
+    # u = r'' + c1 r' + c0 r (r'' and r are collinear on one sinusoid: r'' is taken out first)
+    (c1, c0), *_ = np.linalg.lstsq(np.stack([r.diff()(t), r(t)], 1), u - r.diff(2)(t), rcond=None)
+    md.design("# u_ss of the {-5} plant", A_lec[2, 1], z_ref5=-c0)
+    needed = r.diff(2)(t) + _damping(A_lec) * r.diff()(t) + _stiffness(A_lec) * r(t)
+    md.holds("u_ss of the", np.allclose(u, needed), f"z_ref5's u = r'' + {c1:.6g} r' + {c0:.6g} r")
+
+
+@comments("07-cell-21")
+def _comments_commanded_and_actual(md, ns):
+    """Cell 21, the commanded u_c against the actual u, the actuator's state."""
+    res, B = ns["res"], ns["B"]
+    fits = ns.run.calls("cell-21", None, ("fit_sinusoid",))["fit_sinusoid"]
+    column = [k for k in range(res.x.shape[1]) if np.array_equal(res.x[:, k], fits[1].args[1])]
+    md.holds("# commanded u_c", np.array_equal(fits[0].args[1], res.u[:, 0]), "another signal")
+    md.design("(state {4})", column[0] + 1 if len(column) == 1 else np.nan,
+              driven=np.flatnonzero(B[:, 0])[0] + 1)

@@ -18,7 +18,7 @@ import sympy as sp
 
 from ctrlnb.arm import computed_torque_law, passivity_based
 from ctrlnb.explorers import arm as arm_explorer
-from markdown_checks import check
+from markdown_checks import check, comments
 
 _RNG_SEED = 8
 
@@ -683,3 +683,98 @@ def _try_this_and_summary(md, ns):
     sat = ns.after("fig-torque-limits")
     md.holds("do not\n  destroy it", _final(sat["limited"].e) < 1e-6
              and sat["limited"].rms_error() > sat["free"].rms_error(), "no convergence")
+
+
+# --------------------------------------------------------------------------- code comments
+
+
+@comments("08-4b45be0b")
+def _comments_inertia_samples(md, ns):
+    """Cell 4b45be0b, the inertia matrices at random configurations."""
+    arm, samples, Ms = ns["arm"], ns["samples"], ns["Ms"]
+    md.design("# {200} inertia matrices", len(Ms), samples=len(samples))
+    md.exact("shape ({200}, {2}, {2})", Ms.shape)
+    md.holds("inertia matrices", all(np.allclose(Ms[k], arm.M(samples[k])) for k in (0, -1)),
+             "other matrices")
+
+
+@comments("08-fig-computed-torque")
+def _comments_pd_start(md, ns):
+    """Cell fig-computed-torque, the PD run's start off the reference."""
+    md.design("# start {0.2} rad off", np.abs(ns["q0"] - ns["ref"](0.0)[0]),
+              simulated=np.abs(ns["res_pd"].e[0]))
+
+
+@comments("08-24fe5929")
+def _comments_pid_initial_state(md, ns):
+    """Cell 24fe5929, the third-order models' initial state."""
+    res, x0 = ns["res"], ns["x0"]
+    qd0, dqd0, _ = ns["ref"](res.t[0])
+    joints = [j for j in range(2) if np.allclose(x0[1:], [qd0[j] - res.q[0, j],
+                                                          dqd0[j] - res.dq[0, j]])]
+    md.holds("[int e~, e~, e~']", x0[0] == 0 and len(joints) == 1, f"x0 = {x0}")
+    md.design("of joint {1},", joints[0] + 1 if len(joints) == 1 else np.nan)
+
+
+@comments("08-09f3395a")
+def _comments_start_on_r_zero(md, ns):
+    """Cell 09f3395a, the passivity-based run started on r = 0."""
+    res = ns["res"]
+    md.exact("# r({0}) = e'({0}) + Lam e({0})", [res.t[0]] * 3)
+    md.exact("Lam e(0) = {0}", np.abs(_r(res, ns["Lam"])[0]).max())
+
+
+@comments("08-96fdbe63")
+def _comments_pid_zero_state(md, ns):
+    """Cell 96fdbe63, the PID error system solved with the matrix exponential."""
+    A_pid, z10 = ns["A_pid"], ns["z10"]
+    (call,) = ns.run.calls("96fdbe63", None, ("expm",))["expm"]
+    T = call.args[0][A_pid != 0] / A_pid[A_pid != 0]
+    md.design("# z({10}) from", T)
+    # the input b w of z' = A z + b w that the cell's z(T) = A^-1 (e^{AT} - I) b w solves for
+    T = float(T.mean())
+    bw = np.linalg.solve(scipy.linalg.expm(A_pid * T) - np.eye(3), A_pid @ z10)
+
+    def z_of(time):
+        return np.linalg.solve(A_pid, (scipy.linalg.expm(A_pid * time) - np.eye(3)) @ bw)
+
+    md.design("from {0}, w", np.abs(z_of(0.0)).max())
+    md.design("from 0, w = {1}", bw[2], final_int_e=z10[0] * -A_pid[2, 0])
+    # z(T) from z(0) = 0 once more, by the exponential of [[A, b w], [0, 0]] (Van Loan)
+    big = np.block([[A_pid, bw[:, None]], [np.zeros((1, 4))]])
+    from_zero = (scipy.linalg.expm(big * T) @ [0.0, 0.0, 0.0, 1.0])[:3]
+    md.holds("# z(10) from 0", np.allclose(from_zero, z10, atol=1e-12)
+             and np.allclose(bw[:2], 0), f"from 0: {from_zero}, the cell: {z10}")
+
+
+@comments("08-b4c9cd85")
+def _comments_bumps(md, ns):
+    """Cell b4c9cd85, Erratum 8.7's train of bumps and Phi = r' + r."""
+    bumps, k_b, h_b, t_b = ns["bumps"], ns["k_b"], ns["h_b"], ns["t_b"]
+    md.exact("height {1},", bumps(k_b.astype(float))[0])
+    edges = bumps(np.concatenate([k_b - h_b, k_b + h_b]))[0]
+    md.holds("half-width h_k, at t = k", np.abs(edges).max() < 1e-12, f"r at k +- h_k: {edges}")
+    # Phi = M r' + (C + K_v) r, fitted on the cell's Phi (as for the Markdown, Erratum 8.7)
+    (m_fit, k_fit), *_ = np.linalg.lstsq(np.stack([ns["r_mid_dot"], ns["r_mid"]], 1), ns["Phi"],
+                                         rcond=None)
+    md.exact("# M = {1}, C", m_fit)
+    md.states("C = {0}, K_v", "convention")          # 1-D, no Coriolis: not separable from K_v
+    md.exact("K_v = {1}: r'", k_fit)
+    md.exact("node T after {0}", t_b[0])
+    md.holds("at every node T after", len(ns["work"]) == len(t_b) - 1,
+             f"{len(ns['work'])} values, {len(t_b)} nodes")
+
+
+@comments("08-b6696119")
+def _comments_without_feedforward(md, ns):
+    """Cell b6696119, the outer loop without q_d'': the predicted amplitude's gains."""
+    pd, a_r, w_r = ns["pd"], ns["a_r"], ns["w_r"]
+    Kp, Kd = np.diag(pd.gains["Kp"]), np.diag(pd.gains["Kd"])
+    md.design("# K_P = {100},", Kp)
+    md.design("K_D = {20}", Kd)
+    md.holds("K_P = 100, K_D = 20", bool(np.allclose(
+        ns["amp_predicted"], a_r * w_r**2 / np.abs(Kp - w_r**2 + 1j * w_r * Kd))),
+        f"amp_predicted {ns['amp_predicted']}")
+    ref = ns["ref"]
+    md.holds("# ref's amplitudes and omegas", np.allclose(a_r, ref.amplitude)
+             and np.allclose(w_r, ref.omega), f"a_r {a_r}, w_r {w_r}")
