@@ -350,12 +350,12 @@ class NotebookRun:
 def _deep_copy(variables: dict) -> dict:
     """A deep copy of a notebook's variables, one memo for all (``res`` and ``x = res.x`` stay
     one array); a value that cannot be copied (a module, an open file) is shared, and so are
-    the figures and axes (slow to copy, closed once their cell has run)."""
+    the figures and axes (slow to copy, closed once their cell has run) and the builtins."""
     memo: dict = {}
     copied = {}
     for name, value in variables.items():
-        if type(value).__module__.startswith("matplotlib."):
-            memo[id(value)] = copied[name] = value
+        if type(value).__module__.startswith("matplotlib.") or name == "__builtins__":
+            memo[id(value)] = copied[name] = value    # builtins: patched ones stay seen
             continue
         try:
             copied[name] = copy.deepcopy(value, memo)

@@ -71,6 +71,7 @@ Claims
 
 from __future__ import annotations
 
+import builtins
 import importlib
 import math
 import pkgutil
@@ -252,6 +253,8 @@ def test_calls_records_a_cells_calls_without_changing_the_run(tmp_path):
         ((1,), 1.0, {"c": 1}), ((4,), 2.0, {"c": 4}), ((9,), 3.0, {"c": 9})]
     (hyp,) = run.calls(second, None, ("hypot",))["hypot"]      # a name among the variables
     assert hyp.args == (3, 4) and hyp.result == 5.0
+    (shown,) = run.calls(second, builtins, ("print",))["print"]   # a builtin, what it printed
+    assert shown.args == (5.0,)
     assert run.namespaces[second]["roots"] == [1.0, 2.0, 3.0]  # the run's own values stay
     assert math.sqrt(4) == 2.0 and not hasattr(math.sqrt, "__wrapped__")
     with pytest.raises(AssertionError, match="never called"):
