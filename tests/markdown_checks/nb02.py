@@ -3,7 +3,7 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
-import ast
+import builtins
 from functools import cache
 
 import numpy as np
@@ -429,14 +429,12 @@ def _comments_sampled_span(md, ns):
     md.design("# {0} to {8} s", [t[0], t[-1]])
 
 
-def _printed_gain(source: str, ns) -> np.ndarray:
-    """What the cell's ``print("place: K =", ...)`` prints for the gain: its second argument,
-    the cell's own expression, evaluated on the cell's variables."""
-    (call,) = [node for node in ast.walk(ast.parse(source))
-               if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "print"
-               and isinstance(node.args[0], ast.Constant)
-               and str(node.args[0].value).startswith("place: K")]
-    return np.asarray(eval(ast.unparse(call.args[1]), dict(ns)))
+def _printed_gain(ns) -> np.ndarray:
+    """What the cell's ``print("place: K =", ...)`` prints for the gain (its second argument),
+    recorded from the cell's own call (:meth:`NotebookRun.calls`)."""
+    (call,) = [c for c in ns.run.calls(ns.cell, builtins, ("print",))["print"]
+               if str(c.args[0]).startswith("place: K")]
+    return np.asarray(call.args[1])
 
 
 @comments("02-9eab40b2")
@@ -448,7 +446,7 @@ def _comments_two_inputs(md, ns):
                                         if B_two[0, j] != 0 and B_two[1, j] == 0])
     md.exact("input {2} is the force", [j + 1 for j in columns
                                         if np.allclose(B_two[:, j], force)])
-    printed, rounded = _printed_gain(md.text, ns), ns["K_two"].round(4)
+    printed, rounded = _printed_gain(ns), ns["K_two"].round(4)
     md.exact("# + {0.0} prints", printed - rounded)
     md.exact("a rounded {-0.0} as", rounded[rounded == 0])
     md.exact("-0.0 as {0.0}", printed[rounded == 0])
