@@ -281,17 +281,15 @@ class NotebookRun:
         object a later cell changes in place (a list it appends to) shows the change; for such
         a value, :meth:`calls` runs its cell again on a deep copy."""
         at = self.order.index(("markdown", markdown))
-        ran = [cell_id for _, cell_id in self.order if cell_id in self.namespaces]
-        under = []
-        for kind, cell_id in self.order[at + 1:]:
-            if kind == "markdown":
-                break
-            if cell_id in self.namespaces:
-                under.append(cell_id)
-        before = [cell_id for _, cell_id in self.order[:at] if cell_id in self.namespaces]
-        last = (under or before or [None])[-1]
-        assert last is not None, f"{self.path.name}: no code ran ({len(ran)} cells)"
-        return Namespace(self, last)
+        end = next((k for k in range(at + 1, len(self.order))
+                    if self.order[k][0] == "markdown"), len(self.order))
+        ran = self._ran_before(end)             # the code under this cell, else the code above
+        assert ran, f"{self.path.name}: no code ran before or under {markdown}"
+        return Namespace(self, ran[-1])
+
+    def _ran_before(self, end: int) -> list[str]:
+        """The code cells among the notebook's first ``end`` cells that ran, in order."""
+        return [cell_id for _, cell_id in self.order[:end] if cell_id in self.namespaces]
 
     def calls(self, cell: str, owner, names: tuple[str, ...], watch: tuple[str, ...] = ()
               ) -> dict[str, list[Call]]:
@@ -305,11 +303,9 @@ class NotebookRun:
         (a loop variable): for the values a cell passes as literals or keeps only for its last
         pass. The notebook's own run is left as it was.
         """
-        at = self.order.index(("code", cell))
-        before = [cell_id for _, cell_id in self.order[:at] if cell_id in self.namespaces]
+        before = self._ran_before(self.order.index(("code", cell)))
         variables = _deep_copy(self.namespaces[before[-1]]) if before else {}
-        source = next(c.source for c in nbformat.read(self.path, as_version=4).cells
-                      if c.id == cell)
+        source = self.code[cell]
         log: dict[str, list[Call]] = {name: [] for name in names}
 
         def recorded(name, func):
@@ -335,8 +331,7 @@ class NotebookRun:
     def namespace_at(self, cell: str) -> Namespace:
         """The variables after the code cell ``cell``, or, for a cell the runner skips (an
         explorer), after the last code cell that ran before it."""
-        at = self.order.index(("code", cell))
-        ran = [cell_id for _, cell_id in self.order[:at + 1] if cell_id in self.namespaces]
+        ran = self._ran_before(self.order.index(("code", cell)) + 1)
         assert ran, f"{self.path.name}: no code ran up to {cell}"
         return Namespace(self, ran[-1])
 

@@ -97,16 +97,15 @@ for _module in pkgutil.iter_modules(markdown_checks.__path__):
     importlib.import_module(f"markdown_checks.{_module.name}")
 
 
-def _markdown_keys() -> list[str]:
-    keys = []
-    for prefix, path in NOTEBOOKS.items():
-        for cell in nbformat.read(path, as_version=4).cells:
-            if cell.cell_type == "markdown" and required_positions(cell.source):
-                keys.append(f"{prefix}-{cell.id}")
-    return keys
-
-
-MD_KEYS = _markdown_keys()
+#: Every cell of the numbered notebooks, by key ("04-04-12"): read once, at collection.
+CELLS = {f"{prefix}-{cell.id}": cell for prefix, path in NOTEBOOKS.items()
+         for cell in nbformat.read(path, as_version=4).cells}
+#: The cells each kind of check covers: how to find the numbers that need a claim.
+POSITIONS = {"markdown": required_positions, "code": comment_positions}
+MD_KEYS = [key for key, cell in CELLS.items()
+           if cell.cell_type == "markdown" and required_positions(cell.source)]
+COMMENT_KEYS = [key for key, cell in CELLS.items()
+                if cell.cell_type == "code" and comment_positions(cell.source)]
 
 
 def _where(key: str) -> str:
@@ -124,6 +123,16 @@ def _fail_unmatched(keys: list[str], checks: dict, what: str, decorator: str) ->
         pytest.fail("\n".join(problems), pytrace=False)
 
 
+def _fail_no_check(key: str, what: str, decorator: str) -> None:
+    """Fail for a cell without a check, saying where to write it and what it must claim."""
+    source = CELLS[key].source
+    positions = POSITIONS[CELLS[key].cell_type](source)
+    numbers = [NUMBER.match(source, i).group() for i in sorted(positions)]
+    pytest.fail(f"{key}: no check for {what}. Add to {_where(key)} a function registered with "
+                f"@{decorator}({key!r}) that claims each of its numbers {numbers} (the Notes "
+                f"of tests/test_markdown_numbers.py, 'Writing a check')", pytrace=False)
+
+
 def test_every_markdown_cell_with_numbers_has_a_check():
     _fail_unmatched(MD_KEYS, CHECKS, "the Markdown cell", "check")
 
@@ -132,13 +141,7 @@ def test_every_markdown_cell_with_numbers_has_a_check():
 def test_markdown_numbers_match_the_notebook(key, notebook):
     prefix, cell_id = key.split("-", 1)
     if key not in CHECKS:
-        text = nbformat.read(NOTEBOOKS[prefix], as_version=4).cells
-        source = next(cell.source for cell in text if cell.id == cell_id)
-        numbers = [NUMBER.match(source, i).group() for i in sorted(required_positions(source))]
-        pytest.fail(f"{key}: no check for this Markdown cell. Add to {_where(key)} a function "
-                    f"registered with @check({key!r}) that claims each of its numbers "
-                    f"{numbers} (the Notes of tests/test_markdown_numbers.py, 'Writing a "
-                    f"check')", pytrace=False)
+        _fail_no_check(key, "this Markdown cell", "check")
     run = notebook(prefix)
     md = Markdown(key, run.markdown[cell_id])
     CHECKS[key](md, run.namespace_under(cell_id))
@@ -146,15 +149,6 @@ def test_markdown_numbers_match_the_notebook(key, notebook):
 
 
 # --------------------------------------------------------------------------- code comments
-
-
-def _comment_keys() -> list[str]:
-    return [f"{prefix}-{cell.id}" for prefix, path in NOTEBOOKS.items()
-            for cell in nbformat.read(path, as_version=4).cells
-            if cell.cell_type == "code" and comment_positions(cell.source)]
-
-
-COMMENT_KEYS = _comment_keys()
 
 
 def test_every_code_comment_with_numbers_has_a_check():
@@ -165,8 +159,7 @@ def test_every_code_comment_with_numbers_has_a_check():
 def test_comment_numbers_match_the_notebook(key, notebook):
     prefix, cell_id = key.split("-", 1)
     if key not in COMMENT_CHECKS:
-        pytest.fail(f"{key}: no check for this code cell's comments; add to {_where(key)} a "
-                    f"function registered with @comments({key!r})", pytrace=False)
+        _fail_no_check(key, "this code cell's comments", "comments")
     run = notebook(prefix)
     md = Comments(key, run.code[cell_id])
     COMMENT_CHECKS[key](md, run.namespace_at(cell_id))
