@@ -35,6 +35,7 @@ ABOUT = 0.05                # "about": within 5 %, when rounding does not alread
 JUST_UNDER = 0.10           # "just under X": 0.9 X <= value < X
 ZERO = 1e-3                 # a stated plain 0: |value| <= 1e-3 (the smallest plotted range is 0.2)
 DESIGN = 1e-6               # a placed pole or a gain: equal to 1e-6, relative
+EQUAL = 1e-9                # an exact claim this close to its number should be a design claim
 WITHIN_LOW = 0.75           # "within about T": at least 3/4 T
 
 # a number, or the upper end of a range ("2.7-2.8 s", "1.04x-1.10x"): a minus right after a
@@ -93,13 +94,16 @@ class Claims:
     ``noun`` names the text in messages ("alt", "Markdown"), ``source`` what its numbers are
     measured on ("the figure", "the notebook"). ``prose`` is the set of positions of the
     numbers that :meth:`verify` requires a claim for (default: every number of the text).
+    ``rounds_equal`` lets :meth:`exact` find the value equal to the number (a text that copies
+    rounded figures from another file, as the README copies ``benchmarks/results.md``).
 
     Failed claims are collected, so that :meth:`verify` reports all of them at once.
     """
 
     def __init__(self, key: str, text: str, *, noun: str = "alt", source: str = "the figure",
-                 prose: set[int] | None = None):
+                 prose: set[int] | None = None, rounds_equal: bool = False):
         self.key, self.text, self.noun, self.source = key, text, noun, source
+        self.rounds_equal = rounds_equal
         self.tokens = {m.start(): m.group() for m in NUMBER.finditer(text)}
         self.required = set(self.tokens) if prose is None else set(prose) & set(self.tokens)
         self.checked: set[int] = set()
@@ -187,7 +191,18 @@ class Claims:
 
     # ---------------------------------------------------------------- the rules
     def exact(self, phrase: str, *values, **named):
+        """The value rounds to the stated number at its last digit. Where it *equals* the
+        number (a parameter, a placed pole, K = [6, 5]), that is a failure unless the text
+        was made with ``rounds_equal=True``: such a claim takes :meth:`design`, since
+        ``exact`` would let "6" stand for 5.6."""
+        start = len(self.log)
         self._claim(phrase, values, named, "rounds to it at its last digit", _rounds)
+        logged = self.log[start:]
+        if (not self.rounds_equal and logged and all(passed for *_, passed in logged)
+                and all(_equal(measured, _value(number)) for _, number, measured, *_ in logged)):
+            self.failures.append(f"{logged[0][0]!r}: {self.source} gives exactly "
+                                 f"{', '.join(n for _, n, *_ in logged)}: claim it with "
+                                 "design (exact accepts anything that rounds to it)")
 
     def about(self, phrase: str, *values, **named):
         self._claim(phrase, values, named, f"rounds to it or within {ABOUT:.0%}", _about)
@@ -245,6 +260,11 @@ class Claims:
 
 def _rounds(measured: float, stated: float, half: float) -> bool:
     return abs(measured - stated) <= half * (1 + 1e-9)
+
+
+def _equal(measured: float, stated: float) -> bool:
+    """Equal far inside :data:`DESIGN`: what a claim with ``exact`` should not find."""
+    return abs(measured - stated) <= EQUAL * max(abs(stated), 1.0)
 
 
 def _about(measured: float, stated: float, half: float) -> bool:

@@ -30,7 +30,9 @@ Claims
 
     - ``exact``: the measured value rounds to the stated number at its last digit (41.7
       accepts 41.65 to 41.75, 12 accepts 11.5 to 12.5), except that a plain 0 ("settles at
-      0") means at most 1e-3 (:data:`ZERO`), under a pixel on these figures;
+      0") means at most 1e-3 (:data:`ZERO`), under a pixel on these figures. A value that
+      comes out *equal* to the number fails ``exact`` with "claim it with design": ``exact``
+      would let "6" stand for 5.6;
     - ``design``: a value the design sets exactly (a placed pole, a gain): within 1e-6 of it,
       relative (:data:`DESIGN`), whatever digits are written;
     - ``about`` ("about", "near", "roughly"): as ``exact``, or within 5 % of it;
@@ -238,18 +240,18 @@ def _minimum_energy(alt: Alt, run: NotebookRun):
     t, x1 = _xy(_line(top, "$x_1$"))
     x2 = _y(top, "$x_2$")
     tu, u = _xy(_line(bottom))
-    alt.exact("falls smoothly from {1} to 0", x1[0])
-    alt.exact("from 1 to {0} while", x1[-1])
+    alt.design("falls smoothly from {1} to 0", x1[0])
+    alt.design("from 1 to {0} while", x1[-1])
     alt.holds("falls smoothly", bool(np.all(np.diff(x1) <= 1e-12)), "x1 rising somewhere")
     alt.about("x2 dips to about {-0.75}", x2.min())
-    alt.exact("-0.75 at t = {1}", _peak_time(t, x2, lowest=True))
-    alt.exact("returns to {0}, so", x2[-1])
-    alt.exact("at T = {2}", t[-1])
+    alt.design("-0.75 at t = {1}", _peak_time(t, x2, lowest=True))
+    alt.design("returns to {0}, so", x2[-1])
+    alt.design("at T = {2}", t[-1])
     alt.holds("at rest at the origin", max(abs(x1[-1]), abs(x2[-1])) < 1e-6,
               f"x(T) = ({x1[-1]:.2g}, {x2[-1]:.2g})")
     alt.holds("a straight line", _straight(tu, u) < 1e-9, f"{_straight(tu, u):.1e} off a line")
-    alt.exact("straight line from {-1.5} to", u[0])
-    alt.exact("from -1.5 to {1.5};", u[-1])
+    alt.design("straight line from {-1.5} to", u[0])
+    alt.design("from -1.5 to {1.5};", u[-1])
     alt.exact("E = {1.5}", np.trapezoid(u**2, tu))              # E = int_0^T u^2 dt
 
 
@@ -260,10 +262,10 @@ def _spiral(alt: Alt, run: NotebookRun):
     envelope = _line(ax, "|\\lambda|^k", dashed=True)
     env = _xy(envelope)[1]
     z = _modes(x1, 2)
-    alt.exact("steps {0} to 40", k[0])
-    alt.exact("steps 0 to {40}", k[-1])
-    alt.exact("(eigenvalues {0.5} plus/minus", z.real)
-    alt.exact("plus/minus {0.95}j)", np.abs(z.imag))
+    alt.design("steps {0} to 40", k[0])
+    alt.design("steps 0 to {40}", k[-1])
+    alt.design("(eigenvalues {0.5} plus/minus", z.real)
+    alt.design("plus/minus {0.95}j)", np.abs(z.imag))
     alt.holds("oscillates with growing amplitude",
               np.count_nonzero(np.diff(np.sign(x1))) >= 5
               and np.abs(x1[-10:]).max() > 2 * np.abs(x1[:10]).max(), "no growing oscillation")
@@ -271,8 +273,8 @@ def _spiral(alt: Alt, run: NotebookRun):
               f"|x1| beyond it at k = {k[np.argmax(np.abs(x1) > env)]:g}")
     alt.exact("plus/minus {1.07}^k", np.exp(np.polyfit(k, np.log(env), 1)[0]))
     alt.about("reaching about {15} at", x1[-1])
-    alt.exact("at step {40}:", k[-1])
-    alt.exact("|Re| = {0.5} < 1", np.abs(z.real))
+    alt.design("at step {40}:", k[-1])
+    alt.design("|Re| = {0.5} < 1", np.abs(z.real))
     alt.less("0.5 < {1}, yet", np.abs(z.real))
     alt.exact("|lambda| = {1.07}", np.abs(z))
     alt.holds("diverges", abs(x1[-1]) > 10 * abs(x1[0]), f"|x1[40]| = {abs(x1[-1]):.3g}")
@@ -283,11 +285,11 @@ def _similarity(alt: Alt, run: NotebookRun):
     ax = _axes(run.figure("fig-similarity"))
     t, truth = _xy(_line(ax, "(truth)"))
     right, notes = _y(ax, "$PAP^{-1}, PB$"), _y(ax, "$P^{-1}AP, P^{-1}B$")
-    alt.exact("Over {0} to 6 s", t[0])
-    alt.exact("0 to {6} s", t[-1])
+    alt.design("Over {0} to 6 s", t[0])
+    alt.design("0 to {6} s", t[-1])
     alt.holds("lie exactly on top of each other", np.abs(truth - right).max() < 1e-9,
               f"apart by {np.abs(truth - right).max():.2g}")
-    alt.exact("starting at {1};", truth[0], right[0], notes[0])
+    alt.design("starting at {1};", truth[0], right[0], notes[0])
     alt.holds("departs at once", abs(notes[1] - truth[1]) > 0.1,
               f"{abs(notes[1] - truth[1]):.2g} apart at t = {t[1]:g}")
     alt.just_under("rising to nearly {6}", notes.max())
@@ -304,13 +306,13 @@ def _regulator(alt: Alt, run: NotebookRun):
     poles = _real_modes(alt, x1, 2, _step(t))                    # [-3, -2]
     alt.design("eigenvalues {-2} and", poles[1])
     alt.design("-2 and {-3}. Top", poles[0])
-    alt.exact("from x1 = {1},", x1[0])
-    alt.exact("x2 = {0}, x1", x2[0])
+    alt.design("from x1 = {1},", x1[0])
+    alt.design("x2 = {0}, x1", x2[0])
     alt.exact("decays to {0} within", x1[-1])
     alt.within("within about {3} s", _settling_time(t, x1))
     alt.about("dips to about {-0.9}", x2.min())
     alt.exact("returns to {0}; bottom", x2[-1])
-    alt.exact("starts at {-6},", u[0])
+    alt.design("starts at {-6},", u[0])
     alt.about("overshoots to about {0.8},", u.max())
     alt.exact("settles at {0}.", u[-1])
 
@@ -324,20 +326,20 @@ def _sampled(alt: Alt, run: NotebookRun):
     uc, held = _y(bottom, "continuous $u$"), _line(bottom, "held $u[k]$")
     ud = _xy(held)[1]
     z = _real_modes(alt, xd, 2)                           # the dots' own modes
-    alt.exact("dt = {0.1},", _step(td))
+    alt.design("dt = {0.1},", _step(td))
     alt.exact("eigenvalues {0.7408} and", z[0])
     alt.exact("and {0.8187} (", z[1])
     alt.less("(|z| < {1})", np.abs(z))
     gap = np.abs(xd - np.interp(td, t, xc)).max()
     alt.holds("dots lie on the continuous x1(t)", gap < 0.01 * np.ptp(xc), f"{gap:.3g} apart")
-    alt.exact("decaying from {1} to 0", xc[0], xd[0])
+    alt.design("decaying from {1} to 0", xc[0], xd[0])
     alt.exact("from 1 to {0} by", xc[-1], xd[-1])
     alt.within("by about {3} s", _settling_time(t, xc), _settling_time(td, xd))
     alt.holds("held staircase", held.get_drawstyle() == "steps-post", held.get_drawstyle())
     late = np.abs(ud - np.interp(td, t, uc))[td >= 1].max()
     alt.holds("follows the continuous u", late < 0.05 * np.ptp(uc), f"{late:.3g} apart after 1 s")
     alt.about("starts near {-4.7}", ud[0])
-    alt.exact("not {-6}.", uc[0])
+    alt.design("not {-6}.", uc[0])
 
 
 def _set_point_lines(fig):
@@ -353,12 +355,12 @@ def _set_point(alt: Alt, run: NotebookRun):
     poles = _real_modes(alt, x1, 2, _step(t))
     alt.design("eigenvalues {-3} and", poles[0])
     alt.design("-3 and {-2}. Top", poles[1])
-    alt.exact("from {0}, x1", x1[0])
+    alt.design("from {0}, x1", x1[0])
     alt.exact("settles at {2}, only", x1[-1])
     alt.holds("only half of", np.isclose(x1[-1] / ref[-1], 0.5, rtol=1e-3),
               f"x1 ends at {x1[-1] / ref[-1]:.3g} of x_des")
-    alt.exact("x_des = {4} (dashed line)", ref)
-    alt.exact("starts at {12},", u[0])
+    alt.design("x_des = {4} (dashed line)", ref)
+    alt.design("starts at {12},", u[0])
     alt.about("dips to about {4.5}", u.min())
     alt.about("near t = {0.7}", _peak_time(t, u, lowest=True))
     alt.exact("settles at {6}.", u[-1])
@@ -371,12 +373,12 @@ def _integral(alt: Alt, run: NotebookRun):
     alt.design("eigenvalues {-4}, -3", poles[0])
     alt.design("-4, {-3} and", poles[1])
     alt.design("and {-2}. Top", poles[2])
-    alt.exact("rises from {0}", x1[0])
-    alt.exact("overshoots x_des = {4} to", ref)
+    alt.design("rises from {0}", x1[0])
+    alt.design("overshoots x_des = {4} to", ref)
     alt.about("to about {4.6} near", x1.max())
     alt.about("near t = {1.1}", _peak_time(t, x1))
     alt.exact("settles on {4};", x1[-1])
-    alt.exact("starts at {92},", u[0])
+    alt.design("starts at {92},", u[0])
     alt.about("dips to about {6},", u.min())
     alt.exact("settles at {12}.", u[-1])
 
@@ -388,16 +390,16 @@ def _disturbance(alt: Alt, run: NotebookRun):
     t, x_i = _xy(with_i)
     x_p, ref = _xy(without)[1], _y(ax, "$x_{des}$")
     k_i, k_p = _numbers(with_i.get_label()), _numbers(without.get_label())
-    alt.exact("d = {-3}, over", _numbers(ax.get_title()))
-    alt.exact("over {20} s", t[-1])
+    alt.design("d = {-3}, over", _numbers(ax.get_title()))
+    alt.design("over {20} s", t[-1])
     alt.design("(K = [{24}, 23, 7])", k_i[0])
     alt.design("(K = [24, {23}, 7])", k_i[1])
     alt.design("(K = [24, 23, {7}])", k_i[2])
     alt.about("overshoots to about {4.6}", x_i.max())
-    alt.exact("holds x_des = {4};", x_i[-1], ref)
+    alt.design("holds x_des = {4};", x_i[-1], ref)
     alt.design("(K = [{3}, 3])", k_p[0])
     alt.design("(K = [3, {3}])", k_p[1])
-    alt.exact("settles at {1.5},", x_p[-1])
+    alt.design("settles at {1.5},", x_p[-1])
     alt.holds("far below the set point", x_p[-1] < 0.5 * ref[0], f"x1 ends at {x_p[-1]:.3g}")
 
 
@@ -410,8 +412,8 @@ def _sinusoid(alt: Alt, run: NotebookRun):
     poles = _title_poles(top)                             # forced response: the title's
     alt.design("eigenvalues {-3} and", poles[0])
     alt.design("-3 and {-2}, 0", poles[1])
-    alt.exact("-2, {0} to 25", t[0])
-    alt.exact("0 to {25} s", t[-1])
+    alt.design("-2, {0} to 25", t[0])
+    alt.design("0 to {25} s", t[-1])
     alt.exact("follows sin({2}t)", _frequency(t, ref))
     alt.holds("with a lag", _lag(t, x1, ref) > 0, f"a lag of {_lag(t, x1, ref):.3g} degrees")
     alt.about("about {0.66} instead", _steady(t, x1)[0])
@@ -437,7 +439,7 @@ def _sinusoid_integrator(alt: Alt, run: NotebookRun):
               f"a lag of {_lag(t, x1, ref):.3g} degrees (small: under 15)")
     alt.holds("starts off the top of the plotted range", u[0] > top_of_range,
               f"u(0) = {u[0]:.3g}, range up to {top_of_range:.3g}")
-    alt.exact("(above {10})", top_of_range)
+    alt.design("(above {10})", top_of_range)
     alt.about("amplitude about {4.2}", _steady(t, u)[0])
 
 
@@ -462,22 +464,22 @@ def _windup(alt: Alt, run: NotebookRun):
     t, x1 = _xy(_line(top, "$x_1$"))
     ref, poles = _y(top, "$x_{des}$"), _title_poles(top)
     command, actual = _y(bottom, "commanded"), _y(bottom, "actual")
-    alt.exact("x_des = {4}, |u|", ref)
-    alt.exact("|u| <= {10}, eigen", np.abs(actual).max())
+    alt.design("x_des = {4}, |u|", ref)
+    alt.design("|u| <= {10}, eigen", np.abs(actual).max())
     alt.design("eigenvalues {-4}, -3", poles[0])
     alt.design("-4, {-3}, -2", poles[1])
     alt.design("-3, {-2}. Top", poles[2])
     alt.about("peaks near {3.7}", x1.max())
     alt.exact("stalls at {3.33}", x1[-1])
     alt.holds("stalls at", np.ptp(x1[t >= t[-1] - 3]) < 1e-3, "x1 still moving at the end")
-    alt.exact("short of {4};", ref)
-    alt.exact("at the limit {10} while", actual.min(), actual.max())
+    alt.design("short of {4};", ref)
+    alt.design("at the limit {10} while", actual.min(), actual.max())
     last = t >= 2 * t[-1] / 3
     alt.holds("climbs without end", np.polyfit(t[last], command[last], 1)[0] > 0
               and command[-1] == command.max(), "the command levelling off")
     alt.about("from about {90} to", command[0])
     alt.about("to about {310} at", command[-1])
-    alt.exact("at t = {15} (windup)", t[-1])
+    alt.design("at t = {15} (windup)", t[-1])
 
 
 @check("06-fig-saturated-step")
@@ -487,17 +489,17 @@ def _saturated_step(alt: Alt, run: NotebookRun):
     t, x1 = _xy(_line(top, "$x_1$"))
     ref = _y(top, "$x_{des}$")
     command, actual = _y(bottom, "commanded"), _y(bottom, "actual")
-    alt.exact("x_des = {2} with", ref)
-    alt.exact("|u| <= {10}. Top", np.abs(actual).max())
+    alt.design("x_des = {2} with", ref)
+    alt.design("|u| <= {10}. Top", np.abs(actual).max())
     alt.about("overshoots to about {2.6}", x1.max())
     alt.about("near t = {1.4}", _peak_time(t, x1))
-    alt.exact("settles at {2};", x1[-1])
+    alt.design("settles at {2};", x1[-1])
     alt.greater("starts above {40}", command[0])
-    alt.exact("at the limit {10} until", actual[0])
+    alt.design("at the limit {10} until", actual[0])
     alt.about("until about {0.8} s", _held(t, actual, actual.max())[1])
     alt.holds("both dip", max(command.min(), actual.min()) < min(command[-1], actual[-1]),
               "no dip below the final value")
-    alt.exact("settle at {6}.", command[-1], actual[-1])
+    alt.design("settle at {6}.", command[-1], actual[-1])
 
 
 @check("06-fig-integrator-state")
@@ -509,15 +511,15 @@ def _integrator_state(alt: Alt, run: NotebookRun):
     t, e_wind = _xy(winds)
     e_lim, e_free = _xy(settles)[1], _y(ax, "no limit")
     ramp = t >= t[-1] / 5
-    alt.exact("for x_des = {4} with", _numbers(winds.get_label())[0])
+    alt.design("for x_des = {4} with", _numbers(winds.get_label())[0])
     alt.holds("along a straight line", _straight(t[ramp], e_wind[ramp]) < 0.01,
               f"{_straight(t[ramp], e_wind[ramp]):.1%} of its span off a line")
     alt.about("to about {-12} at", e_wind[-1])
-    alt.exact("at t = {15};", t[-1])
-    alt.exact("for x_des = {2} it", _numbers(settles.get_label())[0])
+    alt.design("at t = {15};", t[-1])
+    alt.design("for x_des = {2} it", _numbers(settles.get_label())[0])
     alt.exact("dips to {-1.06} with", e_lim.min())
     alt.exact("against {-0.64} without", e_free.min())
-    alt.exact("settle at {-0.25}.", e_lim[-1], e_free[-1])
+    alt.design("settle at {-0.25}.", e_lim[-1], e_free[-1])
 
 
 @check("06-fig-antiwindup")
@@ -529,13 +531,13 @@ def _antiwindup(alt: Alt, run: NotebookRun):
     overshoot = {m: _y(ax_x, m).max() / target[0] - 1 for m in ("conditional", "back-calculation")}
     commands = [_y(ax_u, f"{m}: commanded") for m in ("none", "conditional", "back-calculation")]
     alt.holds("Three panels", len(fig.axes) == 3, f"{len(fig.axes)} panels")
-    alt.exact("x_des = {2}, |u|", target)
-    alt.exact("|u| <= {10}: with", _y(ax_u, "limit"))
+    alt.design("x_des = {2}, |u|", target)
+    alt.design("|u| <= {10}: with", _y(ax_u, "limit"))
     alt.about("overshoots to about {2.6}", none.max())
     alt.about("dips to about {-1.06}", _y(ax_e, "none").min())
     alt.holds("barely overshoot", max(overshoot.values()) < 0.05,
               f"overshoots of {', '.join(f'{v:.1%}' for v in overshoot.values())} (under 5 %?)")
-    alt.exact("settle at {6}.", [c[-1] for c in commands])
+    alt.design("settle at {6}.", [c[-1] for c in commands])
 
 
 @check("06-fig-step-down")
@@ -544,12 +546,12 @@ def _step_down(alt: Alt, run: NotebookRun):
     t, ref = _xy(_line(ax, "$x_{des}$"))
     runs = {m: _y(ax, m) for m in ("none", "conditional", "back-calculation")}
     k = int(np.argmax(ref < ref[0]))                      # first sample of the new set point
-    alt.exact("steps from {4} to", ref[0])
-    alt.exact("from 4 to {2} at", ref[-1])
-    alt.exact("at t = {10} s", t[k])
+    alt.design("steps from {4} to", ref[0])
+    alt.design("from 4 to {2} at", ref[-1])
+    alt.design("at t = {10} s", t[k])
     alt.about("stall near {3.3};", [x[k - 1] for x in runs.values()])
     percent = alt.given("within {2} % of")
-    alt.exact("% of {2} after", ref[-1])
+    alt.design("% of {2} after", ref[-1])
     after = t >= t[k]
     settle = {m: _settling_time(t[after], x[after], final=ref[-1], band=percent / 100 * ref[-1])
               - t[k] for m, x in runs.items()}
@@ -557,11 +559,11 @@ def _step_down(alt: Alt, run: NotebookRun):
     alt.holds("drops at once", all(runs[m][k + 5] < half_way for m in ("conditional",
                                                                          "back-calculation")),
               "x1 still above half way 0.5 s after the step")
-    alt.exact("after {2.7} and", settle["conditional"])
-    alt.exact("and {2.8} s)", settle["back-calculation"])
+    alt.design("after {2.7} and", settle["conditional"])
+    alt.design("and {2.8} s)", settle["back-calculation"])
     stuck = np.nonzero(np.abs(runs["none"] - runs["none"][k - 1]) < 0.01 * runs["none"][k - 1])
     alt.greater("stuck past {15} s", t[stuck[0][-1]])
-    alt.exact("needs {8.0} s", settle["none"])
+    alt.design("needs {8.0} s", settle["none"])
 
 
 def _lecture_plot(alt: Alt, fig, stated_poles: list[str], follows: str):
@@ -574,7 +576,7 @@ def _lecture_plot(alt: Alt, fig, stated_poles: list[str], follows: str):
         alt.design(phrase, pole)
     alt.exact(follows, _frequency(t, ref))
     alt.about("spikes to about {40} at", command.max())
-    alt.exact("at t = {0},", t[np.argmax(command)])
+    alt.design("at t = {0},", t[np.argmax(command)])
     return t, x1, ref, command, actual
 
 
@@ -623,10 +625,10 @@ def _computed_torque(alt: Alt, run: NotebookRun):
     t, (e1, e2), (tau1, tau2) = arm["t"], arm["e"], arm["tau"]
     offset = [q - qd for q, qd in zip(arm["q"], arm["qd"], strict=True)]
     peak = np.abs(np.r_[tau1, tau2]).max()
-    alt.exact("start {0.2} rad off", np.abs([d[0] for d in offset]))
+    alt.design("start {0.2} rad off", np.abs([d[0] for d in offset]))
     alt.within("join them within about {0.6} s", _settling_time(t, *offset))
-    alt.exact("the errors ({0.2} and", e1[0])
-    alt.exact("and {-0.2} rad)", e2[0])
+    alt.design("the errors ({0.2} and", e1[0])
+    alt.design("and {-0.2} rad)", e2[0])
     alt.holds("decaying smoothly to zero", max(abs(e1[-1]), abs(e2[-1])) < 1e-6, "errors left")
     alt.holds("tau1 starts at the peak torque", abs(tau1[0]) == peak, f"tau1(0) = {tau1[0]:.3g}")
     alt.exact("peak torque {41.7} N m", peak)
@@ -639,8 +641,8 @@ def _pid_payload(alt: Alt, run: NotebookRun):
     fig = run.figure("fig-pid-payload")
     arm = _tracking(fig)
     t, (e1, e2), (tau1, tau2) = arm["t"], arm["e"], arm["tau"]
-    alt.exact("a {30} % unmodelled", _numbers(arm["axes"][0].get_title()))
-    alt.exact("over {8} s", t[-1])
+    alt.design("a {30} % unmodelled", _numbers(arm["axes"][0].get_title()))
+    alt.design("over {8} s", t[-1])
     alt.exact("move to {0.3} and", arm["qd"][0][-1], arm["q"][0][-1])
     alt.exact("and {1.2} rad", arm["qd"][1][-1], arm["q"][1][-1])
     alt.about("peak at about {0.11} rad", np.abs(e2).max())
@@ -658,7 +660,7 @@ def _pd_versus_pid(alt: Alt, run: NotebookRun):
     t, pd1 = _xy(_line(ax, "$e_1$, PD"))
     pd2, pid1, pid2 = _y(ax, "$e_2$, PD"), _y(ax, "$e_1$, PID"), _y(ax, "$e_2$, PID")
     styles = {ln.get_label(): ln.get_linestyle() for ln in ax.get_lines()}
-    alt.exact("the {30} % payload", _numbers(ax.get_title()))
+    alt.design("the {30} % payload", _numbers(ax.get_title()))
     alt.holds("PD solid and PID dashed", all(s == ("-" if "PD" in k and "PID" not in k else "--")
                                              for k, s in styles.items() if "PD" in k or "PID" in k),
               str(styles))
@@ -683,7 +685,7 @@ def _slotine_li(alt: Alt, run: NotebookRun):
     alt.exact("The {49.7} N m peak", peak)
     alt.holds("one-sample tau2 spike", abs(tau2[0]) == peak and abs(tau2[1]) < peak / 2,
               f"tau2 = {tau2[0]:.3g}, {tau2[1]:.3g} on the first two samples")
-    alt.exact("at t = {0},", t[0])
+    alt.design("at t = {0},", t[0])
     alt.holds("hidden at the plot's edge", arm["axes"][2].get_xlim()[0] == t[0], "inside")
     alt.about("falls from about {40}", tau1.max())
     alt.less("to below {20} N m", tau1[int(np.argmax(tau1 < 20)):].max())
@@ -711,7 +713,7 @@ def _lyapunov_slotine_li(alt: Alt, run: NotebookRun):
     floor = _lyapunov(alt, ax, {"V": "Slotine-Li"}, "along a straight line", "falls")
     alt.holds("without ever rising", np.diff(v)[v[1:] >= floor].max() <= 0, "V rising")
     alt.about("starts near {8.4} and", v[0])
-    alt.exact("floor of {1e-12}", floor)
+    alt.design("floor of {1e-12}", floor)
     alt.about("at about {3} s", _crossing(t, v, floor))
 
 
@@ -727,10 +729,10 @@ def _two_lyapunov(alt: Alt, run: NotebookRun):
              for name, y in (("V", v), ("V_p", v_p))}
     alt.holds("two Lyapunov functions", len(ax.get_lines()) == 2, f"{len(ax.get_lines())} lines")
     alt.about("V starts near {8.4} and", v[0])
-    alt.exact("V_p = {1/2} r^T M r", _numbers(passivity.get_label()))
+    alt.design("V_p = {1/2} r^T M r", _numbers(passivity.get_label()))
     alt.less("r^T M r below {1};", v_p[0])
     alt.holds("V_p faster", slope["V_p"] < slope["V"], f"slopes {slope}")
-    alt.exact("the {1e-12} floor", floor)
+    alt.design("the {1e-12} floor", floor)
     alt.about("about {1.8} s versus", _crossing(t, v_p, floor))
     alt.about("versus about {3} s", _crossing(t, v, floor))
 
@@ -744,15 +746,15 @@ def _torque_limits(alt: Alt, run: NotebookRun):
     tau1, tau1_lim = _y(torque, "$\\tau_1$ no limit"), _y(torque, "$\\tau_1$ limited")
     tau2_lim = _y(torque, "$\\tau_2$ limited")
     hold = _held(t, tau1_lim, np.abs(tau1_lim).max())
-    alt.exact("start at {0.7} and", free1[0], lim1[0])
-    alt.exact("and {-0.7} rad;", free2[0], lim2[0])
+    alt.design("start at {0.7} and", free1[0], lim1[0])
+    alt.design("and {-0.7} rad;", free2[0], lim2[0])
     alt.about("decay in about {0.6} s", _settling_time(t, free1, free2))
-    alt.exact("the {25} / 8 N m", np.abs(tau1_lim).max())
-    alt.exact("25 / {8} N m", np.abs(tau2_lim).max())
+    alt.design("the {25} / 8 N m", np.abs(tau1_lim).max())
+    alt.design("25 / {8} N m", np.abs(tau2_lim).max())
     alt.about("overshoots to about {0.47} rad", lim2.max())
     alt.within("settle by about {1} s", _settling_time(t, lim1, lim2))
     alt.exact("starts at {-52.3} N m", tau1[0])
-    alt.exact("holds {25} N m", tau1_lim[int(np.argmax(tau1_lim))])
+    alt.design("holds {25} N m", tau1_lim[int(np.argmax(tau1_lim))])
     alt.about("from about {0.1} to", hold[0])
     alt.about("to {0.55} s.", hold[1])
 

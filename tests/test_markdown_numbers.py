@@ -53,8 +53,10 @@ Code comments
 
 Claims
     As for the alts (the Notes of ``tests/test_alt_texts.py``, "Claims", say what each rule
-    accepts): ``md.exact`` (rounds to the number at its last digit), ``md.about`` (that, or
-    within 5 %), ``md.design`` (equal to 1e-6: a pole, a gain, a matrix entry), ``md.within``,
+    accepts): ``md.exact`` (rounds to the number at its last digit: a simulated or measured
+    value), ``md.about`` (that, or within 5 %), ``md.design`` (equal to 1e-6: a pole, a gain, a
+    matrix entry, a parameter; ``exact`` on a value equal to its number fails and says to use
+    ``design``), ``md.within``,
     ``md.just_under``, ``md.less``, ``md.greater``, ``md.below_about``, each with the number
     in braces in a phrase the cell says exactly once. A phrase may hold several numbers, checked in
     order against one value each: ``md.design("K = [{24}, {23}, {7}]", K)``. A literal brace
@@ -206,12 +208,26 @@ def test_a_phrase_with_several_numbers_checks_each_in_order():
 def test_a_literal_brace_is_doubled():
     md = Markdown("00-test", r"$x_{des} = 4$ and $\begin{bmatrix} 0 & 1 \end{bmatrix}$")
     md.design(r"$x_{{des}} = {4}$", 4.0)
-    md.exact(r"\begin{{bmatrix}} {0} & {1} \end{{bmatrix}}", [0.0, 1.0])
+    md.design(r"\begin{{bmatrix}} {0} & {1} \end{{bmatrix}}", [0.0, 1.0])
     md.verify()
     with pytest.raises(ValueError, match="not a number"):
         md.exact(r"$x_{des} = {4}$", 4.0)
     with pytest.raises(ValueError, match="lone brace"):
         md.exact(r"$x_{{des} = {4}$", 4.0)
+
+
+def test_an_exact_claim_on_an_equal_value_asks_for_design():
+    md = Markdown("00-test", "Poles -2 and -3 give K = [6, 5]; x1 settles at 2.")
+    md.exact("K = [{6}, {5}]", [6.0, 5.0 + 1e-12])
+    md.exact("settles at {2}.", 2.004)                 # a simulation's value: rounds, not equal
+    assert md.failures == ["'K = [6, 5]': the notebook gives exactly 6, 5: claim it with design "
+                           "(exact accepts anything that rounds to it)"]
+    md = Markdown("00-test", "K = [6, 5]")
+    md.exact("K = [{6}, {5}]", [6.0, 5.4])             # 5.4 rounds to 5: exact lets it pass
+    assert md.failures == []
+    md.design("K = [{6}, {5}]", [6.0, 5.4])
+    assert md.failures == ["'K = [6, 5]' states 5, the notebook shows 5.4 (number 2) "
+                           "(rule: equal to it within 1e-06, relative)"]
 
 
 def test_an_edited_sentence_fails_its_check():

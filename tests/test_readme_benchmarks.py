@@ -56,7 +56,7 @@ def _readme_row(benchmark: str) -> Claims:
     """The "measured" cell of the README's row for ``benchmark`` (its first cell starts so)."""
     (row,) = [r for r in _tables(README)[-1] if r["benchmark"].startswith(benchmark)]
     return Claims(f"README {benchmark}", row["measured"], noun="README",
-                  source="benchmarks/results.md")
+                  source="benchmarks/results.md", rounds_equal=True)
 
 
 def _line(pattern: str) -> re.Match:
@@ -116,7 +116,7 @@ def test_pixel_ratio_row_and_sentence():
     readme.verify()
     start = README.index("A redraw takes")
     sentence = Claims("README sharper images", README[start:README.index("The default", start)],
-                      noun="README", source="benchmarks/results.md")
+                      noun="README", source="benchmarks/results.md", rounds_equal=True)
     sentence.exact("takes {1.2}-{1.6} times as long", min(redraw), max(redraw))
     sentence.exact("sends {2.4}-{2.5} times the bytes", min(png), max(png))
     sentence.verify()
@@ -131,7 +131,7 @@ def test_suite_row():
                  suite, budget, floor, ratio)
     readme.verify()
     tail = Claims("README suite sentence", README[README.index("The notebook suite misses"):],
-                  noun="README", source="benchmarks/results.md", prose=set())
+                  noun="README", source="benchmarks/results.md", rounds_equal=True, prose=set())
     tail.exact("misses its goal: {2.05}x in the last run", ratio)
     tail.verify()
 

@@ -130,22 +130,22 @@ def _header(md, ns):
     """What you will learn: the discrete steering equation, indexed as section 1's steering
     simulation steps."""
     steps = _discrete_steps(ns)
-    md.exact(r"A^n x[{0}] = M_A\,[u[n-1];\dots;u[{0}]]$", [steps["x0"], steps["u"][0]])
+    md.design(r"A^n x[{0}] = M_A\,[u[n-1];\dots;u[{0}]]$", [steps["x0"], steps["u"][0]])
 
 
 @check("01-1f6caa3d")
 def _what_controllability_means(md, ns):
     """Section 1: the definition and the discrete derivation."""
     t0, steps = _minimum_energy_start(ns), _discrete_steps(ns)
-    md.exact("initial state $x({0})$ and any", t0)
-    md.exact("takes the state from $x({0})$ to $x_f$ in finite time", t0)
-    md.exact("system $x[k+{1}] = A x[k] + B u[k]$ is", steps["one"])
-    md.exact(r"x[{0}] + \sum", steps["x0"])
-    md.exact(r"x[{0}] = A^", steps["x0"])
-    md.exact(r"B\,u[{0}] + A^", steps["u"][0])
-    md.exact(r"B\,u[{1}] + \dots", steps["u"][1])
-    md.exact(r"\vdots \\ u[{0}]\end", steps["u"][0])
-    md.exact("exists for every $x[{0}]$ and $x_f$", steps["x0"])
+    md.design("initial state $x({0})$ and any", t0)
+    md.design("takes the state from $x({0})$ to $x_f$ in finite time", t0)
+    md.design("system $x[k+{1}] = A x[k] + B u[k]$ is", steps["one"])
+    md.design(r"x[{0}] + \sum", steps["x0"])
+    md.design(r"x[{0}] = A^", steps["x0"])
+    md.design(r"B\,u[{0}] + A^", steps["u"][0])
+    md.design(r"B\,u[{1}] + \dots", steps["u"][1])
+    md.design(r"\vdots \\ u[{0}]\end", steps["u"][0])
+    md.design("exists for every $x[{0}]$ and $x_f$", steps["x0"])
 
 
 @check("01-5f40e86a")
@@ -154,19 +154,19 @@ def _sympy_derivation(md, ns):
     md.design("system ($n = {3}$: symbolic", ns["n"], ns["A_s"].shape[0])
     indices = [int(u.name[1:]) for u in ns["u_s"]]             # u0, u1, u2: u[0], u[1], u[2]
     # x[0] is the state the first input, u_s[0], acts on
-    md.exact("$x[{0}]$ and inputs $u[{0}], u[{1}], u[{2}]$", [indices[0], *indices])
+    md.design("$x[{0}]$ and inputs $u[{0}], u[{1}], u[{2}]$", [indices[0], *indices])
 
 
 @check("01-aed35779")
 def _general_pair(md, ns):
     """The controllability matrix of a general second-order pair."""
-    md.exact("For $n = {2}$ the", ns["A2_s"].shape[0])
+    md.design("For $n = {2}$ the", ns["A2_s"].shape[0])
 
 
 @check("01-860c849c")
 def _numbers_substituted(md, ns):
     """The symbolic matrix with the spring-mass-damper-with-integrator numbers."""
-    md.exact("a {3}-state system", ns["A3"].shape[0])
+    md.design("a {3}-state system", ns["A3"].shape[0])
 
 
 @check("01-1331263b")
@@ -183,9 +183,9 @@ def _steer_in_n_steps(md, ns):
              and np.allclose(ns["Bd"], held[:n, n:]), f"A={A}, B={B}, Ad={ns['Ad']}, Bd={ns['Bd']}")
     md.design(r"($\Delta t = {0.5}$)", dt)
     resp, steps = ns["resp"], _discrete_steps(ns)
-    md.exact("from rest at ${0}$ to", resp.states[:, 0])
+    md.design("from rest at ${0}$ to", resp.states[:, 0])
     md.design("$x_f = [{1}, {0}]$", ns["x_target"])
-    md.exact("(position {1}, velocity {0}) at step {2}, and",
+    md.design("(position {1}, velocity {0}) at step {2}, and",
              [*resp.states[:, -1], steps["target"]])
 
 
@@ -193,11 +193,11 @@ def _steer_in_n_steps(md, ns):
 def _continuous_derivation(md, ns):
     """The continuous derivation, the Gramian and the minimum-energy input."""
     t0 = _minimum_energy_start(ns)
-    md.exact(r"x({0}) + \int_0^", t0)
-    md.exact(r"x({0}) = \begin", t0)
-    md.exact("${0}$ to $t_f$ for each power", t0)                 # the integrals start at t = 0
-    md.exact("x({0})$,\nreaches", t0)
-    md.exact("from rest at $x({0}) = [", t0)
+    md.design(r"x({0}) + \int_0^", t0)
+    md.design(r"x({0}) = \begin", t0)
+    md.design("${0}$ to $t_f$ for each power", t0)                 # the integrals start at t = 0
+    md.design("x({0})$,\nreaches", t0)
+    md.design("from rest at $x({0}) = [", t0)
     md.design("$x(0) = [{1}, {0}]$ to rest at the origin", ns["x0"])
     md.holds("to rest at the origin", np.allclose(ns["check"].x[-1], 0.0, atol=1e-8),
              f"x(T) = {ns['check'].x[-1]}")
@@ -210,29 +210,29 @@ def _pbh(md, ns):
     A, B = ns["A_u"], ns["B_u"]
     md.design(r"{0}&{1}\\{-2}&{-3}\end", A.ravel())
     eigvals, eigvecs = np.linalg.eig(A)
-    md.exact("(modes ${-1}$ and ${-2}$)", np.sort(eigvals.real)[::-1])
+    md.design("(modes ${-1}$ and ${-2}$)", np.sort(eigvals.real)[::-1])
     md.design(r"$B = [{1}, {-1}]^", B.ravel())
     along_b = [lam for lam, v in zip(eigvals, eigvecs.T, strict=True)
                if abs(v[0] * B[1, 0] - v[1] * B[0, 0]) < 1e-9]    # v parallel to B
-    md.exact("eigenvector of the mode ${-1}$", along_b)
-    md.exact("one, ${-2}$, is the mode", ctrlnb.uncontrollable_modes(A, B))
+    md.design("eigenvector of the mode ${-1}$", along_b)
+    md.design("one, ${-2}$, is the mode", ctrlnb.uncontrollable_modes(A, B))
 
 
 @check("01-30b1fa12")
 def _lecture_systems(md, ns):
     """The lecture's M_A for the double integrator, and the lecture's systems."""
     M = ctrlnb.ctrb(ns["A"], ns["B"])
-    md.exact(r"{0}&{1}\\{1}&{0}\end", M.ravel())
-    md.exact("$, rank {2}. Every", np.linalg.matrix_rank(M))
+    md.design(r"{0}&{1}\\{1}&{0}\end", M.ravel())
+    md.design("$, rank {2}. Every", np.linalg.matrix_rank(M))
     md.states("corrected in notebook {07};", "course")
     A4 = ns["lecture"]["with integrator and actuator"][0]
-    md.exact(r"the ${4}\times4$ matrix", A4.shape[0])
+    md.design(r"the ${4}\times4$ matrix", A4.shape[0])
 
 
 @check("01-7bbf1dd9")
 def _canonical_form(md, ns):
     """The controllable canonical form of the transformed spring-mass-damper."""
-    md.exact("$s^2 + {2}s + {3}$", np.poly(ns["Ac"])[1:])
+    md.design("$s^2 + {2}s + {3}$", np.poly(ns["Ac"])[1:])
     md.states("- a_1]$ in notebook {02}:", "course")
 
 
@@ -240,7 +240,7 @@ def _canonical_form(md, ns):
 def _output_controllability(md, ns):
     """Section 4: output controllability of section 2's system."""
     md.states("system of section {2} is still", "course")
-    md.exact("even though the mode ${-2}$ cannot",
+    md.design("even though the mode ${-2}$ cannot",
              ctrlnb.uncontrollable_modes(ns["A_u"], ns["B_u"]))
     md.holds("is still output controllable",
              ctrlnb.is_output_controllable(ns["A_u"], ns["B_u"], ns["C_u"]), "not")
@@ -259,8 +259,8 @@ def _causes(md, ns):
     k_us = [args[0] for args, _ in
             _calls(ns, "63fd6af2", examples, "smd_with_integrator_and_actuator")]
     loss = _rank_loss(examples.smd_with_integrator_and_actuator)
-    md.exact("controllable for every $K_u > {0}$ (the input", np.real(loss), np.imag(loss))
-    md.exact(r"full rank because $K_u \neq {0}$;", np.real(loss), np.imag(loss))
+    md.design("controllable for every $K_u > {0}$ (the input", np.real(loss), np.imag(loss))
+    md.design(r"full rank because $K_u \neq {0}$;", np.real(loss), np.imag(loss))
     pairs = [examples.smd_with_integrator_and_actuator(k) for k in k_us]
     md.holds("the next cell checks a range of",
              min(k_us) > 0 and all(ctrlnb.is_controllable(A, B) for A, B in pairs),
@@ -270,7 +270,7 @@ def _causes(md, ns):
 @check("01-c8926d7d")
 def _repeated_state(md, ns):
     """A repeated state: two identical tanks, and a redundant third state."""
-    md.exact("an uncontrollable mode at {0})", ctrlnb.uncontrollable_modes(ns["A_r"], ns["B_r"]))
+    md.design("an uncontrollable mode at {0})", ctrlnb.uncontrollable_modes(ns["A_r"], ns["B_r"]))
 
 
 @check("01-c3c7a663")
@@ -280,8 +280,8 @@ def _fading_coupling(md, ns):
     ks = np.array([args[0][3, 0] for args, _ in runs])               # A[3, 0] = k
     E = np.array([e for _, e in runs])
     pushed, stuck = _cart_numbers(ks[np.isinf(E)][0])
-    md.exact("acting on cart {1} only", pushed)
-    md.exact("at $k = {0}$ cart {2} cannot", [ks[np.isinf(E)][0], *stuck])
+    md.design("acting on cart {1} only", pushed)
+    md.design("at $k = {0}$ cart {2} cannot", [ks[np.isinf(E)][0], *stuck])
     sigma = _calls(ns, "3fd69376", carts, "smallest_singular_value")
     (k1, s1), (k2, s2) = sorted((args[0], s) for args, s in sigma if s > 0)[:2]
     md.exact(r"As $k \to {0}$ the smallest", k1 - s1 * (k2 - k1) / (s2 - s1))   # sigma = 0
@@ -296,8 +296,8 @@ def _fading_coupling(md, ns):
 @check("01-8b00fea8")
 def _erratum_discrete_stability(md, ns):
     """Erratum 1.1: discrete stability is |lambda| < 1."""
-    md.exact("stability is |λ| < {1}, not", _unit_radius())
-    md.exact(r"**modulus** $|\lambda| < {1}$ (it lies", _unit_radius())
+    md.design("stability is |λ| < {1}, not", _unit_radius())
+    md.design(r"**modulus** $|\lambda| < {1}$ (it lies", _unit_radius())
     md.states("not |Re λ| < {1}.", "notes")
     md.states("less than {1}, the states converge to {0}, for continuous system $x[k+{1}]",
               "notes")
@@ -307,10 +307,10 @@ def _erratum_discrete_stability(md, ns):
     Ad = ns.after("b0c48f97")["Ad"]                                   # a stable discrete A
     assert is_stable_discrete(Ad)
     decayed = np.abs(np.linalg.matrix_power(Ad, 200)).max()
-    md.exact(r"$x[k] = A^k x[{0}] \to {0}$ for every $x[{0}]$", [k[0], decayed, k[0]])
+    md.design(r"$x[k] = A^k x[{0}] \to {0}$ for every $x[{0}]$", [k[0], decayed, k[0]])
     upper = lam[lam.imag > 0][0]
-    md.exact(r"${0.5} \pm {0.95}j$ passes", [upper.real, upper.imag])
-    md.exact(r"\lambda| = {0.5}$) but", np.abs(lam.real))
+    md.design(r"${0.5} \pm {0.95}j$ passes", [upper.real, upper.imag])
+    md.design(r"\lambda| = {0.5}$) but", np.abs(lam.real))
     md.exact(r"has $|\lambda| = {1.07}$", np.abs(lam))
     growth = (np.linalg.norm(x[-1]) / np.linalg.norm(x[0])) ** (1 / (k[-1] - k[0]))
     md.exact("spirals outwards like ${1.07}^k$", growth)
@@ -320,25 +320,25 @@ def _erratum_discrete_stability(md, ns):
 def _erratum_discrete_solution(md, ns):
     """Erratum 1.2: the sum formula is the discrete solution."""
     md.states(r"x[{0}] + \sum", "notes")
-    md.exact("system $x[k+{1}] = Ax[k] + Bu[k]$.", _discrete_steps(ns)["one"])
-    md.exact(r"x({0}) + \int_0^t", _minimum_energy_start(ns))
+    md.design("system $x[k+{1}] = Ax[k] + Bu[k]$.", _discrete_steps(ns)["one"])
+    md.design(r"x({0}) + \int_0^t", _minimum_energy_start(ns))
 
 
 @check("01-96646bd4")
 def _erratum_output_controllability(md, ns):
     """Erratum 1.4: output controllability needs rank p."""
     md.states("the system of section {2} with", "course")
-    md.exact("($p = {1} < n = {2}$)", [ns["p"], ns["n"]])
-    md.exact("The rank is {1}, the", ns["rank"])
+    md.design("($p = {1} < n = {2}$)", [ns["p"], ns["n"]])
+    md.design("The rank is {1}, the", ns["rank"])
     y = ns["C_u"] @ ns["steer_y"].x.T
-    md.exact("here from {0} to {1}.", [y[0, 0], y[0, -1]])
+    md.design("here from {0} to {1}.", [y[0, 0], y[0, -1]])
 
 
 @check("01-7e449a07")
 def _erratum_invertible(md, ns):
     """Erratum 1.5: M_A is invertible only for a single input."""
     M_A = ns.after("b0c48f97")["M_A"]                   # section 1: one input, M_A square
-    md.exact("Only for $m = {1}$ is", M_A.shape[1] // M_A.shape[0])
+    md.design("Only for $m = {1}$ is", M_A.shape[1] // M_A.shape[0])
     md.holds("is $n \\times nm$, not square", ns["M_two"].shape[0] != ns["M_two"].shape[1],
              f"M_A of shape {ns['M_two'].shape}")
 
@@ -354,9 +354,9 @@ def _erratum_continuous_derivation(md, ns):
                                              for a_i in ns["a"]]) - ns["exact"])
     lower = sp.solve([c for e in gap for c in sp.Poly(e, ns["c0"], ns["c1"]).coeffs()], L,
                      dict=True)
-    md.exact("integral runs from ${0}$ to $t_f$", [float(s[L]) for s in lower])
+    md.design("integral runs from ${0}$ to $t_f$", [float(s[L]) for s in lower])
     A_di = ns["A_di"]
-    md.exact("($n = {2}$, $A^2 = {0}$, so $a_0 = {1}$ and",
+    md.design("($n = {2}$, $A^2 = {0}$, so $a_0 = {1}$ and",
              [A_di.shape[0], float(max(abs(v) for v in A_di**2)), float(ns["a"][0])])
     md.holds("a_1 = t_f - \\lambda", sp.simplify(ns["a"][1] - (ns["t_f"] - lam_)) == 0,
              str(ns["a"][1]))
@@ -370,7 +370,7 @@ def _erratum_zero_dynamics(md, ns):
     md.exact("holding $y = {0}$ lets the other", y)
     md.design(r"$\ddot x + {3}\dot x + {2}x = u$", [-A[1, 1], -A[1, 0]])
     zero = np.real(_zeros(ns))
-    md.exact("zero at $s = +{1}$", zero)
+    md.design("zero at $s = +{1}$", zero)
     md.exact("Holding $y = {0}$ forces", y)
     # the input that holds y = 0: along C v = 0, v' = s v = A v + B u
     v = np.array([-C[0, 1], C[0, 0]])
@@ -395,13 +395,13 @@ def _erratum_slow_actuator(md, ns):
     E = np.array([e for _, e in runs])
     A_p, B_p = ns["A_p"], ns["B_p"]
     loss = _rank_loss(lambda k: ns["augment_actuator"](A_p, B_p, k))
-    md.exact("pair for every $K_u > {0}$, however slow", np.real(loss), np.imag(loss))
-    md.exact(r"through $K_u \neq {0}$, and", np.real(loss), np.imag(loss))
+    md.design("pair for every $K_u > {0}$, however slow", np.real(loss), np.imag(loss))
+    md.design(r"through $K_u \neq {0}$, and", np.real(loss), np.imag(loss))
     md.about("growing like ${1}/K_u^2$, but", _energy_k2_ratio(k_us, E))
-    md.exact("finite for every $K_u > {0}$, just", np.real(loss), np.imag(loss))
+    md.design("finite for every $K_u > {0}$, just", np.real(loss), np.imag(loss))
     md.holds("it stays finite", bool(np.all(np.isfinite(E))), f"E_min = {E}")
     md.states("coupling of section {5}.", "course")
-    md.exact("Only $K_u = {0}$, an actuator", np.real(loss), np.imag(loss))
+    md.design("Only $K_u = {0}$, an actuator", np.real(loss), np.imag(loss))
     md.states("notebooks {03}-{07} with", "course")
     md.design("steered from $x = {1}$ to rest at the origin in $T = {2}$ s",
               [runs[0][0][2][0], runs[0][0][4]])
@@ -430,7 +430,7 @@ def _erratum_stable_eigenvalues(md, ns):
     free, pushed, A = ns["free"], ns["pushed"], ns["A_p"]
     md.exact("bring the state to {0} only when", free.x[-1])
     md.states("parts, the states converge to {0}, for continuous", "notes")
-    md.exact("x({0})$ (with $u = {0}$)", [free.t[0], np.abs(free.u).max()])
+    md.design("x({0})$ (with $u = {0}$)", [free.t[0], np.abs(free.u).max()])
     md.exact("keeps the state away from {0}: a", free.x[-1])
     md.holds("A persistent input keeps the state away",
              np.linalg.norm(pushed.x[-1]) > 0.1, f"x(20) = {pushed.x[-1]}")
@@ -438,8 +438,8 @@ def _erratum_stable_eigenvalues(md, ns):
     md.states("and notebook {03} shows", "course")
     lam = np.linalg.eigvals(A)
     md.design(r"$\ddot x + {2}\dot x + {3}x = u$", [-A[1, 1], -A[1, 0]])
-    md.exact(r"(eigenvalues ${-1} \pm j\sqrt {2}$, stable)", [lam.real.max(), lam.imag.max()**2])
-    md.exact("from $x({0}) = [{1}, {0}]$, without", [free.t[0], *free.x[0]])
+    md.design(r"(eigenvalues ${-1} \pm j\sqrt {2}$, stable)", [lam.real.max(), lam.imag.max()**2])
+    md.design("from $x({0}) = [{1}, {0}]$, without", [free.t[0], *free.x[0]])
     u = pushed.x[-1, 0] / (-np.linalg.solve(A, ns["B_p"])[0, 0])     # x_eq = -A^-1 B u
     md.exact("the constant input $u = {1}$.", u, np.abs(pushed.u).max())
 
@@ -448,11 +448,11 @@ def _erratum_stable_eigenvalues(md, ns):
 def _erratum_steered_anywhere(md, ns):
     """Erratum 1.11: only a controllable system can be steered from any x(0) to any x_f."""
     t0 = _minimum_energy_start(ns)
-    md.exact("steered from any $x({0})$ to any", t0)
+    md.design("steered from any $x({0})$ to any", t0)
     md.states("So for any $x({0})$ and $x_f$", "notes")
     md.states("the system from $x({0})$ to $x_f$\"", "notes")
-    md.exact("input exists for every $x({0})$ and", t0)
-    md.exact("x({0})$ must lie", t0)
+    md.design("input exists for every $x({0})$ and", t0)
+    md.design("x({0})$ must lie", t0)
     md.states("the input of section {1}.", "course")
     md.states("two tanks of section {5}, filled", "course")
     runs = _calls(ns, "f050affa", energy, "minimum_energy")        # (A, B, x0, xf, T)
@@ -460,16 +460,16 @@ def _erratum_steered_anywhere(md, ns):
     md.design("Filling both to {1} in $T = {2}$ takes", [*np.unique(both[0][3]), both[0][4]])
     (W_args, W), = _calls(ns, "f050affa", energy, "gramian")
     md.design("because $W({2})$ has", W_args[2])
-    md.exact("has rank {1}.", np.linalg.matrix_rank(W))
+    md.design("has rank {1}.", np.linalg.matrix_rank(W))
 
 
 @check("01-76dde794")
 def _explore(md, ns):
     """Explore: a coupling that fades (the explorer's description)."""
     pushed, _ = _cart_numbers(1.0)
-    md.exact("force pushes cart {1} only", pushed)
+    md.design("force pushes cart {1} only", pushed)
     md.design("carts by {1} m, from rest", ns["TARGET"][[0, 2]])
-    md.exact("Slide $k$ towards {0}.", _explorer_sliders()["k"][0])
+    md.design("Slide $k$ towards {0}.", _explorer_sliders()["k"][0])
 
 
 @check("01-e02b5121")
@@ -494,7 +494,7 @@ def _try_this(md, ns):
     md.about(r"\propto {1}/k^2$", _energy_k2_ratio(small, E))
     md.states("/k^2$ (section {5}).", "course")
     pushed, stuck = _cart_numbers(_uncoupled_k())
-    md.exact("for cart {1} alone", pushed)
+    md.design("for cart {1} alone", pushed)
     ks = [md.given("at $k = {0.1}, 0.01"), md.given("0.1, {0.01}, 0.001$"),
           md.given("0.01, {0.001}$. Why")]
     T_alone = md.given("[1, 0, 0, 0], {3})`")
@@ -503,18 +503,18 @@ def _try_this(md, ns):
                for k in ks]
     E_0 = energy.minimum_energy(*carts.two_carts(_uncoupled_k()), np.zeros(4), alone, T_alone)
     md.holds("Why does that energy stay finite", bool(np.all(np.isfinite(E_alone))), str(E_alone))
-    md.exact(r"finite as $k \to {0}$", _uncoupled_k())
+    md.design(r"finite as $k \to {0}$", _uncoupled_k())
     md.about("about {100} times the", np.array(E_alone) / E_0)
     md.exact("the {0.44} it takes", E_0)
-    md.exact("at $k = {0}$, where cart {2} does not feel cart {1}",
+    md.design("at $k = {0}$, where cart {2} does not feel cart {1}",
              [_uncoupled_k(), *stuck, pushed])
-    md.exact("(Cart {2} must end", stuck)
+    md.design("(Cart {2} must end", stuck)
     # 2. a small k, T over the slider's range
     _on_slider(md, "(say {0.05})", k_slider, 1)
     md.design("move $T$ from {1} to {6}.", [T_slider[0], T_slider[1]])
-    md.exact("(Cart {2} can only", stuck)
+    md.design("(Cart {2} can only", stuck)
     # 3.
-    md.exact("At $k = {0}$, which modes", _uncoupled_k())
+    md.design("At $k = {0}$, which modes", _uncoupled_k())
     # 4. another B for section 2's A
     md.states("In section {2} replace", "course")
     md.design(r"replace $B = [{1}, {-1}]^", ns["B_u"].ravel())
@@ -540,12 +540,12 @@ def _try_this(md, ns):
 def _summary(md, ns):
     """Summary."""
     steps = _discrete_steps(ns)
-    md.exact(r"$x[n] - A^nx[{0}] = M_A[u[n-1];\dots;u[{0}]]$", [steps["x0"], steps["u"][0]])
+    md.design(r"$x[n] - A^nx[{0}] = M_A[u[n-1];\dots;u[{0}]]$", [steps["x0"], steps["u"][0]])
     sigma = _calls(ns, "3fd69376", carts, "smallest_singular_value")
     (k1, s1), (k2, s2) = sorted((args[0], s) for args, s in sigma if s > 0)[:2]
     md.exact(r"(M_A) \to {0}$ and", k1 - s1 * (k2 - k1) / (s2 - s1), sigma[-1][1])
-    md.exact("(moving cart {2})", _cart_numbers(_uncoupled_k())[1])
-    md.exact(r"$|\lambda| < {1}$;", _unit_radius())
+    md.design("(moving cart {2})", _cart_numbers(_uncoupled_k())[1])
+    md.design(r"$|\lambda| < {1}$;", _unit_radius())
     for label in ("Errata: {1.1} discrete", "{1.2} the sum", "{1.3} $\\hat x", "{1.4} output",
                   "{1.5} with several", "{1.6} the continuous", "{1.7} zero dynamics",
                   "{1.8} a slow", "{1.9} inputs", "{1.10} with stable", "{1.11} only a"):
@@ -602,22 +602,22 @@ def _plant_coefficients(A, B) -> list[float]:
 def _comments_sympy_stepping(md, ns):
     """The sympy cell stepping a general third-order system n times."""
     state, enters = _sympy_steps(ns)
-    md.exact("# u[{0}], u[{1}], u[{2}]", [enters[u] for u in ns["u_s"]])
-    md.exact("# x[k+{1}] = A x[k] + B u[k]", state / len(range(ns["n"])),
+    md.design("# u[{0}], u[{1}], u[{2}]", [enters[u] for u in ns["u_s"]])
+    md.design("# x[k+{1}] = A x[k] + B u[k]", state / len(range(ns["n"])),
              _discrete_steps(ns)["one"])
     # the input each column of M_A multiplies in rhs: d rhs / d u is that column
     M_s, rhs = ns["M_s"], ns["rhs"]
     by_column = [next(u for u in ns["u_s"] if sp.expand(rhs.diff(u) - M_s[:, j]) == sp.zeros(3, 1))
                  for j in range(M_s.shape[1])]
-    md.exact("# M_A [u[{2}]; u[{1}]; u[{0}]]", [enters[u] for u in by_column])
+    md.design("# M_A [u[{2}]; u[{1}]; u[{0}]]", [enters[u] for u in by_column])
 
 
 @comments("01-b0c48f97")
 def _comments_steer_in_n_steps(md, ns):
     """The discrete steering to x_f in two steps, simulated with forced_response."""
-    md.exact("# [u[{1}], u[{0}]]", _input_steps(ns, ns["u_rev"]))
+    md.design("# [u[{1}], u[{0}]]", _input_steps(ns, ns["u_rev"]))
     resp, dt = ns["resp"], ns["dt"]
-    md.exact("the last one, at x[{2}], is never applied", resp.time[-1] / dt,
+    md.design("the last one, at x[{2}], is never applied", resp.time[-1] / dt,
              _discrete_steps(ns)["target"])
     md.holds("is never applied", np.allclose(resp.states[:, -1], ns["x_target"]),
              f"x at the last step {resp.states[:, -1]}, not the target")
@@ -637,12 +637,12 @@ def _comments_discrete_spiral(md, ns):
     """Erratum 1.1's discrete spiral: |Re lambda| < 1 but |lambda| > 1."""
     lam = ns["lam"]
     upper, lower = lam[lam.imag > 0][0], lam[lam.imag < 0][0]
-    md.exact("# eigenvalues {0.5} +- {0.95}j", [upper.real, upper.imag])
-    md.exact("# eigenvalues {0.5} +- {0.95}j", [lower.real, -lower.imag])
+    md.design("# eigenvalues {0.5} +- {0.95}j", [upper.real, upper.imag])
+    md.design("# eigenvalues {0.5} +- {0.95}j", [lower.real, -lower.imag])
     x, A = ns["x"], ns["A_spiral"]
     later = [next(j for j in range(len(x)) if np.allclose(x[j], A @ x[m])) - m
              for m in range(len(x) - 1)]
-    md.exact("# x[k+{1}] = A x[k]", later)
+    md.design("# x[k+{1}] = A x[k]", later)
 
 
 @comments("01-b891498a")
@@ -654,7 +654,7 @@ def _comments_notes_sum(md, ns):
     Ad, Bd, k, x0 = ns["Ad"], ns["Bd"], ns["k"], ns["x0"]
     unit = sum(np.linalg.matrix_power(Ad, k - i - 1) @ Bd[:, 0] for i in range(k))
     forced = ns["x_cont"] - np.linalg.matrix_power(Ad, k) @ x0
-    md.exact("# the notes' sum, u[i] = {1}", float(unit @ forced / (unit @ unit)))
+    md.design("# the notes' sum, u[i] = {1}", float(unit @ forced / (unit @ unit)))
 
 
 @comments("01-fig-similarity")
@@ -680,8 +680,8 @@ def _comments_two_pumps(md, ns):
     order = [o for o in ((0, 1), (1, 0))
              if np.allclose(A @ (A @ x0 + B @ u[o[0]]) + B @ u[o[1]], x_f)]
     assert len(order) == 1, order
-    md.exact("# least-norm u[{0}], u[{1}]", [order[0].index(0), order[0].index(1)])
-    md.exact("({2} inputs each)", u.shape[1], B.shape[1])
+    md.design("# least-norm u[{0}], u[{1}]", [order[0].index(0), order[0].index(1)])
+    md.design("({2} inputs each)", u.shape[1], B.shape[1])
     M = ns["M_two"]                                                  # M_A [u[1]; u[0]] = x_f
     d = x_f - A @ A @ x0
     first, second = order[0]
@@ -710,7 +710,7 @@ def _comments_slow_actuator(md, ns):
     A1, A2 = ns["augment_actuator"](A_p, B_p, 1.0)[0], ns["augment_actuator"](A_p, B_p, 2.0)[0]
     dA = A2 - A1
     k_0 = 1.0 + float(np.sum((ns["A_0"] - A1) * dA) / np.sum(dA * dA))
-    md.exact("# K_u = {0}: u never moves", k_0)
+    md.design("# K_u = {0}: u never moves", k_0)
     md.holds("u never moves", np.allclose(ns["A_0"], A1 + (k_0 - 1.0) * dA)
              and not np.any(ns["A_0"][-1]), f"A_0 = {ns['A_0'].tolist()}")
 
@@ -720,7 +720,7 @@ def _comments_stable_eigenvalues(md, ns):
     """Erratum 1.10: the spring-mass-damper without an input and with u = 1."""
     A, B, free, pushed = ns["A_p"], ns["B_p"], ns["free"], ns["pushed"]
     md.design("# x'' + {2}x' + {3}x = u", _plant_coefficients(A, B))
-    md.exact("t_c)                  # u = {0}", np.abs(free.u).max())
-    md.exact("Step(1.0))   # u = {1}", pushed.u.min(), pushed.u.max())
+    md.design("t_c)                  # u = {0}", np.abs(free.u).max())
+    md.design("Step(1.0))   # u = {1}", pushed.u.min(), pushed.u.max())
     # the constant input x_eq is the equilibrium of: A x_eq + B u = 0
-    md.exact("# -A^-1 B u for u = {1}", -np.linalg.pinv(B) @ A @ ns["x_eq"])
+    md.design("# -A^-1 B u for u = {1}", -np.linalg.pinv(B) @ A @ ns["x_eq"])

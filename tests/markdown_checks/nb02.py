@@ -38,9 +38,9 @@ def _selector_rows(ns) -> tuple[np.ndarray, np.ndarray]:
 def _claim_selector(md, ns, phrase_first: str, phrase_second: str, phrase_one: str):
     """The three numbers of [0 ... 0 1]: the first entry, the one before last, the last."""
     two, three = _selector_rows(ns)
-    md.exact(phrase_first, two[0], three[0])
-    md.exact(phrase_second, two[-2], three[1:-1])
-    md.exact(phrase_one, two[-1], three[-1])
+    md.design(phrase_first, two[0], three[0])
+    md.design(phrase_second, two[-2], three[1:-1])
+    md.design(phrase_one, two[-1], three[-1])
 
 
 def _shift(x: np.ndarray, step) -> float:
@@ -114,7 +114,7 @@ def _in_range(md, phrase: str, *sliders):
 def _header(md, ns):
     """What you will learn (only the imports have run under the header)."""
     lecture, run = ns.after("f361653c"), ns.after("fig-regulator")
-    md.exact("$x[k+{1}] = (A-BK)x[k]$", _closed_loop_shift(ns))
+    md.design("$x[k+{1}] = (A-BK)x[k]$", _closed_loop_shift(ns))
     _claim_selector(md, ns, r"$K = [{0} \cdots 0\ 1]", r"$K = [0 \cdots {0}\ 1]",
                     r"$K = [0 \cdots 0\ {1}]")
     md.design("poles ${-2}, {-3}$ give", lecture["poles"])
@@ -128,7 +128,7 @@ def _feedback_and_ackermann(md, ns):
     symbolic = ns.after("9d44b069")
     sampled, bad = ns.after("fig-sampled-regulator"), ns.after("7f9cabe6")
     md.exact("the states go to {0} when", _final_norm(ns))
-    md.exact("$x[k+{1}] = Ax[k] + Bu[k]$", _open_loop_shift(ns))
+    md.design("$x[k+{1}] = Ax[k] + Bu[k]$", _open_loop_shift(ns))
     md.exact("$ goes to {0} when every", np.linalg.norm(sampled["res_d"].x[-1]))
     bound = md.given("less than {1} (the notes")
     md.holds("**modulus** less than",
@@ -141,16 +141,16 @@ def _feedback_and_ackermann(md, ns):
                     r" 0 & \cdots & 0 & {1}\end")
     A_s, B_s, K_s = symbolic["A_s"], symbolic["B_s"], symbolic["K_s"]
     p1, p2 = symbolic["p1"], symbolic["p2"]
-    md.exact("(for $n = {2}$;", A_s.shape[0])
+    md.design("(for $n = {2}$;", A_s.shape[0])
     A_cl = A_s - B_s * K_s
     cayley = (A_cl**2 - (p1 + p2) * A_cl + p1 * p2 * sp.eye(2)).applyfunc(sp.expand)
     residual = max(abs(float(e)) for e in cayley)
-    md.exact(r"\alpha_0 I = {0}$.", residual)
-    md.exact(r"$${0} = \Phi(A_", residual)
+    md.design(r"\alpha_0 I = {0}$.", residual)
+    md.design(r"$${0} = \Phi(A_", residual)
     md.holds("Expand with", sp.expand(A_cl**2 - (A_s**2 - A_s * B_s * K_s - B_s * K_s * A_cl))
              == sp.zeros(2, 2), "A_cl^2 != A^2 - ABK - BK A_cl")
     row = (K_s * (symbolic["M_s"].inv() * symbolic["Phi_A"]).inv()).applyfunc(sp.simplify)
-    md.exact(r"what $[{0}\ \ {1}]$ picks out", [float(e) for e in row])
+    md.design(r"what $[{0}\ \ {1}]$ picks out", [float(e) for e in row])
     md.design(r"{0}&{1}\\-a_0&-a_1\end", [float(e) for e in A_s[0, :]])
     md.holds("symbolic poles", list(A_s[1, :]) == [-symbolic["a0"], -symbolic["a1"]],
              f"A's last row is {list(A_s[1, :])}")
@@ -178,8 +178,8 @@ def _lecture_example(md, ns):
     md.design("poles ${-2}$ and ${-3}$", poles)
     md.design(r"$A = \begin{{bmatrix}}{0}&{1}\\{0}&{0}\end{{bmatrix}}$", A.ravel())
     md.design(r"$B = \begin{{bmatrix}}{0}\\{1}\end{{bmatrix}}$", B.ravel())
-    md.exact("(with ${6}I$ where", coeffs[2])
-    md.exact("they write $+{6}$", coeffs[2])
+    md.design("(with ${6}I$ where", coeffs[2])
+    md.design("they write $+{6}$", coeffs[2])
     md.design(r"AB] = \begin{{bmatrix}}{0}&{1}\\{1}&{0}\end{{bmatrix}},", M_A.ravel())
     md.design(r"(\lambda + {2})(\lambda + {3}) = \lambda^2 + {5}\lambda + {6},",
               [-poles[0], -poles[1], coeffs[1], coeffs[2]])
@@ -208,12 +208,12 @@ def _closed_form(md, ns):
     ode = sp.diff(x1, t, 2) + char[1] * sp.diff(x1, t) + char[2] * x1
     grid = np.linspace(0, 8, 81)
     residual = np.abs(np.broadcast_to(sp.lambdify(t, ode, "numpy")(grid), grid.shape)).max()
-    md.exact(r"$\ddot x + {5}\dot x + {6}x = {0}$", [char[1], char[2], residual])
-    md.exact(r"from $x({0}) = {1}$, $\dot x({0}) = {0}$",
+    md.design(r"$\ddot x + {5}\dot x + {6}x = {0}$", [char[1], char[2], residual])
+    md.design(r"from $x({0}) = {1}$, $\dot x({0}) = {0}$",
              [res.t[0], res.x[0, 0], res.t[0], res.x[0, 1]])
     two, three = _x1_coefficients(ns)
-    md.exact(r"$x_1(t) = {3}e^{{-2t}} - {2}e^{{-3t}}$", [two, -three])
-    md.exact("$u({0}) = -Kx_0 = {-6}$", [res.t[0], res.u[0, 0]])
+    md.design(r"$x_1(t) = {3}e^{{-2t}} - {2}e^{{-3t}}$", [two, -three])
+    md.design("$u({0}) = -Kx_0 = {-6}$", [res.t[0], res.u[0, 0]])
     md.holds("agree", bool(np.allclose(res.x[:, 0], ns["x1_exact"])
                            and np.allclose(ns["resp"].states[0], ns["x1_exact"], atol=1e-6)),
              "the simulations and the closed form differ")
@@ -222,7 +222,7 @@ def _closed_form(md, ns):
 @check("02-5cea6cc6")
 def _discrete_feedback(md, ns):
     """Section 4: the sampled plant and the discrete poles e^{p dt}."""
-    md.exact("$x[k+{1}] = A_d x[k] + B_d u[k]$", _open_loop_shift(ns))
+    md.design("$x[k+{1}] = A_d x[k] + B_d u[k]$", _open_loop_shift(ns))
     stable_p = md.given(r"p < {0} \iff |z|")
     stable_z = md.given(r"\iff |z| < {1}$")
     dt = ns["dt"]
@@ -236,7 +236,7 @@ def _discrete_feedback(md, ns):
              f"Re p and |e^(p dt)| for p = {p}; z = {placed} against e^(p dt) = {mapped}")
     md.design(r"with $\Delta t = {0.1}$:", dt)
     sample_times = ns.after("fig-sampled-regulator")["res_d"].t
-    md.exact(r"with $\Delta t = {0.1}$:", np.unique(np.diff(sample_times).round(12)))
+    md.design(r"with $\Delta t = {0.1}$:", np.unique(np.diff(sample_times).round(12)))
 
 
 @check("02-1bb40f59")
@@ -283,10 +283,10 @@ def _erratum_single_input(md, ns):
         except ctrlnb.ControlInputError:
             continue
         works.append(b.shape[1])
-    md.exact("($m = {1}$)", works)
+    md.design("($m = {1}$)", works)
     placed = np.sort(ctrlnb.closed_loop_poles(A, B_two, K_two).real)[::-1]
     md.design("the poles at ${-2}, {-3}$ with", placed)
-    md.exact(r"${2} \times {2}$ gain", K_two.shape)
+    md.design(r"${2} \times {2}$ gain", K_two.shape)
     md.holds("`ctrlnb.acker` refuses", B_two.shape[1] not in works, "acker took B_two")
 
 
@@ -308,19 +308,19 @@ def _erratum_phi_constant(md, ns):
     """Erratum 2.3: the constant term of Phi(A) is 6I."""
     A, coeffs, K = ns["A_di"], np.poly(ns["poles"]), ns["K"]
     identity = np.linalg.matrix_power(A, 0)                     # the constant term's A^0
-    md.exact("is ${6}I$, not", coeffs[2])
-    md.exact("not ${6}$.**", coeffs[2])
+    md.design("is ${6}I$, not", coeffs[2])
+    md.design("not ${6}$.**", coeffs[2])
     matrix = r"\begin{{bmatrix}}{0}&{1}\\{0}&{0}\end{{bmatrix}}"
     eye = r"\begin{{bmatrix}}{1}&{0}\\{0}&{1}\end{{bmatrix}}"
-    md.exact(r"$\Phi(A) = A^2 + {5}A + {6} = " + matrix + "^2 + {5}" + matrix + " + {6}" + eye
+    md.design(r"$\Phi(A) = A^2 + {5}A + {6} = " + matrix + "^2 + {5}" + matrix + " + {6}" + eye
              + "$",
              [coeffs[1], coeffs[2], *A.ravel(), coeffs[1], *A.ravel(), coeffs[2],
               *identity.ravel()])
-    md.exact(r"*Correct:* $\Phi(A) = A^2 + {5}A + {6}I$.", coeffs[1:])
-    md.exact("step uses ${6}I$ and", coeffs[2])
+    md.design(r"*Correct:* $\Phi(A) = A^2 + {5}A + {6}I$.", coeffs[1:])
+    md.design("step uses ${6}I$ and", coeffs[2])
     md.design("and $K = [{6}, {5}]$, and so", K)
     added = np.unique(ns["phi"] - (A @ A + coeffs[1] * A))      # the loop's last phi: + 6
-    md.exact("adds {6} to *every* entry", added)
+    md.design("adds {6} to *every* entry", added)
     wrong = np.sort(ctrlnb.closed_loop_poles(A, ns["B_di"], ns["K_phi"]).real)
     md.holds("places other poles", not np.allclose(wrong, np.sort(ns["poles"])),
              f"poles {wrong}")
@@ -331,7 +331,7 @@ def _explore(md, ns):
     """Section 6: the explorer."""
     zeta, wn = 0.7, 3.0
     pair = regulator.design_poles("complex", 0.0, 0.0, zeta, wn)
-    md.exact(r"$s^2 + {2}\zeta\omega_n s", -pair.sum().real / (zeta * wn))
+    md.design(r"$s^2 + {2}\zeta\omega_n s", -pair.sum().real / (zeta * wn))
     data = regulator.compute("real", *ns["poles"], zeta, wn)
     md.design("from\n$x_0 = [{1}, {0}]$", data["x"][0])
 
@@ -352,8 +352,8 @@ def _try_this(md, ns):
     _in_range(md, "both poles at ${-8}$", s["p1"], s["p2"])
     both = md.given("both poles at ${-8}$")
     fast = regulator.compute("real", both, both, defaults["zeta"], defaults["wn"])
-    md.exact("The peak $|u|$ is {64}", fast["peak_u"], abs(fast["u"][0, 0]))
-    md.exact("that $|u({0})| =", fast["t"][0])
+    md.design("The peak $|u|$ is {64}", fast["peak_u"], abs(fast["u"][0, 0]))
+    md.design("that $|u({0})| =", fast["t"][0])
     md.holds("Fast poles cost effort", bool(np.isclose(abs(fast["u"][0, 0]), both * both)),
              f"|u(0)| = {abs(fast['u'][0, 0]):.4g}, p1 p2 = {both * both:g}")
     md.design("for $x_0 = [{1}, {0}]$", fast["x"][0])
@@ -366,7 +366,7 @@ def _try_this(md, ns):
                                    for v in ends), f"{ends} off the slider's steps")
     zeta, wn = 0.7, md.given(r"fix $\omega_n = {3}$")
     K_pair = regulator.compute("complex", 0.0, 0.0, zeta, wn)["K"]
-    md.exact(r"\ {2}\zeta\omega_n]$", K_pair[0, 1] / (zeta * wn))
+    md.design(r"\ {2}\zeta\omega_n]$", K_pair[0, 1] / (zeta * wn))
     md.holds("against the plot's label", abs(K_pair[0, 0] - wn**2) < 1e-9, f"K = {K_pair}")
     # 4. coarser steps in section 4
     md.states("In section {4} set", "course")
@@ -396,10 +396,10 @@ def _summary(md, ns):
          lecture["phi_A"].ravel())
     md.design("$K = [{6}, {5}]$, and", lecture["K"])
     two, three = _x1_coefficients(ns)
-    md.exact(r"$x_1 = {3}e^{{-2t}} - {2}e^{{-3t}}$", [two, -three])
+    md.design(r"$x_1 = {3}e^{{-2t}} - {2}e^{{-3t}}$", [two, -three])
     md.design("from $x_0 = [{1}, {0}]$.", run["res"].x[0])
     md.exact(r"($x \to {0}$)", _final_norm(ns))
-    md.exact(r"$\Phi(A)$ is ${6}I$.", lecture["coeffs"][2])
+    md.design(r"$\Phi(A)$ is ${6}I$.", lecture["coeffs"][2])
 
 
 # --------------------------------------------------------------------------- code comments
@@ -442,14 +442,14 @@ def _comments_two_inputs(md, ns):
     """Erratum 2.1's two-input plant, and the print of place's gain."""
     B_two, force = ns["B_two"], ns["B"][:, 0]                  # the double integrator's force
     columns = range(B_two.shape[1])
-    md.exact("# input {1} drives x1'", [j + 1 for j in columns
+    md.design("# input {1} drives x1'", [j + 1 for j in columns
                                         if B_two[0, j] != 0 and B_two[1, j] == 0])
-    md.exact("input {2} is the force", [j + 1 for j in columns
+    md.design("input {2} is the force", [j + 1 for j in columns
                                         if np.allclose(B_two[:, j], force)])
     printed, rounded = _printed_gain(ns), ns["K_two"].round(4)
-    md.exact("# + {0.0} prints", printed - rounded)
-    md.exact("a rounded {-0.0} as", rounded[rounded == 0])
-    md.exact("-0.0 as {0.0}", printed[rounded == 0])
+    md.design("# + {0.0} prints", printed - rounded)
+    md.design("a rounded {-0.0} as", rounded[rounded == 0])
+    md.design("-0.0 as {0.0}", printed[rounded == 0])
     guarded = np.float64(-0.0) + (printed - rounded).ravel()[0]     # the guard on a -0.0
     md.holds("prints a rounded", not np.any(np.signbit(printed[rounded == 0]))
              and not np.signbit(guarded) and str(guarded) == "0.0",
@@ -460,7 +460,7 @@ def _comments_two_inputs(md, ns):
 def _comments_phi_constant(md, ns):
     """Erratum 2.3: Phi(A) both ways."""
     A, B = ns["A_di"], ns["B_di"]
-    md.exact("# [{0} {1}] M_A^-1", ns["to_last_row"] @ ctrlnb.ctrb(A, B))
-    md.exact("# [{0} {1}] M_A^-1", _ackermann_row(A, B, ns["poles"]))
+    md.design("# [{0} {1}] M_A^-1", ns["to_last_row"] @ ctrlnb.ctrb(A, B))
+    md.design("# [{0} {1}] M_A^-1", _ackermann_row(A, B, ns["poles"]))
     added = np.unique(ns["phi"] - (A @ A + np.poly(ns["poles"])[1] * A))   # the loop's last phi
-    md.exact("# + {6}: every entry", added)
+    md.design("# + {6}: every entry", added)

@@ -90,7 +90,7 @@ def _header(md, ns):
     lecture = ns.after("03-06")
     md.design("poles ${-2}, {-3}$", sorted(lecture["poles"], reverse=True))
     md.design(r"$K = [{3},\ {3}]$", lecture["K"])
-    md.exact(r"settling at ${2}$ instead", lecture["xd"][0] + lecture["e_num"][0])
+    md.design(r"settling at ${2}$ instead", lecture["xd"][0] + lecture["e_num"][0])
     md.design(r"instead of ${4}$", lecture["xd"][0])
 
 
@@ -102,11 +102,11 @@ def _derivation(md, ns):
     Acl = A - B @ K
     md.states(r"($\dot x_{{des}} = {0}$)", "convention")       # what "constant" means
     e_end = final["res_long"].x[-1] - xd                     # e at t = 20
-    md.exact(r"$\dot e = {0}$:", Acl @ e_end + A @ xd)
-    md.exact(r"$${0} = (A-BK)", Acl @ e_num + A @ xd)
+    md.design(r"$\dot e = {0}$:", Acl @ e_end + A @ xd)
+    md.design(r"$${0} = (A-BK)", Acl @ e_num + A @ xd)
     md.greater(r"no eigenvalue at ${0}$", np.abs(np.linalg.eigvals(Acl)))
     unsprung = _zero_error_plants(ns)
-    md.exact(r"$A\,x_{{des}} = {0}$. For", *[Axd for _, Axd, _ in unsprung])
+    md.design(r"$A\,x_{{des}} = {0}$. For", *[Axd for _, Axd, _ in unsprung])
     md.design(r"$\ddot x + {2}\dot x + {3}x = u$", -A[1, [1, 0]] / B[1, 0])
     md.design(r"$x_{{des}} = [x_{{des}},\ {0}]$", xd[1])
     md.design(r"$A\,x_{{des}} = [{0},\ {-3}x_{{des}}]$", A @ xd / xd[0])
@@ -130,7 +130,7 @@ def _symbolic_error(md, ns):
     md.holds("depends only on the product", sym["free"] and sym["k1_den_ok"],
              "e_1,ss p1 p2 / x_des still holds a symbol")
     md.design(r"= {-12/6} = -2$", lecture["e_sym"][0])
-    md.exact(r"= -12/6 = {-2}$", lecture["e_sym"][0], lecture["e_num"][0], lecture["e_ct"][0])
+    md.design(r"= -12/6 = {-2}$", lecture["e_sym"][0], lecture["e_num"][0], lecture["e_ct"][0])
     md.holds("half the set\npoint", np.isclose(lecture["e_num"][0], -xd[0] / 2),
              f"e_1,ss = {lecture['e_num'][0]:.4g} for x_des = {xd[0]:g}")
 
@@ -142,7 +142,7 @@ def _lecture_example(md, ns):
     md.design(r"Poles ${-2}, {-3}$ give", sorted(poles, reverse=True))
     md.design(r"Poles ${-2}, {-3}$ give", sorted(ns["eig"].real, reverse=True))
     md.design(r"give $K = [{3},\ {3}]$", K)
-    md.exact(r"$x_0 = {0}$ with", res.x[0])
+    md.design(r"$x_0 = {0}$ with", res.x[0])
     md.design(r"$x_{{des}} = {4}$ over", xd[0])
     md.exact(r"settles at ${2}$ —", res.x[-1, 0])
     md.holds("half the desired value", np.isclose(res.x[-1, 0] / xd[0], 0.5, atol=1e-3),
@@ -153,24 +153,24 @@ def _lecture_example(md, ns):
 def _simulation_agrees(md, ns):
     """The simulation agrees with the formula: x1(5), the transient, u(0) and u's end."""
     A, B, K, res, long, x_ss = (ns[n] for n in ("A", "B", "K", "res", "res_long", "x_ss"))
-    md.exact(r"x_{{des}} + e_{{1,ss}} = {2}$", x_ss[0], long.x[-1, 0])
+    md.design(r"x_{{des}} + e_{{1,ss}} = {2}$", x_ss[0], long.x[-1, 0])
     dev_5 = abs(res.x[-1, 0] - x_ss[0])
     md.less(r"(within ${10}^", dev_5 / 1e-4)          # in units of 1e-4: 10^-3 is 10
-    md.exact(r"at $t = {5}$, where", res.t[-1])
+    md.design(r"at $t = {5}$, where", res.t[-1])
     # the transient x1 - x1_ss as a sum of the two modes, fitted on the simulation
     lam = np.sort(np.linalg.eigvals(A - B @ K).real)[::-1]           # -2, -3
     modes = np.exp(np.outer(res.t, lam))
     coef = np.linalg.lstsq(modes, res.x[:, 0] - x_ss[0], rcond=None)[0]
-    md.exact(r"${-6}e^{{-2t}} + {4}e^{{-3t}}$", coef)
+    md.design(r"${-6}e^{{-2t}} + {4}e^{{-3t}}$", coef)
     md.about("about\n${3}\\cdot10^", abs(np.exp(lam * res.t[-1]) @ coef) / 1e-4, dev_5 / 1e-4)
     dev_20 = np.abs(long.x[-1] - x_ss).max()
     md.less(r"to ${10}^", dev_20 / 1e-9)               # in units of 1e-9: 10^-8 is 10
-    md.exact(r"at $t = {20}$)", long.t[-1])
-    md.exact(r"$u({0}) = k_1x_{{des}} = {12}$", [res.t[0], res.u[0, 0]])
-    md.exact(r"x_{{des}} = {12}$ and", K[0, 0] * ns["xd"][0])
+    md.design(r"at $t = {20}$)", long.t[-1])
+    md.design(r"$u({0}) = k_1x_{{des}} = {12}$", [res.t[0], res.u[0, 0]])
+    md.design(r"x_{{des}} = {12}$ and", K[0, 0] * ns["xd"][0])
     md.exact(r"settles at ${6}$:", res.u[-1, 0], long.u[-1, 0])
     md.design(r"force ${3}x_1$", -A[1, 0] / B[1, 0])
-    md.exact(r"at $x_1 = {2}$, which", x_ss[0])
+    md.design(r"at $x_1 = {2}$, which", x_ss[0])
 
 
 @check("03-03-11")
@@ -192,7 +192,7 @@ def _larger_gains(md, ns):
              f"c = {c}, e_1,ss = {e1}")
     Kc = table["K"][1]                                       # the table's second row
     r = ctrlnb.simulate_feedback(A, B, Kc, [0.0, 0.0], ns["t"], x_ref=xd)
-    md.exact(r"$u({0}) = k_1 x", r.t[0])
+    md.design(r"$u({0}) = k_1 x", r.t[0])
     # u(0) = k1 x_des, and k1 grows like c^2, as fast as e_1,ss shrinks
     like_c2 = abs((k1[-1] / k1[-2]) / (c[-1] / c[-2]) ** 2 - 1) < 0.05
     md.holds("grow just as fast", bool(np.isclose(r.u[0, 0], Kc[0, 0] * xd[0]) and like_c2),
@@ -216,16 +216,16 @@ def _erratum_zero_error(md, ns):
     unsprung = _zero_error_plants(ns)
     zero_x = [Axd for _, Axd, _ in unsprung]
     A, xd = ns["A"], ns["xd"]                            # the spring-mass-damper's, cell 03-06
-    md.exact(r"zero when $A\,x_{{des}} = {0}$.**", *zero_x, errors=[e for _, _, e in unsprung])
+    md.design(r"zero when $A\,x_{{des}} = {0}$.**", *zero_x, errors=[e for _, _, e in unsprung])
     md.states('the steady state error is not {0}"', "notes")
     md.greater(r"$A\,x_{{des}} \neq {0}$; when", np.abs(A @ xd).max())
-    md.exact(r"($A\,x_{{des}} = {0}$) proportional", *zero_x)
+    md.design(r"($A\,x_{{des}} = {0}$) proportional", *zero_x)
     md.states(r"notebook {02} (and", "course")
     md.holds("and a spring-mass-damper without a spring",
              _no_spring_kinds(unsprung) == {"double integrator", "damper only"},
              f"the unsprung plants of the cell: {[A_i.tolist() for A_i, _, _ in unsprung]}")
     md.design(r"$A\,[x_{{des}},\ {0}]^T", xd[1])
-    md.exact(r"]^T = {0}$: nothing", *zero_x)
+    md.design(r"]^T = {0}$: nothing", *zero_x)
     e_smd = ctrlnb.steady_state_error(A, ns["B"], ns["K"], xd)
     md.holds("is non-zero only when", abs(e_smd[0]) > 1e-6, f"e_ss = {e_smd}")
 
@@ -237,7 +237,7 @@ def _erratum_no_finite_gain(md, ns):
     sym = _symbolic(ns)
     md.states(r"driving the error to {0} will", "notes")
     md.greater(r"$A\,x_{{des}} \neq {0}$ the error", np.abs(A @ xd).max())
-    md.exact(r"B\,u_{{ss}} = {0}$ (here", A @ xd + B[:, 0] * u_ss)
+    md.design(r"B\,u_{{ss}} = {0}$ (here", A @ xd + B[:, 0] * u_ss)
     needed = np.linalg.lstsq(B, -A @ xd, rcond=None)[0][0]        # A x_des + B u = 0
     md.design(r"(here $u_{{ss}} = {3}x_{{des}}$)", u_ss / xd[0], needed / xd[0])
     md.states(r"(notebook {04})", "course")
@@ -273,7 +273,7 @@ def _try_this(md, ns):
     md.holds("The sliders stop at", abs(e_end["e_ss"][0]) / xd[0] > band,
              f"|e1_ss| / x_des = {abs(e_end['e_ss'][0]) / xd[0]:.3g} at the sliders' end")
     md.design(r"$e_{{1,ss}} = {-3}x_{{des}}/(p_1p_2)$", sym["over_poles"])
-    md.exact(r"What is $u({0})$ then?", e_end["t"][0])
+    md.design(r"What is $u({0})$ then?", e_end["t"][0])
     # 3. p1 p2 < 3: k1 < 0
     md.design(r"$p_1p_2 < {3}$", sym["k1_zero"])
     md.design(r"e.g. ${-0.8}$ and", sliders["p1"].marks[0])
@@ -308,8 +308,8 @@ def _summary(md, ns):
     # the error against the pole product over the table's rows: the slope of log|e| on log(p1 p2)
     rows = _gain_table(ns)
     slope = np.polyfit(np.log(rows["cl"].prod(axis=1)), np.log(np.abs(rows["e1"])), 1)[0]
-    md.exact(r"like ${1}/(p_1p_2)$", -slope)
-    md.exact(r"$A\,x_{{des}} = {0}$ (e.g. the double integrator)",
+    md.design(r"like ${1}/(p_1p_2)$", -slope)
+    md.design(r"$A\,x_{{des}} = {0}$ (e.g. the double integrator)",
              *[Axd for _, Axd, _ in _zero_error_plants(ns)])
 
 
@@ -321,7 +321,7 @@ def _comments_tidy(md, ns):
     """The imports and ``tidy``: what it prints for the two values the comment names."""
     values = np.array([md.given("so that {-0.0} and"), md.given("and {1e-17} both")])
     printed = [str(v) for v in ns["tidy"](values)]
-    md.exact("both print as {0}", [float(p) for p in printed])
+    md.design("both print as {0}", [float(p) for p in printed])
     md.holds("both print as", all(p == "0.0" for p in printed),
              f"tidy({values.tolist()}) prints {printed}")
 
@@ -354,8 +354,8 @@ def _comments_lecture_grid(md, ns):
 @comments("03-03-17")
 def _comments_general_gain(md, ns):
     """Erratum 3.1: the substitution, with a general gain row."""
-    md.exact("# a {1} x {2} row", ns["K_gen"].shape)
-    md.exact("# a {1} x {2} row", [ns["B_s"].shape[1], ns["A_s"].shape[0]])    # m x n
+    md.design("# a {1} x {2} row", ns["K_gen"].shape)
+    md.design("# a {1} x {2} row", [ns["B_s"].shape[1], ns["A_s"].shape[0]])    # m x n
 
 
 @comments("03-03-21")

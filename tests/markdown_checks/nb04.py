@@ -78,10 +78,10 @@ def _derivation(md, ns):
     # the e_I entry of the reference: u = -K (z - z_ref) with z_ref = [e_ref, x_des, 0]
     z = res.x
     e_ref = (res.u[:, 0] + z @ K[0] - K[0, 1] * xd) / K[0, 0]
-    md.exact(r"- \begin{{bmatrix}} {0} \\ x_", e_ref)
-    md.exact(r"Cx - r \to {0}$", res_long.x[-1, 1] - xd)
+    md.design(r"- \begin{{bmatrix}} {0} \\ x_", e_ref)
+    md.design(r"Cx - r \to {0}$", res_long.x[-1, 1] - xd)
     spring = -K[0, 0] * res_long.x[-1, 0] / xd          # -k_I e_I / x_des at the end
-    md.exact(r"the spring force ${3}x", spring, stiffness=-A[1, 0])
+    md.design(r"the spring force ${3}x", spring, stiffness=-A[1, 0])
     md.design(r"$\ddot x + {2}\dot x + {3}x = u$", [-A[1, 1], -A[1, 0]])
     md.design(r"with $C = [{1},\ {0}]$ this", C)
     md.design(r"{0} & {1} & {0} \\ {0} & {0} & {1} \\ {0} & {-3} & {-2}", A_notes)
@@ -97,11 +97,11 @@ def _derivation(md, ns):
 def _routh_hurwitz(md, ns):
     """The characteristic polynomial and the Routh-Hurwitz conditions, against sympy's."""
     c2, c1, z1, z2, f2, f1 = _constants(ns)
-    md.exact(r"= s^3 + ({2} + k_2)\,s^2 + ({3} + k_1)\,s + k_I .$$", c2, c1)
+    md.design(r"= s^3 + ({2} + k_2)\,s^2 + ({3} + k_1)\,s + k_I .$$", c2, c1)
     md.holds("The integral gain $k_I$ is the constant coefficient",
              sp.expand(ns["char_poly"].all_coeffs()[-1] - ns["kI"]) == 0, str(ns["char_poly"]))
-    md.exact(r"Routh array is" + "\n" + r"${1},\ a_2", float(ns["routh"][0]))
-    md.exact(r"$${2} + k_2 > {0}, \qquad k_I > {0}, \qquad ({2} + k_2)({3} + k_1) > k_I .$$",
+    md.design(r"Routh array is" + "\n" + r"${1},\ a_2", float(ns["routh"][0]))
+    md.design(r"$${2} + k_2 > {0}, \qquad k_I > {0}, \qquad ({2} + k_2)({3} + k_1) > k_I .$$",
              [c2, z1, z2, f2, f1])
 
 
@@ -113,8 +113,8 @@ def _check_place(md, ns):
     md.design(r"the same $K = [{24},\ {23},\ {7}]$", ns["K_ct"])
     _, _, _, _, f2, f1 = _constants(ns)
     routh, crossing = _routh_bound(ns, ns["K"])
-    md.exact(r"$k_I = ({2}+k_2)({3}+k_1) = {234}$", [f2, f1, routh])
-    md.exact(r"({3}+k_1) = {234}$", [f1, crossing])
+    md.design(r"$k_I = ({2}+k_2)({3}+k_1) = {234}$", [f2, f1, routh])
+    md.design(r"({3}+k_1) = {234}$", [f1, crossing])
     md.holds("Routh conditions agree with the eigenvalues",
              ns["routh_ok"] == ns["eig_ok"], f"{ns['routh_ok']} and {ns['eig_ok']}")
 
@@ -123,7 +123,7 @@ def _check_place(md, ns):
 def _lecture_example(md, ns):
     """The lecture's example: set point, start, poles."""
     md.design(r"$x_{{des}} = {4}$", ns["xd"])
-    md.exact(r"$x_0 = {0}$", ns["res"].x[0])
+    md.design(r"$x_0 = {0}$", ns["res"].x[0])
     md.design(r"poles ${-2}, {-3}, {-4}$", sorted(ns["poles"], reverse=True))
     md.states("Unlike notebook {03}", "course")
     final = ns.after("04-13")["res_long"].x[-1, 1] - ns["xd"]
@@ -146,9 +146,9 @@ def _integrator_settles(md, ns):
     md.design(r"error of ${-2}$ in notebook 03", e_03)
     md.states(r"in notebook {03}. The", "course")
     spring = -K[0, 0] * res_long.x[-1, 0] / xd                              # -k_I e_I / x_des
-    md.exact("the spring force\n${3}x", spring, stiffness=-A[1, 0])
+    md.design("the spring force\n${3}x", spring, stiffness=-A[1, 0])
     md.design(r"$k_1x_{{des}} = {23} \cdot {4} = {92}$", [K[0, 1], xd, res.u[0, 0]])
-    md.exact(r"settles at ${12} = {3}x", [res_long.u[-1, 0], res_long.u[-1, 0] / xd])
+    md.design(r"settles at ${12} = {3}x", [res_long.u[-1, 0], res_long.u[-1, 0] / xd])
     md.design(r"settles at $12 = {3}x", -A[1, 0])
     md.holds("overshoots the set point", res_long.x[:, 1].max() > xd,
              f"peak x1 = {res_long.x[:, 1].max():.4g}")
@@ -164,7 +164,7 @@ def _integrator_settles(md, ns):
     num, den_p = sp.expand(num / lead), sp.Poly(sp.expand(den / lead), s)
     md.holds("$(k_1s + k_I)/", sp.expand(num - (k1 * s + kI)) == 0, str(num))
     _, a2, a1, a0 = den_p.all_coeffs()
-    md.exact(r"(s^3 + ({2} + k_2)s^2 + ({3} + k_1)s + k_I)$", [a2.subs(k2, 0), a1.subs(k1, 0)])
+    md.design(r"(s^3 + ({2} + k_2)s^2 + ({3} + k_1)s + k_I)$", [a2.subs(k2, 0), a1.subs(k1, 0)])
     numeric = _zero_of_x1(ns["A_aug"] - ns["B_aug"] @ K,
                           ns["B_aug"] @ K @ [[0], [1], [0]] + ns["B_ref"])
     md.design(r"$-k_I/k_1 = {-24/23}$", numeric)
@@ -214,11 +214,11 @@ def _erratum_integrator_row(md, ns):
     A_all, B_all, _ = ctrlnb.augment_integrator(A, B, np.eye(2))               # C = I
     md.holds("**uncontrollable**", not ctrlnb.is_controllable(A_all, B_all), "controllable")
     modes = ctrlnb.uncontrollable_modes(A_all, B_all)
-    md.exact(r"uncontrollable mode at $s = {0}$", modes)
+    md.design(r"uncontrollable mode at $s = {0}$", modes)
     # every equilibrium of x' = A x + B u: the null space of [A B]; its x2 entries
     equilibria = scipy.linalg.null_space(np.hstack([A, B]))
-    md.exact(r"$x_2 = \dot x_1 = {0}$", equilibria[1])
-    md.exact(r"\neq {0}$ is never", equilibria[1])
+    md.design(r"$x_2 = \dot x_1 = {0}$", equilibria[1])
+    md.design(r"\neq {0}$ is never", equilibria[1])
     md.states('the "{1}" has the wrong size', "notes")
     md.design(r"its $[{0}\ {1}\ {0}]$ row", ns["A_notes"][0])
     md.design(r"is $[{0}\ C]$", A_aug[0, 0])
@@ -228,7 +228,7 @@ def _erratum_integrator_row(md, ns):
     assert B[0, 0] == 0, B
     md.design(r"($C = [{0},\ {1}]$)", velocity)
     A_v, B_v, _ = ctrlnb.augment_integrator(A, B, [velocity])
-    md.exact(r"same mode at $s = {0}$", ctrlnb.uncontrollable_modes(A_v, B_v))
+    md.design(r"same mode at $s = {0}$", ctrlnb.uncontrollable_modes(A_v, B_v))
 
 
 @check("04-04-20")
@@ -250,10 +250,10 @@ def _try_this(md, ns):
         md.less(r"(e.g. ${-0.5}$)", sliders[pole].min)
     md.design(r"Keep $k_1 = {23}$, $k_2 = {7}$", K[0, 1:])
     routh, crossing = _routh_bound(ns, K)
-    md.exact(r"past ${234}$, the Routh bound", routh, eigenvalues=crossing)
+    md.design(r"past ${234}$, the Routh bound", routh, eigenvalues=crossing)
     md.greater("(and {233}, 235)", routh, eigenvalues=crossing)
     md.less("(and 233, {235})", routh, eigenvalues=crossing)
-    md.exact(r"exactly at $k_I = {234}$?", routh, eigenvalues=crossing)
+    md.design(r"exactly at $k_I = {234}$?", routh, eigenvalues=crossing)
     by_index = ctrlnb.augment_integrator(A, B, C=1)
     by_row = ctrlnb.augment_integrator(A, B, C=[[0, 1]])
     md.holds("does the same", all(np.array_equal(a, b) for a, b in zip(by_index, by_row,
@@ -278,7 +278,7 @@ def _try_this(md, ns):
     md.holds("It lies just beyond the slider's end", d_max < vanishes < 1.5 * d_max,
              f"the error vanishes at d = {vanishes:.4g}")
     u_ss = np.linalg.lstsq(B, -A @ [xd, 0.0], rcond=None)[0][0]    # A x_des + B u_ss = 0
-    md.exact(r"$u_{{ss}} = {3}x", u_ss / xd, vanishes / xd)
+    md.design(r"$u_{{ss}} = {3}x", u_ss / xd, vanishes / xd)
     md.states("of notebook {03}.", "course")
 
 
@@ -293,13 +293,13 @@ def _summary(md, ns):
     md.design(r"the poles ${-2}, {-3}, {-4}$", sorted(last["poles"], reverse=True))
     md.design(r"give $K = [{24},\ {23},\ {7}]$", last["K"])
     md.design(r"give $K = [{24},\ {23},\ {7}]$", last["K_acker"])
-    md.exact(r"$\dot e_I = {0}$ forces", last["res_long"].x[-1, 1] - last["xd"],
+    md.design(r"$\dot e_I = {0}$ forces", last["res_long"].x[-1, 1] - last["xd"],
              disturbed=last["with_I"].x[-1, 1] - last["xd"])
     c2, c1, z1, z2, f2, f1 = _constants(last)
-    md.exact(r"$s^3 + ({2}+k_2)s^2 + ({3}+k_1)s + k_I$", [c2, c1])
-    md.exact(r"$2+k_2 > {0}$, $k_I > {0}$", [z1, z2])
-    md.exact(r"iff ${2}+k_2", c2)
-    md.exact(r"$({2}+k_2)({3}+k_1) > k_I$", [f2, f1])
+    md.design(r"$s^3 + ({2}+k_2)s^2 + ({3}+k_1)s + k_I$", [c2, c1])
+    md.design(r"$2+k_2 > {0}$, $k_I > {0}$", [z1, z2])
+    md.design(r"iff ${2}+k_2", c2)
+    md.design(r"$({2}+k_2)({3}+k_1) > k_I$", [f2, f1])
     md.states('The notes\' "{1}" in', "notes")
 
 
@@ -324,7 +324,7 @@ def _comments_tidy(md, ns):
     """The setup cell: what ``tidy`` does to a negative zero and a rounding residue."""
     tidy = ns["tidy"]
     negative_zero, residue = md.given("so that {-0.0} and"), md.given("and {1e-17} both")
-    md.exact("both print as {0}", tidy(negative_zero), tidy(residue))
+    md.design("both print as {0}", tidy(negative_zero), tidy(residue))
     printed = [str(tidy(v)) for v in (negative_zero, residue)]
     raw = [str(v) for v in (negative_zero, residue)]
     md.holds("print as", printed == ["0.0", "0.0"] and all(r != "0.0" for r in raw),
@@ -336,8 +336,8 @@ def _comments_augmented(md, ns):
     """The augmented matrices: the tracked output, the notes' sizes, the reference term."""
     A_aug, A_notes, B_ref = ns["A_aug"], ns["A_notes"], ns["B_ref"]
     md.design("# C = [{1}, {0}]: track x1", A_aug[0, 1:])        # the integrator row is C
-    md.exact("# the notes' {3} x {3} matrices", A_notes.shape)
-    md.exact("# the notes' {3} x {3} matrices", A_aug.shape)
+    md.design("# the notes' {3} x {3} matrices", A_notes.shape)
+    md.design("# the notes' {3} x {3} matrices", A_aug.shape)
     md.design("- [x_des;{0};{0}]", (B_ref * ns["xd"]).ravel()[1:])
 
 

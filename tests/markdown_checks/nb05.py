@@ -88,7 +88,7 @@ def _derivation(md, ns):
     den_at = complex(sp.fraction(sp.cancel(G_lec))[1].subs(_S, sp.I * sp.nsimplify(w)))
     den_at *= np.sign(sp.Poly(sp.fraction(sp.cancel(G_lec))[1], _S).LC())
     md.design(r"$\ddot x + {2}\dot x + {3}x = u$, state", -A[1, [1, 0]] / B[1, 0])
-    md.exact(r"$\dot r - \dot r = {0}$", first)
+    md.design(r"$\dot r - \dot r = {0}$", first)
     md.design(r"the second is ${-3}r - {2}\dot r", [second[0], -second[1]])
     md.design(r"u_d = \ddot r + {2}\dot r + {3}r ,$$", [c_rd, c_r])
     md.design(r"set point $u_d = {3}x_{{des}}$", c_r)
@@ -113,7 +113,7 @@ def _derivation(md, ns):
     r, rd, rdd = sp.symbols("r rd rdd")
     row = (sp.Matrix(integ["A_i"]) * sp.Matrix([0, r, rd]) - sp.Matrix([0, rd, rdd])
            + sp.Matrix(integ["B_ref"]) * r)[0]
-    md.exact(r"$x_{{d,1}} - \sin\omega t = {0}$", float(sp.simplify(row)))
+    md.design(r"$x_{{d,1}} - \sin\omega t = {0}$", float(sp.simplify(row)))
     G_i = ns.after("cell-14")["G_i"]
     num_i, den_i = G_i.num[0][0] / G_i.den[0][0][0], G_i.den[0][0] / G_i.den[0][0][0]
     md.design(r"-\frac{{s\,(s^2 + {2}s + {3})}}{{(s + {2})(s + {3})(s + {4})}}",
@@ -123,7 +123,7 @@ def _derivation(md, ns):
     md.design(r"\qquad |G_e({2}j)| \approx 0.181", w, err_i.omega)
     md.exact(r"|G_e(2j)| \approx {0.181} .$$", err_i.amplitude)
     s0 = md.given(r"it makes $G_e({0}) = 0$")
-    md.exact(r"$G_e(0) = {0}$ (no", abs(complex(G_i(s0))))
+    md.design(r"$G_e(0) = {0}$ (no", abs(complex(G_i(s0))))
     md.design(r"not $G_e({2}j)$", w)
     md.holds("The factor $s$ is the integrator's", num_i[-1] == 0 and num_i[-2] != 0,
              f"G_e of the integrator loop has numerator {num_i}")
@@ -207,7 +207,7 @@ def _integrator(md, ns):
     md.states(r"(In [{21}], In [{22}])", "notes")
     md.design(r"poles ${-2}, {-3}, {-4}$", np.sort(ns["poles_i"].real)[::-1])
     md.design(r"($K = [{24},\ {23},\ {7}]$)", K_i)
-    md.exact(r"state $[{0};\ \sin", np.abs(x_ref_i(t)[:, 0]).max())
+    md.design(r"state $[{0};\ \sin", np.abs(x_ref_i(t)[:, 0]).max())
     md.holds("reference\nstate", np.allclose(x_ref_i(t)[:, 1:], np.c_[ns["r"](t),
                                                                        ns["r"].diff()(t)]),
              "x_ref,i is not [0; sin wt; w cos wt]")
@@ -260,18 +260,18 @@ def _erratum_missing_gain(md, ns):
     A, B, K, w, readings = ns["A"], ns["B"], ns["K"], ns["w"], ns["readings"]
     summed, none = readings["+(e1 + e2), i.e. K = -[1, 1]"], readings["no control, u = 0"]
     md.states(r"own code In [{18}] has", "notes")
-    md.exact(r"$u$ is a {2}-vector", A.shape[0])
+    md.design(r"$u$ is a {2}-vector", A.shape[0])
     md.holds("one input", B.shape[1] == 1, f"B is {B.shape}")
     md.design(r"(gain $K = -[{1},\ {1}]$", -summed)
     amp_summed = sinusoid_error(A, B, summed, np.eye(2), w)
     amp_none = sinusoid_error(A, B, none, np.eye(2), w)
     md.exact(r"(error amplitude {1.46} against", amp_summed.amplitude)
-    md.exact("against\n> {1} for", amp_none.amplitude)
+    md.design("against\n> {1} for", amp_none.amplitude)
     md.design(r"for $u = {0}$);", none)
     md.holds("is stable but tracks", amp_summed.stable, "K = -[1, 1] is not stable")
     md.design(r"keeping $K = [{3},\ {3}]$", K)
     flipped = np.sort(ctrlnb.closed_loop_poles(A, B, -K).real)
-    md.exact(r"poles at ${0}$ and $+{1}$", flipped)
+    md.design(r"poles at ${0}$ and $+{1}$", flipped)
     run = ctrlnb.simulate_feedback(A, B, -K, [0, 0], ns["t"], x_ref=ns["r"])
     md.holds("the response diverges", run.diverged, "u = +Ke ran to the end")
 
@@ -285,7 +285,7 @@ def _erratum_legend(md, ns):
     md.states(r"in In [{22}] and in In [{32}]", "notes")
     md.design(r"= \sin({2}t)$", w)
     md.design(r"the curve is $\sin {2}t$", w)
-    md.exact(r"over the {25} s", t[-1])
+    md.design(r"over the {25} s", t[-1])
     md.holds("counting the zero crossings", ns["crossings"] == int(t[-1] // (np.pi / w))
              and ns["crossings"] > 2 * int(t[-1] // np.pi), f"{ns['crossings']} crossings")
 
@@ -306,9 +306,9 @@ def _try_this(md, ns):
     md.states(r"(notebook {03}'s", "course")
     dc = abs(float(G_e.subs({s: s0, p1: poles[0], p2: poles[1]})))
     set_point = abs(ctrlnb.steady_state_error(A, B, lec["K"], [1.0, 0.0])[0])
-    md.exact(r"error: ${0.5}$ for", dc, set_point)
+    md.design(r"error: ${0.5}$ for", dc, set_point)
     md.design(r"for ${-2}, {-3}$) and", poles)
-    md.exact(r"$|G_e(\infty)| = {1}$", abs(float(sp.limit(G_e, s, sp.oo))))
+    md.design(r"$|G_e(\infty)| = {1}$", abs(float(sp.limit(G_e, s, sp.oo))))
     high = sinusoid.compute(omega.max, *poles, -4.0, False, False)["predicted"]
     md.exact(r"({0.83} at", high)
     md.design(r"$\omega = {6}$, the slider's end", omega.max)
@@ -332,7 +332,7 @@ def _try_this(md, ns):
     md.design(r"slide $\omega \to {0.2}$", omega.min)
     G_i = ns.after("cell-14")["G_i"]
     zeros_i = np.roots(G_i.num[0][0])
-    md.exact(r"vanishes as $\omega \to {0}$", np.abs(zeros_i).min())
+    md.design(r"vanishes as $\omega \to {0}$", np.abs(zeros_i).min())
     p3 = sliders["p3"].value
     integ = ns.after("cell-14")
     A_i, B_i = integ["A_i"], integ["B_i"]
@@ -365,7 +365,7 @@ def _summary(md, ns):
     md.design(r"for poles ${-2}, {-3}$,", np.sort(lec["poles"].real)[::-1])
     md.exact(r"${0.181}$ with the integrator", integ["err_i"].amplitude, integ["amp_i"])
     md.design(r"(poles ${-2}, {-3}, {-4}$)", np.sort(integ["poles_i"].real)[::-1])
-    md.exact(r"only the error at $\omega = {0}$", np.abs(np.roots(integ["G_i"].num[0][0])).min())
+    md.design(r"only the error at $\omega = {0}$", np.abs(np.roots(integ["G_i"].num[0][0])).min())
     md.states(r"missing $-K$ ({5.1})", "course")
     md.design(r"is $\sin {2}t$ (5.2)", w)
     md.states(r"is $\sin 2t$ ({5.2})", "course")
@@ -405,7 +405,7 @@ def _comments_integrator_loop(md, ns):
     """The loop with the error integrator: its gain and reference state."""
     md.design("# [[{24}, {23}, {7}]]", ns["K_i"])
     t, r, x_ref = ns["t"], ns["r"], ns["x_ref_i"](ns["t"])
-    md.exact("# [{0}; sin(wt); w cos(wt)]", np.abs(x_ref[:, 0]).max())
+    md.design("# [{0}; sin(wt); w cos(wt)]", np.abs(x_ref[:, 0]).max())
     md.holds("sin(wt); w cos(wt)", np.allclose(x_ref[:, 1], np.sin(ns["w"] * t))
              and np.allclose(x_ref[:, 2], r.diff()(t)), "x_ref,i is not [0; sin wt; w cos wt]")
 
@@ -425,4 +425,4 @@ def _comments_zero_crossings(md, ns):
     """Erratum 5.2: counting the zero crossings of the plotted reference."""
     t, r = ns["t"], ns["r"]
     skipped = np.setdiff1d(t, t[1:])                       # the sample r(t[1:]) leaves out
-    md.exact("# skip t = {0}, where sin = {0}", [skipped[0], r(skipped)[0]])
+    md.design("# skip t = {0}, where sin = {0}", [skipped[0], r(skipped)[0]])

@@ -106,30 +106,30 @@ def _derivation(md, ns):
     md.states("with notebook {04}'s names", "course")
     z, u = res2.x[-1], res2.u[-1]                                  # x_des = 2, settled
     dz = A_i @ z + B_i @ u + B_ref[:, 0] * x_ref[1]
-    md.exact(r"x_1 - x_{{des}} = {0}$ and", dz[0], z[1] - x_ref[1])
+    md.design(r"x_1 - x_{{des}} = {0}$ and", dz[0], z[1] - x_ref[1])
     md.design(r"$\dot x_2 = {-3}x_1 - {2}x_2", [A_i[2, 1], -A_i[2, 2]])
-    md.exact(r"\mathrm{{sat}}(u) = {0}$ with", dz[2])
-    md.exact(r"with $x_2 = {0}$, so", z[2], float(later["sat_rest"][later["x2"]]))
-    md.exact(r"$u_{{ss}} = {3}x_{{des}}$ for ever", lec["per_xd"], u[0] / x_ref[1])
-    md.exact(r"only if $|{3}x_{{des}}| \le", lec["per_xd"])
+    md.design(r"\mathrm{{sat}}(u) = {0}$ with", dz[2])
+    md.design(r"with $x_2 = {0}$, so", z[2], float(later["sat_rest"][later["x2"]]))
+    md.design(r"$u_{{ss}} = {3}x_{{des}}$ for ever", lec["per_xd"], u[0] / x_ref[1])
+    md.design(r"only if $|{3}x_{{des}}| \le", lec["per_xd"])
     md.design(r"with $u_{{max}} = {10}$, the", limit, lec["limit"])
     md.design(r"lecture's $x_{{des}} = {2}$ ($u", x_ref[1])
-    md.exact(r"($u_{{ss}} = {6}$) can be held", u[0], lec["u_hold_of"](x_ref[1]))
+    md.design(r"($u_{{ss}} = {6}$) can be held", u[0], lec["u_hold_of"](x_ref[1]))
     md.design(r"held, $x_{{des}} = {4}$ ($u", _set_point(res4, K), lec["xd"])
-    md.exact(r"($u_{{ss}} = {12}$) **cannot**", float(lec["u_hold"]))
+    md.design(r"($u_{{ss}} = {12}$) **cannot**", float(lec["u_hold"]))
     md.exact(r"/3 = {3.33}$.", res4.x[-1, 1], float(lec["rest"]))
-    md.exact(r"($u({0}) = k_1", t[0])
-    md.exact(r"k_1 x_{{des}} = {92}$ for", res4.u_cmd[0, 0])
+    md.design(r"($u({0}) = k_1", t[0])
+    md.design(r"k_1 x_{{des}} = {92}$ for", res4.u_cmd[0, 0])
     md.design(r"= 92$ for $x_{{des}} = {4}$), so", _set_point(res4, K))
     md.design(r"For $x_{{des}} = {4}$ the plant", _set_point(res4, K))
     e_rate = later["eI_rate"]
-    md.exact(r"\dot e_I = \frac{{u_{{max}}}}{{{3}}} - x_{{des}} <",
+    md.design(r"\dot e_I = \frac{{u_{{max}}}}{{{3}}} - x_{{des}} <",
             1 / float(sp.diff(e_rate, later["L"])))
     md.less(r"- x_{{des}} < {0}, \qquad", float(lec["eI_rate"]), later["slope_eI"])
     md.greater(r"\right) > {0},$$", float(lec["u_rate"]), later["slope_u"])
     u_rate = later["u_rate"] / later["kI"]                         # x_des - u_max / 3
-    md.exact(r"- \frac{{u_{{max}}}}{{{3}}}\right) > 0", 1 / float(sp.diff(-u_rate, later["L"])))
-    md.exact(r"$\dot e_I = {-2/3}$ and", float(lec["eI_rate"]))
+    md.design(r"- \frac{{u_{{max}}}}{{{3}}}\right) > 0", 1 / float(sp.diff(-u_rate, later["L"])))
+    md.design(r"$\dot e_I = {-2/3}$ and", float(lec["eI_rate"]))
     md.about(r"$\dot e_I = {-2/3}$ and", later["slope_eI"])
     md.exact(r"$\dot u = {16}$ per second", float(lec["u_rate"]), later["slope_u"])
     md.design(r"For $x_{{des}} = {2}$ the saturation", _set_point(res2, K), x_ref[1])
@@ -160,7 +160,7 @@ def _stalls(md, ns):
     """Under the x_des = 4 figure: the stall, the limit, the windup slope; the x_des = 2 heading."""
     res4, lec = ns["res4"], _lecture(ns)
     md.exact("stalls at ${3.33}$, the", res4.x[-1, 1])
-    md.exact("at the limit ${10}$, and", res4.u[-1, 0])
+    md.design("at the limit ${10}$, and", res4.u[-1, 0])
     md.design("at the limit ${10}$, and", _limit(ns))
     md.exact("(slope {16} per second)", ns["slope_u"], float(lec["u_rate"]))
     md.design(r"example: $x_{{des}} = {2}$ (In", _set_point(ns["res2"], ns["K"]))
@@ -171,7 +171,7 @@ def _stalls(md, ns):
 def _held(md, ns):
     """Under the x_des = 2 figure: the holding input against the limit."""
     res2, lec = ns["res2"], _lecture(ns)
-    md.exact(r"($u_{{ss}} = {6} < 10$)", res2.u[-1, 0],
+    md.design(r"($u_{{ss}} = {6} < 10$)", res2.u[-1, 0],
             lec["u_hold_of"](_set_point(res2, ns["K"])))
     md.design(r"($u_{{ss}} = 6 < {10}$)", _limit(ns), res2.u.max())
     md.holds("a large overshoot", ns["m_sat"].overshoot > 20, f"{ns['m_sat'].overshoot:.3g} %")
@@ -183,7 +183,7 @@ def _windup_and_fixes(md, ns):
     t, res2, res4, lin2, K = ns["t"], ns["res2"], ns["res4"], ns["lin2"], ns["K"]
     limit = _limit(ns)
     md.exact("(the first {0.8} s)", _saturated_until(t, res2.u_cmd[:, 0], limit))
-    md.exact("need\n(${-0.25}$)", res2.x[-1, 0], lin2.x[-1, 0])
+    md.design("need\n(${-0.25}$)", res2.x[-1, 0], lin2.x[-1, 0])
     md.exact("to ${-1.06}$ against", res2.x[:, 0].min())
     md.exact("against ${-0.64}$ in", lin2.x[:, 0].min())
     md.exact("from {16} % to", ns["m_lin"].overshoot)
@@ -199,7 +199,7 @@ def _windup_and_fixes(md, ns):
     A_i, B_i, B_ref = ns["A_i"], ns["B_i"], ns["B_ref"]
     f, _ = antiwindup.antiwindup_dynamics(A_i, B_i, K, limit=limit, x_ref=[0, 4, 0],
                                           disturbance=4.0, E=B_ref, method="conditional")
-    md.exact(r"$\dot e_I = {0}$ if", f(0.0, np.zeros(3))[0])
+    md.design(r"$\dot e_I = {0}$ if", f(0.0, np.zeros(3))[0])
     md.states(r"e_I^{{\,raw}}) > {0}$, else", "convention")
     band = inspect.signature(antiwindup.simulate_antiwindup).parameters["band"].default
     md.design("limit, {0.1} % of it", 100 * band)
@@ -233,11 +233,11 @@ def _recovery(md, ns):
     md.holds("settle faster", all(m.settling_time < metrics["none"].settling_time
                                   and m.settling_time < linear.settling_time for m in fixes),
              f"{[m.settling_time for m in fixes]}")
-    md.exact("$u({0}) = 46$", t[0])
-    md.exact("$u(0) = {46}$", lin2.u[0, 0])
+    md.design("$u({0}) = 46$", t[0])
+    md.design("$u(0) = {46}$", lin2.u[0, 0])
     md.design(r"For $x_{{des}} = {4}$, $x_1$ never", _set_point(res4, K))
     md.exact("peaks at {3.69} and", res4.x[:, 1].max())
-    md.exact("settles at ${10/3}$", float(_lecture(ns)["rest"]))
+    md.design("settles at ${10/3}$", float(_lecture(ns)["rest"]))
     md.about("settles at ${10/3}$", res4.x[-1, 1])
     step = ns["t2"][ns["after"]][0]
     md.design("by $t = {10}$ s.", step)
@@ -251,13 +251,13 @@ def _errata_and_explore(md, ns):
     """Errata (none; an observation on the x_des = 4 example) and Explore."""
     res4, K, lec = ns["res4"], ns["K"], _lecture(ns)
     md.design(r"example ($x_{{des}} = {4}$) asks", _set_point(res4, K))
-    md.exact(r"(${3} \cdot 4 = 12 > 10$)", lec["per_xd"])
+    md.design(r"(${3} \cdot 4 = 12 > 10$)", lec["per_xd"])
     md.design(r"($3 \cdot {4} = 12 > 10$)", _set_point(res4, K), lec["xd"])
-    md.exact(r"($3 \cdot 4 = {12} > 10$)", float(lec["u_hold"]))
+    md.design(r"($3 \cdot 4 = {12} > 10$)", float(lec["u_hold"]))
     md.design(r"($3 \cdot 4 = 12 > {10}$)", _limit(ns), res4.u.max())
-    md.exact("stuck at ${10/3}$ rather", float(lec["rest"]))
+    md.design("stuck at ${10/3}$ rather", float(lec["rest"]))
     md.about("stuck at ${10/3}$ rather", res4.x[-1, 1])
-    md.exact(r"($|{3}x_{{des}}| >$ limit)", lec["per_xd"])
+    md.design(r"($|{3}x_{{des}}| >$ limit)", lec["per_xd"])
 
 
 @check("06-cell-21")
@@ -269,7 +269,7 @@ def _try_this(md, ns):
     md.design("from 10 to {50} at", limit.max)
     md.design(r"to 50 at $x_{{des}} = {2}$:", x_des.value)
     md.exact("linear design's {16} %", ns["m_lin"].overshoot)
-    md.exact(r"$u({0}) = 23\,x", ns["t"][0])
+    md.design(r"$u({0}) = 23\,x", ns["t"][0])
     md.design(r"$u(0) = {23}\,x", ns["lin2"].u[0, 0] / _held_set_point(ns), ns["K"][0, 1])
     phrase = r"Set $x_{{des}} = {3.4}$ with"
     md.greater(phrase, x_des.max)                   # inside the slider's range ...
@@ -277,7 +277,7 @@ def _try_this(md, ns):
     md.less(phrase, float(lec["rest"]))             # ... and just past u_max / 3
     md.design("with limit {10} (", limit.value)
     u_ss = lec["u_hold_of"](md.given(phrase))
-    md.exact(r"($u_{{ss}} = {10.2}$, just", u_ss)
+    md.design(r"($u_{{ss}} = {10.2}$, just", u_ss)
     md.holds("just out of reach", limit.value < u_ss < 1.05 * limit.value, f"u_ss = {u_ss:g}")
     md.greater("Lower the limit to {4} at", limit.max)
     md.less("Lower the limit to {4} at", limit.min)
@@ -295,14 +295,14 @@ def _try_this(md, ns):
 def _summary(md, ns):
     """Summary: reachability, windup rate and recovery, and the two fixes' overshoot."""
     t, res2, res4, K, lec = ns["t"], ns["res2"], ns["res4"], ns["K"], _lecture(ns)
-    md.exact(r"$|{3}x_{{des}}| \le u", lec["per_xd"])
+    md.design(r"$|{3}x_{{des}}| \le u", lec["per_xd"])
     md.design(r"lecture's $x_{{des}} = {4}$ is not", _set_point(res4, K), lec["xd"])
     md.exact(r"/3 = {3.33}$);", res4.x[-1, 1], float(lec["rest"]))
     md.design(r"$x_{{des}} = {2}$ is.", _set_point(res2, K))
     md.exact(r"/3) = {16}\ \mathrm", ns["slope_u"], float(lec["u_rate"]))
     recovery = _step_down_runs(ns)
-    md.exact("unwinds ({8.0} s against", recovery["none"][1])
-    md.exact("against {2.7}-{2.8} s", recovery["conditional"][1],
+    md.design("unwinds ({8.0} s against", recovery["none"][1])
+    md.design("against {2.7}-{2.8} s", recovery["conditional"][1],
              recovery["back-calculation"][1])
     md.exact("overshoot ({32} % against", ns["m_sat"].overshoot)
     md.exact("against {16} % without", ns["m_lin"].overshoot)
@@ -335,9 +335,9 @@ def _comments_saturated_rest(md, ns):
     x1, x2, L, lecture = ns["x1"], ns["x2"], ns["L"], ns["lecture"]
     rest = np.array([float(ns["sat_rest"][v].subs(lecture)) for v in (x1, x2)])
     rate = A @ rest + B[:, 0] * lecture[L]                   # x' at the solved rest point
-    md.exact("x2 = {0}, -3 x1", float(ns["sat_rest"][x2]), x1_rate=rate[0])
+    md.design("x2 = {0}, -3 x1", float(ns["sat_rest"][x2]), x1_rate=rate[0])
     md.design("{-3} x1 - {2} x2 + u_max", [A[1, 0], -A[1, 1]])
-    md.exact("+ u_max = {0}", rate[1])
+    md.design("+ u_max = {0}", rate[1])
 
 
 @comments("06-cell-06")

@@ -170,7 +170,7 @@ def _lecture_example(md, ns):
     md.design(r"including its ${-5}$ in", ns["A_lec"][2, 1])
     rows = np.argwhere(ns["A_lec"] != A_num)
     md.holds("including its", rows.shape[0] == 1, f"A_lec differs in {rows.tolist()}")
-    md.exact("in row {3} (see", rows[0, 0] + 1)
+    md.design("in row {3} (see", rows[0, 0] + 1)
 
 
 @check("07-cell-09")
@@ -273,7 +273,7 @@ def _erratum_commanded_input(md, ns):
     md.design(r"{0} \\ x_{{des}} \\ \dot x_{{des}} \\ u_{{ss}}", M_uss[0])
     k_u, w = float(ns["B"][3, 0]), ns["r"].omega
     md.design(r"scaled by ${5}/\sqrt", k_u, _k_u(ns["A"]))
-    md.exact(r"\sqrt{{{29}}}", k_u**2 + w**2)
+    md.design(r"\sqrt{{{29}}}", k_u**2 + w**2)
     g = ns["g"]
     md.exact(r"= {0.93}$ and", abs(g), ns["a_u"] / ns["a_c"])
     md.exact(r"${21.8}°$ at", -np.degrees(np.angle(g)),
@@ -298,9 +298,9 @@ def _erratum_coupling(md, ns):
     modes = ctrlnb.uncontrollable_modes(A_printed, B)
     pair, real = modes[np.abs(modes.imag) > 1e-9], modes[np.abs(modes.imag) <= 1e-9]
     md.holds("no gain can move", pair.size == 2 and real.size == 1, f"modes {modes}")
-    md.exact(r"(${-1} \pm", pair.real)
+    md.design(r"(${-1} \pm", pair.real)
     md.exact(r"\pm {1.414}j$)", np.abs(pair.imag))
-    md.exact(r"integrator's (${0}$)", real.real)
+    md.design(r"integrator's (${0}$)", real.real)
 
 
 @check("07-cell-23a")
@@ -309,7 +309,7 @@ def _erratum_title(md, ns):
     d = ns["d"]
     md.states("In [{32}]: `title", "notes")
     md.states("loop of In [{33}] (", "notes")
-    md.exact(r"`d` is {4} x {4};", (ns["A_lec"] - ns["B_lec"] @ ns["K_lec"]).shape)
+    md.design(r"`d` is {4} x {4};", (ns["A_lec"] - ns["B_lec"] @ ns["K_lec"]).shape)
     md.design(r"$ are {-10}, {-4}, {-3} and {-2}", np.sort(d.real))
     title = ctrlnb.eigenvalue_title(d)
     md.holds("as ours does", len(re.findall(r"-?\d+", title)) == d.size, title)
@@ -397,7 +397,7 @@ def _try_this(md, ns):
     # 4. u_ref = 0 against u_ref = u_ss
     md.design(r"= {0}$ and $u_", actuator.reference_matrices(5.0, "none")[0][3])
     md.design(r"at $K_u = {5}$: is", _k_u(ns["A"]))
-    md.exact("equal at $K_u = {17}$ (the table", _crossover(ns.after("6c7c5dd3")))
+    md.design("equal at $K_u = {17}$ (the table", _crossover(ns.after("6c7c5dd3")))
 
 
 @check("07-cell-27")

@@ -178,7 +178,7 @@ def _two_lyapunov(ns):
 def _header(md, ns):
     """The header and what you will learn."""
     md.states("ch. {8})", "notes")
-    md.exact(r"$\dot M - {2}C$ is skew-symmetric", _skew_factor(ns.after("e2d48915")["sym"]))
+    md.design(r"$\dot M - {2}C$ is skew-symmetric", _skew_factor(ns.after("e2d48915")["sym"]))
     errata = [s for s in ns.run.markdown.values() if s.startswith("> **Erratum")]
     md.holds("eight errata", len(errata) == 8, f"{len(errata)} erratum cells")
 
@@ -192,11 +192,11 @@ def _model(md, ns):
     angles = [np.arctan2(elbow[1], elbow[0]), np.arctan2(*(tip - elbow)[::-1])]
     relative = [(i + 1, j + 1) for i in range(2) for j in range(2)
                 if i != j and np.isclose(angles[i] - angles[j], q[1])]
-    md.exact("the angle of link {2}\nrelative to link {1}", relative[0] if relative else [0, 0])
+    md.design("the angle of link {2}\nrelative to link {1}", relative[0] if relative else [0, 0])
     md.holds("measured from the horizontal", bool(np.isclose(angles[0], q[0])),
              f"link 1 at {angles[0]:.3g} rad for q1 = {q[0]}")
     x = sp.Symbol("x")
-    md.exact(r"\sin^2 + \cos^2 = {1}$", float(sp.simplify(sp.sin(x)**2 + sp.cos(x)**2)))
+    md.design(r"\sin^2 + \cos^2 = {1}$", float(sp.simplify(sp.sin(x)**2 + sp.cos(x)**2)))
 
 
 @check("08-c36b36db")
@@ -205,8 +205,8 @@ def _spong_closed_form(md, ns):
     sym = ns["sym"]
     p = sym.params
     term = p["l1"] * p["lc2"] * p["m2"] * sp.cos(sym.q[1])
-    md.exact(r"+ {2} l_1 l_", float(sp.expand(sym.M[0, 0]).coeff(term)))
-    md.exact(r"-h\dot q_1 & {0}\end", float(sym.C[1, 1]))
+    md.design(r"+ {2} l_1 l_", float(sp.expand(sym.M[0, 0]).coeff(term)))
+    md.design(r"-h\dot q_1 & {0}\end", float(sym.C[1, 1]))
     agree = all(sp.simplify(a - b) == sp.zeros(*a.shape) for a, b in
                 ((sym.M, ns["spong_M"]), (sym.C, ns["spong_C"]), (sym.N, ns["spong_N"])))
     md.holds("The derivation agrees", agree, "a difference from the derivation")
@@ -219,11 +219,11 @@ def _properties(md, ns):
     rng = np.random.default_rng(_RNG_SEED)
     dq = rng.uniform(-1, 1, size=samples.shape)
     md.greater(r"($T > {0}$ whenever", arm.energy(samples, dq)[0].min())
-    md.exact(r"whenever $\dot q \ne {0}$)", np.abs(arm.energy(samples, 0 * dq)[0]).max())
+    md.design(r"whenever $\dot q \ne {0}$)", np.abs(arm.energy(samples, 0 * dq)[0]).max())
     factor = _skew_factor(ns["sym"])
-    md.exact(r"$\dot M - {2}C$ is **skew-symmetric**", factor)
+    md.design(r"$\dot M - {2}C$ is **skew-symmetric**", factor)
     x = rng.normal(size=(100, 2))
-    md.exact(r"$x^T(\dot M - {2}C)x = {0}$", factor,
+    md.design(r"$x^T(\dot M - {2}C)x = {0}$", factor,
              float(np.abs(np.einsum("ki,ij,kj->k", x, Sn, x)).max()))
     md.design("two uniform rods, {1} kg and 1 m", arm.m1, arm.m2)
     md.design("1 kg and {1} m each", arm.l1, arm.l2)
@@ -251,7 +251,7 @@ def _computed_torque(md, ns):
     md.design(r" {0} \\ I\end", np.abs(B[:2]).max())
     md.holds("decoupled double integrators",
              np.allclose(A[:2, 2:], np.eye(2)) and np.allclose(B[2:], np.eye(2)), f"A = {A}")
-    md.exact(r"K_P\tilde e = {0}, \qquad", _law_residual(arm, pd))
+    md.design(r"K_P\tilde e = {0}, \qquad", _law_residual(arm, pd))
     Jpd = _error_jacobian(arm, pd)
     md.design(r" {0} & I \\ -K_P & -K_D\end", np.abs(Jpd[:2, :2]).max())
     Kp, Kd = np.diag(pd.gains["Kp"]), np.diag(pd.gains["Kd"])
@@ -283,7 +283,7 @@ def _pd_closed_form(md, ns):
 def _pid(md, ns):
     """With integral action (PID): the error equation."""
     pid_ctl = ns.after("61c7da31")["controllers"]["computed torque PID"]
-    md.exact(r"K_I\int\tilde e = {0}$", _law_residual(ns["arm"], pid_ctl))
+    md.design(r"K_I\int\tilde e = {0}$", _law_residual(ns["arm"], pid_ctl))
 
 
 @check("08-692d3663")
@@ -293,7 +293,7 @@ def _routh(md, ns):
     (kd_zero,) = sp.solve(pid.routh[1], pid.Kd)
     (ki_zero,) = sp.solve(pid.routh[3], pid.Ki)
     (kp_bound,) = sp.solve(pid.routh[2], pid.Kp)
-    md.exact(r"$K_D > {0}$, $K_D K_P > K_I$ and $K_I > {0}$ ($K_P > {0}$ then follows)",
+    md.design(r"$K_D > {0}$, $K_D K_P > K_I$ and $K_I > {0}$ ($K_P > {0}$ then follows)",
              [float(kd_zero), float(ki_zero), float(kp_bound.subs(pid.Ki, ki_zero))])
     pid_ctl = ns.after("61c7da31")["controllers"]["computed torque PID"]
     J = _error_jacobian(ns["arm"], pid_ctl)
@@ -328,17 +328,17 @@ def _slotine_li(md, ns):
     Lam, Kd = sl.gains["Lambda"], sl.gains["Kd"]
     md.greater("$K_D = K_D^T > {0}$ a constant", np.linalg.eigvalsh(Kd).min())
     residual = _law_residual(arm, sl)
-    md.exact(r"K_D\sigma = {0}$:", residual)
-    md.exact(r"C(q, \dot q)\sigma + K_D\sigma = {0}.$$", residual)
+    md.design(r"K_D\sigma = {0}$:", residual)
+    md.design(r"C(q, \dot q)\sigma + K_D\sigma = {0}.$$", residual)
     md.exact(r"if $\sigma \to {0}$ then $e \to {0}$", [_final(_r(res, Lam)), _final(res.e)])
     P = Lam.T @ Kd
     rng = np.random.default_rng(_RNG_SEED)
     e, de = rng.normal(size=(2, 20, 2))
     ratio = (np.einsum("ki,ij,kj->k", de, P, e) + np.einsum("ki,ij,kj->k", e, P, de)) \
         / np.einsum("ki,ij,kj->k", e, P, de)           # d/dt (e^T P e) / (e^T P e')
-    md.exact(r"\tfrac12\sigma^T\dot M\sigma + {2}e^T P\dot e", ratio)
-    md.exact(r"\tfrac12\sigma^T(\dot M - {2}C)\sigma", _skew_factor(ns["sym"]))
-    md.exact(r"K_D\sigma + {2}e^T\Lambda^T K_D\dot e", ratio)
+    md.design(r"\tfrac12\sigma^T\dot M\sigma + {2}e^T P\dot e", ratio)
+    md.design(r"\tfrac12\sigma^T(\dot M - {2}C)\sigma", _skew_factor(ns["sym"]))
+    md.design(r"K_D\sigma + {2}e^T\Lambda^T K_D\dot e", ratio)
     md.below_about(r"\Lambda e \le {0},$$", res.Vdot.max())
 
 
@@ -349,12 +349,12 @@ def _passivity(md, ns):
     md.greater("$K_v = K_v^T > {0}$, if", np.linalg.eigvalsh(pb.gains["Kv"]).min())
     md.exact(r"for all $T$, then $r \to {0}$ (provided", _final(r))
     md.greater(r"\int_0^T r^T\Phi\,dt \ge {0}$,", res.V.min())     # Phi = 0, beta = 0
-    md.exact(r"(\dot M - {2}C) r", _skew_factor(ns["sym"]))
+    md.design(r"(\dot M - {2}C) r", _skew_factor(ns["sym"]))
     md.below_about(r"-r^T K_v r \le {0}.$$", res.Vdot.max())
     phi = _phi(arm, res, pb.gains["Lambda"], pb.gains["Kv"])
-    md.exact(r"The special case $\Phi = {0}$:", phi)
-    md.exact("C r + K_v r = {0}.$$", _law_residual(arm, pb))
-    md.exact(r"{2}\lambda", _storage_factor(arm, pb))
+    md.design(r"The special case $\Phi = {0}$:", phi)
+    md.design("C r + K_v r = {0}.$$", _law_residual(arm, pb))
+    md.design(r"{2}\lambda", _storage_factor(arm, pb))
     md.exact("so $r \\to {0}$ exponentially, and\n$e \\to {0}$ exponentially",
              [_final(r), _final(res.e)])
     md.holds("the same torque", bool(np.allclose(res.q, ns["res_sl"].q)),
@@ -367,7 +367,7 @@ def _mismatch_setup(md, ns):
     payloads = [100 * row["payload"] for row in ns["rows"]]
     md.design("point mass of {0} to {50} %", [min(payloads), max(payloads)])
     t0 = ns["t10"][0]
-    md.exact(r"($q({0}) = q_d({0})$, $\dot q({0}) = \dot q_d({0})$)", [t0] * 4)
+    md.design(r"($q({0}) = q_d({0})$, $\dot q({0}) = \dot q_d({0})$)", [t0] * 4)
     qd, dqd, _ = ns["ref"](t0)
     md.holds("The run starts on the reference",
              bool(np.allclose(ns["qd0"], qd) and np.allclose(ns["dqd0"], dqd)), "another start")
@@ -439,8 +439,8 @@ def _erratum_pid_order(md, ns):
     # fourth-order equations are its first and second derivatives
     second = (res.ddqd - ddq) - Kd_ * res.de - Kp_ * res.e + Ki_ * res.z
     third = np.gradient(second, res.t, axis=0)
-    md.exact(r"K_I\tilde e = {0}$, characteristic", np.abs(third).max())
-    md.exact(r" = {0}$, true but redundant", np.abs(np.gradient(third, res.t, axis=0)).max())
+    md.design(r"K_I\tilde e = {0}$, characteristic", np.abs(third).max())
+    md.design(r" = {0}$, true but redundant", np.abs(np.gradient(third, res.t, axis=0)).max())
     md.states("(derived by sympy in section {2})", "course")
     pid = ns["pid"]
     (e_t,) = [f for f in pid.equation.atoms(sp.Function) if f.args]
@@ -452,8 +452,8 @@ def _erratum_pid_order(md, ns):
     roots3 = np.roots([float(c) for c in sp.Poly(pid.polynomial.subs(gains),
                                                  pid.s).all_coeffs()])
     extra = [x for x in roots4 if np.abs(roots3 - x).min() > 1e-6]
-    md.exact("its extra root $s = {0}$", np.abs(extra).max() if extra else np.nan)
-    md.exact("$p$, {3} as 4)", sp.degree(pid.polynomial, pid.s))
+    md.design("its extra root $s = {0}$", np.abs(extra).max() if extra else np.nan)
+    md.design("$p$, {3} as 4)", sp.degree(pid.polynomial, pid.s))
     md.states("3 as {4})", "notes")
     md.design("$K_P = {100}$, $K_D = {20}$, $K_I = {200}$ the correct", [Kp_, Kd_, Ki_])
     correct = sorted(roots3, key=lambda x: abs(x.imag))
@@ -468,7 +468,7 @@ def _erratum_pid_order(md, ns):
              [swapped[0].real, swapped[1].real, abs(swapped[1].imag)])
     x0 = ns["x0"]
     joints = [j + 1 for j in range(2) if np.isclose(x0[1], -res.e[0, j])]
-    md.exact("predicts joint {1}'s error", joints[0] if len(joints) == 1 else np.nan)
+    md.design("predicts joint {1}'s error", joints[0] if len(joints) == 1 else np.nan)
     gaps = {}
     for name, (a2, a1) in {"correct": (Kd_, Kp_), "swapped": (Kp_, Kd_)}.items():
         A = np.array([[0, 1, 0], [0, 0, 1], [-Ki_, -a1, -a2]])
@@ -505,7 +505,7 @@ def _erratum_vdot_zero(md, ns):
     res, Lam, Kd = ns["res"], ns["Lam"], ns["Kd"]
     r = _r(res, Lam)
     vdot = np.abs(res.Vdot).max()
-    md.exact(r"$\dot V = {0}$ does not mean", vdot)
+    md.design(r"$\dot V = {0}$ does not mean", vdot)
     md.greater("does not mean $e = {0}$.", np.abs(res.e[0]).max())
     md.states("e = {0}, e = {0}", "notes")
     md.below_about(r"K_v r \le {0}$ and", res.Vdot.max())
@@ -514,10 +514,10 @@ def _erratum_vdot_zero(md, ns):
     md.exact(r"r = \dot e + \Lambda e = {0}$ only says", np.abs(r).max())
     md.exact(r"and $e \to {0}$ follows in two steps", _final(res.e))
     md.exact(r"$r \to {0}$ (the", _final(r))
-    md.exact(r"for $\Phi = {0}$ exponentially", _phi(ns["arm"], res, Lam, Kd))
-    md.exact("loop on $r = {0}$ with", np.abs(r[0]).max())
+    md.design(r"for $\Phi = {0}$ exponentially", _phi(ns["arm"], res, Lam, Kd))
+    md.design("loop on $r = {0}$ with", np.abs(r[0]).max())
     md.greater(r"with $e \neq {0}$:", np.abs(res.e[0]).max())
-    md.exact("e({0})$.", res.t[0])
+    md.design("e({0})$.", res.t[0])
     decay = np.array([scipy.linalg.expm(-Lam * tk) @ res.e[0] for tk in res.t])
     md.holds("it decays as", bool(np.allclose(res.e, decay, atol=1e-7)), "another decay")
 
@@ -526,7 +526,7 @@ def _erratum_vdot_zero(md, ns):
 def _erratum_final_value(md, ns):
     """Erratum 8.6, the final-value theorem needs sE(s)."""
     s, w, E_pid = ns["s"], ns["w"], ns["E_pid"]
-    md.exact("so the PID's error goes to ${0}$ and", float(sp.limit(s * E_pid, s, 0)),
+    md.design("so the PID's error goes to ${0}$ and", float(sp.limit(s * E_pid, s, 0)),
              expm=ns["z10"][1])
     # the disturbance input b of z' = A z + b w that gives the notebook's E(s)
     A = sp.Matrix(ns["A_pid"]).applyfunc(sp.nsimplify)
@@ -535,7 +535,7 @@ def _erratum_final_value(md, ns):
     Z = (s * sp.eye(3) - A).LUsolve(b) * w / s
     numerator = sp.numer(sp.together(Z[1] - E_pid.subs(gains)))
     (solution,) = sp.solve(sp.Poly(numerator, s).all_coeffs(), list(b), dict=True)
-    md.exact(r"$\dot z = A z + [{0};\ {0};\ w]$", [float(solution[b[0]]), float(solution[b[1]])])
+    md.design(r"$\dot z = A z + [{0};\ {0};\ w]$", [float(solution[b[0]]), float(solution[b[1]])])
     md.holds("solved exactly with the matrix exponential", solution[b[2]] == 1,
              f"b = {solution}")
 
@@ -553,27 +553,27 @@ def _erratum_barbalat(md, ns):
     md.holds("The hypothesis holds", bool(work.max() <= beta), f"sup int r Phi = {work.max()}")
     r_T = bumps(t_b[1:])[0]                           # r at the nodes T of ``work``
     md.greater(r"*Correct:* $V \ge {0}$ with", np.min(0.5 * r_T**2 + beta - work))
-    md.exact(r"\le V({0})$ is finite", res_pb.t[np.argmax(res_pb.V)])
+    md.design(r"\le V({0})$ is finite", res_pb.t[np.argmax(res_pb.V)])
     heights = bumps(k_b.astype(float))[0]
     md.greater("does not make $r$ go to {0}.", heights.min())
-    md.exact(r"the controller uses, $\Phi = {0}$",
+    md.design(r"the controller uses, $\Phi = {0}$",
              _phi(arm, res_pb, pb.gains["Lambda"], pb.gains["Kv"]))
-    md.exact(r"{2}\lambda", _storage_factor(arm, pb))
+    md.design(r"{2}\lambda", _storage_factor(arm, pb))
     md.exact(r"so $r \to {0}$ **exponentially**, and then $e \to {0}$ exponentially",
              [_final(r), _final(res_pb.e)])
     # the example: Phi = M r' + (C + K_v) r, fitted on the notebook's Phi
     (m_fit, k_fit), *_ = np.linalg.lstsq(np.stack([ns["r_mid_dot"], ns["r_mid"]], 1), ns["Phi"],
                                          rcond=None)
-    md.exact("case $M = {1}$, $C", m_fit)
+    md.design("case $M = {1}$, $C", m_fit)
     md.states("$C = {0}$, $K_v", "convention")        # 1-D, no Coriolis: not separable from K_v
-    md.exact("$K_v = {1}$: $r$", k_fit)
+    md.design("$K_v = {1}$: $r$", k_fit)
     md.design(r"unit bumps at $t = {1}, {2}, {3}, \dots$", k_b[:3])
     md.holds("unit bumps", bool(np.allclose(heights, 1)), f"heights {heights}")
-    md.exact("$h_k = {2}^", h_b[:-1] / h_b[1:])
-    md.exact("yet $r(k) = {1}$ for every", heights)
-    md.exact(r"slopes $\pm {1}/h_k$", np.abs(bumps(k_b - h_b / 2)[1]) * h_b,
+    md.design("$h_k = {2}^", h_b[:-1] / h_b[1:])
+    md.design("yet $r(k) = {1}$ for every", heights)
+    md.design(r"slopes $\pm {1}/h_k$", np.abs(bumps(k_b - h_b / 2)[1]) * h_b,
              falling=np.abs(bumps(k_b + h_b / 2)[1]) * h_b)
-    md.exact("the first {12} bumps", len(k_b))
+    md.design("the first {12} bumps", len(k_b))
 
 
 @check("08-b1cbb099")
@@ -599,7 +599,7 @@ def _note_garbled_ocr(md, ns):
 def _explore(md, ns):
     """The Explore section: what the explorer simulates."""
     T, Q0, ref = arm_explorer.T, arm_explorer.Q0, arm_explorer.REFERENCE
-    md.exact("over {5} s", T[-1])
+    md.design("over {5} s", T[-1])
     md.states("sections {2}–{4}", "course")
     md.design("starting {0.2} rad off", np.abs(Q0 - ref(T[0])[0]))
     md.holds("the sinusoid of sections",
@@ -614,7 +614,7 @@ def _try_this_and_summary(md, ns):
     pid = ns["pid"]
     second = sp.cancel(pid.polynomial.subs(pid.Ki, 0) / pid.s)        # s^2 + K_D s + K_P
     disc = sp.discriminant(second, pid.s)
-    md.exact("($K_D^2 = {4}K_P$)", float(-sp.expand(disc).coeff(pid.Kp)))
+    md.design("($K_D^2 = {4}K_P$)", float(-sp.expand(disc).coeff(pid.Kp)))
     disc_f = sp.lambdify((pid.Kp, pid.Kd), disc)
     critical = [(kp, kd) for kp in _grid(sliders["Kp"]) for kd in _grid(sliders["Kd"])
                 if abs(disc_f(kp, kd)) < 1e-9]
@@ -626,13 +626,13 @@ def _try_this_and_summary(md, ns):
     loaded = arm_explorer.compute("computed torque PD", kp_pd, kd_pd, 0.0, 5.0, payload, False)
     md.holds("the error no longer goes to zero", _final(loaded["result"].e) > 1e-3,
              f"final error {loaded['result'].e[-1]}")
-    md.exact("moves in steps of {10}:", sliders["Ki"].step)
+    md.design("moves in steps of {10}:", sliders["Ki"].step)
     kp = _suggested(md, "try $K_P = {10}$", "Kp")
     kd = _suggested(md, "$K_D = {2}$).", "Kd")
     banners = [(ki, arm_explorer.compute("computed torque PID", kp, kd, ki, 5.0, 0.0, False)
                 .get("warning", "")) for ki in _grid(sliders["Ki"])[:5]]
     failing = [(ki, text) for ki, text in banners if "Routh fails" in text]
-    md.exact("$K_I = K_D K_P = {20}$", failing[0][0] if failing else np.nan)
+    md.design("$K_I = K_D K_P = {20}$", failing[0][0] if failing else np.nan)
     md.holds("marginal", bool(failing) and "marginal" in failing[0][1], f"banners {banners}")
     md.states("without looking at section {4}", "course")
     md.states("in addition (section {4})", "course")
@@ -643,23 +643,23 @@ def _try_this_and_summary(md, ns):
              "different runs")
     T = arm_explorer.T
     t0 = T[0]
-    md.exact("$t = {0}$, and why", t0)
-    md.exact(r"$\dot e({0}) = -\dot q_d({0}) \ne", [t0, t0])
+    md.design("$t = {0}$, and why", t0)
+    md.design(r"$\dot e({0}) = -\dot q_d({0}) \ne", [t0, t0])
     start = runs[0]
     md.greater(r"\ne {0}$: both", np.abs(start.de[0]).min())
     md.holds("The arm starts at rest", bool(np.allclose(start.dq[0], 0)
                                             and np.allclose(start.de[0], -start.dqd[0])),
              f"q'(0) = {start.dq[0]}")
-    md.exact(r"$\sigma({0}) = \dot e({0}) + \Lambda e({0})$", [t0] * 3)
-    md.exact(r"$\ddot\xi({0}) = \ddot q_d({0}) - \Lambda\dot e({0})$", [t0] * 3)
+    md.design(r"$\sigma({0}) = \dot e({0}) + \Lambda e({0})$", [t0] * 3)
+    md.design(r"$\ddot\xi({0}) = \ddot q_d({0}) - \Lambda\dot e({0})$", [t0] * 3)
     _suggested(md, "Switch the torque limits on with $K_P = {400}$", "Kp")
     _suggested(md, "$K_D = {40}$: which joint", "Kd")
     md.states("In the table of section {5}", "course")
     # the Summary
-    md.exact(r"makes $\dot M - {2}C$", _skew_factor(ns.after("e2d48915")["sym"]))
-    md.exact(r"K_P\tilde e = {0}$ exactly", _law_residual(ns["arm"], ns["pd"]))
+    md.design(r"makes $\dot M - {2}C$", _skew_factor(ns.after("e2d48915")["sym"]))
+    md.design(r"K_P\tilde e = {0}$ exactly", _law_residual(ns["arm"], ns["pd"]))
     arm, pb, res_pb, r = _two_lyapunov(ns)
-    md.exact(r"{2}\lambda", _storage_factor(arm, pb))
+    md.design(r"{2}\lambda", _storage_factor(arm, pb))
     labels = {"8.1": "recap", "8.2": "$K_P s$", "8.3": "$-K_I$", "8.4": "diagonal $K_D$",
               "8.5": "$e = 0$", "8.6": "sE(s)$", "8.7": "bounded", "8.8": "q_d$"}
     for label, before in labels.items():
@@ -668,7 +668,7 @@ def _try_this_and_summary(md, ns):
                                             for s in ns.run.markdown.values())]
     md.holds("Errata:", not missing, f"no Erratum {missing}")
     r0 = ns.after("09f3395a")
-    md.exact(r"(8.4); $\dot V = {0}$", np.abs(r0["res"].Vdot).max())
+    md.design(r"(8.4); $\dot V = {0}$", np.abs(r0["res"].Vdot).max())
     md.greater("does not mean $e = {0}$ (8.5)", np.abs(r0["res"].e[0]).max())
     md.exact(r"$r \to {0}$ needs more", _final(r))
     md.below_about(r"more than $\dot V \le {0}$, e.g.", res_pb.Vdot.max())
@@ -693,7 +693,7 @@ def _comments_inertia_samples(md, ns):
     """Cell 4b45be0b, the inertia matrices at random configurations."""
     arm, samples, Ms = ns["arm"], ns["samples"], ns["Ms"]
     md.design("# {200} inertia matrices", len(Ms), samples=len(samples))
-    md.exact("shape ({200}, {2}, {2})", Ms.shape)
+    md.design("shape ({200}, {2}, {2})", Ms.shape)
     md.holds("inertia matrices", all(np.allclose(Ms[k], arm.M(samples[k])) for k in (0, -1)),
              "other matrices")
 
@@ -720,8 +720,8 @@ def _comments_pid_initial_state(md, ns):
 def _comments_start_on_r_zero(md, ns):
     """Cell 09f3395a, the passivity-based run started on r = 0."""
     res = ns["res"]
-    md.exact("# r({0}) = e'({0}) + Lam e({0})", [res.t[0]] * 3)
-    md.exact("Lam e(0) = {0}", np.abs(_r(res, ns["Lam"])[0]).max())
+    md.design("# r({0}) = e'({0}) + Lam e({0})", [res.t[0]] * 3)
+    md.design("Lam e(0) = {0}", np.abs(_r(res, ns["Lam"])[0]).max())
 
 
 @comments("08-96fdbe63")
@@ -751,16 +751,16 @@ def _comments_pid_zero_state(md, ns):
 def _comments_bumps(md, ns):
     """Cell b4c9cd85, Erratum 8.7's train of bumps and Phi = r' + r."""
     bumps, k_b, h_b, t_b = ns["bumps"], ns["k_b"], ns["h_b"], ns["t_b"]
-    md.exact("height {1},", bumps(k_b.astype(float))[0])
+    md.design("height {1},", bumps(k_b.astype(float))[0])
     edges = bumps(np.concatenate([k_b - h_b, k_b + h_b]))[0]
     md.holds("half-width h_k, at t = k", np.abs(edges).max() < 1e-12, f"r at k +- h_k: {edges}")
     # Phi = M r' + (C + K_v) r, fitted on the cell's Phi (as for the Markdown, Erratum 8.7)
     (m_fit, k_fit), *_ = np.linalg.lstsq(np.stack([ns["r_mid_dot"], ns["r_mid"]], 1), ns["Phi"],
                                          rcond=None)
-    md.exact("# M = {1}, C", m_fit)
+    md.design("# M = {1}, C", m_fit)
     md.states("C = {0}, K_v", "convention")          # 1-D, no Coriolis: not separable from K_v
-    md.exact("K_v = {1}: r'", k_fit)
-    md.exact("node T after {0}", t_b[0])
+    md.design("K_v = {1}: r'", k_fit)
+    md.design("node T after {0}", t_b[0])
     md.holds("at every node T after", len(ns["work"]) == len(t_b) - 1,
              f"{len(ns['work'])} values, {len(t_b)} nodes")
 
