@@ -147,8 +147,23 @@ def _feedback_and_ackermann(md, ns):
     residual = max(abs(float(e)) for e in cayley)
     md.design(r"\alpha_0 I = {0}$.", residual)
     md.design(r"$${0} = \Phi(A_", residual)
-    md.holds("Expand with", sp.expand(A_cl**2 - (A_s**2 - A_s * B_s * K_s - B_s * K_s * A_cl))
-             == sp.zeros(2, 2), "A_cl^2 != A^2 - ABK - BK A_cl")
+    # the two steps of the proof, quoted whole (an edited formula no longer matches) and checked
+    # with symbolic A, B, K and symbolic coefficients alpha
+    md.holds("Expand with $A_{cl}^2 = A^2 - ABK - BKA_{cl}$",
+             sp.expand(A_cl**2 - (A_s**2 - A_s * B_s * K_s - B_s * K_s * A_cl)) == sp.zeros(2, 2),
+             "A_cl^2 != A^2 - ABK - BK A_cl")
+    alpha0, alpha1 = sp.symbols("alpha0 alpha1")
+    phi_A = A_s**2 + alpha1 * A_s + alpha0 * sp.eye(2)
+    phi_Acl = A_cl**2 + alpha1 * A_cl + alpha0 * sp.eye(2)
+    md.holds(r"_{\Phi(A)} - B\,(KA_{cl} + \alpha_1 K) - AB\,K",
+             sp.expand(phi_Acl - (phi_A - B_s * (K_s * A_cl + alpha1 * K_s) - A_s * B_s * K_s))
+             == sp.zeros(2, 2), "Phi(A_cl) != Phi(A) - B (K A_cl + alpha_1 K) - AB K")
+    stacked = sp.Matrix.vstack(K_s * A_cl + alpha1 * K_s, K_s)
+    md.holds(r"= \Phi(A) - \begin{bmatrix} B & AB\end{bmatrix}\begin{bmatrix} KA_{cl} + "
+             r"\alpha_1 K \\ K\end{bmatrix}",
+             sp.expand(sp.Matrix.hstack(B_s, A_s * B_s) * stacked
+                       - B_s * (K_s * A_cl + alpha1 * K_s) - A_s * B_s * K_s) == sp.zeros(2, 2),
+             "[B AB][K A_cl + alpha_1 K; K] != B (K A_cl + alpha_1 K) + AB K")
     row = (K_s * (symbolic["M_s"].inv() * symbolic["Phi_A"]).inv()).applyfunc(sp.simplify)
     md.design(r"what $[{0}\ \ {1}]$ picks out", [float(e) for e in row])
     md.design(r"{0}&{1}\\-a_0&-a_1\end", [float(e) for e in A_s[0, :]])

@@ -195,8 +195,11 @@ def _model(md, ns):
     md.design("the angle of link {2}\nrelative to link {1}", relative[0] if relative else [0, 0])
     md.holds("measured from the horizontal", bool(np.isclose(angles[0], q[0])),
              f"link 1 at {angles[0]:.3g} rad for q1 = {q[0]}")
-    x = sp.Symbol("x")
-    md.design(r"\sin^2 + \cos^2 = {1}$", float(sp.simplify(sp.sin(x)**2 + sp.cos(x)**2)))
+    # m22 = m2 lc2^2 (sin^2 + cos^2 of q1 + q2) + I2 before the reduction: the factor the
+    # derivation leaves is the 1 (an expression in q if it left sin^2 + cos^2 unreduced)
+    p = ns["sym"].params
+    unit = sp.expand((ns["sym"].M[1, 1] - p["I2"]) / (p["m2"] * p["lc2"] ** 2))
+    md.design(r"\sin^2 + \cos^2 = {1}$", float(unit) if unit.is_number else np.nan)
 
 
 @check("08-c36b36db")
