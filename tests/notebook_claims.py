@@ -39,8 +39,11 @@ EQUAL = 1e-9                # an exact claim this close to its number should be 
 WITHIN_LOW = 0.75           # "within about T": at least 3/4 T
 
 # a number, or the upper end of a range ("2.7-2.8 s", "1.04x-1.10x"): a minus right after a
-# letter, a dot, a power or a bracket belongs to a name or an expression, not to a number
-NUMBER = re.compile(r"(?<![\w.^/)\-])-?\d+(?:\.\d+)?(?:/\d+)?(?:e-?\d+)?"
+# letter, a dot, a power or a bracket belongs to a name or an expression, not to a number. TeX's
+# powers of ten are one number with their exponent: "$10^{-3}$", "$3\cdot10^{-4}$" (3e-4).
+_TEX_POWER = r"(?:(-?\d+(?:\.\d+)?)\s*\\(?:cdot|times)\s*)?10\^\{(-?\d+)\}"
+NUMBER = re.compile(r"(?<![\w.^/)\-])" + _TEX_POWER.replace("(-?", "(?:-?")
+                    + r"|(?<![\w.^/)\-])-?\d+(?:\.\d+)?(?:/\d+)?(?:e-?\d+)?"
                     r"|(?<=\d-)\d+(?:\.\d+)?|(?<=\d[x%]-)\d+(?:\.\d+)?")  # 1.04x-1.10x
 _MAGIC = re.compile(r"^%matplotlib\b.*$", re.M)
 
@@ -69,7 +72,14 @@ def check_registry() -> tuple[dict[str, Callable], Callable]:
 # --------------------------------------------------------------------------- the claims
 
 
+def _plain(text: str) -> str:
+    """A number as Python writes it: TeX's "3\\cdot10^{-4}" is "3e-4", "10^{-3}" is "1e-3"."""
+    power = re.fullmatch(_TEX_POWER, text)
+    return f"{power[1] or 1}e{power[2]}" if power else text
+
+
 def _value(text: str) -> float:
+    text = _plain(text)
     if "/" in text:
         num, den = text.split("/")
         return float(num) / float(den)
@@ -79,6 +89,7 @@ def _value(text: str) -> float:
 def _half_unit(text: str) -> float:
     """Half a unit of the last digit written: "41.7" -> 0.05, "12" -> 0.5, "1e-12" -> 5e-13;
     0 for a fraction ("1/2" is exact); :data:`ZERO` for a plain 0."""
+    text = _plain(text)
     if "/" in text:
         return 0.0
     if text.lstrip("-") == "0":
@@ -136,7 +147,7 @@ class Claims:
         if not expected:
             raise ValueError(f"a claim needs a number in braces: {phrase!r}")
         for number in expected:
-            if not NUMBER.fullmatch(number):
+            if not NUMBER.fullmatch(number) and not NUMBER.fullmatch(_plain(number)):
                 raise ValueError(f"{{{number}}} in {phrase!r} is not a number (a literal brace "
                                  "is doubled: x_{{des}})")
         pattern = "".join(re.escape(t) + (f"({NUMBER.pattern})" if k < len(expected) else "")
@@ -152,7 +163,7 @@ class Claims:
             return None
         written = [found[0][g] for g in range(1, len(expected) + 1)]
         said = found[0][0]
-        if written != expected:
+        if [_plain(w) for w in written] != expected:
             self.failures.append(f"{said!r}: the {self.noun} now says {', '.join(written)} "
                                  f"where its check says {', '.join(expected)}: correct the "
                                  f"{self.noun} if its number is wrong, else the check")
@@ -459,10 +470,12 @@ STATED_KINDS = {
     "suggestion": "a value the reader is invited to try (a slider setting, a change to make)",
     "convention": "a threshold or definition the text sets (a 2 % band, a tolerance)",
 }
+# an exponential's rate is a result (a pole): the -2 of $e^{-2t}$, $e^{-3k\Delta t}$
+_RATE = r"-?\d+(?:\.\d+)?\s*(?:k\s*)?(?:\\Delta\s*)?t\}"
 _NOT_CLAIMED = re.compile(
     r"(?s:`{3}.*?`{3})|`[^`]*`"                  # code blocks and spans
     r"|\]\([^)]*\)|</?[A-Za-z][^<>\n]*>"         # link targets, HTML tags (not "|z| < 1 ... >")
-    r"|[_^](?:\{[^{}]*\}|\\?\w)"                 # sub- and superscripts: x_{1,ss}, (A-BK)^{-1}
+    r"|[_^](?:\{(?!" + _RATE + r")[^{}]*\}|\\?\w)"  # sub-, superscripts: x_{1,ss}, (A-BK)^{-1}
     r"|^.*(?:Previous:|Next:).*$"                # the navigation line
     r"|^# .*$|^\*MEC 560\b.*$"                   # the header: title and lecture section
     r"|^[ \t>]*\d+\.(?=\s)|^#+ \d+(?:\.\d+)*"    # list markers, heading numbers
@@ -474,7 +487,8 @@ def required_positions(text: str) -> set[int]:
     """Where the numbers of a Markdown text that a check must claim start: every number, in
     the prose and in TeX math, but not in code, link targets, HTML tags, sub- and superscripts
     (notation: $x_1$, $(A-BK)^{-1}$), the header and navigation lines, list markers, heading
-    numbers and erratum labels (the course's structure)."""
+    numbers and erratum labels (the course's structure). An exponential's rate ($e^{-2t}$,
+    $e^{-3k\\Delta t}$) is claimed, and a power of ten ($3\\cdot10^{-4}$) is one number."""
     hidden = [m.span() for m in _NOT_CLAIMED.finditer(text)]
     return {m.start() for m in NUMBER.finditer(text)
             if not any(a <= m.start() < b for a, b in hidden)}

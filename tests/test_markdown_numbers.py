@@ -15,8 +15,11 @@ Which numbers
     which :func:`notebook_claims.required_positions` leaves out: code, link targets, HTML tags,
     sub- and superscripts ($x_1$, $(A-BK)^{-1}$), the header and navigation lines, list
     markers, heading numbers and erratum labels. Each of these numbers needs a claim in its
-    cell's check; a number left out may have one too. The index notebook (00) states no
-    results and is not read.
+    cell's check; a number left out may have one too. Two superscripts are results and are
+    claimed: an exponential's rate (the -2 of $e^{-2t}$ and of $e^{-2k\\Delta t}$, a pole) and
+    the exponent of a power of ten, which makes one number with it ($10^{-3}$,
+    $3\\cdot10^{-4}$; its claim writes it as Python does: ``md.less("within ${1e-3}$ at",
+    dev)``). The index notebook (00) states no results and is not read.
 
 The variables
     Each notebook runs once per session, in-process (``tests/conftest.py``, shared with
@@ -177,7 +180,18 @@ def test_required_numbers_leave_code_links_notation_and_structure_out():
             "[02](02-regulator.ipynb) and <img width=40>.\n$$x_1 = 4 (A-BK)^{-1}$$ and 2 %.\n"
             "> **Erratum 3.1 — see 3.2**\n## 2. Next\n[Previous: 02 · Regulator](02-r.ipynb)")
     found = [text[i:i + 2] for i in sorted(required_positions(text))]
-    assert found == ["-2", "-3", "6,", "5]", "02", "4 ", "2 ", "3."]
+    # the rate of e^{-2t} is a result (a pole); the -1 of (A-BK)^{-1} is notation
+    assert found == ["-2", "-3", "6,", "5]", "-2", "02", "4 ", "2 ", "3."]
+    # a power of ten is one number with its exponent, which a claim may write as Python does
+    text = r"within $10^{-3}$, about $3\cdot10^{-4}$, then $2\cdot 10^{-9}$; $x_{1}^{2}$"
+    assert [NUMBER.match(text, i).group() for i in sorted(required_positions(text))] == [
+        "10^{-3}", r"3\cdot10^{-4}", r"2\cdot 10^{-9}"]
+    md = Markdown("00-test", text)
+    md.less("within ${1e-3}$,", 4e-4)
+    md.about(r"about ${3e-4}$,", 3.1e-4)
+    md.about(r"then ${2e-9}$;", 2e-8)
+    assert md.failures == ["'then $2\\\\cdot 10^{-9}$;' states 2\\cdot 10^{-9}, the notebook "
+                           "shows 2e-08 (rule: rounds to it or within 5%)"]
     # a range's upper end is a number; a minus after a name or a bracket is not a sign
     assert [NUMBER.findall(t) for t in ("2.7-2.8 s", "x[k-1]", "in 02-regulator", "(A-BK)-1")] \
         == [["2.7", "2.8"], [], ["02"], []]

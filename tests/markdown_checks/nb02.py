@@ -69,11 +69,14 @@ def _final_norm(ns) -> float:
     return float(np.linalg.norm(ns.after("fig-regulator")["res"].x[-1]))
 
 
-def _x1_coefficients(ns) -> tuple[float, float]:
-    """The coefficients of e^{-2t} and e^{-3t} in sympy's x_1(t) = [e^{(A-BK)t} x_0]_1."""
+def _x1_modes(ns) -> list[float]:
+    """sympy's x_1(t) = [e^{(A-BK)t} x_0]_1 as a sum of modes c e^{r t}: [c1, r1, c2, r2], the
+    slower mode first (the text's "3e^{-2t} - 2e^{-3t}" is [3, -2, -2, -3])."""
     closed = ns.after("82c0eabc")
     t, x1 = closed["t_s"], sp.expand(closed["x_sym"][0])
-    return float(x1.coeff(sp.exp(-2 * t))), float(x1.coeff(sp.exp(-3 * t)))
+    modes = sorted(((float(sp.diff(e.args[0], t)), float(x1.coeff(e)))
+                    for e in x1.atoms(sp.exp)), reverse=True)
+    return [number for rate, coefficient in modes for number in (coefficient, rate)]
 
 
 def _comparison_errors(ns) -> dict[float, tuple[float, float]]:
@@ -226,8 +229,8 @@ def _closed_form(md, ns):
     md.design(r"$\ddot x + {5}\dot x + {6}x = {0}$", [char[1], char[2], residual])
     md.design(r"from $x({0}) = {1}$, $\dot x({0}) = {0}$",
              [res.t[0], res.x[0, 0], res.t[0], res.x[0, 1]])
-    two, three = _x1_coefficients(ns)
-    md.design(r"$x_1(t) = {3}e^{{-2t}} - {2}e^{{-3t}}$", [two, -three])
+    c1, r1, c2, r2 = _x1_modes(ns)
+    md.design(r"$x_1(t) = {3}e^{{{-2}t}} - {2}e^{{{-3}t}}$", [c1, r1, -c2, r2])
     md.design("$u({0}) = -Kx_0 = {-6}$", [res.t[0], res.u[0, 0]])
     md.holds("agree", bool(np.allclose(res.x[:, 0], ns["x1_exact"])
                            and np.allclose(ns["resp"].states[0], ns["x1_exact"], atol=1e-6)),
@@ -250,6 +253,9 @@ def _discrete_feedback(md, ns):
     md.holds("corresponds to the discrete pole", bool(np.all(same) and np.allclose(placed, mapped)),
              f"Re p and |e^(p dt)| for p = {p}; z = {placed} against e^(p dt) = {mapped}")
     md.design(r"with $\Delta t = {0.1}$:", dt)
+    # the rates of the placed discrete poles: z = e^{p dt}, so p = log(z) / dt
+    rates = np.sort(np.log(ns["lam_d"]).real / dt)[::-1]
+    md.design(r"$z_{{1,2}} = e^{{{-2}\Delta t}}, e^{{{-3}\Delta t}}$", rates)
     sample_times = ns.after("fig-sampled-regulator")["res_d"].t
     md.design(r"with $\Delta t = {0.1}$:", np.unique(np.diff(sample_times).round(12)))
 
@@ -259,6 +265,13 @@ def _sampled_error(md, ns):
     """How the sampled response's error shrinks with dt, with K_d and with K held."""
     errors = _comparison_errors(ns)
     steps = tuple(errors)
+    # the modes the sampled loop shares with the continuous one: z = e^{p dt} of both
+    sampled = ns.after("fig-sampled-regulator")
+    rates = np.sort(np.log(sampled["lam_d"]).real / sampled["dt"])[::-1]
+    continuous = np.sort(np.linalg.eigvals(ns["A"] - ns["B"] @ ns["K"]).real)[::-1]
+    phrase = r"sequences $e^{{{-2}k\Delta t}}$ and" "\n" r"$e^{{{-3}k\Delta t}}$"
+    md.design(phrase, rates)
+    md.design(phrase, continuous)
     md.design(r"from $\Delta t = {0.05}$ to", steps[-2])
     md.design(r"to ${0.01}$, five times", steps[-1], ns["h"])
     md.holds("five times smaller", abs(steps[-2] / steps[-1] - 5) < 1e-9,
@@ -410,8 +423,8 @@ def _summary(md, ns):
     md.design(r"$\Phi(A) = \begin{{bmatrix}}{6}&{5}\\{0}&{6}\end{{bmatrix}}$",
          lecture["phi_A"].ravel())
     md.design("$K = [{6}, {5}]$, and", lecture["K"])
-    two, three = _x1_coefficients(ns)
-    md.design(r"$x_1 = {3}e^{{-2t}} - {2}e^{{-3t}}$", [two, -three])
+    c1, r1, c2, r2 = _x1_modes(ns)
+    md.design(r"$x_1 = {3}e^{{{-2}t}} - {2}e^{{{-3}t}}$", [c1, r1, -c2, r2])
     md.design("from $x_0 = [{1}, {0}]$.", run["res"].x[0])
     md.exact(r"($x \to {0}$)", _final_norm(ns))
     md.design(r"$\Phi(A)$ is ${6}I$.", lecture["coeffs"][2])

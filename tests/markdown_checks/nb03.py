@@ -155,16 +155,16 @@ def _simulation_agrees(md, ns):
     A, B, K, res, long, x_ss = (ns[n] for n in ("A", "B", "K", "res", "res_long", "x_ss"))
     md.design(r"x_{{des}} + e_{{1,ss}} = {2}$", x_ss[0], long.x[-1, 0])
     dev_5 = abs(res.x[-1, 0] - x_ss[0])
-    md.less(r"(within ${10}^", dev_5 / 1e-4)          # in units of 1e-4: 10^-3 is 10
+    md.less(r"(within ${1e-3}$ at", dev_5)
     md.design(r"at $t = {5}$, where", res.t[-1])
     # the transient x1 - x1_ss as a sum of the two modes, fitted on the simulation
     lam = np.sort(np.linalg.eigvals(A - B @ K).real)[::-1]           # -2, -3
     modes = np.exp(np.outer(res.t, lam))
     coef = np.linalg.lstsq(modes, res.x[:, 0] - x_ss[0], rcond=None)[0]
-    md.design(r"${-6}e^{{-2t}} + {4}e^{{-3t}}$", coef)
-    md.about("about\n${3}\\cdot10^", abs(np.exp(lam * res.t[-1]) @ coef) / 1e-4, dev_5 / 1e-4)
+    md.design(r"${-6}e^{{{-2}t}} + {4}e^{{{-3}t}}$", [coef[0], lam[0], coef[1], lam[1]])
+    md.about("about\n${3e-4}$;", abs(np.exp(lam * res.t[-1]) @ coef), dev_5)
     dev_20 = np.abs(long.x[-1] - x_ss).max()
-    md.less(r"to ${10}^", dev_20 / 1e-9)               # in units of 1e-9: 10^-8 is 10
+    md.less(r"to ${1e-8}$ at", dev_20)
     md.design(r"at $t = {20}$)", long.t[-1])
     md.design(r"$u({0}) = k_1x_{{des}} = {12}$", [res.t[0], res.u[0, 0]])
     md.design(r"x_{{des}} = {12}$ and", K[0, 0] * ns["xd"][0])

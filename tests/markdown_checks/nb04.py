@@ -138,7 +138,7 @@ def _integrator_settles(md, ns):
     res, res_long = ns["res"], ns["res_long"]
     md.design("At $t = {5}$ the", res.t[-1])
     above = res.x[-1, 1] - xd
-    md.exact(r"still ${10}^{{-3}}$ above", above / 1e-4)
+    md.exact(r"still ${1e-3}$ above", above)
     md.holds("above", above > 0, f"x1(5) - x_des = {above:.3g}")
     later = ns.after("04-15")
     e_03 = ctrlnb.steady_state_error(A, B, later["K_P"], [xd, 0.0])[0]     # notebook 03's loop

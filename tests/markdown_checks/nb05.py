@@ -188,8 +188,8 @@ def _prediction(md, ns):
     poles = ctrlnb.closed_loop_poles(ns["A"], ns["B"], ns["K"])
     t_after = md.given(r"at $t = {10}$)")
     left = np.exp(np.max(poles.real) * t_after)                  # e^{-2t} at t = 10
-    md.about(r"\approx {2}\cdot 10^", left / 1e-9)
-    md.about(r"2\cdot {10}^", left / 2e-10)       # the 10 of 2·10^-9: in units of 2·10^-10
+    md.design(r"($e^{{{-2}t}} \approx", np.max(poles.real))     # the slowest mode
+    md.about(r"\approx {2e-9}$ at", left)
     fit_from = ns["t"][-1] - 3 * 2 * np.pi / w                   # the last three periods
     md.holds("A least-squares fit", fit_from > t_after, f"the fit starts at t = {fit_from:.3g}")
     md.design(r"$x_1 - \sin {2}t$ is", w)
@@ -250,6 +250,8 @@ def _feedforward(md, ns):
     defaults = inspect.signature(examples.spring_mass_damper).parameters
     md.design(r"the lecture's ${3}, {2}, {1}$ are its",
               [defaults[p].default for p in ("k", "c", "m")])
+    md.design(r"decays like $e^{{{-2}t}}$.", np.max(
+        ctrlnb.closed_loop_poles(A, B, ns["K"]).real))                # the slowest mode of A - BK
     md.holds("the error decays", ns["pred_ff"] < 1e-12 and np.abs(ns["e_ff"][ns["late"]]).max()
              < 1e-8, f"predicted {ns['pred_ff']:.2g}")
 

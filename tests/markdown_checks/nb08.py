@@ -278,6 +278,7 @@ def _pd_closed_form(md, ns):
     poles = np.concatenate([np.roots([1.0, Kd[j], Kp[j]]).real for j in range(2)])
     md.design("double pole at ${-10}$", poles)
     md.design(r"(\dot e_0 + {10} e_0)", -poles)
+    md.design(r"\big)e^{{{-10}t}}$", poles)
     md.holds("the error obeys the linear equation exactly",
              bool(np.allclose(ns["res_pd"].e, ns["closed_form"], atol=1e-7)), "a difference")
 
@@ -618,6 +619,9 @@ def _try_this_and_summary(md, ns):
     second = sp.cancel(pid.polynomial.subs(pid.Ki, 0) / pid.s)        # s^2 + K_D s + K_P
     disc = sp.discriminant(second, pid.s)
     md.design("($K_D^2 = {4}K_P$)", float(-sp.expand(disc).coeff(pid.Kp)))
+    # the error's modes at the explorer's default gains: s^2 + K_D s + K_P
+    md.design("the error is $e^{{{-10}t}}$-shaped",
+              np.roots([1.0, sliders["Kd"].value, sliders["Kp"].value]).real)
     disc_f = sp.lambdify((pid.Kp, pid.Kd), disc)
     critical = [(kp, kd) for kp in _grid(sliders["Kp"]) for kd in _grid(sliders["Kd"])
                 if abs(disc_f(kp, kd)) < 1e-9]
