@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 import sympy as sp
+from matplotlib.figure import Figure
 from scipy.optimize import brentq
 
 import ctrlnb
@@ -80,19 +81,31 @@ def _slider():
     return actuator.explorer().controls[0]
 
 
+def _drawn_far(poles) -> list[str]:
+    """The far poles' labels a pole plot (:class:`ctrlnb.plotting.PolesArtist`, as the
+    explorer's) shows for ``poles``: "← -165.25 (off scale)"; none when all are to scale."""
+    art = plotting.PolesArtist(Figure().add_subplot(), poles)
+    return [label.get_text() for label in art.far_labels if label.get_visible()]
+
+
+def _threshold(far, lo: float, hi: float) -> float:
+    """Where ``far(x)`` turns True between ``lo`` (False) and ``hi`` (True), by bisection."""
+    assert not far(lo) and far(hi)
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if far(mid) else (mid, hi)
+    return hi
+
+
 def _far_from(k_lo: float, k_hi: float) -> float:
     """The K_u above which the lecture's gain puts the actuator's pole off the pole plot's
-    scale (:func:`ctrlnb.plotting._far`), by bisection."""
+    scale."""
     K = actuator.gain(5.0, "lecture")
 
     def far(k_u):
         A, B = examples.smd_with_integrator_and_actuator(k_u)
-        return bool(plotting._far(ctrlnb.closed_loop_poles(A, B, K)).any())
-    assert not far(k_lo) and far(k_hi)
-    while k_hi - k_lo > 1e-6:
-        mid = 0.5 * (k_lo + k_hi)
-        k_lo, k_hi = (k_lo, mid) if far(mid) else (mid, k_hi)
-    return k_hi
+        return bool(_drawn_far(ctrlnb.closed_loop_poles(A, B, K)))
+    return _threshold(far, k_lo, k_hi)
 
 
 def _routh_window(ns) -> list[float]:
@@ -342,14 +355,23 @@ def _explore(md, ns):
     flag = re.search(r"lightly damped: damping ratio -?[\d.]+ < ([\d.]+)", banner)
     md.design(r"(damping ratio below {0.2})", float(flag[1]) if flag else np.nan)
     md.about(r"above about {12})", _far_from(5.0, slider.max))
-    md.design(r"more than {12} times", plotting._SPREAD)
+    # the plot's rule, measured: a pole at -r beside one at -1 goes off scale once r > 12
+    md.design(r"more than {12} times", _threshold(lambda r: bool(_drawn_far([-1.0, -r])), 2, 100))
     k_u = md.given(r"at $K_u = {50}$)")
     md.less(r"at $K_u = {50}$)", slider.min)
     md.holds("(off scale)", k_u <= slider.max, f"the slider ends at {slider.max:g}")
     poles = actuator.compute(k_u, "lecture", "u_ss")["poles"]
-    md.holds("draws the fast one as a triangle", plotting._far(poles).sum() == 1,
-             f"far: {poles[plotting._far(poles)]}")
-    md.exact(r'"← {-165.25} (off scale)"', poles[plotting._far(poles)].real)
+    art = plotting.PolesArtist(Figure().add_subplot(), poles)
+    paths = art.scatter.get_paths()
+    corners = [len(np.unique(path.vertices.round(9), axis=0)) for path in paths]
+    # one path for all the poles when none is far; else one each, a far one's a triangle
+    triangles = [k for k, n in enumerate(corners) if len(paths) == poles.size and n == 3]
+    md.holds("draws the fast one as a triangle",
+             len(triangles) == 1 and abs(poles[triangles[0]].real) == abs(poles.real).max(),
+             f"triangle markers at {poles[triangles]}")
+    (label,) = _drawn_far(poles) or ["(none)"]
+    md.exact(r'"← {-165.25} (off scale)"', float(re.search(r"-?[\d.]+", label)[0]),
+             poles.real.min())
 
 
 @check("07-cell-26")
