@@ -322,7 +322,7 @@ def _erratum_single_input(md, ns):
 def _erratum_regulation(md, ns):
     """Erratum 2.2: the first synthesis task is regulation."""
     res = ns["res"]
-    md.states("synthesis: {1}. Regularization {2}. Set-point tracking {3}. Tracking {4}. "
+    md.states("synthesis {1}. Regularization {2}. Set-point tracking {3}. Tracking {4}. "
               "Trajectory", "notes")
     md.exact(r"$x(t) \to {0}$", _final_norm(ns))
     md.design("leaves $x_0 = [{1}, {0}]$", res.x[0])

@@ -497,7 +497,7 @@ def _erratum_pid_matrix(md, ns):
 @check("08-c22c95ea")
 def _erratum_commuting_gains(md, ns):
     """Erratum 8.4, Lambda^T K_D symmetric."""
-    md.states(r"\Lambda^T K_D > {0} \Rightarrow", "notes")
+    md.states(r"\Lambda^T K_D > {0}$. $\Rightarrow", "notes")
     P = ns["P"]
     md.holds("need not even be positive definite",
              bool(np.linalg.eigvalsh((P + P.T) / 2).min() < 0), "a positive definite part")
