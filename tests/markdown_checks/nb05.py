@@ -426,5 +426,9 @@ def _comments_integrator_transfer_function(md, ns):
 def _comments_zero_crossings(md, ns):
     """Erratum 5.2: counting the zero crossings of the plotted reference."""
     t, r = ns["t"], ns["r"]
-    skipped = np.setdiff1d(t, t[1:])                       # the sample r(t[1:]) leaves out
-    md.design("# skip t = {0}, where sin = {0}", [skipped[0], r(skipped)[0]])
+    # the samples the cell evaluates r at: the one of the plotted grid it leaves out
+    (sampled,) = ns.run.calls("cell-22", None, ("r",))["r"]
+    skipped = np.setdiff1d(t, sampled.args[0])
+    md.holds("# skip t", skipped.size == 1, f"the cell leaves out t = {skipped} of the grid")
+    shown = [skipped[0], r(skipped[:1])[0]] if skipped.size else [np.nan, np.nan]
+    md.design("# skip t = {0}, where sin = {0}", shown)

@@ -338,6 +338,13 @@ def _comments_saturated_rest(md, ns):
     md.design("x2 = {0}, -3 x1", float(ns["sat_rest"][x2]), x1_rate=rate[0])
     md.design("{-3} x1 - {2} x2 + u_max", [A[1, 0], -A[1, 1]])
     md.design("+ u_max = {0}", rate[1])
+    # and the equation the cell solves, as it writes it (its x2 term is 0 at rest: only here)
+    solved = [c.args[0] for c in ns.run.calls("cell-04", sp, ("solve",))["solve"]
+              if isinstance(c.args[1], list) and c.args[1] == [x1, x2]]
+    eq = sp.sympify(solved[0][1]) if len(solved) == 1 else sp.nan
+    md.design("{-3} x1 - {2} x2 + u_max", [float(eq.coeff(x1)), -float(eq.coeff(x2))])
+    md.holds("+ u_max = 0", sp.expand(eq - eq.coeff(x1) * x1 - eq.coeff(x2) * x2) == L,
+             f"the cell solves {eq} = 0")
 
 
 @comments("06-cell-06")

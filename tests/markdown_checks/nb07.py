@@ -497,7 +497,8 @@ def _comments_consistent_plant(md, ns):
     A, M_uss, M_0 = ns["A"], ns["M_uss"], ns["M_0"]
     where = np.argwhere(A != ns["A_lec"])            # the one entry the lecture's code differs in
     md.holds("# A(3,2) = -3", where.shape[0] == 1, f"A and A_lec differ at {where.tolist()}")
-    md.design("# A({3},{2}) = {-3}", where[0, 0] + 1, where[0, 1] + 1, A[tuple(where[0])])
+    at = [where[0, 0] + 1, where[0, 1] + 1, A[tuple(where[0])]] if where.size else [np.nan] * 3
+    md.design("# A({3},{2}) = {-3}", at)
     md.design("# [{0}; r; r'", np.abs(M_uss[0]).max())
     md.design("; {3}r + 2r'", M_uss[3, 0], stiffness=_stiffness(A))
     md.design("+ {2}r' + r''", M_uss[3, 1], damping=_damping(A))

@@ -738,20 +738,25 @@ def _comments_pid_zero_state(md, ns):
     (call,) = ns.run.calls("96fdbe63", None, ("expm",))["expm"]
     T = call.args[0][A_pid != 0] / A_pid[A_pid != 0]
     md.design("# z({10}) from", T)
-    # the input b w of z' = A z + b w that the cell's z(T) = A^-1 (e^{AT} - I) b w solves for
     T = float(T.mean())
-    bw = np.linalg.solve(scipy.linalg.expm(A_pid * T) - np.eye(3), A_pid @ z10)
-
-    def z_of(time):
-        return np.linalg.solve(A_pid, (scipy.linalg.expm(A_pid * time) - np.eye(3)) @ bw)
-
-    md.design("from {0}, w", np.abs(z_of(0.0)).max())
+    # the cell's z(T) = A^-1 (e^{AT} - I) b w: the b w it passes, and its z10 is that solve's
+    # result and nothing more (from z(0) = 0; a term e^{AT} z(0) would be ~1e-12 here: no
+    # tolerance on z10's value could tell it, so the cell's own computation is read)
+    solves = [c for c in ns.run.calls("96fdbe63", np.linalg, ("solve",))["solve"]
+              if np.array_equal(c.args[0], A_pid)]
+    (solve,) = solves if len(solves) == 1 else [None]
+    rhs = np.full(3, np.nan) if solve is None else np.asarray(solve.args[1], dtype=float)
+    bw = np.linalg.solve(scipy.linalg.expm(A_pid * T) - np.eye(3), rhs)
+    free = np.inf if solve is None else np.abs(z10 - solve.result).max()
+    md.design("from {0}, w", free)
+    md.holds("from 0, w", free == 0.0 and np.allclose(bw[:2], 0),
+             f"z10 - A^-1 (e^(AT) - I) b w = {free}, b w = {bw}")
     md.design("from 0, w = {1}", bw[2], final_int_e=z10[0] * -A_pid[2, 0])
     # z(T) from z(0) = 0 once more, by the exponential of [[A, b w], [0, 0]] (Van Loan)
     big = np.block([[A_pid, bw[:, None]], [np.zeros((1, 4))]])
     from_zero = (scipy.linalg.expm(big * T) @ [0.0, 0.0, 0.0, 1.0])[:3]
-    md.holds("# z(10) from 0", np.allclose(from_zero, z10, atol=1e-12)
-             and np.allclose(bw[:2], 0), f"from 0: {from_zero}, the cell: {z10}")
+    md.holds("# z(10) from 0", np.allclose(from_zero, z10, atol=1e-12),
+             f"from 0: {from_zero}, the cell: {z10}")
 
 
 @comments("08-b4c9cd85")
