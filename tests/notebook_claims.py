@@ -13,6 +13,7 @@ import copy
 import functools
 import io
 import re
+import types
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -308,9 +309,10 @@ class NotebookRun:
     def namespace_under(self, markdown: str) -> Namespace:
         """The notebook's variables once the code under a Markdown cell has run: after the last
         code cell executed before the next Markdown cell (or before this one, if no code cell
-        follows it). A shallow copy: a name bound again later keeps its value here, but an
-        object a later cell changes in place (a list it appends to) shows the change; for such
-        a value, :meth:`calls` runs its cell again on a deep copy."""
+        follows it). The values are a deep copy taken when that cell ran, so a later cell
+        that binds a name again or changes an object in place (a list it appends to, an array
+        it writes into) does not change them; figures, axes, modules and the few objects that
+        cannot be copied are shared (:func:`_deep_copy`)."""
         at = self.order.index(("markdown", markdown))
         end = next((k for k in range(at + 1, len(self.order))
                     if self.order[k][0] == "markdown"), len(self.order))
@@ -380,7 +382,8 @@ def _deep_copy(variables: dict) -> dict:
     memo: dict = {}
     copied = {}
     for name, value in variables.items():
-        if type(value).__module__.startswith("matplotlib.") or name == "__builtins__":
+        if (type(value).__module__.startswith("matplotlib.") or name == "__builtins__"
+                or isinstance(value, types.ModuleType | type)):
             memo[id(value)] = copied[name] = value    # builtins: patched ones stay seen
             continue
         try:
@@ -400,7 +403,7 @@ class Call(NamedTuple):
 
 
 class Namespace(dict):
-    """A notebook's variables after one of its code cells (a shallow copy), which can also
+    """A notebook's variables after one of its code cells (as they were then), which can also
     give the variables after another: ``ns.after("03-06")["xd"]``, for a sentence about a
     result computed further down (a header, a summary)."""
 
@@ -455,7 +458,7 @@ def execute(path: Path) -> NotebookRun:
                 raise RuntimeError(f"{path.name}, cell {cell.id}: {err!r}") from err
             new = [plt.figure(n) for n in plt.get_fignums() if n not in before]
             run.figures[cell.id] = new
-            run.namespaces[cell.id] = dict(namespace)
+            run.namespaces[cell.id] = _deep_copy(namespace)
             for fig in new:
                 plt.close(fig)
     return run

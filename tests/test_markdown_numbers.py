@@ -284,6 +284,23 @@ def test_calls_records_a_cells_calls_without_changing_the_run(tmp_path):
         run.calls(second, math, ("cos",))
 
 
+def test_a_cells_variables_stay_as_they_were_when_it_ran(tmp_path):
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("import numpy as np\nxs = [1]\nx = np.zeros(2)\n"
+                                          "pair = {'x': x}"),
+                nbformat.v4.new_code_cell("xs.append(2)\nx[0] = 5.0")]
+    path = tmp_path / "99-probe.ipynb"
+    nbformat.write(nb, path)
+    run = execute(path)
+    first, second = (cell.id for cell in nb.cells)
+    assert run.namespaces[first]["xs"] == [1] and run.namespaces[second]["xs"] == [1, 2]
+    assert run.namespaces[first]["x"].tolist() == [0.0, 0.0]
+    assert run.namespaces[second]["x"].tolist() == [5.0, 0.0]
+    # one copy per cell: a value and the container holding it are still one object
+    assert run.namespaces[first]["pair"]["x"] is run.namespaces[first]["x"]
+    assert run.namespaces[first]["np"] is run.namespaces[second]["np"]      # modules shared
+
+
 def test_course_references_are_looked_up():
     md = Markdown("01-test", "As notebook 04 and section 5 show, and errata 1.1 and 7.2 "
                              "correct; see step 6.")
