@@ -3,6 +3,7 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
+import builtins
 from functools import lru_cache
 
 import nbformat
@@ -650,11 +651,28 @@ def _comments_notes_sum(md, ns):
     """Erratum 1.2: the notes' sum with A, B and with Ad, Bd against the continuous x(k dt)."""
     (run,) = ns.run.calls("b891498a", None, ("simulate_lti",))["simulate_lti"]
     md.design("# continuous x(k dt), u = {1}", run.kwargs["u"])
-    # the constant u[i] for which the notes' sum with Ad, Bd gives the continuous x(k dt)
-    Ad, Bd, k, x0 = ns["Ad"], ns["Bd"], ns["k"], ns["x0"]
-    unit = sum(np.linalg.matrix_power(Ad, k - i - 1) @ Bd[:, 0] for i in range(k))
-    forced = ns["x_cont"] - np.linalg.matrix_power(Ad, k) @ x0
-    md.design("# the notes' sum, u[i] = {1}", float(unit @ forced / (unit @ unit)))
+    k, x0 = ns["k"], ns["x0"]
+
+    def constant_input(F, G, x_k) -> tuple[float, bool]:
+        """The u[i] of a sum x_k = F^k x0 + sum_i F^(k-i-1) G u[i], and whether it is one
+        constant: the forced part parallel to the sum with u[i] = 1."""
+        unit = sum(np.linalg.matrix_power(F, k - i - 1) @ G[:, 0] for i in range(k))
+        forced = x_k - np.linalg.matrix_power(F, k) @ x0
+        u = float(unit @ forced / (unit @ unit))
+        return u, bool(np.allclose(forced, u * unit, rtol=0.0,
+                                   atol=1e-9 * np.abs(forced).max()))
+
+    # the sum each pass of the loop computes (A, B, then Ad, Bd), as it is at the pass's print
+    passes = ns.run.calls("b891498a", builtins, ("print",), watch=("F", "G", "x_k"))["print"]
+    assert len(passes) == 2, passes
+    sums = [constant_input(*(c.watched[w] for w in ("F", "G", "x_k"))) for c in passes]
+    md.design("# the notes' sum, u[i] = {1}", [u for u, _ in sums])
+    md.holds("# the notes' sum, u[i]", all(constant for _, constant in sums),
+             f"the loop's sums are not of one constant u[i]: {sums}")
+    # and the u[i] for which the notes' sum with Ad, Bd gives the continuous x(k dt)
+    u, constant = constant_input(ns["Ad"], ns["Bd"], ns["x_cont"])
+    md.design("# the notes' sum, u[i] = {1}", u)
+    md.holds("# the notes' sum, u[i]", constant, f"x_cont is no sum of one constant u[i]: {u}")
 
 
 @comments("01-fig-similarity")

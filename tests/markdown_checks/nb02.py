@@ -7,6 +7,7 @@ import builtins
 from functools import cache
 
 import numpy as np
+import pytest
 import sympy as sp
 
 import ctrlnb
@@ -457,12 +458,26 @@ def _comments_sampled_span(md, ns):
     md.design("# {0} to {8} s", [t[0], t[-1]])
 
 
-def _printed_gain(ns) -> np.ndarray:
+def _printed_gain(ns, residue: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """What the cell's ``print("place: K =", ...)`` prints for the gain (its second argument),
-    recorded from the cell's own call (:meth:`NotebookRun.calls`)."""
-    (call,) = [c for c in ns.run.calls(ns.cell, builtins, ("print",))["print"]
-               if str(c.args[0]).startswith("place: K")]
-    return np.asarray(call.args[1])
+    recorded from the cell's own call (:meth:`NotebookRun.calls`), and the ``K_two`` it printed.
+
+    With ``residue``, the cell runs with a ``ctrlnb.place`` whose entries that round to 0 are
+    that residue instead (``-1e-17``, which rounds to -0.0): place's gain for this plant has no
+    negative zero to print, so this is how the cell's own print expression shows what it does
+    with one."""
+    with pytest.MonkeyPatch.context() as mp:
+        if residue is not None:
+            place = ctrlnb.place
+
+            def place_with_residue(*args, **kwargs):
+                K = np.asarray(place(*args, **kwargs), dtype=float)
+                return np.where(np.round(K, 4) == 0, residue, K)
+
+            mp.setattr(ctrlnb, "place", place_with_residue)
+        made = ns.run.calls(ns.cell, builtins, ("print",), watch=("K_two",))["print"]
+    (call,) = [c for c in made if str(c.args[0]).startswith("place: K")]
+    return np.asarray(call.args[1]), np.asarray(call.watched["K_two"])
 
 
 @comments("02-9eab40b2")
@@ -474,14 +489,21 @@ def _comments_two_inputs(md, ns):
                                         if B_two[0, j] != 0 and B_two[1, j] == 0])
     md.design("input {2} is the force", [j + 1 for j in columns
                                         if np.allclose(B_two[:, j], force)])
-    printed, rounded = _printed_gain(ns), ns["K_two"].round(4)
+    printed, K_two = _printed_gain(ns)
+    assert np.array_equal(K_two, ns["K_two"]), (K_two, ns["K_two"])
+    md.design("# + {0.0} prints", printed - K_two.round(4))
+    # the same print, once place's zero entries are a residue that rounds to -0.0
+    printed, K_two = _printed_gain(ns, residue=-1e-17)
+    rounded = K_two.round(4)
+    zero = rounded == 0
     md.design("# + {0.0} prints", printed - rounded)
-    md.design("a rounded {-0.0} as", rounded[rounded == 0])
-    md.design("-0.0 as {0.0}", printed[rounded == 0])
-    guarded = np.float64(-0.0) + (printed - rounded).ravel()[0]     # the guard on a -0.0
-    md.holds("prints a rounded", not np.any(np.signbit(printed[rounded == 0]))
-             and not np.signbit(guarded) and str(guarded) == "0.0",
-             f"printed {printed.tolist()}, -0.0 guarded: {guarded!r}")
+    md.design("a rounded {-0.0} as", rounded[zero])
+    md.design("-0.0 as {0.0}", printed[zero])
+    md.holds("prints a rounded", bool(zero.any()) and bool(np.all(np.signbit(rounded[zero])))
+             and not np.any(np.signbit(printed[zero]))
+             and all(str(v) == "0.0" for v in printed[zero]),
+             f"place's gain {K_two.tolist()} rounds to {rounded.tolist()} and prints as "
+             f"{[str(v) for v in printed.ravel()]}")
 
 
 @comments("02-c37022b9")

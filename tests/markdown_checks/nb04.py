@@ -3,9 +3,11 @@ notebook computes (rules: the Notes of ``tests/test_markdown_numbers.py``)."""
 
 from __future__ import annotations
 
+import ast
 import functools
 
 import numpy as np
+import pytest
 import scipy.linalg
 import scipy.optimize
 import sympy as sp
@@ -339,6 +341,28 @@ def _comments_augmented(md, ns):
     md.design("# the notes' {3} x {3} matrices", A_notes.shape)
     md.design("# the notes' {3} x {3} matrices", A_aug.shape)
     md.design("- [x_des;{0};{0}]", (B_ref * ns["xd"]).ravel()[1:])
+    # and the vector the cell's e_I' line subtracts (it keeps only the first row of the result)
+    subtracted = _subtracted_in_eI_dot(ns)
+    md.design("- [x_des;{0};{0}]", subtracted[1:])
+    md.holds("- [x_des;0;0]", np.isclose(subtracted[0], ns["xd"])
+             and np.allclose(-B_ref.ravel() * ns["xd"], subtracted),
+             f"the cell subtracts {subtracted.tolist()}, B_ref x_des = "
+             f"{(B_ref.ravel() * ns['xd']).tolist()}")
+
+
+def _subtracted_in_eI_dot(ns) -> np.ndarray:
+    """The vector the setup cell's ``eI_dot = (A_notes @ z - [...])[0]`` subtracts, evaluated
+    from the cell's own expression with its variables (only its first entry reaches
+    ``eI_dot``, so no value of the run shows the others)."""
+    (line,) = [node for node in ast.walk(ast.parse(ns.run.code[ns.cell]))
+               if isinstance(node, ast.Assign) and [ast.unparse(t) for t in node.targets]
+               == ["eI_dot"]]
+    value = line.value
+    assert isinstance(value, ast.Subscript) and isinstance(value.value, ast.BinOp) \
+        and isinstance(value.value.op, ast.Sub), ast.unparse(value)
+    expression = ast.Expression(value.value.right)
+    return np.asarray(eval(compile(expression, "eI_dot's subtrahend", "eval"), dict(ns)),
+                      dtype=float).ravel()
 
 
 @comments("04-fig-integral-action")
@@ -351,6 +375,8 @@ def _comments_lecture_run(md, ns):
     term = (np.asarray(run.kwargs["E"]) * run.kwargs["disturbance"]).ravel()   # E w
     md.design("= -[x_des; {0}; {0}]", term[1:])
     md.design("= -[x_des; {0}; {0}]", (B_ref * ns["xd"]).ravel()[1:])
+    md.holds("= -[x_des; 0; 0]", np.isclose(term[0], -ns["xd"]),
+             f"E w = {term.tolist()} for x_des = {ns['xd']}")
 
 
 @comments("04-04-15")
@@ -363,5 +389,20 @@ def _comments_disturbance(md, ns):
 
 @comments("04-04-19")
 def _comments_integrator_row(md, ns):
-    """The three choices of C, and the notes' "1" read as a scalar."""
-    md.states('# "{1}" read as a number', "notes")
+    """The three choices of C, and the notes' "1" read as a scalar: the top right block the
+    cell's ``np.block`` is given (recorded as the cell runs again; the call raises)."""
+    given = []
+    block = np.block
+
+    def recorded(arrays):
+        given.append(arrays)
+        return block(arrays)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(np, "block", recorded)
+        ns.run.calls(ns.cell, ctrlnb, ("augment_integrator",))     # the cell, run again
+    ((e_I, one), _), = given                                       # [[0, "1"], [0, A]]
+    e_I, one = np.asarray(e_I), np.asarray(one)
+    md.design('# "{1}" read as a number', one.ravel())
+    md.holds("read as a number", one.shape == (1, 1) and e_I.shape == (1, 1),
+             f"the top row's blocks are {e_I.shape} (e_I) and {one.shape} (the \"1\")")
