@@ -159,6 +159,15 @@ class Claims:
                  if all(self.tokens.get(m.start(g)) == m[g] for g in range(1, len(expected) + 1))]
         if len(found) != 1:
             said = "says it more than once" if found else "no longer says it"
+            at = self.text.find(plain) if not found else -1
+            if at >= 0:             # said, but the braces do not hold its numbers whole
+                whole = [m.group() for m in NUMBER.finditer(self.text, at, at + len(plain))]
+                self.failures.append(
+                    f"{plain!r}: the {self.noun} says it, but its numbers are "
+                    f"{', '.join(whole)}: put each whole number in braces, its sign "
+                    f"included ({{-2}}); a power of ten is one number, written as Python "
+                    f"writes it ({{3e-4}} for $3\\cdot10^{{-4}}$)")
+                return None
             self.failures.append(f"{plain!r}: the {self.noun} {said}; update the check. "
                                  f"{self.noun[:1].upper() + self.noun[1:]}: {self.text!r}")
             return None
@@ -264,7 +273,10 @@ class Claims:
         unchecked = [f"{self.tokens[i]!r} in {self.text[max(i - 20, 0):i + 12]!r}"
                      for i in sorted(self.required - self.checked)]
         if unchecked:
-            self.failures.append(f"numbers no claim checks: {'; '.join(unchecked)}")
+            named = (", or name one that is not a result with states(phrase, kind)"
+                     if hasattr(self, "states") else "")
+            self.failures.append(f"numbers no claim checks: {'; '.join(unchecked)}. Claim "
+                                 f"each (design, exact, about, ...){named}")
         if self.failures:
             pytest.fail(f"{self.noun} of {self.key}:\n  " + "\n  ".join(self.failures),
                         pytrace=False)

@@ -109,7 +109,8 @@ NOTEBOOK_PATHS = sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
 #: At most this many tokens of the notes may be left out at one "..." of a quote: a little
 #: more than the longest gap the boxes use (Erratum 1.8 leaves out two list items, 64 tokens).
 MAX_GAP = 80
-SKIP_REASON = "the lecture notes are not in this checkout: set CTRLNB_NOTES to their folder"
+SKIP_REASON = ("the lecture notes are not next to this checkout (../shared/seeds): set "
+               "CTRLNB_NOTES to their folder, e.g. CTRLNB_NOTES=/path/to/seeds make test")
 
 # --------------------------------------------------------------------------- the boxes
 
@@ -363,6 +364,9 @@ def load_notes() -> list[NotesFile]:
     folder = notes_folder()
     if folder is None:
         pytest.skip(SKIP_REASON)
+    if folder.is_file():
+        pytest.fail(f"CTRLNB_NOTES={str(folder)!r} is a file: give the folder that holds the "
+                    f"notes' *.txt files, CTRLNB_NOTES={str(folder.parent)!r}")
     files = sorted(folder.glob("*.txt")) if folder.is_dir() else []
     if not files:
         pytest.fail(f"CTRLNB_NOTES={os.environ.get('CTRLNB_NOTES')!r}: no lecture notes "
@@ -704,6 +708,10 @@ def test_self_notes_location(tmp_path, monkeypatch):
     assert notes_folder() == tmp_path / "shared" / "seeds"
     monkeypatch.setenv("CTRLNB_NOTES", str(tmp_path / "nowhere"))
     with pytest.raises(pytest.fail.Exception, match="no lecture notes"):
+        load_notes()
+    (tmp_path / "shared" / "seeds" / "000_notes.txt").write_text("Recap")
+    monkeypatch.setenv("CTRLNB_NOTES", str(tmp_path / "shared" / "seeds" / "000_notes.txt"))
+    with pytest.raises(pytest.fail.Exception, match="is a file: give the folder"):
         load_notes()
 
 

@@ -19,7 +19,9 @@ Which numbers
     claimed: an exponential's rate (the -2 of $e^{-2t}$ and of $e^{-2k\\Delta t}$, a pole) and
     the exponent of a power of ten, which makes one number with it ($10^{-3}$,
     $3\\cdot10^{-4}$; its claim writes it as Python does: ``md.less("within ${1e-3}$ at",
-    dev)``). The index notebook (00) states no results and is not read.
+    dev)``). A rate's braces are the number's inside TeX's doubled ones, sign included:
+    ``md.design(r"like $e^{{{-2}t}}$", pole)``. The index notebook (00) states no results and
+    is not read.
 
 The variables
     Each notebook runs once per session, in-process (``tests/conftest.py``, shared with
@@ -228,6 +230,19 @@ def test_a_literal_brace_is_doubled():
         md.exact(r"$x_{des} = {4}$", 4.0)
     with pytest.raises(ValueError, match="lone brace"):
         md.exact(r"$x_{{des} = {4}$", 4.0)
+
+
+def test_a_phrase_that_splits_a_number_says_how_to_brace_it():
+    md = Markdown("00-test", r"down to about $3\cdot10^{-4}$, like $e^{-2t}$.")
+    md.about(r"about ${3}\cdot10^{{{-4}}}$", 3e-4)
+    md.design(r"like $e^{{-{2}t}}$", -2.0)
+    assert [f.split(": put")[0] for f in md.failures] == [
+        r"'about $3\\cdot10^{-4}$': the Markdown says it, but its numbers are 3\cdot10^{-4}",
+        r"'like $e^{-2t}$': the Markdown says it, but its numbers are -2"]
+    md = Markdown("00-test", r"down to about $3\cdot10^{-4}$, like $e^{-2t}$.")
+    md.about(r"about ${3e-4}$", 3e-4)
+    md.design(r"like $e^{{{-2}t}}$", -2.0)
+    md.verify()
 
 
 def test_an_exact_claim_on_an_equal_value_asks_for_design():
