@@ -426,6 +426,15 @@ class Namespace(dict):
     def after(self, cell: str) -> Namespace:
         return self.run.namespace_after(cell)
 
+    def __missing__(self, name: str):
+        later = [c for kind, c in self.run.order
+                 if kind == "code" and name in self.run.namespaces.get(c, {})]
+        where = (f"it is first set by code cell {later[0]!r}: if a cell was inserted between "
+                 f"a Markdown cell and its code, the code under it changed; else read it with "
+                 f"ns.after({later[0]!r})" if later else "no cell of the notebook sets it")
+        raise KeyError(f"{name!r} is not among {self.run.path.name}'s variables after code "
+                       f"cell {self.cell!r}; {where}")
+
 
 def _python(source: str) -> str:
     """A cell's source as plain Python: ``%matplotlib inline`` is dropped (Agg is in use)."""

@@ -92,6 +92,7 @@ from notebook_claims import (
     NUMBER,
     Comments,
     Markdown,
+    Namespace,
     comment_positions,
     execute,
     required_positions,
@@ -303,7 +304,7 @@ def test_a_cells_variables_stay_as_they_were_when_it_ran(tmp_path):
     nb = nbformat.v4.new_notebook()
     nb.cells = [nbformat.v4.new_code_cell("import numpy as np\nxs = [1]\nx = np.zeros(2)\n"
                                           "pair = {'x': x}"),
-                nbformat.v4.new_code_cell("xs.append(2)\nx[0] = 5.0")]
+                nbformat.v4.new_code_cell("xs.append(2)\nx[0] = 5.0\nlater = 1")]
     path = tmp_path / "99-probe.ipynb"
     nbformat.write(nb, path)
     run = execute(path)
@@ -311,6 +312,8 @@ def test_a_cells_variables_stay_as_they_were_when_it_ran(tmp_path):
     assert run.namespaces[first]["xs"] == [1] and run.namespaces[second]["xs"] == [1, 2]
     assert run.namespaces[first]["x"].tolist() == [0.0, 0.0]
     assert run.namespaces[second]["x"].tolist() == [5.0, 0.0]
+    with pytest.raises(KeyError, match=r"'later' is not among .* first set by code cell"):
+        Namespace(run, first)["later"]
     # one copy per cell: a value and the container holding it are still one object
     assert run.namespaces[first]["pair"]["x"] is run.namespaces[first]["x"]
     assert run.namespaces[first]["np"] is run.namespaces[second]["np"]      # modules shared
