@@ -82,6 +82,13 @@ Deciphered OCR
     compared as any other). The boxes whose ``*Notes:*`` line has no quoted piece at all are
     listed, with the reason, in :data:`NO_QUOTE`.
 
+Quotes in the prose
+    A quote of the notes outside a box, "the notes' "..."" or "the notes' discrete test
+    ("...")", is compared in the same way (:data:`_PROSE_QUOTE`); other quotation marks (a
+    term, an answer) are the notebook's own. (This found four quotes that were not the notes'
+    words: "actuator with smaller bandwidth" for "Actuator ...", a paraphrase of the discrete
+    test, and two more in notebook 01.)
+
 Cited code cells
     The notebooks cite the MEC 560 notes' MATLAB cells by their number, anywhere in their
     Markdown ("(In [18], In [19])", "the lecture's In [21]"). Each cited number must be a cell
@@ -550,6 +557,40 @@ def test_quote_is_in_the_notes(quote: Quote, notes):
         pytest.fail(problem, pytrace=False)
 
 
+# --------------------------------------------------------------------------- quotes in the prose
+
+#: A quote of the notes in a notebook's prose: "the notes' "..."", or a quote in parentheses
+#: after a few words ("The notes' discrete test ("...")"); not "the notes' test says "no"".
+_PROSE_QUOTE = re.compile(r"""[Nn]otes' (?:"|(?:[\w-]+ ){1,3}\(")([^"\n]+)\"""")
+
+
+def prose_quotes(paths=None) -> list[tuple[str, str, str]]:
+    """The quotes of the notes in the notebooks' Markdown outside the boxes' *Notes:* lines:
+    (notebook, cell id, quote)."""
+    on_notes_lines = {(q.box.notebook, q.text) for q in QUOTES}
+    found = []
+    for path in NOTEBOOK_PATHS if paths is None else paths:
+        for cell in nbformat.read(path, as_version=4).cells:
+            if cell.cell_type == "markdown":
+                found += [(path.name, cell.id, m[1]) for m in _PROSE_QUOTE.finditer(cell.source)
+                          if (path.name, m[1]) not in on_notes_lines]
+    return found
+
+
+PROSE_QUOTES = prose_quotes()
+
+
+@pytest.mark.parametrize("quote", PROSE_QUOTES, ids=[f"{n[:2]}-{c}-{i}" for i, (n, c, _)
+                                                     in enumerate(PROSE_QUOTES)])
+def test_prose_quote_is_in_the_notes(quote, notes):
+    """A quote of the notes in the prose ("the notes' "may"") is compared as a box's is."""
+    notebook, cell_id, text = quote
+    problem = text_problem(text, notes)
+    if problem:
+        pytest.fail(f'{notebook}, cell {cell_id}: the notes\' "{text}" is not what the lecture '
+                    f"notes say.\n  {problem}", pytrace=False)
+
+
 # --------------------------------------------------------------------------- cited code cells
 
 #: A notebook's citation of one of the MEC 560 notes' MATLAB cells: "the lecture's In [21]".
@@ -746,3 +787,16 @@ def test_self_citations_name_a_cell_and_its_code(fake_notes):
         "99-x.ipynb, cell c1: In [13] is not a cell of the notes (they have In [12])",
         "99-x.ipynb, cell c2: In [12] does not have `A = [0 1; 0 1];`; it reads:\n    "
         "A = [0 1; 0 0];"]
+
+
+def test_self_prose_quotes_are_the_notes_own(tmp_path, fake_notes):
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell(
+        'The notes\' "Set-point tracking" and the notes\' first task ("Regularization"); the '
+        'notes\' test says "no", and "complex pair" is not a quote.')]
+    path = tmp_path / "99-probe.ipynb"
+    nbformat.write(nb, path)
+    found = [text for _, _, text in prose_quotes([path])]
+    assert found == ["Set-point tracking", "Regularization"]
+    assert [text_problem(text, fake_notes) for text in found] == [None, None]
+    assert text_problem("Set-point Tracking", fake_notes) is not None

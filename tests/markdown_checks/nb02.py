@@ -291,7 +291,7 @@ def _sampled_error(md, ns):
 def _notes_discrete_test(md, ns):
     """The notes' discrete test (|Re z| < 1) accepts poles that diverge."""
     z_bad, res_bad = ns["z_bad"], ns["res_bad"]
-    bound = md.given('real part less than {1}")')
+    bound = md.given('(A-BK)$ are less than {1}")')
     md.holds("would accept", bool(np.all(np.abs(z_bad.real) < bound)), f"z = {z_bad}")
     md.design(r"$z = {0.5} \pm", z_bad.real)
     md.design(r"\pm {0.95}j$", np.abs(z_bad.imag))
