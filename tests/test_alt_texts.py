@@ -73,10 +73,9 @@ from notebook_claims import Claims as Alt
 
 from ctrlnb.widgets import lines_under_legends
 
-# with pytest-xdist's --dist loadgroup (README), every test here runs on one worker, which then
-# executes each notebook once (the fixture ``notebook``, tests/conftest.py, shared with the
-# Markdown checks); with plain -n each worker executes the notebooks it needs again
-pytestmark = pytest.mark.xdist_group("notebook_runs")
+# with pytest-xdist's --dist loadfile (README), every test of a module runs on one worker, which
+# executes each notebook at most once (the fixture ``notebook``, tests/conftest.py, shared with
+# the Markdown checks and the lecture examples' on the same worker)
 SETTLING_BAND = 0.02        # 2 % of the largest deviation from the final value
 STEADY_PERIODS = 3          # steady sinusoids are fitted over the plot's last three periods
 

@@ -98,9 +98,6 @@ from notebook_claims import (
     required_positions,
 )
 
-# one worker executes each notebook once for these and the alt checks (``--dist loadgroup``)
-pytestmark = pytest.mark.xdist_group("notebook_runs")
-
 for _module in pkgutil.iter_modules(markdown_checks.__path__):
     importlib.import_module(f"markdown_checks.{_module.name}")
 
