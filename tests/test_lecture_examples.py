@@ -623,12 +623,17 @@ def _cell(lecture, number: str) -> NotesCell:
     return lecture[number]
 
 
+def assert_table_covers(found: set[str], table: dict, what: str, name: str) -> None:
+    """The notes' cells that ``what`` (``found``) are exactly the keys of ``table``."""
+    assert found == set(table), (
+        f"the notes' cells that {what} are In [{'], In ['.join(sorted(found, key=int))}]; the "
+        f"table has In [{'], In ['.join(table)}]: add (or remove) its entry in {name}")
+
+
 def test_every_simulated_example_has_an_entry(lecture):
     """Every cell of the notes that simulates (``ode45``) is in the table, and only those."""
     simulated = {n for n, cell in lecture.items() if re.search(r"\bode45\s*\(", cell.text)}
-    assert simulated == set(EXAMPLES), (
-        f"the notes' cells that call ode45 are In [{'], In ['.join(sorted(simulated, key=int))}]; "
-        f"the table has In [{'], In ['.join(EXAMPLES)}]: add (or remove) its entry in EXAMPLES")
+    assert_table_covers(simulated, EXAMPLES, "call ode45", "EXAMPLES")
 
 
 @pytest.mark.parametrize("number", list(EXAMPLES), ids=lambda n: f"In{n}-nb{EXAMPLES[n].notebook}")
