@@ -13,6 +13,9 @@ def notebook():
     runs: dict[str, NotebookRun | BaseException] = {}
 
     def get(prefix: str) -> NotebookRun:
+        if prefix not in NOTEBOOKS:
+            pytest.fail(f"there is no notebook {prefix} (notebooks/{prefix}-*.ipynb); the "
+                        f"numbered notebooks are {', '.join(NOTEBOOKS)}", pytrace=False)
         if prefix not in runs:
             try:
                 runs[prefix] = execute(NOTEBOOKS[prefix])

@@ -623,17 +623,23 @@ def _cell(lecture, number: str) -> NotesCell:
     return lecture[number]
 
 
-def assert_table_covers(found: set[str], table: dict, what: str, name: str) -> None:
-    """The notes' cells that ``what`` (``found``) are exactly the keys of ``table``."""
-    assert found == set(table), (
-        f"the notes' cells that {what} are In [{'], In ['.join(sorted(found, key=int))}]; the "
-        f"table has In [{'], In ['.join(table)}]: add (or remove) its entry in {name}")
+def assert_table_covers(found: set[str], table: dict, what: str, name: str, where: str) -> None:
+    """The notes' cells that ``what`` (``found``) are exactly the keys of ``table``, the table
+    ``name`` of ``where`` (its module docstring says what a row holds)."""
+    missing, stale = sorted(found - set(table), key=int), sorted(set(table) - found, key=int)
+    assert not missing and not stale, (
+        f"the notes' cells that {what}: " + "; ".join(
+            [f"In [{'], In ['.join(missing)}] ha{'s' if len(missing) == 1 else 've'} no row in "
+             f"{name} ({where}): add one, as its docstring's table says"] * bool(missing)
+            + [f"{name} ({where}) has a row for In [{'], In ['.join(stale)}], which the notes "
+               f"no longer {what}: remove it"] * bool(stale)))
 
 
 def test_every_simulated_example_has_an_entry(lecture):
     """Every cell of the notes that simulates (``ode45``) is in the table, and only those."""
     simulated = {n for n, cell in lecture.items() if re.search(r"\bode45\s*\(", cell.text)}
-    assert_table_covers(simulated, EXAMPLES, "call ode45", "EXAMPLES")
+    assert_table_covers(simulated, EXAMPLES, "call ode45", "EXAMPLES",
+                        "tests/test_lecture_examples.py")
 
 
 @pytest.mark.parametrize("number", list(EXAMPLES), ids=lambda n: f"In{n}-nb{EXAMPLES[n].notebook}")

@@ -353,7 +353,7 @@ def test_every_plot_cell_has_an_entry(lecture):
     """Every cell of the notes that calls ``subplot`` is in the table, and only those."""
     plots = {n for n, cell in lecture.items()
              if any(_SUBPLOT.search(strip_comment(line)) for _, line in cell.lines)}
-    assert_table_covers(plots, FIGURES, "call subplot", "FIGURES")
+    assert_table_covers(plots, FIGURES, "call subplot", "FIGURES", "tests/test_lecture_figures.py")
 
 
 @pytest.mark.parametrize("number", list(FIGURES), ids=lambda n: f"In{n}-nb{FIGURES[n].notebook}")
@@ -546,6 +546,7 @@ def test_self_table_names_real_cells():
     """Every entry names an example of EXAMPLES and a code cell of its notebook."""
     for entry in FIGURES.values():
         assert entry.example in EXAMPLES, entry
+        assert entry.notebook in NOTEBOOKS, f"{entry}: there is no notebook {entry.notebook}"
         cells = {c.id for c in nbformat.read(NOTEBOOKS[entry.notebook], as_version=4).cells
                  if c.cell_type == "code"}
         assert entry.cell in cells, f"{NOTEBOOKS[entry.notebook].name} has no cell {entry.cell}"
