@@ -88,19 +88,12 @@ Quotes in the prose
     term, an answer) are the notebook's own. (This found four quotes that were not the notes'
     words: "actuator with smaller bandwidth" for "Actuator ...", a paraphrase of the discrete
     test, and two more in notebook 01.)
-
-Cited code cells
-    The notebooks cite the MEC 560 notes' MATLAB cells by their number, anywhere in their
-    Markdown ("(In [18], In [19])", "the lecture's In [21]"). Each cited number must be a cell
-    of the notes (an "In [18]:" line), and a code span right after a citation ("In [33]:
-    `A = ...`", "In [18] has (`control = ...`)") must be in that cell, compared as a code
-    quote. (This found a box that quoted ``...w*cos(w*t)])]`` where the notes' cell has
-    ``...w*cos(w*t)] )]``.)
 """
 
 from __future__ import annotations
 
 import difflib
+import functools
 import os
 import re
 import sys
@@ -190,14 +183,17 @@ def quotes_of(box: Box) -> list[Quote]:
     return [Quote(box, i, len(found), kind, text) for i, (text, kind) in enumerate(found, 1)]
 
 
+@functools.cache
+def markdown_cells(path: Path) -> tuple[tuple[str, str], ...]:
+    """The Markdown cells of a notebook, (id, source), in order: read once per module run."""
+    return tuple((cell.id, cell.source) for cell in nbformat.read(path, as_version=4).cells
+                 if cell.cell_type == "markdown")
+
+
 def all_boxes(paths=None) -> list[Box]:
     """Every erratum box of the notebooks, notebook by notebook, in cell order."""
-    boxes = []
-    for path in NOTEBOOK_PATHS if paths is None else paths:
-        for cell in nbformat.read(path, as_version=4).cells:
-            if cell.cell_type == "markdown" and (box := parse_box(path.name, cell.source)):
-                boxes.append(box)
-    return boxes
+    return [box for path in (NOTEBOOK_PATHS if paths is None else paths)
+            for _, source in markdown_cells(path) if (box := parse_box(path.name, source))]
 
 
 BOXES = all_boxes()
@@ -516,9 +512,8 @@ def test_every_box_has_a_notes_line_and_quotes():
     least one quote; exactly the boxes of NO_QUOTE quote nothing; DECIPHERED has no stale
     entry and only boxes that say they decipher."""
     assert BOXES, "no erratum boxes found in notebooks/"
-    every_header = {(p.name, n) for p in NOTEBOOK_PATHS
-                    for c in nbformat.read(p, as_version=4).cells if c.cell_type == "markdown"
-                    for n in re.findall(r"^> \*\*Erratum (\d+(?:\.\d+)+)\b", c.source, re.M)}
+    every_header = {(p.name, n) for p in NOTEBOOK_PATHS for _, source in markdown_cells(p)
+                    for n in re.findall(r"^> \*\*Erratum (\d+(?:\.\d+)+)\b", source, re.M)}
     assert {(b.notebook, b.number) for b in BOXES} == every_header, \
         "an erratum box does not start its cell (the parser only reads boxes that do)"
     no_notes = [b.number for b in BOXES if b.notes is None]
@@ -570,10 +565,9 @@ def prose_quotes(paths=None) -> list[tuple[str, str, str]]:
     on_notes_lines = {(q.box.notebook, q.text) for q in QUOTES}
     found = []
     for path in NOTEBOOK_PATHS if paths is None else paths:
-        for cell in nbformat.read(path, as_version=4).cells:
-            if cell.cell_type == "markdown":
-                found += [(path.name, cell.id, m[1]) for m in _PROSE_QUOTE.finditer(cell.source)
-                          if (path.name, m[1]) not in on_notes_lines]
+        for cell_id, source in markdown_cells(path):
+            found += [(path.name, cell_id, m[1]) for m in _PROSE_QUOTE.finditer(source)
+                      if (path.name, m[1]) not in on_notes_lines]
     return found
 
 
@@ -589,63 +583,6 @@ def test_prose_quote_is_in_the_notes(quote, notes):
     if problem:
         pytest.fail(f'{notebook}, cell {cell_id}: the notes\' "{text}" is not what the lecture '
                     f"notes say.\n  {problem}", pytrace=False)
-
-
-# --------------------------------------------------------------------------- cited code cells
-
-#: A notebook's citation of one of the MEC 560 notes' MATLAB cells: "the lecture's In [21]".
-CITATION = re.compile(r"In \[(\d+)\]")
-#: A cell of the notes: its "In [18]:" line (with a no-break space) up to the next one.
-_NOTES_CELL = re.compile(r"^In\s\[(\d+)\]:[ \t]*\n(.*?)(?=^In\s\[\d+\]:|\Z)", re.M | re.S)
-#: A code span right after a citation ("In [33]: `A = ...`", "In [18] has (`control = ...`"):
-#: it quotes that cell.
-_CITED_CODE = re.compile(r"In \[(\d+)\][^`\n]{0,12}`([^`\n]+)`")
-
-
-def notes_cells(notes: list[NotesFile]) -> dict[str, str]:
-    """The notes' code cells by number, whitespace collapsed (as for a code quote)."""
-    return {m[1]: plain_code(m[2]) for f in notes for m in _NOTES_CELL.finditer(f.text)}
-
-
-def citations(paths=None) -> list[tuple[str, str, str, str | None]]:
-    """Every "In [NN]" of the notebooks' Markdown: (notebook, cell id, NN, the code span that
-    follows it and quotes that cell, or None)."""
-    found = []
-    for path in NOTEBOOK_PATHS if paths is None else paths:
-        for cell in nbformat.read(path, as_version=4).cells:
-            if cell.cell_type != "markdown":
-                continue
-            quoted = {m.start(): m[2] for m in _CITED_CODE.finditer(cell.source)}
-            found += [(path.name, cell.id, m[1], quoted.get(m.start()))
-                      for m in CITATION.finditer(cell.source)]
-    return found
-
-
-CITATIONS = citations()
-
-
-def citation_problems(cited, cells: dict[str, str]) -> list[str]:
-    """The citations of a cell the notes do not have, and the code quoted from a cited cell
-    that is not in it."""
-    problems = []
-    for notebook, cell_id, number, code in cited:
-        where = f"{notebook}, cell {cell_id}: In [{number}]"
-        if number not in cells:
-            problems.append(f"{where} is not a cell of the notes (they have In "
-                            f"[{'], In ['.join(sorted(cells, key=int))}])")
-        elif code is not None and plain_code(code) not in cells[number]:
-            problems.append(f"{where} does not have `{code}`; it reads:\n    "
-                            + cells[number][:300])
-    return problems
-
-
-def test_every_cited_code_cell_is_in_the_notes(notes):
-    """The notebooks cite the MEC 560 notes' MATLAB cells by number ("(In [18], In [19])", "the
-    lecture's In [21]"): each must be a cell of the notes, and a code span right after a
-    citation must be in that cell."""
-    assert CITATIONS, "no 'In [NN]' citation found in the notebooks"
-    problems = citation_problems(CITATIONS, notes_cells(notes))
-    assert not problems, "\n".join(problems)
 
 
 # --------------------------------------------------------------------------- self-tests
@@ -775,18 +712,6 @@ def test_self_failure_message_names_notebook_erratum_quote_and_passage(fake_note
                  "the quote adds ':'"]:
         assert said in problem, problem
     assert quote_problem(Quote(box, 2, 2, "code", "A = [0 1; 0 0];"), fake_notes) is None
-
-
-def test_self_citations_name_a_cell_and_its_code(fake_notes):
-    cells = notes_cells(fake_notes)
-    assert cells == {"12": "A = [0 1; 0 0];"}
-    cited = [("99-x.ipynb", "c1", "12", "A = [0 1;  0 0];"), ("99-x.ipynb", "c2", "12", None)]
-    assert citation_problems(cited, cells) == []
-    wrong = [("99-x.ipynb", "c1", "13", None), ("99-x.ipynb", "c2", "12", "A = [0 1; 0 1];")]
-    assert citation_problems(wrong, cells) == [
-        "99-x.ipynb, cell c1: In [13] is not a cell of the notes (they have In [12])",
-        "99-x.ipynb, cell c2: In [12] does not have `A = [0 1; 0 1];`; it reads:\n    "
-        "A = [0 1; 0 0];"]
 
 
 def test_self_prose_quotes_are_the_notes_own(tmp_path, fake_notes):

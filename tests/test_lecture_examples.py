@@ -118,6 +118,14 @@ Failure messages
     Each names the notes' cell, the notebook and its code cell, the quantity, the notes' code
     as written (file and line) with the value read from it, and the notebook's expression with
     its value; all the differences of one example are reported together.
+
+Cited code cells
+    The notebooks cite the notes' MATLAB cells by their number, anywhere in their Markdown
+    ("(In [18], In [19])", "the lecture's In [21]"). Each cited number must be a cell of the
+    notes (:func:`lecture_cells`), and a code span right after a citation ("In [33]:
+    `A = ...`", "In [18] has (`control = ...`)") must be in that cell, runs of whitespace
+    collapsed on both sides as for a code quote of an erratum box. (This found a box that quoted
+    ``...w*cos(w*t)])]`` where the notes' cell has ``...w*cos(w*t)] )]``.)
 """
 
 from __future__ import annotations
@@ -135,7 +143,13 @@ import numpy as np
 import pytest
 import test_errata_quotes as errata_quotes
 from notebook_claims import NOTEBOOKS, NotebookRun
-from test_errata_quotes import SKIP_REASON, load_notes
+from test_errata_quotes import (
+    NOTEBOOK_PATHS,
+    SKIP_REASON,
+    load_notes,
+    markdown_cells,
+    plain_code,
+)
 
 import ctrlnb
 
@@ -635,9 +649,14 @@ def assert_table_covers(found: set[str], table: dict, what: str, name: str, wher
                f"no longer {what}: remove it"] * bool(stale)))
 
 
+def simulates(cell: NotesCell) -> bool:
+    """Whether a cell of the notes runs an example (calls ``ode45``)."""
+    return bool(re.search(r"\bode45\s*\(", cell.text))
+
+
 def test_every_simulated_example_has_an_entry(lecture):
     """Every cell of the notes that simulates (``ode45``) is in the table, and only those."""
-    simulated = {n for n, cell in lecture.items() if re.search(r"\bode45\s*\(", cell.text)}
+    simulated = {n for n, cell in lecture.items() if simulates(cell)}
     assert_table_covers(simulated, EXAMPLES, "call ode45", "EXAMPLES",
                         "tests/test_lecture_examples.py")
 
@@ -740,6 +759,53 @@ def test_consistent_plant_differs_only_where_the_erratum_says(lecture, notebook)
                         f"    the notebook's {fix.B}: {show(B)}")
     if problems:
         pytest.fail(f"In [{fix.notes}] -> {where}:\n" + "\n".join(problems), pytrace=False)
+
+
+# --------------------------------------------------------------------------- cited code cells
+
+#: A notebook's citation of one of the notes' MATLAB cells: "the lecture's In [21]".
+CITATION = re.compile(r"In \[(\d+)\]")
+#: A code span right after a citation ("In [33]: `A = ...`", "In [18] has (`control = ...`"):
+#: it quotes that cell.
+_CITED_CODE = re.compile(r"In \[(\d+)\][^`\n]{0,12}`([^`\n]+)`")
+
+
+def citations(paths=None) -> list[tuple[str, str, str, str | None]]:
+    """Every "In [NN]" of the notebooks' Markdown: (notebook, cell id, NN, the code span that
+    follows it and quotes that cell, or None)."""
+    found = []
+    for path in NOTEBOOK_PATHS if paths is None else paths:
+        for cell_id, source in markdown_cells(path):
+            quoted = {m.start(): m[2] for m in _CITED_CODE.finditer(source)}
+            found += [(path.name, cell_id, m[1], quoted.get(m.start()))
+                      for m in CITATION.finditer(source)]
+    return found
+
+
+CITATIONS = citations()
+
+
+def citation_problems(cited, cells: dict[str, NotesCell]) -> list[str]:
+    """The citations of a cell the notes do not have, and the code quoted from a cited cell
+    that is not in it."""
+    problems = []
+    for notebook, cell_id, number, code in cited:
+        where = f"{notebook}, cell {cell_id}: In [{number}]"
+        if number not in cells:
+            problems.append(f"{where} is not a cell of the notes (they have In "
+                            f"[{'], In ['.join(sorted(cells, key=int))}])")
+        elif code is not None and plain_code(code) not in plain_code(cells[number].text):
+            problems.append(f"{where} does not have `{code}`; it reads:\n    "
+                            + plain_code(cells[number].text)[:300])
+    return problems
+
+
+def test_every_cited_code_cell_is_in_the_notes(lecture):
+    """Each "In [NN]" the notebooks cite is a cell of the notes, and a code span right after
+    a citation is in that cell."""
+    assert CITATIONS, "no 'In [NN]' citation found in the notebooks"
+    problems = citation_problems(CITATIONS, lecture)
+    assert not problems, "\n".join(problems)
 
 
 # --------------------------------------------------------------------------- self-tests
@@ -894,3 +960,14 @@ def test_self_table_names_real_cells():
         assert ex.cell in cells, f"{NOTEBOOKS[ex.notebook].name} has no code cell {ex.cell}"
     for ex in EXAMPLES.values():
         assert hasattr(ctrlnb, ex.simulate.rpartition(".")[2]), ex.simulate
+
+
+def test_self_citations_name_a_cell_and_its_code():
+    cells = lecture_cells([_File("000_fake.txt", "Text\nIn [12]:\nA = [0 1; 0 0];\n")])
+    cited = [("99-x.ipynb", "c1", "12", "A = [0 1;  0 0];"), ("99-x.ipynb", "c2", "12", None)]
+    assert citation_problems(cited, cells) == []
+    wrong = [("99-x.ipynb", "c1", "13", None), ("99-x.ipynb", "c2", "12", "A = [0 1; 0 1];")]
+    assert citation_problems(wrong, cells) == [
+        "99-x.ipynb, cell c1: In [13] is not a cell of the notes (they have In [12])",
+        "99-x.ipynb, cell c2: In [12] does not have `A = [0 1; 0 1];`; it reads:\n    "
+        "A = [0 1; 0 0];"]

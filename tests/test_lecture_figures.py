@@ -101,12 +101,15 @@ from test_lecture_examples import (
     MatlabSyntaxError,
     NotesCell,
     Source,
+    _cell,
+    _File,
     _num,
     assert_table_covers,
     lecture_cells,
     load_lecture,
     parse_value,
     show,
+    simulates,
     simulation_call,
 )
 
@@ -336,17 +339,10 @@ def _fail(text: str):
 
 
 def _plot(lecture, number: str) -> Plot:
-    if number not in lecture:
-        _fail(f"the notes have no In [{number}] (they have In "
-              f"[{'], In ['.join(sorted(lecture, key=int))}])")
     try:
-        return read_plot(lecture[number])
+        return read_plot(_cell(lecture, number))
     except MatlabSyntaxError as err:
         _fail(f"the notes' plot cell In [{number}] cannot be read: {err}")
-
-
-def _ode45(cell: NotesCell) -> bool:
-    return bool(re.search(r"\bode45\s*\(", cell.text))
 
 
 def test_every_plot_cell_has_an_entry(lecture):
@@ -363,7 +359,7 @@ def test_notebook_figure_follows_the_lecture_plot(number, lecture, notebook):
     example = EXAMPLES[entry.example]
     ex_cell = lecture[entry.example]
     # the example the plot cell plots: the last ode45 cell before it in the notes' file
-    before = [c for c in lecture.values() if c.file == plot.cell.file and _ode45(c)
+    before = [c for c in lecture.values() if c.file == plot.cell.file and simulates(c)
               and c.lines and plot.cell.lines and c.lines[0][0] < plot.cell.lines[0][0]]
     last = max(before, key=lambda c: c.lines[0][0]).number if before else None
     assert last == entry.example, (f"In [{number}] follows In [{last}] in the notes, the table "
@@ -491,11 +487,6 @@ In{NBSP}[6]:
 plot(t,x)
 axis([0 5 0 5])
 """
-
-
-class _File:
-    def __init__(self, name, text):
-        self.name, self.text = name, text
 
 
 def test_self_read_plot():

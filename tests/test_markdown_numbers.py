@@ -82,6 +82,7 @@ import builtins
 import importlib
 import math
 import pkgutil
+from typing import NamedTuple
 
 import markdown_checks
 import nbformat
@@ -142,15 +143,40 @@ def test_every_markdown_cell_with_numbers_has_a_check():
     _fail_unmatched(MD_KEYS, CHECKS, "the Markdown cell", "check")
 
 
+class _Kind(NamedTuple):
+    """How one kind of cell is checked: its registry, its claims, its text and variables in a
+    run (a :class:`NotebookRun` attribute and method), and the words of a missing check."""
+
+    checks: dict
+    claims: type
+    text: str
+    variables: str
+    what: str
+    decorator: str
+
+
+KINDS = {"markdown": _Kind(CHECKS, Markdown, "markdown", "namespace_under", "this Markdown cell",
+                           "check"),
+         "code": _Kind(COMMENT_CHECKS, Comments, "code", "namespace_at",
+                       "this code cell's comments", "comments")}
+
+
+def _run_check(key: str, notebook) -> None:
+    """Run the check of cell ``key`` (a Markdown cell, or a code cell's comments) on the
+    notebook's variables under or after that cell."""
+    kind = KINDS[CELLS[key].cell_type]
+    prefix, cell_id = key.split("-", 1)
+    if key not in kind.checks:
+        _fail_no_check(key, kind.what, kind.decorator)
+    run = notebook(prefix)
+    md = kind.claims(key, getattr(run, kind.text)[cell_id])
+    kind.checks[key](md, getattr(run, kind.variables)(cell_id))
+    md.verify()
+
+
 @pytest.mark.parametrize("key", MD_KEYS)
 def test_markdown_numbers_match_the_notebook(key, notebook):
-    prefix, cell_id = key.split("-", 1)
-    if key not in CHECKS:
-        _fail_no_check(key, "this Markdown cell", "check")
-    run = notebook(prefix)
-    md = Markdown(key, run.markdown[cell_id])
-    CHECKS[key](md, run.namespace_under(cell_id))
-    md.verify()
+    _run_check(key, notebook)
 
 
 # --------------------------------------------------------------------------- code comments
@@ -162,13 +188,7 @@ def test_every_code_comment_with_numbers_has_a_check():
 
 @pytest.mark.parametrize("key", COMMENT_KEYS)
 def test_comment_numbers_match_the_notebook(key, notebook):
-    prefix, cell_id = key.split("-", 1)
-    if key not in COMMENT_CHECKS:
-        _fail_no_check(key, "this code cell's comments", "comments")
-    run = notebook(prefix)
-    md = Comments(key, run.code[cell_id])
-    COMMENT_CHECKS[key](md, run.namespace_at(cell_id))
-    md.verify()
+    _run_check(key, notebook)
 
 
 # --------------------------------------------------------------------------- the checker itself
