@@ -37,6 +37,7 @@ JUST_UNDER = 0.10           # "just under X": 0.9 X <= value < X
 ZERO = 1e-3                 # a stated plain 0: |value| <= 1e-3 (the smallest plotted range is 0.2)
 DESIGN = 1e-6               # a placed pole or a gain: equal to 1e-6, relative
 EQUAL = 1e-9                # an exact claim this close to its number should be a design claim
+CLOSE = 0.01                # "close": within 1 % (a settled value where rounding allows +-0.5)
 WITHIN_LOW = 0.75           # "within about T": at least 3/4 T
 
 # a number, or the upper end of a range ("2.7-2.8 s", "1.04x-1.10x"): a minus right after a
@@ -212,18 +213,39 @@ class Claims:
 
     # ---------------------------------------------------------------- the rules
     def exact(self, phrase: str, *values, **named):
-        """The value rounds to the stated number at its last digit. Where it *equals* the
-        number (a parameter, a placed pole, K = [6, 5]), that is a failure unless the text
-        was made with ``rounds_equal=True``: such a claim takes :meth:`design`, since
-        ``exact`` would let "6" stand for 5.6."""
+        """The value rounds to the stated number at its last digit.
+
+        Two results fail all the same, unless the text was made with ``rounds_equal=True``,
+        because a looser rule than the value allows would let an edited number pass:
+
+        - the value *equals* the number (a parameter, a placed pole, K = [6, 5]): claim it
+          with :meth:`design`, since ``exact`` would let "6" stand for 5.6;
+        - the value is within :data:`CLOSE` of a number whose rounding is looser than that
+          (x1 "settles at 2" at 1.9997, a fitted frequency 1.99999): claim it with
+          :meth:`close`, since ``exact`` would let "2" stand for 2.4.
+        """
         start = len(self.log)
         self._claim(phrase, values, named, "rounds to it at its last digit", _rounds)
         logged = self.log[start:]
-        if (not self.rounds_equal and logged and all(passed for *_, passed in logged)
-                and all(_equal(measured, _value(number)) for _, number, measured, *_ in logged)):
-            self.failures.append(f"{logged[0][0]!r}: {self.source} gives exactly "
-                                 f"{', '.join(n for _, n, *_ in logged)}: claim it with "
-                                 "design (exact accepts anything that rounds to it)")
+        if self.rounds_equal or not logged or not all(passed for *_, passed in logged):
+            return
+        written = ", ".join(n for _, n, *_ in logged)
+        if all(_equal(measured, _value(number)) for _, number, measured, *_ in logged):
+            self.failures.append(f"{logged[0][0]!r}: {self.source} gives exactly {written}: "
+                                 "claim it with design (exact accepts anything that rounds "
+                                 "to it)")
+        elif all(_loosely_rounded(measured, number) for _, number, measured, *_ in logged):
+            self.failures.append(f"{logged[0][0]!r}: {self.source} gives {written} within "
+                                 f"{CLOSE:.0%}: claim it with close (exact accepts anything "
+                                 "that rounds to it, "
+                                 f"{_rounding_range(logged[0][1])})")
+
+    def close(self, phrase: str, *values, **named):
+        """A result that should be the number, where its rounding is loose (a settled value,
+        a slope, a fitted frequency): it rounds to the number and is within :data:`CLOSE` of
+        it, relative (a stated plain 0 takes :data:`ZERO`, as for :meth:`exact`)."""
+        self._claim(phrase, values, named, f"rounds to it and within {CLOSE:.0%} of it",
+                    lambda m, x, h: _rounds(m, x, h) and (x == 0 or abs(m - x) <= CLOSE * abs(x)))
 
     def about(self, phrase: str, *values, **named):
         self._claim(phrase, values, named, f"rounds to it or within {ABOUT:.0%}", _about)
@@ -289,6 +311,19 @@ def _rounds(measured: float, stated: float, half: float) -> bool:
 def _equal(measured: float, stated: float) -> bool:
     """Equal far inside :data:`DESIGN`: what a claim with ``exact`` should not find."""
     return abs(measured - stated) <= EQUAL * max(abs(stated), 1.0)
+
+
+def _loosely_rounded(measured: float, number: str) -> bool:
+    """Within :data:`CLOSE` of a non-zero number whose rounding allows more than that."""
+    stated = _value(number)
+    return (stated != 0 and _half_unit(number) > CLOSE * abs(stated)
+            and abs(measured - stated) <= CLOSE * abs(stated))
+
+
+def _rounding_range(number: str) -> str:
+    """What ``exact`` accepts for a number: "1.5 to 2.5" for "2"."""
+    stated, half = _value(number), _half_unit(number)
+    return f"{stated - half:g} to {stated + half:g}"
 
 
 def _about(measured: float, stated: float, half: float) -> bool:

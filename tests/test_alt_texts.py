@@ -32,7 +32,11 @@ Claims
       accepts 41.65 to 41.75, 12 accepts 11.5 to 12.5), except that a plain 0 ("settles at
       0") means at most 1e-3 (:data:`ZERO`), under a pixel on these figures. A value that
       comes out *equal* to the number fails ``exact`` with "claim it with design": ``exact``
-      would let "6" stand for 5.6;
+      would let "6" stand for 5.6; and one within 1 % of a number whose rounding allows more
+      (x1 at 1.9997 for "settles at 2") fails with "claim it with close";
+    - ``close``: a result that should be the number, where its rounding is loose (a settled
+      value, a slope, a fitted frequency): it rounds to the number and is within 1 %
+      (:data:`CLOSE`), so "settles at 2" no longer accepts 2.4;
     - ``design``: a value the design sets exactly (a placed pole, a gain): within 1e-6 of it,
       relative (:data:`DESIGN`), whatever digits are written;
     - ``about`` ("about", "near", "roughly"): as ``exact``, or within 5 % of it;
@@ -251,7 +255,7 @@ def _minimum_energy(alt: Alt, run: NotebookRun):
     alt.holds("a straight line", _straight(tu, u) < 1e-9, f"{_straight(tu, u):.1e} off a line")
     alt.design("straight line from {-1.5} to", u[0])
     alt.design("from -1.5 to {1.5};", u[-1])
-    alt.exact("E = {1.5}", np.trapezoid(u**2, tu))              # E = int_0^T u^2 dt
+    alt.close("E = {1.5}", np.trapezoid(u**2, tu))              # E = int_0^T u^2 dt
 
 
 @check("01-fig-discrete-spiral")
@@ -355,14 +359,14 @@ def _set_point(alt: Alt, run: NotebookRun):
     alt.design("eigenvalues {-3} and", poles[0])
     alt.design("-3 and {-2}. Top", poles[1])
     alt.design("from {0}, x1", x1[0])
-    alt.exact("settles at {2}, only", x1[-1])
+    alt.close("settles at {2}, only", x1[-1])
     alt.holds("only half of", np.isclose(x1[-1] / ref[-1], 0.5, rtol=1e-3),
               f"x1 ends at {x1[-1] / ref[-1]:.3g} of x_des")
     alt.design("x_des = {4} (dashed line)", ref)
     alt.design("starts at {12},", u[0])
     alt.about("dips to about {4.5}", u.min())
     alt.about("near t = {0.7}", _peak_time(t, u, lowest=True))
-    alt.exact("settles at {6}.", u[-1])
+    alt.close("settles at {6}.", u[-1])
 
 
 @check("04-fig-integral-action")
@@ -376,10 +380,10 @@ def _integral(alt: Alt, run: NotebookRun):
     alt.design("overshoots x_des = {4} to", ref)
     alt.about("to about {4.6} near", x1.max())
     alt.about("near t = {1.1}", _peak_time(t, x1))
-    alt.exact("settles on {4};", x1[-1])
+    alt.close("settles on {4};", x1[-1])
     alt.design("starts at {92},", u[0])
     alt.about("dips to about {6},", u.min())
-    alt.exact("settles at {12}.", u[-1])
+    alt.close("settles at {12}.", u[-1])
 
 
 @check("04-fig-disturbance")
@@ -413,10 +417,10 @@ def _sinusoid(alt: Alt, run: NotebookRun):
     alt.design("-3 and {-2}, 0", poles[1])
     alt.design("-2, {0} to 25", t[0])
     alt.design("0 to {25} s", t[-1])
-    alt.exact("follows sin({2}t)", _frequency(t, ref))
+    alt.close("follows sin({2}t)", _frequency(t, ref))
     alt.holds("with a lag", _lag(t, x1, ref) > 0, f"a lag of {_lag(t, x1, ref):.3g} degrees")
     alt.about("about {0.66} instead", _steady(t, x1)[0])
-    alt.exact("instead of {1};", _steady(t, ref)[0])
+    alt.close("instead of {1};", _steady(t, ref)[0])
     alt.about("starts at about {6},", u[0])
     alt.holds("oscillates steadily", _steady(t, u)[2] < 1e-3 * _steady(t, u)[0], "no sinusoid")
     alt.about("amplitude about {2.7}", _steady(t, u)[0])
@@ -433,7 +437,7 @@ def _sinusoid_integrator(alt: Alt, run: NotebookRun):
     alt.design("-4, {-3} and", poles[1])
     alt.design("and {-2}. Top", poles[2])
     alt.about("full amplitude {1} of", _steady(t, x1)[0])
-    alt.exact("of sin({2}t)", _frequency(t, ref))
+    alt.close("of sin({2}t)", _frequency(t, ref))
     alt.holds("only a small lag", 0 < _lag(t, x1, ref) < 15,
               f"a lag of {_lag(t, x1, ref):.3g} degrees (small: under 15)")
     alt.holds("starts off the top of the plotted range", u[0] > top_of_range,
@@ -448,7 +452,7 @@ def _tracking_errors(alt: Alt, run: NotebookRun):
     t, plain = _xy(_line(ax, "$u = -K(x - x_d)$"))
     integ, ff = _y(ax, "with integrator"), _y(ax, "(feedforward)")
     late = t >= t[-1] - t[-1] / 3
-    alt.exact("x1 - sin {2}t", _frequency(t[late], plain[late]))
+    alt.close("x1 - sin {2}t", _frequency(t[late], plain[late]))
     alt.holds("three control laws", len(ax.get_lines()) == 3, f"{len(ax.get_lines())} lines")
     alt.about("amplitude about {0.4},", _steady(t, plain)[0])
     alt.about("integrator about {0.18},", _steady(t, integ)[0])
@@ -573,7 +577,7 @@ def _lecture_plot(alt: Alt, fig, stated_poles: list[str], follows: str):
     command, actual = _y(bottom, "commanded"), _y(bottom, "actual")
     for phrase, pole in zip(stated_poles, _title_poles(top), strict=True):
         alt.design(phrase, pole)
-    alt.exact(follows, _frequency(t, ref))
+    alt.close(follows, _frequency(t, ref))
     alt.about("spikes to about {40} at", command.max())
     alt.design("at t = {0},", t[np.argmax(command)])
     return t, x1, ref, command, actual
@@ -642,8 +646,8 @@ def _pid_payload(alt: Alt, run: NotebookRun):
     t, (e1, e2), (tau1, tau2) = arm["t"], arm["e"], arm["tau"]
     alt.design("a {30} % unmodelled", _numbers(arm["axes"][0].get_title()))
     alt.design("over {8} s", t[-1])
-    alt.exact("move to {0.3} and", arm["qd"][0][-1], arm["q"][0][-1])
-    alt.exact("and {1.2} rad", arm["qd"][1][-1], arm["q"][1][-1])
+    alt.close("move to {0.3} and", arm["qd"][0][-1], arm["q"][0][-1])
+    alt.close("and {1.2} rad", arm["qd"][1][-1], arm["q"][1][-1])
     alt.about("peak at about {0.11} rad", np.abs(e2).max())
     alt.holds("(e2)", np.abs(e2).max() > np.abs(e1).max(), "e1 peaking higher")
     alt.within("vanish by about {4.5} s", _settling_time(t, e1, e2))

@@ -61,7 +61,8 @@ Claims
     accepts): ``md.exact`` (rounds to the number at its last digit: a simulated or measured
     value), ``md.about`` (that, or within 5 %), ``md.design`` (equal to 1e-6: a pole, a gain, a
     matrix entry, a parameter; ``exact`` on a value equal to its number fails and says to use
-    ``design``), ``md.within``,
+    ``design``), ``md.close`` (rounds and within 1 %: "settles at 2", where ``exact`` would take
+    2.4; ``exact`` on a value that close fails and says to use it), ``md.within``,
     ``md.just_under``, ``md.less``, ``md.greater``, ``md.below_about``, each with the number
     in braces in a phrase the cell says exactly once. A phrase may hold several numbers, checked in
     order against one value each: ``md.design("K = [{24}, {23}, {7}]", K)``. A literal brace
@@ -266,7 +267,7 @@ def test_a_phrase_that_splits_a_number_says_how_to_brace_it():
 def test_an_exact_claim_on_an_equal_value_asks_for_design():
     md = Markdown("00-test", "Poles -2 and -3 give K = [6, 5]; x1 settles at 2.")
     md.exact("K = [{6}, {5}]", [6.0, 5.0 + 1e-12])
-    md.exact("settles at {2}.", 2.004)                 # a simulation's value: rounds, not equal
+    md.exact("settles at {2}.", 2.4)                   # a simulation's value: rounds, not equal
     assert md.failures == ["'K = [6, 5]': the notebook gives exactly 6, 5: claim it with design "
                            "(exact accepts anything that rounds to it)"]
     md = Markdown("00-test", "K = [6, 5]")
@@ -275,6 +276,26 @@ def test_an_exact_claim_on_an_equal_value_asks_for_design():
     md.design("K = [{6}, {5}]", [6.0, 5.4])
     assert md.failures == ["'K = [6, 5]' states 5, the notebook shows 5.4 (number 2) "
                            "(rule: equal to it within 1e-06, relative)"]
+
+
+def test_an_exact_claim_on_a_close_value_asks_for_close():
+    """A value within 1 % of a number whose rounding allows more (x1 "settles at 2" at 1.9997)
+    takes close, which would fail at 2.4; where rounding is already tighter than 1 % ("41.7"),
+    or the value is further off ("40 %" at 40.43), exact stays."""
+    md = Markdown("00-test", "x1 settles at 2; the peak is 41.7 N m; a 40 % error.")
+    md.exact("settles at {2};", 1.9997)
+    assert md.failures == ["'settles at 2;': the notebook gives 2 within 1%: claim it with close "
+                           "(exact accepts anything that rounds to it, 1.5 to 2.5)"]
+    md.failures.clear()
+    md.exact("peak is {41.7} N", 41.702)               # rounding: +-0.12 %, tighter than 1 %
+    md.exact("a {40} % error", 40.43)                  # 1.1 % off: a rounded figure
+    md.close("settles at {2};", 1.9997)
+    md.verify()
+    md = Markdown("00-test", "x1 settles at 2; it stays at 0.")
+    md.close("settles at {2};", 2.4)                   # exact would take it
+    md.close("stays at {0}.", 5e-4)                    # a plain 0: within ZERO, as for exact
+    assert md.failures == ["'settles at 2;' states 2, the notebook shows 2.4 (rule: rounds to it "
+                           "and within 1% of it)"]
 
 
 def test_an_edited_sentence_fails_its_check():

@@ -377,7 +377,7 @@ def _erratum_zero_dynamics(md, ns):
     v = np.array([-C[0, 1], C[0, 0]])
     u_per_x1 = ((zero[0] * np.eye(2) - A) @ v)[1] / B[1, 0] / v[0]
     ratio = held.u[:, 0] / held.x[:, 0]                              # the simulated input
-    md.exact("it is $u = {6}x_1$", u_per_x1, ratio.min(), ratio.max())
+    md.close("it is $u = {6}x_1$", u_per_x1, ratio.min(), ratio.max())
     T = [args[4] for args, _ in _calls(ns, "5e7d94c9", energy, "minimum_energy")]
     md.design("to the origin in {2} s with finite", T)
 
@@ -442,7 +442,7 @@ def _erratum_stable_eigenvalues(md, ns):
     md.design(r"(eigenvalues ${-1} \pm j\sqrt {2}$, stable)", [lam.real.max(), lam.imag.max()**2])
     md.design("from $x({0}) = [{1}, {0}]$, without", [free.t[0], *free.x[0]])
     u = pushed.x[-1, 0] / (-np.linalg.solve(A, ns["B_p"])[0, 0])     # x_eq = -A^-1 B u
-    md.exact("the constant input $u = {1}$.", u, np.abs(pushed.u).max())
+    md.close("the constant input $u = {1}$.", u, np.abs(pushed.u).max())
 
 
 @check("01-3228abe7")
@@ -716,7 +716,7 @@ def _comments_zero_dynamics(md, ns):
     v = np.array([-C[0, 1], C[0, 0]])                               # along C v = 0
     u_per_x1 = ((zero[0] * np.eye(2) - A) @ v)[1] / B[1, 0] / v[0]
     ratio = held.u[:, 0] / held.x[:, 0]
-    md.exact("# u = {6} x1", u_per_x1, ratio.min(), ratio.max())
+    md.close("# u = {6} x1", u_per_x1, ratio.min(), ratio.max())
 
 
 @comments("01-05793dcd")

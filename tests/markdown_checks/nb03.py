@@ -144,7 +144,7 @@ def _lecture_example(md, ns):
     md.design(r"give $K = [{3},\ {3}]$", K)
     md.design(r"$x_0 = {0}$ with", res.x[0])
     md.design(r"$x_{{des}} = {4}$ over", xd[0])
-    md.exact(r"settles at ${2}$ —", res.x[-1, 0])
+    md.close(r"settles at ${2}$ —", res.x[-1, 0])
     md.holds("half the desired value", np.isclose(res.x[-1, 0] / xd[0], 0.5, atol=1e-3),
              f"x1(5) = {res.x[-1, 0]:.4g} of x_des = {xd[0]:g}")
 
@@ -168,7 +168,7 @@ def _simulation_agrees(md, ns):
     md.design(r"at $t = {20}$)", long.t[-1])
     md.design(r"$u({0}) = k_1x_{{des}} = {12}$", [res.t[0], res.u[0, 0]])
     md.design(r"x_{{des}} = {12}$ and", K[0, 0] * ns["xd"][0])
-    md.exact(r"settles at ${6}$:", res.u[-1, 0], long.u[-1, 0])
+    md.close(r"settles at ${6}$:", res.u[-1, 0], long.u[-1, 0])
     md.design(r"force ${3}x_1$", -A[1, 0] / B[1, 0])
     md.design(r"at $x_1 = {2}$, which", x_ss[0])
 

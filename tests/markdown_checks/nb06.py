@@ -131,7 +131,7 @@ def _derivation(md, ns):
     md.design(r"- \frac{{u_{{max}}}}{{{3}}}\right) > 0", 1 / float(sp.diff(-u_rate, later["L"])))
     md.design(r"$\dot e_I = {-2/3}$ and", float(lec["eI_rate"]))
     md.about(r"$\dot e_I = {-2/3}$ and", later["slope_eI"])
-    md.exact(r"$\dot u = {16}$ per second", float(lec["u_rate"]), later["slope_u"])
+    md.close(r"$\dot u = {16}$ per second", float(lec["u_rate"]), later["slope_u"])
     md.design(r"For $x_{{des}} = {2}$ the saturation", _set_point(res2, K), x_ref[1])
     md.holds("overshoots", response_metrics(t, res2.x[:, 1], x_ref[1]).overshoot
              > response_metrics(t, lin2.x[:, 1], x_ref[1]).overshoot, "no more overshoot")
@@ -162,7 +162,7 @@ def _stalls(md, ns):
     md.exact("stalls at ${3.33}$, the", res4.x[-1, 1])
     md.design("at the limit ${10}$, and", res4.u[-1, 0])
     md.design("at the limit ${10}$, and", _limit(ns))
-    md.exact("(slope {16} per second)", ns["slope_u"], float(lec["u_rate"]))
+    md.close("(slope {16} per second)", ns["slope_u"], float(lec["u_rate"]))
     md.design(r"example: $x_{{des}} = {2}$ (In", _set_point(ns["res2"], ns["K"]))
     md.states("(In [{27}], In [{28}])", "notes")
 
@@ -186,8 +186,8 @@ def _windup_and_fixes(md, ns):
     md.design("need\n(${-0.25}$)", res2.x[-1, 0], lin2.x[-1, 0])
     md.exact("to ${-1.06}$ against", res2.x[:, 0].min())
     md.exact("against ${-0.64}$ in", lin2.x[:, 0].min())
-    md.exact("from {16} % to", ns["m_lin"].overshoot)
-    md.exact("to {32} %.", ns["m_sat"].overshoot)
+    md.close("from {16} % to", ns["m_lin"].overshoot)
+    md.close("to {32} %.", ns["m_sat"].overshoot)
     ratio = ns["m_sat"].overshoot / ns["m_lin"].overshoot
     md.holds("the overshoot doubles", 1.8 < ratio < 2.2, f"{ratio:.3g} times")
     md.design(r"For $x_{{des}} = {4}$, $e_I$ winds", _set_point(res4, K))
@@ -215,7 +215,7 @@ def _windup_and_fixes(md, ns):
     md.about(r"pole's, ${4}\ \mathrm", k_aw_run)
     md.design(r"at ${10} + 6 \cdot", limit)
     md.design(r"+ {6} \cdot", K[0, 0] / k_aw)
-    md.exact(r"\tfrac23 = {14}$", bc.u_cmd[-1, 0])
+    md.close(r"\tfrac23 = {14}$", bc.u_cmd[-1, 0])
     md.design(r"= 14$ for $x_{{des}} = {4}$)", _set_point(bc, K))
 
 
@@ -268,7 +268,7 @@ def _try_this(md, ns):
     md.design("raise the limit from {10} to 50", limit.value, _limit(ns))
     md.design("from 10 to {50} at", limit.max)
     md.design(r"to 50 at $x_{{des}} = {2}$:", x_des.value)
-    md.exact("linear design's {16} %", ns["m_lin"].overshoot)
+    md.close("linear design's {16} %", ns["m_lin"].overshoot)
     md.design(r"$u({0}) = 23\,x", ns["t"][0])
     md.design(r"$u(0) = {23}\,x", ns["lin2"].u[0, 0] / _held_set_point(ns), ns["K"][0, 1])
     phrase = r"Set $x_{{des}} = {3.4}$ with"
@@ -299,13 +299,13 @@ def _summary(md, ns):
     md.design(r"lecture's $x_{{des}} = {4}$ is not", _set_point(res4, K), lec["xd"])
     md.exact(r"/3 = {3.33}$);", res4.x[-1, 1], float(lec["rest"]))
     md.design(r"$x_{{des}} = {2}$ is.", _set_point(res2, K))
-    md.exact(r"/3) = {16}\ \mathrm", ns["slope_u"], float(lec["u_rate"]))
+    md.close(r"/3) = {16}\ \mathrm", ns["slope_u"], float(lec["u_rate"]))
     recovery = _step_down_runs(ns)
     md.design("unwinds ({8.0} s against", recovery["none"][1])
     md.design("against {2.7}-{2.8} s", recovery["conditional"][1],
              recovery["back-calculation"][1])
-    md.exact("overshoot ({32} % against", ns["m_sat"].overshoot)
-    md.exact("against {16} % without", ns["m_lin"].overshoot)
+    md.close("overshoot ({32} % against", ns["m_sat"].overshoot)
+    md.close("against {16} % without", ns["m_lin"].overshoot)
     metrics = {m: response_metrics(t, r.x[:, 1], _held_set_point(ns))
                for m, r in ns["runs"].items()}
     md.about("overshoot about {4} % and", metrics["conditional"].overshoot)

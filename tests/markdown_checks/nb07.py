@@ -171,7 +171,7 @@ def _derivation(md, ns):
     fed = sp.simplify(residual + sym["B_z"] * (u_ss + sp.diff(u_ss, t_s) / Ku))
     md.holds("the feedforward", all(x == 0 for x in fed), f"left {list(fed)}")
     amp = _errors(ns)
-    md.exact(r"by a factor {3.2} at", amp["0"] / amp["u_ss"])
+    md.close(r"by a factor {3.2} at", amp["0"] / amp["u_ss"])
     md.design(r"$K_u = {5}$; with", _k_u(cons["A"]))
 
 
@@ -254,7 +254,7 @@ def _erratum_stiffness(md, ns):
 def _stiffness_cases(md, ns):
     """The four cases of Erratum 7.2 compared: (a) 37 % worse, (b) 16 % larger than (c)."""
     amp, A, A_lec = _errors(ns), ns["A"], ns["A_lec"]
-    md.exact("(a) is {37} % worse", 100 * (amp["(a)"] / amp["(c)"] - 1))
+    md.close("(a) is {37} % worse", 100 * (amp["(a)"] / amp["(c)"] - 1))
     md.design(r"with the ${-5}$ plant's own", A_lec[2, 1])
     md.holds("exactly that of (c)", np.isclose(amp[PRIME], amp["(c)"], rtol=1e-9, atol=0),
              f"(a') {amp[PRIME]:.6g}, (c) {amp['(c)']:.6g}")
@@ -274,7 +274,7 @@ def _stiffness_cases(md, ns):
     wrong = ctrlnb.closed_loop_poles(A, ns["B"], ns["K_lec"])
     md.holds("a complex pair appears", int(np.count_nonzero(np.abs(wrong.imag) > 1e-6)) == 2,
              f"poles {wrong}")
-    md.exact("would be {16} % larger", 100 * (amp["(b)"] / amp["(c)"] - 1))
+    md.close("would be {16} % larger", 100 * (amp["(b)"] / amp["(c)"] - 1))
 
 
 @check("07-cell-20")
@@ -439,7 +439,7 @@ def _summary(md, ns):
     md.design("(stiffness {5} in its plant", _stiffness(A_lec))
     md.design("stiffness {3}) leaves", ns["M_uss"][3, 0])
     md.exact("leaves {0.1308} with", amp["(a)"])
-    md.exact("({3.2} times less", amp["0"] / amp["u_ss"])
+    md.close("({3.2} times less", amp["0"] / amp["u_ss"])
     md.design(r"error at $K_u = {5}$)", _k_u(A))
     md.about(r"from $K_u \approx {17}$ on", _crossover(table))
     md.design(r"at $K_u = {50}$):", table["k_u"])
@@ -451,7 +451,7 @@ def _summary(md, ns):
     md.design(r"stiffness ${-5}$ should", A_lec[2, 1])
     md.design(r"should be ${-3}$ (7.2", A[2, 1])
     md.states("({7.2}: the", "course")
-    md.exact("run is {37} % worse", 100 * (amp["(a)"] / amp["(c)"] - 1))
+    md.close("run is {37} % worse", 100 * (amp["(a)"] / amp["(c)"] - 1))
     md.states("({7.3}); the printed", "course")
     md.design(r"needs the ${1}$ coupling", A[2, 3])
     md.states(r"x_2$ ({7.4});", "course")

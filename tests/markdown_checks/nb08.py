@@ -461,14 +461,14 @@ def _erratum_pid_order(md, ns):
     md.states("3 as {4})", "notes")
     md.design("$K_P = {100}$, $K_D = {20}$, $K_I = {200}$ the correct", [Kp_, Kd_, Ki_])
     correct = sorted(roots3, key=lambda x: abs(x.imag))
-    md.exact(r"poles ${-13.8}$ and ${-3.1} \pm {2.2}j$",
+    md.close(r"poles ${-13.8}$ and ${-3.1} \pm {2.2}j$",
              [correct[0].real, correct[1].real, abs(correct[1].imag)])
-    md.exact(r"poles ${-13.8}$ and ${-3.1} \pm {2.2}j$",
+    md.close(r"poles ${-13.8}$ and ${-3.1} \pm {2.2}j$",
              [correct[0].real, correct[2].real, abs(correct[2].imag)])
     swapped = np.roots([float(c) for c in sp.Poly(
         pid.polynomial.subs({pid.Kp: Kd_, pid.Kd: Kp_, pid.Ki: Ki_}), pid.s).all_coeffs()])
     swapped = sorted(swapped, key=lambda x: abs(x.imag))
-    md.exact(r"has ${-99.8}$ and ${-0.09} \pm {1.41}j$",
+    md.close(r"has ${-99.8}$ and ${-0.09} \pm {1.41}j$",
              [swapped[0].real, swapped[1].real, abs(swapped[1].imag)])
     x0 = ns["x0"]
     joints = [j + 1 for j in range(2) if np.isclose(x0[1], -res.e[0, j])]
