@@ -30,9 +30,12 @@ The plot code (:func:`read_plot`; no MATLAB is evaluated)
     - ``title(...)`` titles the current panel; its eigenvalues are its ``num2str(d(i,i))``
       (``d`` the diagonal of ``[v,d] = eig(A-B*K)`` of the example cell, which must contain
       that statement): a ``num2str`` of anything else, an off-diagonal ``d(i,j)``, the same
-      ``d(i,i)`` twice or a second title in one panel fails.
+      ``d(i,i)`` twice or a second title in one panel fails;
+    - ``legend('a','b',...)`` gives the current panel's legend entries, in order: strings only
+      (a MATLAB ``''`` is a quote); any other argument, or a second legend in one panel,
+      fails.
 
-    Anything else (``plot``, ``legend``, ``ylabel``, ``err2 = ...``) is not read.
+    Anything else (``plot``, ``ylabel``, ``err2 = ...``) is not read.
 
 The table (:data:`FIGURES`)
     One entry per plot cell of the notes (every cell that calls ``subplot``; a cell added to or
@@ -55,11 +58,18 @@ The table (:data:`FIGURES`)
     In [32]  In [33]  07  fig-lecture-actuator     title: all 4 eigenvalues (Erratum 7.5)
     =======  =======  ==  =======================  =====================================
 
+    Three figures' legends name the reference ``sin(2t)`` where the notes' say ``sin(t)``
+    (Erratum 5.2 of notebook 05: In [19] and In [22] there, and In [32] of notebook 07's
+    actuator example, which 5.2 names too).
+
     Fields for a deliberate difference (each with its reason, each checked to be one, so that
-    a stale entry fails too): ``extra_panels`` (axes a notebook adds, e.g. a pole plot, after
-    the notes' panels: none does), ``limits`` (a panel's x or y limits that differ from the
-    notes' ``axis``, e.g. because they clip the curve: none does) and ``title_count`` (the
-    number of eigenvalues the notebook's title lists instead of the notes' count). In [32]
+    a stale entry fails too): ``legend`` (a panel's legend entry the notebook writes
+    differently: ``{(panel, entry): (the notebook's label, reason)}``; a reason that names
+    "Erratum N.M" needs that box in notebook 0N), ``extra_panels`` (axes a notebook adds,
+    e.g. a pole plot, after the notes' panels: none does), ``limits`` (a panel's x or y
+    limits that differ from the notes' ``axis``, e.g. because they clip the curve: none does)
+    and ``title_count`` (the number of eigenvalues the notebook's title lists instead of the
+    notes' count). In [32]
     titles the four-state loop of In [33] with ``d(1,1)``, ``d(2,2)`` and ``d(3,3)``, three of
     four; notebook 07 lists all four and says so in its Erratum 7.5 (the box must be there).
     Notebook 07's ``fig-consistent-actuator`` (the consistent plant of Erratum 7.2) is not the
@@ -80,9 +90,12 @@ What is compared
     - Every line of every notes panel starts at the notes' ``Tspan`` start and ends at its last
       point (:class:`test_lecture_examples.MatlabRange` ``.end``), within 1e-12 (a panel must
       have at least one line).
+    - A panel's ``legend``: the notebook's panel has a legend with the same entries in the same
+      order, each read without TeX (:func:`plain_label`: ``$x_{des}$`` is ``x_{des}``,
+      ``$\\sin(2t)$`` is ``sin(2t)``), except the table's ``legend`` entries.
 
     Not compared: what is plotted (which state, the control, the references: the alt checks
-    hold the curves), legends, labels, the title's words (``\\lambda_A`` or ``\\lambda_As``).
+    hold the curves), labels, the title's words (``\\lambda_A`` or ``\\lambda_As``).
 """
 
 from __future__ import annotations
@@ -167,6 +180,8 @@ class Panel:
     limits_said: str = ""
     title: tuple[int, ...] | None = None        # the i of each num2str(d(i,i))
     title_said: str = ""
+    legend: tuple[str, ...] | None = None       # the legend's entries, in order
+    legend_said: str = ""
     where: dict[str, str] = field(default_factory=dict)
 
 
@@ -183,6 +198,29 @@ _SUBPLOT = re.compile(r"subplot\s*\(\s*(\d+)\s*,\s*(\d+)\s*,\s*(\d+)\s*\)")
 _AXIS = re.compile(r"axis\s*\((.*)\)")
 _TITLE = re.compile(r"title\s*\((.*)\)")
 _NUM2STR_D = re.compile(r"num2str\(\s*d\(\s*(\d+)\s*,\s*(\d+)\s*\)\s*\)")
+_LEGEND = re.compile(r"legend\s*\((.*)\)")
+_STRINGS = re.compile(r"\s*'((?:[^']|'')*)'\s*(?:,|$)")
+
+
+def legend_entries(args: str) -> tuple[str, ...] | None:
+    """The strings of ``legend``'s arguments (``'x_1','sin(t)'``), or None if any argument is
+    not a string."""
+    entries, pos = [], 0
+    while pos < len(args):
+        m = _STRINGS.match(args, pos)
+        if not m or m.end() == pos:
+            return None
+        entries.append(m[1].replace("''", "'"))
+        pos = m.end()
+    return tuple(entries) if entries else None
+
+
+def plain_label(label: str) -> str:
+    """A legend label without TeX, as the notes write one: no ``$``, no backslash before a
+    function name, no spaces, no braces around one character (``$\\sin(2t)$`` -> ``sin(2t)``,
+    ``$x_{1}$`` -> ``x_1``)."""
+    text = re.sub(r"\\([A-Za-z]+)", r"\1", label.replace("$", ""))
+    return re.sub(r"\{(\w)\}", r"\1", re.sub(r"\s+", "", text))
 
 
 def read_plot(cell: NotesCell) -> Plot:
@@ -215,15 +253,25 @@ def read_plot(cell: NotesCell) -> Plot:
                     fail(lineno, f"{stmt!r}: panel {k} is started twice")
                 current = panels[k] = Panel(k)
                 continue
-            a, t = _AXIS.fullmatch(stmt), _TITLE.fullmatch(stmt)
-            if stmt.startswith("axis") and not a or stmt.startswith("title(") and not t:
+            a, t, g = _AXIS.fullmatch(stmt), _TITLE.fullmatch(stmt), _LEGEND.fullmatch(stmt)
+            if (stmt.startswith("axis") and not a or stmt.startswith("title(") and not t
+                    or stmt.startswith("legend") and not g):
                 fail(lineno, f"not read: {stmt!r}")
-            if not (a or t):
+            if not (a or t or g):
                 continue
             if grid is None:
                 loose.append(stmt)
                 current = panels.setdefault(1, Panel(1))
-            if a:
+            if g:
+                entries = legend_entries(g[1])
+                if entries is None:
+                    fail(lineno, f"{stmt!r}: not legend('a','b',...) with strings only")
+                if current.legend is not None:
+                    fail(lineno, f"{stmt!r}: a second legend in panel {current.number} (the "
+                                 f"first: {current.legend_said!r})")
+                current.legend, current.legend_said, current.where["legend"] = \
+                    entries, stmt, where
+            elif a:
                 try:
                     value = parse_value(a[1])
                 except MatlabSyntaxError as err:
@@ -304,26 +352,81 @@ class Figure:
     limits: dict = field(default_factory=dict)          # {(panel, "x"|"y"): reason}
     title_count: tuple[int, str] | None = None          # (values listed, reason)
     erratum: str | None = None                          # the notebook's box for the difference
+    legend: dict = field(default_factory=dict)          # {(panel, entry): (label, reason)}
 
     @property
     def notebook(self) -> str:
         return EXAMPLES[self.example].notebook
 
 
+#: The reason for the reference's legend entry sin(2t), where the notes write sin(t).
+SIN_2T = "the reference is sin(w t) with w = 2 (Erratum 5.2)"
+
 #: Notes plot cell -> the notebook figure (the table of the module Notes).
 FIGURES = {f.plot: f for f in [
     Figure("10", "12", "fig-regulator"),
     Figure("15", "14", "fig-set-point"),
     Figure("17", "16", "fig-integral-action"),
-    Figure("19", "18", "fig-sinusoid"),
-    Figure("22", "21", "fig-sinusoid-integrator"),
+    Figure("19", "18", "fig-sinusoid", legend={(1, 2): ("sin(2t)", SIN_2T)}),
+    Figure("22", "21", "fig-sinusoid-integrator", legend={(1, 2): ("sin(2t)", SIN_2T)}),
     Figure("25", "23", "fig-windup"),
     Figure("28", "27", "fig-saturated-step"),
     Figure("32", "33", "fig-lecture-actuator",
            title_count=(4, "the notes' title lists d(1,1) to d(3,3), three of the four "
                            "eigenvalues of In [33]'s loop; notebook 07 lists all four"),
-           erratum="7.5"),
+           erratum="7.5", legend={(1, 2): ("sin(2t)", SIN_2T)}),
 ]}
+
+
+# --------------------------------------------------------------------------- the legends
+
+_ERRATUM = re.compile(r"\bErratum (\d+)\.(\d+)\b")
+
+
+def has_box(notebook: str, number: str) -> bool:
+    """Whether notebook ``notebook`` ("05") has the box of Erratum ``number`` ("5.2")."""
+    path = NOTEBOOKS.get(notebook)
+    return path is not None and any(
+        c.cell_type == "markdown"
+        and re.match(rf"> \*\*Erratum {re.escape(number)}\b", c.source)
+        for c in nbformat.read(path, as_version=4).cells)
+
+
+def legend_problems(entry: Figure, k: int, panel: Panel, ax) -> list[str]:
+    """How panel k's legend in the figure differs from the notes' (module Notes)."""
+    table = {e: v for (p, e), v in entry.legend.items() if p == k}
+    if panel.legend is None:
+        return [f"panel {k}: the table gives legend entries {sorted(table)}, but the notes' "
+                "panel has no legend"] if table else []
+    legend = ax.get_legend()
+    shown = [plain_label(t.get_text()) for t in legend.get_texts()] if legend else []
+    said = f"\n    the notes' code ({panel.where['legend']}): {panel.legend_said}"
+    if len(shown) != len(panel.legend):
+        return [f"panel {k}: legend {shown or 'none'}, the notes' {list(panel.legend)}{said}"]
+    problems = []
+    for e, (want, got) in enumerate(zip(panel.legend, shown, strict=True), 1):
+        label, reason = table.get(e, (None, None))
+        if label is None and got != want:
+            problems.append(f"panel {k}: legend entry {e} is {got!r}, the notes' {want!r}{said}")
+        elif label is not None:
+            if not reason:
+                problems.append(f"panel {k}: the table's legend entry {e} ({label!r}) needs its "
+                                "reason")
+            elif label == want:
+                problems.append(f"panel {k}: the table's legend entry {e} ({label!r}) is the "
+                                "notes' own label now: remove it from the table")
+            elif got != label:
+                problems.append(f"panel {k}: legend entry {e} is {got!r}, the table's "
+                                f"{label!r} ({reason}){said}")
+            for major, minor in _ERRATUM.findall(reason or ""):
+                if not has_box(f"{int(major):02d}", f"{major}.{minor}"):
+                    problems.append(f"panel {k}: the table's reason names Erratum "
+                                    f"{major}.{minor}, which notebook {int(major):02d} has no "
+                                    "box for")
+    for e in sorted(set(table) - set(range(1, len(panel.legend) + 1))):
+        problems.append(f"panel {k}: the table gives legend entry {e}, the notes' legend has "
+                        f"{len(panel.legend)}")
+    return problems
 
 
 # --------------------------------------------------------------------------- the tests
@@ -456,6 +559,9 @@ def test_notebook_figure_follows_the_lecture_plot(number, lecture, notebook):
                                 f"within {TITLE_TOL:.1g} of a (different) eigenvalue of the "
                                 f"loop\n{said}")
 
+        # the legend
+        problems += legend_problems(entry, k, panel, ax)
+
         # the time span of the lines
         lines = ax.get_lines()
         if not lines:
@@ -516,11 +622,60 @@ def test_self_read_plot():
     ("subplot(2,1,1)\ntitle(['a ' num2str(K(1))])", "other than d"),
     ("subplot(2,1,1)\ntitle([num2str(d(1,1)) num2str(d(1,1))])", "twice"),
     ("axis([0 1 0 1])\nsubplot(2,1,1)", "before the cell's first subplot"),
+    ("subplot(2,1,1)\nlegend(names)", "strings only"),
+    ("subplot(2,1,1)\nlegend show", "not read"),
+    ("subplot(2,1,1)\nlegend('a')\nlegend('b')", "a second legend"),
 ])
 def test_self_malformed_plots_raise(body, says):
     cell = lecture_cells([_File("f.txt", f"In [1]:\n{body}\n")])["1"]
     with pytest.raises(MatlabSyntaxError, match=re.escape(says)):
         read_plot(cell)
+
+
+def test_self_legends():
+    cell = lecture_cells([_File("f.txt", "In [1]:\nsubplot(2,1,1)\nlegend('x_1', 'it''s')\n"
+                                         "subplot(2,1,2)\n")])["1"]
+    plot = read_plot(cell)
+    assert plot.panels[1].legend == ("x_1", "it's") and plot.panels[2].legend is None
+    assert legend_entries("'a',w") is None and legend_entries("") is None
+    assert [plain_label(x) for x in (r"$x_{des}$", r"$\sin(2t)$", "$x_{1}$", "actual")] == [
+        "x_{des}", "sin(2t)", "x_1", "actual"]
+    assert has_box("05", "5.2") and not has_box("05", "5.9") and not has_box("99", "99.1")
+
+
+class _Axes:
+    """Just enough of a matplotlib Axes for :func:`legend_problems`."""
+
+    def __init__(self, labels):
+        import matplotlib.pyplot as plt
+        fig, self.ax = plt.subplots()
+        for label in labels:
+            self.ax.plot([0, 1], label=label)
+        if labels:
+            self.ax.legend()
+        plt.close(fig)
+
+
+@pytest.mark.parametrize("labels, table, says", [
+    (["$x_1$", "$x_{des}$"], {}, None),
+    (["$x_1$", "$x_{ref}$"], {}, "legend entry 2 is 'x_{ref}', the notes' 'x_{des}'"),
+    (["$x_1$"], {}, "legend ['x_1'], the notes' ['x_1', 'x_{des}']"),
+    ([], {}, "legend none"),
+    (["$x_1$", "$x_{ref}$"], {(1, 2): ("x_{ref}", "renamed (Erratum 5.2)")}, None),
+    (["$x_1$", "$x_{des}$"], {(1, 2): ("x_{des}", "no change")}, "remove it from the table"),
+    (["$x_1$", "$x_{ref}$"], {(1, 2): ("x_{ref}", "")}, "needs its reason"),
+    (["$x_1$", "$x_{ref}$"], {(1, 2): ("x_{ref}", "renamed (Erratum 5.9)")}, "no box for"),
+    (["$x_1$", "$x_{des}$"], {(1, 3): ("y", "a third")}, "the notes' legend has 2"),
+])
+def test_self_legend_problems(labels, table, says):
+    panel = Panel(1, legend=("x_1", "x_{des}"), legend_said="legend('x_1','x_{des}')",
+                  where={"legend": "f.txt, line 3"})
+    entry = Figure("1", "12", "fig", legend=table)
+    problems = legend_problems(entry, 1, panel, _Axes(labels).ax)
+    if says is None:
+        assert problems == []
+    else:
+        assert len(problems) == 1 and says in problems[0], problems
 
 
 def test_self_titles():
