@@ -100,10 +100,15 @@ What is compared
     - x0: the same entries, exactly (the notes' column and the notebook's 1-D array are both
       read as a vector).
     - ``w`` and ``x_des``: exactly.
+    - The actuator limit of a cell that saturates (``name = @(x)[sign(x).*min(abs(x),10)];``,
+      read by :meth:`NotesCell.saturation`; In [23] and In [27]): exactly, against the
+      ``limit`` the notebook's simulation call passes (``sim.limit``). A cell that calls
+      ``min(abs(`` without a ``limit`` entry in the table fails, and so does an entry for a
+      cell that does not saturate.
 
     Not compared: the gains ``K`` (they follow from A, B and the poles, which are), the
-    saturation limit of In [23] and In [27] (``min(abs(x),10)``), the sinusoid's amplitude and
-    phase (``sin(w*t)``) and In [33]'s ``u_ss`` formula; the plots' axes and titles.
+    sinusoid's amplitude and phase (``sin(w*t)``) and In [33]'s ``u_ss`` formula; the plots'
+    axes and titles (``tests/test_lecture_figures.py`` compares those).
 
 In [33] and its erratum
     Notebook 07 runs the lecture's code first as written, stiffness ``-5`` in its ``A`` included
@@ -328,6 +333,17 @@ class NotesCell:
                                     f"coefficients must be a row, leading one non-zero: {m[1]}")
         return Stated(np.roots(coeffs[0]), line.strip(), self._where(lineno))
 
+    def saturation(self, name: str) -> Stated:
+        """The limit N of the saturation ``name = @(x)[sign(x).*min(abs(x),N)];``."""
+        lineno, line = self.statement(name)
+        m = re.fullmatch(rf"\s*{re.escape(name)}\s*=\s*@\(\s*(\w+)\s*\)\s*\[\s*sign\(\s*\1\s*\)"
+                         rf"\s*\.\*\s*min\(\s*abs\(\s*\1\s*\)\s*,\s*({_NUMBER})\s*\)\s*\]\s*;?\s*",
+                         line)
+        if not m:
+            raise MatlabSyntaxError(f"In [{self.number}], {self._where(lineno)}: not "
+                                    f"'{name} = @(x)[sign(x).*min(abs(x),N)];': {line.strip()!r}")
+        return Stated(float(m[2]), line.strip(), self._where(lineno))
+
     def x1_offset(self, name: str) -> Stated:
         """The number the control line ``name = @(x)[...x(1,:)-N...]`` subtracts from x1."""
         lineno, line = self.statement(name)
@@ -364,15 +380,17 @@ def lecture_cells(files) -> dict[str, NotesCell]:
 @dataclass(frozen=True)
 class Source:
     """Where a number is in a notes cell: ``kind`` is ``assigned`` (``name = value;``),
-    ``polyvalm`` (the roots of ``name = polyvalm([...],A);``) or ``x1_offset`` (the N of
-    ``x(1,:)-N`` in the line that assigns ``name``)."""
+    ``polyvalm`` (the roots of ``name = polyvalm([...],A);``), ``x1_offset`` (the N of
+    ``x(1,:)-N`` in the line that assigns ``name``) or ``saturation`` (the N of
+    ``name = @(x)[sign(x).*min(abs(x),N)];``)."""
 
     kind: str
     name: str
 
     def read(self, cell: NotesCell) -> Stated:
         return getattr(cell, {"assigned": "assigned", "polyvalm": "polyvalm_roots",
-                              "x1_offset": "x1_offset"}[self.kind])(self.name)
+                              "x1_offset": "x1_offset",
+                              "saturation": "saturation"}[self.kind])(self.name)
 
 
 @dataclass(frozen=True)
@@ -390,11 +408,13 @@ class Example:
     set_point: tuple[str, ...] = ()     # each must equal the notes' x_des (or w)
     notes_poles: Source = Source("assigned", "p")
     notes_set_point: Source | None = None
+    limit: tuple[str, ...] = ()         # each must equal the notes' actuator limit
 
 
 _SIM = "ctrlnb.simulate_feedback"
 _POLYVALM = Source("polyvalm", "phi_A")
 _X_DES, _W = Source("assigned", "x_des"), Source("assigned", "w")
+_SATURATION = Source("saturation", "control_saturate")
 
 #: Notes cell -> the notebook that reproduces it (the table of the module Notes).
 EXAMPLES = {ex.notes: ex for ex in [
@@ -409,9 +429,9 @@ EXAMPLES = {ex.notes: ex for ex in [
     Example("21", "05", "fig-sinusoid-integrator", _SIM, "A_i", "B_i", "t", "poles_i",
             ("w", "sim.disturbance.omega"), notes_set_point=_W),
     Example("23", "06", "cell-06", _SIM, "A_i", "B_i", "t", "np.linalg.eigvals(A_i - B_i @ K)",
-            ("sim.x_ref[1]", "sim.disturbance"), notes_set_point=_X_DES),
+            ("sim.x_ref[1]", "sim.disturbance"), notes_set_point=_X_DES, limit=("sim.limit",)),
     Example("27", "06", "fig-saturated-step", _SIM, "A_i", "B_i", "t", "poles",
-            ("sim.x_ref[1]", "sim.disturbance"), notes_set_point=_X_DES),
+            ("sim.x_ref[1]", "sim.disturbance"), notes_set_point=_X_DES, limit=("sim.limit",)),
     Example("33", "07", "cell-07", _SIM, "A_lec", "B_lec", "t", "p",
             ("r.omega", "sim.disturbance.omega"), notes_set_point=_W),
 ]}
@@ -542,7 +562,7 @@ def problem_text(example, quantity: str, stated: Stated, expr: str, shown, why: 
 
 #: How a message names each quantity (the set point by its name in the notes: x_des, w).
 LABELS = {"A": "A", "B": "B", "grid": "the time grid (Tspan)", "x0": "x0", "poles": "the poles",
-          "set point": "the set point"}
+          "set point": "the set point", "limit": "the actuator limit"}
 
 
 def compare(example, quantity: str, stated: Stated, expr: str, shown) -> str | None:
@@ -671,8 +691,16 @@ def test_notebook_reproduces_the_lecture_example(number, lecture, notebook):
               "poles": _read(cell, example.notes_poles)}
     if example.notes_set_point is not None:
         stated["set point"] = _read(cell, example.notes_set_point)
+    saturates = bool(re.search(r"\bmin\(\s*abs\(", cell.text))
+    if saturates != bool(example.limit):
+        pytest.fail(f"In [{number}] {'saturates (min(abs(' if saturates else 'does not saturate'}"
+                    f"{'...)' if saturates else ''}, but its EXAMPLES row "
+                    f"{'has no' if saturates else 'has a'} limit (tests/test_lecture_examples.py)",
+                    pytrace=False)
+    if saturates:
+        stated["limit"] = _read(cell, _SATURATION)
     kinds = {"A": np.ndarray, "B": np.ndarray, "grid": MatlabRange, "x0": np.ndarray,
-             "poles": np.ndarray, "set point": float}
+             "poles": np.ndarray, "set point": float, "limit": float}
     assert bool(example.set_point) == (example.notes_set_point is not None), example
     for quantity in stated:
         kind = kinds[quantity]
@@ -686,6 +714,8 @@ def test_notebook_reproduces_the_lecture_example(number, lecture, notebook):
         exprs[quantity].append(expr)
     if example.notes_set_point is not None:
         exprs["set point"] = list(example.set_point)
+    if example.limit:
+        exprs["limit"] = list(example.limit)
 
     run = notebook(example.notebook)
     where = f"{run.path.name}, code cell {example.cell}"
@@ -971,3 +1001,14 @@ def test_self_citations_name_a_cell_and_its_code():
         "99-x.ipynb, cell c1: In [13] is not a cell of the notes (they have In [12])",
         "99-x.ipynb, cell c2: In [12] does not have `A = [0 1; 0 1];`; it reads:\n    "
         "A = [0 1; 0 0];"]
+
+
+def test_self_saturation():
+    text = ("In [1]:\ncontrol_saturate = @(x)[sign(x).*min(abs(x),10)];\n"
+            "sat2 = @(u)[ sign(u) .* min( abs(u) , 2.5 ) ]\nbad = @(x)[min(abs(x),10)];\n")
+    cell = lecture_cells([_File("f.txt", text)])["1"]
+    assert cell.saturation("control_saturate").value == 10.0
+    assert cell.saturation("sat2").value == 2.5
+    for name in ("bad", "missing"):
+        with pytest.raises(MatlabSyntaxError):
+            cell.saturation(name)
