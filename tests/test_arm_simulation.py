@@ -192,6 +192,23 @@ def test_a_subclass_that_overrides_call_is_tracked_as_it_says():
     assert _inline_form(REF) is JointSinusoid and _inline_form(lambda t: REF(t)) is None
 
 
+def test_a_callable_reference_on_two_output_times_is_not_read_transposed():
+    # a plain callable that, given an array of times, returns one row per joint (shape (2, k)):
+    # for k = 2 that is (2, 2) like one row per time, and res.qd (so e and tau) came out
+    # transposed, qd = [[0, 0.42], [0.2, 0.2]] instead of [[0, 0.2], [0.42, 0.2]]
+    def ref(t):
+        t = np.asarray(t, dtype=float)
+        return (np.array([0.5 * np.sin(t), 0.2 + 0 * t]), np.array([0.5 * np.cos(t), 0 * t]),
+                np.array([-0.5 * np.sin(t), 0 * t]))
+
+    for t in (np.array([0.0, 1.0]), np.array([0.0, 0.5, 1.0])):
+        res = simulate(ARM, computed_torque(ARM, 100, 20), ref, t, [0.0, 0.2], [0.5, 0.0])
+        for k, tk in enumerate(t):
+            for got, want in zip((res.qd, res.dqd, res.ddqd), ref(tk), strict=True):
+                np.testing.assert_allclose(got[k], want, rtol=1e-15)
+        assert np.max(np.abs(res.e)) < 1e-7          # it starts on the reference and stays
+
+
 def test_a_reference_that_becomes_nan_is_blamed_not_the_gains():
     def ref(t):
         v = np.nan if t > 2.0 else np.sin(t)

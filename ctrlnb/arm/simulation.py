@@ -159,13 +159,20 @@ def _inline_form(reference):
 
 
 def _grid_reference(reference, t):
-    try:
-        out = reference(t)
-        arrays = [np.asarray(a, dtype=float) for a in out]
-        if len(arrays) == 3 and all(a.shape == (len(t), 2) for a in arrays):
-            return arrays
-    except (TypeError, ValueError):
-        pass
+    """The reference's (qd, dqd, ddqd) on the grid ``t``, each of shape (len(t), 2).
+
+    One call on the whole grid when it answers with one row per time; otherwise one call per
+    time. With two times a (2, 2) answer may hold a row per joint as well as a row per time,
+    so a two-point grid is always called per time.
+    """
+    if t.size != 2:
+        try:
+            out = reference(t)
+            arrays = [np.asarray(a, dtype=float) for a in out]
+            if len(arrays) == 3 and all(a.shape == (len(t), 2) for a in arrays):
+                return arrays
+        except (TypeError, ValueError):
+            pass
     rows = [[np.asarray(a, dtype=float).ravel() for a in reference(ti)] for ti in t]
     return [np.array([r[k] for r in rows]) for k in range(3)]
 
