@@ -278,3 +278,28 @@ def test_a_refused_lambda_kd_pair_quotes_lambda_transpose_kd():
     with pytest.raises(ControlInputError, match=r"Lambda\^T Kd must be symmetric.*got "
                                                 r"\[\[30\.0, 20\.0\], \[10\.0, 60\.0\]\]"):
         slotine_li(TwoLinkArm(), Lambda=[[3.0, 1.0], [1.0, 3.0]], Kd=[10.0, 20.0])
+
+
+def test_a_law_refuses_a_column_among_vectors_instead_of_broadcasting_it():
+    # q as a (2, 1) column among (2,) vectors broadcast q_d - q to 2 x 2: the law returned a
+    # 2 x 2 "torque" ([[80.6, -198.7], [45.5, -57.0]] where the torque is [18.88, 4.80])
+    from ctrlnb.arm import computed_torque_law, passivity_based_law, slotine_li_law
+
+    q, dq, z = np.array([0.3, -0.5]), np.array([0.2, 0.1]), np.zeros(2)
+    M, C, N = ARM.M(q), ARM.C(q, dq), ARM.N(q)
+    column = q.reshape(2, 1)
+    with pytest.raises(ControlInputError, match=r"computed_torque_law: the shapes do not fit "
+                                                r"\(.*q \(2, 1\), dq \(2,\)"):
+        computed_torque_law(M, C, N, column, dq, q, dq, z, z, 100, 20, 0)
+    with pytest.raises(ControlInputError, match="slotine_li_law: the shapes do not fit"):
+        slotine_li_law(M, C, N, q, dq, column, dq, z, 5, 20)
+    with pytest.raises(ControlInputError, match="passivity_based_law: the shapes do not fit"):
+        passivity_based_law(M, C, N.reshape(2, 1), q, dq, q, dq, z, 5, 20)
+    with pytest.raises(ControlInputError, match=r"M \(2,\)"):
+        slotine_li_law(np.diag(M), C, N, q, dq, q, dq, z, 5, 20)       # M @ a was a number
+    # all columns are one shape: the torque as a column, the same numbers
+    tau = slotine_li_law(M, C, N, q, dq, 0 * q, dq, z, 5, 20)
+    cols = slotine_li_law(M, C, N.reshape(2, 1), column, dq.reshape(2, 1), np.zeros((2, 1)),
+                          dq.reshape(2, 1), np.zeros((2, 1)), 5, 20)
+    assert cols.shape == (2, 1)
+    np.testing.assert_allclose(cols.ravel(), tau, rtol=1e-15)
