@@ -78,6 +78,28 @@ def test_matches_a_tight_independent_integration_under_mismatch():
     assert res.peak_error() > 1e-3                 # the mismatch is visible
 
 
+@pytest.mark.parametrize("g", [0.0, 9.81])
+def test_the_simulated_arm_conserves_energy_without_torque_and_balances_power_with_it(g):
+    # the simulator's own generated dynamics (not forward_dynamics): with the torque clipped to
+    # +-1e-300 N m no work is done and E = T + P stays constant; with the torque clipped to
+    # [3, 1] N m (saturating at times), E(t) - E(0) is the work int q'^T tau dt
+    arm = TwoLinkArm(m1=1.3, m2=0.8, l1=1.1, l2=0.7, lc1=0.4, lc2=0.35, I1=0.1, I2=0.05, g=g)
+    t = np.linspace(0.0, 5.0, 5001)
+    free = simulate(arm, computed_torque(arm, 100, 20, limit=1e-300), REF, t, [0.4, -0.8],
+                    [1.5, -2.0], rtol=1e-11, atol=1e-12)
+    E = np.sum(arm.energy(free.q, free.dq), axis=0)
+    assert np.ptp(free.dq[:, 1]) > 0.5 and np.max(np.abs(free.tau)) <= 1e-300
+    assert np.max(np.abs(E - E[0])) < 1e-8 * max(1.0, abs(E[0]))
+    ctl = computed_torque(arm, 400, 40, limit=[3.0, 1.0])
+    res = simulate(arm, ctl, REF, t, [0.4, -0.8], [1.5, -2.0], rtol=1e-11, atol=1e-12)
+    E = np.sum(arm.energy(res.q, res.dq), axis=0)
+    power = np.einsum("ki,ki->k", res.dq, res.tau)
+    work = np.concatenate([[0.0], np.cumsum((power[1:] + power[:-1]) / 2 * np.diff(t))])
+    assert np.mean(np.abs(res.tau_command) > [3.0, 1.0]) > 0.05        # it saturates
+    assert np.max(np.abs(work)) > 1.0
+    np.testing.assert_allclose(E - E[0], work, atol=5e-3)    # trapezoid rule on 1 ms steps
+
+
 @pytest.mark.parametrize("make", [
     lambda m: slotine_li(m, Lambda=[5.0, 3.0], Kd=[20.0, 15.0]),
     lambda m: passivity_based(m, Lambda=[5.0, 3.0], Kv=[20.0, 15.0]),
