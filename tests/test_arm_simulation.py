@@ -383,3 +383,11 @@ def test_hold_and_reference_validation():
         JointSinusoid(amplitude="a")
     with pytest.raises(ControlInputError, match=r"amplitude must be a number or one number per"):
         JointSinusoid(amplitude=None)
+
+
+def test_table_markdown_rounds_numpy_numbers_as_numbers():
+    # np.float32 and np.int64 are not float or int: they were printed as text, unrounded and
+    # left-aligned ("| 0.12345679 |" for digits=3)
+    text = table_markdown([{"a": np.float32(0.123456789), "b": np.int64(3), "c": np.bool_(True)}],
+                          digits=3)
+    assert text.splitlines()[1:] == ["| ---: | ---: | :--- |", "| 0.123 | 3 | True |"]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import numbers
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -562,13 +563,15 @@ def table_markdown(rows, digits=4) -> str:
                 f"table_markdown needs the same keys in every row (the columns of rows[0]: "
                 f"{keys}); rows[{i}] {' and '.join(problems)}. Give every row the same keys.")
 
+    def number(v):          # NumPy's float32, int64 too; True/False are text
+        return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
+
     def fmt(v):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
+        if not number(v):
             return str(v)
         return f"{v:.{digits}g}" if math.isfinite(v) else str(v)
 
-    align = ["---:" if isinstance(rows[0][k], (int, float)) and not isinstance(rows[0][k], bool)
-             else ":---" for k in keys]
+    align = ["---:" if number(rows[0][k]) else ":---" for k in keys]
     lines = ["| " + " | ".join(keys) + " |", "| " + " | ".join(align) + " |"]
     lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
     return "\n".join(lines)
