@@ -115,6 +115,27 @@ def test_bad_gains_are_rejected(kwargs, match):
         computed_torque(ARM, **kwargs)
 
 
+def test_a_singular_semi_definite_ki_is_accepted_despite_rounding():
+    """[[2, 0.2], [0.2, 0.02]] is singular and semi-definite; in floating point its small
+    eigenvalue is about -3e-18, which must not read as a negative gain."""
+    Ki = [[2.0, 0.2], [0.2, 0.02]]
+    assert np.linalg.eigvalsh(Ki).min() < 0                     # the rounding the check absorbs
+    assert np.array_equal(computed_torque(ARM, 100, 20, Ki=Ki).gains["Ki"], Ki)
+    with pytest.raises(ControlInputError, match="Ki must be positive semi-definite"):
+        computed_torque(ARM, 100, 20, Ki=[[2.0, 0.2], [0.2, 0.0199]])    # truly indefinite
+    with pytest.raises(ControlInputError, match="Kp must be positive definite"):
+        computed_torque(ARM, Kp=Ki, Kd=20)                      # singular: not definite
+
+
+def test_lyapunov_holds_a_single_joint_vector_at_every_sample():
+    ctl = slotine_li(ARM, Lambda=2, Kd=10)
+    rng = np.random.default_rng(3)
+    q0, stack = np.array([0.1, -0.2]), rng.normal(size=(3, 2))
+    V, Vdot = ctl.lyapunov(ARM, q0, stack, stack, stack, stack, stack)
+    V3, Vdot3 = ctl.lyapunov(ARM, np.tile(q0, (3, 1)), stack, stack, stack, stack, stack)
+    assert V.shape == (3,) and np.array_equal(V, V3) and np.array_equal(Vdot, Vdot3)
+
+
 def test_lambda_kd_must_give_a_symmetric_p():
     with pytest.raises(ControlInputError, match="must be symmetric for V"):
         slotine_li(ARM, Lambda=[[3.0, 1.0], [1.0, 3.0]], Kd=[10.0, 20.0])

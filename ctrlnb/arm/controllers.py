@@ -322,7 +322,10 @@ def _gain(value, name, *, allow_zero=False):
             f"{name} must be symmetric (a positive scalar, two positive diagonal entries, or a "
             f"symmetric 2x2 matrix); got {K.tolist()}. Try {name}=[[a, b], [b, c]].")
     eig = np.linalg.eigvalsh(K)
-    if np.any(eig < 0) or (not allow_zero and np.any(eig <= 0)):
+    # a singular semi-definite gain ([[2, 0.2], [0.2, 0.02]]) has an eigenvalue of about
+    # -1e-18 in floating point: rounding, not a negative gain
+    rounding = 1e-12 * float(np.abs(eig).max())
+    if np.any(eig < -rounding) or (not allow_zero and np.any(eig <= 0)):
         need = "positive semi-definite" if allow_zero else "positive definite"
         raise ControlInputError(
             f"{name} must be {need}; its eigenvalues are {np.round(eig, 6).tolist()}. "
@@ -487,8 +490,10 @@ class Controller:
         if not isinstance(arm, TwoLinkArm):
             raise ControlInputError(f"lyapunov needs the simulated TwoLinkArm first; got "
                                     f"{type(arm).__name__}.")
-        q, dq, qd, dqd, ddqd, ddq = (np.atleast_2d(v) for v in joint_stacks(
-            q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd, ddq=ddq)[0])
+        stacks = [np.atleast_2d(v) for v in joint_stacks(
+            q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd, ddq=ddq)[0]]
+        rows = max(v.shape[0] for v in stacks)      # a single joint vector holds at every sample
+        q, dq, qd, dqd, ddqd, ddq = (np.broadcast_to(v, (rows, 2)) for v in stacks)
         Lam = self.gains["Lambda"]
         e, de, dde = q - qd, dq - dqd, ddq - ddqd
         s = de + e @ Lam.T
