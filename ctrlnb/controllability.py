@@ -440,8 +440,11 @@ def is_output_controllable(A, B, C, D=None):
     erratum -- ``output_ctrb`` has only ``p`` rows, so rank ``n`` is impossible when
     ``p < n``). The rank is judged on ``[C Q_c, D]``, where the orthonormal columns of ``Q_c``
     span the controllable subspace found by the PBH test with deflation; in exact arithmetic
-    its range equals that of ``output_ctrb``, without the powers of ``A``. The rank tolerance
-    is NumPy's default, ``max(shape) * eps * sigma_max``.
+    its range equals that of ``output_ctrb``, without the powers of ``A``. A singular value
+    of ``[C Q_c, D]`` counts as zero below ``sqrt(eps) ||[C, D]||_2``: relative to the size of
+    ``C`` and ``D``, not to that of ``[C Q_c, D]`` itself, which is pure rounding (1e-16)
+    when ``C`` sees only unreachable states in coordinates that mix them (a rotated
+    ``diag(-1, -2)``), and would then count as full rank.
 
     Examples
     --------
@@ -453,9 +456,12 @@ def is_output_controllable(A, B, C, D=None):
     C, D = _output_matrices(C, D, *B.shape)
     _, basis = _pbh(A, B, _default_tol(A, B))
     reach = np.hstack([C @ basis, D])
-    if not np.any(reach):
+    # the rounding of C Q_c is relative to C (and Q_c's accuracy), so the rank is judged on the
+    # scale of [C, D]; judged on reach's own scale, noise alone is full rank
+    scale = float(np.linalg.norm(np.hstack([C, D]), 2))
+    if scale == 0.0:
         return False
-    return bool(np.linalg.matrix_rank(reach) == C.shape[0])
+    return bool(np.linalg.matrix_rank(reach, tol=np.sqrt(_EPS) * scale) == C.shape[0])
 
 
 @explains_bad_calls

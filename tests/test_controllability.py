@@ -227,6 +227,27 @@ def test_output_not_controllable_when_c_sees_only_unreachable_states():
     assert is_output_controllable(A, B, C, [[1.0]])  # a direct feedthrough reaches it
 
 
+@pytest.mark.parametrize("theta", [0.3, 1.0, 2.5])
+def test_output_not_controllable_in_rotated_coordinates(theta):
+    # the same system as above in x_hat = Q x: C Q_c is rounding (1e-16), not a reachable output
+    Q = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    A, B, C = Q @ np.diag([-1.0, -2.0]) @ Q.T, Q @ [[1.0], [0.0]], np.array([[0.0, 1.0]]) @ Q.T
+    assert not is_output_controllable(A, B, C)
+    assert is_output_controllable(A, B, C, [[1.0]])
+    assert is_output_controllable(A, B, np.array([[1.0, 1.0]]) @ Q.T)
+
+
+def test_output_not_controllable_with_unreachable_block_mixed_in():
+    rng = np.random.default_rng(4)
+    Q, _ = np.linalg.qr(rng.standard_normal((4, 4)))
+    A = np.block([[rng.standard_normal((2, 2)), rng.standard_normal((2, 2))],
+                  [np.zeros((2, 2)), np.diag([-1.0, -3.0])]])
+    B = np.vstack([rng.standard_normal((2, 1)), np.zeros((2, 1))])
+    C = np.hstack([np.zeros((2, 2)), rng.standard_normal((2, 2))])
+    for p in (1, 2):
+        assert not is_output_controllable(Q @ A @ Q.T, Q @ B, C[:p] @ Q.T)
+
+
 def test_output_controllability_with_two_outputs():
     A = np.diag([-1.0, -2.0, -3.0])
     assert is_output_controllable(A, [1, 1, 0], [[1, 0, 0], [0, 1, 0]])
