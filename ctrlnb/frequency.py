@@ -466,7 +466,10 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
             f"offset cannot be told apart at the sample times (aliasing). {advice}")
     _warn_cond(sv[0] / sv[-1], "fit_sinusoid's least-squares problem (nearly aliased "
                "sampling, or a stretch of samples much shorter than a period)", advice)
-    return float(np.hypot(p, q)), float(np.arctan2(q, p)), float(c)
+    phi = float(np.arctan2(q, p))
+    # arctan2 gives -pi for a q of -0.0 or rounding below it (y = -sin(omega t)): the same angle
+    # as pi, the end of (-pi, pi] that the docstring promises
+    return float(np.hypot(p, q)), (np.pi if phi == -np.pi else phi), float(c)
 
 
 @explains_bad_calls

@@ -126,6 +126,15 @@ def test_fit_sinusoid_is_exact_and_checks_inputs():
         fit_sinusoid(t, np.sin(t), 1.0, t_from=20)
 
 
+@pytest.mark.parametrize("omega", [0.7, 1.0, 2.0])
+def test_fit_sinusoid_phase_of_a_negated_sine_is_pi_not_minus_pi(omega):
+    # the documented range is (-pi, pi]; arctan2 of a q rounded below 0 gave -pi
+    t = np.arange(0, 10, 0.1)
+    a, ph, c = fit_sinusoid(t, -np.sin(omega * t), omega)
+    assert -np.pi < ph <= np.pi
+    assert (a, ph) == pytest.approx((1.0, np.pi))
+
+
 def test_input_errors_name_the_argument():
     with pytest.raises(ControlInputError, match="x_ref"):
         error_gain(A, B, K, np.eye(3), 1.0)
