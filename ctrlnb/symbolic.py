@@ -72,7 +72,7 @@ def _not_entry(value) -> bool:
     return value is None or isinstance(value, _NOT_ENTRIES)
 
 
-def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> sp.Matrix:
+def _matrix(data, name: str, *, square: bool = False) -> sp.Matrix:
     if data is None or isinstance(data, str | bytes | dict | set) or _not_entry(data):
         raise ControlInputError(f"{name} must be a sympy Matrix or a nested list of "
                                 f"numbers/symbols (no None or True/False); got {data!r:.60}.")
@@ -90,8 +90,6 @@ def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> s
                                 "a finite number or a symbol.")
     if M.rows == 0 or M.cols == 0:
         raise ControlInputError(f"{name} is empty; it needs at least one row and one column.")
-    if not column and M.cols == 1 and name.startswith("K"):
-        M = M.T  # a flat list K = [k1, k2] is a row
     if square and M.rows != M.cols:
         raise ControlInputError(f"{name} must be square (n x n); got shape {M.shape}.")
     return M
@@ -99,7 +97,7 @@ def _matrix(data, name: str, *, square: bool = False, column: bool = False) -> s
 
 def _pair(A, B) -> tuple[sp.Matrix, sp.Matrix]:
     A = _matrix(A, "A", square=True)
-    B = _matrix(B, "B", column=True)
+    B = _matrix(B, "B")
     if A.shape == (1, 1) and B.rows > 1 and isinstance(A[0, 0], sp.Symbol):
         raise ControlInputError(
             f"A is one symbol ({A[0, 0]}), a 1 x 1 matrix, but B has {B.rows} rows. Give A's "
@@ -368,20 +366,22 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     """
     A, B = _pair(A, B)
     K = _matrix(K, "K")
+    if K.cols == 1 and K.shape != (B.cols, A.rows):
+        K = K.T  # a flat list K = [k1, k2] is a row (but a K of shape (m, 1) for n = 1 stays)
     if isinstance(x_des, np.ndarray) and x_des.ndim == 0:
         x_des = x_des.item()                            # np.array(4.0) is the number 4.0
     if (isinstance(x_des, numbers.Number | sp.Expr) and not isinstance(x_des, bool)
             and not isinstance(x_des, sp.MatrixBase | sp.MatrixExpr)):
         _refuse_complex(x_des, "x_des")
         x_des = [x_des] + [0] * (A.rows - 1)           # r alone: [r, 0, ...], as numerically
-    x_des = _matrix(x_des, "x_des", column=True)
+    x_des = _matrix(x_des, "x_des")
     if K.shape != (B.cols, A.rows):
         raise ControlInputError(f"K must have shape ({B.cols}, {A.rows}); got {K.shape}.")
     if x_des.shape != (A.rows, 1):
         raise ControlInputError(f"x_des must have {A.rows} entries; got shape {x_des.shape}.")
     forcing = A * x_des
     if disturbance is not None or E is not None:
-        E = B if E is None else _matrix(E, "E", column=True)
+        E = B if E is None else _matrix(E, "E")
         if E.rows != A.rows:
             raise ControlInputError(f"E must have {A.rows} rows (one per state); got shape "
                                     f"{E.shape}.")
@@ -392,7 +392,7 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
             isinstance(disturbance, np.ndarray) and disturbance.ndim == 0)
         if scalar:
             _refuse_complex(disturbance, "disturbance")
-        d = _matrix(disturbance, "disturbance", column=True)
+        d = _matrix(disturbance, "disturbance")
         if d.cols != 1:
             raise ControlInputError(f"disturbance must be a vector (one column); got shape "
                                     f"{d.shape}. Give a flat list, e.g. disturbance=[0, 0].")

@@ -175,6 +175,18 @@ def test_symbolic_set_point_as_a_number_is_the_first_states():
                                .ravel(), ctrlnb.steady_state_error(SMD_A, SMD_B, [3, 3], 4))
 
 
+def test_symbolic_gain_of_two_inputs_on_one_state_keeps_its_shape():
+    # K of shape (m, n) = (2, 1) was transposed as if it were a flat list, then refused
+    k1, k2 = sp.symbols("k1 k2")
+    e_ss = sym.steady_state_error([[-1]], [[2, -1]], sp.Matrix([[k1], [k2]]), [1])
+    assert sp.simplify(e_ss[0] - 1 / (-1 - 2 * k1 + k2)) == 0
+    numbers = sym.steady_state_error([[-1]], [[2, -1]], [[3], [-2]], [1])
+    np.testing.assert_allclose(np.array(numbers, dtype=float).ravel(),
+                               ctrlnb.steady_state_error([[-1]], [[2, -1]], [[3], [-2]], [1]))
+    assert sym.steady_state_error(*sym.companion_plant(3, 2), sp.Matrix([3, 3]), 4) == \
+        sp.Matrix([-2, 0])                       # a column K for one input is still its row
+
+
 def test_symbolic_error_of_an_unstable_numeric_loop_is_refused_like_the_numeric_one():
     # Raises: "the matrices are numbers and A - BK is not stable (no steady
     # state)", as ctrlnb.steady_state_error: K = [-10, 0] puts a pole at +1.83
