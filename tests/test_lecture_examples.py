@@ -106,9 +106,10 @@ What is compared
       ``min(abs(`` without a ``limit`` entry in the table fails, and so does an entry for a
       cell that does not saturate.
 
-    Not compared: the gains ``K`` (they follow from A, B and the poles, which are), the
-    sinusoid's amplitude and phase (``sin(w*t)``) and In [33]'s ``u_ss`` formula; the plots'
-    axes and titles (``tests/test_lecture_figures.py`` compares those).
+    Not compared here: the gains ``K`` (they follow from A, B and the poles, which are), the
+    control law and the dynamics (the reference's ``sin(w*t)``, In [33]'s ``u_ss``, the
+    integrator's ``-[x_des;0;0]``: ``tests/test_lecture_dynamics.py`` runs the notes' own code
+    and compares the trajectories), and the plots (``tests/test_lecture_figures.py``).
 
 In [33] and its erratum
     Notebook 07 runs the lecture's code first as written, stiffness ``-5`` in its ``A`` included

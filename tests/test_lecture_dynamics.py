@@ -1,0 +1,542 @@
+"""The lecture's closed loops, run from the notes' own MATLAB, against the notebooks' runs.
+
+``tests/test_lecture_examples.py`` holds each example's numbers to the notes (A, B, the poles,
+the time grid, x0, the set point, the actuator limit); this module holds the rest of the
+example, its control law and its dynamics: the reference the law subtracts, the integrator's
+``-[x_des;0;0]``, In [33]'s feedforward ``-w^2*sin(w*t)+2*w*cos(w*t)+3*sin(w*t)``, the
+saturation. Each example cell is interpreted as MATLAB (a small, strict subset, below), its
+``ode45`` is replaced by SciPy's ``solve_ivp`` at tight tolerances, and the trajectory is
+compared with the one the notebook's simulation call gives.
+
+Notes
+-----
+The MATLAB read (:class:`Matlab`; anything else fails and names the statement)
+    Statements, split as in ``tests/test_lecture_figures.py`` (:func:`statements`, comments
+    removed): ``name = expression``; ``name = @(a, b) expression``, an anonymous function;
+    ``[v, d] = eig(M)``; ``[t, x] = ode45(f, Tspan, x0)``, which is recorded, not run, and
+    ends the cell; and ``clc``, ``close all``, ``clear all``, which do nothing here.
+
+    Expressions: numbers; names; ``+ - * / ^`` and ``.*``; brackets ``[a b; c d]``
+    (MATLAB's rule for a space: it separates two entries, and so does a space before a
+    ``+``/``-`` that is not followed by one, so ``[1 -2]`` is two entries and ``[A*x + B]``
+    one); the colon range ``a:b:c``; calls of the anonymous functions and of ``sin``, ``cos``,
+    ``abs``, ``sign``, ``min`` (two arguments), ``zeros``, ``ones``, ``size``, ``inv``,
+    ``ctrb``, ``polyvalm``, ``place`` (python-control's) and ``eig``; and indexing a matrix
+    with 1-based subscripts and ``:`` (``x(1,:)``). Every value is a 2-D array, as in
+    MATLAB; ``*`` is the matrix product unless one side is a scalar, ``^`` is for scalars.
+
+What is compared (:func:`test_notebook_runs_the_lecture_closed_loop`)
+    The notes' ``ode45(f, Tspan, x0)`` is run by ``solve_ivp(DOP853, rtol=1e-10,
+    atol=1e-12)`` on the notes' own grid and x0. The notebook's side is
+    ``ctrlnb.simulate_feedback`` called again with the arguments of the example's call
+    (:func:`test_lecture_examples.simulation_call`). The states must agree at every sample
+    within :data:`STATE_TOL` times ``1 + max |x|`` (the two solvers' tolerances are 1e-8
+    and better). The gains come from each side's own code: the notes' ``place`` or
+    Ackermann line, the notebook's ``K``.
+
+Where the notes are
+    As for the other look-ups: ``$CTRLNB_NOTES``, else ``../shared/seeds``; without them the
+    comparisons skip.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from test_lecture_examples import (
+    EXAMPLES,
+    MatlabSyntaxError,
+    NotesCell,
+    _cell,
+    _File,
+    lecture_cells,
+    load_lecture,
+    simulation_call,
+)
+from test_lecture_figures import statements, strip_comment
+
+import ctrlnb
+
+STATE_TOL = 1e-6            # the notes' run against the notebook's, relative to 1 + max |x|
+IGNORED = {"clc", "close all", "clear all"}
+
+# --------------------------------------------------------------------------- the tokens
+
+_TOKEN = re.compile(r"""
+    (?P<space>[ \t]+)
+  | (?P<num>\d+(?:\.\d*)?(?:e[+-]?\d+)?|\.\d+(?:e[+-]?\d+)?)
+  | (?P<name>[A-Za-z_]\w*)
+  | (?P<op>\.\*|\./|\.\^|[-+*/^:;,()\[\]@=])
+""", re.X)
+
+
+def tokens(text: str) -> list[tuple[str, str]]:
+    """The tokens of an expression: (kind, text), kind one of num, name, op. Inside brackets
+    (not inside parentheses within them) a space that separates two entries becomes ``,``."""
+    out: list[tuple[str, str]] = []
+    pos, stack = 0, []
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if not m:
+            raise MatlabSyntaxError(f"cannot read {text[pos:pos + 20]!r} in {text!r}")
+        kind, value = m.lastgroup, m.group()
+        pos = m.end()
+        if kind == "space":
+            if stack and stack[-1] == "[" and out and _ends_operand(out[-1]):
+                rest = text[pos:pos + 2]
+                starts = _TOKEN.match(text, pos)
+                if starts and (starts.lastgroup in ("num", "name") or starts.group() in "([@"
+                               or (starts.group() in "+-" and rest[1:2] not in (" ", ""))):
+                    out.append(("op", ","))
+            continue
+        if value in "([":
+            stack.append(value)
+        elif value in ")]":
+            if not stack or {")": "(", "]": "["}[value] != stack.pop():
+                raise MatlabSyntaxError(f"unbalanced {value!r} in {text!r}")
+        out.append((kind, value))
+    if stack:
+        raise MatlabSyntaxError(f"unclosed {stack[-1]!r} in {text!r}")
+    return out
+
+
+def _ends_operand(token: tuple[str, str]) -> bool:
+    return token[0] in ("num", "name") or token[1] in (")", "]")
+
+
+# --------------------------------------------------------------------------- the values
+
+
+def _matrix(value) -> np.ndarray:
+    return np.atleast_2d(np.asarray(value, dtype=float))
+
+
+def _scalar(value: np.ndarray, what: str) -> float:
+    if value.shape != (1, 1):
+        raise MatlabSyntaxError(f"{what} needs a scalar; got a {value.shape} matrix")
+    return float(value[0, 0])
+
+
+def _same_shape(a: np.ndarray, b: np.ndarray, op: str):
+    if a.shape != b.shape and (1, 1) not in (a.shape, b.shape):
+        raise MatlabSyntaxError(f"{op} of a {a.shape} and a {b.shape} matrix")
+
+
+def _times(a, b):
+    return a * b if (1, 1) in (a.shape, b.shape) else a @ b
+
+
+def _polyvalm(c, A):
+    out = np.zeros_like(A)
+    for coefficient in c.ravel():
+        out = out @ A + coefficient * np.eye(A.shape[0])
+    return out
+
+
+def _min(a, b):
+    _same_shape(a, b, "min")
+    return np.minimum(a, b)
+
+
+BUILTINS = {
+    "sin": np.sin, "cos": np.cos, "abs": np.abs, "sign": np.sign, "min": _min,
+    "zeros": lambda shape: np.zeros(tuple(int(v) for v in shape.ravel())),
+    "ones": lambda shape: np.ones(tuple(int(v) for v in shape.ravel())),
+    "size": lambda a: np.array([a.shape], dtype=float),
+    "inv": np.linalg.inv, "ctrb": lambda A, B: np.asarray(ct.ctrb(A, B)),
+    "polyvalm": _polyvalm,
+    "place": lambda A, B, p: np.asarray(ct.place(A, B, p.ravel())),
+}
+
+
+@dataclass
+class Function:
+    """An anonymous function ``@(a, b) body``: called with the environment it was made in."""
+
+    params: tuple[str, ...]
+    body: list[tuple[str, str]]
+    env: dict
+
+    def __call__(self, *args):
+        if len(args) != len(self.params):
+            raise MatlabSyntaxError(f"@({', '.join(self.params)}) called with {len(args)} "
+                                    "arguments")
+        bound = dict(zip(self.params, args, strict=True))
+        return Expression(self.body, {**self.env, **bound}).value()
+
+
+# --------------------------------------------------------------------------- the expressions
+
+
+class Expression:
+    """A recursive-descent reader and evaluator of one expression (module Notes)."""
+
+    def __init__(self, toks: list[tuple[str, str]], env: dict):
+        self.toks, self.env, self.pos = toks, env, 0
+
+    def value(self):
+        if self.peek() == "@":
+            return self.function()
+        out = self.range()
+        if self.pos != len(self.toks):
+            raise MatlabSyntaxError(f"unexpected {self.toks[self.pos][1]!r}")
+        return out
+
+    def peek(self, ahead: int = 0) -> str | None:
+        k = self.pos + ahead
+        return self.toks[k][1] if k < len(self.toks) else None
+
+    def take(self, want: str | None = None) -> tuple[str, str]:
+        if self.pos >= len(self.toks):
+            raise MatlabSyntaxError(f"the expression ends where {want or 'more'} is needed")
+        tok = self.toks[self.pos]
+        if want is not None and tok[1] != want:
+            raise MatlabSyntaxError(f"{want!r} expected, {tok[1]!r} found")
+        self.pos += 1
+        return tok
+
+    def function(self):
+        self.take("@")
+        self.take("(")
+        params = []
+        while self.peek() != ")":
+            kind, name = self.take()
+            if kind != "name":
+                raise MatlabSyntaxError(f"a parameter name expected, {name!r} found")
+            params.append(name)
+            if self.peek() == ",":
+                self.take(",")
+        self.take(")")
+        body = self.toks[self.pos:]
+        self.pos = len(self.toks)
+        return Function(tuple(params), body, dict(self.env))
+
+    def range(self):
+        first = self.sum()
+        if self.peek() != ":":
+            return first
+        parts = [first]
+        while self.peek() == ":":
+            self.take(":")
+            parts.append(self.sum())
+        if len(parts) != 3:
+            raise MatlabSyntaxError("only start:step:stop ranges are read")
+        start, step, stop = (_scalar(p, "a range") for p in parts)
+        count = int(np.floor((stop - start) / step + 1e-9)) + 1
+        return _matrix(start + step * np.arange(count))
+
+    def sum(self):
+        out = self.product()
+        while self.peek() in ("+", "-"):
+            op = self.take()[1]
+            right = self.product()
+            _same_shape(out, right, op)
+            out = out + right if op == "+" else out - right
+        return out
+
+    def product(self):
+        out = self.unary()
+        while self.peek() in ("*", "/", ".*"):
+            op = self.take()[1]
+            right = self.unary()
+            if op == "*":
+                out = _times(out, right)
+            elif op == ".*":
+                _same_shape(out, right, op)
+                out = out * right
+            else:
+                out = out / _scalar(right, "/")
+        return out
+
+    def unary(self):
+        if self.peek() == "-":
+            self.take("-")
+            return -self.unary()
+        if self.peek() == "+":
+            self.take("+")
+            return self.unary()
+        return self.power()
+
+    def power(self):
+        base = self.primary()
+        if self.peek() == "^":
+            self.take("^")
+            exponent = self.unary() if self.peek() == "-" else self.primary()
+            return _matrix(_scalar(base, "^") ** _scalar(exponent, "^"))
+        return base
+
+    def arguments(self) -> list:
+        self.take("(")
+        args = []
+        while self.peek() != ")":
+            if self.peek() == ":":
+                self.take(":")
+                args.append(slice(None))
+            else:
+                args.append(self.range())
+            if self.peek() == ",":
+                self.take(",")
+            elif self.peek() != ")":
+                raise MatlabSyntaxError(f"',' or ')' expected, {self.peek()!r} found")
+        self.take(")")
+        return args
+
+    def primary(self):
+        kind, text = self.take()
+        if kind == "num":
+            return _matrix(float(text))
+        if text == "(":
+            out = self.range()
+            self.take(")")
+            return out
+        if text == "[":
+            return self.brackets()
+        if kind != "name":
+            raise MatlabSyntaxError(f"unexpected {text!r}")
+        called = self.peek() == "("
+        if text in self.env:
+            value = self.env[text]
+            if isinstance(value, Function):
+                return _matrix(value(*self.arguments())) if called else value
+            return self.index(value, self.arguments(), text) if called else value
+        if text in BUILTINS and called:
+            args = self.arguments()
+            if any(isinstance(a, slice) for a in args):
+                raise MatlabSyntaxError(f"':' as an argument of {text}")
+            return _matrix(BUILTINS[text](*args))
+        raise MatlabSyntaxError(f"{text!r} is not defined here" + (
+            "" if text not in BUILTINS else f" (the function {text} needs its arguments)"))
+
+    @staticmethod
+    def index(value: np.ndarray, args: list, name: str) -> np.ndarray:
+        if len(args) not in (1, 2):
+            raise MatlabSyntaxError(f"{name}(...) with {len(args)} subscripts")
+        picks = []
+        for arg in args:
+            if isinstance(arg, slice):
+                picks.append(arg)
+            else:
+                k = int(_scalar(arg, f"a subscript of {name}"))
+                picks.append(slice(k - 1, k))
+        if len(picks) == 1:
+            flat = value.reshape(-1, 1, order="F")
+            return flat[picks[0]]
+        return value[picks[0], picks[1]]
+
+    def brackets(self) -> np.ndarray:
+        rows, row = [], []
+        while True:
+            if self.peek() == "]":
+                self.take("]")
+                break
+            row.append(self.range())
+            sep = self.peek()
+            if sep == ",":
+                self.take(",")
+            elif sep == ";":
+                self.take(";")
+                rows.append(row)
+                row = []
+            elif sep != "]":
+                raise MatlabSyntaxError(f"',', ';' or ']' expected, {sep!r} found")
+        if row:
+            rows.append(row)
+        if not rows:
+            raise MatlabSyntaxError("an empty []")
+        try:
+            return np.vstack([np.hstack(r) for r in rows])
+        except ValueError as err:
+            raise MatlabSyntaxError(f"the entries of [...] do not fit: {err}") from None
+
+
+# --------------------------------------------------------------------------- the cells
+
+_ASSIGN = re.compile(r"([A-Za-z_]\w*)\s*=(?!=)\s*(.+)")
+_MULTI = re.compile(r"\[\s*(\w+)\s*,\s*(\w+)\s*\]\s*=\s*(\w+)\s*\((.*)\)")
+
+
+@dataclass
+class Run:
+    """What ``[t, x] = ode45(f, Tspan, x0)`` of a cell names, with the cell's values."""
+
+    f: Function
+    tspan: np.ndarray
+    x0: np.ndarray
+    env: dict
+
+
+def interpret(cell: NotesCell) -> Run:
+    """Run the statements of an example cell up to its ``ode45`` (module Notes)."""
+    env: dict = {}
+    for lineno, line in cell.lines:
+        for stmt in statements(strip_comment(line)):
+            where = f"In [{cell.number}], {cell.file}, line {lineno}: {stmt!r}"
+            try:
+                if stmt in IGNORED:
+                    continue
+                multi = _MULTI.fullmatch(stmt)
+                if multi:
+                    first, second, func, args = multi.groups()
+                    values = [Expression(tokens(a), env).value() for a in _split_args(args)]
+                    if func == "ode45":
+                        f, tspan, x0 = values
+                        if not isinstance(f, Function):
+                            raise MatlabSyntaxError("ode45's first argument is not a function")
+                        return Run(f, tspan.ravel(), x0.ravel(), env)
+                    if func != "eig" or len(values) != 1:
+                        raise MatlabSyntaxError(f"[{first}, {second}] = {func}(...) is not read")
+                    w, v = np.linalg.eig(values[0])
+                    env[first], env[second] = v, np.diag(w)
+                    continue
+                m = _ASSIGN.fullmatch(stmt)
+                if not m:
+                    raise MatlabSyntaxError("not an assignment")
+                env[m[1]] = Expression(tokens(m[2]), env).value()
+            except MatlabSyntaxError as err:
+                raise MatlabSyntaxError(f"{where}: {err}") from None
+    raise MatlabSyntaxError(f"In [{cell.number}] ({cell.file}) calls no [t,x] = ode45(...)")
+
+
+def _split_args(text: str) -> list[str]:
+    parts, depth, start = [], 0, 0
+    for i, ch in enumerate(text):
+        if ch in "([":
+            depth += 1
+        elif ch in ")]":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    return [p for p in (*parts, text[start:]) if p.strip()]
+
+
+def notes_trajectory(run: Run) -> np.ndarray:
+    """The notes' ``ode45`` as ``solve_ivp``: the states at the notes' own samples."""
+    def rhs(t, x):
+        dx = run.f(_matrix(t), x.reshape(-1, 1))
+        if dx.shape != (x.size, 1):
+            raise MatlabSyntaxError(f"the ode45 function returns a {dx.shape} matrix for a "
+                                    f"{x.size}-state x")
+        return dx.ravel()
+
+    t = run.tspan
+    sol = solve_ivp(rhs, (t[0], t[-1]), run.x0, t_eval=t, method="DOP853", rtol=1e-10,
+                    atol=1e-12)
+    assert sol.success, sol.message
+    return sol.y.T
+
+
+# --------------------------------------------------------------------------- the test
+
+
+@pytest.fixture(scope="module")
+def lecture() -> dict[str, NotesCell]:
+    return load_lecture()
+
+
+@pytest.mark.parametrize("number", list(EXAMPLES), ids=lambda n: f"In{n}-nb{EXAMPLES[n].notebook}")
+def test_notebook_runs_the_lecture_closed_loop(number, lecture, notebook):
+    example = EXAMPLES[number]
+    cell = _cell(lecture, number)
+    try:
+        notes_run = interpret(cell)
+    except MatlabSyntaxError as err:
+        pytest.fail(f"the notes' In [{number}] cannot be read: {err}", pytrace=False)
+    x_notes = notes_trajectory(notes_run)
+    run = notebook(example.notebook)
+    sim = simulation_call(run, example)
+    res = getattr(ctrlnb, example.simulate.rpartition(".")[2])(**vars(sim))
+    where = f"{run.path.name}, code cell {example.cell}"
+    if res.x.shape != x_notes.shape:
+        pytest.fail(f"In [{number}] -> {where}: the notebook's run has {res.x.shape[0]} samples "
+                    f"of {res.x.shape[1]} states, the notes' {x_notes.shape[0]} of "
+                    f"{x_notes.shape[1]}", pytrace=False)
+    gap = np.abs(res.x - x_notes)
+    k, state = np.unravel_index(np.argmax(gap), gap.shape)
+    scale = 1.0 + float(np.abs(x_notes).max())
+    if gap[k, state] > STATE_TOL * scale:
+        pytest.fail(
+            f"In [{number}] -> {where}: the notebook's closed loop is not the notes'. State "
+            f"x{state + 1} at t = {res.t[k]:g} is {res.x[k, state]:.6g} in the notebook and "
+            f"{x_notes[k, state]:.6g} from the notes' code (the largest gap, {gap[k, state]:.3g}"
+            f", over {STATE_TOL:g} x {scale:.3g}). The notes' law and dynamics:\n    "
+            + "\n    ".join(line.strip() for _, line in cell.lines
+                            if re.match(r"\s*(control\w*|sys_dyn)\s*=", line)),
+            pytrace=False)
+
+
+# --------------------------------------------------------------------------- self-tests
+
+
+def _env_value(text: str, **env):
+    return Expression(tokens(text), {k: _matrix(v) for k, v in env.items()}).value()
+
+
+def test_self_spaces_in_brackets():
+    assert _env_value("[1 -2]").tolist() == [[1, -2]]
+    assert _env_value("[1 - 2]").tolist() == [[-1]]
+    assert _env_value("[1 , 2; 3 4]").tolist() == [[1, 2], [3, 4]]
+    assert _env_value("[A*x + B]", A=[[2]], x=[[3]], B=[[1]]).tolist() == [[7]]
+    assert _env_value("[0 ;0 ;1]").tolist() == [[0], [0], [1]]
+    assert _env_value("[x(1,:)-4;x(2,:)]", x=[[5], [6]]).tolist() == [[1], [6]]
+
+
+def test_self_expressions():
+    K, x = [[2.0, 3.0]], [[1.0], [-1.0]]
+    assert _env_value("-K*(x - [0;1] )", K=K, x=x).tolist() == [[4.0]]
+    assert _env_value("-w^2*sin(w*t)+2*w*cos(w*t)", w=2, t=0).tolist() == [[4.0]]
+    assert _env_value("sign(u).*min(abs(u),10)", u=[[-12.0], [3.0]]).tolist() == [[-10], [3]]
+    assert _env_value("[zeros(size(t));x_des*ones(size(t))]", t=0.5, x_des=4).tolist() == [
+        [0], [4]]
+    assert _env_value("0:0.1:0.3").shape == (1, 4)
+    assert _env_value("polyvalm([1 5 6],A)", A=[[0, 1], [0, 0]]).tolist() == [[6, 5], [0, 6]]
+    f = _env_value("@(t,x)[A*x + B*t]", A=[[1]], B=[[2]])
+    assert f(_matrix(3.0), _matrix(1.0)).tolist() == [[7.0]]
+
+
+@pytest.mark.parametrize("text, says", [
+    ("foo(1)", "not defined"), ("[1 2", "unclosed"), ("A^2", "scalar"), ("1:2", "start:step"),
+    ("[1 2; 3]", "do not fit"), ("sin", "needs its arguments"), ("2 3", "unexpected"),
+    ("[1 2] + [1 2 3]", "+ of a (1, 2) and a (1, 3)"),
+])
+def test_self_unread_expressions_fail(text, says):
+    with pytest.raises(MatlabSyntaxError, match=re.escape(says)):
+        _env_value(text, A=[[1, 0], [0, 1]])
+
+
+FAKE = """In [5]:
+clc
+A = [0 1; 0 0];
+B = [0  ;1];
+M_A = ctrb(A,B);
+phi_A = polyvalm([1 5 6],A);
+K = [0 1]*inv(M_A)*phi_A;
+[v,d] = eig(A-B*K);
+control = @(x)[-K*([x(1,:)-4;x(2,:)])];
+sys_dyn = @(t,x)[A*x + B*control(x)];
+Tspan = 0:0.1:8;
+x0 = [1;0];
+[t,x] = ode45(sys_dyn,Tspan,x0);
+"""
+
+
+def test_self_interpret_a_cell():
+    """The double integrator with K = [6, 5] from In [12]'s Ackermann line, its set point 4
+    in the law: x1 = 4 - 3 e^{-2t} * ... is checked against the closed form of the loop."""
+    run = interpret(lecture_cells([_File("f.txt", FAKE)])["5"])
+    assert run.env["K"].tolist() == [[6.0, 5.0]]
+    assert sorted(np.linalg.eigvals(run.env["d"]).real) == pytest.approx([-3, -2])
+    x = notes_trajectory(run)
+    t = run.tspan
+    # e = x1 - 4 from e(0) = -3, e'(0) = 0 with poles -2, -3: e = -3 (3 e^{-2t} - 2 e^{-3t})
+    assert np.allclose(x[:, 0], 4 - 3 * (3 * np.exp(-2 * t) - 2 * np.exp(-3 * t)), atol=1e-8)
+    with pytest.raises(MatlabSyntaxError, match="calls no"):
+        interpret(lecture_cells([_File("f.txt", "In [6]:\nA = 1;\n")])["6"])
+    with pytest.raises(MatlabSyntaxError, match=r"line 2: 'plot\(t,x\)'"):
+        interpret(lecture_cells([_File("f.txt", "In [7]:\nplot(t,x)\n")])["7"])
+
