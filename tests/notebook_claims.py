@@ -235,9 +235,10 @@ class Claims:
                                  "claim it with design (exact accepts anything that rounds "
                                  "to it)")
         elif all(_loosely_rounded(measured, number) for _, number, measured, *_ in logged):
-            self.failures.append(f"{logged[0][0]!r}: {self.source} gives {written} within "
-                                 f"{CLOSE:.0%}: claim it with close (exact accepts anything "
-                                 "that rounds to it, "
+            shown = ", ".join(f"{measured:.6g}" for _, _, measured, *_ in logged)
+            self.failures.append(f"{logged[0][0]!r}: {self.source} gives {shown}, within "
+                                 f"{CLOSE:.0%} of {written}: claim it with close (exact accepts "
+                                 "anything that rounds to it, "
                                  f"{_rounding_range(logged[0][1])})")
 
     def close(self, phrase: str, *values, **named):

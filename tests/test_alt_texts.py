@@ -22,6 +22,11 @@ Running the notebooks
     inline backend does.
 
 Claims
+    Which rule, in short: a number the code sets (a placed pole, a gain, a parameter) takes
+    ``design``; a computed value written to all its meaningful digits ("41.7") takes ``exact``;
+    a computed value written rounder than 1 % ("settles at 2", "16 %") takes ``close``. A
+    wrong choice among the three fails and names the right one.
+
     A check quotes a phrase of the alt with the number it tests in braces, e.g.
     ``alt.about("dips to about {-0.9}", min(x2))``. The phrase (without the braces) must occur
     exactly once in the alt, and every number of the alt must be in braces in one claim, so an

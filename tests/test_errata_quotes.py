@@ -14,8 +14,9 @@ Where the notes are
     The folder named by the environment variable ``CTRLNB_NOTES``, else ``<repo>/../shared/seeds``
     when it exists; every ``*.txt`` file in it is one set of notes (``000_*.txt``, MEC 560;
     ``001_*.txt``, the OCR of the RBE502 slides). Without either folder the checks against the
-    notes skip ("the lecture notes are not in this checkout: set CTRLNB_NOTES to their folder");
-    a ``CTRLNB_NOTES`` that names no such folder fails. The structure test and the self-tests
+    notes skip ("the lecture notes are not next to this checkout: set CTRLNB_NOTES to their
+    folder"), or fail with ``CTRLNB_REQUIRE_NOTES=1``; a ``CTRLNB_NOTES`` that names no such
+    folder, or a folder without ``*.txt`` files, fails. The structure test and the self-tests
     need no notes.
 
 What is a quote
@@ -366,7 +367,11 @@ def load_notes() -> list[NotesFile]:
     """The lecture notes' files, or a skip (none here) or a failure (a wrong CTRLNB_NOTES)."""
     folder = notes_folder()
     if folder is None:
+        if os.environ.get("CTRLNB_REQUIRE_NOTES") == "1":
+            pytest.fail("CTRLNB_REQUIRE_NOTES=1, but " + SKIP_REASON, pytrace=False)
         pytest.skip(SKIP_REASON)
+    if not folder.exists():
+        pytest.fail(f"CTRLNB_NOTES={str(folder)!r}: no such folder", pytrace=False)
     if folder.is_file():
         pytest.fail(f"CTRLNB_NOTES={str(folder)!r} is a file: give the folder that holds the "
                     f"notes' *.txt files, CTRLNB_NOTES={str(folder.parent)!r}")
@@ -678,13 +683,20 @@ def test_self_normalization_is_narrow():
 
 def test_self_notes_location(tmp_path, monkeypatch):
     monkeypatch.delenv("CTRLNB_NOTES", raising=False)
+    monkeypatch.delenv("CTRLNB_REQUIRE_NOTES", raising=False)
     monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path / "repo")
     assert notes_folder() is None
     with pytest.raises(pytest.skip.Exception, match="set CTRLNB_NOTES to their folder"):
         load_notes()
+    monkeypatch.setenv("CTRLNB_REQUIRE_NOTES", "1")             # a skip becomes a failure
+    with pytest.raises(pytest.fail.Exception, match="CTRLNB_REQUIRE_NOTES=1, but the lecture"):
+        load_notes()
     (tmp_path / "shared" / "seeds").mkdir(parents=True)
     assert notes_folder() == tmp_path / "shared" / "seeds"
     monkeypatch.setenv("CTRLNB_NOTES", str(tmp_path / "nowhere"))
+    with pytest.raises(pytest.fail.Exception, match="'.*nowhere': no such folder"):
+        load_notes()
+    monkeypatch.setenv("CTRLNB_NOTES", str(tmp_path / "shared"))  # a folder without notes
     with pytest.raises(pytest.fail.Exception, match="no lecture notes"):
         load_notes()
     (tmp_path / "shared" / "seeds" / "000_notes.txt").write_text("Recap")

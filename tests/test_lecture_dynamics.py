@@ -64,6 +64,10 @@ import ctrlnb
 
 STATE_TOL = 1e-6            # the notes' run against the notebook's, relative to 1 + max |x|
 IGNORED = {"clc", "close all", "clear all"}
+#: What an unread statement's message adds.
+UNREAD = ("tests/test_lecture_dynamics.py reads a subset of MATLAB (its docstring, 'The MATLAB "
+          "read'): if the notes really have this, add a statement that does not change the loop "
+          "(disp, figure) to IGNORED and a function to BUILTINS there, with a self-test")
 
 # --------------------------------------------------------------------------- the tokens
 
@@ -395,10 +399,10 @@ def interpret(cell: NotesCell) -> Run:
                     continue
                 m = _ASSIGN.fullmatch(stmt)
                 if not m:
-                    raise MatlabSyntaxError("not an assignment")
+                    raise MatlabSyntaxError("a statement this reader does not run")
                 env[m[1]] = Expression(tokens(m[2]), env).value()
             except MatlabSyntaxError as err:
-                raise MatlabSyntaxError(f"{where}: {err}") from None
+                raise MatlabSyntaxError(f"{where}: {err}. {UNREAD}") from None
     raise MatlabSyntaxError(f"In [{cell.number}] ({cell.file}) calls no [t,x] = ode45(...)")
 
 
@@ -445,8 +449,11 @@ def test_notebook_runs_the_lecture_closed_loop(number, lecture, notebook):
     cell = _cell(lecture, number)
     try:
         notes_run = interpret(cell)
+        problem = None
     except MatlabSyntaxError as err:
-        pytest.fail(f"the notes' In [{number}] cannot be read: {err}", pytrace=False)
+        problem = f"the notes' In [{number}] cannot be read: {err}"
+    if problem:
+        pytest.fail(problem, pytrace=False)
     x_notes = notes_trajectory(notes_run)
     run = notebook(example.notebook)
     sim = simulation_call(run, example)
@@ -458,16 +465,27 @@ def test_notebook_runs_the_lecture_closed_loop(number, lecture, notebook):
                     f"{x_notes.shape[1]}", pytrace=False)
     gap = np.abs(res.x - x_notes)
     k, state = np.unravel_index(np.argmax(gap), gap.shape)
-    scale = 1.0 + float(np.abs(x_notes).max())
-    if gap[k, state] > STATE_TOL * scale:
+    allowed = STATE_TOL * (1.0 + float(np.abs(x_notes).max()))
+    if gap[k, state] > allowed:
+        law = "\n    ".join(f"{cell.file}, line {n}: {line.strip()}" for n, line in cell.lines
+                            if re.match(r"\s*(control\w*|sys_dyn)\s*=", line))
+        call = ", ".join(f"{name}={_short(value)}" for name, value in vars(sim).items()
+                         if name in ("x_ref", "u_ff", "disturbance", "limit", "E")
+                         and value is not None)
         pytest.fail(
-            f"In [{number}] -> {where}: the notebook's closed loop is not the notes'. State "
-            f"x{state + 1} at t = {res.t[k]:g} is {res.x[k, state]:.6g} in the notebook and "
-            f"{x_notes[k, state]:.6g} from the notes' code (the largest gap, {gap[k, state]:.3g}"
-            f", over {STATE_TOL:g} x {scale:.3g}). The notes' law and dynamics:\n    "
-            + "\n    ".join(line.strip() for _, line in cell.lines
-                            if re.match(r"\s*(control\w*|sys_dyn)\s*=", line)),
-            pytrace=False)
+            f"In [{number}] -> {where}: the notebook's closed loop is not the notes'.\n"
+            f"  the largest gap: state x({state + 1}) (the notes' numbering, as in the "
+            f"notebook's state) at t = {res.t[k]:g}: the notebook {res.x[k, state]:.6g}, the "
+            f"notes' code {x_notes[k, state]:.6g}; allowed {STATE_TOL:g} x (1 + max|x|) = "
+            f"{allowed:.2g}\n  the notes' law and dynamics:\n    {law}\n"
+            f"  the notebook's call: {example.simulate}(A, B, K, x0, t, {call or 'no reference'})"
+            "\n  Reproduce the notes' code as written (if it is wrong, correct it afterwards in "
+            "an erratum, as notebook 07 does with A_lec).", pytrace=False)
+
+
+def _short(value) -> str:
+    text = repr(value.tolist() if isinstance(value, np.ndarray) else value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 # --------------------------------------------------------------------------- self-tests

@@ -284,8 +284,9 @@ def test_an_exact_claim_on_a_close_value_asks_for_close():
     or the value is further off ("40 %" at 40.43), exact stays."""
     md = Markdown("00-test", "x1 settles at 2; the peak is 41.7 N m; a 40 % error.")
     md.exact("settles at {2};", 1.9997)
-    assert md.failures == ["'settles at 2;': the notebook gives 2 within 1%: claim it with close "
-                           "(exact accepts anything that rounds to it, 1.5 to 2.5)"]
+    assert md.failures == ["'settles at 2;': the notebook gives 1.9997, within 1% of 2: claim "
+                           "it with close (exact accepts anything that rounds to it, 1.5 to "
+                           "2.5)"]
     md.failures.clear()
     md.exact("peak is {41.7} N", 41.702)               # rounding: +-0.12 %, tighter than 1 %
     md.exact("a {40} % error", 40.43)                  # 1.1 % off: a rounded figure
