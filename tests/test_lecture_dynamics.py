@@ -544,8 +544,8 @@ x0 = [1;0];
 
 
 def test_self_interpret_a_cell():
-    """The double integrator with K = [6, 5] from In [12]'s Ackermann line, its set point 4
-    in the law: x1 = 4 - 3 e^{-2t} * ... is checked against the closed form of the loop."""
+    """The double integrator with K = [6, 5] from In [12]'s Ackermann line and a set point 4
+    in the law, from x0 = [1; 0]: x1 = 4 - 3 (3 e^{-2t} - 2 e^{-3t}), the loop's closed form."""
     run = interpret(lecture_cells([_File("f.txt", FAKE)])["5"])
     assert run.env["K"].tolist() == [[6.0, 5.0]]
     assert sorted(np.linalg.eigvals(run.env["d"]).real) == pytest.approx([-3, -2])
