@@ -19,9 +19,10 @@ The MATLAB read (:class:`Matlab`; anything else fails and names the statement)
     Expressions: numbers; names; ``+ - * / ^`` and ``.*``; brackets ``[a b; c d]``
     (MATLAB's rule for a space: it separates two entries, and so does a space before a
     ``+``/``-`` that is not followed by one, so ``[1 -2]`` is two entries and ``[A*x + B]``
-    one); the colon range ``a:b:c``; calls of the anonymous functions and of ``sin``, ``cos``,
-    ``abs``, ``sign``, ``min`` (two arguments), ``zeros``, ``ones``, ``size``, ``inv``,
-    ``ctrb``, ``polyvalm``, ``place`` (python-control's) and ``eig``; and indexing a matrix
+    one); the colon range ``a:b:c``; the transpose ``x'``; calls of the anonymous functions
+    and of ``sin``, ``cos``, ``abs``, ``sign``, ``min`` (two arguments), ``zeros``, ``ones``,
+    ``size``, ``inv``, ``ctrb``, ``polyvalm``, ``place`` (python-control's) and ``eig``; and
+    indexing a matrix
     with 1-based subscripts and ``:`` (``x(1,:)``). Every value is a 2-D array, as in
     MATLAB; ``*`` is the matrix product unless one side is a scalar, ``^`` is for scalars.
 
@@ -33,6 +34,14 @@ What is compared (:func:`test_notebook_runs_the_lecture_closed_loop`)
     within :data:`STATE_TOL` times ``1 + max |x|`` (the two solvers' tolerances are 1e-8
     and better). The gains come from each side's own code: the notes' ``place`` or
     Ackermann line, the notebook's ``K``.
+
+And the figures' lines (:func:`test_notebook_figure_draws_the_lecture_lines`)
+    For each plot cell of ``tests/test_lecture_figures.py``'s ``FIGURES``, its
+    ``plot(X1,Y1,X2,Y2,...)`` calls are evaluated on the values of the example's cell and of its
+    run (``t`` a column, ``x`` one row per sample, as ``ode45`` returns them; transposes read):
+    a matrix Y draws one line per column, a row one line (MATLAB's rule). Each panel of the
+    notebook's figure must draw as many lines, in the same order, each within
+    :data:`LINE_TOL` times ``1 + max |y|`` of the notes' (a control line is K times the states).
 
 Where the notes are
     As for the other look-ups: ``$CTRLNB_NOTES``, else ``../shared/seeds``; without them the
@@ -58,11 +67,12 @@ from test_lecture_examples import (
     load_lecture,
     simulation_call,
 )
-from test_lecture_figures import statements, strip_comment
+from test_lecture_figures import _SUBPLOT, FIGURES, statements, strip_comment
 
 import ctrlnb
 
 STATE_TOL = 1e-6            # the notes' run against the notebook's, relative to 1 + max |x|
+LINE_TOL = 1e-5             # a plotted line (a state, or the control K times them), likewise
 IGNORED = {"clc", "close all", "clear all"}
 #: What an unread statement's message adds.
 UNREAD = ("tests/test_lecture_dynamics.py reads a subset of MATLAB (its docstring, 'The MATLAB "
@@ -75,7 +85,7 @@ _TOKEN = re.compile(r"""
     (?P<space>[ \t]+)
   | (?P<num>\d+(?:\.\d*)?(?:e[+-]?\d+)?|\.\d+(?:e[+-]?\d+)?)
   | (?P<name>[A-Za-z_]\w*)
-  | (?P<op>\.\*|\./|\.\^|[-+*/^:;,()\[\]@=])
+  | (?P<op>\.\*|\./|\.\^|[-+*/^:;,()\[\]@='])
 """, re.X)
 
 
@@ -110,7 +120,7 @@ def tokens(text: str) -> list[tuple[str, str]]:
 
 
 def _ends_operand(token: tuple[str, str]) -> bool:
-    return token[0] in ("num", "name") or token[1] in (")", "]")
+    return token[0] in ("num", "name") or token[1] in (")", "]", "'")
 
 
 # --------------------------------------------------------------------------- the values
@@ -267,12 +277,20 @@ class Expression:
         return self.power()
 
     def power(self):
-        base = self.primary()
+        base = self.postfix()
         if self.peek() == "^":
             self.take("^")
-            exponent = self.unary() if self.peek() == "-" else self.primary()
+            exponent = self.unary() if self.peek() == "-" else self.postfix()
             return _matrix(_scalar(base, "^") ** _scalar(exponent, "^"))
         return base
+
+    def postfix(self):
+        """A primary and its transposes (``x'``, ``x(:,4)'``)."""
+        out = self.primary()
+        while self.peek() == "'":
+            self.take("'")
+            out = out.T
+        return out
 
     def arguments(self) -> list:
         self.take("(")
@@ -483,6 +501,80 @@ def test_notebook_runs_the_lecture_closed_loop(number, lecture, notebook):
             "an erratum, as notebook 07 does with A_lec).", pytrace=False)
 
 
+_PLOT = re.compile(r"plot\s*\((.*)\)")
+
+
+def plotted_lines(cell: NotesCell, env: dict) -> dict[int, list[np.ndarray]]:
+    """Panel -> the y data of each line the plot cell's ``plot(X1,Y1,X2,Y2,...)`` calls draw,
+    in order, evaluated on ``env`` (the example's values, with ``t`` and ``x`` of its run): a
+    matrix Y draws one line per column (MATLAB's rule), a row one line."""
+    panels: dict[int, list[np.ndarray]] = {}
+    current = 1
+    for lineno, line in cell.lines:
+        for stmt in statements(strip_comment(line)):
+            m, p = _SUBPLOT.fullmatch(stmt), _PLOT.fullmatch(stmt)
+            if m:
+                current = int(m[3])
+            if not p:
+                continue
+            where = f"In [{cell.number}], {cell.file}, line {lineno}: {stmt!r}"
+            try:
+                args = [Expression(tokens(a), env).value() for a in _split_args(p[1])]
+            except MatlabSyntaxError as err:
+                raise MatlabSyntaxError(f"{where}: {err}. {UNREAD}") from None
+            if len(args) % 2:
+                raise MatlabSyntaxError(f"{where}: plot(X1,Y1,...) with an odd number of "
+                                        "arguments")
+            for X, Y in zip(args[::2], args[1::2], strict=True):
+                if Y.shape[0] != X.size and Y.shape[1] == X.size:
+                    Y = Y.T
+                if Y.shape[0] != X.size:
+                    raise MatlabSyntaxError(f"{where}: a {Y.shape} Y against {X.size} times")
+                panels.setdefault(current, []).extend(Y[:, j] for j in range(Y.shape[1]))
+    return panels
+
+
+@pytest.mark.parametrize("number", list(FIGURES), ids=lambda n: f"In{n}-nb{FIGURES[n].notebook}")
+def test_notebook_figure_draws_the_lecture_lines(number, lecture, notebook):
+    """Each line of the notes' plot cell, computed from the notes' run, is the notebook
+    figure's line at the same place in the same panel."""
+    entry = FIGURES[number]
+    try:
+        notes_run = interpret(_cell(lecture, entry.example))
+        env = {**notes_run.env, "t": notes_run.tspan.reshape(-1, 1),
+               "x": notes_trajectory(notes_run)}
+        lines = plotted_lines(_cell(lecture, number), env)
+        problem = None
+    except MatlabSyntaxError as err:
+        problem = f"the notes' In [{number}] or In [{entry.example}] cannot be read: {err}"
+    if problem:
+        pytest.fail(problem, pytrace=False)
+    run = notebook(entry.notebook)
+    fig = run.figure(entry.cell)
+    head = f"In [{number}] -> {run.path.name}, figure cell {entry.cell}"
+    problems = []
+    for k, wanted in sorted(lines.items()):
+        drawn = fig.axes[k - 1].get_lines()
+        if len(drawn) != len(wanted):
+            problems.append(f"panel {k}: {len(drawn)} lines, the notes' plot draws "
+                            f"{len(wanted)}")
+            continue
+        for j, (want, line) in enumerate(zip(wanted, drawn, strict=True), 1):
+            got = np.asarray(line.get_ydata(), dtype=float)
+            allowed = LINE_TOL * (1.0 + float(np.abs(want).max()))
+            if got.shape != want.shape:
+                problems.append(f"panel {k}, line {j} ({line.get_label()!r}): {got.size} "
+                                f"points, the notes' {want.size}")
+            elif np.abs(got - want).max() > allowed:
+                i = int(np.argmax(np.abs(got - want)))
+                problems.append(f"panel {k}, line {j} ({line.get_label()!r}): at sample {i} "
+                                f"the figure has {got[i]:.6g}, the notes' plot {want[i]:.6g} "
+                                f"(allowed {allowed:.2g})")
+    if problems:
+        pytest.fail(f"{head}: the figure's lines are not the notes' plot:\n  "
+                    + "\n  ".join(problems), pytrace=False)
+
+
 def _short(value) -> str:
     text = repr(value.tolist() if isinstance(value, np.ndarray) else value)
     return text if len(text) <= 60 else text[:57] + "..."
@@ -558,3 +650,21 @@ def test_self_interpret_a_cell():
     with pytest.raises(MatlabSyntaxError, match=r"line 2: 'plot\(t,x\)'"):
         interpret(lecture_cells([_File("f.txt", "In [7]:\nplot(t,x)\n")])["7"])
 
+
+
+def test_self_plotted_lines():
+    text = ("In [9]:\nfigure;\nsubplot(2,1,1)\nplot(t,x,t,2*ones(size(t)))\nlegend('a','b','c')\n"
+            "subplot(2,1,2)\nplot(t',u(x'))\n")
+    cell = lecture_cells([_File("f.txt", text)])["9"]
+    t = np.array([[0.0], [1.0], [2.0]])
+    x = np.array([[1.0, 4.0], [2.0, 5.0], [3.0, 6.0]])
+    u = Function(("x",), tokens("-[1 1]*x"), {})
+    lines = plotted_lines(cell, {"t": t, "x": x, "u": u})
+    assert [y.tolist() for y in lines[1]] == [[1, 2, 3], [4, 5, 6], [2, 2, 2]]   # per column
+    assert [y.tolist() for y in lines[2]] == [[-5, -7, -9]]                        # a row: one
+    odd = lecture_cells([_File("f.txt", "In [9]:\nplot(t)\n")])["9"]
+    with pytest.raises(MatlabSyntaxError, match="odd number"):
+        plotted_lines(odd, {"t": t})
+    unread = lecture_cells([_File("f.txt", "In [9]:\nplot(t,stairs(t))\n")])["9"]
+    with pytest.raises(MatlabSyntaxError, match="IGNORED and a function to BUILTINS"):
+        plotted_lines(unread, {"t": t})

@@ -94,8 +94,10 @@ What is compared
       order, each read without TeX (:func:`plain_label`: ``$x_{des}$`` is ``x_{des}``,
       ``$\\sin(2t)$`` is ``sin(2t)``), except the table's ``legend`` entries.
 
-    Not compared: what is plotted (which state, the control, the references: the alt checks
-    hold the curves), labels, the title's words (``\\lambda_A`` or ``\\lambda_As``).
+    Not compared here: what is plotted (which state, the control, the references:
+    ``tests/test_lecture_dynamics.py`` computes each line of the notes' ``plot`` from the notes'
+    own run and compares it with the figure's), labels, the title's words (``\\lambda_A`` or
+    ``\\lambda_As``).
 """
 
 from __future__ import annotations
