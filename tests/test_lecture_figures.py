@@ -109,6 +109,7 @@ import nbformat
 import numpy as np
 import pytest
 from notebook_claims import NOTEBOOKS
+from test_errata_quotes import BOXES
 from test_lecture_examples import (
     EXAMPLES,
     GRID_TOL,
@@ -386,12 +387,9 @@ _ERRATUM = re.compile(r"\bErratum (\d+)\.(\d+)\b")
 
 
 def has_box(notebook: str, number: str) -> bool:
-    """Whether notebook ``notebook`` ("05") has the box of Erratum ``number`` ("5.2")."""
-    path = NOTEBOOKS.get(notebook)
-    return path is not None and any(
-        c.cell_type == "markdown"
-        and re.match(rf"> \*\*Erratum {re.escape(number)}\b", c.source)
-        for c in nbformat.read(path, as_version=4).cells)
+    """Whether notebook ``notebook`` ("05") has the box of Erratum ``number`` ("5.2"), as the
+    erratum quotes' parser (:data:`test_errata_quotes.BOXES`) reads the boxes."""
+    return any(box.notebook[:2] == notebook and box.number == number for box in BOXES)
 
 
 def legend_problems(entry: Figure, k: int, panel: Panel, ax) -> list[str]:
@@ -537,9 +535,7 @@ def test_notebook_figure_follows_the_lecture_plot(number, lecture, notebook):
                 assert reason and count != len(panel.title), (
                     f"{head}: title_count {entry.title_count} is not a difference from the "
                     f"notes' {len(panel.title)} eigenvalues")
-                if entry.erratum and not any(
-                        re.match(rf"> \*\*Erratum {re.escape(entry.erratum)}\b", src)
-                        for src in run.markdown.values()):
+                if entry.erratum and not has_box(entry.notebook, entry.erratum):
                     problems.append(f"the table's reason for the title is Erratum "
                                     f"{entry.erratum}, which {run.path.name} has no box for")
             title = ax.get_title()
