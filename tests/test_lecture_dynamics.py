@@ -404,7 +404,7 @@ def interpret(cell: NotesCell) -> Run:
                 multi = _MULTI.fullmatch(stmt)
                 if multi:
                     first, second, func, args = multi.groups()
-                    values = [Expression(tokens(a), env).value() for a in _split_args(args)]
+                    values = [Expression(tokens(a), env).value() for a in statements(args, ",")]
                     if func == "ode45":
                         f, tspan, x0 = values
                         if not isinstance(f, Function):
@@ -422,19 +422,6 @@ def interpret(cell: NotesCell) -> Run:
             except MatlabSyntaxError as err:
                 raise MatlabSyntaxError(f"{where}: {err}. {UNREAD}") from None
     raise MatlabSyntaxError(f"In [{cell.number}] ({cell.file}) calls no [t,x] = ode45(...)")
-
-
-def _split_args(text: str) -> list[str]:
-    parts, depth, start = [], 0, 0
-    for i, ch in enumerate(text):
-        if ch in "([":
-            depth += 1
-        elif ch in ")]":
-            depth -= 1
-        elif ch == "," and depth == 0:
-            parts.append(text[start:i])
-            start = i + 1
-    return [p for p in (*parts, text[start:]) if p.strip()]
 
 
 def notes_trajectory(run: Run) -> np.ndarray:
@@ -519,7 +506,7 @@ def plotted_lines(cell: NotesCell, env: dict) -> dict[int, list[np.ndarray]]:
                 continue
             where = f"In [{cell.number}], {cell.file}, line {lineno}: {stmt!r}"
             try:
-                args = [Expression(tokens(a), env).value() for a in _split_args(p[1])]
+                args = [Expression(tokens(a), env).value() for a in statements(p[1], ",")]
             except MatlabSyntaxError as err:
                 raise MatlabSyntaxError(f"{where}: {err}. {UNREAD}") from None
             if len(args) % 2:

@@ -151,9 +151,9 @@ def strip_comment(line: str) -> str:
     return line
 
 
-def statements(line: str) -> list[str]:
+def statements(line: str, separators: str = ";,") -> list[str]:
     """The statements of a comment-free line: split at ``;`` and ``,`` outside (), [], {} and
-    strings."""
+    strings (with ``separators=","``, the arguments of a call's parentheses)."""
     out, depth, start, in_string, prev = [], 0, 0, False, ""
     for i, ch in enumerate(line):
         if ch == "'":
@@ -166,7 +166,7 @@ def statements(line: str) -> list[str]:
                 depth += 1
             elif ch in ")]}":
                 depth -= 1
-            elif ch in ";," and depth == 0:
+            elif ch in separators and depth == 0:
                 out.append(line[start:i])
                 start = i + 1
         prev = ch
@@ -606,6 +606,7 @@ def test_self_read_plot():
     assert strip_comment("legend('50% x') % c") == "legend('50% x') "
     assert statements("plot(t',u(t',x')), axis([0 1 2 3]);") == ["plot(t',u(t',x'))",
                                                                  "axis([0 1 2 3])"]
+    assert statements("t',u(t',x'),[1, 2; 3 4]", ",") == ["t'", "u(t',x')", "[1, 2; 3 4]"]
 
 
 @pytest.mark.parametrize("body, says", [
