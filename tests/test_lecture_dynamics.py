@@ -448,18 +448,32 @@ def lecture() -> dict[str, NotesCell]:
     return load_lecture()
 
 
+@pytest.fixture(scope="module")
+def notes_runs(lecture):
+    """``notes_runs("16")``: In [16] interpreted and integrated (:func:`interpret`,
+    :func:`notes_trajectory`), once for the closed-loop and the figure tests; a cell that
+    cannot be read raises MatlabSyntaxError each time it is asked for."""
+    done: dict[str, tuple[Run, np.ndarray]] = {}
+
+    def get(number: str) -> tuple[Run, np.ndarray]:
+        if number not in done:
+            run = interpret(_cell(lecture, number))
+            done[number] = run, notes_trajectory(run)
+        return done[number]
+    return get
+
+
 @pytest.mark.parametrize("number", list(EXAMPLES), ids=lambda n: f"In{n}-nb{EXAMPLES[n].notebook}")
-def test_notebook_runs_the_lecture_closed_loop(number, lecture, notebook):
+def test_notebook_runs_the_lecture_closed_loop(number, lecture, notes_runs, notebook):
     example = EXAMPLES[number]
     cell = _cell(lecture, number)
     try:
-        notes_run = interpret(cell)
+        _, x_notes = notes_runs(number)
         problem = None
     except MatlabSyntaxError as err:
         problem = f"the notes' In [{number}] cannot be read: {err}"
     if problem:
         pytest.fail(problem, pytrace=False)
-    x_notes = notes_trajectory(notes_run)
     run = notebook(example.notebook)
     sim = simulation_call(run, example)
     res = getattr(ctrlnb, example.simulate.rpartition(".")[2])(**vars(sim))
@@ -522,14 +536,13 @@ def plotted_lines(cell: NotesCell, env: dict) -> dict[int, list[np.ndarray]]:
 
 
 @pytest.mark.parametrize("number", list(FIGURES), ids=lambda n: f"In{n}-nb{FIGURES[n].notebook}")
-def test_notebook_figure_draws_the_lecture_lines(number, lecture, notebook):
+def test_notebook_figure_draws_the_lecture_lines(number, lecture, notes_runs, notebook):
     """Each line of the notes' plot cell, computed from the notes' run, is the notebook
     figure's line at the same place in the same panel."""
     entry = FIGURES[number]
     try:
-        notes_run = interpret(_cell(lecture, entry.example))
-        env = {**notes_run.env, "t": notes_run.tspan.reshape(-1, 1),
-               "x": notes_trajectory(notes_run)}
+        notes_run, x_notes = notes_runs(entry.example)
+        env = {**notes_run.env, "t": notes_run.tspan.reshape(-1, 1), "x": x_notes}
         lines = plotted_lines(_cell(lecture, number), env)
         problem = None
     except MatlabSyntaxError as err:
