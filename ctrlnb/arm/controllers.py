@@ -126,19 +126,19 @@ def law_inputs(*gains):
                             f"diagonal); got {arr.size} numbers. {_LAW_SHAPES}.")
                     arr = np.diag(np.broadcast_to(arr, (2,)).astype(float))
                 arrays[name] = arr
-            shapes = ", ".join(f"{n} {arrays[n].shape}" for n in names if n in arrays)
-            misfit = ControlInputError(
-                f"{law.__name__}: the shapes do not fit ({shapes}). {_LAW_SHAPES}.")
             # numpy would broadcast a (2, 1) column among (2,) vectors into a 2 x 2 "torque"
             matrices = ("M", "C")
             vectors = {a.shape for n, a in arrays.items() if n not in gains + matrices}
-            if (any(arrays[n].shape != (2, 2) for n in matrices if n in arrays)
-                    or vectors not in ({(2,)}, {(2, 1)})):
-                raise misfit
-            try:
-                return law(**arrays)
-            except ValueError:
-                raise misfit from None
+            fits = (all(arrays[n].shape == (2, 2) for n in matrices if n in arrays)
+                    and vectors in ({(2,)}, {(2, 1)}))
+            if fits:
+                try:
+                    return law(**arrays)
+                except ValueError:
+                    pass
+            shapes = ", ".join(f"{n} {arrays[n].shape}" for n in names if n in arrays)
+            raise ControlInputError(
+                f"{law.__name__}: the shapes do not fit ({shapes}). {_LAW_SHAPES}.") from None
         return checked
     return wrap
 
