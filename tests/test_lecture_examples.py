@@ -694,9 +694,9 @@ def test_notebook_reproduces_the_lecture_example(number, lecture, notebook):
         stated["set point"] = _read(cell, example.notes_set_point)
     saturates = bool(re.search(r"\bmin\(\s*abs\(", cell.text))
     if saturates != bool(example.limit):
-        pytest.fail(f"In [{number}] {'saturates (min(abs(' if saturates else 'does not saturate'}"
-                    f"{'...)' if saturates else ''}, but its EXAMPLES row "
-                    f"{'has no' if saturates else 'has a'} limit (tests/test_lecture_examples.py)",
+        said = ("saturates (min(abs(...)), but its EXAMPLES row has no" if saturates
+                else "does not saturate, but its EXAMPLES row has a")
+        pytest.fail(f"In [{number}] {said} limit (tests/test_lecture_examples.py)",
                     pytrace=False)
     if saturates:
         stated["limit"] = _read(cell, _SATURATION)
