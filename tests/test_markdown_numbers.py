@@ -267,7 +267,7 @@ def test_a_phrase_that_splits_a_number_says_how_to_brace_it():
 def test_an_exact_claim_on_an_equal_value_asks_for_design():
     md = Markdown("00-test", "Poles -2 and -3 give K = [6, 5]; x1 settles at 2.")
     md.exact("K = [{6}, {5}]", [6.0, 5.0 + 1e-12])
-    md.exact("settles at {2}.", 2.4)                   # a simulation's value: rounds, not equal
+    md.exact("settles at {2}.", 2.4)                   # rounds, but over 1 % off: exact stays
     assert md.failures == ["'K = [6, 5]': the notebook gives exactly 6, 5: claim it with design "
                            "(exact accepts anything that rounds to it)"]
     md = Markdown("00-test", "K = [6, 5]")
