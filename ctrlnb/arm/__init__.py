@@ -1,6 +1,7 @@
 """The two-link manipulator and its trajectory-tracking controllers (RBE502; Spong ch. 8).
 
 - :mod:`ctrlnb.arm.model` -- :class:`TwoLinkArm`, M(q), C(q, q'), N(q) from one sympy derivation;
+- :mod:`ctrlnb.arm.mechanics` -- the same equations from ``sympy.physics.mechanics``, to check it;
 - :mod:`ctrlnb.arm.controllers` -- computed torque (PD / PID), Slotine-Li, passivity-based;
 - :mod:`ctrlnb.arm.simulation` -- fast closed-loop simulation, V(t), model-mismatch tables;
 - :mod:`ctrlnb.arm.references` -- joint sinusoids, quintic point-to-point moves, set points.
@@ -28,12 +29,14 @@ from .controllers import (
     slotine_li,
     slotine_li_law,
 )
+from .mechanics import Agreement, MechanicsModel, derive_with_mechanics
 from .model import SymbolicModel, TwoLinkArm, derivation_time, derive
 from .references import Hold, JointSinusoid, Quintic
 from .simulation import ArmSimResult, compare_under_payload, simulate, table_markdown
 
 __all__ = [
     "TwoLinkArm", "SymbolicModel", "derive", "derivation_time",
+    "derive_with_mechanics", "MechanicsModel", "Agreement",
     "Controller", "computed_torque", "slotine_li", "passivity_based",
     "computed_torque_law", "slotine_li_law", "passivity_based_law",
     "pid_error_dynamics", "routh_column", "UnstableGainsWarning",

@@ -215,6 +215,27 @@ def _spong_closed_form(md, ns):
     md.holds("The derivation agrees", agree, "a difference from the derivation")
 
 
+@check("08-mechanics-derivation")
+def _mechanics(md, ns):
+    """The second derivation, by sympy.physics.mechanics: the torques it applies to the links,
+    and that it agrees with derive()."""
+    mech, sym = ns.after("mechanics-agreement")["mech"], ns["sym"]
+    tau1, tau2 = mech.tau
+
+    def links(symbol, sign) -> list:        # the links whose torque has sign * symbol; NaN: none
+        return [k for k, torque in mech.torques.items()
+                if sp.expand(torque).coeff(symbol) == sign] or [np.nan]
+
+    md.design(r"base motor on link {1};", *links(tau1, 1))
+    md.design(r"on link {2}, and its", *links(tau2, 1))
+    md.design(r"reaction $-\tau_2$ on link {1})", *links(tau2, -1))
+    # by virtual work these loads are the generalized forces tau themselves: d f / d tau = I
+    jacobian = sp.Matrix(mech.forcing).jacobian(mech.tau)
+    md.holds("the motors' torques", jacobian == sp.eye(2), f"d f / d tau = {jacobian}")
+    agreement = mech.agreement(sym)
+    md.holds("compared exactly", bool(agreement), repr(agreement))
+
+
 @check("08-b94721eb")
 def _properties(md, ns):
     """The properties the proofs need, and the arm used from here on."""
