@@ -42,6 +42,10 @@ And the figures' lines (:func:`test_notebook_figure_draws_the_lecture_lines`)
     a matrix Y draws one line per column, a row one line (MATLAB's rule). Each panel of the
     notebook's figure must draw as many lines, in the same order, each within
     :data:`LINE_TOL` times ``1 + max |y|`` of the notes' (a control line is K times the states).
+    A quoted argument of ``plot`` (a line style or colour such as ``'--'`` or ``'r'``, or a
+    property such as ``'LineWidth'``) fails, before any evaluation: styles are not compared
+    yet (the notes' ``plot`` calls give none; ``tests/test_lecture_figures.py``'s docstring,
+    "Not compared").
 
 Where the notes are
     As for the other look-ups: ``$CTRLNB_NOTES``, else ``../shared/seeds``; without them the
@@ -519,6 +523,13 @@ def plotted_lines(cell: NotesCell, env: dict) -> dict[int, list[np.ndarray]]:
             if not p:
                 continue
             where = f"In [{cell.number}], {cell.file}, line {lineno}: {stmt!r}"
+            quoted = [a for a in statements(p[1], ",") if a[0] in "'\""]
+            if quoted:
+                raise MatlabSyntaxError(
+                    f"{where}: the quoted argument(s) {', '.join(quoted)} (a line style, colour "
+                    "or property): styles are not compared yet. Compare them in "
+                    "tests/test_lecture_figures.py (its docstring, 'Not compared'), and read "
+                    "plot(X1,Y1,LineSpec,...) here")
             try:
                 args = [Expression(tokens(a), env).value() for a in statements(p[1], ",")]
             except MatlabSyntaxError as err:
@@ -668,3 +679,20 @@ def test_self_plotted_lines():
     unread = lecture_cells([_File("f.txt", "In [9]:\nplot(t,stairs(t))\n")])["9"]
     with pytest.raises(MatlabSyntaxError, match="IGNORED and a function to BUILTINS"):
         plotted_lines(unread, {"t": t})
+
+
+@pytest.mark.parametrize("call, quoted", [
+    ("plot(t,x,'--')", "'--'"),
+    ("plot(t,x(:,1),'r',t,x(:,2))", "'r'"),
+    ("plot(t, x, 'LineWidth', 2)", "'LineWidth'"),
+    ('plot(t,x,"k:")', '"k:"'),
+])
+def test_self_plot_styles_raise(call, quoted):
+    """A style string in a notes ``plot`` fails, named, before the evaluation (which would
+    otherwise fail on the quote with the misleading advice of UNREAD)."""
+    cell = lecture_cells([_File("f.txt", f"In [9]:\nsubplot(2,1,1)\n{call}\n")])["9"]
+    says = f"In [9], f.txt, line 3: {call!r}: the quoted argument(s) {quoted}"
+    with pytest.raises(MatlabSyntaxError, match=re.escape(says) + ".*styles are not compared"):
+        plotted_lines(cell, {})
+    assert plotted_lines(lecture_cells([_File("f.txt", "In [9]:\nplot(t',x')\n")])["9"],
+                         {"t": np.array([[0.0], [1.0]]), "x": np.array([[1.0], [2.0]])})

@@ -33,9 +33,20 @@ The plot code (:func:`read_plot`; no MATLAB is evaluated)
       ``d(i,i)`` twice or a second title in one panel fails;
     - ``legend('a','b',...)`` gives the current panel's legend entries, in order: strings only
       (a MATLAB ``''`` is a quote); any other argument, or a second legend in one panel,
-      fails.
+      fails;
+    - ``xlabel('...')`` and ``ylabel('...')`` give the current panel's x and y labels: one
+      string each (``''`` a quote); any other argument (a variable, a second string such as
+      ``'FontSize'``), another form (``xlabel time``) or a second ``xlabel`` (``ylabel``) in
+      one panel fails.
 
-    Anything else (``plot``, ``ylabel``, ``err2 = ...``) is not read.
+    An ``axis``, ``title``, ``legend``, ``xlabel`` or ``ylabel`` before the first ``subplot``
+    of a cell that calls ``subplot`` fails (which panel is it?). Anything else (``plot``,
+    ``err2 = ...``) is not read here: ``plot``'s arguments are evaluated by
+    ``tests/test_lecture_dynamics.py`` (:func:`test_lecture_dynamics.plotted_lines`), which
+    fails on a quoted argument (a line style such as ``'--'`` or ``'r'``, or a property such
+    as ``'LineWidth'``): styles are not compared yet. The notes' 16 ``plot`` calls (In [10] to
+    In [32]) give none: each is ``plot(X1,Y1,X2,Y2,...)`` with data only, e.g.
+    ``plot(t,x(:,1),t,4*ones(size(t)))``, so MATLAB's default colours and solid lines.
 
 The table (:data:`FIGURES`)
     One entry per plot cell of the notes (every cell that calls ``subplot``; a cell added to or
@@ -65,13 +76,16 @@ The table (:data:`FIGURES`)
     Fields for a deliberate difference (each with its reason, each checked to be one, so that
     a stale entry fails too): ``legend`` (a panel's legend entry the notebook writes
     differently: ``{(panel, entry): (the notebook's label, reason)}``; a reason that names
-    "Erratum N.M" needs that box in notebook 0N), ``extra_panels`` (axes a notebook adds,
-    e.g. a pole plot, after the notes' panels: none does), ``limits`` (a panel's x or y
-    limits that differ from the notes' ``axis``, e.g. because they clip the curve: none does)
-    and ``title_count`` (the number of eigenvalues the notebook's title lists instead of the
-    notes' count). In [32]
-    titles the four-state loop of In [33] with ``d(1,1)``, ``d(2,2)`` and ``d(3,3)``, three of
-    four; notebook 07 lists all four and says so in its Erratum 7.5 (the box must be there).
+    "Erratum N.M" needs that box in notebook 0N), ``labels`` (a panel's axis label the
+    notebook writes differently from the notes' ``xlabel`` or ``ylabel``: ``{(panel, "x" or
+    "y"): (the notebook's label, reason)}``, checked as the ``legend`` entries are; an entry
+    for an axis the notes leave bare fails too: no figure has one), ``extra_panels`` (axes a
+    notebook adds, e.g. a pole plot, after the notes' panels: none does), ``limits`` (a
+    panel's x or y limits that differ from the notes' ``axis``, e.g. because they clip the
+    curve: none does) and ``title_count`` (the number of eigenvalues the notebook's title
+    lists instead of the notes' count). In [32] titles the four-state loop of In [33] with
+    ``d(1,1)``, ``d(2,2)`` and ``d(3,3)``, three of four; notebook 07 lists all four and says
+    so in its Erratum 7.5 (the box must be there).
     Notebook 07's ``fig-consistent-actuator`` (the consistent plant of Erratum 7.2) is not the
     lecture's run and is not in the table.
 
@@ -93,11 +107,19 @@ What is compared
     - A panel's ``legend``: the notebook's panel has a legend with the same entries in the same
       order, each read without TeX (:func:`plain_label`: ``$x_{des}$`` is ``x_{des}``,
       ``$\\sin(2t)$`` is ``sin(2t)``), except the table's ``legend`` entries.
+    - Each ``xlabel``/``ylabel`` of panel k: the notebook's panel k has the same x (y) label
+      (``get_xlabel()``, ``get_ylabel()``), both read by :func:`plain_label` (TeX and spaces
+      are no difference), except the table's ``labels`` entries. An axis the notes leave bare
+      is not compared: the notebook may add its own label there for students, e.g. ``time``
+      on an axis the notes do not label (In [10], In [15] and In [17] label both axes of both
+      panels; In [19] to In [32] label none, and the notebooks' figures label them ``time``,
+      ``states`` and ``Control`` as In [10] does).
 
     Not compared here: what is plotted (which state, the control, the references:
     ``tests/test_lecture_dynamics.py`` computes each line of the notes' ``plot`` from the notes'
-    own run and compares it with the figure's), labels, the title's words (``\\lambda_A`` or
-    ``\\lambda_As``).
+    own run and compares it with the figure's), line styles and colours (the notes give none;
+    a style string in a notes ``plot`` fails that file's reader, see "The plot code"), the
+    title's words (``\\lambda_A`` or ``\\lambda_As``).
 """
 
 from __future__ import annotations
@@ -176,7 +198,8 @@ def statements(line: str, separators: str = ";,") -> list[str]:
 
 @dataclass
 class Panel:
-    """One panel of a notes plot cell: its limits and its title's ``d(i,i)`` indices."""
+    """One panel of a notes plot cell: its limits, its title's ``d(i,i)`` indices, its legend
+    and its axis labels."""
 
     number: int
     limits: tuple[float, float, float, float] | None = None
@@ -185,6 +208,8 @@ class Panel:
     title_said: str = ""
     legend: tuple[str, ...] | None = None       # the legend's entries, in order
     legend_said: str = ""
+    labels: dict[str, str] = field(default_factory=dict)        # "x"/"y" -> xlabel/ylabel
+    labels_said: dict[str, str] = field(default_factory=dict)
     where: dict[str, str] = field(default_factory=dict)
 
 
@@ -202,12 +227,14 @@ _AXIS = re.compile(r"axis\s*\((.*)\)")
 _TITLE = re.compile(r"title\s*\((.*)\)")
 _NUM2STR_D = re.compile(r"num2str\(\s*d\(\s*(\d+)\s*,\s*(\d+)\s*\)\s*\)")
 _LEGEND = re.compile(r"legend\s*\((.*)\)")
+_LABEL = re.compile(r"([xy])label\s*\((.*)\)")
+_LABEL_START = re.compile(r"[xy]label\b")
 _STRINGS = re.compile(r"\s*'((?:[^']|'')*)'\s*(?:,|$)")
 
 
 def legend_entries(args: str) -> tuple[str, ...] | None:
-    """The strings of ``legend``'s arguments (``'x_1','sin(t)'``), or None if any argument is
-    not a string."""
+    """The strings of ``legend``'s (or a label's) arguments (``'x_1','sin(t)'``), or None if any
+    argument is not a string."""
     entries, pos = [], 0
     while pos < len(args):
         m = _STRINGS.match(args, pos)
@@ -219,9 +246,9 @@ def legend_entries(args: str) -> tuple[str, ...] | None:
 
 
 def plain_label(label: str) -> str:
-    """A legend label without TeX, as the notes write one: no ``$``, no backslash before a
-    function name, no spaces, no braces around one character (``$\\sin(2t)$`` -> ``sin(2t)``,
-    ``$x_{1}$`` -> ``x_1``)."""
+    """A legend entry or axis label without TeX, as the notes write one: no ``$``, no backslash
+    before a function name, no spaces, no braces around one character (``$\\sin(2t)$`` ->
+    ``sin(2t)``, ``$x_{1}$`` -> ``x_1``)."""
     text = re.sub(r"\\([A-Za-z]+)", r"\1", label.replace("$", ""))
     return re.sub(r"\{(\w)\}", r"\1", re.sub(r"\s+", "", text))
 
@@ -231,7 +258,7 @@ def read_plot(cell: NotesCell) -> Plot:
     grid: tuple[int, int] | None = None
     panels: dict[int, Panel] = {}
     current: Panel | None = None
-    loose: list[str] = []           # axis/title statements before any subplot
+    loose: list[str] = []           # axis/title/legend/label statements before any subplot
 
     def fail(lineno: int, what: str):
         raise MatlabSyntaxError(f"In [{cell.number}], {cell.file}, line {lineno}: {what}")
@@ -244,7 +271,8 @@ def read_plot(cell: NotesCell) -> Plot:
                 fail(lineno, f"not subplot(R,C,k): {stmt!r}")
             if m:
                 if loose:
-                    fail(lineno, f"{loose} before the cell's first subplot: which panel is it?")
+                    fail(lineno, f"{'; '.join(loose)} before the cell's first subplot: which "
+                                 "panel is it?")
                 rows, cols, k = (int(g) for g in m.groups())
                 if grid is not None and (rows, cols) != grid:
                     fail(lineno, f"{stmt!r}: a {rows} x {cols} grid, the cell's earlier "
@@ -257,15 +285,25 @@ def read_plot(cell: NotesCell) -> Plot:
                 current = panels[k] = Panel(k)
                 continue
             a, t, g = _AXIS.fullmatch(stmt), _TITLE.fullmatch(stmt), _LEGEND.fullmatch(stmt)
+            lab = _LABEL.fullmatch(stmt)
             if (stmt.startswith("axis") and not a or stmt.startswith("title(") and not t
-                    or stmt.startswith("legend") and not g):
+                    or stmt.startswith("legend") and not g or _LABEL_START.match(stmt) and not lab):
                 fail(lineno, f"not read: {stmt!r}")
-            if not (a or t or g):
+            if not (a or t or g or lab):
                 continue
             if grid is None:
-                loose.append(stmt)
+                loose.append(f"{stmt!r} (line {lineno})")
                 current = panels.setdefault(1, Panel(1))
-            if g:
+            if lab:
+                which, text = lab[1], legend_entries(lab[2])
+                if text is None or len(text) != 1:
+                    fail(lineno, f"{stmt!r}: not {which}label('...') with one string")
+                if which in current.labels:
+                    fail(lineno, f"{stmt!r}: a second {which}label in panel {current.number} "
+                                 f"(the first: {current.labels_said[which]!r})")
+                current.labels[which], current.labels_said[which] = text[0], stmt
+                current.where[f"{which}label"] = where
+            elif g:
                 entries = legend_entries(g[1])
                 if entries is None:
                     fail(lineno, f"{stmt!r}: not legend('a','b',...) with strings only")
@@ -356,6 +394,7 @@ class Figure:
     title_count: tuple[int, str] | None = None          # (values listed, reason)
     erratum: str | None = None                          # the notebook's box for the difference
     legend: dict = field(default_factory=dict)          # {(panel, entry): (label, reason)}
+    labels: dict = field(default_factory=dict)          # {(panel, "x"|"y"): (label, reason)}
 
     @property
     def notebook(self) -> str:
@@ -392,6 +431,14 @@ def has_box(notebook: str, number: str) -> bool:
     return any(box.notebook[:2] == notebook and box.number == number for box in BOXES)
 
 
+def erratum_problems(k: int, reason: str | None) -> list[str]:
+    """Each "Erratum N.M" a table reason for panel k names whose box notebook 0N lacks."""
+    return [f"panel {k}: the table's reason names Erratum {major}.{minor}, which notebook "
+            f"{int(major):02d} has no box for"
+            for major, minor in _ERRATUM.findall(reason or "")
+            if not has_box(f"{int(major):02d}", f"{major}.{minor}")]
+
+
 def legend_problems(entry: Figure, k: int, panel: Panel, ax) -> list[str]:
     """How panel k's legend in the figure differs from the notes' (module Notes)."""
     table = {e: v for (p, e), v in entry.legend.items() if p == k}
@@ -418,14 +465,42 @@ def legend_problems(entry: Figure, k: int, panel: Panel, ax) -> list[str]:
             elif got != label:
                 problems.append(f"panel {k}: legend entry {e} is {got!r}, the table's "
                                 f"{label!r} ({reason}){said}")
-            for major, minor in _ERRATUM.findall(reason or ""):
-                if not has_box(f"{int(major):02d}", f"{major}.{minor}"):
-                    problems.append(f"panel {k}: the table's reason names Erratum "
-                                    f"{major}.{minor}, which notebook {int(major):02d} has no "
-                                    "box for")
+            problems += erratum_problems(k, reason)
     for e in sorted(set(table) - set(range(1, len(panel.legend) + 1))):
         problems.append(f"panel {k}: the table gives legend entry {e}, the notes' legend has "
                         f"{len(panel.legend)}")
+    return problems
+
+
+def label_problems(entry: Figure, k: int, panel: Panel, ax) -> list[str]:
+    """How panel k's x and y labels in the figure differ from the notes' ``xlabel`` and
+    ``ylabel`` (module Notes): an axis the notes leave bare is the notebook's to label."""
+    problems = []
+    for which, got in (("x", ax.get_xlabel()), ("y", ax.get_ylabel())):
+        want = panel.labels.get(which)
+        label, reason = entry.labels.get((k, which), (None, None))
+        if want is None:
+            if label is not None:
+                problems.append(f"panel {k}: the table gives its {which} label ({label!r}), but "
+                                f"the notes' panel has no {which}label: remove it from the "
+                                "table")
+            continue
+        got = plain_label(got)
+        shown = f"{which} label is {got!r}" if got else f"no {which} label"
+        said = (f"\n    the notes' code ({panel.where[f'{which}label']}): "
+                f"{panel.labels_said[which]}")
+        if label is None:
+            if got != plain_label(want):
+                problems.append(f"panel {k}: {shown}, the notes' {want!r}{said}")
+            continue
+        if not reason:
+            problems.append(f"panel {k}: the table's {which} label ({label!r}) needs its reason")
+        elif plain_label(label) == plain_label(want):
+            problems.append(f"panel {k}: the table's {which} label ({label!r}) is the notes' own "
+                            "label now: remove it from the table")
+        elif got != plain_label(label):
+            problems.append(f"panel {k}: {shown}, the table's {label!r} ({reason}){said}")
+        problems += erratum_problems(k, reason)
     return problems
 
 
@@ -495,6 +570,8 @@ def test_notebook_figure_follows_the_lecture_plot(number, lecture, notebook):
     # the limits
     for (k, which), reason in entry.limits.items():
         assert reason and which in "xy" and k in plot.panels, (head, k, which, reason)
+    for (k, which), value in entry.labels.items():
+        assert which in ("x", "y") and k in plot.panels, (head, "labels", k, which, value)
     for k, panel in sorted(plot.panels.items()):
         ax = axes[k]
         if panel.limits is not None:
@@ -557,8 +634,9 @@ def test_notebook_figure_follows_the_lecture_plot(number, lecture, notebook):
                                 f"within {TITLE_TOL:.1g} of a (different) eigenvalue of the "
                                 f"loop\n{said}")
 
-        # the legend
+        # the legend and the axis labels
         problems += legend_problems(entry, k, panel, ax)
+        problems += label_problems(entry, k, panel, ax)
 
         # the time span of the lines
         lines = ax.get_lines()
@@ -583,12 +661,15 @@ FAKE = f"""In{NBSP}[5]:
 figure;
 subplot(2,1,1); plot(t,x(:,1),t,sin(w*t)); axis([0 25 -1 1]);
 title(['\\lambda_As are ' num2str(d(1,1)) ', ' num2str(d(2,2)) ' and ' num2str(d(3,3))])
+ylabel('states'), xlabel('time')
 subplot(2,1,2)
 plot(t',control(t',x'))
 %axis([0 25 -10 10])
 legend('50% of it')
+ylabel('it''s u') % xlabel('time')
 In{NBSP}[6]:
 plot(t,x)
+xlabel('t')
 axis([0 5 0 5])
 """
 
@@ -601,8 +682,13 @@ def test_self_read_plot():
     assert p1.limits == (0, 25, -1, 1) and p1.title == (1, 2, 3)
     assert p1.where["axis"] == "000_fake.txt, line 3"
     assert p2.limits is None and p2.title is None            # %axis is a comment
+    assert p1.labels == {"y": "states", "x": "time"}
+    assert p1.where["xlabel"] == p1.where["ylabel"] == "000_fake.txt, line 5"
+    assert p1.labels_said == {"y": "ylabel('states')", "x": "xlabel('time')"}
+    assert p2.labels == {"y": "it's u"}                      # % xlabel is a comment
     single = read_plot(cells["6"])
     assert single.grid == (1, 1) and single.panels[1].limits == (0, 5, 0, 5)
+    assert single.panels[1].labels == {"x": "t"}            # one panel: no subplot needed
     assert strip_comment("legend('50% x') % c") == "legend('50% x') "
     assert statements("plot(t',u(t',x')), axis([0 1 2 3]);") == ["plot(t',u(t',x'))",
                                                                  "axis([0 1 2 3])"]
@@ -624,6 +710,15 @@ def test_self_read_plot():
     ("subplot(2,1,1)\nlegend(names)", "strings only"),
     ("subplot(2,1,1)\nlegend show", "not read"),
     ("subplot(2,1,1)\nlegend('a')\nlegend('b')", "a second legend"),
+    ("subplot(2,1,1)\nxlabel('a')\nxlabel('b')", "line 4: \"xlabel('b')\": a second xlabel in "
+                                                  "panel 1 (the first: \"xlabel('a')\")"),
+    ("subplot(2,1,1)\nylabel('a'); ylabel('a')", "line 3: \"ylabel('a')\": a second ylabel"),
+    ("subplot(2,1,1)\nylabel(name)", "line 3: 'ylabel(name)': not ylabel('...') with one string"),
+    ("subplot(2,1,1)\nxlabel('t','FontSize',12)", "not xlabel('...') with one string"),
+    ("subplot(2,1,1)\nxlabel()", "not xlabel('...') with one string"),
+    ("subplot(2,1,1)\nxlabel time", "line 3: not read: 'xlabel time'"),
+    ("ylabel('y')\nsubplot(2,1,1)", "line 3: \"ylabel('y')\" (line 2) before the cell's first "
+                                    "subplot"),
 ])
 def test_self_malformed_plots_raise(body, says):
     cell = lecture_cells([_File("f.txt", f"In [1]:\n{body}\n")])["1"]
@@ -643,15 +738,17 @@ def test_self_legends():
 
 
 class _Axes:
-    """Just enough of a matplotlib Axes for :func:`legend_problems`."""
+    """Just enough of a matplotlib Axes for :func:`legend_problems` and :func:`label_problems`."""
 
-    def __init__(self, labels):
+    def __init__(self, labels, xlabel="", ylabel=""):
         import matplotlib.pyplot as plt
         fig, self.ax = plt.subplots()
         for label in labels:
             self.ax.plot([0, 1], label=label)
         if labels:
             self.ax.legend()
+        self.ax.set_xlabel(xlabel)
+        self.ax.set_ylabel(ylabel)
         plt.close(fig)
 
 
@@ -671,6 +768,36 @@ def test_self_legend_problems(labels, table, says):
                   where={"legend": "f.txt, line 3"})
     entry = Figure("1", "12", "fig", legend=table)
     problems = legend_problems(entry, 1, panel, _Axes(labels).ax)
+    if says is None:
+        assert problems == []
+    else:
+        assert len(problems) == 1 and says in problems[0], problems
+
+
+@pytest.mark.parametrize("xlabel, ylabel, table, says", [
+    ("", "states", {}, None),
+    ("time", "$states$", {}, None),           # TeX is no difference
+    ("time", "states", {}, None),             # x: the notebook's own label on a bare axis
+    ("time", "position", {}, "panel 1: y label is 'position', the notes' 'states'\n"
+                             "    the notes' code (f.txt, line 4): ylabel('states')"),
+    ("time", "", {}, "panel 1: no y label, the notes' 'states'"),
+    ("time", "position", {(1, "y"): ("position", "renamed (Erratum 5.2)")}, None),
+    ("time", "pos", {(1, "y"): ("position", "renamed (Erratum 5.2)")},
+     "y label is 'pos', the table's 'position' (renamed (Erratum 5.2))"),
+    ("time", "states", {(1, "y"): ("states", "no change")},
+     "the table's y label ('states') is the notes' own label now: remove it from the table"),
+    ("time", "position", {(1, "y"): ("position", "")}, "needs its reason"),
+    ("time", "position", {(1, "y"): ("position", "renamed (Erratum 5.9)")},
+     "names Erratum 5.9, which notebook 05 has no box for"),
+    ("t", "states", {(1, "x"): ("t", "short")},
+     "the table gives its x label ('t'), but the notes' panel has no xlabel"),
+    ("time", "states", {(2, "y"): ("u", "another panel's")}, None),
+])
+def test_self_label_problems(xlabel, ylabel, table, says):
+    panel = Panel(1, labels={"y": "states"}, labels_said={"y": "ylabel('states')"},
+                  where={"ylabel": "f.txt, line 4"})
+    entry = Figure("1", "12", "fig", labels=table)
+    problems = label_problems(entry, 1, panel, _Axes([], xlabel, ylabel).ax)
     if says is None:
         assert problems == []
     else:
