@@ -523,7 +523,7 @@ def plotted_lines(cell: NotesCell, env: dict) -> dict[int, list[np.ndarray]]:
             if not p:
                 continue
             where = f"In [{cell.number}], {cell.file}, line {lineno}: {stmt!r}"
-            quoted = [a for a in statements(p[1], ",") if a[0] in "'\""]
+            quoted = [a for a in statements(p[1], ",") if a[:1] in ("'", '"')]
             if quoted:
                 raise MatlabSyntaxError(
                     f"{where}: the quoted argument(s) {', '.join(quoted)} (a line style, colour "
