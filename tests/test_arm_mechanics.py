@@ -104,6 +104,14 @@ def test_agreement_needs_the_same_joint_symbols(mech):
         mech.agreement(other)
 
 
+def test_agreement_needs_the_arms_shapes(mech):
+    sym = derive()
+    with pytest.raises(ControlInputError, match=r"C \(2 x 2\).*N is 1 x 2, not 2 x 1.*derive"):
+        mech.agreement(replace(sym, N=sym.N.T))
+    with pytest.raises(ControlInputError, match=r"M is 1 x 1, not 2 x 2, C is 2 x 1, not 2 x 2"):
+        mech.agreement(replace(sym, M=sp.ImmutableMatrix([1]), C=sym.N))
+
+
 def test_the_models_share_only_symbols(mech):
     """The mechanics' equations are in derive()'s symbols and nothing else (no function of
     time is left behind by the substitution)."""

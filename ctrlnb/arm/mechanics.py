@@ -109,7 +109,8 @@ class MechanicsModel:
         Raises
         ------
         ControlInputError
-            If ``sym`` is not a SymbolicModel.
+            If ``sym`` is not a SymbolicModel, is in other joint symbols, or its M, C or N
+            is not of the two-link arm's shape.
 
         Examples
         --------
@@ -132,6 +133,14 @@ class MechanicsModel:
                 f"dq = {self.dq}, the SymbolicModel has q = {tuple(sym.q)} and dq = "
                 f"{tuple(sym.dq)}. Build both with ctrlnb.arm (derive() and "
                 "derive_with_mechanics()).")
+        shapes = {"M": (sp.Matrix(sym.M).shape, (2, 2)), "C": (sp.Matrix(sym.C).shape, (2, 2)),
+                  "N": (sp.Matrix(sym.N).shape, (2, 1))}
+        wrong = [f"{name} is {got[0]} x {got[1]}, not {want[0]} x {want[1]}"
+                 for name, (got, want) in shapes.items() if got != want]
+        if wrong:
+            raise ControlInputError(
+                f"agreement compares the two-link arm's M (2 x 2), C (2 x 2) and N (2 x 1); "
+                f"in this SymbolicModel {', '.join(wrong)}. Build it with derive().")
         rhs = sp.Matrix(self.tau) - sp.Matrix(sym.C) * sp.Matrix(self.dq) - sp.Matrix(sym.N)
         return Agreement(mass_matrix=_same(self.mass_matrix, sym.M, self.q),
                          forcing=_same(self.forcing, rhs, self.q))
