@@ -119,6 +119,7 @@ def derivation_rows(quick: bool) -> dict:
     """Derivation and lambdify times from cleared caches; cold first simulation."""
     from ctrlnb.arm import JointSinusoid
     from ctrlnb.arm import controllers as C
+    from ctrlnb.arm import mechanics as ME
     from ctrlnb.arm import model as M
     from ctrlnb.arm import simulation as S
 
@@ -140,10 +141,15 @@ def derivation_rows(quick: bool) -> dict:
         t3 = time.perf_counter()
         for kind in kinds:
             S._closed_loop_code(kind, False, False, JointSinusoid)
-        return t1 - t0, t2 - t1, t3 - t2, time.perf_counter() - t3
+        t4 = time.perf_counter()
+        ME.derive_with_mechanics.cache_clear()
+        if not ME.derive_with_mechanics().agreement(M.derive()):
+            raise AssertionError("sympy.physics.mechanics disagrees with derive()")
+        return t1 - t0, t2 - t1, t3 - t2, t4 - t3, time.perf_counter() - t4
 
     samples = [once() for _ in range(2 if quick else 5)]
-    derive, model, laws, loops = (statistics.median(s[i] for s in samples) for i in range(4))
+    derive, model, laws, loops, mechanics = (statistics.median(s[i] for s in samples)
+                                             for i in range(5))
     code = ("import time; t0 = time.perf_counter(); import numpy as np; "
             "from ctrlnb.arm import JointSinusoid, TwoLinkArm, computed_torque, simulate; "
             "a = TwoLinkArm(); simulate(a, computed_torque(a, 100, 20), JointSinusoid(), "
@@ -154,6 +160,7 @@ def derivation_rows(quick: bool) -> dict:
             "lambdify model (M, C, N, forward dynamics, Mdot, energy; cse)": model,
             "lambdify 3 laws (NumPy, for torques on the output grid; cse)": laws,
             "generate 3 closed-loop right-hand sides (cse, scalar code, sinusoid inlined)": loops,
+            "the check: sympy.physics.mechanics' LagrangesMethod, compared exactly": mechanics,
             "fresh process: import + first 10 s simulation": cold}
 
 
