@@ -81,7 +81,7 @@ Deciphered OCR
     text is in the notes, and that the quote does not already match the notes (an entry that
     is no longer needed fails, and so does a quote edited away from its entry: it is then
     compared as any other). The boxes whose ``*Notes:*`` line has no quoted piece at all are
-    listed, with the reason, in :data:`NO_QUOTE`.
+    listed, with the reason, in :data:`NO_QUOTE` (none today: every box quotes the notes).
 
 Quotes in the prose
     A quote of the notes outside a box, "the notes' "..."" or "the notes' discrete test
@@ -202,13 +202,7 @@ QUOTES = [q for box in BOXES for q in quotes_of(box)]
 
 #: The boxes whose ``*Notes:*`` line quotes nothing, with the reason; the structure test
 #: asserts that these, and only these, have no quoted piece.
-NO_QUOTE = {
-    "7.1": "shows the notes' equation in the notebook's notation ([a; b] for a column, "
-           r"\dots for the parts left out), not verbatim",
-    "7.4": "shows the notes' printed matrix in the notebook's notation ([e_I; x_1; x_2; u])",
-    "8.1": "transcribes the OCR'd line as math, labelled 'as OCR'd', without quotation marks",
-    "8.3": "transcribes the garbled OCR matrix as deciphered, without quotation marks",
-}
+NO_QUOTE: dict[str, str] = {}
 
 
 @dataclass(frozen=True)
@@ -228,6 +222,16 @@ DECIPHERED = {
         "the OCR puts a square on every derivative and writes the subscript as p_{i}; the box "
         "reads the handwriting as e_i^{(4)} + k_{pi} e_i'' + k_{pi} e_i' + k_{Ii} ... and "
         "keeps the OCR's fourth derivative and its two k_{p}"),
+    ("8.3", r"$\dot z =$ ... $= \begin{bmatrix} 0 & 1 & 0 \\ 0 & 0 & 1 \\ k_{Ii} & -k_{Pi} & "
+            r"-k_{Pi}\end{bmatrix} z$"): Deciphered(
+        r"\dot{z} = \begin{bmatrix} A \hat{z} \\ \vdots \\ e_i \end{bmatrix}$   $= "
+        r"\begin{bmatrix} 0 & 1 & 0 \\ 0 & 0 & 1 \\ k_{LL} & -k_{Pl} & -k_{Pl} \end{bmatrix} "
+        r"\vec{z}",
+        "the OCR reads k_{LL} for k_{Ii} and k_{Pl} for k_{Pi} (the same line's last equation "
+        "writes k_{Pl} and k_{Ll} for these gains) and \\vec{z} for the state z of the line "
+        "above (\\hat{z} = [e_i; e_i'; e_i'']); the box leaves out, at '...', the OCR's garbled "
+        "middle term [A \\hat{z}; \\vdots; e_i]. The entry the erratum is about, k_{LL} with no "
+        "minus sign, is the OCR's as printed"),
     ("8.5", r"$\dot V = -r^T K_v r \le 0$ and $\dot V = 0$ iff $r = 0 \Rightarrow "
             r"e = 0,\ \dot e = 0$."): Deciphered(
         r"= -r^{T} k_{f} r \leq 0. \quad \text{and} \quad \dot{V} = 0 \quad \text{iff} \quad "
@@ -241,6 +245,10 @@ DECIPHERED = {
         r"k_{\bar{i}}}",
         "the OCR reads s^5, s^5, k_{pi}, k_{pi}, k_{\\bar{i}}; the box restores the "
         "denominator of the notes' frequency-domain line, s^3 + K_D s^2 + K_P s + K_I"),
+    ("8.7", r"$\dot V = -r^T K_v r \le 0$"): Deciphered(
+        r"= -r^{T} k_{f} r \leq 0.",
+        "as in Erratum 8.5: the line ends the chain V' = ... of the lines above it (203-207), "
+        "and the OCR reads k_f for K_v (as the box's label says)"),
     ("8.7", r"Suppose $\int_{t=0}^{T} -r^T(t)\Phi(t)\,dt \ge -\beta$ for all $T > 0$ and "
             r"for some $\beta \ge 0$, then as $t \to \infty$, $r(t) \to 0$"): Deciphered(
         r"then as  $t\to\infty$ ,  $\overline{r(t)}\to 0$",

@@ -206,8 +206,8 @@ def _erratum_integrator_row(md, ns):
     A, B, A_aug, B_aug, B_ref = ns["A"], ns["B"], ns["A_aug"], ns["B_aug"], ns["B_ref"]
     md.states("The integrator row is C, not {1}.", "notes")
     md.states(r"{0} & {1} \\ {0} & A", "notes")
-    md.states(r"[{0};\ B]\,U", "notes")
-    md.states(r";\ {0}]$; then", "notes")
+    md.states(r"\begin{{bmatrix}} {0} \\ B \end{{bmatrix}} U", "notes")
+    md.states(r'x_{{des}} \\ {0} \end{{bmatrix}}$"; then', "notes")
     md.design(r"{0} & C \\ 0 & A", A_aug[0, 0])
     md.design(r"0 & C \\ {0} & A", A_aug[1:, 0])
     md.design(r"[{0};\ B]\,u", B_aug[0])

@@ -218,6 +218,7 @@ def _erratum_input_vector(md, ns):
     B, B_one, sym = ns["B"], ns["B_one"], ns.after("cell-04")
     md.design(r"is $[{0};\ {0};\ {0};\ K_u]$.**", B[:3, 0])
     md.design(r"{0} \\ {0} \\ {0} \\ {1} \end", B_one)            # the notes' vector, cell 16
+    md.design(r"A & B \\ {0} & -K_u \end", np.array(sym["A_act"][2, :2], dtype=float))
     md.design(r"+ \begin{{bmatrix}} {0} \\ K_u \end", np.array(sym["B_act"][:2],
                                                                         dtype=float))
     md.design(r"{0} \\ {0} \\ {0} \\ K_u \end", np.array(sym["B_z"][:3], dtype=float))

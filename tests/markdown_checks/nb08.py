@@ -572,7 +572,8 @@ def _erratum_barbalat(md, ns):
     md.below_about(r"more than $\dot V \le {0}$ to conclude", res_pb.Vdot.max())
     md.exact(r"to conclude $r \to {0}$.**", _final(r))
     md.states(r"for all $T > {0}$ and for some $\beta \ge {0}$, then as $t \to \infty$, "
-              r"$r(t) \to {0}$" + "\", proved by " + r"$\dot V = -r^T K_v r \le {0}$.", "notes")
+              r"$r(t) \to {0}$" + '", proved by "' + r"$\dot V = -r^T K_v r \le {0}$" + '".',
+              "notes")
     bumps, k_b, h_b, t_b, work = ns["bumps"], ns["k_b"], ns["h_b"], ns["t_b"], ns["work"]
     beta = md.given(r"holds with $\beta = {1}$ for every")
     md.holds("The hypothesis holds", bool(work.max() <= beta), f"sup int r Phi = {work.max()}")
