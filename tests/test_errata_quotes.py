@@ -569,7 +569,11 @@ def test_quote_is_in_the_notes(quote: Quote, notes):
 
 #: A quote of the notes in a notebook's prose: "the notes' "..."", or a quote in parentheses
 #: after a few words ("The notes' discrete test ("...")"); not "the notes' test says "no"".
-_PROSE_QUOTE = re.compile(r"""[Nn]otes' (?:"|(?:[\w-]+ ){1,3}\(")([^"\n]+)\"""")
+#: The words may break across lines, a box's "> " included ("the notes' state matrix\n>
+#: ("...")").
+_SPACE = r"(?:[ \t]*\n>?)?[ \t]*"
+_PROSE_QUOTE = re.compile(rf"""[Nn]otes'{_SPACE}(?:"|(?:[\w-]+(?:[ \t]+|{_SPACE})){{1,3}}\(")"""
+                          r"""([^"\n]+)\"""")
 
 
 def prose_quotes(paths=None) -> list[tuple[str, str, str]]:

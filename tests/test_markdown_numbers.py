@@ -74,7 +74,9 @@ Claims
     but the phrase must still be in the cell, so that an edited sentence is looked at again.
     A "course" number that can be looked up is: "notebook {04}" names a notebook that exists,
     "section {5}" a numbered heading ("## 5. ...") of the cell's notebook, "({7.2})" an
-    erratum box.
+    erratum box. A "notes" number must lie in a quote of the notes that is looked up (a quoted
+    piece of a box's *Notes:* line, the notes' "..." in prose) or be an "In [NN]" citation, or
+    be listed with its reason in ``NOT_LOOKED_UP`` of ``tests/test_notes_numbers.py``.
 """
 
 from __future__ import annotations
