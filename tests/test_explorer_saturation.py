@@ -62,7 +62,7 @@ def test_a_set_point_that_needs_exactly_the_limit_is_not_flagged():
 def test_the_warning_names_the_value_where_x1_stalls():
     # at full actuator u = limit the spring holds x1 = limit / 3 (x1'' + 2x1' + 3x1 = u)
     d = compute(10.0, 4.0, "none")
-    stall = float(re.search(r"x1 cannot get past ([\d.]+)", d["warning"])[1])
+    stall = float(re.search(r"x1 stalls at ([\d.]+)", d["warning"])[1])
     assert stall == pytest.approx(10.0 / 3.0, abs=5e-3)
     assert d["x1"][-1, 0] == pytest.approx(stall, abs=5e-3)
 
@@ -85,3 +85,16 @@ def test_each_limit_line_is_drawn_at_the_bound_it_marks():
     ex_mod._update(art, d)
     assert sorted(line.get_ydata()[0] for line in art["limits"] if line.get_visible()) == [
         -10.0, 10.0]
+
+
+# From a review of the explorers' numbers against independent computations
+
+def test_the_warning_does_not_say_x1_never_passes_the_value_where_it_stalls():
+    # x1 stalls at limit / 3, but on the way it overshoots it (x'' + 2x' + 3x = limit from
+    # rest peaks 11 % above its steady state: 3.69 for limit 10, the notebook's "peaks near
+    # 3.7 and stalls at 3.33"), with every method; "x1 cannot get past 3.33" was false
+    for method in ("none", "conditional", "back-calculation"):
+        d = compute(10.0, 4.0, method)
+        assert "x1 stalls at 3.33" in d["warning"], d["warning"]
+        assert np.max(d["x1"]) > 3.6                             # past 3.33 on the plot
+        assert d["x1"][-1, 0] == pytest.approx(10.0 / 3.0, abs=1e-3)

@@ -1104,7 +1104,7 @@ def test_a_shortened_banner_stays_inside_the_figure(figsize):
     for message in ("unstable: a closed-loop pole at Re = +0.5 > 0, the response grows; the grey "
                     "loop is unstable too; diverged, the run stops at t = 11.9 s",
                     "x_des = 6 needs u = 3 x_des = 18 at steady state, more than the limit 2: x1 "
-                    "cannot get past 0.667; and more words after that to make it long enough"):
+                    "stalls at 0.667; and more words after that to make it long enough"):
         e = Explorer(lambda k, m=message: {"warning": m}, lambda fig: {}, lambda a, d: None,
                      [Slider("k", 0.0, 1.0, 0.5)], figsize=figsize, dpi=40)
         assert e.banner.endswith("...")
