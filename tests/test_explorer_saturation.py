@@ -98,3 +98,6 @@ def test_the_warning_does_not_say_x1_never_passes_the_value_where_it_stalls():
         assert "x1 stalls at 3.33" in d["warning"], d["warning"]
         assert np.max(d["x1"]) > 3.6                             # past 3.33 on the plot
         assert d["x1"][-1, 0] == pytest.approx(10.0 / 3.0, abs=1e-3)
+    below = compute(10.0, -4.0, "none")                 # a set point below zero stalls below
+    assert "x1 stalls at -3.33" in below["warning"], below["warning"]
+    assert below["x1"][-1, 0] == pytest.approx(-10.0 / 3.0, abs=1e-3)

@@ -82,7 +82,8 @@ def compute(limit: float, x_des: float, method: str) -> dict:
     warnings = []
     if abs(3.0 * x_des) > limit:
         warnings.append(f"x_des = {x_des:g} needs u = 3 x_des = {3 * x_des:g} at steady state, "
-                        f"more than the limit {limit:g}: x1 stalls at {limit / 3:.3g}")
+                        f"more than the limit {limit:g}: x1 stalls at "
+                        f"{np.copysign(limit / 3, x_des):.3g}")
     if res.diverged:                            # first: the banner is cut to one line
         warnings.insert(0, f"the run stops at t = {res.t[-1]:.3g} s ({res.message})")
     if warnings:
