@@ -76,7 +76,7 @@ def test_lti_simulator_row():
     rows = _table("case")
     readme = _readme_row("exact LTI simulator")
     speedups = _numbers(rows, "ratio#2")                    # against the tight solve_ivp
-    readme.exact("{18.6}x-{135.6}x faster", min(speedups), max(speedups))
+    readme.exact("{11.9}x-{181.8}x faster", min(speedups), max(speedups))
     readme.exact("error {2e-13} or less", max(_numbers(rows, "exact err")))
     readme.exact("vs up to {3e-10}", max(_numbers(rows, "tight err")))
     readme.verify()
@@ -88,7 +88,7 @@ def test_arm_row():
     theirs = rows["control.input_output_response (LSODA)"]
     readme = _readme_row("arm:")
     readme.exact("{24.7}x faster", float(theirs["ratio to ctrlnb"].rstrip("x")))
-    readme.exact("({3.7} ms vs {90.2} ms)", float(ours["median (ms)"]),
+    readme.exact("({3.6} ms vs {88.7} ms)", float(ours["median (ms)"]),
                  float(theirs["median (ms)"]))
     readme.exact("error {5.5e-8}", float(ours["max error vs tight"]))
     readme.verify()
@@ -99,12 +99,12 @@ def test_redraw_rows():
     ratios = {row["notebook"][:2]: float(row["ratio"]) for row in rows}
     lecture = [ratios[p] for p in ratios if p != "08"]
     readme = _readme_row("slider redraw vs the floor")
-    readme.exact("{1.01}x-{1.10}x", min(lecture), max(lecture))
+    readme.exact("{1.02}x-{1.10}x", min(lecture), max(lecture))
     readme.verify()
     arm = float(_table("redraw median (ms)")[0]["ratio"])  # 08, timed by the arm benchmark too
     readme = _readme_row("slider redraw vs its floor, notebook 08")
     for timing in (arm, ratios["08"]):             # both round to the one figure shown
-        readme.exact("{1.06}x (timed twice)", timing)
+        readme.exact("{1.05}x (timed twice)", timing)
     readme.verify()
 
 
@@ -128,7 +128,7 @@ def test_suite_row():
                   r"measured ([\d.]+) s = ([\d.]+) x")
     floor, _, budget, suite, ratio = (float(g) for g in found.groups())
     readme = _readme_row("notebook suite execution")
-    readme.exact("{35.1} s vs a {29.6} s budget (floor {2.19} s): {1.78}x",
+    readme.exact("{33.4} s vs a {28.1} s budget (floor {2.08} s): {1.78}x",
                  suite, budget, floor, ratio)
     readme.verify()
     tail = Claims("README suite sentence", README[README.index("The notebook suite misses"):],
@@ -142,7 +142,7 @@ def test_handouts_row():
     pages = {row["page"]: float(row["size (MB)"]) for row in _table("page")}
     largest = max(pages, key=pages.get)
     readme = _readme_row("`make handouts`")
-    readme.exact("{127} s; largest page {3.49} MB ({08})", wall, pages[largest],
+    readme.exact("{128} s; largest page {3.49} MB ({08})", wall, pages[largest],
                  float(largest[:2]))
     readme.verify()
 
