@@ -79,8 +79,23 @@ def test_a_wrong_derivation_is_found(mech, change, expected):
     assert bool(mech.agreement(sym)) is all(expected)
 
 
-def test_numbers_substituted_do_not_agree_with_symbols(mech):
-    assert mech.agreement(derive().subs(TwoLinkArm())) == Agreement(False, False)
+def test_numbers_for_the_parameters_are_refused(mech):
+    """A model with numbers substituted would differ from the symbols everywhere: refused,
+    not reported as a wrong derivation."""
+    with pytest.raises(ControlInputError, match=r"numbers in their place \(derive\(\)\.subs"
+                                                r"\(arm\)\)\. Compare derive\(\) itself"):
+        mech.agreement(derive().subs(TwoLinkArm()))
+
+
+def test_differences_show_what_differs(mech):
+    sym = derive()
+    same = mech.differences(sym)
+    assert same["mass_matrix"] == sp.zeros(2, 2) and same["forcing"] == sp.zeros(2, 1)
+    doubled = mech.differences(replace(sym, N=2 * sym.N))
+    assert doubled["mass_matrix"] == sp.zeros(2, 2)
+    assert [sp.simplify(d - n) for d, n in zip(doubled["forcing"], sym.N, strict=True)] == [0, 0]
+    with pytest.raises(ControlInputError, match="SymbolicModel of ctrlnb.arm.derive"):
+        mech.differences(sym.M)
 
 
 def test_agreement_is_false_when_either_part_is():

@@ -56,18 +56,18 @@ The table (:data:`FIGURES`)
     and the notebook's figure cell (:meth:`notebook_claims.NotebookRun.figure`: the one figure
     that cell draws).
 
-    =======  =======  ==  =======================  =====================================
+    =======  =======  ==  =======================  =============================================
     plot     example  nb  figure cell              deliberate differences
-    =======  =======  ==  =======================  =====================================
+    =======  =======  ==  =======================  =============================================
     In [10]  In [12]  02  fig-regulator            none
     In [15]  In [14]  03  fig-set-point            none
     In [17]  In [16]  04  fig-integral-action      none
-    In [19]  In [18]  05  fig-sinusoid             none
-    In [22]  In [21]  05  fig-sinusoid-integrator  none
+    In [19]  In [18]  05  fig-sinusoid             legend: sin(2t) (Erratum 5.2)
+    In [22]  In [21]  05  fig-sinusoid-integrator  legend: sin(2t) (Erratum 5.2)
     In [25]  In [23]  06  fig-windup               none
     In [28]  In [27]  06  fig-saturated-step       none
-    In [32]  In [33]  07  fig-lecture-actuator     title: all 4 eigenvalues (Erratum 7.5)
-    =======  =======  ==  =======================  =====================================
+    In [32]  In [33]  07  fig-lecture-actuator     title: all 4 eigenvalues (7.5); legend (5.2)
+    =======  =======  ==  =======================  =============================================
 
     Three figures' legends name the reference ``sin(2t)`` where the notes' say ``sin(t)``
     (Erratum 5.2 of notebook 05: In [19] and In [22] there, and In [32] of notebook 07's
@@ -651,7 +651,11 @@ def test_notebook_figure_follows_the_lecture_plot(number, lecture, notebook):
                                 f"Tspan {tspan.value}\n    the notes' code ({tspan.where}): "
                                 f"{tspan.said}")
     if problems:
-        _fail(f"{len(problems)} difference(s), {head}:\n" + "\n".join(problems))
+        _fail(f"{len(problems)} difference(s), {head}:\n" + "\n".join(problems)
+              + "\nDraw the figure as the notes do (e.g. plot_response's state_label=, a legend's "
+              "labels); a deliberate difference is an entry of FIGURES in "
+              "tests/test_lecture_figures.py (legend, labels, limits, extra_panels, "
+              "title_count), with its reason")
 
 
 # --------------------------------------------------------------------------- self-tests

@@ -211,11 +211,13 @@ def problems_of(claims, not_looked_up) -> list[str]:
                                 "NOT_LOOKED_UP")
         elif loose:
             problems.append(
-                f"{where}: {phrase!r} of {key} calls {', '.join(loose)} the notes' own, but no "
-                "quote of the notes holds it (a quoted piece of a box's *Notes:* line, or "
-                "the notes' \"...\" in prose) and it is no \"In [NN]\" citation: quote the "
-                "notes' words, or add it to NOT_LOOKED_UP in tests/test_notes_numbers.py with "
-                "why it cannot be looked up")
+                f"{where}: {phrase!r} of {key} claims {', '.join(loose)} as the notes' own, but "
+                "no quote of the notes holds it, and it is no \"In [NN]\" citation. Quote the "
+                "notes' words around it, word for word and at least "
+                f"{MIN_TOKENS} tokens: a quoted piece \"...\" of an erratum box's *Notes:* "
+                "line, or the notes' \"...\" in prose (tests/test_errata_quotes.py looks both "
+                "up). Or add it to NOT_LOOKED_UP in tests/test_notes_numbers.py with why it "
+                "cannot be looked up")
     problems += [f"NOT_LOOKED_UP has {key} {phrase!r}, but no check states it as the notes' "
                  "any more: remove the entry" for key, phrase in not_looked_up
                  if (key, phrase) not in used]
@@ -231,7 +233,8 @@ def test_every_notes_number_is_looked_up_or_says_why_not():
     assert len(CLAIMS) > 30, f"only {len(CLAIMS)} 'notes' claims found: is the reader broken?"
     assert all(reason.strip() for reason in NOT_LOOKED_UP.values())
     problems = problems_of(CLAIMS, NOT_LOOKED_UP)
-    assert not problems, "\n".join(problems)
+    if problems:
+        pytest.fail("\n".join(problems), pytrace=False)
 
 
 # --------------------------------------------------------------------------- self-tests
@@ -266,7 +269,7 @@ def test_self_reads_literal_and_joined_phrases(tmp_path):
 
 @pytest.mark.parametrize("claim, table, says", [
     (("01-bf12dfd9", "Only {1} makes the rank", "nb01.py:1"), {},
-     "calls 1 the notes' own, but no quote"),
+     "claims 1 as the notes' own, but no quote"),
     (("01-bf12dfd9", "Only {1} makes the rank", "nb01.py:1"),
      {("01-bf12dfd9", "Only {1} makes the rank"): "r", ("01-bf12dfd9", "gone {2}"): "r"},
      "NOT_LOOKED_UP has 01-bf12dfd9 'gone {2}', but no check"),

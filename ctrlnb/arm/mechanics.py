@@ -11,7 +11,12 @@ their mass, inertia and potential energy, a motor torque at each joint -- and sy
 .. math:: M(q)\\,\\ddot q = f(q, \\dot q, \\tau).
 
 The two derivations share nothing but the symbols, so :meth:`MechanicsModel.agreement` checking
-``M`` and ``f = tau - C(q, q') q' - N(q)`` term by term tests the hand derivation against sympy's.
+``M`` and ``f = tau - C(q, q') q' - N(q)`` term by term tests the hand derivation against sympy's
+(:meth:`MechanicsModel.differences` shows what differs).
+
+To change the arm (another link, a payload at the tip, a motor's inertia), change both
+:func:`ctrlnb.arm.derive` and :func:`derive_with_mechanics` -- the bodies here, the energies
+there -- and ``tests/test_arm_mechanics.py`` shows whether they still agree.
 """
 
 from __future__ import annotations
@@ -95,26 +100,33 @@ class MechanicsModel:
         Parameters
         ----------
         sym : SymbolicModel
-            Usually ``derive()``; a model with numbers substituted (``derive().subs(arm)``)
-            compares only where its numbers equal the symbols, so it does not agree.
+            Usually ``derive()``, with its parameters as symbols.
 
         Returns
         -------
         Agreement
             ``mass_matrix``: ``M`` equals ``sym.M``; ``forcing``: ``f`` equals
-            ``tau - sym.C q' - sym.N``. Each difference is expanded and reduced by
-            sin^2 + cos^2 = 1 (a canonical form of these trigonometric polynomials), so it is
-            zero exactly when the two agree for every q, q' and parameter.
+            ``tau - sym.C q' - sym.N``. Each difference (:meth:`differences`) is expanded and
+            reduced by sin^2 + cos^2 = 1 (a canonical form of these trigonometric
+            polynomials), so it is zero exactly when the two agree for every q, q' and
+            parameter.
 
         Raises
         ------
         ControlInputError
-            If ``sym`` is not a SymbolicModel, is in other joint symbols, or its M, C or N
-            is not of the two-link arm's shape.
+            If ``sym`` is not a SymbolicModel, is in other joint symbols, has numbers for its
+            parameters (``derive().subs(arm)``), or its M, C or N is not of the two-link arm's
+            shape.
+
+        Notes
+        -----
+        The equations of motion hold C only through the product C q'. So ``forcing`` checks
+        C q', not C itself: a C that differs by a matrix S with S q' = 0 agrees too, though it
+        is not the Christoffel form whose Mdot - 2C is skew. That property is checked apart
+        (notebook 08, ``tests/test_arm_model.py``).
 
         Examples
         --------
-        >>> import sympy as sp
         >>> from dataclasses import replace
         >>> from ctrlnb.arm import derive, derive_with_mechanics
         >>> sym = derive()
@@ -123,13 +135,49 @@ class MechanicsModel:
         >>> result, bool(result)
         (Agreement(mass_matrix=True, forcing=False), False)
         """
+        difference = self.differences(sym)
+        return Agreement(mass_matrix=difference["mass_matrix"].is_zero_matrix is True,
+                         forcing=difference["forcing"].is_zero_matrix is True)
+
+    @explains_bad_calls
+    def differences(self, sym: SymbolicModel) -> dict:
+        """What :meth:`agreement` finds: ``M - sym.M`` and ``f - (tau - sym.C q' - sym.N)``,
+        each entry reduced by sin^2 + cos^2 = 1 (zero where the two derivations agree).
+
+        Parameters
+        ----------
+        sym : SymbolicModel
+            As for :meth:`agreement`.
+
+        Returns
+        -------
+        dict
+            ``{"mass_matrix": 2 x 2 Matrix, "forcing": 2 x 1 Matrix}``.
+
+        Examples
+        --------
+        >>> from dataclasses import replace
+        >>> from ctrlnb.arm import derive, derive_with_mechanics
+        >>> sym = derive()
+        >>> derive_with_mechanics().differences(replace(sym, N=2 * sym.N))["forcing"]
+        Matrix([
+        [g*l1*m2*cos(q1) + g*lc1*m1*cos(q1) - g*lc2*m2*sin(q1)*sin(q2) + g*lc2*m2*cos(q1)*cos(q2)],
+        [                                 -g*lc2*m2*sin(q1)*sin(q2) + g*lc2*m2*cos(q1)*cos(q2)]])
+        """
+        self._check(sym)
+        rhs = sp.Matrix(self.tau) - sp.Matrix(sym.C) * sp.Matrix(self.dq) - sp.Matrix(sym.N)
+        return {"mass_matrix": _reduced(self.mass_matrix, sym.M, self.q),
+                "forcing": _reduced(self.forcing, rhs, self.q)}
+
+    def _check(self, sym) -> None:
+        """ControlInputError unless ``sym`` is a SymbolicModel of this arm, in these symbols."""
         if not isinstance(sym, SymbolicModel):
             raise ControlInputError(
-                "agreement needs the SymbolicModel of ctrlnb.arm.derive() (its M, C and N are "
-                f"compared); got {type(sym).__name__}. Try mech.agreement(derive()).")
+                "the comparison needs the SymbolicModel of ctrlnb.arm.derive() (its M, C and N "
+                f"are compared); got {type(sym).__name__}. Try mech.agreement(derive()).")
         if (tuple(sym.q), tuple(sym.dq)) != (self.q, self.dq):
             raise ControlInputError(
-                f"agreement compares in the same joint symbols: this model has q = {self.q} and "
+                f"the comparison is in the same joint symbols: this model has q = {self.q} and "
                 f"dq = {self.dq}, the SymbolicModel has q = {tuple(sym.q)} and dq = "
                 f"{tuple(sym.dq)}. Build both with ctrlnb.arm (derive() and "
                 "derive_with_mechanics()).")
@@ -139,16 +187,18 @@ class MechanicsModel:
                  for name, (got, want) in shapes.items() if got != want]
         if wrong:
             raise ControlInputError(
-                f"agreement compares the two-link arm's M (2 x 2), C (2 x 2) and N (2 x 1); "
+                f"the comparison is of the two-link arm's M (2 x 2), C (2 x 2) and N (2 x 1); "
                 f"in this SymbolicModel {', '.join(wrong)}. Build it with derive().")
-        rhs = sp.Matrix(self.tau) - sp.Matrix(sym.C) * sp.Matrix(self.dq) - sp.Matrix(sym.N)
-        return Agreement(mass_matrix=_same(self.mass_matrix, sym.M, self.q),
-                         forcing=_same(self.forcing, rhs, self.q))
+        parameters = set(derive().params.values())
+        if not (sp.Matrix(sym.M).free_symbols | sp.Matrix(sym.N).free_symbols) & parameters:
+            raise ControlInputError(
+                "the comparison is of the symbolic derivation, for every value of the "
+                "parameters; this SymbolicModel has numbers in their place (derive().subs(arm)"
+                "). Compare derive() itself: mech.agreement(derive()).")
 
 
-def _same(a, b, angles) -> bool:
-    difference = sp.Matrix(a) - sp.Matrix(b)
-    return all(_reduce_pythagoras(entry, angles) == 0 for entry in difference)
+def _reduced(a, b, angles) -> sp.Matrix:
+    return (sp.Matrix(a) - sp.Matrix(b)).applyfunc(lambda e: _reduce_pythagoras(e, angles))
 
 
 @lru_cache(maxsize=1)

@@ -11,6 +11,7 @@ makes it skew (``_skew_factor``), the tight constant of the storage function's d
 from __future__ import annotations
 
 import functools
+from dataclasses import replace
 
 import numpy as np
 import scipy.linalg
@@ -228,12 +229,14 @@ def _mechanics(md, ns):
 
     md.design(r"base motor on link {1};", *links(tau1, 1))
     md.design(r"on link {2}, and its", *links(tau2, 1))
-    md.design(r"reaction $-\tau_2$ on link {1})", *links(tau2, -1))
+    md.design(r"reaction $-\tau_2$ on link {1};", *links(tau2, -1))
     # by virtual work these loads are the generalized forces tau themselves: d f / d tau = I
     jacobian = sp.Matrix(mech.forcing).jacobian(mech.tau)
     md.holds("the motors' torques", jacobian == sp.eye(2), f"d f / d tau = {jacobian}")
     agreement = mech.agreement(sym)
     md.holds("compared exactly", bool(agreement), repr(agreement))
+    doubled = mech.agreement(replace(sym, N=2 * sym.N))
+    md.holds("shows the check failing", doubled == (True, False), repr(doubled))
 
 
 @check("08-b94721eb")
