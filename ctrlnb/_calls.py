@@ -25,7 +25,7 @@ _SYNONYMS = {"x_des": "x_ref", "x_ref": "x_des", "xdes": "x_ref", "xref": "x_des
              "setpoint": "x_ref", "set_point": "x_ref", "tspan": "t", "time": "t",
              "mass": "m", "p": "poles", "pole": "poles", "eigenvalues": "poles",
              "frequency": "omega", "freq": "omega", "w": "omega", "colour": "color",
-             "payload": "mass", "load": "mass"}
+             "payload": "mass", "load": "mass", "model": "sym", "symbolic": "sym"}
 
 _POSITIONAL = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
 

@@ -108,7 +108,7 @@ def test_agreement_refuses_what_is_not_a_model(mech):
     with pytest.raises(ControlInputError, match=r"SymbolicModel of ctrlnb.arm.derive\(\).*got "
                                                 r"ImmutableDenseMatrix.*agreement\(derive\(\)\)"):
         mech.agreement(derive().M)
-    with pytest.raises(ArgumentError, match="There is no argument 'model'"):
+    with pytest.raises(ArgumentError, match="There is no argument 'model'; did you mean sym="):
         mech.agreement(model=derive())
 
 
