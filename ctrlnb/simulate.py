@@ -392,6 +392,10 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
     augmented exponential ``expm([[A, B, 0], [0, 0, I], [0, 0, 0]] h)``; a Step/Sinusoid input
     the autonomous system ``[[A, B L], [0, S]]`` of plant and exosystem.
 
+    For samples on a uniform grid this is what ``control.forced_response`` computes (the tests
+    compare the two). This function also takes an uneven grid, which python-control 0.10
+    refuses for a continuous system, the exact Step/Sinusoid inputs, and stops at ``blowup``.
+
     Examples
     --------
     The double integrator under a unit step input: x1 = t^2 / 2.

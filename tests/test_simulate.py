@@ -412,3 +412,45 @@ def test_x0_exactly_at_blowup_is_refused():
         with pytest.raises(ControlInputError, match=r"x0 is already at least blowup = 5"):
             run()
     assert not simulate_lti([[-0.5]], [1.0], [4.999], [0.0, 1.0], blowup=5.0).diverged
+
+
+# --------------------------------------------------------------------------- against python-control
+@HYP
+@given(seed=st.integers(0, 10**6), n=st.integers(1, 4), m=st.integers(1, 2))
+def test_simulate_lti_is_python_controls_forced_response(seed, n, m):
+    """For samples on a uniform grid, simulate_lti's first-order hold is what
+    control.forced_response computes (python-control interpolates the input linearly between
+    the samples and propagates with matrix exponentials): the same states."""
+    import control as ct
+
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n)) - 0.5 * np.eye(n)
+    B = rng.normal(size=(n, m))
+    t = np.linspace(0.0, 2.0, 41)
+    u = rng.normal(size=(t.size, m))
+    x0 = rng.normal(size=n)
+    ours = simulate_lti(A, B, x0, t, u=u if m > 1 else u[:, 0])
+    sys = ct.ss(A, B, np.eye(n), np.zeros((n, m)), name="plant")
+    theirs = ct.forced_response(sys, timepts=t, inputs=u.T, initial_state=x0)
+    scale = 1.0 + np.abs(theirs.states).max()
+    np.testing.assert_allclose(ours.x, theirs.states.T, rtol=0, atol=1e-9 * scale)
+
+
+def test_simulate_lti_takes_an_uneven_grid_where_forced_response_does_not():
+    """python-control 0.10 refuses an uneven grid for a continuous system ("time values must
+    be equally spaced"); simulate_lti propagates each step with its own exponential, and
+    agrees with a tight solve_ivp of the same linearly interpolated input."""
+    import control as ct
+    from scipy.integrate import solve_ivp
+
+    rng = np.random.default_rng(5)
+    A, B = SMD_A, B2
+    t = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.2, 30))])
+    u = rng.normal(size=t.size)
+    with pytest.raises(ValueError, match="equally spaced"):
+        ct.forced_response(ct.ss(A, B, np.eye(2), 0, name="smd"), timepts=t, inputs=u,
+                           initial_state=[1, 0])
+    ours = simulate_lti(A, B, [1, 0], t, u=u)
+    ode = solve_ivp(lambda tk, x: A @ x + B[:, 0] * np.interp(tk, t, u), (t[0], t[-1]),
+                    [1.0, 0.0], t_eval=t, rtol=1e-11, atol=1e-13, max_step=0.01)
+    np.testing.assert_allclose(ours.x, ode.y.T, rtol=0, atol=1e-8)
