@@ -467,17 +467,22 @@ def notes_runs(lecture):
     return get
 
 
+def notes_read(cells: str, read):
+    """``read()``, or a failure without a traceback when the notes' ``cells`` cannot be read
+    (a MatlabSyntaxError, whose message names the statement); the failure is raised after the
+    ``except``, so that it does not chain the reader's exception."""
+    try:
+        return read()
+    except MatlabSyntaxError as err:
+        problem = f"the notes' {cells} cannot be read: {err}"
+    pytest.fail(problem, pytrace=False)
+
+
 @pytest.mark.parametrize("number", list(EXAMPLES), ids=lambda n: f"In{n}-nb{EXAMPLES[n].notebook}")
 def test_notebook_runs_the_lecture_closed_loop(number, lecture, notes_runs, notebook):
     example = EXAMPLES[number]
     cell = _cell(lecture, number)
-    try:
-        _, x_notes = notes_runs(number)
-        problem = None
-    except MatlabSyntaxError as err:
-        problem = f"the notes' In [{number}] cannot be read: {err}"
-    if problem:
-        pytest.fail(problem, pytrace=False)
+    _, x_notes = notes_read(f"In [{number}]", lambda: notes_runs(number))
     run = notebook(example.notebook)
     sim = simulation_call(run, example)
     res = getattr(ctrlnb, example.simulate.rpartition(".")[2])(**vars(sim))
@@ -551,15 +556,13 @@ def test_notebook_figure_draws_the_lecture_lines(number, lecture, notes_runs, no
     """Each line of the notes' plot cell, computed from the notes' run, is the notebook
     figure's line at the same place in the same panel."""
     entry = FIGURES[number]
-    try:
+
+    def read():
         notes_run, x_notes = notes_runs(entry.example)
         env = {**notes_run.env, "t": notes_run.tspan.reshape(-1, 1), "x": x_notes}
-        lines = plotted_lines(_cell(lecture, number), env)
-        problem = None
-    except MatlabSyntaxError as err:
-        problem = f"the notes' In [{number}] or In [{entry.example}] cannot be read: {err}"
-    if problem:
-        pytest.fail(problem, pytrace=False)
+        return plotted_lines(_cell(lecture, number), env)
+
+    lines = notes_read(f"In [{number}] or In [{entry.example}]", read)
     run = notebook(entry.notebook)
     fig = run.figure(entry.cell)
     head = f"In [{number}] -> {run.path.name}, figure cell {entry.cell}"
