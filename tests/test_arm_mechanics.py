@@ -30,7 +30,9 @@ def test_the_two_derivations_agree_exactly(mech):
     assert derive_with_mechanics() is mech                     # built once per process
 
 
-def _numeric(mech):
+@pytest.fixture(scope="module")
+def numeric(mech):
+    """The mechanics' M and f as NumPy functions of (q, dq, tau, parameters): built once."""
     sym = derive()
     args = [*mech.q, *mech.dq, *mech.tau, *(sym.params[k] for k in PARAMETER_NAMES)]
     return (sp.lambdify(args, mech.mass_matrix, "numpy"),
@@ -39,10 +41,10 @@ def _numeric(mech):
 
 @SETTINGS
 @given(arm=arms(), q=joints, dq=rates, tau=torques)
-def test_mechanics_numbers_are_the_arm_numbers(mech, arm, q, dq, tau):
+def test_mechanics_numbers_are_the_arm_numbers(numeric, arm, q, dq, tau):
     """The mechanics' M and f, evaluated, are TwoLinkArm's M and tau - C q' - N; solving
     M q'' = f is its forward dynamics."""
-    mass, forcing = _numeric(mech)
+    mass, forcing = numeric
     values = [*q, *dq, *tau, *arm.params]
     M, f = np.asarray(mass(*values), dtype=float), np.asarray(forcing(*values), float).ravel()
     np.testing.assert_allclose(M, arm.M(q), rtol=1e-12, atol=1e-12)
