@@ -101,6 +101,33 @@ def _half_unit(text: str) -> float:
     return 0.5 * 10.0 ** (int(exponent or 0) - decimals)
 
 
+def phrase_pieces(phrase: str) -> tuple[list[str], list[str]]:
+    """A claim's phrase cut into the text around its numbers and the numbers in braces:
+    ``texts`` has one more entry than ``numbers`` (``"x_{{des}} = {4}"`` is ``["x_{des} = ",
+    ""]`` and ``["4"]``). A literal brace is doubled, as in ``str.format``; ValueError for a
+    lone brace, a phrase without a number or braces around something else."""
+    texts, expected, current = [], [], []
+    for piece in re.findall(r"\{\{|\}\}|\{[^{}]*\}|[^{}]+|[{}]", phrase):
+        if piece in ("{{", "}}"):          # a literal brace, as in str.format: TeX's {}
+            current.append(piece[0])
+        elif piece.startswith("{") and len(piece) > 1:
+            texts.append("".join(current))
+            expected.append(piece[1:-1])
+            current = []
+        elif piece in ("{", "}"):
+            raise ValueError(f"a lone brace in {phrase!r}: write a literal one as {{{{ or }}}}")
+        else:
+            current.append(piece)
+    texts.append("".join(current))
+    if not expected:
+        raise ValueError(f"a claim needs a number in braces: {phrase!r}")
+    for number in expected:
+        if not NUMBER.fullmatch(number) and not NUMBER.fullmatch(_plain(number)):
+            raise ValueError(f"{{{number}}} in {phrase!r} is not a number (a literal brace "
+                             "is doubled: x_{{des}})")
+    return texts, expected
+
+
 class Claims:
     """One text (a figure's alt, a Markdown cell) and the claims a check makes about it.
 
@@ -133,25 +160,7 @@ class Claims:
         but the text's numbers are still returned, so that the failure message also tells
         whether the new numbers match what is measured.
         """
-        texts, expected, current = [], [], []
-        for piece in re.findall(r"\{\{|\}\}|\{[^{}]*\}|[^{}]+|[{}]", phrase):
-            if piece in ("{{", "}}"):          # a literal brace, as in str.format: TeX's {}
-                current.append(piece[0])
-            elif piece.startswith("{") and len(piece) > 1:
-                texts.append("".join(current))
-                expected.append(piece[1:-1])
-                current = []
-            elif piece in ("{", "}"):
-                raise ValueError(f"a lone brace in {phrase!r}: write a literal one as {{{{ or }}}}")
-            else:
-                current.append(piece)
-        texts.append("".join(current))
-        if not expected:
-            raise ValueError(f"a claim needs a number in braces: {phrase!r}")
-        for number in expected:
-            if not NUMBER.fullmatch(number) and not NUMBER.fullmatch(_plain(number)):
-                raise ValueError(f"{{{number}}} in {phrase!r} is not a number (a literal brace "
-                                 "is doubled: x_{{des}})")
+        texts, expected = phrase_pieces(phrase)
         pattern = "".join(re.escape(t) + (f"({NUMBER.pattern})" if k < len(expected) else "")
                           for k, t in enumerate(texts))
         plain = "".join(t + (expected[k] if k < len(expected) else "")

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from notebook_claims import NOTEBOOKS
+from notebook_claims import NOTEBOOKS, phrase_pieces
 from test_errata_quotes import _BOX, _FIELD, _PIECE, _PROSE_QUOTE, PROSE_QUOTES, QUOTES, tokens
 from test_lecture_examples import CITATION, CITATIONS
 
@@ -106,21 +106,13 @@ def notes_claims(directory: Path = CHECKS_DIR) -> list[tuple[str, str | None, st
 
 def plain(phrase: str) -> tuple[str, list[tuple[int, str]]]:
     """The phrase as its cell says it, and its braced numbers: (where each starts in that
-    text, the number)."""
-    text, starts, i = [], [], 0
-    while i < len(phrase):
-        if phrase.startswith(("{{", "}}"), i):
-            text.append(phrase[i])
-            i += 2
-        elif phrase[i] == "{":
-            end = phrase.index("}", i)
-            starts.append((sum(map(len, text)), phrase[i + 1:end]))
-            text.append(phrase[i + 1:end])
-            i = end + 1
-        else:
-            text.append(phrase[i])
-            i += 1
-    return "".join(text), starts
+    text, the number), cut as the claims cut it (:func:`notebook_claims.phrase_pieces`)."""
+    texts, numbers = phrase_pieces(phrase)
+    said, starts = texts[0], []
+    for number, text in zip(numbers, texts[1:], strict=True):
+        starts.append((len(said), number))
+        said += number + text
+    return said, starts
 
 
 def cell_source(key: str) -> str | None:
