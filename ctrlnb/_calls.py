@@ -80,10 +80,10 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
         p.name for p in shown if p.kind is inspect.Parameter.KEYWORD_ONLY
         and p.default is inspect.Parameter.empty and p.name not in kwargs]
     if missing:
-        have = "has" if len(missing) == 1 else "have"
+        have = "is" if len(missing) == 1 else "are"
         names_missing = (missing[0] if len(missing) == 1
                          else f"{', '.join(missing[:-1])} and {missing[-1]}")
-        text = f"{names_missing} {have} no value"
+        text = f"{names_missing} {have} missing"
         if args:
             taken = ", ".join(in_order[:len(args)])
             text += (f": the value given in order was taken as {taken}" if len(args) == 1
@@ -120,8 +120,8 @@ def explains_bad_calls(func):
     ...     set_point_error(1, 2, 3, x_ref=4)
     ... except TypeError as err:
     ...     print(textwrap.fill(str(err), 80))
-    set_point_error(): There is no argument 'x_ref'; did you mean x_des=? x_des has
-    no value: the 3 values given in order were taken as A, B, K. The call is
+    set_point_error(): There is no argument 'x_ref'; did you mean x_des=? x_des is
+    missing: the 3 values given in order were taken as A, B, K. The call is
     set_point_error(A, B, K, x_des).
     """
     sig = inspect.signature(func)

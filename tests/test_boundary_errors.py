@@ -450,7 +450,7 @@ CASES = {
     "response_metrics tol in percent": (lambda: response_metrics(T, T, 1.0, tol=2),
                                         r"For a 2 % band write tol=0\.02"),
     "TwoLinkArm misspelt parameter": (lambda: TwoLinkArm(M1=1.0), "Did you mean m1= for M1=?"),
-    "arm method missing argument": (lambda: ARM.C([0, 0]), r"TwoLinkArm\.C\(\): dq has no value"),
+    "arm method missing argument": (lambda: ARM.C([0, 0]), r"TwoLinkArm\.C\(\): dq is missing"),
     "with_payload payload=": (lambda: ARM.with_payload(payload=0.1), "did you mean mass=?"),
     "Explorer.set misspelt control": (lambda: _explorer().set(kk=0.5), "did you mean k=?"),
     "eigenvalue_title NaN": (lambda: eigenvalue_title([np.nan]), "poles contain NaN"),

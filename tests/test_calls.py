@@ -87,25 +87,25 @@ def test_every_public_function_explains_a_bad_call(name, func):
      r"B, K, x0, t, x_ref=None"),
     (lambda: ctrlnb.simulate_feedback(A, B, K, [0, 0], T, xref=[1, 0]), "did you mean x_ref="),
     (lambda: ctrlnb.steady_state_error(A, B, K, xdes=[1, 0]),
-     r"There is no argument 'xdes'; did you mean x_des=\? x_des has no value: the 3 values "
+     r"There is no argument 'xdes'; did you mean x_des=\? x_des is missing: the 3 values "
      r"given in order were taken as A, B, K\."),
     (lambda: computed_torque(TwoLinkArm(), kp=64, kd=16),
-     r"did you mean Kp=\? There is no argument 'kd'; did you mean Kd=\? Kp and Kd have no "
-     r"value: the value given in order was taken as model\."),
+     r"did you mean Kp=\? There is no argument 'kd'; did you mean Kd=\? Kp and Kd are "
+     r"missing: the value given in order was taken as model\."),
     (lambda: TwoLinkArm.uniform_rods(mass1=1.5), r"uniform_rods\(\): There is no argument "
      r"'mass1'; did you mean m1=\? The call is TwoLinkArm.uniform_rods\(m1=1.0"),
     (lambda: examples.spring_mass_damper(mass=2), r"did you mean m=\? The call is "
      r"spring_mass_damper\(k=3.0, c=2.0, \*, m=1.0\)\."),
-    (lambda: sinusoid_error(A, B, K, 3.0), r"omega has no value: the 4 values given in order "
+    (lambda: sinusoid_error(A, B, K, 3.0), r"omega is missing: the 4 values given in order "
      r"were taken as A, B, K, x_ref\. The call is sinusoid_error\(A, B, K, x_ref, omega, \*"),
     (lambda: ctrlnb.acker(A, B, [-1, -2], [0]),
      r"It takes at most 3 values in order \(A, B, poles\); got 4\."),
-    (lambda: ctrlnb.ctrb(ct.ss(A, B, np.eye(2), 0)), r"B has no value: .* A python-control "
+    (lambda: ctrlnb.ctrb(ct.ss(A, B, np.eye(2), 0)), r"B is missing: .* A python-control "
      r"system was given: pass its matrices instead, e\.g\. ctrb\(sys\.A, sys\.B\)\."),
     (lambda: ctrlnb.acker(ct.ss(A, B, np.eye(2), 0), [-2, -3]),
      r"e\.g\. acker\(sys\.A, sys\.B, poles\)\."),
     (lambda: simulate_antiwindup(A, B, K, [0, 0], T, limt=1),          # keyword-only, missing
-     r"did you mean limit=\? limit has no value: the 5 values given in order were taken as A, "
+     r"did you mean limit=\? limit is missing: the 5 values given in order were taken as A, "
      r"B, K, x0, t\. The call is simulate_antiwindup\(A, B, K, x0, t, \*, limit, x_ref=None"),
     (lambda: ctrlnb.stack(1.0, bad=2), r"The call is stack\(\*components\)\.$"),
     (lambda: ctrlnb.Step(level=1, lvl=2), r"There is no argument 'lvl'\. The call is "),  # given
