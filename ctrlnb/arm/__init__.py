@@ -4,7 +4,8 @@
 - :mod:`ctrlnb.arm.mechanics` -- the same equations from ``sympy.physics.mechanics``, to check it;
 - :mod:`ctrlnb.arm.controllers` -- computed torque (PD / PID), Slotine-Li, passivity-based;
 - :mod:`ctrlnb.arm.simulation` -- fast closed-loop simulation, V(t), model-mismatch tables;
-- :mod:`ctrlnb.arm.references` -- joint sinusoids, quintic point-to-point moves, set points.
+- :mod:`ctrlnb.arm.references` -- joint sinusoids, quintic point-to-point moves, set points;
+- :mod:`ctrlnb.arm.plotting` -- tracking plots, V(t), the arm drawn and animated.
 
 Examples
 --------

@@ -12,8 +12,8 @@ instead of a live widget. It then writes ``build/handouts/index.html`` and one p
   the build.
 - Code cells are hidden; ``--show-code`` keeps them.
 - Links between notebooks work between the pages: ``NN-title.ipynb`` becomes ``NN-title.html``
-  and the index link (``../README.md``, ``README.md`` or ``index.ipynb``) becomes
-  ``index.html``.
+  and the index link (``00-index.ipynb``, ``../README.md``, ``README.md`` or ``index.ipynb``)
+  becomes ``index.html``.
 - A page over 5 MB fails the build (``--max-page-mb`` changes the limit): the remedy is fewer
   explorer frames or smaller figures, and it is better found at build time than by a student.
 - The build is written to a temporary folder beside the target and swapped in only when every

@@ -1,4 +1,5 @@
-"""Command line: ``python -m ctrlnb.handouts [TARGET] [--notebooks DIR] [--show-code]``.
+"""Command line: ``python -m ctrlnb.handouts [TARGET] [--notebooks DIR] [--show-code]
+[--timeout S] [--jobs N] [--max-page-mb MB]``.
 
 Builds the offline handouts (see :mod:`ctrlnb.handouts`); exits with status 1 and a message
 naming the notebook and cell when the build fails, leaving the previous handouts in place.

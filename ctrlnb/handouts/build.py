@@ -381,9 +381,9 @@ def rewrite_links(source: str, pages: Iterable[str]) -> tuple[str, list[str]]:
     """Point a Markdown cell's links at the handout pages.
 
     ``NN-title.ipynb`` (in any folder, with or without a ``#fragment``) becomes
-    ``NN-title.html``; the index link (``README.md``, ``../README.md``, ``index.ipynb``)
-    becomes ``index.html``. Absolute URLs and in-page ``#anchors`` are left alone. Both
-    Markdown links and HTML ``href`` attributes are rewritten.
+    ``NN-title.html``; the index link (``00-index.ipynb``, ``README.md``, ``../README.md``,
+    ``index.ipynb``) becomes ``index.html``. Absolute URLs and in-page ``#anchors`` are left
+    alone. Both Markdown links and HTML ``href`` attributes are rewritten.
 
     Parameters
     ----------

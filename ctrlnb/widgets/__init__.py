@@ -4,7 +4,8 @@ An :class:`Explorer` separates the three things a slider cell does:
 
 ``compute(**values) -> dict``
     Pure numbers, no plotting (simulate, place poles, ...). It may put a string under
-    ``"warning"`` ("unstable: closed-loop pole at +0.5"); the explorer shows it on the figure.
+    ``"warning"`` ("unstable: a closed-loop pole at Re = +0.5 > 0"); the explorer shows it on
+    the figure.
 ``setup(fig) -> dict``
     Called **once**: create the axes and the artists (lines, texts, a
     :class:`ctrlnb.plotting.PolesArtist`) and return them in a dict.
