@@ -85,6 +85,7 @@ __all__ += ["gramian", "minimum_energy", "minimum_energy_control", "steer_discre
 # -- sinusoidal tracking error, anti-windup (ctrlnb.frequency, ctrlnb.antiwindup) --
 from .antiwindup import response_metrics, simulate_antiwindup  # noqa: E402
 from .frequency import (  # noqa: E402
+    error_gain,
     error_transfer_function,
     fit_sinusoid,
     sinusoid_error,
@@ -93,5 +94,6 @@ from .frequency import (  # noqa: E402
 
 __all__ += [
     "simulate_antiwindup", "response_metrics",
-    "sinusoid_error", "error_transfer_function", "sinusoid_response", "fit_sinusoid",
+    "sinusoid_error", "error_gain", "error_transfer_function", "sinusoid_response",
+    "fit_sinusoid",
 ]

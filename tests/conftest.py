@@ -9,7 +9,8 @@ from notebook_claims import NOTEBOOKS, NotebookRun, execute
 @pytest.fixture(scope="session")
 def notebook():
     """``notebook("02")``: notebook 02 executed in-process (:func:`notebook_claims.execute`),
-    once per session, on first use; shared by the alt and the Markdown checks."""
+    once per session, on first use; shared by every test that reads a notebook's run (the
+    alts, the Markdown checks, the lecture examples, dynamics and figures)."""
     runs: dict[str, NotebookRun | BaseException] = {}
 
     def get(prefix: str) -> NotebookRun:

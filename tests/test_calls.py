@@ -22,7 +22,7 @@ K = np.array([[3.0, 3.0]])
 T = np.linspace(0.0, 1.0, 11)
 
 #: Public functions that need no wrapper: they take **kwargs (Python's message is all there
-#: is to say), or they are the control laws, called on every step of the arm's simulation.
+#: is to say), or they take no arguments at all (handout_mode, derivation_time).
 UNWRAPPED = {"plot_poles", "compare_under_payload", "draw_arm", "handout_mode",
              "derivation_time"}
 
