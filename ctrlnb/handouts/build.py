@@ -816,7 +816,13 @@ _ANIMATION_CSS = (
     + "".join(f'.fa-{name}:before {{ content: "{glyph}"; }}\n'
               for name, glyph in _ANIMATION_ICONS.items())
     + ".fa { font-style: normal; font-family: sans-serif; }\n"
-    ".fa-flip-horizontal { display: inline-block; transform: scaleX(-1); }\n</style>\n"
+    ".fa-flip-horizontal { display: inline-block; transform: scaleX(-1); }\n"
+    # on a phone the 374 px frame slider and the row of nine buttons ran past the screen's edge
+    "/* narrow screens: the frame slider and the buttons fit the width */\n"
+    ".animation { max-width: 100%; }\n"
+    "input[type=range].anim-slider { max-width: 100%; box-sizing: border-box; }\n"
+    ".anim-buttons { display: flex; flex-wrap: wrap; justify-content: center; gap: 4px; }\n"
+    "</style>\n"
 )
 
 
