@@ -9,7 +9,6 @@ eigenvalue has *modulus* |lambda| < 1 (:func:`is_stable_discrete`). For example 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import expm
 
 from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding, _not_stable
@@ -46,6 +45,9 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     -----
     Both come from one exponential of the block matrix: ``expm([[A, B], [0, 0]] dt) =
     [[Ad, Bd], [0, I]]`` (no inverse of A, so a singular A such as the double integrator is fine).
+    It is scaled and squared here (:func:`ctrlnb.energy._expm`), not by scipy's ``expm``, whose
+    shortcut for a triangular matrix cancels when two diagonal entries nearly agree: for
+    ``A = [[-0.1 * 3, 1], [0, -0.3]]`` and ``dt = 10`` it gave ``Ad[0, 1] = 0.46875``, not 0.4979.
 
     Examples
     --------
@@ -64,8 +66,10 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     M = np.zeros((n + m, n + m))
     M[:n, :n] = A
     M[:n, n:] = B
+    from .energy import _expm  # here: ctrlnb.energy imports this module
+
     with np.errstate(all="ignore"):
-        E = expm(M * dt)
+        E = _expm(M * dt)
     if not np.all(np.isfinite(E)):
         raise ControlInputError(
             f"dt = {dt:g} is too long for this A: e^(A dt) overflows. Use a smaller dt (a "

@@ -210,3 +210,15 @@ def test_a_well_conditioned_pair_just_left_of_the_axis_is_stable():
     assert is_stable([[-1e-9, 1.0], [-1.0, -1e-9]])
     assert is_stable(1e6 * np.array([[-1e-9, 1.0], [-1.0, -1e-9]]))
     assert not is_stable([[0.0, 1.0], [-1.0, 0.0]])
+
+
+def test_c2d_of_a_triangular_a_with_nearly_equal_poles_is_exact():
+    # two cascaded lags with the "same" rate written two ways, 0.1 * 3 and 0.3 (they differ in
+    # the last bit): scipy's expm squares a triangular matrix with a (e^b - e^a) / (b - a)
+    # shortcut that cancels, and gave Ad[0, 1] = 0.46875 for e^(-3) * 10 = 0.4979 (6 % off)
+    for dt in (2.0, 10.0, 30.0):
+        Ad, Bd = c2d([[-0.1 * 3, 1.0], [0.0, -0.3]], [0, 1], dt)
+        e = np.exp(-0.3 * dt)
+        np.testing.assert_allclose(Ad, [[e, dt * e], [0.0, e]], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(Bd.ravel(), [(1 - e - 0.3 * dt * e) / 0.09, (1 - e) / 0.3],
+                                   rtol=1e-10)
