@@ -34,13 +34,13 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
-from scipy.linalg import expm
 from scipy.signal import ss2tf
 
 from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding, _not_stable
 from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
 from .controllability import _warn_cond
+from .energy import _expm
 from .errors import ControlInputError
 from .placement import _show
 from .references import Reference, VectorReference
@@ -543,9 +543,11 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     free[0] = x0 - xp[0]
     h = np.diff(t)
     uniform = t.size > 2 and np.allclose(h, h[0], rtol=1e-12, atol=0.0)
-    Phi = expm(Acl * h[0]) if uniform else None
+    # scaled and squared by _expm: scipy's expm of a triangular A - BK with nearly equal
+    # diagonal entries cancels (see ctrlnb.c2d)
+    Phi = _expm(Acl * h[0]) if uniform else None
     for k in range(1, t.size):
-        step = Phi if uniform else expm(Acl * h[k - 1])
+        step = Phi if uniform else _expm(Acl * h[k - 1])
         free[k] = step @ free[k - 1]
     x = xp + free
     ref = np.imag(np.outer(phasor, M @ jw))

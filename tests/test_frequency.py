@@ -251,3 +251,13 @@ def test_a_pure_integrator_resonates_at_omega_zero():
     for predict in (error_gain, sinusoid_error):
         with pytest.raises(ControlInputError, match="resonates"):
             predict([[0.0]], [[1.0]], [[0.0]], 1.0, 0.0)
+
+
+def test_sinusoid_response_of_a_triangular_loop_with_nearly_equal_poles_is_exact():
+    # A - BK = [[-4, 1], [0, -4 + 9e-16]]: scipy's expm of a triangular matrix cancels in its
+    # (e^b - e^a) / (b - a) shortcut, and x1(1) came out 0.01953 for t e^(-4t) = 0.01832
+    Acl = [[-4.0, 1.0], [0.0, -4.0 + 9e-16]]
+    t = np.arange(0.0, 4.0, 1.0)
+    res = sinusoid_response(Acl, [[0.0], [1.0]], [[0.0, 0.0]], [[0.0], [0.0]], 1.0, [0, 1], t)
+    exact = np.column_stack([t, np.ones_like(t)]) * np.exp(-4 * t)[:, None]
+    np.testing.assert_allclose(res.x, exact, rtol=1e-12, atol=1e-300)
