@@ -4,6 +4,8 @@ resonance (:func:`ctrlnb.sinusoid_error`) share it."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.linalg
 
@@ -28,14 +30,20 @@ def _eig_rounding(A) -> tuple[np.ndarray, np.ndarray]:
     so that a slow pole beside a fast one (``diag(-1e-3, -2e8)``) is not swamped.
     """
     balanced = scipy.linalg.matrix_balance(A, permute=False)[0]
-    lam, left, right = scipy.linalg.eig(balanced, left=True, right=True)
+    big = float(np.max(np.abs(balanced))) if balanced.size else 0.0
+    # eig of the matrix scaled by a power of two (exactly) to entries below 1, then scaled
+    # back: scipy (1.17) returns wrong eigenvalues for entries beyond about 1e137 or below
+    # 1e-100 (diag(1e150, 2e150) gave 7.4e137, 1.5e138; 1e-200 [[0, 1], [-6, -5]] -3.4e-139)
+    e = math.frexp(big)[1] if big > 0 else 0
+    half, rest = 2.0 ** (e // 2), 2.0 ** (e - e // 2)          # 2^e, which may overflow, in two
+    lam, left, right = scipy.linalg.eig(balanced / half / rest, left=True, right=True)
+    lam = lam * half * rest
     with np.errstate(divide="ignore"):
         kappa = 1.0 / np.abs(np.sum(left.conj() * right, axis=0))
     eps = np.finfo(float).eps
     # the margin of 100 is on the first-order estimate only: with it on the cap as well, a
     # double pole at -1 beside one at -1e6 (radius 100 sqrt(eps) ||A|| = 1.5) was "unstable"
     reach = np.minimum(_EIG_ROUNDING * kappa, 1.0 / np.sqrt(eps))
-    big = float(np.max(np.abs(balanced))) if balanced.size else 0.0
     size = big * float(np.linalg.norm(balanced / big)) if big > 0 else 0.0  # no overflow at 1e160
     return lam, eps * size * reach
 

@@ -222,3 +222,24 @@ def test_c2d_of_a_triangular_a_with_nearly_equal_poles_is_exact():
         np.testing.assert_allclose(Ad, [[e, dt * e], [0.0, e]], rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose(Bd.ravel(), [(1 - e - 0.3 * dt * e) / 0.09, (1 - e) / 0.3],
                                    rtol=1e-10)
+
+
+@pytest.mark.parametrize("scale", [1e140, 1e200, 1e250, 1e300])
+def test_stability_of_a_matrix_of_huge_entries(scale):
+    # scipy 1.17's eig returns wrong eigenvalues for entries beyond about 1e137
+    # (diag(1e150, 2e150) came back as 7.4e137 and 1.5e138), and the rounding radius, from
+    # ||A||, then swamped them: is_stable(1e250 * [[0, 1], [-6, -5]]) was False
+    S = np.array([[0.0, 1.0], [-6.0, -5.0]])                 # poles -2, -3
+    assert is_stable(scale * S) and not is_stable(-scale * S)
+    assert not is_stable(scale * np.array([[0.0, 1.0], [-1.0, 0.0]]))       # +-j scale
+
+
+def test_stability_of_a_matrix_of_tiny_entries():
+    # the same for entries below about 1e-100: eig gave -3.4e-139 for a pole at -3e-200
+    from ctrlnb._spectrum import _eig_rounding
+
+    S = np.array([[0.0, 1.0], [-6.0, -5.0]])
+    for scale in (1e-150, 1e-200, 1e-300):
+        lam = np.sort(_eig_rounding(scale * S)[0].real)
+        np.testing.assert_allclose(lam, [-3 * scale, -2 * scale], rtol=1e-12)
+        assert is_stable(scale * S) and not is_stable(-scale * S)
