@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._calls import explains_bad_calls
+from ._exponential import expm as _expm
 from ._spectrum import _eig_rounding, _not_stable
 from ._validate import as_matrix, as_vector, ndim, positive_scalar, state_pair, whole_number
 from .errors import ControlInputError
@@ -45,7 +46,7 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     -----
     Both come from one exponential of the block matrix: ``expm([[A, B], [0, 0]] dt) =
     [[Ad, Bd], [0, I]]`` (no inverse of A, so a singular A such as the double integrator is fine).
-    It is scaled and squared here (:func:`ctrlnb.energy._expm`), not by scipy's ``expm``, whose
+    It is scaled and squared here (:func:`ctrlnb._exponential.expm`), not by scipy's ``expm``, whose
     shortcut for a triangular matrix cancels when two diagonal entries nearly agree: for
     ``A = [[-0.1 * 3, 1], [0, -0.3]]`` and ``dt = 10`` it gave ``Ad[0, 1] = 0.46875``, not 0.4979.
 
@@ -66,7 +67,6 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     M = np.zeros((n + m, n + m))
     M[:n, :n] = A
     M[:n, n:] = B
-    from .energy import _expm  # here: ctrlnb.energy imports this module
 
     with np.errstate(all="ignore"):
         E = _expm(M * dt)

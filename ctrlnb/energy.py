@@ -25,9 +25,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm, schur, solve_sylvester
+from scipy.linalg import schur, solve_sylvester
 
 from ._calls import explains_bad_calls
+from ._exponential import expm as _expm
 from ._validate import as_vector, ndim, positive_scalar, state_pair, whole_number
 from .controllability import is_controllable
 from .discrete import FEWER_STEPS, MAX_STEPS
@@ -47,26 +48,6 @@ __all__ = [
 # over steps with ||A||_1 h <= _STEP_NORM, where e^{-A h} stays near 1; W(T) is then built by
 # doubling, W(2t) = W(t) + e^{A t} W(t) e^{A^T t}, a sum of positive semi-definite terms.
 _STEP_NORM = 0.5
-
-
-def _expm(M: np.ndarray) -> np.ndarray:
-    """e^M by scaling and squaring around ``scipy.linalg.expm`` of a matrix of 1-norm <= 1/2.
-
-    scipy (1.17) squares a *triangular* matrix of larger norm with a shortcut whose
-    superdiagonal is (e^b - e^a) / (b - a): for nearly equal diagonal entries that cancels
-    catastrophically (``expm([[-4, 1], [0, -4 + 9e-16]])[0, 1]`` is 0.0195, not e^-4 =
-    0.0183). The real Schur blocks here are triangular, and mirror-image modes (+-a, as in
-    the inverted pendulum) give exactly such diagonals. Below norm 1/2 scipy needs no
-    squaring and takes its generic path; the squarings here are plain products.
-    """
-    norm = float(np.linalg.norm(M, 1))
-    if not np.isfinite(norm):       # an overflowed B B^T: the callers report it in words
-        return expm(M)
-    k = int(np.ceil(np.log2(norm / 0.5))) if norm > 0.5 else 0
-    E = expm(M / 2.0**k)
-    for _ in range(k):
-        E = E @ E
-    return E
 
 
 def _outer(B: np.ndarray) -> np.ndarray:

@@ -37,10 +37,10 @@ import numpy as np
 from scipy.signal import ss2tf
 
 from ._calls import explains_bad_calls
+from ._exponential import expm as _expm
 from ._spectrum import _eig_rounding, _not_stable
 from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
 from .controllability import _warn_cond
-from .energy import _expm
 from .errors import ControlInputError
 from .placement import _show
 from .references import Reference, VectorReference

@@ -22,9 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.integrate
-from scipy.linalg import expm
 
 from ._calls import explains_bad_calls
+from ._exponential import expm
 from ._validate import (
     _numbers,
     _too_large,

@@ -454,3 +454,20 @@ def test_simulate_lti_takes_an_uneven_grid_where_forced_response_does_not():
     ode = solve_ivp(lambda tk, x: A @ x + B[:, 0] * np.interp(tk, t, u), (t[0], t[-1]),
                     [1.0, 0.0], t_eval=t, rtol=1e-11, atol=1e-13, max_step=0.01)
     np.testing.assert_allclose(ours.x, ode.y.T, rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("t", [np.linspace(0.0, 20.0, 3), np.array([0.0, 10.0, 20.0, 23.0])],
+                         ids=["uniform", "uneven"])
+def test_a_triangular_system_with_nearly_equal_poles_is_exact(t):
+    # scipy 1.17's expm of a triangular matrix cancels when two diagonal entries nearly agree:
+    # here -0.1 * 3 and -0.3, one bit apart, gave x1(10) = 0.46875 for 10 e^-3 = 0.4979
+    a = -0.3
+    A = np.array([[-0.1 * 3, 1.0], [0.0, a]])
+    B = np.array([[0.0], [1.0]])
+    closed = np.column_stack([t * np.exp(a * t), np.exp(a * t)])
+    free = simulate_lti(A, B, [0.0, 1.0], t)
+    np.testing.assert_allclose(free.x, closed, rtol=1e-12, atol=1e-15)
+    # the same loop closed by feedback: A - BK = [[-0.3, 1], [0, -0.1 * 3]]
+    loop = simulate_feedback(np.array([[a, 1.0], [0.0, 0.0]]), B, [[0.0, 0.1 * 3]],
+                             [0.0, 1.0], t)
+    np.testing.assert_allclose(loop.x, closed, rtol=1e-12, atol=1e-15)
