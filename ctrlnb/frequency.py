@@ -545,15 +545,16 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     uniform = t.size > 2 and np.allclose(h, h[0], rtol=1e-12, atol=0.0)
     # scaled and squared by _expm: scipy's expm of a triangular A - BK with nearly equal
     # diagonal entries cancels (see ctrlnb.c2d)
-    Phi = _expm(Acl * h[0]) if uniform else None
-    for k in range(1, t.size):
-        step = Phi if uniform else _expm(Acl * h[k - 1])
-        free[k] = step @ free[k - 1]
-    x = xp + free
-    ref = np.imag(np.outer(phasor, M @ jw))
-    ff = np.imag(np.outer(phasor, F @ jw))
-    u = ff - (x - ref) @ K.T
-    with np.errstate(invalid="ignore"):
+    # an unstable loop over a coarse grid may overflow to inf: reported below, in words
+    with np.errstate(over="ignore", invalid="ignore"):
+        Phi = _expm(Acl * h[0]) if uniform else None
+        for k in range(1, t.size):
+            step = Phi if uniform else _expm(Acl * h[k - 1])
+            free[k] = step @ free[k - 1]
+        x = xp + free
+        ref = np.imag(np.outer(phasor, M @ jw))
+        ff = np.imag(np.outer(phasor, F @ jw))
+        u = ff - (x - ref) @ K.T
         bad = ~np.all(np.isfinite(x) & (np.abs(x) <= blowup), axis=1)
     if np.any(bad):
         k = int(np.argmax(bad))

@@ -261,3 +261,13 @@ def test_sinusoid_response_of_a_triangular_loop_with_nearly_equal_poles_is_exact
     res = sinusoid_response(Acl, [[0.0], [1.0]], [[0.0, 0.0]], [[0.0], [0.0]], 1.0, [0, 1], t)
     exact = np.column_stack([t, np.ones_like(t)]) * np.exp(-4 * t)[:, None]
     np.testing.assert_allclose(res.x, exact, rtol=1e-12, atol=1e-300)
+
+
+def test_an_unstable_loop_over_a_coarse_grid_stops_in_words_without_a_numpy_warning():
+    # e^{sqrt(50) 50} overflows in one step: the response says so, and numpy stays quiet
+    A, B = np.array([[0.0, 1.0], [50.0, 0.0]]), np.array([[0.0], [1.0]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = sinusoid_response(A, B, [[0.0, 0.0]], [[1.0], [0.0]], omega=1.0,
+                                t=np.linspace(0.0, 200.0, 5), x0=[1.0, 0.0])
+    assert res.diverged and "unstable" in res.message and res.t.size == 1
