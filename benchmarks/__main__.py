@@ -7,7 +7,7 @@ come from one run, rather than the absolute seconds.
 Usage::
 
     python -m benchmarks            # all benchmarks, full repeats
-    python -m benchmarks --quick    # fewer repeats (a smoke run)
+    python -m benchmarks --quick    # fewer repeats (a smoke run), into results-quick.md
     python -m benchmarks acker arm  # only some
 """
 
@@ -48,11 +48,22 @@ def _environment() -> str:
             f"sympy {sympy.__version__}; {os.cpu_count()} CPUs, {platform.machine()}")
 
 
+def output_path(quick: bool, output: Path | None = None) -> Path:
+    """Where the results go: ``output`` if given, else ``results.md``, or for a quick run
+    ``results-quick.md`` (not tracked), so a smoke run never replaces the committed figures
+    that the README's table must match (``tests/test_readme_benchmarks.py``).
+    """
+    if output is not None:
+        return output
+    return HERE / ("results-quick.md" if quick else "results.md")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="Run ctrlnb's benchmarks.")
     parser.add_argument("only", nargs="*", help="benchmark names (e.g. acker arm)")
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
-    parser.add_argument("--output", type=Path, default=HERE / "results.md")
+    parser.add_argument("--output", type=Path, default=None,
+                        help="default: benchmarks/results.md (results-quick.md with --quick)")
     args = parser.parse_args(argv)
     # Measure the defaults: a CTRLNB_PIXEL_RATIO exported for JupyterLab would otherwise reach
     # every explorer and kernel started here (the sharpness table sets its own).
@@ -77,8 +88,9 @@ def main(argv: list[str] | None = None) -> int:
               "Times are medians of repeats; ratios compare runs made side by side in this "
               "one invocation.\n")
     if not args.only:
-        args.output.write_text(header + "\n" + "\n".join(sections))
-        print(f"wrote {args.output}")
+        output = output_path(args.quick, args.output)
+        output.write_text(header + "\n" + "\n".join(sections))
+        print(f"wrote {output}")
     return 1 if failed else 0
 
 

@@ -159,3 +159,14 @@ def test_every_readme_row_is_checked():
 @pytest.mark.parametrize("header", ["order n", "simulator", "case", "page", "redraw median (ms)"])
 def test_the_results_tables_are_found(header):
     assert _table(header)
+
+
+def test_a_quick_run_leaves_the_committed_results_alone():
+    # `python -m benchmarks --quick` is a smoke run: its fewer repeats would replace the figures
+    # this module holds the README to, so it writes results-quick.md (ignored by git) instead
+    from benchmarks.__main__ import output_path
+
+    assert output_path(quick=False).name == "results.md"
+    assert output_path(quick=True).name == "results-quick.md"
+    assert output_path(quick=True, output=Path("x.md")) == Path("x.md")
+    assert "benchmarks/results-quick.md" in (ROOT / ".gitignore").read_text().split()
