@@ -1,6 +1,7 @@
 """The handouts on a phone (390 px wide) in headless Chromium: nothing is cut off at the
 screen's edge, and what scrolls sideways can be scrolled from the keyboard (the review of the
-handouts at 1366, 390 px and from the keyboard)."""
+handouts at 1366, 390 px and from the keyboard); and the link back to the index starts where
+the text does, at any width."""
 
 from __future__ import annotations
 
@@ -112,3 +113,13 @@ def test_a_text_cell_that_scrolls_on_a_phone_is_a_tab_stop(open_offline, tmp_pat
     opened.page.wait_for_function("""() => !document.querySelector(
         '.jp-RenderedMarkdown').hasAttribute('tabindex')""", timeout=10_000)
     assert opened.errors == []
+
+
+def test_the_index_link_starts_where_the_text_starts(open_offline, tmp_path):
+    # the review at 1366 px: centred in 1100 px, the link stood 105 px right of the text
+    page = _handout_page(tmp_path, "# A title\n\nSome text.")
+    for width in (1366, 800, 390):
+        lefts = open_offline(page, width=width).page.evaluate("""() => [
+            document.querySelector('.ctrlnb-handout-nav a').getBoundingClientRect().left,
+            document.querySelector('.jp-RenderedMarkdown p').getBoundingClientRect().left]""")
+        assert abs(lefts[0] - lefts[1]) < 4, (width, lefts)
