@@ -44,11 +44,23 @@ def python_control_system(arm, ctl, ref):
 
     import control as ct
 
+    from ctrlnb.arm import JointSinusoid
     from ctrlnb.arm.controllers import computed_torque_law
     from ctrlnb.arm.model import _numeric
 
     # the bare formula: the input checks a student's direct call gets are no part of a simulator
     law = inspect.unwrap(computed_torque_law)
+    # the reference's bare formula too: JointSinusoid.__call__ checks its time argument (about
+    # half of this loop's cost per call), and ctrlnb's generated loop inlines the sinusoid
+    if type(ref) is not JointSinusoid:
+        raise TypeError(f"python_control_system: a JointSinusoid reference; got {ref!r}")
+    amp, omega, offset, phase = (np.array(v, dtype=float) for v in
+                                 (ref.amplitude, ref.omega, ref.offset, ref.phase))
+
+    def reference(t):
+        s, c = np.sin(omega * t + phase), np.cos(omega * t + phase)
+        return offset + amp * s, amp * omega * c, -amp * omega * omega * s
+
     mcn = _numeric().math.mcn
     Kp, Kd = ctl.gains["Kp"], ctl.gains["Kd"]
     zero, no_ki = np.zeros(2), np.zeros((2, 2))
@@ -61,7 +73,7 @@ def python_control_system(arm, ctl, ref):
 
     def updfcn(t, x, u, params):
         q, dq = x[:2], x[2:]
-        qd, dqd, ddqd = ref(t)
+        qd, dqd, ddqd = reference(t)
         tau = law(*matrices(x, model), q, dq, qd, dqd, ddqd, zero, Kp, Kd, no_ki)
         M, C, N = matrices(x, plant)
         return np.concatenate([dq, np.linalg.solve(M, tau - C @ dq - N)])
@@ -97,10 +109,11 @@ def tracking_rows(quick: bool) -> dict:
             return np.asarray(resp.states).T
         return go
 
-    ours()                                               # warm-up: derivation, code generation
     runs = {"ctrlnb.arm.simulate (odeint/LSODA)": ours,
             "control.input_output_response (RK45)": theirs("RK45"),
             "control.input_output_response (LSODA)": theirs("LSODA")}
+    for fn in runs.values():    # warm-up: ctrlnb's derivation and code generation, first calls
+        fn()
     times = {name: [] for name in runs}
     last = {}
     rounds = 3 if quick else 7
@@ -185,8 +198,9 @@ def run(quick: bool = False) -> str:
     best_other = min(sec for name, (sec, _) in rows.items() if name != ours_name)
     out += ["(a) 10 s computed-torque tracking (Kp = 100, Kd = 20) of a joint sinusoid, "
             "rtol 1e-8, atol 1e-10, 1001 output points, exact model. python-control runs the "
-            "same closed loop as a `control.nlsys` (the same lambdified M, C, N and the same "
-            "`computed_torque_law` function); the error is the largest deviation of (q, q') "
+            "same closed loop as a `control.nlsys` (the same lambdified M, C, N, the same "
+            "`computed_torque_law` function and the same sinusoid, law and reference without "
+            "the input checks of a direct call); the error is the largest deviation of (q, q') "
             "from a DOP853 solution at rtol = atol = 1e-12. The runs are interleaved (five of "
             "ctrlnb per python-control run, in rounds) so that load on a shared machine hits "
             "all alike; the goal is checked against the faster python-control method.", "",
