@@ -177,14 +177,13 @@ def derivation_rows(quick: bool) -> dict:
             "fresh process: import + first 10 s simulation": cold}
 
 
-def explorer_timing(quick: bool) -> dict | None:
-    try:
-        from ctrlnb.explorers import get
-        from ctrlnb.widgets import time_redraw
-        factory = get("08-two-link-tracking")
-    except ImportError:
-        return None
-    ex = factory()
+def explorer_timing(quick: bool) -> dict:
+    """Time notebook 08's explorer. An explorer that does not import fails the benchmark (as in
+    bench_notebooks): the goal's row would otherwise be left out without a verdict."""
+    from ctrlnb.explorers import get
+    from ctrlnb.widgets import time_redraw
+
+    ex = get("08-two-link-tracking")()
     return time_redraw(ex, repeats=2 if quick else 5)
 
 
@@ -223,19 +222,16 @@ def run(quick: bool = False) -> str:
 
     print("  (c) explorer redraw", flush=True)
     timing = explorer_timing(quick)
-    if timing is None:
-        out += ["(c) Explorer: not available (ctrlnb.explorers.arm missing).", ""]
-    else:
-        ratio = timing["ratio"]
-        verdict = "PASS" if ratio <= GOAL_REDRAW else "FAIL"
-        out += ["(c) Notebook 08 explorer: median time from a slider change (`Explorer.set`) to "
-                "the finished PNG over a sweep of every control, against the floor of `update` "
-                "+ render with the same data precomputed (`ctrlnb.widgets.time_redraw`).", "",
-                "| redraw median (ms) | floor median (ms) | compute median (ms) | ratio | goal "
-                "| result |", "|---:|---:|---:|---:|---:|---|",
-                f"| {timing['redraw'] * 1e3:.1f} | {timing['floor'] * 1e3:.1f} "
-                f"| {timing['compute'] * 1e3:.1f} | {ratio:.2f} | <= {GOAL_REDRAW} "
-                f"| {verdict} |", ""]
+    ratio = timing["ratio"]
+    verdict = "PASS" if ratio <= GOAL_REDRAW else "FAIL"
+    out += ["(c) Notebook 08 explorer: median time from a slider change (`Explorer.set`) to "
+            "the finished PNG over a sweep of every control, against the floor of `update` "
+            "+ render with the same data precomputed (`ctrlnb.widgets.time_redraw`).", "",
+            "| redraw median (ms) | floor median (ms) | compute median (ms) | ratio | goal "
+            "| result |", "|---:|---:|---:|---:|---:|---|",
+            f"| {timing['redraw'] * 1e3:.1f} | {timing['floor'] * 1e3:.1f} "
+            f"| {timing['compute'] * 1e3:.1f} | {ratio:.2f} | <= {GOAL_REDRAW} "
+            f"| {verdict} |", ""]
     return "\n".join(out)
 
 

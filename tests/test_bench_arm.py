@@ -41,3 +41,15 @@ def test_another_reference_is_refused():
     arm, ctl, _, _, _ = bench_arm._setup()
     with pytest.raises(TypeError, match="JointSinusoid"):
         bench_arm.python_control_system(arm, ctl, lambda t: (np.zeros(2),) * 3)
+
+
+def test_an_arm_explorer_that_does_not_import_fails_the_benchmark(monkeypatch, tmp_path):
+    # it once returned None ("not available"): the 08 goal's row left out, and no FAIL
+    from ctrlnb import explorers
+
+    (tmp_path / "broken_arm_explorer_for_bench.py").write_text("import no_such_module_at_all\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setitem(explorers.REGISTRY, "08-two-link-tracking",
+                        "broken_arm_explorer_for_bench:explorer")
+    with pytest.raises(ModuleNotFoundError, match="no_such_module_at_all"):
+        bench_arm.explorer_timing(quick=True)
