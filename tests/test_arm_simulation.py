@@ -391,3 +391,27 @@ def test_table_markdown_rounds_numpy_numbers_as_numbers():
     text = table_markdown([{"a": np.float32(0.123456789), "b": np.int64(3), "c": np.bool_(True)}],
                           digits=3)
     assert text.splitlines()[1:] == ["| ---: | ---: | :--- |", "| 0.123 | 3 | True |"]
+
+
+@pytest.mark.parametrize("make", [
+    lambda: computed_torque(ARM, Kp=[90, 60], Kd=[18, 14]),
+    lambda: computed_torque(ARM, Kp=[90, 60], Kd=[18, 14], Ki=[30, 20], limit=[30, 10]),
+    lambda: slotine_li(ARM, Lambda=[4, 6], Kd=[20, 10], limit=[25, 8]),
+    lambda: passivity_based(ARM, Lambda=[4, 6], Kv=[20, 10]),
+], ids=["CT", "CT PID saturated", "Slotine-Li saturated", "passivity"])
+@pytest.mark.parametrize("reference", [REF, lambda t: REF(t)], ids=["inlined", "called"])
+def test_generated_right_hand_side_equals_the_law_and_the_dynamics(make, reference):
+    # the generated, constant-hoisted scalar code against the public numeric path: the
+    # controller's torque, its saturation and the arm's forward dynamics (model != arm)
+    ctl, heavy = make(), ARM.with_payload(0.3)
+    rhs = _closed_loop(heavy, ctl, reference, 1e4)
+    rng = np.random.default_rng(11)
+    for x, tk in zip(rng.normal(size=(20, 4 + ctl.n_states)), rng.uniform(0, 3, 20),
+                     strict=True):
+        q, dq = x[:2], x[2:4]
+        qd, dqd, ddqd = REF(tk)
+        z = x[4:6] if ctl.n_states else None
+        tau = ctl.saturate(ctl.torque(q, dq, qd, dqd, ddqd, z))
+        expected = np.concatenate([dq, heavy.forward_dynamics(q, dq, tau),
+                                   qd - q if ctl.n_states else []])
+        np.testing.assert_allclose(rhs(x, tk), expected, rtol=1e-10, atol=1e-10)

@@ -22,7 +22,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 from scipy.integrate import ODEintWarning, odeint
-from sympy.printing.pycode import pycode
+from sympy.printing.pycode import PythonCodePrinter
 
 from .._calls import explains_bad_calls
 from .._validate import as_vector, ndim, positive_scalar, real_array, whole_number
@@ -216,6 +216,24 @@ def _check_reference(reference, t0):
             "accelerations.")
 
 
+class _Printer(PythonCodePrinter):
+    """sympy's Python code printer, with the square of a name as a product, ``(x*x)``, which
+    CPython computes in about a quarter of the time of ``x**2`` (in parentheses, since the
+    printer places it as a power: ``a/b**2`` becomes ``a/(b*b)``).
+
+    >>> import sympy as sp
+    >>> a, b = sp.symbols("a b")
+    >>> _Printer().doprint(a / b**2 + b**2 + b**3)
+    'a/(b*b) + b**3 + (b*b)'
+    """
+
+    def _print_Pow(self, expr, rational=False):
+        if expr.exp == 2 and expr.base.is_Symbol:
+            name = self._print(expr.base)
+            return f"({name}*{name})"
+        return super()._print_Pow(expr, rational=rational)
+
+
 @cache
 def _closed_loop_code(kind, limited, integral, reference_form=None):
     """Generate the closed-loop right-hand side x' = f(x, t) as scalar Python source.
@@ -271,8 +289,34 @@ def _closed_loop_code(kind, limited, integral, reference_form=None):
         else:
             inner.append((s_, expr))
 
+    # the constant parts of the rest (a sum of parameters, a squared frequency, a product of
+    # gains) are evaluated once in make too, not on every call: cse only shares what repeats
+    fresh = sp.numbered_symbols("_k")
+
+    def hoist(expr):
+        if expr.is_Atom:
+            return expr
+        if expr.free_symbols <= known:
+            name = next(fresh)
+            outer.append((name, expr))
+            known.add(name)
+            return name
+        if isinstance(expr, (sp.Add, sp.Mul)):
+            fixed = [a for a in expr.args if a.free_symbols <= known and not a.is_Number]
+            rest = [hoist(a) for a in expr.args if a not in fixed]
+            if len(fixed) > 1 or (fixed and not fixed[0].is_Atom):
+                rest.append(hoist(expr.func(*fixed)))
+            else:
+                rest += fixed
+            return expr.func(*rest)
+        return expr.func(*(hoist(a) for a in expr.args))
+
+    inner = [(s_, hoist(e)) for s_, e in inner]
+    late = [(s_, hoist(e)) for s_, e in late]
+    reduced = [hoist(sp.sympify(e)) for e in reduced]
+
     def code(expr):
-        return pycode(expr, fully_qualified_modules=False)
+        return _Printer({"fully_qualified_modules": False}).doprint(expr)
 
     x = [str(v) for v in list(state) + (list(z) if integral else [])]
     lines = [f"def make(_ref, _bound, {', '.join(map(str, consts))}):",
