@@ -67,7 +67,6 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     M = np.zeros((n + m, n + m))
     M[:n, :n] = A
     M[:n, n:] = B
-
     with np.errstate(all="ignore"):
         E = _expm(M * dt)
     if not np.all(np.isfinite(E)):

@@ -543,9 +543,9 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     free[0] = x0 - xp[0]
     h = np.diff(t)
     uniform = t.size > 2 and np.allclose(h, h[0], rtol=1e-12, atol=0.0)
-    # scaled and squared by _expm: scipy's expm of a triangular A - BK with nearly equal
-    # diagonal entries cancels (see ctrlnb.c2d)
-    # an unstable loop over a coarse grid may overflow to inf: reported below, in words
+    # _expm, not scipy's expm, which cancels on a triangular A - BK with nearly equal diagonal
+    # entries (ctrlnb._exponential); an unstable loop over a coarse grid may overflow to inf,
+    # which the result reports below, in words
     with np.errstate(over="ignore", invalid="ignore"):
         Phi = _expm(Acl * h[0]) if uniform else None
         for k in range(1, t.size):
