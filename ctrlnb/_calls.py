@@ -4,8 +4,8 @@ Python's own ``TypeError: simulate_feedback() got an unexpected keyword argument
 says what is wrong but not what to write instead. :func:`explains_bad_calls` wraps a public
 function so that such a call raises :class:`~ctrlnb.errors.ArgumentError` (a ``TypeError``, as
 before, and a ``ControlInputError``) with the function's arguments, the nearest name to the
-misspelt one and, for a missing argument, the call written out. A correct call costs one set
-comparison and one length test.
+misspelt one and, for a missing argument, the call written out; so does an argument given
+twice, in order and by keyword. A correct call costs a few set comparisons and length tests.
 """
 
 from __future__ import annotations
@@ -71,6 +71,10 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
     given = set(in_order[:len(args)]) | set(kwargs)
     free = [p.name for p in shown if p.name not in given]     # a suggestion not yet used
     lines = []
+    for k, name in enumerate(in_order[:len(args)]):
+        if name in kwargs:
+            lines.append(f"{name} was given twice: as value {k + 1} in order and as {name}=; "
+                         f"give it once.")
     for bad in (k for k in kwargs if k not in sig.parameters):
         near = nearest_name(bad, free)
         lines.append(f"There is no argument {bad!r}" + (f"; did you mean {near}=?" if near
@@ -135,13 +139,15 @@ def explains_bad_calls(func):
             else sum(1 for p in params if p.kind in _POSITIONAL))
     by_keyword = frozenset(p.name for p in params if p.kind is inspect.Parameter.KEYWORD_ONLY
                            and p.default is inspect.Parameter.empty)
+    in_order = tuple(p.name for p in params if p.kind in _POSITIONAL)
     title = func.__qualname__.replace(".__init__", "")
 
     @functools.wraps(func)
     def checked(*args, **kwargs):
         __tracebackhide__ = True    # noqa: F841 (IPython and pytest leave this frame out)
         if (len(args) + len(kwargs) < required or len(args) > most
-                or not known.issuperset(kwargs) or not by_keyword.issubset(kwargs)):
+                or not known.issuperset(kwargs) or not by_keyword.issubset(kwargs)
+                or (kwargs and not kwargs.keys().isdisjoint(in_order[:len(args)]))):
             try:
                 sig.bind(*args, **kwargs)
             except TypeError as problem:

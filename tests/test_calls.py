@@ -98,6 +98,9 @@ def test_every_public_function_explains_a_bad_call(name, func):
      r"spring_mass_damper\(k=3.0, c=2.0, \*, m=1.0\)\."),
     (lambda: sinusoid_error(A, B, K, 3.0), r"omega is missing: the 4 values given in order "
      r"were taken as A, B, K, x_ref\. The call is sinusoid_error\(A, B, K, x_ref, omega, \*"),
+    (lambda: ctrlnb.steady_state_error(A, B, K, [1, 0], x_des=[1, 0]),  # given twice
+     r"x_des was given twice: as value 4 in order and as x_des=; give it once\. The call is "),
+    (lambda: TwoLinkArm().with_payload(1, mass=2), r"mass was given twice: as value 1 in order"),
     (lambda: ctrlnb.acker(A, B, [-1, -2], [0]),
      r"It takes at most 3 values in order \(A, B, poles\); got 4\."),
     (lambda: ctrlnb.ctrb(ct.ss(A, B, np.eye(2), 0)), r"B is missing: .* A python-control "
