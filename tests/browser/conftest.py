@@ -48,7 +48,17 @@ def pytest_collection_modifyitems(config, items):
     chosen = set(browser)
     rest = [i for i in items if i not in chosen]
     items[:] = rest[:start] + ordered + rest[start:]
-    _COURSE_BUILD["wanted"] = any(_uses_course(i) for i in browser)
+
+
+def pytest_collection_finish(session):
+    """Build the course's handouts only if a test left after ``-k``/``-m`` deselection uses them.
+
+    (The hook above runs before pytest deselects: deciding there, ``-k sample`` would still
+    build every page in the background and wait for it at the end.)
+    """
+    here = Path(__file__).parent
+    _COURSE_BUILD["wanted"] = any(_uses_course(i) for i in session.items
+                                  if here in Path(str(i.path)).parents)
 
 
 _COURSE_BUILD: dict = {}

@@ -20,6 +20,7 @@ TAGS = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa", "wcag22aa", "best-practice"]
 
 #: Window widths in CSS pixels: a laptop's, and a phone's (where wide formulas scroll).
 WIDTHS = {"laptop": 1366, "phone": 390}
+_LABELS = {width: label for label, width in WIDTHS.items()}
 
 
 @pytest.fixture(scope="module")
@@ -51,8 +52,10 @@ def check_page(axe, open_offline, path: Path, width: int) -> None:
     assert not found, (
         f"{path.name} at {width} px breaks axe-core's accessibility rules:\n  "
         + "\n  ".join(found)
-        + "\nFix the page's template or CSS in ctrlnb/handouts/ (the help link explains the "
-          "rule), then run this test again.")
+        + "\nThe help link explains each rule. Fix the page's template or CSS in ctrlnb/handouts/,"
+          " or the notebook cell the element comes from (a Markdown heading, link or table, a "
+          "figure's alt), then check this page again: .venv/bin/python -m pytest "
+          f"tests/browser/test_accessibility.py -k '{path.name} and {_LABELS[width]}'")
 
 
 @pytest.mark.parametrize("width", list(WIDTHS.values()), ids=list(WIDTHS))
