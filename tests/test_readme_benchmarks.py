@@ -77,7 +77,7 @@ def test_lti_simulator_row():
     readme = _readme_row("exact LTI simulator")
     speedups = _numbers(rows, "ratio#2")                    # against the tight solve_ivp
     readme.exact("{17.5}x-{138.9}x faster", min(speedups), max(speedups))
-    readme.exact("error {1e-12} or less", max(_numbers(rows, "exact err")))
+    readme.exact("error {1.1e-12} or less", max(_numbers(rows, "exact err")))
     readme.exact("vs up to {3e-10}", max(_numbers(rows, "tight err")))
     readme.verify()
 
