@@ -106,7 +106,8 @@ def run(quick: bool = False) -> str:
         times.append(build_once())
         print(f"    {times[-1]:.1f} s", flush=True)
     rows = page_rows()
-    note = take_screenshot()
+    # a smoke run leaves the README's committed figure alone, as it leaves results.md
+    note = "not retaken in a quick run" if quick else take_screenshot()
     print(f"  {note}", flush=True)
     median = statistics.median(times)
     ok = all(size < LIMIT for page, size, *_ in rows if page != "index.html")
