@@ -540,8 +540,10 @@ def _erratum_vdot_zero(md, ns):
     md.exact(r"and $\dot V = {0}$ iff $r = {0}", [vdot, np.abs(r).max()])
     md.states(r"\Rightarrow e = {0},\ \dot e = {0}$.", "notes")
     md.exact(r"r = \dot e + \Lambda e = {0}$ only says", np.abs(r).max())
-    md.exact(r"and $e \to {0}$ follows in two steps", _final(res.e))
-    md.exact(r"$r \to {0}$ (the", _final(r))
+    # limits: the run's last values are about 1e-9, on either side of exact's "equal" bound
+    # with the rounding of the integrator, so they are claimed as design's 1e-6
+    md.design(r"and $e \to {0}$ follows in two steps", _final(res.e))
+    md.design(r"$r \to {0}$ (the", _final(r))
     md.design(r"for $\Phi = {0}$ exponentially", _phi(ns["arm"], res, Lam, Kd))
     md.design("loop on $r = {0}$ with", np.abs(r[0]).max())
     md.greater(r"with $e \neq {0}$:", np.abs(res.e[0]).max())
