@@ -106,6 +106,16 @@ def browser():
 
 
 @pytest.fixture(scope="session")
+def axe():
+    """axe-core's runner (``axe-playwright-python``; skips, or fails in CI, when missing)."""
+    try:
+        from axe_playwright_python.sync_playwright import Axe
+    except ImportError:
+        _unavailable("axe-playwright-python is not installed (it is in environment.txt)")
+    return Axe()
+
+
+@pytest.fixture(scope="session")
 def sample_handouts(browser, tmp_path_factory):
     """Handouts of the two-notebook sample course (ctrlnb.handouts.sample)."""
     root = tmp_path_factory.mktemp("sample")

@@ -9,7 +9,6 @@ AA, and axe's best practices.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
@@ -21,18 +20,6 @@ TAGS = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa", "wcag22aa", "best-practice"]
 #: Window widths in CSS pixels: a laptop's, and a phone's (where wide formulas scroll).
 WIDTHS = {"laptop": 1366, "phone": 390}
 _LABELS = {width: label for label, width in WIDTHS.items()}
-
-
-@pytest.fixture(scope="module")
-def axe():
-    try:
-        from axe_playwright_python.sync_playwright import Axe
-    except ImportError:
-        reason = "axe-playwright-python is not installed (it is in environment.txt)"
-        if os.environ.get("CTRLNB_REQUIRE_BROWSER") == "1":
-            pytest.fail(f"{reason}; CTRLNB_REQUIRE_BROWSER=1", pytrace=False)
-        pytest.skip(reason)
-    return Axe()
 
 
 def violations(axe, page) -> list[str]:

@@ -406,18 +406,21 @@ def test_course_pages_under_limit(course_handouts):
 # -- the offline explorer's rules, on a small explorer, in each of its plans ------------------
 
 
-def _gated_explorer():
+def _gated_explorer(shapes=None, descriptions=None, frames: int = 5):
     """Slider ``a`` acts everywhere; slider ``k`` only with the toggle ``on``; the choice
-    ``shape`` scales the curve."""
+    ``shape`` scales the curve (``shapes``: its options and their scales; ``descriptions``:
+    labels of the controls by name, default their names)."""
     import numpy as np
 
     from ctrlnb.widgets import Choice, Explorer, Slider, Toggle
 
     t = np.linspace(0, 4, 41)
+    shapes = shapes or {"sin": 1.0, "half": 0.5, "third": 0.33}
+    labels = {name: {"description": text} for name, text in (descriptions or {}).items()}
 
     def compute(a, k, on, shape):
         y = a * np.sin(t) + (k * t if on else 0.0)
-        return {"y": y * {"sin": 1.0, "half": 0.5, "third": 0.33}[shape]}
+        return {"y": y * shapes[shape]}
 
     def setup(fig):
         ax = fig.add_subplot()
@@ -429,9 +432,11 @@ def _gated_explorer():
         artists["line"].set_ydata(data["y"])
 
     return Explorer(compute, setup, update,
-                    [Slider("a", 0.0, 2.0, 1.0, step=0.5), Slider("k", 0.0, 2.0, 1.0, step=0.5),
-                     Toggle("on", False), Choice("shape", ["sin", "half", "third"])],
-                    figsize=(3, 2), dpi=40, handout_dpi=30, handout_frames=5)
+                    [Slider("a", 0.0, 2.0, 1.0, step=0.5, **labels.get("a", {})),
+                     Slider("k", 0.0, 2.0, 1.0, step=0.5, **labels.get("k", {})),
+                     Toggle("on", False, **labels.get("on", {})),
+                     Choice("shape", list(shapes), **labels.get("shape", {}))],
+                    figsize=(3, 2), dpi=40, handout_dpi=30, handout_frames=frames)
 
 
 def _budget_for(ex, plan: str) -> int:

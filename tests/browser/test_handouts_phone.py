@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from test_handouts import check_animation_plays
+from test_handouts import _gated_explorer, check_animation_plays
 
 
 def _handout_page(folder: Path, *cells) -> Path:
@@ -44,33 +44,12 @@ _PAST_THE_EDGE = """() => Array.from(document.querySelectorAll(SELECTOR))
 def test_an_explorer_with_long_labels_fits_a_phone(open_offline, tmp_path):
     # the review at 390 px: beside 08's long labels the list's text and the sliders' right
     # ends were cut off (the output scrolled sideways, with nothing to say so)
-    import numpy as np
-
-    from ctrlnb.widgets import Choice, Explorer, Slider, Toggle
-
-    t = np.linspace(0, 4, 41)
-    shapes = {"computed torque PD, the lecture's": 1.0, "computed torque PID": 0.5,
-              "Slotine-Li": 0.33}
-
-    def compute(a, k, on, shape):
-        return {"y": (a * np.sin(t) + (k * t if on else 0.0)) * shapes[shape]}
-
-    def setup(fig):
-        ax = fig.add_subplot()
-        (line,) = ax.plot(t, 0 * t)
-        ax.set_ylim(-3, 12)
-        return {"line": line}
-
-    def update(artists, data):
-        artists["line"].set_ydata(data["y"])
-
-    ex = Explorer(compute, setup, update,
-                  [Slider("a", 0.0, 2.0, 1.0, step=0.5,
-                          description="unmodelled payload (% of $m_2$)"),
-                   Slider("k", 0.0, 2.0, 1.0, step=0.5, description="$K_D$ / $K_v$"),
-                   Toggle("on", False, description="torque limits 25 / 8 N m"),
-                   Choice("shape", list(shapes), description="controller")],
-                  figsize=(3, 2), dpi=40, handout_dpi=30, handout_frames=3)
+    ex = _gated_explorer(
+        shapes={"computed torque PD, the lecture's": 1.0, "computed torque PID": 0.5,
+                "Slotine-Li": 0.33},
+        descriptions={"a": "unmodelled payload (% of $m_2$)", "k": "$K_D$ / $K_v$",
+                      "on": "torque limits 25 / 8 N m", "shape": "controller"},
+        frames=3)
     fragment = ex.to_html()
     opened = open_offline(_handout_page(tmp_path, ("html", fragment)), width=390)
     past = opened.page.evaluate(_PAST_THE_EDGE.replace(
