@@ -191,6 +191,11 @@ _ALL_DONE = """() => {
 }"""
 
 
+_ANY_QUEUED = """() => Array.from(document.querySelectorAll(
+    '""" + NB + """ .jp-CodeCell .jp-InputPrompt'))
+    .some(p => /\\[(\\d+|\\*)\\]/.test(p.textContent))"""
+
+
 def run_notebook(browser, lab, name: str, timeout_s: float = 150):
     """Open ``name`` in JupyterLab, run all cells, return the (context, page, console errors)."""
     url, token, _root = lab
@@ -210,8 +215,15 @@ def run_notebook(browser, lab, name: str, timeout_s: float = 150):
         select.click()
     except Exception:  # no dialog: the kernel started by itself
         pass
-    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-    page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()  # Run All Cells
+    def run_all():
+        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+        page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()  # Run All Cells
+
+    run_all()
+    try:    # a Run All that queued no cell (once in CI: every prompt stayed "[ ]") is sent again
+        page.wait_for_function(_ANY_QUEUED, timeout=60_000, polling=500)
+    except Exception:
+        run_all()
     try:
         page.wait_for_function(_ALL_DONE, timeout=timeout_s * 1000, polling=500)
     except Exception:
