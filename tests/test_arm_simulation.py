@@ -398,7 +398,11 @@ def test_table_markdown_rounds_numpy_numbers_as_numbers():
     lambda: computed_torque(ARM, Kp=[90, 60], Kd=[18, 14], Ki=[30, 20], limit=[30, 10]),
     lambda: slotine_li(ARM, Lambda=[4, 6], Kd=[20, 10], limit=[25, 8]),
     lambda: passivity_based(ARM, Lambda=[4, 6], Kv=[20, 10]),
-], ids=["CT", "CT PID saturated", "Slotine-Li saturated", "passivity"])
+    lambda: computed_torque(ARM, Kp=[[90, 8], [8, 60]], Kd=[[18, -3], [-3, 14]],
+                            Ki=[[30, 2], [2, 20]]),
+    lambda: slotine_li(ARM, Lambda=[[4, 1], [1, 6]], Kd=[[10, 2], [2, 14]]),
+], ids=["CT", "CT PID saturated", "Slotine-Li saturated", "passivity", "CT PID full gains",
+        "Slotine-Li full gains"])
 @pytest.mark.parametrize("reference", [REF, lambda t: REF(t)], ids=["inlined", "called"])
 def test_generated_right_hand_side_equals_the_law_and_the_dynamics(make, reference):
     # the generated, constant-hoisted scalar code against the public numeric path: the
@@ -415,3 +419,53 @@ def test_generated_right_hand_side_equals_the_law_and_the_dynamics(make, referen
         expected = np.concatenate([dq, heavy.forward_dynamics(q, dq, tau),
                                    qd - q if ctl.n_states else []])
         np.testing.assert_allclose(rhs(x, tk), expected, rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize("make, zero", [
+    (lambda: computed_torque(ARM, Kp=[90, 60], Kd=[18, 14]),
+     {"Kp_12", "Kp_21", "Kd_12", "Kd_21", "Ki_11", "Ki_12", "Ki_21", "Ki_22"}),
+    (lambda: computed_torque(ARM, Kp=[[90, 8], [8, 60]], Kd=[18, 14], Ki=[30, 20]),
+     {"Kd_12", "Kd_21", "Ki_12", "Ki_21"}),
+    (lambda: slotine_li(ARM, Lambda=[[4, 1], [1, 6]], Kd=[[10, 2], [2, 14]]), set()),
+], ids=["diagonal PD", "full Kp, diagonal Kd and Ki", "full"])
+def test_zero_gain_entries_are_left_out_of_the_code_and_change_no_number(make, zero):
+    # the off-diagonal zeros of diagonal gains are generated as 0 (fewer products per call);
+    # the code is the general one's at random states, and so are the grid torques
+    from ctrlnb.arm.controllers import _compiled
+    from ctrlnb.arm.simulation import _closed_loop_code, _scalar_reference
+
+    ctl, heavy = make(), ARM.with_payload(0.3)
+    assert ctl._zero_gains == zero
+    limited, integral = ctl.limit is not None, ctl.n_states == 2
+    consts = ctl._args + heavy.params
+    general = _closed_loop_code(ctl.kind, limited, integral)(_scalar_reference(REF), 1e8,
+                                                              *consts)
+    special = _closed_loop(heavy, ctl, lambda t: REF(t), 1e4)
+    rng = np.random.default_rng(5)
+    for x, tk in zip(rng.normal(size=(20, 4 + ctl.n_states)), rng.uniform(0, 3, 20),
+                     strict=True):
+        np.testing.assert_allclose(special(x, tk), general(x, tk), rtol=1e-13, atol=1e-13)
+    cols = [rng.normal(size=7) for _ in range(12)]
+    np.testing.assert_allclose(_compiled(ctl.kind, "numpy", ctl._zero_gains)(*cols, *ctl._args),
+                               _compiled(ctl.kind, "numpy")(*cols, *ctl._args),
+                               rtol=1e-13, atol=1e-13)
+    if zero:
+        fewer = _closed_loop_code(ctl.kind, limited, integral, None, frozenset(zero))
+        assert fewer is not _closed_loop_code(ctl.kind, limited, integral)
+
+
+def test_the_right_hand_side_returns_its_own_array_and_odeint_keeps_every_value():
+    # rhs reuses one output array (odeint copies it); two loops do not share it, and the
+    # simulation equals one with a right-hand side that returns a fresh list
+    from scipy.integrate import odeint
+
+    ctl = computed_torque(ARM, Kp=[90, 60], Kd=[18, 14])
+    a, b = _closed_loop(ARM, ctl, REF, 1e4), _closed_loop(ARM, ctl, REF, 1e4)
+    x = np.array([0.3, -0.2, 0.1, 0.4])
+    assert a(x, 0.1) is not b(x, 0.1)
+    t = np.linspace(0, 3, 301)
+    x0 = np.array([0.3, 0.0, 0.0, 0.0])
+    fresh = odeint(lambda y, tt: list(a(y, tt)), x0, t, rtol=1e-8, atol=1e-10)
+    np.testing.assert_array_equal(odeint(b, x0, t, rtol=1e-8, atol=1e-10), fresh)
+    res = simulate(ARM, ctl, REF, t, x0[:2], x0[2:])
+    np.testing.assert_array_equal(np.hstack([res.q, res.dq]), fresh)

@@ -293,8 +293,16 @@ def _symbolic_law(kind):
 
 
 @cache
-def _compiled(kind, module):
+def _compiled(kind, module, zeros=frozenset()):
+    """The law of ``kind`` as a ``module`` ("numpy" or "math") function of its argument symbols.
+
+    ``zeros`` names gain entries that are exactly 0 (the off-diagonal entries of diagonal
+    gains): they are set to 0 in the expression, so their products are not computed. The
+    function still takes every argument.
+    """
     tau, args = _symbolic_law(kind)
+    if zeros:
+        tau = tau.xreplace({a: sp.S.Zero for a in args if a.name in zeros})
     return sp.lambdify(args, list(tau), modules=module, cse=True)
 
 
@@ -446,11 +454,23 @@ class Controller:
         extra = {} if z is None else {"z": z}          # z is checked against the same samples
         (q, dq, qd, dqd, ddqd, *z), _ = joint_stacks(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd,
                                                      **extra)
-        z = z[0] if z else np.zeros_like(q)
+        return self._torque(q, dq, qd, dqd, ddqd, z[0] if z else None)
+
+    def _torque(self, q, dq, qd, dqd, ddqd, z):
+        """:meth:`torque` on arrays it has already checked (float, (2,) or (k, 2) each)."""
+        z = np.zeros_like(q) if z is None else z
         cols = np.broadcast_arrays(q, dq, z, qd, dqd, ddqd)
         flat = [c[..., i] for c in cols for i in (0, 1)]
-        out = _compiled(self.kind, "numpy")(*flat, *self._args)
+        out = _compiled(self.kind, "numpy", self._zero_gains)(*flat, *self._args)
         return np.stack(np.broadcast_arrays(*out), -1).astype(float)
+
+    @property
+    def _zero_gains(self) -> frozenset:
+        """The names of the gain entries that are exactly 0, e.g. ``Kp_12`` of a diagonal Kp."""
+        names = [a.name for a in _symbolic_law(self.kind)[1][12:]]
+        n_gains = len(self._args) - len(self.model.params)
+        return frozenset(n for n, v in zip(names[:n_gains], self._args[:n_gains], strict=True)
+                         if v == 0.0)
 
     def saturate(self, tau) -> np.ndarray:
         """Clip torques to the limit (no-op without one).

@@ -235,7 +235,7 @@ class _Printer(PythonCodePrinter):
 
 
 @cache
-def _closed_loop_code(kind, limited, integral, reference_form=None):
+def _closed_loop_code(kind, limited, integral, reference_form=None, zeros=frozenset()):
     """Generate the closed-loop right-hand side x' = f(x, t) as scalar Python source.
 
     The law's sympy expression (on the model's parameters), saturated, feeds the arm's forward
@@ -249,16 +249,22 @@ def _closed_loop_code(kind, limited, integral, reference_form=None):
 
     Returns ``make(ref, bound, *gains, *model_params, *arm_params[, limit1, limit2]
     [, *reference_params]) -> rhs`` with ``rhs(x, t)`` for ``odeint``: x = (q1, q2, dq1, dq2[,
-    z1, z2]), ``ref(t)`` the six reference values, and the state frozen (zero derivative) once
-    q1^2 + q2^2 + dq1^2 + dq2^2 is not below ``bound`` (or is NaN). With ``reference_form`` (a
-    reference class with ``_symbolic_form``) the reference's expressions are inlined into the
-    code (its parameters become constants) and ``ref`` is not called.
+    z1, z2]), ``ref(t)`` the six reference values. ``rhs`` writes x' into one array of its own
+    and returns it, so the next call overwrites it (odeint copies it at once; converting a new
+    list on every call cost odeint about 0.1 us more per call). The state is frozen (zero
+    derivative) once q1^2 + q2^2 + dq1^2 + dq2^2 is not below ``bound`` (or is NaN). With
+    ``reference_form`` (a reference class with ``_symbolic_form``) the reference's expressions
+    are inlined into the code (its parameters become constants) and ``ref`` is not called.
+    ``zeros`` names the gain entries that are exactly 0 (``Kp_12`` of a diagonal Kp): the law
+    is generated with 0 in their place (they are still arguments of ``make``).
     """
     tau, args = _symbolic_law(kind)
     sym = derive()
     state, z, reference = args[:4], args[4:6], args[6:12]
     if not integral:
         tau = tau.xreplace({zi: sp.S.Zero for zi in z})
+    if zeros:                   # gain entries that are 0: their products are not computed
+        tau = tau.xreplace({a: sp.S.Zero for a in args[12:] if a.name in zeros})
     params = [sym.params[p] for p in PARAMETER_NAMES]
     plant = [sp.Symbol(f"{p}_arm", positive=True) for p in PARAMETER_NAMES]
     M, C, N = (X.xreplace(dict(zip(params, plant, strict=True))) for X in (sym.M, sym.C, sym.N))
@@ -322,7 +328,8 @@ def _closed_loop_code(kind, limited, integral, reference_form=None):
     lines = [f"def make(_ref, _bound, {', '.join(map(str, consts))}):",
              f"    _frozen = [0.0] * {len(x)}"]
     lines += [f"    {s_} = {code(e)}" for s_, e in outer]
-    lines += ["    def rhs(_state, _t):",
+    lines += [f"    _out = _empty({len(x)})",
+              "    def rhs(_state, _t):",
               f"        {', '.join(x)}, = _state.tolist()",
               "        if not q1 * q1 + q2 * q2 + dq1 * dq1 + dq2 * dq2 < _bound:",
               "            return _frozen"]
@@ -335,9 +342,12 @@ def _closed_loop_code(kind, limited, integral, reference_form=None):
             value = f"min(max({value}, -limit{i + 1}), limit{i + 1})"
         lines.append(f"        _tau{i + 1} = {value}")
     lines += [f"        {s_} = {code(e)}" for s_, e in late]
-    lines += [f"        return [dq1, dq2, {', '.join(code(e) for e in reduced[2:])}]",
+    derivatives = ["dq1", "dq2"] + [code(e) for e in reduced[2:]]
+    lines += [f"        {', '.join(f'_out[{i}]' for i in range(len(x)))} = "
+              f"{', '.join(derivatives)}",
+              "        return _out",
               "    return rhs"]
-    namespace = {"cos": math.cos, "sin": math.sin, "min": min, "max": max}
+    namespace = {"cos": math.cos, "sin": math.sin, "min": min, "max": max, "_empty": np.empty}
     exec(compile("\n".join(lines), f"<ctrlnb.arm closed loop {kind}>", "exec"), namespace)
     return namespace["make"]
 
@@ -350,7 +360,8 @@ def _closed_loop(arm, controller, reference, blowup):
     """
     limited = controller.limit is not None
     form = _inline_form(reference)
-    make = _closed_loop_code(controller.kind, limited, controller.n_states == 2, form)
+    make = _closed_loop_code(controller.kind, limited, controller.n_states == 2, form,
+                             controller._zero_gains)
     consts = controller._args + arm.params + (controller.limit if limited else ())
     bound = float(blowup) * float(blowup)
     if form is not None:
@@ -462,7 +473,8 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
             f"blowup = {blowup:g} is too large: the simulator compares |(q, q')|^2 with "
             "blowup^2, which must be a finite number (blowup below about 1e154). The default "
             "1e4 already marks a run that has left any physical range; try blowup=1e6.")
-    _check_reference(reference, t[0])
+    if _inline_form(reference) is None:     # ctrlnb's own references checked their numbers
+        _check_reference(reference, t[0])
     size0 = float(np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)))
     if size0 >= blowup:
         raise ControlInputError(
@@ -491,7 +503,7 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     q, dq = x[:, :2], x[:, 2:4]
     z = x[:, 4:6] if controller.n_states else None
     qd, dqd, ddqd = _grid_reference(reference, t)
-    tau_cmd = controller.torque(q, dq, qd, dqd, ddqd, z)
+    tau_cmd = controller._torque(q, dq, qd, dqd, ddqd, z)
     tau = controller.saturate(tau_cmd)
     V = Vdot = None
     if controller.has_lyapunov:
