@@ -423,11 +423,13 @@ def test_generated_right_hand_side_equals_the_law_and_the_dynamics(make, referen
 
 @pytest.mark.parametrize("make, zero", [
     (lambda: computed_torque(ARM, Kp=[90, 60], Kd=[18, 14]),
-     {"Kp_12", "Kp_21", "Kd_12", "Kd_21", "Ki_11", "Ki_12", "Ki_21", "Ki_22"}),
+     {"Kp_12", "Kp_21", "Kd_12", "Kd_21", "Ki_12", "Ki_21"}),
+    (lambda: computed_torque(ARM, Kp=[90, 60], Kd=[18, 14], Ki=[0, 20]),
+     {"Kp_12", "Kp_21", "Kd_12", "Kd_21", "Ki_12", "Ki_21"}),      # a diagonal 0 is kept
     (lambda: computed_torque(ARM, Kp=[[90, 8], [8, 60]], Kd=[18, 14], Ki=[30, 20]),
      {"Kd_12", "Kd_21", "Ki_12", "Ki_21"}),
     (lambda: slotine_li(ARM, Lambda=[[4, 1], [1, 6]], Kd=[[10, 2], [2, 14]]), set()),
-], ids=["diagonal PD", "full Kp, diagonal Kd and Ki", "full"])
+], ids=["diagonal PD", "Ki_11 = 0", "full Kp, diagonal Kd and Ki", "full"])
 def test_zero_gain_entries_are_left_out_of_the_code_and_change_no_number(make, zero):
     # the off-diagonal zeros of diagonal gains are generated as 0 (fewer products per call);
     # the code is the general one's at random states, and so are the grid torques

@@ -297,8 +297,8 @@ def _compiled(kind, module, zeros=frozenset()):
     """The law of ``kind`` as a ``module`` ("numpy" or "math") function of its argument symbols.
 
     ``zeros`` names gain entries that are exactly 0 (the off-diagonal entries of diagonal
-    gains): they are set to 0 in the expression, so their products are not computed. The
-    function still takes every argument.
+    gains, :attr:`Controller._zero_gains`): they are set to 0 in the expression, so their
+    products are not computed. The function still takes every argument.
     """
     tau, args = _symbolic_law(kind)
     if zeros:
@@ -466,11 +466,15 @@ class Controller:
 
     @property
     def _zero_gains(self) -> frozenset:
-        """The names of the gain entries that are exactly 0, e.g. ``Kp_12`` of a diagonal Kp."""
+        """The off-diagonal gain entries that are exactly 0, e.g. ``Kp_12`` of a diagonal Kp.
+
+        Only off-diagonal ones: a gain slider moved to 0 (``Ki``) keeps the code it had, instead
+        of generating another variant of it.
+        """
         names = [a.name for a in _symbolic_law(self.kind)[1][12:]]
         n_gains = len(self._args) - len(self.model.params)
         return frozenset(n for n, v in zip(names[:n_gains], self._args[:n_gains], strict=True)
-                         if v == 0.0)
+                         if v == 0.0 and n[-2] != n[-1])
 
     def saturate(self, tau) -> np.ndarray:
         """Clip torques to the limit (no-op without one).
