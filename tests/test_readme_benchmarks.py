@@ -76,7 +76,7 @@ def test_lti_simulator_row():
     rows = _table("case")
     readme = _readme_row("exact LTI simulator")
     speedups = _numbers(rows, "ratio#2")                    # against the tight solve_ivp
-    readme.exact("{17.5}x-{138.9}x faster", min(speedups), max(speedups))
+    readme.exact("{17.8}x-{134.8}x faster", min(speedups), max(speedups))
     readme.exact("error {1.1e-12} or less", max(_numbers(rows, "exact err")))
     readme.exact("vs up to {3e-10}", max(_numbers(rows, "tight err")))
     readme.verify()
@@ -87,8 +87,8 @@ def test_arm_row():
     ours = rows["ctrlnb.arm.simulate (odeint/LSODA)"]
     theirs = rows["control.input_output_response (LSODA)"]
     readme = _readme_row("arm:")
-    readme.exact("{19.5}x faster", float(theirs["ratio to ctrlnb"].rstrip("x")))
-    readme.exact("({3.1} ms vs {61.1} ms)", float(ours["median (ms)"]),
+    readme.exact("{21.4}x faster", float(theirs["ratio to ctrlnb"].rstrip("x")))
+    readme.exact("({2.8} ms vs {59.3} ms)", float(ours["median (ms)"]),
                  float(theirs["median (ms)"]))
     readme.exact("error {6.0e-8}", float(ours["max error vs tight"]))
     readme.verify()
@@ -99,11 +99,11 @@ def test_redraw_rows():
     ratios = {row["notebook"][:2]: float(row["ratio"]) for row in rows}
     lecture = [ratios[p] for p in ratios if p != "08"]
     readme = _readme_row("slider redraw vs the floor")
-    readme.exact("{1.02}x-{1.10}x", min(lecture), max(lecture))
+    readme.exact("{1.03}x-{1.11}x", min(lecture), max(lecture))
     readme.verify()
     arm = float(_table("redraw median (ms)")[0]["ratio"])  # 08, timed by the arm benchmark too
     readme = _readme_row("slider redraw vs its floor, notebook 08")
-    readme.exact("{1.04}x-{1.06}x (timed twice)", min(arm, ratios["08"]), max(arm, ratios["08"]))
+    readme.exact("{1.04}x-{1.05}x (timed twice)", min(arm, ratios["08"]), max(arm, ratios["08"]))
     readme.verify()
 
 
@@ -111,14 +111,19 @@ def test_pixel_ratio_row_and_sentence():
     sharp = _table("notebook", "redraw at 1x (ms)", "redraw at 2x (ms)")
     redraw, png = _numbers(sharp, "ratio"), _numbers(sharp, "ratio#2")
     readme = _readme_row("live image at")
-    readme.exact("redraw {1.19}x-{1.51}x, PNG {2.40}x-{2.47}x",
+    readme.exact("redraw {1.02}x-{1.46}x, PNG {2.40}x-{2.47}x",
                  min(redraw), max(redraw), min(png), max(png))
     readme.verify()
     start = README.index("A redraw takes")
     sentence = Claims("README sharper images", README[start:README.index("The default", start)],
                       noun="README", source="benchmarks/results.md", rounds_equal=True)
-    sentence.exact("takes {1.2}-{1.5} times as long", min(redraw), max(redraw))
+    sentence.exact("takes {1.0}-{1.5} times as long", min(redraw), max(redraw))
     sentence.exact("sends {2.4}-{2.5} times the bytes", min(png), max(png))
+    first = next(row for row in sharp if row["notebook"].startswith("01"))
+    redraw_01 = next(row for row in _table("notebook", "redraw median (ms)", "floor median (ms)")
+                     if row["notebook"].startswith("01"))
+    sentence.exact("slowed to {146} ms", float(first["redraw at 1x (ms)"]))
+    sentence.exact("against {118} ms", float(redraw_01["redraw median (ms)"]))
     sentence.verify()
 
 
@@ -127,24 +132,25 @@ def test_suite_row():
                   r"measured ([\d.]+) s = ([\d.]+) x")
     floor, _, budget, suite, ratio = (float(g) for g in found.groups())
     readme = _readme_row("notebook suite execution")
-    readme.exact("{34.1} s vs a {28.4} s budget (floor {2.10} s): {1.80}x",
+    readme.exact("{39.8} s vs a {27.9} s budget (floor {2.07} s): {2.14}x",
                  suite, budget, floor, ratio)
     readme.verify()
     tail = Claims("README suite sentence", README[README.index("The notebook suite misses"):],
                   noun="README", source="benchmarks/results.md", rounds_equal=True, prose=set())
-    tail.exact("misses its goal: {1.80}x in the last run", ratio)
+    tail.exact("misses its goal: {2.14}x in the last run", ratio)
     tail.verify()
 
 
 def test_arm_sentence():
     rows = {row["simulator"]: row for row in _table("simulator")}
     ratio = float(rows["control.input_output_response (LSODA)"]["ratio to ctrlnb"].rstrip("x"))
-    assert ratio < 20, "the arm meets its 20x goal again: rewrite the README's 'misses' sentence"
-    start = README.index("The arm's simulator misses")
+    assert ratio >= 20, "the arm misses its 20x goal again: rewrite the README's 'meets' sentence"
+    start = README.index("The arm's simulator meets")
     tail = Claims("README arm sentence", README[start:README.index("## Licence", start)],
                   noun="README", source="benchmarks/results.md", rounds_equal=True, prose=set())
-    tail.exact("misses its goal too, just: {19.5}x in the last run", ratio)
-    tail.exact("to {3.1} ms;", float(rows["ctrlnb.arm.simulate (odeint/LSODA)"]["median (ms)"]))
+    tail.exact("it once showed: {21.4}x in the", ratio)
+    ours = float(rows["ctrlnb.arm.simulate (odeint/LSODA)"]["median (ms)"])
+    tail.exact("(3.1 ms to {2.8} ms)", ours)
     tail.verify()
 
 
@@ -153,7 +159,7 @@ def test_handouts_row():
     pages = {row["page"]: float(row["size (MB)"]) for row in _table("page")}
     largest = max(pages, key=pages.get)
     readme = _readme_row("`make handouts`")
-    readme.exact("{133} s; largest page {3.49} MB ({08})", wall, pages[largest],
+    readme.exact("{134} s; largest page {3.49} MB ({08})", wall, pages[largest],
                  float(largest[:2]))
     readme.verify()
 
