@@ -289,3 +289,20 @@ def test_help_shows_the_arms_keyword_parameters():
     assert all(p.kind is p.KEYWORD_ONLY for p in sig.parameters.values())
     assert sig.parameters["g"].default == 9.81
     assert sig.return_annotation is inspect.Signature.empty
+
+
+def test_symbolic_numeric_substitutes_the_numbers_in_every_part():
+    # guards SymbolicModel.subs: Mdot and the energies get the arm's numbers too, not only M, C, N
+    arm = TwoLinkArm(m1=2.0, l2=0.8, lc2=0.3, g=3.0)
+    sym = arm.symbolic(numeric=True)
+    parameters = set(derive().params.values())
+    for part in (sym.M, sym.C, sym.N, sym.Mdot, sym.T, sym.P):
+        assert not (part.free_symbols & parameters)
+    (q1, q2), (dq1, dq2) = sym.q, sym.dq
+    at = {q1: 0.4, q2: -1.1, dq1: 0.7, dq2: 1.3}
+    # P = g (m1 lc1 sin q1 + m2 (l1 sin q1 + lc2 sin(q1 + q2))), written out with the numbers
+    P = 3.0 * (2.0 * 0.5 * math.sin(0.4) + 1.0 * (math.sin(0.4) + 0.3 * math.sin(0.4 - 1.1)))
+    assert float(sym.P.subs(at)) == pytest.approx(P, rel=1e-12)
+    Mdot = sym.M.diff(q1) * dq1 + sym.M.diff(q2) * dq2          # the chain rule on M(q)
+    np.testing.assert_allclose(np.array(sym.Mdot.subs(at), dtype=float),
+                               np.array(Mdot.subs(at), dtype=float), rtol=1e-12, atol=1e-12)
