@@ -131,6 +131,28 @@ def test_passivity_vdot_is_minus_r_kv_r():
     np.testing.assert_allclose(res.Vdot, -np.einsum("ki,ij,kj->k", r, Kv, r), atol=1e-6)
 
 
+def test_storage_function_under_mismatch_uses_the_simulated_arms_inertia():
+    # guards Controller.lyapunov: V = 1/2 r^T M(q) r with the simulated (true) arm's M, not the
+    # controller's model's (whose V' would be consistent with its own V, so only V shows it)
+    heavy, Lam = ARM.with_payload(1.0), np.diag([5.0, 3.0])
+    res = simulate(heavy, passivity_based(ARM, Lambda=Lam, Kv=[20.0, 15.0]), REF, T,
+                   [0.5, -0.5], [1.0, 0.0])
+    r = res.de + res.e @ Lam.T
+    np.testing.assert_allclose(res.V, 0.5 * np.einsum("ki,kij,kj->k", r, heavy.M(res.q), r),
+                               rtol=1e-12, atol=1e-14)
+
+
+def test_vdot_under_saturation_is_the_derivative_of_v():
+    # guards simulate: V' uses the acceleration of the applied (saturated) torque, not of the
+    # commanded one
+    ctl = slotine_li(ARM, Lambda=[5.0, 3.0], Kd=[20.0, 15.0], limit=[8.0, 3.0])
+    t = np.linspace(0.0, 3.0, 3001)
+    res = simulate(ARM, ctl, REF, t, [0.5, -0.5], [1.0, 0.0], rtol=1e-10, atol=1e-12)
+    assert np.mean(np.abs(res.tau_command) > [8.0, 3.0]) > 0.05        # it saturates
+    np.testing.assert_allclose(np.gradient(res.V, t)[5:-5], res.Vdot[5:-5],
+                               atol=1e-3 * np.max(np.abs(res.Vdot)))
+
+
 def test_lyapunov_can_increase_under_mismatch():
     res = simulate(ARM.with_payload(1.0), slotine_li(ARM, Lambda=5, Kd=20), REF,
                    np.linspace(0, 6, 601), [0.2, -0.3], [0.6, 0.8])
