@@ -55,6 +55,9 @@ def test_computed_torque_pid_error_is_the_linear_third_order_system():
         closed = np.array([expm(A * t) @ x0 for t in T])
         np.testing.assert_allclose(-res.e[:, j], closed[:, 1], atol=1e-7)
         np.testing.assert_allclose(res.z[:, j], closed[:, 0], atol=1e-7)
+        # the grid torques include K_I z: they give q'' = q_d'' - e~'' of the closed form
+        ddq = ARM.forward_dynamics(res.q, res.dq, res.tau)[:, j]
+        np.testing.assert_allclose(ddq, res.ddqd[:, j] - (closed @ A.T)[:, 2], atol=1e-5)
 
 
 def independent_rhs(arm, model, Kp, Kd, ref):
@@ -153,6 +156,13 @@ def test_vdot_under_saturation_is_the_derivative_of_v():
                                atol=1e-3 * np.max(np.abs(res.Vdot)))
 
 
+def test_the_right_hand_side_is_frozen_from_the_bound_on():
+    # guards the generated code: x' = 0 once |(q, q')| reaches blowup (10 here), not before
+    rhs = _closed_loop(ARM, computed_torque(ARM, 100, 20, Ki=5), REF, 10.0)
+    assert list(rhs(np.array([6.0, 0.0, 8.0, 0.0, 1.0, 1.0]), 0.5)) == [0.0] * 6
+    assert np.all(np.asarray(rhs(np.array([6.0, 0.0, 7.9, 0.0, 1.0, 1.0]), 0.5))[[0, 2, 4, 5]])
+
+
 def test_lyapunov_can_increase_under_mismatch():
     res = simulate(ARM.with_payload(1.0), slotine_li(ARM, Lambda=5, Kd=20), REF,
                    np.linspace(0, 6, 601), [0.2, -0.3], [0.6, 0.8])
@@ -173,6 +183,9 @@ def test_unstable_pid_diverges_and_says_so():
     assert 10 < n < len(t)
     assert res.q.shape == res.tau.shape == res.e.shape == (n, 2)
     assert np.all(np.hypot(np.linalg.norm(res.q, axis=1), np.linalg.norm(res.dq, axis=1)) < 1e4)
+    # the message names the last time kept (res.t[-1]) and the first one beyond the bound
+    assert f"results stop at t = {res.t[-1]:g} s." in res.message
+    assert f"near t = {t[n]:g} s" in res.message
 
 
 def test_torque_limit_is_respected():
@@ -345,6 +358,7 @@ def test_plotting_helpers_check_their_arguments():
     ({"reference": lambda t: ([0, 0], np.array([1j, 0]), [0, 0])}, "dqd must be real"),
     ({"reference": lambda t: ([0, 0], [0, 0], [True, False])}, "ddqd must be numbers"),
     ({"controller": "pd"}, "controller must come from"),
+    ({"q0": [3.0, 4.0], "blowup": 5.0}, r"already at least blowup = 5 in size"),   # |x0| = 5
 ])
 def test_bad_inputs(kwargs, match):
     args = {"arm": ARM, "controller": computed_torque(ARM, 1, 1), "reference": REF, "t": T,
