@@ -388,6 +388,19 @@ def test_reference_derivatives(t, amp, omega, phase):
     finite_difference_check(Quintic([amp, 0.0], [0.0, 1.0], duration=omega + 5.0, t_start=0.0), t)
 
 
+def test_joint_sinusoid_is_offset_plus_amplitude_sin_of_omega_t_plus_phase():
+    # guards the phase's sign as documented (the called and the inlined forms agree with each
+    # other even when both have it wrong; finite_difference_check compares them)
+    a, w, c, p = np.array([0.7, -0.4]), np.array([2.0, 0.5]), np.array([0.1, 0.2]), \
+        np.array([0.3, -1.2])
+    ref = JointSinusoid(amplitude=a, omega=w, offset=c, phase=p)
+    t = 0.9
+    expected = (c + a * np.sin(w * t + p), a * w * np.cos(w * t + p), -a * w**2 * np.sin(w * t + p))
+    for got, want in zip(ref(t), expected, strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-14)
+    finite_difference_check(ref, t)
+
+
 def test_quintic_boundary_conditions_and_vectorisation():
     ref = Quintic([0.5, -0.5], [1.5, 0.5], duration=2.0, t_start=1.0)
     for t, q in [(0.0, [0.5, -0.5]), (1.0, [0.5, -0.5]), (3.0, [1.5, 0.5]), (9.0, [1.5, 0.5])]:
