@@ -242,6 +242,7 @@ def test_positions():
     ({"g": float("nan")}, "g must be a finite"),
     ({"m1": "heavy"}, "m1 must be a number"),
     ({"lc1": 0.0, "I1": 0.0}, "no inertia about its joint"),
+    ({"m1": 1.1e12}, r"m1 = 1\.1e\+12 \[kg\] is beyond any arm \(at most 1e12\)"),
 ])
 def test_non_physical_parameters_are_rejected(kwargs, match):
     with pytest.raises(ControlInputError, match=match):
