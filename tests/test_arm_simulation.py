@@ -161,6 +161,7 @@ def test_the_right_hand_side_is_frozen_from_the_bound_on():
     rhs = _closed_loop(ARM, computed_torque(ARM, 100, 20, Ki=5), REF, 10.0)
     assert list(rhs(np.array([6.0, 0.0, 8.0, 0.0, 1.0, 1.0]), 0.5)) == [0.0] * 6
     assert np.all(np.asarray(rhs(np.array([6.0, 0.0, 7.9, 0.0, 1.0, 1.0]), 0.5))[[0, 2, 4, 5]])
+    assert list(rhs(np.array([0.0, 0.0, 0.0, 10.0, 1.0, 1.0]), 0.5)) == [0.0] * 6   # q2' counts
 
 
 def test_lyapunov_can_increase_under_mismatch():
@@ -306,6 +307,27 @@ def test_compare_under_payload_rows():
     rows = compare_under_payload(tip_heavy, {"CT": computed_torque(tip_heavy, 100, 20)}, REF,
                                  T, [0, 0], [0, 0], fractions=(0.2,))
     assert not rows[0]["diverged"]
+
+
+def test_compare_under_payload_fractions_are_of_m2():
+    # guards compare_under_payload: the payload is fraction * m2 [kg] (m2 = 2 here, not 1)
+    arm = TwoLinkArm(m2=2.0)
+    ctl = computed_torque(arm, 100, 20)
+    (row,) = compare_under_payload(arm, {"CT": ctl}, REF, T, [0.2, -0.3], [0.6, 0.8],
+                                   fractions=(0.25,))
+    res = simulate(arm.with_payload(0.5), ctl, REF, T, [0.2, -0.3], [0.6, 0.8])
+    assert row["rms_error"] == res.rms_error() and row["peak_torque"] == res.peak_torque()
+
+
+def test_the_code_printer_squares_a_compound_base_in_parentheses():
+    # guards _Printer: (x*x) is only for a name; (a + b)**2 must not print as (a + b*a + b)
+    from ctrlnb.arm.simulation import _Printer
+
+    a, b = sp.symbols("a b")
+    for expr in ((a + b) ** 2, (a * b) ** 2 / (a - b) ** 2, sp.sin(a) ** 2):
+        code = _Printer({"fully_qualified_modules": False}).doprint(expr)
+        value = eval(code, {"sin": np.sin, "a": 0.3, "b": -1.7})
+        assert value == pytest.approx(float(expr.subs({a: 0.3, b: -1.7})), rel=1e-14)
 
 
 def test_table_markdown_names_the_row_with_other_keys():
