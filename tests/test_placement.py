@@ -137,6 +137,30 @@ def test_place_recovers_when_scipy_returns_a_gain_that_misses_the_poles():
     assert_poles_placed(A, B, K, poles, rtol=1e-6)
 
 
+
+def test_place_falls_back_on_a_mixed_input_direction(monkeypatch):
+    # Guards the random input directions of place's fallback: with B = I and distinct modes,
+    # neither column alone reaches both modes, so only a mix of the inputs gives an Ackermann
+    # gain once scipy's place_poles fails (here forced to raise).
+    def broken(*args, **kwargs):
+        raise ValueError("forced failure")
+
+    monkeypatch.setattr("ctrlnb.placement.control.place", broken)
+    A, B = np.diag([1.0, 2.0]), np.eye(2)
+    K = place(A, B, [-1, -3])
+    assert_poles_placed(A, B, K, [-1, -3], rtol=1e-6)
+
+
+def test_place_rejects_a_partly_nan_gain_from_scipy(monkeypatch):
+    # Guards the finiteness check of the placement score: a gain with one NaN entry (not all)
+    # must count as a failure and send place to its fallback, not into eig's LinAlgError.
+    monkeypatch.setattr("ctrlnb.placement.control.place",
+                        lambda *args, **kwargs: np.array([[np.nan, 1.0]]))
+    A, B = DOUBLE_INTEGRATOR
+    K = place(A, B, [-2, -3])
+    np.testing.assert_allclose(K, [[6, 5]], atol=1e-9)   # det(sI - A + BK) = s^2 + 5 s + 6
+
+
 @pytest.mark.parametrize("gap", [1e-13, 1e-11, 1e-9])
 def test_place_nearly_repeated_poles_gets_the_unique_gain(gap):
     # one input: the gain is unique, K = [4, 4] up to the gap; a gain that puts the poles at
