@@ -149,6 +149,26 @@ def test_undriven_jordan_block_counts_the_mode_twice():
     np.testing.assert_allclose(uncontrollable_modes([[-1, 1], [0, -1]], [0, 0]), [-1.0, -1.0])
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_unreachable_jordan_block_of_three_in_rotated_coordinates(seed):
+    # Guards the clustering of a defective eigenvalue (its tolerance eps**0.25 and the test of
+    # the cluster mean): a 3-fold Jordan block at -1 that B never reaches is computed as three
+    # eigenvalues ~eps**(1/3) apart; the modes must still come out at -1 (to ~1e-8, not 1e-5).
+    A = np.block([[-np.eye(3) + np.eye(3, k=1), np.zeros((3, 1))], [np.zeros((1, 3)), -2.0]])
+    B = np.array([0.0, 0, 0, 1])
+    Q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((4, 4)))
+    modes = uncontrollable_modes(Q @ A @ Q.T, Q @ B)
+    assert modes.shape == (3,)
+    assert np.max(np.abs(modes + 1)) < 1e-6
+
+
+def test_a_loose_tolerance_counts_each_mode_with_its_own_multiplicity():
+    # Guards the cap of the rank deficiency at the eigenvalue's cluster size: with B = 0 every
+    # mode is unreachable, and a tol above |(-1) - (-2)| must not count -1 twice instead of -2.
+    np.testing.assert_allclose(uncontrollable_modes(np.diag([-1.0, -2.0]), [0, 0], tol=2),
+                               [-2.0, -1.0])
+
+
 def test_uncontrollable_mode_of_a_full_integer_matrix():
     # left eigenvector [2, 1] of eigenvalue -1 is orthogonal to B = [1, -2]
     np.testing.assert_allclose(uncontrollable_modes([[0, 1], [-2, -3]], [1, -2]), [-1.0],
@@ -314,6 +334,15 @@ def test_similarity_transform_warns_for_ill_conditioned_p():
         similarity_transform(*DOUBLE_INTEGRATOR, np.diag([1.0, 1e-12]))
 
 
+def test_similarity_transform_accepts_an_invertible_p_with_cond_1e15():
+    # Guards the singularity threshold n eps s_max: cond(P) = 1e15 is ill-conditioned (a
+    # warning) but invertible; A_hat[i, j] = p_i a_ij / p_j for a diagonal P.
+    A, p = np.array([[1.0, 2], [3, 4]]), np.array([1.0, 1e-15])
+    with pytest.warns(IllConditionedWarning):
+        A_hat, _, _, _ = similarity_transform(A, [1, 1], np.diag(p))
+    np.testing.assert_allclose(A_hat, p[:, None] * A / p[None, :], rtol=1e-12)
+
+
 def test_well_conditioned_transform_does_not_warn():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -358,6 +387,17 @@ def test_canonical_form_rejects_uncontrollable_pair():
     with pytest.raises(NotControllableError, match="not controllable") as info:
         controllable_canonical_form([[-1, 0], [0, -2]], [1, 0])
     np.testing.assert_allclose(info.value.modes, [-2.0])
+
+
+def test_an_exactly_singular_m_a_is_refused():
+    # Guards the zero-pivot check of _last_row_of_inverse: A B underflows to 0, so M_A is
+    # exactly singular in floating point although the PBH test (relative to ||[A, B]||) finds
+    # the pair controllable; the canonical form must say so instead of returning inf/NaN.
+    A, B = [[0, 1e-170], [0, 0]], [0, 1e-170]
+    assert is_controllable(A, B)
+    with pytest.warns(IllConditionedWarning), \
+            pytest.raises(ControlInputError, match="exactly singular"):
+        controllable_canonical_form(A, B)
 
 
 def test_uncontrollable_complex_pairs_are_exact_conjugates_in_sorted_order():
