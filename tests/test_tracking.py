@@ -324,3 +324,18 @@ def test_an_integrator_index_one_past_the_last_state_is_refused():
         augment_integrator(SMD_A, SMD_B, C=2)
     A_aug, _, _ = augment_integrator(SMD_A, SMD_B, C=1)            # the last valid index
     np.testing.assert_array_equal(A_aug[0], [0, 0, 1])
+
+
+def test_a_pole_below_n_eps_of_the_others_counts_as_singular():
+    # Guards the singularity threshold cond(A - BK) > 1 / (n eps): A - BK = diag(-1, -1e-16)
+    # has cond 1e16 > 1 / (2 eps) = 2.3e15, so it is "singular", not a stable loop nor merely
+    # "not stable" (what a 100x looser threshold lets it fall through to)
+    with pytest.raises(ControlInputError, match="A - BK is singular"):
+        steady_state_error(np.diag([-1.0, -1e-16]), [1, 0], [0, 0], [1, 1])
+
+
+def test_a_one_state_plant_takes_a_number_as_its_output_row():
+    # Guards the n > 1 of the "a number is not an output row" refusal: for n = 1, C = 2.0 is
+    # the 1 x 1 row [[2.0]] (y = 2 x), so A_aug = [[0, 2], [0, a]]
+    A_aug, _, _ = augment_integrator([[-1.0]], [1.0], C=2.0)
+    np.testing.assert_array_equal(A_aug, [[0, 2], [0, -1]])
