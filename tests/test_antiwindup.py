@@ -157,8 +157,9 @@ def test_reference_and_disturbance_errors_say_what_to_give():
 
 
 def test_integrators_must_be_whole_state_indices():
+    # 3 = n: one past the last state (guards the upper bound of 0..n-1)
     for bad in (0.9, "0", None, "abc", np.nan, np.inf, {0: 1}, 10 ** 400, True, [0, 0], [],
-                [0, -1], (0.5,)):
+                [0, -1], (0.5,), 3, [0, 3]):
         with pytest.raises(ControlInputError, match=r"integrators .* state 0: integrators=\(0,\)"):
             simulate_antiwindup(A, B, K, np.zeros(3), T, limit=10, integrators=bad)
     ref = run(2.0, "conditional")
@@ -221,3 +222,47 @@ def test_a_callable_signal_is_checked_at_every_time_as_simulate_feedback_checks_
             run(x_ref=bad)
     with pytest.raises(ControlInputError, match="NaN or infinite"):
         run(x_ref=[0, 1, 0], disturbance=lambda tt: 0.0 if tt < 1 else np.inf)
+
+
+# From a mutation review: each test below fails on a small slip in the code that the tests above
+# let through (a boundary, a scale, a sign test)
+
+def test_conditional_integration_fades_over_band_times_limit():
+    # "fades out over band * limit past the limit": with limit = 10 and band = 1e-3 a command
+    # 0.005 past the limit (half the band of 0.01) halves e_I' = x1 - r = -4 (x1 = 0, r = 4)
+    f, command = antiwindup_dynamics(A, B, K, limit=10, x_ref=[0, 4, 0], disturbance=4.0, E=E,
+                                     method="conditional")
+    z = np.array([(92 - 10.005) / 24, 0, 0])          # u = 24 (0 - z0) + 23 * 4 = 10.005
+    assert command(0.0, z)[0] == pytest.approx(10.005)
+    assert f(0.0, z)[0] == pytest.approx(-2.0)
+
+
+def test_a_negative_reference_on_an_integrator_state_is_warned_about():
+    # the notes' e_I has the reference 0; -1 is as suspicious as +1 (guards "!= 0", not "> 0")
+    with pytest.warns(UserWarning, match=r"x_ref sets state\(s\) \[0\] to \[-1\.0\]"):
+        simulate_antiwindup(A, B, K, np.zeros(3), T, limit=10, x_ref=[-1, 4, 0],
+                            method="conditional")
+
+
+def test_an_integrator_state_feeding_only_some_states_is_warned_about():
+    # in the chain e_I' = x1, x1' = x2, x2' = -2 x2 + u, x1 drives e_I (A[0, 1] = 1) but not
+    # x2 (A[2, 1] = 0): one nonzero entry of its column outside the integrators' rows is
+    # enough (guards np.any, not np.all)
+    chain = [[0.0, 1, 0], [0, 0, 1], [0, 0, -2]]
+    with pytest.warns(UserWarning, match=r"state\(s\) \[1\] drive the other states"):
+        simulate_antiwindup(chain, B, K, np.zeros(3), T, limit=10, integrators=1,
+                            method="conditional")
+
+
+def test_response_metrics_edge_cases():
+    # no overshoot is 0, never negative; a sample on the band's edge is inside it; a response
+    # inside the band from the first sample settles at t[0], not at 0
+    assert response_metrics([0.0, 1, 2], [0.0, 0.5, 0.9], 1.0).overshoot == 0.0
+    assert response_metrics([0.0, 1, 2, 3], [0.0, 1.5, 1.25, 1.0], 1.0,
+                            tol=0.5).settling_time == 1.0
+    assert response_metrics([5.0, 6, 7], [1.0, 1.0, 1.0], 1.0).settling_time == 5.0
+    # "t must be strictly increasing"; tol is "in (0, 1)"
+    with pytest.raises(ControlInputError, match="strictly increasing"):
+        response_metrics([0.0, 1, 1, 2], [0.0, 1, 1, 1], 1.0)
+    with pytest.raises(ControlInputError, match="below 1"):
+        response_metrics([0.0, 1], [0.0, 1], 1.0, tol=1)
