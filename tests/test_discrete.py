@@ -122,6 +122,17 @@ def test_simulate_discrete_time_axis_and_divergence():
     assert np.max(np.abs(res.x)) <= 1e3
 
 
+
+def test_simulate_discrete_divergence_is_in_absolute_value_and_strict():
+    # "once any |x_i| exceeds" blowup: a state growing negative, -2^k, diverges too (guards
+    # the abs), and 10^2 = 100 equals blowup = 100 without exceeding it: stop at k = 3, not 2
+    neg = simulate_discrete([[2.0]], [1.0], [0.0], [-1.0], 100, blowup=1e3)
+    assert neg.diverged and "step k = 10" in neg.message and neg.x.shape == (10, 1)
+    edge = simulate_discrete([[10.0]], [1.0], [0.0], [1.0], 5, blowup=100.0)
+    assert edge.diverged and "step k = 3" in edge.message
+    np.testing.assert_array_equal(edge.x[:, 0], [1.0, 10.0, 100.0])
+
+
 @pytest.mark.parametrize("call, match", [
     (lambda: c2d([[0, 1], [0, 0]], [0, 1], 0), "dt"),
     (lambda: c2d([[0, 1], [0, 0]], [0, 1, 2], 0.1), "B has the wrong number of rows"),
