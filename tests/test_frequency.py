@@ -271,3 +271,17 @@ def test_an_unstable_loop_over_a_coarse_grid_stops_in_words_without_a_numpy_warn
         res = sinusoid_response(A, B, [[0.0, 0.0]], [[1.0], [0.0]], omega=1.0,
                                 t=np.linspace(0.0, 200.0, 5), x0=[1.0, 0.0])
     assert res.diverged and "unstable" in res.message and res.t.size == 1
+
+
+# From a mutation review: each test below fails on a small slip in the code that the tests above
+# let through
+
+def test_fit_sinusoid_says_why_too_few_or_too_short_samples_are_refused():
+    # 2 samples: "at least 3 samples" (guards the count, not a later rank failure); samples over
+    # 1e-9 s of a 6.3 s period: cos(t) is 1 to the last digit, the matrix singular to rounding,
+    # refused (guards rank < 3) as too short a stretch, not as too sparse sampling
+    with pytest.raises(ControlInputError, match="at least 3 samples"):
+        fit_sinusoid([0.0, 1.0], [0.0, 0.8], 1.0)
+    t = np.linspace(0, 1e-9, 5)
+    with pytest.raises(ControlInputError, match="too small a part of the period 6.28 s"):
+        fit_sinusoid(t, np.sin(t), 1.0)
