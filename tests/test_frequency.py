@@ -276,6 +276,28 @@ def test_an_unstable_loop_over_a_coarse_grid_stops_in_words_without_a_numpy_warn
 # From a mutation review: each test below fails on a small slip in the code that the tests above
 # let through
 
+def test_sinusoid_response_on_a_jittered_grid_equals_simulate_feedback():
+    # Guards the per-step exponential of a non-uniform grid (e^(Acl h_k), not e^(Acl h_0)) and
+    # the 1e-12 test for "uniform": steps of 0.1 s +- 1e-5 s must not reuse one step's matrix
+    A, B, K = [[0, 1], [-3, -2]], [[0], [1]], [[3, 3]]
+    t = np.linspace(0, 10, 101)
+    t[1:-1] += 1e-5 * np.random.default_rng(0).uniform(-1, 1, 99)
+    fr = sinusoid_response(A, B, K, np.eye(2), 2.0, [1, 0], t)
+    sim = simulate_feedback(A, B, K, [1, 0], t, x_ref=Sinusoid(omega=2.0))
+    np.testing.assert_allclose(fr.x, sim.x, atol=1e-8)
+
+
+def test_error_transfer_function_keeps_a_small_true_coefficient():
+    # Guards the 1e-10 cleaning threshold: feedforward r'' + 2 r' + 3 r with r'' off by d leaves
+    # G_e(s) = d s^2 / (s^2 + 5 s + 6) (from (s^2 + 5s + 6) x1 = ((1 + d) s^2 + 5 s + 6) r);
+    # d = 1e-9 is 6e-10 of the denominator at the poles' scale, above 1e-10: it is kept
+    d = 1e-9
+    G = error_transfer_function([[0, 1], [-3, -2]], [[0], [1]], [[3, 3]], np.eye(2),
+                                u_ff=[[3, 2, 1 + d]])
+    np.testing.assert_allclose(G.num[0][0], [d, 0, 0], rtol=1e-4, atol=1e-18)
+    np.testing.assert_allclose(G.den[0][0], [1, 5, 6])
+
+
 def test_fit_sinusoid_says_why_too_few_or_too_short_samples_are_refused():
     # 2 samples: "at least 3 samples" (guards the count, not a later rank failure); samples over
     # 1e-9 s of a 6.3 s period: cos(t) is 1 to the last digit, the matrix singular to rounding,
