@@ -138,6 +138,8 @@ def test_suite_row():
     tail = Claims("README suite sentence", README[README.index("The notebook suite misses"):],
                   noun="README", source="benchmarks/results.md", rounds_equal=True, prose=set())
     tail.exact("misses its goal: {2.14}x in the last run", ratio)
+    sympy_ms = float(_line(r"The imports of sympy \((\d+) ms\)").group(1))
+    tail.exact("sympy's import\ntook {333} ms", sympy_ms)
     tail.verify()
 
 
