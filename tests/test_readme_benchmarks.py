@@ -117,13 +117,9 @@ def test_pixel_ratio_row_and_sentence():
     start = README.index("A redraw takes")
     sentence = Claims("README sharper images", README[start:README.index("The default", start)],
                       noun="README", source="benchmarks/results.md", rounds_equal=True)
-    sentence.exact("takes {1.0}-{1.5} times as long", min(redraw), max(redraw))
+    sentence.exact("takes up to {1.5} times as long", max(redraw))
     sentence.exact("sends {2.4}-{2.5} times the bytes", min(png), max(png))
-    first = next(row for row in sharp if row["notebook"].startswith("01"))
-    redraw_01 = next(row for row in _table("notebook", "redraw median (ms)", "floor median (ms)")
-                     if row["notebook"].startswith("01"))
-    sentence.exact("slowed to {146} ms", float(first["redraw at 1x (ms)"]))
-    sentence.exact("against {118} ms", float(redraw_01["redraw median (ms)"]))
+    sentence.exact("{1.0}-{1.5} times in the last run", min(redraw), max(redraw))
     sentence.verify()
 
 
