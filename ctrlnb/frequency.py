@@ -410,11 +410,15 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     Raises
     ------
     ControlInputError
-        If ``t`` is not increasing, fewer than 3 samples are fitted, the samples alias at
-        ``omega``: 2 or fewer per period at their median spacing (at exactly 2, ``sin(omega t)``
-        is 0 at every sample; at fewer, the samples fit a lower frequency (an alias) as well,
-        and the fit would return that component's amplitude as omega's), or they span so small
-        a part of a period that the least-squares matrix is singular to rounding.
+        If
+
+        - ``t`` is not increasing, or fewer than 3 samples are fitted;
+        - the samples alias at ``omega``: 2 or fewer per period at their median spacing (at
+          exactly 2, ``sin(omega t)`` and ``cos(omega t)`` are proportional at the samples, so
+          their amplitudes cannot be separated; at fewer, the samples fit a lower frequency,
+          an alias, as well, and the fit would return that component's amplitude as omega's);
+        - the samples span so small a part of a period that the least-squares matrix is
+          singular to rounding.
 
     Warns
     -----
@@ -463,8 +467,8 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
             f"fit_sinusoid: the samples at t >= t_from span {tk[-1] - tk[0]:.3g} s, too small a "
             f"part of the period {period:.3g} s for omega = {w:g} rad/s: sin(omega t), "
             "cos(omega t) and the offset cannot be told apart over it. Fit over at least one "
-            f"period, e.g. t = np.linspace({tk[0]:.4g}, {tk[0] + period:.4g}, 21) or later "
-            "samples of a longer simulation.")
+            f"period: an earlier t_from (at most {tk[-1] - period:.4g}) if t is longer, or a "
+            f"longer simulation (from t = {tk[0]:.4g} to at least {tk[0] + period:.4g} s).")
     if rank < 3 or period <= 2.0 * spacing * (1.0 + 1e-12):
         # 2 or fewer samples per period: at exactly 2 the columns are dependent (rank < 3);
         # below, they are not, but the data fit an alias omega' = omega - 2 pi k / spacing as

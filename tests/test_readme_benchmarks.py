@@ -114,12 +114,11 @@ def test_pixel_ratio_row_and_sentence():
     readme.exact("redraw {1.02}x-{1.46}x, PNG {2.40}x-{2.47}x",
                  min(redraw), max(redraw), min(png), max(png))
     readme.verify()
-    start = README.index("A redraw takes")
+    start = README.index("A redraw then takes")
     sentence = Claims("README sharper images", README[start:README.index("The default", start)],
                       noun="README", source="benchmarks/results.md", rounds_equal=True)
     sentence.exact("takes up to {1.5} times as long", max(redraw))
     sentence.exact("sends {2.4}-{2.5} times the bytes", min(png), max(png))
-    sentence.exact("{1.0}-{1.5} times in the last run", min(redraw), max(redraw))
     sentence.verify()
 
 
@@ -148,7 +147,7 @@ def test_arm_sentence():
                   noun="README", source="benchmarks/results.md", rounds_equal=True, prose=set())
     tail.exact("it once showed: {21.4}x in the", ratio)
     ours = float(rows["ctrlnb.arm.simulate (odeint/LSODA)"]["median (ms)"])
-    tail.exact("(3.1 ms to {2.8} ms)", ours)
+    tail.exact("(3.1 ms to {2.8} ms;", ours)
     tail.verify()
 
 

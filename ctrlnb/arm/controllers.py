@@ -466,10 +466,10 @@ class Controller:
 
     @property
     def _zero_gains(self) -> frozenset:
-        """The off-diagonal gain entries that are exactly 0, e.g. ``Kp_12`` of a diagonal Kp.
+        """The off-diagonal gain entries that are exactly 0: ``Kp_12``, ``Kp_21`` of a diagonal Kp.
 
-        Only off-diagonal ones: a gain slider moved to 0 (``Ki``) keeps the code it had, instead
-        of generating another variant of it.
+        Only off-diagonal ones: a gain slider moved to 0 (``Ki``) keeps its cached generated
+        code, instead of generating another variant of it.
         """
         names = [a.name for a in _symbolic_law(self.kind)[1][12:]]
         n_gains = len(self._args) - len(self.model.params)

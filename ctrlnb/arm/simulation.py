@@ -250,13 +250,14 @@ def _closed_loop_code(kind, limited, integral, reference_form=None, zeros=frozen
     Returns ``make(ref, bound, *gains, *model_params, *arm_params[, limit1, limit2]
     [, *reference_params]) -> rhs`` with ``rhs(x, t)`` for ``odeint``: x = (q1, q2, dq1, dq2[,
     z1, z2]), ``ref(t)`` the six reference values. ``rhs`` writes x' into one array of its own
-    and returns it, so the next call overwrites it (odeint copies it at once; converting a new
-    list on every call cost odeint about 0.1 us more per call). The state is frozen (zero
-    derivative) once q1^2 + q2^2 + dq1^2 + dq2^2 is not below ``bound`` (or is NaN). With
-    ``reference_form`` (a reference class with ``_symbolic_form``) the reference's expressions
-    are inlined into the code (its parameters become constants) and ``ref`` is not called.
-    ``zeros`` names the gain entries that are exactly 0 (``Kp_12`` of a diagonal Kp): the law
-    is generated with 0 in their place (they are still arguments of ``make``).
+    and returns it, so the next call overwrites it (odeint copies it at once; returning a new
+    list, which odeint converts to an array, cost about 0.1 µs more per call). The state is
+    frozen (``rhs`` returns a shared list of zeros) once q1^2 + q2^2 + dq1^2 + dq2^2 is not
+    below ``bound`` (or is NaN). With ``reference_form`` (a reference class with
+    ``_symbolic_form``) the reference's expressions are inlined into the code (its parameters
+    become constants) and ``ref`` is not called. ``zeros`` names the gain entries that are
+    exactly 0 (``Kp_12``, ``Kp_21`` of a diagonal Kp): the law is generated with 0 in their
+    place (they are still arguments of ``make``).
     """
     tau, args = _symbolic_law(kind)
     sym = derive()
@@ -473,7 +474,9 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
             f"blowup = {blowup:g} is too large: the simulator compares |(q, q')|^2 with "
             "blowup^2, which must be a finite number (blowup below about 1e154). The default "
             "1e4 already marks a run that has left any physical range; try blowup=1e6.")
-    if _inline_form(reference) is None:     # ctrlnb's own references checked their numbers
+    # an inlined reference is ctrlnb's JointSinusoid, Quintic or Hold (or a subclass that keeps
+    # their numeric methods), whose constructor checked its parameters; a called one is probed
+    if _inline_form(reference) is None:
         _check_reference(reference, t[0])
     size0 = float(np.sqrt(np.sum(q0 ** 2) + np.sum(dq0 ** 2)))
     if size0 >= blowup:
