@@ -460,7 +460,8 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
     fine = int(np.ceil(20 * (tk[-1] - tk[0]) / period)) + 1       # 20 samples per period
     advice = (f"Sample more finely: more than 2 samples per period are needed, e.g. 20, "
               f"t = np.linspace({tk[0]:.4g}, {tk[-1]:.4g}, {fine}); or check omega.")
-    if rank < 3 and period > 2.0 * spacing * (1.0 + 1e-12):
+    aliased = period <= 2.0 * spacing * (1.0 + 1e-12)       # 2 or fewer samples per period
+    if rank < 3 and not aliased:
         # not aliasing: the samples cover so small a part of a period that cos(omega t) equals
         # the offset's column of ones to the last digit
         raise ControlInputError(
@@ -469,7 +470,7 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
             "cos(omega t) and the offset cannot be told apart over it. Fit over at least one "
             f"period: an earlier t_from (at most {tk[-1] - period:.4g}) if t is longer, or a "
             f"longer simulation (from t = {tk[0]:.4g} to at least {tk[0] + period:.4g} s).")
-    if rank < 3 or period <= 2.0 * spacing * (1.0 + 1e-12):
+    if rank < 3 or aliased:
         # 2 or fewer samples per period: at exactly 2 the columns are dependent (rank < 3);
         # below, they are not, but the data fit an alias omega' = omega - 2 pi k / spacing as
         # well as omega (sin(2 t) sampled at 0.1 s "has" a 64.8 rad/s component of amplitude 1)

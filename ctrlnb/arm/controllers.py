@@ -275,8 +275,16 @@ def _gain_symbols(name):
 
 
 @cache
-def _symbolic_law(kind):
-    """The law of ``kind`` on sympy symbols: (tau, argument symbols in code order)."""
+def _symbolic_law(kind, zeros=frozenset()):
+    """The law of ``kind`` on sympy symbols: (tau, argument symbols in code order).
+
+    ``zeros`` names gain entries that are exactly 0 (the off-diagonal entries of diagonal
+    gains, :attr:`Controller._zero_gains`): tau has 0 in their place, so code generated from it
+    computes none of their products; they stay among the arguments.
+    """
+    if zeros:
+        tau, args = _symbolic_law(kind)
+        return tau.xreplace({a: sp.S.Zero for a in args[12:] if a.name in zeros}), args
     law, gain_names = _LAWS[kind]
     sym = derive()
     q, dq = sp.Matrix(sym.q), sp.Matrix(sym.dq)
@@ -294,15 +302,9 @@ def _symbolic_law(kind):
 
 @cache
 def _compiled(kind, module, zeros=frozenset()):
-    """The law of ``kind`` as a ``module`` ("numpy" or "math") function of its argument symbols.
-
-    ``zeros`` names gain entries that are exactly 0 (the off-diagonal entries of diagonal
-    gains, :attr:`Controller._zero_gains`): they are set to 0 in the expression, so their
-    products are not computed. The function still takes every argument.
-    """
-    tau, args = _symbolic_law(kind)
-    if zeros:
-        tau = tau.xreplace({a: sp.S.Zero for a in args if a.name in zeros})
+    """The law of ``kind`` as a ``module`` ("numpy") function of all its argument symbols,
+    with the gain entries named in ``zeros`` left out (see :func:`_symbolic_law`)."""
+    tau, args = _symbolic_law(kind, zeros)
     return sp.lambdify(args, list(tau), modules=module, cse=True)
 
 

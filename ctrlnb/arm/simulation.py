@@ -259,13 +259,11 @@ def _closed_loop_code(kind, limited, integral, reference_form=None, zeros=frozen
     exactly 0 (``Kp_12``, ``Kp_21`` of a diagonal Kp): the law is generated with 0 in their
     place (they are still arguments of ``make``).
     """
-    tau, args = _symbolic_law(kind)
+    tau, args = _symbolic_law(kind, zeros)
     sym = derive()
     state, z, reference = args[:4], args[4:6], args[6:12]
     if not integral:
         tau = tau.xreplace({zi: sp.S.Zero for zi in z})
-    if zeros:                   # gain entries that are 0: their products are not computed
-        tau = tau.xreplace({a: sp.S.Zero for a in args[12:] if a.name in zeros})
     params = [sym.params[p] for p in PARAMETER_NAMES]
     plant = [sp.Symbol(f"{p}_arm", positive=True) for p in PARAMETER_NAMES]
     M, C, N = (X.xreplace(dict(zip(params, plant, strict=True))) for X in (sym.M, sym.C, sym.N))
