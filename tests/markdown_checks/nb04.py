@@ -6,6 +6,7 @@ from __future__ import annotations
 import ast
 import functools
 
+import control as ct
 import numpy as np
 import pytest
 import scipy.linalg
@@ -113,6 +114,16 @@ def _check_place(md, ns):
     md.design(r"the same $K = [{24},\ {23},\ {7}]$", ns["K"])
     md.design(r"the same $K = [{24},\ {23},\ {7}]$", ns["K_acker"])
     md.design(r"the same $K = [{24},\ {23},\ {7}]$", ns["K_ct"])
+    A_aug, B_aug, poles = ns["A_aug"], ns["B_aug"], ns["poles"]
+    md.holds("ctrlnb's `place` returns python-control's gain",
+             np.array_equal(ctrlnb.place(A_aug, B_aug, poles),
+                            np.asarray(ct.place(A_aug, B_aug, poles)) + 0.0),
+             f"ctrlnb.place: {ctrlnb.place(A_aug, B_aug, poles).tolist()}, control.place: "
+             f"{np.asarray(ct.place(A_aug, B_aug, poles)).tolist()}")
+    eig = np.linalg.eigvals(A_aug - B_aug @ ns["K"])
+    md.holds("the closed-loop eigenvalues are the poles asked for",
+             np.allclose(np.sort_complex(eig), np.sort_complex(poles), rtol=1e-6),
+             f"eig(A_aug - B_aug K) = {eig}, poles {poles}")
     _, _, _, _, f2, f1 = _constants(ns)
     routh, crossing = _routh_bound(ns, ns["K"])
     md.design(r"$k_I = ({2}+k_2)({3}+k_1) = {234}$", [f2, f1, routh])
