@@ -431,7 +431,9 @@ def test_simulate_lti_is_python_controls_forced_response(seed, n, m):
     x0 = rng.normal(size=n)
     ours = simulate_lti(A, B, x0, t, u=u if m > 1 else u[:, 0])
     sys = ct.ss(A, B, np.eye(n), np.zeros((n, m)), name="plant")
-    theirs = ct.forced_response(sys, timepts=t, inputs=u.T, initial_state=x0)
+    # time, inputs, initial state in order: python-control 0.10.1 names them T, U, X0 and
+    # 0.10.2 timepts, inputs, initial_state (pyproject.toml allows both)
+    theirs = ct.forced_response(sys, t, u.T, x0)
     scale = 1.0 + np.abs(theirs.states).max()
     np.testing.assert_allclose(ours.x, theirs.states.T, rtol=0, atol=1e-9 * scale)
 
@@ -448,8 +450,7 @@ def test_simulate_lti_takes_an_uneven_grid_where_forced_response_does_not():
     t = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.2, 30))])
     u = rng.normal(size=t.size)
     with pytest.raises(ValueError, match="equally spaced"):
-        ct.forced_response(ct.ss(A, B, np.eye(2), 0, name="smd"), timepts=t, inputs=u,
-                           initial_state=[1, 0])
+        ct.forced_response(ct.ss(A, B, np.eye(2), 0, name="smd"), t, u, [1, 0])  # in order
     ours = simulate_lti(A, B, [1, 0], t, u=u)
     ode = solve_ivp(lambda tk, x: A @ x + B[:, 0] * np.interp(tk, t, u), (t[0], t[-1]),
                     [1.0, 0.0], t_eval=t, rtol=1e-11, atol=1e-13, max_step=0.01)

@@ -951,8 +951,9 @@ def test_layout_problems_sees_a_readout_under_the_power_of_ten():
     ax = fig.add_subplot()
     ax.plot([0, 1], [0, 3e6])
     ax.yaxis.set_offset_position("right")
-    ax.set_title("a readout as wide as the axes, and more than it", loc="left", y=1.0, pad=2,
-                 fontsize="small")
+    # wider than the axes by far: text widths differ by a few pixels between matplotlib versions
+    ax.set_title("a readout as wide as the axes, and more than it by far", loc="left", y=1.0,
+                 pad=2, fontsize="small")
     assert layout_problems(fig) == [
         "axes 0 left title 'a readout as wide as the axes,' runs into the axis' x10^k label"]
     ax.set_title("a short readout", loc="left", y=1.0, pad=2, fontsize="small")
