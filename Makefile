@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with tests/sanitize.cfg -p no:randomly
 
-.PHONY: lab test lint unit doctest nbval notebooks bench handouts clean
+.PHONY: lab test test-oldest lint unit doctest nbval notebooks bench handouts clean
 
 $(STAMP): environment.txt pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -40,6 +40,20 @@ nbval: $(STAMP)
 	@if ls notebooks/*.ipynb >/dev/null 2>&1; then \
 		$(BIN)/python -m pytest $(NBVAL) notebooks; \
 	else echo "nbval: no notebooks yet"; fi
+
+## make test-oldest: unit tests (without the browser) and doctests with the oldest versions of
+## the dependencies pyproject.toml allows, in .venv-oldest/ from environment-oldest.txt
+OLDEST := .venv-oldest
+$(OLDEST)/.installed: environment-oldest.txt pyproject.toml
+	test -x $(OLDEST)/bin/python || $(PYTHON) -m venv $(OLDEST)
+	$(OLDEST)/bin/python -m pip install --quiet --upgrade pip
+	$(OLDEST)/bin/python -m pip install --quiet -r environment-oldest.txt
+	$(OLDEST)/bin/python -m pip install --quiet --no-deps -e .
+	touch $@
+
+test-oldest: $(OLDEST)/.installed
+	$(OLDEST)/bin/python -m pytest tests -m "not browser" -n 2 --dist loadfile
+	$(OLDEST)/bin/python -m pytest --doctest-modules ctrlnb
 
 ## make notebooks: re-execute every notebook cleanly, in place
 notebooks: $(STAMP)
