@@ -1,4 +1,5 @@
-# ctrlnb: every target creates .venv from environment.txt on first use and reuses it afterwards.
+# ctrlnb: every target but clean creates .venv from environment.txt on first use and reuses it
+# afterwards (test-oldest: .venv-oldest from environment-oldest.txt).
 PYTHON ?= python3
 # Small matrices: one BLAS thread is faster and far steadier on a shared machine.
 export OPENBLAS_NUM_THREADS ?= 1
@@ -41,8 +42,9 @@ nbval: $(STAMP)
 		$(BIN)/python -m pytest $(NBVAL) notebooks; \
 	else echo "nbval: no notebooks yet"; fi
 
-## make test-oldest: unit tests (without the browser) and doctests with the oldest versions of
-## the dependencies pyproject.toml allows, in .venv-oldest/ from environment-oldest.txt
+## make test-oldest: tests/ except the browser tests, and the doctests, with the oldest versions
+## of the dependencies pyproject.toml allows (.venv-oldest/ from environment-oldest.txt); no lint,
+## no nbval
 OLDEST := .venv-oldest
 $(OLDEST)/.installed: environment-oldest.txt pyproject.toml
 	test -x $(OLDEST)/bin/python || $(PYTHON) -m venv $(OLDEST)

@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+from packaging.version import Version
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,10 +26,6 @@ def _pins(name: str) -> dict[str, str]:
 
 def _normal(package: str) -> str:
     return re.sub(r"[-_.]+", "-", package).lower()
-
-
-def _version(text: str) -> tuple[int, ...]:
-    return tuple(int(part) for part in re.findall(r"\d+", text)[:3])
 
 
 def _bounds() -> dict[str, str]:
@@ -50,13 +47,16 @@ def test_the_lower_bounds_are_the_oldest_tested_versions():
 
 @pytest.mark.parametrize("package", sorted(_bounds()))
 def test_the_pinned_environment_meets_the_lower_bounds(package):
-    pinned = _pins("environment.txt")[package]
-    assert _version(pinned) >= _version(_bounds()[package]), (
+    pinned = _pins("environment.txt").get(package)
+    assert pinned is not None, f"environment.txt does not pin {package}, a dependency of ctrlnb"
+    assert Version(pinned) >= Version(_bounds()[package]), (
         f"environment.txt pins {package}=={pinned}, below pyproject.toml's >={_bounds()[package]}")
 
 
 def test_the_installed_libraries_meet_the_lower_bounds():
+    # make installs ctrlnb with --no-deps, so pip never checks pyproject.toml's bounds against
+    # the environment: this does (in .venv-oldest it finds the bounds themselves installed)
     from importlib.metadata import version
 
-    low = {p: v for p, v in _bounds().items() if _version(version(p)) < _version(v)}
-    assert low == {}, f"installed below pyproject.toml's bounds: {low}"
+    low = {p: version(p) for p, v in _bounds().items() if Version(version(p)) < Version(v)}
+    assert low == {}, f"installed below pyproject.toml's bounds {_bounds()}: {low}"
