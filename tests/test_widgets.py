@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from matplotlib.figure import Figure
 from PIL import Image
 
 from ctrlnb import widgets
@@ -170,6 +171,38 @@ def test_y_labels_stay_where_the_layout_made_room_for_wider_tick_labels():
     widest_tick = max(t.get_window_extent(renderer).x1 - t.get_window_extent(renderer).x0
                       for t in right.get_yticklabels() if t.get_text())
     assert label_box(right).x1 < right.get_window_extent(renderer).x0 - widest_tick
+
+
+def _grid_figure(kind: str) -> Figure:
+    fig = Figure(figsize=(8, 5), dpi=72)
+    if kind == "2x2 with a tall right panel":       # the state-space explorers' grid
+        grid = fig.add_gridspec(2, 2)
+        axes = [fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0]),
+                fig.add_subplot(grid[:, 1])]
+    elif kind == "3x1":
+        axes = list(fig.subplots(3, 1))
+    elif kind == "1x1":
+        axes = [fig.add_subplot()]
+    else:                                            # two grids: matplotlib's own two passes
+        axes = [fig.add_subplot(2, 1, 1), fig.add_subplot(2, 2, 3), fig.add_subplot(2, 2, 4)]
+    for k, ax in enumerate(axes):
+        ax.plot([0, 1], [0, 10.0 ** (2 * k)])
+        ax.set(title=f"panel {k}", xlabel="time", ylabel=f"$x_{k}$ (long label)")
+    return fig
+
+
+@pytest.mark.parametrize("kind", ["2x2 with a tall right panel", "3x1", "1x1", "two grids"])
+@pytest.mark.parametrize("top", [0.9, 0.75])
+def test_the_one_pass_layout_is_matplotlibs_layout_in_a_rect(kind, top):
+    from ctrlnb.widgets.explorer import _tight_layout_below
+
+    ours, theirs = _grid_figure(kind), _grid_figure(kind)
+    _tight_layout_below(ours, top)
+    theirs.tight_layout(rect=(0.0, 0.0, 1.0, top))
+    for a, b in zip(ours.axes, theirs.axes, strict=True):
+        np.testing.assert_allclose(a.get_position().bounds, b.get_position().bounds,
+                                   rtol=0, atol=1e-12)
+    assert max(ax.get_position().y1 for ax in ours.axes) < top    # the strip above stays free
 
 
 def test_no_pyplot_figure_is_ever_registered():

@@ -588,7 +588,7 @@ class Explorer:
                 strip = _BANNER_INCHES / fig.get_figheight()
                 visible = banner.get_visible()
                 banner.set_visible(False)
-                fig.tight_layout(rect=(0.0, 0.0, 1.0, max(top - strip, 0.5)))
+                _tight_layout_below(fig, max(top - strip, 0.5))
                 banner.set_visible(visible)
                 fig.draw_without_rendering()  # the y labels, left of the widest tick labels
             _pin_ylabels(widened)
@@ -1155,6 +1155,35 @@ def _widest_ticks(fig: Figure):
     finally:
         for ax, formatter in saved:
             ax.yaxis.major.formatter = formatter
+
+
+def _tight_layout_below(fig: Figure, top: float) -> None:
+    """``fig.tight_layout(rect=(0, 0, 1, top))`` for axes on one grid, in one layout pass.
+
+    Given a ``rect``, matplotlib measures every axes' decorations twice, at the same positions:
+    once for the margins, once again to fit them into the rect. With a single grid, the second
+    pass only lowers the top margin by ``1 - top`` and rescales ``hspace`` so that the gaps
+    between rows keep their height; this does that after one plain ``tight_layout``. Other
+    figures (several grids, or none) get matplotlib's own two passes.
+    """
+    specs = [ax.get_subplotspec() for ax in fig.axes]
+    grids = {id(spec.get_gridspec()) for spec in specs if spec is not None}
+    if None in specs or len(grids) != 1:
+        fig.tight_layout(rect=(0.0, 0.0, 1.0, top))
+        return
+    rows = specs[0].get_gridspec().nrows
+    fig.tight_layout()
+    pars = fig.subplotpars
+    new_top = pars.top - (1.0 - top)
+    if rows == 1:
+        if new_top > pars.bottom:
+            fig.subplots_adjust(top=new_top)
+        return
+    height = (pars.top - pars.bottom) / (rows + (rows - 1) * pars.hspace)  # one row's axes
+    gap = pars.hspace * height                                               # between rows
+    new_height = (new_top - pars.bottom - gap * (rows - 1)) / rows
+    if new_height > 0:          # else matplotlib would warn and leave the layout as it is
+        fig.subplots_adjust(top=new_top, hspace=gap / new_height)
 
 
 @contextlib.contextmanager
