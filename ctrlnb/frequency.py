@@ -470,7 +470,7 @@ def fit_sinusoid(t, y, omega, *, t_from=None) -> tuple[float, float, float]:
             "cos(omega t) and the offset cannot be told apart over it. Fit over at least one "
             f"period: an earlier t_from (at most {tk[-1] - period:.4g}) if t is longer, or a "
             f"longer simulation (from t = {tk[0]:.4g} to at least {tk[0] + period:.4g} s).")
-    if rank < 3 or aliased:
+    if aliased:
         # 2 or fewer samples per period: at exactly 2 the columns are dependent (rank < 3);
         # below, they are not, but the data fit an alias omega' = omega - 2 pi k / spacing as
         # well as omega (sin(2 t) sampled at 0.1 s "has" a 64.8 rad/s component of amplitude 1)

@@ -1175,15 +1175,12 @@ def _tight_layout_below(fig: Figure, top: float) -> None:
     fig.tight_layout()
     pars = fig.subplotpars
     new_top = pars.top - (1.0 - top)
-    if rows == 1:
-        if new_top > pars.bottom:
-            fig.subplots_adjust(top=new_top)
-        return
     height = (pars.top - pars.bottom) / (rows + (rows - 1) * pars.hspace)  # one row's axes
     gap = pars.hspace * height                                               # between rows
     new_height = (new_top - pars.bottom - gap * (rows - 1)) / rows
     if new_height > 0:          # else matplotlib would warn and leave the layout as it is
-        fig.subplots_adjust(top=new_top, hspace=gap / new_height)
+        # one row has no gap to keep: its hspace stays (None), as matplotlib leaves it
+        fig.subplots_adjust(top=new_top, hspace=gap / new_height if rows > 1 else None)
 
 
 @contextlib.contextmanager
