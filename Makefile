@@ -42,9 +42,9 @@ nbval: $(STAMP)
 		$(BIN)/python -m pytest $(NBVAL) notebooks; \
 	else echo "nbval: no notebooks yet"; fi
 
-## make test-oldest: tests/ except the browser tests, and the doctests, with the oldest versions
-## of the dependencies pyproject.toml allows (.venv-oldest/ from environment-oldest.txt); no lint,
-## no nbval
+## make test-oldest: tests/ except the browser tests, the doctests and nbval, with the oldest
+## versions of the dependencies pyproject.toml allows (.venv-oldest/ from environment-oldest.txt);
+## no lint
 OLDEST := .venv-oldest
 $(OLDEST)/.installed: environment-oldest.txt pyproject.toml
 	test -x $(OLDEST)/bin/python || $(PYTHON) -m venv $(OLDEST)
@@ -56,6 +56,7 @@ $(OLDEST)/.installed: environment-oldest.txt pyproject.toml
 test-oldest: $(OLDEST)/.installed
 	$(OLDEST)/bin/python -m pytest tests -m "not browser" -n 2 --dist loadfile
 	$(OLDEST)/bin/python -m pytest --doctest-modules ctrlnb
+	$(OLDEST)/bin/python -m pytest $(NBVAL) notebooks
 
 ## make notebooks: re-execute every notebook cleanly, in place
 notebooks: $(STAMP)
