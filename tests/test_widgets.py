@@ -1184,3 +1184,117 @@ def test_a_slider_that_acts_nowhere_is_drawn_in_every_setting_and_not_called_gat
     for on in (False, True):
         for v in values["k"]:
             assert _state_key(e, values, {"k": v, "on": on}) in data["states"]
+
+
+# -- sliders drawn together offline (handout_pairs) -------------------------------------------
+
+
+def test_paired_sliders_are_drawn_in_every_combination_in_every_setting():
+    e = make_explorer(handout_pairs=[("pole", "gain")])
+    plain = make_explorer().handout_size()
+    size = e.handout_size()
+    # the pair adds its grid to the plan the sliders had alone, in each of the four settings
+    assert (size["frames_per_slider"], size["settings"], size["of"]) == \
+        (plain["frames_per_slider"], plain["settings"], plain["of"]) == (4, 4, 4)
+    assert size["pairs"] == {("pole", "gain"): (4, 4)}
+    page = e.to_html()
+    data = _payload(page)
+    values = e.handout_values()
+    for damped in (False, True):
+        for shape in ("exp", "cos"):
+            for pole in values["pole"]:
+                for gain in values["gain"]:
+                    vals = {**e.defaults, "damped": damped, "shape": shape, "pole": pole,
+                            "gain": gain}
+                    assert _state_key(e, values, vals) in data["states"], vals
+    # a combination's frame is the picture of its values, and the payload names the pair
+    probe = {**e.defaults, "shape": "cos", "pole": values["pole"][0], "gain": values["gain"][-1]}
+    assert data["frames"][data["states"][_state_key(e, values, probe)]] == \
+        e._frame_b64(probe, e.handout_dpi)
+    assert data["pairs"] == [[0, 1]]
+    assert len(data["states"]) == 4 * len(values["pole"]) * len(values["gain"])
+    assert ("Moving a slider puts the other sliders back to their defaults, except that pole "
+            "and gain move together: every combination of their positions is drawn.") in page
+    # without pairs, nothing of this
+    assert "move together" not in make_explorer().to_html()
+    assert _payload(make_explorer().to_html())["pairs"] == []
+
+
+def test_paired_sliders_fit_the_budget_after_the_plan_of_the_single_sliders():
+    e = make_explorer(handout_pairs=[("pole", "gain")])
+    plain = make_explorer().handout_size()
+    full = e.handout_size()
+    # a budget that holds the single sliders' plan and some of the grids: the defaults' first
+    budget = (plain["bytes"] + full["bytes"]) // 2
+    part = e.handout_size(max_bytes=budget)
+    drawn, acting = part["pairs"][("pole", "gain")]
+    assert 0 < drawn < acting == 4
+    assert part["bytes"] <= budget and part["settings"] == 4 and part["frames_per_slider"] == 4
+    page = e.to_html(max_bytes=budget)
+    assert len(page) <= budget
+    data, values = _payload(page), e.handout_values()
+    corner = {**e.defaults, "pole": values["pole"][0], "gain": values["gain"][-1]}
+    assert _state_key(e, values, corner) in data["states"]          # with the defaults
+    assert f"pole and gain move together in {drawn} of the 4 settings" in page
+    # a budget with no room for any grid: the single sliders' plan, and the note says so
+    none = e.to_html(max_bytes=plain["bytes"] + 500)
+    assert _payload(none)["pairs"] == []
+    assert "Every combination of pole and gain would not fit the page: they move one at a " \
+        "time too." in none
+    assert "move together" not in none
+
+
+def _line_explorer(compute, pole_label: str = "pole") -> Explorer:
+    """Sliders ``pole`` and ``gain`` drawn together offline, and a toggle ``damped``;
+    ``compute(pole, gain, damped)`` returns the curve ``y``."""
+    t = np.linspace(0, 2, 21)
+
+    def setup(fig):
+        ax = fig.add_subplot()
+        (line,) = ax.plot(t, t)
+        ax.set_ylim(0, 6)
+        return {"line": line}
+
+    return Explorer(lambda **v: {"y": compute(t, **v)}, setup,
+                    lambda a, d: a["line"].set_ydata(d["y"]),
+                    [Slider("pole", -3.0, 0.0, -1.0, step=0.5, description=pole_label),
+                     Slider("gain", 1.0, 5.0, 2.0), Toggle("damped", False)],
+                    figsize=(3, 2), dpi=40, handout_dpi=30, handout_frames=3,
+                    handout_pairs=[("pole", "gain")])
+
+
+def test_a_pair_is_drawn_only_where_both_sliders_act():
+    # "gain" changes nothing while "damped" is on: its grid with "pole" is left out there
+    e = _line_explorer(lambda t, pole, gain, damped: np.exp(pole * t) * (1.0 if damped else gain))
+    assert e.handout_size()["pairs"] == {("pole", "gain"): (1, 1)}
+    data, values = _payload(e.to_html()), e.handout_values()
+    on = {**e.defaults, "damped": True, "pole": values["pole"][0], "gain": values["gain"][0]}
+    off = {**on, "damped": False}
+    assert _state_key(e, values, off) in data["states"]
+    assert _state_key(e, values, on) not in data["states"]
+
+
+@pytest.mark.parametrize(("pairs", "message"), [
+    ([("pole", "damped")], "'damped' is a Toggle, not a Slider"),
+    ([("pole", "gian")], r"'gian' is not a control of this explorer; its sliders are "
+                         r"\['pole', 'gain'\] \(did you mean 'gain'\?\)"),
+    ([("pole", "pole")], "pairs a slider with itself"),
+    ([("pole", "gain"), ("gain", "pole")], "is given twice"),
+    ([("pole",)], "each pair is two slider names"),
+    ("pole gain", r"must be a list of \(slider, slider\) name pairs"),
+])
+def test_bad_handout_pairs_are_refused_with_what_to_write(pairs, message):
+    with pytest.raises(ControlInputError, match=message) as err:
+        make_explorer(handout_pairs=pairs)
+    assert "handout_pairs" in str(err.value)
+
+
+def test_a_pair_that_never_acts_together_says_so():
+    # "pole" acts only with "damped" on, "gain" only with it off: no setting has both
+    e = _line_explorer(lambda t, pole, gain, damped: np.exp(pole * t) if damped
+                       else gain * np.exp(-t), pole_label="pole $p$")
+    assert e.handout_size()["pairs"] == {("pole", "gain"): (0, 0)}
+    page = e.to_html()
+    assert ("Pole p and gain do not both change the picture in any setting drawn here: they "
+            "move one at a time too.") in page
+    assert _payload(page)["pairs"] == [] and "move together" not in page

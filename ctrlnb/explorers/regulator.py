@@ -180,4 +180,5 @@ def explorer(**overrides) -> Explorer:
         Slider("wn", 0.5, 8.0, float(v["wn"]), step=0.1, description=r"$\omega_n$"),
     ]
     return Explorer(compute, _setup, _update, controls, figsize=(9, 5),
-                    title="Regulator: x'' = u, u = -Kx, from x0 = [1, 0]")
+                    title="Regulator: x'' = u, u = -Kx, from x0 = [1, 0]",
+                    handout_pairs=[("p1", "p2")])   # Try this 2: both poles at -8

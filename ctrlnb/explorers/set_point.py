@@ -155,9 +155,11 @@ def explorer(**overrides) -> Explorer:
     v = start_values(defaults, overrides)
     controls = [
         Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$",
-               marks=(-0.8,)),                # Try this 3: p1 p2 < 3, k1 < 0
-        Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$"),
+               marks=(-0.8, -1.0)),           # Try this 3: p1 p2 < 3, k1 < 0; 1: -1, -6
+        Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$",
+               marks=(-6.0,)),
         Slider("x_des", -5.0, 5.0, float(v["x_des"]), step=0.1, description="set point $x_{des}$"),
     ]
     return Explorer(compute, _setup, _update, controls, figsize=(9, 5),
-                    title="Set point: x'' + 2x' + 3x = u,  u = -K(x - x_des)")
+                    title="Set point: x'' + 2x' + 3x = u,  u = -K(x - x_des)",
+                    handout_pairs=[("p1", "p2")])   # Try this 1 (-1 and -6) and 2 (both -8)

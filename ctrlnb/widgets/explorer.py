@@ -240,6 +240,12 @@ class Explorer:
         Frames per slider in the offline HTML control (see :meth:`to_html`).
     handout_dpi : float, default 80
         Resolution of the offline frames (128-colour PNGs: about 10 kB each at 8 x 5 in).
+    handout_pairs : sequence of (str, str), default ()
+        Pairs of sliders that move together in the offline handout: every combination of
+        their positions is drawn, so a reader can set both (a "Try this" prompt that puts
+        both poles at -8). Costs about as many frames as the two sliders' positions
+        multiplied; :meth:`to_html` draws them while they fit its budget, and its note says
+        where they do.
     blas_threads : int or None, default 1
         BLAS threads while ``compute`` runs. One is fastest for the small matrices of this
         course, and it keeps idle BLAS threads from spinning during the redraw that follows;
@@ -317,6 +323,7 @@ class Explorer:
                  title: str | None = None, continuous_update: bool | str = "auto",
                  layout: str | None = "tight", controls_position: str = "left",
                  handout_frames: int = 9, handout_dpi: float = 80,
+                 handout_pairs: Sequence[tuple[str, str]] = (),
                  blas_threads: int | None = 1):
         for fname, f in (("compute", compute), ("setup", setup), ("update", update)):
             if not callable(f):
@@ -355,6 +362,7 @@ class Explorer:
         handout_dpi = positive_scalar(handout_dpi, "Explorer: handout_dpi (e.g. 80)")
         handout_frames = whole_number(handout_frames, "Explorer: handout_frames (frames per "
                                       "slider, at least the two ends)", minimum=2)
+        pairs = _slider_pairs(handout_pairs, controls)
         if blas_threads is not None:
             blas_threads = whole_number(blas_threads, "Explorer: blas_threads", minimum=1)
         ratio = _pixel_ratio(pixel_ratio)
@@ -367,6 +375,7 @@ class Explorer:
         self._position = controls_position
         self.handout_frames = handout_frames
         self.handout_dpi = handout_dpi
+        self.handout_pairs: tuple[tuple[str, str], ...] = pairs
         self.blas_threads = blas_threads
         _BLAS.scan()
         self._id = next(_explorer_counter)
@@ -739,7 +748,9 @@ class Explorer:
             slider used, "settings": settings of the toggles and choices whose slider frames
             are pre-rendered (the defaults included), "of": the number of all settings of the
             toggles and choices (1 when there are none),
-            "contexts": the result of handout_contexts}``.
+            "contexts": the result of handout_contexts, "pairs": ``{(slider, slider): (settings
+            where their grid is drawn, settings kept where both act)}`` for
+            :attr:`handout_pairs`}``.
 
         Examples
         --------
@@ -766,7 +777,8 @@ class Explorer:
                 "bytes": _html_bytes(pictures, len(plan.states), len(self.controls),
                                      cache.messages),
                 "frames_per_slider": plan.frames_per_slider, "settings": plan.settings,
-                "of": plan.of, "contexts": plan.contexts}
+                "of": plan.of, "contexts": plan.contexts,
+                "pairs": {(a, b): (len(drawn), acting) for a, b, drawn, acting in plan.pairs}}
 
     def to_html(self, frames: int | None = None, dpi: float | None = None,
                 max_bytes: int = HANDOUT_BYTES) -> str:
@@ -787,6 +799,12 @@ class Explorer:
            others, a move puts the other controls back to their defaults;
         3. if even each control alone does not fit: that, with fewer frames per slider
            (down to 3), and the toggles and choices do not keep their setting.
+
+        Then, for each pair of :attr:`handout_pairs`, every combination of the two sliders'
+        positions, in each setting of the toggles and choices that the plan keeps and in
+        which both act (the defaults' first), while the control fits ``max_bytes``: moving one
+        of the two keeps the other where that combination is drawn. The payload's ``pairs``
+        lists the pairs drawn somewhere (as control indices).
 
         A slider that changes nothing in the current setting (``zeta`` while the poles are
         given as two real numbers) is not drawn there: moving it shows the setting where it
@@ -826,7 +844,8 @@ class Explorer:
             TeX), ``default`` position, ``frames`` (its frames with the other controls
             at their defaults, a slider's in its context) and ``context`` (``{name:
             position}`` of the toggles and choices it is shown with where it changes nothing;
-            ``{}``: the defaults).
+            ``{}``: the defaults); and ``pairs``, ``[[i, j], ...]``, the controls (by index)
+            drawn together.
         """
         saved = dict(self._values)
         try:
@@ -1004,8 +1023,9 @@ class Explorer:
                         states.setdefault(key, v)
                 total = size(states)
                 if total <= max_bytes:
-                    return _HandoutPlan(vals, ctx, states, m, frame, settings=of, of=of,
-                                        left_out=left)
+                    return self._with_pairs(
+                        _HandoutPlan(vals, ctx, states, m, frame, settings=of, of=of,
+                                     left_out=left), [{}, *settings], size, max_bytes)
                 share = total / (len(count) * frame_bytes)
         # 2. one control at a time, the others at their defaults (a slider in its context);
         #    if even that does not fit, fewer frames per slider (down to 3)
@@ -1018,8 +1038,9 @@ class Explorer:
                 base = self._frame_plan(values, contexts)
                 if size(base) <= max_bytes:
                     break
-            return _HandoutPlan(values, contexts, base, n, frame, settings=1, of=of,
-                                left_out=any(contexts.values()))
+            return self._with_pairs(
+                _HandoutPlan(values, contexts, base, n, frame, settings=1, of=of,
+                             left_out=any(contexts.values())), [{}], size, max_bytes)
         # 3. ... plus the settings closest to the defaults, while the control fits
         acting = self._acting_sliders(values, contexts, frame)
         live, out = self._live_states(values, {}, frame, acting)
@@ -1031,8 +1052,48 @@ class Explorer:
             if size(trial) > max_bytes:
                 break
             states, left, kept = trial, left or bool(out), kept + 1
-        return _HandoutPlan(values, contexts, states, n, frame, settings=kept, of=of,
-                            left_out=left)
+        return self._with_pairs(
+            _HandoutPlan(values, contexts, states, n, frame, settings=kept, of=of,
+                         left_out=left), [{}, *settings[:kept - 1]], size, max_bytes)
+
+    def _pair_grid(self, values: Mapping, setting: Mapping, frame: Callable[[Mapping], str],
+                   pair: tuple[str, str]) -> dict | None:
+        """``{frame key: control values}``: every combination of the two sliders' values in
+        ``setting`` of the toggles and choices (the other sliders at their defaults); None if
+        either slider changes nothing there (the page shows it in the setting where it acts)."""
+        base = {**self.defaults, **setting}
+        for name in pair:
+            if len({frame({**base, name: v}) for v in values[name]}) == 1:
+                return None
+        a, b = pair
+        grid = ({**base, a: va, b: vb} for va in values[a] for vb in values[b])
+        return {self._frame_key(self.controls, vals): vals for vals in grid}
+
+    def _with_pairs(self, plan: _HandoutPlan, settings: Sequence[Mapping],
+                    size: Callable[[Mapping], int], max_bytes: float) -> _HandoutPlan:
+        """``plan`` plus the grid of each of :attr:`handout_pairs` in each of ``settings``
+        (those whose slider frames the plan keeps) where both sliders act, while the control
+        fits ``max_bytes``; a grid not worth rendering (its new combinations, as many default
+        frames, times half, exceed what is left of the budget by more than 15 %) is skipped."""
+        frame_bytes = len(plan.frame(self.defaults))
+        pairs = []
+        for pair in self.handout_pairs:
+            drawn, acting = [], 0
+            for i, setting in enumerate(settings):
+                grid = self._pair_grid(plan.values, setting, plan.frame, pair)
+                if grid is None:
+                    continue
+                acting += 1
+                new = [key for key in grid if key not in plan.states]
+                if size(plan.states) + 0.5 * len(new) * frame_bytes > 1.15 * max_bytes:
+                    continue
+                trial = {**plan.states, **{key: grid[key] for key in new}}
+                if size(trial) <= max_bytes:
+                    plan.states = trial
+                    drawn.append(i)
+            pairs.append((*pair, tuple(drawn), acting))
+        plan.pairs = tuple(pairs)
+        return plan
 
     def _offline_position(self, control: Control, values: Mapping, value) -> int:
         """The position of ``value`` in the offline control of ``control``."""
@@ -1102,15 +1163,18 @@ class Explorer:
                 field = f"<select {common}>{opts}</select>"
             rows.append(f'<label style="display:contents"><span>{desc}</span>'
                         f"<span>{field}</span></label>")
-        note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls))
+        note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls),
+                             spoken={spec["name"]: spec["spoken"] for spec in specs})
         banners = [messages.get(picture, "") for picture in frames]
         alt = _frame_alt([(spec["spoken"], spec["labels"][spec["default"]]) for spec in specs],
                          banners[default_frame])
         # the first picture is the image's source (shown without JavaScript too); its slot in
         # the payload stays empty, and the script fills it from the image: stored once
         stored = [("" if i == default_frame else picture) for i, picture in enumerate(frames)]
+        order = {c.name: i for i, c in enumerate(self.controls)}
+        pairs = [[order[a], order[b]] for a, b, drawn, _ in plan.pairs if drawn]
         payload = json.dumps({"frames": stored, "banners": banners, "states": states,
-                              "controls": specs}, separators=(",", ":"))
+                              "controls": specs, "pairs": pairs}, separators=(",", ":"))
         payload = payload.replace("</", "<\\/")
         return (
             f'<div id="{root_id}" class="ctrlnb-offline-explorer" '
@@ -1131,6 +1195,53 @@ class Explorer:
             f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
             f"<script>{_OFFLINE_JS.replace('ROOT_ID', root_id)}</script></div>"
         )
+
+
+def _slider_pairs(pairs, controls: Sequence[Control]) -> tuple[tuple[str, str], ...]:
+    """``handout_pairs`` checked: pairs of names of two different sliders among ``controls``.
+
+    Examples
+    --------
+    >>> from ctrlnb import Slider, Toggle
+    >>> controls = [Slider("p1", -8, 1, -2), Slider("p2", -8, 1, -3), Toggle("on", False)]
+    >>> _slider_pairs([("p1", "p2")], controls)
+    (('p1', 'p2'),)
+    >>> _slider_pairs([("p1", "on")], controls)
+    Traceback (most recent call last):
+        ...
+    ctrlnb.errors.ControlInputError: Explorer: handout_pairs: 'on' is a Toggle, not a Slider; ...
+    """
+    sliders = [c.name for c in controls if isinstance(c, Slider)]
+    kinds = {c.name: type(c).__name__ for c in controls}
+    where = "Explorer: handout_pairs"
+    example = f"e.g. handout_pairs=[{tuple(sliders[:2])!r}]" if len(sliders) > 1 else \
+        "an explorer with one slider has no pair to draw: leave handout_pairs out"
+    if isinstance(pairs, str | Mapping) or not isinstance(pairs, Iterable):
+        raise ControlInputError(f"{where} must be a list of (slider, slider) name pairs; got "
+                                f"{pairs!r:.60} ({example}).")
+    out = []
+    for pair in pairs:
+        if isinstance(pair, str) or not isinstance(pair, Sequence) or len(pair) != 2:
+            raise ControlInputError(f"{where}: each pair is two slider names; got {pair!r:.60} "
+                                    f"({example}).")
+        for name in pair:
+            if name not in kinds:
+                hint = nearest_name(name, sliders) if isinstance(name, str) else None
+                raise ControlInputError(
+                    f"{where}: {name!r:.40} is not a control of this explorer; its sliders are "
+                    f"{sliders}" + (f" (did you mean {hint!r}?)" if hint else "") + ".")
+            if kinds[name] != "Slider":
+                raise ControlInputError(f"{where}: {name!r} is a {kinds[name]}, not a Slider; "
+                                        "a toggle's or a choice's setting is kept anyway. Pair "
+                                        f"two sliders ({example}).")
+        if pair[0] == pair[1]:
+            raise ControlInputError(f"{where}: {pair!r} pairs a slider with itself; name two "
+                                    f"different sliders ({example}).")
+        key = (pair[0], pair[1])
+        if key in out or key[::-1] in out:
+            raise ControlInputError(f"{where}: {pair!r} is given twice; give each pair once.")
+        out.append(key)
+    return tuple(out)
 
 
 #: The widest y tick label the layout makes room for: six characters, as "-0.075" or

@@ -27,6 +27,9 @@ class _HandoutPlan:
     settings: int  # settings of the toggles and choices that keep their setting (defaults too)
     of: int        # all their settings
     left_out: bool  # a slider is not drawn in some setting: moved there, it shows another
+    # per pair of sliders drawn together: (name, name, the settings where their grid is drawn
+    # (0: the defaults'), how many settings the plan keeps in which both act)
+    pairs: tuple = ()
 
 
 def _html_bytes(pictures: set, states: int, controls: int, messages: Mapping[str, str]) -> int:
@@ -106,13 +109,28 @@ _TEX_WORDS = {"leq": "≤", "le": "≤", "geq": "≥", "ge": "≥", "neq": "≠"
               "cdot": "·", "times": "×", "to": "→", "infty": "infinity", "ddot": "double dot"}
 
 
-def _offline_note(plan: _HandoutPlan, sliders: int) -> str:
-    """The sentence under the offline controls: what moves together and what does not."""
+def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str]) -> str:
+    """The sentence under the offline controls: what moves together and what does not
+    (``spoken``: each control's label without TeX).
+
+    Examples
+    --------
+    >>> plan = _HandoutPlan({}, {}, {}, 9, str, settings=1, of=1, left_out=False,
+    ...                     pairs=(("p1", "p2", (0,), 1),))
+    >>> _offline_note(plan, 3, {"p1": "pole p1", "p2": "pole p2"})  # doctest: +NORMALIZE_WHITESPACE
+    'Offline handout: pre-rendered frames. Moving a slider puts the other sliders back to their
+    defaults, except that pole p1 and pole p2 move together: every combination of their
+    positions is drawn.'
+    """
     note = "Offline handout: pre-rendered frames."
+    together = [(spoken[a], spoken[b], drawn, acting) for a, b, drawn, acting in plan.pairs
+                if drawn]
     if plan.of > 1 and plan.settings == 1:
-        note += " One control at a time: moving one puts the others back to their defaults."
+        note += " One control at a time: moving one puts the others back to their defaults"
+        note += _pairs_clause(together) + "."
     elif sliders > 1:
-        note += " Moving a slider puts the other sliders back to their defaults."
+        note += " Moving a slider puts the other sliders back to their defaults"
+        note += _pairs_clause(together) + "."
     if plan.of > 1 and plan.settings == plan.of:
         note += " The switches and lists keep their setting."
     elif 1 < plan.settings < plan.of:
@@ -122,7 +140,33 @@ def _offline_note(plan: _HandoutPlan, sliders: int) -> str:
     if plan.left_out:
         note += (" A slider that changes nothing in the current setting shows the setting "
                  "where it acts.")
+    for a, b, drawn, acting in plan.pairs:
+        if not drawn and acting:
+            note += (f" Every combination of {spoken[a]} and {spoken[b]} would not fit the "
+                     "page: they move one at a time too.")
+        elif not drawn:
+            note += (f" {spoken[a][:1].upper()}{spoken[a][1:]} and {spoken[b]} do not both "
+                     "change the picture in any setting drawn here: they move one at a time "
+                     "too.")
     return note
+
+
+def _pairs_clause(together: Sequence[tuple[str, str, tuple, int]]) -> str:
+    """", except that p1 and p2 move together: ..." for the pairs whose grids are drawn."""
+    if not together:
+        return ""
+    parts = []
+    for a, b, drawn, acting in together:
+        where = ""
+        if drawn == (0,) and acting > 1:
+            where = " with the switches and lists at their defaults"
+        elif len(drawn) < acting:
+            where = (f" in {len(drawn)} of the {acting} settings of the switches and lists "
+                     "where both act")
+        parts.append(f"{a} and {b} move together{where}")
+    what = "every combination of their positions is drawn" if len(parts) == 1 else \
+        "every combination of each pair's positions is drawn"
+    return ", except that " + "; ".join(parts) + ": " + what
 
 
 _OFFLINE_JS = """(function () {
@@ -135,6 +179,11 @@ _OFFLINE_JS = """(function () {
   var controls = spec.controls;
   var defaults = controls.map(function (c) { return c["default"]; });
   var shown = defaults.slice();
+  var partners = controls.map(function () { return []; });  // sliders drawn together with each
+  (spec.pairs || []).forEach(function (p) {
+    partners[p[0]].push(p[1]);
+    partners[p[1]].push(p[0]);
+  });
   function position(el) {
     if (el.type === "checkbox") { return el.checked ? 1 : 0; }
     return parseInt(el.value, 10);
@@ -171,10 +220,13 @@ _OFFLINE_JS = """(function () {
     for (var j = 0; j < controls.length; j++) {
       if (j !== k && controls[j].kind === "slider") { reset[j] = defaults[j]; }
     }
+    var paired = reset.slice();  // k's partners keep their positions too
+    partners[k].forEach(function (j) { paired[j] = kept[j]; });
     var alone = defaults.slice();
     alone[k] = pos;
     // other switches stay as set where that state is drawn, also when k's context changes one
-    var candidates = [kept, reset, inContext(k, pos, reset), inContext(k, pos), alone];
+    var candidates = [kept, paired, inContext(k, pos, paired), reset, inContext(k, pos, reset),
+                      inContext(k, pos), alone];
     for (var i = 0; i < candidates.length; i++) {
       var frame = spec.states[candidates[i].join(",")];
       if (frame !== undefined) { display(candidates[i], frame); return; }

@@ -138,7 +138,8 @@ def check_accessible(page) -> None:
 # A seeded random walk over an offline explorer's controls, in the page itself. After each move
 # it checks that the moved control shows the chosen position, that the picture is the frame
 # drawn for the positions now shown, and the rules of the page: a slider moved in a setting
-# where its frames were drawn keeps the switches and lists; a switch or list changed to a
+# where its frames were drawn keeps the switches and lists (and the sliders paired with it,
+# Explorer's handout_pairs, where their combination was drawn); a switch or list changed to a
 # setting that was drawn with the slider now shown keeps everything else.
 _WALK = """([root, moves]) => {
   const spec = root.ctrlnbSpec;  // the payload, the first picture filled in from the image
@@ -169,15 +170,17 @@ _WALK = """([root, moves]) => {
     if (after[k] !== p) { say('the control does not show the chosen position'); }
     if (frame(after) === null) { say('no frame for the positions shown'); }
     else if (img.src !== frame(after)) { say('the picture is not the frame of the positions'); }
+    // a slider puts the others back to their defaults, but not the sliders drawn with it
+    const partners = new Set((spec.pairs || []).filter(q => q.includes(k)).flat());
     const expect = before.slice();
     expect[k] = p;
     if (c.kind === 'slider') {
       controls.forEach((o, j) => {
-        if (j !== k && o.kind === 'slider') { expect[j] = o['default']; }
+        if (j !== k && o.kind === 'slider' && !partners.has(j)) { expect[j] = o['default']; }
       });
     }
     if (frame(expect) !== null && after.join(',') !== expect.join(',')) {
-      say(c.kind === 'slider' ? 'the switches and lists were not kept'
+      say(c.kind === 'slider' ? 'the switches, lists and paired sliders were not kept'
                               : 'the other controls were not kept');
     }
     if (problems.length >= 10) { break; }
@@ -323,6 +326,36 @@ def test_course_page_works_offline(course_handouts, open_offline, name):
     check_local_links(opened, course_handouts.target)
 
 
+@pytest.mark.parametrize(("name", "p1", "p2"), [("02-regulator.html", "-8.0", "-8.0"),
+                                                 ("03-set-point-error.html", "-1.0", "-6.0"),
+                                                 ("03-set-point-error.html", "-8.0", "-8.0")])
+def test_course_poles_move_together_for_the_try_this_prompts(course_handouts, open_offline,
+                                                              name, p1, p2):
+    """02's Try this 2 (both poles at -8) and 03's 1 and 2 (-1 and -6; both at -8) on the
+    offline page: each pole keeps the other's position, and the picture is that state's."""
+    if not COURSE_PAGES:
+        pytest.skip("no notebooks in notebooks/")
+    opened = open_offline(course_handouts.target / name)
+    root = opened.page.locator(".ctrlnb-offline-explorer")
+    spec = root.evaluate("el => el.ctrlnbSpec")
+    names = [c["name"] for c in spec["controls"]]
+    for pole, label in (("p1", p1), ("p2", p2)):
+        position = spec["controls"][names.index(pole)]["labels"].index(label)
+        root.locator(f'input[data-ctrlnb-control="{pole}"]').evaluate(
+            f"el => {{ el.value = '{position}'; el.dispatchEvent(new Event('input')); }}")
+    outputs = {c: root.locator(f'input[data-ctrlnb-control="{c}"] + output').inner_text()
+               for c in ("p1", "p2")}
+    assert outputs == {"p1": p1, "p2": p2}
+    shown = root.evaluate("""el => Array.from(el.querySelectorAll('.ctrlnb-offline-control'))
+        .map(c => c.type === 'checkbox' ? (c.checked ? 1 : 0) : parseInt(c.value, 10))""")
+    frame = spec["frames"][spec["states"][",".join(map(str, shown))]]
+    assert root.locator("img.ctrlnb-offline-image").get_attribute("src").endswith(frame)
+    note = root.locator(".ctrlnb-offline-controls").inner_text()
+    assert "pole p1 and pole p2 move together: every combination of their positions is drawn" \
+        in note
+    assert opened.errors == [] and opened.blocked == []
+
+
 def test_course_index_lists_every_notebook(course_handouts):
     index = (course_handouts.target / "index.html").read_text(encoding="utf-8")
     for page in course_handouts.pages:
@@ -406,7 +439,7 @@ def test_course_pages_under_limit(course_handouts):
 # -- the offline explorer's rules, on a small explorer, in each of its plans ------------------
 
 
-def _gated_explorer(shapes=None, descriptions=None, frames: int = 5):
+def _gated_explorer(shapes=None, descriptions=None, frames: int = 5, pairs=()):
     """Slider ``a`` acts everywhere; slider ``k`` only with the toggle ``on``; the choice
     ``shape`` scales the curve (``shapes``: its options and their scales; ``descriptions``:
     labels of the controls by name, default their names)."""
@@ -436,7 +469,8 @@ def _gated_explorer(shapes=None, descriptions=None, frames: int = 5):
                      Slider("k", 0.0, 2.0, 1.0, step=0.5, **labels.get("k", {})),
                      Toggle("on", False, **labels.get("on", {})),
                      Choice("shape", list(shapes), **labels.get("shape", {}))],
-                    figsize=(3, 2), dpi=40, handout_dpi=30, handout_frames=frames)
+                    figsize=(3, 2), dpi=40, handout_dpi=30, handout_frames=frames,
+                    handout_pairs=pairs)
 
 
 def _budget_for(ex, plan: str) -> int:
@@ -494,4 +528,46 @@ def test_offline_explorer_rules_in_every_plan(open_offline, tmp_path, plan):
     note = root.locator(".ctrlnb-offline-controls").inner_text()
     assert "shows the setting where it acts" in note
     assert ("keep their setting." in note) == (plan == "every setting")
+    assert opened.errors == [] and opened.blocked == []
+
+
+def test_paired_sliders_move_together_offline(open_offline, tmp_path):
+    """``a`` and ``k`` are drawn together (``k`` acts only with ``on``): moving one keeps the
+    other where their combination is drawn, the walk finds every rule kept, and an unpaired
+    move (the choice excepted) still puts them back to their defaults."""
+    ex = _gated_explorer(pairs=[("a", "k")], frames=3)
+    assert ex.handout_size()["pairs"] == {("a", "k"): (3, 3)}   # the three shapes with "on"
+    page_file = tmp_path / "explorer.html"
+    page_file.write_text(f'<!DOCTYPE html><html><head><meta charset="utf-8"></head>'
+                         f'<body data-mathjax="done">{ex.to_html()}</body></html>',
+                         encoding="utf-8")
+    opened = open_offline(page_file)
+    (report,) = check_offline_states(opened.page, moves=600)
+    assert report["states"] >= 12
+    root = opened.page.locator(".ctrlnb-offline-explorer")
+
+    def move(name: str, position: int) -> None:
+        root.locator(f'input[data-ctrlnb-control="{name}"]').evaluate(
+            f"el => {{ el.value = '{position}'; el.dispatchEvent(new Event('input')); }}")
+
+    def shown(name: str) -> str:
+        return root.locator(f'input[data-ctrlnb-control="{name}"]').evaluate("el => el.value")
+
+    root.locator('input[data-ctrlnb-control="on"]').evaluate(
+        "el => { el.checked = false; el.dispatchEvent(new Event('change')); }")
+    move("a", 0)
+    assert not root.locator('input[data-ctrlnb-control="on"]').is_checked()
+    move("k", 2)                      # k acts only with "on": its context switches it on ...
+    assert root.locator('input[data-ctrlnb-control="on"]').is_checked()
+    assert (shown("a"), shown("k")) == ("0", "2")      # ... and a stays where it was put
+    move("a", 2)
+    assert (shown("a"), shown("k")) == ("2", "2")
+    spec = root.evaluate("el => el.ctrlnbSpec")
+    assert spec["pairs"] == [[0, 1]]
+    image = root.locator("img.ctrlnb-offline-image").get_attribute("src")
+    shape = root.locator('[data-ctrlnb-control="shape"]').evaluate("el => el.value")
+    assert image.endswith(spec["frames"][spec["states"][f"2,2,1,{shape}"]])
+    note = root.locator(".ctrlnb-offline-controls").inner_text()
+    assert "except that a and k move together in 3 of the" not in note
+    assert "a and k move together: every combination of their positions is drawn" in note
     assert opened.errors == [] and opened.blocked == []
