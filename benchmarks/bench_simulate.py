@@ -3,10 +3,14 @@
 Each case is one of the MEC 560 closed loops. The exact simulator propagates plant and exosystem
 states with one matrix exponential; the baseline integrates the same right-hand side (written as
 plainly as the notes' MATLAB ``sys_dyn``) with ``solve_ivp(method="RK45", t_eval=t)``, at its
-default tolerances and at tight ones. Errors are measured against a closed form computed
-independently of both: the textbook exponentials for the regulator and set point, and for the
-sinusoid cases ``x(t) = expm(A_cl t) (x0 - P w0) + P w(t)`` with ``P`` from the Sylvester equation
-``A_cl P - P S = -F`` (the phasor particular solution), evaluated with one ``expm`` per sample.
+default tolerances and at tight ones, and, at the tight ones, the closed loop written as its
+precomputed matrices, ``x' = A_cl x + c + F w(t)`` (one product per call instead of three or
+four): the goal is judged against the faster of the two tight runs. Errors are measured against
+closed forms computed independently of the exact simulator and of the plain right-hand side:
+the textbook exponentials for the regulator and set point, and for the sinusoid cases
+``x(t) = expm(A_cl t) (x0 - P w0) + P w(t)`` with ``P`` from the Sylvester equation
+``A_cl P - P S = -F`` (the phasor particular solution; the precomputed right-hand side shares
+its ``F``), evaluated with one ``expm`` per sample.
 """
 
 from __future__ import annotations
@@ -47,6 +51,7 @@ def _cases():
         name="regulator (double integrator)", t=t, x0=np.array([1.0, 0.0]), closed=closed,
         exact=lambda t=t, K=K: simulate_feedback(DI_A, B2, K, [1, 0], t),
         rhs=lambda tt, x, K=K: DI_A @ x + B2 @ (-K @ x),
+        closed_loop=_closed_loop_rhs(DI_A - B2 @ K),
     ))
 
     # 2. set point: spring-mass-damper, K = [3, 3], x_des = [4, 0], t = 0:0.1:5
@@ -59,6 +64,7 @@ def _cases():
         name="set point (spring-mass-damper)", t=t, x0=np.zeros(2), closed=closed,
         exact=lambda t=t, K=K: simulate_feedback(SMD_A, B2, K, [0, 0], t, x_ref=[4, 0]),
         rhs=lambda tt, x, K=K: SMD_A @ x + B2 @ (-K @ (x - x_des)),
+        closed_loop=_closed_loop_rhs(SMD_A - B2 @ K, c=B2 @ K @ x_des),
     ))
 
     # 3. sinusoid tracking with the error integrator, K = [24, 23, 7], r = sin(2t), t = 0:0.1:25
@@ -75,6 +81,7 @@ def _cases():
                                             x_ref=stack(0, r, r.diff()), disturbance=r, E=E3),
         rhs=lambda tt, x: (A3 @ x + B3 @ (-K3 @ (x - [0, np.sin(W * tt), W * np.cos(W * tt)]))
                            + E3[:, 0] * np.sin(W * tt)),
+        closed_loop=_closed_loop_rhs(A3 - B3 @ K3, F=F),
     ))
 
     # 4. actuator dynamics u' = -5 (u - u_c), poles -2, -3, -4, -10, with u_ss in the reference
@@ -98,8 +105,19 @@ def _cases():
         exact=lambda t=t: simulate_feedback(A4, B4, K4, np.zeros(4), t, x_ref=x_ref4,
                                             disturbance=r, E=E4),
         rhs=rhs4,
+        closed_loop=_closed_loop_rhs(A4 - B4 @ K4, F=F4),
     ))
     return cases
+
+
+def _closed_loop_rhs(A_cl, c=None, F=None):
+    """``x' = A_cl x + c + F [sin(W t), cos(W t)]``: the closed loop as precomputed matrices,
+    the best-written right-hand side for solve_ivp (``c``: a constant input; ``F``: the
+    sinusoid's input matrix)."""
+    if F is None:
+        c = np.zeros(A_cl.shape[0]) if c is None else np.asarray(c, dtype=float)
+        return lambda tt, x: A_cl @ x + c
+    return lambda tt, x: A_cl @ x + F @ np.array([np.sin(W * tt), np.cos(W * tt)])
 
 
 def _acker(A, B, poles):
@@ -177,15 +195,21 @@ def _measure(repeats):
             lambda f=case["rhs"], span=span, x0=x0, t=t: solve_ivp(
                 f, span, x0, method="RK45", t_eval=t, rtol=1e-10, atol=1e-12), repeats)
         err_tight = float(np.max(np.abs(sol_tight.y.T - closed)))
-        ratio_def, ratio_tight = t_def / t_exact, t_tight / t_exact
-        ok = ratio_tight >= GOAL and err_exact <= err_tight
+        t_cl, sol_cl = _median_time(
+            lambda f=case["closed_loop"], span=span, x0=x0, t=t: solve_ivp(
+                f, span, x0, method="RK45", t_eval=t, rtol=1e-10, atol=1e-12), repeats)
+        err_cl = float(np.max(np.abs(sol_cl.y.T - closed)))
+        ratio_def, ratio_tight, ratio_cl = t_def / t_exact, t_tight / t_exact, t_cl / t_exact
+        ok = min(ratio_tight, ratio_cl) >= GOAL and err_exact <= min(err_tight, err_cl)
         verdicts.append(ok)
         print(f"  {case['name']}: exact {t_exact * 1e3:.2f} ms (err {err_exact:.1e}), "
               f"RK45 {t_def * 1e3:.2f} ms (err {err_def:.1e}), tight RK45 {t_tight * 1e3:.2f} ms "
-              f"(err {err_tight:.1e}) -> {ratio_tight:.1f}x", flush=True)
+              f"(err {err_tight:.1e}) -> {ratio_tight:.1f}x, with A_cl {t_cl * 1e3:.2f} ms "
+              f"(err {err_cl:.1e}) -> {ratio_cl:.1f}x", flush=True)
         rows.append(f"| {case['name']} | {t.size} | {t_exact * 1e3:.2f} | {err_exact:.1e} | "
                     f"{t_def * 1e3:.2f} | {err_def:.1e} | {ratio_def:.1f}x | "
                     f"{t_tight * 1e3:.2f} | {err_tight:.1e} | {ratio_tight:.1f}x | "
+                    f"{t_cl * 1e3:.2f} | {err_cl:.1e} | {ratio_cl:.1f}x | "
                     f"{'PASS' if ok else 'FAIL'} |")
     return rows, verdicts
 
@@ -207,21 +231,26 @@ def run(quick: bool = False) -> str:
         "`ctrlnb.simulate_feedback` (exact: plant and reference exosystem propagated with one "
         "matrix exponential on the uniform grid; the time includes input validation) and of "
         "`scipy.integrate.solve_ivp(method='RK45', t_eval=t)` on the same closed loop, at its "
-        "default tolerances (rtol 1e-3, atol 1e-6) and tight ones (rtol 1e-10, atol 1e-12). "
+        "default tolerances (rtol 1e-3, atol 1e-6) and tight ones (rtol 1e-10, atol 1e-12), "
+        "the latter also with the closed loop as precomputed matrices, x' = A_cl x + c + "
+        "F w(t) (\"A_cl RK45\": one product per call where the plain right-hand side, written "
+        "as the notes' MATLAB sys_dyn, does three or four). "
         "Error: max |x - x_closed| over all samples and states, against closed forms (the "
         "exponentials of the regulator and set point; for the sinusoid cases the phasor "
         "particular solution from a Sylvester equation plus expm(A_cl t) of the transient, "
-        "one expm per sample, independent of both simulators). Ratio: solve_ivp time / exact "
+        "one expm per sample, independent of the exact simulator and of the plain right-hand "
+        "side; the A_cl one shares F). Ratio: solve_ivp time / exact "
         f"time. Each function is called twice before timing; {blas}.",
         "",
         "| case | samples | exact ms | exact err | RK45 ms | RK45 err | ratio | "
-        "tight RK45 ms | tight err | ratio | goal |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "tight RK45 ms | tight err | ratio | A_cl RK45 ms | A_cl err | ratio | goal |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         *rows,
         "",
         f"Goal: the exact simulator at least {GOAL:g}x faster than solve_ivp at equal or better "
-        "error, judged against the tight run (the default-tolerance run is shown for scale; its "
-        f"error is far larger): **{overall}** ({sum(verdicts)} of {len(verdicts)} cases).",
+        "error, judged against the faster of the two tight runs (the default-tolerance run is "
+        f"shown for scale; its error is far larger): **{overall}** ({sum(verdicts)} of "
+        f"{len(verdicts)} cases).",
         "",
     ]
     return "\n".join(lines)
