@@ -12,7 +12,8 @@ from test_handouts import _gated_explorer, check_animation_plays
 
 def _handout_page(folder: Path, *cells) -> Path:
     """A handout page (the handouts' template, CSS and MathJax) of ``cells``: Markdown text, or
-    ``("html", text)`` for a code cell's HTML output."""
+    ``("html", text)`` for a code cell's HTML output, ``("stdout", text)`` for its printed
+    text."""
     import nbformat
 
     from ctrlnb.handouts.build import copy_mathjax, export_page, prepare_notebook
@@ -22,8 +23,10 @@ def _handout_page(folder: Path, *cells) -> Path:
     for cell in cells:
         if isinstance(cell, tuple):
             code = v4.new_code_cell("shown()")
-            code.outputs = [v4.new_output("display_data", data={"text/html": cell[1],
-                                                                "text/plain": "shown"})]
+            code.outputs = ([v4.new_output("stream", name="stdout", text=cell[1])]
+                            if cell[0] == "stdout" else
+                            [v4.new_output("display_data", data={"text/html": cell[1],
+                                                                 "text/plain": "shown"})])
             made.append(code)
         else:
             made.append(v4.new_markdown_cell(cell))
@@ -102,3 +105,28 @@ def test_the_index_link_starts_where_the_text_starts(open_offline, tmp_path):
             document.querySelector('.ctrlnb-handout-nav a').getBoundingClientRect().left,
             document.querySelector('.jp-RenderedMarkdown p').getBoundingClientRect().left]""")
         assert abs(lefts[0] - lefts[1]) < 4, (width, lefts)
+
+
+def test_a_printed_line_wraps_between_words_on_a_phone(open_offline, tmp_path):
+    # the review on a phone: JupyterLab's word-break: break-all cut 02's place error mid-word
+    # ("repeated 2 t" / "imes"); a printed line now wraps as prose does, and stays on screen
+    message = ("... with place: The pole -2 is repeated 2 times, but place (scipy's "
+               "place_poles) can place a pole at most rank(B) = 1 times.\n")
+    opened = open_offline(_handout_page(tmp_path, "Text.", ("stdout", message)), width=390)
+    lines = opened.page.evaluate("""() => {
+        const pre = document.querySelector('.jp-RenderedText pre');
+        const range = document.createRange(), text = pre.firstChild, lines = {};
+        for (let i = 0; i < text.length; i++) {          // each character's line, by its top
+            range.setStart(text, i); range.setEnd(text, i + 1);
+            const top = Math.round(range.getBoundingClientRect().top);
+            lines[top] = (lines[top] || '') + text.data[i];
+        }
+        return [Object.values(lines), pre.getBoundingClientRect().right,
+                document.documentElement.clientWidth];
+    }""")
+    shown, right, width = lines
+    assert len(shown) > 1 and right <= width, lines
+    words = set(message.split())
+    for line in shown[:-1]:                 # every line ends at the end of a word
+        assert line.rstrip().split()[-1] in words, shown
+    assert opened.errors == []
