@@ -1282,6 +1282,9 @@ def test_a_pair_is_drawn_only_where_both_sliders_act():
     ([("pole", "gain"), ("gain", "pole")], "is given twice"),
     ([("pole",)], "each pair is two slider names"),
     ("pole gain", r"must be a list of \(slider, slider\) name pairs"),
+    (("pole", "gain"), r"got one pair, \('pole', 'gain'\): put it in a list "
+                       r"\(handout_pairs=\[\('pole', 'gain'\)\]\)"),
+    ([("pole", ["gain"])], r"\['gain'\] is not a control of this explorer"),
 ])
 def test_bad_handout_pairs_are_refused_with_what_to_write(pairs, message):
     with pytest.raises(ControlInputError, match=message) as err:

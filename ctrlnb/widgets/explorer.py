@@ -1219,13 +1219,17 @@ def _slider_pairs(pairs, controls: Sequence[Control]) -> tuple[tuple[str, str], 
     if isinstance(pairs, str | Mapping) or not isinstance(pairs, Iterable):
         raise ControlInputError(f"{where} must be a list of (slider, slider) name pairs; got "
                                 f"{pairs!r:.60} ({example}).")
+    if isinstance(pairs, Sequence) and len(pairs) == 2 and all(isinstance(p, str) and p in kinds
+                                                                 for p in pairs):
+        raise ControlInputError(f"{where} is a list of pairs; got one pair, {tuple(pairs)!r:.60}: "
+                                f"put it in a list (handout_pairs=[{tuple(pairs)!r:.60}]).")
     out = []
     for pair in pairs:
         if isinstance(pair, str) or not isinstance(pair, Sequence) or len(pair) != 2:
             raise ControlInputError(f"{where}: each pair is two slider names; got {pair!r:.60} "
                                     f"({example}).")
         for name in pair:
-            if name not in kinds:
+            if not isinstance(name, str) or name not in kinds:
                 hint = nearest_name(name, sliders) if isinstance(name, str) else None
                 raise ControlInputError(
                     f"{where}: {name!r:.40} is not a control of this explorer; its sliders are "

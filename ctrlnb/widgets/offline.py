@@ -225,8 +225,15 @@ _OFFLINE_JS = """(function () {
     var alone = defaults.slice();
     alone[k] = pos;
     // other switches stay as set where that state is drawn, also when k's context changes one
-    var candidates = [kept, paired, inContext(k, pos, paired), reset, inContext(k, pos, reset),
-                      inContext(k, pos), alone];
+    var candidates = [kept, paired, inContext(k, pos, paired)];
+    if (partners[k].length > 1) {  // in two pairs: keep the one partner whose pair is drawn
+      partners[k].forEach(function (j) {
+        var one = reset.slice();
+        one[j] = kept[j];
+        candidates.push(one, inContext(k, pos, one));
+      });
+    }
+    candidates.push(reset, inContext(k, pos, reset), inContext(k, pos), alone);
     for (var i = 0; i < candidates.length; i++) {
       var frame = spec.states[candidates[i].join(",")];
       if (frame !== undefined) { display(candidates[i], frame); return; }

@@ -571,3 +571,41 @@ def test_paired_sliders_move_together_offline(open_offline, tmp_path):
     assert "except that a and k move together in 3 of the" not in note
     assert "a and k move together: every combination of their positions is drawn" in note
     assert opened.errors == [] and opened.blocked == []
+
+
+def test_a_slider_in_two_pairs_keeps_the_partner_whose_pair_is_drawn(open_offline, tmp_path):
+    """a, b and c pairwise paired: with a and b moved, moving c keeps one of them (b, whose
+    pair with c is drawn) instead of putting both back (the review of handout_pairs)."""
+    import numpy as np
+
+    from ctrlnb.widgets import Explorer, Slider
+
+    t = np.linspace(0, 1, 30)
+
+    def setup(fig):
+        (line,) = fig.add_subplot().plot(t, t)
+        line.axes.set_ylim(-10, 10)
+        return {"line": line}
+
+    ex = Explorer(lambda a, b, c: {"y": a * t + b * t**2 + c * np.sin(5 * t)}, setup,
+                  lambda art, d: art["line"].set_ydata(d["y"]),
+                  [Slider("a", -2.0, 2.0, 0.0), Slider("b", -2.0, 2.0, 0.0),
+                   Slider("c", -2.0, 2.0, 0.0)], figsize=(2, 1.5), dpi=30, handout_dpi=30,
+                  handout_frames=3, handout_pairs=[("a", "b"), ("b", "c"), ("a", "c")])
+    page_file = tmp_path / "explorer.html"
+    page_file.write_text(f'<!DOCTYPE html><html><head><meta charset="utf-8"></head>'
+                         f'<body data-mathjax="done">{ex.to_html()}</body></html>',
+                         encoding="utf-8")
+    opened = open_offline(page_file)
+    root = opened.page.locator(".ctrlnb-offline-explorer")
+    for name, position in (("a", 2), ("b", 2), ("c", 0)):
+        root.locator(f'input[data-ctrlnb-control="{name}"]').evaluate(
+            f"el => {{ el.value = '{position}'; el.dispatchEvent(new Event('input')); }}")
+    shown = root.evaluate("""el => Array.from(el.querySelectorAll('.ctrlnb-offline-control'))
+        .map(c => parseInt(c.value, 10))""")
+    assert shown in ([2, 1, 0], [1, 2, 0])             # one partner kept, not both reset
+    spec = root.evaluate("el => el.ctrlnbSpec")
+    image = root.locator("img.ctrlnb-offline-image").get_attribute("src")
+    assert image.endswith(spec["frames"][spec["states"][",".join(map(str, shown))]])
+    (report,) = check_offline_states(opened.page, moves=600)
+    assert opened.errors == [] and opened.blocked == []
