@@ -1235,13 +1235,29 @@ def test_paired_sliders_fit_the_budget_after_the_plan_of_the_single_sliders():
     data, values = _payload(page), e.handout_values()
     corner = {**e.defaults, "pole": values["pole"][0], "gain": values["gain"][-1]}
     assert _state_key(e, values, corner) in data["states"]          # with the defaults
-    assert f"pole and gain move together in {drawn} of the 4 settings" in page
+    # the note names the settings drawn, and says the others are not
+    assert "pole and gain move together with the switches and lists at their defaults" in page
+    assert "(only there: the page has no room for the rest)" in page
     # a budget with no room for any grid: the single sliders' plan, and the note says so
     none = e.to_html(max_bytes=plain["bytes"] + 500)
     assert _payload(none)["pairs"] == []
-    assert "Every combination of pole and gain would not fit the page: they move one at a " \
-        "time too." in none
+    assert ("There is no room on this page for every combination of pole and gain, so they "
+            "move one at a time.") in none
     assert "move together" not in none
+    # the whole plan's own size is enough for all of it (no estimate turns a grid away)
+    assert e.handout_size(max_bytes=full["bytes"])["pairs"] == {("pole", "gain"): (4, 4)}
+    assert len(e.to_html(max_bytes=full["bytes"])) <= full["bytes"]
+
+
+def test_the_size_estimate_counts_the_states_of_long_sliders_and_many_pictures():
+    # the review: a state's key was counted as one digit per control, so 12 positions and
+    # hundreds of pictures made the page longer than the budget it was planned for
+    e = make_explorer(handout_frames=12, handout_pairs=[("pole", "gain")])
+    size = e.handout_size(max_bytes=10**8)
+    assert size["frames"] > 100 and size["frames_per_slider"] == 12
+    page = e.to_html(max_bytes=size["bytes"])
+    assert len(_payload(page)["states"]) == len(_payload(e.to_html(max_bytes=10**8))["states"])
+    assert 0.97 * size["bytes"] <= len(page) <= size["bytes"]
 
 
 def _line_explorer(compute, pole_label: str = "pole") -> Explorer:
@@ -1279,7 +1295,8 @@ def test_a_pair_is_drawn_only_where_both_sliders_act():
     ([("pole", "gian")], r"'gian' is not a control of this explorer; its sliders are "
                          r"\['pole', 'gain'\] \(did you mean 'gain'\?\)"),
     ([("pole", "pole")], "pairs a slider with itself"),
-    ([("pole", "gain"), ("gain", "pole")], "is given twice"),
+    ([("pole", "gain"), ("pole", "gain")], "is given twice"),
+    ([("pole", "gain"), ("gain", "pole")], "the order within a pair does not matter"),
     ([("pole",)], "each pair is two slider names"),
     ("pole gain", r"must be a list of \(slider, slider\) name pairs"),
     (("pole", "gain"), r"got one pair, \('pole', 'gain'\): put it in a list "
@@ -1298,6 +1315,6 @@ def test_a_pair_that_never_acts_together_says_so():
                        else gain * np.exp(-t), pole_label="pole $p$")
     assert e.handout_size()["pairs"] == {("pole", "gain"): (0, 0)}
     page = e.to_html()
-    assert ("Pole p and gain do not both change the picture in any setting drawn here: they "
-            "move one at a time too.") in page
+    assert ("Pole p and gain do not both change the picture in any setting drawn here, so "
+            "they move one at a time.") in page
     assert _payload(page)["pairs"] == [] and "move together" not in page

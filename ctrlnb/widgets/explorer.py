@@ -774,7 +774,7 @@ class Explorer:
         finally:
             self._apply(saved)
         return {"frames": len(pictures), "frame_bytes": frame,
-                "bytes": _html_bytes(pictures, len(plan.states), len(self.controls),
+                "bytes": _html_bytes(pictures, plan.states, len(self.controls),
                                      cache.messages),
                 "frames_per_slider": plan.frames_per_slider, "settings": plan.settings,
                 "of": plan.of, "contexts": plan.contexts,
@@ -803,8 +803,11 @@ class Explorer:
         Then, for each pair of :attr:`handout_pairs`, every combination of the two sliders'
         positions, in each setting of the toggles and choices that the plan keeps and in
         which both act (the defaults' first), while the control fits ``max_bytes``: moving one
-        of the two keeps the other where that combination is drawn. The payload's ``pairs``
-        lists the pairs drawn somewhere (as control indices).
+        of the two keeps the other where that combination is drawn. A pair's grid is also
+        tried in its sliders' contexts, and the note names the settings where it is drawn when
+        that is not everywhere both act. The pairs come after the single sliders' plan, so a
+        larger budget that keeps more settings for the sliders can leave less room for a pair.
+        The payload's ``pairs`` lists the pairs drawn somewhere (as control indices).
 
         A slider that changes nothing in the current setting (``zeta`` while the poles are
         given as two real numbers) is not drawn there: moving it shows the setting where it
@@ -993,7 +996,7 @@ class Explorer:
             return self._cached_frame(vals, dpi, cache)
 
         def size(states: Mapping) -> int:
-            return _html_bytes({frame(v) for v in states.values()}, len(states),
+            return _html_bytes({frame(v) for v in states.values()}, states,
                                len(self.controls), cache.messages)
 
         frame_bytes = len(frame(self.defaults))
@@ -1057,43 +1060,58 @@ class Explorer:
                          left_out=left), [{}, *settings[:kept - 1]], size, max_bytes)
 
     def _pair_grid(self, values: Mapping, setting: Mapping, frame: Callable[[Mapping], str],
-                   pair: tuple[str, str]) -> dict | None:
-        """``{frame key: control values}``: every combination of the two sliders' values in
-        ``setting`` of the toggles and choices (the other sliders at their defaults); None if
-        either slider changes nothing there (the page shows it in the setting where it acts)."""
+                   pair: tuple[str, str]) -> list[dict] | None:
+        """Every combination of the two sliders' values in ``setting`` of the toggles and
+        choices (the other sliders at their defaults), as rows ``{frame key: control values}``,
+        one per value of the first; None if either slider changes nothing there (the page
+        shows it in the setting where it acts)."""
         base = {**self.defaults, **setting}
         for name in pair:
             if len({frame({**base, name: v}) for v in values[name]}) == 1:
                 return None
         a, b = pair
-        grid = ({**base, a: va, b: vb} for va in values[a] for vb in values[b])
-        return {self._frame_key(self.controls, vals): vals for vals in grid}
+        return [{self._frame_key(self.controls, vals): vals
+                 for vals in ({**base, a: va, b: vb} for vb in values[b])} for va in values[a]]
 
     def _with_pairs(self, plan: _HandoutPlan, settings: Sequence[Mapping],
                     size: Callable[[Mapping], int], max_bytes: float) -> _HandoutPlan:
-        """``plan`` plus the grid of each of :attr:`handout_pairs` in each of ``settings``
-        (those whose slider frames the plan keeps) where both sliders act, while the control
-        fits ``max_bytes``; a grid not worth rendering (its new combinations, as many default
-        frames, times half, exceed what is left of the budget by more than 15 %) is skipped."""
-        frame_bytes = len(plan.frame(self.defaults))
+        """``plan`` plus the grid of each of :attr:`handout_pairs`, in each of ``settings``
+        (those whose slider frames the plan keeps, the defaults' first) and in the settings
+        the two sliders are shown in where they change nothing with the defaults (their
+        contexts), wherever both act, while the control fits ``max_bytes``. A grid is added
+        row by row and given up at the first row that does not fit, so that a grid past the
+        budget costs no more rendering than the budget holds."""
         pairs = []
-        for pair in self.handout_pairs:
+        for a, b in self.handout_pairs:
+            ctx_a, ctx_b = plan.contexts.get(a, {}), plan.contexts.get(b, {})
+            candidates = [dict(setting) for setting in settings]
+            for ctx in (ctx_a, ctx_b, {**ctx_a, **ctx_b}):
+                if ctx and ctx not in candidates:
+                    candidates.append(dict(ctx))
             drawn, acting = [], 0
-            for i, setting in enumerate(settings):
-                grid = self._pair_grid(plan.values, setting, plan.frame, pair)
-                if grid is None:
+            for setting in candidates:
+                rows = self._pair_grid(plan.values, setting, plan.frame, (a, b))
+                if rows is None:
                     continue
                 acting += 1
-                new = [key for key in grid if key not in plan.states]
-                if size(plan.states) + 0.5 * len(new) * frame_bytes > 1.15 * max_bytes:
-                    continue
-                trial = {**plan.states, **{key: grid[key] for key in new}}
-                if size(trial) <= max_bytes:
+                trial, fits = dict(plan.states), True
+                for row in rows:
+                    trial.update({key: vals for key, vals in row.items() if key not in trial})
+                    if size(trial) > max_bytes:
+                        fits = False
+                        break
+                if fits:
                     plan.states = trial
-                    drawn.append(i)
-            pairs.append((*pair, tuple(drawn), acting))
+                    drawn.append(setting)
+            pairs.append((a, b, tuple(drawn), acting))
         plan.pairs = tuple(pairs)
         return plan
+
+    def _setting_text(self, setting: Mapping) -> str:
+        """A setting of the toggles and choices as the offline page names it: "integrator on
+        = on, method = back-calculation" ("" for the defaults)."""
+        return ", ".join(f"{spoken_label(self._by_name[name].description or name)} = "
+                         f"{self._by_name[name].label(value)}" for name, value in setting.items())
 
     def _offline_position(self, control: Control, values: Mapping, value) -> int:
         """The position of ``value`` in the offline control of ``control``."""
@@ -1164,7 +1182,8 @@ class Explorer:
             rows.append(f'<label style="display:contents"><span>{desc}</span>'
                         f"<span>{field}</span></label>")
         note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls),
-                             spoken={spec["name"]: spec["spoken"] for spec in specs})
+                             spoken={spec["name"]: spec["spoken"] for spec in specs},
+                             setting_text=self._setting_text)
         banners = [messages.get(picture, "") for picture in frames]
         alt = _frame_alt([(spec["spoken"], spec["labels"][spec["default"]]) for spec in specs],
                          banners[default_frame])
@@ -1236,14 +1255,16 @@ def _slider_pairs(pairs, controls: Sequence[Control]) -> tuple[tuple[str, str], 
                     f"{sliders}" + (f" (did you mean {hint!r}?)" if hint else "") + ".")
             if kinds[name] != "Slider":
                 raise ControlInputError(f"{where}: {name!r} is a {kinds[name]}, not a Slider; "
-                                        "a toggle's or a choice's setting is kept anyway. Pair "
-                                        f"two sliders ({example}).")
+                                        f"only two sliders make a pair ({example}).")
         if pair[0] == pair[1]:
             raise ControlInputError(f"{where}: {pair!r} pairs a slider with itself; name two "
                                     f"different sliders ({example}).")
         key = (pair[0], pair[1])
-        if key in out or key[::-1] in out:
+        if key in out:
             raise ControlInputError(f"{where}: {pair!r} is given twice; give each pair once.")
+        if key[::-1] in out:
+            raise ControlInputError(f"{where}: {pair!r} repeats {key[::-1]!r}: the order within "
+                                    "a pair does not matter, so give it once.")
         out.append(key)
     return tuple(out)
 

@@ -27,17 +27,25 @@ class _HandoutPlan:
     settings: int  # settings of the toggles and choices that keep their setting (defaults too)
     of: int        # all their settings
     left_out: bool  # a slider is not drawn in some setting: moved there, it shows another
-    # per pair of sliders drawn together: (name, name, the settings where their grid is drawn
-    # (0: the defaults'), how many settings the plan keeps in which both act)
+    # per pair of sliders drawn together: (name, name, the settings of the toggles and choices
+    # where their grid is drawn ({}: the defaults), in how many of those tried both act)
     pairs: tuple = ()
 
 
-def _html_bytes(pictures: set, states: int, controls: int, messages: Mapping[str, str]) -> int:
+def _html_bytes(pictures: set, states: Mapping[tuple, Mapping], controls: int,
+                messages: Mapping[str, str]) -> int:
     """Size of an offline control with these distinct base64 ``pictures`` and ``states``
-    combinations: the pictures and their banners' text (``messages``), the states' keys, the
-    controls, the script."""
+    (``{frame key: control values}``): the pictures and their banners' text (``messages``),
+    the states' entries in the payload, the controls, the script.
+
+    A state's entry is ``"3,10,0":12,``: each control's position (as many digits as that
+    control's last position has; every position of a control is among the states), the
+    commas, quotes and colon, and the index of its picture."""
     banners = sum(len(json.dumps(messages.get(p, ""))) + 1 for p in pictures)
-    return sum(len(p) + 3 for p in pictures) + banners + states * (2 * controls + 6) + 7000
+    positions = [len({key[i] for key in states}) for i in range(controls)]
+    key = sum(len(str(max(n - 1, 0))) for n in positions) + controls - 1
+    entry = key + 4 + len(str(max(len(pictures) - 1, 0)))
+    return sum(len(p) + 3 for p in pictures) + banners + len(states) * entry + 7000
 
 
 class _Frames(dict):
@@ -109,22 +117,24 @@ _TEX_WORDS = {"leq": "≤", "le": "≤", "geq": "≥", "ge": "≥", "neq": "≠"
               "cdot": "·", "times": "×", "to": "→", "infty": "infinity", "ddot": "double dot"}
 
 
-def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str]) -> str:
+def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str],
+                  setting_text: Callable[[Mapping], str] = lambda setting: "") -> str:
     """The sentence under the offline controls: what moves together and what does not
-    (``spoken``: each control's label without TeX).
+    (``spoken``: each control's label without TeX; ``setting_text``: a setting of the
+    toggles and choices as the page names it, "" for the defaults).
 
     Examples
     --------
     >>> plan = _HandoutPlan({}, {}, {}, 9, str, settings=1, of=1, left_out=False,
-    ...                     pairs=(("p1", "p2", (0,), 1),))
+    ...                     pairs=(("p1", "p2", ({},), 1),))
     >>> _offline_note(plan, 3, {"p1": "pole p1", "p2": "pole p2"})  # doctest: +NORMALIZE_WHITESPACE
     'Offline handout: pre-rendered frames. Moving a slider puts the other sliders back to their
     defaults, except that pole p1 and pole p2 move together: every combination of their
     positions is drawn.'
     """
     note = "Offline handout: pre-rendered frames."
-    together = [(spoken[a], spoken[b], drawn, acting) for a, b, drawn, acting in plan.pairs
-                if drawn]
+    together = [(spoken[a], spoken[b], [setting_text(s) for s in drawn], acting)
+                for a, b, drawn, acting in plan.pairs if drawn]
     if plan.of > 1 and plan.settings == 1:
         note += " One control at a time: moving one puts the others back to their defaults"
         note += _pairs_clause(together) + "."
@@ -142,27 +152,28 @@ def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str]) -
                  "where it acts.")
     for a, b, drawn, acting in plan.pairs:
         if not drawn and acting:
-            note += (f" Every combination of {spoken[a]} and {spoken[b]} would not fit the "
-                     "page: they move one at a time too.")
+            note += (f" There is no room on this page for every combination of {spoken[a]} and "
+                     f"{spoken[b]}, so they move one at a time.")
         elif not drawn:
             note += (f" {spoken[a][:1].upper()}{spoken[a][1:]} and {spoken[b]} do not both "
-                     "change the picture in any setting drawn here: they move one at a time "
-                     "too.")
+                     "change the picture in any setting drawn here, so they move one at a "
+                     "time.")
     return note
 
 
-def _pairs_clause(together: Sequence[tuple[str, str, tuple, int]]) -> str:
-    """", except that p1 and p2 move together: ..." for the pairs whose grids are drawn."""
+def _pairs_clause(together: Sequence[tuple[str, str, list[str], int]]) -> str:
+    """", except that p1 and p2 move together: ..." for the pairs whose grids are drawn
+    (each with its settings' names, "" for the defaults', and how many settings both act
+    in)."""
     if not together:
         return ""
     parts = []
     for a, b, drawn, acting in together:
         where = ""
-        if drawn == (0,) and acting > 1:
-            where = " with the switches and lists at their defaults"
-        elif len(drawn) < acting:
-            where = (f" in {len(drawn)} of the {acting} settings of the switches and lists "
-                     "where both act")
+        if len(drawn) < acting:
+            names = [text or "the switches and lists at their defaults" for text in drawn]
+            where = " with " + " and with ".join(names) + " (only there: the page has no room " \
+                "for the rest)"
         parts.append(f"{a} and {b} move together{where}")
     what = "every combination of their positions is drawn" if len(parts) == 1 else \
         "every combination of each pair's positions is drawn"

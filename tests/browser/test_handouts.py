@@ -609,3 +609,16 @@ def test_a_slider_in_two_pairs_keeps_the_partner_whose_pair_is_drawn(open_offlin
     assert image.endswith(spec["frames"][spec["states"][",".join(map(str, shown))]])
     (report,) = check_offline_states(opened.page, moves=600)
     assert opened.errors == [] and opened.blocked == []
+
+
+def test_a_pair_is_tried_in_its_sliders_context_when_only_the_defaults_are_kept():
+    # the review: with only the defaults' setting kept, k (which acts only with "on") was never
+    # tried with a, and the note said that the two never act together; they do, with "on"
+    plain = _gated_explorer(frames=3)
+    budget = _budget_for(plain, "defaults only")
+    ex = _gated_explorer(pairs=[("a", "k")], frames=3)
+    size = ex.handout_size(max_bytes=budget)
+    assert size["settings"] == 1 and size["contexts"]["k"] == {"on": True}
+    assert size["pairs"] == {("a", "k"): (0, 1)}
+    assert "There is no room on this page for every combination of a and k" in \
+        ex.to_html(max_bytes=budget)
