@@ -1249,14 +1249,24 @@ def test_paired_sliders_fit_the_budget_after_the_plan_of_the_single_sliders():
     assert len(e.to_html(max_bytes=full["bytes"])) <= full["bytes"]
 
 
-def test_the_size_estimate_counts_the_states_of_long_sliders_and_many_pictures():
-    # the review: a state's key was counted as one digit per control, so 12 positions and
-    # hundreds of pictures made the page longer than the budget it was planned for
-    e = make_explorer(handout_frames=12, handout_pairs=[("pole", "gain")])
+@pytest.mark.slow
+def test_the_size_estimate_counts_the_states_of_long_sliders():
+    # the review: a state's entry was counted as two characters per control, so six sliders of
+    # 40 positions ("12,34,20,20,20,20":56,) made a page 1 % longer than the budget it was
+    # planned for; the pictures (the sum of the first two) are few, the states many
+    names = [f"s{i}" for i in range(6)]
+
+    def setup(fig):
+        return {"text": fig.text(0.5, 0.5, "", ha="center")}
+
+    e = Explorer(lambda **v: {"sum": v["s0"] + v["s1"]}, setup,
+                 lambda a, d: a["text"].set_text(f"{d['sum']:g}"),
+                 [Slider(n, 0, 39, 20, step=1) for n in names], figsize=(1, 0.5), dpi=20,
+                 handout_dpi=20, handout_frames=40, handout_pairs=[("s0", "s1")])
     size = e.handout_size(max_bytes=10**8)
-    assert size["frames"] > 100 and size["frames_per_slider"] == 12
+    assert size["pairs"] == {("s0", "s1"): (1, 1)} and size["frames"] < 100
     page = e.to_html(max_bytes=size["bytes"])
-    assert len(_payload(page)["states"]) == len(_payload(e.to_html(max_bytes=10**8))["states"])
+    assert len(_payload(page)["states"]) > 1600
     assert 0.97 * size["bytes"] <= len(page) <= size["bytes"]
 
 

@@ -774,7 +774,7 @@ class Explorer:
         finally:
             self._apply(saved)
         return {"frames": len(pictures), "frame_bytes": frame,
-                "bytes": _html_bytes(pictures, plan.states, len(self.controls),
+                "bytes": _html_bytes(pictures, plan.states, self.controls,
                                      cache.messages),
                 "frames_per_slider": plan.frames_per_slider, "settings": plan.settings,
                 "of": plan.of, "contexts": plan.contexts,
@@ -996,8 +996,8 @@ class Explorer:
             return self._cached_frame(vals, dpi, cache)
 
         def size(states: Mapping) -> int:
-            return _html_bytes({frame(v) for v in states.values()}, states,
-                               len(self.controls), cache.messages)
+            return _html_bytes({frame(v) for v in states.values()}, states, self.controls,
+                               cache.messages)
 
         frame_bytes = len(frame(self.defaults))
         settings = self._discrete_settings()

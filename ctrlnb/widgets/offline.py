@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from .._calls import explains_bad_calls
 from ..errors import ControlInputError
+from .controls import Slider
 
 
 @dataclass
@@ -32,20 +33,38 @@ class _HandoutPlan:
     pairs: tuple = ()
 
 
-def _html_bytes(pictures: set, states: Mapping[tuple, Mapping], controls: int,
+def _html_bytes(pictures: set, states: Mapping[tuple, Mapping], controls: Sequence,
                 messages: Mapping[str, str]) -> int:
     """Size of an offline control with these distinct base64 ``pictures`` and ``states``
-    (``{frame key: control values}``): the pictures and their banners' text (``messages``),
-    the states' entries in the payload, the controls, the script.
+    (``{frame key: control values}``) of ``controls``: the pictures and their banners' text
+    (``messages``), the states' entries in the payload, each control's spec and markup, and
+    the script.
 
     A state's entry is ``"3,10,0":12,``: each control's position (as many digits as that
     control's last position has; every position of a control is among the states), the
-    commas, quotes and colon, and the index of its picture."""
+    commas, quotes and colon, and the index of its picture. A control's spec lists a label
+    and a picture index per position."""
     banners = sum(len(json.dumps(messages.get(p, ""))) + 1 for p in pictures)
-    positions = [len({key[i] for key in states}) for i in range(controls)]
-    key = sum(len(str(max(n - 1, 0))) for n in positions) + controls - 1
-    entry = key + 4 + len(str(max(len(pictures) - 1, 0)))
-    return sum(len(p) + 3 for p in pictures) + banners + len(states) * entry + 7000
+    index = len(str(max(len(pictures) - 1, 0)))   # a picture's index, at most this long
+    keys = len(states) * (len(controls) - 1 + 4 + index)   # commas, quotes, colon, index
+    specs = 0
+    for i, c in enumerate(controls):
+        values = {key[i]: v[c.name] for key, v in states.items()}
+        digits = {text: len(str(rank)) for rank, text in enumerate(
+            sorted(values, key=lambda text: _sort_key(values[text])))}
+        keys += sum(digits[key[i]] for key in states)             # the positions themselves
+        copies = 1 if isinstance(c, Slider) else 2       # a list's labels are its options too
+        specs += 300 + sum(copies * len(json.dumps(c.label(v))) + index + 2
+                           for v in values.values())
+    return (sum(len(p) + 3 for p in pictures) + banners + keys + specs + len(_OFFLINE_JS)
+            + 2500)
+
+
+def _sort_key(value):
+    """Order of a control's values by position: a slider's by value, a toggle's off first; a
+    choice's in any fixed order (its positions are its options', all one digit long but for
+    lists of more than ten)."""
+    return (0, value, "") if isinstance(value, int | float) else (1, 0, repr(value))
 
 
 class _Frames(dict):
