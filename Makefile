@@ -42,7 +42,7 @@ nbval: $(STAMP)
 		$(BIN)/python -m pytest $(NBVAL) notebooks; \
 	else echo "nbval: no notebooks yet"; fi
 
-## make test-oldest: tests/ except the browser tests, the doctests and nbval, with the oldest
+## make test-oldest: tests/ (not the browser tests), the doctests and nbval, with the oldest
 ## versions of the dependencies pyproject.toml allows (.venv-oldest/ from environment-oldest.txt);
 ## no lint
 OLDEST := .venv-oldest

@@ -1236,8 +1236,9 @@ def test_paired_sliders_fit_the_budget_after_the_plan_of_the_single_sliders():
     corner = {**e.defaults, "pole": values["pole"][0], "gain": values["gain"][-1]}
     assert _state_key(e, values, corner) in data["states"]          # with the defaults
     # the note names the settings drawn, and says the others are not
-    assert "pole and gain move together with the switches and lists at their defaults" in page
-    assert "(only there: the page has no room for the rest)" in page
+    assert ("pole and gain move together only when the switches and lists are at their "
+            "defaults") in page
+    assert "(the page has no room for the rest)" in page
     # a budget with no room for any grid: the single sliders' plan, and the note says so
     none = e.to_html(max_bytes=plain["bytes"] + 500)
     assert _payload(none)["pairs"] == []
@@ -1309,6 +1310,7 @@ def test_a_pair_is_drawn_only_where_both_sliders_act():
     ([("pole", "gain"), ("gain", "pole")], "the order within a pair does not matter"),
     ([("pole",)], "each pair is two slider names"),
     ("pole gain", r"must be a list of \(slider, slider\) name pairs"),
+    (("pole", "gian"), r"got one pair, \('pole', 'gian'\): put it in a list"),   # typo too
     (("pole", "gain"), r"got one pair, \('pole', 'gain'\): put it in a list "
                        r"\(handout_pairs=\[\('pole', 'gain'\)\]\)"),
     ([("pole", ["gain"])], r"\['gain'\] is not a control of this explorer"),

@@ -241,7 +241,8 @@ class Explorer:
     handout_dpi : float, default 80
         Resolution of the offline frames (128-colour PNGs: about 10 kB each at 8 x 5 in).
     handout_pairs : sequence of (str, str), default ()
-        Pairs of sliders that move together in the offline handout: every combination of
+        Pairs of sliders that move together in the offline handout (a list, even of one pair;
+        the order within a pair does not matter): every combination of
         their positions is drawn, so a reader can set both (a "Try this" prompt that puts
         both poles at -8). Costs about as many frames as the two sliders' positions
         multiplied; :meth:`to_html` draws them while they fit its budget, and its note says
@@ -748,9 +749,9 @@ class Explorer:
             slider used, "settings": settings of the toggles and choices whose slider frames
             are pre-rendered (the defaults included), "of": the number of all settings of the
             toggles and choices (1 when there are none),
-            "contexts": the result of handout_contexts, "pairs": ``{(slider, slider): (settings
-            where their grid is drawn, settings kept where both act)}`` for
-            :attr:`handout_pairs`}``.
+            "contexts": the result of handout_contexts, "pairs": {(slider, slider): (the number
+            of settings where their grid is drawn, the number of settings tried (those kept
+            and the two sliders' contexts) in which both act)} for :attr:`handout_pairs`}``.
 
         Examples
         --------
@@ -1238,8 +1239,7 @@ def _slider_pairs(pairs, controls: Sequence[Control]) -> tuple[tuple[str, str], 
     if isinstance(pairs, str | Mapping) or not isinstance(pairs, Iterable):
         raise ControlInputError(f"{where} must be a list of (slider, slider) name pairs; got "
                                 f"{pairs!r:.60} ({example}).")
-    if isinstance(pairs, Sequence) and len(pairs) == 2 and all(isinstance(p, str) and p in kinds
-                                                                 for p in pairs):
+    if isinstance(pairs, Sequence) and len(pairs) == 2 and all(isinstance(p, str) for p in pairs):
         raise ControlInputError(f"{where} is a list of pairs; got one pair, {tuple(pairs)!r:.60}: "
                                 f"put it in a list (handout_pairs=[{tuple(pairs)!r:.60}]).")
     out = []

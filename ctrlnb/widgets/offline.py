@@ -190,9 +190,9 @@ def _pairs_clause(together: Sequence[tuple[str, str, list[str], int]]) -> str:
     for a, b, drawn, acting in together:
         where = ""
         if len(drawn) < acting:
-            names = [text or "the switches and lists at their defaults" for text in drawn]
-            where = " with " + " and with ".join(names) + " (only there: the page has no room " \
-                "for the rest)"
+            names = [text or "the switches and lists are at their defaults" for text in drawn]
+            where = " only when " + " or when ".join(names) + " (the page has no room for " \
+                "the rest)"
         parts.append(f"{a} and {b} move together{where}")
     what = "every combination of their positions is drawn" if len(parts) == 1 else \
         "every combination of each pair's positions is drawn"
