@@ -276,10 +276,12 @@ def _try_this(md, ns):
     md.design(r"What is $u({0})$ then?", e_end["t"][0])
     # 3. p1 p2 < 3: k1 < 0
     md.design(r"$p_1p_2 < {3}$", sym["k1_zero"])
-    md.design(r"e.g. ${-0.8}$ and", sliders["p1"].marks[0])
+    # the mark of p1 drawn offline for this step: the one with p1 p2 < 3 (-1 is step 1's)
+    (mark,) = [m for m in sliders["p1"].marks if m * poles[1] < sym["k1_zero"]]
+    md.design(r"e.g. ${-0.8}$ and", mark)
     on_slider(md, r"e.g. ${-0.8}$ and", sliders["p1"])
     md.design(r"and ${-3}$: now", poles[1])
-    low = set_point.compute(sliders["p1"].marks[0], poles[1], xd[0])
+    low = set_point.compute(mark, poles[1], xd[0])
     md.less(r"now $k_1 < {0}$", low["K"][0, 0])
     md.holds("why does it move *away* from the set point", low["x"][-1, 0] < low["x"][0, 0],
              f"x1 from {low['x'][0, 0]:g} to {low['x'][-1, 0]:.3g}, x_des = {xd[0]:g}")
