@@ -40,10 +40,11 @@ def _html_bytes(pictures: set, states: Mapping[tuple, Mapping], controls: Sequen
     (``messages``), the states' entries in the payload, each control's spec and markup, and
     the script.
 
-    A state's entry is ``"3,10,0":12,``: each control's position (as many digits as that
-    control's last position has; every position of a control is among the states), the
-    commas, quotes and colon, and the index of its picture. A control's spec lists a label
-    and a picture index per position."""
+    A state's entry is ``"3,10,0":12,``: each control's position, digit by digit (a
+    position is a value's rank among that control's values in the states, which hold every
+    position of every control), the commas, quotes and colon, and the index of its picture
+    (counted at its longest). A control's spec lists a label and a picture index per
+    position."""
     banners = sum(len(json.dumps(messages.get(p, ""))) + 1 for p in pictures)
     index = len(str(max(len(pictures) - 1, 0)))   # a picture's index, at most this long
     keys = len(states) * (len(controls) - 1 + 4 + index)   # commas, quotes, colon, index
