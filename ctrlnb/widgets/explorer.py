@@ -956,7 +956,7 @@ class Explorer:
         for c in self.controls:
             if isinstance(c, Slider):
                 base = {**defaults, **contexts.get(c.name, {})}
-                if len({frame({**base, c.name: v}) for v in values[c.name]}) > 1:
+                if _moves_picture(frame, base, c.name, values[c.name]):
                     acting.add(c.name)
         return acting
 
@@ -972,11 +972,10 @@ class Explorer:
         for c in self.controls:
             if not isinstance(c, Slider):
                 continue
-            moved = [{**base, c.name: v} for v in values[c.name]]
-            if c.name in acting and len({frame(vals) for vals in moved}) == 1:
+            if c.name in acting and not _moves_picture(frame, base, c.name, values[c.name]):
                 left.add(c.name)
                 continue
-            for vals in moved:
+            for vals in ({**base, c.name: v} for v in values[c.name]):
                 states.setdefault(self._frame_key(self.controls, vals), vals)
         return states, left
 
@@ -1067,9 +1066,8 @@ class Explorer:
         one per value of the first; None if either slider changes nothing there (the page
         shows it in the setting where it acts)."""
         base = {**self.defaults, **setting}
-        for name in pair:
-            if len({frame({**base, name: v}) for v in values[name]}) == 1:
-                return None
+        if not all(_moves_picture(frame, base, name, values[name]) for name in pair):
+            return None
         a, b = pair
         return [{self._frame_key(self.controls, vals): vals
                  for vals in ({**base, a: va, b: vb} for vb in values[b])} for va in values[a]]
@@ -1215,6 +1213,13 @@ class Explorer:
             f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
             f"<script>{_OFFLINE_JS.replace('ROOT_ID', root_id)}</script></div>"
         )
+
+
+def _moves_picture(frame: Callable[[Mapping], str], base: Mapping, name: str,
+                   values: Sequence) -> bool:
+    """Whether moving slider ``name`` through ``values`` from the control values ``base``
+    changes the offline picture (``frame``: control values -> picture)."""
+    return len({frame({**base, name: v}) for v in values}) > 1
 
 
 def _slider_pairs(pairs, controls: Sequence[Control]) -> tuple[tuple[str, str], ...]:
