@@ -4,7 +4,9 @@ HTML control, and the sweep / timing helpers."""
 from __future__ import annotations
 
 import base64
+import html
 import io
+import itertools
 import json
 import re
 import warnings
@@ -1330,3 +1332,112 @@ def test_a_pair_that_never_acts_together_says_so():
     assert ("Pole p and gain do not both change the picture in any setting drawn here, so "
             "they move one at a time.") in page
     assert _payload(page)["pairs"] == [] and "move together" not in page
+
+
+# -- the settings a prompt names, drawn offline (handout_combinations) ------------------------
+
+
+def _subsets_drawn(e, data, values, fixed):
+    """Every state with each control of ``fixed`` at its value or its default is drawn, and
+    its frame is the picture of those values."""
+    names = list(fixed)
+    for count in range(len(names) + 1):
+        for chosen in itertools.combinations(names, count):
+            vals = {**e.defaults, **{n: fixed[n] for n in chosen}}
+            key = _state_key(e, values, vals)
+            assert key in data["states"], vals
+            assert data["frames"][data["states"][key]] in ("", e._frame_b64(vals, e.handout_dpi))
+
+
+def test_a_combination_is_drawn_whichever_control_is_set_first():
+    e = make_explorer(handout_combinations=[{"pole": -2.5, "gain": 4, "damped": True}])
+    values = e.handout_values()
+    # the combination's slider values become positions, as marks do
+    assert -2.5 in values["pole"] and -2.5 not in make_explorer().handout_values()["pole"]
+    assert 4 in values["gain"]
+    page = e.to_html()
+    data = _payload(page)
+    _subsets_drawn(e, data, values, {"pole": -2.5, "gain": 4, "damped": True})
+    both = {**e.defaults, "pole": -2.5, "gain": 4, "damped": True}
+    assert data["frames"][data["states"][_state_key(e, values, both)]] == \
+        e._frame_b64(both, e.handout_dpi)
+    assert ("Also drawn, for the notebook's prompts: pole = -2.5 with gain = 4 and damped = on "
+            "(set in any order).") in html.unescape(page)
+    assert "Also drawn" not in make_explorer().to_html()
+
+
+def test_a_combination_is_drawn_before_the_plan_that_fits_the_budget_around_it():
+    e = make_explorer(handout_combinations=[{"pole": -2.5, "gain": 4, "damped": True}])
+    full = e.handout_size()
+    assert (full["settings"], full["frames_per_slider"]) == (4, 4)
+    # a budget too small for every setting: the plan keeps fewer, the combination stays
+    budget = full["bytes"] * 2 // 3
+    part = e.handout_size(max_bytes=budget)
+    assert part["settings"] < 4 and part["bytes"] <= budget
+    page = e.to_html(max_bytes=budget)
+    assert len(page) <= budget
+    _subsets_drawn(e, _payload(page), e.handout_values(), {"pole": -2.5, "gain": 4,
+                                                            "damped": True})
+    # the explorer's own budget is what to_html and handout_size use by default
+    small = make_explorer(handout_combinations=[{"pole": -2.5, "gain": 4, "damped": True}],
+                          handout_bytes=budget)
+    assert small.handout_size() == part
+    assert make_explorer().handout_bytes == widgets.HANDOUT_BYTES
+
+
+def test_one_control_of_a_combination_can_move_while_the_others_hold():
+    e = make_explorer(handout_combinations=[{"shape": "cos", "gain": 4, "pole": ...},
+                                            {"gain": 5, "pole": [-2.5, -2.0]}])
+    values = e.handout_values()
+    page = e.to_html()
+    data = _payload(page)
+    for pole in values["pole"]:                                 # ...: every position
+        vals = {**e.defaults, "shape": "cos", "gain": 4, "pole": pole}
+        key = _state_key(e, values, vals)
+        assert key in data["states"], vals
+        assert data["frames"][data["states"][key]] in ("", e._frame_b64(vals, e.handout_dpi))
+    _subsets_drawn(e, data, values, {"shape": "cos", "gain": 4})
+    for pole in (-2.5, -2.0):                                   # a list: those values
+        assert _state_key(e, values, {**e.defaults, "gain": 5, "pole": pole}) in data["states"]
+    assert ("Also drawn, for the notebook's prompts: pole at each of its positions with shape "
+            "= cos and gain = 4 (set those first); pole at -2.5 and -2.0 with gain = 5 (set it "
+            "first).") in html.unescape(page)
+
+
+def test_a_combination_at_the_defaults_and_an_explorer_started_there_are_fine():
+    # a course explorer started at a prompt's values (explorer(p1=-8, p2=-8)) still builds
+    e = make_explorer(handout_combinations=[{"pole": -1.0, "gain": 2}])
+    assert e.handout_combinations == ({"pole": -1.0, "gain": 2},)
+    assert e.handout_size()["frames"] == make_explorer().handout_size()["frames"]
+
+
+@pytest.mark.parametrize(("combos", "message"), [
+    ({"pole": -2.5, "gain": 4}, r"got one, \{'pole': -2.5, 'gain': 4\}: put it in a list "
+                                r"\(handout_combinations=\[\{'pole': -2.5, 'gain': 4\}\]\)"),
+    ("pole gain", r"must be a list of dicts \{control name: value\}; got 'pole gain' "
+                  r"\(e.g. handout_combinations=\[\{'pole': -1.0, 'gain': 2\}\]\)"),
+    ([{"pole": -2.5}], "for one slider's value, give the slider marks="),
+    ([("pole", -2.5)], "each combination is a dict of two or more controls"),
+    ([{"pole": -2.5, "gian": 4}], r"'gian' is not a control of this explorer; its controls are "
+                                  r"\['pole', 'gain', 'damped', 'shape'\] \(did you mean "
+                                  r"'gain'\?\)"),
+    ([{"pole": -2.4, "gain": 4}], r"'pole' = -2.4: the value -2.4 is not on the slider's steps "
+                                  r"of 0.5 from -3, so the live slider cannot reach it; use -2.5"),
+    ([{"pole": -4.0, "gain": 4}], r"the value -4.0 lies outside \[min, max\] = \[-3.0, 1.0\]"),
+    ([{"shape": "sin", "gain": 4}], r"'shape' = 'sin': Choice 'shape': value must be one of "
+                                    r"\['exp', 'cos'\]"),
+    ([{"pole": ..., "gain": [3, 4]}], r"gives several values to \['pole', 'gain'\]; only one "
+                                      r"control of a combination may take several"),
+    ([{"pole": [], "gain": 4}], "an empty list: give it at least one value, or ... for every"),
+    ([{"pole": -2.5, "gain": 4}, {"gain": 4, "pole": -2.5}], "is given twice"),
+    ([{"pole": "-2.5", "gain": 4}], r"'pole' = '-2.5': a value must be a real number"),
+])
+def test_bad_handout_combinations_are_refused_with_what_to_write(combos, message):
+    with pytest.raises(ControlInputError, match=message) as err:
+        make_explorer(handout_combinations=combos)
+    assert "handout_combinations" in str(err.value)
+
+
+def test_a_bad_handout_budget_is_refused():
+    with pytest.raises(ControlInputError, match="handout_bytes"):
+        make_explorer(handout_bytes=0)

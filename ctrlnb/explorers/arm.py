@@ -224,7 +224,16 @@ def explorer(*, arm: TwoLinkArm | None = None, reference=None, t=None, q0=None, 
                description=f"torque limits {setup['limit'][0]:g} / {setup['limit'][1]:g} N m"),
     ]
     return Explorer(functools.partial(compute, **setup), _setup, _update, controls,
-                    figsize=(9, 5), title="Two-link arm: tracking error and torque")
+                    figsize=(9, 5), title="Two-link arm: tracking error and torque",
+                    handout_combinations=[
+                        {"Kp": 400.0, "Kd": 40.0, "payload": 50.0},         # Try this 1
+                        {"controller": "computed torque PID", "Kp": 10.0, "Kd": 2.0,
+                         "Ki": [0.0, 10.0, 20.0, 30.0, 40.0]},               # Try this 2
+                        {"controller": "Slotine-Li", "payload": 50.0, "Lambda": ...},  # 4
+                        {"saturate": True, "Kp": 400.0, "Kd": 40.0}],        # Try this 5
+                    # alone on notebook 08's page with the animation (about 1.1 MB): the
+                    # prompts' settings and 7 frames per slider fit 3 MB, not the default 2.5
+                    handout_bytes=3_000_000)
 
 
 def _scenario(arm, reference, t, q0, dq0, limit) -> dict:

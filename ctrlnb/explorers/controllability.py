@@ -266,8 +266,10 @@ def explorer(**overrides) -> Explorer:
     defaults = {"k": 0.5, "T": 3.0}
     v = start_values(defaults, overrides)
     controls = [
-        Slider("k", 0.0, 2.0, float(v["k"]), step=0.01, description="coupling (spring) $k$"),
+        Slider("k", 0.0, 2.0, float(v["k"]), step=0.01, description="coupling (spring) $k$",
+               marks=(0.32, 0.16, 0.08, 0.04, 0.02)),  # Try this 1: halve k from 0.32
         Slider("T", 1.0, 6.0, float(v["T"]), step=0.25, description="time allowed $T$"),
     ]
     return Explorer(compute, _setup, _update, controls, figsize=(9.5, 5.5),
-                    title="Two carts, force on cart 1 only: move both by 1 m in T seconds")
+                    title="Two carts, force on cart 1 only: move both by 1 m in T seconds",
+                    handout_combinations=[{"k": 0.05, "T": ...}])   # Try this 2: T at k = 0.05

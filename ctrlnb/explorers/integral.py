@@ -315,9 +315,10 @@ def explorer(**overrides) -> Explorer:
     defaults = {"p1": p1, "p2": p2, "p3": p3, "d": -3.0, "integrator": True}
     v = start_values(defaults, overrides)
     controls = [
-        Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$"),
-        Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$"),
-        Slider("p3", -8.0, 1.0, float(v["p3"]), step=0.1, description="pole $p_3$"),
+        # Try this 2: a pole close to the imaginary axis, -0.5
+        Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$", marks=(-0.5,)),
+        Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$", marks=(-0.5,)),
+        Slider("p3", -8.0, 1.0, float(v["p3"]), step=0.1, description="pole $p_3$", marks=(-0.5,)),
         Slider("d", -10.0, 10.0, float(v["d"]), step=0.5, description="disturbance $d$"),
         Toggle("integrator", bool(v["integrator"]), description="integrator on"),
     ]

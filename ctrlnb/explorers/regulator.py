@@ -176,7 +176,8 @@ def explorer(**overrides) -> Explorer:
         Slider("p1", -8.0, 1.0, float(v["p1"]), step=0.1, description="pole $p_1$",
                marks=(-1.0, 0.5)),            # Try this 1: towards 0, then +0.5
         Slider("p2", -8.0, 1.0, float(v["p2"]), step=0.1, description="pole $p_2$"),
-        Slider("zeta", 0.0, 2.0, float(v["zeta"]), step=0.05, description=r"damping $\zeta$"),
+        Slider("zeta", 0.0, 2.0, float(v["zeta"]), step=0.05, description=r"damping $\zeta$",
+               marks=(0.1,)),                 # Try this 3: zeta from 0.1 to 1.5
         Slider("wn", 0.5, 8.0, float(v["wn"]), step=0.1, description=r"$\omega_n$"),
     ]
     return Explorer(compute, _setup, _update, controls, figsize=(9, 5),

@@ -177,4 +177,6 @@ def explorer(**overrides) -> Explorer:
         Choice("method", list(METHODS), v["method"], description="anti-windup"),
     ]
     return Explorer(compute, _setup, _update, controls, figsize=(9, 5),
-                    title="Saturation: |u| ≤ limit on the integrator loop, K = [24, 23, 7]")
+                    title="Saturation: |u| ≤ limit on the integrator loop, K = [24, 23, 7]",
+                    # Try this 3: limit 4 at x_des = 1, under each anti-windup method
+                    handout_combinations=[{"limit": 4.0, "x_des": 1.0, "method": ...}])

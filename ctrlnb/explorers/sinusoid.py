@@ -204,4 +204,5 @@ def explorer(**overrides) -> Explorer:
         Toggle("feedforward", bool(v["feedforward"]), description="feedforward $u_d$"),
     ]
     return Explorer(compute, _setup, _update, controls, figsize=(9, 5),
-                    title=r"Tracking $\sin\omega t$: x'' + 2x' + 3x = u")
+                    title=r"Tracking $\sin\omega t$: x'' + 2x' + 3x = u",
+                    handout_combinations=[{"p1": -8.0, "p2": -8.0}])   # Try this 2

@@ -618,8 +618,9 @@ def execute_notebook(path: str | Path, workdir: str | Path, timeout: int = 600,
 #: for the live notebook.
 TRY_OFFLINE = ("*On this offline page a slider takes only the positions drawn for it, and it "
                "moves one at a time unless the note under the sliders says it moves together "
-               "with another: a prompt that needs a value between the positions, or two "
-               "sliders that do not move together, needs the live notebook (`make lab`).*")
+               "with another or names the prompt's setting: a prompt that needs a value between "
+               "the positions, or controls set together that the note does not name, needs the "
+               "live notebook (`make lab`).*")
 _TRY_THIS = re.compile(r"##\s+Try this\s*(\n|$)")
 
 

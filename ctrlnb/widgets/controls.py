@@ -166,18 +166,9 @@ class Slider:
                 or np.ndim(marks) == 0 and isinstance(marks, np.ndarray)):
             raise ControlInputError(f"{label}: marks lists values of the slider, e.g. "
                                     f"marks=({val!r},); got {marks!r:.40}.")
-        checked = set()
-        for m in tuple(marks):                       # a generator is read once
-            v = _real(m, f"{label}: a mark")
-            if not lo <= v <= hi:
-                raise ControlInputError(f"{label}: the mark {m!r} lies outside [min, max] = "
-                                        f"[{lo!r}, {hi!r}]; marks are values of the slider.")
-            on_grid = _snap(v, self)
-            if abs(on_grid - v) > 1e-9 * step:
-                raise ControlInputError(f"{label}: the mark {m!r} is not on the slider's steps "
-                                        f"of {step:g} from {lo:g}, so the live slider cannot "
-                                        f"reach it; use {on_grid!r}, or a finer step.")
-            checked.add(self.check(v))
+        checked = {_reachable(self, m, f"{label}: a mark", f"{label}: the mark",
+                              "marks are values of the slider")
+                   for m in tuple(marks)}            # a generator is read once
         object.__setattr__(self, "marks", tuple(sorted(checked)))
 
     @property
@@ -472,6 +463,23 @@ def _snap(value: float, slider: Slider):
     v = slider.min + k * slider.step
     v = min(max(v, slider.min), slider.max)
     return int(round(v)) if slider.integer else float(round(v, 12))
+
+
+def _reachable(slider: Slider, value, what: str, the: str, outside: str):
+    """``value`` as ``slider`` holds it, if the live slider can reach it: a number inside the
+    range, on the step grid; else a ControlInputError (``what``: how the value is named when
+    it is no number, "Slider 'k': a mark"; ``the``: before the value, "Slider 'k': the mark";
+    ``outside``: after the range)."""
+    v = _real(value, what)
+    if not slider.min <= v <= slider.max:
+        raise ControlInputError(f"{the} {value!r} lies outside [min, max] = "
+                                f"[{slider.min!r}, {slider.max!r}]; {outside}.")
+    on_grid = _snap(v, slider)
+    if abs(on_grid - v) > 1e-9 * slider.step:
+        raise ControlInputError(f"{the} {value!r} is not on the slider's steps of "
+                                f"{slider.step:g} from {slider.min:g}, so the live slider cannot "
+                                f"reach it; use {on_grid!r}, or a finer step.")
+    return slider.check(v)
 
 
 def _ends(control: Control, points: int) -> list:

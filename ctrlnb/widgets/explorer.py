@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 from .._calls import explains_bad_calls, nearest_name
 from .._validate import figure_size, positive_scalar, whole_number
 from ..errors import ControlInputError
-from .controls import Choice, Control, Slider, Toggle, _ends
+from .controls import Choice, Control, Slider, Toggle, _ends, _reachable
 from .offline import (
     _OFFLINE_JS,
     _frame_alt,
@@ -247,6 +247,20 @@ class Explorer:
         both poles at -8). Costs about as many frames as the two sliders' positions
         multiplied; :meth:`to_html` draws them while they fit its budget, and its note says
         where they do.
+    handout_combinations : sequence of dict, default ()
+        Settings of several controls that a "Try this" prompt asks for, drawn in the offline
+        handout (a list, even of one): ``[{"Kp": 400.0, "Kd": 40.0}]``. Each dict gives two
+        or more controls a value; one of them may instead take a list of values, or ``...``
+        for every position it has offline, and then moves while the others hold theirs
+        (``{"controller": "pid", "Kp": 10.0, "Kd": 2.0, "Ki": ...}``). Drawn: every setting
+        in which each control given one value is at that value or at its default (so the
+        reader can set them in any order), and each value of the one with several with all
+        the others at theirs. A slider's values become positions of its offline slider, as
+        its ``marks`` do. Few frames each; :meth:`to_html` draws them before the rest of its
+        plan, which fits the budget around them, and its note names them.
+    handout_bytes : int, default 2_500_000
+        Size budget of the offline control (:meth:`to_html`'s ``max_bytes``): two of the
+        default fit a 5 MB handout page; an explorer alone on its page may take more.
     blas_threads : int or None, default 1
         BLAS threads while ``compute`` runs. One is fastest for the small matrices of this
         course, and it keeps idle BLAS threads from spinning during the redraw that follows;
@@ -325,6 +339,8 @@ class Explorer:
                  layout: str | None = "tight", controls_position: str = "left",
                  handout_frames: int = 9, handout_dpi: float = 80,
                  handout_pairs: Sequence[tuple[str, str]] = (),
+                 handout_combinations: Sequence[Mapping] = (),
+                 handout_bytes: int = HANDOUT_BYTES,
                  blas_threads: int | None = 1):
         for fname, f in (("compute", compute), ("setup", setup), ("update", update)):
             if not callable(f):
@@ -364,6 +380,9 @@ class Explorer:
         handout_frames = whole_number(handout_frames, "Explorer: handout_frames (frames per "
                                       "slider, at least the two ends)", minimum=2)
         pairs = _slider_pairs(handout_pairs, controls)
+        combinations = _combinations(handout_combinations, controls)
+        handout_bytes = whole_number(handout_bytes, "Explorer: handout_bytes (the offline "
+                                     "control's size budget, e.g. 2_500_000)", minimum=1)
         if blas_threads is not None:
             blas_threads = whole_number(blas_threads, "Explorer: blas_threads", minimum=1)
         ratio = _pixel_ratio(pixel_ratio)
@@ -377,6 +396,8 @@ class Explorer:
         self.handout_frames = handout_frames
         self.handout_dpi = handout_dpi
         self.handout_pairs: tuple[tuple[str, str], ...] = pairs
+        self.handout_combinations: tuple[dict, ...] = combinations
+        self.handout_bytes = handout_bytes
         self.blas_threads = blas_threads
         _BLAS.scan()
         self._id = next(_explorer_counter)
@@ -663,7 +684,8 @@ class Explorer:
         """The control values pre-rendered for the offline control, ``{name: [values]}``.
 
         A slider gets ``frames`` values spread evenly over its range (snapped to its step),
-        plus its default and its ``marks`` if they are not among them; a toggle gets
+        plus its default, its ``marks`` and the values :attr:`handout_combinations` give it
+        if they are not among them; a toggle gets
         ``[False, True]``; a choice gets every option. Which combinations of them are drawn
         is :meth:`to_html`'s plan.
 
@@ -681,10 +703,16 @@ class Explorer:
         """
         n = self.handout_frames if frames is None else whole_number(
             frames, "frames (per slider, at least the two ends)", minimum=2)
+        named: dict = {}
+        for combo in self.handout_combinations:
+            for name, value in combo.items():
+                if value is not ...:
+                    named.setdefault(name, set()).update(
+                        value if isinstance(value, tuple) else (value,))
         out = {}
         for c in self.controls:
             if isinstance(c, Slider):
-                out[c.name] = sorted({*_ends(c, n), c.value, *c.marks})
+                out[c.name] = sorted({*_ends(c, n), c.value, *c.marks, *named.get(c.name, ())})
             else:
                 out[c.name] = list(c.options)
         return out
@@ -730,7 +758,7 @@ class Explorer:
             self._apply(saved)
 
     def handout_size(self, frames: int | None = None, dpi: float | None = None,
-                     max_bytes: int = HANDOUT_BYTES) -> dict:
+                     max_bytes: int | None = None) -> dict:
         """The offline control :meth:`to_html` would build, and its size, without the HTML.
 
         Renders every frame of the plan, so a picture drawn by several combinations of the
@@ -782,7 +810,7 @@ class Explorer:
                 "pairs": {(a, b): (len(drawn), acting) for a, b, drawn, acting in plan.pairs}}
 
     def to_html(self, frames: int | None = None, dpi: float | None = None,
-                max_bytes: int = HANDOUT_BYTES) -> str:
+                max_bytes: int | None = None) -> str:
         """A self-contained HTML/JavaScript control: pre-rendered frames, no kernel, no network.
 
         One ``<input type=range>`` per slider (a checkbox per toggle, a ``<select>`` per
@@ -791,7 +819,9 @@ class Explorer:
         The frames are drawn for one slider at a time: moving a slider puts the other sliders
         back to their defaults. The toggles and choices keep their setting: each slider's
         frames are drawn in every combination of the toggles' and choices' values, so that,
-        say, a gain can be moved with the controller the reader picked. The plan, in order:
+        say, a gain can be moved with the controller the reader picked. The settings of
+        :attr:`handout_combinations` (a "Try this" prompt's) are always drawn, and the plan
+        fits the budget around them, in order:
 
         1. every combination, with ``frames`` per slider, or fewer (down to 5) if the frames
            do not fit ``max_bytes``;
@@ -826,8 +856,9 @@ class Explorer:
             Frames per slider (default :attr:`handout_frames`); see :meth:`handout_values`.
         dpi : float, optional
             Resolution of the frames (default :attr:`handout_dpi`).
-        max_bytes : int, default 2_500_000
-            Size budget for this control: the rendered frames plus an allowance for the HTML
+        max_bytes : int, optional
+            Size budget for this control (default :attr:`handout_bytes`, 2_500_000 unless the
+            explorer was given another): the rendered frames plus an allowance for the HTML
             around them must fit, unless even step 3 at 3 frames per slider does not. A
             handout page must stay under 5 MB, so two such controls fit on one page.
 
@@ -937,16 +968,60 @@ class Explorer:
         return contexts
 
     def _frame_plan(self, values: Mapping, contexts: Mapping) -> dict:
-        """``{frame key: control values}``: each control moved alone from the defaults (a
-        slider in its context), the defaults first."""
+        """``{frame key: control values}``: the defaults, the settings of
+        :attr:`handout_combinations` (:meth:`_combination_states`), and each control moved
+        alone from the defaults (a slider in its context)."""
         defaults = self.defaults
-        plan = {self._frame_key(self.controls, defaults): defaults}
+        plan = {self._frame_key(self.controls, defaults): defaults,
+                **self._combination_states(values)}
         for c in self.controls:
             base = {**defaults, **contexts.get(c.name, {})}
             for v in values[c.name]:
                 vals = {**base, c.name: v}
                 plan.setdefault(self._frame_key(self.controls, vals), vals)
         return plan
+
+    def _combination_states(self, values: Mapping) -> dict:
+        """``{frame key: control values}`` of every combination of
+        :attr:`handout_combinations`: each subset of the controls given one value at that
+        value (the rest at their defaults), and each of the values of the one given several
+        (``...``: its ``values``) with all the others at theirs."""
+        defaults = self.defaults
+        states: dict = {}
+        for combo in self.handout_combinations:
+            fixed = {name: v for name, v in combo.items() if v is not ... and
+                     not isinstance(v, tuple)}
+            for count in range(len(fixed) + 1):
+                for names in itertools.combinations(fixed, count):
+                    vals = {**defaults, **{name: fixed[name] for name in names}}
+                    states.setdefault(self._frame_key(self.controls, vals), vals)
+            for name, several in combo.items():
+                if name in fixed:
+                    continue
+                for v in (values[name] if several is ... else several):
+                    vals = {**defaults, **fixed, name: v}
+                    states.setdefault(self._frame_key(self.controls, vals), vals)
+        return states
+
+    def _combination_text(self, combo: Mapping) -> str:
+        """One of :attr:`handout_combinations` as the offline note names it: "pole p1 = -8.0
+        with pole p2 = -8.0", "K I at 10, 20 and 30 with controller = PID and K P = 10 (set
+        those first)"."""
+        def said(name: str) -> str:
+            return spoken_label(self._by_name[name].description or name)
+
+        fixed = [_is(said(name), self._by_name[name].label(v)) for name, v in combo.items()
+                 if v is not ... and not isinstance(v, tuple)]
+        first = "(set it first)" if len(fixed) == 1 else "(set those first)"
+        for name, several in combo.items():
+            if several is ...:
+                each = "each of its positions" if isinstance(self._by_name[name], Slider) else \
+                    "each of its settings"
+                return f"{said(name)} at {each} with {_and(fixed)} {first}"
+            if isinstance(several, tuple):
+                listed = _and([self._by_name[name].label(v) for v in several])
+                return f"{said(name)} at {listed} with {_and(fixed)} {first}"
+        return f"{fixed[0]} with {_and(fixed[1:])} (set in any order)"
 
     def _acting_sliders(self, values: Mapping, contexts: Mapping,
                         frame: Callable[[Mapping], str]) -> set:
@@ -988,7 +1063,8 @@ class Explorer:
         n = self.handout_frames if frames is None else whole_number(
             frames, "frames (per slider, at least the two ends)", minimum=2)
         dpi = self.handout_dpi if dpi is None else positive_scalar(dpi, "dpi")
-        max_bytes = positive_scalar(max_bytes, "max_bytes")
+        max_bytes = self.handout_bytes if max_bytes is None else \
+            positive_scalar(max_bytes, "max_bytes")
         values = self.handout_values(n)
         contexts = self._handout_contexts(values, dpi, cache)
 
@@ -1011,7 +1087,7 @@ class Explorer:
             share = 0.5
             for m in range(n, min(n, _FULL_FRAMES) - 1, -1):
                 vals = values if m == n else self.handout_values(m)
-                count: dict = {}
+                count = self._combination_states(vals)
                 for setting in [{}, *settings]:
                     count.update(self._live_states(vals, setting, frame, set())[0])
                 if len(count) * frame_bytes * share > 1.15 * max_bytes:
@@ -1109,8 +1185,8 @@ class Explorer:
     def _setting_text(self, setting: Mapping) -> str:
         """A setting of the toggles and choices as the offline page names it: "integrator on
         = on, method = back-calculation" ("" for the defaults)."""
-        return ", ".join(f"{spoken_label(self._by_name[name].description or name)} = "
-                         f"{self._by_name[name].label(value)}" for name, value in setting.items())
+        return ", ".join(_is(spoken_label(self._by_name[name].description or name),
+                             self._by_name[name].label(value)) for name, value in setting.items())
 
     def _offline_position(self, control: Control, values: Mapping, value) -> int:
         """The position of ``value`` in the offline control of ``control``."""
@@ -1182,7 +1258,9 @@ class Explorer:
                         f"<span>{field}</span></label>")
         note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls),
                              spoken={spec["name"]: spec["spoken"] for spec in specs},
-                             setting_text=self._setting_text)
+                             setting_text=self._setting_text,
+                             combinations=[self._combination_text(combo)
+                                           for combo in self.handout_combinations])
         banners = [messages.get(picture, "") for picture in frames]
         alt = _frame_alt([(spec["spoken"], spec["labels"][spec["default"]]) for spec in specs],
                          banners[default_frame])
@@ -1213,6 +1291,103 @@ class Explorer:
             f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
             f"<script>{_OFFLINE_JS.replace('ROOT_ID', root_id)}</script></div>"
         )
+
+
+def _is(label: str, value: str) -> str:
+    """"pole p1 = -8.0"; "limit |u| ≤ 4.0" for a label that ends in a relation."""
+    return f"{label} {value}" if label.endswith(("≤", "≥", "<", ">", "=")) else \
+        f"{label} = {value}"
+
+
+def _and(items: Sequence[str]) -> str:
+    """"a", "a and b", "a, b and c"."""
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _combinations(combos, controls: Sequence[Control]) -> tuple[dict, ...]:
+    """``handout_combinations`` checked: dicts ``{control name: value}`` of two or more
+    controls, each value one the live control can take; at most one control per dict may take
+    several (a tuple of them, or ``...``: every offline position).
+
+    Examples
+    --------
+    >>> from ctrlnb import Slider, Toggle
+    >>> controls = [Slider("p1", -8.0, 1.0, -2.0, step=0.5), Slider("p2", -8.0, 1.0, -3.0),
+    ...             Toggle("on", False)]
+    >>> _combinations([{"p1": -8, "p2": -8}, {"on": True, "p1": [-1, -4]}], controls)
+    ({'p1': -8.0, 'p2': -8.0}, {'on': True, 'p1': (-1.0, -4.0)})
+    >>> _combinations([{"p1": -8, "p3": -8}], controls)
+    Traceback (most recent call last):
+        ...
+    ctrlnb.errors.ControlInputError: Explorer: handout_combinations: 'p3' is not a control ...
+    """
+    by_name = {c.name: c for c in controls}
+    where = "Explorer: handout_combinations"
+    example = ("e.g. handout_combinations=[{" + ", ".join(
+        f"{c.name!r}: {c.value!r}" for c in controls[:2]) + "}]") if len(controls) > 1 else \
+        "an explorer with one control has nothing to combine: leave handout_combinations out"
+    if isinstance(combos, Mapping):
+        raise ControlInputError(f"{where} is a list of combinations; got one, {combos!r:.60}: "
+                                f"put it in a list (handout_combinations=[{combos!r:.60}]).")
+    if isinstance(combos, str) or not isinstance(combos, Iterable):
+        raise ControlInputError(f"{where} must be a list of dicts {{control name: value}}; got "
+                                f"{combos!r:.60} ({example}).")
+    out: list[dict] = []
+    for combo in combos:
+        if not isinstance(combo, Mapping) or len(combo) < 2:
+            one = isinstance(combo, Mapping) and len(combo) == 1
+            raise ControlInputError(
+                f"{where}: each combination is a dict of two or more controls and their values; "
+                f"got {combo!r:.60} (" + ("for one slider's value, give the slider marks="
+                                          if one else example) + ").")
+        checked: dict = {}
+        for name, value in combo.items():
+            if not isinstance(name, str) or name not in by_name:
+                hint = nearest_name(name, list(by_name)) if isinstance(name, str) else None
+                raise ControlInputError(
+                    f"{where}: {name!r:.40} is not a control of this explorer; its controls "
+                    f"are {list(by_name)}" + (f" (did you mean {hint!r}?)" if hint else "") + ".")
+            control = by_name[name]
+            several = isinstance(value, list | tuple) and not (
+                isinstance(control, Choice) and any(_same_option(value, o)
+                                                    for o in control.options))
+            try:
+                if value is ...:
+                    checked[name] = ...
+                elif several:
+                    if not value:
+                        raise ControlInputError("an empty list: give it at least one value, or "
+                                                "... for every position")
+                    checked[name] = tuple(dict.fromkeys(_combination_value(control, v)
+                                                        for v in value))
+                else:
+                    checked[name] = _combination_value(control, value)
+            except ControlInputError as exc:
+                raise ControlInputError(f"{where}: {name!r} = {value!r:.60}: {exc}") from None
+        lines = [name for name, v in checked.items() if v is ... or isinstance(v, tuple)]
+        if len(lines) > 1:
+            raise ControlInputError(
+                f"{where}: {combo!r:.80} gives several values to {lines}; only one control of "
+                "a combination may take several (a list, or ...): split it into combinations.")
+        if checked in out:
+            raise ControlInputError(f"{where}: {combo!r:.80} is given twice; give it once.")
+        out.append(checked)
+    return tuple(out)
+
+
+def _same_option(value, option) -> bool:
+    try:
+        return bool(value == option)
+    except (TypeError, ValueError):
+        return False
+
+
+def _combination_value(control: Control, value):
+    """``value`` as ``control`` holds it, if the live control can take it."""
+    if isinstance(control, Slider):
+        return _reachable(control, value, "a value", "the value",
+                          "a combination's values are values of the slider")
+    return control.check(value)
 
 
 def _moves_picture(frame: Callable[[Mapping], str], base: Mapping, name: str,

@@ -138,10 +138,12 @@ _TEX_WORDS = {"leq": "≤", "le": "≤", "geq": "≥", "ge": "≥", "neq": "≠"
 
 
 def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str],
-                  setting_text: Callable[[Mapping], str] = lambda setting: "") -> str:
+                  setting_text: Callable[[Mapping], str] = lambda setting: "",
+                  combinations: Sequence[str] = ()) -> str:
     """The sentence under the offline controls: what moves together and what does not
     (``spoken``: each control's label without TeX; ``setting_text``: a setting of the
-    toggles and choices as the page names it, "" for the defaults).
+    toggles and choices as the page names it, "" for the defaults; ``combinations``: the
+    explorer's ``handout_combinations`` as the page names them).
 
     Examples
     --------
@@ -170,6 +172,8 @@ def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str],
     if plan.left_out:
         note += (" A slider that changes nothing in the current setting shows the setting "
                  "where it acts.")
+    if combinations:
+        note += " Also drawn, for the notebook's prompts: " + "; ".join(combinations) + "."
     for a, b, drawn, acting in plan.pairs:
         if not drawn and acting:
             note += (f" There is no room on this page for every combination of {spoken[a]} and "

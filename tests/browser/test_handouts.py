@@ -139,8 +139,9 @@ def check_accessible(page) -> None:
 # it checks that the moved control shows the chosen position, that the picture is the frame
 # drawn for the positions now shown, and the rules of the page: a slider moved in a setting
 # where its frames were drawn keeps the switches and lists (and the sliders paired with it,
-# Explorer's handout_pairs, where their combination was drawn); a switch or list changed to a
-# setting that was drawn with the slider now shown keeps everything else.
+# Explorer's handout_pairs, where their combination was drawn, and every other control where the
+# positions it leaves are drawn: a setting of handout_combinations); a switch or list changed
+# to a setting that was drawn with the slider now shown keeps everything else.
 _WALK = """([root, moves]) => {
   const spec = root.ctrlnbSpec;  // the payload, the first picture filled in from the image
   const img = root.querySelector('img.ctrlnb-offline-image');
@@ -170,11 +171,12 @@ _WALK = """([root, moves]) => {
     if (after[k] !== p) { say('the control does not show the chosen position'); }
     if (frame(after) === null) { say('no frame for the positions shown'); }
     else if (img.src !== frame(after)) { say('the picture is not the frame of the positions'); }
-    // a slider puts the others back to their defaults, but not the sliders drawn with it
+    // a slider puts the others back to their defaults, but not the sliders drawn with it,
+    // and not where the positions it leaves them at are drawn (a prompt's setting)
     const partners = new Set((spec.pairs || []).filter(q => q.includes(k)).flat());
     const expect = before.slice();
     expect[k] = p;
-    if (c.kind === 'slider') {
+    if (c.kind === 'slider' && frame(expect) === null) {
       controls.forEach((o, j) => {
         if (j !== k && o.kind === 'slider' && !partners.has(j)) { expect[j] = o['default']; }
       });
@@ -353,6 +355,82 @@ def test_course_poles_move_together_for_the_try_this_prompts(course_handouts, op
     note = root.locator(".ctrlnb-offline-controls").inner_text()
     assert "pole p1 and pole p2 move together: every combination of their positions is drawn" \
         in note
+    assert opened.errors == [] and opened.blocked == []
+
+
+#: "Try this" prompts that set several controls, as a reader of the offline page would: the
+#: controls set in this order, then, if named, one control moved through the labels given
+#: ("all": every position it has) while the others hold (the explorers' handout_combinations)
+_COURSE_PROMPTS = [
+    ("01-controllability.html", [("k", "0.05")], ("T", "all")),                  # Try this 2
+    ("05-sinusoid-tracking.html", [("p1", "-8.0"), ("p2", "-8.0")], None),       # Try this 2
+    ("05-sinusoid-tracking.html", [("p2", "-8.0"), ("p1", "-8.0")], None),
+    ("06-actuator-saturation.html", [("limit", "4.0"), ("x_des", "1.0")],        # Try this 3
+     ("method", "all")),
+    ("06-actuator-saturation.html", [("method", "back-calculation"), ("x_des", "1.0"),
+                                     ("limit", "4.0")], None),
+    ("08-two-link-tracking.html", [("Kd", "40"), ("payload", "50"), ("Kp", "400")], None),  # 1
+    ("08-two-link-tracking.html", [("controller", "computed torque PID"), ("Kp", "10"),
+                                   ("Kd", "2")], ("Ki", ["0", "10", "20", "30", "40"])),  # 2
+    ("08-two-link-tracking.html", [("controller", "Slotine-Li"), ("payload", "50")],
+     ("Lambda", "all")),                                                         # Try this 4
+    ("08-two-link-tracking.html", [("saturate", "on"), ("Kp", "400"), ("Kd", "40")], None),  # 5
+]
+
+
+def _set_offline(root, spec, name: str, label: str) -> None:
+    """Set one offline control to the position labelled ``label``, as a reader would."""
+    names = [c["name"] for c in spec["controls"]]
+    control = spec["controls"][names.index(name)]
+    position = control["labels"].index(label)
+    field = root.locator(f'[data-ctrlnb-control="{name}"]')
+    if control["kind"] == "toggle":
+        field.evaluate(f"el => {{ el.checked = {str(position == 1).lower()}; "
+                       "el.dispatchEvent(new Event('change')); }")
+    else:
+        field.evaluate(f"el => {{ el.value = '{position}'; el.dispatchEvent(new Event('input'));"
+                       " el.dispatchEvent(new Event('change')); }")
+
+
+def _assert_shows(root, spec, wanted: dict) -> None:
+    """The controls show ``wanted`` ({name: label}) and the image is that state's frame."""
+    shown = root.evaluate("""el => Array.from(el.querySelectorAll('.ctrlnb-offline-control'))
+        .map(c => c.type === 'checkbox' ? (c.checked ? 1 : 0) : parseInt(c.value, 10))""")
+    labels = {c["name"]: c["labels"][pos] for c, pos in zip(spec["controls"], shown,
+                                                             strict=True)}
+    assert {name: labels[name] for name in wanted} == wanted
+    key = ",".join(map(str, shown))
+    assert key in spec["states"], f"{wanted}: the page fell back to another state"
+    src = root.locator("img.ctrlnb-offline-image").get_attribute("src")
+    assert src.endswith(spec["frames"][spec["states"][key]])
+
+
+@pytest.mark.parametrize(("name", "steps", "sweep"), _COURSE_PROMPTS,
+                         ids=[f"{p[0][:2]}-" + "-".join(n for n, _ in p[1])
+                              for p in _COURSE_PROMPTS])
+def test_course_prompts_that_set_several_controls_work_offline(course_handouts, open_offline,
+                                                               name, steps, sweep):
+    """Each such prompt on its offline page: every control keeps the value set, in the order
+    given, and the picture is that state's; the note names the prompt's setting."""
+    if not COURSE_PAGES:
+        pytest.skip("no notebooks in notebooks/")
+    opened = open_offline(course_handouts.target / name)
+    root = opened.page.locator(".ctrlnb-offline-explorer")
+    spec = root.evaluate("el => el.ctrlnbSpec")
+    wanted: dict = {}
+    for control, label in steps:
+        _set_offline(root, spec, control, label)
+        wanted[control] = label
+        _assert_shows(root, spec, wanted)
+    if sweep is not None:
+        control, labels = sweep
+        names = [c["name"] for c in spec["controls"]]
+        labels = spec["controls"][names.index(control)]["labels"] if labels == "all" else labels
+        for label in labels:
+            _set_offline(root, spec, control, label)
+            _assert_shows(root, spec, {**wanted, control: label})
+    note = root.locator(".ctrlnb-offline-controls").inner_text()
+    assert "Also drawn, for the notebook's prompts:" in note
     assert opened.errors == [] and opened.blocked == []
 
 
