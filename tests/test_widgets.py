@@ -1346,7 +1346,7 @@ def _subsets_drawn(e, data, values, fixed):
             vals = {**e.defaults, **{n: fixed[n] for n in chosen}}
             key = _state_key(e, values, vals)
             assert key in data["states"], vals
-            assert data["frames"][data["states"][key]] in ("", e._frame_b64(vals, e.handout_dpi))
+            assert data["frames"][data["states"][key]] == e._frame_b64(vals, e.handout_dpi)
 
 
 def test_a_combination_is_drawn_whichever_control_is_set_first():
@@ -1362,7 +1362,7 @@ def test_a_combination_is_drawn_whichever_control_is_set_first():
     assert data["frames"][data["states"][_state_key(e, values, both)]] == \
         e._frame_b64(both, e.handout_dpi)
     assert ("Also drawn, for the notebook's prompts: pole = -2.5 with gain = 4 and damped = on "
-            "(set in any order).") in html.unescape(page)
+            "(in any order).") in html.unescape(page)
     assert "Also drawn" not in make_explorer().to_html()
 
 
@@ -1395,13 +1395,41 @@ def test_one_control_of_a_combination_can_move_while_the_others_hold():
         vals = {**e.defaults, "shape": "cos", "gain": 4, "pole": pole}
         key = _state_key(e, values, vals)
         assert key in data["states"], vals
-        assert data["frames"][data["states"][key]] in ("", e._frame_b64(vals, e.handout_dpi))
+        assert data["frames"][data["states"][key]] == e._frame_b64(vals, e.handout_dpi)
     _subsets_drawn(e, data, values, {"shape": "cos", "gain": 4})
     for pole in (-2.5, -2.0):                                   # a list: those values
         assert _state_key(e, values, {**e.defaults, "gain": 5, "pole": pole}) in data["states"]
-    assert ("Also drawn, for the notebook's prompts: pole at each of its positions with shape "
-            "= cos and gain = 4 (set those first); pole at -2.5 and -2.0 with gain = 5 (set it "
-            "first).") in html.unescape(page)
+    assert ("Also drawn, for the notebook's prompts: pole at each of its positions once shape "
+            "= cos and gain = 4 are set; pole at -2.5 and -2.0 once gain = 5 is set.") \
+        in html.unescape(page)
+
+
+def test_a_switch_or_a_list_can_be_the_control_that_moves():
+    e = make_explorer(handout_combinations=[{"pole": -2.5, "shape": ...},
+                                            {"gain": 4, "damped": ...},
+                                            {"gain": 5, "shape": ("cos",)}])
+    assert e.handout_combinations[2] == {"gain": 5, "shape": ["cos"]}
+    states = e._combination_states(e.handout_values())
+    assert {(v["pole"], v["gain"], v["damped"], v["shape"]) for v in states.values()} == {
+        (-1.0, 2, False, "exp"), (-2.5, 2, False, "exp"), (-2.5, 2, False, "cos"),
+        (-1.0, 4, False, "exp"), (-1.0, 4, True, "exp"), (-1.0, 5, False, "exp"),
+        (-1.0, 5, False, "cos")}
+    note = e._combination_text(e.handout_combinations[0])
+    assert note == "shape at each of its settings once pole = -2.5 is set"
+
+
+def test_a_choice_of_tuples_takes_a_tuple_as_one_option_and_the_option_as_stored():
+    controls = [Slider("pole", -3.0, 1.0, -1.0, step=0.5), Slider("gain", 1, 5, 2),
+                Toggle("damped", False), Choice("shape", [("a", "b"), ("c", "d")])]
+    e = make_explorer(controls=controls, handout_combinations=[{"shape": ("c", "d"), "gain": 3},
+                                                               {"shape": ("c", "d"),
+                                                                "gain": [3, 4]}])
+    assert e.handout_combinations == ({"shape": ("c", "d"), "gain": 3},
+                                      {"shape": ("c", "d"), "gain": [3, 4]})
+    ints = [Slider("pole", -3.0, 1.0, -1.0, step=0.5), Slider("gain", 1, 5, 2),
+            Toggle("damped", False), Choice("shape", [1, 2])]
+    e = make_explorer(controls=ints, handout_combinations=[{"shape": 2.0, "gain": 3}])
+    assert repr(e.handout_combinations[0]["shape"]) == "2"        # the option, as keyed
 
 
 def test_a_combination_at_the_defaults_and_an_explorer_started_there_are_fine():
@@ -1416,7 +1444,9 @@ def test_a_combination_at_the_defaults_and_an_explorer_started_there_are_fine():
                                 r"\(handout_combinations=\[\{'pole': -2.5, 'gain': 4\}\]\)"),
     ("pole gain", r"must be a list of dicts \{control name: value\}; got 'pole gain' "
                   r"\(e.g. handout_combinations=\[\{'pole': -1.0, 'gain': 2\}\]\)"),
-    ([{"pole": -2.5}], "for one slider's value, give the slider marks="),
+    ([{"pole": -2.5}], r"for one value of a slider, give it marks=\(-2.5,\)"),
+    ([{"damped": True}], "one control alone needs no combination: a switch's or list's settings"),
+    ([{"pole": ...}], "one control alone needs no combination"),
     ([("pole", -2.5)], "each combination is a dict of two or more controls"),
     ([{"pole": -2.5, "gian": 4}], r"'gian' is not a control of this explorer; its controls are "
                                   r"\['pole', 'gain', 'damped', 'shape'\] \(did you mean "

@@ -225,12 +225,16 @@ def explorer(*, arm: TwoLinkArm | None = None, reference=None, t=None, q0=None, 
     ]
     return Explorer(functools.partial(compute, **setup), _setup, _update, controls,
                     figsize=(9, 5), title="Two-link arm: tracking error and torque",
-                    handout_combinations=[
-                        {"Kp": 400.0, "Kd": 40.0, "payload": 50.0},         # Try this 1
+                    handout_combinations=[                               # Try this ...
+                        {"controller": "computed torque PD", "Kp": 400.0, "Kd": 40.0,
+                         "payload": 50.0},                                   # 1
                         {"controller": "computed torque PID", "Kp": 10.0, "Kd": 2.0,
-                         "Ki": [0.0, 10.0, 20.0, 30.0, 40.0]},               # Try this 2
-                        {"controller": "Slotine-Li", "payload": 50.0, "Lambda": ...},  # 4
-                        {"saturate": True, "Kp": 400.0, "Kd": 40.0}],        # Try this 5
+                         "Ki": [0.0, 10.0, 20.0, 30.0, 40.0]},               # 2
+                        # 4, with either of 3's controllers (their pictures are the same)
+                        {"controller": "Slotine-Li", "payload": 50.0, "Lambda": ...},
+                        {"controller": "passivity-based", "payload": 50.0, "Lambda": ...},
+                        {"controller": "computed torque PD", "saturate": True, "Kp": 400.0,
+                         "Kd": 40.0}],                                       # 5
                     # alone on notebook 08's page with the animation (about 1.1 MB): the
                     # prompts' settings and 7 frames per slider fit 3 MB, not the default 2.5
                     handout_bytes=3_000_000)

@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 from .._calls import explains_bad_calls, nearest_name
 from .._validate import figure_size, positive_scalar, whole_number
 from ..errors import ControlInputError
-from .controls import Choice, Control, Slider, Toggle, _ends, _reachable
+from .controls import Choice, Control, Slider, Toggle, _ends, _reachable, _same
 from .offline import (
     _OFFLINE_JS,
     _frame_alt,
@@ -703,12 +703,12 @@ class Explorer:
         """
         n = self.handout_frames if frames is None else whole_number(
             frames, "frames (per slider, at least the two ends)", minimum=2)
-        named: dict = {}
+        named: dict = {}    # the sliders' values in handout_combinations
         for combo in self.handout_combinations:
             for name, value in combo.items():
-                if value is not ...:
+                if isinstance(self._by_name[name], Slider) and value is not ...:
                     named.setdefault(name, set()).update(
-                        value if isinstance(value, tuple) else (value,))
+                        value if isinstance(value, list) else (value,))
         out = {}
         for c in self.controls:
             if isinstance(c, Slider):
@@ -989,8 +989,7 @@ class Explorer:
         defaults = self.defaults
         states: dict = {}
         for combo in self.handout_combinations:
-            fixed = {name: v for name, v in combo.items() if v is not ... and
-                     not isinstance(v, tuple)}
+            fixed = {name: v for name, v in combo.items() if not _several(v)}
             for count in range(len(fixed) + 1):
                 for names in itertools.combinations(fixed, count):
                     vals = {**defaults, **{name: fixed[name] for name in names}}
@@ -1005,23 +1004,24 @@ class Explorer:
 
     def _combination_text(self, combo: Mapping) -> str:
         """One of :attr:`handout_combinations` as the offline note names it: "pole p1 = -8.0
-        with pole p2 = -8.0", "K I at 10, 20 and 30 with controller = PID and K P = 10 (set
-        those first)"."""
+        with pole p2 = -8.0 (in either order)", "K I at 10, 20 and 30 once controller = PID
+        and K P = 10 are set"."""
         def said(name: str) -> str:
             return spoken_label(self._by_name[name].description or name)
 
         fixed = [_is(said(name), self._by_name[name].label(v)) for name, v in combo.items()
-                 if v is not ... and not isinstance(v, tuple)]
-        first = "(set it first)" if len(fixed) == 1 else "(set those first)"
+                 if not _several(v)]
+        are = "is " if len(fixed) == 1 else "are "
         for name, several in combo.items():
             if several is ...:
                 each = "each of its positions" if isinstance(self._by_name[name], Slider) else \
                     "each of its settings"
-                return f"{said(name)} at {each} with {_and(fixed)} {first}"
-            if isinstance(several, tuple):
+                return f"{said(name)} at {each} once {_and(fixed)} {are}set"
+            if _several(several):
                 listed = _and([self._by_name[name].label(v) for v in several])
-                return f"{said(name)} at {listed} with {_and(fixed)} {first}"
-        return f"{fixed[0]} with {_and(fixed[1:])} (set in any order)"
+                return f"{said(name)} at {listed} once {_and(fixed)} {are}set"
+        order = "in either order" if len(fixed) == 2 else "in any order"
+        return f"{fixed[0]} with {_and(fixed[1:])} ({order})"
 
     def _acting_sliders(self, values: Mapping, contexts: Mapping,
                         frame: Callable[[Mapping], str]) -> set:
@@ -1304,18 +1304,24 @@ def _and(items: Sequence[str]) -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
+def _several(value) -> bool:
+    """Whether a value of a checked combination is several: a list, or ``...``."""
+    return value is ... or isinstance(value, list)
+
+
 def _combinations(combos, controls: Sequence[Control]) -> tuple[dict, ...]:
     """``handout_combinations`` checked: dicts ``{control name: value}`` of two or more
-    controls, each value one the live control can take; at most one control per dict may take
-    several (a tuple of them, or ``...``: every offline position).
+    controls, each value one the live control can take (a choice's as its option); at most
+    one control per dict may take several (a list or tuple of them, kept as a list, which no
+    option of a choice can be; or ``...``: every offline position).
 
     Examples
     --------
     >>> from ctrlnb import Slider, Toggle
     >>> controls = [Slider("p1", -8.0, 1.0, -2.0, step=0.5), Slider("p2", -8.0, 1.0, -3.0),
     ...             Toggle("on", False)]
-    >>> _combinations([{"p1": -8, "p2": -8}, {"on": True, "p1": [-1, -4]}], controls)
-    ({'p1': -8.0, 'p2': -8.0}, {'on': True, 'p1': (-1.0, -4.0)})
+    >>> _combinations([{"p1": -8, "p2": -8}, {"on": True, "p1": (-1, -4)}], controls)
+    ({'p1': -8.0, 'p2': -8.0}, {'on': True, 'p1': [-1.0, -4.0]})
     >>> _combinations([{"p1": -8, "p3": -8}], controls)
     Traceback (most recent call last):
         ...
@@ -1335,11 +1341,17 @@ def _combinations(combos, controls: Sequence[Control]) -> tuple[dict, ...]:
     out: list[dict] = []
     for combo in combos:
         if not isinstance(combo, Mapping) or len(combo) < 2:
-            one = isinstance(combo, Mapping) and len(combo) == 1
+            (name, value), = combo.items() if isinstance(combo, Mapping) and len(combo) == 1 \
+                else ((None, None),)
+            alone = isinstance(by_name.get(name), Slider) and value is not ... and \
+                not isinstance(value, list | tuple)
             raise ControlInputError(
                 f"{where}: each combination is a dict of two or more controls and their values; "
-                f"got {combo!r:.60} (" + ("for one slider's value, give the slider marks="
-                                          if one else example) + ").")
+                f"got {combo!r:.60} (" + (
+                    f"for one value of a slider, give it marks=({value!r},)" if alone else
+                    "one control alone needs no combination: a switch's or list's settings and "
+                    "a slider's positions are drawn already" if name is not None else example)
+                + ").")
         checked: dict = {}
         for name, value in combo.items():
             if not isinstance(name, str) or name not in by_name:
@@ -1348,9 +1360,8 @@ def _combinations(combos, controls: Sequence[Control]) -> tuple[dict, ...]:
                     f"{where}: {name!r:.40} is not a control of this explorer; its controls "
                     f"are {list(by_name)}" + (f" (did you mean {hint!r}?)" if hint else "") + ".")
             control = by_name[name]
-            several = isinstance(value, list | tuple) and not (
-                isinstance(control, Choice) and any(_same_option(value, o)
-                                                    for o in control.options))
+            several = isinstance(value, list) or isinstance(value, tuple) and not (
+                isinstance(control, Choice) and any(_same(value, o) for o in control.options))
             try:
                 if value is ...:
                     checked[name] = ...
@@ -1358,13 +1369,13 @@ def _combinations(combos, controls: Sequence[Control]) -> tuple[dict, ...]:
                     if not value:
                         raise ControlInputError("an empty list: give it at least one value, or "
                                                 "... for every position")
-                    checked[name] = tuple(dict.fromkeys(_combination_value(control, v)
-                                                        for v in value))
+                    checked[name] = list(dict.fromkeys(_combination_value(control, v)
+                                                       for v in value))
                 else:
                     checked[name] = _combination_value(control, value)
             except ControlInputError as exc:
                 raise ControlInputError(f"{where}: {name!r} = {value!r:.60}: {exc}") from None
-        lines = [name for name, v in checked.items() if v is ... or isinstance(v, tuple)]
+        lines = [name for name, v in checked.items() if _several(v)]
         if len(lines) > 1:
             raise ControlInputError(
                 f"{where}: {combo!r:.80} gives several values to {lines}; only one control of "
@@ -1375,18 +1386,13 @@ def _combinations(combos, controls: Sequence[Control]) -> tuple[dict, ...]:
     return tuple(out)
 
 
-def _same_option(value, option) -> bool:
-    try:
-        return bool(value == option)
-    except (TypeError, ValueError):
-        return False
-
-
 def _combination_value(control: Control, value):
     """``value`` as ``control`` holds it, if the live control can take it."""
     if isinstance(control, Slider):
         return _reachable(control, value, "a value", "the value",
                           "a combination's values are values of the slider")
+    if isinstance(control, Choice):
+        return control.options[control._index(value)]        # 1.0 for the option 1: 1
     return control.check(value)
 
 

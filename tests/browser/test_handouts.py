@@ -358,23 +358,58 @@ def test_course_poles_move_together_for_the_try_this_prompts(course_handouts, op
     assert opened.errors == [] and opened.blocked == []
 
 
-#: "Try this" prompts that set several controls, as a reader of the offline page would: the
+#: The course's "Try this" prompts, as a reader of the offline page would follow them: the
 #: controls set in this order, then, if named, one control moved through the labels given
-#: ("all": every position it has) while the others hold (the explorers' handout_combinations)
+#: ("all": every position it has) while the others hold; and the clause of the note under the
+#: sliders that names the setting (the explorers' handout_combinations), if it sets several
 _COURSE_PROMPTS = [
-    ("01-controllability.html", [("k", "0.05")], ("T", "all")),                  # Try this 2
-    ("05-sinusoid-tracking.html", [("p1", "-8.0"), ("p2", "-8.0")], None),       # Try this 2
-    ("05-sinusoid-tracking.html", [("p2", "-8.0"), ("p1", "-8.0")], None),
+    ("01-controllability.html", [("k", "0.05")], ("T", "all"),                   # Try this 2
+     "time allowed T at each of its positions once coupling (spring) k = 0.05 is set"),
+    ("05-sinusoid-tracking.html", [("p1", "-8.0"), ("p2", "-8.0")], None,        # Try this 2
+     "pole p1 = -8.0 with pole p2 = -8.0 (in either order)"),
+    ("05-sinusoid-tracking.html", [("p2", "-8.0"), ("p1", "-8.0")], None,
+     "pole p1 = -8.0 with pole p2 = -8.0 (in either order)"),
     ("06-actuator-saturation.html", [("limit", "4.0"), ("x_des", "1.0")],        # Try this 3
-     ("method", "all")),
+     ("method", "all"), "anti-windup at each of its settings once limit |u| ≤ 4.0 and set "
+                        "point x des = 1.0 are set"),
     ("06-actuator-saturation.html", [("method", "back-calculation"), ("x_des", "1.0"),
-                                     ("limit", "4.0")], None),
-    ("08-two-link-tracking.html", [("Kd", "40"), ("payload", "50"), ("Kp", "400")], None),  # 1
+                                     ("limit", "4.0")], None, "anti-windup at each of"),
+    ("08-two-link-tracking.html", [("Kd", "40"), ("payload", "50"), ("Kp", "400")], None,  # 1
+     "controller = computed torque PD with K P (computed torque) = 400, K D / K v = 40 and "
+     "unmodelled payload (% of m2) = 50 (in any order)"),
     ("08-two-link-tracking.html", [("controller", "computed torque PID"), ("Kp", "10"),
-                                   ("Kd", "2")], ("Ki", ["0", "10", "20", "30", "40"])),  # 2
+                                   ("Kd", "2")], ("Ki", ["0", "10", "20", "30", "40"]),  # 2
+     "K I (PID) at 0, 10, 20, 30 and 40 once controller = computed torque PID, K P (computed "
+     "torque) = 10 and K D / K v = 2 are set"),
     ("08-two-link-tracking.html", [("controller", "Slotine-Li"), ("payload", "50")],
-     ("Lambda", "all")),                                                         # Try this 4
-    ("08-two-link-tracking.html", [("saturate", "on"), ("Kp", "400"), ("Kd", "40")], None),  # 5
+     ("Lambda", "all"), "Lambda (Slotine-Li, passivity) at each of its positions once "
+                        "controller = Slotine-Li and unmodelled payload (% of m2) = 50 are set"),
+    ("08-two-link-tracking.html", [("controller", "passivity-based"), ("payload", "50")],
+     ("Lambda", "all"), "once controller = passivity-based and"),                 # 4, after 3
+    ("08-two-link-tracking.html", [("saturate", "on"), ("Kp", "400"), ("Kd", "40")], None,  # 5
+     "torque limits 25 / 8 N m = on"),
+    # prompts that move one control at a time (a slider's marks, the switches' settings): no
+    # clause of their own in the note
+    ("01-controllability.html", [], ("k", ["0.32", "0.16", "0.08", "0.04", "0.02"]), None),
+    ("02-regulator.html", [("p1", "-1.0")], ("p1", ["0.5"]), None),              # Try this 1
+    ("02-regulator.html", [("parametrisation", "complex pair: damping ratio, natural "
+                                               "frequency"), ("wn", "3.0")],
+     ("zeta", ["0.10", "0.50", "1.00", "1.50"]), None),                          # Try this 3
+    ("03-set-point-error.html", [], ("p1", ["-0.8"]), None),                    # Try this 3
+    ("03-set-point-error.html", [], ("x_des", ["0.0", "-2.5"]), None),           # Try this 4
+    ("04-integral-action.html", [("d", "5.0")], ("d", ["-5.0"]), None),          # Try this 1
+    ("04-integral-action.html", [], ("p3", ["-0.5"]), None),                     # Try this 2
+    ("04-integral-action.html", [("integrator", "off")], ("d", ["10.0"]), None),  # Try this 5
+    ("05-sinusoid-tracking.html", [("integrator", "on")], ("omega", ["0.2"]), None),  # 3
+    ("05-sinusoid-tracking.html", [("feedforward", "on")], ("omega", ["0.2", "6.0"]), None),
+    ("06-actuator-saturation.html", [], ("limit", ["20.0", "46.0", "50.0"]), None),  # 1
+    ("06-actuator-saturation.html", [], ("x_des", ["3.4", "4.0"]), None),        # 2, 4
+    ("07-actuator-dynamics.html", [("k_u", "0.5")],                              # Try this 1
+     ("design", ["re-placed for this K_u"]), None),
+    ("07-actuator-dynamics.html", [("design", "ignoring the actuator: K = [24, 23, 7, 0]")],
+     ("k_u", ["0.4", "0.5", "0.7"]), None),                                      # Try this 2
+    ("07-actuator-dynamics.html", [("design", "re-placed for this K_u")], ("k_u", ["50.0"]),
+     None),                                                                      # Try this 3
 ]
 
 
@@ -405,13 +440,17 @@ def _assert_shows(root, spec, wanted: dict) -> None:
     assert src.endswith(spec["frames"][spec["states"][key]])
 
 
-@pytest.mark.parametrize(("name", "steps", "sweep"), _COURSE_PROMPTS,
-                         ids=[f"{p[0][:2]}-" + "-".join(n for n, _ in p[1])
-                              for p in _COURSE_PROMPTS])
-def test_course_prompts_that_set_several_controls_work_offline(course_handouts, open_offline,
-                                                               name, steps, sweep):
+def _prompt_id(prompt) -> str:
+    name, steps, sweep, _ = prompt
+    return "-".join([name[:2], *(control for control, _ in steps), *(sweep[:1] if sweep else ())])
+
+
+@pytest.mark.parametrize(("name", "steps", "sweep", "clause"), _COURSE_PROMPTS,
+                         ids=[_prompt_id(p) for p in _COURSE_PROMPTS])
+def test_course_prompts_work_offline(course_handouts, open_offline, name, steps, sweep, clause):
     """Each such prompt on its offline page: every control keeps the value set, in the order
-    given, and the picture is that state's; the note names the prompt's setting."""
+    given, and the picture is that state's; the note names the prompt's setting (if it sets
+    several controls)."""
     if not COURSE_PAGES:
         pytest.skip("no notebooks in notebooks/")
     opened = open_offline(course_handouts.target / name)
@@ -429,9 +468,19 @@ def test_course_prompts_that_set_several_controls_work_offline(course_handouts, 
         for label in labels:
             _set_offline(root, spec, control, label)
             _assert_shows(root, spec, {**wanted, control: label})
-    note = root.locator(".ctrlnb-offline-controls").inner_text()
-    assert "Also drawn, for the notebook's prompts:" in note
+    if clause is not None:
+        note = root.locator(".ctrlnb-offline-controls").inner_text()
+        assert "Also drawn, for the notebook's prompts:" in note and clause in note
     assert opened.errors == [] and opened.blocked == []
+
+
+def test_course_explorers_keep_every_setting_of_their_switches(course_handouts):
+    """Prompts such as 05's "switch the integrator on and slide omega" move a slider in a
+    setting of the switches and lists: each course explorer draws its sliders in all of them."""
+    for page in course_handouts.pages:
+        text = (course_handouts.target / page.page).read_text(encoding="utf-8")
+        for kept, of in re.findall(r'data-ctrlnb-settings="(\d+)/(\d+)"', text):
+            assert kept == of, f"{page.page}: the sliders are drawn in {kept} of {of} settings"
 
 
 def test_course_index_lists_every_notebook(course_handouts):
