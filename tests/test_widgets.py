@@ -1362,7 +1362,7 @@ def test_a_combination_is_drawn_whichever_control_is_set_first():
     assert data["frames"][data["states"][_state_key(e, values, both)]] == \
         e._frame_b64(both, e.handout_dpi)
     assert ("Also drawn, for the notebook's prompts: pole = -2.5 with gain = 4 and damped = on "
-            "(in any order).") in html.unescape(page)
+            "(each alone or together, in any order).") in html.unescape(page)
     assert "Also drawn" not in make_explorer().to_html()
 
 
@@ -1444,7 +1444,8 @@ def test_a_combination_at_the_defaults_and_an_explorer_started_there_are_fine():
                                 r"\(handout_combinations=\[\{'pole': -2.5, 'gain': 4\}\]\)"),
     ("pole gain", r"must be a list of dicts \{control name: value\}; got 'pole gain' "
                   r"\(e.g. handout_combinations=\[\{'pole': -1.0, 'gain': 2\}\]\)"),
-    ([{"pole": -2.5}], r"for one value of a slider, give it marks=\(-2.5,\)"),
+    ([{"pole": -2.5}], r"for a slider's values, give it marks=\(-2.5,\)"),
+    ([{"pole": [-2.5, -2.0]}], r"for a slider's values, give it marks=\(-2.5, -2.0\)"),
     ([{"damped": True}], "one control alone needs no combination: a switch's or list's settings"),
     ([{"pole": ...}], "one control alone needs no combination"),
     ([("pole", -2.5)], "each combination is a dict of two or more controls"),

@@ -616,11 +616,10 @@ def execute_notebook(path: str | Path, workdir: str | Path, timeout: int = 600,
 
 #: Put under a notebook's "## Try this" heading on its handout page: its prompts are written
 #: for the live notebook.
-TRY_OFFLINE = ("*On this offline page a slider takes only the positions drawn for it, and it "
-               "moves one at a time unless the note under the sliders says it moves together "
-               "with another or names the prompt's setting: a prompt that needs a value between "
-               "the positions, or controls set together that the note does not name, needs the "
-               "live notebook (`make lab`).*")
+TRY_OFFLINE = ("*On this offline page each slider has only the positions drawn for it, and "
+               "it moves alone unless the note under the sliders says it moves together with "
+               "another, or lists the prompt's setting under \"Also drawn\". Other prompts, and "
+               "values between the positions, need the live notebook (`make lab`).*")
 _TRY_THIS = re.compile(r"##\s+Try this\s*(\n|$)")
 
 

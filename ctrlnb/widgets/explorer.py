@@ -243,10 +243,11 @@ class Explorer:
     handout_pairs : sequence of (str, str), default ()
         Pairs of sliders that move together in the offline handout (a list, even of one pair;
         the order within a pair does not matter): every combination of
-        their positions is drawn, so a reader can set both (a "Try this" prompt that puts
-        both poles at -8). Costs about as many frames as the two sliders' positions
-        multiplied; :meth:`to_html` draws them while they fit its budget, and its note says
-        where they do.
+        their positions is drawn, so a reader can explore both freely (03's "keep p1 p2
+        fixed": -1 and -6 against -2 and -3). Costs about as many frames as the two sliders'
+        positions multiplied, in each setting of the toggles and choices; :meth:`to_html`
+        draws them while they fit its budget, and its note says where they do. For one setting
+        of several controls, ``handout_combinations`` costs far less.
     handout_combinations : sequence of dict, default ()
         Settings of several controls that a "Try this" prompt asks for, drawn in the offline
         handout (a list, even of one): ``[{"Kp": 400.0, "Kd": 40.0}]``. Each dict gives two
@@ -254,13 +255,18 @@ class Explorer:
         for every position it has offline, and then moves while the others hold theirs
         (``{"controller": "pid", "Kp": 10.0, "Kd": 2.0, "Ki": ...}``). Drawn: every setting
         in which each control given one value is at that value or at its default (so the
-        reader can set them in any order), and each value of the one with several with all
-        the others at theirs. A slider's values become positions of its offline slider, as
-        its ``marks`` do. Few frames each; :meth:`to_html` draws them before the rest of its
-        plan, which fits the budget around them, and its note names them.
+        reader can set them in any order, alone or together), and each value of the one with
+        several with all the others at theirs. Controls not named stay at their defaults: name
+        a toggle or choice the prompt needs even where it is at its default, so the note tells
+        the reader. A slider's values become positions of its offline slider, as its ``marks``
+        do. Cost: up to 2^k frames for k controls given one value, one per value of the one
+        with several, and a slider's new value is also a position in every setting kept.
+        :meth:`to_html` draws them before the rest of its plan, which fits the budget around
+        them (fewer frames per slider, or fewer settings kept), and its note names them.
     handout_bytes : int, default 2_500_000
         Size budget of the offline control (:meth:`to_html`'s ``max_bytes``): two of the
-        default fit a 5 MB handout page; an explorer alone on its page may take more.
+        default fit a 5 MB handout page; an explorer alone on its page may take more (measure
+        the plan with :meth:`handout_size` and its ``max_bytes`` first).
     blas_threads : int or None, default 1
         BLAS threads while ``compute`` runs. One is fastest for the small matrices of this
         course, and it keeps idle BLAS threads from spinning during the redraw that follows;
@@ -821,7 +827,8 @@ class Explorer:
         frames are drawn in every combination of the toggles' and choices' values, so that,
         say, a gain can be moved with the controller the reader picked. The settings of
         :attr:`handout_combinations` (a "Try this" prompt's) are always drawn, and the plan
-        fits the budget around them, in order:
+        fits the budget around them (if they alone do not fit it, the control comes out larger
+        than ``max_bytes``: :meth:`handout_size` says by how much), in order:
 
         1. every combination, with ``frames`` per slider, or fewer (down to 5) if the frames
            do not fit ``max_bytes``;
@@ -1004,7 +1011,8 @@ class Explorer:
 
     def _combination_text(self, combo: Mapping) -> str:
         """One of :attr:`handout_combinations` as the offline note names it: "pole p1 = -8.0
-        with pole p2 = -8.0 (in either order)", "K I at 10, 20 and 30 once controller = PID
+        with pole p2 = -8.0 (either alone or both, in either order)", "K I at 10, 20 and 30
+        once controller = PID
         and K P = 10 are set"."""
         def said(name: str) -> str:
             return spoken_label(self._by_name[name].description or name)
@@ -1020,7 +1028,8 @@ class Explorer:
             if _several(several):
                 listed = _and([self._by_name[name].label(v) for v in several])
                 return f"{said(name)} at {listed} once {_and(fixed)} {are}set"
-        order = "in either order" if len(fixed) == 2 else "in any order"
+        order = "either alone or both, in either order" if len(fixed) == 2 else \
+            "each alone or together, in any order"
         return f"{fixed[0]} with {_and(fixed[1:])} ({order})"
 
     def _acting_sliders(self, values: Mapping, contexts: Mapping,
@@ -1343,12 +1352,12 @@ def _combinations(combos, controls: Sequence[Control]) -> tuple[dict, ...]:
         if not isinstance(combo, Mapping) or len(combo) < 2:
             (name, value), = combo.items() if isinstance(combo, Mapping) and len(combo) == 1 \
                 else ((None, None),)
-            alone = isinstance(by_name.get(name), Slider) and value is not ... and \
-                not isinstance(value, list | tuple)
+            slider = isinstance(by_name.get(name), Slider) and value is not ...
+            values = tuple(value) if isinstance(value, list | tuple) else (value,)
             raise ControlInputError(
                 f"{where}: each combination is a dict of two or more controls and their values; "
                 f"got {combo!r:.60} (" + (
-                    f"for one value of a slider, give it marks=({value!r},)" if alone else
+                    f"for a slider's values, give it marks={values!r}" if slider else
                     "one control alone needs no combination: a switch's or list's settings and "
                     "a slider's positions are drawn already" if name is not None else example)
                 + ").")

@@ -366,9 +366,9 @@ _COURSE_PROMPTS = [
     ("01-controllability.html", [("k", "0.05")], ("T", "all"),                   # Try this 2
      "time allowed T at each of its positions once coupling (spring) k = 0.05 is set"),
     ("05-sinusoid-tracking.html", [("p1", "-8.0"), ("p2", "-8.0")], None,        # Try this 2
-     "pole p1 = -8.0 with pole p2 = -8.0 (in either order)"),
+     "pole p1 = -8.0 with pole p2 = -8.0 (either alone or both, in either order)"),
     ("05-sinusoid-tracking.html", [("p2", "-8.0"), ("p1", "-8.0")], None,
-     "pole p1 = -8.0 with pole p2 = -8.0 (in either order)"),
+     "pole p1 = -8.0 with pole p2 = -8.0 (either alone or both, in either order)"),
     ("06-actuator-saturation.html", [("limit", "4.0"), ("x_des", "1.0")],        # Try this 3
      ("method", "all"), "anti-windup at each of its settings once limit |u| ≤ 4.0 and set "
                         "point x des = 1.0 are set"),
@@ -376,7 +376,7 @@ _COURSE_PROMPTS = [
                                      ("limit", "4.0")], None, "anti-windup at each of"),
     ("08-two-link-tracking.html", [("Kd", "40"), ("payload", "50"), ("Kp", "400")], None,  # 1
      "controller = computed torque PD with K P (computed torque) = 400, K D / K v = 40 and "
-     "unmodelled payload (% of m2) = 50 (in any order)"),
+     "unmodelled payload (% of m2) = 50 (each alone or together, in any order)"),
     ("08-two-link-tracking.html", [("controller", "computed torque PID"), ("Kp", "10"),
                                    ("Kd", "2")], ("Ki", ["0", "10", "20", "30", "40"]),  # 2
      "K I (PID) at 0, 10, 20, 30 and 40 once controller = computed torque PID, K P (computed "
