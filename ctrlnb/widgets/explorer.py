@@ -1011,9 +1011,8 @@ class Explorer:
 
     def _combination_text(self, combo: Mapping) -> str:
         """One of :attr:`handout_combinations` as the offline note names it: "pole p1 = -8.0
-        with pole p2 = -8.0 (either alone or both, in either order)", "K I at 10, 20 and 30
-        once controller = PID
-        and K P = 10 are set"."""
+        with pole p2 = -8.0 (either alone or both, in either order)"; "K I at 10, 20 and 30
+        once controller = PID and K P = 10 are set"."""
         def said(name: str) -> str:
             return spoken_label(self._by_name[name].description or name)
 
