@@ -1361,8 +1361,9 @@ def test_a_combination_is_drawn_whichever_control_is_set_first():
     both = {**e.defaults, "pole": -2.5, "gain": 4, "damped": True}
     assert data["frames"][data["states"][_state_key(e, values, both)]] == \
         e._frame_b64(both, e.handout_dpi)
-    assert ("Also drawn, for the notebook's prompts: pole = -2.5 with gain = 4 and damped = on "
-            "(each alone or together, in any order).") in html.unescape(page)
+    assert ("Also drawn, for the notebook's prompts:<ul style=\"margin:2px 0 0;padding-left:1.4em"
+            "\"><li>pole = -2.5 with gain = 4 and damped = on (each alone or together, in any "
+            "order)</li></ul>") in html.unescape(page)
     assert "Also drawn" not in make_explorer().to_html()
 
 
@@ -1399,9 +1400,8 @@ def test_one_control_of_a_combination_can_move_while_the_others_hold():
     _subsets_drawn(e, data, values, {"shape": "cos", "gain": 4})
     for pole in (-2.5, -2.0):                                   # a list: those values
         assert _state_key(e, values, {**e.defaults, "gain": 5, "pole": pole}) in data["states"]
-    assert ("Also drawn, for the notebook's prompts: pole at each of its positions once shape "
-            "= cos and gain = 4 are set; pole at -2.5 and -2.0 once gain = 5 is set.") \
-        in html.unescape(page)
+    assert ("<li>pole at each of its positions once shape = cos and gain = 4 are set</li><li>pole "
+            "at -2.5 and -2.0 once gain = 5 is set</li></ul>") in html.unescape(page)
 
 
 def test_a_switch_or_a_list_can_be_the_control_that_moves():

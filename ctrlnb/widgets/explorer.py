@@ -30,6 +30,7 @@ from ..errors import ControlInputError
 from .controls import Choice, Control, Slider, Toggle, _ends, _reachable, _same
 from .offline import (
     _OFFLINE_JS,
+    _combinations_html,
     _frame_alt,
     _Frames,
     _HandoutPlan,
@@ -810,7 +811,7 @@ class Explorer:
             self._apply(saved)
         return {"frames": len(pictures), "frame_bytes": frame,
                 "bytes": _html_bytes(pictures, plan.states, self.controls,
-                                     cache.messages),
+                                     cache.messages) + len(self._combinations_html()),
                 "frames_per_slider": plan.frames_per_slider, "settings": plan.settings,
                 "of": plan.of, "contexts": plan.contexts,
                 "pairs": {(a, b): (len(drawn), acting) for a, b, drawn, acting in plan.pairs}}
@@ -1031,6 +1032,10 @@ class Explorer:
             "each alone or together, in any order"
         return f"{fixed[0]} with {_and(fixed[1:])} ({order})"
 
+    def _combinations_html(self) -> str:
+        """The list of :attr:`handout_combinations` under the offline note."""
+        return _combinations_html([self._combination_text(c) for c in self.handout_combinations])
+
     def _acting_sliders(self, values: Mapping, contexts: Mapping,
                         frame: Callable[[Mapping], str]) -> set:
         """Names of the sliders whose frames differ with the defaults or in their context."""
@@ -1079,9 +1084,11 @@ class Explorer:
         def frame(vals: Mapping) -> str:
             return self._cached_frame(vals, dpi, cache)
 
+        listed = len(self._combinations_html())   # the note's list of the prompts' settings
+
         def size(states: Mapping) -> int:
             return _html_bytes({frame(v) for v in states.values()}, states, self.controls,
-                               cache.messages)
+                               cache.messages) + listed
 
         frame_bytes = len(frame(self.defaults))
         settings = self._discrete_settings()
@@ -1266,9 +1273,7 @@ class Explorer:
                         f"<span>{field}</span></label>")
         note = _offline_note(plan, sliders=sum(isinstance(c, Slider) for c in self.controls),
                              spoken={spec["name"]: spec["spoken"] for spec in specs},
-                             setting_text=self._setting_text,
-                             combinations=[self._combination_text(combo)
-                                           for combo in self.handout_combinations])
+                             setting_text=self._setting_text)
         banners = [messages.get(picture, "") for picture in frames]
         alt = _frame_alt([(spec["spoken"], spec["labels"][spec["default"]]) for spec in specs],
                          banners[default_frame])
@@ -1289,7 +1294,7 @@ class Explorer:
             f'<div style="display:grid;grid-template-columns:max-content auto;gap:6px 10px;'
             f'align-items:center">{"".join(rows)}</div>'
             f'<div style="font-size:smaller;color:#555;margin-top:8px">'
-            f"{html.escape(note)}</div></div>"
+            f"{html.escape(note)}{self._combinations_html()}</div></div>"
             f'<img class="ctrlnb-offline-image" alt="{html.escape(alt)}" '
             f'src="data:image/png;base64,{frames[default_frame]}">'
             # what the banner says, for a screen reader: announced when it changes

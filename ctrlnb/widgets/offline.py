@@ -5,6 +5,7 @@ alternatives and the labels a screen reader says, and the page's JavaScript
 
 from __future__ import annotations
 
+import html
 import json
 import re
 from collections.abc import Callable, Mapping, Sequence
@@ -138,12 +139,11 @@ _TEX_WORDS = {"leq": "≤", "le": "≤", "geq": "≥", "ge": "≥", "neq": "≠"
 
 
 def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str],
-                  setting_text: Callable[[Mapping], str] = lambda setting: "",
-                  combinations: Sequence[str] = ()) -> str:
+                  setting_text: Callable[[Mapping], str] = lambda setting: "") -> str:
     """The sentence under the offline controls: what moves together and what does not
     (``spoken``: each control's label without TeX; ``setting_text``: a setting of the
-    toggles and choices as the page names it, "" for the defaults; ``combinations``: the
-    explorer's ``handout_combinations`` as the page names them).
+    toggles and choices as the page names it, "" for the defaults). The settings drawn for
+    the prompts follow it as a list (:func:`_combinations_html`).
 
     Examples
     --------
@@ -172,8 +172,6 @@ def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str],
     if plan.left_out:
         note += (" A slider that changes nothing in the current setting shows the setting "
                  "where it acts.")
-    if combinations:
-        note += " Also drawn, for the notebook's prompts: " + "; ".join(combinations) + "."
     for a, b, drawn, acting in plan.pairs:
         if not drawn and acting:
             note += (f" There is no room on this page for every combination of {spoken[a]} and "
@@ -183,6 +181,23 @@ def _offline_note(plan: _HandoutPlan, sliders: int, spoken: Mapping[str, str],
                      "change the picture in any setting drawn here, so they move one at a "
                      "time.")
     return note
+
+
+def _combinations_html(texts: Sequence[str]) -> str:
+    """The list under the offline note of the settings drawn for the notebook's prompts
+    (``texts``: each as the page names it); "" for none.
+
+    Examples
+    --------
+    >>> print(_combinations_html(["p1 = -8.0 with p2 = -8.0", "k = 0.05 with T = 6.00"]))
+    ... # doctest: +ELLIPSIS
+     Also drawn, for the notebook&#x27;s prompts:<ul ...><li>p1 = -8.0 with p2 = -8.0</li>...</ul>
+    """
+    if not texts:
+        return ""
+    items = "".join(f"<li>{html.escape(text)}</li>" for text in texts)
+    return (f" {html.escape('Also drawn, for the notebook' + chr(39) + 's prompts:')}"
+            f'<ul style="margin:2px 0 0;padding-left:1.4em">{items}</ul>')
 
 
 def _pairs_clause(together: Sequence[tuple[str, str, list[str], int]]) -> str:
