@@ -1014,9 +1014,7 @@ class Explorer:
         """One of :attr:`handout_combinations` as the offline note names it: "pole p1 = -8.0
         with pole p2 = -8.0 (either alone or both, in either order)"; "K I at 10, 20 and 30
         once controller = PID and K P = 10 are set"."""
-        def said(name: str) -> str:
-            return spoken_label(self._by_name[name].description or name)
-
+        said = self._spoken
         fixed = [_is(said(name), self._by_name[name].label(v)) for name, v in combo.items()
                  if not _several(v)]
         are = "is " if len(fixed) == 1 else "are "
@@ -1200,8 +1198,12 @@ class Explorer:
     def _setting_text(self, setting: Mapping) -> str:
         """A setting of the toggles and choices as the offline page names it: "integrator on
         = on, method = back-calculation" ("" for the defaults)."""
-        return ", ".join(_is(spoken_label(self._by_name[name].description or name),
-                             self._by_name[name].label(value)) for name, value in setting.items())
+        return ", ".join(_is(self._spoken(name), self._by_name[name].label(value))
+                         for name, value in setting.items())
+
+    def _spoken(self, name: str) -> str:
+        """Control ``name``'s label as the offline page says it, without TeX."""
+        return spoken_label(self._by_name[name].description or name)
 
     def _offline_position(self, control: Control, values: Mapping, value) -> int:
         """The position of ``value`` in the offline control of ``control``."""
