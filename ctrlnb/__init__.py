@@ -22,11 +22,18 @@ The package follows the lectures' outline, one module per concept:
 """
 
 from . import examples  # noqa: F401  (the lectures' systems: ctrlnb.examples.double_integrator())
-from .errors import ArgumentError, ControlInputError, IllConditionedWarning, NotControllableError
+from .errors import (
+    ArgumentError,
+    ControlInputError,
+    HandoutSizeWarning,
+    IllConditionedWarning,
+    NotControllableError,
+)
 
 __version__ = "0.1.0"
 
-__all__ = ["ControlInputError", "ArgumentError", "IllConditionedWarning", "NotControllableError"]
+__all__ = ["ControlInputError", "ArgumentError", "IllConditionedWarning", "HandoutSizeWarning",
+           "NotControllableError"]
 
 # -- controllability and placement (ctrlnb.controllability, ctrlnb.placement) --
 from .controllability import (  # noqa: E402

@@ -71,6 +71,12 @@ class IllConditionedWarning(UserWarning):
     """A computation is valid but numerically fragile (for example a badly conditioned M_A)."""
 
 
+class HandoutSizeWarning(UserWarning):
+    """An explorer's offline control comes out larger than its size budget (``handout_bytes``):
+    what it must draw (the prompts' settings, or one control at a time at 3 frames per slider)
+    does not fit. The control is still built; the message says by how much and what to change."""
+
+
 _PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 

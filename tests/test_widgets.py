@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from ctrlnb import widgets
-from ctrlnb.errors import ControlInputError
+from ctrlnb.errors import ControlInputError, HandoutSizeWarning
 from ctrlnb.plotting import eigenvalue_title, response_layout, update_response
 from ctrlnb.widgets import (
     PIXEL_RATIO_ENV,
@@ -710,7 +710,8 @@ def test_handout_budget_trades_frames_per_slider_then_settings(ex):
     # too small even for that: fewer frames per slider, down to 3
     small = ex.handout_size(frames=6, max_bytes=int(plan["bytes"] * 0.9))
     assert small["frames_per_slider"] < 6 and small["settings"] == 1
-    assert ex.handout_size(frames=6, max_bytes=1)["frames_per_slider"] == 3
+    with pytest.warns(HandoutSizeWarning, match="even one control at a time, at 3 frames"):
+        assert ex.handout_size(frames=6, max_bytes=1)["frames_per_slider"] == 3
     # each page stays within its budget, the HTML around the frames included, and the
     # estimate is close to the page
     for budget, size in [(2_500_000, full), (between, at_five)]:
@@ -924,8 +925,11 @@ def test_handout_size_and_budget_count_the_frames_of_a_gated_slider():
     assert len(_payload(page)["frames"]) == size["frames"]
     assert 0.5 < size["bytes"] / len(page) < 2.0
     budget = size["frame_bytes"] * _one_control_at_a_time(e, 3)
-    data = _payload(e.to_html(frames=4, max_bytes=budget))
-    small = e.handout_size(frames=4, max_bytes=budget)
+    # the frames alone take the budget: the HTML around them puts the control over it
+    with pytest.warns(HandoutSizeWarning, match="one control at a time, at 3 frames per slider,"):
+        data = _payload(e.to_html(frames=4, max_bytes=budget))
+    with pytest.warns(HandoutSizeWarning):
+        small = e.handout_size(frames=4, max_bytes=budget)
     assert len(data["frames"]) == small["frames"] < size["frames"]
     assert small["frames_per_slider"] == 3
     assert data["controls"][1]["context"] == {"on": 1}
@@ -1467,6 +1471,46 @@ def test_bad_handout_combinations_are_refused_with_what_to_write(combos, message
     with pytest.raises(ControlInputError, match=message) as err:
         make_explorer(handout_combinations=combos)
     assert "handout_combinations" in str(err.value)
+
+
+def test_a_control_over_its_budget_is_built_with_a_warning_that_says_by_how_much():
+    combo = [{"pole": -2.5, "gain": 4, "damped": True}]
+    e = make_explorer(handout_combinations=combo)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                  # within the budget: no warning
+        size = e.handout_size()
+        e.to_html()
+    prompts = e._combination_states(e.handout_values())
+    assert len(prompts) == 8                            # 2^3 subsets, drawn whatever the budget
+    # a budget smaller than the prompts' settings alone: built anyway, and the reader is told
+    budget = size["frame_bytes"] * 3
+    with pytest.warns(HandoutSizeWarning) as seen:
+        page = e.to_html(max_bytes=budget)
+    message = str(seen[0].message)
+    assert seen[0].filename == __file__                 # pointed at the caller's line
+    assert len(page) > budget
+    per = int(re.search(r'data-ctrlnb-per-slider="(\d+)"', page).group(1))
+    assert per == 3                                     # the fewest frames per slider
+    _subsets_drawn(e, _payload(page), e.handout_values(per), combo[0])
+    stated = re.search(r"comes to (\d+) kB, over its budget of (\d+) kB \(handout_bytes\): the "
+                       r"setting of handout_combinations, which is always drawn, takes (\d+) "
+                       r"kB alone\. It is built anyway\. Try a larger handout_bytes= \(a "
+                       r"handout page must stay under 5 MB\), fewer settings in "
+                       r"handout_combinations, or a lower handout_dpi=\.", message)
+    assert stated, message
+    total, told, alone = (int(g) for g in stated.groups())
+    assert told == round(budget / 1e3)
+    assert 0.9 < len(page) / 1e3 / total <= 1.02        # the estimate, as for a page in budget
+    assert budget / 1e3 < alone <= total
+    # handout_size warns the same, and reports the size it warns about
+    with pytest.warns(HandoutSizeWarning, match="the setting of handout_combinations, which"):
+        assert e.handout_size(max_bytes=budget)["bytes"] > budget
+    # a budget the prompts' settings fit, but not with one control at a time beside them
+    with pytest.warns(HandoutSizeWarning, match=r"even one control at a time, at 3 frames per "
+                      rf"slider, with the settings of handout_combinations, takes {total} kB\. "
+                      r"It is built anyway\. Try a larger handout_bytes= .*, a smaller figsize=, "
+                      r"or"):
+        e.handout_size(max_bytes=(alone + total) / 2 * 1e3)
 
 
 def test_a_bad_handout_budget_is_refused():

@@ -1012,10 +1012,6 @@ def swap_into_place(built: str | Path, target: str | Path) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def _format_size(nbytes: int) -> str:
-    return f"{nbytes / 1e6:.2f} MB" if nbytes >= 100_000 else f"{nbytes / 1e3:.0f} kB"
-
-
 async def _execute_all(paths: list[Path], workdir: Path, timeout: int, kernel_name: str,
                        env: dict[str, str], jobs: int,
                        progress: Callable[[str], None]) -> list:
@@ -1080,6 +1076,8 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
         ``target`` the build must not replace (the notebooks folder, one holding it or inside
         it, or an existing folder with files that are not handouts).
     """
+    from ..widgets.offline import size_text
+
     if progress is not None and not callable(progress):
         raise HandoutBuildError(f"progress must be a function of one line of text (e.g. print) "
                                 f"or None; got {progress!r}")
@@ -1140,12 +1138,12 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
                 reports.append(PageReport(path.name, page, title, summary, len(data), seconds,
                                           tuple(errata)))
                 count = f"{len(errata)} erratum" if len(errata) == 1 else f"{len(errata)} errata"
-                say(f"  wrote {page}: {_format_size(len(data))}, {count}")
+                say(f"  wrote {page}: {size_text(len(data))}, {count}")
             too_big = [r for r in reports if max_page_bytes and r.nbytes > max_page_bytes]
             if too_big:
-                names = ", ".join(f"{r.page} ({_format_size(r.nbytes)})" for r in too_big)
+                names = ", ".join(f"{r.page} ({size_text(r.nbytes)})" for r in too_big)
                 raise HandoutBuildError(
-                    f"page(s) over the {_format_size(max_page_bytes)} limit: {names}; render "
+                    f"page(s) over the {size_text(max_page_bytes)} limit: {names}; render "
                     f"fewer explorer frames or smaller figures (the previous handouts are kept)"
                 )
         copy_mathjax(staging / "mathjax")

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 
 from .._calls import explains_bad_calls, nearest_name
 from .._validate import figure_size, positive_scalar, whole_number
-from ..errors import ControlInputError
+from ..errors import ControlInputError, HandoutSizeWarning, warn
 from .controls import Choice, Control, Slider, Toggle, _ends, _reachable, _same
 from .offline import (
     _OFFLINE_JS,
@@ -36,6 +36,7 @@ from .offline import (
     _HandoutPlan,
     _html_bytes,
     _offline_note,
+    size_text,
     spoken_label,
 )
 
@@ -829,7 +830,8 @@ class Explorer:
         say, a gain can be moved with the controller the reader picked. The settings of
         :attr:`handout_combinations` (a "Try this" prompt's) are always drawn, and the plan
         fits the budget around them (if they alone do not fit it, the control comes out larger
-        than ``max_bytes``: :meth:`handout_size` says by how much), in order:
+        than ``max_bytes``, with a :class:`~ctrlnb.errors.HandoutSizeWarning` that says by how
+        much), in order:
 
         1. every combination, with ``frames`` per slider, or fewer (down to 5) if the frames
            do not fit ``max_bytes``;
@@ -867,7 +869,8 @@ class Explorer:
         max_bytes : int, optional
             Size budget for this control (default :attr:`handout_bytes`, 2_500_000 unless the
             explorer was given another): the rendered frames plus an allowance for the HTML
-            around them must fit, unless even step 3 at 3 frames per slider does not. A
+            around them must fit, unless even step 3 at 3 frames per slider does not (then the
+            control is built larger, with a :class:`~ctrlnb.errors.HandoutSizeWarning`). A
             handout page must stay under 5 MB, so two such controls fit on one page.
 
         Returns
@@ -1115,9 +1118,10 @@ class Explorer:
                         states.setdefault(key, v)
                 total = size(states)
                 if total <= max_bytes:
-                    return self._with_pairs(
+                    plan = self._with_pairs(
                         _HandoutPlan(vals, ctx, states, m, frame, settings=of, of=of,
                                      left_out=left), [{}, *settings], size, max_bytes)
+                    return self._within_budget(plan, size, max_bytes)
                 share = total / (len(count) * frame_bytes)
         # 2. one control at a time, the others at their defaults (a slider in its context);
         #    if even that does not fit, fewer frames per slider (down to 3)
@@ -1130,9 +1134,10 @@ class Explorer:
                 base = self._frame_plan(values, contexts)
                 if size(base) <= max_bytes:
                     break
-            return self._with_pairs(
+            plan = self._with_pairs(
                 _HandoutPlan(values, contexts, base, n, frame, settings=1, of=of,
                              left_out=any(contexts.values())), [{}], size, max_bytes)
+            return self._within_budget(plan, size, max_bytes)
         # 3. ... plus the settings closest to the defaults, while the control fits
         acting = self._acting_sliders(values, contexts, frame)
         live, out = self._live_states(values, {}, frame, acting)
@@ -1144,9 +1149,38 @@ class Explorer:
             if size(trial) > max_bytes:
                 break
             states, left, kept = trial, left or bool(out), kept + 1
-        return self._with_pairs(
+        plan = self._with_pairs(
             _HandoutPlan(values, contexts, states, n, frame, settings=kept, of=of,
                          left_out=left), [{}, *settings[:kept - 1]], size, max_bytes)
+        return self._within_budget(plan, size, max_bytes)
+
+    def _within_budget(self, plan: _HandoutPlan, size: Callable[[Mapping], int],
+                       max_bytes: float) -> _HandoutPlan:
+        """``plan``, with a :class:`~ctrlnb.errors.HandoutSizeWarning` if it is larger than
+        ``max_bytes``: what it must draw does not fit (the settings of
+        :attr:`handout_combinations`, always drawn, or one control at a time at 3 frames per
+        slider)."""
+        total = size(plan.states)
+        if total <= max_bytes:
+            return plan
+        prompts = self._combination_states(plan.values)
+        settings = len(self.handout_combinations)
+        if prompts and size(prompts) > max_bytes:
+            what = ("the setting of handout_combinations, which is always drawn, takes"
+                    if settings == 1 else f"the {settings} settings of handout_combinations, "
+                    "which are always drawn, take")
+            why = f"{what} {size_text(size(prompts))} alone"
+            fix = "fewer settings in handout_combinations, "
+        else:
+            why = (f"even one control at a time, at {plan.frames_per_slider} frames per slider"
+                   + (", with the settings of handout_combinations" if prompts else "")
+                   + f", takes {size_text(total)}")
+            fix = "a smaller figsize=, "
+        warn(f"This explorer's offline control comes to {size_text(total)}, over its budget of "
+             f"{size_text(max_bytes)} (handout_bytes): {why}. It is built anyway. Try a larger "
+             f"handout_bytes= (a handout page must stay under 5 MB), {fix}or a lower "
+             "handout_dpi=.", HandoutSizeWarning)
+        return plan
 
     def _pair_grid(self, values: Mapping, setting: Mapping, frame: Callable[[Mapping], str],
                    pair: tuple[str, str]) -> list[dict] | None:

@@ -34,6 +34,17 @@ class _HandoutPlan:
     pairs: tuple = ()
 
 
+def size_text(nbytes: float) -> str:
+    """A size as a page's reader is told it: megabytes (decimal) from 100 kB, else kilobytes.
+
+    Examples
+    --------
+    >>> size_text(2_834_112), size_text(51_300)
+    ('2.83 MB', '51 kB')
+    """
+    return f"{nbytes / 1e6:.2f} MB" if nbytes >= 100_000 else f"{nbytes / 1e3:.0f} kB"
+
+
 def _html_bytes(pictures: set, states: Mapping[tuple, Mapping], controls: Sequence,
                 messages: Mapping[str, str]) -> int:
     """Size of an offline control with these distinct base64 ``pictures`` and ``states``
