@@ -76,13 +76,26 @@ __all__ += [
     "eigenvalue_title", "plot_poles", "plot_response",
 ]
 
-# -- the two-link arm (ctrlnb.arm) --
-# Not imported here (it loads sympy): use `from ctrlnb.arm import TwoLinkArm, simulate, ...`
-# or `from ctrlnb import arm`.
+# -- the two-link arm (ctrlnb.arm), the explorers, sympy's formulas, handouts, tools --
+# Not imported here (they load sympy, ipywidgets or nbconvert), but loaded on first use, so that
+# `ctrlnb.symbolic.acker(...)` works after `import ctrlnb` as the docs write it; or
+# `from ctrlnb.arm import TwoLinkArm, simulate, ...`, `python -m ctrlnb.handouts build/handouts`.
+_ON_FIRST_USE = ("arm", "explorers", "handouts", "symbolic", "tools")
 
-# -- handouts (ctrlnb.handouts) --
-# Not imported here (it loads nbconvert): `python -m ctrlnb.handouts build/handouts` or
-# `from ctrlnb.handouts import build_handouts`.
+
+def __getattr__(name: str):
+    """``ctrlnb.arm``, ``ctrlnb.explorers``, ... imported when first named (PEP 562)."""
+    if name in _ON_FIRST_USE:
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
+    message = f"module 'ctrlnb' has no attribute {name!r}"
+    if not name.startswith("__"):
+        from ._calls import nearest_name
+
+        near = nearest_name(name, [*__all__, *_ON_FIRST_USE, "examples", "widgets", "plotting"])
+        message += f"; did you mean ctrlnb.{near}?" if near else ""
+    raise AttributeError(message)
 
 # -- the Gramian and minimum control energy (ctrlnb.energy) --
 from .energy import gramian, minimum_energy, minimum_energy_control, steer_discrete  # noqa: E402

@@ -14,6 +14,8 @@ import difflib
 import functools
 import inspect
 
+import numpy as np
+
 from ._validate import is_lti_system
 from .errors import ArgumentError
 
@@ -63,6 +65,15 @@ def _call_text(title: str, sig: inspect.Signature) -> str:
     return f"{title}({', '.join(words)})"
 
 
+def _flat_numbers(value) -> bool:
+    """A list, tuple or 1-D array of real numbers (the values a function takes one by one)."""
+    if isinstance(value, (list, tuple)):
+        return bool(value) and all(isinstance(v, (int, float, np.integer, np.floating))
+                                   and not isinstance(v, bool) for v in value)
+    return isinstance(value, np.ndarray) and value.ndim == 1 and value.size > 0 and \
+        np.issubdtype(value.dtype, np.number) and not np.iscomplexobj(value)
+
+
 def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
              problem: TypeError) -> str:
     shown = _shown(sig)
@@ -93,6 +104,13 @@ def _explain(title: str, sig: inspect.Signature, args: tuple, kwargs: dict,
             text += (f": the value given in order was taken as {taken}" if len(args) == 1
                      else f": the {len(args)} values given in order were taken as {taken}")
         lines.append(text + ".")
+        one_by_one = any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in shown)
+        if one_by_one and len(args) == 1 and _flat_numbers(args[0]) and \
+                len(args[0]) >= len(required):          # companion_plant([6, 11, 6])
+            values = ", ".join(f"{v:g}" for v in args[0])
+            lines.append(f"If [{values}] are the values of {', '.join(required)}, ..., pass "
+                         f"them one by one: {title}({values}), or {title}(*values) for a "
+                         f"list named values.")
     if len(args) > len(in_order) and not any(
             p.kind is inspect.Parameter.VAR_POSITIONAL for p in shown):
         most = f"{len(in_order)} value{'s' if len(in_order) != 1 else ''}"

@@ -51,7 +51,7 @@ UNSTABLE_COLOR = "#c62828"
 _GUIDE = {"color": "0.55", "linewidth": 0.8, "zorder": 0}
 _LEGEND_PLACES = ("best", "upper right", "upper left", "lower left", "lower right", "right",
                   "center left", "center right", "lower center", "upper center", "center",
-                  "outside", "row")
+                  "outside", "row", "band")
 
 
 def _legend(ax, where: str, **kwargs):
@@ -82,7 +82,9 @@ def legend_band(lo: float, hi: float, band: float = LEGEND_BAND) -> tuple[float,
     Where the curves can fill the whole axes at some slider value (a response diverging
     across it, a torque pinned at both limits), ``loc="best"`` finds no free place and covers
     a curve; a legend at ``"upper right"`` above these limits covers none, whatever the
-    curves do. A vertical marker across the axes should stop at ``1 - band``
+    curves do, if it is one row (``legend="band"`` of :func:`response_layout`, or
+    ``ax.legend(loc="upper right", ncol=<its entries>)``): a legend of two or three rows is
+    taller than the band. A vertical marker across the axes should stop at ``1 - band``
     (``ax.axvline(t, ymax=1 - band)``).
 
     Parameters
@@ -718,8 +720,10 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
         How :func:`update_response` rescales the value axes (see :func:`rescale`).
     legend : str, default "upper right"
         Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...),
-        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid), or
-        ``"row"``, the entries side by side, placed off the curves at each draw.
+        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid),
+        ``"row"``, the entries side by side, placed off the curves at each draw, or
+        ``"band"``, that row at the upper right, above curves kept below it by
+        :func:`legend_band` (for curves that can fill the axes at some slider value).
 
     Returns
     -------
@@ -956,8 +960,10 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     xlabel : str, default "time"
     legend : str, default "best"
         Where the legends go: a matplotlib location (``"best"``, ``"lower right"``, ...),
-        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid), or
-        ``"row"``, the entries side by side, placed off the curves at each draw.
+        ``"outside"``, right of the axes, for curves that fill them (a tracked sinusoid),
+        ``"row"``, the entries side by side, placed off the curves at each draw, or
+        ``"band"``, that row at the upper right, above curves kept below it by
+        :func:`legend_band` (for curves that can fill the axes at some slider value).
 
     Returns
     -------

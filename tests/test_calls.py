@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import ctrlnb
-from ctrlnb import ArgumentError, ControlInputError, examples
+from ctrlnb import ArgumentError, ControlInputError, examples, symbolic
 from ctrlnb.antiwindup import simulate_antiwindup
 from ctrlnb.arm import TwoLinkArm, computed_torque
 from ctrlnb.frequency import sinusoid_error
@@ -118,6 +118,12 @@ def test_every_public_function_explains_a_bad_call(name, func):
      r"Slider\(\): There is no argument 'mark'; did you mean marks=\?"),
     (lambda: ctrlnb.Toggle("on", True, desc="x"), r"did you mean description=\?"),
     (lambda: ctrlnb.Choice("c", ["a", "b"], valu="a"), r"did you mean value=\?"),
+    (lambda: symbolic.companion_plant([6, 11, 6]),   # a list for values taken one by one
+     r"a1 is missing: .* If \[6, 11, 6\] are the values of a0, a1, \.\.\., pass them one by "
+     r"one: companion_plant\(6, 11, 6\), or companion_plant\(\*values\) for a list named "
+     r"values\. The call is companion_plant\(a0, a1, \*higher\)\.$"),
+    (lambda: ctrlnb.steady_state_error([1, 2, 3, 4]),  # not where the values are one by one
+     r"B, K and x_des are missing: the value given in order was taken as A\. The call is "),
 ])
 def test_a_bad_call_says_what_to_write(call, message):
     with pytest.raises(ArgumentError, match=message) as info:

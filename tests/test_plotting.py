@@ -578,6 +578,23 @@ def test_a_legend_band_keeps_the_data_below_it_and_the_legend_in_it():
     assert lines_under_legends(fig) == []
 
 
+def test_response_layout_puts_a_band_legend_in_the_band_whatever_the_curves_do():
+    # the newcomer's case: three states and a reference, crossing the whole axes both ways
+    def layout(legend):
+        art = response_layout(Figure(figsize=(7, 4)), states=("$x_1$", "$x_2$", "$x_3$"),
+                              references=("$x_{des}$",), legend=legend)
+        t = np.linspace(0.0, 5.0, 50)
+        for i, line in enumerate([*art["states"], *art["references"]]):
+            line.set_data(t, np.linspace(-3.0, 7.0, 50)[::(-1) ** i])
+        art["ax_states"].set_xlim(0.0, 5.0)
+        art["ax_states"].set_ylim(*legend_band(-3.0, 7.0))
+        return art["fig"]
+
+    assert lines_under_legends(layout("band")) == []
+    assert lines_under_legends(layout("upper right"))       # two rows: taller than the band
+
+
+
 @pytest.mark.parametrize(("call", "message"), [
     (lambda: legend_band(4.0, 0.0), r"hi must be above lo; got lo=4, hi=0"),
     (lambda: legend_band(2.0, 2.0), r"hi must be above lo; got lo=2, hi=2\. .*widen a flat"),

@@ -304,6 +304,8 @@ def test_setup_must_return_a_dict():
     (("k", 0.0, 1.0, 2.0), r"value must lie inside \[min, max\] = \[0.0, 1.0\]; got 2.0"),
     (("k", 0.0, 1.0, -0.1), "value must lie inside"),
     (("k", 0.0, np.inf, 0.0), "max must be finite"),
+    (("k", 0.0, 10**400, 0.0), r"max is too large for a slider, whose values are floats \(at "
+                               r"most about 1.8e308\); got about 1e400\."),  # not OverflowError
     (("k", 0.0, 1.0, True), "value must be a real number"),
     (("2k", 0.0, 1.0, 0.5), "Python identifier"),
 ])
@@ -362,11 +364,22 @@ def test_explorer_validation():
         Explorer(f, lambda fig: {}, lambda a, d: None, [("k", 0, 1)])
 
 
+@pytest.mark.parametrize("helper", [sweep, slider_moves])
+def test_sweep_and_slider_moves_refuse_a_points_count_that_would_run_for_hours(ex, helper):
+    with pytest.raises(ControlInputError, match=r"points \(values per slider\) must be at most "
+                                                r"1,000; got 1000000000\. Each value is a redraw"):
+        helper(ex, 10**9)
+    assert len(slider_moves(ex, 1000)) >= 2
+
+
 def test_set_rejects_unknown_names_and_values_out_of_range(ex):
     with pytest.raises(ControlInputError, match=r"no control named 'poles'.*\['pole', 'gain'"):
         ex.set(poles=1.0)
-    with pytest.raises(ControlInputError, match=r"Slider 'pole': value must lie inside"):
+    with pytest.raises(ControlInputError, match=r"Slider 'pole': value must lie inside \[min, "
+                       r"max\] = \[-3.0, 1.0\]; got 5.0\. Try 1.0, the nearest end"):
         ex.set(pole=5.0)
+    with pytest.raises(ControlInputError, match=r"got -4.0\. Try -3.0, the nearest end"):
+        ex.set(pole=-4.0)
     with pytest.raises(ControlInputError, match="must be one of"):
         ex.set(shape="sin")
     assert ex.values == ex.defaults

@@ -48,7 +48,13 @@ def _real(value, what: str) -> float | int:
     """``value`` as a Python int or float (NumPy and sympy numbers too), or ControlInputError."""
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise ControlInputError(f"{what} must be a real number; got {value!r}.")
-    if not math.isfinite(value):
+    try:
+        finite = math.isfinite(value)
+    except OverflowError:                                # an int past the floats (10**400)
+        raise ControlInputError(
+            f"{what} is too large for a slider, whose values are floats (at most about "
+            f"1.8e308); got about 1e{math.floor(math.log10(abs(value)))}.") from None
+    if not finite:
         raise ControlInputError(f"{what} must be finite; got {value!r}.")
     return int(value) if isinstance(value, numbers.Integral) else float(value)
 
@@ -192,9 +198,11 @@ class Slider:
         """
         value = _real(value, f"Slider {self.name!r}: value")
         if not self.min <= value <= self.max:
+            end = self.min if value < self.min else self.max
             raise ControlInputError(
                 f"Slider {self.name!r}: value must lie inside [min, max] = "
-                f"[{self.min!r}, {self.max!r}]; got {value!r}."
+                f"[{self.min!r}, {self.max!r}]; got {value!r}. Try {end!r}, the nearest end "
+                "(for values beyond the slider, call the functions the notebook uses directly)."
             )
         if self.integer:
             if value != round(value):

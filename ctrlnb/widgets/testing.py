@@ -31,6 +31,13 @@ class SweepResult(NamedTuple):
     error: str | None
 
 
+#: The most values per slider :func:`sweep` and :func:`slider_moves` visit: each is a redraw
+#: (tens of milliseconds), so 1,000 per slider already takes minutes.
+MAX_POINTS = 1000
+_POINTS_ADVICE = ("Each value is a redraw; to test a slider closely, give a few dozen, or move "
+                  "it with explorer.set(name=value) where you look.")
+
+
 @explains_bad_calls
 def sweep(explorer: Explorer, points: int = 2, *, setting: Mapping | None = None
           ) -> list[SweepResult]:
@@ -45,7 +52,7 @@ def sweep(explorer: Explorer, points: int = 2, *, setting: Mapping | None = None
     ----------
     explorer : Explorer
     points : int, default 2
-        Values per slider, evenly spaced including both ends.
+        Values per slider, evenly spaced including both ends (at most :data:`MAX_POINTS`).
     setting : dict, optional
         Values of some toggles and choices to hold while the other controls move, e.g.
         ``{"integrator": False}`` in notebook 04, whose integrator is on by default: the sliders
@@ -72,7 +79,8 @@ def sweep(explorer: Explorer, points: int = 2, *, setting: Mapping | None = None
     """
     if not isinstance(explorer, Explorer):
         raise ControlInputError(f"sweep needs an Explorer; got {type(explorer).__name__}.")
-    points = whole_number(points, "sweep: points (values per slider)", minimum=2)
+    points = whole_number(points, "sweep: points (values per slider)", minimum=2,
+                          maximum=MAX_POINTS, advice=_POINTS_ADVICE)
     defaults = explorer.defaults
     held = _setting(explorer, setting)
     results = []
@@ -312,7 +320,8 @@ def slider_moves(explorer: Explorer, points: int = 6) -> list[dict]:
     """
     if not isinstance(explorer, Explorer):
         raise ControlInputError(f"slider_moves needs an Explorer; got {type(explorer).__name__}.")
-    points = whole_number(points, "slider_moves: points (values per slider)", minimum=2)
+    points = whole_number(points, "slider_moves: points (values per slider)", minimum=2,
+                          maximum=MAX_POINTS, advice=_POINTS_ADVICE)
     moves = []
     for c in explorer.controls:
         vals = [v for v in _ends(c, points)]

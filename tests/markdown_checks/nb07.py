@@ -184,6 +184,9 @@ def _lecture_example(md, ns):
     rows = np.argwhere(ns["A_lec"] != A_num)
     md.holds("including its", rows.shape[0] == 1, f"A_lec differs in {rows.tolist()}")
     md.design("in row {3} (see", rows[0, 0] + 1)
+    md.states("as In [{19}] and In [{22}] do", "notes")       # Erratum 5.2's legend
+    md.design(r"it is $\sin({2}t)$", ns["r"].omega)
+    md.states("of [notebook {05}]", "course")
 
 
 @check("07-cell-09")
@@ -210,6 +213,11 @@ def _always_better(md, ns):
     md.about(r"from $K_u \approx {17}$ on", _crossover(ns))
     md.holds("removes the error for every", amps[:, 2].max() < 1e-9,
              f"feedforward amplitudes {amps[:, 2]}")
+    lecture = _errors(ns)                                     # the consistent plant, K_u = 5
+    md.design(r"at the lecture's $K_u = {5}$ the", _k_u(ns.after("cell-18")["A"]))
+    md.close(r"by a factor of {3.2}, and", lecture["0"] / lecture["u_ss"])
+    md.holds("it makes it worse", amps[3, 1] > amps[3, 0],
+             f"at K_u = {k_us[3]}: {amps[3, 1]} with u_ss against {amps[3, 0]} without")
 
 
 @check("07-cell-15")
