@@ -11,10 +11,12 @@ import nbformat
 import pytest
 from nbconvert.filters.markdown_mistune import markdown2html_mistune
 
+from ctrlnb.errors import ArgumentError, ControlInputError
 from ctrlnb.handouts import (
     HandoutBuildError,
     add_erratum_anchors,
     build_handouts,
+    find_notebooks,
     find_remote_resources,
     notebook_summary,
     page_name,
@@ -432,6 +434,41 @@ def test_coroutines_run_inside_a_running_loop():
     assert _run(inner) == 42
     with ThreadPoolExecutor(1) as pool:  # a thread of our own, where outer's loop can run
         assert pool.submit(asyncio.run, outer()).result() == 42
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda: page_name(None), r"page_name: notebook must be a path \(a str or pathlib.Path\), "
+                              r"e.g. 'notebooks/02-regulator.ipynb'; got None\."),
+    (lambda: find_notebooks(3), r"find_notebooks: folder must be a path .* got 3\."),
+    (lambda: rewrite_links(None, []), r"rewrite_links: source must be text \(a str\); got "
+                                      r"NoneType None\."),
+    # one page name for the list: each of its letters was a page, and the link "broken"
+    (lambda: rewrite_links("[a](02-x.ipynb)", "02-x.html"),
+     r"pages must be a list of page names; got the one str '02-x.html': put it in a list, "
+     r"\['02-x.html'\]\."),
+    (lambda: rewrite_links("", [2]), r"pages must hold page names \(str\); got 2\."),
+    (lambda: find_remote_resources(b"<html>"), r"page must be text \(a str\); got bytes"),
+    (lambda: parse_errata({}), r"parse_errata: nb must be a notebook as nbformat.read\(path, "
+                               r"as_version=4\) returns it; got dict \{\}\. Read the file"),
+    (lambda: notebook_summary("02-regulator.ipynb"), r"notebook_summary: nb must be a notebook"),
+    (lambda: notebook_summary(notebook(), fallback_title=2), r"fallback_title must be text"),
+    (lambda: add_erratum_anchors("x"), r"add_erratum_anchors: nb must be a notebook"),
+])
+def test_the_public_helpers_refuse_what_they_cannot_read(call, message):
+    with pytest.raises(ControlInputError, match=message):
+        call()
+
+
+def test_build_handouts_names_a_bad_argument_before_anything_runs(tmp_path):
+    with pytest.raises(ArgumentError, match=r"There is no argument 'notebook'; did you mean "
+                                            r"notebooks=\?"):
+        build_handouts(tmp_path / "out", notebook="notebooks")
+    with pytest.raises(HandoutBuildError, match=r"target \(the handouts folder\) must be a "
+                                                r"path .* e.g. 'build/handouts'; got None"):
+        build_handouts(target=None)
+    with pytest.raises(HandoutBuildError, match=r"notebooks \(the notebooks folder\) must be "):
+        build_handouts(tmp_path / "out", notebooks=["a.ipynb"])
+    assert not (tmp_path / "out").exists()
 
 
 def test_build_refuses_targets_it_must_not_replace(tmp_path):

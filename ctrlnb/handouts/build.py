@@ -34,6 +34,7 @@ from pathlib import Path
 
 import nbformat
 
+from .._calls import explains_bad_calls
 from .._validate import positive_scalar, whole_number
 from ..errors import ControlInputError
 from ..tools import kernel_env
@@ -180,6 +181,51 @@ _ERRATUM_HTML = re.compile(
 _TAG = re.compile(r"<[^>]+>")
 
 
+# --------------------------------------------------------------------------------------------
+# The public functions' arguments
+# --------------------------------------------------------------------------------------------
+
+
+def _path_arg(value, name: str, example: str = "notebooks") -> Path:
+    """``value`` as a Path (a str or os.PathLike), or ControlInputError."""
+    if isinstance(value, str | os.PathLike) and str(value):
+        return Path(value)
+    raise ControlInputError(f"{name} must be a path (a str or pathlib.Path), e.g. "
+                            f"{example!r}; got {value!r}.")
+
+
+def _text_arg(value, name: str) -> str:
+    if isinstance(value, str):
+        return value
+    raise ControlInputError(f"{name} must be text (a str); got {type(value).__name__} "
+                            f"{value!r:.60}.")
+
+
+def _pages_arg(value, name: str) -> set[str]:
+    """A collection of page file names (not one str, whose letters would be the pages)."""
+    if isinstance(value, str):
+        raise ControlInputError(f"{name} must be a list of page names; got the one str "
+                                f"{value!r}: put it in a list, [{value!r}].")
+    try:
+        pages = set(value)
+    except TypeError:
+        raise ControlInputError(f"{name} must be a list of page names, e.g. "
+                                f"['02-regulator.html']; got {value!r}.") from None
+    bad = [p for p in pages if not isinstance(p, str)]
+    if bad:
+        raise ControlInputError(f"{name} must hold page names (str); got {bad[0]!r}.")
+    return pages
+
+
+def _notebook_arg(value, name: str) -> nbformat.NotebookNode:
+    """A notebook as nbformat reads it (cells and metadata), or ControlInputError."""
+    if isinstance(value, nbformat.NotebookNode) and isinstance(value.get("cells"), list):
+        return value
+    raise ControlInputError(f"{name} must be a notebook as nbformat.read(path, as_version=4) "
+                            f"returns it; got {type(value).__name__} {value!r:.60}. Read the "
+                            "file first.")
+
+
 def _anchor_for(number: str) -> str:
     return "erratum-" + number.replace(".", "-")
 
@@ -296,6 +342,7 @@ def parse_errata(nb: nbformat.NotebookNode) -> list[Erratum]:
     >>> print(e.correct)
     stable when $|\lambda| < 1$.
     """
+    nb = _notebook_arg(nb, "parse_errata: nb")
     found: list[Erratum] = []
     for index, cell in enumerate(nb.cells):
         if cell.cell_type == "markdown":
@@ -319,6 +366,7 @@ def add_erratum_anchors(nb: nbformat.NotebookNode) -> list[Erratum]:
     >>> nb.cells[0].source.splitlines()[0]
     '> <a id="erratum-4-1" class="ctrlnb-erratum-anchor"></a>**Erratum 4.1 — C, not 1.**'
     """
+    nb = _notebook_arg(nb, "add_erratum_anchors: nb")
     errata: list[Erratum] = []
     used: dict[str, int] = {}
     for index, cell in enumerate(nb.cells):
@@ -357,7 +405,7 @@ def page_name(notebook: str | Path) -> str:
     >>> page_name("notebooks/02-regulator.ipynb")
     '02-regulator.html'
     """
-    return Path(notebook).stem + ".html"
+    return _path_arg(notebook, "page_name: notebook", "notebooks/02-regulator.ipynb").stem + ".html"
 
 
 def _rewrite_target(target: str, pages: set[str], broken: list[str]) -> str:
@@ -405,7 +453,8 @@ def rewrite_links(source: str, pages: Iterable[str]) -> tuple[str, list[str]]:
     ...               {"03-set-point.html"})
     ('[next](03-set-point.html) | [index](index.html#notebooks)', [])
     """
-    pages = set(pages)
+    source = _text_arg(source, "rewrite_links: source")
+    pages = _pages_arg(pages, "rewrite_links: pages")
     broken: list[str] = []
 
     def sub(match: re.Match) -> str:
@@ -460,6 +509,8 @@ def notebook_summary(nb: nbformat.NotebookNode, fallback_title: str = "") -> tup
     >>> notebook_summary(nb)[1]
     "Ackermann's formula."
     """
+    nb = _notebook_arg(nb, "notebook_summary: nb")
+    fallback_title = _text_arg(fallback_title, "notebook_summary: fallback_title")
     meta = nb.metadata.get("ctrlnb", {}) or {}
     title = str(meta.get("title", "")).strip()
     summary = str(meta.get("summary", "")).strip()
@@ -511,7 +562,7 @@ def find_notebooks(folder: str | Path) -> list[Path]:
 
     Checkpoint copies and names starting with ``_`` or ``.`` are skipped.
     """
-    folder = Path(folder)
+    folder = _path_arg(folder, "find_notebooks: folder")
     return sorted(p for p in folder.glob("*.ipynb") if not p.name.startswith(("_", ".")))
 
 
@@ -882,6 +933,7 @@ def find_remote_resources(page: str) -> list[str]:
     ...                       '<a href="https://python-control.org">docs</a>')
     ['https://cdn.example/require.js']
     """
+    page = _text_arg(page, "find_remote_resources: page")
     return [next(g for g in m.groups() if g) for m in _REMOTE.finditer(page)]
 
 
@@ -1038,6 +1090,7 @@ async def _execute_all(paths: list[Path], workdir: Path, timeout: int, kernel_na
     return await asyncio.gather(*(one(p) for p in paths), return_exceptions=True)
 
 
+@explains_bad_calls
 def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path = "notebooks",
                    *, show_code: bool = False, timeout: int = 600, kernel_name: str = "python3",
                    jobs: int | None = None, max_page_bytes: int | None = DEFAULT_MAX_PAGE_BYTES,
@@ -1082,6 +1135,8 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
         raise HandoutBuildError(f"progress must be a function of one line of text (e.g. print) "
                                 f"or None; got {progress!r}")
     try:
+        target = _path_arg(target, "target (the handouts folder)", "build/handouts")
+        notebooks = _path_arg(notebooks, "notebooks (the notebooks folder)")
         timeout = positive_scalar(timeout, "timeout (seconds per cell)")
         if jobs is not None:
             jobs = whole_number(jobs, "jobs (notebooks run at once)", minimum=1)
@@ -1091,7 +1146,7 @@ def build_handouts(target: str | Path = "build/handouts", notebooks: str | Path 
         raise HandoutBuildError(str(err)) from None
     say = progress or (lambda _line: None)
     start = time.perf_counter()
-    target, notebooks = Path(target).resolve(), Path(notebooks)
+    target = target.resolve()
     paths = find_notebooks(notebooks)
     if not paths:
         raise HandoutBuildError(
