@@ -314,6 +314,13 @@ def test_slider_validation(args, match):
         Slider(*args)
 
 
+@pytest.mark.parametrize("value", ["a", None, [1.0]])
+def test_a_slider_label_of_something_not_a_number_says_so(value):
+    with pytest.raises(ControlInputError, match=r"Slider 'p': label takes one of its values, "
+                                                r"a number; got"):
+        Slider("p", 0.0, 1.0, 0.5).label(value)
+
+
 @pytest.mark.parametrize("step", [0.0, -0.1, 2.0])
 def test_slider_step_must_be_positive_and_fit_the_range(step):
     with pytest.raises(ControlInputError, match="step must be positive"):

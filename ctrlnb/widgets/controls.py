@@ -221,7 +221,12 @@ class Slider:
         >>> Slider("p1", -6, -0.5, -2, step=0.5).label(-2.25)
         '-2.2'
         """
-        return format(value, self.readout_format)
+        try:
+            return format(value, self.readout_format)
+        except (TypeError, ValueError):
+            raise ControlInputError(
+                f"Slider {self.name!r}: label takes one of its values, a number; got "
+                f"{value!r}.") from None
 
     def _widget(self, continuous_update: bool):
         import ipywidgets as widgets
