@@ -39,6 +39,7 @@ def size_text(nbytes: float) -> str:
 
     Examples
     --------
+    >>> from ctrlnb.widgets.offline import size_text
     >>> size_text(2_834_112), size_text(51_300)
     ('2.83 MB', '51 kB')
     """
