@@ -67,6 +67,7 @@ from .references import Reference, actuator_limit
 from .simulate import (
     DISTURBANCE_ENTRY,
     SimResult,
+    _refuse_mixed_list,
     _spread,
     _time_grid,
     simulate_nonlinear,
@@ -128,6 +129,7 @@ def _signal(value, name: str, size: int, *, spread: bool = False, t0: float = 0.
         raise ControlInputError(
             f"{name} must list all {size} states (a scalar is ambiguous here); got {value!r}. "
             f"For the notes' integrator loop [e_I, x1, x2] and x_des = 4: {name}=[0, 4, 0].")
+    _refuse_mixed_list(value, name)                # [0, Step(1), 0]: say stack(0, Step(1), 0)
     vec = as_vector(value, name, size=size, per=per)
     return (lambda t, _v=vec: _v), vec
 

@@ -16,7 +16,9 @@ explains what happened.
 
 from __future__ import annotations
 
+import math
 import numbers
+import re
 import time
 from dataclasses import dataclass, field
 
@@ -31,10 +33,10 @@ from ._validate import (
     as_matrix,
     as_vector,
     finite_scalar,
+    holds_text,
     is_lti_system,
     ndim,
     positive_scalar,
-    real_array,
     refuse_system_signal,
     refuse_text,
     state_pair,
@@ -229,14 +231,19 @@ class _Signal:
         return S, (expm(S * t0) @ w0 if S.size else w0), L
 
 
+#: How simulate_nonlinear calls f, for a student who brings odeint's f(x, t).
+_ORDER_HINT = ("It is called with time first, then the state: def f(t, x) (scipy's solve_ivp "
+               "order; odeint's f(x, t) is the other way round).")
+
+
 def _takes_state_first(f, t0: float, x0: np.ndarray) -> bool:
-    """Whether ``f``, which returned the wrong shape as f(t, x), returns x's shape as f(x, t):
-    the order of odeint, which a student may bring."""
+    """Whether ``f``, which failed or returned the wrong shape as f(t, x), returns x's shape as
+    f(x, t): the order of odeint, which a student may bring."""
     try:
-        swapped = np.asarray(f(x0, t0), dtype=float)
+        swapped = np.shape(f(x0, t0))              # the shape alone: no ComplexWarning
     except Exception:                              # noqa: BLE001 (any failure: it is not that)
         return False
-    return swapped.shape in (x0.shape, (x0.size, 1))
+    return swapped in (x0.shape, (x0.size, 1))
 
 
 def _returned(value, call: str, tt, shape: str):
@@ -247,6 +254,74 @@ def _returned(value, call: str, tt, shape: str):
             f"{call} returned None (no numbers) at t = {np.max(tt):.4g}; it must return "
             f"{shape}. Check that every branch of the function ends in a return.")
     return value
+
+
+def _sample(value, call: str, tt, shape: str) -> np.ndarray:
+    """``value``, what the user's function returned for ``call`` at time ``tt``, as a float
+    array of any shape (the caller checks its size), or ControlInputError naming the time and
+    what came back: None, text or True/False (which numpy reads as numbers), a ragged list, or
+    complex values (which a float cast would cut to their real parts with only a warning).
+
+    The simulators call it on the first time of a run, and later only when the value is not
+    already a float array of the right size, so a function that returns floats costs nothing.
+    """
+    at = f"t = {np.max(tt):.4g}"
+    value = _returned(value, call, tt, shape)
+    try:
+        arr = _numbers(value)
+    except OverflowError:
+        raise ControlInputError(
+            f"{call} returned a number too large for floating point at {at} ({value!r:.60}); "
+            f"it must return {shape}. Check the function for a value that grows without "
+            "bound.") from None
+    except (TypeError, ValueError):
+        raise ControlInputError(
+            f"{call} must be numbers; got {value!r:.60} at {at}, which holds text, True/False "
+            f"or rows of different lengths. It must return {shape} at every time of the run: "
+            "write the numbers without quotes (1.0, not '1') and not as True/False.") from None
+    if np.iscomplexobj(arr):
+        raise ControlInputError(
+            f"{call} must be real; at {at} it returned complex values "
+            f"({value!r:.60}). The states and signals here are real: check the formula for a "
+            "square root or a power of a negative number (np.sqrt(-1 + 0j) is 1j), or take "
+            "the real part yourself, np.real(...), if that is what is meant.")
+    return arr
+
+
+def _refuse_mixed_list(obj, name: str) -> None:
+    """Raise ControlInputError if ``obj`` is a list of scalar references and numbers, such as
+    ``[Step(4), 0]``: a signal per entry, which ``stack`` makes (a list holds numbers only),
+    so the message writes that call rather than say that the list is not numbers.
+
+    Examples
+    --------
+    >>> from ctrlnb import Step
+    >>> from ctrlnb.simulate import _refuse_mixed_list
+    >>> _refuse_mixed_list([4, 0], "x_ref")                 # numbers: nothing to say
+    >>> _refuse_mixed_list([Step(4), 0], "x_ref")
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: x_ref mixes ... x_ref=ctrlnb.stack(ctrlnb.Step(4.0), 0).
+    """
+    if not isinstance(obj, list | tuple) or not any(isinstance(v, Reference) for v in obj):
+        return
+
+    def number(v):
+        if isinstance(v, bool | np.bool_) or not isinstance(v, numbers.Real):
+            return False
+        try:
+            return math.isfinite(v)
+        except OverflowError:                      # 10**400
+            return False
+
+    if not all(isinstance(v, Reference) or number(v) for v in obj):
+        return                                   # text or NaN as well: as_vector names it
+    items = ", ".join(re.sub(r"\b(Step|Sinusoid)\(", r"ctrlnb.\1(", repr(v))
+                      if isinstance(v, Reference) else f"{float(v):g}" for v in obj)
+    raise ControlInputError(
+        f"{name} mixes references and numbers ({obj!r:.60}), but a list here holds numbers "
+        f"only. To give a signal per entry, stack them into one vector reference: "
+        f"{name}=ctrlnb.stack({items}).")
 
 
 #: What each entry of a disturbance stands for, in size errors (here and in antiwindup).
@@ -286,46 +361,48 @@ def _signal(obj, dim: int, name: str, *, state: bool, t0: float,
     refuse_system_signal(obj, name)
     if callable(obj):
         call, shape = f"{name}(t)", f"{dim} number(s) (shape ({dim},), e.g. return {[0.0] * dim})"
-        try:
-            first = obj(t0)
-            first = first if first is None else real_array(first, f"{name}(t)")
-        except (TypeError, ValueError) as exc:
-            raise ControlInputError(
-                f"{name} was called as {name}(t) and did not return numbers: {exc}"
-            ) from exc
-        if _returned(first, call, t0, shape).size != dim:
-            raise ControlInputError(
-                f"{name}(t) must return {shape}; at t = {t0:g} it returned shape {first.shape}."
-            )
 
         def value(tt, f=obj):
-            raw = _returned(f(tt), call, tt, shape)
-            try:
-                v = np.asarray(raw, dtype=float).reshape(dim)
-            except (TypeError, ValueError):              # checked as at t0: named, not raw
-                v = real_array(raw, call)
+            raw = f(tt)
+            try:                       # floats of the right size pass; the rest is checked
+                v = np.asarray(raw)
+                fine = v.dtype.kind == "f" and v.size == dim and (
+                    type(raw) is np.ndarray or not holds_text(raw))   # [4.0, True] is not 4, 1
+            except ValueError:                           # a ragged list: named by _sample
+                fine = False
+            if not fine:                # None, text, True/False, complex, a wrong size, ints
+                v = _sample(raw, call, tt, shape)
                 if v.size != dim:
                     raise ControlInputError(
-                        f"{call} must return {shape}; at t = {np.max(tt):.4g} it returned shape "
-                        f"{v.shape}.") from None
-                v = v.reshape(dim)
-            if not np.all(np.isfinite(v)):               # the solver would only say it failed
+                        f"{call} must return {shape} at every time of the run; at t = "
+                        f"{np.max(tt):.4g} it returned shape {v.shape} ({raw!r:.60}).")
+            v = v.reshape(dim)
+            if not np.isfinite(v).all():                 # the solver would only say it failed
                 raise ControlInputError(
                     f"{name}(t) returned NaN or infinite values at t = {np.max(tt):.4g} "
                     f"({v.tolist()!r:.60}); it must return finite numbers at every time of the "
                     "run. Check it for a division by zero or a log of a negative number.")
             return v
 
-        value(t0)                        # the first NaN says so now, not in the solver's step
+        try:                             # the first NaN says so now, not in the solver's step
+            value(t0)
+        except ControlInputError:
+            raise
+        except (TypeError, ValueError) as exc:           # raised inside the function
+            raise ControlInputError(
+                f"{name} was called as {name}(t) at t = {t0:g} and raised "
+                f"{type(exc).__name__}: {exc}. It must take the time alone and return {shape}."
+            ) from exc
         return _Signal(dim, value)
     # a constant
     if ndim(obj, name) == 0:
         refuse_text(obj, name)                     # x_ref=True: name x_ref, not Step's level
         if isinstance(obj, np.ndarray):            # np.array(4.0) reads as 4.0
             obj = obj.item()
-    if isinstance(obj, numbers.Real) and state:
+    if isinstance(obj, numbers.Real) and state:       # NaN, inf, 10**400: named, not Step's
         from .references import Step
-        return _signal(Step(obj), dim, name, state=True, t0=t0)
+        return _signal(Step(finite_scalar(obj, name)), dim, name, state=True, t0=t0)
+    _refuse_mixed_list(obj, name)
     if samples not in (None, dim) and np.shape(obj)[:1] == (samples,):
         flat = np.ndim(obj) == 1
         pad = "".join(", 0" for _ in range(dim - 1))
@@ -367,8 +444,10 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
         - array of shape (T,) (m = 1) or (T, m): samples on the grid, joined by straight lines
           (**first-order hold**). The response is exact for a piecewise-linear input with
           corners at the samples; a zero-order (staircase) input is *not* what this computes.
-        - a number, :class:`~ctrlnb.references.Step`, :class:`~ctrlnb.references.Sinusoid` or a
-          sum of them (m = 1), or a ``stack(...)`` of m of them: exact, through the exosystem.
+        - a constant: a number (m = 1) or m numbers, one per input, as a flat list, one row
+          (1, m) or a column (m, 1) (a column cannot be samples: those have m columns); exact.
+        - :class:`~ctrlnb.references.Step`, :class:`~ctrlnb.references.Sinusoid` or a sum of
+          them (m = 1), or a ``stack(...)`` of m of them: exact, through the exosystem.
         - a callable ``u(t) -> (m,)``: sampled on the grid, then first-order hold.
     blowup : float, optional
         Stop (``diverged=True``) once any |x_i| exceeds this (default 1e6), or when the matrix
@@ -426,8 +505,9 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
                 f"u must be None, a number, an array of samples (one row per time), a "
                 f"Reference such as Step(1.0), or a function u(t); got {u!r:.60}. For one "
                 "signal per input use ctrlnb.references.stack(...).") from None
-        if arr is not None and arr.ndim == 2 and arr.shape == (1, m) and T != 1:
-            u = arr = arr.ravel()                  # a constant written as one row
+        if arr is not None and arr.ndim == 2 and (
+                (arr.shape == (1, m) and T != 1) or (arr.shape == (m, 1) and m > 1)):
+            u = arr = arr.ravel()   # a constant written as one row or as a column, as x0 may be
         if arr is not None and arr.ndim == 1 and arr.size == T and m > 1 and T != m:
             raise ControlInputError(
                 f"u of shape ({T},) is one input sample per time, but B has {m} inputs: give "
@@ -482,7 +562,10 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     Parameters
     ----------
     f : callable
-        ``f(t, x) -> (n,)``, the right-hand side.
+        ``f(t, x) -> (n,)``, the right-hand side: time first, as for ``solve_ivp`` (odeint's
+        ``f(x, t)`` is refused with that hint). What it returns is checked at every call:
+        None, text, complex values or another number of entries raise ControlInputError
+        with the time.
     x0 : array_like, shape (n,)
         State at ``t[0]``.
     t : array_like, shape (T,) or (T, 1)
@@ -540,35 +623,81 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     rtol, atol = _tolerances(rtol, atol)
     if max_step is not None:
         max_step = positive_scalar(max_step, "max_step")
-    n, T = x0.size, t.size
+    n = x0.size
+    shape = f"{n} derivative(s) (shape ({n},))"
+    _first_derivative(f, t[0], x0, shape)
+
+    def fun(tt, x):
+        # (a True among floats is 1.0 to numpy before any check: only the first call sees it)
+        raw = f(tt, x)
+        try:                           # floats of the right size pass; the rest is checked
+            dx = np.asarray(raw)
+            if dx.dtype.kind == "f" and dx.size == n:
+                return dx.reshape(n)
+        except ValueError:                               # a ragged list: named by _sample
+            pass
+        return _derivative(raw, tt, n, shape)
+
+    return _integrate(fun, x0, t, max_step, blowup, method, rtol, atol, max_wall_time)
+
+
+def _first_derivative(f, t0, x0: np.ndarray, shape: str) -> np.ndarray:
+    """f(t0, x0), checked: a call that raises, None, text, complex, NaN or a wrong shape is a
+    ControlInputError, with the argument order's hint where f looks written as f(x, t)."""
+    n = x0.size
     try:
-        first = _returned(f(t[0], x0), "f(t, x)", t[0], f"{n} derivative(s) (shape ({n},))")
-        first = np.asarray(first, dtype=float)
+        raw = f(t0, x0)
     except ControlInputError:
         raise
-    except (TypeError, ValueError) as exc:
-        raise ControlInputError(f"f(t, x) must return {n} number(s); at t = {t[0]:g} it did "
-                                f"not ({exc}).") from exc
+    except Exception as exc:                 # noqa: BLE001 (whatever it is, f(t, x) failed)
+        swapped = _takes_state_first(f, t0, x0)
+        raise ControlInputError(
+            f"f(t, x) raised {type(exc).__name__} when called at t = {t0:g} with x = x0 "
+            f"({str(exc).rstrip('.')}). " + (
+                f"Called as f(x, t) it returns {n} number(s): f is written in odeint's order. "
+                if swapped else "") + _ORDER_HINT + (
+                "" if swapped else " If the order is right, the error is inside f (its "
+                "traceback is shown above).")) from exc
+    try:
+        first = _sample(raw, "f(t, x)", t0, shape)
+    except ControlInputError as err:
+        if _takes_state_first(f, t0, x0):
+            raise ControlInputError(f"{err} {_ORDER_HINT}") from None
+        raise
     if first.shape in ((n,), (n, 1)) and not np.all(np.isfinite(first)):
-        raise ControlInputError(f"f(t, x) returned NaN or infinite values at t = {t[0]:g}: "
+        raise ControlInputError(f"f(t, x) returned NaN or infinite values at t = {t0:g}: "
                                 f"{first.ravel().tolist()}; check the function for a division "
                                 "by zero.")
     if first.shape not in ((n,), (n, 1)):
         raise ControlInputError(
-            f"f(t, x) must return {n} derivative(s) (shape ({n},)) for a state of {n} entries; it "
-            f"returned shape {first.shape}." + (
-                " It is called with time first, then the state: def f(t, x) (scipy's "
-                "solve_ivp order; odeint's f(x, t) is the other way round)."
-                if _takes_state_first(f, t[0], x0) else ""))
+            f"f(t, x) must return {shape} for a state of {n} entries; it returned shape "
+            f"{first.shape}." + (f" {_ORDER_HINT}" if _takes_state_first(f, t0, x0) else ""))
+    return first
+
+
+def _derivative(raw, tt, n: int, shape: str) -> np.ndarray:
+    """What f returned at ``tt`` mid-run that is not n floats, as n floats (integers), or a
+    ControlInputError naming the time and what f returned."""
+    dx = _sample(raw, "f(t, x)", tt, shape)
+    if dx.size != n:
+        raise ControlInputError(
+            f"f(t, x) must return {shape} at every time of the run; at t = {np.max(tt):.4g} "
+            f"it returned shape {dx.shape} ({raw!r:.60}).")
+    return dx.reshape(n)
+
+
+def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, method: str,
+               rtol: float, atol: float, max_wall_time: float) -> SimResult:
+    """x' = fun(t, x) on the checked grid ``t`` (the loop of :func:`simulate_nonlinear`).
+
+    ``fun`` returns n floats (shape (n,)); its caller has checked every argument.
+    """
+    n, T = x0.size, t.size
     if T == 1:
         return SimResult(t, x0[None, :].copy(), np.zeros((1, 0)))
     if max_step is None:                # (on a uniform grid the smallest spacing, as it was)
         spacing = np.diff(t)
         max_step = float(np.min(spacing) if _uniform_step(t) is not None else np.median(spacing))
-
-    def fun(tt, x):
-        return np.asarray(f(tt, x), dtype=float).reshape(n)
-
     out = np.empty((T, n))
     out[0] = x0
     filled, diverged, message = 1, False, ""
@@ -636,7 +765,9 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         (:class:`~ctrlnb.references.Step`, :class:`~ctrlnb.references.Sinusoid`, or a sum),
         meaning ``ref.state(t, n) = [r, r', ..., r^(n-1)]`` (a chain of integrators); a
         ``stack(...)`` of n numbers/references (e.g. ``stack(0, r, r.diff())`` for the
-        integrator-augmented state); or a callable ``x_ref(t) -> (n,)``.
+        integrator-augmented state); or a callable ``x_ref(t) -> (n,)``, checked at every
+        call (None, text, True/False, complex values or a wrong length: an error with the
+        time). A list that mixes references and numbers is refused: stack it.
     u_ff : optional
         Feed-forward input, m channels: None, numbers, a reference (m = 1), ``stack(...)`` or a
         callable ``u_ff(t) -> (m,)``.
@@ -747,8 +878,9 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         return A @ x + B @ u + E @ d.value1(tt)
 
     solver = "RK45" if method == "auto" else method
-    res = simulate_nonlinear(rhs, x0, t, max_step=max_step, blowup=blowup, method=solver,
-                             rtol=rtol, atol=atol)
+    # rhs returns n floats and every argument is checked: simulate_nonlinear's loop, without
+    # its checks of a student's f
+    res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, 20.0)
     tk = res.t
     U_cmd = ff.values(tk) - (res.x - r.values(tk)) @ K.T
     U = saturate(U_cmd, limit) if limit is not None else U_cmd

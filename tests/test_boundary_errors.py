@@ -37,7 +37,7 @@ from ctrlnb.frequency import error_transfer_function, fit_sinusoid
 from ctrlnb.handouts.build import HandoutBuildError, build_handouts
 from ctrlnb.placement import acker, place
 from ctrlnb.plotting import eigenvalue_title, format_eigenvalue
-from ctrlnb.references import Sinusoid, Step, saturate
+from ctrlnb.references import Sinusoid, Step, saturate, stack
 from ctrlnb.simulate import simulate_feedback, simulate_lti, simulate_nonlinear
 from ctrlnb.tracking import augment_integrator
 from ctrlnb.widgets import Choice, Explorer, Slider, Toggle, slider_moves, sweep, time_redraw
@@ -470,6 +470,26 @@ CASES = {
     "plot_response refs one short of t": (lambda: ctrlnb.plot_response(
         T, np.zeros((T.size, 2)), np.zeros(T.size), refs=np.zeros(T.size - 1), fig=_figure()),
         r"refs has 10 values, neither one per time sample \(11\) nor a set point per state"),
+    # a set point that is one number was checked as Step's level, and named so
+    "simulate_feedback x_ref NaN": (lambda: simulate_feedback(*DI, [6, 5], [0, 0], T,
+                                                              x_ref=np.nan),
+                                    r"^x_ref must be a finite number; got nan"),
+    "simulate_feedback x_ref inf": (lambda: simulate_feedback(*DI, [6, 5], [0, 0], T,
+                                                              x_ref=np.inf),
+                                    r"^x_ref must be a finite number; got inf"),
+    "simulate_feedback x_ref 10**400": (lambda: simulate_feedback(*DI, [6, 5], [0, 0], T,
+                                                                  x_ref=10**400),
+                                        r"^x_ref holds a number too large for floating point"),
+    # a list of references and numbers was "not a vector of numbers, e.g. [1, 0]"
+    "simulate_feedback x_ref [Step, 0]": (lambda: simulate_feedback(
+        *DI, [6, 5], [0, 0], T, x_ref=[Step(4), 0]),
+        r"x_ref mixes references and numbers .* x_ref=ctrlnb\.stack\(ctrlnb\.Step\(4\.0\), 0\)\.$"),
+    "simulate_feedback u_ff [Sinusoid]": (lambda: simulate_feedback(
+        *DI, [6, 5], [0, 0], T, u_ff=(Sinusoid(omega=2.0),)),
+        r"u_ff=ctrlnb\.stack\(ctrlnb\.Sinusoid\(amplitude=1\.0, omega=2\.0, phase=0\.0\)\)"),
+    "antiwindup x_ref [0, Step, 0]": (lambda: simulate_antiwindup(
+        *examples.smd_with_integrator(), [[24, 23, 7]], [0, 0, 0], T, limit=10,
+        x_ref=[0, Step(1), 0]), r"x_ref=ctrlnb\.stack\(0, ctrlnb\.Step\(1\.0\), 0\)\.$"),
 }
 
 
@@ -728,6 +748,28 @@ def test_suggested_fixes_run_when_copied():
     fix = str(err.value).split("interpolate it: u=")[1].split(" (resp")[0]
     use = eval(fix, {"np": np, "resp": resp})                                 # noqa: S307
     assert simulate_lti(*SMD, [0, 0], t, u=use).x.shape == (51, 2)
+
+
+def test_a_suggested_stack_runs_when_copied():
+    # the stack(...) that a list of references and numbers is told to be runs as it is written,
+    # and gives the loop that stack gives
+    A_i, B_i = examples.smd_with_integrator()
+    runs = {"feedback": (lambda **kw: simulate_feedback(*DI, [6, 5], [0, 0], T, **kw),
+                         [Step(4), 0], stack(Step(4), 0)),
+            "antiwindup": (lambda **kw: simulate_antiwindup(A_i, B_i, [[24, 23, 7]], [0, 0, 0], T,
+                                                            limit=10, **kw),
+                           [0, Step(1), 0.5], stack(0, Step(1), 0.5))}
+    for run, listed, stacked in runs.values():
+        with pytest.raises(ControlInputError) as err:
+            run(x_ref=listed)
+        fix = str(err.value).split("x_ref=", 1)[1][:-1]
+        copied = eval(fix, {"ctrlnb": ctrlnb})                              # noqa: S307
+        np.testing.assert_array_equal(run(x_ref=copied).x, run(x_ref=stacked).x)
+    # a list with text or NaN beside the reference is named as before, without a stack to copy
+    for listed in ([Step(4), "0"], [Step(4), np.nan]):
+        with pytest.raises(ControlInputError, match="x_ref") as err:
+            simulate_feedback(*DI, [6, 5], [0, 0], T, x_ref=listed)
+        assert "stack(" not in str(err.value)
 
 
 def test_hints_appear_only_where_they_apply():

@@ -1,5 +1,7 @@
 """Exact LTI simulation, closed loops and the guarded nonlinear simulator (ctrlnb.simulate)."""
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -472,3 +474,127 @@ def test_a_triangular_system_with_nearly_equal_poles_is_exact(t):
     loop = simulate_feedback(np.array([[a, 1.0], [0.0, 0.0]]), B, [[0.0, 0.1 * 3]],
                              [0.0, 1.0], t)
     np.testing.assert_allclose(loop.x, closed, rtol=1e-12, atol=1e-15)
+
+
+# --------------------------------------------------------------------------- a second audit
+# a student's function checked at the run's first time only: later it gave a bare IndexError,
+# a reshape ValueError, a solver failure or dropped imaginary parts; now a ControlInputError
+# that names the time and what came back (warnings are errors: no ComplexWarning either)
+T21 = np.linspace(0.0, 2.0, 21)
+ORDER = r"def f\(t, x\) \(scipy's solve_ivp order; odeint's f\(x, t\) is the other way round\)"
+
+
+def _pendulum_odeint(x, t):
+    th, om = x
+    return [om, -np.sin(th)]
+
+
+@pytest.mark.parametrize("f", [lambda x, t: [x[1], -np.sin(x[0])], _pendulum_odeint],
+                         ids=["indexing", "unpacking"])
+def test_f_in_odeints_order_is_named_when_it_raises(f):
+    # f(t0, x0) indexed or unpacked the time: a bare IndexError, or a message about the return
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ControlInputError,
+                           match=r"raised (IndexError|TypeError) when called at t = 0 with x = "
+                                 r"x0 .* Called as f\(x, t\) it returns 2 number\(s\): f is "
+                                 r"written in odeint's order\. .*" + ORDER) as err:
+            simulate_nonlinear(f, [1.0, 0.0], T21)
+    assert isinstance(err.value.__cause__, IndexError | TypeError)   # its traceback is kept
+
+
+def test_an_error_inside_f_keeps_its_cause_and_the_order_hint():
+    def f(t, x):
+        return [x[1], -np.sin(x[0]) / undefined_gain]                 # noqa: F821
+
+    with pytest.raises(ControlInputError, match="raised NameError") as err:
+        simulate_nonlinear(f, [1.0, 0.0], T21)
+    text = str(err.value)
+    assert "time first, then the state" in text and "error is inside f" in text
+    assert "written in odeint's order" not in text                    # it is not swapped
+    assert isinstance(err.value.__cause__, NameError)
+
+
+def _none_after_one(t, x):
+    if t < 1:
+        return -x
+
+
+@pytest.mark.parametrize("f, x0, match", [
+    (_none_after_one, [1.0, 0.0], r"f\(t, x\) returned None \(no numbers\) at t = 1\.\d*; it "
+                                  r"must return 2 derivative\(s\).*every branch .* return"),
+    (_none_after_one, [1.0], r"returned None \(no numbers\) at t = 1\.\d*; it must return 1 "),
+    (lambda t, x: -x if t < 1 else np.zeros(3), [1.0, 0.0],
+     r"must return 2 derivative\(s\) \(shape \(2,\)\) at every time of the run; at t = 1\.\d* "
+     r"it returned shape \(3,\)"),
+    (lambda t, x: -x if t < 1 else -x + 1j, [1.0, 0.0],
+     r"f\(t, x\) must be real; at t = 1\.\d* it returned complex values"),
+    (lambda t, x: -x + 1j, [1.0, 0.0], r"must be real; at t = 0 it returned complex values"),
+    (lambda t, x: -x if t < 1 else ["0", "1"], [1.0, 0.0],
+     r"f\(t, x\) must be numbers; got \['0', '1'\] at t = 1\.\d*"),
+    (lambda t, x: -x if t < 1 else [1.0, [2.0, 3.0]], [1.0, 0.0], r"at t = 1\.\d*, which holds"),
+], ids=["None", "None, one state", "wrong length", "complex later", "complex", "text",
+        "ragged"])
+def test_what_f_returns_is_checked_at_every_time(f, x0, match):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ControlInputError, match=match):
+            simulate_nonlinear(f, x0, T21)
+
+
+def test_f_may_return_integers_or_a_column_later():
+    # what is not a float vector of n is converted when it is numbers (the check's slow path)
+    want = simulate_nonlinear(lambda t, x: -x if t < 1 else np.zeros(2), [1.0, 0.0], T21)
+    for later in (lambda x: [0, 0], lambda x: np.zeros((2, 1)), lambda x: (0, 0.0)):
+        got = simulate_nonlinear(lambda t, x, g=later: -x if t < 1 else g(x), [1.0, 0.0], T21)
+        np.testing.assert_array_equal(got.x, want.x)
+
+
+@pytest.mark.parametrize("later, match", [
+    ([True, 0], r"x_ref\(t\) must be numbers; got \[True, 0\] at t = 1\.\d*"),
+    (["4", 0], r"x_ref\(t\) must be numbers; got \['4', 0\] at t = 1\.\d*"),
+    ([4.0, True], r"got \[4\.0, True\] at t = 1\.\d*"),              # numpy: a float array
+    ([4.0, 1j], r"x_ref\(t\) must be real; at t = 1\.\d* it returned complex values"),
+    (None, r"x_ref\(t\) returned None \(no numbers\) at t = 1\.\d*"),
+    ([4.0, [0.0]], r"got \[4\.0, \[0\.0\]\] at t = 1\.\d*"),
+])
+def test_a_signal_function_is_checked_as_strictly_later_as_at_the_start(later, match):
+    # at t0 these were refused; later in the run True was 1 and "4" was 4
+    t = np.linspace(0, 5, 51)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ControlInputError, match=match):
+            simulate_feedback(DI_A, B2, [6, 5], [0, 0], t,
+                              x_ref=lambda tt: [4, 0] if tt < 1 else later)
+
+
+def test_a_signal_function_of_integers_is_still_numbers():
+    t = np.linspace(0, 5, 51)
+    ints = simulate_feedback(DI_A, B2, [6, 5], [0, 0], t, x_ref=lambda tt: [4, 0])
+    floats = simulate_feedback(DI_A, B2, [6, 5], [0, 0], t, x_ref=lambda tt: np.array([4.0, 0]))
+    np.testing.assert_array_equal(ints.x, floats.x)
+
+
+@pytest.mark.parametrize("T", [2, 3, 5])
+def test_a_constant_input_written_as_a_column_is_a_constant_on_every_grid(T):
+    # u = [[1], [2]] for two inputs was a constant on 5 times and "the wrong number of
+    # columns" on 2 (where it has one row per time); a column cannot be samples (those have m
+    # columns), so it is the constant [1, 2], as a row [[1, 2]] and a flat [1, 2] are
+    t = np.linspace(0.0, 1.0, T)
+    flat = simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=[1.0, 2.0])
+    for u in ([[1], [2]], np.array([[1.0], [2.0]])):
+        col = simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=u)
+        np.testing.assert_array_equal(col.x, flat.x)
+        np.testing.assert_array_equal(col.u, flat.u)
+    np.testing.assert_allclose(flat.x[-1], [1.0, 2.0])
+    # samples of two inputs are still samples, and one column of samples is still refused
+    ramp = np.column_stack([t, 2 * t])
+    np.testing.assert_allclose(simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=ramp).u,
+                               ramp)
+    column = t[:, None]
+    if T == 2:     # two times, two inputs: the column [[0], [1]] is the constant u = [0, 1]
+        np.testing.assert_array_equal(
+            simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=column).u, [[0, 1], [0, 1]])
+    else:
+        with pytest.raises(ControlInputError, match="wrong number of columns"):
+            simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=column)
