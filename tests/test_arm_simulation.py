@@ -542,3 +542,65 @@ def test_the_right_hand_side_returns_its_own_array_and_odeint_keeps_every_value(
     np.testing.assert_array_equal(odeint(b, x0, t, rtol=1e-8, atol=1e-10), fresh)
     res = simulate(ARM, ctl, REF, t, x0[:2], x0[2:])
     np.testing.assert_array_equal(np.hstack([res.q, res.dq]), fresh)
+
+
+# -- a reference that misbehaves later in the run (second audit) ----------------------------
+# checked at t[0] only, it gave a TypeError or an unpacking ValueError from the generated code
+# ("expected 6, got 3") or a "must be real number" TypeError; now each call is checked, and
+# the error names the time and what came back
+_Z = np.zeros(2)
+
+
+def _none_later(t):
+    if t < 1:
+        return (_Z, _Z, _Z)
+
+
+@pytest.mark.parametrize("reference, match", [
+    (_none_later, r"reference\(t\) returned None \(no numbers\) at t = 1\.\d*; .* every branch"),
+    (lambda t: (_Z, _Z, _Z) if t < 1 else [0] * 6,
+     r"got 6 numbers \(\[0, 0, 0, 0, 0, 0\]\) at t = 1\.\d*\. Group the six numbers"),
+    (lambda t: (_Z, _Z, _Z) if t < 1 else (0.0, 0.0, 0.0),
+     r"got 3 numbers \(\(0\.0, 0\.0, 0\.0\)\) at t = 1\.\d*\. Each of qd, dqd and ddqd"),
+    (lambda t: (_Z, _Z, _Z) if t < 1 else (_Z + 1j, _Z, _Z),
+     r"must return real numbers \(qd, dqd, ddqd\); at t = 1\.\d*, qd must be real"),
+    (lambda t: (_Z, _Z, _Z) if t < 1 else (_Z, ["0", "0"], _Z),
+     r"at t = 1\.\d*, dqd must be numbers; got \['0', '0'\]"),
+    (lambda t: (_Z, _Z, _Z) if t < 1 else (_Z, _Z, np.zeros((2, 1))),
+     r"got 3 item\(s\) of shapes \[\(2,\), \(2,\), \(2, 1\)\] .* at t = 1\.\d*"),
+], ids=["None", "six numbers", "three numbers", "complex", "text", "a column"])
+def test_a_reference_is_checked_at_every_call(reference, match):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ControlInputError, match=match):
+            simulate(ARM, computed_torque(ARM, 100, 20), reference, np.linspace(0, 2, 101),
+                     [0.2, 0], [0, 0])
+
+
+def test_a_reference_of_lists_and_integers_is_tracked_as_one_of_arrays():
+    # the per-call check lets lists and integers through as numbers (the quick path), and the
+    # output grid's reference is read the same way
+    def arrays(t):
+        return (np.array([0.3 * np.sin(t), 0.2]), np.array([0.3 * np.cos(t), 0.0]),
+                np.array([-0.3 * np.sin(t), 0.0]))
+
+    def lists(t):
+        return [0.3 * np.sin(t), 0.2], [0.3 * np.cos(t), 0], [-0.3 * np.sin(t), 0]
+
+    ctl = computed_torque(ARM, 100, 20)
+    a = simulate(ARM, ctl, arrays, T, [0.0, 0.2], [0.3, 0.0])
+    b = simulate(ARM, ctl, lists, T, [0.0, 0.2], [0.3, 0.0])
+    assert not b.diverged
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.qd, b.qd)
+    np.testing.assert_array_equal(a.tau, b.tau)
+
+
+def test_a_reference_that_misbehaves_only_on_the_output_grid_is_named():
+    # the integrator may never call it at exactly t = 1; reading it on the output grid did
+    # (a TypeError from iterating None)
+    def ref(t):
+        return None if np.ndim(t) == 0 and t == 1.0 else (_Z, _Z, _Z)
+
+    with pytest.raises(ControlInputError, match=r"returned None \(no numbers\) at t = 1;"):
+        simulate(ARM, computed_torque(ARM, 100, 20), ref, np.linspace(0, 2, 3), [0, 0], [0, 0])

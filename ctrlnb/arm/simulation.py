@@ -129,14 +129,16 @@ class ArmSimResult:
 
 
 def _scalar_reference(reference):
-    """Wrap a plain callable reference to return six Python floats.
+    """Wrap a plain callable reference to return six Python numbers.
 
+    Each call is checked by :func:`_reference_rows`: a misbehaving reference is named with
+    the time and what it returned, not an unpacking error in the generated code.
     ``slow.not_finite`` lists the first time the reference returned NaN or an infinity: the
     integrator calls it between the output times too, where nothing else would see it.
     """
     def slow(t):
-        qd, dqd, ddqd = reference(t)
-        values = tuple(np.concatenate([np.ravel(qd), np.ravel(dqd), np.ravel(ddqd)]).tolist())
+        qd, dqd, ddqd = _reference_rows(reference(t), t, reference)
+        values = (*qd.tolist(), *dqd.tolist(), *ddqd.tolist())
         if not slow.not_finite and not all(map(math.isfinite, values)):
             slow.not_finite.append(t)
         return values
@@ -169,13 +171,94 @@ def _grid_reference(reference, t):
     if t.size != 2:
         try:
             out = reference(t)
-            arrays = [np.asarray(a, dtype=float) for a in out]
-            if len(arrays) == 3 and all(a.shape == (len(t), 2) for a in arrays):
-                return arrays
+            arrays = [np.asarray(a) for a in out]
+            if len(arrays) == 3 and all(a.shape == (len(t), 2) and a.dtype.kind in "fi"
+                                        for a in arrays):     # else per time: checked, named
+                return [np.asarray(a, dtype=float) for a in arrays]
         except (TypeError, ValueError):
             pass
-    rows = [[np.asarray(a, dtype=float).ravel() for a in reference(ti)] for ti in t]
+    rows = [_reference_rows(reference(ti), ti, reference) for ti in t]
     return [np.array([r[k] for r in rows]) for k in range(3)]
+
+
+def _reference_rows(out, t, reference):
+    """``out``, what ``reference`` returned at time ``t``, as (qd, dqd, ddqd): three vectors of
+    2 floats or integers pass a quick check as they are (cheaper than concatenating them);
+    anything else (None, six numbers, three scalars, text, True/False alone or complex values)
+    goes through :func:`_reference_values`, which converts or names it. (A True among numbers
+    is 1 to numpy before the quick check: only the first call, checked in full, refuses it.)
+
+    >>> import numpy as np
+    >>> from ctrlnb.arm.simulation import _reference_rows
+    >>> [v.tolist() for v in _reference_rows(([0.1, 0.2], [0, 0], np.zeros(2)), 1.0, None)]
+    [[0.1, 0.2], [0, 0], [0.0, 0.0]]
+    >>> _reference_rows([0.0] * 6, 1.5, None)
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: reference(t) must return three joint vectors ... t = 1.5. ...
+    """
+    try:
+        qd, dqd, ddqd = out
+        qd, dqd, ddqd = np.asarray(qd), np.asarray(dqd), np.asarray(ddqd)
+        if (qd.shape == dqd.shape == ddqd.shape == (2,) and qd.dtype.kind in "fi"
+                and dqd.dtype.kind in "fi" and ddqd.dtype.kind in "fi"):
+            return qd, dqd, ddqd
+    except (TypeError, ValueError):
+        pass
+    return _reference_values(out, t, reference)
+
+
+def _shape(value):
+    """``np.shape(value)``, or "ragged" for nested lists of different lengths."""
+    try:
+        return np.shape(value)
+    except ValueError:
+        return "ragged"
+
+
+def _reference_values(out, t, reference) -> list[np.ndarray]:
+    """``out``, what ``reference`` returned at time ``t``, as (qd, dqd, ddqd), three float
+    vectors of 2, or ControlInputError naming the time and what came back (at the first time
+    of the run, and then whenever the simulator's quick check of a call does not pass)."""
+    at = f"t = {t:.4g}"
+    if out is None:
+        raise ControlInputError(
+            f"reference(t) returned None (no numbers) at {at}; it must return three joint "
+            "vectors (qd, dqd, ddqd), each of 2 numbers, at every time of the run. Check that "
+            "every branch of the function ends in a return.")
+    values = None
+    if (isinstance(out, tuple | list) or np.ndim(out) == 2) and len(out) == 3:
+        try:
+            values = [real_array(a, name) for a, name in zip(out, ("qd", "dqd", "ddqd"),
+                                                             strict=True)]
+        except ControlInputError as err:
+            raise ControlInputError(
+                f"reference(t) must return real numbers (qd, dqd, ddqd); at {at}, {err} "
+                "Return floats, without quotes, True/False or complex parts, e.g. "
+                "np.array([0.0, 1.0]).") from None
+    if values is None or any(v.shape != (2,) for v in values):
+        listed = isinstance(out, (tuple, list))
+        item_shapes = [_shape(a) for a in out] if listed else []
+        scalars = listed and all(shape == () for shape in item_shapes)
+        shown = " ".join(repr(out).split())[:60]           # an array's repr on one line
+        shapes = (f"{len(out)} numbers ({shown})" if scalars else
+                  f"{len(out)} item(s) of shapes {item_shapes} ({shown})"
+                  if listed else f"a {type(out).__name__}")
+        hint = (f" {type(reference).__name__} is a state-space reference (one signal r(t)); "
+                "the arm needs one per joint: ctrlnb.arm.JointSinusoid(amplitude, omega, "
+                "offset=..., phase=...), Quintic(...) or Hold(q)."
+                if isinstance(reference, Reference)
+                else " Try ctrlnb.arm.JointSinusoid() or Quintic(...).")
+        if scalars and len(out) == 6:                    # six numbers in a row
+            hint = (" Group the six numbers by joint vector: return (out[:2], out[2:4], "
+                    "out[4:]), i.e. ([qd1, qd2], [dqd1, dqd2], [ddqd1, ddqd2]).")
+        elif scalars and len(out) == 3:                  # one number each: not per joint
+            hint = (" Each of qd, dqd and ddqd has one number per joint, e.g. return "
+                    "(np.array([q1, q2]), np.zeros(2), np.zeros(2)).")
+        raise ControlInputError(
+            "reference(t) must return three joint vectors (qd, dqd, ddqd), each of 2 numbers, "
+            f"at every time of the run; got {shapes} at {at}.{hint}")
+    return values
 
 
 def _check_reference(reference, t0):
@@ -187,28 +270,7 @@ def _check_reference(reference, t0):
         raise ControlInputError(
             f"reference must be a callable ref(t) -> (qd, dqd, ddqd); got "
             f"{type(reference).__name__}. Try ctrlnb.arm.JointSinusoid() or Quintic(...).")
-    out = reference(t0)
-    values = None
-    if (isinstance(out, tuple | list) or np.ndim(out) == 2) and len(out) == 3:
-        try:
-            values = [real_array(a, name) for a, name in zip(out, ("qd", "dqd", "ddqd"),
-                                                             strict=True)]
-        except ControlInputError as err:
-            raise ControlInputError(
-                f"reference(t) must return real numbers (qd, dqd, ddqd); at t = {t0:g}, {err} "
-                "Return floats, without quotes, True/False or complex parts, e.g. "
-                "np.array([0.0, 1.0]).") from None
-    if values is None or any(v.shape != (2,) for v in values):
-        shapes = ([np.shape(a) for a in out] if isinstance(out, (tuple, list))
-                  else f"a {type(out).__name__}")
-        hint = (f" {type(reference).__name__} is a state-space reference (one signal r(t)); "
-                "the arm needs one per joint: ctrlnb.arm.JointSinusoid(amplitude, omega, "
-                "offset=..., phase=...), Quintic(...) or Hold(q)."
-                if isinstance(reference, Reference)
-                else " Try ctrlnb.arm.JointSinusoid() or Quintic(...).")
-        raise ControlInputError(
-            "reference(t) must return three joint vectors (qd, dqd, ddqd), each of 2 numbers; "
-            f"got {shapes} at t = {t0:g}.{hint}")
+    values = _reference_values(reference(t0), t0, reference)
     if not all(np.all(np.isfinite(v)) for v in values):
         raise ControlInputError(
             f"reference(t) returned NaN or infinite values at t = {t0:g}: "
@@ -409,7 +471,9 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     controller : Controller
         From :func:`computed_torque`, :func:`slotine_li` or :func:`passivity_based`.
     reference : callable
-        ``ref(t) -> (qd, dqd, ddqd)``, e.g. :class:`JointSinusoid` or :class:`Quintic`.
+        ``ref(t) -> (qd, dqd, ddqd)``, e.g. :class:`JointSinusoid` or :class:`Quintic`. A
+        function of your own is checked at every call: None, another number of vectors or
+        entries, text or complex values raise ControlInputError with the time.
     t : array_like, shape (k,)
         Increasing output times [s], k >= 2.
     q0, dq0 : array_like, shape (2,)
