@@ -231,6 +231,10 @@ class _Signal:
         return S, (expm(S * t0) @ w0 if S.size else w0), L
 
 
+#: numpy's float64, the dtype a float array or a list of floats comes in (compared by identity:
+#: another float dtype, byte order or kind is converted by the slower check instead).
+_FLOAT64 = np.dtype(float)
+
 #: How simulate_nonlinear calls f, for a student who brings odeint's f(x, t).
 _ORDER_HINT = ("It is called with time first, then the state: def f(t, x) (scipy's solve_ivp "
                "order; odeint's f(x, t) is the other way round).")
@@ -630,10 +634,13 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     def fun(tt, x):
         # (a True among floats is 1.0 to numpy before any check: only the first call sees it)
         raw = f(tt, x)
-        try:                           # floats of the right size pass; the rest is checked
+        try:                           # n float64s pass as they are; the rest is checked
             dx = np.asarray(raw)
-            if dx.dtype.kind == "f" and dx.size == n:
-                return dx.reshape(n)
+            if dx.dtype is _FLOAT64:
+                if dx.shape == (n,):
+                    return dx
+                if dx.size == n:                         # a column (n, 1)
+                    return dx.reshape(n)
         except ValueError:                               # a ragged list: named by _sample
             pass
         return _derivative(raw, tt, n, shape)
