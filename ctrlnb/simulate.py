@@ -231,6 +231,10 @@ class _Signal:
         return S, (expm(S * t0) @ w0 if S.size else w0), L
 
 
+#: Seconds of computing after which a nonlinear simulation stops and says so (a stiff or
+#: chattering loop can take the RK45 steps down to nothing).
+MAX_WALL_TIME = 20.0
+
 #: numpy's float64, the dtype a float array or a list of floats comes in (compared by identity:
 #: another float dtype, byte order or kind is converted by the slower check instead).
 _FLOAT64 = np.dtype(float)
@@ -560,7 +564,7 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
 @explains_bad_calls
 def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str = "RK45",
                        rtol: float = 1e-8, atol: float = 1e-10, *,
-                       max_wall_time: float = 20.0) -> SimResult:
+                       max_wall_time: float = MAX_WALL_TIME) -> SimResult:
     """Integrate x' = f(t, x) on the grid t with scipy's solvers, stopping early when it blows up.
 
     Parameters
@@ -887,7 +891,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     solver = "RK45" if method == "auto" else method
     # rhs returns n floats and every argument is checked: simulate_nonlinear's loop, without
     # its checks of a student's f
-    res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, 20.0)
+    res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, MAX_WALL_TIME)
     tk = res.t
     U_cmd = ff.values(tk) - (res.x - r.values(tk)) @ K.T
     U = saturate(U_cmd, limit) if limit is not None else U_cmd
