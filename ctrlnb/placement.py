@@ -9,6 +9,7 @@ place the poles.
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import control
@@ -145,7 +146,9 @@ def acker(A, B, poles):
     ------
     ControlInputError
         Wrong number of poles, a NaN or infinite pole, a complex pole without its conjugate,
-        mismatched shapes, or a multi-input ``B`` (use :func:`place`).
+        mismatched shapes, a multi-input ``B`` (use :func:`place`), or poles so far from the
+        origin that the gain is not finite in floating point (``[-1e155, -1.2e155]``: the
+        product of the poles, a coefficient of ``Phi``, is beyond 1.8e308).
     NotControllableError
         If ``(A, B)`` is not controllable; ``.modes`` holds the unreachable eigenvalues.
 
@@ -160,7 +163,8 @@ def acker(A, B, poles):
         :func:`place` uses 1 to decide whether scipy's gain, or a fallback, is good enough,
         while Ackermann's gain is as exact as the solve allows, and a score of 1-10 is
         ``eig``'s own error on an ``A - BK`` with a large gain. So on the same pair and poles
-        :func:`place` may warn where ``acker`` returns the same gain silently.
+        :func:`place` may warn where ``acker`` returns the same gain silently. Also when the
+        gain is finite but ``A - BK`` overflows, so that no check is possible.
 
     Notes
     -----
@@ -190,11 +194,15 @@ def acker(A, B, poles):
         )
     p = _check_poles(poles, n)
     _require_controllable(A, B, "acker")
-    with warnings.catch_warnings(record=True) as solve_warnings:
+    with warnings.catch_warnings(record=True) as solve_warnings, np.errstate(all="ignore"):
         warnings.simplefilter("always")
         K = _ackermann(A, B, p)
+    if not np.all(np.isfinite(K)):
+        raise _not_finite("acker", A, B, p)
     score = _placement_score(A, B, K, p)
-    if score <= _ACKER_WARN:
+    if np.isnan(score):                             # A - BK overflows: no check possible
+        warn(_unchecked("acker", K), IllConditionedWarning)
+    elif score <= _ACKER_WARN:
         for w in solve_warnings:                    # cond(M_A) large, yet the poles are placed
             warn(str(w.message), w.category)
     else:                                           # one message says both
@@ -285,7 +293,8 @@ def place(A, B, poles):
     ------
     ControlInputError
         Wrong number of poles, a NaN or infinite pole, a complex pole without its
-        conjugate, a pole repeated more than ``rank(B)`` times, or mismatched shapes.
+        conjugate, a pole repeated more than ``rank(B)`` times, mismatched shapes, or poles so
+        far from the origin that no finite gain is found (see :func:`acker`).
     NotControllableError
         If ``(A, B)`` is not controllable; ``.modes`` holds the unreachable eigenvalues.
 
@@ -299,7 +308,8 @@ def place(A, B, poles):
         ``place`` warns. Such a miss can be ``eig``'s rounding of ``A - BK`` rather than the
         gain's (on a 6-state example, ``eig`` is 1e-3 off while the exact eigenvalues for the
         returned gain are within 3e-9 of the poles); ``place`` flags it because it cannot
-        tell it from a scipy iteration that did not converge.
+        tell it from a scipy iteration that did not converge. Also when the gain is finite but
+        ``A - BK`` overflows, so that no check is possible.
 
     Notes
     -----
@@ -339,14 +349,17 @@ def place(A, B, poles):
         V = np.linalg.svd(B)[2][:rank_b].T
         return V @ place(A, B @ V, p) + 0.0          # + 0.0: no "-0." in a printout
     try:
-        K = np.asarray(control.place(A, B, p), dtype=float).reshape(m, n)
+        with np.errstate(all="ignore"):             # far poles: scipy's own overflows
+            K = np.asarray(control.place(A, B, p), dtype=float).reshape(m, n)
     except ValueError:
         K = None
-    best = (np.inf, K)
+    best, unchecked = (np.inf, K), None             # unchecked: finite, A - BK overflows
     if K is not None:
         best = (_placement_score(A, B, K, p), K)
         if best[0] <= 1.0:
             return K + 0.0
+        if np.isnan(best[0]):
+            best, unchecked = (np.inf, K), K
     # scipy's iteration occasionally ends with a gain that does not place the poles (e.g. the
     # regression case in tests/test_placement.py). Fall back on one input direction g: if
     # (A, B g) is controllable, Ackermann's gain k for it gives K = g k.
@@ -358,10 +371,14 @@ def place(A, B, poles):
         b = B @ g[:, None]
         if _pbh(A, b, _default_tol(A, b))[0].size or np.linalg.cond(ctrb(A, b)) > COND_WARN:
             continue
-        K = g[:, None] @ _ackermann(A, b, p)
+        with np.errstate(all="ignore"):
+            K = g[:, None] @ _ackermann(A, b, p)
         score = _placement_score(A, B, K, p)
         if score <= 1.0:
             return K + 0.0
+        if np.isnan(score):
+            unchecked = K if unchecked is None else unchecked
+            continue
         best = min(best, (score, K), key=lambda item: item[0])
     weak = _weak_mode_note(A, B)
     if best[0] <= _WARN_SCORE:
@@ -372,6 +389,11 @@ def place(A, B, poles):
             IllConditionedWarning,
         )
         return best[1] + 0.0
+    if unchecked is not None:
+        warn(_unchecked("place", unchecked), IllConditionedWarning)
+        return unchecked + 0.0
+    if best[1] is None or not np.all(np.isfinite(best[1])):
+        raise _not_finite("place", A, B, p)
     raise ControlInputError(
         f"place could not place the poles {_show(p)}: scipy's place_poles did not converge to "
         "a gain that places them, and no single input direction gives a usable Ackermann gain. "
@@ -386,24 +408,71 @@ def _placement_score(A, B, K, poles, rtol: float = 1e-4) -> float:
     """How far eig(A - BK) is from ``poles`` (matched as a multiset); <= 1 means placed.
 
     A pole of multiplicity k may move by about ``rtol**(1/k)`` relative (a k-fold root is that
-    sensitive), so a score above 1 flags a failure, not rounding.
+    sensitive), so a score above 1 flags a failure, not rounding. Infinite for a gain that is
+    not finite; NaN when ``A - BK`` itself overflows, so that its poles cannot be computed
+    (:func:`_unchecked` says so).
+
+    Everything is computed on ``A - BK``, the poles and the eigenvalues divided by the power of
+    two ``s`` nearest their size (exact, so the score is the same as unscaled): the
+    coefficient test's scale ``C(n, k) r^k`` overflowed for far poles (``r = 1e4``, n = 10),
+    and eig is wrong for entries beyond about 1e137 (see :mod:`ctrlnb._spectrum`).
     """
     if not np.all(np.isfinite(K)):
         return np.inf
-    A_cl = A - B @ K
-    eigs = np.linalg.eigvals(A_cl)
-    rows, cols = scipy.optimize.linear_sum_assignment(np.abs(eigs[:, None] - poles[None, :]))
+    with np.errstate(over="ignore", invalid="ignore"):
+        A_cl = A - B @ K
+    if not np.all(np.isfinite(A_cl)):
+        return np.nan
+    big = max(1.0, float(np.max(np.abs(poles))), float(np.max(np.abs(A_cl))))
+    inv = 2.0 ** -math.frexp(big)[1]        # 1 / s, s the power of two above big (exact)
+    A_s, p_s = A_cl * inv, poles * inv
+    eigs = np.linalg.eigvals(A_s)                      # eig(A - BK) / s
+    rows, cols = scipy.optimize.linear_sum_assignment(np.abs(eigs[:, None] - p_s[None, :]))
     mult = np.array([np.sum(np.abs(poles - q) <= 1e-9 * max(1.0, abs(q))) for q in poles])
-    err = np.abs(eigs[rows] - poles[cols]) / np.maximum(1.0, np.abs(poles[cols]))
+    err = np.abs(eigs[rows] - p_s[cols]) / np.maximum(inv, np.abs(p_s[cols]))
     roots = float(np.max(err / rtol ** (1.0 / mult[cols])))
     # The roots' tolerance must be loose for (nearly) repeated poles, so the characteristic
     # polynomial is checked as well: its coefficients are well conditioned however close the
-    # poles are (a gain placing -2 and -1.98 for the poles -2, -2 - 1e-13 fails here).
+    # poles are (a gain placing -2 and -1.98 for the poles -2, -2 - 1e-13 fails here). The k-th
+    # coefficient of the scaled roots is that of the roots over s^k, as is its scale C(n, k) r^k.
     n = len(poles)
-    r = max(1.0, float(np.max(np.abs(poles))), float(np.linalg.norm(A_cl, 2)))
+    r = max(inv, float(np.max(np.abs(p_s))), float(np.linalg.norm(A_s, 2)))
     scale = np.array([scipy.special.comb(n, k) * r ** k for k in range(n + 1)])
-    coeff_err = np.abs(np.poly(eigs) - np.poly(poles)) / scale
+    coeff_err = np.abs(np.poly(eigs) - np.poly(p_s)) / scale
     return max(roots, float(np.max(coeff_err)) / _COEFF_RTOL)
+
+
+def _unchecked(who: str, K: np.ndarray) -> str:
+    """The warning for a finite gain whose closed loop A - BK overflows: not checkable."""
+    return (f"{who}: the gain is finite (largest entry {np.max(np.abs(K)):.3g}) but A - BK "
+            "overflows floating point, so its closed-loop poles cannot be computed to check "
+            "that they are the poles asked for. Poles this far out need gains beyond what "
+            "floating point holds: choose poles closer to the origin, or rescale the model "
+            "(time in larger units, states in other units).")
+
+
+def _not_finite(who: str, A: np.ndarray, B: np.ndarray, p: np.ndarray) -> ControlInputError:
+    """The error for a gain that is not finite: poles too far out for floating point, or, if
+    their polynomial is finite, a pair so badly conditioned that the gain overflows."""
+    with np.errstate(all="ignore"):
+        coeffs = np.poly(p)
+    if not np.all(np.isfinite(coeffs)):
+        size = float(np.max(np.abs(p)))
+        return ControlInputError(
+            f"{who}: the poles {_show(p)} are too far from the origin for floating point: the "
+            f"desired characteristic polynomial's coefficients (up to the product of the "
+            f"poles, about {size:.2g}^{p.size}) overflow the largest float, 1.8e308, so no "
+            "finite gain can be computed. Choose poles closer to the origin, or rescale the "
+            "model (time in larger units, so that the poles become smaller numbers).")
+    if float(np.linalg.cond(ctrb(A, B))) > COND_WARN:
+        why = _weak_mode_note(A, B)
+    else:
+        why = ("A and the poles together need a gain beyond the largest float, 1.8e308: "
+               "choose poles closer to the origin, or rescale the model (other units for time "
+               "and the states, so that the entries of A and the poles become smaller numbers).")
+    return ControlInputError(
+        f"{who}: the gain that places the poles {_show(p)} overflows floating point (it is not "
+        f"finite). {why}")
 
 
 @explains_bad_calls

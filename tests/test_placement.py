@@ -489,3 +489,52 @@ def test_acker_on_a_vandermonde_controllability_matrix_is_exact_to_its_condition
         K = acker(A, b, -lam).ravel()
     bound = np.linalg.cond(ctrb(A, b)) * np.finfo(float).eps
     assert np.max(np.abs(K - exact)) / np.max(np.abs(exact)) <= bound
+
+
+# Far poles (an audit): the placement check overflowed (r ** k in the coefficient test) and the
+# caller got OverflowError or LinAlgError instead of the gain or a ControlInputError
+
+def _chain(n):
+    return np.eye(n, k=1), np.eye(n)[:, [-1]]
+
+
+@BOTH
+@pytest.mark.parametrize("n, poles", [
+    (10, -1000.0 * np.arange(1, 11)),
+    (12, -100.0 * np.arange(1, 13)),
+    (3, np.array([-1e60, -1.1e60, -1.2e60])),
+    (2, np.array([-1e150, -1.2e150])),
+], ids=["n10-1e4", "n12-1200", "n3-1e60", "n2-1e150"])
+def test_far_poles_on_a_chain_of_integrators_give_the_companion_gain(design, n, poles):
+    # the companion gain of a chain of integrators is the desired coefficients, exactly
+    # computable; the check of eig(A - BK) is scaled, so it neither overflows nor warns
+    A, B = _chain(n)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        K = design(A, B, poles)
+    np.testing.assert_allclose(K.ravel(), np.poly(poles)[1:][::-1], rtol=1e-9)
+
+
+@BOTH
+def test_poles_whose_gain_overflows_are_refused_as_too_far(design):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ControlInputError, match=r"too far from the origin for floating "
+                           r"point.*closer to the origin"):
+            design(*_chain(2), [-1e155, -1.2e155])
+
+
+def test_the_placement_score_of_an_overflowing_closed_loop_is_unknown_not_an_error():
+    from ctrlnb.placement import _placement_score
+
+    A, B = np.array([[1e308]]), np.array([[1.0]])
+    assert np.isnan(_placement_score(A, B, np.array([[-1e308]]), np.array([-1.0])))
+    assert _placement_score(A, B, np.array([[np.inf]]), np.array([-1.0])) == np.inf
+    # scaled by a power of two, it still tells a placed design from a miss, at any scale
+    for size in (1.0, 1e100):
+        A, B = np.array([[0.0, size], [0.0, 0.0]]), np.array([[0.0], [1.0]])
+        poles = size * np.array([-2.0, -3.0])
+        K = np.array([[6.0 * size, 5.0 * size]])
+        assert _placement_score(A, B, K, poles) < 1e-6
+        assert _placement_score(A, B, 1.01 * K, poles) > 1.0
+
