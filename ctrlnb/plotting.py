@@ -22,9 +22,11 @@ import numpy as np
 
 from ._calls import explains_bad_calls
 from ._validate import (
+    _shape_text,
     figure_size,
     finite_scalar,
     holds_text,
+    ndim,
     real_array,
     refuse_text,
     whole_number,
@@ -255,8 +257,22 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
 
 def _pole_array(poles, caller: str) -> np.ndarray:
     """``poles`` as a flat complex array, or ControlInputError for None, text or True/False
-    (which ``complex()`` would read as numbers) and anything else that is not numbers."""
+    (which ``complex()`` would read as numbers), a matrix (whose entries are not its
+    eigenvalues) and anything else that is not numbers."""
     values = None
+    if poles is not None and not holds_text(poles) and ndim(poles, f"{caller}: poles") > 1:
+        shape = np.shape(poles)
+        if len(shape) == 2 and min(shape) == 1:
+            given = (f"a 2-D array of shape {_shape_text(shape)} (one "
+                     f"{'row' if shape[0] == 1 else 'column'}). Pass it flat: np.ravel(poles)")
+        elif len(shape) == 2:
+            given = (f"a matrix of shape {_shape_text(shape)}, whose entries are not its "
+                     "eigenvalues. Pass the matrix's eigenvalues instead, np.linalg.eigvals(M)")
+        else:
+            given = f"an array of shape {_shape_text(shape)}. Give one flat list"
+        raise ControlInputError(
+            f"{caller} takes the eigenvalues (poles, a flat list), e.g. "
+            f"np.linalg.eigvals(A - B @ K), not the matrix; got {given}.")
     if poles is not None and not holds_text(poles):
         try:
             values = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
@@ -918,6 +934,22 @@ def _line_labels(labels, count: int, name: str, lines: str, per: str, default):
     return labels
 
 
+def _refuse_other_result(res) -> None:
+    """ControlInputError for a result with times but no ``x`` and ``u``: an arm simulation
+    (``ArmSimResult``: ``q``, ``tau``) is named with the arm's figure and the arrays to pass."""
+    kind = type(res).__name__
+    if all(hasattr(res, a) for a in ("q", "tau")):
+        raise ControlInputError(
+            f"plot_response(res): res is an arm simulation ({kind}: t, q, tau, ...), which has "
+            "no states x or control u for this figure. Draw it with the arm's own figure, "
+            "ctrlnb.arm.plotting.plot_tracking(res) (the angles against the reference, the "
+            "error and the torques), or pass its arrays: plot_response(res.t, res.q, res.tau, "
+            "labels=['$q_1$', '$q_2$'], control_labels=[r'$\\tau_1$', r'$\\tau_2$']).")
+    raise ControlInputError(
+        f"plot_response(res): res ({kind}) has times t but no states x and control u, the two "
+        "panels of this figure. Pass the arrays to plot: plot_response(res.t, x, u).")
+
+
 @explains_bad_calls
 def plot_response(t, x=None, u=None, title: str | None = None,
                   labels: Sequence[str] | None = None, *,
@@ -934,7 +966,8 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     ----------
     t : array_like, shape (N,), or a SimResult
         The times; or a whole simulation result (``plot_response(res)``), whose ``t``, ``x``
-        and ``u`` are plotted.
+        and ``u`` are plotted. An arm simulation (``ctrlnb.arm.simulate``) has no ``x`` and
+        ``u``: draw it with ``ctrlnb.arm.plotting.plot_tracking(res)``.
     x : array_like, shape (N, n) or (N,), optional
         The states to plot (pass ``x[:, [1]]`` to plot one of them); needed unless ``t`` is a
         SimResult.
@@ -991,8 +1024,12 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     (2, 1)
     """
     legend = _check_legend(legend, "plot_response")
+    if poles is not None:                      # checked before a figure is made
+        _given_poles(poles, "plot_response")
     if x is None and u is None and all(hasattr(t, a) for a in ("t", "x", "u")):
         t, x, u = t.t, t.x, t.u                     # a SimResult: plot_response(res)
+    elif x is None and u is None and hasattr(t, "t"):
+        _refuse_other_result(t)
     for name, value in (("x", x), ("u", u)):
         if value is None:
             raise ControlInputError(

@@ -772,6 +772,31 @@ def test_a_suggested_stack_runs_when_copied():
         assert "stack(" not in str(err.value)
 
 
+def test_an_arm_simulation_passed_to_plot_response_is_sent_to_the_arm_figure():
+    # an audit: plot_response(res) of ctrlnb.arm.simulate said "x is missing; ... or pass the
+    # whole result: plot_response(res)", what was done; now both fixes it names run as written
+    import types
+
+    from matplotlib.figure import Figure
+
+    import ctrlnb.arm.plotting
+
+    res = simulate(ARM, CT, Hold([0.1, 0.0]), T, [0.0, 0.0], [0.0, 0.0])
+    with pytest.raises(ControlInputError, match=r"res is an arm simulation \(ArmSimResult") as err:
+        ctrlnb.plot_response(res)
+    text = str(err.value)
+    assert "pass the whole result" not in text
+    own = text.split("own figure, ")[1].split(" (")[0]
+    assert len(eval(own, {"ctrlnb": ctrlnb, "res": res}).axes) == 3               # noqa: S307
+    arrays = text.split("pass its arrays: ")[1][:-2] + ", fig=Figure())"
+    _, (ax1, ax2) = eval("ctrlnb." + arrays, {"ctrlnb": ctrlnb, "res": res,         # noqa: S307
+                                              "Figure": Figure})
+    assert [line.get_label() for line in ax2.lines] == [r"$\tau_1$", r"$\tau_2$"]
+    np.testing.assert_array_equal(ax1.lines[1].get_ydata(), res.q[:, 1])
+    with pytest.raises(ControlInputError, match=r"has times t but no states x and control u"):
+        ctrlnb.plot_response(types.SimpleNamespace(t=T))
+
+
 def test_hints_appear_only_where_they_apply():
     t = np.linspace(0.0, 1.0, 11)
     with pytest.raises(ControlInputError) as err:             # f(t, x), but the wrong size

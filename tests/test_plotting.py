@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
@@ -339,6 +341,37 @@ def test_text_poles_are_refused_clearly():
         update_response(layout, t, np.zeros((5, 2)), poles="ab")
     with pytest.raises(ControlInputError, match="eigenvalue_title: poles must be numbers"):
         eigenvalue_title(["-1"])
+
+
+
+def test_a_matrix_given_for_the_poles_is_refused_with_its_eigenvalues_suggested():
+    # an audit: eigenvalue_title([[0, 1], [-2, -3]]) read the matrix's entries as the poles
+    # ("are 0, 1, -2 and -3"), and plot_poles drew them; every helper taking poles refuses it
+    # and suggests the eigenvalues, the mirror of is_stable refusing a list for the matrix
+    A = [[0, 1], [-2, -3]]
+    t = np.linspace(0, 1, 5)
+    calls = {
+        "eigenvalue_title": lambda: eigenvalue_title(A),
+        "plot_poles": lambda: plot_poles(Figure().add_subplot(), np.array(A)),
+        "PolesArtist.set_poles": lambda: PolesArtist(Figure().add_subplot(), A),
+        "update_response": lambda: update_response(response_layout(Figure()), t,
+                                                   np.zeros((5, 2)), poles=A),
+        "plot_response": lambda: plot_response(t, np.zeros((5, 2)), t, poles=A, title="given",
+                                               fig=Figure()),
+    }
+    for caller, call in calls.items():
+        with pytest.raises(ControlInputError, match=re.escape(
+                f"{caller} takes the eigenvalues (poles, a flat list), e.g. "
+                "np.linalg.eigvals(A - B @ K), not the matrix; got a matrix of shape (2, 2)")):
+            call()
+    with pytest.raises(ControlInputError, match=r"shape \(1, 2\) \(one row\)\. Pass it flat: "
+                       r"np\.ravel\(poles\)"):
+        eigenvalue_title([[-2, -3]])
+    art = PolesArtist(Figure().add_subplot(), [-1])
+    with pytest.raises(ControlInputError, match=r"got a matrix of shape"):
+        art.set_poles(np.eye(2))
+    assert art.poles.tolist() == [-1]                 # the markers did not move
+    assert eigenvalue_title(-2) == eigenvalue_title(np.array([-2.0])) == r"$\lambda_A$ is -2"
 
 
 def test_text_samples_are_refused_clearly():
