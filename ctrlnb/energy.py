@@ -33,6 +33,7 @@ from ._validate import as_vector, ndim, positive_scalar, state_pair, whole_numbe
 from .controllability import is_controllable
 from .discrete import FEWER_STEPS, MAX_STEPS
 from .errors import ControlInputError, IllConditionedWarning, NotControllableError, warn
+from .simulate import _time_grid
 
 __all__ = [
     "gramian",
@@ -425,7 +426,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     T : float
         Time allowed (> 0).
     t : array_like, optional
-        Sample times in [0, T] (default: 101 points from 0 to T).
+        Strictly increasing sample times in [0, T] (default: 101 points from 0 to T).
 
     Returns
     -------
@@ -438,7 +439,7 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     ControlInputError
         If the pair is controllable but the Gramian is singular to working precision in the
         direction needed (nearly uncontrollable over ``T``: the input is too large to compute);
-        or a bad argument.
+        or a bad argument (such as a ``t`` that is not strictly increasing).
 
     Notes
     -----
@@ -462,8 +463,10 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    t = np.linspace(0.0, T, 101) if t is None else as_vector(
-        t if ndim(t, "t") != 2 else np.ravel(t), "t")
+    # the simulators' check: a grid that is not increasing ran the uniform-step recursion
+    # backwards, and x(T) came out as 1e121 instead of xf, without a word
+    t = np.linspace(0.0, T, 101) if t is None else _time_grid(
+        t if ndim(t, "t") != 2 else np.ravel(t))
     if t.min() < 0 or t.max() > T * (1 + 1e-12):
         raise ControlInputError(
             f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "

@@ -372,3 +372,18 @@ def test_a_small_unreachable_component_is_unreachable_in_any_units(scale):
     A, B = np.diag([-1.0, -2.0]), np.array([[1.0], [0.0]])
     assert minimum_energy(A, B, [0, 0], scale * np.array([1.0, 3e-9]), 1.0) == np.inf
     assert np.isfinite(minimum_energy(A, B, [0, 0], scale * np.array([1.0, 0.0]), 1.0))
+
+
+def test_a_time_grid_that_is_not_increasing_is_refused():
+    # an audit: a descending grid ran the uniform-step recursion backwards and returned
+    # x(8) = [1, -7.7e121, -3.3e113] for the target [1, 1, 1], without a word
+    A, B, x0, xf = np.diag([-40.0, 1.0, 3.0]), np.ones((3, 1)), np.zeros(3), np.ones(3)
+    for t in (np.linspace(8, 0, 2001), [0.0, 4.0, 2.0, 8.0], [0.0, 4.0, 4.0, 8.0]):
+        with pytest.raises(ControlInputError, match="t must be strictly increasing"):
+            minimum_energy_control(A, B, x0, xf, 8, t=t)
+    res = minimum_energy_control(A, B, x0, xf, 8, t=np.linspace(0, 8, 2001))
+    np.testing.assert_allclose(res.x[-1], xf, atol=1e-8)
+    # a row or a column of times is still one grid
+    for t in (np.linspace(0, 8, 11)[None, :], np.linspace(0, 8, 11)[:, None]):
+        np.testing.assert_allclose(minimum_energy_control(A, B, x0, xf, 8, t=t).x[-1], xf,
+                                   atol=1e-8)
