@@ -43,7 +43,7 @@ from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scala
 from .controllability import _warn_cond
 from .errors import ControlInputError
 from .placement import _show
-from .references import Reference, VectorReference
+from .references import Reference, VectorReference, _derivative_amplitude
 from .simulate import SimResult, _check_blowup
 
 __all__ = [
@@ -204,7 +204,10 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
         eigenvalues (100 ``eps ||A - BK||`` times the eigenvalue's condition number, as
         :func:`~ctrlnb.steady_state_error` uses for the stability boundary): the loop resonates
         and has no sinusoidal steady state. A stable loop with fast poles is not refused at
-        ``omega = 0``, however badly conditioned ``A - BK`` is.
+        ``omega = 0``, however badly conditioned ``A - BK`` is. Also if the highest derivative
+        of r the loop uses (the last nonzero column of ``x_ref``, ``u_ff`` or ``E``),
+        ``r^(k)`` of amplitude ``omega^k``, is beyond floating point (``omega = 1e200`` with
+        ``u_ff = [[3, 2, 1]]``: 1e400); the message says up to which omega it is finite.
 
     Notes
     -----
@@ -222,15 +225,41 @@ def error_gain(A, B, K, x_ref, omega, *, C=None, u_ff=None, E=None) -> complex:
     return _error_gain(A, B, K, x_ref, omega, C, u_ff, E)[0]
 
 
-def _error_gain(A, B, K, x_ref, omega, C, u_ff, E) -> tuple[complex, bool]:
-    """:func:`error_gain`, and whether the closed loop is stable (from the same eigenvalues)."""
+def _used_order(*coefficients: np.ndarray) -> int:
+    """The highest derivative of r the loop uses: the last column of the coefficient matrices
+    (on [r, r', r'', ...]) with a nonzero entry, 0 when only r itself (or nothing) is used."""
+    used = [int(np.flatnonzero(np.any(P != 0, axis=0))[-1]) for P in coefficients
+            if np.any(P != 0)]
+    return max(used, default=0)
+
+
+def _powers(who: str, w: float, amplitude: float, order: int) -> np.ndarray:
+    """``[1, j w, (j w)^2, ..., (j w)^order]``, or ControlInputError when the highest
+    derivative of ``amplitude sin(w t)`` is beyond floating point (its (j w)^k overflowed
+    to inf and 0 * inf to NaN, and the gain came out as NaN with only numpy's warnings)."""
+    _derivative_amplitude(amplitude, w, order, who,
+                          ", which the loop uses (a column of x_ref, u_ff or E multiplies it),")
+    return (1j * w) ** np.arange(order + 1)
+
+
+def _error_gain(A, B, K, x_ref, omega, C, u_ff, E, amplitude: float = 1.0,
+                who: str = "error_gain") -> tuple[complex, bool]:
+    """:func:`error_gain`, and whether the closed loop is stable (from the same eigenvalues);
+    ``amplitude`` (the reference's, for the range of omega) and ``who`` are the caller's."""
     w = positive_scalar(omega, "omega", allow_zero=True)
     Acl, Bref, C = _loop(A, B, K, x_ref, C, u_ff, E)
-    n, q = Bref.shape
-    s = 1j * w
-    v = Bref @ (s ** np.arange(q))
+    k = _used_order(Bref)
+    jw = _powers(who, w, amplitude, k)
     shifted, stable = _shifted(Acl, w)
-    return complex((C @ np.linalg.solve(shifted, v))[0] - 1.0), stable
+    with np.errstate(over="ignore", invalid="ignore"):
+        g = complex((C @ np.linalg.solve(shifted, Bref[:, :k + 1] @ jw))[0] - 1.0)
+    if not np.isfinite(g):
+        raise ControlInputError(
+            f"{who}: G_e(j omega) is not finite in floating point at omega = {w:g} rad/s: the "
+            "reference's terms in the loop, (B K x_ref + B u_ff + E) [1, j omega, ...], "
+            "overflow (about 1.8e308 is the largest float). Choose a lower omega, or smaller "
+            "gains and coefficients.")
+    return g, stable
 
 
 def _shifted(Acl: np.ndarray, w: float) -> tuple[np.ndarray, bool]:
@@ -358,7 +387,8 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
     Raises
     ------
     ControlInputError
-        At resonance, as :func:`error_gain`.
+        At resonance, or for an omega whose derivatives of r overflow, as :func:`error_gain`
+        (with ``|amplitude| omega^k``).
 
     Examples
     --------
@@ -377,7 +407,8 @@ def sinusoid_error(A, B, K, x_ref, omega, *, amplitude=1.0, C=None, u_ff=None,
     True
     """
     a = abs(finite_scalar(amplitude, "amplitude"))
-    g, stable = _error_gain(A, B, K, x_ref, omega, C, u_ff, E)
+    g, stable = _error_gain(A, B, K, x_ref, omega, C, u_ff, E, amplitude=a,
+                            who="sinusoid_error")
     return SinusoidalError(omega=float(omega), gain=g, amplitude=a * abs(g),
                            phase=float(np.angle(g)), stable=stable)
 
@@ -523,7 +554,8 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     Raises
     ------
     ControlInputError
-        If ``j omega`` is a closed-loop eigenvalue (resonance: no sinusoidal forced response).
+        If ``j omega`` is a closed-loop eigenvalue (resonance: no sinusoidal forced response),
+        or the derivatives of r overflow, as :func:`sinusoid_error`.
 
     Examples
     --------
@@ -550,7 +582,9 @@ def sinusoid_response(A, B, K, x_ref, omega, x0, t, *, amplitude=1.0, phase=0.0,
     if t.size > 1 and np.any(np.diff(t) <= 0):
         raise ControlInputError("t must be strictly increasing; try t = np.linspace(0, 25, 501).")
     Acl = A - B @ K
-    jw = (1j * w) ** np.arange(q)
+    k = _used_order(Bref, M, F)
+    jw = _powers("sinusoid_response", w, a, k)
+    M, F, Bref = M[:, :k + 1], F[:, :k + 1], Bref[:, :k + 1]
     X = np.linalg.solve(_shifted(Acl, w)[0], Bref @ jw)
     phasor = a * np.exp(1j * (w * t + float(phase)))            # (T,)
     xp = np.imag(np.outer(phasor, X))                          # (T, n)

@@ -25,7 +25,9 @@ dividing by a number scales too (``Step(1) / 2`` is ``Step(0.5)``).
 
 from __future__ import annotations
 
+import math
 import numbers
+import sys
 
 import numpy as np
 
@@ -61,6 +63,41 @@ def _order(order, name: str = "order") -> int:
     if isinstance(order, bool) or not isinstance(order, numbers.Integral) or order < 0:
         raise ControlInputError(f"{name} must be a non-negative integer; got {order!r}.")
     return int(order)
+
+
+#: log10 of the largest float (about 1.8e308).
+_LOG10_MAX = math.log10(sys.float_info.max)
+
+
+def _derivative_name(order: int) -> str:
+    return "r" + "'" * order if order <= 3 else f"r^({order})"
+
+
+def _derivative_amplitude(amplitude: float, omega: float, order: int, who: str,
+                          uses: str = "") -> float:
+    """``amplitude * omega**order``, the amplitude of the ``order``-th derivative of
+    ``amplitude sin(omega t + phase)``, or ControlInputError when it is beyond floating point
+    (``Sinusoid(1, 1e300).derivative(t, 3)`` is 1e900), saying up to which omega it is finite.
+    ``uses`` says where the derivative is needed (after its name, e.g. ", which the loop
+    uses")."""
+    a, w = float(amplitude), float(omega)
+    try:
+        size = a * w ** order
+    except OverflowError:              # omega**order alone overflows; a small a may not
+        size = a
+        for _ in range(order):
+            size *= w
+    if math.isfinite(size):
+        return size
+    log_a = math.log10(abs(a))
+    top_log = (_LOG10_MAX - log_a) / order
+    top = f"{10 ** top_log:.3g}" if top_log < 300 else f"1e{top_log:.0f}"
+    name = _derivative_name(order)
+    raise ControlInputError(
+        f"{who}: {name}{uses} has the amplitude |amplitude| omega^{order} = {abs(a):g} x "
+        f"({w:g})^{order}, about 1e{log_a + order * math.log10(w):.0f}, beyond floating point "
+        f"(the largest float is about 1.8e308). At amplitude {abs(a):g}, {name} is finite for "
+        f"omega up to about {top} rad/s: choose a lower omega or a smaller amplitude.")
 
 
 def _block_diag(blocks) -> np.ndarray:
@@ -287,6 +324,12 @@ class Sinusoid(Reference):
     def derivative(self, t, order: int = 1):
         """Return amplitude * omega**order * sin(omega t + phase + order pi/2).
 
+        Raises
+        ------
+        ControlInputError
+            If ``amplitude * omega**order`` is beyond floating point (about 1.8e308): the
+            message says up to which omega this order is finite.
+
         Examples
         --------
         >>> import numpy as np
@@ -296,9 +339,16 @@ class Sinusoid(Reference):
         """
         order = _order(order)
         t = _times(t)
-        value = (self.amplitude * self.omega ** order
-                 * np.sin(self.omega * t + self.phase + order * np.pi / 2))
-        return _out(np.asarray(value, dtype=float))
+        size = _derivative_amplitude(self.amplitude, self.omega, order,
+                                     f"{self!r}.derivative(t, order={order})")
+        with np.errstate(over="ignore", invalid="ignore"):
+            angle = self.omega * t + self.phase + order * np.pi / 2
+        if not np.all(np.isfinite(angle)):
+            raise ControlInputError(
+                f"{self!r}: omega t overflows floating point at t = "
+                f"{float(np.max(np.abs(t))):g} s, so sin(omega t) has no value. Choose a lower "
+                "omega or shorter times.")
+        return _out(np.asarray(size * np.sin(angle), dtype=float))
 
     def exosystem(self):
         """Return ``(S, w0, L)``: w = amplitude [sin(omega t + phase), cos(omega t + phase)].
@@ -328,8 +378,9 @@ class Sinusoid(Reference):
         (2.0, 1.5708)
         """
         order = _order(order)
-        return Sinusoid(self.amplitude * self.omega ** order, self.omega,
-                        self.phase + order * np.pi / 2)
+        size = _derivative_amplitude(self.amplitude, self.omega, order,
+                                     f"{self!r}.diff({order})")
+        return Sinusoid(size, self.omega, self.phase + order * np.pi / 2)
 
     def scaled(self, c: float) -> Sinusoid:
         """Return the sinusoid with amplitude ``c * amplitude``.

@@ -307,3 +307,29 @@ def test_fit_sinusoid_says_why_too_few_or_too_short_samples_are_refused():
     t = np.linspace(0, 1e-9, 5)
     with pytest.raises(ControlInputError, match="too small a part of the period 6.28 s"):
         fit_sinusoid(t, np.sin(t), 1.0)
+
+
+def test_a_frequency_whose_derivatives_overflow_is_refused_with_the_range_that_works():
+    # an audit: sinusoid_error(..., 1e200, u_ff=[[3, 2, 1]]) returned gain = nan with only
+    # numpy's RuntimeWarnings ((j omega)^2 = 1e400); the loop uses r'', finite for omega up to
+    # about 1.34e154 at amplitude 1
+    loop = (A, B, K, np.eye(2))
+    calls = {"sinusoid_error": lambda w, a: sinusoid_error(*loop, w, u_ff=[[3, 2, 1]],
+                                                           amplitude=a),
+             "error_gain": lambda w, a: error_gain(*loop, w, u_ff=[[3, 2, 1]]),
+             "sinusoid_response": lambda w, a: sinusoid_response(
+                 *loop, w, [0, 0], np.linspace(0, 1, 5), u_ff=[[3, 2, 1]], amplitude=a)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name, call in calls.items():
+            with pytest.raises(ControlInputError, match=rf"{name}: r'', which the loop uses .*"
+                               r"beyond floating point.*finite for omega up to about "
+                               r"1\.34e\+154 rad/s"):
+                call(1e200, 1.0)
+        with pytest.raises(ControlInputError, match=r"At amplitude 1e\+100, r'' is finite for "
+                           r"omega up to about 1\.34e\+104"):
+            sinusoid_error(*loop, 1e150, u_ff=[[3, 2, 1]], amplitude=1e100)
+        # a zero coefficient on r'' does not use it: (j omega)^2 is not formed (0 * inf = nan)
+        err = sinusoid_error(*loop, 1e200, u_ff=[[3, 2, 0]])
+        assert np.isfinite(err.gain) and err.gain == error_gain(*loop, 1e200, u_ff=[[3, 2]])
+        assert np.isfinite(sinusoid_error(*loop, 1e150, u_ff=[[3, 2, 1]]).amplitude)

@@ -155,3 +155,30 @@ def test_a_number_plus_a_reference_adds_the_number():
     np.testing.assert_allclose((2.0 + r)(t), 2.0 + np.sin(2 * t), atol=1e-14)
     np.testing.assert_allclose((2.0 + r)(t), (r + 2.0)(t), atol=1e-14)
     assert (0 + r) is r
+
+
+def test_a_derivative_beyond_floating_point_is_refused_with_the_omega_that_works():
+    # an audit: Sinusoid(1, 1e300).derivative(1.0, 3) raised Python's OverflowError from
+    # omega ** 3; the error says which omega keeps that derivative finite
+    import warnings
+
+    r = Sinusoid(1, 1e300)
+    for call in (lambda: r.derivative(1.0, 3), lambda: r.diff(3)):
+        with pytest.raises(ControlInputError, match=r"r''' has the amplitude \|amplitude\| "
+                           r"omega\^3 = 1 x \(1e\+300\)\^3, about 1e900, beyond floating point.*"
+                           r"finite for omega up to about 5\.64e\+102 rad/s"):
+            call()
+    with pytest.raises(ControlInputError, match=r"order=2\): r'' has .* up to about 1\.34e\+154"):
+        r.state([0.0, 1.0], 4)                            # the first derivative that overflows
+    limit = (np.finfo(float).max / 2.0) ** (1 / 3)       # just inside the range it names
+    assert np.isfinite(Sinusoid(2.0, limit).derivative(0.0, 3))
+    with pytest.raises(ControlInputError, match="about 1.22 rad/s"):
+        Sinusoid(1e308, 2.0).derivative(0.0, 3)          # the amplitude alone is close
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                    # no numpy overflow on the way
+        with pytest.raises(ControlInputError, match="omega t overflows floating point"):
+            r(1e10)
+        # a tiny amplitude keeps a derivative finite although omega ** 2 alone overflows
+        assert Sinusoid(1e-300, 1e200).derivative(0.0, 2) == pytest.approx(
+            1e100 * np.sin(np.pi))
+    assert r.derivative(0.0, 1) == 1e300 and Sinusoid(3.0, 2.0).diff(2).amplitude == 12.0
