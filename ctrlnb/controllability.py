@@ -165,9 +165,92 @@ def _pbh(A: np.ndarray, B: np.ndarray, tol: float):
     return out, basis
 
 
+def _power_of_two(x: float) -> float:
+    """A power of two within a factor 2 of ``x`` > 0 (at most ``x``; 1 for 0): dividing by it
+    is exact, and brings entries of size ``x`` to [1, 2) without overflow near 1e308."""
+    return float(np.ldexp(1.0, int(np.frexp(x)[1]) - 1)) if x > 0 else 1.0
+
+
+#: _modes_and_basis divides A and B by a power of two when their largest entry lies outside
+#: [1 / _UNIT_RANGE, _UNIT_RANGE]; inside it the test runs on them as given.
+_UNIT_RANGE = 2.0 ** 100
+
+
+def _pbh_rescaled(A: np.ndarray, B: np.ndarray):
+    """:func:`_pbh` with the default tolerance in units where the entries of A and B are of
+    similar size: ``(modes, basis)`` in the given coordinates.
+
+    Controllability does not depend on the units: ``x = D x_s`` (D diagonal) and ``u = G u_s``
+    give the pair ``(D^-1 A D, D^-1 B G)``, controllable exactly when ``(A, B)`` is. The
+    default tolerance does, being relative to ``||[A, B]||``: the double integrator written as
+    ``A = [[0, 1e200], [0, 0]]``, ``B = [0, 1]`` (x1 in other units) looked uncontrollable, its
+    input 1e-200 of ``||[A, B]||``. Here D balances ``[[A, B], [0, 0]]`` (LAPACK's gebal:
+    powers of two, so exact), and each column of ``D^-1 B`` is scaled by a power of two to the
+    size of ``D^-1 A``; the reachable basis is mapped back by D and made orthonormal again.
+    """
+    n, m = B.shape
+    M = np.zeros((n + m, n + m), dtype=np.result_type(A, B))
+    M[:n, :n], M[:n, n:] = A, B
+    balanced, (d, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+    A_s, B_s = balanced[:n, :n], balanced[:n, n:].copy()
+    size = _power_of_two(float(np.max(np.abs(A_s))))
+    for j in range(m):
+        top = float(np.max(np.abs(B_s[:, j])))
+        if top > 0:
+            B_s[:, j] *= size / _power_of_two(top)
+    modes, basis = _pbh(A_s, B_s, _default_tol(A_s, B_s))
+    if basis.shape[1]:
+        basis = np.linalg.qr(d[:n, None] * basis)[0]
+    return modes, basis
+
+
+def _modes_text(modes: np.ndarray) -> str:
+    """Eigenvalues as a short list, 6 significant digits (np.round overflows near 1e308)."""
+    return "[" + ", ".join(f"{z.real:.6g}" if z.imag == 0 else f"{z.real:.6g}{z.imag:+.6g}j"
+                           for z in np.asarray(modes, dtype=complex)) + "]"
+
+
+def _modes_and_basis(A: np.ndarray, B: np.ndarray, who: str):
+    """The PBH test with the default tolerance: ``(modes, basis)``, as :func:`_pbh`.
+
+    A and B far from 1 in size (beyond 2^100 or below 2^-100) are first divided by a power of
+    two, which changes nothing but their size: entries near 1e308 overflowed the test's norms
+    (``acker([[1.5e308]], [1], ...)`` found the mode "inf" unreachable). Where the test finds
+    modes the input does not reach, it is repeated in units where A and B are of similar size
+    (:func:`_pbh_rescaled`; nothing extra for a controllable pair). Fewer modes there means the
+    verdict was the units', not the pair's: that result is returned, with an
+    IllConditionedWarning that says so.
+    """
+    c = _power_of_two(max(float(np.max(np.abs(A))), float(np.max(np.abs(B)))))
+    if 1.0 / _UNIT_RANGE <= c <= _UNIT_RANGE:
+        c = 1.0
+    else:
+        A, B = A / c, B / c
+    modes, basis = _pbh(A, B, _default_tol(A, B))
+    if not modes.size:
+        return modes, basis
+    with np.errstate(all="ignore"):
+        rescaled, rescaled_basis = _pbh_rescaled(A, B)
+    if rescaled.size >= modes.size:
+        return modes * c, basis
+    left = ("the pair is controllable" if not rescaled.size else
+            f"the modes it does not reach are {_modes_text(rescaled * c)}")
+    big = float(np.max(np.abs(A))) if np.any(A) else float(np.max(np.abs(B)))
+    norm = c * big * float(np.linalg.norm(np.hstack([A, B]) / big, 2))
+    warn(f"{who}: in the units given, the PBH test finds that the input does not reach "
+         f"{modes.size} of the {A.shape[0]} modes of A, but its tolerance is relative to "
+         f"||[A, B]|| = {norm:.2g}, which the units of the states and inputs decide. Rescaled "
+         "(x = D x', u = G u' with diagonal D and G, which changes no mode's controllability) "
+         f"so that the entries of A and B are of similar size, the input reaches them: {left}. "
+         "Gains and Gramians computed in these units may be inaccurate: rescale the model "
+         "(other units for the states and inputs) so that the entries of A and B are of "
+         "similar size.", IllConditionedWarning)
+    return rescaled * c, rescaled_basis
+
+
 def _require_controllable(A: np.ndarray, B: np.ndarray, who: str,
                           so: str = "so no gain K can place every pole") -> None:
-    modes, _ = _pbh(A, B, _default_tol(A, B))
+    modes, _ = _modes_and_basis(A, B, who)
     if modes.size:
         shown = np.array2string(np.round(modes, 6) + 0.0, separator=", ")
         raise NotControllableError(
@@ -317,6 +400,13 @@ def uncontrollable_modes(A, B, tol=None):
     ControlInputError
         If the shapes do not match, an entry is not finite, or ``tol`` is negative.
 
+    Warns
+    -----
+    IllConditionedWarning
+        With the default ``tol``, when the test in the units given finds modes the input does
+        not reach but finds fewer once A and B are rescaled to entries of similar size (see
+        Notes); the rescaled result is returned.
+
     Notes
     -----
     Popov-Belevitch-Hautus: ``(A, B)`` is controllable if and only if
@@ -331,6 +421,14 @@ def uncontrollable_modes(A, B, tol=None):
     unitary change of coordinates and the test repeated, so the multiplicity is that of the
     uncontrollable part.
 
+    The default tolerance is relative to ``||[A, B]||``, and so depends on the units of the
+    states and inputs, which controllability does not: the double integrator written as
+    ``A = [[0, 1e200], [0, 0]]``, ``B = [0, 1]`` (x1 in other units) is controllable, but its
+    input is 1e-200 of ``||[A, B]||``. So modes found unreachable are tested again with the
+    states rescaled (``x = D x'``, D balancing ``[[A, B], [0, 0]]``, LAPACK's ``gebal``) and
+    each input scaled to the size of ``A`` (powers of two, exact); a mode reached there is
+    controllable, with a warning.
+
     Examples
     --------
     >>> from ctrlnb import uncontrollable_modes
@@ -339,11 +437,15 @@ def uncontrollable_modes(A, B, tol=None):
     >>> print(uncontrollable_modes([[-1, 1], [0, -1]], [0, 1]))
     []
     """
+    return _uncontrollable(A, B, tol, "uncontrollable_modes")
+
+
+def _uncontrollable(A, B, tol, who: str) -> np.ndarray:
+    """:func:`uncontrollable_modes`, warning as ``who``."""
     A, B = _validate.state_pair(A, B, real=False)
     if tol is None:
-        tol = _default_tol(A, B)
-    else:
-        tol = _validate.positive_scalar(tol, "tol", allow_zero=True)
+        return _modes_and_basis(A, B, who)[0]
+    tol = _validate.positive_scalar(tol, "tol", allow_zero=True)
     modes, _ = _pbh(A, B, tol)
     return modes
 
@@ -367,6 +469,12 @@ def is_controllable(A, B, tol=None):
     bool
         True when no eigenvalue of ``A`` is uncontrollable.
 
+    Warns
+    -----
+    IllConditionedWarning
+        When the verdict in the units given would be "not controllable" only because of the
+        scale of A and B, as :func:`uncontrollable_modes` explains.
+
     Notes
     -----
     Unlike ``numpy.linalg.matrix_rank(ctrb(A, B)) == n`` this stays correct for
@@ -382,7 +490,7 @@ def is_controllable(A, B, tol=None):
     >>> bool(np.linalg.matrix_rank(ctrb(A, B)) == 12)  # the naive test is wrong here
     False
     """
-    return uncontrollable_modes(A, B, tol).size == 0
+    return _uncontrollable(A, B, tol, "is_controllable").size == 0
 
 
 @explains_bad_calls
@@ -454,7 +562,7 @@ def is_output_controllable(A, B, C, D=None):
     """
     A, B = _real_pair(A, B)
     C, D = _output_matrices(C, D, *B.shape)
-    _, basis = _pbh(A, B, _default_tol(A, B))
+    _, basis = _modes_and_basis(A, B, "is_output_controllable")
     reach = np.hstack([C @ basis, D])
     # the rounding of C Q_c is relative to C (and Q_c's accuracy), so the rank is judged on the
     # scale of [C, D]; judged on reach's own scale, noise alone is full rank

@@ -19,6 +19,7 @@ import scipy.special
 
 from . import _validate
 from ._calls import explains_bad_calls
+from ._spectrum import _eig_rounding
 from .controllability import (
     COND_WARN,
     _default_tol,
@@ -497,8 +498,16 @@ def closed_loop_poles(A, B, K):
     ------
     ControlInputError
         If ``K`` is not ``(m, n)``, has complex entries (a gain is real; ``A`` and ``B`` may
-        be complex, e.g. after a complex similarity transform), or the other shapes do not
-        match.
+        be complex, e.g. after a complex similarity transform), the other shapes do not
+        match, or ``A - BK`` overflows floating point.
+
+    Warns
+    -----
+    IllConditionedWarning
+        If rounding may have moved a pole by more than 10 % of ``max(|pole|, 1)``: 100 eps
+        ``||A - BK||`` times its condition number, as :func:`~ctrlnb.is_stable` measures it.
+        A pole much smaller than ``||A - BK||`` is lost: for ``A = [[0, 1], [-2, -3]]`` and
+        ``K = [1e300, 1e300]`` eig returns -1e300 and 0, where the second pole is about -1.
 
     Examples
     --------
@@ -519,5 +528,50 @@ def closed_loop_poles(A, B, K):
             f"K must have shape (inputs, states) = ({m}, {n}), one row per column of B; "
             f"got {K.shape}.{flipped}"
         )
-    poles = np.linalg.eigvals(A - B @ K)
+    with np.errstate(over="ignore", invalid="ignore"):
+        A_cl = A - B @ K
+    if not np.all(np.isfinite(A_cl)):
+        raise ControlInputError(
+            f"closed_loop_poles: A - BK overflows floating point (the largest entry of K is "
+            f"{np.max(np.abs(K)):.3g}), so it has no eigenvalues to compute. Check the gain, or "
+            "rescale the model (other units for time and the states).")
+    poles = np.linalg.eigvals(A_cl)
+    _warn_unreliable(A_cl, poles)
     return poles[np.lexsort((poles.imag, poles.real))]
+
+
+#: closed_loop_poles warns when rounding may have moved a pole by more than this fraction of
+#: max(|pole|, 1): its first digits may then be rounding, not the loop's. The radius is 100
+#: times the first-order estimate; at 0.1 the warning matches acker's on nearly uncontrollable
+#: pairs (tests/test_placement.py's _nearly_shared_mode: eig(A - BK) off by 0.15 % to 27 %
+#: warns, by 6e-5 does not), where 0.01 also warned at a miss of 6e-5.
+_UNRELIABLE = 0.1
+
+
+def _warn_unreliable(A_cl: np.ndarray, poles: np.ndarray) -> None:
+    """IllConditionedWarning when rounding may have moved an eigenvalue of ``A_cl`` by more
+    than :data:`_UNRELIABLE` of ``max(|pole|, 1)``: a pole much smaller than ``||A - BK||``
+    (``A - BK = [[0, 1], [-1e300, -1e300]]`` has the poles -1e300 and about -1, computed as
+    0), or an ill-conditioned one (a nearly uncontrollable mode moved by a large gain).
+
+    The radius is :func:`ctrlnb._spectrum._eig_rounding`'s, at most ``sqrt(eps)`` times the
+    norm of the balanced matrix, which is below ``n`` times the sum of ``|A_cl|``: below that
+    bound (every course loop) the radii are not computed at all.
+    """
+    eps = np.finfo(float).eps
+    with np.errstate(over="ignore"):                # inf near 1e308: then it is checked
+        bound = np.sqrt(eps) * A_cl.shape[0] * float(np.sum(np.abs(A_cl)))
+    if bound <= _UNRELIABLE:
+        return
+    lam, radius = _eig_rounding(A_cl)
+    bad = radius > _UNRELIABLE * np.maximum(np.abs(lam), 1.0)
+    if not np.any(bad):
+        return
+    warn(f"closed_loop_poles: the pole(s) {_show(lam[bad])} of A - BK are not reliable: "
+         f"rounding may have moved them by up to {float(np.max(radius[bad])):.2g} (100 eps "
+         "||A - BK|| times each one's condition number; the entries of A - BK reach "
+         f"{float(np.max(np.abs(A_cl))):.2g}), more than 10 % of their size, so the true "
+         "poles may be anywhere that close. It happens to a pole much smaller than "
+         "||A - BK|| (a large gain) and to an ill-conditioned one (a nearly uncontrollable "
+         "mode). Use a smaller gain (poles closer to those of A), or rescale the model (other "
+         "units for time and the states).", IllConditionedWarning)

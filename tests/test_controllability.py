@@ -460,3 +460,44 @@ def test_similarity_transform_warns_just_above_1e10():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         similarity_transform(*DOUBLE_INTEGRATOR, np.diag([1.0, 1.0 / 3e9]))
+
+
+# Scale (an audit): the default tolerance is relative to ||[A, B]||, so units decided verdicts
+
+def test_a_controllable_pair_in_rescaled_units_is_controllable_with_a_warning():
+    # the double integrator with x1 in other units: [[0, 1e200], [0, 0]], B = [0, 1] was
+    # "not controllable", its input 1e-200 of ||[A, B]||
+    A, B = [[0, 1e200], [0, 0]], [0, 1]
+    with pytest.warns(IllConditionedWarning, match=r"is_controllable: in the units given, the "
+                      r"PBH test finds that the input does not reach 2 of the 2 modes of A.*"
+                      r"\|\|\[A, B\]\|\| = 1e\+200.*the pair is controllable"):
+        assert is_controllable(A, B)
+    with pytest.warns(IllConditionedWarning, match="uncontrollable_modes: in the units given"):
+        assert uncontrollable_modes(A, B).size == 0
+    with pytest.warns(IllConditionedWarning, match="is_output_controllable: in the units"):
+        assert is_output_controllable(A, B, [1, 0])
+    # a truly unreachable mode stays so, and is named; a given tol is used as it is
+    A3 = [[0, 1e200, 0], [0, 0, 0], [0, 0, -1]]
+    with pytest.warns(IllConditionedWarning, match=r"the modes it does not reach are \[-1\]"):
+        np.testing.assert_array_equal(uncontrollable_modes(A3, [0, 1, 0]), [-1.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert uncontrollable_modes(A, B, tol=10.0).size > 0     # sigma = 1 <= 10
+        # truly uncontrollable pairs, at any scale, are not rescaled into controllable ones
+        for c in (1e-200, 1.0, 1e200):
+            np.testing.assert_array_equal(uncontrollable_modes(c * np.diag([-1.0, -2.0]),
+                                                               [c, 0]), [-2.0 * c])
+            assert not is_controllable(c * np.eye(2), [c, c])
+
+
+def test_entries_near_the_largest_float_do_not_overflow_the_pbh_test():
+    # acker([[1.5e308]], [1], ...) found the mode "inf" unreachable (the norms overflowed)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        assert is_controllable([[1.5e308]], [[1.0]])
+        assert is_controllable([[1.5e308, 0], [0, -1.5e308]], [[1e308], [1e308]])
+    assert not [w for w in seen if w.category is RuntimeWarning]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        np.testing.assert_allclose(uncontrollable_modes(np.diag([1.5e308, -1e308]), [1e308, 0]),
+                                   [-1e308])

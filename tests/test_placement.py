@@ -302,8 +302,9 @@ def test_acker_does_not_warn_on_well_spread_random_designs():
 def test_acker_warns_when_rounding_moves_the_poles_a_little():
     with pytest.warns(IllConditionedWarning, match="nearly uncontrollable"):
         K = acker(*_nearly_shared_mode(3e-7), [-1, -2])
-    np.testing.assert_allclose(np.sort(closed_loop_poles(*_nearly_shared_mode(3e-7), K).real),
-                               [-2, -1], rtol=5e-2)
+    with pytest.warns(IllConditionedWarning, match="are not reliable"):   # and says so too
+        poles = closed_loop_poles(*_nearly_shared_mode(3e-7), K)
+    np.testing.assert_allclose(np.sort(poles.real), [-2, -1], rtol=5e-2)
 
 
 def test_acker_does_not_warn_when_well_conditioned():
@@ -430,7 +431,9 @@ def test_acker_warns_when_and_only_when_eig_misses_the_poles_beyond_rounding():
             warnings.simplefilter("always")
             K = acker(A, B, [-1, -2])
         warned = any(issubclass(w.category, IllConditionedWarning) for w in caught)
-        eigs = np.sort(closed_loop_poles(A, B, K).real)
+        with warnings.catch_warnings():              # "not reliable" where acker warns
+            warnings.simplefilter("ignore", IllConditionedWarning)
+            eigs = np.sort(closed_loop_poles(A, B, K).real)
         miss = float(np.max(np.abs(eigs - [-2.0, -1.0]) / [2.0, 1.0]))
         if miss > 2e-3:
             assert warned, (eps, miss)
@@ -538,3 +541,42 @@ def test_the_placement_score_of_an_overflowing_closed_loop_is_unknown_not_an_err
         assert _placement_score(A, B, K, poles) < 1e-6
         assert _placement_score(A, B, 1.01 * K, poles) > 1.0
 
+
+
+def test_a_gain_whose_closed_loop_cannot_be_checked_is_returned_with_a_warning(monkeypatch):
+    # a finite gain whose A - BK overflows: returned, with a warning that says why unchecked
+    import ctrlnb.placement as placement
+
+    K_far = np.array([[-1e308, 0.0]])
+    monkeypatch.setattr(placement, "_ackermann", lambda A, b, p: K_far)
+    monkeypatch.setattr(placement.control, "place", lambda A, B, p: K_far)
+    A, B = [[1e308, 0.0], [0.0, -1.0]], [1.0, 1.0]
+    for design in (acker, place):
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            K = design(A, B, [-1.0, -2.0])
+        np.testing.assert_array_equal(K, K_far)
+        texts = [str(w.message) for w in seen if w.category is IllConditionedWarning]
+        assert any(t.startswith(f"{design.__name__}: the gain is finite") and
+                   "A - BK overflows floating point" in t for t in texts), texts
+        assert not [w for w in seen if w.category is RuntimeWarning]
+
+
+def test_closed_loop_poles_warn_when_rounding_swamps_a_pole():
+    # an audit: K = [1e300, 1e300] on [[0, 1], [-2, -3]] gave the poles [-1e300, 0] in silence
+    # (the second is about -1, lost to rounding at ||A - BK|| = 1e300)
+    A, B = [[0, 1], [-2, -3]], [0, 1]
+    with pytest.warns(IllConditionedWarning, match=r"closed_loop_poles: the pole\(s\) \[0\] of "
+                      r"A - BK are not reliable: rounding may have moved them by up to 2\.2e\+286"):
+        closed_loop_poles(A, B, [1e300, 1e300])
+    with pytest.raises(ControlInputError, match="A - BK overflows floating point"):
+        closed_loop_poles([[0, 1], [-1e308, -1e308]], B, [1e308, 1e308])    # -2e308: inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # reliable poles stay silent, however different their sizes or scales
+        for K in ([3, 3], [0, 0], [1e6, 1e3], [1e12, 2e6]):
+            closed_loop_poles(A, B, K)
+        closed_loop_poles(np.diag([-1e-3, -2e8]), [1, 1], [0, 0])
+        closed_loop_poles(1e-10 * np.diag([-1.0, -2.0]), [1, 1], [0, 0])
+        closed_loop_poles(*DOUBLE_INTEGRATOR, [0, 0])            # a double pole at 0, exact
+        closed_loop_poles(*DOUBLE_INTEGRATOR, [1e200, 2e100])    # (s + 1e100)^2, scaled alike
