@@ -604,3 +604,11 @@ def test_a_reference_that_misbehaves_only_on_the_output_grid_is_named():
 
     with pytest.raises(ControlInputError, match=r"returned None \(no numbers\) at t = 1;"):
         simulate(ARM, computed_torque(ARM, 100, 20), ref, np.linspace(0, 2, 3), [0, 0], [0, 0])
+
+
+def test_table_markdown_escapes_a_bar_and_a_line_break_in_text():
+    # an audit: table_markdown([{"a": "x|y"}]) wrote "| x|y |", a row of two cells
+    assert table_markdown([{"a": "x|y"}]) == "| a |\n| :--- |\n| x\\|y |"
+    text = table_markdown([{"gain | note": "two\nlines", "k": 2.0}])
+    assert text.splitlines()[0] == "| gain \\| note | k |"
+    assert text.splitlines()[2] == "| two lines | 2 |"

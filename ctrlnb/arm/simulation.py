@@ -656,7 +656,9 @@ def table_markdown(rows, digits=4) -> str:
     Returns
     -------
     str
-        The table: numbers right-aligned, text left-aligned; empty for no rows.
+        The table: numbers right-aligned, text left-aligned; empty for no rows. A ``|`` in a
+        key or a text cell is escaped (``\\|``), and a line break becomes a space, so that
+        neither ends the cell.
 
     Examples
     --------
@@ -687,12 +689,16 @@ def table_markdown(rows, digits=4) -> str:
     def number(v):          # NumPy's float32, int64 too; True/False are text
         return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
 
+    def cell(text):         # a "|" would end the cell, a line break the row
+        return " ".join(str(text).replace("|", "\\|").splitlines())
+
     def fmt(v):
         if not number(v):
-            return str(v)
+            return cell(v)
         return f"{v:.{digits}g}" if math.isfinite(v) else str(v)
 
     align = ["---:" if number(rows[0][k]) else ":---" for k in keys]
-    lines = ["| " + " | ".join(keys) + " |", "| " + " | ".join(align) + " |"]
+    lines = ["| " + " | ".join(cell(k) for k in keys) + " |",
+             "| " + " | ".join(align) + " |"]
     lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
     return "\n".join(lines)
