@@ -177,8 +177,8 @@ _UNIT_RANGE = 2.0 ** 100
 
 
 def _pbh_rescaled(A: np.ndarray, B: np.ndarray):
-    """:func:`_pbh` with the default tolerance in units where the entries of A and B are of
-    similar size: ``(modes, basis)`` in the given coordinates.
+    """The modes :func:`_pbh` with the default tolerance finds unreachable in units where the
+    entries of A and B are of similar size.
 
     Controllability does not depend on the units: ``x = D x_s`` (D diagonal) and ``u = G u_s``
     give the pair ``(D^-1 A D, D^-1 B G)``, controllable exactly when ``(A, B)`` is. The
@@ -186,22 +186,19 @@ def _pbh_rescaled(A: np.ndarray, B: np.ndarray):
     ``A = [[0, 1e200], [0, 0]]``, ``B = [0, 1]`` (x1 in other units) looked uncontrollable, its
     input 1e-200 of ``||[A, B]||``. Here D balances ``[[A, B], [0, 0]]`` (LAPACK's gebal:
     powers of two, so exact), and each column of ``D^-1 B`` is scaled by a power of two to the
-    size of ``D^-1 A``; the reachable basis is mapped back by D and made orthonormal again.
+    size of ``D^-1 A``. (Eigenvalues are the same in both units.)
     """
     n, m = B.shape
     M = np.zeros((n + m, n + m), dtype=np.result_type(A, B))
     M[:n, :n], M[:n, n:] = A, B
-    balanced, (d, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+    balanced = scipy.linalg.matrix_balance(M, permute=False)[0]
     A_s, B_s = balanced[:n, :n], balanced[:n, n:].copy()
     size = _power_of_two(float(np.max(np.abs(A_s))))
     for j in range(m):
         top = float(np.max(np.abs(B_s[:, j])))
         if top > 0:
             B_s[:, j] *= size / _power_of_two(top)
-    modes, basis = _pbh(A_s, B_s, _default_tol(A_s, B_s))
-    if basis.shape[1]:
-        basis = np.linalg.qr(d[:n, None] * basis)[0]
-    return modes, basis
+    return _pbh(A_s, B_s, _default_tol(A_s, B_s))[0]
 
 
 def _modes_text(modes: np.ndarray) -> str:
@@ -217,9 +214,13 @@ def _modes_and_basis(A: np.ndarray, B: np.ndarray, who: str):
     two, which changes nothing but their size: entries near 1e308 overflowed the test's norms
     (``acker([[1.5e308]], [1], ...)`` found the mode "inf" unreachable). Where the test finds
     modes the input does not reach, it is repeated in units where A and B are of similar size
-    (:func:`_pbh_rescaled`; nothing extra for a controllable pair). Fewer modes there means the
-    verdict was the units', not the pair's: that result is returned, with an
-    IllConditionedWarning that says so.
+    (:func:`_pbh_rescaled`; nothing extra for a controllable pair). If the input reaches more
+    modes there, the verdict rests on entries at the rounding level of the largest ones:
+    either a model in badly chosen units (the double integrator as ``[[0, 1e200], [0, 0]]``)
+    or a coupling that is rounding noise (``0.1 + 0.2 - 0.3``), which no test can tell apart.
+    The verdict stays the default tolerance's (a gain through such a coupling would be
+    enormous: ``acker`` refuses rather than return one of 1e17), with an
+    IllConditionedWarning naming the modes the rescaled test reaches and what to do.
     """
     c = _power_of_two(max(float(np.max(np.abs(A))), float(np.max(np.abs(B)))))
     if 1.0 / _UNIT_RANGE <= c <= _UNIT_RANGE:
@@ -230,31 +231,36 @@ def _modes_and_basis(A: np.ndarray, B: np.ndarray, who: str):
     if not modes.size:
         return modes, basis
     with np.errstate(all="ignore"):
-        rescaled, rescaled_basis = _pbh_rescaled(A, B)
+        rescaled = _pbh_rescaled(A, B)
     if rescaled.size >= modes.size:
         return modes * c, basis
-    left = ("the pair is controllable" if not rescaled.size else
-            f"the modes it does not reach are {_modes_text(rescaled * c)}")
+    reached = modes.size - rescaled.size
+    which = ("it" if modes.size == 1 else "them all" if reached == modes.size else
+             f"{reached} of them")
+    still = ("" if not rescaled.size else
+             f"; it still does not reach {_modes_text(rescaled * c)}")
     big = float(np.max(np.abs(A))) if np.any(A) else float(np.max(np.abs(B)))
     norm = c * big * float(np.linalg.norm(np.hstack([A, B]) / big, 2))
-    warn(f"{who}: in the units given, the PBH test finds that the input does not reach "
-         f"{modes.size} of the {A.shape[0]} modes of A, but its tolerance is relative to "
-         f"||[A, B]|| = {norm:.2g}, which the units of the states and inputs decide. Rescaled "
-         "(x = D x', u = G u' with diagonal D and G, which changes no mode's controllability) "
-         f"so that the entries of A and B are of similar size, the input reaches them: {left}. "
-         "Gains and Gramians computed in these units may be inaccurate: rescale the model "
-         "(other units for the states and inputs) so that the entries of A and B are of "
-         "similar size.", IllConditionedWarning)
-    return rescaled * c, rescaled_basis
+    warn(f"{who}: the PBH test finds that the input does not reach {modes.size} of the "
+         f"{A.shape[0]} modes of A ({_modes_text(modes * c)}), with a tolerance relative to "
+         f"||[A, B]|| = {norm:.2g}. Rescaled (x = D x', u = G u' with diagonal D and G, which "
+         "changes no mode's controllability) so that the entries of A and B are of similar "
+         f"size, the input reaches {which}{still}. "
+         "So the verdict rests on entries at the rounding level of the largest ones: a model "
+         "in badly chosen units, or a coupling that is rounding noise (0.1 + 0.2 - 0.3 is "
+         "5.6e-17). The modes are reported as not reached; if the small entries are real, "
+         "rescale the model (other units for the states and inputs) so that the entries of "
+         "A and B are of similar size, or pass tol= to decide.", IllConditionedWarning)
+    return modes * c, basis
 
 
 def _require_controllable(A: np.ndarray, B: np.ndarray, who: str,
                           so: str = "so no gain K can place every pole") -> None:
     modes, _ = _modes_and_basis(A, B, who)
     if modes.size:
-        shown = np.array2string(np.round(modes, 6) + 0.0, separator=", ")
         raise NotControllableError(
-            f"{who}: the pair (A, B) is not controllable -- the mode(s) {shown} of A cannot be "
+            f"{who}: the pair (A, B) is not controllable -- the mode(s) {_modes_text(modes)} of "
+            "A cannot be "
             f"moved by any input (PBH test), {so}. Check B (is each mode driven by some input?) "
             "or the model; ctrlnb.uncontrollable_modes(A, B) lists them.",
             modes=modes,
@@ -403,9 +409,9 @@ def uncontrollable_modes(A, B, tol=None):
     Warns
     -----
     IllConditionedWarning
-        With the default ``tol``, when the test in the units given finds modes the input does
-        not reach but finds fewer once A and B are rescaled to entries of similar size (see
-        Notes); the rescaled result is returned.
+        With the default ``tol``, when the test finds modes the input does not reach but
+        finds fewer once A and B are rescaled to entries of similar size (see Notes); the
+        modes of the test in the units given are returned.
 
     Notes
     -----
@@ -426,8 +432,11 @@ def uncontrollable_modes(A, B, tol=None):
     ``A = [[0, 1e200], [0, 0]]``, ``B = [0, 1]`` (x1 in other units) is controllable, but its
     input is 1e-200 of ``||[A, B]||``. So modes found unreachable are tested again with the
     states rescaled (``x = D x'``, D balancing ``[[A, B], [0, 0]]``, LAPACK's ``gebal``) and
-    each input scaled to the size of ``A`` (powers of two, exact); a mode reached there is
-    controllable, with a warning.
+    each input scaled to the size of ``A`` (powers of two, exact). If the input reaches a mode
+    there, a warning says so, but the mode is still reported: no test can tell badly chosen
+    units from a coupling that is rounding noise (``A = [[0, 0], [0.1 + 0.2 - 0.3, 0]]``,
+    ``B = [1, 0]``, whose 5.6e-17 the rescaled test would take for a real coupling), and a gain
+    through such a coupling would be enormous. Rescale the model, or pass ``tol``.
 
     Examples
     --------
@@ -472,8 +481,9 @@ def is_controllable(A, B, tol=None):
     Warns
     -----
     IllConditionedWarning
-        When the verdict in the units given would be "not controllable" only because of the
-        scale of A and B, as :func:`uncontrollable_modes` explains.
+        When the "not controllable" verdict rests on the scale of A and B (the pair rescaled
+        to entries of similar size is controllable), as :func:`uncontrollable_modes` explains;
+        the verdict is still False.
 
     Notes
     -----

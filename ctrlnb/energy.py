@@ -466,7 +466,8 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
     # the simulators' check: a grid that is not increasing ran the uniform-step recursion
     # backwards, and x(T) came out as 1e121 instead of xf, without a word
     t = np.linspace(0.0, T, 101) if t is None else _time_grid(
-        t if ndim(t, "t") != 2 else np.ravel(t))
+        np.atleast_1d(t) if ndim(t, "t") != 2 else np.ravel(t),   # one time, or a row, too
+        example=f"np.linspace(0, {T:g}, 101)")
     if t.min() < 0 or t.max() > T * (1 + 1e-12):
         raise ControlInputError(
             f"t must be sample times inside [0, T] = [0, {T:g}]; got values from "

@@ -22,9 +22,8 @@ from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding
 from .controllability import (
     COND_WARN,
-    _default_tol,
     _last_row_of_inverse,
-    _pbh,
+    _modes_and_basis,
     _pbh_sigma,
     _real_pair,
     _require_controllable,
@@ -370,8 +369,11 @@ def place(A, B, poles):
         directions += [rng.standard_normal(m) for _ in range(8)]
     for g in directions:
         b = B @ g[:, None]
-        if _pbh(A, b, _default_tol(A, b))[0].size or np.linalg.cond(ctrb(A, b)) > COND_WARN:
-            continue
+        with warnings.catch_warnings(), np.errstate(all="ignore"):   # (M_A may overflow: inf)
+            warnings.simplefilter("ignore", IllConditionedWarning)     # skipped if it warns
+            if _modes_and_basis(A, b, "place")[0].size or \
+                    np.linalg.cond(ctrb(A, b)) > COND_WARN:
+                continue
         with np.errstate(all="ignore"):
             K = g[:, None] @ _ackermann(A, b, p)
         score = _placement_score(A, B, K, p)
@@ -381,7 +383,8 @@ def place(A, B, poles):
             unchecked = K if unchecked is None else unchecked
             continue
         best = min(best, (score, K), key=lambda item: item[0])
-    weak = _weak_mode_note(A, B)
+    with np.errstate(all="ignore"):                 # (M_A of far poles overflows: inf)
+        weak = _weak_mode_note(A, B)
     if best[0] <= _WARN_SCORE:
         warn(
             f"place: the closed-loop poles of the best gain found, "

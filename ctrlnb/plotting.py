@@ -256,16 +256,15 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
 
 
 def _pole_array(poles, caller: str) -> np.ndarray:
-    """``poles`` as a flat complex array, or ControlInputError for None, text or True/False
-    (which ``complex()`` would read as numbers), a matrix (whose entries are not its
-    eigenvalues) and anything else that is not numbers."""
+    """``poles`` as a flat complex array (one row or column too, as acker and place take
+    them), or ControlInputError for None, text or True/False (which ``complex()`` would read
+    as numbers), a matrix (whose entries are not its eigenvalues) and anything else that is
+    not numbers."""
     values = None
-    if poles is not None and not holds_text(poles) and ndim(poles, f"{caller}: poles") > 1:
-        shape = np.shape(poles)
-        if len(shape) == 2 and min(shape) == 1:
-            given = (f"a 2-D array of shape {_shape_text(shape)} (one "
-                     f"{'row' if shape[0] == 1 else 'column'}). Pass it flat: np.ravel(poles)")
-        elif len(shape) == 2:
+    if poles is not None and not holds_text(poles) and ndim(poles, f"{caller}: poles") > 1 \
+            and not (np.ndim(poles) == 2 and min(np.shape(poles)) == 1):   # a row or column:
+        shape = np.shape(poles)                                          # read flat, as acker
+        if len(shape) == 2:
             given = (f"a matrix of shape {_shape_text(shape)}, whose entries are not its "
                      "eigenvalues. Pass the matrix's eigenvalues instead, np.linalg.eigvals(M)")
         else:

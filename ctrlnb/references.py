@@ -320,6 +320,9 @@ class Sinusoid(Reference):
         self.amplitude = _finite(amplitude, "amplitude")
         self.omega = positive_scalar(omega, "omega", allow_zero=True)
         self.phase = _finite(phase, "phase")
+        self._sizes: dict[int, float] = {}       # derivative order -> amplitude omega^order
+        # the largest |t| with omega t + phase + order pi/2 finite (a margin of 1e300 for both)
+        self._t_finite = (sys.float_info.max - 1e300) / self.omega if self.omega else math.inf
 
     def derivative(self, t, order: int = 1):
         """Return amplitude * omega**order * sin(omega t + phase + order pi/2).
@@ -339,15 +342,17 @@ class Sinusoid(Reference):
         """
         order = _order(order)
         t = _times(t)
-        size = _derivative_amplitude(self.amplitude, self.omega, order,
-                                     f"{self!r}.derivative(t, order={order})")
-        with np.errstate(over="ignore", invalid="ignore"):
-            angle = self.omega * t + self.phase + order * np.pi / 2
-        if not np.all(np.isfinite(angle)):
+        size = self._sizes.get(order)             # called at every solver step: checked once
+        if size is None:
+            size = self._sizes[order] = _derivative_amplitude(
+                self.amplitude, self.omega, order, f"{self!r}.derivative(t, order={order})")
+        reach = abs(float(t)) if t.ndim == 0 else np.max(np.abs(t), initial=0.0)  # (fast: 0-d)
+        if reach > self._t_finite:                                 # omega t would overflow
             raise ControlInputError(
                 f"{self!r}: omega t overflows floating point at t = "
                 f"{float(np.max(np.abs(t))):g} s, so sin(omega t) has no value. Choose a lower "
                 "omega or shorter times.")
+        angle = self.omega * t + self.phase + order * np.pi / 2
         return _out(np.asarray(size * np.sin(angle), dtype=float))
 
     def exosystem(self):

@@ -94,9 +94,10 @@ class SimResult:
 
 
 # --------------------------------------------------------------------------- validation helpers
-def _time_grid(t) -> np.ndarray:
-    """t as a strictly increasing 1-D float array; a column (T, 1) is flattened."""
-    example = "Try t = np.linspace(0, 5, 501)."
+def _time_grid(t, example: str = "np.linspace(0, 5, 501)") -> np.ndarray:
+    """t as a strictly increasing 1-D float array; a column (T, 1) is flattened. ``example``
+    is the grid the messages suggest."""
+    example = f"Try t = {example}."
     ndim(t, "t")
     try:
         if t is None:
@@ -283,6 +284,13 @@ def _sample(value, call: str, tt, shape: str) -> np.ndarray:
             f"it must return {shape}. Check the function for a value that grows without "
             "bound.") from None
     except (TypeError, ValueError):
+        if isinstance(value, list | tuple) and any(np.ndim(v) == 1 and np.size(v) == 1
+                                                   for v in value):
+            raise ControlInputError(          # [x[1], -K @ x]: a number beside an array of one
+                f"{call} must return {shape}; got {value!r:.60} at {at}, a list that mixes "
+                "numbers with arrays of one entry (such as -K @ x, of shape (1,)). Take the "
+                "number out of each: (-K @ x)[0] or (-K @ x).item(), or build the result with "
+                "np.concatenate.") from None
         raise ControlInputError(
             f"{call} must be numbers; got {value!r:.60} at {at}, which holds text, True/False "
             f"or rows of different lengths. It must return {shape} at every time of the run: "
@@ -326,10 +334,11 @@ def _refuse_mixed_list(obj, name: str) -> None:
         return                                   # text or NaN as well: as_vector names it
     items = ", ".join(re.sub(r"\b(Step|Sinusoid)\(", r"ctrlnb.\1(", repr(v))
                       if isinstance(v, Reference) else f"{float(v):g}" for v in obj)
+    holds = ("is a list of references" if all(isinstance(v, Reference) for v in obj)
+             else "mixes references and numbers")
     raise ControlInputError(
-        f"{name} mixes references and numbers ({obj!r:.60}), but a list here holds numbers "
-        f"only. To give a signal per entry, stack them into one vector reference: "
-        f"{name}=ctrlnb.stack({items}).")
+        f"{name} {holds} ({obj!r:.60}), but a list here holds numbers only. To give a "
+        f"signal per entry, stack them into one vector reference: {name}=ctrlnb.stack({items}).")
 
 
 #: What each entry of a disturbance stands for, in size errors (here and in antiwindup).

@@ -612,3 +612,6 @@ def test_table_markdown_escapes_a_bar_and_a_line_break_in_text():
     text = table_markdown([{"gain | note": "two\nlines", "k": 2.0}])
     assert text.splitlines()[0] == "| gain \\| note | k |"
     assert text.splitlines()[2] == "| two lines | 2 |"
+    # inside $...$ a bar is TeX's \vert: \| would draw a norm, ||e||
+    assert table_markdown([{"peak $|e|$ | rad": 1.0}]).splitlines()[0] == \
+        "| peak $\\vert e\\vert $ \\| rad |"

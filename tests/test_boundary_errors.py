@@ -765,6 +765,15 @@ def test_a_suggested_stack_runs_when_copied():
         fix = str(err.value).split("x_ref=", 1)[1][:-1]
         copied = eval(fix, {"ctrlnb": ctrlnb})                              # noqa: S307
         np.testing.assert_array_equal(run(x_ref=copied).x, run(x_ref=stacked).x)
+    # a list of references only is named as that, with the same stack to copy
+    with pytest.raises(ControlInputError, match=r"x_ref is a list of references \(.*x_ref="
+                                                r"ctrlnb\.stack\(ctrlnb\.Step\(1\.0\), "):
+        simulate_feedback(*DI, [6, 5], [0, 0], T, x_ref=[Step(1), Sinusoid(1, 2)])
+    # a number beside an array of one entry, as in [x[1], -K @ x]: take the number out
+    K = np.array([[3.0, 3.0]])
+    with pytest.raises(ControlInputError, match=r"a list that mixes numbers with arrays of one "
+                                                r"entry .* \(-K @ x\)\[0\]"):
+        ctrlnb.simulate_nonlinear(lambda t, x: [x[1], -K @ x], [1.0, 0.0], T)
     # a list with text or NaN beside the reference is named as before, without a stack to copy
     for listed in ([Step(4), "0"], [Step(4), np.nan]):
         with pytest.raises(ControlInputError, match="x_ref") as err:

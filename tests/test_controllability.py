@@ -12,6 +12,7 @@ from ctrlnb import (
     ControlInputError,
     IllConditionedWarning,
     NotControllableError,
+    acker,
     controllable_canonical_form,
     ctrb,
     is_controllable,
@@ -464,26 +465,37 @@ def test_similarity_transform_warns_just_above_1e10():
 
 # Scale (an audit): the default tolerance is relative to ||[A, B]||, so units decided verdicts
 
-def test_a_controllable_pair_in_rescaled_units_is_controllable_with_a_warning():
-    # the double integrator with x1 in other units: [[0, 1e200], [0, 0]], B = [0, 1] was
-    # "not controllable", its input 1e-200 of ||[A, B]||
+def test_a_verdict_that_rests_on_the_units_is_kept_with_a_warning():
+    # the double integrator with x1 in other units: [[0, 1e200], [0, 0]], B = [0, 1] is "not
+    # controllable" with the default tolerance, its input 1e-200 of ||[A, B]||; rescaled, the
+    # input reaches every mode: the verdict stands, and a warning says it rests on the units
     A, B = [[0, 1e200], [0, 0]], [0, 1]
-    with pytest.warns(IllConditionedWarning, match=r"is_controllable: in the units given, the "
-                      r"PBH test finds that the input does not reach 2 of the 2 modes of A.*"
-                      r"\|\|\[A, B\]\|\| = 1e\+200.*the pair is controllable"):
-        assert is_controllable(A, B)
-    with pytest.warns(IllConditionedWarning, match="uncontrollable_modes: in the units given"):
-        assert uncontrollable_modes(A, B).size == 0
-    with pytest.warns(IllConditionedWarning, match="is_output_controllable: in the units"):
-        assert is_output_controllable(A, B, [1, 0])
-    # a truly unreachable mode stays so, and is named; a given tol is used as it is
+    with pytest.warns(IllConditionedWarning, match=r"is_controllable: the PBH test finds that "
+                      r"the input does not reach 2 of the 2 modes of A \(\[0, 0\]\), with a "
+                      r"tolerance relative to \|\|\[A, B\]\|\| = 1e\+200\. Rescaled .* the "
+                      r"input reaches them all\. So the verdict rests on"):
+        assert not is_controllable(A, B)
+    with pytest.warns(IllConditionedWarning, match="uncontrollable_modes: the PBH test finds"):
+        assert uncontrollable_modes(A, B).size == 2
+    with pytest.warns(IllConditionedWarning, match="is_output_controllable: the PBH test"):
+        is_output_controllable(A, B, [1, 0])
+    # a coupling that is rounding noise looks the same rescaled: it stays unreachable, and
+    # acker refuses rather than return a gain of 1e17 (the review's case)
+    noise = [[0, 0], [0.1 + 0.2 - 0.3, 0]]
+    with pytest.warns(IllConditionedWarning, match=r"does not reach 1 of the 2 modes of A "
+                      r"\(\[0\]\).* the input reaches it\. .*0\.1 \+ 0\.2 - 0\.3"):
+        np.testing.assert_array_equal(uncontrollable_modes(noise, [1, 0]), [0.0])
+    with pytest.raises(NotControllableError), pytest.warns(IllConditionedWarning):
+        acker(noise, [1, 0], [-1, -2])
+    # some reached there and some not: the message says which are still not reached
     A3 = [[0, 1e200, 0], [0, 0, 0], [0, 0, -1]]
-    with pytest.warns(IllConditionedWarning, match=r"the modes it does not reach are \[-1\]"):
-        np.testing.assert_array_equal(uncontrollable_modes(A3, [0, 1, 0]), [-1.0])
+    with pytest.warns(IllConditionedWarning, match=r"reaches 2 of them; it still does not "
+                                                   r"reach \[-1\]\."):
+        assert uncontrollable_modes(A3, [0, 1, 0]).size == 3
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert uncontrollable_modes(A, B, tol=10.0).size > 0     # sigma = 1 <= 10
-        # truly uncontrollable pairs, at any scale, are not rescaled into controllable ones
+        assert uncontrollable_modes(A, B, tol=10.0).size > 0     # a given tol: no retest
+        # truly uncontrollable pairs, at any scale, raise no warning: the retest agrees
         for c in (1e-200, 1.0, 1e200):
             np.testing.assert_array_equal(uncontrollable_modes(c * np.diag([-1.0, -2.0]),
                                                                [c, 0]), [-2.0 * c])
@@ -494,9 +506,12 @@ def test_entries_near_the_largest_float_do_not_overflow_the_pbh_test():
     # acker([[1.5e308]], [1], ...) found the mode "inf" unreachable (the norms overflowed)
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
-        assert is_controllable([[1.5e308]], [[1.0]])
+        assert is_controllable([[1.5e308]], [[1e308]])
         assert is_controllable([[1.5e308, 0], [0, -1.5e308]], [[1e308], [1e308]])
+        # an input of 1 beside 1.5e308 is at the rounding level: not reached, and named
+        assert not is_controllable([[1.5e308]], [[1.0]])
     assert not [w for w in seen if w.category is RuntimeWarning]
+    assert [str(w.message).split(" (")[1][:9] for w in seen] == ["[1.5e+308"]
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         np.testing.assert_allclose(uncontrollable_modes(np.diag([1.5e308, -1e308]), [1e308, 0]),

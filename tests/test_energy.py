@@ -383,6 +383,13 @@ def test_a_time_grid_that_is_not_increasing_is_refused():
             minimum_energy_control(A, B, x0, xf, 8, t=t)
     res = minimum_energy_control(A, B, x0, xf, 8, t=np.linspace(0, 8, 2001))
     np.testing.assert_allclose(res.x[-1], xf, atol=1e-8)
+    # the message's grid lies inside [0, T], so it runs as written
+    with pytest.raises(ControlInputError, match=r"Try t = np.linspace\(0, 8, 101\)\.$"):
+        minimum_energy_control(A, B, x0, xf, 8, t=[0.0, 8.0, 4.0])
+    # one time is a grid of one, as before (the review found it refused)
+    DI, b = [[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]]
+    np.testing.assert_allclose(minimum_energy_control(DI, b, [0, 0], [1, 0], 2.0, t=1.0).x[-1],
+                               [0.5, 0.75])
     # a row or a column of times is still one grid
     for t in (np.linspace(0, 8, 11)[None, :], np.linspace(0, 8, 11)[:, None]):
         np.testing.assert_allclose(minimum_energy_control(A, B, x0, xf, 8, t=t).x[-1], xf,

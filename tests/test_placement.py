@@ -550,7 +550,7 @@ def test_a_gain_whose_closed_loop_cannot_be_checked_is_returned_with_a_warning(m
     K_far = np.array([[-1e308, 0.0]])
     monkeypatch.setattr(placement, "_ackermann", lambda A, b, p: K_far)
     monkeypatch.setattr(placement.control, "place", lambda A, B, p: K_far)
-    A, B = [[1e308, 0.0], [0.0, -1.0]], [1.0, 1.0]
+    A, B = [[1e308, 0.0], [0.0, -1e308]], [1e308, 1e308]
     for design in (acker, place):
         with warnings.catch_warnings(record=True) as seen:
             warnings.simplefilter("always")

@@ -364,9 +364,9 @@ def test_a_matrix_given_for_the_poles_is_refused_with_its_eigenvalues_suggested(
                 f"{caller} takes the eigenvalues (poles, a flat list), e.g. "
                 "np.linalg.eigvals(A - B @ K), not the matrix; got a matrix of shape (2, 2)")):
             call()
-    with pytest.raises(ControlInputError, match=r"shape \(1, 2\) \(one row\)\. Pass it flat: "
-                       r"np\.ravel\(poles\)"):
-        eigenvalue_title([[-2, -3]])
+    # one row or one column is read flat, as acker and place read poles
+    assert eigenvalue_title([[-2, -3]]) == eigenvalue_title(np.array([[-2.0], [-3.0]])) == \
+        eigenvalue_title([-2, -3])
     art = PolesArtist(Figure().add_subplot(), [-1])
     with pytest.raises(ControlInputError, match=r"got a matrix of shape"):
         art.set_poles(np.eye(2))

@@ -10,11 +10,13 @@ import itertools
 import json
 import re
 import warnings
+from fractions import Fraction
 
 import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.figure import Figure
@@ -306,6 +308,8 @@ def test_setup_must_return_a_dict():
     (("k", 0.0, np.inf, 0.0), "max must be finite"),
     (("k", 0.0, 10**400, 0.0), r"max is too large for a slider, whose values are floats \(at "
                                r"most about 1.8e308\); got about 1e400\."),  # not OverflowError
+    (("k", 0.0, sp.Integer(10) ** 400, 0.0), r"max is too large for a slider.* 1e400\."),
+    (("k", 0.0, Fraction(10**400, 3), 0.0), r"max is too large for a slider.* 1e400\."),
     (("k", 0.0, 1.0, True), "value must be a real number"),
     (("2k", 0.0, 1.0, 0.5), "Python identifier"),
 ])
@@ -1512,9 +1516,9 @@ def test_a_control_over_its_budget_is_built_with_a_warning_that_says_by_how_much
     per = int(re.search(r'data-ctrlnb-per-slider="(\d+)"', page).group(1))
     assert per == 3                                     # the fewest frames per slider
     _subsets_drawn(e, _payload(page), e.handout_values(per), combo[0])
-    stated = re.search(r"comes to (\d+) kB, over its budget of (\d+) kB \(handout_bytes\): the "
+    stated = re.search(r"comes to (\d+) kB, over its budget of (\d+) kB \(max_bytes\): the "
                        r"setting of handout_combinations, which is always drawn, takes (\d+) "
-                       r"kB alone\. It is built anyway\. Try a larger handout_bytes= \(a "
+                       r"kB alone\. It is built anyway\. Try a larger max_bytes= \(a "
                        r"handout page must stay under 5 MB\), fewer settings in "
                        r"handout_combinations, or a lower handout_dpi=\.", message)
     assert stated, message
@@ -1528,9 +1532,14 @@ def test_a_control_over_its_budget_is_built_with_a_warning_that_says_by_how_much
     # a budget the prompts' settings fit, but not with one control at a time beside them
     with pytest.warns(HandoutSizeWarning, match=r"even one control at a time, at 3 frames per "
                       rf"slider, with the settings of handout_combinations, takes {total} kB\. "
-                      r"It is built anyway\. Try a larger handout_bytes= .*, a smaller figsize=, "
+                      r"It is built anyway\. Try a larger max_bytes= .*, a smaller figsize=, "
                       r"or"):
         e.handout_size(max_bytes=(alone + total) / 2 * 1e3)
+    # the explorer's own budget: the advice names handout_bytes, where it was set
+    own = make_explorer(handout_combinations=combo, handout_bytes=budget)
+    with pytest.warns(HandoutSizeWarning, match=r"over its budget of \d+ kB \(handout_bytes\): "
+                      r".* Try a larger handout_bytes= \("):
+        own.handout_size()
 
 
 def test_a_bad_handout_budget_is_refused():

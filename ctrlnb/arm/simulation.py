@@ -14,6 +14,7 @@ from __future__ import annotations
 import inspect
 import math
 import numbers
+import re
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -657,8 +658,8 @@ def table_markdown(rows, digits=4) -> str:
     -------
     str
         The table: numbers right-aligned, text left-aligned; empty for no rows. A ``|`` in a
-        key or a text cell is escaped (``\\|``), and a line break becomes a space, so that
-        neither ends the cell.
+        key or a text cell is escaped (``\\|``; inside ``$...$`` it becomes ``\\vert``, since
+        ``\\|`` is TeX's norm), and a line break becomes a space, so that neither ends the cell.
 
     Examples
     --------
@@ -690,7 +691,9 @@ def table_markdown(rows, digits=4) -> str:
         return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
 
     def cell(text):         # a "|" would end the cell, a line break the row
-        return " ".join(str(text).replace("|", "\\|").splitlines())
+        pieces = re.split(r"(\$[^$]*\$)", " ".join(str(text).splitlines()))
+        return "".join(p.replace("|", r"\vert ") if p.startswith("$") and len(p) > 1
+                       else p.replace("|", "\\|") for p in pieces)    # \| in TeX is a norm
 
     def fmt(v):
         if not number(v):

@@ -50,13 +50,16 @@ def _real(value, what: str) -> float | int:
         raise ControlInputError(f"{what} must be a real number; got {value!r}.")
     try:
         finite = math.isfinite(value)
-    except OverflowError:                                # an int past the floats (10**400)
+    except OverflowError:
+        finite = False
+    if finite:
+        return int(value) if isinstance(value, numbers.Integral) else float(value)
+    if isinstance(value, numbers.Rational):     # an exact number past the floats (10**400)
+        digits = abs(int(value)).bit_length() * math.log10(2)
         raise ControlInputError(
             f"{what} is too large for a slider, whose values are floats (at most about "
-            f"1.8e308); got about 1e{math.floor(math.log10(abs(value)))}.") from None
-    if not finite:
-        raise ControlInputError(f"{what} must be finite; got {value!r}.")
-    return int(value) if isinstance(value, numbers.Integral) else float(value)
+            f"1.8e308); got about 1e{digits:.0f}.")
+    raise ControlInputError(f"{what} must be finite; got {value!r}.")
 
 
 @dataclass(frozen=True)

@@ -1077,6 +1077,7 @@ class Explorer:
         n = self.handout_frames if frames is None else whole_number(
             frames, "frames (per slider, at least the two ends)", minimum=2)
         dpi = self.handout_dpi if dpi is None else positive_scalar(dpi, "dpi")
+        named = "handout_bytes" if max_bytes is None else "max_bytes"   # the budget, as given
         max_bytes = self.handout_bytes if max_bytes is None else \
             positive_scalar(max_bytes, "max_bytes")
         values = self.handout_values(n)
@@ -1121,7 +1122,7 @@ class Explorer:
                     plan = self._with_pairs(
                         _HandoutPlan(vals, ctx, states, m, frame, settings=of, of=of,
                                      left_out=left), [{}, *settings], size, max_bytes)
-                    return self._within_budget(plan, size, max_bytes)
+                    return self._within_budget(plan, size, max_bytes, named)
                 share = total / (len(count) * frame_bytes)
         # 2. one control at a time, the others at their defaults (a slider in its context);
         #    if even that does not fit, fewer frames per slider (down to 3)
@@ -1137,7 +1138,7 @@ class Explorer:
             plan = self._with_pairs(
                 _HandoutPlan(values, contexts, base, n, frame, settings=1, of=of,
                              left_out=any(contexts.values())), [{}], size, max_bytes)
-            return self._within_budget(plan, size, max_bytes)
+            return self._within_budget(plan, size, max_bytes, named)
         # 3. ... plus the settings closest to the defaults, while the control fits
         acting = self._acting_sliders(values, contexts, frame)
         live, out = self._live_states(values, {}, frame, acting)
@@ -1152,14 +1153,15 @@ class Explorer:
         plan = self._with_pairs(
             _HandoutPlan(values, contexts, states, n, frame, settings=kept, of=of,
                          left_out=left), [{}, *settings[:kept - 1]], size, max_bytes)
-        return self._within_budget(plan, size, max_bytes)
+        return self._within_budget(plan, size, max_bytes, named)
 
     def _within_budget(self, plan: _HandoutPlan, size: Callable[[Mapping], int],
-                       max_bytes: float) -> _HandoutPlan:
+                       max_bytes: float, named: str) -> _HandoutPlan:
         """``plan``, with a :class:`~ctrlnb.errors.HandoutSizeWarning` if it is larger than
         ``max_bytes``: what it must draw does not fit (the settings of
         :attr:`handout_combinations`, always drawn, or one control at a time at 3 frames per
-        slider)."""
+        slider). ``named``: where the budget came from, ``"handout_bytes"`` (the explorer's)
+        or ``"max_bytes"`` (the call's), which the advice names."""
         total = size(plan.states)
         if total <= max_bytes:
             return plan
@@ -1177,8 +1179,8 @@ class Explorer:
                    + f", takes {size_text(total)}")
             fix = "a smaller figsize=, "
         warn(f"This explorer's offline control comes to {size_text(total)}, over its budget of "
-             f"{size_text(max_bytes)} (handout_bytes): {why}. It is built anyway. Try a larger "
-             f"handout_bytes= (a handout page must stay under 5 MB), {fix}or a lower "
+             f"{size_text(max_bytes)} ({named}): {why}. It is built anyway. Try a larger "
+             f"{named}= (a handout page must stay under 5 MB), {fix}or a lower "
              "handout_dpi=.", HandoutSizeWarning)
         return plan
 
