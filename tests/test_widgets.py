@@ -1516,7 +1516,7 @@ def test_a_control_over_its_budget_is_built_with_a_warning_that_says_by_how_much
     per = int(re.search(r'data-ctrlnb-per-slider="(\d+)"', page).group(1))
     assert per == 3                                     # the fewest frames per slider
     _subsets_drawn(e, _payload(page), e.handout_values(per), combo[0])
-    stated = re.search(r"comes to (\d+) kB, over its budget of (\d+) kB \(max_bytes\): the "
+    stated = re.search(r"comes to about (\d+) kB, over its budget of (\d+) kB \(max_bytes\): the "
                        r"setting of handout_combinations, which is always drawn, takes (\d+) "
                        r"kB alone\. It is built anyway\. Try a larger max_bytes= \(a "
                        r"handout page must stay under 5 MB\), fewer settings in "

@@ -1178,8 +1178,8 @@ class Explorer:
                    + (", with the settings of handout_combinations" if prompts else "")
                    + f", takes {size_text(total)}")
             fix = "a smaller figsize=, "
-        warn(f"This explorer's offline control comes to {size_text(total)}, over its budget of "
-             f"{size_text(max_bytes)} ({named}): {why}. It is built anyway. Try a larger "
+        warn(f"This explorer's offline control comes to about {size_text(total)}, over its "
+             f"budget of {size_text(max_bytes)} ({named}): {why}. It is built anyway. Try a larger "
              f"{named}= (a handout page must stay under 5 MB), {fix}or a lower "
              "handout_dpi=.", HandoutSizeWarning)
         return plan
