@@ -15,6 +15,7 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
+from ctrlnb.errors import HandoutSizeWarning
 from ctrlnb.handouts import find_notebooks
 from ctrlnb.handouts.sample import SAMPLE_ERRATA
 
@@ -617,7 +618,12 @@ def _budget_for(ex, plan: str) -> int:
                                   "fewest frames"])
 def test_offline_explorer_rules_in_every_plan(open_offline, tmp_path, plan):
     ex = _gated_explorer()
-    fragment = ex.to_html(max_bytes=_budget_for(ex, plan))
+    budget = _budget_for(ex, plan)
+    if plan == "fewest frames":          # a budget of 1 byte: built over it, and it says so
+        with pytest.warns(HandoutSizeWarning, match="even one control at a time, at 3 frames"):
+            fragment = ex.to_html(max_bytes=budget)
+    else:
+        fragment = ex.to_html(max_bytes=budget)
     page_file = tmp_path / "explorer.html"
     page_file.write_text(f'<!DOCTYPE html><html><head><meta charset="utf-8"></head>'
                          f'<body data-mathjax="done">{fragment}</body></html>', encoding="utf-8")
