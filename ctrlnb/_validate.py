@@ -43,11 +43,34 @@ def holds_text(raw) -> bool:
         isinstance(v, _NOT_NUMBERS) for v in raw.flat))
 
 
-def _too_large(name: str) -> str:
-    """The message for a number beyond floating point (a Python int such as 10**400)."""
-    return (f"{name} holds a number too large for floating point (a Python integer such as "
-            "10**400; the largest float is about 1.8e308). Check how it was computed, or "
-            "rescale it (other units).")
+def finite_real(value) -> bool:
+    """Whether ``value`` is one finite real number: a Python, NumPy or sympy number, or a
+    Fraction, but not True/False (a number to Python, not here) and not one past the floats
+    (10**400, whose ``math.isfinite`` raises OverflowError)."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
+_TOO_LARGE_ADVICE = "Check how it was computed, or rescale it (other units)."
+
+
+def _too_large(name: str, value=None, *, verb: str = "holds",
+               advice: str = _TOO_LARGE_ADVICE) -> str:
+    """The message for a number beyond floating point (a Python int such as 10**400).
+
+    ``value``, when it is that exact number, is given by its size ("got about 1e400");
+    ``verb`` and ``advice`` fit the sentence to its caller ("u(t) returned ...").
+    """
+    if isinstance(value, numbers.Rational) and value:
+        got = f"got about 1e{math.log10(abs(int(value)) or 1):.0f}"
+    else:
+        got = "a Python integer such as 10**400"
+    return (f"{name} {verb} a number too large for floating point ({got}; the largest float "
+            f"is about 1.8e308). {advice}")
 
 
 def _ragged(name: str, value) -> str:

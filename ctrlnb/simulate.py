@@ -16,7 +16,6 @@ explains what happened.
 
 from __future__ import annotations
 
-import math
 import numbers
 import re
 import time
@@ -32,6 +31,7 @@ from ._validate import (
     _too_large,
     as_matrix,
     as_vector,
+    finite_real,
     finite_scalar,
     holds_text,
     is_lti_system,
@@ -279,10 +279,10 @@ def _sample(value, call: str, tt, shape: str) -> np.ndarray:
     try:
         arr = _numbers(value)
     except OverflowError:
-        raise ControlInputError(
-            f"{call} returned a number too large for floating point at {at} ({value!r:.60}); "
-            f"it must return {shape}. Check the function for a value that grows without "
-            "bound.") from None
+        raise ControlInputError(_too_large(
+            f"{call}", verb=f"returned at {at} ({value!r:.60})",
+            advice=f"It must return {shape}. Check the function for a value that grows "
+                   "without bound.")) from None
     except (TypeError, ValueError):
         if isinstance(value, list | tuple) and any(np.ndim(v) == 1 and np.size(v) == 1
                                                    for v in value):
@@ -322,15 +322,7 @@ def _refuse_mixed_list(obj, name: str) -> None:
     if not isinstance(obj, list | tuple) or not any(isinstance(v, Reference) for v in obj):
         return
 
-    def number(v):
-        if isinstance(v, bool | np.bool_) or not isinstance(v, numbers.Real):
-            return False
-        try:
-            return math.isfinite(v)
-        except OverflowError:                      # 10**400
-            return False
-
-    if not all(isinstance(v, Reference) or number(v) for v in obj):
+    if not all(isinstance(v, Reference) or finite_real(v) for v in obj):
         return                                   # text or NaN as well: as_vector names it
     items = ", ".join(re.sub(r"\b(Step|Sinusoid)\(", r"ctrlnb.\1(", repr(v))
                       if isinstance(v, Reference) else f"{float(v):g}" for v in obj)

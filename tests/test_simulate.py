@@ -533,8 +533,12 @@ def _none_after_one(t, x):
     (lambda t, x: -x if t < 1 else ["0", "1"], [1.0, 0.0],
      r"f\(t, x\) must be numbers; got \['0', '1'\] at t = 1\.\d*"),
     (lambda t, x: -x if t < 1 else [1.0, [2.0, 3.0]], [1.0, 0.0], r"at t = 1\.\d*, which holds"),
+    (lambda t, x: -x if t < 1 else [10**400, 0], [1.0, 0.0],
+     r"^f\(t, x\) returned at t = 1\.\d* \(\[1000.*\) a number too large for floating point "
+     r"\(a Python integer such as 10\*\*400; .*\)\. It must return 2 derivative\(s\).* grows "
+     r"without bound\.$"),
 ], ids=["None", "None, one state", "wrong length", "complex later", "complex", "text",
-        "ragged"])
+        "ragged", "past the floats"])
 def test_what_f_returns_is_checked_at_every_time(f, x0, match):
     with warnings.catch_warnings():
         warnings.simplefilter("error")

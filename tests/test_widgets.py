@@ -306,10 +306,12 @@ def test_setup_must_return_a_dict():
     (("k", 0.0, 1.0, 2.0), r"value must lie inside \[min, max\] = \[0.0, 1.0\]; got 2.0"),
     (("k", 0.0, 1.0, -0.1), "value must lie inside"),
     (("k", 0.0, np.inf, 0.0), "max must be finite"),
-    (("k", 0.0, 10**400, 0.0), r"max is too large for a slider, whose values are floats \(at "
-                               r"most about 1.8e308\); got about 1e400\."),  # not OverflowError
-    (("k", 0.0, sp.Integer(10) ** 400, 0.0), r"max is too large for a slider.* 1e400\."),
-    (("k", 0.0, Fraction(10**400, 3), 0.0), r"max is too large for a slider.* 1e400\."),
+    (("k", 0.0, 10**400, 0.0), r"max is a number too large for floating point \(got about "
+                               r"1e400; the largest float is about 1.8e308\)\. A slider's "
+                               r"values are floats: choose the range in other units\.$"),
+    (("k", 0.0, sp.Integer(10) ** 400, 0.0), r"max is a number too large .*about 1e400;"),
+    (("k", -10**400, 1.0, 0.0), r"min is a number too large .*about 1e400;"),   # its size
+    (("k", 0.0, Fraction(10**400, 3), 0.0), r"max is a number too large .*about 1e400;"),
     (("k", 0.0, 1.0, True), "value must be a real number"),
     (("2k", 0.0, 1.0, 0.5), "Python identifier"),
 ])

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .._calls import explains_bad_calls
+from .._validate import _too_large, finite_real
 from ..errors import ControlInputError
 
 
@@ -46,19 +47,14 @@ _MAX_POSITIONS = 1e6   # a slider with more positions than this cannot be steppe
 
 def _real(value, what: str) -> float | int:
     """``value`` as a Python int or float (NumPy and sympy numbers too), or ControlInputError."""
+    if finite_real(value):
+        return int(value) if isinstance(value, numbers.Integral) else float(value)
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise ControlInputError(f"{what} must be a real number; got {value!r}.")
-    try:
-        finite = math.isfinite(value)
-    except OverflowError:
-        finite = False
-    if finite:
-        return int(value) if isinstance(value, numbers.Integral) else float(value)
     if isinstance(value, numbers.Rational):     # an exact number past the floats (10**400)
-        digits = abs(int(value)).bit_length() * math.log10(2)
-        raise ControlInputError(
-            f"{what} is too large for a slider, whose values are floats (at most about "
-            f"1.8e308); got about 1e{digits:.0f}.")
+        raise ControlInputError(_too_large(
+            what, value, verb="is",
+            advice="A slider's values are floats: choose the range in other units."))
     raise ControlInputError(f"{what} must be finite; got {value!r}.")
 
 

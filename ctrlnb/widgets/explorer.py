@@ -1279,7 +1279,7 @@ class Explorer:
             kind = ("slider" if isinstance(c, Slider) else
                     "toggle" if isinstance(c, Toggle) else "choice")
             specs.append({"name": c.name, "kind": kind, "labels": [c.label(v) for v in vals],
-                          "spoken": spoken_label(c.description or c.name),
+                          "spoken": self._spoken(c.name),
                           "frames": [frame_for({**base, c.name: v}) for v in vals],
                           "default": self._offline_position(c, values, c.value),
                           "context": context})
@@ -1291,7 +1291,7 @@ class Explorer:
             desc = html.escape(c.description or c.name)
             # the visible label is typeset by MathJax; a screen reader gets it without TeX
             common = (f'class="ctrlnb-offline-control" data-ctrlnb-control="{name}" '
-                      f'aria-label="{html.escape(spoken_label(c.description or c.name))}" '
+                      f'aria-label="{html.escape(spec["spoken"])}" '
                       'autocomplete="off"')
             if isinstance(c, Slider):
                 shown = html.escape(spec["labels"][spec["default"]])
