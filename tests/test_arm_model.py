@@ -1,6 +1,8 @@
 """ctrlnb.arm.model against formulations written independently here (Spong's closed form, RNE)."""
 
 import math
+import re
+import warnings
 
 import numpy as np
 import pytest
@@ -257,6 +259,30 @@ def test_bad_joint_vectors_and_payload():
         arm.M(np.zeros((3, 3)))
     with pytest.raises(ControlInputError, match="payload mass"):
         arm.with_payload(-1.0)
+
+
+HEAVY = TwoLinkArm(m1=1e12, m2=1e12)   # C and Mdot are linear in q': only a heavy arm overflows
+
+
+@pytest.mark.parametrize("call, largest", [
+    (lambda a: a.forward_dynamics([0, 0], [0, 0], [1e308, 1e308]), "1e+308"),
+    (lambda a: a.inverse_dynamics([0, 0], [1e200, 0], [1e308, 0]), "1e+308"),
+    (lambda a: a.energy([0, 0], [1e200, 0]), "1e+200"),
+    (lambda a: HEAVY.Mdot([0.0, 1.0], [1e300, 1e300]), "1e+300"),
+    (lambda a: HEAVY.C([[0.0, 1.0], [0.0, 0.0]], [[1e300, 1e300], [0.0, 0.0]]), "1e+300"),
+], ids=["forward", "inverse", "energy", "Mdot", "C of a stack"])
+def test_a_result_past_the_floats_is_an_error_not_inf(call, largest):
+    arm = TwoLinkArm()
+    # they returned inf (inverse_dynamics without a word), behind numpy's overflow warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ControlInputError, match=r"too large for floating point .* largest "
+                                                    rf"entry is {re.escape(largest)}\. Check "
+                                                    r"the units"):
+            call(arm)
+    # values that big but with a representable result still pass
+    np.testing.assert_allclose(arm.forward_dynamics([0, 0], [0, 0], [1e300, 0]),
+                               np.linalg.solve(arm.M([0, 0]), [1e300, 0]), rtol=1e-12)
 
 
 def test_point_mass_links_are_allowed():

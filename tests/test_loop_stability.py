@@ -195,3 +195,15 @@ def test_a_diverged_run_without_samples_still_leads_with_the_verdict():
     verdict = "unstable: a closed-loop pole at Re = +1 > 0"
     assert verdict_first(verdict, run) == verdict
     assert verdict_first(None, run) == "the solver stopped at once"
+
+
+@pytest.mark.parametrize("verdict, result, match", [
+    ("unstable", SimpleNamespace(diverged=True), r"result must be what a ctrlnb simulator "
+                                                 r"returns .*got a SimpleNamespace"),
+    ("unstable", SimpleNamespace(diverged=True, t=3.0, message="m"), "result must be"),
+    (3, SimpleNamespace(diverged=False), r"verdict must be text .* or None; got 3\."),
+])
+def test_verdict_first_of_something_else_says_what_it_needs(verdict, result, match):
+    # a made-up result raised AttributeError from inside the function
+    with pytest.raises(ControlInputError, match=match):
+        verdict_first(verdict, result)

@@ -23,7 +23,7 @@ import inspect
 import math
 import time
 from dataclasses import dataclass, field, fields, replace
-from functools import lru_cache
+from functools import lru_cache, wraps
 from types import SimpleNamespace
 
 import numpy as np
@@ -317,6 +317,26 @@ def _positive(name, value, *, allow_zero=False, unit=""):
     return v
 
 
+def _representable(method):
+    """Wrap an arm method so that a result beyond floating point (joint speeds or torques
+    near 1e308, whose products overflow) is a ControlInputError naming the method and the
+    largest value given, not inf or NaN behind numpy's overflow warnings."""
+    @wraps(method)
+    def wrapper(self, *args, **kwargs):
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = method(self, *args, **kwargs)
+        if all(np.isfinite(part).all() for part in (out if isinstance(out, tuple) else (out,))):
+            return out
+        given = [*args, *kwargs.values()]
+        largest = max(float(np.max(np.abs(np.asarray(v, float)))) for v in given)
+        raise ControlInputError(
+            f"TwoLinkArm.{method.__name__}: the result is too large for floating point "
+            f"(beyond about 1.8e308) for the values given, whose largest entry is "
+            f"{largest:.3g}. Check the units (radians, rad/s, N m), or whether the values "
+            "come from a run that diverged.")
+    return wrapper
+
+
 @dataclass(frozen=True, kw_only=True)
 class TwoLinkArm:
     """A planar two-link (elbow) arm with revolute joints (Spong's convention).
@@ -514,6 +534,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
 
     @explains_bad_calls
+    @_representable
     def C(self, q, dq) -> np.ndarray:
         """Coriolis and centrifugal matrix C(q, q') in Christoffel-symbol form, shape (2, 2).
 
@@ -546,6 +567,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return np.stack(self._entries(q, dq)[7:9], -1)
 
     @explains_bad_calls
+    @_representable
     def Mdot(self, q, dq) -> np.ndarray:
         """Time derivative of the inertia matrix along the motion, sum_i dM/dq_i q_i'.
 
@@ -563,6 +585,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return np.stack([np.stack([a, b], -1), np.stack([b, c], -1)], -2)
 
     @explains_bad_calls
+    @_representable
     def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
         """Joint torques tau = M(q) q'' + C(q, q') q' + N(q) that produce the acceleration ``ddq``.
 
@@ -578,6 +601,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
                 + np.einsum("...ij,...j->...i", self.C(q, dq), dq) + self.N(q))
 
     @explains_bad_calls
+    @_representable
     def forward_dynamics(self, q, dq, tau) -> np.ndarray:
         """Joint accelerations q'' = M(q)^-1 (tau - C(q, q') q' - N(q)).
 
@@ -595,6 +619,7 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
         return np.stack([np.broadcast_to(a, q.shape[:-1]), np.broadcast_to(b, q.shape[:-1])], -1)
 
     @explains_bad_calls
+    @_representable
     def energy(self, q, dq) -> tuple:
         """Kinetic and potential energy (T, P) [J].
 

@@ -213,8 +213,15 @@ def verdict_first(verdict: str | None, result) -> str | None:
     >>> verdict_first(None, run), verdict_first("unstable", SimpleNamespace(diverged=False))
     ('long text', 'unstable')
     """
+    if verdict is not None and not isinstance(verdict, str):
+        raise ControlInputError(f"verdict must be text (the banner's verdict) or None; got "
+                                f"{verdict!r:.60}.")
     if not getattr(result, "diverged", False):
         return verdict
+    if not (hasattr(result, "t") and np.ndim(result.t) == 1 and hasattr(result, "message")):
+        raise ControlInputError(
+            f"result must be what a ctrlnb simulator returns (with diverged, t and message), "
+            f"such as simulate_feedback's; got a {type(result).__name__} ({result!r:.60}).")
     if not verdict or not len(result.t):
         return verdict or result.message
     return f"{verdict}; diverged, the run stops at t = {result.t[-1]:.3g} s"
