@@ -574,7 +574,8 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
         ``f(t, x) -> (n,)``, the right-hand side: time first, as for ``solve_ivp`` (odeint's
         ``f(x, t)`` is refused with that hint). What it returns is checked at every call:
         None, text, complex values or another number of entries raise ControlInputError
-        with the time.
+        with the time. NaN or inf from ``f`` later in the run ends it (``diverged``), with a
+        message naming the time and the state.
     x0 : array_like, shape (n,)
         State at ``t[0]``.
     t : array_like, shape (T,) or (T, 1)
@@ -650,7 +651,8 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
             pass
         return _derivative(raw, tt, n, shape)
 
-    return _integrate(fun, x0, t, max_step, blowup, method, rtol, atol, max_wall_time)
+    return _integrate(fun, x0, t, max_step, blowup, method, rtol, atol, max_wall_time,
+                      source="f(t, x)")
 
 
 def _first_derivative(f, t0, x0: np.ndarray, shape: str) -> np.ndarray:
@@ -698,11 +700,56 @@ def _derivative(raw, tt, n: int, shape: str) -> np.ndarray:
     return dx.reshape(n)
 
 
+class _NotFinite(Exception):
+    """Raised by :func:`_first_not_finite`'s probe at the first non-finite derivative."""
+
+
+def _first_not_finite(fun, method: str, t0: float, y0: np.ndarray, t_end: float, max_step: float,
+                      rtol: float, atol: float, steps: int = 200):
+    """Where ``fun`` first returns NaN or inf for a finite state, found by stepping a fresh
+    solver from the last good point (t0, y0) with a checking copy of ``fun``: (t, x, f) or None.
+
+    Only a run that has already stopped calls it, so the per-call check costs a normal run
+    nothing: NaN from f makes the solver's error estimate NaN, every step is refused, and the
+    run ends as "required step size is less than spacing between numbers", which names
+    neither f nor the time.
+    """
+    def probe(tt, x):
+        dx = fun(tt, x)
+        if np.all(np.isfinite(x)) and not np.all(np.isfinite(dx)):
+            raise _NotFinite(float(tt), np.array(x, dtype=float), np.array(dx, dtype=float))
+        return dx
+
+    try:
+        solver = _SOLVERS[method](probe, t0, y0, t_end, max_step=max_step, rtol=rtol, atol=atol)
+        for _ in range(steps):
+            solver.step()
+            if solver.status != "running":
+                break
+    except _NotFinite as found:
+        return found.args
+    except Exception:                    # noqa: BLE001 (a diagnosis only: keep the run's message)
+        return None
+    return None
+
+
+def _not_finite_message(source: str, found, method: str, kept: int, total: int) -> str:
+    tt, x, dx = found
+    return (f"{source} returned NaN or infinite values at t = {tt:.4g} s (for x = "
+            f"{np.array2string(x, precision=4)}, it returned {np.array2string(dx, precision=4)}), "
+            f"so the {method} solver could not go on: {kept} of {total} samples returned. Check "
+            "the function for a division by zero, or a square root or logarithm of a negative "
+            "number, near that state.")
+
+
 def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, method: str,
-               rtol: float, atol: float, max_wall_time: float) -> SimResult:
+               rtol: float, atol: float, max_wall_time: float, source: str | None = None
+               ) -> SimResult:
     """x' = fun(t, x) on the checked grid ``t`` (the loop of :func:`simulate_nonlinear`).
 
-    ``fun`` returns n floats (shape (n,)); its caller has checked every argument.
+    ``fun`` returns n floats (shape (n,)); its caller has checked every argument. ``source``
+    names the user's function behind ``fun`` ("f(t, x)"): a run that stops on a non-finite
+    state or a failed step then says whether, and where, that function returned NaN or inf.
     """
     n, T = x0.size, t.size
     if T == 1:
@@ -718,11 +765,15 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
         solver = _SOLVERS[method](fun, t[0], x0, t[-1], max_step=max_step, rtol=rtol, atol=atol)
         steps = 0
         while solver.status == "running":
+            t_last, y_last = solver.t, solver.y
             status_msg = solver.step()
             steps += 1
             if solver.status == "failed":
                 diverged = True
-                message = (f"The {method} solver failed near t = {solver.t:.4g} s ({status_msg}); "
+                found = source and _first_not_finite(fun, method, t_last, y_last, t[-1],
+                                                     max_step, rtol, atol)
+                message = (_not_finite_message(source, found, method, filled, T) if found else
+                           f"The {method} solver failed near t = {solver.t:.4g} s ({status_msg}); "
                            f"{filled} of {T} samples returned. The state may be blowing up, or "
                            "f may change abruptly there; for a stiff system (very different "
                            "time scales) try method='Radau'.")
@@ -738,7 +789,11 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                 filled += good
                 t_hit = t[filled] if filled < T and not np.all(ok) else solver.t
                 diverged = True
-                message = _diverged_message(t_hit, blowup, filled, T, _UNSTABLE_HINT)
+                found = (source and not (np.all(np.isfinite(vals)) and np.all(np.isfinite(
+                    solver.y))) and _first_not_finite(fun, method, t_last, y_last, t[-1],
+                                                      max_step, rtol, atol))
+                message = (_not_finite_message(source, found, method, filled, T) if found else
+                           _diverged_message(t_hit, blowup, filled, T, _UNSTABLE_HINT))
                 break
             out[filled:j] = vals
             filled = j

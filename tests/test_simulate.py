@@ -1,5 +1,6 @@
 """Exact LTI simulation, closed loops and the guarded nonlinear simulator (ctrlnb.simulate)."""
 
+import re
 import warnings
 
 import numpy as np
@@ -544,6 +545,28 @@ def test_what_f_returns_is_checked_at_every_time(f, x0, match):
         warnings.simplefilter("error")
         with pytest.raises(ControlInputError, match=match):
             simulate_nonlinear(f, x0, T21)
+
+
+@pytest.mark.parametrize("f, match", [
+    (lambda t, x: -x if t < 1 else np.array([np.nan, 0.0]),
+     r"^f\(t, x\) returned NaN or infinite values at t = 1(\.\d*)? s \(for x = \[.*\], it "
+     r"returned \[nan +0\.\]\), so the RK45 solver could not go on: 10 of 21 samples "
+     r"returned\. Check the function for a division by zero"),
+    (lambda t, x: -x if t < 1 else np.array([np.inf, 0.0]), r"returned \[inf +0\.\]"),
+    (lambda t, x: np.array([x[1], -np.sqrt(x[0])]), r"at t = 1\.\d* s \(for x = \[-.*nan\]"),
+], ids=["NaN later", "inf later", "sqrt of a negative state"])
+def test_a_run_stopped_by_nan_from_f_names_f_and_the_time(f, match):
+    # NaN from f mid-run made every step fail: "Required step size is less than spacing
+    # between numbers", which named neither f nor the time
+    res = simulate_nonlinear(f, [1.0, 0.0], T21)
+    assert res.diverged and np.all(np.isfinite(res.x))
+    assert re.search(match, res.message), res.message
+
+
+def test_a_run_stopped_by_a_singularity_keeps_the_solvers_message():
+    # no NaN: the derivative grows without bound near t = 1.2, which the solver reports itself
+    res = simulate_nonlinear(lambda t, x: np.array([x[1], 1 / (1.2 - t)]), [1.0, 0.0], T21)
+    assert res.diverged and "solver failed near t = 1.2" in res.message
 
 
 def test_f_may_return_integers_or_a_column_later():
