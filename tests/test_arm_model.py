@@ -243,12 +243,28 @@ def test_positions():
     ({"I1": -0.01}, "I1 must be a finite, zero or positive"),
     ({"g": float("nan")}, "g must be a finite"),
     ({"m1": "heavy"}, "m1 must be a number"),
-    ({"lc1": 0.0, "I1": 0.0}, "no inertia about its joint"),
+    ({"lc2": 0.0, "I2": 0.0}, r"link 2 has no inertia about its joint .* at every q"),
+    ({"lc1": 0.0, "I1": 0.0, "I2": 0.0}, r"link 1 has no inertia about its joint .* \(I2 = 0\)"
+                                         r", which makes M\(q\) singular with the arm "
+                                         r"stretched out or folded"),
     ({"m1": 1.1e12}, r"m1 = 1\.1e\+12 \[kg\] is beyond any arm \(at most 1e12\)"),
 ])
 def test_non_physical_parameters_are_rejected(kwargs, match):
     with pytest.raises(ControlInputError, match=match):
         TwoLinkArm(**kwargs)
+
+
+@pytest.mark.parametrize("q2", [0.0, np.pi / 2, np.pi, 2.0])
+def test_a_first_link_with_no_inertia_about_its_joint_is_a_valid_arm(q2):
+    # m1 lc1^2 + I1 = 0 was refused as "M(q) singular": det M = m2 l1^2 (I2 + m2 lc2^2 sin^2 q2)
+    # stays positive while I2 > 0 (an audit's hand derivation); only I2 = 0 as well is singular
+    arm = TwoLinkArm(lc1=0.0, I1=0.0)
+    M = arm.M([0.3, q2])
+    det = arm.m2 * arm.l1**2 * (arm.I2 + arm.m2 * arm.lc2**2 * np.sin(q2) ** 2)
+    assert np.linalg.det(M) == pytest.approx(det, rel=1e-12)
+    assert np.all(np.linalg.eigvalsh(M) > 0)
+    singular = TwoLinkArm(lc1=1e-9, I1=0.0, I2=0.0).M([0.3, 0.0])   # the refused arm's limit
+    assert abs(np.linalg.det(singular)) < 1e-15
 
 
 def test_bad_joint_vectors_and_payload():

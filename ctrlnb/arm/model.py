@@ -362,9 +362,10 @@ class TwoLinkArm:
     Raises
     ------
     ControlInputError
-        For a non-positive mass or length, lc_i outside [0, l_i], a negative inertia or g, or a
-        link with no inertia about its joint (m_i lc_i^2 + I_i = 0 makes M(q) singular); for
-        a value given by position or an unknown name.
+        For a non-positive mass or length, lc_i outside [0, l_i], a negative inertia or g, or
+        parameters that make M(q) singular: link 2 with no inertia about its joint
+        (m2 lc2^2 + I2 = 0), or link 1 with none about its joint (m1 lc1^2 + I1 = 0) while
+        I2 = 0 (singular at q2 = 0 and pi); for a value given by position or an unknown name.
 
     Notes
     -----
@@ -424,12 +425,17 @@ link 2 (length l2 = 1.0 m); it must satisfy 0 <= lc2 <= l2.
                 raise ControlInputError(
                     f"TwoLinkArm: lc{i} = {lc} m puts the centre of mass outside link {i} "
                     f"(length l{i} = {l} m); it must satisfy 0 <= lc{i} <= l{i}.")
-            m, inertia = getattr(self, f"m{i}"), getattr(self, f"I{i}")
-            if m * lc**2 + inertia <= 0:
-                raise ControlInputError(
-                    f"TwoLinkArm: link {i} has no inertia about its joint "
-                    f"(m{i} lc{i}^2 + I{i} = 0), which makes M(q) singular. "
-                    f"Give it lc{i} > 0 or I{i} > 0.")
+        # det M(q) = (m1 lc1^2 + I1)(m2 lc2^2 + I2) + m2 l1^2 (I2 + m2 lc2^2 sin^2 q2)
+        if self.m2 * self.lc2**2 + self.I2 <= 0:
+            raise ControlInputError(
+                "TwoLinkArm: link 2 has no inertia about its joint (m2 lc2^2 + I2 = 0), which "
+                "makes M(q) singular at every q. Give it lc2 > 0 or I2 > 0.")
+        if self.m1 * self.lc1**2 + self.I1 <= 0 and self.I2 <= 0:
+            raise ControlInputError(
+                "TwoLinkArm: link 1 has no inertia about its joint (m1 lc1^2 + I1 = 0) and link "
+                "2 none about its centre of mass (I2 = 0), which makes M(q) singular with the "
+                "arm stretched out or folded (q2 = 0 or pi). Give link 1 lc1 > 0 or I1 > 0, or "
+                "link 2 I2 > 0.")
 
     # -- parameters ----------------------------------------------------------------------------
     @property
