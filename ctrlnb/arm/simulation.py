@@ -481,7 +481,10 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
         Initial joint angles [rad] and velocities [rad/s].
     rtol, atol : float, optional
         Integrator tolerances (LSODA through ``scipy.integrate.odeint``; defaults 1e-8 and
-        1e-10).
+        1e-10). A torque limit's corners cost accuracy at these defaults: a PID saturated most
+        of a 5 s run with a payload came within 6e-5 rad of a run at ``rtol=1e-12``,
+        ``atol=1e-13`` (unsaturated runs and saturated PD within 1e-7). Tighten them before
+        quoting such a run to more than four digits.
     blowup : float, default 1e4
         The simulation counts as diverged once |(q, q')| (the Euclidean norm) exceeds this
         (below about 1e154, so that its square is a float).
