@@ -232,7 +232,8 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
         flipped = ""
         if arr.shape[1] == rows and cols in (None, arr.shape[0]) and arr.size <= 12:  # transposed
             shown = ", ".join("[" + ", ".join(f"{v:g}" for v in row) + "]" for row in arr.T)
-            flipped = (" A flat list is read as one row" if flat else
+            flipped = ((" A flat list is read as one column" if column else
+                        " A flat list is read as one row") if flat else
                        f" Its transpose has {rows} row{'s' if rows != 1 else ''}")
             flipped += (f": did you mean {name} = [{shown}]"
                         f"{' (a column)' if arr.shape[0] == 1 else ''}?")

@@ -36,6 +36,7 @@ import control as ct
 import numpy as np
 from scipy.signal import ss2tf
 
+from . import _exact
 from ._calls import explains_bad_calls
 from ._exponential import expm as _expm
 from ._spectrum import _eig_rounding, _not_stable
@@ -119,8 +120,9 @@ class SinusoidalError:
     stable: bool
 
 
-def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
-    """Validate the loop description; return Acl, the q input columns and C as arrays."""
+def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False, exact=False):
+    """Validate the loop description; return Acl, the q input columns and C as arrays (with
+    ``exact``, the pieces A, B, K, M, F, E and C instead, for :mod:`ctrlnb._exact`)."""
     A, B = state_pair(A, B)
     n, m = B.shape
     K = as_matrix(K, "K", rows=m, cols=n, rows_of="one per input", cols_of="one per state")
@@ -162,6 +164,8 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
     if full:
         F = pad(parts[1]) if u_ff is not None else np.zeros((m, q))
         return A, B, K, pad(M), F, Bref
+    pieces = (A, B, K, pad(M), pad(parts[1]) if u_ff is not None else None,
+              pad(parts[-1]) if E is not None else None)
     if not need_c:
         return A - B @ K, Bref, None
     if C is None:
@@ -178,6 +182,8 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False):
         C[0, rows[0]] = 1.0
     else:
         C = as_matrix(C, "C", rows=1, cols=n)
+    if exact:
+        return (*pieces, C)
     return A - B @ K, Bref, C
 
 
@@ -320,11 +326,15 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
     -------
     control.TransferFunction
         SISO, input ``r``, output ``e``, over the closed-loop characteristic polynomial
-        ``det(sI - A + BK)`` (common factors are *not* cancelled). Rounding noise is removed
-        from the numerator: it is never of higher degree than the exact one (a proper
-        ``G_e`` stays proper), and a coefficient below 1e-10 of the denominator's is set to
-        zero, both compared at the scale of the poles (as coefficients of ``z = s / rho``,
-        ``rho`` the largest pole modulus, so that a loop made faster is cleaned alike).
+        ``det(sI - A + BK)`` (common factors are *not* cancelled). Up to 10 states both
+        polynomials are computed exactly from the numbers given (in rational arithmetic,
+        rounded once at the end), so an exact cancellation is an exact zero and a small true
+        coefficient is kept (poles spread over six decades leave one of 1e-5 beside 1e3).
+        Beyond 10 states they come from eigenvalues, and rounding noise is removed from the
+        numerator: it is never of higher degree than the exact one (a proper ``G_e`` stays
+        proper), and a coefficient below 1e-10 of the denominator's is set to zero, both
+        compared at the scale of the poles (as coefficients of ``z = s / rho``, ``rho`` the
+        largest pole modulus, so that a loop made faster is cleaned alike).
 
     Examples
     --------
@@ -339,7 +349,13 @@ def error_transfer_function(A, B, K, x_ref, *, C=None, u_ff=None, E=None,
     if not isinstance(name, str) or not name:
         raise ControlInputError(f"name must be a non-empty string (the system's name); got "
                                 f"{name!r}.")
-    Acl, Bref, C = _loop(A, B, K, x_ref, C, u_ff, E)
+    pieces = _loop(A, B, K, x_ref, C, u_ff, E, exact=True)
+    if pieces[0].shape[0] <= _exact.MAX_STATES:
+        num, den = _exact.error_polynomials(*pieces)
+        return ct.tf(num, den, name=name, inputs="r", outputs="e")
+    A, B, K, M, F, E, C = pieces
+    Acl = A - B @ K
+    Bref = B @ K @ M + (B @ F if F is not None else 0) + (E if E is not None else 0)
     n, q = Bref.shape
     # one common denominator det(sI - Acl); numerator sum_k s^k N_k(s) - det(sI - Acl)
     poles = np.linalg.eigvals(Acl)

@@ -26,6 +26,7 @@ import scipy.integrate
 
 from ._calls import explains_bad_calls
 from ._exponential import expm
+from ._spectrum import _eig_rounding, _not_stable
 from ._validate import (
     _numbers,
     _too_large,
@@ -164,8 +165,36 @@ _UNSTABLE_HINT = ("The system is probably unstable: check that every closed-loop
                   "of A - BK) has a negative real part.")
 
 
-def _stop_message(t: np.ndarray, kept: int, blowup: float, status: str | None) -> str:
-    """The message of an exact run that stopped at sample ``kept`` (``status`` from _propagate)."""
+def _poles_text(values) -> str:
+    return ", ".join(f"{v.real:.4g}" if v.imag == 0 else f"{v.real:.4g}{v.imag:+.4g}j"
+                     for v in np.sort_complex(np.asarray(values, dtype=complex)))
+
+
+def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float) -> str:
+    """What the "state exceeded blowup" message says of a linear run with state matrix
+    ``matrix`` (named ``name``: "A" or "A - BK"): unstable, or stable with a steady state
+    larger than ``blowup`` (a set point or input that large), which a larger blowup fixes."""
+    mantissa, exponent = f"{blowup * 100:.0e}".split("e")
+    suggestion = f"{mantissa}e{int(exponent)}"                     # 1e8, not 1e+08
+    larger = (f"If a state this large is expected (a large set point, input or disturbance), "
+              f"pass a larger blowup, e.g. blowup={suggestion}.")
+    if matrix is None:
+        return f"{_UNSTABLE_HINT} {larger}"
+    lam, rounding = _eig_rounding(matrix)
+    if np.any(_not_stable(lam, rounding)):
+        bad = lam[_not_stable(lam, rounding)]
+        return (f"The system is unstable: {name} has {'a pole' if bad.size == 1 else 'poles'} "
+                f"with real part >= 0 ({_poles_text(bad)}). {larger}")
+    return (f"The system is stable (every pole, eigenvalue of {name}, has a negative real "
+            f"part): the state is not diverging but heading for a value beyond blowup, set by "
+            f"the input, the set point or the disturbance. Pass a larger blowup, e.g. "
+            f"blowup={suggestion}, or rescale the units.")
+
+
+def _stop_message(t: np.ndarray, kept: int, blowup: float, status: str | None,
+                  matrix: np.ndarray | None = None, name: str = "A - BK") -> str:
+    """The message of an exact run that stopped at sample ``kept`` (``status`` from _propagate);
+    ``matrix`` is the run's state matrix, which tells instability from a large steady state."""
     if status is None:
         return ""
     if status == "overflow":
@@ -174,7 +203,7 @@ def _stop_message(t: np.ndarray, kept: int, blowup: float, status: str | None) -
                 f"simulation stopped early ({kept} of {t.size} samples returned). The system is "
                 "unstable: check that every pole (eigenvalue of A, or of A - BK in a loop) has a "
                 "negative real part, or use a shorter time span or a finer grid.")
-    return _diverged_message(t[kept], blowup, kept, t.size, _UNSTABLE_HINT)
+    return _diverged_message(t[kept], blowup, kept, t.size, _blowup_hint(matrix, name, blowup))
 
 
 def _propagate(M: np.ndarray, z0: np.ndarray, t: np.ndarray, n: int, blowup: float,
@@ -559,7 +588,8 @@ def simulate_lti(A, B, x0, t, u=None, *, blowup: float = 1e6) -> SimResult:
         Z, status = _propagate(M, np.concatenate([x0, w0]), t, n, blowup)
         X, U = Z[:, :n], Z[:, n:] @ L.T
     k = X.shape[0]
-    return SimResult(t[:k], X, U, status is not None, _stop_message(t, k, blowup, status))
+    return SimResult(t[:k], X, U, status is not None,
+                     _stop_message(t, k, blowup, status, A, "A"))
 
 
 @explains_bad_calls
@@ -933,7 +963,8 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         X = Z[:, :n]
         U = Z[:, n:] @ U_w.T - X @ K.T
         k = X.shape[0]
-        return SimResult(t[:k], X, U, status is not None, _stop_message(t, k, blowup, status), U)
+        return SimResult(t[:k], X, U, status is not None,
+                         _stop_message(t, k, blowup, status, A - B @ K), U)
 
     def command(tt, x):
         return ff.value1(tt) - K @ (x - r.value1(tt))

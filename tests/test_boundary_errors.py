@@ -597,6 +597,16 @@ def test_an_input_matrix_typed_as_a_row_suggests_its_transpose():
     assert "transpose" not in str(err.value)
 
 
+def test_a_flat_input_matrix_is_said_to_be_read_as_the_column_it_is():
+    # for B a flat list is a column (the printed shape says so); the message said "one row"
+    for call in (lambda: ctrlnb.place([[1.0]], [1, 2], [-1]),
+                 lambda: ctrlnb.ctrb([[1.0]], [1, 2])):
+        with pytest.raises(ControlInputError, match=r"got 2 \(shape \(2, 1\)\)\. A flat list "
+                                                    r"is read as one column: did you mean "
+                                                    r"B = \[\[1, 2\]\]\?"):
+            call()
+
+
 def test_a_zero_dimensional_array_set_point_is_the_number_it_holds():
     # steady_state_error took np.array(4.0) as 4, simulate_feedback refused it ("1 entry")
     A, B, K, t = [[0, 1], [-3, -2]], [0, 1], [[3, 3]], np.linspace(0, 5, 51)

@@ -5,10 +5,11 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ctrlnb import Sinusoid, acker, simulate_feedback, stack
+from ctrlnb import Sinusoid, acker, simulate_feedback, stack, steady_state_error
 from ctrlnb.errors import ControlInputError, IllConditionedWarning
 from ctrlnb.examples import smd_with_integrator, spring_mass_damper
 from ctrlnb.frequency import (
@@ -333,3 +334,33 @@ def test_a_frequency_whose_derivatives_overflow_is_refused_with_the_range_that_w
         err = sinusoid_error(*loop, 1e200, u_ff=[[3, 2, 0]])
         assert np.isfinite(err.gain) and err.gain == error_gain(*loop, 1e200, u_ff=[[3, 2]])
         assert np.isfinite(sinusoid_error(*loop, 1e150, u_ff=[[3, 2, 1]]).amplitude)
+
+
+def test_error_transfer_function_keeps_a_true_coefficient_beside_poles_six_decades_apart():
+    # an audit's case: the cleaning threshold, at the poles' scale, set the true 1e-5 constant
+    # of G_e to zero, so G_e(0) = 0 where steady_state_error gives -1e-5. The exact
+    # polynomials (sympy, rational): G_e = -(1e5 s^2 + 100000100 s + 1) / (1e5 s^2 + ...)
+    A2, B2 = np.array([[0, 1], [-1e-5, -1.0]]), np.array([[0], [1.0]])
+    K2 = acker(A2, B2, [-0.001, -1000])
+    G = error_transfer_function(A2, B2, K2, [[1], [0]])
+    s_ = sp.symbols("s")
+    Acl = sp.Matrix(sp.nsimplify(A2 - B2 @ K2, rational=True))
+    exact = sp.cancel((sp.Matrix([[1, 0]]) * (s_ * sp.eye(2) - Acl).inv()
+                       * sp.Matrix(sp.nsimplify(B2 @ K2 @ [[1], [0]], rational=True)))[0] - 1)
+    for point in (0, 0.01j, 3.0j):
+        assert complex(G(point)) == pytest.approx(complex(exact.subs(s_, point)), rel=1e-9)
+    assert complex(G(0)).real == pytest.approx(steady_state_error(A2, B2, K2, [1, 0])[0],
+                                               rel=1e-9)
+
+
+def test_error_transfer_function_beyond_the_exact_sizes_agrees_with_error_gain():
+    # past _exact.MAX_STATES the polynomials come from eigenvalues (and are cleaned)
+    from ctrlnb import _exact
+    n = _exact.MAX_STATES + 1
+    An, Bn = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+    Kn = acker(An, Bn, -1.0 - 0.1 * np.arange(n))
+    x_ref = np.eye(n, 1)
+    G = error_transfer_function(An, Bn, Kn, x_ref)
+    for w in (0.0, 0.5, 2.0):
+        assert complex(G(1j * w)) == pytest.approx(complex(error_gain(An, Bn, Kn, x_ref, w)),
+                                                   rel=1e-7, abs=1e-12)

@@ -625,3 +625,27 @@ def test_a_constant_input_written_as_a_column_is_a_constant_on_every_grid(T):
     else:
         with pytest.raises(ControlInputError, match="wrong number of columns"):
             simulate_lti(np.zeros((2, 2)), np.eye(2), [0, 0], t, u=column)
+
+
+@pytest.mark.parametrize("run, verdict", [
+    (lambda: simulate_lti([[-1.0]], [1.0], [0.0], np.linspace(0, 5, 51), u=2e6),
+     r"The system is stable \(every pole, eigenvalue of A, has a negative real part\).* "
+     r"Pass a larger blowup, e\.g\. blowup=1e8, or rescale the units\.$"),
+    (lambda: simulate_feedback([[0, 1], [-3, -2]], [0, 1], [[3, 3]], [0, 0],
+                               np.linspace(0, 5, 51), x_ref=[3e6, 0]),
+     r"stable \(every pole, eigenvalue of A - BK, .* blowup=1e8"),
+    (lambda: simulate_feedback([[0, 1], [0, 0]], [0, 1], [[-1, 3]], [1, 0],
+                               np.linspace(0, 50, 51)),
+     r"The system is unstable: A - BK has a pole with real part >= 0 \(0\.3028\)\. If a state "
+     r"this large is expected .* blowup=1e8\.$"),
+    (lambda: simulate_lti([[0, 1], [0, 0]], [0, 1], [0, 0], np.linspace(0, 5000, 51), u=1.0,
+                          blowup=3e5),
+     r"unstable: A has poles with real part >= 0 \(0, 0\)\. .* blowup=3e7\.$"),
+], ids=["stable plant, large input", "stable loop, large set point", "unstable loop",
+        "double integrator"])
+def test_a_run_stopped_at_blowup_says_whether_the_system_is_unstable(run, verdict):
+    # a stable system with a steady state beyond blowup was told "probably unstable", with no
+    # word of blowup (an audit's finding)
+    res = run()
+    assert res.diverged and "The state exceeded" in res.message
+    assert re.search(verdict, res.message), res.message
