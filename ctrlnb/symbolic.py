@@ -34,8 +34,19 @@ __all__ = ["characteristic_polynomial", "companion_plant", "ctrb", "acker", "ste
 _NOT_FINITE = (sp.nan, sp.zoo, sp.oo, -sp.oo)
 
 
+_TEXT_HINT = ("sympy would read text as an expression (where E is Euler's number and I the "
+              "imaginary unit): make the symbols first, e.g. a0, a1 = sp.symbols('a0 a1')")
+
+
 def _scalar(value, name: str):
     """``value`` as a sympy number or expression (not NaN or infinite), or ControlInputError."""
+    if isinstance(value, str | bytes):
+        raise ControlInputError(f"{name} must be a number or a sympy expression, not the text "
+                                f"{value!r:.40}: {_TEXT_HINT}.")
+    if isinstance(value, list | tuple | np.ndarray | sp.MatrixBase | sp.MatrixExpr) and (
+            not isinstance(value, np.ndarray) or value.ndim > 0):
+        raise ControlInputError(f"{name} must be one number or sympy expression; got "
+                                f"{type(value).__name__} {value!r:.60}.")
     try:
         expr = sp.sympify(value)
     except (TypeError, ValueError, SyntaxError, sp.SympifyError):
@@ -72,10 +83,24 @@ def _not_entry(value) -> bool:
     return value is None or isinstance(value, _NOT_ENTRIES)
 
 
-def _matrix(data, name: str, *, square: bool = False) -> sp.Matrix:
+def _holds_text(value) -> bool:
+    if isinstance(value, list | tuple):
+        return any(_holds_text(v) for v in value)
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind == "U" or (value.dtype.kind == "O" and any(
+            isinstance(v, str) for v in value.flat))
+    return isinstance(value, str)
+
+
+def _matrix(data, name: str, *, square: bool = False, real: bool = True) -> sp.Matrix:
+    """``data`` as a sympy Matrix of finite numbers and expressions, or ControlInputError;
+    ``real``: refuse the imaginary unit, as the numeric functions refuse complex entries."""
     if data is None or isinstance(data, str | bytes | dict | set) or _not_entry(data):
         raise ControlInputError(f"{name} must be a sympy Matrix or a nested list of "
                                 f"numbers/symbols (no None or True/False); got {data!r:.60}.")
+    if _holds_text(data):
+        raise ControlInputError(f"{name} holds text ({data!r:.60}); give numbers or sympy "
+                                f"symbols: {_TEXT_HINT}.")
     try:
         if isinstance(data, np.ndarray | np.generic) and np.ndim(data) == 0:
             data = data.item()
@@ -90,6 +115,11 @@ def _matrix(data, name: str, *, square: bool = False) -> sp.Matrix:
                                 "a finite number or a symbol.")
     if M.rows == 0 or M.cols == 0:
         raise ControlInputError(f"{name} is empty; it needs at least one row and one column.")
+    if real and M.has(sp.I):
+        raise ControlInputError(
+            f"{name} must be real; got complex entries ({list(M)!r:.60}). State-space models, "
+            "gains, set points and disturbances here are real: complex values belong in the "
+            "poles.")
     if square and M.rows != M.cols:
         raise ControlInputError(f"{name} must be square (n x n); got shape {M.shape}.")
     return M
@@ -143,10 +173,12 @@ def characteristic_polynomial(A, s="s"):
     """
     A = _matrix(A, "A", square=True)
     s = as_symbol(s, "s must be")
-    if s in A.free_symbols:
+    if s.name in {x.name for x in A.free_symbols}:      # s itself, or a namesake (real=True)
         raise ControlInputError(f"s = {s} already appears in A; choose another symbol for the "
                                 "variable of the polynomial, e.g. sp.Symbol('lam').")
-    return sp.expand(A.charpoly(s).as_expr())
+    # charpoly rebuilds its variable by name, without the caller's assumptions (real=True):
+    # the polynomial is put in the caller's own symbol
+    return sp.expand(A.charpoly(sp.Dummy("x")).as_expr(s))
 
 
 @explains_bad_calls
@@ -231,11 +263,14 @@ def ctrb(A, B) -> sp.Matrix:
     return sp.Matrix.hstack(*cols)
 
 
-def _refuse_unpaired(poles) -> None:
-    """Refuse a complex pole given as a number without its conjugate: the gain would be
-    complex. With a symbol among them the pairs cannot be checked, and are left to the caller."""
+def _paired(poles: list) -> list:
+    """``poles`` with each complex pole given as a number followed, in its conjugate's place,
+    by its exact conjugate; a complex pole without its conjugate (to 1e-12) is refused: the
+    gain would be complex. Numbers from numpy (np.roots, eigvals) are conjugate only to
+    rounding, which would leave imaginary parts of 1e-16 in every entry of the gain. With a
+    symbol among the poles the pairs cannot be checked, and are left to the caller."""
     if not all(p.is_number for p in poles):
-        return
+        return poles
     values = [complex(p) for p in poles]
     for v in values:
         if v.imag != 0:
@@ -246,6 +281,14 @@ def _refuse_unpaired(poles) -> None:
                     f"the complex pole {v:.4g} is given without its conjugate {v.conjugate():.4g}"
                     f" (or not as often), so the gain would be complex; got poles {poles}. Give "
                     "complex poles in pairs, e.g. [-1 + 2*sp.I, -1 - 2*sp.I, -3].")
+    out, partner_of = list(poles), {}
+    for i, v in enumerate(values):
+        if v.imag > 0:
+            j = next(j for j, w in enumerate(values) if w.imag < 0 and j not in partner_of
+                     and abs(w - v.conjugate()) <= 1e-12 * max(1.0, abs(v)))
+            partner_of[j] = i
+            out[j] = sp.conjugate(poles[i])
+    return out
 
 
 @explains_bad_calls
@@ -277,6 +320,13 @@ def acker(A, B, poles) -> sp.Matrix:
     Phi(A) is evaluated by Horner's rule from the expanded desired polynomial; the row
     ``[0 ... 0 1] M_A^-1`` is the solution y of ``M_A^T y = e_n`` (no inverse is formed).
 
+    With symbols the gain holds wherever det(M_A) is nonzero: for ``A = [[a, 0], [0, d]]``,
+    ``B = [1, 1]`` it has ``a - d`` in its denominators, and at ``a = d`` the pair is not
+    controllable (``ctrb(A, B).det()`` shows where). A pair given as numbers with floats among
+    them is judged as :func:`ctrlnb.acker` judges it (the PBH test, to rounding); exact
+    numbers (integers, ``sp.Rational``) by det(M_A) itself. Complex poles given as numbers are
+    made exact conjugates of each other, so the gain is real.
+
     Examples
     --------
     The notes' double integrator with poles -2, -3:
@@ -291,7 +341,11 @@ def acker(A, B, poles) -> sp.Matrix:
         raise ControlInputError(
             f"acker needs a single input (B with one column); got {B.cols} columns."
         )
-    if (poles is None or isinstance(poles, str | bytes | dict | set) or np.ndim(poles) == 0
+    if isinstance(poles, sp.MatrixBase):
+        poles = list(poles)                   # sp.Matrix([-2, -3]), a column of the poles
+    if (poles is None or isinstance(poles, str | bytes | dict | set)
+            or (isinstance(poles, sp.Expr) and not isinstance(poles, sp.MatrixExpr))
+            or (isinstance(poles, np.ndarray) and poles.ndim == 0)
             or not hasattr(poles, "__iter__")):
         raise ControlInputError(f"poles must be a list of {n} numbers or symbols, e.g. "
                                 f"[-2, -3]; got {poles!r:.60}.")
@@ -300,9 +354,15 @@ def acker(A, B, poles) -> sp.Matrix:
         raise ControlInputError(
             f"poles must have n = {n} entries (one per state); got {len(poles)}."
         )
-    _refuse_unpaired(poles)
+    poles = _paired(poles)
     M = ctrb(A, B)
-    if _tidy(M.det()) == 0:
+    if not (A.free_symbols or B.free_symbols) and (A.has(sp.Float) or B.has(sp.Float)):
+        # floats: det(M_A) is never exactly zero (0.1 I and any b gave 4e-19 and gains of
+        # 1e17), so the pair gets the numeric functions' verdict (PBH, with their tolerance)
+        from .controllability import _require_controllable
+        _require_controllable(np.array(A, dtype=float), np.array(B, dtype=float),
+                              "symbolic acker")
+    elif _tidy(M.det()) == 0:
         raise NotControllableError(
             "(A, B) is not controllable: det(M_A) is identically zero, so Ackermann's formula "
             "has no solution. Check the model for repeated or decoupled states."
@@ -326,7 +386,9 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     ----------
     A : sympy.Matrix or nested list, shape (n, n)
     B : sympy.Matrix or nested list, shape (n, m)
-    K : sympy.Matrix or nested list, shape (m, n) (a flat list is a row)
+    K : sympy.Matrix or nested list, shape (m, n)
+        A flat list is a row; for one input, a column ``sp.Matrix([k1, k2])`` is read as the
+        row it must be.
     x_des : sympy.Matrix or list, shape (n,), or a number or symbol
         The set point; one number or symbol ``r`` stands for ``[r, 0, ..., 0]`` (as in
         :func:`ctrlnb.tracking.steady_state_error`).
@@ -350,6 +412,13 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
         stability condition is the caller's, e.g. from
         :func:`characteristic_polynomial`).
 
+    Notes
+    -----
+    With symbols the result holds wherever det(A - BK) is nonzero, and ``cancel`` may remove
+    a factor that vanishes: for ``A = [[a]]``, ``B = [[1]]``, ``K = [[a - a*b]]`` the result
+    is ``-r/b``, yet at ``a = 0`` the loop ``A - BK = 0`` has no steady state. Check
+    ``(A - B*K).det()`` (and the stability condition) at the values you substitute.
+
     Examples
     --------
     >>> import sympy as sp
@@ -365,9 +434,14 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
     Matrix([[(-a0*r + d)/(a0 + k1), 0]])
     """
     A, B = _pair(A, B)
+    flat = (isinstance(K, list | tuple) and not any(isinstance(k, list | tuple | np.ndarray)
+                                                    for k in K)) or (
+        isinstance(K, np.ndarray) and K.ndim == 1)
     K = _matrix(K, "K")
-    if K.cols == 1 and K.shape != (B.cols, A.rows):
-        K = K.T  # a flat list K = [k1, k2] is a row (but a K of shape (m, 1) for n = 1 stays)
+    if flat or (K.cols == 1 and B.cols == 1 and K.rows == A.rows > 1):
+        # a flat list K = [k1, k2] is a row, as numerically; so is sympy's column
+        # sp.Matrix([k1, k2]) for one input (the only shape it can mean there)
+        K = K.T
     if isinstance(x_des, np.ndarray) and x_des.ndim == 0:
         x_des = x_des.item()                            # np.array(4.0) is the number 4.0
     if (isinstance(x_des, numbers.Number | sp.Expr) and not isinstance(x_des, bool)
@@ -376,7 +450,10 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> sp.Matrix
         x_des = [x_des] + [0] * (A.rows - 1)           # r alone: [r, 0, ...], as numerically
     x_des = _matrix(x_des, "x_des")
     if K.shape != (B.cols, A.rows):
-        raise ControlInputError(f"K must have shape ({B.cols}, {A.rows}); got {K.shape}.")
+        turned = (f" Its transpose fits: did you mean K = {K.T.tolist()}?"
+                  if K.T.shape == (B.cols, A.rows) else "")
+        raise ControlInputError(f"K must have shape ({B.cols}, {A.rows}) (one row per input, "
+                                f"one column per state); got {K.shape}.{turned}")
     if x_des.shape != (A.rows, 1):
         raise ControlInputError(f"x_des must have {A.rows} entries; got shape {x_des.shape}.")
     forcing = A * x_des

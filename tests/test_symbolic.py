@@ -196,3 +196,73 @@ def test_symbolic_error_of_an_unstable_numeric_loop_is_refused_like_the_numeric_
         ctrlnb.steady_state_error(SMD_A, SMD_B, [[-10, 0]], [4, 0])
     with pytest.raises(ControlInputError, match="not stable"):        # s^2 + 1: on the axis
         sym.steady_state_error([[0, 1], [-3, -2]], [0, 1], [-2, -2], [4, 0])
+
+
+# From a numerical audit of ctrlnb.symbolic: each test below is a wrong or unclear answer it found
+
+def test_an_uncontrollable_pair_of_floats_is_refused_as_the_numeric_acker_refuses_it():
+    # det(M_A) of floats is never exactly zero (0.1 I gave -4.3e-19 and a gain of 1e17)
+    with pytest.raises(NotControllableError, match=r"symbolic acker: .*not controllable.*0\.1"):
+        sym.acker([[0.1, 0], [0, 0.1]], [0.1, 0.3], [-1, -2])
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(3, 3))
+    w, V = np.linalg.eig(A)
+    b = np.real(V[:, [int(np.argmin(abs(w.imag)))]])            # an eigenvector: unreachable
+    with pytest.raises(NotControllableError):
+        sym.acker(A.tolist(), b.tolist(), [-1, -2, -3])
+    with pytest.raises(NotControllableError):                    # exact numbers: det(M_A) = 0
+        sym.acker([[sp.Rational(1, 10), 0], [0, sp.Rational(1, 10)]], [1, 3], [-1, -2])
+    K = sym.acker([[0.5, 1.0], [0.0, -2.0]], [[0.0], [1.0]], [-1.5, -2.5])   # floats, fine
+    np.testing.assert_allclose(np.array(K, dtype=float),
+                               ctrlnb.acker([[0.5, 1.0], [0.0, -2.0]], [[0], [1]], [-1.5, -2.5]))
+
+
+def test_poles_conjugate_to_rounding_give_a_real_gain():
+    A, B = sym.companion_plant(0.3, -1.2, 0.5, 0.7)
+    poles = [-0.37 + 1.23j, -0.37 - 1.2300000000000002j, -3.1, -2]
+    K = sym.acker(A, B, poles)
+    assert not K.has(sp.I)
+    np.testing.assert_allclose(np.array(K, dtype=float),
+                               ctrlnb.acker(np.array(A, dtype=float), np.array(B, dtype=float),
+                                            poles), rtol=1e-10)
+
+
+def test_the_characteristic_polynomial_is_in_the_callers_own_symbol():
+    s_real = sp.Symbol("s", real=True)
+    p = sym.characteristic_polynomial([[0, 1], [-3, -2]], s_real)
+    assert p.subs(s_real, 1) == 6 and sp.Poly(p, s_real).degree() == 2
+    lam = sp.Symbol("lam", complex=True)
+    assert len(sp.solve(sym.characteristic_polynomial([[0, 1], [-3, -2]], lam), lam)) == 2
+    with pytest.raises(ControlInputError, match="already appears in A"):   # a namesake of s
+        sym.characteristic_polynomial([[s_real, 1], [-3, -2]])
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: sym.acker([[0, 1], [-3, -2]], [0, 1], [[-1, -2], -3]),
+     r"each pole must be one number or sympy expression; got list \[-1, -2\]"),
+    (lambda: sym.acker([[0, 1], [-3, -2]], [0, 1], [-1, [-2]]), "each pole must be one number"),
+    (lambda: sym.companion_plant(sp.Matrix([1, 2]), 2), r"a0 .* must be one number"),
+    (lambda: sym.companion_plant(sp.Matrix([1]), 2), r"a0 .* must be one number"),
+    (lambda: sym.acker([[0, 1], [-3, -2]], [0, 1], ["-E", "-3"]),
+     r"not the text '-E': sympy would read text .* E is Euler's number"),
+    (lambda: sym.acker([["0", "1"], ["-3", "I"]], [0, 1], [-1, -2]), r"A holds text"),
+    (lambda: sym.companion_plant("a0", 2), r"not the text 'a0'.*sp\.symbols"),
+    (lambda: sym.steady_state_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4j, 0]),
+     r"x_des must be real; got complex entries"),
+    (lambda: sym.steady_state_error([[0, 1], [-3, -2]], [0, 1], [3, 3], [4, 0],
+                                    disturbance=[1j]), r"disturbance must be real"),
+    (lambda: sym.acker([[0, 1j], [1, 2]], [0, 1], [-1, -2]), r"A must be real"),
+    (lambda: sym.steady_state_error([[-1]], [[1, 1]], [1, 2], 1),
+     r"K must have shape \(2, 1\) .*got \(1, 2\)\. Its transpose fits: did you mean "
+     r"K = \[\[1\], \[2\]\]\?"),
+], ids=["nested pole", "pole in a list", "matrix coefficient", "1x1 matrix coefficient",
+        "text pole", "text matrix", "text coefficient", "complex x_des", "complex disturbance",
+        "complex A", "flat K for two inputs"])
+def test_symbolic_input_the_numeric_functions_refuse_is_refused(call, match):
+    with pytest.raises(ControlInputError, match=match):
+        call()
+
+
+def test_a_pole_list_may_be_a_sympy_matrix():
+    assert sym.acker([[0, 1], [0, 0]], [0, 1], sp.ImmutableMatrix([-2, -3])) == sp.Matrix([[6, 5]])
+    assert sym.acker([[0, 1], [0, 0]], [0, 1], sp.Matrix([-2, -3])) == sp.Matrix([[6, 5]])
