@@ -864,3 +864,12 @@ def test_a_figure_size_with_a_side_that_is_not_positive_is_refused(size):
     # (0, 0) is refused already; a zero width alone made an empty figure
     with pytest.raises(ControlInputError, match="Explorer: figsize must be positive"):
         _explorer(figsize=size)
+
+
+def test_fitted_text_waits_longer_for_poles_close_together():
+    # a triple pole decays as t^2 e^(pt): by t = 18.7 s, exp(-0.4 t) is 6e-4 but the mode 2 %
+    assert fitted_text(0.4, [-0.4], 18.72, 25)[0]
+    assert not fitted_text(0.4, [-0.4, -0.4, -0.4], 18.72, 25)[0]
+    assert not fitted_text(0.4, [-0.4, -0.41, -0.42], 18.72, 25)[0]     # nearly repeated too
+    assert fitted_text(0.4, [-0.4, -4.0, -8.0], 18.72, 25)[0]            # far apart: one pole
+    assert fitted_text(0.4, [-0.5 + 2j, -0.5 - 2j], 18.72, 25)[0]        # a pair is not a block

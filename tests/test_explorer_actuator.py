@@ -130,3 +130,13 @@ def test_the_lightly_damped_banner_gives_the_slowest_decay_rate():
     re_max = float(np.max(d["poles"].real))
     assert re_max < 0
     assert f"(slowest decay Re = {re_max:.3g})" in d["warning"]
+
+
+@pytest.mark.parametrize("k_u, design", [(0.7, "lecture"), (3.4, "ignore")])
+def test_a_damping_ratio_just_below_the_flag_does_not_read_as_the_flag(k_u, design):
+    # 0.197 was shown "0.20 < 0.2" in the banner and "min damping 0.20" in the text
+    d = compute(k_u, design, "u_ss")
+    assert 0.195 < d["damping"] < 0.2
+    shown = f"{d['damping']:.3f}"
+    assert f"damping ratio {shown} < 0.2" in d["warning"] and f"min damping {shown}" in d["text"]
+    assert "0.20 <" not in d["warning"]

@@ -105,3 +105,20 @@ def test_the_readout_gives_the_lecture_amplitudes_to_four_decimals():
                                                            False)["text"]
     assert "predicted 0.1808, simulated 0.1808" in compute(2.0, -2.0, -3.0, -4.0, True,
                                                            False)["text"]
+
+
+@pytest.mark.parametrize("args", [(3.0, -0.4, -0.4, -0.4, True, True),
+                                  (2.0, -0.5, -0.5, -0.5, True, True),
+                                  (0.2, -0.6, -0.6, -0.6, True, False)])
+def test_a_repeated_slow_pole_is_not_read_as_settled(args):
+    # an audit's finding: exp(-0.4 * 18.7) = 6e-4 passed the settled test, but a triple pole's
+    # t^2 e^(-0.4 t) still held 2 % of the transient, and the readout showed "predicted
+    # 0.0000, simulated 0.0077" with the feedforward that removes the error
+    d = compute(*args)
+    assert not d["settled"] and "not settled by t = 25 s" in d["text"]
+
+
+def test_distinct_fast_poles_still_show_the_fit():
+    d = compute(2.0, -2.0, -3.0, -4.0, True, False)
+    assert d["settled"] and d["text"].endswith(f"simulated {d['simulated']:.4f}")
+    assert d["simulated"] == pytest.approx(d["predicted"], abs=1e-3)

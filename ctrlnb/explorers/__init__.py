@@ -145,6 +145,26 @@ def _start_value(name: str, default, value):
     return value                                           # a Choice checks its own options
 
 
+def _transient_bound(poles: np.ndarray, t: float) -> float:
+    """How much of its start the slowest transient may still hold at time ``t``.
+
+    A pole alone decays as exp(Re(p) t). A cluster of k poles (within |Re(p)| of p) acts like a
+    k-fold one, whose mode t^(k-1) exp(p t) is still large when exp(Re(p) t) is small: a
+    triple pole at -0.4 holds 2 % of its start at t = 18.7 s, where exp(-0.4 t) = 6e-4 (05's
+    fit read 0.0077 where the steady-state error is 0). The bound is
+    exp(Re(p) t) sum_(j < k) (|Re(p)| t)^j / j!, the largest over the poles.
+    """
+    worst = 0.0
+    for p in poles:
+        sigma = float(p.real)
+        if sigma >= 0:
+            return math.inf
+        k = int(np.sum(np.abs(poles - p) <= -sigma))
+        x = -sigma * t
+        worst = max(worst, math.exp(-x) * sum(x**j / math.factorial(j) for j in range(k)))
+    return worst
+
+
 @explains_bad_calls
 def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[bool, str]:
     """Whether a fit from ``t_from`` on has settled (:data:`SETTLED`), and how to show it.
@@ -162,7 +182,8 @@ def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[b
     Returns
     -------
     settled : bool
-        Whether the slowest mode has decayed to :data:`SETTLED` of its size by ``t_from``.
+        Whether the slowest mode has decayed to :data:`SETTLED` of its size by ``t_from``
+        (for poles close together, as a repeated pole's t^(k-1) e^(pt) would).
     text : str
         The readout: the fitted value, or "not settled by t = ..." when it has not settled.
 
@@ -189,7 +210,8 @@ def fitted_text(simulated: float, poles, t_from: float, t_end: float) -> tuple[b
     if slowest.size == 0 or not np.all(np.isfinite(slowest)):
         raise ControlInputError(f"poles must be the closed loop's finite poles, at least one; "
                                 f"got {poles!r:.60}.")
-    settled = bool(np.exp(float(np.max(slowest)) * t_from) <= SETTLED)
+    settled = bool(_transient_bound(np.asarray(poles, dtype=complex).ravel(), t_from)
+                   <= SETTLED)
     if settled or np.isnan(simulated):
         return settled, f"simulated {value_text(simulated, '.4f')}"
     return settled, f"simulated: not settled by t = {t_end:g} s"

@@ -176,11 +176,13 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
 def _damping_text(damping: float) -> str:
     """Two decimals, or one significant digit where those would read 0.00 or -0.00 (a pair just
     across the imaginary axis has a damping ratio of -0.0005); 0.00 on the axis itself, up to
-    rounding."""
+    rounding. Three decimals where two would round onto the flag's 0.2 from either side (0.197
+    read "0.20 < 0.2")."""
     if abs(damping) < 1e-9:
         return "0.00"
     if abs(damping) >= 0.005:
-        return f"{damping:.2f}"
+        two = f"{damping:.2f}"
+        return f"{damping:.3f}" if float(two) == _DAMPING_FLAG != damping else two
     return f"{damping:.1g}"
 
 
