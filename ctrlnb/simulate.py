@@ -173,11 +173,16 @@ def _poles_text(values) -> str:
 def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float) -> str:
     """What the "state exceeded blowup" message says of a linear run with state matrix
     ``matrix`` (named ``name``: "A" or "A - BK"): unstable, or stable with a steady state
-    larger than ``blowup`` (a set point or input that large), which a larger blowup fixes."""
+    larger than ``blowup`` (a set point or input that large), which a larger blowup fixes.
+    Without a matrix (a saturated loop) the loop is probably unstable; ``name`` "f(t, x)"
+    stands for a nonlinear right-hand side, which has no poles to name."""
     mantissa, exponent = f"{blowup * 100:.0e}".split("e")
     suggestion = f"{mantissa}e{int(exponent)}"                     # 1e8, not 1e+08
     larger = (f"If a state this large is expected (a large set point, input or disturbance), "
               f"pass a larger blowup, e.g. blowup={suggestion}.")
+    if name == "f(t, x)":
+        return ("The system is probably unstable, or f(t, x) grows faster than the state "
+                f"(x**2 reaches infinity in finite time). {larger}")
     if matrix is None:
         return f"{_UNSTABLE_HINT} {larger}"
     lam, rounding = _eig_rounding(matrix)
@@ -773,13 +778,15 @@ def _not_finite_message(source: str, found, method: str, kept: int, total: int) 
 
 
 def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, method: str,
-               rtol: float, atol: float, max_wall_time: float, source: str | None = None
-               ) -> SimResult:
+               rtol: float, atol: float, max_wall_time: float, source: str | None = None,
+               matrix: np.ndarray | None = None) -> SimResult:
     """x' = fun(t, x) on the checked grid ``t`` (the loop of :func:`simulate_nonlinear`).
 
     ``fun`` returns n floats (shape (n,)); its caller has checked every argument. ``source``
     names the user's function behind ``fun`` ("f(t, x)"): a run that stops on a non-finite
     state or a failed step then says whether, and where, that function returned NaN or inf.
+    ``matrix`` is a linear loop's A - BK, which tells a run past ``blowup`` whether it is
+    unstable (see :func:`_blowup_hint`).
     """
     n, T = x0.size, t.size
     if T == 1:
@@ -823,7 +830,8 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                     solver.y))) and _first_not_finite(fun, method, t_last, y_last, t[-1],
                                                       max_step, rtol, atol))
                 message = (_not_finite_message(source, found, method, filled, T) if found else
-                           _diverged_message(t_hit, blowup, filled, T, _UNSTABLE_HINT))
+                           _diverged_message(t_hit, blowup, filled, T, _blowup_hint(
+                               matrix, source or "A - BK", blowup)))
                 break
             out[filled:j] = vals
             filled = j
@@ -978,7 +986,8 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     solver = "RK45" if method == "auto" else method
     # rhs returns n floats and every argument is checked: simulate_nonlinear's loop, without
     # its checks of a student's f
-    res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, MAX_WALL_TIME)
+    res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, MAX_WALL_TIME,
+                     matrix=A - B @ K if limit is None else None)
     tk = res.t
     U_cmd = ff.values(tk) - (res.x - r.values(tk)) @ K.T
     U = saturate(U_cmd, limit) if limit is not None else U_cmd

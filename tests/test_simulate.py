@@ -641,8 +641,16 @@ def test_a_constant_input_written_as_a_column_is_a_constant_on_every_grid(T):
     (lambda: simulate_lti([[0, 1], [0, 0]], [0, 1], [0, 0], np.linspace(0, 5000, 51), u=1.0,
                           blowup=3e5),
      r"unstable: A has poles with real part >= 0 \(0, 0\)\. .* blowup=3e7\.$"),
+    (lambda: simulate_feedback([[0, 1], [-3, -2]], [0, 1], [[3, 3]], [0, 0],
+                               np.linspace(0, 5, 51), x_ref=lambda tt: [3e6, 0]),
+     r"stable \(every pole, eigenvalue of A - BK, .* blowup=1e8"),         # solver path
+    (lambda: simulate_feedback([[0, 1], [0, 1]], [0, 1], [[3, 3]], [0, 0],
+                               np.linspace(0, 5, 51), x_ref=[4e6, 0], limit=1e7),
+     r"probably unstable: check .* A - BK.* blowup=1e8\.$"),               # saturated: no verdict
+    (lambda: simulate_nonlinear(lambda tt, x: x**2, [1.0], np.linspace(0, 2, 21)),
+     r"probably unstable, or f\(t, x\) grows faster than the state .* blowup=1e8\.$"),
 ], ids=["stable plant, large input", "stable loop, large set point", "unstable loop",
-        "double integrator"])
+        "double integrator", "stable loop, callable reference", "saturated loop", "nonlinear"])
 def test_a_run_stopped_at_blowup_says_whether_the_system_is_unstable(run, verdict):
     # a stable system with a steady state beyond blowup was told "probably unstable", with no
     # word of blowup (an audit's finding)
