@@ -47,6 +47,8 @@ def _scalar(value, name: str):
             not isinstance(value, np.ndarray) or value.ndim > 0):
         raise ControlInputError(f"{name} must be one number or sympy expression; got "
                                 f"{type(value).__name__} {value!r:.60}.")
+    if isinstance(value, np.ndarray):
+        value = value.item()                     # np.array(2.0) is the number it holds
     try:
         expr = sp.sympify(value)
     except (TypeError, ValueError, SyntaxError, sp.SympifyError):

@@ -265,6 +265,8 @@ def test_a_first_link_with_no_inertia_about_its_joint_is_a_valid_arm(q2):
     assert np.all(np.linalg.eigvalsh(M) > 0)
     singular = TwoLinkArm(lc1=1e-9, I1=0.0, I2=0.0).M([0.3, 0.0])   # the refused arm's limit
     assert abs(np.linalg.det(singular)) < 1e-15
+    rod_about_its_centre = TwoLinkArm(lc2=0.0, I2=0.1)     # link 2's mass on its joint: valid
+    assert np.all(np.linalg.eigvalsh(rod_about_its_centre.M([0.3, q2])) > 0)
 
 
 def test_bad_joint_vectors_and_payload():

@@ -873,3 +873,26 @@ def test_fitted_text_waits_longer_for_poles_close_together():
     assert not fitted_text(0.4, [-0.4, -0.41, -0.42], 18.72, 25)[0]     # nearly repeated too
     assert fitted_text(0.4, [-0.4, -4.0, -8.0], 18.72, 25)[0]            # far apart: one pole
     assert fitted_text(0.4, [-0.5 + 2j, -0.5 - 2j], 18.72, 25)[0]        # a pair is not a block
+
+
+def test_the_transient_bound_pins_its_cluster_radius_and_unstable_poles():
+    from math import exp
+
+    from ctrlnb.explorers import _transient_bound
+    t = 10.0
+    assert _transient_bound(np.array([-1.0, -2.5]), t) == pytest.approx(exp(-t))   # apart
+    assert _transient_bound(np.array([-0.4, -0.6]), t) == pytest.approx(            # a block
+        exp(-0.4 * t) * (1 + 0.4 * t))
+    assert not fitted_text(0.4, [0.1, -2.0], 15, 25)[0]                # an unstable pole
+    # a conjugate pair is two poles 4 apart, not a block: settled where exp(-0.5 t) alone is
+    assert fitted_text(0.4, [-0.5 + 2j, -0.5 - 2j], 14.5, 25)[0]
+
+
+def test_verdict_first_checks_what_it_reads():
+    from types import SimpleNamespace
+
+    from ctrlnb.explorers import verdict_first
+    with pytest.raises(ControlInputError, match="verdict must be text"):
+        verdict_first(0, SimpleNamespace(diverged=False))
+    with pytest.raises(ControlInputError, match="result must be"):
+        verdict_first(None, SimpleNamespace(diverged=True, t=np.array([0.0])))

@@ -140,3 +140,10 @@ def test_a_damping_ratio_just_below_the_flag_does_not_read_as_the_flag(k_u, desi
     shown = f"{d['damping']:.3f}"
     assert f"damping ratio {shown} < 0.2" in d["warning"] and f"min damping {shown}" in d["text"]
     assert "0.20 <" not in d["warning"]
+
+
+def test_the_damping_text_adds_a_decimal_only_next_to_the_flag():
+    from ctrlnb.explorers.actuator import _damping_text
+    assert _damping_text(0.2) == "0.20" and _damping_text(0.15) == "0.15"
+    assert _damping_text(0.197) == "0.197" and _damping_text(0.2049) == "0.205"
+    assert _damping_text(0.0004) == "0.0004" and _damping_text(0.0) == "0.00"

@@ -364,3 +364,43 @@ def test_error_transfer_function_beyond_the_exact_sizes_agrees_with_error_gain()
     for w in (0.0, 0.5, 2.0):
         assert complex(G(1j * w)) == pytest.approx(complex(error_gain(An, Bn, Kn, x_ref, w)),
                                                    rel=1e-7, abs=1e-12)
+
+
+def test_the_exact_polynomials_reach_max_states_and_the_fallback_keeps_its_cleaning():
+    # a mutation review: the boundary n = MAX_STATES and the fallback's u_ff, E and cleaning
+    # were untested
+    from ctrlnb import _exact
+    for n in (_exact.MAX_STATES, _exact.MAX_STATES + 1):
+        An, Bn = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+        Kn = acker(An, Bn, -1.0 - 0.1 * np.arange(n))
+        G = error_transfer_function(An, Bn, Kn, np.eye(n))      # exact G_e = -s^n / den
+        num = G.num[0][0]
+        assert num.size == n + 1 and num[0] == pytest.approx(-1)
+        assert np.all(num[1:] == 0)               # exact zeros, or cleaned to zero
+        assert ct.step_response(G, 1.0).outputs.shape[-1] > 1   # proper
+        # u_ff and E on the same path, against the frequency response itself
+        x_ref, u_ff, E = np.eye(n, 1), [[0.5, 0.2]], np.eye(n)[:, [0]]
+        G = error_transfer_function(An, Bn, Kn, x_ref, u_ff=u_ff, E=E)
+        for w in (0.0, 0.7):
+            assert complex(G(1j * w)) == pytest.approx(
+                complex(error_gain(An, Bn, Kn, x_ref, w, u_ff=u_ff, E=E)), rel=1e-7, abs=1e-12)
+
+
+def test_max_states_is_the_largest_system_computed_exactly(monkeypatch):
+    from ctrlnb import _exact
+    calls = []
+    real = _exact.error_polynomials
+    monkeypatch.setattr(_exact, "error_polynomials", lambda *a: calls.append(1) or real(*a))
+    for n in (_exact.MAX_STATES, _exact.MAX_STATES + 1):
+        An, Bn = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+        error_transfer_function(An, Bn, acker(An, Bn, -1.0 - 0.1 * np.arange(n)), np.eye(n, 1))
+    assert calls == [1]
+
+
+def test_error_polynomials_drop_the_powers_that_cancel_exactly():
+    from ctrlnb._exact import error_polynomials
+    n = 4
+    An, Bn = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+    num, den = error_polynomials(An, Bn, acker(An, Bn, [-1, -2, -3, -4]), np.eye(n), None,
+                                 None, np.eye(1, n))
+    assert num == [-1.0, 0.0, 0.0, 0.0, 0.0] and den == [1.0, 10.0, 35.0, 50.0, 24.0]

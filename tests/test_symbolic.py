@@ -266,3 +266,22 @@ def test_symbolic_input_the_numeric_functions_refuse_is_refused(call, match):
 def test_a_pole_list_may_be_a_sympy_matrix():
     assert sym.acker([[0, 1], [0, 0]], [0, 1], sp.ImmutableMatrix([-2, -3])) == sp.Matrix([[6, 5]])
     assert sym.acker([[0, 1], [0, 0]], [0, 1], sp.Matrix([-2, -3])) == sp.Matrix([[6, 5]])
+
+
+def test_the_symbolic_input_rules_at_their_edges():
+    # from a mutation review of the rules above
+    A, B = sym.companion_plant(5, 4, 6, 4)                     # (s^2 + 2s + 2)... any plant
+    p, q = -1 + 1j, -1 - 1.0000000000001j                      # conjugate to rounding
+    K = sym.acker(A, B, [p, p, q, q])                          # a repeated pair
+    assert not K.has(sp.I)
+    with pytest.raises(NotControllableError):                  # exact A, float B
+        sym.acker([[1, 0], [0, 1]], [[0.5], [0.25]], [-1, -2])
+    a = sp.Symbol("a")
+    K = sym.acker([[0, 1], [a, 0.5]], [0, 1], [-1, -2])        # symbols and floats: a gain
+    assert K.free_symbols == {a}
+    A2, B2 = sym.companion_plant(np.array(2.0), 1)             # a 0-d array is its number
+    assert float(A2[1, 0]) == -2.0
+    with pytest.raises(ControlInputError, match=r"got \(2, 1\)"):   # two inputs: no transpose
+        sym.steady_state_error([[0, 1], [-3, -2]], [[0, 1], [1, 0]], sp.Matrix([1, 2]), [4, 0])
+    with pytest.raises(ControlInputError, match=r"got \(1, 2\)\. Its transpose fits"):
+        sym.steady_state_error([[-1]], [[1, 1]], np.array([1, 2]), 1)   # 1-D: a row
