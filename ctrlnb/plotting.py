@@ -21,6 +21,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from ._calls import explains_bad_calls
+from ._spectrum import merge_repeated
 from ._validate import (
     _shape_text,
     figure_size,
@@ -114,13 +115,21 @@ def legend_band(lo: float, hi: float, band: float = LEGEND_BAND) -> tuple[float,
     hi = finite_scalar(hi, "legend_band: hi (the curves' highest y)")
     band = finite_scalar(band, "legend_band: band (a fraction of the axes' height)")
     if not hi > lo:
-        raise ControlInputError(f"legend_band: hi must be above lo; got lo={lo:g}, hi={hi:g}. "
+        lo_text, hi_text = ((f"{lo:g}", f"{hi:g}") if f"{lo:g}" != f"{hi:g}" or lo == hi
+                            else (repr(lo), repr(hi)))      # 1.0000001 and 1 are not "1, 1"
+        raise ControlInputError(f"legend_band: hi must be above lo; got lo={lo_text}, "
+                                f"hi={hi_text}. "
                                 f"Pass the limits in order, e.g. legend_band(*ax.get_ylim()), "
                                 f"and widen a flat range first (a band of nothing is nothing).")
     if not 0.0 < band < 1.0:
         raise ControlInputError(f"legend_band: band must be a fraction of the axes' height "
                                 f"between 0 and 1; got {band:g}. Try 0.2.")
-    return lo, hi + band / (1.0 - band) * (hi - lo)
+    top = hi + band / (1.0 - band) * (hi - lo)
+    if not np.isfinite(top):
+        raise ControlInputError(f"legend_band: the range lo={lo:g} .. hi={hi:g} is too wide "
+                                "to add a band above it in floating point; the curves' limits "
+                                "should be finite numbers of a plottable size.")
+    return lo, top
 
 
 def _check_legend(where, caller: str) -> str:
@@ -144,7 +153,7 @@ def format_eigenvalue(z, digits: int = 4, imag_unit: str = "i") -> str:
     digits : int, default 4
         Decimals kept (trailing zeros dropped). A real or imaginary part that these decimals
         would round to 0 is kept, to two significant digits, when it is more than rounding
-        noise (above 1e-6 max(|z|, 1)): the real part's sign says whether the pole is stable,
+        noise (above 1e-9 max(|z|, 1)): the real part's sign says whether the pole is stable,
         and a small complex pair stays complex.
     imag_unit : str, default "i"
         Written after the imaginary part (MATLAB writes ``i``).
@@ -192,7 +201,11 @@ def _part(x: float, digits: int, noise: float) -> str:
     return _num(v)
 
 
-_NOISE = 1e-6  # a part below _NOISE max(|z|, 1) is rounding noise: format_eigenvalue drops it
+#: a part below _NOISE max(|z|, 1) is rounding noise: format_eigenvalue drops it. Repeated
+#: poles, whose computed copies spread by eps^(1/k), are merged before (eigenvalue_title), so
+#: this is the noise of simple eigenvalues: a real part of 5e-7 beside +-i is a real one
+#: (an unstable loop), and is written
+_NOISE = 1e-9
 
 
 def _tidy(x: float, digits: int) -> float:
@@ -246,7 +259,7 @@ def eigenvalue_title(poles, symbol: str = r"$\lambda_A$", digits: int = 4) -> st
     if values.size == 0:
         raise ControlInputError("eigenvalue_title: poles is empty; give at least one "
                                 "eigenvalue, e.g. np.linalg.eigvals(A - B @ K).")
-    words = [format_eigenvalue(z, digits) for z in values]
+    words = [format_eigenvalue(z, digits) for z in _merged(values)]
     if len(words) == 1:
         return f"{symbol} is {words[0]}"
     return f"{symbol} are {', '.join(words[:-1])} and {words[-1]}"
@@ -283,15 +296,32 @@ def _pole_array(poles, caller: str) -> np.ndarray:
     return values
 
 
+def _merged(z: np.ndarray) -> np.ndarray:
+    """``z`` with each numerically repeated eigenvalue written as its copies' mean
+    (:func:`ctrlnb._spectrum.merge_repeated`): a triple pole placed at -2 comes back from
+    LAPACK as -2-1.6e-05i, -2+1.6e-05i and -1.99998, which a title or a plot would show as
+    three different poles. Infinite ones are kept as they are."""
+    z = np.asarray(z, dtype=complex).copy()
+    finite = np.isfinite(z)
+    if np.count_nonzero(finite) > 1:
+        with np.errstate(over="ignore", invalid="ignore"):   # poles near 1.8e308: apart
+            z[finite] = merge_repeated(z[finite])
+    return z
+
+
 def _given_poles(poles, caller: str) -> np.ndarray:
     """:func:`_pole_array` for poles a caller typed: NaN is refused (an eigenvalue never is
-    NaN; it comes from a failed computation upstream), infinity is drawn at the edge."""
+    NaN; it comes from a failed computation upstream). Infinity is kept: a title writes
+    "inf", and a pole plot leaves it out and says "(some off scale)"."""
     values = _pole_array(poles, caller)
     if np.any(np.isnan(values)):
         raise ControlInputError(f"{caller}: poles contain NaN ({values.tolist()}); an eigenvalue "
                                 "is never NaN, so check the computation that produced them.")
     return values
 
+
+#: a pole this close (relative to max(|pole|, 1)) to the stability boundary is drawn as on it
+_ON_BOUNDARY = 1e-12
 
 _FAR = 1e300  # poles further out (in Re or Im) are drawn at this edge: limits stay finite
 
@@ -435,10 +465,13 @@ class PolesArtist:
         self.set_poles(poles)
 
     def unstable(self) -> np.ndarray:
-        """Boolean mask of the poles outside the stable region (``Re >= 0`` or ``|z| >= 1``)."""
+        """Boolean mask of the poles outside the stable region (``Re >= 0`` or ``|z| >= 1``),
+        or on its boundary to within rounding (a pair placed at +-i comes back with real parts
+        of +-2e-16, which must not decide its colour)."""
+        rounding = _ON_BOUNDARY * np.maximum(np.abs(self.poles), 1.0)
         if self.discrete:
-            return np.abs(self.poles) >= 1.0
-        return self.poles.real >= 0.0
+            return np.abs(self.poles) >= 1.0 - rounding
+        return self.poles.real >= -rounding
 
     def set_poles(self, poles) -> None:
         """Move the markers to ``poles`` (any number of them; non-finite ones are skipped).
@@ -449,10 +482,11 @@ class PolesArtist:
             If ``poles`` is not numbers (text, None, ...).
         """
         z = _pole_array(poles, "PolesArtist.set_poles")
-        z = z[np.isfinite(z)]
+        infinite = not np.all(np.isfinite(z))   # left out of the plot, and said so
+        z = _merged(z[np.isfinite(z)])
         self.poles = z
         re, im = _on_scale(z)
-        off_scale = bool(np.any(re != z.real) or np.any(im != z.imag))
+        off_scale = bool(np.any(re != z.real) or np.any(im != z.imag) or infinite)
         if off_scale != self._off_scale:
             self._off_scale = off_scale
             self.ax.set_title(f"{self._title} (some off scale)".lstrip() if off_scale
@@ -756,6 +790,12 @@ def response_layout(fig, states: Sequence[str] = ("$x_1$", "$x_2$"),
     (2, 1, 1, 3)
     """
     _check_figure(fig, "response_layout")
+    for name, labels in (("states", states), ("controls", controls),
+                         ("references", references)):
+        if isinstance(labels, str):          # tuple("$x_1$") would be five lines, one a letter
+            raise ControlInputError(
+                f"response_layout: {name} is a list of labels, one per line; got the text "
+                f"{labels!r:.40}. For one line write {name}=({labels!r:.40},), with the comma.")
     states, controls, references = tuple(states), tuple(controls), tuple(references)
     if not states:
         raise ControlInputError("response_layout: states is empty; give one label per state, "
@@ -823,10 +863,13 @@ def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)"
     Examples
     --------
     >>> from ctrlnb.plotting import value_text
-    >>> value_text(0.51137, ".4f"), value_text(float("nan"))
-    ('0.5114', 'none (unstable)')
+    >>> value_text(0.51137, ".4f"), value_text(float("nan")), value_text(-1e-5, ".4f")
+    ('0.5114', 'none (unstable)', '0.0000')
     """
     refuse_text(value, "value_text: value")
+    if np.ndim(value) != 0:
+        raise ControlInputError(f"value_text: value must be one number (NaN when there is "
+                                f"none); got {value!r:.60}.")
     try:
         if bool(np.isnan(value)):
             return missing
@@ -834,10 +877,14 @@ def value_text(value: float, spec: str = ".3g", missing: str = "none (unstable)"
         raise ControlInputError(f"value_text: value must be one number (NaN when there is "
                                 f"none); got {value!r:.60}.") from None
     try:
-        return format(value, spec)
+        text = format(value, spec)
     except (TypeError, ValueError):
         raise ControlInputError(f"value_text: spec must be a format specification such as "
                                 f"'.3g' or '.4f'; got {spec!r}.") from None
+    # a value that rounds to zero is written without a sign: "-0.0000" reads as negative
+    if text.startswith("-") and not any(c in "123456789" for c in text.split("e")[0]):
+        text = text[1:]
+    return text
 
 
 @explains_bad_calls
@@ -906,8 +953,10 @@ def update_response(artists: dict, t, x, u=None, *, poles=None, refs=None,
     ax_s, ax_c = artists["ax_states"], artists["ax_control"]
     for ax in (ax_s, ax_c):
         rescale(ax, mode, x=False)
-    end = t[-1] if t_end is None or n == 0 else max(float(t_end), t[-1])
-    if n >= 2 and np.isfinite(t[0]) and np.isfinite(end) and end > t[0]:
+    if n == 0:                                  # nothing drawn (a run stopped at once)
+        return artists
+    end = t[-1] if t_end is None else max(float(t_end), t[-1])
+    if np.isfinite(t[0]) and np.isfinite(end) and end > t[0]:   # one sample, with a t_end, too
         ax_s.set_xlim(t[0], end)
     return artists
 

@@ -11,6 +11,7 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+import ctrlnb
 from ctrlnb.errors import ControlInputError
 from ctrlnb.plotting import (
     UNSTABLE_COLOR,
@@ -532,7 +533,11 @@ def test_a_real_part_that_rounds_away_keeps_its_sign_in_the_title():
     # a small complex pair stays a complex pair (the newcomer: '0.003 and 0.003')
     assert eigenvalue_title([0.003 + 0.004j, 0.003 - 0.004j], digits=2, symbol="p") == \
         "p are 0.003+0.004i and 0.003-0.004i"
-    assert format_eigenvalue(2e-6 + 1e3j, digits=2) == "1000i"     # noise beside a big part
+    assert format_eigenvalue(2e-7 + 1e3j, digits=2) == "1000i"     # noise beside a big part
+    # but a real part of 5e-7 beside +-i is an unstable loop's (an audit): it is written, as
+    # loop_stability's banner says "unstable"
+    assert eigenvalue_title(np.linalg.eigvals([[1e-6, 1], [-1, 0]]), symbol="p") == \
+        "p are 5e-07+i and 5e-07-i"
 
 
 # From a second mutation review (what students see): each test below catches a slip in a
@@ -640,3 +645,78 @@ def test_response_layout_puts_a_band_legend_in_the_band_whatever_the_curves_do()
 def test_legend_band_says_what_it_needs(call, message):
     with pytest.raises(ControlInputError, match=message):
         call()
+
+
+# From an audit of the figures' numbers: each test below is a wrong or misleading figure it found
+
+def test_a_placed_repeated_pole_is_one_number_in_the_title_and_one_marker():
+    A, B = np.diag([1.0, 1.0], 1), np.array([[0], [0], [1.0]])
+    poles = ctrlnb.closed_loop_poles(A, B, ctrlnb.acker(A, B, [-2] * 3))
+    raw = np.linalg.eigvals(A - B @ ctrlnb.acker(A, B, [-2] * 3))     # three copies, spread
+    assert eigenvalue_title(raw, symbol="p") == "p are -2, -2 and -2"
+    assert eigenvalue_title(poles, symbol="p") == "p are -2, -2 and -2"
+    A4, B4 = np.diag([1.0, 1.0, 1.0], 1), np.eye(4)[:, [3]]
+    art = PolesArtist(Figure().add_subplot(), np.linalg.eigvals(A4 - B4 @ ctrlnb.acker(
+        A4, B4, [-1] * 4)))
+    shown = [t.get_text() for t in art.multiplicity if t.get_visible()]
+    assert shown == ["\N{MULTIPLICATION SIGN}4"]
+
+
+@pytest.mark.parametrize("pair", [[1j, -1j, -2], [0.5j, -0.5j, -1]])
+def test_a_pair_on_the_imaginary_axis_is_drawn_unstable_whatever_the_sign_of_rounding(pair):
+    from ctrlnb.examples import smd_with_integrator
+    A, B = smd_with_integrator()
+    poles = ctrlnb.closed_loop_poles(A, B, ctrlnb.acker(A, B, pair))
+    art = PolesArtist(Figure().add_subplot(), poles)
+    on_axis = np.abs(art.poles.real) < 1e-9
+    assert on_axis.sum() == 2 and np.all(art.unstable()[on_axis])
+    assert not np.any(art.unstable()[~on_axis])
+
+
+def test_an_infinite_pole_is_said_to_be_off_scale():
+    ax = Figure().add_subplot()
+    plot_poles(ax, [np.inf, -1.0])
+    assert "(some off scale)" in ax.get_title()
+
+
+def test_value_text_writes_no_negative_zero_and_blames_the_value():
+    assert value_text(-1e-5, ".4f") == "0.0000" and value_text(-0.0) == "0"
+    assert value_text(-0.5, ".2f") == "-0.50" and value_text(-2e-5, ".1e") == "-2.0e-05"
+    with pytest.raises(ControlInputError, match="value must be one number"):
+        value_text(np.array([0.5]))
+
+
+def test_update_response_takes_an_empty_or_one_sample_run():
+    art = response_layout(Figure(), states=("a",))
+    update_response(art, [], np.zeros((0, 1)))                     # was a bare IndexError
+    update_response(art, [0.0], np.zeros((1, 1)), t_end=5.0)
+    assert tuple(art["ax_states"].get_xlim()) == (0.0, 5.0)
+
+
+def test_a_single_label_given_as_text_is_refused_with_the_comma_it_needs():
+    with pytest.raises(ControlInputError, match=r"states=\('\$x_1\$',\), with the comma"):
+        response_layout(Figure(), states="$x_1$")
+    with pytest.raises(ControlInputError, match=r"references is a list of labels"):
+        response_layout(Figure(), references="$x_d$")
+
+
+def test_legend_band_shows_limits_that_differ_and_refuses_an_overflow():
+    with pytest.raises(ControlInputError, match=r"got lo=1\.0000001, hi=1\.0\."):
+        legend_band(1.0000001, 1.0)
+    with pytest.raises(ControlInputError, match="too wide"):
+        legend_band(-1e308, 1e308)
+
+
+def test_plot_tracking_says_a_run_diverged():
+    from ctrlnb.arm import JointSinusoid, TwoLinkArm, computed_torque, simulate
+    from ctrlnb.arm.plotting import plot_tracking
+    arm = TwoLinkArm()
+    with pytest.warns(Warning):                                     # the Routh warning
+        ctl = computed_torque(arm, 1, 1, Ki=50)
+    res = simulate(arm, ctl, JointSinusoid(), np.linspace(0, 20, 401), [0.1, 0], [0, 0])
+    assert res.diverged
+    fig = plot_tracking(res, fig=Figure(), t_end=20.0)
+    texts = [ax.get_title(loc="left") for ax in fig.axes]
+    assert any(t.startswith(f"diverged: the run stops at t = {res.t[-1]:.3g} s. Up to there: "
+                            "RMS error") for t in texts), texts
+    assert fig.axes[-1].get_xlim()[1] == pytest.approx(20.0)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._calls import explains_bad_calls
-from .._validate import whole_number
+from .._validate import finite_scalar, whole_number
 from ..errors import ControlInputError
 from ..plotting import short_ticks
 from .model import TwoLinkArm, joint_values
@@ -142,8 +142,12 @@ def update_tracking(art: dict, result, text: str = "", t_end: float | None = Non
 
 
 @explains_bad_calls
-def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6)):
+def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6),
+                  t_end: float | None = None):
     """Static tracking figure: q and q_d, the error, the torque. Returns the figure.
+
+    A run that diverged says so above the torque panel, with where it stopped; pass the
+    planned horizon as ``t_end`` to see the time axis go on past the stop.
 
     Examples
     --------
@@ -160,7 +164,11 @@ def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6))
     fig = _figure(fig, figsize)
     art = tracking_layout(fig)
     text = f"RMS error {result.rms_error():.2e} rad, peak torque {result.peak_torque():.1f} N m"
-    update_tracking(art, result, text)
+    if result.diverged and result.t.size:
+        text = f"diverged: the run stops at t = {result.t[-1]:.3g} s. Up to there: {text}"
+    if t_end is not None:
+        t_end = finite_scalar(t_end, "t_end")
+    update_tracking(art, result, text, t_end=t_end)
     if title:
         art["axes"][0].set_title(title)
     return fig

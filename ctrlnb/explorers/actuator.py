@@ -176,13 +176,15 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
 def _damping_text(damping: float) -> str:
     """Two decimals, or one significant digit where those would read 0.00 or -0.00 (a pair just
     across the imaginary axis has a damping ratio of -0.0005); 0.00 on the axis itself, up to
-    rounding. Three decimals where two would round onto the flag's 0.2 from either side (0.197
-    read "0.20 < 0.2")."""
+    rounding. More decimals where two would round onto the flag's 0.2 from either side (0.197
+    read "0.20 < 0.2"; 0.1996 is "0.1996", not "0.200")."""
     if abs(damping) < 1e-9:
         return "0.00"
     if abs(damping) >= 0.005:
-        two = f"{damping:.2f}"
-        return f"{damping:.3f}" if float(two) == _DAMPING_FLAG != damping else two
+        decimals = 2
+        while float(f"{damping:.{decimals}f}") == _DAMPING_FLAG != damping and decimals < 9:
+            decimals += 1                                    # 0.1996: "0.1996", not "0.200"
+        return f"{damping:.{decimals}f}"
     return f"{damping:.1g}"
 
 
