@@ -214,6 +214,8 @@ def _tidy(x: float, digits: int) -> float:
 
 
 def _num(x: float) -> str:
+    if np.isinf(x):                          # "inf" beside an i would read "infi"
+        return "\N{INFINITY}" if x > 0 else "-\N{INFINITY}"
     if not np.isfinite(x):
         return str(x)
     return f"{x:.12g}"
@@ -513,9 +515,14 @@ class PolesArtist:
         self._label(self.multiplicity, [
             ((x[g[2][0]], y[g[2][0]]), f"\N{MULTIPLICATION SIGN}{g[1]}", "left", (5, 4))
             for g in groups if g[1] > 1 and not far[g[2][0]]], self._new_label)
-        self._label(self.far_labels, [
-            _far_label(z[g[2][0]], g[1], (x[g[2][0]], y[g[2][0]]), (re[g[2][0]], im[g[2][0]]))
-            for g in groups if far[g[2][0]]], self._new_label)
+        far_wanted, seen = [], {}
+        for g in groups:
+            if far[g[2][0]]:
+                xy, text, ha, (ox, oy) = _far_label(z[g[2][0]], g[1], (x[g[2][0]], y[g[2][0]]),
+                                                    (re[g[2][0]], im[g[2][0]]))
+                stacked = seen[xy] = seen.get(xy, -1) + 1   # -200 and -300 share one edge point
+                far_wanted.append((xy, text, ha, (ox, oy - 11 * stacked)))
+        self._label(self.far_labels, far_wanted, self._new_label)
 
     def _new_label(self):
         return self.ax.annotate("", (0.0, 0.0), xytext=(0, 0), textcoords="offset points",
@@ -552,10 +559,13 @@ class PolesArtist:
 
 
 def _direction(true: tuple, drawn: tuple) -> str:
-    """Which way a far pole drawn at ``drawn`` lies: "<", ">", "^" or "v" (a marker name)."""
-    if true[0] != drawn[0]:
-        return "<" if true[0] < drawn[0] else ">"
-    return "^" if true[1] > drawn[1] else "v"
+    """Which way a far pole drawn at ``drawn`` lies: "<", ">", "^" or "v" (a marker name), along
+    the coordinate it was moved further in (0.5+100i, held in by the view's inset on the
+    right, lies up, not right)."""
+    dx, dy = true[0] - drawn[0], true[1] - drawn[1]
+    if abs(dx) >= abs(dy) and dx != 0:
+        return "<" if dx < 0 else ">"
+    return "^" if dy > 0 else "v"
 
 
 def _pointer(re: float, im: float, x: float, y: float):

@@ -720,3 +720,19 @@ def test_plot_tracking_says_a_run_diverged():
     assert any(t.startswith(f"diverged: the run stops at t = {res.t[-1]:.3g} s. Up to there: "
                             "RMS error") for t in texts), texts
     assert fig.axes[-1].get_xlim()[1] == pytest.approx(20.0)
+
+
+def test_far_pole_labels_point_the_way_the_pole_lies_and_do_not_overlap():
+    art = PolesArtist(Figure().add_subplot(), [-2, -3, 0.5 + 100j, 0.5 - 100j])
+    shown = sorted(t.get_text() for t in art.far_labels if t.get_visible())
+    assert shown == ["\N{UPWARDS ARROW} 0.5+100i (off scale)",
+                     "\N{DOWNWARDS ARROW} 0.5-100i (off scale)"]
+    art = PolesArtist(Figure().add_subplot(), [-1, -2, -200, -300])
+    labels = [t for t in art.far_labels if t.get_visible()]
+    assert len(labels) == 2 and labels[0].xy == labels[1].xy    # one edge point, two rows
+    assert labels[0].xyann != labels[1].xyann
+
+
+def test_an_infinite_eigenvalue_is_written_as_infinity():
+    assert format_eigenvalue(complex(0, np.inf)) == "\N{INFINITY}i"
+    assert eigenvalue_title([-1, -np.inf], symbol="p") == "p are -1 and -\N{INFINITY}"
