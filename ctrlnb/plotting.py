@@ -313,8 +313,8 @@ def _merged(z: np.ndarray) -> np.ndarray:
 
 def _given_poles(poles, caller: str) -> np.ndarray:
     """:func:`_pole_array` for poles a caller typed: NaN is refused (an eigenvalue never is
-    NaN; it comes from a failed computation upstream). Infinity is kept: a title writes
-    "inf", and a pole plot leaves it out and says "(some off scale)"."""
+    NaN; it comes from a failed computation upstream). Infinity is kept: a title writes the
+    infinity sign, and a pole plot leaves it out and says "(some off scale)"."""
     values = _pole_array(poles, caller)
     if np.any(np.isnan(values)):
         raise ControlInputError(f"{caller}: poles contain NaN ({values.tolist()}); an eigenvalue "
