@@ -9,8 +9,9 @@ coefficient next to large ones (poles spread over six decades) is kept, where a 
 computation leaves noise that no single threshold can tell from it.
 
 The cost grows as n^4 operations on fractions whose size grows with n: about 1 ms for n = 3,
-12 ms for n = 6 and 0.1 s for n = 10 (random dense matrices). :data:`MAX_STATES` bounds where
-it is used.
+12 ms for n = 6 and 0.1 s for n = 10 (random dense matrices with entries near 1; entries of
+1e-300 took 0.7 s at n = 10, their fractions being longer). :data:`MAX_STATES` bounds where it
+is used.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
+
+from .errors import ControlInputError
 
 #: the largest number of states for which the exact polynomials are computed
 MAX_STATES = 10
@@ -85,4 +88,10 @@ def error_polynomials(A, B, K, M, F, E, C) -> tuple[list[float], list[float]]:
         num[n - k] -= c
     while len(num) > 1 and num[-1] == 0:            # highest powers that cancel exactly
         num.pop()
-    return [float(v) for v in reversed(num)], [float(v) for v in den]
+    try:                                            # + 0.0: an underflow is 0, not -0
+        return [float(v) + 0.0 for v in reversed(num)], [float(v) + 0.0 for v in den]
+    except OverflowError:
+        raise ControlInputError(
+            "A coefficient of the transfer function is too large for floating point (beyond "
+            "about 1.8e308): its polynomials multiply up to n entries of the loop's matrices. "
+            "Rescale the units so that the entries are nearer 1.") from None

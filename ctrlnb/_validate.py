@@ -58,19 +58,32 @@ def finite_real(value) -> bool:
 _TOO_LARGE_ADVICE = "Check how it was computed, or rescale it (other units)."
 
 
-def _too_large(name: str, value=None, *, verb: str = "holds",
+def _largest_exact(value):
+    """The exact number (int, Fraction, sympy Integer) of largest size in ``value``, a number
+    or nested lists of them, or None: what made a float conversion overflow."""
+    if isinstance(value, list | tuple):
+        found = [v for v in map(_largest_exact, value) if v is not None]
+        return max(found, key=lambda v: abs(int(v)), default=None)
+    if isinstance(value, numbers.Rational) and not isinstance(value, bool | np.bool_):
+        return value
+    return None
+
+
+def _too_large(name: str, value=None, *, verb: str = "holds", where: str = "",
                advice: str = _TOO_LARGE_ADVICE) -> str:
     """The message for a number beyond floating point (a Python int such as 10**400).
 
-    ``value``, when it is that exact number, is given by its size ("got about 1e400");
-    ``verb`` and ``advice`` fit the sentence to its caller ("u(t) returned ...").
+    ``value``, the number or the nested lists that hold it, is given by the size of its
+    largest exact entry ("got about 1e400"); ``verb``, ``where`` and ``advice`` fit the
+    sentence to its caller ("u(t) returned a number too large for floating point at t = 0").
     """
-    if isinstance(value, numbers.Rational) and value:
-        got = f"got about 1e{math.log10(abs(int(value)) or 1):.0f}"
+    largest = _largest_exact(value)
+    if largest:
+        got = f"got about 1e{math.log10(abs(int(largest)) or 1):.0f}"
     else:
         got = "a Python integer such as 10**400"
-    return (f"{name} {verb} a number too large for floating point ({got}; the largest float "
-            f"is about 1.8e308). {advice}")
+    return (f"{name} {verb} a number too large for floating point{where} ({got}; the largest "
+            f"float is about 1.8e308). {advice}")
 
 
 def _ragged(name: str, value) -> str:

@@ -166,7 +166,7 @@ def _loop(A, B, K, x_ref, C, u_ff, E, *, need_c=True, full=False, exact=False):
         return A, B, K, pad(M), F, Bref
     pieces = (A, B, K, pad(M), pad(parts[1]) if u_ff is not None else None,
               pad(parts[-1]) if E is not None else None)
-    if not need_c:
+    if not need_c and not exact:
         return A - B @ K, Bref, None
     if C is None:
         target = np.zeros(q)

@@ -170,30 +170,39 @@ def _poles_text(values) -> str:
                      for v in np.sort_complex(np.asarray(values, dtype=complex)))
 
 
-def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float) -> str:
-    """What the "state exceeded blowup" message says of a linear run with state matrix
-    ``matrix`` (named ``name``: "A" or "A - BK"): unstable, or stable with a steady state
-    larger than ``blowup`` (a set point or input that large), which a larger blowup fixes.
-    Without a matrix (a saturated loop) the loop is probably unstable; ``name`` "f(t, x)"
-    stands for a nonlinear right-hand side, which has no poles to name."""
-    mantissa, exponent = f"{blowup * 100:.0e}".split("e")
-    suggestion = f"{mantissa}e{int(exponent)}"                     # 1e8, not 1e+08
-    larger = (f"If a state this large is expected (a large set point, input or disturbance), "
-              f"pass a larger blowup, e.g. blowup={suggestion}.")
-    if name == "f(t, x)":
-        return ("The system is probably unstable, or f(t, x) grows faster than the state "
-                f"(x**2 reaches infinity in finite time). {larger}")
+def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float,
+                 kind: str = "linear") -> str:
+    """What the "state exceeded blowup" message says of a run past ``blowup``.
+
+    ``kind`` "linear": a loop with state matrix ``matrix`` (named ``name``, "A" or "A - BK"),
+    unstable, or stable and only large (a large input, set point or disturbance, or a large
+    transient), which a larger blowup fixes. "saturated": a loop whose actuator limit may be
+    too small to hold an unstable plant. "nonlinear": a student's f(t, x), which has no poles.
+    """
+    larger = ""
+    if np.isfinite(blowup * 100):
+        mantissa, exponent = f"{blowup * 100:.0e}".split("e")
+        larger = (f"If a state this large is expected (a large set point, input or "
+                  f"disturbance), pass a larger blowup, e.g. blowup={mantissa}e{int(exponent)}.")
+    if kind == "nonlinear":
+        return (f"The system is probably unstable, or f(t, x) grows faster than the state "
+                f"(x**2 reaches infinity in finite time). {larger}").rstrip()
+    if kind == "saturated":
+        return ("The loop is probably unstable: with the actuator limit, u cannot always "
+                "oppose the plant, and an unstable A drifts away while u is saturated, even "
+                "when every eigenvalue of A - BK has a negative real part. Check the "
+                f"eigenvalues of A and of A - BK, or raise the limit. {larger}").rstrip()
     if matrix is None:
-        return f"{_UNSTABLE_HINT} {larger}"
+        return f"{_UNSTABLE_HINT} {larger}".rstrip()
     lam, rounding = _eig_rounding(matrix)
     if np.any(_not_stable(lam, rounding)):
         bad = lam[_not_stable(lam, rounding)]
         return (f"The system is unstable: {name} has {'a pole' if bad.size == 1 else 'poles'} "
-                f"with real part >= 0 ({_poles_text(bad)}). {larger}")
+                f"with real part >= 0 ({_poles_text(bad)}). {larger}").rstrip()
     return (f"The system is stable (every pole, eigenvalue of {name}, has a negative real "
-            f"part): the state is not diverging but heading for a value beyond blowup, set by "
-            f"the input, the set point or the disturbance. Pass a larger blowup, e.g. "
-            f"blowup={suggestion}, or rescale the units.")
+            f"part): the state is large, not diverging, because of a large input, set point or "
+            f"disturbance, or a large transient on its way to the steady state. "
+            f"{larger or 'Rescale the units.'}").rstrip()
 
 
 def _stop_message(t: np.ndarray, kept: int, blowup: float, status: str | None,
@@ -314,7 +323,7 @@ def _sample(value, call: str, tt, shape: str) -> np.ndarray:
         arr = _numbers(value)
     except OverflowError:
         raise ControlInputError(_too_large(
-            f"{call}", verb=f"returned at {at} ({value!r:.60})",
+            call, value, verb="returned", where=f" at {at}",
             advice=f"It must return {shape}. Check the function for a value that grows "
                    "without bound.")) from None
     except (TypeError, ValueError):
@@ -687,7 +696,7 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
         return _derivative(raw, tt, n, shape)
 
     return _integrate(fun, x0, t, max_step, blowup, method, rtol, atol, max_wall_time,
-                      source="f(t, x)")
+                      source="f(t, x)", kind="nonlinear")
 
 
 def _first_derivative(f, t0, x0: np.ndarray, shape: str) -> np.ndarray:
@@ -779,14 +788,14 @@ def _not_finite_message(source: str, found, method: str, kept: int, total: int) 
 
 def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, method: str,
                rtol: float, atol: float, max_wall_time: float, source: str | None = None,
-               matrix: np.ndarray | None = None) -> SimResult:
+               matrix: np.ndarray | None = None, kind: str = "linear") -> SimResult:
     """x' = fun(t, x) on the checked grid ``t`` (the loop of :func:`simulate_nonlinear`).
 
     ``fun`` returns n floats (shape (n,)); its caller has checked every argument. ``source``
     names the user's function behind ``fun`` ("f(t, x)"): a run that stops on a non-finite
     state or a failed step then says whether, and where, that function returned NaN or inf.
     ``matrix`` is a linear loop's A - BK, which tells a run past ``blowup`` whether it is
-    unstable (see :func:`_blowup_hint`).
+    unstable, and ``kind`` says what the loop is (see :func:`_blowup_hint`).
     """
     n, T = x0.size, t.size
     if T == 1:
@@ -831,7 +840,7 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                                                       max_step, rtol, atol))
                 message = (_not_finite_message(source, found, method, filled, T) if found else
                            _diverged_message(t_hit, blowup, filled, T, _blowup_hint(
-                               matrix, source or "A - BK", blowup)))
+                               matrix, "A - BK", blowup, kind)))
                 break
             out[filled:j] = vals
             filled = j
@@ -987,7 +996,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     # rhs returns n floats and every argument is checked: simulate_nonlinear's loop, without
     # its checks of a student's f
     res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, MAX_WALL_TIME,
-                     matrix=A - B @ K if limit is None else None)
+                     matrix=A - B @ K, kind="linear" if limit is None else "saturated")
     tk = res.t
     U_cmd = ff.values(tk) - (res.x - r.values(tk)) @ K.T
     U = saturate(U_cmd, limit) if limit is not None else U_cmd

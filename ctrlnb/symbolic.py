@@ -266,10 +266,11 @@ def ctrb(A, B) -> sp.Matrix:
 
 
 def _paired(poles: list) -> list:
-    """``poles`` with each complex pole given as a number followed, in its conjugate's place,
-    by its exact conjugate; a complex pole without its conjugate (to 1e-12) is refused: the
-    gain would be complex. Numbers from numpy (np.roots, eigvals) are conjugate only to
-    rounding, which would leave imaginary parts of 1e-16 in every entry of the gain. With a
+    """``poles``, with each lower-half-plane partner of a complex pole given as a number
+    replaced by the exact conjugate of its upper-half-plane pole; a complex pole without its
+    conjugate (to 1e-12) is refused: the gain would be complex. Numbers from numpy
+    (np.roots, eigvals) are conjugate only to rounding, which would leave imaginary parts of
+    1e-16 in every entry of the gain. With a
     symbol among the poles the pairs cannot be checked, and are left to the caller."""
     if not all(p.is_number for p in poles):
         return poles

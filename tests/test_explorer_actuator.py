@@ -148,3 +148,5 @@ def test_the_damping_text_adds_a_decimal_only_next_to_the_flag():
     assert _damping_text(0.197) == "0.197" and _damping_text(0.2049) == "0.205"
     assert _damping_text(0.1996) == "0.1996" and _damping_text(0.19996) == "0.19996"
     assert _damping_text(0.0004) == "0.0004" and _damping_text(0.0) == "0.00"
+    assert _damping_text(0.19999999999999998) == "0.20"          # on the flag, up to rounding
+    assert _damping_text(0.2 + 1e-12) == "0.20"

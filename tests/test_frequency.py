@@ -404,3 +404,9 @@ def test_error_polynomials_drop_the_powers_that_cancel_exactly():
     num, den = error_polynomials(An, Bn, acker(An, Bn, [-1, -2, -3, -4]), np.eye(n), None,
                                  None, np.eye(1, n))
     assert num == [-1.0, 0.0, 0.0, 0.0, 0.0] and den == [1.0, 10.0, 35.0, 50.0, 24.0]
+
+
+def test_polynomials_past_the_floats_are_a_clear_error():
+    with pytest.raises(ControlInputError, match=r"coefficient of the transfer function is too "
+                                                r"large for floating point .* Rescale"):
+        error_transfer_function([[1e200, 1], [0, 1e200]], [[0], [1]], [[0, 0]], [[1], [0]])

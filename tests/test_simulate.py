@@ -535,9 +535,9 @@ def _none_after_one(t, x):
      r"f\(t, x\) must be numbers; got \['0', '1'\] at t = 1\.\d*"),
     (lambda t, x: -x if t < 1 else [1.0, [2.0, 3.0]], [1.0, 0.0], r"at t = 1\.\d*, which holds"),
     (lambda t, x: -x if t < 1 else [10**400, 0], [1.0, 0.0],
-     r"^f\(t, x\) returned at t = 1\.\d* \(\[1000.*\) a number too large for floating point "
-     r"\(a Python integer such as 10\*\*400; .*\)\. It must return 2 derivative\(s\).* grows "
-     r"without bound\.$"),
+     r"^f\(t, x\) returned a number too large for floating point at t = 1\.\d* \(got about "
+     r"1e400; the largest float is about 1\.8e308\)\. It must return 2 derivative\(s\).* "
+     r"grows without bound\.$"),
 ], ids=["None", "None, one state", "wrong length", "complex later", "complex", "text",
         "ragged", "past the floats"])
 def test_what_f_returns_is_checked_at_every_time(f, x0, match):
@@ -629,8 +629,9 @@ def test_a_constant_input_written_as_a_column_is_a_constant_on_every_grid(T):
 
 @pytest.mark.parametrize("run, verdict", [
     (lambda: simulate_lti([[-1.0]], [1.0], [0.0], np.linspace(0, 5, 51), u=2e6),
-     r"The system is stable \(every pole, eigenvalue of A, has a negative real part\).* "
-     r"Pass a larger blowup, e\.g\. blowup=1e8, or rescale the units\.$"),
+     r"The system is stable \(every pole, eigenvalue of A, has a negative real part\): the "
+     r"state is large, not diverging, .* a large transient .* pass a larger blowup, e\.g\. "
+     r"blowup=1e8\.$"),
     (lambda: simulate_feedback([[0, 1], [-3, -2]], [0, 1], [[3, 3]], [0, 0],
                                np.linspace(0, 5, 51), x_ref=[3e6, 0]),
      r"stable \(every pole, eigenvalue of A - BK, .* blowup=1e8"),
@@ -646,11 +647,17 @@ def test_a_constant_input_written_as_a_column_is_a_constant_on_every_grid(T):
      r"stable \(every pole, eigenvalue of A - BK, .* blowup=1e8"),         # solver path
     (lambda: simulate_feedback([[0, 1], [0, 1]], [0, 1], [[3, 3]], [0, 0],
                                np.linspace(0, 5, 51), x_ref=[4e6, 0], limit=1e7),
-     r"probably unstable: check .* A - BK.* blowup=1e8\.$"),               # saturated: no verdict
+     r"The loop is probably unstable: with the actuator limit, .* Check the eigenvalues of A "
+     r"and of A - BK, or raise the limit\. .* blowup=1e8\.$"),
     (lambda: simulate_nonlinear(lambda tt, x: x**2, [1.0], np.linspace(0, 2, 21)),
      r"probably unstable, or f\(t, x\) grows faster than the state .* blowup=1e8\.$"),
+    (lambda: simulate_lti([[-1, 1e8], [0, -1]], [[0], [1]], [0, 1], np.linspace(0, 5, 51)),
+     r"stable .* or a large transient on its way to the steady state"),    # no input at all
+    (lambda: simulate_lti([[1.0]], [[1.0]], [1.0], np.linspace(0, 800, 801), blowup=1e307),
+     r"A has a pole with real part >= 0 \(1\)\.$"),     # no larger blowup to suggest
 ], ids=["stable plant, large input", "stable loop, large set point", "unstable loop",
-        "double integrator", "stable loop, callable reference", "saturated loop", "nonlinear"])
+        "double integrator", "stable loop, callable reference", "saturated loop", "nonlinear",
+        "stable, a large transient", "blowup near the largest float"])
 def test_a_run_stopped_at_blowup_says_whether_the_system_is_unstable(run, verdict):
     # a stable system with a steady state beyond blowup was told "probably unstable", with no
     # word of blowup (an audit's finding)

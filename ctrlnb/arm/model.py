@@ -318,9 +318,9 @@ def _positive(name, value, *, allow_zero=False, unit=""):
 
 
 def _representable(method):
-    """Wrap an arm method so that a result beyond floating point (joint speeds or torques
-    near 1e308, whose products overflow) is a ControlInputError naming the method and the
-    largest value given, not inf or NaN behind numpy's overflow warnings."""
+    """Wrap an arm method so that a result beyond floating point (torques near 1e308, or joint
+    speeds beyond about 1e154, whose squares overflow) is a ControlInputError naming the method
+    and the largest value given, not inf or NaN behind numpy's overflow warnings."""
     @wraps(method)
     def wrapper(self, *args, **kwargs):
         with np.errstate(over="ignore", invalid="ignore"):

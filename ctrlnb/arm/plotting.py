@@ -161,13 +161,13 @@ def plot_tracking(result, fig=None, title: str | None = None, *, figsize=(8, 6),
     3
     """
     _need(result, ArmSimResult, "result")
+    if t_end is not None:                   # before the figure: no empty figure left behind
+        t_end = finite_scalar(t_end, "t_end")
     fig = _figure(fig, figsize)
     art = tracking_layout(fig)
     text = f"RMS error {result.rms_error():.2e} rad, peak torque {result.peak_torque():.1f} N m"
     if result.diverged and result.t.size:
         text = f"diverged: the run stops at t = {result.t[-1]:.3g} s. Up to there: {text}"
-    if t_end is not None:
-        t_end = finite_scalar(t_end, "t_end")
     update_tracking(art, result, text, t_end=t_end)
     if title:
         art["axes"][0].set_title(title)

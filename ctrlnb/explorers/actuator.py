@@ -56,6 +56,7 @@ _T = np.linspace(0.0, 20.0, 401)                    # the lecture's 0:0.1:20, tw
 _POLES = LECTURE_POLES["actuator"]
 _E = np.array([[-1.0], [0.0], [0.0], [0.0]])
 _DAMPING_FLAG = 0.2
+_ON_FLAG = 1e-9         # a damping ratio this close to the flag is on it (rounding), not below
 
 
 def reference_matrices(k_u: float, feedforward: str) -> tuple[np.ndarray, np.ndarray | None]:
@@ -164,7 +165,7 @@ def compute(k_u: float, design: str, feedforward: str) -> dict:
                      + f"\nmin damping {_damping_text(damping)}   "
                      f"K = [{', '.join(f'{k:.3g}' for k in np.ravel(K))}]")}
     verdict = stability.verdict
-    if verdict is None and damping < _DAMPING_FLAG:
+    if verdict is None and damping < _DAMPING_FLAG - _ON_FLAG:
         verdict = (f"lightly damped: damping ratio {_damping_text(damping)} < {_DAMPING_FLAG} "
                    f"(slowest decay Re = {re_max:.3g})")
     warning = verdict_first(verdict, res)
@@ -180,9 +181,11 @@ def _damping_text(damping: float) -> str:
     read "0.20 < 0.2"; 0.1996 is "0.1996", not "0.200")."""
     if abs(damping) < 1e-9:
         return "0.00"
+    if abs(damping - _DAMPING_FLAG) < _ON_FLAG:          # the flag itself, up to rounding
+        return f"{_DAMPING_FLAG:.2f}"
     if abs(damping) >= 0.005:
         decimals = 2
-        while float(f"{damping:.{decimals}f}") == _DAMPING_FLAG != damping and decimals < 9:
+        while float(f"{damping:.{decimals}f}") == _DAMPING_FLAG:
             decimals += 1                                    # 0.1996: "0.1996", not "0.200"
         return f"{damping:.{decimals}f}"
     return f"{damping:.1g}"
