@@ -161,10 +161,6 @@ def _diverged_message(t_hit: float, blowup: float, kept: int, total: int, what: 
             f"stopped early ({kept} of {total} samples returned). {what}")
 
 
-_UNSTABLE_HINT = ("The system is probably unstable: check that every closed-loop pole (eigenvalue "
-                  "of A - BK) has a negative real part.")
-
-
 def _poles_text(values) -> str:
     return ", ".join(f"{v.real:.4g}" if v.imag == 0 else f"{v.real:.4g}{v.imag:+.4g}j"
                      for v in np.sort_complex(np.asarray(values, dtype=complex)))
@@ -192,8 +188,6 @@ def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float,
                 "oppose the plant, and an unstable A drifts away while u is saturated, even "
                 "when every eigenvalue of A - BK has a negative real part. Check the "
                 f"eigenvalues of A and of A - BK, or raise the limit. {larger}").rstrip()
-    if matrix is None:
-        return f"{_UNSTABLE_HINT} {larger}".rstrip()
     lam, rounding = _eig_rounding(matrix)
     if np.any(_not_stable(lam, rounding)):
         bad = lam[_not_stable(lam, rounding)]
@@ -206,7 +200,7 @@ def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float,
 
 
 def _stop_message(t: np.ndarray, kept: int, blowup: float, status: str | None,
-                  matrix: np.ndarray | None = None, name: str = "A - BK") -> str:
+                  matrix: np.ndarray, name: str = "A - BK") -> str:
     """The message of an exact run that stopped at sample ``kept`` (``status`` from _propagate);
     ``matrix`` is the run's state matrix, which tells instability from a large steady state."""
     if status is None:
