@@ -26,6 +26,7 @@ import numpy as np
 import sympy as sp
 
 from ._calls import explains_bad_calls
+from ._validate import holds_text
 from .errors import ControlInputError, NotControllableError
 
 __all__ = ["characteristic_polynomial", "companion_plant", "ctrb", "acker", "steady_state_error"]
@@ -85,22 +86,13 @@ def _not_entry(value) -> bool:
     return value is None or isinstance(value, _NOT_ENTRIES)
 
 
-def _holds_text(value) -> bool:
-    if isinstance(value, list | tuple):
-        return any(_holds_text(v) for v in value)
-    if isinstance(value, np.ndarray):
-        return value.dtype.kind == "U" or (value.dtype.kind == "O" and any(
-            isinstance(v, str) for v in value.flat))
-    return isinstance(value, str)
-
-
 def _matrix(data, name: str, *, square: bool = False, real: bool = True) -> sp.Matrix:
     """``data`` as a sympy Matrix of finite numbers and expressions, or ControlInputError;
     ``real``: refuse the imaginary unit, as the numeric functions refuse complex entries."""
     if data is None or isinstance(data, str | bytes | dict | set) or _not_entry(data):
         raise ControlInputError(f"{name} must be a sympy Matrix or a nested list of "
                                 f"numbers/symbols (no None or True/False); got {data!r:.60}.")
-    if _holds_text(data):
+    if holds_text(data):
         raise ControlInputError(f"{name} holds text ({data!r:.60}); give numbers or sympy "
                                 f"symbols: {_TEXT_HINT}.")
     try:
