@@ -99,3 +99,17 @@ def merge_repeated(lam) -> np.ndarray:
             group = [i]
         free = [j for j in free if j not in group]
     return lam.real if np.all(lam.imag == 0) else lam
+
+
+def _show(values) -> str:
+    """Poles as a short list for a message, real ones without "+0j".
+
+    Examples
+    --------
+    >>> from ctrlnb._spectrum import _show
+    >>> _show([-3, -1 + 2j, -1 - 2j, 2 + 1e-17j])
+    '[-3, -1-2j, -1+2j, 2]'
+    """
+    z = np.sort_complex(np.asarray(values, dtype=complex))
+    return "[" + ", ".join(f"{v.real:.4g}" if abs(v.imag) <= 1e-12 * max(1.0, abs(v))
+                           else f"{v.real:.4g}{v.imag:+.4g}j" for v in z) + "]"

@@ -39,11 +39,10 @@ from scipy.signal import ss2tf
 from . import _exact
 from ._calls import explains_bad_calls
 from ._exponential import expm as _expm
-from ._spectrum import _eig_rounding, _not_stable
+from ._spectrum import _eig_rounding, _not_stable, _show
 from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
 from .controllability import _warn_cond
 from .errors import ControlInputError
-from .placement import _show
 from .references import Reference, VectorReference, _derivative_amplitude
 from .simulate import SimResult, _check_blowup
 

@@ -19,7 +19,7 @@ import scipy.special
 
 from . import _validate
 from ._calls import explains_bad_calls
-from ._spectrum import _eig_rounding
+from ._spectrum import _eig_rounding, _show
 from .controllability import (
     COND_WARN,
     _last_row_of_inverse,
@@ -233,13 +233,6 @@ _WARN_SCORE = 1e3
 #: acker: above this score, a warning that eig(A - BK) misses (10 x the rounding allowance: a
 #: score of 1-10 is eigvals' own error on a matrix with a large gain, not a wrong K).
 _ACKER_WARN = 10.0
-
-
-def _show(values) -> str:
-    """Poles as a short list, real ones without "+0j"."""
-    z = np.sort_complex(np.asarray(values, dtype=complex))
-    return "[" + ", ".join(f"{v.real:.4g}" if abs(v.imag) <= 1e-12 * max(1.0, abs(v))
-                           else f"{v.real:.4g}{v.imag:+.4g}j" for v in z) + "]"
 
 
 def _weak_mode_note(A, B, K=None, *, other: str = "") -> str:

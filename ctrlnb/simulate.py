@@ -26,7 +26,7 @@ import scipy.integrate
 
 from ._calls import explains_bad_calls
 from ._exponential import expm
-from ._spectrum import _eig_rounding, _not_stable
+from ._spectrum import _eig_rounding, _not_stable, _show
 from ._validate import (
     _numbers,
     _too_large,
@@ -161,11 +161,6 @@ def _diverged_message(t_hit: float, blowup: float, kept: int, total: int, what: 
             f"stopped early ({kept} of {total} samples returned). {what}")
 
 
-def _poles_text(values) -> str:
-    return ", ".join(f"{v.real:.4g}" if v.imag == 0 else f"{v.real:.4g}{v.imag:+.4g}j"
-                     for v in np.sort_complex(np.asarray(values, dtype=complex)))
-
-
 def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float,
                  kind: str = "linear") -> str:
     """What the "state exceeded blowup" message says of a run past ``blowup``.
@@ -174,6 +169,7 @@ def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float,
     unstable, or stable and only large (a large input, set point or disturbance, or a large
     transient), which a larger blowup fixes. "saturated": a loop whose actuator limit may be
     too small to hold an unstable plant. "nonlinear": a student's f(t, x), which has no poles.
+    Only "linear" reads ``matrix``; the other two are passed None.
     """
     larger = ""
     if np.isfinite(blowup * 100):
@@ -192,7 +188,7 @@ def _blowup_hint(matrix: np.ndarray | None, name: str, blowup: float,
     if np.any(_not_stable(lam, rounding)):
         bad = lam[_not_stable(lam, rounding)]
         return (f"The system is unstable: {name} has {'a pole' if bad.size == 1 else 'poles'} "
-                f"with real part >= 0 ({_poles_text(bad)}). {larger}").rstrip()
+                f"with real part >= 0 ({_show(bad)[1:-1]}). {larger}").rstrip()
     return (f"The system is stable (every pole, eigenvalue of {name}, has a negative real "
             f"part): the state is large, not diverging, because of a large input, set point or "
             f"disturbance, or a large transient on its way to the steady state. "
@@ -742,6 +738,10 @@ class _NotFinite(Exception):
     """Raised by :func:`_first_not_finite`'s probe at the first non-finite derivative."""
 
 
+#: Steps in a row that leave the solver's time where it was: the run has stalled.
+_STALLED_STEPS = 50
+
+
 def _first_not_finite(fun, method: str, t0: float, y0: np.ndarray, t_end: float, max_step: float,
                       rtol: float, atol: float, steps: int = 200):
     """Where ``fun`` first returns NaN or inf for a finite state, found by stepping a fresh
@@ -803,17 +803,34 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
     start = time.perf_counter()
     with np.errstate(over="ignore", invalid="ignore"):
         solver = _SOLVERS[method](fun, t[0], x0, t[-1], max_step=max_step, rtol=rtol, atol=atol)
-        steps = 0
+        steps = stalled = 0
         while solver.status == "running":
             t_last, y_last = solver.t, solver.y
-            status_msg = solver.step()
+            try:
+                status_msg = solver.step()
+            except ValueError:
+                # BDF factors a Jacobian of NaN (f's, by finite differences) with scipy's
+                # check_finite: "array must not contain infs or NaNs", deep in its step. An
+                # error of f's own (math.sqrt(-1)) is raised again, with its traceback.
+                found = source and _first_not_finite(fun, method, t_last, y_last, t[-1],
+                                                     max_step, rtol, atol)
+                if not found:
+                    raise
+                diverged, message = True, _not_finite_message(source, found, method, filled, T)
+                break
             steps += 1
-            if solver.status == "failed":
+            stalled = stalled + 1 if solver.t == t_last else 0
+            if solver.status == "failed" or stalled == _STALLED_STEPS:
+                # LSODA given an infinite derivative neither fails nor advances: its step size
+                # falls to 0 and it would step in place until max_wall_time
                 diverged = True
                 found = source and _first_not_finite(fun, method, t_last, y_last, t[-1],
                                                      max_step, rtol, atol)
+                why = (f"failed near t = {solver.t:.4g} s ({status_msg})"
+                       if solver.status == "failed" else
+                       f"stopped advancing at t = {solver.t:.4g} s ({stalled} steps of size 0)")
                 message = (_not_finite_message(source, found, method, filled, T) if found else
-                           f"The {method} solver failed near t = {solver.t:.4g} s ({status_msg}); "
+                           f"The {method} solver {why}; "
                            f"{filled} of {T} samples returned. The state may be blowing up, or "
                            "f may change abruptly there; for a stiff system (very different "
                            "time scales) try method='Radau'.")
@@ -975,7 +992,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         U = Z[:, n:] @ U_w.T - X @ K.T
         k = X.shape[0]
         return SimResult(t[:k], X, U, status is not None,
-                         _stop_message(t, k, blowup, status, A - B @ K), U)
+                         _stop_message(t, k, blowup, status, M[:n, :n]), U)
 
     def command(tt, x):
         return ff.value1(tt) - K @ (x - r.value1(tt))
@@ -990,7 +1007,8 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     # rhs returns n floats and every argument is checked: simulate_nonlinear's loop, without
     # its checks of a student's f
     res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, MAX_WALL_TIME,
-                     matrix=A - B @ K, kind="linear" if limit is None else "saturated")
+                     matrix=A - B @ K if limit is None else None,
+                     kind="linear" if limit is None else "saturated")
     tk = res.t
     U_cmd = ff.values(tk) - (res.x - r.values(tk)) @ K.T
     U = saturate(U_cmd, limit) if limit is not None else U_cmd

@@ -496,8 +496,7 @@ def _refuse_complex(value, name: str) -> None:
 def _refuse_unstable(A_cl: sp.Matrix, e_ss: sp.Matrix) -> None:
     """Refuse a numeric closed loop that is not stable, as the numeric steady_state_error does:
     its e_ss is an equilibrium the state moves away from, not a steady state."""
-    from ._spectrum import _eig_rounding, _not_stable
-    from .placement import _show
+    from ._spectrum import _eig_rounding, _not_stable, _show
 
     poles, rounding = _eig_rounding(np.array(A_cl.evalf(), dtype=complex))
     if np.any(not_stable := _not_stable(poles, rounding)):

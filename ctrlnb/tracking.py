@@ -17,10 +17,9 @@ import numbers
 import numpy as np
 
 from ._calls import explains_bad_calls
-from ._spectrum import _eig_rounding, _not_stable
+from ._spectrum import _eig_rounding, _not_stable, _show
 from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
 from .errors import ControlInputError, IllConditionedWarning, warn
-from .placement import _show
 from .references import Reference, Step, VectorReference
 from .simulate import DISTURBANCE_ENTRY
 

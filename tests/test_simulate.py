@@ -563,6 +563,53 @@ def test_a_run_stopped_by_nan_from_f_names_f_and_the_time(f, match):
     assert re.search(match, res.message), res.message
 
 
+@pytest.mark.parametrize("method", ["RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf], ids=["NaN", "inf"])
+def test_every_solver_names_f_when_it_returns_nan_later(method, bad):
+    # BDF raised scipy's "array must not contain infs or NaNs" from deep in its step; LSODA
+    # given inf stepped in place (step size 0) until max_wall_time, 20 s, then blamed stiffness
+    res = simulate_nonlinear(lambda t, x: -x if t < 1 else np.array([bad, 0.0]), [1.0, 0.0],
+                             T21, method=method)
+    assert res.diverged and np.all(np.isfinite(res.x)) and res.t[-1] < 1.0
+    assert re.search(rf"^f\(t, x\) returned NaN or infinite values at t = 1(\.\d*)? s .*so "
+                     rf"the {method} solver could not go on: {res.t.size} of 21 samples",
+                     res.message), res.message
+
+
+@pytest.mark.parametrize("method", ["RK45", "BDF", "LSODA"])
+def test_an_error_raised_by_f_itself_reaches_the_student(method):
+    # the diagnosis of a failed step must not swallow f's own exception and its traceback
+    import math
+    with pytest.raises(ValueError, match="math domain error"):
+        simulate_nonlinear(lambda t, x: [x[1], -math.sqrt(x[0])], [1.0, 0.0], T21,
+                           method=method)
+
+
+def test_a_solver_that_stops_advancing_is_stopped_at_once():
+    # LSODA near this singularity takes steps of size 0 (about 900,000 in max_wall_time's 20 s)
+    res = simulate_nonlinear(lambda t, x: np.array([x[1], 1 / (1.2 - t)]), [1.0, 0.0], T21,
+                             method="LSODA")
+    assert res.diverged and res.t[-1] <= 1.2
+    assert re.search(r"^The LSODA solver stopped advancing at t = 1\.2 s \(50 steps of size "
+                     r"0\); 12 of 21 samples returned\. .*try method='Radau'", res.message), \
+        res.message
+
+
+def test_the_nan_diagnosis_gives_up_after_its_step_budget():
+    # the replay that names f's NaN is bounded: NaN beyond 200 steps of the last good point
+    # is not looked for (the run keeps the solver's own message)
+    from ctrlnb.simulate import _first_not_finite
+
+    def f(t, x):
+        return -x if t < 1 else np.array([np.nan])
+
+    # max_step 0.01: at least 100 steps to reach t = 1
+    near = _first_not_finite(f, "RK45", 0.0, np.array([1.0]), 5.0, 0.01, 1e-8, 1e-10)
+    assert near is not None and 1.0 <= near[0] < 1.01 and np.isnan(near[2][0])
+    assert _first_not_finite(f, "RK45", 0.0, np.array([1.0]), 5.0, 0.01, 1e-8, 1e-10,
+                             steps=90) is None
+
+
 def test_a_run_stopped_by_a_singularity_keeps_the_solvers_message():
     # no NaN: the derivative grows without bound near t = 1.2, which the solver reports itself
     res = simulate_nonlinear(lambda t, x: np.array([x[1], 1 / (1.2 - t)]), [1.0, 0.0], T21)

@@ -46,11 +46,10 @@ import numpy as np
 import sympy as sp
 
 from .._calls import explains_bad_calls
-from .._spectrum import _eig_rounding, _not_stable
+from .._spectrum import _eig_rounding, _not_stable, _show
 from .._validate import as_matrix, as_vector, ndim, real_array, refuse_text
 from ..discrete import is_stable
 from ..errors import ControlInputError, warn
-from ..placement import _show
 from ..symbolic import as_symbol
 from .model import PARAMETER_NAMES, TwoLinkArm, derive, joint_stacks
 
