@@ -300,8 +300,10 @@ def test_compare_under_payload_rows():
     assert all(r["peak_error"] >= r["rms_error"] and not r["diverged"] for r in rows)
     text = table_markdown(rows)
     assert text.count("\n") == 5 and text.startswith("| controller | payload |")
-    with pytest.raises(ControlInputError, match="only rtol, atol and blowup .* got 'foo'"):
+    with pytest.raises(ControlInputError, match="There is no argument 'foo'.*blowup=10000"):
         compare_under_payload(ARM, ctls, REF, T, [0, 0], [0, 0], foo=1)
+    with pytest.raises(ControlInputError, match="no argument 'rtl'; did you mean rtol="):
+        compare_under_payload(ARM, ctls, REF, T, [0, 0], [0, 0], rtl=1e-6)
     # a payload at the tip of a link whose centre of mass is at its tip (lc2 = l2)
     tip_heavy = TwoLinkArm(l2=0.9, lc2=0.9, I2=0.0)
     rows = compare_under_payload(tip_heavy, {"CT": computed_torque(tip_heavy, 100, 20)}, REF,

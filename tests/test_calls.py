@@ -23,7 +23,7 @@ T = np.linspace(0.0, 1.0, 11)
 
 #: Public functions that need no wrapper: they take **kwargs (Python's message is all there
 #: is to say), or they take no arguments at all (handout_mode, derivation_time).
-UNWRAPPED = {"plot_poles", "compare_under_payload", "draw_arm", "handout_mode",
+UNWRAPPED = {"plot_poles", "draw_arm", "handout_mode",
              "derivation_time"}
 
 #: Every module with public functions (its __all__); a new module goes here.

@@ -583,8 +583,10 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
                         diverged=diverged, message=message)
 
 
+@explains_bad_calls
 def compare_under_payload(arm, controllers, reference, t, q0, dq0,
-                          fractions=(0.0, 0.1, 0.25, 0.5), **options) -> list:
+                          fractions=(0.0, 0.1, 0.25, 0.5), *, rtol=1e-8, atol=1e-10,
+                          blowup=1e4) -> list:
     """Simulate each controller on ``arm`` carrying an unmodelled payload (model mismatch).
 
     Parameters
@@ -597,8 +599,8 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
         As for :func:`simulate`.
     fractions : sequence of float, default (0.0, 0.1, 0.25, 0.5)
         Payload masses as fractions of ``arm.m2`` (a point mass at the tip of link 2).
-    **options :
-        Passed to :func:`simulate`: ``rtol``, ``atol``, ``blowup``.
+    rtol, atol, blowup : float, keyword-only
+        Passed to :func:`simulate` for every run (the same defaults).
 
     Returns
     -------
@@ -627,11 +629,6 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
         raise ControlInputError(f"fractions must be a list of payload fractions of m2, e.g. "
                                 f"(0.0, 0.25, 0.5); got {fractions!r}.")
     fractions = [positive_scalar(f, "each payload fraction", allow_zero=True) for f in fractions]
-    unknown = [k for k in options if k not in ("rtol", "atol", "blowup")]
-    if unknown:
-        raise ControlInputError(
-            f"compare_under_payload passes only rtol, atol and blowup on to simulate; got "
-            f"{', '.join(map(repr, unknown))}. Check the spelling, e.g. rtol=1e-8.")
     if not fractions:
         raise ControlInputError("fractions is empty; give at least one payload fraction of m2, "
                                 "e.g. (0.0, 0.5).")
@@ -639,7 +636,8 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
     for label, ctl in controllers.items():
         for frac in fractions:
             true_arm = arm.with_payload(float(frac) * arm.m2)
-            res = simulate(true_arm, ctl, reference, t, q0, dq0, **options)
+            res = simulate(true_arm, ctl, reference, t, q0, dq0, rtol=rtol, atol=atol,
+                           blowup=blowup)
             rows.append({"controller": label, "payload": float(frac),
                          "rms_error": res.rms_error(), "peak_error": res.peak_error(),
                          "peak_torque": res.peak_torque(), "diverged": res.diverged})
