@@ -266,3 +266,25 @@ def test_response_metrics_edge_cases():
         response_metrics([0.0, 1, 1, 2], [0.0, 1, 1, 1], 1.0)
     with pytest.raises(ControlInputError, match="below 1"):
         response_metrics([0.0, 1], [0.0, 1], 1.0, tol=1)
+
+
+def test_back_calculation_by_default_settles_the_command_at_the_documented_excess():
+    # module docstring: k_aw defaults to the fastest closed-loop pole's |eigenvalue| (4 for
+    # poles -2, -3, -4), and at the infeasible x_des = 4 the command settles at
+    # u_max + (k_I / k_aw) (x_des - x1) = 10 + (24 / 4) (4 - 10/3) = 14, not ramping
+    default = run(4.0, "back-calculation")
+    assert default.u_cmd[-1, 0] == pytest.approx(14.0, abs=1e-4)
+    assert default.x[-1, 1] == pytest.approx(10 / 3, abs=1e-4)
+    np.testing.assert_allclose(default.x, run(4.0, "back-calculation", k_aw=4.0).x, atol=1e-6)
+    # a slower rate leaves a larger excess: 10 + (24 / 2) (2/3) = 18
+    assert run(4.0, "back-calculation", k_aw=2.0).u_cmd[-1, 0] == pytest.approx(18.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_negative_set_point_saturates_at_minus_the_limit(method):
+    # |u| <= limit both ways: x_des = -4 needs u = -12 < -10; the applied input is the command
+    # clipped to [-10, 10] and sits at -10
+    res = run(-4.0, method)
+    assert res.u.min() == -10.0 and np.all(res.u <= 10.0)
+    np.testing.assert_array_equal(res.u, np.clip(res.u_cmd, -10.0, 10.0))
+    assert res.x[-1, 1] == pytest.approx(-10 / 3, abs=1e-3)

@@ -394,3 +394,25 @@ def test_a_time_grid_that_is_not_increasing_is_refused():
     for t in (np.linspace(0, 8, 11)[None, :], np.linspace(0, 8, 11)[:, None]):
         np.testing.assert_allclose(minimum_energy_control(A, B, x0, xf, 8, t=t).x[-1], xf,
                                    atol=1e-8)
+
+
+def test_the_time_reversed_steering_input_drives_the_system_itself_to_the_target():
+    # every mode grows over T (diag(2, 1), T = 3): the input comes from the reversed system's
+    # v(s) = -u(T - s); u^2 hides a sign slip, a simulation of x' = A x + B u does not
+    A, B, x0 = np.diag([2.0, 1.0]), np.array([[1.0], [1.0]]), np.array([1.0, 1.0])
+    t = np.linspace(0.0, 3.0, 3001)
+    res = minimum_energy_control(A, B, x0, [0.0, 0.0], 3.0, t)
+    sim = simulate_lti(A, B, x0, t, u=res.u)              # an independent simulation
+    assert np.allclose(sim.x, res.x, atol=2e-3)
+    assert np.allclose(sim.x[-1], 0.0, atol=2e-3)
+
+
+def test_a_target_the_free_decay_does_not_meet_is_unreachable_however_large_x0_is():
+    # x2' = -50 x2 has no input: from x2(0) = 1e6 it can only be 1e6 e^{-50} ~ 2e-16 at T = 1,
+    # so x2(T) = 1e-6 is unreachable. Round-off is judged against |xf| + |e^{AT} x0| (both tiny
+    # there), not against |x0|, which would hide a component of 1e-6 as "rounding of 1e6"
+    A, B = np.diag([-1.0, -50.0]), np.array([[1.0], [0.0]])
+    assert minimum_energy(A, B, [0.0, 1e6], [0.0, 1e-6], 1.0) == np.inf
+    with pytest.raises(NotControllableError):
+        minimum_energy_control(A, B, [0.0, 1e6], [0.0, 1e-6], 1.0)
+    assert minimum_energy(A, B, [0.0, 1e6], [0.0, 1e6 * np.exp(-50.0)], 1.0) == 0.0

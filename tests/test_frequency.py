@@ -410,3 +410,65 @@ def test_polynomials_past_the_floats_are_a_clear_error():
     with pytest.raises(ControlInputError, match=r"coefficient of the transfer function is too "
                                                 r"large for floating point .* Rescale"):
         error_transfer_function([[1e200, 1], [0, 1e200]], [[0], [1]], [[0, 0]], [[1], [0]])
+
+
+def test_sinusoid_response_reports_a_feedforward_on_an_input_that_moves_nothing():
+    # u = u_ff - K (x - x_ref) as returned, for every input: here the second input's column of
+    # B is zero, so its feedforward r' never reaches the state (the loop's B K x_ref + B u_ff
+    # has no r' column) but is still part of u (amplitude 2 for r = sin 2t)
+    A2, B2 = np.array([[0.0, 1.0], [-3.0, -2.0]]), np.array([[0.0, 0.0], [1.0, 0.0]])
+    K2 = np.array([[3.0, 3.0], [0.0, 0.0]])
+    t = np.linspace(0, 5, 51)
+    r = Sinusoid(omega=2.0)
+    fr = sinusoid_response(A2, B2, K2, [[1], [0]], 2.0, [0, 0], t, u_ff=[[0, 0], [0, 1]])
+    sim = simulate_feedback(A2, B2, K2, [0, 0], t, x_ref=stack(r, 0.0), u_ff=stack(0.0, r.diff()))
+    np.testing.assert_allclose(fr.x, sim.x, atol=1e-9)
+    np.testing.assert_allclose(fr.u, sim.u, atol=1e-9)
+    np.testing.assert_allclose(fr.u[:, 1], 2.0 * np.cos(2.0 * t), atol=1e-12)
+
+
+def test_resonance_is_judged_within_the_rounding_of_the_eigenvalues_not_exactly():
+    # Raises: j omega within 100 eps ||A - BK|| (times the condition number, 1 for this normal
+    # A - BK = [[0, 2], [-2, 0]]) of a pole is resonance; twice that away it is not
+    A2, B2, K2 = np.array([[0.0, 2.0], [-3.0, -2.0]]), np.array([[0.0], [1.0]]), [[-1.0, -2.0]]
+    radius = 100 * np.finfo(float).eps * np.linalg.norm([[0.0, 2.0], [-2.0, 0.0]])
+    for w in (2.0, 2.0 + 0.6 * radius):
+        with pytest.raises(ControlInputError, match="resonates"):
+            error_gain(A2, B2, K2, np.eye(2), w)
+    assert np.isfinite(error_gain(A2, B2, K2, np.eye(2), 2.0 + 2 * radius))
+
+
+def test_the_fallback_polynomials_keep_a_coefficient_above_1e_10_of_the_denominators():
+    # beyond MAX_STATES a numerator coefficient below 1e-10 of the denominator's largest, both at
+    # the poles' scale (as coefficients of z = s / rho), is rounding noise and dropped; one at
+    # 3e-10 is kept: here the constant term u_ff = c puts G_e(0) = c / den(0)
+    from ctrlnb import _exact
+    n = _exact.MAX_STATES + 1
+    An, Bn = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+    poles = -1.0 - 0.1 * np.arange(n)
+    Kn, den = acker(An, Bn, poles), np.poly(poles)
+    scale = np.max(np.abs(den) * np.max(np.abs(poles)) ** np.arange(n, -1, -1))
+    for fraction, kept in ((3e-10, True), (3e-11, False)):
+        c = fraction * scale
+        G = error_transfer_function(An, Bn, Kn, np.eye(n, 1), u_ff=[[c]])
+        expected = c / den[-1] if kept else 0.0
+        assert complex(G(0)) == pytest.approx(expected, rel=1e-6, abs=1e-300)
+
+
+def test_the_fallback_transfer_function_of_a_proper_loop_stays_proper_in_any_basis():
+    # Returns: beyond MAX_STATES the numerator "is never of higher degree than the exact one (a
+    # proper G_e stays proper)". The chain of 11 integrators in a rotated basis (x = Q z) makes
+    # C A^j B, zero in exact arithmetic for j < 10, rounding noise of ~1e-16 instead of exact
+    # zeros; x_ref on r .. r''' keeps G_e = C (sI - A + BK)^-1 (...) [1, s, s^2, s^3] - 1 proper
+    from ctrlnb import _exact
+    n = _exact.MAX_STATES + 1
+    A0, B0 = np.eye(n, k=1), np.eye(n)[:, [n - 1]]
+    K0 = acker(A0, B0, -1.0 - 0.3 * np.arange(n))
+    Q, _ = np.linalg.qr(np.random.default_rng(0).normal(size=(n, n)))
+    A2, B2, K2, C2 = Q @ A0 @ Q.T, Q @ B0, K0 @ Q.T, np.eye(1, n) @ Q.T
+    x_ref = np.random.default_rng(1).normal(size=(n, 4))
+    G = error_transfer_function(A2, B2, K2, x_ref, C=C2)
+    assert G.num[0][0].size <= G.den[0][0].size == n + 1
+    for w in (0.0, 0.5, 2.0):
+        assert complex(G(1j * w)) == pytest.approx(
+            complex(error_gain(A2, B2, K2, x_ref, w, C=C2)), rel=1e-6, abs=1e-9)
