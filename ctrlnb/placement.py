@@ -389,7 +389,12 @@ def place(A, B, poles):
     if unchecked is not None:
         warn(_unchecked("place", unchecked), IllConditionedWarning)
         return unchecked + 0.0
-    if best[1] is None or not np.all(np.isfinite(best[1])):
+    if best[1] is None:                 # scipy raised, and no single direction was tried
+        with np.errstate(all="ignore"):
+            far = not np.all(np.isfinite(np.poly(p)))
+        if far:
+            raise _not_finite("place", A, B, p)
+    elif not np.all(np.isfinite(best[1])):
         raise _not_finite("place", A, B, p)
     raise ControlInputError(
         f"place could not place the poles {_show(p)}: scipy's place_poles did not converge to "

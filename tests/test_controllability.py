@@ -430,7 +430,7 @@ def test_the_default_tolerance_is_the_documented_one():
     A, B = np.array([[1.0, 2.0], [0.0, 3.0]]), np.array([[4.0, 0.0], [5.0, 1.0]])
     assert _default_tol(A, B) == pytest.approx(
         4 * np.finfo(float).eps * np.linalg.svd(np.hstack([A, B]), compute_uv=False)[0],
-        rel=1e-12)
+        rel=1e-12, abs=0)              # abs=0: approx's default abs=1e-12 dwarfs a tol of 7e-15
     verdicts = set()
     for d in (1e-15, 3e-15, 1e-14, 3e-14, 1e-12):
         A, B = np.diag([1.0, 1.0 + d]), np.array([[1.0], [1.0]])
@@ -516,3 +516,13 @@ def test_entries_near_the_largest_float_do_not_overflow_the_pbh_test():
         warnings.simplefilter("error")
         np.testing.assert_allclose(uncontrollable_modes(np.diag([1.5e308, -1e308]), [1e308, 0]),
                                    [-1e308])
+
+
+def test_similarity_transform_refuses_a_p_that_numpy_calls_rank_deficient():
+    # The error's own advice is np.linalg.matrix_rank(P) == n: a P of rank 3 by that test
+    # (smallest singular value 2.5 eps, below numpy's 4 eps s_max) must be refused, not
+    # transformed with a cond(P) ~ 2e15 warning
+    P = np.diag([1.0, 1.0, 1.0, 2.5 * np.finfo(float).eps])
+    assert np.linalg.matrix_rank(P) == 3
+    with pytest.raises(ControlInputError, match="P is singular"):
+        similarity_transform(np.eye(4), np.ones(4), P)

@@ -254,3 +254,26 @@ def test_stability_of_a_matrix_of_tiny_entries():
         lam = np.sort(_eig_rounding(scale * S)[0].real)
         np.testing.assert_allclose(lam, [-3 * scale, -2 * scale], rtol=1e-12)
         assert is_stable(scale * S) and not is_stable(-scale * S)
+
+
+# From a mutation review: each test below fails on a slip that the tests above let through
+
+def test_the_discrete_margin_is_the_rounding_of_the_eigenvalue_not_more():
+    # "a modulus within the distance rounding may have moved that eigenvalue counts as 1":
+    # that distance is about 100 eps ||A|| (a normal matrix: condition number 1), 2.2e-14
+    # here; a pole 5 times further inside the unit circle is stable, one 5 times closer not
+    eps = np.finfo(float).eps
+    assert is_stable_discrete([[1.0 - 500 * eps]])
+    assert not is_stable_discrete([[1.0 - 20 * eps]])
+    rotation = np.array([[0.6, -0.8], [0.8, 0.6]])                   # modulus 1, complex pair
+    assert is_stable_discrete((1.0 - 700 * eps) * rotation)
+    assert not is_stable_discrete((1.0 - 28 * eps) * rotation)
+
+
+@pytest.mark.parametrize("eigenvalues", [[-0.5], [-0.5, 1.2]])
+@pytest.mark.parametrize("test, hint", [(is_stable, r"np\.all\(np\.real\(p\) < 0\)"),
+                                        (is_stable_discrete, r"np\.all\(np\.abs\(p\) < 1\)")])
+def test_the_stability_tests_refuse_a_list_of_eigenvalues(test, hint, eigenvalues):
+    # [-0.5] would otherwise be read as the 1 x 1 matrix [[-0.5]] and pass silently
+    with pytest.raises(ControlInputError, match=r"takes the matrix.*" + hint):
+        test(eigenvalues)

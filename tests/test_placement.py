@@ -580,3 +580,118 @@ def test_closed_loop_poles_warn_when_rounding_swamps_a_pole():
         closed_loop_poles(1e-10 * np.diag([-1.0, -2.0]), [1, 1], [0, 0])
         closed_loop_poles(*DOUBLE_INTEGRATOR, [0, 0])            # a double pole at 0, exact
         closed_loop_poles(*DOUBLE_INTEGRATOR, [1e200, 2e100])    # (s + 1e100)^2, scaled alike
+
+
+# From a second mutation review: each test below fails on a slip that all the tests above let
+# through (named after the line it guards)
+
+@BOTH
+def test_a_lone_pole_with_a_negative_imaginary_part_is_refused(design):
+    # Guards the check for a conjugate left unmatched: -1 - 2j alone (its +2j partner missing)
+    # was otherwise dropped to its real part by np.real(np.poly(p)), and acker returned a gain
+    # placing -1 and -3 with only a hypersensitivity warning.
+    with pytest.raises(ControlInputError, match=r"\(-1-2j\) has no partner \(-1\+2j\)"):
+        design(*DOUBLE_INTEGRATOR, [-1 - 2j, -3])
+
+
+def test_a_conjugate_within_rounding_gives_place_the_same_gain_as_the_exact_one():
+    # Guards the snapping of a partner onto the exact conjugate: without it scipy's
+    # place_poles refuses the pair, and place returns a (different, single-direction) gain
+    A = np.array([[0.0, 1, 0], [0, 0, 1], [1, -2, 3]])
+    B = np.array([[1.0, 0], [0, 0], [0, 1]])
+    z = -1 + 2j
+    exact = place(A, B, [z, np.conj(z), -3])
+    np.testing.assert_allclose(place(A, B, [z, np.conj(z) + 1e-12, -3]), exact, atol=1e-9)
+
+
+def test_acker_passes_on_the_m_a_warning_when_the_poles_are_placed():
+    # "Warns ... If cond(M_A) > 1e10": here cond(M_A) = 4.2e10, but poles next to the
+    # eigenvalues of A need a small gain that places them, so it is the only warning
+    A, B = np.diag(-np.arange(1.0, 10.0)), np.ones(9)
+    poles = np.r_[-np.arange(1.0, 9.0), -9.5]
+    with pytest.warns(IllConditionedWarning, match=r"M_A is badly conditioned \(cond = 4.2e\+10"):
+        K = acker(A, B, poles)
+    assert_poles_placed(A, B, K, poles, rtol=1e-6)
+
+
+def test_place_handles_dependent_columns_no_single_one_of_which_suffices():
+    # Guards the rank(B) < m branch: rank(B) = 2 < 3 columns (scipy's place_poles refuses
+    # it), and the double mode at -1 needs two independent inputs, so the single-direction
+    # fallback cannot place the poles either
+    A = np.diag([-1.0, -1.0, -2.0])
+    B = np.array([[1.0, 0, 1], [0, 1, 1], [1, 1, 2]])
+    K = place(A, B, [-2, -3, -4])
+    assert K.shape == (3, 3)
+    assert_poles_placed(A, B, K, [-2, -3, -4], rtol=1e-6)
+
+
+def test_place_fallback_skips_an_ill_conditioned_direction_without_a_warning(monkeypatch):
+    # Guards the cond(M_A) test of the fallback: the first input alone reaches the double
+    # integrator only through 1e-12 (cond(M_A) ~ 1e24); the second places the poles exactly,
+    # so place returns that gain with no warning ("warns if no gain found places the poles")
+    def broken(*args, **kwargs):
+        raise ValueError("forced failure")
+
+    monkeypatch.setattr("ctrlnb.placement.control.place", broken)
+    A, B = np.array(DOUBLE_INTEGRATOR[0]), np.array([[1.0, 0.0], [1e-12, 1.0]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        K = place(A, B, [-2, -3])
+    assert_poles_placed(A, B, K, [-2, -3], rtol=1e-9)
+
+
+def test_place_handles_dependent_columns_with_an_unused_first_input():
+    # Guards the basis of B's column directions: here the first column is 0 (an input not
+    # connected), so a basis made of B's first rank(B) columns would not reach any mode
+    A, B = np.array(INTEGRATOR_DESIGN[0]), np.array([[0.0, 0], [0, 0], [0, 1]])
+    K = place(A, B, [-2, -3, -4])
+    assert K.shape == (2, 3)
+    assert_poles_placed(A, B, K, [-2, -3, -4], rtol=1e-9)
+
+
+def test_a_slow_pole_is_matched_to_its_conjugate_on_the_absolute_scale():
+    # "to 1e-10 of max(1, |pole|)": for |z| = 0.022 a partner 1e-11 off is still rounding
+    z = -0.01 + 0.02j
+    K = acker(*DOUBLE_INTEGRATOR, [z, np.conj(z) + 1e-11])       # s^2 + 0.02 s + 5e-4
+    np.testing.assert_allclose(K, [[5e-4, 0.02]], atol=1e-10)
+
+
+@pytest.mark.parametrize("miss, verdict", [(6e-6, "warn"), (1e-4, "raise")])
+def test_place_returns_a_close_gain_with_a_warning_and_refuses_a_far_one(monkeypatch, miss,
+                                                                        verdict):
+    # "If no gain found places the poles ... but the best one is close (a score of at most
+    # 1000)": scipy (forced) returns a gain that puts the pole -2 at -2 (1 + miss), and no
+    # single input reaches the double mode of A = -I, so there is no fallback. A relative
+    # miss of 6e-6 scores about 400 (returned, with a warning); 1e-4 about 6700 (refused).
+    def off(A, B, p):
+        return np.diag([1 + 2 * miss, 2.0])
+
+    monkeypatch.setattr("ctrlnb.placement.control.place", off)
+    if verdict == "warn":
+        with pytest.warns(IllConditionedWarning, match=r"differ from \[-3, -2\]"):
+            K = place(-np.eye(2), np.eye(2), [-2, -3])
+        np.testing.assert_array_equal(K, np.diag([1 + 2 * miss, 2.0]))
+    else:
+        with pytest.raises(ControlInputError, match="could not place the poles"):
+            place(-np.eye(2), np.eye(2), [-2, -3])
+
+
+def test_closed_loop_poles_judge_a_pole_at_0_on_the_absolute_scale():
+    # "more than 10 % of max(|pole|, 1)": the pole 0 beside -1e7 may be off by ~2e-7, far
+    # below 10 % of 1, so no warning (relative to |0| every radius would be too large)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        poles = closed_loop_poles(np.diag([0.0, -1e7]), [1.0, 0.0], [[0.0, 0.0]])
+    np.testing.assert_array_equal(poles, [-1e7, 0.0])
+
+
+def test_place_says_it_could_not_place_when_scipy_fails_and_no_direction_is_tried(monkeypatch):
+    # scipy raising (forced) for A = -I, B = I, where no single input reaches the double mode:
+    # no gain was computed at all, so "the gain overflows floating point" would be false
+    def broken(*args, **kwargs):
+        raise ValueError("forced failure")
+
+    monkeypatch.setattr("ctrlnb.placement.control.place", broken)
+    with pytest.raises(ControlInputError, match=r"^place could not place the poles \[-3, -2\]: "
+                                                r"scipy's place_poles did not converge"):
+        place(-np.eye(2), np.eye(2), [-2, -3])

@@ -339,3 +339,10 @@ def test_a_one_state_plant_takes_a_number_as_its_output_row():
     # the 1 x 1 row [[2.0]] (y = 2 x), so A_aug = [[0, 2], [0, a]]
     A_aug, _, _ = augment_integrator([[-1.0]], [1.0], C=2.0)
     np.testing.assert_array_equal(A_aug, [[0, 2], [0, -1]])
+
+
+def test_the_nearly_singular_warning_names_the_pole_near_0():
+    # poles -1e-10 and -3 (s^2 + (3 + 1e-10) s + 3e-10 on the double integrator): the
+    # warning must point at the slow pole, not at the fast one
+    with pytest.warns(IllConditionedWarning, match=r"a closed-loop pole at -1e-10 is close to 0"):
+        steady_state_error([[0, 1], [0, 0]], [0, 1], [3e-10, 3 + 1e-10], [1, 0])
