@@ -69,6 +69,7 @@ from .simulate import (
     SimResult,
     _refuse_mixed_list,
     _spread,
+    _stiff_advice,
     _time_grid,
     simulate_nonlinear,
 )
@@ -76,6 +77,12 @@ from .simulate import _signal as _checked_signal
 
 __all__ = ["METHODS", "ResponseMetrics", "antiwindup_dynamics",
            "simulate_antiwindup", "response_metrics"]
+
+#: What a failed or too slow run of :func:`simulate_antiwindup` suggests: its stiffness comes
+#: from a sharp anti-windup law (it has no solver option).
+_STIFF_ANTIWINDUP = ("here most likely from a sharp anti-windup law, so raise band "
+                     "(conditional integration) or lower k_aw (back-calculation), or loosen "
+                     "rtol and atol")
 
 #: The anti-windup methods :func:`simulate_antiwindup` knows.
 METHODS = ("none", "conditional", "back-calculation")
@@ -362,6 +369,8 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     n = np.shape(as_matrix(A, "A", square=True))[0]
     x0 = as_vector(x0, "x0", size=n)
     res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)
+    # this function has no solver option: a stiff run's advice is about the anti-windup law
+    res.message = res.message.replace(_stiff_advice("RK45"), _STIFF_ANTIWINDUP)
     m = np.shape(as_matrix(B, "B", rows=n, column=True, rows_of="one per state"))[1]
     u = np.array([command(tk, xk) for tk, xk in zip(res.t, res.x, strict=True)]).reshape(-1, m)
     limit = actuator_limit(limit)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numbers
 import re
 import time
+import traceback
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,7 +43,7 @@ from ._validate import (
     refuse_text,
     state_pair,
 )
-from .errors import ControlInputError
+from .errors import ControlInputError, warn
 from .references import Reference, VectorReference, _block_diag, actuator_limit, saturate
 
 __all__ = ["SimResult", "simulate_lti", "simulate_feedback", "simulate_nonlinear"]
@@ -130,10 +131,21 @@ def _time_grid(t, example: str = "np.linspace(0, 5, 501)") -> np.ndarray:
     return arr
 
 
-def _tolerances(rtol, atol) -> tuple[float, float]:
-    """The solver's tolerances, each a finite positive number."""
-    return (positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)"),
-            positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)"))
+#: The smallest relative tolerance scipy's solvers take (they raise a smaller one to it).
+_RTOL_FLOOR = 100 * np.finfo(float).eps
+
+
+def _tolerances(rtol, atol, *, floor: bool = True) -> tuple[float, float]:
+    """The solver's tolerances, each a finite positive number. With ``floor`` (scipy's
+    solve_ivp solvers), an rtol below what they resolve is raised to it with a warning: scipy's
+    own would point inside scipy. (odeint, the arm's, says itself that they are too small.)"""
+    rtol = positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)")
+    atol = positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)")
+    if floor and rtol < _RTOL_FLOOR:
+        warn(f"rtol = {rtol:.3g} is below what the solvers resolve (100 eps = "
+             f"{_RTOL_FLOOR:.3g}): using rtol = {_RTOL_FLOOR:.3g}, as scipy's solvers would.")
+        rtol = _RTOL_FLOOR
+    return rtol, atol
 
 
 def _check_blowup(x0: np.ndarray, blowup) -> float:
@@ -738,6 +750,23 @@ class _NotFinite(Exception):
     """Raised by :func:`_first_not_finite`'s probe at the first non-finite derivative."""
 
 
+def _stiff_advice(method: str) -> str:
+    """What a run that failed or took too long with ``method`` suggests for a stiff system:
+    an implicit solver, another one if it already used one, or looser tolerances."""
+    others = {"Radau": "'BDF' or 'LSODA'", "BDF": "'LSODA' or 'Radau'", "LSODA": "'Radau' or 'BDF'"}
+    if method in others:
+        return f"try method={others[method]}, or looser rtol and atol"
+    return "try method='Radau'"
+
+
+def _raised_inside(exc: BaseException, fun) -> bool:
+    """Whether ``exc`` was raised while ``fun`` ran (its frame is on the traceback), not by
+    the solver's own code after ``fun`` returned."""
+    code = getattr(fun, "__code__", None)
+    return code is not None and any(frame.f_code is code
+                                    for frame, _ in traceback.walk_tb(exc.__traceback__))
+
+
 #: Steps in a row that leave the solver's time where it was: the run has stalled.
 _STALLED_STEPS = 50
 
@@ -782,14 +811,17 @@ def _not_finite_message(source: str, found, method: str, kept: int, total: int) 
 
 def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, method: str,
                rtol: float, atol: float, max_wall_time: float, source: str | None = None,
-               matrix: np.ndarray | None = None, kind: str = "linear") -> SimResult:
+               matrix: np.ndarray | None = None, kind: str = "linear",
+               advice: str | None = None) -> SimResult:
     """x' = fun(t, x) on the checked grid ``t`` (the loop of :func:`simulate_nonlinear`).
 
     ``fun`` returns n floats (shape (n,)); its caller has checked every argument. ``source``
     names the user's function behind ``fun`` ("f(t, x)"): a run that stops on a non-finite
     state or a failed step then says whether, and where, that function returned NaN or inf.
     ``matrix`` is a linear loop's A - BK, which tells a run past ``blowup`` whether it is
-    unstable, and ``kind`` says what the loop is (see :func:`_blowup_hint`).
+    unstable, and ``kind`` says what the loop is (see :func:`_blowup_hint`). ``advice`` is
+    what a failed or too slow run suggests for stiffness (default: another solver's method=,
+    which only simulate_nonlinear and simulate_feedback take).
     """
     n, T = x0.size, t.size
     if T == 1:
@@ -808,32 +840,31 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
             t_last, y_last = solver.t, solver.y
             try:
                 status_msg = solver.step()
-            except ValueError:
-                # BDF factors a Jacobian of NaN (f's, by finite differences) with scipy's
-                # check_finite: "array must not contain infs or NaNs", deep in its step. An
-                # error of f's own (math.sqrt(-1)) is raised again, with its traceback.
-                found = source and _first_not_finite(fun, method, t_last, y_last, t[-1],
-                                                     max_step, rtol, atol)
-                if not found:
+                failed = solver.status == "failed"
+            except ValueError as exc:
+                # An implicit solver's linear algebra checks its matrices (scipy's
+                # check_finite): "array must not contain infs or NaNs" from a Jacobian of
+                # NaN (BDF, from f's NaN by finite differences) or an overflowing state
+                # (Radau, BDF, with a blowup near the largest float). An error raised inside
+                # fun itself (f's own math.sqrt(-1)) is raised again, with its traceback.
+                if _raised_inside(exc, fun):
                     raise
-                diverged, message = True, _not_finite_message(source, found, method, filled, T)
-                break
+                status_msg, failed = f"scipy: {exc}", True
             steps += 1
             stalled = stalled + 1 if solver.t == t_last else 0
-            if solver.status == "failed" or stalled == _STALLED_STEPS:
+            if failed or stalled == _STALLED_STEPS:
                 # LSODA given an infinite derivative neither fails nor advances: its step size
                 # falls to 0 and it would step in place until max_wall_time
                 diverged = True
                 found = source and _first_not_finite(fun, method, t_last, y_last, t[-1],
                                                      max_step, rtol, atol)
-                why = (f"failed near t = {solver.t:.4g} s ({status_msg})"
-                       if solver.status == "failed" else
+                why = (f"failed near t = {solver.t:.4g} s ({status_msg})" if failed else
                        f"stopped advancing at t = {solver.t:.4g} s ({stalled} steps of size 0)")
                 message = (_not_finite_message(source, found, method, filled, T) if found else
                            f"The {method} solver {why}; "
                            f"{filled} of {T} samples returned. The state may be blowing up, or "
                            "f may change abruptly there; for a stiff system (very different "
-                           "time scales) try method='Radau'.")
+                           f"time scales) {advice or _stiff_advice(method)}.")
                 break
             j = int(np.searchsorted(t, solver.t, side="right"))
             vals = solver.dense_output()(t[filled:j]).T if j > filled else np.empty((0, n))
@@ -862,7 +893,8 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                            f"returned) after {steps} solver steps with max_step = {max_step:.3g} "
                            "s. If max_step is tiny next to the span of t, raise it; if the "
                            "steps are much smaller than max_step, the system is stiff (very "
-                           "different time scales, e.g. very large gains): try method='Radau'.")
+                           "different time scales, e.g. very large gains): "
+                           f"{advice or _stiff_advice(method)}.")
                 break
     return SimResult(t[:filled], out[:filled], np.zeros((filled, 0)), diverged, message)
 

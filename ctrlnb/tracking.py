@@ -15,6 +15,7 @@ from __future__ import annotations
 import numbers
 
 import numpy as np
+import scipy.linalg
 
 from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding, _not_stable, _show
@@ -74,12 +75,17 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
     Warns
     -----
     IllConditionedWarning
-        If cond(A - BK) > 1e10 (a closed-loop pole very close to 0).
+        If cond(A - BK) > 1e10 (a closed-loop pole very close to 0), taken on the balanced
+        matrix (see Notes).
 
     Notes
     -----
     From ``e' + x_des' = A (e + x_des) - B K e + E d`` with ``e' = x_des' = 0`` at steady state:
-    ``0 = (A - BK) e_ss + A x_des + E d``. Solved with ``numpy.linalg.solve`` (no explicit inverse).
+    ``0 = (A - BK) e_ss + A x_des + E d``. Solved with ``numpy.linalg.solve`` (no explicit
+    inverse) on the balanced matrix ``D^-1 (A - BK) D`` (``scipy.linalg.matrix_balance``: a
+    diagonal scaling by powers of 2, a change of units), whose condition number is also the
+    one judged: a fast loop, poles -1e8 and -2e8, has cond(A - BK) = 1e16 from its scale
+    alone, and its e_ss is accurate.
     Larger gains shrink ``e_ss`` but do not remove it; the integrator of
     :func:`augment_integrator` does.
 
@@ -142,8 +148,12 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
     nearest = _show(poles[[np.argmin(np.abs(poles))]])[1:-1]
     advice = ("There is no steady state to settle at. Try moving the closed-loop poles away from 0 "
               "(for example to -1, -2).")
+    # Solved, and judged, in balanced coordinates: D^-1 (A - BK) D with LAPACK's power-of-2
+    # scaling D, a change of units. A fast loop's A - BK ([[0, 1], [-2e16, -3e8]] for poles
+    # -1e8, -2e8) has cond 1e16 only because of its scale, not because a pole is near 0.
+    A_bal, (scale, _) = scipy.linalg.matrix_balance(A_cl, permute=False, separate=True)
     try:
-        cond = np.linalg.cond(A_cl)
+        cond = np.linalg.cond(A_bal)
     except np.linalg.LinAlgError:  # pragma: no cover - cond of a finite matrix does not fail
         cond = np.inf
     if not np.isfinite(cond) or cond > 1.0 / (n * np.finfo(float).eps):
@@ -151,7 +161,7 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
             f"A - BK is singular: it has a closed-loop pole at 0 (nearest pole {nearest}). "
             + advice
         )
-    e_ss = -np.linalg.solve(A_cl, forcing) + 0.0         # + 0.0: no "-0." in a printout
+    e_ss = -scale * np.linalg.solve(A_bal, forcing / scale) + 0.0   # + 0.0: no "-0."
     if np.any(not_stable := _not_stable(poles, rounding)):
         bad = poles[not_stable]
         where = ("with a real part >= 0" if np.all(bad.real >= 0) else

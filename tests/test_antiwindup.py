@@ -288,3 +288,15 @@ def test_a_negative_set_point_saturates_at_minus_the_limit(method):
     assert res.u.min() == -10.0 and np.all(res.u <= 10.0)
     np.testing.assert_array_equal(res.u, np.clip(res.u_cmd, -10.0, 10.0))
     assert res.x[-1, 1] == pytest.approx(-10 / 3, abs=1e-3)
+
+
+def test_a_stiff_run_advises_the_anti_windup_law_not_a_solver(monkeypatch):
+    # simulate_antiwindup has no solver option: a run too slow for max_wall_time (shortened
+    # here from 20 s) names band and k_aw, not method='Radau' (its method is the anti-windup's)
+    from ctrlnb import antiwindup, simulate
+    monkeypatch.setattr(antiwindup, "simulate_nonlinear",
+                        functools.partial(simulate.simulate_nonlinear, max_wall_time=0.3))
+    res = run(4.0, "conditional", band=1e-6)
+    assert res.diverged and "longer than max_wall_time" in res.message
+    assert "raise band (conditional integration) or lower k_aw" in res.message
+    assert "method=" not in res.message

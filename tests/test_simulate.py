@@ -711,3 +711,40 @@ def test_a_run_stopped_at_blowup_says_whether_the_system_is_unstable(run, verdic
     res = run()
     assert res.diverged and "The state exceeded" in res.message
     assert re.search(verdict, res.message), res.message
+
+
+@pytest.mark.parametrize("run", [
+    lambda: simulate_feedback([[0, 1], [-3, -2]], [0, 1], [-150, -150], [1, 0],
+                              np.linspace(0, 20, 21), method="BDF", blowup=1e308),
+    lambda: simulate_nonlinear(lambda t, x: 200.0 * x, [1.0], np.linspace(0, 20, 5),
+                               method="Radau", blowup=1e308),
+], ids=["BDF loop", "Radau"])
+def test_an_implicit_solver_on_an_overflowing_state_stops_the_run(run):
+    # with a blowup near the largest float the state overflows inside a step, and scipy's
+    # linear algebra raised its own "array must not contain infs or NaNs"
+    res = run()
+    assert res.diverged and np.all(np.isfinite(res.x))
+    assert re.search(r"^The (BDF|Radau) solver failed near t = [\d.]+ s \(scipy: array must "
+                     r"not contain infs or NaNs\); \d+ of \d+ samples returned", res.message)
+
+
+@pytest.mark.parametrize("method", ["Radau", "BDF", "LSODA"])
+def test_a_stiff_run_does_not_advise_the_solver_it_used(method):
+    from ctrlnb.simulate import _stiff_advice
+    assert f"method='{method}'" not in _stiff_advice(method)
+    assert "looser rtol and atol" in _stiff_advice(method)
+    res = simulate_nonlinear(lambda t, x: np.array([x[1], 1 / (1.2 - t)]), [1.0, 0.0], T21,
+                             method="LSODA")                    # stalls: the advice is shown
+    assert _stiff_advice("LSODA") in res.message and "method='LSODA'" not in res.message
+
+
+def test_an_rtol_below_the_solvers_resolution_is_raised_with_a_warning():
+    # scipy raised it itself, with a UserWarning that points inside scipy
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = simulate_nonlinear(lambda t, x: -x, [1.0], T21, rtol=1e-15)
+    assert [str(w.message) for w in caught] == [
+        "rtol = 1e-15 is below what the solvers resolve (100 eps = 2.22e-14): using rtol = "
+        "2.22e-14, as scipy's solvers would."]
+    assert caught[0].filename == __file__
+    np.testing.assert_allclose(res.x[:, 0], np.exp(-T21), rtol=1e-9)

@@ -11,6 +11,7 @@ from ctrlnb import (
     ControlInputError,
     IllConditionedWarning,
     Step,
+    acker,
     augment_actuator,
     augment_integrator,
     simulate_feedback,
@@ -346,3 +347,20 @@ def test_the_nearly_singular_warning_names_the_pole_near_0():
     # warning must point at the slow pole, not at the fast one
     with pytest.warns(IllConditionedWarning, match=r"a closed-loop pole at -1e-10 is close to 0"):
         steady_state_error([[0, 1], [0, 0]], [0, 1], [3e-10, 3 + 1e-10], [1, 0])
+
+
+@pytest.mark.parametrize("scale", [1e5, 1e8, 1e12])
+def test_a_fast_loop_is_not_called_nearly_singular(scale):
+    # poles -scale, -2 scale: A - BK = [[0, 1], [-2 scale^2 + 3, -3 scale + 2]] has cond ~ scale^2
+    # from its scale alone (1e16 for 1e8: it was refused as "singular"; 1e5 warned "a pole at
+    # -1e+05 is close to 0"); balanced, it is well conditioned, and e_ss is exact to rounding
+    from fractions import Fraction
+    A, B = [[0, 1], [-3, -2]], [0, 1]
+    K = acker(A, B, [-scale, -2 * scale])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        e = steady_state_error(A, B, K, [1, 1])
+    k1, k2 = (Fraction(float(v)) for v in np.ravel(K))
+    x2 = Fraction(-1)                          # row 1: x2 = -(A x_des)_1 = -1
+    x1 = (Fraction(5) - (-2 - k2) * x2) / (-3 - k1)   # row 2: (-3-k1) x1 + (-2-k2) x2 = 5
+    np.testing.assert_allclose(e, [float(x1), float(x2)], rtol=1e-14)

@@ -533,7 +533,7 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
             f"{'' if t.size < 2 else ' that are not increasing'}. "
             "Try t = np.linspace(0, 10, 1001).")
     q0, dq0 = as_vector(q0, "q0", size=2, per="joint"), as_vector(dq0, "dq0", size=2, per="joint")
-    rtol, atol = _tolerances(rtol, atol)
+    rtol, atol = _tolerances(rtol, atol, floor=False)
     blowup = positive_scalar(blowup, "blowup")
     if not math.isfinite(blowup * blowup):
         raise ControlInputError(
@@ -620,9 +620,10 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
     ([0.0, 0.5], True)
     """
     if not isinstance(controllers, Mapping) or not controllers:
+        given = "an empty dict" if isinstance(controllers, Mapping) else f"{controllers!r:.60}"
         raise ControlInputError(
             "controllers must be a dict {label: controller}, e.g. {\"PD\": computed_torque(arm, "
-            f"100, 20)}}; got {controllers!r:.60}.")
+            f"100, 20)}}; got {given}.")
     if not isinstance(arm, TwoLinkArm):
         raise ControlInputError(f"arm must be a TwoLinkArm; got {type(arm).__name__}.")
     if isinstance(fractions, str | bytes) or ndim(fractions, "fractions") != 1:
