@@ -619,3 +619,22 @@ def test_table_markdown_escapes_a_bar_and_a_line_break_in_text():
     # inside $...$ a bar is TeX's \vert: \| would draw a norm, ||e||
     assert table_markdown([{"peak $|e|$ | rad": 1.0}]).splitlines()[0] == \
         "| peak $\\vert e\\vert $ \\| rad |"
+
+
+def test_a_repeated_output_time_is_refused():
+    with pytest.raises(ControlInputError, match=r"at least two strictly increasing times; got "
+                       r"4 values that are not increasing\. Try t = np\.linspace"):
+        simulate(ARM, computed_torque(ARM, 100, 20), REF, [0.0, 0.5, 0.5, 1.0], [0, 0], [0, 0])
+
+
+@pytest.mark.parametrize("make, name", [
+    (lambda: JointSinusoid(amplitude=np.nan), "amplitude"),
+    (lambda: JointSinusoid(offset=np.inf), "offset"),
+    (lambda: JointSinusoid(phase=-np.inf), "phase"),
+    (lambda: Quintic(np.nan, [1.0, 1.0]), "q_start"),
+    (lambda: Quintic([0.0, 0.0], np.inf), "q_end"),
+])
+def test_a_reference_parameter_that_is_not_finite_is_refused(make, name):
+    # one number for both joints: an inlined reference would otherwise drive the arm to NaN
+    with pytest.raises(ControlInputError, match=rf"{name} must be finite numbers"):
+        make()

@@ -472,3 +472,61 @@ def test_the_fallback_transfer_function_of_a_proper_loop_stays_proper_in_any_bas
     for w in (0.0, 0.5, 2.0):
         assert complex(G(1j * w)) == pytest.approx(
             complex(error_gain(A2, B2, K2, x_ref, w, C=C2)), rel=1e-6, abs=1e-9)
+
+
+# From a mutation review of _exact.py: the exact polynomials against sympy's exact algebra
+
+def _sympy_error_polynomials(A, B, K, M, F, E, C):
+    """C (sI - A + BK)^-1 (BKM + BF + E) [1, s, ...]^T - 1 over sympy's rationals (each float
+    read as the dyadic fraction it is), as (numerator, denominator), highest power first."""
+    s = sp.Symbol("s")
+    R = [sp.Matrix(np.atleast_2d(X).tolist()).applyfunc(sp.Rational) if X is not None else None
+         for X in (A, B, K, M, F, E, C)]
+    A_, B_, K_, M_, F_, E_, C_ = R
+    Acl = A_ - B_ * K_
+    Bref = B_ * K_ * M_
+    if F_ is not None:
+        Bref += B_ * F_
+    if E_ is not None:
+        Bref += E_
+    n, q = Acl.rows, M_.cols
+    den = (s * sp.eye(n) - Acl).det(method="berkowitz")
+    powers = sp.Matrix([s**k for k in range(q)])
+    num = sp.expand((C_ * (s * sp.eye(n) - Acl).adjugate() * Bref * powers)[0] - den)
+    return ([float(c) for c in sp.Poly(num, s).all_coeffs()],
+            [float(c) for c in sp.Poly(sp.expand(den), s).all_coeffs()])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_exact_error_polynomials_equal_sympys_rounded_once(seed):
+    # "computed exactly ... and rounded once at the end": every coefficient is the float
+    # nearest the exact one, with entries spread over six decades (1e-6 .. 1) as the notes'
+    # poles can be, and a feedforward F and disturbance path E on r and r'
+    from ctrlnb._exact import error_polynomials
+    rng = np.random.default_rng(seed)
+    n, q = 3, 2
+    scale = 10.0 ** rng.integers(-6, 1, size=(n, n))
+    A_ = rng.normal(size=(n, n)) * scale
+    B_ = rng.normal(size=(n, 1))
+    K_ = rng.normal(size=(1, n))
+    M_ = rng.normal(size=(n, q))
+    F_ = rng.normal(size=(1, q)) * 1e-6
+    E_ = rng.normal(size=(n, q))
+    C_ = np.eye(n)[[0]]
+    for F, E in ((None, None), (F_, None), (None, E_), (F_, E_)):
+        num, den = error_polynomials(A_, B_, K_, M_, F, E, C_)
+        exact_num, exact_den = _sympy_error_polynomials(A_, B_, K_, M_, F, E, C_)
+        assert den == exact_den
+        assert num == exact_num
+
+
+def test_a_coefficient_that_underflows_is_zero_not_minus_zero():
+    # det(sI - diag(1e-200, -1e-200)) = s^2 - 1e-400: the constant term underflows, and is
+    # written 0.0, not -0.0 (which a printed polynomial would show as "-0")
+    import math
+
+    from ctrlnb._exact import error_polynomials
+    num, den = error_polynomials([[1e-200, 0], [0, -1e-200]], [[0], [1]], [[0, 0]], [[1], [0]],
+                                 None, None, [[1, 0]])
+    assert den == [1.0, 0.0, 0.0] and num[-1] == 0.0
+    assert all(math.copysign(1.0, c) == 1.0 for c in num + den if c == 0)

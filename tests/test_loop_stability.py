@@ -207,3 +207,48 @@ def test_verdict_first_of_something_else_says_what_it_needs(verdict, result, mat
     # a made-up result raised AttributeError from inside the function
     with pytest.raises(ControlInputError, match=match):
         verdict_first(verdict, result)
+
+
+# From a mutation review of the explorers' shared readouts: each test below fails on a slip
+# the tests above let through
+
+def test_a_fit_counts_as_settled_once_the_slowest_mode_is_down_to_1e_3_by_t_from():
+    # SETTLED = 1e-3 of its start by the fit window's first time: exp(-5.3) = 5e-3 is not,
+    # exp(-7) = 9e-4 is, whatever the run's end
+    from ctrlnb.explorers import SETTLED, fitted_text
+    assert SETTLED == 1e-3
+    assert fitted_text(0.4, [-1.0, -5.0], 5.3, 25.0) == (False,
+                                                         "simulated: not settled by t = 25 s")
+    assert fitted_text(0.4, [-1.0, -5.0], 7.0, 25.0) == (True, "simulated 0.4000")
+
+
+def test_a_settled_fit_is_shown_with_its_sign_and_never_as_minus_zero():
+    from ctrlnb.explorers import fitted_text
+    assert fitted_text(-0.40427, [-2.0, -3.0], 15.0, 25.0) == (True, "simulated -0.4043")
+    assert fitted_text(-1e-6, [-2.0, -3.0], 15.0, 25.0) == (True, "simulated 0.0000")
+
+
+def test_a_failed_fit_of_a_loop_that_has_not_settled_reads_as_missing():
+    # NaN: the fit failed (the run diverged), so there is no amplitude to wait for
+    from ctrlnb.explorers import fitted_text
+    assert fitted_text(np.nan, [0.5, -2.0], 10.0, 20.0) == (False, "simulated none (unstable)")
+
+
+def test_a_double_pole_at_0_computed_as_a_tiny_pair_reads_at_0():
+    # [[-1, 1], [-1, 1]] is nilpotent (a double pole at 0); eigvals gives 3e-17 +- 1.6e-16i,
+    # an imaginary part within the rounding: it is a pole at 0, not a pair at +-1.6e-16i
+    A = np.array([[-1.0, 1.0], [-1.0, 1.0]])
+    found = loop_stability(A, [[0.0], [1.0]], [[0.0, 0.0]])
+    assert found.kind == "boundary"
+    assert found.verdict == "on the stability boundary: a closed-loop pole at 0"
+
+
+def test_a_pair_on_the_axis_is_named_once_though_it_is_computed_twice():
+    # two identical oscillators at 2 rad/s, mixed by a rotation: eigvals gives the pair twice,
+    # equal to rounding (1e-15); the banner names the frequency once
+    R, Z = np.array([[0.0, 2.0], [-2.0, 0.0]]), np.zeros((2, 2))
+    Q, _ = np.linalg.qr(np.random.default_rng(0).normal(size=(4, 4)))
+    A = Q @ np.block([[R, Z], [Z, R]]) @ Q.T
+    assert len(np.unique(np.linalg.eigvals(A).imag)) == 4       # four different floats
+    found = loop_stability(A, np.zeros((4, 1)), np.zeros((1, 4)))
+    assert found.verdict == "on the stability boundary: a closed-loop pair at ±2i"

@@ -736,3 +736,63 @@ def test_far_pole_labels_point_the_way_the_pole_lies_and_do_not_overlap():
 def test_an_infinite_eigenvalue_is_written_as_infinity():
     assert format_eigenvalue(complex(0, np.inf)) == "\N{INFINITY}i"
     assert eigenvalue_title([-1, -np.inf], symbol="p") == "p are -1 and -\N{INFINITY}"
+
+
+# From a mutation review of plotting.py: each test below fails on a slip the tests above let
+# through
+
+def test_a_real_part_above_the_documented_noise_is_written_and_one_below_is_not():
+    # "kept, to two significant digits, when it is more than rounding noise (above 1e-9
+    # max(|z|, 1))": 3e-9 beside +-i is a real part (an unstable loop), 5e-10 is noise
+    assert format_eigenvalue(3e-9 + 1j) == "3e-09+i"
+    assert format_eigenvalue(-3e-9 - 1j) == "-3e-09-i"
+    assert format_eigenvalue(5e-10 + 1j) == "i"
+    assert format_eigenvalue(30e-9 + 10j) == "3e-08+10i"     # relative to |z| = 10
+
+
+def test_four_decimals_are_written_for_a_large_eigenvalue_too():
+    # "digits: Decimals kept (trailing zeros dropped)", whatever the size of the number
+    assert format_eigenvalue(-1234.5678) == "-1234.5678"
+    assert format_eigenvalue(-98765.4321 + 1234.5j) == "-98765.4321+1234.5i"
+    assert eigenvalue_title([-1234.56789, -2], symbol="p") == "p are -1234.5679 and -2"
+
+
+def test_a_placed_double_pole_split_into_a_pair_by_rounding_reads_as_placed():
+    # (s + 3)^2 on the spring-mass-damper comes back from eigvals as -3 +- 3.7e-08i, whose
+    # imaginary parts are above format_eigenvalue's noise: the title and the plot merge them
+    A, B = np.array([[0.0, 1.0], [-3.0, -2.0]]), np.array([[0.0], [1.0]])
+    raw = np.linalg.eigvals(A - B @ ctrlnb.acker(A, B, [-3, -3]))
+    assert eigenvalue_title(raw, symbol="p") == "p are -3 and -3"
+    art = PolesArtist(Figure().add_subplot(), raw)
+    shown = [t.get_text() for t in art.multiplicity if t.get_visible()]
+    assert shown == ["\N{MULTIPLICATION SIGN}2"]
+    np.testing.assert_allclose(art.poles, [-3, -3], atol=1e-12)
+
+
+def test_poles_within_1e_4_of_each_other_are_one_marker_with_their_number():
+    # "Poles closer than this (1e-4), relative to max(1, |pole|), are one marker labelled
+    # with their number"
+    def shown(poles):
+        art = PolesArtist(Figure().add_subplot(), poles)
+        return [t.get_text() for t in art.multiplicity if t.get_visible()]
+
+    assert shown([-3, -2.9998, -1]) == ["\N{MULTIPLICATION SIGN}2"]      # 2e-4 <= 3e-4
+    assert shown([-3, -3 - 2e-4j, -1]) == ["\N{MULTIPLICATION SIGN}2"]
+    assert shown([-3, -2.9996, -1]) == []                                 # 4e-4 > 3e-4
+    assert shown([-0.5, -0.49995, -2]) == ["\N{MULTIPLICATION SIGN}2"]    # the floor at 1
+    assert shown([-0.5, -0.4998, -2]) == []
+
+
+def test_a_discrete_pole_on_the_unit_circle_is_drawn_as_not_stable():
+    # "outside the stable region (|z| >= 1), or on its boundary to within rounding"
+    on_circle = [1.0, -1.0, 1j, np.exp(0.3j) * (1 - 1e-15)]
+    art = PolesArtist(Figure().add_subplot(), [*on_circle, 0.5, 0.99], discrete=True)
+    assert art.unstable().tolist() == [True] * 4 + [False, False]
+
+
+def test_a_lone_complex_pole_below_the_axis_is_in_view():
+    # a complex loop's pole need not come with its conjugate: the view must still show it
+    ax = Figure().add_subplot()
+    PolesArtist(ax, [-1 - 5j])
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 < -1 < 0 < x1 and y0 < -5 < 5 < y1

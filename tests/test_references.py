@@ -182,3 +182,24 @@ def test_a_derivative_beyond_floating_point_is_refused_with_the_omega_that_works
         assert Sinusoid(1e-300, 1e200).derivative(0.0, 2) == pytest.approx(
             1e100 * np.sin(np.pi))
     assert r.derivative(0.0, 1) == 1e300 and Sinusoid(3.0, 2.0).diff(2).amplitude == 12.0
+
+
+@pytest.mark.parametrize("order", [0, 1, 2, 3])
+def test_a_sum_differentiated_to_any_order_is_the_sum_of_the_terms_derivatives(order):
+    r = Step(1.5) + Sinusoid(2.0, 3.0, 0.4) - 0.5 * Sinusoid(1.0, 0.5)
+    t = np.linspace(0, 4, 9)
+    expected = ((1.5 if order == 0 else 0.0)
+                + 2.0 * 3.0 ** order * np.sin(3.0 * t + 0.4 + order * np.pi / 2)
+                - 0.5 * 0.5 ** order * np.sin(0.5 * t + order * np.pi / 2))
+    np.testing.assert_allclose(r.diff(order)(t), expected, atol=1e-12)
+    np.testing.assert_allclose(r.derivative(t, order), expected, atol=1e-12)
+
+
+
+@pytest.mark.parametrize("call", [lambda t: Step(1.0)(t), lambda t: Sinusoid().derivative(t, 2),
+                                  lambda t: Sinusoid().state(t, 2), lambda t: stack(1.0)(t)])
+@pytest.mark.parametrize("t", [np.nan, [0.0, np.inf]])
+def test_a_time_that_is_not_finite_is_refused(call, t):
+    # a Step would otherwise say it is 1.0 at t = NaN
+    with pytest.raises(ControlInputError, match="t contains NaN or infinite times"):
+        call(t)

@@ -285,3 +285,32 @@ def test_the_symbolic_input_rules_at_their_edges():
         sym.steady_state_error([[0, 1], [-3, -2]], [[0, 1], [1, 0]], sp.Matrix([1, 2]), [4, 0])
     with pytest.raises(ControlInputError, match=r"got \(1, 2\)\. Its transpose fits"):
         sym.steady_state_error([[-1]], [[1, 1]], np.array([1, 2]), 1)   # 1-D: a row
+
+
+# From a mutation review of symbolic.py: each test below fails on a slip the tests above let
+# through
+
+def test_a_gain_s_denominators_are_factored_where_controllability_is_lost():
+    # "its denominator factored": for diag(a, b, c) and B = [1, 1, 1], det(M_A) is the
+    # Vandermonde (a - b)(a - c)(b - c), and each gain's denominator shows those factors
+    a, b, c = sp.symbols("a b c")
+    K = sym.acker(sp.diag(a, b, c), [1, 1, 1], [p1, p2, p3])
+    lost = {a - b, a - c, b - c}
+    for k in K:
+        den = sp.fraction(k)[1]
+        assert den.is_Mul and set(den.args) <= lost and len(den.args) == 2
+    assert sp.expand(sym.ctrb(sp.diag(a, b, c), [1, 1, 1]).det() ** 2 - sp.prod(lost) ** 2) == 0
+
+
+def test_a_loop_on_the_axis_is_refused_whatever_the_sign_of_its_rounding():
+    # (s + 5)(s^2 + 5): numpy puts the pair at +-2.236i with real parts of -1.6e-15, within
+    # their rounding; the numeric steady_state_error refuses the loop, and so must this one
+    A, B = sym.companion_plant(1, 2, 3)
+    K = [24, 3, 2]                                   # s^3 + 5 s^2 + 5 s + 25
+    assert sp.factor(sym.characteristic_polynomial(A - B * sp.Matrix([K]), s)) == \
+        (s + 5) * (s**2 + 5)
+    with pytest.raises(ControlInputError, match="not stable"):
+        ctrlnb.steady_state_error(np.array(A, dtype=float), np.array(B, dtype=float), [K],
+                                  [1, 0, 0])
+    with pytest.raises(ControlInputError, match="not stable"):
+        sym.steady_state_error(A, B, K, [1, 0, 0])
