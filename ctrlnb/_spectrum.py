@@ -29,7 +29,8 @@ def _eig_rounding(A) -> tuple[np.ndarray, np.ndarray]:
     ``||A||``, not to the eigenvalue, so that an eigenvalue at 0 has one, and per eigenvalue,
     so that a slow pole beside a fast one (``diag(-1e-3, -2e8)``) is not swamped.
     """
-    balanced = scipy.linalg.matrix_balance(A, permute=False)[0]
+    with np.errstate(invalid="ignore"):       # scipy casts extreme scale factors to int
+        balanced = scipy.linalg.matrix_balance(A, permute=False)[0]
     big = float(np.max(np.abs(balanced))) if balanced.size else 0.0
     # eig of the matrix scaled by a power of two (exactly) to entries below 1, then scaled
     # back: scipy (1.17) returns wrong eigenvalues for entries beyond about 1e137 or below

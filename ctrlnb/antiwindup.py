@@ -78,11 +78,16 @@ from .simulate import _signal as _checked_signal
 __all__ = ["METHODS", "ResponseMetrics", "antiwindup_dynamics",
            "simulate_antiwindup", "response_metrics"]
 
-#: What a failed or too slow run of :func:`simulate_antiwindup` suggests: its stiffness comes
-#: from a sharp anti-windup law (it has no solver option).
-_STIFF_ANTIWINDUP = ("here most likely from a sharp anti-windup law, so raise band "
-                     "(conditional integration) or lower k_aw (back-calculation), or loosen "
-                     "rtol and atol")
+#: What a failed or too slow run of :func:`simulate_antiwindup` suggests for stiffness, per
+#: method: it has no solver option, so the cause to change is in the loop.
+_STIFF_ADVICE = {
+    "none": "here most likely from a fast closed-loop pole: move the poles of A - BK closer "
+            "to 0, or loosen rtol and atol",
+    "conditional": "here most likely from a sharp conditional integration: raise band, or "
+                   "loosen rtol and atol",
+    "back-calculation": "here most likely from a fast back-calculation: lower k_aw, or loosen "
+                        "rtol and atol",
+}
 
 #: The anti-windup methods :func:`simulate_antiwindup` knows.
 METHODS = ("none", "conditional", "back-calculation")
@@ -370,7 +375,7 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     x0 = as_vector(x0, "x0", size=n)
     res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)
     # this function has no solver option: a stiff run's advice is about the anti-windup law
-    res.message = res.message.replace(_stiff_advice("RK45"), _STIFF_ANTIWINDUP)
+    res.message = res.message.replace(_stiff_advice("RK45"), _STIFF_ADVICE[method])
     m = np.shape(as_matrix(B, "B", rows=n, column=True, rows_of="one per state"))[1]
     u = np.array([command(tk, xk) for tk, xk in zip(res.t, res.x, strict=True)]).reshape(-1, m)
     limit = actuator_limit(limit)

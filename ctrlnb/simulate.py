@@ -141,11 +141,16 @@ def _tolerances(rtol, atol, *, floor: bool = True) -> tuple[float, float]:
     own would point inside scipy. (odeint, the arm's, says itself that they are too small.)"""
     rtol = positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)")
     atol = positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)")
-    if floor and rtol < _RTOL_FLOOR:
-        warn(f"rtol = {rtol:.3g} is below what the solvers resolve (100 eps = "
-             f"{_RTOL_FLOOR:.3g}): using rtol = {_RTOL_FLOOR:.3g}, as scipy's solvers would.")
-        rtol = _RTOL_FLOOR
-    return rtol, atol
+    return (_rtol_floor(rtol) if floor else rtol), atol
+
+
+def _rtol_floor(rtol: float) -> float:
+    """``rtol``, or, below what scipy's solvers can use, that floor with a warning."""
+    if rtol < _RTOL_FLOOR:
+        warn(f"rtol = {rtol:.3g} is smaller than the solvers can use (about {_RTOL_FLOOR:.2g}, "
+             f"100 times the rounding of a float); using rtol = {_RTOL_FLOOR:.2g}.")
+        return _RTOL_FLOOR
+    return rtol
 
 
 def _check_blowup(x0: np.ndarray, blowup) -> float:
@@ -763,8 +768,9 @@ def _raised_inside(exc: BaseException, fun) -> bool:
     """Whether ``exc`` was raised while ``fun`` ran (its frame is on the traceback), not by
     the solver's own code after ``fun`` returned."""
     code = getattr(fun, "__code__", None)
-    return code is not None and any(frame.f_code is code
-                                    for frame, _ in traceback.walk_tb(exc.__traceback__))
+    if code is None:                    # (a partial, a callable object: raise, to be safe)
+        return True
+    return any(frame.f_code is code for frame, _ in traceback.walk_tb(exc.__traceback__))
 
 
 #: Steps in a row that leave the solver's time where it was: the run has stalled.
@@ -802,26 +808,31 @@ def _first_not_finite(fun, method: str, t0: float, y0: np.ndarray, t_end: float,
 
 def _not_finite_message(source: str, found, method: str, kept: int, total: int) -> str:
     tt, x, dx = found
+    check = ("Check the function for a division by zero, or a square root or logarithm of a "
+             "negative number, near that state.")
+    if np.max(np.abs(x)) > _HUGE_STATE:       # f overflowed because the state is enormous
+        check = ("The state itself is enormous there, so the system is probably unstable: "
+                 "check its poles, or use a smaller blowup to stop such a run earlier.")
     return (f"{source} returned NaN or infinite values at t = {tt:.4g} s (for x = "
             f"{np.array2string(x, precision=4)}, it returned {np.array2string(dx, precision=4)}), "
-            f"so the {method} solver could not go on: {kept} of {total} samples returned. Check "
-            "the function for a division by zero, or a square root or logarithm of a negative "
-            "number, near that state.")
+            f"so the {method} solver could not go on: {kept} of {total} samples returned. "
+            f"{check}")
+
+
+#: A state beyond this, where f returned inf, overflowed f's arithmetic (1e200 squared).
+_HUGE_STATE = 1e150
 
 
 def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, method: str,
                rtol: float, atol: float, max_wall_time: float, source: str | None = None,
-               matrix: np.ndarray | None = None, kind: str = "linear",
-               advice: str | None = None) -> SimResult:
+               matrix: np.ndarray | None = None, kind: str = "linear") -> SimResult:
     """x' = fun(t, x) on the checked grid ``t`` (the loop of :func:`simulate_nonlinear`).
 
     ``fun`` returns n floats (shape (n,)); its caller has checked every argument. ``source``
     names the user's function behind ``fun`` ("f(t, x)"): a run that stops on a non-finite
     state or a failed step then says whether, and where, that function returned NaN or inf.
     ``matrix`` is a linear loop's A - BK, which tells a run past ``blowup`` whether it is
-    unstable, and ``kind`` says what the loop is (see :func:`_blowup_hint`). ``advice`` is
-    what a failed or too slow run suggests for stiffness (default: another solver's method=,
-    which only simulate_nonlinear and simulate_feedback take).
+    unstable, and ``kind`` says what the loop is (see :func:`_blowup_hint`).
     """
     n, T = x0.size, t.size
     if T == 1:
@@ -859,12 +870,13 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                 found = source and _first_not_finite(fun, method, t_last, y_last, t[-1],
                                                      max_step, rtol, atol)
                 why = (f"failed near t = {solver.t:.4g} s ({status_msg})" if failed else
-                       f"stopped advancing at t = {solver.t:.4g} s ({stalled} steps of size 0)")
+                       f"stopped advancing at t = {solver.t:.4g} s (its step size fell to 0: "
+                       "the derivative may be unbounded near there)")
                 message = (_not_finite_message(source, found, method, filled, T) if found else
                            f"The {method} solver {why}; "
                            f"{filled} of {T} samples returned. The state may be blowing up, or "
                            "f may change abruptly there; for a stiff system (very different "
-                           f"time scales) {advice or _stiff_advice(method)}.")
+                           f"time scales) {_stiff_advice(method)}.")
                 break
             j = int(np.searchsorted(t, solver.t, side="right"))
             vals = solver.dense_output()(t[filled:j]).T if j > filled else np.empty((0, n))
@@ -894,7 +906,7 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                            "s. If max_step is tiny next to the span of t, raise it; if the "
                            "steps are much smaller than max_step, the system is stiff (very "
                            "different time scales, e.g. very large gains): "
-                           f"{advice or _stiff_advice(method)}.")
+                           f"{_stiff_advice(method)}.")
                 break
     return SimResult(t[:filled], out[:filled], np.zeros((filled, 0)), diverged, message)
 
@@ -993,7 +1005,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         raise ControlInputError(
             f"method must be 'auto', 'exact' or one of {sorted(_SOLVERS)}; got {method!r}."
         )
-    rtol, atol = _tolerances(rtol, atol)
+    rtol, atol = _tolerances(rtol, atol, floor=False)   # (the floor: solver path only)
     if max_step is not None:            # checked on the exact path too, like rtol and atol
         max_step = positive_scalar(max_step, "max_step")
     r = _signal(x_ref, n, "x_ref", state=True, t0=t[0], samples=t.size)
@@ -1038,7 +1050,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     solver = "RK45" if method == "auto" else method
     # rhs returns n floats and every argument is checked: simulate_nonlinear's loop, without
     # its checks of a student's f
-    res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, MAX_WALL_TIME,
+    res = _integrate(rhs, x0, t, max_step, blowup, solver, _rtol_floor(rtol), atol, MAX_WALL_TIME,
                      matrix=A - B @ K if limit is None else None,
                      kind="linear" if limit is None else "saturated")
     tk = res.t

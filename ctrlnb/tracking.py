@@ -75,17 +75,19 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
     Warns
     -----
     IllConditionedWarning
-        If cond(A - BK) > 1e10 (a closed-loop pole very close to 0), taken on the balanced
-        matrix (see Notes).
+        If cond(A - BK) > 1e10 (a closed-loop pole very close to 0), in the units that make
+        it smallest, or if A - BK's entries cancel so that rounding of A and BK moves e_ss as
+        much (see Notes).
 
     Notes
     -----
     From ``e' + x_des' = A (e + x_des) - B K e + E d`` with ``e' = x_des' = 0`` at steady state:
     ``0 = (A - BK) e_ss + A x_des + E d``. Solved with ``numpy.linalg.solve`` (no explicit
-    inverse) on the balanced matrix ``D^-1 (A - BK) D`` (``scipy.linalg.matrix_balance``: a
-    diagonal scaling by powers of 2, a change of units), whose condition number is also the
-    one judged: a fast loop, poles -1e8 and -2e8, has cond(A - BK) = 1e16 from its scale
-    alone, and its e_ss is accurate.
+    inverse). Singular (cond > 1/(n eps)) and nearly singular (cond > 1e10) are judged in the
+    units that make cond(A - BK) smallest (a balancing by powers of 2), so a fast loop, poles
+    -1e8 and -2e8, whose cond(A - BK) is 1e16 from its scale alone, is accurate and accepted;
+    and by how much rounding of A's and BK's entries can move e_ss, so a K that nearly
+    cancels A (poles -1e-8, -2e-8) is refused in any units.
     Larger gains shrink ``e_ss`` but do not remove it; the integrator of
     :func:`augment_integrator` does.
 
@@ -148,20 +150,13 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
     nearest = _show(poles[[np.argmin(np.abs(poles))]])[1:-1]
     advice = ("There is no steady state to settle at. Try moving the closed-loop poles away from 0 "
               "(for example to -1, -2).")
-    # Solved, and judged, in balanced coordinates: D^-1 (A - BK) D with LAPACK's power-of-2
-    # scaling D, a change of units. A fast loop's A - BK ([[0, 1], [-2e16, -3e8]] for poles
-    # -1e8, -2e8) has cond 1e16 only because of its scale, not because a pole is near 0.
-    A_bal, (scale, _) = scipy.linalg.matrix_balance(A_cl, permute=False, separate=True)
-    try:
-        cond = np.linalg.cond(A_bal)
-    except np.linalg.LinAlgError:  # pragma: no cover - cond of a finite matrix does not fail
-        cond = np.inf
+    cond = _closed_loop_condition(A, B, K, A_cl)
     if not np.isfinite(cond) or cond > 1.0 / (n * np.finfo(float).eps):
         raise ControlInputError(
             f"A - BK is singular: it has a closed-loop pole at 0 (nearest pole {nearest}). "
             + advice
         )
-    e_ss = -scale * np.linalg.solve(A_bal, forcing / scale) + 0.0   # + 0.0: no "-0."
+    e_ss = -np.linalg.solve(A_cl, forcing) + 0.0         # + 0.0: no "-0." in a printout
     if np.any(not_stable := _not_stable(poles, rounding)):
         bad = poles[not_stable]
         where = ("with a real part >= 0" if np.all(bad.real >= 0) else
@@ -176,11 +171,40 @@ def steady_state_error(A, B, K, x_des, *, disturbance=None, E=None) -> np.ndarra
             f"{[-(i + 1) for i in range(n)]}).")
     if cond > ILL_CONDITIONED:
         warn(
-            f"A - BK is nearly singular (cond = {cond:.2e}; a closed-loop pole at {nearest} is "
-            "close to 0), so e_ss is very sensitive to rounding. Try moving the poles away from 0.",
+            f"A - BK is nearly singular (condition number {cond:.2e}, in the units where it is "
+            f"smallest; a closed-loop pole at {nearest} is close to 0), so e_ss is very "
+            "sensitive to rounding. Try moving the poles away from 0.",
             IllConditionedWarning,
         )
     return e_ss
+
+
+def _closed_loop_condition(A, B, K, A_cl) -> float:
+    """How sensitive e_ss = -(A - BK)^-1 (...) is to rounding: the larger of two condition
+    numbers of ``A_cl`` = A - BK.
+
+    - Of the units: the smaller of cond(A - BK) and cond of its balanced form D^-1 (A - BK) D
+      (``scipy.linalg.matrix_balance``, powers of 2: a change of units). A fast loop, poles
+      -1e8 and -2e8 ([[0, 1], [-2e16, -3e8]]), has cond 1e16 from its scale alone, and its
+      e_ss is accurate; diag(-1, -1e-16) has 1e16 in any units.
+    - Of the entries' cancellation: the spectral radius of |(A - BK)^-1| (|A| + |B||K|), how
+      far rounding of A's and BK's entries, which A - BK's are formed from, can move e_ss, in
+      the units where that is smallest. K that nearly
+      cancels A's stiffness (poles -1e-8, -2e-8: A - BK = [[0, 1], [-2e-16, -3e-8]], formed
+      from entries near 3) is ill conditioned in any units.
+    """
+    try:
+        with np.errstate(all="ignore"):             # (scipy casts extreme scale factors)
+            A_bal = scipy.linalg.matrix_balance(A_cl, permute=False)[0]
+            units = min(np.linalg.cond(A_cl), np.linalg.cond(A_bal))
+            terms = np.abs(A) + np.abs(B) @ np.abs(K)
+            # the spectral radius: the smallest norm of this nonnegative matrix over all
+            # units (diagonal scalings, Perron-Frobenius), as for the first number
+            cancel = np.max(np.abs(np.linalg.eigvals(np.abs(np.linalg.inv(A_cl)) @ terms)))
+    except np.linalg.LinAlgError:                   # exactly singular
+        return np.inf
+    worst = max(units, cancel)
+    return float(worst) if np.isfinite(worst) else np.inf
 
 
 def _output_row(C, n: int) -> np.ndarray:

@@ -290,13 +290,18 @@ def test_a_negative_set_point_saturates_at_minus_the_limit(method):
     assert res.x[-1, 1] == pytest.approx(-10 / 3, abs=1e-3)
 
 
-def test_a_stiff_run_advises_the_anti_windup_law_not_a_solver(monkeypatch):
-    # simulate_antiwindup has no solver option: a run too slow for max_wall_time (shortened
-    # here from 20 s) names band and k_aw, not method='Radau' (its method is the anti-windup's)
+@pytest.mark.parametrize("method, advice", [
+    ("none", "fast closed-loop pole: move the poles of A - BK closer to 0"),
+    ("conditional", "sharp conditional integration: raise band"),
+    ("back-calculation", "fast back-calculation: lower k_aw")])
+def test_a_stiff_run_advises_what_the_method_can_change_not_a_solver(monkeypatch, method,
+                                                                      advice):
+    # simulate_antiwindup has no solver option: a run too slow for max_wall_time (made tiny
+    # here) said "try method='Radau'", which its method= (the anti-windup's) refuses
     from ctrlnb import antiwindup, simulate
     monkeypatch.setattr(antiwindup, "simulate_nonlinear",
-                        functools.partial(simulate.simulate_nonlinear, max_wall_time=0.3))
-    res = run(4.0, "conditional", band=1e-6)
+                        functools.partial(simulate.simulate_nonlinear, max_wall_time=1e-9))
+    res = run(4.0, method)
     assert res.diverged and "longer than max_wall_time" in res.message
-    assert "raise band (conditional integration) or lower k_aw" in res.message
+    assert advice in res.message and "loosen rtol and atol" in res.message
     assert "method=" not in res.message

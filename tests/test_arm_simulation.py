@@ -300,7 +300,7 @@ def test_compare_under_payload_rows():
     assert all(r["peak_error"] >= r["rms_error"] and not r["diverged"] for r in rows)
     text = table_markdown(rows)
     assert text.count("\n") == 5 and text.startswith("| controller | payload |")
-    with pytest.raises(ControlInputError, match=r"must be a dict .*; got an empty dict\.$"):
+    with pytest.raises(ControlInputError, match=r"^controllers is empty: give at least one"):
         compare_under_payload(ARM, {}, REF, T, [0, 0], [0, 0])
     with pytest.raises(ControlInputError, match="There is no argument 'foo'.*blowup=10000"):
         compare_under_payload(ARM, ctls, REF, T, [0, 0], [0, 0], foo=1)

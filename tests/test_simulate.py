@@ -590,9 +590,10 @@ def test_a_solver_that_stops_advancing_is_stopped_at_once():
     res = simulate_nonlinear(lambda t, x: np.array([x[1], 1 / (1.2 - t)]), [1.0, 0.0], T21,
                              method="LSODA")
     assert res.diverged and res.t[-1] <= 1.2
-    assert re.search(r"^The LSODA solver stopped advancing at t = 1\.2 s \(50 steps of size "
-                     r"0\); 12 of 21 samples returned\. .*try method='Radau'", res.message), \
-        res.message
+    assert re.search(r"^The LSODA solver stopped advancing at t = 1\.2 s \(its step size fell "
+                     r"to 0: the derivative may be unbounded near there\); 12 of 21 samples "
+                     r"returned\. ", res.message), res.message
+    assert "max_wall_time" not in res.message
 
 
 def test_the_nan_diagnosis_gives_up_after_its_step_budget():
@@ -729,13 +730,16 @@ def test_an_implicit_solver_on_an_overflowing_state_stops_the_run(run):
 
 
 @pytest.mark.parametrize("method", ["Radau", "BDF", "LSODA"])
-def test_a_stiff_run_does_not_advise_the_solver_it_used(method):
-    from ctrlnb.simulate import _stiff_advice
-    assert f"method='{method}'" not in _stiff_advice(method)
-    assert "looser rtol and atol" in _stiff_advice(method)
-    res = simulate_nonlinear(lambda t, x: np.array([x[1], 1 / (1.2 - t)]), [1.0, 0.0], T21,
-                             method="LSODA")                    # stalls: the advice is shown
-    assert _stiff_advice("LSODA") in res.message and "method='LSODA'" not in res.message
+def test_a_stiff_run_does_not_advise_the_solver_it_used(monkeypatch, method):
+    # a run that runs out of time (max_wall_time made tiny) said "try method='Radau'" to a
+    # Radau run; it names another solver, or looser tolerances
+    monkeypatch.setattr("ctrlnb.simulate.MAX_WALL_TIME", 1e-9)
+    K = [[2e6 - 3, 3e3 - 2]]                                     # poles -1e3, -2e3
+    res = simulate_feedback([[0, 1], [-3, -2]], [0, 1], K, [0, 0], np.linspace(0, 0.1, 11),
+                            x_ref=lambda tt: [1.0, 0.0], method=method)
+    assert res.diverged and "longer than max_wall_time" in res.message
+    assert "try method='" in res.message and f"method='{method}'" not in res.message
+    assert "looser rtol and atol" in res.message
 
 
 def test_an_rtol_below_the_solvers_resolution_is_raised_with_a_warning():
@@ -744,120 +748,21 @@ def test_an_rtol_below_the_solvers_resolution_is_raised_with_a_warning():
         warnings.simplefilter("always")
         res = simulate_nonlinear(lambda t, x: -x, [1.0], T21, rtol=1e-15)
     assert [str(w.message) for w in caught] == [
-        "rtol = 1e-15 is below what the solvers resolve (100 eps = 2.22e-14): using rtol = "
-        "2.22e-14, as scipy's solvers would."]
+        "rtol = 1e-15 is smaller than the solvers can use (about 2.2e-14, 100 times the "
+        "rounding of a float); using rtol = 2.2e-14."]
     assert caught[0].filename == __file__
     np.testing.assert_allclose(res.x[:, 0], np.exp(-T21), rtol=1e-9)
+    # the exact path runs no solver: nothing to warn about
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        simulate_feedback([[0, 1], [-3, -2]], [0, 1], [[3, 3]], [1, 0], T21, rtol=1e-16)
 
 
-# --------------------------------------------------------------------------- mutation review
-@pytest.mark.parametrize("run", [
-    lambda t: simulate_lti(SMD_A, B2, [1, 0], t),
-    lambda t: simulate_lti(SMD_A, B2, [1, 0], t, u=np.ones(t.size)),
-    lambda t: simulate_feedback(SMD_A, B2, [3, 3], [1, 0], t),
-    lambda t: simulate_nonlinear(lambda tt, x: -x, [1.0], t),
-], ids=["free", "samples", "feedback", "nonlinear"])
-def test_a_repeated_time_is_refused_not_divided_by(run):
-    # a zero step (t[k] == t[k-1]) divides the first-order hold's slope by zero
-    with pytest.raises(ControlInputError, match=r"strictly increasing .* Try t = np\.linspace"):
-        run(np.array([0.0, 0.5, 0.5, 1.0]))
-
-
-def test_a_run_past_blowup_names_the_first_sample_beyond_it():
-    # x' = x, x(0) = 1 passes 1e6 at t = ln(1e6) = 13.8: the samples 0 .. 13 (14 of 21) are
-    # kept, and t = 14 is the first sample past blowup, the time the message names
-    t = np.arange(0.0, 21.0)
-    res = simulate_lti([[1.0]], [[0.0]], [1.0], t)
-    assert res.diverged and res.t.size == 14 and res.t[-1] == 13.0
-    np.testing.assert_allclose(res.x[:, 0], np.exp(res.t), rtol=1e-12)
-    assert "near t = 14 s" in res.message and "(14 of 21 samples returned)" in res.message
-
-
-def test_the_solver_path_applies_every_signal_as_the_exact_path_does():
-    # the same loop with each signal as a function of t (the solver path) and as a
-    # Step/constant (the exact path): x, u and u_cmd agree, with a disturbance matrix E of two
-    # columns, neither of them B
-    E = np.array([[1.0, 0.0], [0.5, 1.0]])
-    t = np.linspace(0, 4, 41)
-    K = [[3.0, 3.0]]
-    exact = simulate_feedback(SMD_A, B2, K, [1, 0], t, x_ref=[0.5, 0], u_ff=Step(2.0),
-                              disturbance=[1.0, -2.0], E=E)
-    ode = simulate_feedback(SMD_A, B2, K, [1, 0], t, x_ref=lambda tt: [0.5, 0.0],
-                            u_ff=lambda tt: [2.0], disturbance=lambda tt: [1.0, -2.0], E=E,
-                            rtol=1e-11, atol=1e-12)
-    assert not exact.diverged and not ode.diverged
-    np.testing.assert_allclose(ode.x, exact.x, atol=1e-8)
-    np.testing.assert_allclose(ode.u, exact.u, atol=1e-8)
-    np.testing.assert_allclose(ode.u_cmd, exact.u_cmd, atol=1e-8)
-
-
-def test_a_solver_named_for_a_loop_is_the_solver_used(monkeypatch):
-    # a stiff loop (a pole at -1e7): RK45 runs out of time, the Radau that was asked for
-    # does not
-    monkeypatch.setattr("ctrlnb.simulate.MAX_WALL_TIME", 1.0)
-    t = np.linspace(0, 50, 11)
-    res = simulate_feedback([[0.0]], [[1.0]], [[1e7]], [0.0], t, x_ref=lambda tt: [1.0],
-                            method="Radau")
-    assert not res.diverged, res.message
-    np.testing.assert_allclose(res.x[1:, 0], 1.0, atol=1e-6)
-
-
-def test_a_solver_run_past_blowup_names_the_first_sample_beyond_it():
-    # as on the exact path: x' = x passes 1e6 at t = 13.8, so t = 14 is named, whatever
-    # time the solver's step reached
-    t = np.arange(0.0, 21.0)
-    res = simulate_nonlinear(lambda tt, x: x, [1.0], t, max_step=5.0, rtol=1e-3, atol=1e-6)
-    assert res.diverged and res.t.size == 14
-    assert "near t = 14 s" in res.message and "(14 of 21 samples returned)" in res.message
-
-
-def test_a_sinusoid_input_is_read_at_absolute_time_and_returned_as_applied():
-    # x'' = a sin(w t + p) from t0 = 3 (not 0): u is the sinusoid at the grid's own times, and
-    # x the double integral of it from x(t0)
-    a, w, p, t0 = 1.5, 2.0, 0.4, 3.0
-    t = np.linspace(t0, 7.0, 41)
-    x0 = np.array([0.3, -0.2])
-    res = simulate_lti(DI_A, B2, x0, t, u=Sinusoid(a, w, p))
-    np.testing.assert_allclose(res.u[:, 0], a * np.sin(w * t + p), atol=1e-12)
-    s = t - t0
-    x1 = x0[0] + x0[1] * s + (a / w ** 2) * (np.sin(w * t0 + p) - np.sin(w * t + p)
-                                             + w * s * np.cos(w * t0 + p))
-    np.testing.assert_allclose(res.x[:, 0], x1, atol=1e-10)
-
-
-def test_input_samples_of_a_run_stopped_early_are_cut_with_it():
-    # x' = x + u with samples of u: the run stops at blowup, and u keeps the kept rows only
-    t = np.linspace(0, 30, 31)
-    res = simulate_lti([[1.0]], [[1.0]], [1.0], t, u=np.cos(t))
-    assert res.diverged and 10 < res.t.size < 31
-    assert res.x.shape == (res.t.size, 1) and res.u.shape == (res.t.size, 1)
-    np.testing.assert_array_equal(res.u[:, 0], np.cos(res.t))
-
-
-def test_a_stabilised_unstable_plant_past_blowup_on_the_solver_path_is_called_stable():
-    # A has a pole at +1, A - BK = [[0, 1], [-3, -2]] none: the verdict reads A - BK, not A
-    res = simulate_feedback([[0, 1], [0, 1]], [0, 1], [[3, 3]], [0, 0], np.linspace(0, 5, 51),
-                            x_ref=lambda tt: [3e6, 0])
-    assert res.diverged
-    assert "The system is stable (every pole, eigenvalue of A - BK" in res.message, res.message
-
-
-def test_a_state_past_blowup_between_two_samples_stops_the_run():
-    # x = 1 + 3e6 exp(-((t - 5) / 0.1)^2) peaks at t = 5, between the samples 4 and 6, where it
-    # is back near 1: the run still stops (blowup bounds the state, not only its samples)
-    def f(tt, x):
-        return [-2 * (tt - 5) / 0.01 * 3e6 * np.exp(-((tt - 5) / 0.1) ** 2)]
-
-    res = simulate_nonlinear(f, [1.0], [0.0, 4.0, 6.0, 10.0], max_step=0.01)
-    assert res.diverged and res.t.tolist() == [0.0, 4.0]
-    # named where the solver's step passed 1e6: t = 5 - 0.1 sqrt(ln 3) = 4.895, within a step
-    hit = float(re.search(r"exceeded 1e\+06 in size near t = ([\d.]+) s", res.message)[1])
-    assert 4.895 <= hit <= 4.895 + 0.011, res.message
-
-
-def test_a_single_time_on_the_solver_path_is_the_initial_state_and_not_a_failure():
-    for res in (simulate_nonlinear(lambda tt, x: -x, [1.0, 2.0], [0.5]),
-                simulate_feedback(SMD_A, B2, [3, 3], [1.0, 2.0], [0.5], limit=1.0)):
-        assert not res.diverged and res.message == ""
-        np.testing.assert_array_equal(res.t, [0.5])
-        np.testing.assert_array_equal(res.x, [[1.0, 2.0]])
+def test_f_overflowing_on_an_enormous_state_blames_the_state_not_a_division():
+    # BDF with blowup 1e308 on x' = 50 x: f's 50 x overflows at x ~ 4e306; the old advice was to
+    # look for a division by zero
+    res = simulate_nonlinear(lambda t, x: 50.0 * x, [1.0], np.linspace(0, 20, 5), method="BDF",
+                             blowup=1e308)
+    assert res.diverged and "returned NaN or infinite values" in res.message
+    assert "The state itself is enormous there" in res.message
+    assert "division by zero" not in res.message

@@ -353,7 +353,7 @@ def test_the_nearly_singular_warning_names_the_pole_near_0():
 def test_a_fast_loop_is_not_called_nearly_singular(scale):
     # poles -scale, -2 scale: A - BK = [[0, 1], [-2 scale^2 + 3, -3 scale + 2]] has cond ~ scale^2
     # from its scale alone (1e16 for 1e8: it was refused as "singular"; 1e5 warned "a pole at
-    # -1e+05 is close to 0"); balanced, it is well conditioned, and e_ss is exact to rounding
+    # -1e+05 is close to 0"); in other units it is well conditioned, and e_ss is exact
     from fractions import Fraction
     A, B = [[0, 1], [-3, -2]], [0, 1]
     K = acker(A, B, [-scale, -2 * scale])
@@ -364,3 +364,22 @@ def test_a_fast_loop_is_not_called_nearly_singular(scale):
     x2 = Fraction(-1)                          # row 1: x2 = -(A x_des)_1 = -1
     x1 = (Fraction(5) - (-2 - k2) * x2) / (-3 - k1)   # row 2: (-3-k1) x1 + (-2-k2) x2 = 5
     np.testing.assert_allclose(e, [float(x1), float(x2)], rtol=1e-14)
+
+
+def test_a_well_posed_loop_in_extreme_units_is_accepted():
+    # [[-1, 1e30], [1e-30, -2]]: poles -0.38 and -2.6, cond 1e60 in these units and about 7
+    # in others; e_ss = -(A)^-1 A x_des = -x_des exactly
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        e = steady_state_error([[-1, 1e30], [1e-30, -2]], [0, 1], [[0, 0]], [1, 0])
+    np.testing.assert_allclose(e, [-1.0, 0.0], rtol=1e-15, atol=0)
+
+
+def test_a_gain_that_nearly_cancels_the_plant_warns_in_any_units():
+    # poles -1e-6, -2e-6: K ~ [-3, -2] cancels A's stiffness and damping, so A - BK =
+    # [[0, 1], [-2e-12, -3e-6]] is well conditioned once rescaled, but its entries are
+    # differences of numbers near 3 and 2: rounding of A and BK moves e_ss by ~1e-16 x 3e12
+    K = acker(SMD_A, SMD_B, [-1e-6, -2e-6])
+    with pytest.warns(IllConditionedWarning,
+                      match=r"nearly singular \(condition number 3\.00e\+12"):
+        steady_state_error(SMD_A, SMD_B, K, [1, 0])

@@ -619,11 +619,14 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
     >>> [r["payload"] for r in rows], rows[0]["rms_error"] < rows[1]["rms_error"]
     ([0.0, 0.5], True)
     """
-    if not isinstance(controllers, Mapping) or not controllers:
-        given = "an empty dict" if isinstance(controllers, Mapping) else f"{controllers!r:.60}"
+    if isinstance(controllers, Mapping) and not controllers:
+        raise ControlInputError(
+            "controllers is empty: give at least one, e.g. {\"PD\": computed_torque(arm, 100, "
+            "20)}.")
+    if not isinstance(controllers, Mapping):
         raise ControlInputError(
             "controllers must be a dict {label: controller}, e.g. {\"PD\": computed_torque(arm, "
-            f"100, 20)}}; got {given}.")
+            f"100, 20)}}; got {controllers!r:.60}.")
     if not isinstance(arm, TwoLinkArm):
         raise ControlInputError(f"arm must be a TwoLinkArm; got {type(arm).__name__}.")
     if isinstance(fractions, str | bytes) or ndim(fractions, "fractions") != 1:
