@@ -811,8 +811,8 @@ def _not_finite_message(source: str, found, method: str, kept: int, total: int) 
     check = ("Check the function for a division by zero, or a square root or logarithm of a "
              "negative number, near that state.")
     if np.max(np.abs(x)) > _HUGE_STATE:       # f overflowed because the state is enormous
-        check = ("The state itself is enormous there, so the system is probably unstable: "
-                 "check its poles, or use a smaller blowup to stop such a run earlier.")
+        check = ("The state itself is enormous there: the system probably grows without "
+                 "bound (is unstable). A smaller blowup stops such a run earlier.")
     return (f"{source} returned NaN or infinite values at t = {tt:.4g} s (for x = "
             f"{np.array2string(x, precision=4)}, it returned {np.array2string(dx, precision=4)}), "
             f"so the {method} solver could not go on: {kept} of {total} samples returned. "
