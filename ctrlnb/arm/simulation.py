@@ -599,8 +599,10 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
         As for :func:`simulate`.
     fractions : sequence of float, default (0.0, 0.1, 0.25, 0.5)
         Payload masses as fractions of ``arm.m2`` (a point mass at the tip of link 2).
-    rtol, atol, blowup : float, keyword-only
-        Passed to :func:`simulate` for every run (the same defaults).
+    rtol : float, default 1e-8
+    atol : float, default 1e-10
+    blowup : float, default 1e4
+        Keyword-only; passed to :func:`simulate` for every run (its defaults).
 
     Returns
     -------
