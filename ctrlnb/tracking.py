@@ -189,9 +189,9 @@ def _closed_loop_condition(A, B, K, A_cl) -> float:
       e_ss is accurate; diag(-1, -1e-16) has 1e16 in any units.
     - Of the entries' cancellation: the spectral radius of |(A - BK)^-1| (|A| + |B||K|), how
       far rounding of A's and BK's entries, which A - BK's are formed from, can move e_ss, in
-      the units where that is smallest. K that nearly
-      cancels A's stiffness (poles -1e-8, -2e-8: A - BK = [[0, 1], [-2e-16, -3e-8]], formed
-      from entries near 3) is ill conditioned in any units.
+      the units where that is smallest. A K that nearly cancels A's stiffness (poles -1e-8,
+      -2e-8: A - BK = [[0, 1], [-2e-16, -3e-8]], formed from entries near 3) is ill
+      conditioned in any units.
     """
     try:
         with np.errstate(all="ignore"):             # (scipy casts extreme scale factors)
