@@ -135,17 +135,17 @@ def _time_grid(t, example: str = "np.linspace(0, 5, 501)") -> np.ndarray:
 _RTOL_FLOOR = 100 * np.finfo(float).eps
 
 
-def _tolerances(rtol, atol, *, floor: bool = True) -> tuple[float, float]:
-    """The solver's tolerances, each a finite positive number. With ``floor`` (scipy's
-    solve_ivp solvers), an rtol below what they resolve is raised to it with a warning: scipy's
-    own would point inside scipy. (odeint, the arm's, says itself that they are too small.)"""
-    rtol = positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)")
-    atol = positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)")
-    return (_rtol_floor(rtol) if floor else rtol), atol
+def _tolerances(rtol, atol) -> tuple[float, float]:
+    """The solver's tolerances, each a finite positive number (see :func:`_rtol_floor` for
+    what a solve_ivp solver does with a tiny rtol)."""
+    return (positive_scalar(rtol, "rtol (the relative tolerance, e.g. 1e-8)"),
+            positive_scalar(atol, "atol (the absolute tolerance, e.g. 1e-10)"))
 
 
 def _rtol_floor(rtol: float) -> float:
-    """``rtol``, or, below what scipy's solvers can use, that floor with a warning."""
+    """``rtol``, or, below what scipy's solvers can use, that floor with a warning (scipy's own
+    would point inside scipy). :func:`_integrate`, where a solver runs, applies it; the arm's
+    odeint says itself that its tolerances are too small."""
     if rtol < _RTOL_FLOOR:
         warn(f"rtol = {rtol:.3g} is smaller than the solvers can use (about {_RTOL_FLOOR:.2g}, "
              f"100 times the rounding of a float); using rtol = {_RTOL_FLOOR:.2g}.")
@@ -837,6 +837,7 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
     n, T = x0.size, t.size
     if T == 1:
         return SimResult(t, x0[None, :].copy(), np.zeros((1, 0)))
+    rtol = _rtol_floor(rtol)
     if max_step is None:                # (on a uniform grid the smallest spacing, as it was)
         spacing = np.diff(t)
         max_step = float(np.min(spacing) if _uniform_step(t) is not None else np.median(spacing))
@@ -1005,7 +1006,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
         raise ControlInputError(
             f"method must be 'auto', 'exact' or one of {sorted(_SOLVERS)}; got {method!r}."
         )
-    rtol, atol = _tolerances(rtol, atol, floor=False)   # (the floor: solver path only)
+    rtol, atol = _tolerances(rtol, atol)
     if max_step is not None:            # checked on the exact path too, like rtol and atol
         max_step = positive_scalar(max_step, "max_step")
     r = _signal(x_ref, n, "x_ref", state=True, t0=t[0], samples=t.size)
@@ -1050,7 +1051,7 @@ def simulate_feedback(A, B, K, x0, t, x_ref=None, u_ff=None, disturbance=None, l
     solver = "RK45" if method == "auto" else method
     # rhs returns n floats and every argument is checked: simulate_nonlinear's loop, without
     # its checks of a student's f
-    res = _integrate(rhs, x0, t, max_step, blowup, solver, _rtol_floor(rtol), atol, MAX_WALL_TIME,
+    res = _integrate(rhs, x0, t, max_step, blowup, solver, rtol, atol, MAX_WALL_TIME,
                      matrix=A - B @ K if limit is None else None,
                      kind="linear" if limit is None else "saturated")
     tk = res.t

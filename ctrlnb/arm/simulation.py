@@ -533,7 +533,7 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
             f"{'' if t.size < 2 else ' that are not increasing'}. "
             "Try t = np.linspace(0, 10, 1001).")
     q0, dq0 = as_vector(q0, "q0", size=2, per="joint"), as_vector(dq0, "dq0", size=2, per="joint")
-    rtol, atol = _tolerances(rtol, atol, floor=False)
+    rtol, atol = _tolerances(rtol, atol)
     blowup = positive_scalar(blowup, "blowup")
     if not math.isfinite(blowup * blowup):
         raise ControlInputError(
