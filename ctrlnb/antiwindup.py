@@ -374,7 +374,8 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
     n = np.shape(as_matrix(A, "A", square=True))[0]
     x0 = as_vector(x0, "x0", size=n)
     res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)
-    # this function has no solver option: a stiff run's advice is about the anti-windup law
+    # this function has no solver option: a stiff run's advice names what to change in the
+    # loop instead (the poles for "none", band or k_aw for the anti-windup laws)
     res.message = res.message.replace(_stiff_advice("RK45"), _STIFF_ADVICE[method])
     m = np.shape(as_matrix(B, "B", rows=n, column=True, rows_of="one per state"))[1]
     u = np.array([command(tk, xk) for tk, xk in zip(res.t, res.x, strict=True)]).reshape(-1, m)
