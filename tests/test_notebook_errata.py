@@ -123,7 +123,13 @@ def test_the_sentence_on_notebooks_without_errata_names_exactly_them(source):
     pattern = (r"Notebooks? ((?:\d\d(?:, | and )?)+) checks? [^.]* nothing to correct"
                if source == "README.md" else r"Notebooks? ((?:\d\d(?:, | and )?)+) ha(?:s|ve) none")
     found = re.search(pattern, text)
-    assert (_numbers(found[1]) if found else set()) == none, (source, found and found[0], none)
+    shape = ('"Notebooks 06 and NN check ... nothing to correct"' if source == "README.md"
+             else '"Notebooks 06 and NN have none"')
+    seen = found[0] if found else "no such sentence"
+    assert (_numbers(found[1]) if found else set()) == none, (
+        f"{source}: the sentence on the notebooks without an erratum box should name exactly "
+        f"{', '.join(sorted(none)) or 'none'}; found {seen!r}. "
+        f"Keep its shape, {shape} (README, How to add a notebook, step 5).")
 
 
 def test_the_last_notebook_ends_with_links_to_the_index_and_the_readme():

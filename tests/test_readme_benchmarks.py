@@ -100,6 +100,15 @@ def test_redraw_rows():
     rows = _table("notebook", "redraw median (ms)", "floor median (ms)")
     ratios = {row["notebook"][:2]: float(row["ratio"]) for row in rows}
     lecture = [ratios[p] for p in ratios if p != "08"]
+    # the row's name says which notebooks' explorers were timed: a new explorer's row in
+    # results.md must be named there too (instructor review: "notebooks 01-07" went stale)
+    (row,) = [r for r in _tables(README)[-1]
+              if r["benchmark"].startswith("slider redraw vs the floor")]
+    named = re.search(r"notebooks (\d\d)-(\d\d)", row["benchmark"])
+    timed = sorted(p for p in ratios if p != "08")
+    assert named and (named[1], named[2]) == (timed[0], timed[-1]), (
+        f"The README's row {row['benchmark']!r} should name the notebooks whose explorers "
+        f"benchmarks/results.md times apart from 08: notebooks {timed[0]}-{timed[-1]}.")
     readme = _readme_row("slider redraw vs the floor")
     readme.exact("{1.02}x-{1.10}x", min(lecture), max(lecture))
     readme.verify()
