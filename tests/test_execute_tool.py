@@ -102,3 +102,21 @@ def test_an_installed_ctrlnb_leaves_pythonpath_alone(tmp_path):
     checkout = ctrlnb.tools.kernel_env({"PYTHONPATH": "/x"})["PYTHONPATH"]
     first, rest = checkout.split(os.pathsep, 1)
     assert rest == "/x" and Path(first, "pyproject.toml").is_file()
+
+
+def test_clean_drops_the_widget_state_and_the_command_line_reports_a_failing_cell(tmp_path,
+                                                                               capsys):
+    # saved widget state would show views of models that no kernel holds; a failing cell
+    # stops the run with exit status 1 (make notebooks must fail), naming the notebook
+    from ctrlnb.tools.execute import clean, main
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1 / 0")])
+    nb.metadata["widgets"] = {"state": {}}
+    assert "widgets" not in clean(nb).metadata
+    path = tmp_path / "01-fails.ipynb"
+    nbformat.write(nb, path)
+    assert main([str(path), "--timeout", "60"]) == 1
+    captured = capsys.readouterr()
+    assert "FAILED" in captured.out
+    assert "01-fails.ipynb: a cell raised an error" in captured.err
+    assert "ZeroDivisionError" in captured.err

@@ -578,3 +578,50 @@ def test_html_and_markdown_errata_of_one_cell_keep_their_order_and_anchors():
     assert (src.index('id="erratum-2-1"') < src.index("Erratum 2.1")
             < src.index('id="erratum-2-2"') < src.index("Erratum 2.2"))
     assert [e.number for e in parse_errata(nb)] == ["2.1", "2.2"]
+
+
+# From a third mutation review: the build's own refusals, each checked where it decides
+
+def test_a_page_that_would_load_a_remote_resource_fails_the_build(tmp_path):
+    # a third-party output that links a CDN script: refused by name, the old handouts kept
+    src = tmp_path / "notebooks"
+    _write(src, "01-cdn.ipynb", notebook("# cdn", ("code", (
+        "from IPython.display import HTML\n"
+        "HTML('<script src=\"https://cdn.example.org/lib.js\"></script>')"))))
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "index.html").write_text("PREVIOUS")
+    with pytest.raises(HandoutBuildError, match=r"01-cdn\.html would load 1 remote resource\(s\), "
+                                                r"e\.g\. 'https://cdn\.example\.org/lib\.js'; the "
+                                                r"handouts must work offline"):
+        build_handouts(out, src, progress=None)
+    assert (out / "index.html").read_text() == "PREVIOUS"
+
+
+def test_the_page_size_limit_is_the_limit_given(tmp_path):
+    # a limit of half the page fails it, and a limit of exactly its size builds it
+    src = tmp_path / "notebooks"
+    _write(src, "01-page.ipynb", notebook("# page", ("code", "print('x' * 5000)")))
+    size = build_handouts(tmp_path / "out", src, max_page_bytes=None, progress=None).pages[0].nbytes
+    with pytest.raises(HandoutBuildError, match=r"page\(s\) over the .* limit: 01-page\.html"):
+        build_handouts(tmp_path / "out", src, max_page_bytes=size // 2, progress=None)
+    assert build_handouts(tmp_path / "out", src, max_page_bytes=size,
+                          progress=None).pages[0].nbytes == size
+
+
+def test_find_remote_resources_sees_protocol_relative_sources():
+    # "//host/x" loads over the network as surely as "https://host/x"
+    page = ('<script src="//cdn.example/lib.js"></script><img src=//img.example/a.png>'
+            '<iframe src="//player.example/v"></iframe><img src="/local/a.png">')
+    assert find_remote_resources(page) == ["//cdn.example/lib.js", "//img.example/a.png",
+                                           "//player.example/v"]
+
+
+def test_a_swap_that_fails_leaves_the_previous_handouts_in_place(tmp_path):
+    target = tmp_path / "handouts"
+    target.mkdir()
+    (target / "index.html").write_text("PREVIOUS")
+    with pytest.raises(OSError):
+        swap_into_place(tmp_path / "never-built", target)
+    assert (target / "index.html").read_text() == "PREVIOUS"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["handouts"]

@@ -1547,3 +1547,94 @@ def test_a_control_over_its_budget_is_built_with_a_warning_that_says_by_how_much
 def test_a_bad_handout_budget_is_refused():
     with pytest.raises(ControlInputError, match="handout_bytes"):
         make_explorer(handout_bytes=0)
+
+
+# From a third mutation review (what the offline page and the controls promise): each test
+# below catches a slip the tests above let through
+
+def test_a_banner_that_reads_like_html_cannot_end_the_payload_early():
+    # a verdict quoting markup ("</script>") stays text inside the page's JSON payload
+    verdict = "x </script><b>bold</b> & more"
+    e = Explorer(lambda k: {"warning": verdict if k > 0.5 else None},
+                 lambda fig: {"ax": fig.add_subplot()}, lambda a, d: None,
+                 [Slider("k", 0.0, 1.0, 0.0)], figsize=(2, 1.5), dpi=30, handout_dpi=30)
+    page = e.to_html(frames=2)
+    data = _payload(page)
+    assert f"Warning: {verdict}" in data["banners"]
+    assert page.count("</script>") == 2          # the payload's and the code's own ends
+
+
+def test_each_offline_slider_reaches_exactly_its_positions_and_a_toggle_starts_as_set():
+    controls = [Slider("pole", -3.0, 1.0, -1.0, step=0.5), Slider("gain", 1, 5, 2),
+                Toggle("damped", True), Choice("shape", ["exp", "cos"], "cos")]
+    e = make_explorer(controls=controls)
+    page = e.to_html(frames=3)
+    values = e.handout_values(3)
+    for name in ("pole", "gain"):
+        tag = re.search(rf'<input type="range" [^>]*data-ctrlnb-control="{name}"[^>]*>', page)[0]
+        assert f'max="{len(values[name]) - 1}"' in tag and 'min="0"' in tag, tag
+        assert f'value="{values[name].index(e.defaults[name])}"' in tag
+    toggle = re.search(r'<input type="checkbox" [^>]*>', page)[0]
+    assert toggle.endswith(" checked>")            # on by default: shown ticked
+    assert '<option value="1" selected>cos</option>' in page
+    off = make_explorer().to_html(frames=2)
+    assert re.search(r'<input type="checkbox" [^>]*>', off)[0].endswith('autocomplete="off">')
+
+
+def test_the_offline_image_text_names_the_banner_of_the_default_picture():
+    # a screen reader hears the warning of the first picture too, not only after a move
+    e = make_explorer(controls=[Slider("pole", -3.0, 1.0, 1.0, step=0.5), Slider("gain", 1, 5, 2),
+                                Toggle("damped", False), Choice("shape", ["exp", "cos"])])
+    page = e.to_html(frames=2)
+    alt = html.unescape(re.search(r'<img class="ctrlnb-offline-image" alt="([^"]*)"', page)[1])
+    assert alt == ("Explorer figure at pole = 1.0, gain = 2, damped = off, shape = exp. "
+                   "Warning: unstable: closed-loop pole at +1")
+    status = re.search(r'<div class="ctrlnb-offline-status"[^>]*>([^<]*)</div>', page)[1]
+    assert html.unescape(status) == "Warning: unstable: closed-loop pole at +1"
+
+
+def test_the_list_of_prompt_settings_is_escaped_like_the_rest_of_the_note():
+    controls = [Slider("pole", -3.0, 1.0, -1.0, step=0.5, description="pole (<i>p</i> < 0)"),
+                Slider("gain", 1, 5, 2), Toggle("damped", False), Choice("shape", ["exp", "cos"])]
+    e = make_explorer(controls=controls, handout_combinations=[{"pole": -2.5, "gain": 4}],
+                      handout_frames=2)
+    page = e.to_html()
+    assert ("<li>pole (&lt;i&gt;p&lt;/i&gt; &lt; 0) = -2.5 with gain = 4 (either alone or both, "
+            "in either order)</li>") in page
+    assert "<li>pole (<i>" not in page
+
+
+def test_a_mark_or_combination_value_a_little_off_the_steps_is_refused():
+    # within a tenth of a step is still off the grid: the live slider cannot reach 0.405
+    with pytest.raises(ControlInputError, match=r"the mark 0.405 is not on the slider's steps "
+                                                r"of 0.1 from 0.*use 0.4"):
+        Slider("k", 0.0, 1.0, 0.3, step=0.1, marks=(0.405,))
+    with pytest.raises(ControlInputError, match=r"the value -2.45 is not on the slider's steps"):
+        make_explorer(handout_combinations=[{"pole": -2.45, "gain": 4}])
+    assert Slider("k", 0.0, 1.0, 0.3, step=0.1, marks=(0.1 + 0.2,)).marks == (0.30000000000000004,)
+
+
+def test_a_compute_parameter_no_control_gives_is_refused_when_the_explorer_is_made():
+    # every control is a parameter of compute, but compute needs one more: one clear error at
+    # once, not a "Cannot compute" banner on every move
+    with pytest.raises(ControlInputError, match=r"takes \(k, gain\); no control for its "
+                                                r"required \['gain'\]\. Name each control"):
+        Explorer(lambda k, gain: {}, lambda fig: {}, lambda a, d: None,
+                 [Slider("k", 0.0, 1.0, 0.5)])
+    e = Explorer(lambda k, gain=2.0: {"y": k * gain}, lambda fig: {}, lambda a, d: None,
+                 [Slider("k", 0.0, 1.0, 0.5)])
+    assert e.data == {"y": 1.0} and e.last_error is None
+
+
+def test_layout_problems_sees_a_y_label_on_its_own_tick_labels():
+    # inside the figure and off every other panel, but written over "-1000": still a problem
+    from ctrlnb.widgets import layout_problems
+
+    fig = Figure(figsize=(4, 3))
+    ax = fig.add_subplot()
+    ax.set_ylim(-1000, 1000)
+    ax.set_ylabel("position")
+    fig.tight_layout()
+    assert layout_problems(fig) == []
+    ax.yaxis.set_label_coords(-0.06, 0.5)
+    assert layout_problems(fig) == ["axes 0 y label 'position' runs into its own tick labels"]
