@@ -68,11 +68,16 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     M[:n, :n] = A
     M[:n, n:] = B
     with np.errstate(all="ignore"):
-        E = _expm(M * dt)
+        Mdt = M * dt
+        E = _expm(Mdt)
     if not np.all(np.isfinite(E)):
+        # A dt beyond the largest float has no exponential to compute, however stable A is
+        what = ("e^(A dt) overflows" if np.all(np.isfinite(Mdt)) else
+                f"A dt itself overflows floating point (the largest entry of [A, B] is "
+                f"{np.max(np.abs(M)):.3g}), so e^(A dt) cannot be computed")
         raise ControlInputError(
-            f"dt = {dt:g} is too long for this A: e^(A dt) overflows. Use a smaller dt (a "
-            "sampling period much shorter than the system's time constants).")
+            f"dt = {dt:g} is too long for this A: {what}. Use a smaller dt (a sampling period "
+            "much shorter than the system's time constants).")
     return E[:n, :n], E[:n, n:]
 
 

@@ -87,6 +87,10 @@ def test_numbers_for_the_parameters_are_refused(mech):
     with pytest.raises(ControlInputError, match=r"numbers in their place \(derive\(\)\.subs"
                                                 r"\(arm\)\)\. Compare derive\(\) itself"):
         mech.agreement(derive().subs(TwoLinkArm()))
+    # numbers in M alone (N still in the parameters) is a wrong M, found as such, not refused
+    sym = derive()
+    assert mech.agreement(replace(sym, M=sym.subs(TwoLinkArm()).M)) == Agreement(
+        mass_matrix=False, forcing=True)
 
 
 def test_differences_show_what_differs(mech):
@@ -119,6 +123,10 @@ def test_agreement_needs_the_same_joint_symbols(mech):
     other = replace(sym, q=sp.symbols("theta1 theta2", real=True))
     with pytest.raises(ControlInputError, match=r"same joint symbols.*q = \(q1, q2\).*theta1"):
         mech.agreement(other)
+    rates = replace(sym, dq=sp.symbols("w1 w2", real=True))       # the same q, other rates
+    with pytest.raises(ControlInputError, match=r"same joint symbols.*the SymbolicModel has "
+                                                r"q = \(q1, q2\) and dq = \(w1, w2\)"):
+        mech.agreement(rates)
 
 
 def test_agreement_needs_the_arms_shapes(mech):

@@ -490,6 +490,34 @@ CASES = {
     "antiwindup x_ref [0, Step, 0]": (lambda: simulate_antiwindup(
         *examples.smd_with_integrator(), [[24, 23, 7]], [0, 0, 0], T, limit=10,
         x_ref=[0, Step(1), 0]), r"x_ref=ctrlnb\.stack\(0, ctrlnb\.Step\(1\.0\), 0\)\.$"),
+    # from a mutation review of ctrlnb._validate and ctrlnb.examples: each message's key content
+    "B as a NumPy bool array": (lambda: acker([[0, 1], [0, 0]], np.array([False, True]),
+                                              [-2, -3]), "B must be a matrix of numbers"),
+    "A 3-D": (lambda: ctrlnb.ctrb(np.zeros((2, 2, 2)), [0, 1]),
+              r"A must be 2-D \(a matrix\); got an array of shape \(2, 2, 2\)\.$"),
+    "A empty": (lambda: ctrlnb.ctrb(np.zeros((0, 0)), np.zeros((0, 1))),
+                r"A is empty \(shape \(0, 0\)\); it needs at least one row and one column"),
+    "A complex, the complex entry shown": (lambda: ctrlnb.ctrb([[0, 1], [0, 2j]], [0, 1]),
+                                           r"A must be real; got complex entries \(e\.g\. 0\+2j\)"),
+    "B rows to match A": (lambda: ctrlnb.ctrb(DI[0], [0, 1, 0]),
+                          r"B has the wrong number of rows: expected 2 \(one per state, to "
+                          r"match A\), got 3 \(shape \(3, 1\)\)"),
+    "x0 short for three states": (lambda: simulate_lti(np.eye(3), [0, 0, 1], [0, 0], T),
+                                  r"x0 must have 3 entries \(one per state\); got 2\. For "
+                                  r"example x0 = \[0, 0, 0\]\.$"),
+    "spring_mass_damper c text": (lambda: examples.spring_mass_damper(c="a"),
+                                  r"c \(the damping\) must be a number; got the text 'a'"),
+    "spring_mass_damper c NaN": (lambda: examples.spring_mass_damper(c=np.nan),
+                                 r"c \(the damping\) must be a finite number; got nan"),
+    "spring_mass_damper c True": (lambda: examples.spring_mass_damper(c=True),
+                                  r"c \(the damping\) must be a number; got True"),
+    "k_u zero": (lambda: examples.smd_with_integrator_and_actuator(0),
+                 r"k_u \(the actuator bandwidth\) must be a positive number; got 0\. Try k_u = 5 "
+                 r"as in the notes\."),
+    "k_u infinite": (lambda: examples.smd_with_integrator_and_actuator(np.inf),
+                     r"must be a positive number; got inf\. Try k_u = 5"),
+    "lecture_typo 1": (lambda: examples.smd_with_integrator_and_actuator(5, lecture_typo=1),
+                       r"lecture_typo is True or False; got 1\.$"),
 }
 
 
@@ -558,6 +586,14 @@ def test_valid_numpy_and_sympy_scalars_still_pass():
     ex = Explorer(lambda k: {}, lambda fig: {}, lambda a, d: None,
                   (c for c in [Slider("k", 0.0, 1.0, 0.5)]))
     assert time_redraw(ex, ({"k": v} for v in (0.0, 1.0)), repeats=1)["ratio"] > 0
+
+
+def test_a_whole_number_may_equal_its_maximum():
+    # the largest count allowed is allowed (a float holds 17 significant digits), one more is not
+    assert format_eigenvalue(-2.5, digits=17) == "-2.5"
+    with pytest.raises(ControlInputError, match=r"digits \(decimals kept\) must be at most 17; "
+                                                r"got 18\.$"):
+        format_eigenvalue(-2.5, digits=18)
 
 
 def test_handout_arguments_that_would_fail_late_fail_first(tmp_path):

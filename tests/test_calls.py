@@ -124,6 +124,20 @@ def test_every_public_function_explains_a_bad_call(name, func):
      r"values\. The call is companion_plant\(a0, a1, \*higher\)\.$"),
     (lambda: ctrlnb.steady_state_error([1, 2, 3, 4]),  # not where the values are one by one
      r"B, K and x_des are missing: the value given in order was taken as A\. The call is "),
+    (lambda: symbolic.companion_plant([6, 11]),       # as many values as it requires: the hint
+     r"If \[6, 11\] are the values of a0, a1, \.\.\., pass them one by one: "
+     r"companion_plant\(6, 11\)"),
+    (lambda: symbolic.companion_plant([True, False]),  # switches are not values: no hint
+     r"a1 is missing: the value given in order was taken as a0\. The call is "
+     r"companion_plant\(a0, a1, \*higher\)\.$"),
+    (lambda: ctrlnb.simulate_nonlinear(lambda t, x: -x, [1.0], T, metod="RK23"),  # text default
+     r"did you mean method=\? The call is simulate_nonlinear\(.*method='RK45'"),
+    (lambda: ctrlnb.ctrb(A=ct.ss(A, B, np.eye(2), 0)),                 # a system by keyword
+     r"B is missing\. A python-control system was given: pass its matrices instead, e\.g\. "
+     r"ctrb\(sys\.A, sys\.B\)\."),
+    (lambda: simulate_antiwindup(A, B, K, [0, 0], T, x_ref=[1, 0]),  # keyword-only, left out
+     r"limit is missing: the 5 values given in order were taken as A, B, K, x0, t\. The call is "
+     r"simulate_antiwindup\(A, B, K, x0, t, \*, limit, "),
 ])
 def test_a_bad_call_says_what_to_write(call, message):
     with pytest.raises(ArgumentError, match=message) as info:
@@ -148,6 +162,15 @@ def test_a_python_control_system_for_a_matrix_names_the_matrix_to_take():
         ctrlnb.acker(A, sys, [-2, -3])
     with pytest.raises(ControlInputError, match=r"TransferFunction .* ct\.ss\(G\) first"):
         ctrlnb.simulate_lti(ct.tf([1], [1, 2]), B, [0, 0], T)
+
+
+def test_only_a_discrete_time_system_is_pointed_to_is_stable_discrete():
+    with pytest.raises(ControlInputError, match=r"It is a discrete-time system \(dt = 0\.1\): its "
+                       r"stability is ctrlnb\.is_stable_discrete\(sys\.A\)"):
+        ctrlnb.acker(ct.ss(A, B, np.eye(2), 0, 0.1), B, [-2, -3])
+    with pytest.raises(ControlInputError, match=r"A = sys\.A") as info:   # dt = 0: continuous
+        ctrlnb.acker(ct.ss(A, B, np.eye(2), 0), B, [-2, -3])
+    assert "discrete" not in str(info.value)
 
 
 @pytest.mark.parametrize(("func", "test"), [(ctrlnb.is_stable, r"np\.all\(np\.real\(p\) < 0\)"),
@@ -185,3 +208,12 @@ def test_warnings_point_at_the_callers_line_not_inside_ctrlnb():
         ctrlnb.acker(A1, B1, [-2, -3])                # wrapper, acker, its helpers: then here
     assert seen and {w.category for w in seen} == {IllConditionedWarning}
     assert {w.filename for w in seen} == {__file__}
+
+
+def test_the_warnings_and_errors_are_of_the_documented_kinds():
+    from ctrlnb import HandoutSizeWarning, IllConditionedWarning, NotControllableError
+
+    # a UserWarning filter ("ignore", UserWarning) silences them too
+    assert issubclass(IllConditionedWarning, UserWarning)
+    assert issubclass(HandoutSizeWarning, UserWarning)
+    assert NotControllableError("not controllable").modes.shape == (0,)     # default: no modes

@@ -68,6 +68,31 @@ def test_stability_tests():
     assert not is_stable_discrete([[1.0]]) and not is_stable_discrete([[-1.01]])
 
 
+def test_a_nilpotent_matrix_is_not_stable_and_raises_no_warning():
+    # its eigenvectors are orthogonal to its left ones (kappa infinite): no division warning
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not is_stable([[0, 1, 0], [0, 0, 1], [0, 0, 0]])
+
+
+@pytest.mark.parametrize("a", [1e300, -1e300])
+def test_c2d_of_an_exponent_beyond_the_floats_is_too_long(a):
+    # A dt is inf in floating point, growing or decaying: it is A dt that overflows (a stable A
+    # was told that e^(A dt), which is near 0, overflows: mutation review)
+    with pytest.raises(ControlInputError, match=r"dt = 1e\+10 is too long for this A: A dt "
+                                                r"itself overflows floating point \(the largest "
+                                                r"entry of \[A, B\] is 1e\+300\), so e\^\(A dt\) "
+                                                r"cannot be computed\. Use a smaller dt"):
+        c2d([[a]], [1.0], 1e10)
+
+
+def test_c2d_whose_exponential_overflows_says_so():
+    with pytest.raises(ControlInputError, match=r"dt = 1000 is too long for this A: e\^\(A dt\) "
+                                                r"overflows\. Use a smaller dt"):
+        c2d([[1.0]], [1.0], 1000)
+
+
 def test_poles_on_the_boundary_are_not_stable_despite_round_off():
     # s^3 + 2 s^2 + 10 s + 20 = (s + 2)(s^2 + 10): eigvals gives Re = -4e-16 for +-j sqrt(10)
     companion = [[0, 1, 0], [0, 0, 1], [-20, -10, -2]]

@@ -158,6 +158,7 @@ from test_errata_quotes import (
 )
 
 import ctrlnb
+from ctrlnb import examples
 
 POLE_TOL = 1e-9             # a placed pole, against the notes' one
 GRID_TOL = 1e-12            # the time grid's first point, steps and last point
@@ -440,6 +441,12 @@ EXAMPLES = {ex.notes: ex for ex in [
 #: The same quantities on the example's simulation call, compared too.
 SIMULATED = {"A": "sim.A", "B": "sim.B", "grid": "sim.t", "x0": "sim.x0",
              "poles": "np.linalg.eigvals(sim.A - sim.B @ sim.K)"}
+
+
+#: ctrlnb.examples.LECTURE_POLES key -> the notes' cell whose poles it holds.
+LECTURE_POLES_CELLS = {"regulator": "12", "set_point": "14", "integrator": "16",
+                       "sinusoid": "18", "sinusoid_integrator": "21", "saturation": "27",
+                       "actuator": "33"}
 
 
 @dataclass(frozen=True)
@@ -732,6 +739,19 @@ def test_notebook_reproduces_the_lecture_example(number, lecture, notebook):
     if problems:
         pytest.fail(f"{len(problems)} difference(s) between the notes' In [{number}] and "
                     f"{where}:\n" + "\n".join(problems), pytrace=False)
+
+
+def test_lecture_poles_are_the_notes_poles(lecture):
+    """Each entry of :data:`ctrlnb.examples.LECTURE_POLES` (the explorers' and notebooks'
+    defaults) holds the poles its notes cell places, as a multiset."""
+    assert set(LECTURE_POLES_CELLS) == set(examples.LECTURE_POLES)
+    problems = []
+    for key, number in LECTURE_POLES_CELLS.items():
+        stated = _read(_cell(lecture, number), EXAMPLES[number].notes_poles)
+        problem = poles_problem(stated.value, examples.LECTURE_POLES[key])
+        if problem:
+            problems.append(f"LECTURE_POLES[{key!r}] {problem} (In [{number}], {stated.where})")
+    assert not problems, "\n".join(problems)
 
 
 def erratum_correction(run: NotebookRun, erratum: str, name: str) -> tuple[str, np.ndarray]:

@@ -783,6 +783,17 @@ def test_poles_within_1e_4_of_each_other_are_one_marker_with_their_number():
     assert shown([-0.5, -0.4998, -2]) == []
 
 
+def test_computed_copies_of_a_repeated_pole_are_merged_and_distinct_poles_are_not():
+    # merge_repeated, which the pole plot and the explorers' titles read: k copies within
+    # 30 eps^(1/k) max(|mean|, 1) of their mean are one pole (for two: 9e-7 at |mean| = 2)
+    from ctrlnb._spectrum import merge_repeated
+    assert merge_repeated([1e-9, -1e-9]).tolist() == [0.0, 0.0]       # the floor at 1: at 0
+    assert merge_repeated([-2 - 5e-6, -2 + 5e-6]).tolist() == [-2 - 5e-6, -2 + 5e-6]
+    # a mean whose imaginary part is rounding (relative to |mean|) is real
+    merged = merge_repeated([-1000 + 1e-10j, -1000 + 1e-10j])
+    assert not np.iscomplexobj(merged) and merged.tolist() == [-1000.0, -1000.0]
+
+
 def test_a_discrete_pole_on_the_unit_circle_is_drawn_as_not_stable():
     # "outside the stable region (|z| >= 1), or on its boundary to within rounding"
     on_circle = [1.0, -1.0, 1j, np.exp(0.3j) * (1 - 1e-15)]

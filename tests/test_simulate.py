@@ -373,6 +373,18 @@ def test_overflow_of_the_step_exponential_is_reported_without_a_warning():
     assert "overflows" in fb.message
 
 
+def test_a_step_whose_exponent_overflows_is_an_overflow_only_when_it_grows():
+    import warnings
+    big = [0.0, 5e9, 1e10]                                   # A h = +-inf in floating point
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        grows = simulate_lti([[1e300]], [1.0], [1.0], big)
+        decays = simulate_lti([[-1e300]], [1.0], [1.0], big)  # e^(A h) = 0: the state is gone
+    assert grows.diverged and "the matrix exponential overflows" in grows.message
+    assert not decays.diverged and decays.message == ""
+    np.testing.assert_array_equal(decays.x, [[1.0], [0.0], [0.0]])
+
+
 @pytest.mark.parametrize("run, call", [
     (lambda f: simulate_lti(SMD_A, B2, [0, 0], np.linspace(0, 1, 11), u=f), r"u\(t\)"),
     (lambda f: simulate_feedback(SMD_A, B2, [3, 3], [0, 0], np.linspace(0, 1, 11), u_ff=f,
