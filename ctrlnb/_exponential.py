@@ -17,11 +17,20 @@ from scipy.linalg import expm as _scipy_expm
 __all__ = ["expm"]
 
 
-def expm(M: np.ndarray) -> np.ndarray:
+def expm(M: np.ndarray, split: int | None = None) -> np.ndarray:
     """e^M by scaling and squaring around ``scipy.linalg.expm`` of a matrix of 1-norm <= 1/2.
 
     A matrix with an infinite or NaN entry goes to scipy as it is (the callers report an
     overflow in words).
+
+    ``split = n`` says that M is block upper triangular, ``[[M11, M12], [0, M22]]`` with M11
+    n x n (a block exponential: ``[[A, B], [0, 0]]`` for c2d, a loop with its input's
+    exosystem, Van Loan's gramian). Then an M12 larger than the diagonal blocks is scaled down
+    by a power of two ``d`` first and the result's upper-right block scaled back, both exactly:
+    ``e^M = D e^(D^-1 M D) D^-1`` with ``D = diag(I, d I)``. Without that, a large B alone
+    would set the number of squarings, and ``e^(M11 / 2^k)`` would round to I: ``c2d([[1]],
+    [[1e20]], 1)`` gave Ad = 1, not e. If the lower-left block is not zero, ``split`` is
+    ignored.
 
     Examples
     --------
@@ -30,12 +39,40 @@ def expm(M: np.ndarray) -> np.ndarray:
     >>> A = np.array([[-0.1 * 3, 1.0], [0.0, -0.3]])   # two lags, the same rate twice
     >>> bool(np.isclose(expm(A * 10)[0, 1], 10 * np.exp(-3)))    # t e^{-0.3 t} at t = 10
     True
+    >>> E = expm(np.array([[1.0, 1e20], [0.0, 0.0]]), split=1)    # c2d of x' = x + 1e20 u
+    >>> bool(np.isclose(E[0, 0], np.e)), bool(np.isclose(E[0, 1], 1e20 * (np.e - 1)))
+    (True, True)
     """
+    with np.errstate(over="ignore", invalid="ignore"):
+        if split is not None and 0 < split < M.shape[0] and np.all(np.isfinite(M)) \
+                and not np.any(M[split:, :split]):
+            inner = max(_norm1(M[:split, :split]), _norm1(M[split:, split:]), 0.5)
+            outer = _norm1(M[:split, split:])
+            if outer > inner:
+                e = min(int(np.ceil(np.log2(outer / inner))), 1000)
+                scaled = M.copy()
+                scaled[:split, split:] *= 2.0**-e
+                E = _squared(scaled)
+                E[:split, split:] *= 2.0**e     # (inf if the true block overflows)
+                return E
+        return _squared(M)
+
+
+def _norm1(M: np.ndarray) -> float:
+    """The 1-norm of a finite M, without overflowing: inf only if it is beyond the floats."""
+    return float(np.linalg.norm(M * 2.0**-64, 1)) * 2.0**64
+
+
+def _squared(M: np.ndarray) -> np.ndarray:
+    """e^M: scipy's expm of M / 2^k (1-norm <= 1/2), squared k times."""
     norm = float(np.linalg.norm(M, 1))
-    if not np.isfinite(norm):
+    if not np.all(np.isfinite(M)):
         return _scipy_expm(M)
-    k = int(np.ceil(np.log2(norm / 0.5))) if norm > 0.5 else 0
-    E = _scipy_expm(M / 2.0**k)
+    if not np.isfinite(norm / 0.5):         # finite entries whose norm is beyond the floats
+        k = int(np.ceil(np.log2(_norm1(M * 2.0**-8) / 0.5))) + 8
+    else:
+        k = int(np.ceil(np.log2(norm / 0.5))) if norm > 0.5 else 0
+    E = _scipy_expm(np.ldexp(M, -k))       # M / 2^k, exactly (k may pass 1023)
     for _ in range(k):
         E = E @ E
     return E

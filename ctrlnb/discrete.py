@@ -69,12 +69,16 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     M[:n, n:] = B
     with np.errstate(all="ignore"):
         Mdt = M * dt
-        E = _expm(Mdt)
+        E = _expm(Mdt, split=n)
     if not np.all(np.isfinite(E)):
-        # A dt beyond the largest float has no exponential to compute, however stable A is
-        what = ("e^(A dt) overflows" if np.all(np.isfinite(Mdt)) else
-                f"A dt itself overflows floating point (the largest entry of [A, B] is "
-                f"{np.max(np.abs(M)):.3g}), so e^(A dt) cannot be computed")
+        # A dt (or B dt) beyond the largest float has no exponential to compute, however
+        # stable A is
+        what = "e^(A dt) overflows"
+        for name, given, block in (("A", A, Mdt[:n, :n]), ("B", B, Mdt[:n, n:])):
+            if not np.all(np.isfinite(block)):
+                what = (f"{name} dt itself overflows floating point (the largest entry of "
+                        f"{name} is {np.max(np.abs(given)):.3g}), so Ad and Bd cannot be computed")
+                break
         raise ControlInputError(
             f"dt = {dt:g} is too long for this A: {what}. Use a smaller dt (a sampling period "
             "much shorter than the system's time constants).")

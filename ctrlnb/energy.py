@@ -76,7 +76,7 @@ def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarr
     k = int(np.ceil(np.log2(scaled / _STEP_NORM))) if scaled > _STEP_NORM else 0
     h = T / 2.0**k
     with np.errstate(all="ignore"):
-        F = _expm(np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * h)
+        F = _expm(np.block([[-A, BBt], [np.zeros((n, n)), A.T]]) * h, split=n)
         Phi = F[n:, n:].T                      # e^{A h}
         W = Phi @ F[:n, n:]                    # = int_0^h e^{A s} B B^T e^{A^T s} ds
         for _ in range(k):
@@ -168,7 +168,7 @@ class _Split:
         k = self.F.shape[0]
         M = np.block([[self.F, self.BF @ self.BR.T],
                       [np.zeros((self.R.shape[0], k)), -self.R.T]])
-        return _expm(M * t)[:k, k:]
+        return _expm(M * t, split=k)[:k, k:]
 
     def gram_and_gap(self, x0: np.ndarray,
                      xf: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

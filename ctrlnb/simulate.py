@@ -243,9 +243,9 @@ def _propagate(M: np.ndarray, z0: np.ndarray, t: np.ndarray, n: int, blowup: flo
     status = None
     k = 1
     with np.errstate(over="ignore", invalid="ignore"):
-        Phi = expm(M * h) if h is not None else None
+        Phi = expm(M * h, split=n) if h is not None else None      # (see _exponential)
         for k in range(1, T):
-            step = Phi if Phi is not None else expm(M * (t[k] - t[k - 1]))
+            step = Phi if Phi is not None else expm(M * (t[k] - t[k - 1]), split=n)
             if not np.all(np.isfinite(step)):
                 status = "overflow"
                 break

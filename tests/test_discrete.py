@@ -82,9 +82,27 @@ def test_c2d_of_an_exponent_beyond_the_floats_is_too_long(a):
     # was told that e^(A dt), which is near 0, overflows: mutation review)
     with pytest.raises(ControlInputError, match=r"dt = 1e\+10 is too long for this A: A dt "
                                                 r"itself overflows floating point \(the largest "
-                                                r"entry of \[A, B\] is 1e\+300\), so e\^\(A dt\) "
-                                                r"cannot be computed\. Use a smaller dt"):
+                                                r"entry of A is 1e\+300\), so Ad and Bd cannot "
+                                                r"be computed\. Use a smaller dt"):
         c2d([[a]], [1.0], 1e10)
+    with pytest.raises(ControlInputError, match=r"B dt itself overflows floating point \(the "
+                                                r"largest entry of B is 1e\+300\)"):
+        c2d([[-1.0]], [[1e300]], 1e10)
+
+
+@pytest.mark.parametrize("b", [1.0, 1e4, 1e8, 1e20])
+def test_c2d_of_a_large_b_keeps_ad(b):
+    # x' = x + b u: Ad = e, Bd = b (e - 1). A large B used to set the number of squarings
+    # alone, and e^(A dt / 2^k) rounded to 1: Ad = 1 and Bd = b for b = 1e20
+    Ad, Bd = c2d([[1.0]], [[b]], 1.0)
+    assert Ad[0, 0] == pytest.approx(np.e, rel=1e-14, abs=0)
+    assert Bd[0, 0] == pytest.approx(b * (np.e - 1), rel=1e-14, abs=0)
+
+
+def test_c2d_of_a_very_fast_stable_a_is_computed():
+    # A dt = -1e308 is a float (its 1-norm over 1/2 is not): e^(A dt) = 0, Bd = 1 / |A|
+    Ad, Bd = c2d([[-1e300]], [[1.0]], 1e8)
+    assert Ad[0, 0] == 0.0 and Bd[0, 0] == pytest.approx(1e-300, rel=1e-14, abs=0)
 
 
 def test_c2d_whose_exponential_overflows_says_so():

@@ -21,6 +21,14 @@ def test_gramian_double_integrator_closed_form():
         assert np.allclose(W, [[T**3 / 3, T**2 / 2], [T**2 / 2, T]])
 
 
+@pytest.mark.parametrize("b", [1e4, 1e10])
+def test_gramian_of_a_large_b_is_its_closed_form(b):
+    # x' = -x + b u: W(1) = b^2 (1 - e^-2) / 2. Van Loan's block [[-A, B B^T], [0, A^T]] was
+    # squared as often as B B^T's size asked, which lost e^{-A h}: 2.3x too small for 1e10
+    assert gramian([[-1.0]], [[b]], 1.0)[0, 0] == pytest.approx(b * b * (1 - np.exp(-2)) / 2,
+                                                              rel=1e-12, abs=0)
+
+
 def test_gramian_matches_quadrature_for_unstable_A():
     A = np.array([[0.3, 1.0], [-2.0, 0.5]])
     B = np.array([[1.0], [0.5]])

@@ -87,6 +87,25 @@ def test_integrator_sinusoid_tracking_closed_form():
     np.testing.assert_allclose(res.x, expected, atol=1e-11)
 
 
+@pytest.mark.parametrize("b", [1e8, 1e20])
+def test_a_large_input_matrix_keeps_the_exact_path_exact(b):
+    # x' = -x + b u, u = 1: x = b (1 - e^-t). The augmented exponential's squarings used to be
+    # set by b alone: 27 % to 58 % off for b = 1e20
+    t = np.linspace(0, 1, 5)
+    res = simulate_lti([[-1.0]], [[b]], [0.0], t, u=1.0, blowup=1e300)
+    assert np.allclose(res.x[:, 0], b * (1 - np.exp(-t)), rtol=1e-12, atol=0)
+
+
+def test_the_block_scaling_is_only_for_a_block_triangular_matrix():
+    # scaling the upper-right block alone is a similarity only when the lower-left one is 0
+    from ctrlnb._exponential import expm as ours
+    coupled = np.array([[1.0, 1e6], [-1e-6, 0.0]])
+    assert np.array_equal(ours(coupled, split=1), ours(coupled))
+    # and where it applies, it agrees with scipy (which is exact on a 2 x 2 triangle)
+    triangle = np.array([[1.0, 1e20], [0.0, -0.5]])
+    assert np.allclose(ours(triangle, split=1), expm(triangle), rtol=1e-13, atol=0)
+
+
 def test_exact_path_agrees_with_solve_ivp_on_the_actuator_example():
     w = 2.0
     A_aug, B_aug, B_ref = augment_integrator(SMD_A, B2)
