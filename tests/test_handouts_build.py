@@ -599,12 +599,12 @@ def test_a_page_that_would_load_a_remote_resource_fails_the_build(tmp_path):
 
 
 def test_the_page_size_limit_is_the_limit_given(tmp_path):
-    # a limit of half the page fails it, and a limit of exactly its size builds it
+    # a page one byte over the limit fails the build; at exactly the limit it builds
     src = tmp_path / "notebooks"
     _write(src, "01-page.ipynb", notebook("# page", ("code", "print('x' * 5000)")))
     size = build_handouts(tmp_path / "out", src, max_page_bytes=None, progress=None).pages[0].nbytes
     with pytest.raises(HandoutBuildError, match=r"page\(s\) over the .* limit: 01-page\.html"):
-        build_handouts(tmp_path / "out", src, max_page_bytes=size // 2, progress=None)
+        build_handouts(tmp_path / "out", src, max_page_bytes=size - 1, progress=None)
     assert build_handouts(tmp_path / "out", src, max_page_bytes=size,
                           progress=None).pages[0].nbytes == size
 

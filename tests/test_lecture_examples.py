@@ -743,8 +743,14 @@ def test_notebook_reproduces_the_lecture_example(number, lecture, notebook):
 
 def test_lecture_poles_are_the_notes_poles(lecture):
     """Each entry of :data:`ctrlnb.examples.LECTURE_POLES` (the explorers' and notebooks'
-    defaults) holds the poles its notes cell places, as a multiset."""
-    assert set(LECTURE_POLES_CELLS) == set(examples.LECTURE_POLES)
+    defaults) that comes from the notes holds the poles its notes cell places, as a multiset.
+
+    A key for next term's example, which is not in the notes, needs no cell (CONVENTIONS,
+    "Explorers and lecture examples"); a new lecture example gets its row in
+    :data:`LECTURE_POLES_CELLS`.
+    """
+    missing = set(LECTURE_POLES_CELLS) - set(examples.LECTURE_POLES)
+    assert not missing, f"LECTURE_POLES has lost the lecture's {sorted(missing)}"
     problems = []
     for key, number in LECTURE_POLES_CELLS.items():
         stated = _read(_cell(lecture, number), EXAMPLES[number].notes_poles)

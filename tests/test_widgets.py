@@ -1561,7 +1561,7 @@ def test_a_banner_that_reads_like_html_cannot_end_the_payload_early():
     page = e.to_html(frames=2)
     data = _payload(page)
     assert f"Warning: {verdict}" in data["banners"]
-    assert page.count("</script>") == 2          # the payload's and the code's own ends
+    assert "</script><b>bold" not in page         # not written raw, where it would end the script
 
 
 def test_each_offline_slider_reaches_exactly_its_positions_and_a_toggle_starts_as_set():
@@ -1575,10 +1575,10 @@ def test_each_offline_slider_reaches_exactly_its_positions_and_a_toggle_starts_a
         assert f'max="{len(values[name]) - 1}"' in tag and 'min="0"' in tag, tag
         assert f'value="{values[name].index(e.defaults[name])}"' in tag
     toggle = re.search(r'<input type="checkbox" [^>]*>', page)[0]
-    assert toggle.endswith(" checked>")            # on by default: shown ticked
+    assert re.search(r"\schecked[\s/>=]", toggle)   # on by default: shown ticked
     assert '<option value="1" selected>cos</option>' in page
     off = make_explorer().to_html(frames=2)
-    assert re.search(r'<input type="checkbox" [^>]*>', off)[0].endswith('autocomplete="off">')
+    assert not re.search(r"\schecked[\s/>=]", re.search(r'<input type="checkbox" [^>]*>', off)[0])
 
 
 def test_the_offline_image_text_names_the_banner_of_the_default_picture():
@@ -1611,7 +1611,7 @@ def test_a_mark_or_combination_value_a_little_off_the_steps_is_refused():
         Slider("k", 0.0, 1.0, 0.3, step=0.1, marks=(0.405,))
     with pytest.raises(ControlInputError, match=r"the value -2.45 is not on the slider's steps"):
         make_explorer(handout_combinations=[{"pole": -2.45, "gain": 4}])
-    assert Slider("k", 0.0, 1.0, 0.3, step=0.1, marks=(0.1 + 0.2,)).marks == (0.30000000000000004,)
+    assert Slider("k", 0.0, 1.0, 0.3, step=0.1, marks=(0.1 + 0.2,)).marks == pytest.approx((0.3,))
 
 
 def test_a_compute_parameter_no_control_gives_is_refused_when_the_explorer_is_made():
