@@ -43,24 +43,24 @@ def expm(M: np.ndarray, split: int | None = None) -> np.ndarray:
     >>> bool(np.isclose(E[0, 0], np.e)), bool(np.isclose(E[0, 1], 1e20 * (np.e - 1)))
     (True, True)
     """
-    with np.errstate(over="ignore", invalid="ignore"):
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         if split is not None and 0 < split < M.shape[0] and np.all(np.isfinite(M)) \
                 and not np.any(M[split:, :split]):
-            inner = max(_norm1(M[:split, :split]), _norm1(M[split:, split:]), 0.5)
-            outer = _norm1(M[:split, split:])
-            if outer > inner:
-                e = min(int(np.ceil(np.log2(outer / inner))), 1000)
+            inner = max(_log2_norm1(M[:split, :split]), _log2_norm1(M[split:, split:]), -1.0)
+            excess = _log2_norm1(M[:split, split:]) - inner      # (-inf for M12 = 0)
+            if excess > 0:                  # M12 is the larger: ||M12|| / 2^e <= the others'
+                e = int(np.ceil(excess))
                 scaled = M.copy()
-                scaled[:split, split:] *= 2.0**-e
+                scaled[:split, split:] = np.ldexp(M[:split, split:], -e)     # (exact)
                 E = _squared(scaled)
-                E[:split, split:] *= 2.0**e     # (inf if the true block overflows)
+                E[:split, split:] = np.ldexp(E[:split, split:], e)  # (inf if it overflows)
                 return E
         return _squared(M)
 
 
-def _norm1(M: np.ndarray) -> float:
-    """The 1-norm of a finite M, without overflowing: inf only if it is beyond the floats."""
-    return float(np.linalg.norm(M * 2.0**-64, 1)) * 2.0**64
+def _log2_norm1(M: np.ndarray) -> float:
+    """log2 of the 1-norm of a finite M, also where the norm is beyond the floats (-inf for 0)."""
+    return float(np.log2(np.linalg.norm(np.ldexp(M, -64), 1))) + 64
 
 
 def _squared(M: np.ndarray) -> np.ndarray:
@@ -69,7 +69,7 @@ def _squared(M: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(M)):
         return _scipy_expm(M)
     if not np.isfinite(norm / 0.5):         # finite entries whose norm is beyond the floats
-        k = int(np.ceil(np.log2(_norm1(M * 2.0**-8) / 0.5))) + 8
+        k = int(np.ceil(_log2_norm1(M) + 1))
     else:
         k = int(np.ceil(np.log2(norm / 0.5))) if norm > 0.5 else 0
     E = _scipy_expm(np.ldexp(M, -k))       # M / 2^k, exactly (k may pass 1023)

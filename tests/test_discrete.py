@@ -105,6 +105,13 @@ def test_c2d_of_a_very_fast_stable_a_is_computed():
     assert Ad[0, 0] == 0.0 and Bd[0, 0] == pytest.approx(1e-300, rel=1e-14, abs=0)
 
 
+def test_c2d_of_a_b_whose_norm_is_beyond_the_floats_is_computed():
+    # B's column sums 2e308 are not floats, its entries are: Bd = (1 - e^-1) B, no OverflowError
+    Ad, Bd = c2d([[-1.0, 0.0], [0.0, -1.0]], [[1e308], [1e308]], 1.0)
+    assert np.allclose(Ad, np.exp(-1) * np.eye(2), rtol=1e-14, atol=1e-15)
+    assert np.allclose(Bd[:, 0], (1 - np.exp(-1)) * 1e308, rtol=1e-14, atol=0)
+
+
 def test_c2d_whose_exponential_overflows_says_so():
     with pytest.raises(ControlInputError, match=r"dt = 1000 is too long for this A: e\^\(A dt\) "
                                                 r"overflows\. Use a smaller dt"):
