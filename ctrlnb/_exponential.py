@@ -11,6 +11,8 @@ squaring and takes its generic path, and squares back with plain products.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.linalg import expm as _scipy_expm
 
@@ -60,7 +62,10 @@ def expm(M: np.ndarray, split: int | None = None) -> np.ndarray:
 
 def _log2_norm1(M: np.ndarray) -> float:
     """log2 of the 1-norm of a finite M, also where the norm is beyond the floats (-inf for 0)."""
-    return float(np.log2(np.linalg.norm(np.ldexp(M, -64), 1))) + 64
+    norm = float(np.abs(M).sum(axis=0).max(initial=0.0))     # (inf beyond the floats)
+    if norm == math.inf:
+        return math.log2(float(np.abs(np.ldexp(M, -64)).sum(axis=0).max())) + 64
+    return math.log2(norm) if norm > 0 else -math.inf
 
 
 def _squared(M: np.ndarray) -> np.ndarray:
