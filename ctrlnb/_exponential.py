@@ -70,13 +70,10 @@ def _log2_norm1(M: np.ndarray) -> float:
 
 def _squared(M: np.ndarray) -> np.ndarray:
     """e^M: scipy's expm of M / 2^k (1-norm <= 1/2), squared k times."""
-    norm = float(np.linalg.norm(M, 1))
     if not np.all(np.isfinite(M)):
         return _scipy_expm(M)
-    if not np.isfinite(norm / 0.5):         # finite entries whose norm is beyond the floats
-        k = int(np.ceil(_log2_norm1(M) + 1))
-    else:
-        k = int(np.ceil(np.log2(norm / 0.5))) if norm > 0.5 else 0
+    log2_norm = _log2_norm1(M)              # (finite also for a norm beyond the floats)
+    k = math.ceil(log2_norm + 1) if log2_norm > -1 else 0      # ||M|| / 2^k <= 1/2
     E = _scipy_expm(np.ldexp(M, -k))       # M / 2^k, exactly (k may pass 1023)
     for _ in range(k):
         E = E @ E
