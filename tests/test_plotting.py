@@ -784,14 +784,16 @@ def test_poles_within_1e_4_of_each_other_are_one_marker_with_their_number():
 
 
 def test_computed_copies_of_a_repeated_pole_are_merged_and_distinct_poles_are_not():
-    # merge_repeated, which the pole plot and the explorers' titles read: k copies within
-    # 30 eps^(1/k) max(|mean|, 1) of their mean are one pole (for two: 9e-7 at |mean| = 2)
-    from ctrlnb._spectrum import merge_repeated
-    assert merge_repeated([1e-9, -1e-9]).tolist() == [0.0, 0.0]       # the floor at 1: at 0
-    assert merge_repeated([-2 - 5e-6, -2 + 5e-6]).tolist() == [-2 - 5e-6, -2 + 5e-6]
+    # The titles (and the pole plot) read computed copies of a k-fold pole as one pole:
+    # k copies within 30 eps^(1/k) max(|mean|, 1) of their mean are their mean (for two:
+    # 9e-7 at |mean| = 2). Shown with 12 decimals, so that no rounding of the title hides it.
+    def title(poles):
+        return eigenvalue_title(poles, symbol="p", digits=12)
+
+    assert title([1e-9, -1e-9]) == "p are 0 and 0"                       # the floor at 1: at 0
+    assert title([-2 - 5e-6, -2 + 5e-6]) == "p are -2.000005 and -1.999995"   # 5e-6 apart
     # a mean whose imaginary part is rounding (relative to |mean|) is real
-    merged = merge_repeated([-1000 + 1e-10j, -1000 + 1e-10j])
-    assert not np.iscomplexobj(merged) and merged.tolist() == [-1000.0, -1000.0]
+    assert title([-1000 + 1e-10j, -1000 + 1e-10j]) == "p are -1000 and -1000"
 
 
 def test_a_discrete_pole_on_the_unit_circle_is_drawn_as_not_stable():
