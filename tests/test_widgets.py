@@ -1098,6 +1098,23 @@ def test_offline_control_speaks_to_screen_readers():
     assert all(page.count(frame) == 1 for frame in data["frames"])
 
 
+def test_offline_texts_say_a_relation_label_and_its_value_without_an_equals_sign():
+    # "limit |u| <=" is followed by its value ("limit |u| <= 10.0", not "<= = 10.0") in the
+    # image's text, the payload the page's script writes it from, and the note; a label that
+    # only ends in ">" ("pole <p>") is a name, followed by " = "
+    ex = make_explorer(controls=[Slider("pole", -3.0, 1.0, -1.0, step=0.5,
+                                        description="pole <p>"),
+                                 Slider("gain", 1, 5, 2, description=r"gain $\leq$"),
+                                 Toggle("damped", False), Choice("shape", ["exp", "cos"])],
+                       handout_combinations=[{"pole": -2.0, "gain": 3}])
+    raw = ex.to_html(frames=3)
+    assert [c["joiner"] for c in _payload(raw)["controls"]] == [" = ", " ", " = ", " = "]
+    page = html.unescape(raw)
+    alt = re.search(r'<img class="ctrlnb-offline-image" alt="([^"]*)"', page)[1]
+    assert alt == "Explorer figure at pole <p> = -1.0, gain \u2264 2, damped = off, shape = exp."
+    assert "<li>pole <p> = -2.0 with gain \u2264 3 (either alone or both" in page
+
+
 @pytest.mark.parametrize("label, spoken", [
     ("pole $p_1$", "pole p1"), (r"$\omega$ (rad/s)", "omega (rad/s)"),
     (r"$K_D$ / $K_v$", "K D / K v"), ("set point $x_{des}$", "set point x des"),

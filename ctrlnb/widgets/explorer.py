@@ -35,6 +35,8 @@ from .offline import (
     _Frames,
     _HandoutPlan,
     _html_bytes,
+    _is,
+    _joiner,
     _offline_note,
     size_text,
     spoken_label,
@@ -1280,6 +1282,7 @@ class Explorer:
                     "toggle" if isinstance(c, Toggle) else "choice")
             specs.append({"name": c.name, "kind": kind, "labels": [c.label(v) for v in vals],
                           "spoken": self._spoken(c.name),
+                          "joiner": _joiner(self._spoken(c.name)),
                           "frames": [frame_for({**base, c.name: v}) for v in vals],
                           "default": self._offline_position(c, values, c.value),
                           "context": context})
@@ -1342,12 +1345,6 @@ class Explorer:
             f'<script type="application/json" class="ctrlnb-offline-frames">{payload}</script>'
             f"<script>{_OFFLINE_JS.replace('ROOT_ID', root_id)}</script></div>"
         )
-
-
-def _is(label: str, value: str) -> str:
-    """"pole p1 = -8.0"; "limit |u| ≤ 4.0" for a label that ends in a relation."""
-    return f"{label} {value}" if label.endswith(("≤", "≥", "<", ">", "=")) else \
-        f"{label} = {value}"
 
 
 def _and(items: Sequence[str]) -> str:

@@ -90,6 +90,30 @@ class _Frames(dict):
         self.messages: dict[str, str] = {}
 
 
+#: A label that ends in one of these, after a space ("limit |u| ≤"), states a relation: its
+#: value follows it directly ("limit |u| ≤ 10.0"), not after " = ".
+_RELATIONS = ("≤", "≥", "<", ">", "=", "<=", ">=", "≠")
+
+
+def _joiner(label: str) -> str:
+    """What stands between a control's spoken label and its value: " " after a label that
+    ends in a relation sign standing on its own, " = " otherwise ("pole <p>" is a name).
+
+    Examples
+    --------
+    >>> _joiner("limit |u| ≤"), _joiner("pole p1"), _joiner("pole <p>"), _joiner("x >=")
+    (' ', ' = ', ' = ', ' ')
+    """
+    words = label.split()
+    return " " if words and words[-1] in _RELATIONS else " = "
+
+
+def _is(label: str, value: str) -> str:
+    """A control's setting in words: "pole p1 = -8.0"; "limit |u| ≤ 4.0" for a label that
+    ends in a relation (:func:`_joiner`)."""
+    return f"{label}{_joiner(label)}{value}"
+
+
 def _frame_alt(settings: Sequence[tuple[str, str]], banner: str) -> str:
     """The offline image's text alternative: the controls' settings, then the banner's text
     (the offline JavaScript writes the same for every frame it shows).
@@ -98,8 +122,10 @@ def _frame_alt(settings: Sequence[tuple[str, str]], banner: str) -> str:
     --------
     >>> _frame_alt([("pole p1", "-2.0"), ("integrator on", "off")], "")
     'Explorer figure at pole p1 = -2.0, integrator on = off.'
+    >>> _frame_alt([("limit |u| ≤", "10.0")], "Warning: x1 stalls at 3.33")
+    'Explorer figure at limit |u| ≤ 10.0. Warning: x1 stalls at 3.33'
     """
-    text = "Explorer figure at " + ", ".join(f"{name} = {value}" for name, value in settings)
+    text = "Explorer figure at " + ", ".join(_is(name, value) for name, value in settings)
     return f"{text}. {banner}" if banner else f"{text}."
 
 
@@ -309,7 +335,7 @@ _OFFLINE_JS = """(function () {
     // the same text as the page's first image (_frame_alt), and the banner for a screen reader
     var banner = banners[frame] || "";
     img.alt = "Explorer figure at " + controls.map(function (c, m) {
-      return (c.spoken || c.name) + " = " + c.labels[shown[m]];
+      return c.spoken + c.joiner + c.labels[shown[m]];
     }).join(", ") + "." + (banner ? " " + banner : "");
     if (status && status.textContent !== banner) { status.textContent = banner; }
   }

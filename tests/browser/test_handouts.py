@@ -18,6 +18,7 @@ import pytest
 from ctrlnb.errors import HandoutSizeWarning
 from ctrlnb.handouts import find_notebooks
 from ctrlnb.handouts.sample import SAMPLE_ERRATA
+from ctrlnb.widgets.offline import _is
 
 COURSE = [p.name for p in find_notebooks(Path(__file__).resolve().parents[2] / "notebooks")]
 
@@ -439,6 +440,11 @@ def _assert_shows(root, spec, wanted: dict) -> None:
     assert key in spec["states"], f"{wanted}: the page fell back to another state"
     src = root.locator("img.ctrlnb-offline-image").get_attribute("src")
     assert src.endswith(spec["frames"][spec["states"][key]])
+    # the image's text, written by the page's script, says every setting as Python would
+    said = ", ".join(_is(c["spoken"], c["labels"][pos]) for c, pos in zip(spec["controls"],
+                                                                           shown, strict=True))
+    alt = root.locator("img.ctrlnb-offline-image").get_attribute("alt")
+    assert alt.startswith(f"Explorer figure at {said}."), alt
 
 
 def _prompt_id(prompt) -> str:
