@@ -68,10 +68,9 @@ from .simulate import (
     DISTURBANCE_ENTRY,
     SimResult,
     _refuse_mixed_list,
+    _simulate_nonlinear,
     _spread,
-    _stiff_advice,
     _time_grid,
-    simulate_nonlinear,
 )
 from .simulate import _signal as _checked_signal
 
@@ -373,10 +372,10 @@ def simulate_antiwindup(A, B, K, x0, t, *, limit, x_ref=None, disturbance=None, 
                                      band=band, t0=float(t[0]))
     n = np.shape(as_matrix(A, "A", square=True))[0]
     x0 = as_vector(x0, "x0", size=n)
-    res = simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol)
     # this function has no solver option: a stiff run's advice names what to change in the
     # loop instead (the poles for "none", band or k_aw for the anti-windup laws)
-    res.message = res.message.replace(_stiff_advice("RK45"), _STIFF_ADVICE[method])
+    res = _simulate_nonlinear(f, x0, t, max_step=max_step, rtol=rtol, atol=atol,
+                              stiff_advice=_STIFF_ADVICE[method])
     m = np.shape(as_matrix(B, "B", rows=n, column=True, rows_of="one per state"))[1]
     u = np.array([command(tk, xk) for tk, xk in zip(res.t, res.x, strict=True)]).reshape(-1, m)
     limit = actuator_limit(limit)

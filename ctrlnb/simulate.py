@@ -666,6 +666,16 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
     >>> bad.diverged, bool(bad.t[-1] < 1.0)
     (True, True)
     """
+    return _simulate_nonlinear(f, x0, t, max_step, blowup, method, rtol, atol, max_wall_time)
+
+
+def _simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str = "RK45",
+                        rtol: float = 1e-8, atol: float = 1e-10,
+                        max_wall_time: float = MAX_WALL_TIME,
+                        stiff_advice: str | None = None) -> SimResult:
+    """:func:`simulate_nonlinear`, whose run, if it fails or takes too long on a stiff system,
+    advises ``stiff_advice`` (default: another solver, :func:`_stiff_advice`). A caller with
+    no solver option of its own (``simulate_antiwindup``) names what to change instead."""
     if is_lti_system(f):
         raise ControlInputError(
             f"f must be a function f(t, x) returning x'; got a python-control system "
@@ -703,7 +713,7 @@ def simulate_nonlinear(f, x0, t, max_step=None, blowup: float = 1e6, method: str
         return _derivative(raw, tt, n, shape)
 
     return _integrate(fun, x0, t, max_step, blowup, method, rtol, atol, max_wall_time,
-                      source="f(t, x)", kind="nonlinear")
+                      source="f(t, x)", kind="nonlinear", stiff_advice=stiff_advice)
 
 
 def _first_derivative(f, t0, x0: np.ndarray, shape: str) -> np.ndarray:
@@ -825,16 +835,19 @@ _HUGE_STATE = 1e150
 
 def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, method: str,
                rtol: float, atol: float, max_wall_time: float, source: str | None = None,
-               matrix: np.ndarray | None = None, kind: str = "linear") -> SimResult:
+               matrix: np.ndarray | None = None, kind: str = "linear",
+               stiff_advice: str | None = None) -> SimResult:
     """x' = fun(t, x) on the checked grid ``t`` (the loop of :func:`simulate_nonlinear`).
 
     ``fun`` returns n floats (shape (n,)); its caller has checked every argument. ``source``
     names the user's function behind ``fun`` ("f(t, x)"): a run that stops on a non-finite
     state or a failed step then says whether, and where, that function returned NaN or inf.
     ``matrix`` is a linear loop's A - BK, which tells a run past ``blowup`` whether it is
-    unstable, and ``kind`` says what the loop is (see :func:`_blowup_hint`).
+    unstable, and ``kind`` says what the loop is (see :func:`_blowup_hint`). A run that fails
+    or takes too long advises ``stiff_advice`` for a stiff system (default: another solver).
     """
     n, T = x0.size, t.size
+    advice = stiff_advice or _stiff_advice(method)
     if T == 1:
         return SimResult(t, x0[None, :].copy(), np.zeros((1, 0)))
     rtol = _rtol_floor(rtol)
@@ -877,7 +890,7 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                            f"The {method} solver {why}; "
                            f"{filled} of {T} samples returned. The state may be blowing up, or "
                            "f may change abruptly there; for a stiff system (very different "
-                           f"time scales) {_stiff_advice(method)}.")
+                           f"time scales) {advice}.")
                 break
             j = int(np.searchsorted(t, solver.t, side="right"))
             vals = solver.dense_output()(t[filled:j]).T if j > filled else np.empty((0, n))
@@ -907,7 +920,7 @@ def _integrate(fun, x0: np.ndarray, t: np.ndarray, max_step, blowup: float, meth
                            "s. If max_step is tiny next to the span of t, raise it; if the "
                            "steps are much smaller than max_step, the system is stiff (very "
                            "different time scales, e.g. very large gains): "
-                           f"{_stiff_advice(method)}.")
+                           f"{advice}.")
                 break
     return SimResult(t[:filled], out[:filled], np.zeros((filled, 0)), diverged, message)
 

@@ -299,8 +299,8 @@ def test_a_stiff_run_advises_what_the_method_can_change_not_a_solver(monkeypatch
     # simulate_antiwindup has no solver option: a run too slow for max_wall_time (made tiny
     # here) said "try method='Radau'", which its method= (the anti-windup's) refuses
     from ctrlnb import antiwindup, simulate
-    monkeypatch.setattr(antiwindup, "simulate_nonlinear",
-                        functools.partial(simulate.simulate_nonlinear, max_wall_time=1e-9))
+    monkeypatch.setattr(antiwindup, "_simulate_nonlinear",
+                        functools.partial(simulate._simulate_nonlinear, max_wall_time=1e-9))
     res = run(4.0, method)
     assert res.diverged and "longer than max_wall_time" in res.message
     assert advice in res.message and "loosen rtol and atol" in res.message
