@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.linalg
 from scipy.linalg import expm as _scipy_expm
 
 __all__ = ["expm"]
@@ -69,9 +70,38 @@ def _log2_norm1(M: np.ndarray) -> float:
 
 
 def _squared(M: np.ndarray) -> np.ndarray:
-    """e^M: scipy's expm of M / 2^k (1-norm <= 1/2), squared k times."""
+    """e^M: scipy's expm of M / 2^k (1-norm <= 1/2), squared k times.
+
+    M is balanced first (``scipy.linalg.matrix_balance`` without permutations: an exact
+    similarity by powers of two, ``D^-1 M D``) when that lowers its 1-norm, so that a matrix
+    in badly scaled units is not squared more often than its size needs: every squaring
+    doubles the rounding error, and ``[[0, 1e-8], [-2e8, -3]]`` (the loop s^2 + 3 s + 2 with
+    x1 in other units) had 30 squarings for a spectral radius of 2, which cost c2d's Bd at
+    dt = 10 its fifth digit.
+    """
     if not np.all(np.isfinite(M)):
         return _scipy_expm(M)
+    if M.shape[0] > 1 and _log2_norm1(M) > 0.0 and _badly_scaled(M):   # (squarings to save)
+        with np.errstate(all="ignore"):
+            balanced, (scale, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+        if np.all(np.isfinite(balanced)) and np.all(scale > 0) and \
+                _log2_norm1(balanced) < _log2_norm1(M) - 1.0:
+            e = np.rint(np.log2(scale)).astype(int)          # (scale holds powers of two)
+            return np.ldexp(_squared_plain(balanced), e[:, None] - e[None, :])   # D e^Mb D^-1
+    return _squared_plain(M)
+
+
+def _badly_scaled(M: np.ndarray) -> bool:
+    """Whether some off-diagonal row and column 1-norms of M differ by more than a factor 4
+    (balancing could then lower the norm; a cheap test that spares the balancing otherwise)."""
+    off = np.abs(M)
+    np.fill_diagonal(off, 0.0)
+    rows, cols = off.sum(axis=1), off.sum(axis=0)
+    return bool(np.any((rows > 4.0 * cols) | (cols > 4.0 * rows)))
+
+
+def _squared_plain(M: np.ndarray) -> np.ndarray:
+    """e^M for a finite M, by scaling and squaring without balancing."""
     log2_norm = _log2_norm1(M)              # (finite also for a norm beyond the floats)
     k = math.ceil(log2_norm + 1) if log2_norm > -1 else 0      # ||M|| / 2^k <= 1/2
     E = _scipy_expm(np.ldexp(M, -k))       # M / 2^k, exactly (k may pass 1023)

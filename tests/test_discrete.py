@@ -327,3 +327,19 @@ def test_the_stability_tests_refuse_a_list_of_eigenvalues(test, hint, eigenvalue
     # [-0.5] would otherwise be read as the 1 x 1 matrix [[-0.5]] and pass silently
     with pytest.raises(ControlInputError, match=r"takes the matrix.*" + hint):
         test(eigenvalues)
+
+
+def test_c2d_in_badly_scaled_units_keeps_its_digits():
+    # The loop s^2 + 3 s + 2 with x1 in units 1e8 times smaller: ||A||_1 = 2e8 for a spectral
+    # radius of 2. Scaling by the 1-norm alone took 30 squarings, and Bd[1] came out 4539.4156
+    # (8e-5 off); the exponential is now taken of the balanced matrix (an exact similarity).
+    # Reference: scipy.signal.cont2discrete (scipy's expm) agrees with 50-digit mpmath here.
+    from scipy.signal import cont2discrete
+
+    A, B = [[0, 1e-8], [-2e8, -3]], [[0], [1e8]]
+    Ad, Bd = c2d(A, B, 10.0)
+    Ad_ref, Bd_ref = cont2discrete((np.array(A), np.array(B), np.eye(2), np.zeros((2, 1))), 10.0,
+                                   method="zoh")[:2]
+    np.testing.assert_allclose(Bd, Bd_ref, rtol=1e-10)
+    np.testing.assert_allclose(Ad, Ad_ref, rtol=1e-9)
+    assert np.isclose(Bd[1, 0], 4539.786860886241, rtol=1e-12)
