@@ -285,12 +285,52 @@ def _size(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(a) + np.linalg.norm(b))
 
 
-def _energy_from(W: np.ndarray, d: np.ndarray, size: float) -> float:
+def _in_unit_scale(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(W0, s)`` with ``W0 = diag(s) W diag(s)`` and ``s`` powers of two that bring W's
+    positive diagonal entries near 1: the Gramian in units where every state is reached about
+    equally (exact; ``s = 1`` where the diagonal is not positive).
+
+    In badly scaled units a Gramian's eigenvalues spread from the units alone: with x1 in units
+    3e7 times smaller, the lecture-style loop s^2 + 3 s + 2 has cond W(1) near 1e31, and its
+    energy of 13.44 came out as inf. ``W0`` has the conditioning of the system itself.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> W0, s = _in_unit_scale(np.array([[4e16, 1e8], [1e8, 1.0]]))
+    >>> print(np.diag(W0), s)
+    [1.1102 1.    ] [5.9605e-09 1.0000e+00]
+    """
+    diag = np.diag(W)
+    powers = np.zeros(W.shape[0], dtype=int)
+    scaled = (diag > 0) & np.isfinite(diag)
+    powers[scaled] = -np.rint(np.log2(diag[scaled]) / 2).astype(int)
+    s = np.ldexp(1.0, powers)
+    return W * s[:, None] * s[None, :], s
+
+
+def _solve_gramian(W: np.ndarray, d: np.ndarray, controllable: bool) -> np.ndarray:
+    """W^+ d (least squares): for a controllable pair in the units of :func:`_in_unit_scale`,
+    where W^-1 d = s W0^-1 (s d) keeps the digits that bad units would cost."""
+    if not controllable:
+        return np.linalg.lstsq(W, d, rcond=None)[0]
+    W0, s = _in_unit_scale(W)
+    return s * np.linalg.lstsq(W0, s * d, rcond=None)[0]
+
+
+def _energy_from(W: np.ndarray, d: np.ndarray, size: float, controllable: bool = False) -> float:
     """d^T W^+ d, or inf when d has a component where W is (numerically) singular.
 
     ``size`` is that of the terms d was formed from (|xf| + |e^{A T} x0|): a component beyond
     round-off of them (1e-9 of it) where W is singular means the target is unreachable, however
-    small the target is in the units chosen."""
+    small the target is in the units chosen. For a ``controllable`` pair every direction is
+    reachable, and the energy is taken in the units of :func:`_in_unit_scale` first, where W
+    is singular to working precision only if the system is nearly uncontrollable itself."""
+    if controllable:
+        W0, s = _in_unit_scale(W)
+        w, V = np.linalg.eigh(W0)
+        if w.min() > W.shape[0] * np.finfo(float).eps * w.max():
+            return float(np.sum((V.T @ (s * d)) ** 2 / w))
     w, V = np.linalg.eigh(W)
     c = V.T @ d
     scale = max(float(w.max()), np.finfo(float).tiny)
@@ -317,8 +357,9 @@ def _reachable_energy(G: np.ndarray, e: np.ndarray, size: float, A, B, T: float)
     """e^T G^+ e, raising when it is infinite: NotControllableError for a target an
     uncontrollable direction separates from x0, ControlInputError when (A, B) is controllable
     but the energy is beyond double precision."""
-    energy = _energy_from(G, e, size)
-    if not np.isfinite(energy) and is_controllable(A, B):
+    controllable = is_controllable(A, B)
+    energy = _energy_from(G, e, size, controllable)
+    if not np.isfinite(energy) and controllable:
         raise ControlInputError(
             f"(A, B) is controllable, but over T = {T:g} the Gramian is singular to working "
             "precision in a direction xf - e^(AT) x0 needs: the minimum-energy input is too "
@@ -383,8 +424,9 @@ def minimum_energy(A, B, x0, xf, T) -> float:
     x0 = as_vector(x0, "x0", size=n)
     xf = as_vector(xf, "xf", size=n)
     T = positive_scalar(T, "T (the horizon)")
-    energy = _energy_from(*_gram_and_gap(A, B, x0, xf, T, _cut(A, T)))
-    if energy == float("inf") and is_controllable(A, B):
+    controllable = is_controllable(A, B)
+    energy = _energy_from(*_gram_and_gap(A, B, x0, xf, T, _cut(A, T)), controllable)
+    if energy == float("inf") and controllable:
         warn(
             f"minimum_energy: (A, B) is controllable, but over T = {T:g} the Gramian is singular "
             "to working precision in a direction xf - e^(AT) x0 needs: the energy is too large "
@@ -486,11 +528,11 @@ def minimum_energy_control(A, B, x0, xf, T, t=None) -> MinimumEnergyResult:
         split = _Split.of(A, B, T, cut)
         G, e, size = split.gram_and_gap(x0, xf)
         energy = _reachable_energy(G, e, size, A, B, T)
-        x, u = split.steer(x0, xf, np.linalg.lstsq(G, e, rcond=None)[0], t)
+        x, u = split.steer(x0, xf, _solve_gramian(G, e, is_controllable(A, B)), t)
         return MinimumEnergyResult(t=t, x=x, u=u, energy=energy)
     W_T, d, size = _gram_and_gap(A, B, x0, xf, T, cut)
     energy = _reachable_energy(W_T, d, size, A, B, T)
-    lam = np.linalg.lstsq(W_T, d, rcond=None)[0]
+    lam = _solve_gramian(W_T, d, is_controllable(A, B))
     BBt = _outer(B)
     # x(t) = e^{At} x0 + W(t) e^{A^T (T - t)} lam and u(t) = B^T e^{A^T (T - t)} lam. On a
     # uniform grid one step h carries all three: e^{A t_{k+1}} = e^{Ah} e^{A t_k},

@@ -1,5 +1,7 @@
 """Tests for ctrlnb.energy: the finite-horizon Gramian, minimum energy and steering."""
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -424,3 +426,20 @@ def test_a_target_the_free_decay_does_not_meet_is_unreachable_however_large_x0_i
     with pytest.raises(NotControllableError):
         minimum_energy_control(A, B, [0.0, 1e6], [0.0, 1e-6], 1.0)
     assert minimum_energy(A, B, [0.0, 1e6], [0.0, 1e6 * np.exp(-50.0)], 1.0) == 0.0
+
+
+@pytest.mark.parametrize("s", [1e4, 3e7, 1e8])
+def test_the_minimum_energy_does_not_depend_on_the_states_units(s):
+    # The same loop, s^2 + 3 s + 2, with x1 in units s times smaller (z = D x, D = diag(1, s)):
+    # the input and its energy are the same. In these units cond W(1) is about s^4 from the
+    # units alone; at s = 3e7 the energy came out as inf, with a warning that the system was
+    # nearly uncontrollable.
+    A, B = [[0, 1 / s], [-2 * s, -3]], [[0], [s]]
+    reference = minimum_energy([[0, 1], [-2, -3]], [[0], [1]], [1, 0], [0, 0], 1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        energy = minimum_energy(A, B, [1, 0], [0, 0], 1.0)
+        steered = minimum_energy_control(A, B, [1, 0], [0, 0], 1.0)
+    assert energy == pytest.approx(reference, rel=1e-7)
+    assert steered.energy == energy
+    np.testing.assert_allclose(steered.x[-1] / [1, s], [0, 0], atol=1e-8)
