@@ -43,6 +43,44 @@ def holds_text(raw) -> bool:
         isinstance(v, _NOT_NUMBERS) for v in raw.flat))
 
 
+def sympy_symbols(data) -> list[str]:
+    """The names of the sympy symbols in ``data`` (a sympy object, or nested lists, tuples or an
+    object array holding them), sorted; [] when there are none. sympy is not imported."""
+    names: set[str] = set()
+
+    def walk(value, depth=0):
+        if depth > 4:
+            return
+        if type(value).__module__.startswith("sympy"):
+            names.update(str(s) for s in getattr(value, "free_symbols", ()))
+        elif isinstance(value, list | tuple):
+            for v in value[:100]:
+                walk(v, depth + 1)
+        elif isinstance(value, np.ndarray) and value.dtype == object:
+            for v in value.flat[:100]:
+                walk(v, depth + 1)
+
+    walk(data)
+    return sorted(names)
+
+
+def symbols_refused(name: str, data) -> str | None:
+    """The message for sympy symbols given where numbers are needed, or None if there are none:
+    substitute numbers first, or use ctrlnb.symbolic for a formula in symbols."""
+    found = sympy_symbols(data)
+    if not found:
+        return None
+    shown = ", ".join(found[:6]) + (", ..." if len(found) > 6 else "")
+    plural = "s" if len(found) > 1 else ""
+    values = ", ".join(f"{sym}: ..." for sym in found[:3])
+    how = (f"e.g. {name.split()[0]}.subs({{{values}}})" if hasattr(data, "subs")
+           and hasattr(data, "shape") else
+           f"write the number{plural} in place of {'them' if plural else 'it'}")
+    return (f"{name} holds the sympy symbol{plural} {shown}, but this function computes with "
+            f"numbers. Substitute numbers first ({how}), or use ctrlnb.symbolic (ctrb, acker, "
+            f"steady_state_error, characteristic_polynomial) to keep the symbols.")
+
+
 def finite_real(value) -> bool:
     """Whether ``value`` is one finite real number: a Python, NumPy or sympy number, or a
     Fraction, but not True/False (a number to Python, not here) and not one past the floats
@@ -206,6 +244,9 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     except OverflowError:
         raise ControlInputError(_too_large(name)) from None
     except (TypeError, ValueError):
+        symbolic = symbols_refused(name, data)
+        if symbolic:
+            raise ControlInputError(symbolic) from None
         shape = ("(a nested list or a NumPy array)", "e.g. [[0, 1], [0, 0]] for a matrix, "
                  "[1, 0] for a vector") if kind == "matrix" else ("(a list or a NumPy array)",
                                                                    "e.g. [1, 0]")
@@ -336,6 +377,9 @@ def _float(value, name: str) -> float:
     except OverflowError:
         raise ControlInputError(_too_large(name)) from None
     except (TypeError, ValueError):
+        symbolic = symbols_refused(name, value)
+        if symbolic:
+            raise ControlInputError(symbolic) from None
         raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
 
 

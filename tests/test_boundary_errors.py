@@ -932,3 +932,52 @@ def test_verdict_first_checks_what_it_reads():
         verdict_first(0, SimpleNamespace(diverged=False))
     with pytest.raises(ControlInputError, match="result must be"):
         verdict_first(None, SimpleNamespace(diverged=True, t=np.array([0.0])))
+
+
+# -- sympy symbols given to a numeric function (a student walk-through): the message names them
+
+p1, p2, a0, a1, h = sp.symbols("p1 p2 a0 a1 h")
+
+
+def _message(call):
+    with pytest.raises(ControlInputError) as info:
+        call()
+    return str(info.value)
+
+
+def test_symbolic_gain_in_steady_state_error_names_the_symbols():
+    A, B = examples.spring_mass_damper()
+    K_s = symbolic.acker(*symbolic.companion_plant(3, 2), [p1, p2])
+    text = _message(lambda: ctrlnb.steady_state_error(A, B, K_s, [4, 0]))
+    assert "p1, p2" in text and "K.subs(" in text and "ctrlnb.symbolic" in text
+    assert "without quotes" not in text
+
+
+def test_symbolic_plant_in_ctrb_and_poles_and_scalars():
+    A_s, B_s = symbolic.companion_plant(a0, a1)
+    assert "a0, a1" in _message(lambda: ctrlnb.ctrb(A_s, B_s))
+    A, B = examples.double_integrator()
+    assert "symbol p1" in _message(lambda: ctrlnb.acker(A, B, [p1, -3]))
+    assert "symbol h" in _message(lambda: ctrlnb.c2d(A, B, h))
+
+
+def test_numbers_in_sympy_still_work():
+    A, B = examples.spring_mass_damper()
+    K_num = symbolic.acker(*symbolic.companion_plant(3, 2), [-2, -3])
+    assert ctrlnb.steady_state_error(A, B, K_num, [4, 0]).tolist() == [-2.0, 0.0]
+
+
+# -- a misspelt key of examples.LECTURE_POLES names the nearest key (still a KeyError)
+
+@pytest.mark.parametrize("typo, meant", [("setpoint", "set_point"), ("integral", "integrator"),
+                                         ("Regulator", "regulator")])
+def test_misspelt_key_names_the_nearest(typo, meant):
+    with pytest.raises(ControlInputError, match=f"did you mean '{meant}'") as info:
+        examples.LECTURE_POLES[typo]
+    assert isinstance(info.value, KeyError) and "'actuator'" in str(info.value)
+
+
+def test_dict_behaviour_is_kept():
+    poles = examples.LECTURE_POLES
+    assert poles["set_point"] == (-2.0, -3.0) and poles.get("nope") is None
+    assert "integrator" in poles and "nope" not in poles and isinstance(poles, dict)
