@@ -741,12 +741,17 @@ def _columns(values, t_len: int, name: str, count: int) -> np.ndarray:
     return np.where(np.isfinite(arr), arr, np.nan)
 
 
-def _check_figure(fig, caller: str) -> None:
-    """ControlInputError unless ``fig`` is a matplotlib Figure (or a subfigure) to draw on."""
+def _check_figure(fig, caller: str, *, titled: bool = False) -> None:
+    """ControlInputError unless ``fig`` is a matplotlib Figure (or a subfigure) to draw on;
+    an Axes is told to pass its figure, and text, for a caller with a ``title`` (``titled``),
+    that a title goes by name."""
     if not hasattr(fig, "add_gridspec"):
+        hint = (" For an axes, pass its figure: fig=ax.figure." if hasattr(fig, "get_figure")
+                else f" A title goes by name: {caller}(..., title={fig!r:.40})."
+                if titled and isinstance(fig, str) else "")
         raise ControlInputError(
             f"{caller}: fig must be the matplotlib Figure to draw on (the fig an explorer's "
-            f"setup(fig) receives, or plt.figure()); got {fig!r:.40}.")
+            f"setup(fig) receives, or plt.figure()); got {fig!r:.40}.{hint}")
 
 
 @explains_bad_calls
@@ -1131,7 +1136,7 @@ def plot_response(t, x=None, u=None, title: str | None = None,
 
         fig = plt.figure(figsize=figure_size(figsize, "plot_response"))
     else:
-        _check_figure(fig, "plot_response")
+        _check_figure(fig, "plot_response", titled=True)
     ax1, ax2 = fig.subplots(2, 1)
     for k in range(xs.shape[1]):
         ax1.plot(t, xs[:, k], label=labels[k])

@@ -11,7 +11,7 @@ import numpy as np
 from .._calls import explains_bad_calls
 from .._validate import finite_scalar, whole_number
 from ..errors import ControlInputError
-from ..plotting import short_ticks
+from ..plotting import _check_figure, short_ticks
 from .model import TwoLinkArm, joint_values
 from .simulation import ArmSimResult
 
@@ -37,7 +37,21 @@ def _figure(fig, figsize):
     if fig is None:
         import matplotlib.pyplot as plt
         fig = plt.figure(figsize=figsize)
+    _check_figure(fig, "plot_tracking", titled=True)
     return fig
+
+
+def _axes(ax, caller: str):
+    """ControlInputError unless ``ax`` is None or a matplotlib Axes (a string is a label)."""
+    if ax is None or (hasattr(ax, "plot") and hasattr(ax, "set_yscale")):
+        return
+    hint = (f" A label goes by name: {caller}(res, label={ax!r:.40})."
+            if isinstance(ax, str) else
+            " For a figure, pass one of its axes: ax=fig.add_subplot()."
+            if hasattr(ax, "add_subplot") else "")
+    raise ControlInputError(
+        f"{caller}: ax must be the matplotlib Axes to draw on, or None for a new figure; got "
+        f"{type(ax).__name__} {ax!r:.40}.{hint}")
 
 
 @explains_bad_calls
@@ -190,6 +204,7 @@ def plot_lyapunov(result, ax=None, label: str | None = None, *, log: bool = True
     'log'
     """
     _need(result, ArmSimResult, "result")
+    _axes(ax, "plot_lyapunov")
     if result.V is None:
         raise ControlInputError(
             "this result has no V(t): only slotine_li and passivity_based define one.")
