@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._calls import explains_bad_calls
+from ._calls import explains_bad_calls, nearest_name
 from ._validate import finite_scalar, positive_scalar
 from .errors import ControlInputError
 
@@ -28,8 +28,30 @@ __all__ = [
     "LECTURE_POLES",
 ]
 
+
+class UnknownExampleError(ControlInputError, KeyError):
+    """A key of :data:`LECTURE_POLES` that is not there; the message names the nearest key.
+
+    A :class:`KeyError` too, as for any dict, so ``except KeyError`` keeps working."""
+
+    __str__ = BaseException.__str__          # KeyError's own would print the message quoted
+
+
+class _LecturePoles(dict):
+    """A dict whose missing key raises :class:`UnknownExampleError` with the keys it has."""
+
+    def __missing__(self, key):
+        keys = list(self)
+        near = nearest_name(key, keys) if isinstance(key, str) else None
+        raise UnknownExampleError(
+            f"LECTURE_POLES has no example {key!r}"
+            + (f"; did you mean {near!r}?" if near else ".")
+            + f" Its keys are {', '.join(repr(k) for k in keys)}, e.g. "
+            f"LECTURE_POLES[{keys[0]!r}].")
+
+
 #: The closed-loop poles each lecture example places (name -> poles).
-LECTURE_POLES = {
+LECTURE_POLES = _LecturePoles({
     "regulator": (-2.0, -3.0),
     "set_point": (-2.0, -3.0),
     "integrator": (-2.0, -3.0, -4.0),
@@ -37,7 +59,7 @@ LECTURE_POLES = {
     "sinusoid_integrator": (-2.0, -3.0, -4.0),
     "saturation": (-3.0, -4.0, -2.0),
     "actuator": (-2.0, -3.0, -4.0, -10.0),
-}
+})
 
 
 @explains_bad_calls
