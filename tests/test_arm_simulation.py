@@ -3,6 +3,7 @@
 import re
 import warnings
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 import sympy as sp
@@ -260,7 +261,9 @@ def test_a_callable_reference_on_two_output_times_is_not_read_transposed():
                 np.array([-0.5 * np.sin(t), 0 * t]))
 
     for t in (np.array([0.0, 1.0]), np.array([0.0, 0.5, 1.0])):
-        res = simulate(ARM, computed_torque(ARM, 100, 20), ref, t, [0.0, 0.2], [0.5, 0.0])
+        with warnings.catch_warnings():          # (two output times are warned about)
+            warnings.filterwarnings("ignore", "simulate: t has only 2 times")
+            res = simulate(ARM, computed_torque(ARM, 100, 20), ref, t, [0.0, 0.2], [0.5, 0.0])
         for k, tk in enumerate(t):
             for got, want in zip((res.qd, res.dqd, res.ddqd), ref(tk), strict=True):
                 np.testing.assert_allclose(got[k], want, rtol=1e-15)
@@ -638,3 +641,68 @@ def test_a_reference_parameter_that_is_not_finite_is_refused(make, name):
     # one number for both joints: an inlined reference would otherwise drive the arm to NaN
     with pytest.raises(ControlInputError, match=rf"{name} must be finite numbers"):
         make()
+
+
+# -- a title or label given in order to the arm's plots lands in fig / ax: told to name it
+
+@pytest.fixture(scope="module")
+def result():
+    arm = TwoLinkArm()
+    return simulate(arm, slotine_li(arm, 5, 20), JointSinusoid(), np.linspace(0, 0.5, 26),
+                    [0.1, 0], [0, 0])
+
+
+def test_title_given_in_order(result):
+    with pytest.raises(ControlInputError, match=r"title='Slotine-Li'"):
+        plot_tracking(result, "Slotine-Li")
+    plt.close("all")
+
+
+def test_axes_for_fig(result):
+    _, ax = plt.subplots()
+    with pytest.raises(ControlInputError, match=r"fig=ax.figure"):
+        plot_tracking(result, fig=ax)
+    plt.close("all")
+
+
+def test_label_given_in_order_and_figure_for_ax(result):
+    with pytest.raises(ControlInputError, match=r"label='Slotine-Li'"):
+        plot_lyapunov(result, "Slotine-Li")
+    with pytest.raises(ControlInputError, match=r"add_subplot"):
+        plot_lyapunov(result, ax=plt.figure())
+    plt.close("all")
+
+
+def test_right_calls_still_draw(result):
+    assert len(plot_tracking(result, title="ok").axes) == 3
+    ax = plot_lyapunov(result, label="V")
+    assert plot_lyapunov(result, ax=ax, label="again") is ax
+    plt.close("all")
+
+
+# -- MATLAB habits that ran silently: joint angles in degrees, a time span (0, 5) as t
+
+_PD = computed_torque(ARM, Kp=100, Kd=20)
+_T1 = np.linspace(0, 1, 101)                    # one second: enough for a warning
+
+
+def test_initial_angles_in_degrees_warn():
+    with pytest.warns(UserWarning, match=r"q0 reaches 45 rad.*np\.radians"):
+        simulate(ARM, _PD, REF, _T1, [45, 30], [0, 0])
+
+
+def test_a_reference_in_degrees_warns():
+    with pytest.warns(UserWarning, match=r"reference q_d\(t\) reaches .* rad.*radians"):
+        simulate(ARM, _PD, Quintic([0, 0], [90, 45], duration=3.0), T, [0, 0], [0, 0])
+
+
+def test_a_time_span_warns():
+    with pytest.warns(UserWarning, match=r"only 2 times.*np\.linspace\(0, 5, 501\)"):
+        simulate(ARM, _PD, REF, (0, 5), [0.2, 0.1], [0, 0])
+
+
+def test_radians_on_a_grid_are_silent():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = simulate(ARM, _PD, REF, _T1, REF(0.0)[0] + [0.2, -0.2], [0, 0])
+    assert not res.diverged

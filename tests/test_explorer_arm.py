@@ -73,3 +73,10 @@ def test_the_readout_shows_the_rms_and_the_peak_error_each_in_its_place():
     rms, peak = float(np.sqrt(np.mean(e**2))), float(np.max(np.abs(e)))
     assert rms < peak
     assert f"RMS error {rms:.2e} rad, peak |e| {peak:.2e} rad" in d["text"]
+
+
+def test_a_start_in_degrees_is_warned_about_once_when_the_explorer_is_made():
+    # explorer(q0=[45, 30]) ran on 45 rad and showed an RMS error of 6.2 rad, without a word
+    with pytest.warns(UserWarning, match=r"q0 reaches 45 rad.*np\.radians") as seen:
+        explorer(q0=[45, 30])
+    assert len([w for w in seen if "more than a full turn" in str(w.message)]) == 1

@@ -27,7 +27,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from .._calls import explains_bad_calls
 from .._validate import as_vector, ndim, positive_scalar, real_array, whole_number
-from ..errors import ControlInputError
+from ..errors import ControlInputError, warn
 from ..references import Reference
 from ..simulate import _tolerances
 from .controllers import Controller, _symbolic_law
@@ -460,6 +460,26 @@ def _divergence_message(t, n, size, blowup, solver, reference_not_finite):
     return f"diverged: |(q, q')| exceeded {blowup:g} near t = {t[n]:g} s; {where} {gains}"
 
 
+def _warn_units(t, q0, qd) -> None:
+    """Warn about the two MATLAB habits that run without error but mislead: joint angles in
+    degrees (more than a full turn, 2 pi rad), and a time span [t0, tf] read as two sample
+    times (a 2-point result, whose plots are straight lines and whose RMS uses 2 samples)."""
+    turn = 2 * math.pi
+    for name, values in (("q0", q0), ("the reference q_d(t)", qd)):
+        largest = float(np.max(np.abs(values))) if np.size(values) else 0.0
+        if largest > turn:
+            warn(f"simulate: {name} reaches {largest:.3g} rad, more than a full turn "
+                 f"(2 pi = 6.28 rad). Joint angles are in radians: if these are degrees, "
+                 f"convert them, e.g. q0 = np.radians([45, 30]) or "
+                 f"Quintic(np.radians([0, 0]), np.radians([90, 45])).")
+            break
+    if t.size == 2:
+        warn(f"simulate: t has only 2 times ({t[0]:g} and {t[1]:g} s), so the result holds the "
+             f"arm at those two only: its plots are straight lines and rms_error() uses 2 "
+             f"samples. t is the list of output times, not a span [t0, tf] as in MATLAB's "
+             f"ode45: try t = np.linspace({t[0]:g}, {t[1]:g}, 501).")
+
+
 @explains_bad_calls
 def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
              blowup=1e4) -> ArmSimResult:
@@ -572,6 +592,7 @@ def simulate(arm, controller, reference, t, q0, dq0, rtol=1e-8, atol=1e-10,
     q, dq = x[:, :2], x[:, 2:4]
     z = x[:, 4:6] if controller.n_states else None
     qd, dqd, ddqd = _grid_reference(reference, t)
+    _warn_units(t, q0, qd)
     tau_cmd = controller._torque(q, dq, qd, dqd, ddqd, z)
     tau = controller.saturate(tau_cmd)
     V = Vdot = None

@@ -272,6 +272,7 @@ def _scenario(arm, reference, t, q0, dq0, limit) -> dict:
                 f"[N m], e.g. limit=[25, 8]; got {limit!r}. (None keeps {LIMIT}; the toggle "
                 "switches saturation on and off.)") from None
     # one short run names a bad reference or start here, not on the figure at every move
-    simulate(arm, computed_torque(arm, 100.0, 20.0), reference, t[:2], q0, dq0)
+    # (three times: two would be warned about as a MATLAB time span)
+    simulate(arm, computed_torque(arm, 100.0, 20.0), reference, t[:3], q0, dq0)
     return {"arm": arm, "reference": reference, "t": t, "q0": q0, "dq0": dq0,
             "limit": limit}
