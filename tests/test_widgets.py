@@ -24,6 +24,7 @@ from PIL import Image
 
 from ctrlnb import widgets
 from ctrlnb.errors import ControlInputError, HandoutSizeWarning
+from ctrlnb.explorers import regulator
 from ctrlnb.plotting import eigenvalue_title, response_layout, update_response
 from ctrlnb.widgets import (
     PIXEL_RATIO_ENV,
@@ -32,6 +33,7 @@ from ctrlnb.widgets import (
     Slider,
     SweepResult,
     Toggle,
+    discrete_settings,
     handout_mode,
     lines_under_legends,
     slider_moves,
@@ -1655,3 +1657,22 @@ def test_layout_problems_sees_a_y_label_on_its_own_tick_labels():
     assert layout_problems(fig) == []
     ax.yaxis.set_label_coords(-0.06, 0.5)
     assert layout_problems(fig) == ["axes 0 y label 'position' runs into its own tick labels"]
+
+
+# -- sweep(regulator.explorer) or sweep(regulator): the message says to call the factory
+
+def test_the_factory_is_named_with_the_call():
+    with pytest.raises(ControlInputError, match=r"call it first: sweep\(regulator\.explorer\(\)\)"):
+        sweep(regulator.explorer)
+    with pytest.raises(ControlInputError, match=r"discrete_settings\(regulator\.explorer\(\)\)"):
+        discrete_settings(regulator.explorer)
+
+
+def test_the_module_is_named_with_the_call():
+    with pytest.raises(ControlInputError, match=r"builds: sweep\(regulator\.explorer\(\)\)"):
+        sweep(regulator)
+
+
+def test_other_values_keep_the_short_message():
+    with pytest.raises(ControlInputError, match=r"needs an Explorer; got int\.$"):
+        sweep(3)

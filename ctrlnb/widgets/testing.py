@@ -5,6 +5,7 @@ legends' places (:func:`lines_under_legends`), and time a redraw (:func:`time_re
 
 from __future__ import annotations
 
+import inspect
 import math
 import statistics
 import time
@@ -36,6 +37,18 @@ class SweepResult(NamedTuple):
 MAX_POINTS = 1000
 _POINTS_ADVICE = ("Each value is a redraw; to test a slider closely, give a few dozen, or move "
                   "it with explorer.set(name=value) where you look.")
+
+
+def _not_an_explorer(caller: str, value) -> ControlInputError:
+    """The error for a non-Explorer: a factory or a module gets the call to write instead."""
+    hint = ""
+    if inspect.ismodule(value) and callable(getattr(value, "explorer", None)):
+        hint = (f" Pass the explorer it builds: "
+                f"{caller}({value.__name__.rsplit('.', 1)[-1]}.explorer()).")
+    elif callable(value) and getattr(value, "__name__", "") == "explorer":
+        module = getattr(value, "__module__", "").rsplit(".", 1)[-1] or "module"
+        hint = f" That is the factory; call it first: {caller}({module}.explorer())."
+    return ControlInputError(f"{caller} needs an Explorer; got {type(value).__name__}.{hint}")
 
 
 @explains_bad_calls
@@ -78,7 +91,7 @@ def sweep(explorer: Explorer, points: int = 2, *, setting: Mapping | None = None
     {'k': 1.0}
     """
     if not isinstance(explorer, Explorer):
-        raise ControlInputError(f"sweep needs an Explorer; got {type(explorer).__name__}.")
+        raise _not_an_explorer("sweep", explorer)
     points = whole_number(points, "sweep: points (values per slider)", minimum=2,
                           maximum=MAX_POINTS, advice=_POINTS_ADVICE)
     defaults = explorer.defaults
@@ -296,8 +309,7 @@ def discrete_settings(explorer: Explorer) -> list[dict]:
     ([None, None, None, None], ['Cannot compute: ZeroDivisionError: float division by zero', None])
     """
     if not isinstance(explorer, Explorer):
-        raise ControlInputError(f"discrete_settings needs an Explorer; got "
-                                f"{type(explorer).__name__}.")
+        raise _not_an_explorer("discrete_settings", explorer)
     return explorer._discrete_settings()
 
 
@@ -319,7 +331,7 @@ def slider_moves(explorer: Explorer, points: int = 6) -> list[dict]:
     [{'k': 0.0}, {'k': 0.5}, {'k': 1.0}, {'k': 0.5}, {'on': True}, {'on': False}]
     """
     if not isinstance(explorer, Explorer):
-        raise ControlInputError(f"slider_moves needs an Explorer; got {type(explorer).__name__}.")
+        raise _not_an_explorer("slider_moves", explorer)
     points = whole_number(points, "slider_moves: points (values per slider)", minimum=2,
                           maximum=MAX_POINTS, advice=_POINTS_ADVICE)
     moves = []
@@ -379,7 +391,7 @@ def time_redraw(explorer: Explorer, moves: Sequence[Mapping] | None = None,
     (['compute', 'floor', 'ratio', 'redraw', 'samples'], 4, True)
     """
     if not isinstance(explorer, Explorer):
-        raise ControlInputError(f"time_redraw needs an Explorer; got {type(explorer).__name__}.")
+        raise _not_an_explorer("time_redraw", explorer)
     repeats = whole_number(repeats, "time_redraw: repeats", minimum=1)
     if moves is None:
         moves = slider_moves(explorer, points=4)
