@@ -330,6 +330,19 @@ def test_course_page_works_offline(course_handouts, open_offline, name):
     check_local_links(opened, course_handouts.target)
 
 
+def test_a_link_to_an_erratum_shows_the_top_of_its_box(course_handouts, open_offline):
+    """The index's link to Erratum 5.1 scrolled its anchor to the window's top edge, and the
+    box's first line, a matrix taller than the text, was cut by it (15 px above the window)."""
+    if not COURSE_PAGES:
+        pytest.skip("no notebooks in notebooks/")
+    opened = open_offline(course_handouts.target / "05-sinusoid-tracking.html")
+    top = opened.page.evaluate("""() => {
+        location.hash = 'erratum-5-1';        // what following the index's link does
+        return document.getElementById('erratum-5-1').closest('blockquote')
+            .getBoundingClientRect().top; }""")
+    assert top >= 0, f"Erratum 5.1's box starts {-top:.0f} px above the window"
+
+
 @pytest.mark.parametrize(("name", "p1", "p2"), [("02-regulator.html", "-8.0", "-8.0"),
                                                  ("03-set-point-error.html", "-1.0", "-6.0"),
                                                  ("03-set-point-error.html", "-8.0", "-8.0")])
