@@ -298,8 +298,8 @@ def _in_unit_scale(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     --------
     >>> import numpy as np
     >>> W0, s = _in_unit_scale(np.array([[4e16, 1e8], [1e8, 1.0]]))
-    >>> print(np.diag(W0), s)
-    [1.1102 1.    ] [5.9605e-09 1.0000e+00]
+    >>> np.log2(s).tolist(), np.round(np.diag(W0), 4).tolist()     # s = 2^-28 and 1
+    ([-28.0, 0.0], [0.5551, 1.0])
     """
     diag = np.diag(W)
     powers = np.zeros(W.shape[0], dtype=int)
