@@ -1065,7 +1065,9 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     -------
     fig : matplotlib.figure.Figure
     axes : tuple of two Axes
-        ``(ax_states, ax_control)``.
+        ``(ax_states, ax_control)``. They share one time axis, from ``t[0]`` to ``t[-1]``
+        (MATLAB's range for a time plot): ``ax_states.axis([0, 5, 0, 5])``, the notes'
+        ``axis`` of the states, sets the control's times too, so the panels line up.
 
     Examples
     --------
@@ -1077,6 +1079,8 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     >>> fig, (ax1, ax2) = plot_response(t, x, 4 * np.exp(-2 * t), poles=[-2, -3], fig=Figure())
     >>> ax1.get_title(), ax2.get_ylabel(), len(ax1.lines)
     ('$\\\\lambda_A$ are -2 and -3', 'Control', 2)
+    >>> [float(v) for v in ax2.get_xlim()], ax1.axis([0, 5, 0, 1])[:2] == ax2.get_xlim()
+    ([0.0, 8.0], True)
 
     A simulation result can be passed whole:
 
@@ -1138,6 +1142,9 @@ def plot_response(t, x=None, u=None, title: str | None = None,
     else:
         _check_figure(fig, "plot_response", titled=True)
     ax1, ax2 = fig.subplots(2, 1)
+    # one time axis for both panels, from t[0] to t[-1] as MATLAB draws it: with its own
+    # margins each, and an axis([...]) for the states alone, the panels' times did not line up
+    ax2.sharex(ax1)
     for k in range(xs.shape[1]):
         ax1.plot(t, xs[:, k], label=labels[k])
     if refs is not None:
@@ -1157,5 +1164,7 @@ def plot_response(t, x=None, u=None, title: str | None = None,
         _legend(ax2, legend)
     ax2.set_ylabel("Control")
     ax2.set_xlabel(xlabel)
+    if t[-1] > t[0]:
+        ax1.set_xlim(t[0], t[-1])
     fig.tight_layout()
     return fig, (ax1, ax2)
