@@ -359,6 +359,27 @@ def state_pair(A, B, *, a_name: str = "A", b_name: str = "B",
     return A, B
 
 
+def refuse_number_first(A, last, call: str, last_name: str, example: str) -> None:
+    """ControlInputError for a call written with its last argument, a number, first
+    (``c2d(0.1, A, B)``): A is one number and ``last`` (dt, k_u) is an array. Checked before
+    A and B, whose own messages would blame B's rows.
+
+    Examples
+    --------
+    >>> from ctrlnb._validate import refuse_number_first
+    >>> refuse_number_first(0.1, [[0, 1]], "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")
+    Traceback (most recent call last):
+    ...
+    ctrlnb.errors.ControlInputError: c2d(A, B, dt): A is the single number 0.1 and dt an ...
+    >>> refuse_number_first(-1.0, 0.1, "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")  # one state
+    """
+    if finite_real(A) and ndim(last, last_name) >= 1:
+        raise ControlInputError(
+            f"{call}: A is the single number {A!r:.20} and {last_name} an array of shape "
+            f"{np.shape(last)}: the arguments look out of order. The call is {call}, with "
+            f"{last_name} last, e.g. {example}.")
+
+
 def refuse_text(value, name: str) -> None:
     """float() reads "10" as 10.0 and True as 1.0; a number typed as text, or a switch, is
     refused instead."""

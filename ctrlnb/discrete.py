@@ -13,7 +13,15 @@ import numpy as np
 from ._calls import explains_bad_calls
 from ._exponential import expm as _expm
 from ._spectrum import _eig_rounding, _not_stable
-from ._validate import as_matrix, as_vector, ndim, positive_scalar, state_pair, whole_number
+from ._validate import (
+    as_matrix,
+    as_vector,
+    ndim,
+    positive_scalar,
+    refuse_number_first,
+    state_pair,
+    whole_number,
+)
 from .errors import ControlInputError
 from .simulate import SimResult, _check_blowup
 
@@ -61,6 +69,7 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     >>> print(np.round(Bd.ravel(), 4))
     [0.005 0.1  ]
     """
+    refuse_number_first(A, dt, "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")
     A, B = state_pair(A, B)
     dt = positive_scalar(dt, "dt")
     n, m = B.shape

@@ -520,6 +520,13 @@ def closed_loop_poles(A, B, K):
     >>> print(np.round(closed_loop_poles([[0, 1], [0, 0]], [0, 1], [6, 5]), 4))
     [-3. -2.]
     """
+    shapes = [np.shape(v) if _validate.ndim(v, name) == 2 else None
+              for v, name in ((A, "A"), (B, "B"))]
+    if shapes[0] and shapes[1] and shapes[0][0] < shapes[0][1] == shapes[1][0] == shapes[1][1]:
+        raise ControlInputError(        # closed_loop_poles(K, A, B): a gain row where A goes
+            f"closed_loop_poles(A, B, K): A has shape {shapes[0]}, a gain's shape, and B is "
+            f"square {shapes[1]}: the arguments look out of order. The call is "
+            "closed_loop_poles(A, B, K), e.g. closed_loop_poles(A, B, [[6, 5]]).")
     A, B = _validate.state_pair(A, B, real=False)
     n, m = B.shape
     K = _validate.as_matrix(K, "K")

@@ -19,7 +19,15 @@ import scipy.linalg
 
 from ._calls import explains_bad_calls
 from ._spectrum import _eig_rounding, _not_stable, _show
-from ._validate import as_matrix, as_vector, finite_scalar, ndim, positive_scalar, state_pair
+from ._validate import (
+    as_matrix,
+    as_vector,
+    finite_scalar,
+    ndim,
+    positive_scalar,
+    refuse_number_first,
+    state_pair,
+)
 from .errors import ControlInputError, IllConditionedWarning, warn
 from .references import Reference, Step, VectorReference
 from .simulate import DISTURBANCE_ENTRY
@@ -354,6 +362,8 @@ def augment_actuator(A, B, k_u) -> tuple[np.ndarray, np.ndarray]:
     >>> B_act.ravel().tolist()
     [0.0, 0.0, 5.0]
     """
+    refuse_number_first(A, k_u, "augment_actuator(A, B, k_u)", "k_u",
+                        "augment_actuator(A, B, 5.0)")
     A, B = state_pair(A, B)
     k_u = positive_scalar(k_u, "k_u (the actuator bandwidth)")
     n, m = B.shape

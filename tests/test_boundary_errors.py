@@ -981,3 +981,25 @@ def test_dict_behaviour_is_kept():
     poles = examples.LECTURE_POLES
     assert poles["set_point"] == (-2.0, -3.0) and poles.get("nope") is None
     assert "integrator" in poles and "nope" not in poles and isinstance(poles, dict)
+
+
+# -- arguments in the wrong order (the student walk-through): the message blamed B's rows or
+# A's shape, without the call's order
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: c2d(0.1, *DI), r"c2d\(A, B, dt\): A is the single number 0\.1 and dt an array "
+                            r"of shape \(2,\).*out of order.*with dt last"),
+    (lambda: ctrlnb.augment_actuator(5.0, *SMD), r"augment_actuator\(A, B, k_u\): A is the "
+                                                 r"single number 5\.0.*with k_u last"),
+    (lambda: ctrlnb.closed_loop_poles([[6, 5]], [[0, 1], [0, 0]], [[0], [1]]),
+     r"A has shape \(1, 2\), a gain's shape, and B is square \(2, 2\).*closed_loop_poles\(A, "
+     r"B, K\)"),
+])
+def test_arguments_out_of_order_are_named_as_such(call, message):
+    with pytest.raises(ControlInputError, match=message):
+        call()
+
+
+def test_a_one_state_system_is_not_out_of_order():
+    Ad, Bd = c2d(-1.0, 1.0, 0.1)
+    assert Ad[0, 0] == pytest.approx(np.exp(-0.1)) and Bd[0, 0] == pytest.approx(1 - np.exp(-0.1))
