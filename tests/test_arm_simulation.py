@@ -706,3 +706,30 @@ def test_radians_on_a_grid_are_silent():
         warnings.simplefilter("error")
         res = simulate(ARM, _PD, REF, _T1, REF(0.0)[0] + [0.2, -0.2], [0, 0])
     assert not res.diverged
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda ax: draw_arm(ARM, [0.0, 0.0]), r"the axes to draw on come first.*plt\.gca\(\)"),
+    (lambda ax: draw_arm(ax, ARM), r"q, the 2 joint angles \[rad\], is missing"),
+    (lambda ax: draw_arm("ax", ARM, [0, 0]), r"ax must be the matplotlib Axes.*got str"),
+])
+def test_draw_arm_called_the_wrong_way_says_the_call(call, message):
+    # draw_arm(arm, q) raised "missing 1 required positional argument: 'q'" (the student
+    # walk-through), which does not say that the axes come first
+    from matplotlib.figure import Figure
+    with pytest.raises(ControlInputError, match=message):
+        call(Figure().add_subplot())
+
+
+def test_payload_fractions_that_look_like_percentages_are_warned_about():
+    # fractions=(0, 10, 25), the percentages of 08's table and slider, ran at 1000 % and
+    # 2500 % of m2 without a word (the student walk-through); a real fraction stays silent
+    pd = computed_torque(ARM, 100, 20)
+    t = np.linspace(0, 0.2, 21)
+    with pytest.warns(UserWarning, match=r"25 is a payload 25 times link 2's mass.*divide by "
+                                         r"100"):
+        compare_under_payload(ARM, {"PD": pd}, REF, t, [0.2, -0.3], [0, 0], fractions=(0, 10, 25))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        compare_under_payload(ARM, {"PD": pd}, REF, t, [0.2, -0.3], [0, 0],
+                              fractions=(0, 0.5, 2.5))

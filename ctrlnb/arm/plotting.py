@@ -221,8 +221,11 @@ def plot_lyapunov(result, ax=None, label: str | None = None, *, log: bool = True
     return ax
 
 
-def draw_arm(ax, arm, q, **style):
+def draw_arm(ax, arm, q=None, **style):
     """Draw the arm at joint angles ``q`` as a line base-elbow-tip; return the Line2D.
+
+    ``draw_arm(ax, arm, q)``: the axes to draw on first (``plt.gca()``,
+    ``fig.add_subplot()``); ``style`` goes to ``ax.plot`` (``color="C1"``, ``ls="--"``).
 
     Examples
     --------
@@ -233,7 +236,19 @@ def draw_arm(ax, arm, q, **style):
     >>> line.get_xdata().tolist()
     [0.0, 1.0, 2.0]
     """
+    if isinstance(ax, TwoLinkArm):
+        raise ControlInputError(
+            "draw_arm(ax, arm, q): the axes to draw on come first, then the arm and its 2 "
+            "joint angles; got the arm first. E.g. draw_arm(plt.gca(), arm, [0.5, 0.3]) or "
+            "draw_arm(fig.add_subplot(), arm, q).")
+    if not hasattr(ax, "plot"):
+        raise ControlInputError(
+            f"draw_arm(ax, arm, q): ax must be the matplotlib Axes to draw on (plt.gca(), "
+            f"fig.add_subplot()); got {type(ax).__name__} {ax!r:.40}.")
     _need(arm, TwoLinkArm, "arm")
+    if q is None:
+        raise ControlInputError("draw_arm(ax, arm, q): q, the 2 joint angles [rad], is missing; "
+                                "e.g. draw_arm(ax, arm, [0.5, 0.3]) or res.q[-1] of a result.")
     q, stacked = joint_values(q, "q")
     if stacked:
         raise ControlInputError(
