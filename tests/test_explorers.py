@@ -261,3 +261,30 @@ def test_the_banner_never_cuts_its_verdict(explorer):
         if essential not in banner and banner != message:
             cut.append((setting, name, value, banner))
     assert not cut, cut
+
+
+@pytest.mark.parametrize("stem", sorted(REGISTRY))
+def test_start_values_given_in_order_name_the_controls(stem):
+    # regulator.explorer(-2, -3) raised Python's "explorer() takes 0 positional arguments but
+    # 2 were given" (the student walk-through): the message now names the call by name
+    from ctrlnb.explorers import UnknownControlError
+    from ctrlnb.widgets import Slider
+
+    factory = get(stem)
+    sliders = [c.name for c in factory().controls if isinstance(c, Slider)]
+    topic = factory.__module__.rsplit(".", 1)[-1]
+    names = [*sliders, "name", "name"][:2]                 # (07 has one slider)
+    named = ", ".join(f"{name}={v}" for name, v in zip(names, (-2, -3), strict=True))
+    with pytest.raises(UnknownControlError, match=re.escape(
+            f"{topic}.explorer() takes the controls' start values by name, not in order; got "
+            f"-2, -3. Name each one, e.g. {topic}.explorer({named})")):
+        factory(-2, -3)
+    plt.close("all")
+
+
+def test_an_arm_given_in_order_is_named_arm():
+    from ctrlnb.arm import TwoLinkArm
+    from ctrlnb.explorers import arm
+
+    with pytest.raises(TypeError, match=re.escape("e.g. arm.explorer(arm=TwoLinkArm(...))")):
+        arm.explorer(TwoLinkArm())

@@ -10,7 +10,9 @@ draft) simply imports its own factory, ``from my_explorer import explorer``.
 
 from __future__ import annotations
 
+import functools
 import importlib
+import inspect
 import math
 import numbers
 from collections.abc import Mapping
@@ -22,7 +24,7 @@ from .._calls import explains_bad_calls, nearest_name
 from ..errors import ArgumentError, ControlInputError
 
 __all__ = ["REGISTRY", "LoopStability", "UnknownControlError", "fitted_text", "get",
-           "loop_stability", "start_values", "verdict_first"]
+           "loop_stability", "settings_by_name", "start_values", "verdict_first"]
 
 #: A fitted steady-state amplitude is shown once the slowest mode has decayed to this fraction
 #: of its start by the fit window's first time, exp(max Re(pole) t_from); before that the fit
@@ -40,6 +42,66 @@ REGISTRY: dict[str, str] = {
     "07-actuator-dynamics": "ctrlnb.explorers.actuator:explorer",
     "08-two-link-tracking": "ctrlnb.explorers.arm:explorer",
 }
+
+
+@explains_bad_calls
+def settings_by_name(factory):
+    """Wrap an explorer factory, ``explorer(**overrides)``, so that start values given in order
+    (``regulator.explorer(-2, -3)``, which Python refuses with "takes 0 positional arguments")
+    raise an :class:`UnknownControlError` that names the controls and writes the call.
+
+    The factory's name, docstring and signature are kept (``functools.wraps``).
+
+    Examples
+    --------
+    >>> from ctrlnb.explorers import regulator
+    >>> regulator.explorer(-2, -3)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ctrlnb.explorers.UnknownControlError: regulator.explorer() takes the controls' start ...
+    """
+    topic = factory.__module__.rsplit(".", 1)[-1]
+
+    @functools.wraps(factory)
+    def checked(*values, **overrides):
+        __tracebackhide__ = True    # noqa: F841 (IPython and pytest leave this frame out)
+        if values:
+            raise UnknownControlError(_in_order_message(topic, factory, values))
+        return factory(**overrides)
+
+    return checked
+
+
+def _in_order_message(topic: str, factory, values: tuple) -> str:
+    """The message for ``factory(*values)``: the controls, from the default explorer (built
+    only on this error path), and the call with the sliders named in order."""
+    from ..widgets import Slider
+
+    def brief(v) -> str:             # -2, 'real', TwoLinkArm(...)
+        text = repr(v)
+        return text if len(text) <= 20 else f"{type(v).__name__}(...)"
+
+    shown = ", ".join(brief(v) for v in values[:6]) + (", ..." if len(values) > 6 else "")
+    try:
+        controls = factory().controls
+    except Exception:                  # noqa: BLE001 (the message is still worth giving)
+        controls = ()
+    sliders = iter([c.name for c in controls if isinstance(c, Slider)])
+    # a number goes to the next slider; another value to the factory's keyword of its type
+    # (an arm to arm.explorer's arm=)
+    typed = {p.name: str(p.annotation) for p in inspect.signature(factory).parameters.values()
+             if p.kind is inspect.Parameter.KEYWORD_ONLY}
+    words = []
+    for v in values:
+        if isinstance(v, numbers.Real) and not isinstance(v, bool):
+            name = next(sliders, "name")
+        else:
+            name = next((k for k, note in typed.items() if type(v).__name__ in note), "name")
+        words.append(f"{name}={brief(v)}")
+    example = ", ".join(words)
+    listed = f"; its controls are {[c.name for c in controls]}" if controls else ""
+    return (f"{topic}.explorer() takes the controls' start values by name, not in order; got "
+            f"{shown}. Name each one, e.g. {topic}.explorer({example}){listed}.")
 
 
 @explains_bad_calls

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ctrlnb.explorers import start_values
+from ctrlnb.explorers import settings_by_name, start_values
 
 from ..examples import LECTURE_POLES, smd_with_integrator_and_actuator
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
@@ -209,6 +209,7 @@ def _update(artists: dict, data: dict) -> None:
     artists["text"].set_text(data["text"])
 
 
+@settings_by_name
 def explorer(**overrides) -> Explorer:
     """A slider for the actuator bandwidth K_u; choices of gain design and feedforward.
 

@@ -21,7 +21,7 @@ import warnings
 
 import numpy as np
 
-from ctrlnb.explorers import start_values
+from ctrlnb.explorers import settings_by_name, start_values
 
 from .._validate import as_vector
 from ..arm import (
@@ -158,6 +158,7 @@ def _update(artists: dict, data: dict) -> None:
             line.set_visible(reached)
 
 
+@settings_by_name
 def explorer(*, arm: TwoLinkArm | None = None, reference=None, t=None, q0=None, dq0=None,
              limit=None, **overrides) -> Explorer:
     """Controller choice, gain, Lambda and payload sliders, a saturation toggle.

@@ -26,7 +26,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ctrlnb.explorers import start_values
+from ctrlnb.explorers import settings_by_name, start_values
 
 from ..controllability import ctrb, uncontrollable_modes
 from ..energy import minimum_energy, minimum_energy_control
@@ -240,6 +240,7 @@ def _update(artists: dict, data: dict) -> None:
     artists["summary"].set_text(data["summary"])
 
 
+@settings_by_name
 def explorer(**overrides) -> Explorer:
     """Sliders for the spring stiffness ``k`` (the coupling) and the time allowed ``T``.
 

@@ -25,7 +25,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ctrlnb.explorers import loop_stability, start_values, verdict_first
+from ctrlnb.explorers import loop_stability, settings_by_name, start_values, verdict_first
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker
@@ -283,6 +283,7 @@ def _update(artists: dict, data: dict) -> None:
     artists["text"].set_text(data["text"])
 
 
+@settings_by_name
 def explorer(**overrides) -> Explorer:
     """Sliders for the three poles and the disturbance, and a toggle for the integrator.
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ctrlnb.explorers import start_values
+from ctrlnb.explorers import settings_by_name, start_values
 
 from ..errors import ControlInputError
 from ..examples import LECTURE_POLES, double_integrator
@@ -139,6 +139,7 @@ def _update(artists: dict, data: dict) -> None:
     artists["effort"].set_text(data["effort"])
 
 
+@settings_by_name
 def explorer(**overrides) -> Explorer:
     """Sliders for the regulator's two closed-loop poles (or zeta and w_n of a complex pair).
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ctrlnb.explorers import start_values
+from ctrlnb.explorers import settings_by_name, start_values
 
 from ..antiwindup import METHODS, response_metrics, simulate_antiwindup
 from ..examples import LECTURE_POLES, smd_with_integrator
@@ -142,6 +142,7 @@ def _update(artists: dict, data: dict) -> None:
         rescale(artists[key], "fit", x=False)
 
 
+@settings_by_name
 def explorer(**overrides) -> Explorer:
     """Sliders for the actuator limit and the set point; a choice of anti-windup method.
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ctrlnb.explorers import start_values
+from ctrlnb.explorers import settings_by_name, start_values
 
 from ..examples import LECTURE_POLES, spring_mass_damper
 from ..placement import acker
@@ -123,6 +123,7 @@ def _update(artists: dict, data: dict) -> None:
     artists["text"].set_text(data["text"])
 
 
+@settings_by_name
 def explorer(**overrides) -> Explorer:
     """Sliders for the two closed-loop poles and the set point of the lecture's set-point loop.
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ctrlnb.explorers import start_values
+from ctrlnb.explorers import settings_by_name, start_values
 
 from ..examples import LECTURE_POLES, smd_with_integrator, spring_mass_damper
 from ..frequency import fit_sinusoid, sinusoid_error, sinusoid_response
@@ -162,6 +162,7 @@ def _update(artists: dict, data: dict) -> None:
     artists["text"].set_text(data["text"])
 
 
+@settings_by_name
 def explorer(**overrides) -> Explorer:
     """Sliders for the reference frequency and the poles; toggles for integrator and feedforward.
 
