@@ -78,8 +78,8 @@ def test_lti_simulator_row():
     # against the faster of the two tight solve_ivp runs (plain and precomputed right-hand side)
     speedups = [min(a, b) for a, b in zip(_numbers(rows, "ratio#2"), _numbers(rows, "ratio#3"),
                                           strict=True)]
-    readme.exact("{10.2}x-{66.3}x faster", min(speedups), max(speedups))
-    readme.exact("error {1.1e-12} or less", max(_numbers(rows, "exact err")))
+    readme.exact("{15.8}x-{71.0}x faster", min(speedups), max(speedups))
+    readme.exact("error {3.1e-13} or less", max(_numbers(rows, "exact err")))
     readme.exact("vs up to {3e-10}", max(_numbers(rows, "tight err") + _numbers(rows, "A_cl err")))
     readme.verify()
 
@@ -89,8 +89,8 @@ def test_arm_row():
     ours = rows["ctrlnb.arm.simulate (odeint/LSODA)"]
     theirs = rows["control.input_output_response (LSODA)"]
     readme = _readme_row("arm:")
-    readme.exact("{26.1}x faster", float(theirs["ratio to ctrlnb"].rstrip("x")))
-    readme.exact("({2.5} ms vs {64.3} ms)", float(ours["median (ms)"]),
+    readme.exact("{23.5}x faster", float(theirs["ratio to ctrlnb"].rstrip("x")))
+    readme.exact("({2.6} ms vs {61.4} ms)", float(ours["median (ms)"]),
                  float(theirs["median (ms)"]))
     readme.exact("error {6.0e-8}", float(ours["max error vs tight"]))
     readme.verify()
@@ -101,7 +101,7 @@ def test_redraw_rows():
     ratios = {row["notebook"][:2]: float(row["ratio"]) for row in rows}
     lecture = [ratios[p] for p in ratios if p != "08"]
     readme = _readme_row("slider redraw vs the floor")
-    readme.exact("{1.02}x-{1.10}x", min(lecture), max(lecture))
+    readme.exact("{1.04}x-{1.11}x", min(lecture), max(lecture))
     readme.verify()
     arm = float(_table("redraw median (ms)")[0]["ratio"])  # 08, timed by the arm benchmark too
     readme = _readme_row("slider redraw vs its floor, notebook 08")
@@ -117,13 +117,13 @@ def test_pixel_ratio_row_and_sentence():
     sharp = _table("notebook", "redraw at 1x (ms)", "redraw at 2x (ms)")
     redraw, png = _numbers(sharp, "ratio"), _numbers(sharp, "ratio#2")
     readme = _readme_row("live image at")
-    readme.exact("redraw {1.32}x-{1.53}x, PNG {2.40}x-{2.47}x",
+    readme.exact("redraw {1.30}x-{1.58}x, PNG {2.40}x-{2.47}x",
                  min(redraw), max(redraw), min(png), max(png))
     readme.verify()
     start = README.index("A redraw then takes")
     sentence = Claims("README sharper images", README[start:README.index("The default", start)],
                       noun="README", source="benchmarks/results.md", rounds_equal=True)
-    sentence.exact("takes up to {1.5} times as long", max(redraw))
+    sentence.exact("takes up to {1.6} times as long", max(redraw))
     sentence.exact("sends {2.4}-{2.5} times the bytes", min(png), max(png))
     sentence.verify()
 
@@ -136,14 +136,14 @@ def test_suite_row():
     (row,) = [r for r in _tables(README)[-1] if r["benchmark"].startswith("notebook suite")]
     assert f"floor notebook x {count:g} " in row["benchmark"], (row["benchmark"], count)
     readme = _readme_row("notebook suite execution")
-    readme.exact("{40.1} s vs a {30.9} s budget (floor {2.29} s): {1.95}x",
+    readme.exact("{34.7} s vs a {28.5} s budget (floor {2.11} s): {1.82}x",
                  suite, budget, floor, ratio)
     readme.verify()
     tail = Claims("README suite sentence", README[README.index("The notebook suite misses"):],
                   noun="README", source="benchmarks/results.md", rounds_equal=True, prose=set())
-    tail.exact("misses its goal: {1.95}x in the last run", ratio)
+    tail.exact("misses its goal: {1.82}x in the last run", ratio)
     sympy_ms = float(_line(r"The imports of sympy \((\d+) ms\)").group(1))
-    tail.exact("sympy's import\ntook {339} ms", sympy_ms)
+    tail.exact("sympy's import\ntook {230} ms", sympy_ms)
     # results.md says one of two things: drawing for free would still miss the goal (the
     # README gives both figures), or what would be left for each figure
     leaves = float(_line(r"The goal leaves ([\d.]+) s \(0\.5 x floor").group(1))
@@ -151,8 +151,8 @@ def test_suite_row():
         verdict = _line(r"Even if drawing cost nothing, the notebooks would take ([\d.]+) s "
                         r"beyond the floor .*? One two-panel lecture figure .*? takes (\d+) ms")
         rest, bare = (float(g) for g in verdict.groups())
-        tail.exact("(in the last, {11.41} s against {9.21} s)", rest, leaves)
-        tail.exact("bare two-panel figure takes {82}-90 ms", bare)
+        tail.exact("(in the last, {11.43} s against {9.51} s)", rest, leaves)
+        tail.exact("bare two-panel figure takes {82}-125 ms", bare)
     else:
         budget = _line(r"With the imports, the collector, the exit and the rest as measured "
                        r"\(([\d.]+) s\), the (\d+) inline figures and the (\d+) explorers' "
@@ -173,9 +173,9 @@ def test_arm_sentence():
     start = README.index("The arm's simulator meets")
     tail = Claims("README arm sentence", README[start:README.index("## Licence", start)],
                   noun="README", source="benchmarks/results.md", rounds_equal=True, prose=set())
-    tail.exact("meets its goal again: {26.1}x in the", ratio)
+    tail.exact("meets its goal again: {23.5}x in the", ratio)
     ours = float(rows["ctrlnb.arm.simulate (odeint/LSODA)"]["median (ms)"])
-    tail.exact("took 2.3 ms, 2.4 ms and\n{2.5} ms", ours)
+    tail.exact("took 2.4 ms, 2.5 ms and\n{2.6} ms", ours)
     tail.verify()
 
 
@@ -184,7 +184,7 @@ def test_handouts_row():
     pages = {row["page"]: float(row["size (MB)"]) for row in _table("page")}
     largest = max(pages, key=pages.get)
     readme = _readme_row("`make handouts`")
-    readme.exact("{156} s; largest page {4.05} MB ({08})", wall, pages[largest],
+    readme.exact("{165} s; largest page {4.05} MB ({08})", wall, pages[largest],
                  float(largest[:2]))
     readme.verify()
 
