@@ -76,7 +76,7 @@ def _squared(M: np.ndarray) -> np.ndarray:
     similarity by powers of two, ``D^-1 M D``) when that lowers its 1-norm, so that a matrix
     in badly scaled units is not squared more often than its size needs: every squaring
     doubles the rounding error, and ``[[0, 1e-8], [-2e8, -3]]`` (the loop s^2 + 3 s + 2 with
-    x1 in other units) had 30 squarings for a spectral radius of 2, which cost c2d's Bd at
+    x2 in other units) had 30 squarings for a spectral radius of 2, which cost c2d's Bd at
     dt = 10 its fifth digit.
     """
     if not np.all(np.isfinite(M)):

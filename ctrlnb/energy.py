@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 from scipy.linalg import schur, solve_sylvester
 
 from ._calls import explains_bad_calls
@@ -67,12 +68,41 @@ def _uniform_step(t: np.ndarray) -> float | None:
 
 
 def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Return (W(T), e^{A T}): Van Loan (1978) over T / 2^k, then k doublings."""
-    n = A.shape[0]
+    """Return (W(T), e^{A T}): Van Loan (1978) over T / 2^k, then k doublings.
+
+    A badly scaled A (states in very different units) is balanced first, ``Ab = D^-1 A D``
+    with D a diagonal of powers of two (exact), when that lowers its 1-norm: the number of
+    doublings k follows ||A||_1 T, and each doubles the rounding error. In the balanced units
+    ``W = D W_b D`` and ``e^{A T} = D e^{Ab T} D^-1``."""
     scaled = float(np.linalg.norm(A, 1)) * T
     if not scaled < 2.0**900:
         raise ControlInputError(f"||A|| T = {scaled:.3g} is beyond double precision; use a "
                                 "shorter T or rescale time.")
+    if A.shape[0] > 1 and np.all(np.isfinite(A)) and np.all(np.isfinite(BBt)):
+        with np.errstate(all="ignore"):
+            Ab, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+            e = np.rint(np.log2(scale)).astype(int)          # (scale holds powers of two)
+            BBt_b = np.ldexp(BBt, -(e[:, None] + e[None, :]))
+        if np.linalg.norm(Ab, 1) * T < 0.5 * scaled and np.all(np.isfinite(BBt_b)) \
+                and np.all(BBt_b[BBt != 0] != 0):           # (no entry lost to underflow)
+            try:
+                W_b, Phi_b = _gramian_and_exp_plain(Ab, BBt_b, T)
+            except ControlInputError:
+                pass                                 # (the unbalanced run says why, in A's units)
+            else:
+                with np.errstate(all="ignore"):
+                    W = np.ldexp(W_b, e[:, None] + e[None, :])
+                    Phi = np.ldexp(Phi_b, e[:, None] - e[None, :])
+                if np.all(np.isfinite(W)) and np.all(np.isfinite(Phi)):
+                    return W, Phi
+    return _gramian_and_exp_plain(A, BBt, T)
+
+
+def _gramian_and_exp_plain(A: np.ndarray, BBt: np.ndarray, T: float
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_gramian_and_exp` without balancing."""
+    n = A.shape[0]
+    scaled = float(np.linalg.norm(A, 1)) * T
     k = int(np.ceil(np.log2(scaled / _STEP_NORM))) if scaled > _STEP_NORM else 0
     h = T / 2.0**k
     with np.errstate(all="ignore"):
@@ -290,7 +320,7 @@ def _in_unit_scale(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     positive diagonal entries near 1: the Gramian in units where every state is reached about
     equally (exact; ``s = 1`` where the diagonal is not positive).
 
-    In badly scaled units a Gramian's eigenvalues spread from the units alone: with x1 in units
+    In badly scaled units a Gramian's eigenvalues spread from the units alone: with x2 in units
     3e7 times smaller, the lecture-style loop s^2 + 3 s + 2 has cond W(1) near 1e31, and its
     energy of 13.44 came out as inf. ``W0`` has the conditioning of the system itself.
 

@@ -330,7 +330,7 @@ def test_the_stability_tests_refuse_a_list_of_eigenvalues(test, hint, eigenvalue
 
 
 def test_c2d_in_badly_scaled_units_keeps_its_digits():
-    # The loop s^2 + 3 s + 2 with x1 in units 1e8 times smaller: ||A||_1 = 2e8 for a spectral
+    # The loop s^2 + 3 s + 2 with x2 in units 1e8 times smaller: ||A||_1 = 2e8 for a spectral
     # radius of 2. Scaling by the 1-norm alone took 30 squarings, and Bd[1] came out 4539.4156
     # (8e-5 off); the exponential is now taken of the balanced matrix (an exact similarity).
     # Reference: scipy.signal.cont2discrete (scipy's expm) agrees with 50-digit mpmath here.

@@ -430,7 +430,7 @@ def test_a_target_the_free_decay_does_not_meet_is_unreachable_however_large_x0_i
 
 @pytest.mark.parametrize("s", [1e4, 3e7, 1e8])
 def test_the_minimum_energy_does_not_depend_on_the_states_units(s):
-    # The same loop, s^2 + 3 s + 2, with x1 in units s times smaller (z = D x, D = diag(1, s)):
+    # The same loop, s^2 + 3 s + 2, with x2 in units s times smaller (z = D x, D = diag(1, s)):
     # the input and its energy are the same. In these units cond W(1) is about s^4 from the
     # units alone; at s = 3e7 the energy came out as inf, with a warning that the system was
     # nearly uncontrollable.
@@ -440,6 +440,21 @@ def test_the_minimum_energy_does_not_depend_on_the_states_units(s):
         warnings.simplefilter("error")
         energy = minimum_energy(A, B, [1, 0], [0, 0], 1.0)
         steered = minimum_energy_control(A, B, [1, 0], [0, 0], 1.0)
-    assert energy == pytest.approx(reference, rel=1e-7)
+    assert energy == pytest.approx(reference, rel=1e-12)
     assert steered.energy == energy
-    np.testing.assert_allclose(steered.x[-1] / [1, s], [0, 0], atol=1e-8)
+    np.testing.assert_allclose(steered.x[-1] / [1, s], [0, 0], atol=1e-12)
+
+
+@pytest.mark.parametrize("s", [1e8, 1e12])
+def test_the_gramian_in_badly_scaled_units_keeps_its_digits(s):
+    # z = diag(1, s) x for s^2 + 3 s + 2: ||A||_1 = 2 s set the Gramian's doublings (27 at
+    # s = 1e8, 40 at 1e12), each doubling the rounding error: the energy was 13.4406963 for
+    # 13.44069611573 (1.4e-8 off) and the steered x(T) missed xf = 0 by 4e-5 of x2's scale.
+    A, B = [[0, 1 / s], [-2 * s, -3]], [[0], [s]]
+    exact = 13.440696115731559      # mpmath, 40 digits: d^T W(1)^-1 d, W by quadrature
+    assert minimum_energy(A, B, [1, 0], [0, 0], 1.0) == pytest.approx(exact, rel=1e-12)
+    steered = minimum_energy_control(A, B, [1, 0], [0, 0], 1.0)
+    np.testing.assert_allclose(steered.x[-1] / [1, s], [0, 0], atol=1e-12)
+    D = np.diag([1.0, s])
+    np.testing.assert_allclose(gramian(A, B, 1.0), D @ gramian([[0, 1], [-2, -3]], [[0], [1]],
+                                                               1.0) @ D, rtol=1e-12)
