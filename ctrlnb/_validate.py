@@ -359,21 +359,32 @@ def state_pair(A, B, *, a_name: str = "A", b_name: str = "B",
     return A, B
 
 
-def refuse_number_first(A, last, call: str, last_name: str, example: str) -> None:
+def refuse_number_first(A, B, last, call: str, last_name: str, example: str) -> None:
     """ControlInputError for a call written with its last argument, a number, first
-    (``c2d(0.1, A, B)``): A is one number and ``last`` (dt, k_u) is an array. Checked before
-    A and B, whose own messages would blame B's rows.
+    (``c2d(0.1, A, B)``): A is one number and B, where A went, a square matrix of 2 or more
+    states, or ``last`` (dt, k_u) an array of more than one number. Checked before A and B,
+    whose own messages would blame B's rows. A one-state system with a misshapen last
+    argument (``c2d(-1, 1, [0.1])``) is left to that argument's own message.
 
     Examples
     --------
     >>> from ctrlnb._validate import refuse_number_first
-    >>> refuse_number_first(0.1, [[0, 1]], "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")
+    >>> refuse_number_first(0.1, [[0, 1], [0, 0]], [[0], [1]], "c2d(A, B, dt)", "dt",
+    ...                     "c2d(A, B, 0.1)")
     Traceback (most recent call last):
     ...
     ctrlnb.errors.ControlInputError: c2d(A, B, dt): A is the single number 0.1 and dt an ...
-    >>> refuse_number_first(-1.0, 0.1, "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")  # one state
+    >>> refuse_number_first(-1.0, 1.0, 0.1, "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")  # one state
+    >>> refuse_number_first(-1.0, 1.0, [0.1], "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")
     """
-    if finite_real(A) and ndim(last, last_name) >= 1:
+    if not (finite_real(A) and ndim(last, last_name) >= 1):
+        return
+    try:
+        shape = np.shape(B) if ndim(B, "B") == 2 else ()
+    except ControlInputError:               # (a ragged B: state_pair says so)
+        shape = ()
+    looks_like_a = len(shape) == 2 and shape[0] == shape[1] >= 2
+    if looks_like_a or np.size(last) > 1:
         raise ControlInputError(
             f"{call}: A is the single number {A!r:.20} and {last_name} an array of shape "
             f"{np.shape(last)}: the arguments look out of order. The call is {call}, with "

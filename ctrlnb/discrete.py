@@ -69,7 +69,7 @@ def c2d(A, B, dt) -> tuple[np.ndarray, np.ndarray]:
     >>> print(np.round(Bd.ravel(), 4))
     [0.005 0.1  ]
     """
-    refuse_number_first(A, dt, "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")
+    refuse_number_first(A, B, dt, "c2d(A, B, dt)", "dt", "c2d(A, B, 0.1)")
     A, B = state_pair(A, B)
     dt = positive_scalar(dt, "dt")
     n, m = B.shape

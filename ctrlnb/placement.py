@@ -520,12 +520,14 @@ def closed_loop_poles(A, B, K):
     >>> print(np.round(closed_loop_poles([[0, 1], [0, 0]], [0, 1], [6, 5]), 4))
     [-3. -2.]
     """
-    shapes = [np.shape(v) if _validate.ndim(v, name) == 2 else None
-              for v, name in ((A, "A"), (B, "B"))]
-    if shapes[0] and shapes[1] and shapes[0][0] < shapes[0][1] == shapes[1][0] == shapes[1][1]:
-        raise ControlInputError(        # closed_loop_poles(K, A, B): a gain row where A goes
-            f"closed_loop_poles(A, B, K): A has shape {shapes[0]}, a gain's shape, and B is "
-            f"square {shapes[1]}: the arguments look out of order. The call is "
+    # closed_loop_poles(K, A, B): a gain where A goes (a row, or flat as this docstring
+    # writes K: shape (1, n)) and a square matrix where B goes
+    a_shape = {1: (1, np.size(A)), 2: np.shape(A)}.get(_validate.ndim(A, "A"))
+    b_shape = np.shape(B) if _validate.ndim(B, "B") == 2 else None
+    if a_shape and b_shape and a_shape[0] < a_shape[1] == b_shape[0] == b_shape[1]:
+        raise ControlInputError(
+            f"closed_loop_poles(A, B, K): A has shape {a_shape}, a gain's shape, and B is "
+            f"square {b_shape}: the arguments look out of order. The call is "
             "closed_loop_poles(A, B, K), e.g. closed_loop_poles(A, B, [[6, 5]]).")
     A, B = _validate.state_pair(A, B, real=False)
     n, m = B.shape

@@ -362,7 +362,7 @@ def augment_actuator(A, B, k_u) -> tuple[np.ndarray, np.ndarray]:
     >>> B_act.ravel().tolist()
     [0.0, 0.0, 5.0]
     """
-    refuse_number_first(A, k_u, "augment_actuator(A, B, k_u)", "k_u",
+    refuse_number_first(A, B, k_u, "augment_actuator(A, B, k_u)", "k_u",
                         "augment_actuator(A, B, 5.0)")
     A, B = state_pair(A, B)
     k_u = positive_scalar(k_u, "k_u (the actuator bandwidth)")

@@ -1003,3 +1003,28 @@ def test_arguments_out_of_order_are_named_as_such(call, message):
 def test_a_one_state_system_is_not_out_of_order():
     Ad, Bd = c2d(-1.0, 1.0, 0.1)
     assert Ad[0, 0] == pytest.approx(np.exp(-0.1)) and Bd[0, 0] == pytest.approx(1 - np.exp(-0.1))
+
+
+@pytest.mark.parametrize("call", [lambda: c2d(-1.0, 1.0, [0.1]),
+                                  lambda: ctrlnb.augment_actuator(-1.0, 1.0, [5.0])])
+def test_a_one_state_system_with_a_listed_last_argument_is_not_out_of_order(call):
+    # c2d(-1, 1, [0.1]) is in order (a one-state plant, dt in brackets): it was told "the
+    # arguments look out of order. The call is c2d(A, B, dt), with dt last", the call it was
+    with pytest.raises(ControlInputError, match=r"must be a number") as info:
+        call()
+    assert "out of order" not in str(info.value)
+
+
+def test_a_plant_of_one_state_and_two_inputs_is_not_out_of_order():
+    with pytest.raises(ControlInputError) as info:
+        c2d(-1.0, [[1.0, 2.0]], [0.1])
+    assert "out of order" not in str(info.value)
+
+
+def test_a_flat_gain_first_in_closed_loop_poles_is_out_of_order():
+    # closed_loop_poles([6, 5], A, B), K as its own docstring writes it, was told "A must be
+    # square ... read as one row"; [[6, 5]] was told the order
+    with pytest.raises(ControlInputError, match=r"A has shape \(1, 2\), a gain's shape.*"
+                                                r"out of order"):
+        ctrlnb.closed_loop_poles([6, 5], [[0, 1], [0, 0]], [[0], [1]])
+    assert np.allclose(sorted(ctrlnb.closed_loop_poles([[-1]], [1], [2]).real), [-3])
