@@ -273,7 +273,7 @@ def test_start_values_given_in_order_name_the_controls(stem):
     factory = get(stem)
     sliders = [c.name for c in factory().controls if isinstance(c, Slider)]
     topic = factory.__module__.rsplit(".", 1)[-1]
-    names = [*sliders, "name", "name"][:2]                 # (07 has one slider)
+    names = [*sliders, "<control>", "<control>"][:2]       # (07 has one slider)
     named = ", ".join(f"{name}={v}" for name, v in zip(names, (-2, -3), strict=True))
     with pytest.raises(UnknownControlError, match=re.escape(
             f"{topic}.explorer() takes the controls' start values by name, not in order; got "
@@ -288,3 +288,16 @@ def test_an_arm_given_in_order_is_named_arm():
 
     with pytest.raises(TypeError, match=re.escape("e.g. arm.explorer(arm=TwoLinkArm(...))")):
         arm.explorer(TwoLinkArm())
+
+
+def test_a_value_in_order_is_given_the_control_it_belongs_to_or_none():
+    # saturation.explorer('none') suggested saturation.explorer(name='none'): there is no
+    # control 'name' ('none' is an option of 'method'), so the call it wrote failed in turn
+    from ctrlnb.explorers import UnknownControlError, saturation, set_point
+
+    with pytest.raises(UnknownControlError) as info:
+        saturation.explorer("none")
+    assert "saturation.explorer(method='none')" in str(info.value)
+    with pytest.raises(UnknownControlError) as info:
+        set_point.explorer([1, 0])
+    assert "name=" not in str(info.value) and "<control>=[1, 0]" in str(info.value)

@@ -75,7 +75,7 @@ def settings_by_name(factory):
 def _in_order_message(topic: str, factory, values: tuple) -> str:
     """The message for ``factory(*values)``: the controls, from the default explorer (built
     only on this error path), and the call with the sliders named in order."""
-    from ..widgets import Slider
+    from ..widgets import Choice, Slider, Toggle
 
     def brief(v) -> str:             # -2, 'real', TwoLinkArm(...)
         text = repr(v)
@@ -86,18 +86,32 @@ def _in_order_message(topic: str, factory, values: tuple) -> str:
         controls = factory().controls
     except Exception:                  # noqa: BLE001 (the message is still worth giving)
         controls = ()
+    # a number goes to the next slider; another value to the switch or list that has it among
+    # its options, else to the factory's keyword of its type (an arm to arm.explorer's arm=)
     sliders = iter([c.name for c in controls if isinstance(c, Slider)])
-    # a number goes to the next slider; another value to the factory's keyword of its type
-    # (an arm to arm.explorer's arm=)
     typed = {p.name: str(p.annotation) for p in inspect.signature(factory).parameters.values()
              if p.kind is inspect.Parameter.KEYWORD_ONLY}
+
+    def choice_for(v) -> str | None:  # the switch or choice that has v among its options
+        for c in controls:
+            if isinstance(c, Toggle) and isinstance(v, bool):
+                return c.name
+            if isinstance(c, Choice):
+                try:
+                    c._index(v)
+                except Exception:      # noqa: BLE001 (not one of its options)
+                    continue
+                return c.name
+        return None
+
     words = []
     for v in values:
         if isinstance(v, numbers.Real) and not isinstance(v, bool):
-            name = next(sliders, "name")
+            name = next(sliders, None)
         else:
-            name = next((k for k, note in typed.items() if type(v).__name__ in note), "name")
-        words.append(f"{name}={brief(v)}")
+            name = choice_for(v) or next(
+                (k for k, note in typed.items() if type(v).__name__ in note), None)
+        words.append(f"{name or '<control>'}={brief(v)}")
     example = ", ".join(words)
     listed = f"; its controls are {[c.name for c in controls]}" if controls else ""
     return (f"{topic}.explorer() takes the controls' start values by name, not in order; got "
