@@ -733,3 +733,13 @@ def test_payload_fractions_that_look_like_percentages_are_warned_about():
         warnings.simplefilter("error")
         compare_under_payload(ARM, {"PD": pd}, REF, t, [0.2, -0.3], [0, 0],
                               fractions=(0, 0.5, 2.5))
+
+
+def test_whole_multiples_of_m2_are_not_taken_for_percentages():
+    # fractions=(0, 1, 2), no payload, one and two link masses, was told "If these are
+    # percentages, divide by 100"
+    pd = computed_torque(ARM, 100, 20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        compare_under_payload(ARM, {"PD": pd}, REF, np.linspace(0, 0.2, 21), [0.2, -0.3],
+                              [0, 0], fractions=(0, 1, 2))

@@ -656,7 +656,9 @@ def compare_under_payload(arm, controllers, reference, t, q0, dq0,
         raise ControlInputError(f"fractions must be a list of payload fractions of m2, e.g. "
                                 f"(0.0, 0.25, 0.5); got {fractions!r}.")
     fractions = [positive_scalar(f, "each payload fraction", allow_zero=True) for f in fractions]
-    if fractions and max(fractions) > 1.0 and all(f == int(f) for f in fractions):
+    # (whole numbers up to 5, (0, 1, 2), are plausible multiples of m2; a percentage table
+    # reaches 10 or more)
+    if fractions and max(fractions) > 5.0 and all(f == int(f) for f in fractions):
         warn(f"compare_under_payload: fractions {[f'{f:g}' for f in fractions]} are fractions of "
              f"m2: {max(fractions):g} is a payload {max(fractions):g} times link 2's mass. If "
              f"these are percentages, divide by 100, e.g. fractions=(0, 0.1, 0.25).")

@@ -97,15 +97,18 @@ _RELATIONS = ("≤", "≥", "<", ">", "=", "<=", ">=", "≠")
 
 def _joiner(label: str) -> str:
     """What stands between a control's spoken label and its value: " " after a label that
-    ends in a relation sign standing on its own, " = " otherwise ("pole <p>" is a name).
+    ends in a relation sign ("limit |u| ≤", "x1>": spoken_label writes ``$x_1 >$`` so), " = "
+    otherwise; a name in angle brackets ("pole <p>") is not a relation.
 
     Examples
     --------
-    >>> _joiner("limit |u| ≤"), _joiner("pole p1"), _joiner("pole <p>"), _joiner("x >=")
-    (' ', ' = ', ' = ', ' ')
+    >>> _joiner("limit |u| ≤"), _joiner("x1>"), _joiner("x >="), _joiner("pole <p>")
+    (' ', ' ', ' ', ' = ')
+    >>> _joiner("pole p1")
+    ' = '
     """
-    words = label.split()
-    return " " if words and words[-1] in _RELATIONS else " = "
+    relation = label.endswith(_RELATIONS) and not re.search(r"<[^<>\s]+>$", label)
+    return " " if relation else " = "
 
 
 def _is(label: str, value: str) -> str:
