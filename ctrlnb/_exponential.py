@@ -82,13 +82,34 @@ def _squared(M: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(M)):
         return _scipy_expm(M)
     if M.shape[0] > 1 and _log2_norm1(M) > 0.0 and _badly_scaled(M):   # (squarings to save)
-        with np.errstate(all="ignore"):
-            balanced, (scale, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
-        if np.all(np.isfinite(balanced)) and np.all(scale > 0) and \
-                _log2_norm1(balanced) < _log2_norm1(M) - 1.0:
-            e = np.rint(np.log2(scale)).astype(int)          # (scale holds powers of two)
+        found = balance(M)
+        if found is not None:
+            balanced, e = found
             return np.ldexp(_squared_plain(balanced), e[:, None] - e[None, :])   # D e^Mb D^-1
     return _squared_plain(M)
+
+
+def balance(M: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(Mb, e)``: ``Mb = D^-1 M D`` with ``D = diag(2^e)``, scipy's ``matrix_balance``
+    without permutations (an exact similarity), when it at least halves the 1-norm of the
+    finite M; None otherwise. Also the Gramian's doubling loop (:mod:`ctrlnb.energy`) uses it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ctrlnb._exponential import balance
+    >>> Mb, powers = balance(np.array([[0.0, 1e-8], [-2e8, -3.0]]))   # x2 in units 1e8 too small
+    >>> powers.tolist(), np.round(Mb, 4).tolist()                      # D = diag(2^-27, 1)
+    ([-27, 0], [[0.0, 1.3422], [-1.4901, -3.0]])
+    >>> balance(np.array([[0.0, 1.0], [-2.0, -3.0]])) is None
+    True
+    """
+    with np.errstate(all="ignore"):
+        balanced, (scale, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+    if np.all(np.isfinite(balanced)) and np.all(scale > 0) and \
+            _log2_norm1(balanced) < _log2_norm1(M) - 1.0:
+        return balanced, np.rint(np.log2(scale)).astype(int)     # (scale holds powers of two)
+    return None
 
 
 def _badly_scaled(M: np.ndarray) -> bool:

@@ -25,10 +25,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from scipy.linalg import schur, solve_sylvester
 
 from ._calls import explains_bad_calls
+from ._exponential import balance as _balance
 from ._exponential import expm as _expm
 from ._validate import as_vector, ndim, positive_scalar, state_pair, whole_number
 from .controllability import is_controllable
@@ -78,13 +78,13 @@ def _gramian_and_exp(A: np.ndarray, BBt: np.ndarray, T: float) -> tuple[np.ndarr
     if not scaled < 2.0**900:
         raise ControlInputError(f"||A|| T = {scaled:.3g} is beyond double precision; use a "
                                 "shorter T or rescale time.")
-    if A.shape[0] > 1 and np.all(np.isfinite(A)) and np.all(np.isfinite(BBt)):
+    found = (_balance(A) if A.shape[0] > 1 and np.all(np.isfinite(A))
+             and np.all(np.isfinite(BBt)) else None)
+    if found is not None:
+        Ab, e = found
         with np.errstate(all="ignore"):
-            Ab, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-            e = np.rint(np.log2(scale)).astype(int)          # (scale holds powers of two)
             BBt_b = np.ldexp(BBt, -(e[:, None] + e[None, :]))
-        if np.linalg.norm(Ab, 1) * T < 0.5 * scaled and np.all(np.isfinite(BBt_b)) \
-                and np.all(BBt_b[BBt != 0] != 0):           # (no entry lost to underflow)
+        if np.all(np.isfinite(BBt_b)) and np.all(BBt_b[BBt != 0] != 0):  # (none lost to underflow)
             try:
                 W_b, Phi_b = _gramian_and_exp_plain(Ab, BBt_b, T)
             except ControlInputError:
