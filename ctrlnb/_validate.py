@@ -64,21 +64,23 @@ def sympy_symbols(data) -> list[str]:
     return sorted(names)
 
 
-def symbols_refused(name: str, data) -> str | None:
-    """The message for sympy symbols given where numbers are needed, or None if there are none:
-    substitute numbers first, or use ctrlnb.symbolic for a formula in symbols."""
+def refuse_symbols(name: str, data) -> None:
+    """ControlInputError if ``data`` holds sympy symbols where numbers are needed: substitute
+    numbers first, or use ctrlnb.symbolic for a formula in symbols. Called where converting
+    ``data`` to numbers failed, instead of the message for text or other non-numbers."""
     found = sympy_symbols(data)
     if not found:
-        return None
+        return
     shown = ", ".join(found[:6]) + (", ..." if len(found) > 6 else "")
     plural = "s" if len(found) > 1 else ""
     values = ", ".join(f"{sym}: ..." for sym in found[:3])
     how = (f"e.g. {name.split()[0]}.subs({{{values}}})" if hasattr(data, "subs")
            and hasattr(data, "shape") else
            f"write the number{plural} in place of {'them' if plural else 'it'}")
-    return (f"{name} holds the sympy symbol{plural} {shown}, but this function computes with "
-            f"numbers. Substitute numbers first ({how}), or use ctrlnb.symbolic (ctrb, acker, "
-            f"steady_state_error, characteristic_polynomial) to keep the symbols.")
+    raise ControlInputError(
+        f"{name} holds the sympy symbol{plural} {shown}, but this function computes with "
+        f"numbers. Substitute numbers first ({how}), or use ctrlnb.symbolic (ctrb, acker, "
+        f"steady_state_error, characteristic_polynomial) to keep the symbols.") from None
 
 
 def finite_real(value) -> bool:
@@ -244,9 +246,7 @@ def as_matrix(data, name: str, *, square: bool = False, rows: int | None = None,
     except OverflowError:
         raise ControlInputError(_too_large(name)) from None
     except (TypeError, ValueError):
-        symbolic = symbols_refused(name, data)
-        if symbolic:
-            raise ControlInputError(symbolic) from None
+        refuse_symbols(name, data)
         shape = ("(a nested list or a NumPy array)", "e.g. [[0, 1], [0, 0]] for a matrix, "
                  "[1, 0] for a vector") if kind == "matrix" else ("(a list or a NumPy array)",
                                                                    "e.g. [1, 0]")
@@ -409,9 +409,7 @@ def _float(value, name: str) -> float:
     except OverflowError:
         raise ControlInputError(_too_large(name)) from None
     except (TypeError, ValueError):
-        symbolic = symbols_refused(name, value)
-        if symbolic:
-            raise ControlInputError(symbolic) from None
+        refuse_symbols(name, value)
         raise ControlInputError(f"{name} must be a number; got {value!r}.") from None
 
 

@@ -55,9 +55,7 @@ def _check_poles(poles, n: int, *, max_repeat: int | None = None) -> np.ndarray:
     except OverflowError:
         raise ControlInputError(_validate._too_large("poles")) from None
     except (TypeError, ValueError):
-        symbolic = _validate.symbols_refused("poles", poles)
-        if symbolic:
-            raise ControlInputError(symbolic) from None
+        _validate.refuse_symbols("poles", poles)
         raise ControlInputError(
             f"poles must be a list of numbers, e.g. [-2, -3] or [-1+2j, -1-2j] (without quotes); "
             f"got {poles!r:.60}."
